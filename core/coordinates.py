@@ -1,0 +1,355 @@
+"""Surface barycentric coordinates (Rustamov 2010): the public entry points.
+
+:class:`SurfacePolygon` keeps the validated local region, its exact distance fields and geodesic
+solver, so that coordinates of every kind, reconstructions and sides are computed from one
+preprocessing (the paper's first scenario: fixed polygon, many points).
+:func:`coordinates_at_point` is the second scenario: one propagation from a point, then O(n) per
+polygon.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .center_of_mass import CenterOfMassSolver, SurfacePoints
+from .errors import MeshError, PolygonError
+from .exp_map import TangentFrames, exp_map_inverse, first_segments, log_map, TANGENT_MODES
+from .geodesic import GeodesicSolver
+from .mesh import (CornerTable, Region, as_corner_list, as_vertices, connected_components, extract_region,
+                   face_edges, faces_near, triangulate, validate_region)
+from .planar import PLANAR_KINDS, planar_coordinates
+from .polygon import on_boundary, winding_number
+
+Progress = Callable[[float], None] | None
+
+
+@dataclass
+class SurfaceCoordinates:
+    """Coordinates of the mesh vertices inside or on a surface polygon.
+
+    ``vertices`` (r,) input vertex indices; ``weights`` (r, n) coordinates (row k for vertex
+    ``vertices[k]``; rows sum to 1); ``gradient`` (r, n, 2) the gradient polygons exp_p^{-1}(v_i)
+    in tangent coordinates (length unit of the mesh); ``distances`` (r, n) geodesic distances to
+    the corners; ``corners`` (n,); ``planar`` and ``tangent`` the kinds used. ``sides`` (lazy): n
+    polylines (k_i, 3), the geodesic from corner i to corner i+1.
+    """
+
+    vertices: np.ndarray
+    weights: np.ndarray
+    gradient: np.ndarray
+    distances: np.ndarray
+    corners: np.ndarray
+    planar: str
+    tangent: str
+    polygon: "SurfacePolygon" = field(repr=False)
+
+    @property
+    def sides(self) -> list[np.ndarray]:
+        return self.polygon.sides
+
+    def mask(self) -> np.ndarray:
+        """(M,) bool over all input vertices: inside or on the polygon."""
+        m = np.zeros(self.polygon.n_input_vertices, dtype=bool)
+        m[self.vertices] = True
+        return m
+
+
+def _edge_scale(V: np.ndarray, F: np.ndarray) -> float:
+    e = V[F[:, 1]] - V[F[:, 0]]
+    ln = np.sqrt((e ** 2).sum(1))
+    ln = ln[np.isfinite(ln)]
+    return float(np.median(ln)) if len(ln) else 0.0
+
+
+class SurfacePolygon:
+    """A geodesic polygon on a triangle mesh, with everything its coordinates need.
+
+    vertices (M, 3) float; faces (T, 3) int or a list of polygons (fanned into triangles);
+    corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
+    normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening).
+
+    Only a local region is used: the triangles a geodesic from a corner can reach within the
+    polygon's needs (its geodesic extent from each corner, with a margin). That region is checked
+    for every defect pygeodesic cannot take (:class:`MeshError`); defects elsewhere do not matter.
+
+    Raises :class:`PolygonError` for corners that are too few, repeated, out of range, loose, on
+    different components, or for a polygon too large to be injective.
+    """
+
+    def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
+                 progress: Progress = None, *, _triangles=None):
+        if tangent not in TANGENT_MODES:
+            raise ValueError(f"unknown tangent mode {tangent!r}; choose one of {TANGENT_MODES}")
+        V = as_vertices(vertices)
+        F, origin = _triangles if _triangles is not None else triangulate(faces)
+        if len(F) and (F.min() < 0 or F.max() >= len(V)):
+            raise MeshError(f"faces refer to vertex indices outside 0..{len(V) - 1}")
+        c = as_corner_list(corners, len(V))
+        self.n_input_vertices = len(V)
+        self.input_vertices, self.triangles, self.triangle_origin = V, F, origin
+        self.corners = c
+        self.tangent = tangent
+        used = np.zeros(len(V), dtype=bool)
+        used[F.ravel()] = True
+        if not used[c].all():
+            raise PolygonError(f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface")
+        if not np.isfinite(V[c]).all():
+            raise MeshError(f"corner vertices {c[~np.isfinite(V[c]).all(1)].tolist()} have NaN/infinite coordinates")
+        self._progress = progress or (lambda f: None)
+        self._build()
+
+    # ------------------------------------------------------------------ preprocessing
+    def _build(self) -> None:
+        V, F, c = self.input_vertices, self.triangles, self.corners
+        n = len(c)
+        P = V[c]
+        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))         # (n, n) Euclidean
+        near = faces_near(V, F, P[:1], np.array([0.0]))
+        h = max(_edge_scale(V, F[near]), 1e-12 * float(eu.max() or 1.0))
+        ext = eu.max(1)
+        prop = 1.15 * ext + 2 * h            # propagation bound per corner (geodesic >= Euclidean)
+        reg = 1.5 * ext + 4 * h              # region radius per corner
+        prev_faces = -1
+        for attempt in range(12):
+            self._progress(0.05)
+            mask = faces_near(V, F, P, reg)
+            region = extract_region(V, F, mask)
+            loc = region.local(c)
+            # restrict to the component holding corner 0
+            lab = connected_components(len(region.vertices), face_edges(region.faces))
+            if (loc < 0).any():
+                raise PolygonError("internal: a corner fell outside its own region")  # pragma: no cover
+            same = lab[loc] == lab[loc[0]]
+            if not same.all():
+                if len(region.faces) == prev_faces or mask.all():
+                    raise PolygonError(f"corners {c[~same].tolist()} are on a different connected part of the "
+                                       f"mesh than corner {int(c[0])}; pick all corners on one piece")
+                prev_faces = len(region.faces)
+                reg = reg * 2
+                prop = prop * 2
+                continue
+            keep = lab[region.faces[:, 0]] == lab[loc[0]]
+            if not keep.all():
+                region = extract_region(V, F, np.isin(np.arange(len(F)), region.face_global[keep]))
+                loc = region.local(c)
+            validate_region(region, V)
+            ct = CornerTable(region.vertices, region.faces)
+            solver = GeodesicSolver(region.vertices, region.faces)
+            dist = np.empty((len(region.vertices), n))
+            for i in range(n):
+                dist[:, i] = solver.distances(loc[i], prop[i])
+                self._progress(0.1 + 0.6 * (i + 1) / n)
+            cd = dist[loc]                                          # (n, n): d(v_j, v_i) at [j, i]
+            if not np.isfinite(cd).all():
+                # some corner not reached: grow (a long detour, or another component)
+                miss = ~np.isfinite(cd).all(0)
+                if len(region.faces) == prev_faces and attempt > 0 and mask.all():
+                    raise PolygonError(f"corners {c[miss].tolist()} cannot reach all other corners; "
+                                       "pick corners on one connected piece of surface")
+                prev_faces = len(region.faces)
+                prop = np.where(miss, prop * 2, prop)
+                reg = np.maximum(reg, 1.3 * prop)
+                continue
+            need = 1.05 * cd.max(0) + 2 * h
+            if (need > prop).any():
+                prop = np.maximum(prop, need)
+                reg = np.maximum(reg, 1.3 * prop)
+                prev_faces = len(region.faces)
+                continue
+            self.region, self.ct, self.solver, self.dist = region, ct, solver, dist
+            self.local_corners, self.h, self.corner_distances = loc, h, cd
+            if self._classify(prop):
+                break
+            # interior touches the propagation frontier: reach further
+            prop = prop * 1.5
+            reg = np.maximum(reg, 1.3 * prop)
+            prev_faces = len(region.faces)
+        else:
+            raise PolygonError("could not bound the polygon's region; the polygon may be too large "
+                               "to be injective, pick closer corners")
+        self._progress(1.0)
+
+    def _classify(self, prop: np.ndarray) -> bool:
+        """Find inside vertices; False if the interior reaches where the distances stop."""
+        ct, dist = self.ct, self.dist
+        cand = np.flatnonzero(np.isfinite(dist).all(1) & (ct.valence > 0))
+        frames = TangentFrames(ct, self.tangent)
+        fs = first_segments(ct, dist, cand)
+        g = exp_map_inverse(ct, frames, dist, cand, fs)
+        wn = winding_number(g)
+        onb = on_boundary(g, dist[cand])
+        hit = onb | (np.abs(np.rint(wn)) >= 1)
+        # keep what is connected to the corners through such vertices
+        m = len(self.region.vertices)
+        flag = np.zeros(m, dtype=bool)
+        flag[cand[hit]] = True
+        flag[self.local_corners] = True
+        e = face_edges(self.region.faces)
+        e = e[flag[e[:, 0]] & flag[e[:, 1]]]
+        lab = connected_components(m, e)
+        inside_local = flag & (lab == lab[self.local_corners[0]])
+        pos = np.full(m, -1)
+        pos[cand] = np.arange(len(cand))
+        rows = pos[np.flatnonzero(inside_local)]
+        if (rows < 0).any():
+            return False
+        # inside must not touch a vertex whose distances are unknown
+        ee = face_edges(self.region.faces)
+        touch = inside_local[ee[:, 0]] & ~np.isfinite(dist[ee[:, 1]]).all(1)
+        if touch.any():
+            return False
+        sign = np.rint(wn[rows])
+        plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
+        if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
+            raise PolygonError(
+                "the polygon is too large to be injective: its geodesic sides do not bound a unique "
+                "region (e.g. it wraps around the surface), so no unique centre of mass exists; "
+                "pick corners closer together")
+        self.inside_local = np.flatnonzero(inside_local)
+        self.gradient = g[rows]
+        self.frames = frames
+        self.orientation = 1 if plus >= minus else -1
+        return True
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def inside(self) -> np.ndarray:
+        """(r,) input indices of the vertices inside or on the polygon."""
+        return self.region.to_global[self.inside_local]
+
+    def coordinates(self, planar: str = "mean_value") -> SurfaceCoordinates:
+        """Coordinates of every inside vertex with planar coordinates ``planar`` (one of
+        :data:`~core.planar.PLANAR_KINDS`)."""
+        if planar not in PLANAR_KINDS:
+            raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
+        w = planar_coordinates(self.gradient, planar)
+        return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient,
+                                  distances=self.dist[self.inside_local], corners=self.corners,
+                                  planar=planar, tangent=self.tangent, polygon=self)
+
+    def center_of_mass(self, weights: np.ndarray) -> SurfacePoints:
+        """The Riemannian centre of mass of the corners with masses ``weights`` ((n,) or (r, n)),
+        as points on the input mesh (triangle indices into the triangulated input, barycentric,
+        xyz; ``vertex`` is the best input vertex)."""
+        w = np.asarray(weights, dtype=np.float64)
+        single = w.ndim == 1
+        w = np.atleast_2d(w)
+        if w.shape[1] != len(self.corners):
+            raise ValueError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
+        solver = getattr(self, "_com", None)
+        if solver is None:
+            allowed = np.zeros(len(self.region.vertices), dtype=bool)
+            allowed[self.inside_local] = True
+            solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, self.dist, allowed)
+        sp = solver.solve(w)
+        out = SurfacePoints(face=self.region.face_global[sp.face], barycentric=sp.barycentric, xyz=sp.xyz,
+                            vertex=self.region.to_global[sp.vertex], energy=sp.energy)
+        if single:
+            out = SurfacePoints(*(a[0] for a in (out.face, out.barycentric, out.xyz, out.vertex, out.energy)))
+        return out
+
+    @property
+    def sides(self) -> list[np.ndarray]:
+        """n exact geodesic polylines (k_i, 3), from corner i to corner i+1 (xyz of the input).
+
+        Each is traced by pygeodesic on the small region {x : d_i(x) + d_{i+1}(x) <= L_i + margin}
+        that the geodesic cannot leave."""
+        if getattr(self, "_sides", None) is None:
+            R, d, loc = self.region, self.dist, self.local_corners
+            out = []
+            n = len(loc)
+            for i in range(n):
+                j = (i + 1) % n
+                L = self.corner_distances[j, i]
+                ok = d[:, i] + d[:, j] <= L + 4 * self.h
+                fm = ok[R.faces].any(1)
+                sub = extract_region(R.vertices, R.faces, fm)
+                lab = connected_components(len(sub.vertices), face_edges(sub.faces))
+                li = {int(g): k for k, g in enumerate(sub.to_global)}
+                s, t = li[int(loc[i])], li[int(loc[j])]
+                keep = lab[sub.faces[:, 0]] == lab[s]
+                if not keep.all():
+                    sub = extract_region(R.vertices, R.faces, np.isin(np.arange(len(R.faces)), sub.face_global[keep]))
+                    li = {int(g): k for k, g in enumerate(sub.to_global)}
+                    s, t = li[int(loc[i])], li[int(loc[j])]
+                _, pts = GeodesicSolver(sub.vertices, sub.faces).path(s, t)
+                out.append(pts)
+            self._sides = out
+        return self._sides
+
+
+def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
+                        tangent: str = "project", progress: Progress = None) -> SurfaceCoordinates:
+    """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
+
+    vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
+    in polygon order. Returns :class:`SurfaceCoordinates` (``vertices`` (r,), ``weights`` (r, n)).
+    """
+    if planar not in PLANAR_KINDS:
+        raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
+    return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress).coordinates(planar)
+
+
+def center_of_mass(vertices, faces, corners: Sequence[int], weights) -> np.ndarray:
+    """Riemannian centre of mass of the corners with masses ``weights``: (n,) -> (3,) xyz on the
+    surface, (r, n) -> (r, 3). Use :meth:`SurfacePolygon.center_of_mass` for faces/barycentrics."""
+    return SurfacePolygon(vertices, faces, corners).center_of_mass(weights).xyz
+
+
+@dataclass
+class PointCoordinates:
+    """Coordinates of one point with respect to s polygons: ``weights`` (s, n) (meaningful where
+    ``inside``), ``inside`` (s,) bool, ``gradient`` (s, n, 2)."""
+
+    weights: np.ndarray
+    inside: np.ndarray
+    gradient: np.ndarray
+
+
+def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "mean_value",
+                         tangent: str = "project", max_distance: float | None = None) -> PointCoordinates:
+    """The paper's second scenario: coordinates of one vertex ``point`` with respect to many
+    polygons ``polygons`` (s, n) (corner indices), from a single propagation out of the point.
+
+    exp_p^{-1}(v) for every reachable v is obtained once (:func:`~core.exp_map.log_map`), so each
+    polygon then costs O(n). ``max_distance`` bounds the propagation (default: 1.1 x the largest
+    Euclidean distance from the point to a corner, grown until every corner is reached).
+    """
+    V = as_vertices(vertices)
+    F, _ = triangulate(faces)
+    polys = np.atleast_2d(np.asarray(polygons, dtype=np.int64))
+    for row in polys:
+        as_corner_list(row, len(V))
+    pt = int(point)
+    allc = np.unique(polys)
+    eu = np.sqrt(((V[allc] - V[pt]) ** 2).sum(1)).max()
+    h = _edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
+    R = max_distance or (1.1 * eu + 2 * h)
+    for _ in range(12):
+        region = extract_region(V, F, faces_near(V, F, V[[pt]], np.array([1.2 * R])))
+        lab = connected_components(len(region.vertices), face_edges(region.faces))
+        src = int(region.local([pt])[0])
+        keep = lab[region.faces[:, 0]] == lab[src]
+        region = extract_region(V, F, np.isin(np.arange(len(F)), region.face_global[keep]))
+        src = int(region.local([pt])[0])
+        validate_region(region, V)
+        loc = region.local(allc)
+        d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
+        if (loc >= 0).all() and np.isfinite(d[loc]).all():
+            break
+        R *= 2
+    else:
+        raise PolygonError("some corners cannot be reached from the point; pick polygons on its piece of surface")
+    ct = CornerTable(region.vertices, region.faces)
+    frames = TangentFrames(ct, tangent)
+    lm = log_map(ct, frames, d, src)                                 # (m, 2)
+    lut = dict(zip(allc.tolist(), loc.tolist()))
+    li = np.vectorize(lut.get)(polys)
+    g = lm[li]                                                       # (s, n, 2)
+    g = np.where(np.isfinite(g), g, 0.0)
+    wn = winding_number(g)
+    inside = (np.abs(np.rint(wn)) == 1) | on_boundary(g, d[li])
+    w = planar_coordinates(g, planar)
+    return PointCoordinates(weights=w, inside=inside, gradient=g)

@@ -1,0 +1,13 @@
+"""Errors raised by :mod:`core`. Every message says what is wrong, where, and what to change."""
+
+
+class SurfaceCoordsError(ValueError):
+    """Base class of every error this package raises on bad input."""
+
+
+class MeshError(SurfaceCoordsError):
+    """The mesh (in the region the polygon needs) cannot be used as it is."""
+
+
+class PolygonError(SurfaceCoordsError):
+    """The corner list does not describe a usable (injective) surface polygon."""

@@ -1,0 +1,193 @@
+"""Inverse exponential map exp_p^{-1}(v) from exact geodesic distance fields.
+
+For a source v with exact distance field d (one value per mesh vertex), the first segment of the
+geodesic from a vertex p towards v is found locally, without tracing the path (Rustamov 2010,
+section 6 asks for that segment; tracing it per (p, v) pair re-propagates every time):
+
+* through a triangle (p, a, b): unfold it flat with p at the origin; the virtual source S is where
+  the circles of radius d(a) around a and d(b) around b meet on the far side of ab. If the ray
+  p -> S passes between a and b, the geodesic may enter p through that triangle; its distance
+  mismatch is | |S| - d(p) |.
+* through a neighbour a (a geodesic along an edge, or via a saddle vertex): mismatch
+  | d(p) - d(a) - |pa| |.
+
+The candidate with the smallest mismatch over p's one-ring wins. Its direction is mapped to the
+tangent plane at p either by projecting along the vertex normal (Max 1999 weights, ``"project"``)
+or by Welch–Witkin flattening of the one-ring (angles scaled to sum 2 pi, ``"flatten"``), then
+rescaled to length d(p).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .mesh import CornerTable
+
+TANGENT_MODES = ("project", "flatten")
+
+# relative rounding slack when testing whether S lies in the corner's wedge
+_WEDGE_EPS = 1e-9
+
+
+@dataclass
+class Candidates:
+    """Best first-segment candidate per (vertex, source): chosen ``corner`` (q, n) index into the
+    corner table, angle ``phi`` (q, n) inside that corner measured from p->a, ``kind`` (q, n)
+    0 = through the triangle, 1 = via vertex a, 2 = via vertex b, ``mismatch`` (q, n) in length
+    units, ``t`` (q, n) where the ray crosses the opposite edge a->b (0 at a, 1 at b)."""
+
+    corner: np.ndarray
+    phi: np.ndarray
+    kind: np.ndarray
+    mismatch: np.ndarray
+    t: np.ndarray
+
+
+def _corners_of(ct: CornerTable, points: np.ndarray):
+    """Corners of the given vertices, grouped per vertex: (corner ids, segment starts, counts)."""
+    counts = ct.valence[points]
+    starts = ct.vertex_start[points]
+    total = int(counts.sum())
+    seg = np.repeat(np.arange(len(points)), counts)
+    offs = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    cid = ct.by_vertex[np.repeat(starts, counts) + offs]
+    seg_start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    return cid, seg, seg_start
+
+
+def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Candidates:
+    """Locate the first geodesic segment from every vertex in ``points`` (q,) towards each of the
+    n sources whose exact distance fields are the columns of ``dist`` (m, n). Vectorised over all
+    (corner, source) pairs."""
+    points = np.asarray(points, dtype=np.int64)
+    cid, seg, seg_start = _corners_of(ct, points)
+    if np.any(ct.valence[points] == 0):
+        raise ValueError("first_segments: a query vertex has no faces")
+    p, a, b = ct.p[cid], ct.a[cid], ct.b[cid]
+    la, lb, th = ct.la[cid][:, None], ct.lb[cid][:, None], ct.angle[cid][:, None]
+    dp, da, db = dist[p], dist[a], dist[b]                       # (Cq, n)
+    Ax, Bx, By = la, lb * np.cos(th), lb * np.sin(th)
+    ABx, ABy = Bx - Ax, By
+    L = np.sqrt(ABx ** 2 + ABy ** 2)
+    with np.errstate(invalid="ignore", over="ignore"):
+        x = (da ** 2 - db ** 2 + L ** 2) / (2 * L)
+        h2 = da ** 2 - x ** 2
+        h = np.sqrt(np.maximum(h2, 0.0))
+        Sx = Ax + (x * ABx + h * ABy) / L                        # normal (ABy, -ABx)/L points away from p
+        Sy = (x * ABy - h * ABx) / L
+        phi_s = np.arctan2(Sy, Sx)
+        eps = _WEDGE_EPS * (1 + th)
+        ok = (h2 >= -1e-9 * L ** 2) & (phi_s >= -eps) & (phi_s <= th + eps) & np.isfinite(da) & np.isfinite(db)
+        mis_s = np.where(ok, np.abs(np.sqrt(Sx ** 2 + Sy ** 2) - dp), np.inf)
+        mis_a = np.abs(dp - da - la)
+        mis_b = np.abs(dp - db - lb)
+    mis_a = np.where(np.isfinite(mis_a), mis_a, np.inf)
+    mis_b = np.where(np.isfinite(mis_b), mis_b, np.inf)
+    allm = np.stack([mis_s, mis_a, mis_b])                       # (3, Cq, n)
+    kind = np.argmin(allm, axis=0)
+    mis = np.take_along_axis(allm, kind[None], 0)[0]
+    phi = np.where(kind == 0, np.clip(phi_s, 0.0, th), np.where(kind == 1, 0.0, th * np.ones_like(phi_s)))
+    # where the ray crosses a->b: t = cross(A, d) / cross(d, AB), d = (cos phi, sin phi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cx, sy = np.cos(phi), np.sin(phi)
+        t = (Ax * sy) / (cx * ABy - sy * ABx)
+    t = np.where(kind == 1, 0.0, np.where(kind == 2, 1.0, np.clip(np.nan_to_num(t), 0.0, 1.0)))
+    # per vertex: the corner with the smallest mismatch (first one on ties)
+    mmin = np.minimum.reduceat(mis, seg_start, axis=0)          # (q, n)
+    pos = np.arange(len(cid))[:, None] * np.ones((1, dist.shape[1]), dtype=np.int64)
+    pick = np.where(mis == mmin[seg], pos, len(cid))
+    best = np.minimum.reduceat(pick, seg_start, axis=0)          # (q, n) positions into cid
+    best = np.minimum(best, len(cid) - 1)
+    take = lambda arr: np.take_along_axis(arr, best, 0) if arr.ndim == 2 else arr[best]  # noqa: E731
+    return Candidates(corner=cid[best], phi=take(phi), kind=take(kind), mismatch=take(mis), t=take(t))
+
+
+class TangentFrames:
+    """Per-vertex 2-D tangent coordinates, for either tangent mode.
+
+    ``to_tangent(corner, phi)`` maps a direction at angle phi inside a corner to a unit 2-D vector in
+    the tangent plane of the corner's vertex.
+    """
+
+    def __init__(self, ct: CornerTable, mode: str = "project"):
+        if mode not in TANGENT_MODES:
+            raise ValueError(f"unknown tangent mode {mode!r}; choose one of {TANGENT_MODES}")
+        self.ct, self.mode = ct, mode
+        if mode == "project":
+            n = ct.normals()
+            first = ct.by_vertex[np.minimum(ct.vertex_start[:-1], len(ct.p) - 1)]
+            u = ct.e1[first] - (ct.e1[first] * n).sum(1)[:, None] * n
+            ln = np.sqrt((u ** 2).sum(1))
+            u = u / np.where(ln > 0, ln, 1.0)[:, None]
+            self.normal, self.u, self.v = n, u, np.cross(n, u)
+        else:
+            self.start, self.scale = ct.ring_angles()
+
+    def to_tangent(self, corner: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        ct = self.ct
+        p = ct.p[corner]
+        if self.mode == "flatten":
+            ang = self.scale[p] * (self.start[corner] + phi)
+            return np.stack([np.cos(ang), np.sin(ang)], -1)
+        d3 = np.cos(phi)[..., None] * ct.e1[corner] + np.sin(phi)[..., None] * ct.e2[corner]
+        x = (d3 * self.u[p]).sum(-1)
+        y = (d3 * self.v[p]).sum(-1)
+        ln = np.sqrt(x * x + y * y)
+        flat = ln < 1e-12        # direction along the normal: keep the in-plane angle instead
+        ln = np.where(flat, 1.0, ln)
+        return np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)
+
+
+def exp_map_inverse(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, points: np.ndarray,
+                    candidates: Candidates | None = None) -> np.ndarray:
+    """Gradient polygons g_i = exp_p^{-1}(v_i): (q, n, 2) tangent vectors, in the mesh's length
+    unit, at every vertex p of ``points`` (q,) towards the n sources of ``dist`` (m, n)."""
+    cand = candidates if candidates is not None else first_segments(ct, dist, points)
+    u = frames.to_tangent(cand.corner, cand.phi)                 # (q, n, 2)
+    d = dist[np.asarray(points)]                                 # (q, n)
+    return u * d[..., None]
+
+
+def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: int) -> np.ndarray:
+    """exp_s^{-1}(x) for every vertex x reached by the distance field ``dist`` (m,) of one source
+    vertex s: (m, 2) tangent vectors at s (NaN where not reached).
+
+    Each vertex takes the polar angle (at s) of the point where its geodesic to s crosses the
+    opposite edge of its first segment, interpolated along that edge from the angles of the edge's
+    ends, resolved outwards from the one-ring of s (the paper's second scenario: one propagation
+    from the point, then O(n) per polygon).
+    """
+    m = ct.n_vertices
+    ang = np.full(m, np.nan)
+    ring = ct.by_vertex[ct.vertex_start[source]:ct.vertex_start[source + 1]]
+    # one-ring of s: directions straight from the tangent frame of s
+    na = frames.to_tangent(ring, np.zeros(len(ring)))
+    nb = frames.to_tangent(ring, ct.angle[ring])
+    ang[ct.a[ring]] = np.arctan2(na[:, 1], na[:, 0])
+    ang[ct.b[ring]] = np.arctan2(nb[:, 1], nb[:, 0])
+    ang[source] = 0.0
+    reached = np.flatnonzero(np.isfinite(dist))
+    todo = reached[np.isnan(ang[reached])]
+    if len(todo):
+        cand = first_segments(ct, dist[:, None], todo)
+        c, t, kind = cand.corner[:, 0], cand.t[:, 0], cand.kind[:, 0]
+        ua, ub = ct.a[c], ct.b[c]
+        need_a = (kind == 1) | ((kind == 0) & (t < 1))
+        need_b = (kind == 2) | ((kind == 0) & (t > 0))
+        pending = np.ones(len(todo), dtype=bool)
+        while pending.any():
+            k = np.flatnonzero(pending)
+            ready = (~need_a[k] | ~np.isnan(ang[ua[k]])) & (~need_b[k] | ~np.isnan(ang[ub[k]]))
+            if not ready.any():
+                break
+            k = k[ready]
+            aa = np.where(need_a[k], ang[ua[k]], ang[ub[k]])
+            bb = np.where(need_b[k], ang[ub[k]], aa)
+            diff = np.angle(np.exp(1j * (bb - aa)))
+            ang[todo[k]] = aa + t[k] * diff
+            pending[k] = False
+    out = np.full((m, 2), np.nan)
+    ok = ~np.isnan(ang) & np.isfinite(dist)
+    out[ok] = dist[ok, None] * np.stack([np.cos(ang[ok]), np.sin(ang[ok])], -1)
+    return out

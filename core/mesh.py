@@ -1,0 +1,319 @@
+"""Triangle meshes: triangulation, local regions, validation and per-corner tables.
+
+A *corner* of a triangle mesh is a pair (triangle t, position k in 0..2); corner c = 3 t + k sits
+at vertex ``F[t, k]`` and its two other vertices are ``a = F[t, (k+1)%3]`` (next, counter-clockwise)
+and ``b = F[t, (k+2)%3]``. Every per-vertex construction here (normals, one-ring unfolding,
+exp-map candidates) is written over corners so that it is vectorised over the whole mesh.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from .errors import MeshError
+
+# pygeodesic asserts (compiled out: undefined behaviour) below these; we refuse earlier.
+MIN_ANGLE = 1e-5          # radians
+MIN_EDGE_REL = 1e-12      # relative to the region's size
+
+
+def triangulate(faces) -> tuple[np.ndarray, np.ndarray]:
+    """Faces as a (T, 3) int array or a list of polygons -> ((T', 3) int64 triangles, (T',) origin).
+
+    Polygons with k > 3 vertices are fanned from their first vertex; ``origin[t]`` is the index of
+    the input face triangle t comes from.
+    """
+    if isinstance(faces, np.ndarray) and faces.ndim == 2 and faces.dtype != object:
+        f = faces.astype(np.int64, copy=False)
+        if f.shape[1] == 3:
+            return f, np.arange(len(f))
+        if f.shape[1] < 3:
+            raise MeshError(f"faces must have at least 3 vertices each, got shape {f.shape}")
+        k = f.shape[1]
+        tris = np.stack([np.repeat(f[:, :1], k - 2, 1), f[:, 1:-1], f[:, 2:]], axis=2).reshape(-1, 3)
+        return tris, np.repeat(np.arange(len(f)), k - 2)
+    sizes = np.fromiter((len(p) for p in faces), dtype=np.int64, count=len(faces))
+    if len(sizes) and sizes.min() < 3:
+        bad = int(np.argmin(sizes))
+        raise MeshError(f"face {bad} has {sizes[bad]} vertices; every face needs at least 3")
+    flat = np.fromiter((i for p in faces for i in p), dtype=np.int64, count=int(sizes.sum()))
+    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    ntri = sizes - 2
+    origin = np.repeat(np.arange(len(sizes)), ntri)
+    # j-th triangle of face f: (first, first + j + 1, first + j + 2)
+    j = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
+    s = start[origin]
+    tris = np.stack([flat[s], flat[s + j + 1], flat[s + j + 2]], axis=1)
+    return tris, origin
+
+
+def as_vertices(vertices) -> np.ndarray:
+    v = np.asarray(vertices, dtype=np.float64)
+    if v.ndim != 2 or v.shape[1] != 3:
+        raise MeshError(f"vertices must have shape (M, 3), got {v.shape}")
+    return v
+
+
+def connected_components(n_vertices: int, edges: np.ndarray) -> np.ndarray:
+    """(M,) component label (the smallest vertex index in it) of every vertex of the graph with
+    the given (E, 2) edges; isolated vertices label themselves. Label propagation with pointer
+    jumping, vectorised."""
+    label = np.arange(n_vertices)
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    if len(e) == 0:
+        return label
+    while True:
+        lo = np.minimum(label[e[:, 0]], label[e[:, 1]])
+        new = label.copy()
+        np.minimum.at(new, e[:, 0], lo)
+        np.minimum.at(new, e[:, 1], lo)
+        np.minimum.at(new, label, new)          # hook the old roots too
+        while True:                              # compress: follow labels to their roots
+            nxt = new[new]
+            if np.array_equal(nxt, new):
+                break
+            new = nxt
+        if np.array_equal(new, label):
+            return label
+        label = new
+
+
+def face_edges(faces: np.ndarray) -> np.ndarray:
+    """(3T, 2) the directed edges of every triangle."""
+    return np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+
+
+@dataclass
+class Region:
+    """A submesh: ``vertices`` (m, 3), ``faces`` (t, 3) in local indices, ``to_global`` (m,) the
+    input vertex index of every local vertex, ``face_global`` (t,) the input triangle index."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    to_global: np.ndarray
+    face_global: np.ndarray
+    _local: dict = field(default_factory=dict, repr=False)
+
+    def local(self, global_index) -> np.ndarray:
+        """Local indices of input vertex indices (-1 where not in the region)."""
+        lut = self._local.get("lut")
+        if lut is None:
+            lut = {int(g): i for i, g in enumerate(self.to_global)}
+            self._local["lut"] = lut
+        return np.array([lut.get(int(g), -1) for g in np.atleast_1d(global_index)], dtype=np.int64)
+
+
+def extract_region(vertices: np.ndarray, faces: np.ndarray, face_mask: np.ndarray) -> Region:
+    """The submesh of the masked faces with its vertices renumbered (used vertices only)."""
+    fid = np.flatnonzero(face_mask)
+    f = faces[fid]
+    used, inv = np.unique(f.ravel(), return_inverse=True)
+    return Region(vertices[used], inv.reshape(-1, 3).astype(np.int64), used, fid)
+
+
+def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
+    """(T,) mask of the triangles that a geodesic of length <= radii[j] from centers[j] can touch.
+
+    A geodesic of length R from c stays in the Euclidean ball B(c, R); a triangle meets that ball
+    only if its nearest vertex is within R + its longest edge.
+    """
+    tri = vertices[faces]                                    # (T, 3, 3)
+    longest = np.sqrt(np.max(((tri - np.roll(tri, 1, axis=1)) ** 2).sum(-1), axis=1))
+    mask = np.zeros(len(faces), dtype=bool)
+    with np.errstate(invalid="ignore"):
+        for c, r in zip(centers, radii):
+            d2 = ((vertices - c) ** 2).sum(1)
+            near = np.min(d2[faces], axis=1)
+            mask |= np.sqrt(near) <= r + longest
+    return mask
+
+
+def _fmt(idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5) -> str:
+    idx = np.asarray(idx).ravel()
+    s = ", ".join(str(int(i)) for i in idx[:limit])
+    if len(idx) > limit:
+        s += f", … ({len(idx)} in all)"
+    if vertices is not None and len(idx):
+        x = vertices[int(idx[0])]
+        s += f" (first at {x[0]:.4g}, {x[1]:.4g}, {x[2]:.4g})"
+    return s
+
+
+def validate_region(region: Region, input_vertices: np.ndarray) -> None:
+    """Refuse, with a message naming the input vertices, what pygeodesic cannot take.
+
+    Checks (within the region only): finite coordinates, no zero-length edge or near-zero angle,
+    no duplicate face, no edge shared by more than two faces, consistent orientation, no vertex
+    whose faces form more than one fan (bow-tie). Raises :class:`MeshError`.
+    """
+    V, F, g = region.vertices, region.faces, region.to_global
+    bad = ~np.isfinite(V).all(1)
+    if bad.any():
+        raise MeshError(f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad])}; "
+                        "fix or delete them")
+    # duplicate faces (same vertex set, any order)
+    key = np.sort(F, axis=1)
+    _, first, cnt = np.unique(key, axis=0, return_index=True, return_counts=True)
+    if (cnt > 1).any():
+        dup = F[first[cnt > 1]]
+        raise MeshError(f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]])}"
+                        f" ({int((cnt > 1).sum())} duplicated); delete the duplicates "
+                        "(Merge by Distance, or select and delete the doubled faces)")
+    # edges: undirected multiplicity and directed orientation
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    und = np.sort(he, axis=1)
+    m = len(V)
+    ukey = und[:, 0] * m + und[:, 1]
+    uniq, inv, ucnt = np.unique(ukey, return_inverse=True, return_counts=True)
+    if (ucnt > 2).any():
+        k = uniq[ucnt > 2]
+        verts = np.stack([k // m, k % m], 1)
+        raise MeshError(f"non-manifold edges near the polygon (an edge shared by 3+ faces), between vertices "
+                        f"{_fmt(g[verts[0]])}; {len(k)} such edges. Select > Select All by Trait > Non "
+                        "Manifold, then dissolve or separate the extra faces")
+    dkey = he[:, 0] * m + he[:, 1]
+    _, dcnt = np.unique(dkey, return_counts=True)
+    if (dcnt > 1).any():
+        dk = np.unique(dkey)[dcnt > 1]
+        raise MeshError(f"inconsistent face orientation near the polygon, at the edge between vertices "
+                        f"{_fmt(g[[dk[0] // m, dk[0] % m]])}; recalculate normals (Mesh > Normals > "
+                        "Recalculate Outside)")
+    # degenerate triangles
+    scale = float(np.ptp(V, axis=0).max()) or 1.0
+    e0 = V[F[:, 1]] - V[F[:, 0]]
+    e1 = V[F[:, 2]] - V[F[:, 1]]
+    e2 = V[F[:, 0]] - V[F[:, 2]]
+    ln = np.sqrt(np.stack([(e0 ** 2).sum(1), (e1 ** 2).sum(1), (e2 ** 2).sum(1)], 1))
+    short = ln.min(1) <= MIN_EDGE_REL * scale
+    area2 = np.sqrt((np.cross(e0, -e2) ** 2).sum(1))
+    # smallest angle ~ 2*area / (product of the two longest edges)
+    ls = np.sort(ln, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sin_min = area2 / (ls[:, 1] * ls[:, 2])
+    thin = short | ~(sin_min > np.sin(MIN_ANGLE))
+    if thin.any():
+        t = np.flatnonzero(thin)
+        raise MeshError(f"{len(t)} degenerate (zero-area or needle) faces near the polygon, on vertices "
+                        f"{_fmt(g[F[t[0]]], input_vertices)}; use Mesh > Clean Up > Degenerate Dissolve "
+                        "or Merge by Distance")
+    # bow-tie vertices: number of boundary half-edges leaving a vertex > 1, or a closed fan plus more
+    boundary_he = ucnt[inv] == 1
+    starts = np.bincount(he[boundary_he, 0], minlength=m)
+    if (starts > 1).any():
+        v = np.flatnonzero(starts > 1)
+        raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
+                        f"{_fmt(g[v], input_vertices)}; Select > Select All by Trait > Non Manifold and "
+                        "rip or separate them")
+    # interior vertex with two closed fans: detected by counting fan cycles in CornerTable
+
+
+class CornerTable:
+    """Per-corner geometry of a (validated, consistently oriented) triangle mesh.
+
+    Attributes (C = 3 T corners): ``p, a, b`` (C,) vertex indices; ``la, lb`` (C,) lengths of the
+    edges p->a and p->b; ``angle`` (C,) the triangle's angle at p; ``e1, e2`` (C, 3) an orthonormal
+    frame of the triangle's plane with e1 along p->a and e2 towards b; ``succ`` (C,) the next corner
+    around p counter-clockwise (the corner at p whose ``a`` is this corner's ``b``), -1 at a boundary.
+    """
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        V, F = vertices, faces
+        self.n_vertices = m = len(V)
+        self.p = F.ravel()
+        self.a = np.roll(F, -1, axis=1).ravel()
+        self.b = np.roll(F, -2, axis=1).ravel()
+        va = V[self.a] - V[self.p]
+        vb = V[self.b] - V[self.p]
+        self.la = np.sqrt((va ** 2).sum(1))
+        self.lb = np.sqrt((vb ** 2).sum(1))
+        self.e1 = va / self.la[:, None]
+        proj = (vb * self.e1).sum(1)
+        perp = vb - proj[:, None] * self.e1
+        self.e2 = perp / np.sqrt((perp ** 2).sum(1))[:, None]
+        self.angle = np.arctan2((vb * self.e2).sum(1), proj)
+        # successor: corner whose (p, a) == this corner's (p, b)
+        key_pa = self.p * m + self.a
+        order = np.argsort(key_pa)
+        sk = key_pa[order]
+        want = self.p * m + self.b
+        pos = np.clip(np.searchsorted(sk, want), 0, len(sk) - 1)
+        hit = sk[pos] == want
+        self.succ = np.where(hit, order[pos], -1)
+        # vertex -> corners (CSR)
+        self.by_vertex = np.argsort(self.p, kind="stable")
+        counts = np.bincount(self.p, minlength=m)
+        self.vertex_start = np.concatenate([[0], np.cumsum(counts)])
+        self.valence = counts
+        self.boundary_vertex = np.zeros(m, dtype=bool)
+        self.boundary_vertex[self.p[self.succ < 0]] = True
+
+    def normals(self) -> np.ndarray:
+        """(M, 3) unit vertex normals with Max's (1999) weights: sum over incident triangles of
+        (e_a x e_b) / (|e_a|^2 |e_b|^2)."""
+        # (e_a x e_b) / (|e_a|^2 |e_b|^2) = sin(angle) / (|e_a| |e_b|) * unit face normal
+        w = (np.sin(self.angle) / (self.la * self.lb))[:, None] * np.cross(self.e1, self.e2)
+        n = np.zeros((self.n_vertices, 3))
+        np.add.at(n, self.p, w)
+        ln = np.sqrt((n ** 2).sum(1))
+        ln[ln == 0] = 1.0
+        return n / ln[:, None]
+
+    def ring_angles(self) -> tuple[np.ndarray, np.ndarray]:
+        """Welch–Witkin flattening of every one-ring.
+
+        Returns ``start`` (C,): the angle, around p and counter-clockwise from p's first corner, at
+        which corner c's edge p->a lies, and ``scale`` (M,): 2 pi / (angle sum) at interior vertices
+        (1 at boundary vertices), so that ``scale[p] * (start + phi)`` is the flattened polar angle
+        of a direction at angle phi inside corner c. Walks all fans at once (max valence steps).
+        """
+        m = self.n_vertices
+        C = len(self.p)
+        has_pred = np.zeros(C, dtype=bool)
+        has_pred[self.succ[self.succ >= 0]] = True
+        # first corner of each vertex: one without predecessor if any (boundary), else the lowest
+        cand = np.where(has_pred, C + np.arange(C), np.arange(C))
+        first = np.full(m, 2 * C, dtype=np.int64)
+        np.minimum.at(first, self.p, cand)
+        first = np.where(first >= C, first - C, first)
+        used = first < C
+        start = np.full(C, np.nan)
+        total = np.zeros(m)
+        cur = first[used].copy()
+        acc = np.zeros(len(cur))
+        vid = np.flatnonzero(used)
+        for _ in range(int(self.valence.max()) + 1):
+            ok = cur >= 0
+            ok[ok] &= np.isnan(start[cur[ok]])
+            if not ok.any():
+                break
+            start[cur[ok]] = acc[ok]
+            acc[ok] += self.angle[cur[ok]]
+            total[vid[ok]] = acc[ok]
+            nxt = np.full(len(cur), -1)
+            nxt[ok] = self.succ[cur[ok]]
+            cur = nxt
+        if np.isnan(start).any():
+            c = np.flatnonzero(np.isnan(start))[0]
+            raise MeshError(f"vertex {int(self.p[c])} (region-local) has more than one fan of faces "
+                            "(non-manifold vertex); rip or separate it")
+        scale = np.where(self.boundary_vertex | (total <= 0), 1.0, 2 * np.pi / np.where(total > 0, total, 1))
+        return start, scale
+
+
+def as_corner_list(corners: Sequence[int], n_vertices: int) -> np.ndarray:
+    from .errors import PolygonError
+    try:
+        c = np.asarray(corners, dtype=np.int64).ravel()
+    except (TypeError, ValueError):
+        raise PolygonError("corners must be a sequence of vertex indices") from None
+    if len(c) < 3:
+        raise PolygonError(f"a polygon needs at least 3 corners, got {len(c)}; select 3 or more vertices")
+    if (c < 0).any() or (c >= n_vertices).any():
+        bad = c[(c < 0) | (c >= n_vertices)]
+        raise PolygonError(f"corner indices out of range (mesh has {n_vertices} vertices): {_fmt(bad)}")
+    u, cnt = np.unique(c, return_counts=True)
+    if (cnt > 1).any():
+        raise PolygonError(f"corner vertices repeated: {_fmt(u[cnt > 1])}; each corner must be a distinct vertex")
+    return c
