@@ -1,0 +1,25 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Blender side of Surface Coordinates: operators, sidebar panel, preferences."""
+import bpy
+
+from . import preferences, operators, interface
+
+_modules = (preferences, operators, interface)
+
+
+def register():
+    for m in _modules:
+        for cls in m.classes:
+            bpy.utils.register_class(cls)
+    for m in _modules:
+        if hasattr(m, "register_extra"):
+            m.register_extra()
+
+
+def unregister():
+    for m in reversed(_modules):
+        if hasattr(m, "unregister_extra"):
+            m.unregister_extra()
+    for m in reversed(_modules):
+        for cls in reversed(m.classes):
+            bpy.utils.unregister_class(cls)

@@ -1,0 +1,137 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Decal materials: the object's own look with the decal image laid over it inside the polygon only.
+
+The user's materials are never edited: each is copied to "<name> (SurfaceDecal)" with the decal mixed
+on top, and the copies are assigned through object-linked material slots (the mesh keeps its own).
+"""
+import bpy
+
+from . import names
+
+DECAL_TAG = "surface_coords_decal"
+
+
+def _output_node(nt):
+    outs = [n for n in nt.nodes if n.bl_idname == "ShaderNodeOutputMaterial"]
+    for n in outs:
+        if getattr(n, "is_active_output", False):
+            return n
+    return outs[0] if outs else None
+
+
+def _ensure_tree(mat):
+    if mat.node_tree is None:
+        try:
+            mat.use_nodes = True
+        except AttributeError:
+            pass
+    return mat.node_tree
+
+
+def build_decal_material(base, image, name):
+    """A copy of ``base`` (or a plain grey material when None) with the decal laid over it."""
+    old = bpy.data.materials.get(name)
+    if old is not None and old.get(DECAL_TAG):
+        bpy.data.materials.remove(old)
+    if base is None:
+        mat = bpy.data.materials.new(name)
+        nt = _ensure_tree(mat)
+    else:
+        mat = base.copy()
+        mat.name = name
+        nt = _ensure_tree(mat)
+    mat[DECAL_TAG] = True
+    mat["surface_coords_base"] = base.name if base is not None else ""
+    nodes, links = nt.nodes, nt.links
+    out = _output_node(nt)
+    if out is None:
+        out = nodes.new("ShaderNodeOutputMaterial")
+        out.location = (600, 0)
+    surf = out.inputs["Surface"]
+    under = surf.links[0].from_socket if surf.is_linked else None
+    if under is None:
+        bsdf = nodes.new("ShaderNodeBsdfPrincipled")
+        bsdf.location = (out.location.x - 700, out.location.y - 300)
+        if base is not None:
+            bsdf.inputs["Base Color"].default_value = base.diffuse_color
+        under = bsdf.outputs[0]
+    x, y = out.location.x, out.location.y
+    uv = nodes.new("ShaderNodeUVMap")
+    uv.uv_map = names.DECAL_UV
+    uv.location = (x - 1100, y + 300)
+    tex = nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    tex.extension = "CLIP"
+    tex.interpolation = "Linear"
+    tex.location = (x - 850, y + 300)
+    tex.label = "Surface Decal"
+    inside = nodes.new("ShaderNodeAttribute")
+    inside.attribute_type = "GEOMETRY"
+    inside.attribute_name = names.INSIDE_ATTR
+    inside.location = (x - 850, y - 50)
+    mask = nodes.new("ShaderNodeMath")
+    mask.operation = "MULTIPLY"
+    mask.use_clamp = True
+    mask.location = (x - 550, y + 150)
+    decal = nodes.new("ShaderNodeBsdfPrincipled")
+    decal.location = (x - 550, y + 600)
+    decal.inputs["Roughness"].default_value = 0.6
+    mix = nodes.new("ShaderNodeMixShader")
+    mix.location = (x - 200, y + 100)
+    mix.label = "Surface Decal Mix"
+    links.new(uv.outputs["UV"], tex.inputs["Vector"])
+    links.new(tex.outputs["Color"], decal.inputs["Base Color"])
+    links.new(tex.outputs["Alpha"], mask.inputs[0])
+    links.new(inside.outputs["Fac"], mask.inputs[1])
+    links.new(mask.outputs[0], mix.inputs["Fac"])
+    links.new(under, mix.inputs[1])
+    links.new(decal.outputs[0], mix.inputs[2])
+    links.new(mix.outputs[0], surf)
+    for n in nodes:
+        n.select = False
+    tex.select = True
+    nodes.active = tex          # Workbench's Texture colour and Texture Paint show the decal image
+    return mat
+
+
+def apply_decal(obj, image):
+    """Assign decal copies of every material slot of ``obj`` through object-linked slots."""
+    remove_decal(obj)
+    me = obj.data
+    if len(obj.material_slots) == 0:
+        me.materials.append(None)       # a slot is needed; remove_decal takes it away again
+        obj["surface_coords_added_slot"] = True
+    saved = []
+    made = []
+    for slot in obj.material_slots:
+        saved.append([slot.link, slot.material.name if (slot.link == "OBJECT" and slot.material) else ""])
+        base = slot.material
+        slot.link = "OBJECT"
+        mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX)
+        slot.material = mat
+        made.append(mat)
+    obj["surface_coords_slots"] = [f"{link}|{name}" for link, name in saved]
+    return made
+
+
+def remove_decal(obj):
+    """Undo :func:`apply_decal`: slots go back to what they were, our material copies are deleted."""
+    ours = []
+    saved = [str(s).split("|", 1) for s in obj.get("surface_coords_slots", [])]
+    for i, slot in enumerate(obj.material_slots):
+        m = slot.material if slot.link == "OBJECT" else None
+        if m is not None and m.get(DECAL_TAG):
+            ours.append(m)
+            link, name = saved[i] if i < len(saved) else ("DATA", "")
+            slot.material = bpy.data.materials.get(name) if name else None
+            slot.link = link
+    if "surface_coords_slots" in obj:
+        del obj["surface_coords_slots"]
+    if obj.get("surface_coords_added_slot"):
+        me = obj.data
+        if len(me.materials) and me.materials[-1] is None:
+            me.materials.pop()
+        del obj["surface_coords_added_slot"]
+    for m in ours:
+        if m.users == 0:
+            bpy.data.materials.remove(m)

@@ -1,0 +1,103 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Where the polygon comes from: the Edit-Mode selection, or the corners stored on the mesh."""
+import bmesh
+import numpy as np
+
+from . import meshdata, names
+
+
+class UserError(Exception):
+    """A problem the user can fix; the message says how."""
+
+
+HOW_TO_SELECT = ("in Edit Mode, Shift-click 3 or more corner vertices one by one in polygon order, "
+                 "or select one closed edge loop")
+
+
+def selected_polygon(obj):
+    """Corner vertex indices from the Edit-Mode selection (mesh data must be synced first).
+
+    Returns None when nothing is selected. Raises UserError for a selection that is not a polygon.
+    """
+    me = obj.data
+    sel = np.flatnonzero(meshdata.vertex_flags(me, "select"))
+    if len(sel) == 0:
+        return None
+    bm = bmesh.from_edit_mesh(me)
+    bm.verts.index_update()
+    history = []
+    for elem in bm.select_history:
+        if isinstance(elem, bmesh.types.BMVert) and elem.select and elem.index not in history:
+            history.append(elem.index)
+    active = bm.select_history.active
+    active = active.index if isinstance(active, bmesh.types.BMVert) else None
+    if len(sel) < 3:
+        raise UserError(f"Too few corners: {len(sel)} vertex selected, a polygon needs at least 3; "
+                        + HOW_TO_SELECT)
+    if len(history) == len(sel) and set(history) == set(sel.tolist()):
+        return np.asarray(history, np.int64)
+    loop = closed_loop_order(me, sel, active)
+    if loop is None:
+        raise UserError(f"Unordered selection: {len(sel)} vertices are selected but neither in click order "
+                        f"({len(history)} clicked) nor one closed edge loop; " + HOW_TO_SELECT)
+    return loop
+
+
+def closed_loop_order(me, sel: np.ndarray, start=None):
+    """Vertices of the selected edges in loop order, if they form exactly one closed loop."""
+    esel = meshdata.vertex_flags(me, "select", "edges")
+    ev = np.empty(len(me.edges) * 2, np.int32)
+    me.edges.foreach_get("vertices", ev)
+    e = ev.reshape(-1, 2)[esel]
+    if len(e) != len(sel) or len(e) < 3:
+        return None
+    deg = np.bincount(e.ravel(), minlength=len(me.vertices))
+    if not np.array_equal(np.flatnonzero(deg), sel) or np.any(deg[sel] != 2):
+        return None
+    nbr = {}
+    for a, b in e.tolist():
+        nbr.setdefault(a, []).append(b)
+        nbr.setdefault(b, []).append(a)
+    first = int(start) if start is not None and start in nbr else int(sel[0])
+    order = [first]
+    prev, cur = None, first
+    a, b = nbr[first]
+    cur = min(a, b)
+    prev = first
+    while cur != first:
+        order.append(cur)
+        n0, n1 = nbr[cur]
+        prev, cur = cur, (n1 if n0 == prev else n0)
+        if len(order) > len(sel):
+            return None
+    if len(order) != len(sel):
+        return None  # several loops
+    return np.asarray(order, np.int64)
+
+
+def stored_polygon(me):
+    """Corners stored in ``surface_coord_corner`` (ordered), or None. Raises UserError if damaged."""
+    got = meshdata.read_attribute(me, names.CORNER_ATTR)
+    if got is None:
+        return None
+    vals, dt, domain = got
+    if dt != "INT" or domain != "POINT":
+        raise UserError(f"Attribute '{names.CORNER_ATTR}' is not an INT point attribute; "
+                        "select the corners again in Edit Mode and run Compute")
+    vals = vals.ravel()
+    idx = np.flatnonzero(vals >= 0)
+    if len(idx) == 0:
+        return None
+    num = vals[idx]
+    order = np.argsort(num, kind="stable")
+    if not np.array_equal(num[order], np.arange(len(idx))):
+        raise UserError(f"The stored polygon in '{names.CORNER_ATTR}' is damaged (corner numbers "
+                        f"{sorted(set(num.tolist()))[:8]} are not 0..n-1 once each); "
+                        "select the corners again in Edit Mode and run Compute")
+    return idx[order].astype(np.int64)
+
+
+def corner_attribute_values(n_verts: int, corners) -> np.ndarray:
+    vals = np.full(n_verts, -1, np.int32)
+    vals[np.asarray(corners, np.int64)] = np.arange(len(corners), dtype=np.int32)
+    return vals

@@ -1,0 +1,118 @@
+"""Run test bodies inside one long-lived headless Blender (bpy) process with the extension installed.
+
+``bpy`` can be imported once per process and must see ``BLENDER_USER_RESOURCES`` before that, so the
+pytest process never imports it: a worker subprocess does (``blender_worker.py``), installs the built
+zip into a sandboxed user folder through ``bpy.ops.extensions.package_install_files`` and enables it.
+Test functions decorated with :func:`in_blender` are then executed in the worker; their assertion
+failures and tracebacks come back to pytest. A worker crash fails the test that caused it.
+"""
+from __future__ import annotations
+
+import inspect
+import os
+import pickle
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+IN_WORKER = os.environ.get("SURFACE_COORDS_TEST_WORKER") == "1"
+
+
+def shared_meshes_dir() -> Path:
+    for cand in (REPO.parent / "shared" / "meshes", Path("/work/shared/meshes")):
+        if cand.is_dir():
+            return cand
+    return REPO.parent / "shared" / "meshes"
+
+
+def send(fh, obj):
+    data = pickle.dumps(obj)
+    fh.write(struct.pack("<Q", len(data)) + data)
+    fh.flush()
+
+
+def recv(fh):
+    head = fh.read(8)
+    if len(head) < 8:
+        raise EOFError("worker closed the pipe")
+    (n,) = struct.unpack("<Q", head)
+    return pickle.loads(fh.read(n))
+
+
+class BlenderWorker:
+    def __init__(self, zip_path: Path, user_dir: Path, log_path: Path):
+        self.zip_path, self.user_dir, self.log_path = zip_path, user_dir, log_path
+        self.proc = None
+        self.ready_info = None
+
+    def start(self):
+        env = dict(os.environ)
+        env["SURFACE_COORDS_TEST_WORKER"] = "1"
+        env["BLENDER_USER_RESOURCES"] = str(self.user_dir)
+        self.log = open(self.log_path, "ab")
+        self.proc = subprocess.Popen([sys.executable, str(HERE / "blender_worker.py"), str(self.zip_path)],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log,
+                                     env=env, cwd=str(REPO))
+        kind, payload = self._recv()
+        if kind != "ready":
+            raise RuntimeError(f"Blender worker failed to start:\n{payload}\n{self.log_tail()}")
+        self.ready_info = payload
+
+    def log_tail(self, n=4000):
+        try:
+            return self.log_path.read_bytes()[-n:].decode("utf-8", "replace")
+        except OSError:
+            return ""
+
+    def _recv(self):
+        try:
+            return recv(self.proc.stdout)
+        except (EOFError, pickle.UnpicklingError) as ex:
+            code = self.proc.wait()
+            self.proc = None
+            return "crash", f"Blender worker died (exit code {code}): {ex}\n--- worker log ---\n{self.log_tail()}"
+
+    def call(self, path: str, name: str, kwargs: dict):
+        if self.proc is None:
+            self.start()
+        send(self.proc.stdin, ("call", path, name, kwargs))
+        kind, payload = self._recv()
+        if kind == "ok":
+            return payload
+        import pytest
+        if kind == "skip":
+            pytest.skip(payload)
+        pytest.fail(payload, pytrace=False)
+
+    def stop(self):
+        if self.proc is not None:
+            try:
+                send(self.proc.stdin, ("quit",))
+                self.proc.wait(timeout=30)
+            except Exception:
+                self.proc.kill()
+            self.proc = None
+
+
+def in_blender(fn):
+    """Run this test's body inside the Blender worker (the pytest process only forwards the call)."""
+    if IN_WORKER:
+        return fn
+    path = inspect.getsourcefile(fn)
+    params = list(inspect.signature(fn).parameters.values())
+
+    def wrapper(blender, **kwargs):
+        blender.call(path, fn.__name__, kwargs)
+
+    wrapper.__name__ = fn.__name__
+    wrapper.__qualname__ = fn.__qualname__
+    wrapper.__doc__ = fn.__doc__
+    wrapper.__module__ = fn.__module__
+    wrapper.__signature__ = inspect.Signature(
+        [inspect.Parameter("blender", inspect.Parameter.POSITIONAL_OR_KEYWORD)] + params)
+    if hasattr(fn, "pytestmark"):
+        wrapper.pytestmark = list(fn.pytestmark)
+    return wrapper
