@@ -10,7 +10,7 @@ Pure NumPy + pygeodesic; never imports bpy. Arrays in, arrays out::
 """
 from .applications import Correspondence, correspond, decal_uv, interpolate, regular_polygon
 from .center_of_mass import SurfacePoints
-from .coordinates import (PointCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass,
+from .coordinates import (PointCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass, geodesic_polygon,
                           coordinates_at_point, surface_coordinates)
 from .errors import MeshError, PolygonError, SurfaceCoordsError
 from .exp_map import TANGENT_MODES
@@ -19,7 +19,7 @@ from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value
 __all__ = [
     "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError",
     "SurfacePolygon", "SurfaceCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
-    "surface_coordinates", "center_of_mass", "coordinates_at_point", "correspond", "interpolate",
+    "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
     "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",
     "planar_coordinates",
 ]

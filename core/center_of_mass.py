@@ -1,12 +1,14 @@
 """Riemannian centre of mass: the point x of the surface minimising U(x) = sum_i b_i d^2(x, v_i).
 
 This is the unique reconstruction of a point from its surface coordinates (Karcher 1977;
-Rustamov 2010, sections 3 and 5) and the inverse map used by correspondence refinement.
+Rustamov 2010, sections 3 and 5) and the inverse map that correspondence refinement needs.
 
-Inside one triangle the exact distance from v_i is |x - S_i| in the triangle's unfolding, S_i the
-virtual source of v_i seen from that triangle (found from the exact distances at its three
-vertices). So on a triangle U(x) = |x - x*|^2 + const with x* = sum_i b_i S_i (for sum b_i = 1):
-its minimiser over the triangle is the point of the triangle closest to x*.
+The centre of mass is the zero of grad U(x) = -2 sum_i b_i exp_x^{-1}(v_i) (Karcher). We search
+it among the vertices where the gradient polygons are known (the polygon's inside): first the
+vertex with the smallest |grad U| (unlike the smallest U, this stays right when some masses are
+negative, as mean value coordinates can be), then inside the triangles around it, where the
+field sum_i b_i exp_x^{-1}(v_i) (3-D tangent vectors) is interpolated linearly from the three
+vertices and its zero located in barycentric coordinates.
 """
 from __future__ import annotations
 
@@ -18,109 +20,93 @@ import numpy as np
 @dataclass
 class SurfacePoints:
     """Points on a triangle mesh: ``face`` (r,) triangle index, ``barycentric`` (r, 3) weights of
-    the triangle's vertices, ``xyz`` (r, 3) positions, ``vertex`` (r,) the mesh vertex minimising U
-    (the paper's discrete answer), ``energy`` (r,) U at the point (squared length units)."""
+    the triangle's vertices, ``xyz`` (r, 3) positions, ``vertex`` (r,) the mesh vertex with the
+    smallest |grad U| (the paper's discrete answer), ``residual`` (r,) |sum_i b_i exp^{-1}(v_i)| at
+    that vertex (length units; 0 at an exact centre of mass)."""
 
     face: np.ndarray
     barycentric: np.ndarray
     xyz: np.ndarray
     vertex: np.ndarray
-    energy: np.ndarray
-
-
-def _closest_in_triangle(x: np.ndarray, P1x: np.ndarray, P2: np.ndarray) -> np.ndarray:
-    """Barycentric coordinates (..., 3) of the point of triangle (0, (P1x, 0), P2) closest to x
-    (..., 2). All arrays broadcast."""
-    # barycentric of x itself
-    x2, y2 = P2[..., 0], P2[..., 1]
-    l2 = x[..., 1] / y2
-    l1 = (x[..., 0] - l2 * x2) / P1x
-    l0 = 1 - l1 - l2
-    bary = np.stack([l0, l1, l2], -1)
-    inside = (bary >= 0).all(-1)
-    P = [np.zeros_like(x), np.stack([P1x, np.zeros_like(P1x)], -1), P2]
-    best_d = np.full(x.shape[:-1], np.inf)
-    best = bary.copy()
-    for i, j in ((0, 1), (1, 2), (2, 0)):
-        e = P[j] - P[i]
-        t = np.clip(((x - P[i]) * e).sum(-1) / np.maximum((e * e).sum(-1), 1e-300), 0, 1)
-        q = P[i] + t[..., None] * e
-        d = ((q - x) ** 2).sum(-1)
-        upd = d < best_d
-        bb = np.zeros(x.shape[:-1] + (3,))
-        bb[..., i] = 1 - t
-        bb[..., j] = t
-        best = np.where((upd & ~inside)[..., None], bb, best)
-        best_d = np.where(upd, d, best_d)
-    return best
+    residual: np.ndarray
 
 
 class CenterOfMassSolver:
-    """Minimises U on a mesh region given the exact distance fields of the n points.
+    """Centre of mass of n points on a mesh region from the gradient polygons of its vertices.
 
-    vertices (m, 3), faces (t, 3), dist (m, n) exact distances (inf where unknown), allowed (m,)
-    bool: vertices where the minimiser may sit (e.g. the polygon's inside and its one-ring).
+    vertices (m, 3), faces (t, 3); allowed (k,) the vertices where the centre may sit; gradient
+    (k, n, 2) their gradient polygons in tangent coordinates and gradient3 (k, n, 3) the same
+    vectors in space.
     """
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, dist: np.ndarray, allowed: np.ndarray):
-        self.V, self.F, self.dist = vertices, faces, dist
-        self.allowed = np.flatnonzero(allowed & np.isfinite(dist).all(1))
-        # per-face 2-D frame: P0 = 0, P1 = (l01, 0), P2 = (x2, y2)
-        e1 = vertices[faces[:, 1]] - vertices[faces[:, 0]]
-        e2 = vertices[faces[:, 2]] - vertices[faces[:, 0]]
-        self.l01 = np.sqrt((e1 ** 2).sum(1))
-        u = e1 / self.l01[:, None]
-        x2 = (e2 * u).sum(1)
-        y2 = np.sqrt(np.maximum((e2 ** 2).sum(1) - x2 ** 2, 0))
-        self.P2 = np.stack([x2, y2], 1)
-        # vertex -> faces (CSR, padded)
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, allowed: np.ndarray,
+                 gradient: np.ndarray, gradient3: np.ndarray):
+        self.V, self.F = vertices, faces
+        self.allowed = np.asarray(allowed, dtype=np.int64)
+        self.gradient, self.gradient3 = gradient, gradient3
+        self.row = np.full(len(vertices), -1)
+        self.row[self.allowed] = np.arange(len(self.allowed))
         fv = faces.ravel()
-        order = np.argsort(fv, kind="stable")
         cnt = np.bincount(fv, minlength=len(vertices))
         self.vf_start = np.concatenate([[0], np.cumsum(cnt)])
-        self.vf = order // 3
+        self.vf = np.argsort(fv, kind="stable") // 3
         self.valence = cnt
-        dd = dist[faces]                                           # (t, 3, n)
-        finite = np.isfinite(dd).all((1, 2))
-        dd = np.where(np.isfinite(dd), dd, 0.0)
-        sq = dd ** 2
-        P1sq = self.l01 ** 2
-        P2sq = (self.P2 ** 2).sum(1)
-        Sx = (P1sq[:, None] - sq[:, 1] + sq[:, 0]) / (2 * self.l01[:, None])
-        Sy = (P2sq[:, None] - sq[:, 2] + sq[:, 0] - 2 * Sx * x2[:, None]) / (2 * y2[:, None])
-        self.S = np.stack([Sx, Sy], -1)                            # (t, n, 2) virtual sources
-        self.face_ok = finite
+        e1 = vertices[faces[:, 1]] - vertices[faces[:, 0]]
+        e2 = vertices[faces[:, 2]] - vertices[faces[:, 0]]
+        self.e1, self.e2 = e1, e2
 
-    def solve(self, weights: np.ndarray, chunk: int = 2048) -> SurfacePoints:
-        """weights (r, n) (normalised to sum 1) -> the minimisers of U as :class:`SurfacePoints`."""
+    def solve(self, weights: np.ndarray, budget: int = 1 << 22) -> SurfacePoints:
+        """weights (r, n) (normalised to sum 1) -> the centres of mass as :class:`SurfacePoints`."""
         w = np.atleast_2d(np.asarray(weights, dtype=np.float64))
         s = w.sum(1, keepdims=True)
         w = w / np.where(s != 0, s, 1.0)
         if len(self.allowed) == 0:
             raise ValueError("no vertex available to place the centre of mass on")
-        D2 = self.dist[self.allowed] ** 2                          # (k, n)
+        G = self.gradient
         best = np.empty(len(w), dtype=np.int64)
-        for i in range(0, len(w), chunk):
-            U = D2 @ w[i:i + chunk].T                              # (k, c)
-            best[i:i + chunk] = self.allowed[np.argmin(U, axis=0)]
-        # candidate faces: the one-ring of the best vertex, padded
+        resid = np.empty(len(w))
+        step = max(1, budget // max(len(self.allowed), 1))
+        for i in range(0, len(w), step):
+            r2 = (np.einsum("qn,knd->qkd", w[i:i + step], G) ** 2).sum(-1)     # (c, k)
+            j = np.argmin(r2, axis=1)
+            best[i:i + step] = self.allowed[j]
+            resid[i:i + step] = np.sqrt(r2[np.arange(len(j)), j])
+        # one-ring triangles of the best vertex, padded
         K = int(self.valence[best].max())
         offs = np.arange(K)[None, :]
         valid = offs < self.valence[best][:, None]
-        idx = np.minimum(self.vf_start[best][:, None] + offs, len(self.vf) - 1)
-        cf = self.vf[idx]                                          # (r, K)
-        valid &= self.face_ok[cf]
-        S = self.S[cf]                                             # (r, K, n, 2)
-        xs = np.einsum("rn,rknd->rkd", w, S)
-        const = np.einsum("rn,rkn->rk", w, (S ** 2).sum(-1)) - (xs ** 2).sum(-1)
-        bary = _closest_in_triangle(xs, self.l01[cf], self.P2[cf])
-        P = np.stack([bary[..., 1] * self.l01[cf] + bary[..., 2] * self.P2[cf][..., 0],
-                      bary[..., 2] * self.P2[cf][..., 1]], -1)
-        U = ((P - xs) ** 2).sum(-1) + const
-        U = np.where(valid, U, np.inf)
-        k = np.argmin(U, axis=1)
+        cf = self.vf[np.minimum(self.vf_start[best][:, None] + offs, len(self.vf) - 1)]   # (r, K)
+        rows = self.row[self.F[cf]]                                                       # (r, K, 3)
+        valid &= (rows >= 0).all(-1)
+        rows = np.maximum(rows, 0)
+        # R at the three vertices, in space: sum_i b_i exp^{-1}(v_i)
+        R = np.einsum("rn,rkvnd->rkvd", w, self.gradient3[rows])                          # (r, K, 3, 3)
+        e1, e2 = self.e1[cf], self.e2[cf]
+        # solve R0 + la (R1 - R0) + lb (R2 - R0) = 0 in the triangle's plane (least squares)
+        A1, A2, b0 = R[:, :, 1] - R[:, :, 0], R[:, :, 2] - R[:, :, 0], -R[:, :, 0]
+        # express in the plane basis (e1, e2): project with the Gram system of (e1, e2)
+        def coords(x):
+            return np.stack([(x * e1).sum(-1), (x * e2).sum(-1)], -1)
+        M = np.stack([coords(A1), coords(A2)], -1)                                        # (r, K, 2, 2)
+        rhs = coords(b0)
+        det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+        ok = valid & (np.abs(det) > 1e-300)
+        dd = np.where(ok, det, 1.0)
+        la = (rhs[..., 0] * M[..., 1, 1] - M[..., 0, 1] * rhs[..., 1]) / dd
+        lb = (M[..., 0, 0] * rhs[..., 1] - M[..., 1, 0] * rhs[..., 0]) / dd
+        lam = np.stack([1 - la - lb, la, lb], -1)
+        # the triangle containing the zero (least negative barycentric first)
+        score = np.where(ok, lam.min(-1), -np.inf)
+        k = np.argmax(score, axis=1)
         r = np.arange(len(w))
         face = cf[r, k]
-        b = bary[r, k]
-        xyz = np.einsum("rk,rkd->rd", b, self.V[self.F[face]])
-        return SurfacePoints(face=face, barycentric=b, xyz=xyz, vertex=best, energy=U[r, k])
+        inside = score[r, k] >= -1e-9
+        bary = np.clip(lam[r, k], 0, None)
+        bary /= bary.sum(1, keepdims=True)
+        # no zero around the vertex (or no usable triangle): the vertex itself
+        pos = np.argmax(self.F[face] == best[:, None], axis=1)
+        vb = np.zeros((len(w), 3))
+        vb[r, pos] = 1.0
+        bary = np.where(inside[:, None], bary, vb)
+        xyz = np.einsum("rk,rkd->rd", bary, self.V[self.F[face]])
+        return SurfacePoints(face=face, barycentric=bary, xyz=xyz, vertex=best, residual=resid)

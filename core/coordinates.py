@@ -18,7 +18,8 @@ from .errors import MeshError, PolygonError
 from .exp_map import TangentFrames, exp_map_inverse, first_segments, log_map, TANGENT_MODES
 from .geodesic import GeodesicSolver
 from .mesh import (CornerTable, Region, as_corner_list, as_vertices, connected_components, extract_region,
-                   face_edges, faces_near, triangulate, validate_region)
+                   face_edges, faces_near, index_mask, trim_region, triangulate,
+                   validate_region)
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
 
@@ -132,8 +133,10 @@ class SurfacePolygon:
                 continue
             keep = lab[region.faces[:, 0]] == lab[loc[0]]
             if not keep.all():
-                region = extract_region(V, F, np.isin(np.arange(len(F)), region.face_global[keep]))
+                region = extract_region(V, F, index_mask(len(F), region.face_global[keep]))
                 loc = region.local(c)
+            region = trim_region(region, V, F, loc)
+            loc = region.local(c)
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
             solver = GeodesicSolver(region.vertices, region.faces)
@@ -209,6 +212,7 @@ class SurfacePolygon:
                 "pick corners closer together")
         self.inside_local = np.flatnonzero(inside_local)
         self.gradient = g[rows]
+        self.gradient3 = frames.lift(cand[rows][:, None], g[rows])  # (r, n, 3) the same vectors in space
         self.frames = frames
         self.orientation = 1 if plus >= minus else -1
         return True
@@ -240,14 +244,13 @@ class SurfacePolygon:
             raise ValueError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
         solver = getattr(self, "_com", None)
         if solver is None:
-            allowed = np.zeros(len(self.region.vertices), dtype=bool)
-            allowed[self.inside_local] = True
-            solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, self.dist, allowed)
+            solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, self.inside_local,
+                                                    self.gradient, self.gradient3)
         sp = solver.solve(w)
         out = SurfacePoints(face=self.region.face_global[sp.face], barycentric=sp.barycentric, xyz=sp.xyz,
-                            vertex=self.region.to_global[sp.vertex], energy=sp.energy)
+                            vertex=self.region.to_global[sp.vertex], residual=sp.residual)
         if single:
-            out = SurfacePoints(*(a[0] for a in (out.face, out.barycentric, out.xyz, out.vertex, out.energy)))
+            out = SurfacePoints(*(a[0] for a in (out.face, out.barycentric, out.xyz, out.vertex, out.residual)))
         return out
 
     @property
@@ -271,7 +274,7 @@ class SurfacePolygon:
                 s, t = li[int(loc[i])], li[int(loc[j])]
                 keep = lab[sub.faces[:, 0]] == lab[s]
                 if not keep.all():
-                    sub = extract_region(R.vertices, R.faces, np.isin(np.arange(len(R.faces)), sub.face_global[keep]))
+                    sub = extract_region(R.vertices, R.faces, index_mask(len(R.faces), sub.face_global[keep]))
                     li = {int(g): k for k, g in enumerate(sub.to_global)}
                     s, t = li[int(loc[i])], li[int(loc[j])]
                 _, pts = GeodesicSolver(sub.vertices, sub.faces).path(s, t)
@@ -332,7 +335,9 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
         lab = connected_components(len(region.vertices), face_edges(region.faces))
         src = int(region.local([pt])[0])
         keep = lab[region.faces[:, 0]] == lab[src]
-        region = extract_region(V, F, np.isin(np.arange(len(F)), region.face_global[keep]))
+        region = extract_region(V, F, index_mask(len(F), region.face_global[keep]))
+        src = int(region.local([pt])[0])
+        region = trim_region(region, V, F, np.array([src]))
         src = int(region.local([pt])[0])
         validate_region(region, V)
         loc = region.local(allc)
@@ -353,3 +358,32 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     inside = (np.abs(np.rint(wn)) == 1) | on_boundary(g, d[li])
     w = planar_coordinates(g, planar)
     return PointCoordinates(weights=w, inside=inside, gradient=g)
+
+
+def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, tangent: str = "project",
+                     rotation: float = 0.0) -> np.ndarray:
+    """Corners (n,) of a regular geodesic n-gon: the vertices nearest to exp_c(radius * (cos a_k,
+    sin a_k)), a_k = rotation + 2 pi k / n, around vertex ``center`` (found with the log map of one
+    bounded propagation). Useful to place test, benchmark and demo polygons."""
+    V = as_vertices(vertices)
+    F, _ = triangulate(faces)
+    region = extract_region(V, F, faces_near(V, F, V[[int(center)]], np.array([1.3 * radius])))
+    lab = connected_components(len(region.vertices), face_edges(region.faces))
+    src = int(region.local([int(center)])[0])
+    region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
+    src = int(region.local([int(center)])[0])
+    region = trim_region(region, V, F, np.array([src]))
+    src = int(region.local([int(center)])[0])
+    validate_region(region, V)
+    d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * radius)
+    ct = CornerTable(region.vertices, region.faces)
+    lm = log_map(ct, TangentFrames(ct, tangent), d, src)
+    a = rotation + 2 * np.pi * np.arange(n) / n
+    target = radius * np.stack([np.cos(a), np.sin(a)], 1)
+    ok = np.isfinite(lm).all(1)
+    idx = np.flatnonzero(ok)
+    err = ((lm[idx][None] - target[:, None]) ** 2).sum(-1)            # (n, k)
+    out = region.to_global[idx[np.argmin(err, axis=1)]]
+    if len(np.unique(out)) < n:
+        raise PolygonError(f"radius {radius:g} is too small for {n} distinct corners on this mesh")
+    return out

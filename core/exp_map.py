@@ -114,15 +114,25 @@ class TangentFrames:
         if mode not in TANGENT_MODES:
             raise ValueError(f"unknown tangent mode {mode!r}; choose one of {TANGENT_MODES}")
         self.ct, self.mode = ct, mode
-        if mode == "project":
-            n = ct.normals()
-            first = ct.by_vertex[np.minimum(ct.vertex_start[:-1], len(ct.p) - 1)]
-            u = ct.e1[first] - (ct.e1[first] * n).sum(1)[:, None] * n
-            ln = np.sqrt((u ** 2).sum(1))
-            u = u / np.where(ln > 0, ln, 1.0)[:, None]
-            self.normal, self.u, self.v = n, u, np.cross(n, u)
-        else:
+        if mode == "flatten":
             self.start, self.scale = ct.ring_angles()
+            # the flattened angle 0 is the ring's first edge: lift along that edge's projection
+            first = np.full(ct.n_vertices, len(ct.p), dtype=np.int64)
+            np.minimum.at(first, ct.p, np.where(self.start == 0, np.arange(len(ct.p)), len(ct.p)))
+        else:
+            first = np.full(ct.n_vertices, len(ct.p), dtype=np.int64)
+            np.minimum.at(first, ct.p, np.arange(len(ct.p)))
+        first = np.minimum(first, len(ct.p) - 1)
+        n = ct.normals()
+        u = ct.e1[first] - (ct.e1[first] * n).sum(1)[:, None] * n
+        ln = np.sqrt((u ** 2).sum(1))
+        u = u / np.where(ln > 0, ln, 1.0)[:, None]
+        self.normal, self.u, self.v = n, u, np.cross(n, u)
+
+    def lift(self, points: np.ndarray, g: np.ndarray) -> np.ndarray:
+        """Tangent vectors g (..., 2) at vertices ``points`` (...) as vectors in space (..., 3), in
+        the plane normal to the vertex normal (for "flatten", up to the flattening's distortion)."""
+        return g[..., :1] * self.u[points] + g[..., 1:] * self.v[points]
 
     def to_tangent(self, corner: np.ndarray, phi: np.ndarray) -> np.ndarray:
         ct = self.ct

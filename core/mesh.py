@@ -105,6 +105,13 @@ class Region:
         return np.array([lut.get(int(g), -1) for g in np.atleast_1d(global_index)], dtype=np.int64)
 
 
+def index_mask(n: int, index: np.ndarray) -> np.ndarray:
+    """(n,) bool, True at ``index``."""
+    m = np.zeros(n, dtype=bool)
+    m[index] = True
+    return m
+
+
 def extract_region(vertices: np.ndarray, faces: np.ndarray, face_mask: np.ndarray) -> Region:
     """The submesh of the masked faces with its vertices renumbered (used vertices only)."""
     fid = np.flatnonzero(face_mask)
@@ -128,6 +135,42 @@ def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, rad
             near = np.min(d2[faces], axis=1)
             mask |= np.sqrt(near) <= r + longest
     return mask
+
+
+def _bowtie_vertices(faces: np.ndarray, n_vertices: int) -> np.ndarray:
+    """Vertices where more than one boundary half-edge starts (their faces form 2+ fans)."""
+    he = face_edges(faces)
+    m = n_vertices
+    und = np.sort(he, axis=1)
+    _, inv, cnt = np.unique(und[:, 0] * m + und[:, 1], return_inverse=True, return_counts=True)
+    starts = np.bincount(he[cnt[inv] == 1, 0], minlength=m)
+    return np.flatnonzero(starts > 1)
+
+
+def trim_region(region: Region, vertices: np.ndarray, faces: np.ndarray, protect: np.ndarray) -> Region:
+    """Remove the bow-ties that cutting a region out of the mesh creates at its rim.
+
+    A rim vertex can keep two separate fans of faces; where the input mesh itself is manifold at
+    that vertex, the faces around it are dropped (repeatedly: a few rows at the rim, far from
+    where distances are used). Genuine bow-ties of the input are left for validation to report.
+    ``protect`` (k,) region-local vertices never trimmed (the corners).
+    """
+    for _ in range(50):
+        bt = _bowtie_vertices(region.faces, len(region.vertices))
+        if len(bt) == 0:
+            return region
+        g = region.to_global[bt]
+        touch = np.isin(faces, g).any(1)
+        sub = faces[touch]
+        used, inv = np.unique(sub.ravel(), return_inverse=True)
+        genuine = used[_bowtie_vertices(inv.reshape(-1, 3), len(used))]
+        art = bt[~np.isin(g, genuine) & ~np.isin(bt, protect)]
+        if len(art) == 0:
+            return region
+        drop = np.isin(region.faces, art).any(1)
+        keep_ids = region.face_global[~drop]
+        region = extract_region(vertices, faces, index_mask(len(faces), keep_ids))
+    return region
 
 
 def _fmt(idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5) -> str:
