@@ -111,7 +111,7 @@ class SurfacePolygon:
         h = max(_edge_scale(V, F[near]), 1e-12 * float(eu.max() or 1.0))
         ext = eu.max(1)
         prop = 1.15 * ext + 2 * h            # propagation bound per corner (geodesic >= Euclidean)
-        reg = 1.5 * ext + 4 * h              # region radius per corner
+        reg = prop + 2 * h                   # region radius per corner (faces_near adds an edge)
         prev_faces = -1
         for attempt in range(12):
             self._progress(0.05)

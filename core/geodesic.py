@@ -6,6 +6,8 @@ only accepts a :class:`~core.mesh.Region` that :func:`~core.mesh.validate_region
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .errors import MeshError
@@ -33,7 +35,10 @@ class GeodesicSolver:
     def distances(self, source: int, max_distance: float = np.inf) -> np.ndarray:
         """(m,) distances from local vertex ``source``; ``inf`` past ``max_distance``."""
         md = float(max_distance) if np.isfinite(max_distance) else 1e100
-        d, _ = self._alg.geodesicDistances(np.array([int(source)], dtype=np.int32), None, md)
+        with warnings.catch_warnings():
+            # pygeodesic casts the "no source" marker of unreached vertices into int32
+            warnings.simplefilter("ignore", DeprecationWarning)
+            d, _ = self._alg.geodesicDistances(np.array([int(source)], dtype=np.int32), None, md)
         if d is None:
             raise MeshError("the geodesic solver refused the region")   # pragma: no cover
         d = np.asarray(d, dtype=np.float64)

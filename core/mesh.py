@@ -127,11 +127,14 @@ def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, rad
     only if its nearest vertex is within R + its longest edge.
     """
     tri = vertices[faces]                                    # (T, 3, 3)
-    longest = np.sqrt(np.max(((tri - np.roll(tri, 1, axis=1)) ** 2).sum(-1), axis=1))
-    mask = np.zeros(len(faces), dtype=bool)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
+        el = ((tri - np.roll(tri, 1, axis=1)) ** 2).sum(-1)
+        # NaN/Inf vertices must not hide their faces (validation reports them)
+        longest = np.sqrt(np.max(np.where(np.isfinite(el), el, 0.0), axis=1))
+        mask = np.zeros(len(faces), dtype=bool)
         for c, r in zip(centers, radii):
             d2 = ((vertices - c) ** 2).sum(1)
+            d2 = np.where(np.isfinite(d2), d2, np.inf)
             near = np.min(d2[faces], axis=1)
             mask |= np.sqrt(near) <= r + longest
     return mask

@@ -1,0 +1,158 @@
+"""Bad input: a clear error that says what to fix, never a crash, never a silent wrong answer;
+defects away from the polygon do not matter."""
+import numpy as np
+import pytest
+
+import core
+from core import shapes
+from core.mesh import connected_components, face_edges, triangulate
+
+
+@pytest.fixture(scope="module")
+def plane():
+    return shapes.grid(31, size=2.0, jitter=0.2, seed=5)
+
+
+def _square(n=31):
+    return [5 * n + 5, 5 * n + 25, 25 * n + 25, 25 * n + 5]
+
+
+@pytest.mark.parametrize("corners,match", [
+    ([0, 1], "at least 3 corners"),
+    ([0, 40, 40, 200], "repeated"),
+    ([0, 40, 10 ** 6], "out of range"),
+    ([0, 40, -1], "out of range"),
+])
+def test_bad_corner_lists_raise_polygon_error(plane, corners, match):
+    V, F = plane
+    with pytest.raises(core.PolygonError, match=match):
+        core.surface_coordinates(V, F, corners)
+
+
+def test_loose_corner_vertex(plane):
+    V, F = plane
+    V2 = np.r_[V, [[5.0, 5.0, 0.0]]]
+    with pytest.raises(core.PolygonError, match="belong to no face"):
+        core.surface_coordinates(V2, F, [len(V), 40, 200])
+
+
+def test_polygon_wrapping_around_sphere_is_not_injective():
+    V, F = shapes.icosphere(4)
+    a = np.arange(4) * np.pi / 2
+    eq = np.stack([np.cos(a), np.sin(a), np.zeros(4)], 1)
+    corners = [int(np.argmin(((V - p) ** 2).sum(1))) for p in eq]
+    with pytest.raises(core.PolygonError, match="injective"):
+        core.surface_coordinates(V, F, corners)
+
+
+def test_corners_on_different_components(shared_mesh):
+    V, faces = shared_mesh("ogre.obj")
+    F = triangulate(faces)[0]
+    lab = connected_components(len(V), face_edges(F))
+    roots, counts = np.unique(lab, return_counts=True)
+    big = roots[np.argsort(counts)[-2:]]
+    a = np.flatnonzero(lab == big[0])[:2]
+    b = np.flatnonzero(lab == big[1])[:1]
+    with pytest.raises(core.PolygonError, match="connected"):
+        core.surface_coordinates(V, F, [int(a[0]), int(a[1]), int(b[0])])
+
+
+def test_defect_inside_polygon_raises_mesh_error_naming_it(shared_mesh):
+    V, faces = shared_mesh("beast.obj")          # duplicate faces on vertices 13841/13842
+    F = triangulate(faces)[0]
+    h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
+    d = np.linalg.norm(V - V[13841], axis=1)
+    ring = np.flatnonzero((d > 3 * h) & (d < 5 * h))
+    ang = np.arctan2(*(V[ring] - V[13841])[:, :2].T)
+    corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
+    with pytest.raises(core.MeshError, match="duplicate faces") as e:
+        core.surface_coordinates(V, faces, corners)
+    assert "13841" in str(e.value) or "13842" in str(e.value)
+
+
+def test_defects_away_from_polygon_do_not_matter(shared_mesh):
+    V, faces = shared_mesh("beast.obj")          # quads and n-gons, far from its defects
+    F = triangulate(faces)[0]
+    far = int(np.argmax(np.linalg.norm(V - V[13841], axis=1)))
+    corners = core.geodesic_polygon(V, faces, far, 8 * np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)), 5)
+    res = core.surface_coordinates(V, faces, corners)
+    assert len(res.vertices) > 20 and np.isfinite(res.weights).all()
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+
+
+def test_nan_coordinates(plane):
+    V, F = plane
+    far = V.copy()
+    far[0] = np.nan                               # a corner of the sheet, far from the polygon
+    corners = [13 * 31 + 13, 13 * 31 + 18, 18 * 31 + 18, 18 * 31 + 13]
+    res = core.surface_coordinates(far, F, corners)
+    assert np.isfinite(res.weights).all()
+    near = V.copy()
+    near[15 * 31 + 16] = np.nan                   # inside the polygon
+    with pytest.raises(core.MeshError, match="NaN"):
+        core.surface_coordinates(near, F, corners)
+
+
+def test_zero_area_faces_inside_polygon(plane):
+    V, F = plane
+    V2 = V.copy()
+    V2[15 * 31 + 15] = V2[15 * 31 + 16]           # collapse an edge: zero-length edge, zero-area faces
+    with pytest.raises(core.MeshError, match="degenerate"):
+        core.surface_coordinates(V2, F, _square())
+
+
+def test_non_manifold_edge_inside_polygon(plane):
+    V, F = plane
+    extra_v = np.r_[V, [[0.0, 0.0, 0.5]]]
+    F2 = np.r_[F, [[F[500, 0], F[500, 1], len(V)]]]   # a fin on an interior edge
+    with pytest.raises(core.MeshError, match="non-manifold"):
+        core.surface_coordinates(extra_v, F2, _square())
+
+
+def test_inconsistent_orientation_inside_polygon(plane):
+    V, F = plane
+    F2 = F.copy()
+    F2[500] = F2[500, ::-1]
+    with pytest.raises(core.MeshError, match="orientation"):
+        core.surface_coordinates(V, F2, _square())
+
+
+def test_unused_vertices_holes_and_components_are_handled(shared_mesh):
+    V, faces = shared_mesh("stanford-bunny.obj")  # 1,113 unused vertices, holes
+    F = triangulate(faces)[0]
+    used = np.zeros(len(V), dtype=bool)
+    used[F.ravel()] = True
+    center = int(np.flatnonzero(used)[1000])
+    corners = core.geodesic_polygon(V, F, center, 0.01, 6)
+    res = core.surface_coordinates(V, F, corners)
+    assert len(res.vertices) > 10
+    assert used[res.vertices].all()
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+
+
+def test_polygon_next_to_a_hole(shared_mesh):
+    """A polygon whose region reaches a boundary (hole) of the bunny still works."""
+    V, faces = shared_mesh("stanford-bunny.obj")
+    F = triangulate(faces)[0]
+    he = np.sort(face_edges(F), 1)
+    m = len(V)
+    u, c = np.unique(he[:, 0] * m + he[:, 1], return_counts=True)
+    bnd = int(u[c == 1][0] // m)
+    d = np.linalg.norm(V - V[bnd], axis=1)
+    h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
+    used = np.zeros(len(V), dtype=bool)
+    used[F.ravel()] = True
+    near = np.flatnonzero(used & (d > 2 * h) & (d < 4 * h))
+    ang = np.arctan2(*(V[near] - V[bnd])[:, :2].T)
+    picks = [int(near[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.0, 0.0, 2.0)]
+    res = core.surface_coordinates(V, F, picks)
+    assert np.isfinite(res.weights).all()
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+
+
+def test_unknown_kinds_are_refused(plane):
+    V, F = plane
+    with pytest.raises(ValueError, match="choose one of"):
+        core.surface_coordinates(V, F, _square(), planar="harmonic")
+    with pytest.raises(ValueError, match="choose one of"):
+        core.surface_coordinates(V, F, _square(), tangent="exp")
