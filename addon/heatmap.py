@@ -38,8 +38,12 @@ def iso_line_vertices(values, inside, edges, levels):
     cross = la != lb
     e, a, b, la, lb = e[cross], a[cross], b[cross], la[cross], lb[cross]
     level = np.maximum(la, lb)                     # the first level above the lower end point
-    pick_a = np.abs(a - level) <= np.abs(b - level)
-    mark[np.where(pick_a, e[:, 0], e[:, 1])] = True
+    da, db = np.abs(a - level), np.abs(b - level)
+    pick = np.where(da <= db, e[:, 0], e[:, 1])
+    # on coarse meshes (an edge spans a whole level or more) only vertices close to the level count,
+    # so lines stay lines instead of flooding the map
+    near = np.minimum(da, db) <= 0.25
+    mark[pick[near]] = True
     # a vertex exactly on a level (e.g. every corner for levels 0 and 1) is on its line too
     on = inside & np.isclose(values * levels, np.round(values * levels), atol=1e-9)
     return mark | on

@@ -60,12 +60,15 @@ def main():
             sc_blender.reset_scene()
             getattr(load(path), name)(**kwargs)
             sc_harness.send(_proto_out, ("ok", None))
-        except Exception as ex:
+        except (Exception, AssertionError) as ex:
+            tb = traceback.format_exc()
+            sc_harness.send(_proto_out, ("fail", tb))
+            continue
+        except BaseException as ex:  # pytest.skip() raises a BaseException subclass
             if type(ex).__name__ == "Skipped":
                 sc_harness.send(_proto_out, ("skip", str(ex)))
                 continue
-            tb = traceback.format_exc()
-            sc_harness.send(_proto_out, ("fail", tb))
+            raise
         sys.stdout.flush()
         sys.stderr.flush()
 

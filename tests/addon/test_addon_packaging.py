@@ -1,0 +1,158 @@
+"""Packaging: the zip Blender's own builder makes, its validation, install and enable in a sandbox."""
+import re
+import subprocess
+import sys
+import tomllib
+import zipfile
+from pathlib import Path
+
+from sc_harness import REPO, in_blender
+
+
+def test_manifest_declares_extension_identity_and_wheels_per_platform():
+    m = tomllib.loads((REPO / "blender_manifest.toml").read_text())
+    assert (m["schema_version"], m["id"], m["type"]) == ("1.0.0", "surface_coords", "add-on")
+    assert m["name"] == "Surface Coordinates" and m["blender_version_min"] == "4.2.0"
+    assert m["license"] == ["SPDX:GPL-3.0-or-later"]
+    assert set(m["platforms"]) == {"linux-x64", "windows-x64", "macos-arm64", "macos-x64"}
+    sys.path.insert(0, str(REPO / "scripts"))
+    import build_extension
+    for plat in m["platforms"]:
+        served = [w for w in m["wheels"] if plat in build_extension.wheel_platforms(w)]
+        assert len(served) == 1, f"{plat}: {served}"
+        assert re.search(r"pygeodesic-0\.1\.9-cp311-cp311-", served[0])
+
+
+def test_zip_holds_only_the_extension_and_passes_blender_validate(extension_zip):
+    names = zipfile.ZipFile(extension_zip).namelist()
+    assert "blender_manifest.toml" in names and "__init__.py" in names
+    assert any(n.startswith("addon/") for n in names) and "core/__init__.py" in names
+    assert [n for n in names if n.startswith("wheels/")] == [
+        "wheels/pygeodesic-0.1.9-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl"]
+    assert not [n for n in names if n.startswith(("tests/", "scripts/", "bench/", ".")) or "__pycache__" in n]
+    manifest = zipfile.ZipFile(extension_zip).read("blender_manifest.toml").decode()
+    assert 'platforms = ["linux-x64"]' in manifest
+    sys.path.insert(0, str(REPO / "scripts"))
+    import build_extension
+    r = subprocess.run([sys.executable, str(build_extension.blender_ext_script()), "validate", str(extension_zip)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_addon_code_uses_relative_imports_and_never_edits_sys_path():
+    for path in list((REPO / "addon").glob("*.py")) + [REPO / "__init__.py"]:
+        text = path.read_text()
+        assert "sys.path" not in text, path
+        assert not re.search(r"^\s*(import|from)\s+(core|addon)\b", text, re.M), f"absolute import in {path}"
+        assert not re.search(r"^\s*import\s+(urllib|requests|socket|http)", text, re.M), f"network in {path}"
+        assert not re.search(r"[\"']bl_ext\.", text), f"hard-coded package name in {path}"
+    for path in (REPO / "core").glob("*.py"):
+        assert not re.search(r"^\s*(import|from)\s+bpy\b", path.read_text(), re.M), f"core imports bpy: {path}"
+
+
+@in_blender
+def test_extension_installs_into_sandbox_and_registers_operators():
+    import os
+    import bpy
+    import sc_blender as B
+    assert B.PKG in {a.module for a in bpy.context.preferences.addons}
+    user = os.environ["BLENDER_USER_RESOURCES"]
+    assert os.path.isdir(os.path.join(user, "extensions", "user_default", "surface_coords", "core"))
+    site = os.path.join(user, "extensions", ".local", "lib", "python3.11", "site-packages", "pygeodesic")
+    assert os.path.isdir(site), "the bundled pygeodesic wheel was not installed"
+    for op in ("mesh.surface_coords_compute", "mesh.surface_coords_decal", "mesh.surface_coords_colors",
+               "mesh.surface_coords_show", "object.surface_coords_correspond"):
+        mod, name = op.split(".")
+        rna = getattr(getattr(bpy.ops, mod), name).get_rna_type()
+        assert rna.identifier, op
+        cls = getattr(bpy.types, f"{mod.upper()}_OT_{name}")
+        assert cls.bl_options == {"REGISTER", "UNDO"}, op
+    assert B.ext("addon.preferences").ADDON_ID == B.PKG
+    prefs = bpy.context.preferences.addons[B.PKG].preferences
+    assert (prefs.planar, prefs.tangent, prefs.iso_lines) == ("mean_value", "project", 20)
+
+
+@in_blender
+def test_every_operator_runs_with_defaults_alone():
+    import bpy
+    import sc_blender as B
+    a = B.grid(10, 10, name="A")
+    b = B.grid(10, 10, name="B")
+    for ob in (a, b):
+        B.edit_select(ob, [B.nearest_vertex(ob, p) for p in ((-0.5, -0.5, 0), (0.5, -0.5, 0), (0.5, 0.5, 0),
+                                                            (-0.5, 0.5, 0))])
+        for op in ("surface_coords_compute", "surface_coords_decal", "surface_coords_colors", "surface_coords_show"):
+            assert getattr(bpy.ops.mesh, op)() == {"FINISHED"}, op
+        bpy.ops.object.mode_set(mode="OBJECT")
+    B.activate(a)
+    b.select_set(True)
+    bpy.context.view_layer.objects.active = b
+    assert bpy.ops.object.surface_coords_correspond() == {"FINISHED"}
+
+
+class _Layout:
+    """Records what a panel draws (headless Blender has no UI to draw into)."""
+
+    def __init__(self, log):
+        self.log = log
+        self.enabled = True
+        self.use_property_split = False
+
+    def label(self, text="", icon="NONE"):
+        self.log.append(("label", text))
+
+    def operator(self, idname, text="", icon="NONE"):
+        self.log.append(("operator", idname))
+        return type("Props", (), {})()
+
+    def operator_menu_enum(self, idname, prop, text="", icon="NONE"):
+        self.log.append(("menu", idname, prop))
+
+    def prop(self, *a, **k):
+        self.log.append(("prop",) + a[1:2])
+
+    def box(self):
+        return self
+
+    def row(self, align=False):
+        return self
+
+    def column(self, align=False, heading=""):
+        return self
+
+    def grid_flow(self, **k):
+        return self
+
+
+@in_blender
+def test_panel_shows_corner_count_and_state_in_edit_and_object_mode():
+    import bpy
+    import sc_blender as B
+    panel_cls = bpy.types.VIEW3D_PT_surface_coords
+    assert (panel_cls.bl_space_type, panel_cls.bl_region_type, panel_cls.bl_category) == ("VIEW_3D", "UI",
+                                                                                         "Surface Coords")
+
+    def draw():
+        log = []
+        fake = type("P", (), {"layout": _Layout(log)})()
+        panel_cls.draw(fake, bpy.context)
+        return log
+
+    ob = B.grid(10, 10)
+    log = draw()
+    assert ("label", "No polygon stored") in log and ("label", "Not computed") in log
+    B.edit_select(ob, [B.nearest_vertex(ob, p) for p in ((-0.5, -0.5, 0), (0.5, -0.5, 0), (0, 0.5, 0))])
+    assert ("label", "Selected: 3 vertices, 3 clicked in order") in draw()
+    bpy.ops.mesh.surface_coords_compute()
+    log = draw()
+    assert ("label", "3 corners stored") in log
+    assert any(e[0] == "label" and e[1].startswith("Mean Value, project:") for e in log), log
+    assert ("operator", "mesh.surface_coords_set_polygon") in log
+    bpy.ops.object.mode_set(mode="OBJECT")
+    log = draw()
+    assert ("label", "3 corners stored") in log
+    assert [e for e in log if e == ("operator", "mesh.surface_coords_show")] == [("operator",
+                                                                                  "mesh.surface_coords_show")] * 3
+    for op in ("mesh.surface_coords_compute", "mesh.surface_coords_decal", "mesh.surface_coords_colors",
+               "object.surface_coords_correspond", "mesh.surface_coords_clear"):
+        assert ("operator", op) in log, op
