@@ -192,7 +192,7 @@ class SurfacePolygon:
         e = face_edges(self.region.faces)
         e = e[flag[e[:, 0]] & flag[e[:, 1]]]
         lab = connected_components(m, e)
-        inside_local = flag & (lab == lab[self.local_corners[0]])
+        inside_local = flag & np.isin(lab, lab[self.local_corners])
         pos = np.full(m, -1)
         pos[cand] = np.arange(len(cand))
         rows = pos[np.flatnonzero(inside_local)]

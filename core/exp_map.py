@@ -42,6 +42,7 @@ class Candidates:
     kind: np.ndarray
     mismatch: np.ndarray
     t: np.ndarray
+    source: np.ndarray | None = None     # (q, n, 2) virtual source in the corner's unfolding
 
 
 def _corners_of(ct: CornerTable, points: np.ndarray):
@@ -100,7 +101,8 @@ def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Can
     best = np.minimum.reduceat(pick, seg_start, axis=0)          # (q, n) positions into cid
     best = np.minimum(best, len(cid) - 1)
     take = lambda arr: np.take_along_axis(arr, best, 0) if arr.ndim == 2 else arr[best]  # noqa: E731
-    return Candidates(corner=cid[best], phi=take(phi), kind=take(kind), mismatch=take(mis), t=take(t))
+    src = np.stack([take(np.nan_to_num(Sx)), take(np.nan_to_num(Sy))], -1)
+    return Candidates(corner=cid[best], phi=take(phi), kind=take(kind), mismatch=take(mis), t=take(t), source=src)
 
 
 class TangentFrames:
@@ -185,6 +187,16 @@ def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: in
         ua, ub = ct.a[c], ct.b[c]
         need_a = (kind == 1) | ((kind == 0) & (t < 1))
         need_b = (kind == 2) | ((kind == 0) & (t > 0))
+        # in the unfolding of x's corner (x at the origin, a, b) the source s sits at S: the angle
+        # at s between the geodesics to a and to x is the angle at S between S->a and S->x
+        th = ct.angle[c]
+        S = cand.source[:, 0]
+        A = np.stack([ct.la[c], np.zeros(len(c))], -1)
+        B = np.stack([ct.lb[c] * np.cos(th), ct.lb[c] * np.sin(th)], -1)
+        psi = lambda P: np.arctan2(P[:, 1] - S[:, 1], P[:, 0] - S[:, 0])   # noqa: E731
+        px = psi(np.zeros_like(A))
+        da = np.where(kind == 0, np.angle(np.exp(1j * (px - psi(A)))), 0.0)
+        db = np.where(kind == 0, np.angle(np.exp(1j * (px - psi(B)))), 0.0)
         pending = np.ones(len(todo), dtype=bool)
         while pending.any():
             k = np.flatnonzero(pending)
@@ -192,8 +204,8 @@ def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: in
             if not ready.any():
                 break
             k = k[ready]
-            aa = np.where(need_a[k], ang[ua[k]], ang[ub[k]])
-            bb = np.where(need_b[k], ang[ub[k]], aa)
+            aa = np.where(need_a[k], ang[ua[k]] + da[k], ang[ub[k]] + db[k])
+            bb = np.where(need_b[k], ang[ub[k]] + db[k], aa)
             diff = np.angle(np.exp(1j * (bb - aa)))
             ang[todo[k]] = aa + t[k] * diff
             pending[k] = False
