@@ -8,6 +8,7 @@ polygon.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -99,6 +100,9 @@ class SurfacePolygon:
         if not np.isfinite(V[c]).all():
             raise MeshError(f"corner vertices {c[~np.isfinite(V[c]).all(1)].tolist()} have NaN/infinite coordinates")
         self._progress = progress or (lambda f: None)
+        #: seconds spent per stage: "region" (cut, validation, tables), "geodesics" (exact
+        #: propagations), "exp_map" (first segments, gradient polygons, inside test)
+        self.timings = {"region": 0.0, "geodesics": 0.0, "exp_map": 0.0}
         self._build()
 
     # ------------------------------------------------------------------ preprocessing
@@ -115,6 +119,7 @@ class SurfacePolygon:
         prev_faces = -1
         for attempt in range(12):
             self._progress(0.05)
+            t0 = time.perf_counter()
             mask = faces_near(V, F, P, reg)
             region = extract_region(V, F, mask)
             loc = region.local(c)
@@ -140,10 +145,13 @@ class SurfacePolygon:
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
             solver = GeodesicSolver(region.vertices, region.faces)
+            t1 = time.perf_counter()
+            self.timings["region"] += t1 - t0
             dist = np.empty((len(region.vertices), n))
             for i in range(n):
                 dist[:, i] = solver.distances(loc[i], prop[i])
                 self._progress(0.1 + 0.6 * (i + 1) / n)
+            self.timings["geodesics"] += time.perf_counter() - t1
             cd = dist[loc]                                          # (n, n): d(v_j, v_i) at [j, i]
             if not np.isfinite(cd).all():
                 # some corner not reached: grow (a long detour, or another component)
@@ -163,7 +171,10 @@ class SurfacePolygon:
                 continue
             self.region, self.ct, self.solver, self.dist = region, ct, solver, dist
             self.local_corners, self.h, self.corner_distances = loc, h, cd
-            if self._classify(prop):
+            t2 = time.perf_counter()
+            ok = self._classify(prop)
+            self.timings["exp_map"] += time.perf_counter() - t2
+            if ok:
                 break
             # interior touches the propagation frontier: reach further
             prop = prop * 1.5
@@ -177,7 +188,11 @@ class SurfacePolygon:
     def _classify(self, prop: np.ndarray) -> bool:
         """Find inside vertices; False if the interior reaches where the distances stop."""
         ct, dist = self.ct, self.dist
-        cand = np.flatnonzero(np.isfinite(dist).all(1) & (ct.valence > 0))
+        # the sum of distances to the corners is convex inside the polygon's regular ball, so it
+        # peaks at a corner: no vertex above that (plus a margin) can be inside; skip them cheaply
+        total = dist.sum(1)
+        bound = 1.05 * self.corner_distances.sum(1).max() + 2 * len(self.corners) * self.h
+        cand = np.flatnonzero(np.isfinite(total) & (total <= bound) & (ct.valence > 0))
         frames = TangentFrames(ct, self.tangent)
         fs = first_segments(ct, dist, cand)
         g = exp_map_inverse(ct, frames, dist, cand, fs)
@@ -200,7 +215,9 @@ class SurfacePolygon:
             return False
         # inside must not touch a vertex whose distances are unknown
         ee = face_edges(self.region.faces)
-        touch = inside_local[ee[:, 0]] & ~np.isfinite(dist[ee[:, 1]]).all(1)
+        known = np.zeros(m, dtype=bool)
+        known[cand] = True
+        touch = inside_local[ee[:, 0]] & ~known[ee[:, 1]]
         if touch.any():
             return False
         sign = np.rint(wn[rows])

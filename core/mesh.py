@@ -131,12 +131,12 @@ def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, rad
         el = ((tri - np.roll(tri, 1, axis=1)) ** 2).sum(-1)
         # NaN/Inf vertices must not hide their faces (validation reports them)
         longest = np.sqrt(np.max(np.where(np.isfinite(el), el, 0.0), axis=1))
-        mask = np.zeros(len(faces), dtype=bool)
+        # per vertex: how far it is outside the nearest ball (one pass over the vertices per centre)
+        slack = np.full(len(vertices), np.inf)
         for c, r in zip(centers, radii):
-            d2 = ((vertices - c) ** 2).sum(1)
-            d2 = np.where(np.isfinite(d2), d2, np.inf)
-            near = np.min(d2[faces], axis=1)
-            mask |= np.sqrt(near) <= r + longest
+            d = np.sqrt(((vertices - c) ** 2).sum(1)) - r
+            np.minimum(slack, np.where(np.isfinite(d), d, np.inf), out=slack)
+        mask = slack[faces].min(1) <= longest
     return mask
 
 
@@ -200,8 +200,10 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
         raise MeshError(f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad])}; "
                         "fix or delete them")
     # duplicate faces (same vertex set, any order)
-    key = np.sort(F, axis=1)
-    _, first, cnt = np.unique(key, axis=0, return_index=True, return_counts=True)
+    srt = np.sort(F, axis=1)
+    m = len(V)
+    key = (srt[:, 0] * m + srt[:, 1]) * m + srt[:, 2]       # m**3 < 2**63 for m < 2e6
+    _, first, cnt = np.unique(key, return_index=True, return_counts=True)
     if (cnt > 1).any():
         dup = F[first[cnt > 1]]
         raise MeshError(f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]])}"

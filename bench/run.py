@@ -1,0 +1,179 @@
+"""`make bench`: the paper's Table 1 (octagon, meshes from 2K to 62K vertices and a 655K one),
+against the paper's figures and a baseline measured in the same run, plus the scaling and memory
+targets, and the compute operator end to end. Prints Markdown tables.
+
+Baseline (the paper's preprocessing): one full single-source exact propagation from each corner
+over the whole connected mesh, with pygeodesic.
+"""
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import core  # noqa: E402
+from core import shapes  # noqa: E402
+from core.geodesic import GeodesicSolver  # noqa: E402
+from core.mesh import connected_components, extract_region, face_edges, index_mask, triangulate  # noqa: E402
+from core.meshio import load_mesh  # noqa: E402
+
+PAPER = [(2e3, 0.81, 0.0018), (4e3, 1.25, 0.0018), (8e3, 5.46, 0.0019), (17e3, 7.12, 0.0021),
+         (27e3, 12.71, 0.0024), (53e3, 28.04, 0.0027)]
+RADIUS = 0.05          # octagon radius, as a fraction of the bounding-box diagonal
+
+
+def meshes_dir() -> Path:
+    for cand in (ROOT.parent / "shared" / "meshes", Path("/work/shared/meshes")):
+        if cand.is_dir():
+            return cand
+    raise SystemExit("shared meshes not found beside the checkout (../shared/meshes)")
+
+
+def load(name: str):
+    if name.startswith("icosphere"):
+        return shapes.icosphere(int(name[9:]))
+    V, faces = load_mesh(meshes_dir() / name)
+    return V, triangulate(faces)[0]
+
+
+def octagon(V, F):
+    """A regular geodesic octagon: radius RADIUS x diagonal (smaller where that one is not
+    injective on this mesh), around the first of a few fixed, spread-out vertices where it fits."""
+    used = np.zeros(len(V), dtype=bool)
+    used[F.ravel()] = True
+    diag = float(np.linalg.norm(np.ptp(V[used], axis=0)))
+    ids = np.flatnonzero(used)
+    for frac_r in (RADIUS, 0.03, 0.02):
+        for frac in (0.33, 0.5, 0.2, 0.7, 0.1):
+            c = int(ids[int(frac * len(ids))])
+            try:
+                corners = core.geodesic_polygon(V, F, c, frac_r * diag, 8)
+                core.SurfacePolygon(V, F, corners)
+                return corners, frac_r
+            except core.SurfaceCoordsError:
+                continue
+    raise RuntimeError("no octagon fits")
+
+
+def baseline(V, F, corners, n_measured=None) -> float:
+    """Full propagation from every corner over the corners' connected component."""
+    lab = connected_components(len(V), face_edges(F))
+    keep = lab[F[:, 0]] == lab[corners[0]]
+    region = extract_region(V, F, index_mask(len(F), np.flatnonzero(keep)))
+    loc = region.local(corners)
+    t = time.perf_counter()
+    solver = GeodesicSolver(region.vertices, region.faces)
+    k = len(loc) if n_measured is None else n_measured
+    for i in range(k):
+        solver.distances(loc[i])
+    return (time.perf_counter() - t) * len(loc) / k
+
+
+def measure(V, F, corners):
+    """Wall time of the whole computation, and the marginal cost of one point given the
+    preprocessed data (first segments, gradient polygon, mean value coordinates), as the paper's
+    "per point" column."""
+    from core.exp_map import exp_map_inverse, first_segments
+    t = time.perf_counter()
+    pol = core.SurfacePolygon(V, F, corners)
+    res = pol.coordinates()
+    total = time.perf_counter() - t
+    pts = pol.inside_local
+    best = np.inf
+    for _ in range(5):
+        t = time.perf_counter()
+        g = exp_map_inverse(pol.ct, pol.frames, pol.dist, pts, first_segments(pol.ct, pol.dist, pts))
+        core.mean_value(g)
+        best = min(best, time.perf_counter() - t)
+    per_point = best / len(pts)
+    return dict(total=total, pre=total - best, per_point=per_point, inside=len(res.vertices),
+                region=len(pol.region.vertices))
+
+
+def paper_row(nv):
+    return min(PAPER, key=lambda r: abs(np.log(r[0] / nv)))
+
+
+def table1():
+    names = ["spot.obj", "cheburashka.obj", "cat-00.off", "stanford-bunny.obj", "ogre.obj", "icosphere8"]
+    print(f"### Table 1 — octagon of geodesic radius (% of the bounding-box diagonal), mean value\n")
+    print("| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) | total (s) "
+          "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name in names:
+        V, F = load(name)
+        corners, rad = octagon(V, F)
+        m = measure(V, F, corners)
+        nv = len(np.unique(F))
+        pv, pp, _ = paper_row(nv)
+        if nv > 2e5:
+            base, btxt = None, "not run (minutes)"
+        else:
+            base = baseline(V, F, corners)
+            btxt = f"{base:.2f}"
+        ratio = f"{base / m['total']:.0f}x" if base else "—"
+        print(f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
+              f"{m['per_point'] * 1e6:.1f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
+              f"{pp / m['total']:.0f}x | {btxt} | {ratio} |")
+    print()
+
+
+def scaling():
+    print("### Scaling — the same polygon (same inside vertex count) on a 16x larger mesh\n")
+    print("| mesh | \\|V\\| | inside | total (s) | ratio to the small mesh |")
+    print("|---|---|---|---|---|")
+    first = None
+    for sub, r in ((4, 0.2), (6, 0.05)):
+        V, F = shapes.icosphere(sub)
+        c = int(np.argmax(V[:, 2]))
+        corners = core.geodesic_polygon(V, F, c, r, 8)
+        best = min((measure(V, F, corners) for _ in range(3)), key=lambda m: m["total"])
+        first = first or best["total"]
+        print(f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |")
+    print()
+
+
+def memory_child():
+    V, F = shapes.icosphere(8)
+    corners, _ = octagon(V, F)
+    m = measure(V, F, corners)
+    m["maxrss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(json.dumps(m))
+
+
+def memory():
+    out = subprocess.run([sys.executable, __file__, "--memory-child"], capture_output=True, text=True, check=True)
+    m = json.loads(out.stdout.strip().splitlines()[-1])
+    print("### Memory — peak resident memory of a process computing the octagon on icosphere(8)\n")
+    print("| \\|V\\| | inside | total (s) | peak RSS (MB, whole process incl. mesh) | target |")
+    print("|---|---|---|---|---|")
+    print(f"| 655,362 | {m['inside']:,} | {m['total']:.2f} | {m['maxrss_mb']:.0f} | < 1024 |")
+    print()
+
+
+def operator():
+    path = ROOT / "bench" / "bench_operator.py"
+    if not path.exists():
+        return
+    subprocess.run([sys.executable, str(path)], check=False)
+
+
+if __name__ == "__main__":
+    if "--memory-child" in sys.argv:
+        memory_child()
+        sys.exit(0)
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    print(f"# make bench — {time.strftime('%Y-%m-%d')}, numpy {np.__version__}, {os.cpu_count()} cores\n")
+    table1()
+    scaling()
+    memory()
+    operator()
