@@ -202,8 +202,11 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
     # duplicate faces (same vertex set, any order)
     srt = np.sort(F, axis=1)
     m = len(V)
-    key = (srt[:, 0] * m + srt[:, 1]) * m + srt[:, 2]       # m**3 < 2**63 for m < 2e6
-    _, first, cnt = np.unique(key, return_index=True, return_counts=True)
+    if m < 2_000_000:                                        # m**3 < 2**63: one int64 key per face
+        key = (srt[:, 0] * m + srt[:, 1]) * m + srt[:, 2]
+        _, first, cnt = np.unique(key, return_index=True, return_counts=True)
+    else:
+        _, first, cnt = np.unique(srt, axis=0, return_index=True, return_counts=True)
     if (cnt > 1).any():
         dup = F[first[cnt > 1]]
         raise MeshError(f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]])}"
