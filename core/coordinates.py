@@ -300,6 +300,18 @@ class SurfacePolygon:
         return self._sides
 
 
+def _region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> tuple[Region, int]:
+    """The validated region a geodesic of length ``radius`` from vertex ``point`` can reach, on
+    the point's connected piece, and the point's local index."""
+    region = extract_region(V, F, faces_near(V, F, V[[point]], np.array([radius])))
+    lab = connected_components(len(region.vertices), face_edges(region.faces))
+    src = int(region.local([point])[0])
+    region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
+    region = trim_region(region, V, F, region.local([point]))
+    validate_region(region, V)
+    return region, int(region.local([point])[0])
+
+
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
@@ -348,15 +360,7 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     h = _edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
     R = max_distance or (1.1 * eu + 2 * h)
     for _ in range(12):
-        region = extract_region(V, F, faces_near(V, F, V[[pt]], np.array([1.2 * R])))
-        lab = connected_components(len(region.vertices), face_edges(region.faces))
-        src = int(region.local([pt])[0])
-        keep = lab[region.faces[:, 0]] == lab[src]
-        region = extract_region(V, F, index_mask(len(F), region.face_global[keep]))
-        src = int(region.local([pt])[0])
-        region = trim_region(region, V, F, np.array([src]))
-        src = int(region.local([pt])[0])
-        validate_region(region, V)
+        region, src = _region_around(V, F, pt, 1.2 * R)
         loc = region.local(allc)
         d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
         if (loc >= 0).all() and np.isfinite(d[loc]).all():
@@ -384,14 +388,7 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     bounded propagation). Useful to place test, benchmark and demo polygons."""
     V = as_vertices(vertices)
     F, _ = triangulate(faces)
-    region = extract_region(V, F, faces_near(V, F, V[[int(center)]], np.array([1.3 * radius])))
-    lab = connected_components(len(region.vertices), face_edges(region.faces))
-    src = int(region.local([int(center)])[0])
-    region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
-    src = int(region.local([int(center)])[0])
-    region = trim_region(region, V, F, np.array([src]))
-    src = int(region.local([int(center)])[0])
-    validate_region(region, V)
+    region, src = _region_around(V, F, int(center), 1.3 * radius)
     d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * radius)
     ct = CornerTable(region.vertices, region.faces)
     lm = log_map(ct, TangentFrames(ct, tangent), d, src)

@@ -43,3 +43,8 @@ def triangles(faces):
 
 def mvc_reference(g):
     return core.mean_value(g)
+
+
+def vid(n: int, i: int, j: int) -> int:
+    """Index of grid vertex (row i, column j) of an n x n :func:`core.shapes.grid`."""
+    return i * n + j

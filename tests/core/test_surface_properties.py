@@ -5,18 +5,15 @@ import pytest
 
 import core
 from core import shapes
+from conftest import vid
 from core.planar import PLANAR_KINDS, planar_coordinates
-
-
-def _vid(n, i, j):
-    return i * n + j
 
 
 @pytest.fixture(scope="module")
 def flat():
     n = 41
     V, F = shapes.grid(n, size=2.0, jitter=0.3, seed=3)
-    corners = [_vid(n, 5, 6), _vid(n, 8, 33), _vid(n, 30, 36), _vid(n, 36, 12), _vid(n, 20, 4)]
+    corners = [vid(n, 5, 6), vid(n, 8, 33), vid(n, 30, 36), vid(n, 36, 12), vid(n, 20, 4)]
     return V, F, corners
 
 
@@ -120,10 +117,10 @@ def test_edge_linearity(radius):
     V, F = shapes.grid(n, size=2.0)
     if radius:
         V = shapes.roll_onto_cylinder(V, radius)
-    corners = [_vid(n, 5, 10), _vid(n, 5, 30), _vid(n, 35, 30), _vid(n, 35, 10)]
+    corners = [vid(n, 5, 10), vid(n, 5, 30), vid(n, 35, 30), vid(n, 35, 10)]
     res = core.surface_coordinates(V, F, corners)
     rows = {int(v): k for k, v in enumerate(res.vertices)}
-    side = [_vid(n, i, 10) for i in range(6, 35)]          # corner 3 -> corner 0, a ruling
+    side = [vid(n, i, 10) for i in range(6, 35)]          # corner 3 -> corner 0, a ruling
     for v in side:
         b = res.weights[rows[v]]
         d3, d0 = res.distances[rows[v], 3], res.distances[rows[v], 0]
@@ -150,7 +147,7 @@ def test_isometry_invariance(tangent):
     n = 61
     V, F = shapes.grid(n, size=2.0, jitter=0.25, seed=1)
     C = shapes.roll_onto_cylinder(V, 0.6)
-    corners = core.geodesic_polygon(V, F, _vid(n, 30, 30), 0.7, 8)
+    corners = core.geodesic_polygon(V, F, vid(n, 30, 30), 0.7, 8)
     a = core.surface_coordinates(V, F, corners, tangent=tangent)
     b = core.surface_coordinates(C, F, corners, tangent=tangent)
     common, ia, ib = np.intersect1d(a.vertices, b.vertices, return_indices=True)
