@@ -3,7 +3,7 @@
 import numpy as np
 
 OUTSIDE = (0.55, 0.55, 0.55, 1.0)
-LINE = (0.02, 0.02, 0.02, 1.0)
+LINE_SHADE = 0.12      # iso-lines: the heat colour, darkened
 
 
 def jet(t):
@@ -28,25 +28,26 @@ def value_range(values):
 
 
 def iso_line_vertices(values, inside, edges, levels):
-    """Vertices nearest to where an iso-line (value = k / levels, any integer k) crosses an edge."""
+    """Vertices on an iso-line (value = k / levels for any integer k, negatives included).
+
+    A vertex is on a line when the nearest level is within half of the value change along its edges,
+    so every edge an iso-line crosses has an end point on it: lines stay unbroken at any resolution.
+    """
+    values = np.asarray(values, np.float64)
+    inside = np.asarray(inside, bool)
     mark = np.zeros(len(values), bool)
     if levels <= 0 or len(edges) == 0:
         return mark
     e = edges[inside[edges[:, 0]] & inside[edges[:, 1]]]
-    a, b = values[e[:, 0]] * levels, values[e[:, 1]] * levels
-    la, lb = np.floor(a), np.floor(b)
-    cross = la != lb
-    e, a, b, la, lb = e[cross], a[cross], b[cross], la[cross], lb[cross]
-    level = np.maximum(la, lb)                     # the first level above the lower end point
-    da, db = np.abs(a - level), np.abs(b - level)
-    pick = np.where(da <= db, e[:, 0], e[:, 1])
-    # on coarse meshes (an edge spans a whole level or more) only vertices close to the level count,
-    # so lines stay lines instead of flooding the map
-    near = np.minimum(da, db) <= 0.25
-    mark[pick[near]] = True
-    # a vertex exactly on a level (e.g. every corner for levels 0 and 1) is on its line too
-    on = inside & np.isclose(values * levels, np.round(values * levels), atol=1e-9)
-    return mark | on
+    s = values * levels
+    step = np.zeros(len(values))
+    d = np.abs(s[e[:, 0]] - s[e[:, 1]])
+    np.maximum.at(step, e[:, 0], d)
+    np.maximum.at(step, e[:, 1], d)
+    off = np.abs(s - np.round(s))
+    # coarse meshes (an edge spanning a level or more) keep only the vertices close to a level
+    tol = np.minimum(0.5 * step, 0.25)
+    return inside & ((off <= tol) | (off < 1e-9))
 
 
 def heat_colors(values, inside, edges, levels=20):
@@ -60,5 +61,5 @@ def heat_colors(values, inside, edges, levels=20):
     out[inside, :3] = jet(t)
     out[:, :3] = srgb_to_linear(out[:, :3])
     lines = iso_line_vertices(values, inside, np.asarray(edges, np.int64).reshape(-1, 2), levels)
-    out[lines] = LINE
+    out[lines, :3] *= LINE_SHADE
     return out

@@ -129,7 +129,7 @@ def remove_decal(obj):
         del obj["surface_coords_slots"]
     if obj.get("surface_coords_added_slot"):
         me = obj.data
-        if len(me.materials) and me.materials[-1] is None:
+        if len(me.materials) == 1 and me.materials[0] is None:   # still only the slot we added
             me.materials.pop()
         del obj["surface_coords_added_slot"]
     for m in ours:

@@ -1,0 +1,93 @@
+#!/usr/bin/env python3
+"""Benchmark row: ``mesh.surface_coords_compute`` end to end through ``bpy.ops`` (headless bpy).
+
+A ~100K-vertex UV sphere, an octagon holding ~5K vertices, coordinates written as attributes.
+Measured in Object Mode (stored polygon) and from an Edit-Mode selection (includes the mode switches).
+Target: under 1 s. Run alone (``python bench/bench_operator.py``) or from ``bench/run.py``.
+"""
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGET_S = 1.0
+
+
+def main():
+    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="surface_coords_bench_"))
+    import bpy
+    import bmesh
+    import numpy as np
+
+    pkg_dir = Path(tempfile.mkdtemp(prefix="surface_coords_pkg_"))
+    (pkg_dir / "surface_coords").symlink_to(ROOT, target_is_directory=True)
+    sys.path.insert(0, str(pkg_dir))
+    import surface_coords
+    surface_coords.register()
+
+    for o in list(bpy.data.objects):
+        bpy.data.objects.remove(o)
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=448, ring_count=224, radius=1.0)
+    ob = bpy.context.active_object
+    me = ob.data
+    co = np.empty(len(me.vertices) * 3, np.float32)
+    me.vertices.foreach_get("co", co)
+    co = co.reshape(-1, 3)
+    c, e1, e2 = np.array([0, -1.0, 0]), np.array([1.0, 0, 0]), np.array([0, 0, 1.0])
+    r = 0.62
+    pts = [c + r * (math.cos(t) * e1 + math.sin(t) * e2) for t in np.arange(8) * math.pi / 4]
+    corners = [int(np.argmin(np.linalg.norm(co - p / np.linalg.norm(p), axis=1))) for p in pts]
+
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_mode(type="VERT")
+    bpy.ops.mesh.select_all(action="DESELECT")
+    bm = bmesh.from_edit_mesh(me)
+    bm.verts.ensure_lookup_table()
+    for i in corners:
+        bm.verts[i].select = True
+        bm.select_history.add(bm.verts[i])
+    bmesh.update_edit_mesh(me)
+
+    rows = []
+    edit = []
+    for _ in range(3):
+        t = time.perf_counter()
+        bpy.ops.mesh.surface_coords_compute()
+        edit.append(time.perf_counter() - t)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    obj_mode = []
+    for _ in range(3):
+        t = time.perf_counter()
+        bpy.ops.mesh.surface_coords_compute()
+        obj_mode.append(time.perf_counter() - t)
+    inside = int(me["surface_coords"]["inside"])
+    # the engine alone on the same world-space arrays, to split the time
+    core = surface_coords.core
+    me.calc_loop_triangles()
+    tris = np.empty(len(me.loop_triangles) * 3, np.int32)
+    me.loop_triangles.foreach_get("vertices", tris)
+    m = np.array(ob.matrix_world)
+    wv = co.astype(np.float64) @ m[:3, :3].T + m[:3, 3]
+    t = time.perf_counter()
+    core.surface_coordinates(wv, tris.reshape(-1, 3), corners)
+    core_t = time.perf_counter() - t
+    rows.append(("Object Mode (stored polygon)", min(obj_mode)))
+    rows.append(("Edit Mode (clicked corners, incl. mode switches)", min(edit)))
+
+    print("### Compute operator end to end — `bpy.ops.mesh.surface_coords_compute()`, headless bpy "
+          f"{bpy.app.version_string}\n")
+    print("| mesh | \\|V\\| | corners | inside | mode | time (s, best of 3) | of which core | target |")
+    print("|---|---|---|---|---|---|---|---|")
+    for mode, t in rows:
+        ok = "ok" if t < TARGET_S else "MISSED"
+        print(f"| UV sphere 448x224 | {len(me.vertices):,} | {len(corners)} | {inside:,} | {mode} | {t:.3f} | {core_t:.3f} | "
+              f"< {TARGET_S:.0f} s ({ok}) |")
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
