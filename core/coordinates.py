@@ -16,7 +16,8 @@ import numpy as np
 
 from .center_of_mass import CenterOfMassSolver, SurfacePoints
 from .errors import MeshError, PolygonError
-from .exp_map import TangentFrames, exp_map_inverse, first_segments, log_map, TANGENT_MODES
+from .exp_map import (TANGENT_MODES, Candidates, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
+                      refine_by_shooting)
 from .geodesic import GeodesicSolver
 from .mesh import (CornerTable, Region, as_corner_list, as_vertices, connected_components, extract_region,
                    face_edges, faces_near, index_mask, trim_region, triangulate,
@@ -81,7 +82,7 @@ class SurfacePolygon:
     """
 
     def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
-                 progress: Progress = None, *, _triangles=None):
+                 progress: Progress = None, exact: bool = False, *, _triangles=None):
         if tangent not in TANGENT_MODES:
             raise ValueError(f"unknown tangent mode {tangent!r}; choose one of {TANGENT_MODES}")
         V = as_vertices(vertices)
@@ -93,6 +94,7 @@ class SurfacePolygon:
         self.input_vertices, self.triangles, self.triangle_origin = V, F, origin
         self.corners = c
         self.tangent = tangent
+        self.exact = bool(exact)
         used = np.zeros(len(V), dtype=bool)
         used[F.ravel()] = True
         if not used[c].all():
@@ -175,6 +177,10 @@ class SurfacePolygon:
             ok = self._classify(prop)
             self.timings["exp_map"] += time.perf_counter() - t2
             if ok:
+                if self.exact:
+                    t3 = time.perf_counter()
+                    self._shoot_exact()
+                    self.timings["exact"] = time.perf_counter() - t3
                 break
             # interior touches the propagation frontier: reach further
             prop = prop * 1.5
@@ -230,9 +236,39 @@ class SurfacePolygon:
         self.inside_local = np.flatnonzero(inside_local)
         self.gradient = g[rows]
         self.gradient3 = frames.lift(cand[rows][:, None], g[rows])  # (r, n, 3) the same vectors in space
+        #: (r, n) the first segment of each geodesic: corner (of ``ct``) it leaves through, angle in it
+        self.segment_corner, self.segment_phi = fs.corner[rows], fs.phi[rows]
         self.frames = frames
         self.orientation = 1 if plus >= minus else -1
         return True
+
+    def _shoot_exact(self) -> None:
+        """Replace the local first-segment estimates of the inside vertices by shot geodesics
+        that end on the corners (:func:`~core.exp_map.refine_by_shooting`)."""
+        ct, dist, pts = self.ct, self.dist, self.inside_local
+        n = len(self.corners)
+        fs = first_segments(ct, dist, pts)
+        P = np.repeat(pts, n)
+        I = np.tile(np.arange(n), len(pts))
+        L = dist[P, I]
+        rep = Candidates(**{k: (np.repeat(getattr(fs, k), n, axis=0) if getattr(fs, k) is not None else None)
+                            for k in ("corner", "phi", "kind", "mismatch", "t", "source")})
+        todo = np.flatnonzero(L > 0)
+        shooter = Shooter(self.region.vertices, self.region.faces)
+        sub = Candidates(*(None if a is None else a[todo] for a in
+                           (rep.corner, rep.phi, rep.kind, rep.mismatch, rep.t, rep.source)))
+        c, phi, conv = refine_by_shooting(ct, shooter, P[todo], I[todo], L[todo], sub,
+                                          self.region.vertices[self.local_corners[I[todo]]])
+        u = self.frames.to_tangent(c, phi)
+        sc, sp = self.segment_corner.reshape(-1).copy(), self.segment_phi.reshape(-1).copy()
+        sc[todo], sp[todo] = c, phi
+        self.segment_corner, self.segment_phi = sc.reshape(len(pts), n), sp.reshape(len(pts), n)
+        g = self.gradient.reshape(-1, 2).copy()
+        g[todo] = u * L[todo, None]
+        self.gradient = g.reshape(len(pts), n, 2)
+        self.gradient3 = self.frames.lift(pts[:, None], self.gradient)
+        #: fraction of (point, corner) pairs whose shot geodesic reached the corner
+        self.exact_converged = float(conv.mean()) if len(conv) else 1.0
 
     # ------------------------------------------------------------------ queries
     @property
@@ -313,15 +349,19 @@ def _region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> t
 
 
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
-                        tangent: str = "project", progress: Progress = None) -> SurfaceCoordinates:
+                        tangent: str = "project", progress: Progress = None,
+                        exact: bool = False) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
     in polygon order. Returns :class:`SurfaceCoordinates` (``vertices`` (r,), ``weights`` (r, n)).
+    ``exact=True`` makes every first segment exact by shooting geodesics onto the corners (slower:
+    O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
     """
     if planar not in PLANAR_KINDS:
         raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
-    return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress).coordinates(planar)
+    return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
+                          exact=exact).coordinates(planar)
 
 
 def center_of_mass(vertices, faces, corners: Sequence[int], weights) -> np.ndarray:

@@ -213,3 +213,183 @@ def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: in
     ok = ~np.isnan(ang) & np.isfinite(dist)
     out[ok] = dist[ok, None] * np.stack([np.cos(ang[ok]), np.sin(ang[ok])], -1)
     return out
+
+
+class Shooter:
+    """The exponential map exp_p: straightest geodesics shot across the triangles (unfolded
+    exactly edge by edge), vectorised over many rays. Used to check exp_p(exp_p^{-1}(v)) = v.
+
+    vertices (m, 3), faces (t, 3) (a consistently oriented manifold region).
+    """
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        self.V, self.F = vertices, faces
+        m = len(vertices)
+        he = np.stack([faces, np.roll(faces, -1, axis=1)], -1).reshape(-1, 2)      # half-edge f*3+j
+        key = he[:, 0] * m + he[:, 1]
+        order = np.argsort(key)
+        want = he[:, 1] * m + he[:, 0]
+        pos = np.clip(np.searchsorted(key[order], want), 0, len(key) - 1)
+        hit = key[order][pos] == want
+        self.twin = np.where(hit, order[pos], -1)                                   # half-edge -> twin
+        n = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
+        self.normal = n / np.linalg.norm(n, axis=1)[:, None]
+
+    def shoot(self, corner: np.ndarray, phi: np.ndarray, length: np.ndarray, ct: CornerTable,
+              max_steps: int = 10000):
+        """Rays from the vertex of ``corner`` (R,) at angle ``phi`` (R,) inside that corner, of
+        geodesic length ``length`` (R,). Returns endpoints (R, 3), ok (R,) (False where a ray
+        left the region through a boundary), and the rays' final directions (R, 3) and the normals
+        of the triangles they end in (R, 3)."""
+        V, F = self.V, self.F
+        f = corner // 3
+        k = corner % 3
+        d = np.cos(phi)[:, None] * ct.e1[corner] + np.sin(phi)[:, None] * ct.e2[corner]
+        x = V[ct.p[corner]].copy()
+        rem = np.asarray(length, dtype=np.float64).copy()
+        # first leg: to the opposite edge (local index k+1) of the start triangle
+        exit_j = (k + 1) % 3
+        ok = np.ones(len(f), dtype=bool)
+        done = rem <= 0
+        out = x.copy()
+        end_n = self.normal[f].copy()
+        active = np.flatnonzero(~done)
+        cur_f, cur_j = f.copy(), exit_j
+        first = True
+        for _ in range(max_steps):
+            if active.size == 0:
+                break
+            a = active
+            ff = cur_f[a]
+            nrm = self.normal[ff]
+            if first:
+                js = [cur_j[a]]
+            else:
+                js = [(cur_j[a] + 1) % 3, (cur_j[a] + 2) % 3]    # leave through one of the other two
+            best_s = np.full(len(a), np.inf)
+            best_j = np.zeros(len(a), dtype=np.int64)
+            best_t = np.zeros(len(a))
+            # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
+            tiny = 1e-9 * np.maximum(rem[a], 1e-300)
+            for j in js:
+                U = V[F[ff, j]]
+                W = V[F[ff, (j + 1) % 3]]
+                e = W - U
+                den = (np.cross(d[a], e) * nrm).sum(1)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    s = (np.cross(U - x[a], e) * nrm).sum(1) / den
+                    t = (np.cross(x[a] - U, d[a]) * nrm).sum(1) / (-den)
+                good = np.isfinite(s) & (s > -1e-12) & (t >= -1e-9) & (t <= 1 + 1e-9)
+                s = np.where(s > tiny, s, np.where(good, 1e300, s))     # rank touching exits last
+                upd = good & (s < best_s)
+                best_s = np.where(upd, s, best_s)
+                best_j = np.where(upd, j, best_j)
+                best_t = np.where(upd, np.clip(t, 0, 1), best_t)
+            first = False
+            best_s = np.where(best_s >= 1e300, 0.0, best_s)
+            lost = ~np.isfinite(best_s)
+            stop = (best_s >= rem[a]) | lost
+            fin = a[stop & ~lost]
+            out[fin] = x[fin] + rem[fin, None] * d[fin]
+            end_n[a[stop]] = nrm[stop]
+            ok[a[lost]] = False
+            out[a[lost]] = x[a[lost]]
+            go = ~stop
+            g = a[go]
+            jj = best_j[go]
+            fg = ff[go]
+            U = V[F[fg, jj]]
+            W = V[F[fg, (jj + 1) % 3]]
+            x[g] = U + best_t[go, None] * (W - U)
+            rem[g] -= best_s[go]
+            tw = self.twin[fg * 3 + jj]
+            edge_out = tw < 0
+            ok[g[edge_out]] = False
+            out[g[edge_out]] = x[g[edge_out]]
+            g2, tw2 = g[~edge_out], tw[~edge_out]
+            nf = tw2 // 3
+            # unfold the direction across the edge: keep its along-edge part, turn the rest
+            eu = (W - U)[~edge_out]
+            eu = eu / np.linalg.norm(eu, axis=1)[:, None]
+            w_old = np.cross(self.normal[fg[~edge_out]], eu)          # in the old face, pointing inwards
+            w_new = np.cross(self.normal[nf], -eu)                     # in the new face, inwards there
+            along = (d[g2] * eu).sum(1)
+            across = (d[g2] * w_old).sum(1)                            # negative: leaving the old face
+            d[g2] = along[:, None] * eu - across[:, None] * w_new
+            d[g2] /= np.linalg.norm(d[g2], axis=1)[:, None]
+            cur_f[g2] = nf
+            cur_j[g2] = tw2 % 3
+            active = g2
+        return out, ok, d, end_n
+
+
+def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, targets: np.ndarray,
+                       length: np.ndarray, cand: Candidates, target_xyz: np.ndarray,
+                       tol: float = 1e-10, max_iter: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Make the first segments exact by shooting: find the ring angle psi at p whose straightest
+    geodesic of length d_i(p) ends on v_i (Newton on the endpoint's sideways miss, bracketed
+    bisection where the miss jumps, as it does across the shadow of a saddle vertex: there the
+    root is the geodesic through that vertex).
+
+    points (k,) vertices p, targets (k,) column i, length (k,) d_i(p), cand: first_segments for
+    ``points`` (its columns), target_xyz (k, 3) v_i. Returns (corner (k,), phi (k,), converged (k,)).
+    """
+    start, _ = ct.ring_angles()
+    total = np.zeros(ct.n_vertices)
+    np.maximum.at(total, ct.p, start + ct.angle)
+    big = 64.0
+    key = ct.p * big + start
+    order = np.argsort(key)
+    skey = key[order]
+    k = len(points)
+    r = np.arange(k)
+    c0, p0 = cand.corner[r, targets], cand.phi[r, targets]
+    psi = start[c0] + p0
+    closed = ~ct.boundary_vertex[points]
+    period = total[points]
+
+    def to_corner(psi_):
+        q = np.where(closed, np.mod(psi_, period), np.clip(psi_, 0, period))
+        j = np.clip(np.searchsorted(skey, points * big + q, "right") - 1, 0, len(skey) - 1)
+        c = order[j]
+        c = np.where(ct.p[c] == points, c, ct.by_vertex[ct.vertex_start[points]])
+        return c, np.clip(q - start[c], 0, ct.angle[c])
+
+    lo = np.full(k, -np.inf)
+    hi = np.full(k, np.inf)
+    best_psi, best_miss = psi.copy(), np.full(k, np.inf)
+    done = length <= 0
+    scale = np.maximum(length, 1e-300)
+    prev_s = np.full(k, np.inf)
+    for _ in range(max_iter):
+        a = np.flatnonzero(~done)
+        if a.size == 0:
+            break
+        c, phi = to_corner(psi)
+        end, ok, d, n = shooter.shoot(c[a], phi[a], length[a], ct)
+        m = end - target_xyz[a]
+        miss = np.sqrt((m ** 2).sum(1))
+        s = (m * np.cross(n, d)).sum(1)
+        better = miss < best_miss[a]
+        best_psi[a[better]] = psi[a[better]]
+        best_miss[a[better]] = miss[better]
+        lo[a] = np.where(s < 0, psi[a], lo[a])        # the miss grows with psi: keep a bracket
+        hi[a] = np.where(s > 0, psi[a], hi[a])
+        conv = (miss <= tol * scale[a]) | (np.abs(hi[a] - lo[a]) <= 1e-13 * np.maximum(1.0, np.abs(psi[a])))
+        conv |= ~ok
+        done[a[conv]] = True
+        step = psi[a] - s / scale[a]
+        bracket = np.isfinite(lo[a]) & np.isfinite(hi[a])
+        mid = np.where(bracket, 0.5 * (np.where(bracket, lo[a], 0) + np.where(bracket, hi[a], 0)), psi[a])
+        slow = np.abs(s) > 0.5 * np.abs(prev_s[a])
+        use_mid = bracket & ((step <= np.minimum(lo[a], hi[a])) | (step >= np.maximum(lo[a], hi[a])) | slow)
+        psi[a] = np.where(use_mid, mid, step)
+        prev_s[a] = s
+    # a bracket that shrank onto a saddle vertex is a converged geodesic through it
+    width_ok = np.isfinite(lo) & np.isfinite(hi)
+    width_ok[width_ok] = np.abs(hi[width_ok] - lo[width_ok]) <= 1e-9
+    final = best_psi.copy()
+    final[width_ok] = 0.5 * (lo[width_ok] + hi[width_ok])
+    c, phi = to_corner(final)
+    converged = (best_miss <= 1e-6 * scale) | width_ok
+    return c, phi, converged

@@ -238,3 +238,56 @@ def test_center_of_mass_function_shapes(sphere):
     many = core.center_of_mass(V, F, corners, np.eye(5))
     assert many.shape == (5, 3)
     np.testing.assert_allclose(many, V[corners], atol=1e-9)
+
+
+@pytest.mark.parametrize("name,center,radius", [("spot.obj", 100, 0.1), ("cheburashka.obj", 100, 0.06)])
+def test_exact_mode_matches_traced_geodesics(shared_mesh, name, center, radius):
+    """exact=True shoots each first segment onto its corner: the traced construction is then
+    reproduced to rounding wherever the shortest geodesic is unique."""
+    V, faces = shared_mesh(name)
+    corners = core.geodesic_polygon(V, faces, center, radius, 8)
+    pol = core.SurfacePolygon(V, faces, corners, exact=True)
+    res = pol.coordinates()
+    rows = np.random.default_rng(0).choice(len(res.vertices), min(25, len(res.vertices)), replace=False)
+    err = np.abs(_traced_reference(pol, rows) - res.weights[rows]).max(1)
+    assert np.median(err) < 1e-9
+    assert np.percentile(err, 90) < 2e-3
+    assert pol.exact_converged > 0.97
+
+
+def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
+    """exp_p(exp_p^{-1}(v_i)) = v_i: a straightest geodesic shot from p along g_i for |g_i| = d(p, v_i)
+    ends on v_i (fast estimate: within a fraction of an edge; exact mode: to rounding)."""
+    from core.exp_map import Shooter
+    V, faces = shared_mesh("spot.obj")
+    corners = core.geodesic_polygon(V, faces, 100, 0.12, 8)
+    for exact, med_tol in ((False, 0.1), (True, 1e-9)):
+        pol = core.SurfacePolygon(V, faces, corners, exact=exact)
+        n = len(corners)
+        pts = pol.inside_local
+        P = np.repeat(pts, n)
+        I = np.tile(np.arange(n), len(pts))
+        L = pol.dist[P, I]
+        keep = L > 0
+        best_c = pol.segment_corner.reshape(-1)[keep]
+        best_phi = pol.segment_phi.reshape(-1)[keep]
+        ct = pol.ct
+        end, ok, _, _ = Shooter(pol.region.vertices, pol.region.faces).shoot(best_c, best_phi, L[keep], ct)
+        miss = np.linalg.norm(end - pol.region.vertices[pol.local_corners[I[keep]]], axis=1) / pol.h
+        assert ok.all()
+        assert np.median(miss) < med_tol
+
+
+def test_shooter_draws_straight_lines_on_the_plane():
+    from core.exp_map import Shooter
+    from core.mesh import CornerTable
+    V, F = shapes.grid(31, size=2.0, jitter=0.3, seed=9)
+    ct = CornerTable(V, F)
+    p = 15 * 31 + 15
+    cs = ct.by_vertex[ct.vertex_start[p]:ct.vertex_start[p + 1]]
+    phi = 0.5 * ct.angle[cs]
+    end, ok, d, _ = Shooter(V, F).shoot(cs, phi, np.full(len(cs), 0.7), ct)
+    d0 = np.cos(phi)[:, None] * ct.e1[cs] + np.sin(phi)[:, None] * ct.e2[cs]
+    assert ok.all()
+    np.testing.assert_allclose(end, V[p] + 0.7 * d0, atol=1e-12)
+    np.testing.assert_allclose(d, d0, atol=1e-12)
