@@ -43,6 +43,7 @@ class Candidates:
     mismatch: np.ndarray
     t: np.ndarray
     source: np.ndarray | None = None     # (q, n, 2) virtual source in the corner's unfolding
+    cos_sin: np.ndarray | None = None    # (q, n, 2) (cos phi, sin phi)
 
 
 def _corners_of(ct: CornerTable, points: np.ndarray):
@@ -57,52 +58,68 @@ def _corners_of(ct: CornerTable, points: np.ndarray):
     return cid, seg, seg_start
 
 
+def _corner_geometry(ct: CornerTable) -> dict:
+    """Per-corner constants of the unfolding (cached on the table): B = (lb cos th, lb sin th),
+    AB = B - A, |AB|, 1/|AB|."""
+    geo = getattr(ct, "_unfold", None)
+    if geo is None:
+        Bx, By = ct.lb * np.cos(ct.angle), ct.lb * np.sin(ct.angle)
+        ABx = Bx - ct.la
+        L2 = ABx ** 2 + By ** 2
+        geo = ct._unfold = dict(Bx=Bx, By=By, ABx=ABx, L2=L2, invL=1 / np.sqrt(L2))
+    return geo
+
+
 def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Candidates:
     """Locate the first geodesic segment from every vertex in ``points`` (q,) towards each of the
     n sources whose exact distance fields are the columns of ``dist`` (m, n). Vectorised over all
-    (corner, source) pairs."""
+    (corner, source) pairs; only the winning candidate of each (vertex, source) gets its angle."""
     points = np.asarray(points, dtype=np.int64)
     cid, seg, seg_start = _corners_of(ct, points)
     if np.any(ct.valence[points] == 0):
         raise ValueError("first_segments: a query vertex has no faces")
+    geo = _corner_geometry(ct)
     p, a, b = ct.p[cid], ct.a[cid], ct.b[cid]
-    la, lb, th = ct.la[cid][:, None], ct.lb[cid][:, None], ct.angle[cid][:, None]
+    la, lb = ct.la[cid][:, None], ct.lb[cid][:, None]
+    Bx, By, ABx = geo["Bx"][cid][:, None], geo["By"][cid][:, None], geo["ABx"][cid][:, None]
+    L2, invL = geo["L2"][cid][:, None], geo["invL"][cid][:, None]
     dp, da, db = dist[p], dist[a], dist[b]                       # (Cq, n)
-    Ax, Bx, By = la, lb * np.cos(th), lb * np.sin(th)
-    ABx, ABy = Bx - Ax, By
-    L = np.sqrt(ABx ** 2 + ABy ** 2)
     with np.errstate(invalid="ignore", over="ignore"):
-        x = (da ** 2 - db ** 2 + L ** 2) / (2 * L)
-        h2 = da ** 2 - x ** 2
+        da2 = da * da
+        x = (da2 - db * db + L2) * (0.5 * invL)
+        h2 = da2 - x * x
         h = np.sqrt(np.maximum(h2, 0.0))
-        Sx = Ax + (x * ABx + h * ABy) / L                        # normal (ABy, -ABx)/L points away from p
-        Sy = (x * ABy - h * ABx) / L
-        phi_s = np.arctan2(Sy, Sx)
-        eps = _WEDGE_EPS * (1 + th)
-        ok = (h2 >= -1e-9 * L ** 2) & (phi_s >= -eps) & (phi_s <= th + eps) & np.isfinite(da) & np.isfinite(db)
-        mis_s = np.where(ok, np.abs(np.sqrt(Sx ** 2 + Sy ** 2) - dp), np.inf)
+        # S = A + x u + h w, u = AB/|AB|, w = (ABy, -ABx)/|AB| (away from p)
+        Sx = la + (x * ABx + h * By) * invL
+        Sy = (x * By - h * ABx) * invL
+        sn = np.sqrt(Sx * Sx + Sy * Sy)
+        tol = _WEDGE_EPS * sn
+        ok = (h2 >= -1e-9 * L2) & (Sy >= -tol) & (Sx * By - Sy * Bx >= -tol * lb)
+        mis_s = np.where(ok, np.abs(sn - dp), np.inf)
         mis_a = np.abs(dp - da - la)
         mis_b = np.abs(dp - db - lb)
-    mis_a = np.where(np.isfinite(mis_a), mis_a, np.inf)
-    mis_b = np.where(np.isfinite(mis_b), mis_b, np.inf)
-    allm = np.stack([mis_s, mis_a, mis_b])                       # (3, Cq, n)
-    kind = np.argmin(allm, axis=0)
-    mis = np.take_along_axis(allm, kind[None], 0)[0]
-    phi = np.where(kind == 0, np.clip(phi_s, 0.0, th), np.where(kind == 1, 0.0, th * np.ones_like(phi_s)))
-    # where the ray crosses a->b: t = cross(A, d) / cross(d, AB), d = (cos phi, sin phi)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cx, sy = np.cos(phi), np.sin(phi)
-        t = (Ax * sy) / (cx * ABy - sy * ABx)
-    t = np.where(kind == 1, 0.0, np.where(kind == 2, 1.0, np.clip(np.nan_to_num(t), 0.0, 1.0)))
+    mis = np.fmin(np.fmin(mis_s, mis_a), mis_b)                  # fmin: NaN (unreached) loses
+    mis[np.isnan(mis)] = np.inf
     # per vertex: the corner with the smallest mismatch (first one on ties)
     mmin = np.minimum.reduceat(mis, seg_start, axis=0)          # (q, n)
-    pos = np.arange(len(cid))[:, None] * np.ones((1, dist.shape[1]), dtype=np.int64)
-    pick = np.where(mis == mmin[seg], pos, len(cid))
-    best = np.minimum.reduceat(pick, seg_start, axis=0)          # (q, n) positions into cid
-    best = np.minimum(best, len(cid) - 1)
-    take = lambda arr: np.take_along_axis(arr, best, 0) if arr.ndim == 2 else arr[best]  # noqa: E731
-    src = np.stack([take(np.nan_to_num(Sx)), take(np.nan_to_num(Sy))], -1)
-    return Candidates(corner=cid[best], phi=take(phi), kind=take(kind), mismatch=take(mis), t=take(t), source=src)
+    pick = np.where(mis == mmin[seg], np.arange(len(cid))[:, None], len(cid))
+    best = np.minimum(np.minimum.reduceat(pick, seg_start, axis=0), len(cid) - 1)   # (q, n)
+    take = lambda arr: np.take_along_axis(arr, best, 0)          # noqa: E731
+    ms, ma = take(mis_s), take(mis_a)
+    m = take(mis)
+    kind = np.where(ms == m, 0, np.where(ma == m, 1, 2))
+    corner = cid[best]
+    th = ct.angle[corner]
+    sx, sy = take(Sx), take(Sy)          # finite where kind == 0, the only place they are used
+    phi = np.where(kind == 0, np.clip(np.arctan2(sy, sx), 0.0, th), np.where(kind == 1, 0.0, th))
+    # where the ray crosses a->b: t = cross(A, d) / cross(d, AB), d = (cos phi, sin phi)
+    cx, snp = np.cos(phi), np.sin(phi)
+    gABx, gBy = geo["ABx"][corner], geo["By"][corner]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = (ct.la[corner] * snp) / (cx * gBy - snp * gABx)
+    t = np.where(kind == 1, 0.0, np.where(kind == 2, 1.0, np.clip(np.nan_to_num(t), 0.0, 1.0)))
+    return Candidates(corner=corner, phi=phi, kind=kind, mismatch=m, t=t, source=np.stack([sx, sy], -1),
+                      cos_sin=np.stack([cx, snp], -1))
 
 
 class TangentFrames:
@@ -136,15 +153,22 @@ class TangentFrames:
         the plane normal to the vertex normal (for "flatten", up to the flattening's distortion)."""
         return g[..., :1] * self.u[points] + g[..., 1:] * self.v[points]
 
-    def to_tangent(self, corner: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    def to_tangent(self, corner: np.ndarray, phi: np.ndarray, cos_sin: np.ndarray | None = None) -> np.ndarray:
+        """Unit 2-D tangent vectors (..., 2) at the corners' vertices for the directions at angle
+        ``phi`` inside ``corner`` (``cos_sin`` (..., 2) may pass cos/sin of phi already known)."""
         ct = self.ct
         p = ct.p[corner]
         if self.mode == "flatten":
             ang = self.scale[p] * (self.start[corner] + phi)
             return np.stack([np.cos(ang), np.sin(ang)], -1)
-        d3 = np.cos(phi)[..., None] * ct.e1[corner] + np.sin(phi)[..., None] * ct.e2[corner]
-        x = (d3 * self.u[p]).sum(-1)
-        y = (d3 * self.v[p]).sum(-1)
+        E = getattr(self, "_E", None)
+        if E is None:      # e1, e2 of every corner in its vertex's tangent coordinates
+            u, v = self.u[ct.p], self.v[ct.p]
+            E = self._E = np.stack([(ct.e1 * u).sum(1), (ct.e1 * v).sum(1), (ct.e2 * u).sum(1), (ct.e2 * v).sum(1)], 1)
+        Ec = E[corner]
+        c, s = (cos_sin[..., 0], cos_sin[..., 1]) if cos_sin is not None else (np.cos(phi), np.sin(phi))
+        x = c * Ec[..., 0] + s * Ec[..., 2]
+        y = c * Ec[..., 1] + s * Ec[..., 3]
         ln = np.sqrt(x * x + y * y)
         flat = ln < 1e-12        # direction along the normal: keep the in-plane angle instead
         ln = np.where(flat, 1.0, ln)
@@ -156,7 +180,7 @@ def exp_map_inverse(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, po
     """Gradient polygons g_i = exp_p^{-1}(v_i): (q, n, 2) tangent vectors, in the mesh's length
     unit, at every vertex p of ``points`` (q,) towards the n sources of ``dist`` (m, n)."""
     cand = candidates if candidates is not None else first_segments(ct, dist, points)
-    u = frames.to_tangent(cand.corner, cand.phi)                 # (q, n, 2)
+    u = frames.to_tangent(cand.corner, cand.phi, cand.cos_sin)  # (q, n, 2)
     d = dist[np.asarray(points)]                                 # (q, n)
     return u * d[..., None]
 
