@@ -122,7 +122,7 @@ class SurfacePolygon:
         for attempt in range(12):
             self._progress(0.05)
             t0 = time.perf_counter()
-            mask = faces_near(V, F, P, reg)
+            mask = faces_near(V, F, P, reg, hull=True, pad=2 * h)
             region = extract_region(V, F, mask)
             loc = region.local(c)
             # restrict to the component holding corner 0

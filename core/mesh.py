@@ -120,23 +120,47 @@ def extract_region(vertices: np.ndarray, faces: np.ndarray, face_mask: np.ndarra
     return Region(vertices[used], inv.reshape(-1, 3).astype(np.int64), used, fid)
 
 
-def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> np.ndarray:
-    """(T,) mask of the triangles that a geodesic of length <= radii[j] from centers[j] can touch.
+def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, radii: np.ndarray,
+               hull: bool = False, pad: float = 0.0) -> np.ndarray:
+    """(T,) mask of the triangles that the geodesics we need can touch (Euclidean bounds only).
 
-    A geodesic of length R from c stays in the Euclidean ball B(c, R); a triangle meets that ball
-    only if its nearest vertex is within R + its longest edge.
+    ``hull=False``: geodesics of length <= radii[j] from centers[j]. Such a geodesic stays in the
+    Euclidean ball B(c_j, r_j).
+    ``hull=True``: geodesics from each centre c_i to the points p within r_j of every centre c_j
+    (the polygon's points, when r_j bounds the distance from corner j to any of them). A point x on
+    such a geodesic has |x - c_i| + |x - p| <= r_i, and p lies in the intersection H of the balls
+    B(c_j, r_j), so |x - c_i| - r_i + max_j(|x - c_j| - r_j)^+ <= 0: a lens around the polygon,
+    much smaller than the union of the balls.
+    A triangle is kept when a vertex passes within its longest edge (+ ``pad``). Vertices outside
+    the bounding box of the balls are skipped without computing distances.
     """
-    tri = vertices[faces]                                    # (T, 3, 3)
+    centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+    radii = np.asarray(radii, dtype=np.float64).ravel()
+    lo = (centers - radii[:, None]).min(0)
+    hi = (centers + radii[:, None]).max(0)
     with np.errstate(invalid="ignore", over="ignore"):
+        finite = np.isfinite(vertices).all(1)
+        # a NaN/Inf vertex must not hide its faces (validation reports it): keep it as a candidate
+        box = ~finite | ((vertices >= lo - pad).all(1) & (vertices <= hi + pad).all(1))
+        cand_f = np.flatnonzero(box[faces].any(1))
+        if len(cand_f) == 0:
+            return np.zeros(len(faces), dtype=bool)
+        fc = faces[cand_f]
+        tri = vertices[fc]
         el = ((tri - np.roll(tri, 1, axis=1)) ** 2).sum(-1)
-        # NaN/Inf vertices must not hide their faces (validation reports them)
         longest = np.sqrt(np.max(np.where(np.isfinite(el), el, 0.0), axis=1))
-        # per vertex: how far it is outside the nearest ball (one pass over the vertices per centre)
+        vid = np.flatnonzero(box)
+        X = vertices[vid]
+        sd = np.sqrt(((X[:, None, :] - centers[None]) ** 2).sum(-1)) - radii[None]     # (k, n)
+        sd = np.where(np.isfinite(sd), sd, np.inf)
+        slack_v = (np.maximum(sd.max(1), 0.0) + sd.min(1)) if hull else sd.min(1)
         slack = np.full(len(vertices), np.inf)
-        for c, r in zip(centers, radii):
-            d = np.sqrt(((vertices - c) ** 2).sum(1)) - r
-            np.minimum(slack, np.where(np.isfinite(d), d, np.inf), out=slack)
-        mask = slack[faces].min(1) <= longest
+        slack[vid] = slack_v
+        # a NaN vertex of a face near the others takes its neighbours' slack (see above)
+        fs = slack[fc]
+        keep = fs.min(1) <= longest + pad
+    mask = np.zeros(len(faces), dtype=bool)
+    mask[cand_f[keep]] = True
     return mask
 
 
