@@ -43,9 +43,9 @@ def stored_or_error(obj):
     return corners
 
 
-def compute(geom, corners, planar, tangent, progress=None):
+def compute(geom, corners, planar, tangent, progress=None, exact=False):
     res = core.surface_coordinates(geom.vertices, geom.triangles, corners,
-                                   planar=planar, tangent=tangent, progress=progress)
+                                   planar=planar, tangent=tangent, progress=progress, exact=exact)
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
     return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
                        geom.fingerprint(), geom.n_verts)

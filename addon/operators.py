@@ -135,11 +135,14 @@ class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
 
     planar: _planar_prop()
     tangent: _tangent_prop()
+    exact: BoolProperty(name="Exact Directions", default=False,
+                        description="Shoot every geodesic onto its corner so that each direction is exact "
+                        "(slower: cost grows with the polygon's size in edges)")
 
     def run(self, context, progress):
         self.use_pref(context, "planar", "tangent")
         obj, geom, corners = self.polygon(context)
-        res = coords.compute(geom, corners, self.planar, self.tangent, progress)
+        res = coords.compute(geom, corners, self.planar, self.tangent, progress, exact=self.exact)
         with object_mode(obj):
             coords.write(obj, res)
         self.report({'INFO'}, f"{res.n} corners: coordinates on {len(res.vertices)} vertices "

@@ -201,3 +201,24 @@ def test_compute_on_shared_meshes_spot_and_bunny():
         assert np.array_equal(np.sort(inside), np.sort(ref.vertices))
         got = B.attr(ob, "surface_coord_0")[0].ravel()[ref.vertices]
         assert np.allclose(got, ref.weights[:, 0], atol=1e-6)
+
+
+@in_blender
+def test_compute_exact_directions_option_matches_core_exact_mode():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    core = B.ext("core")
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=1.0)
+    ob = bpy.context.active_object
+    pts = [(np.cos(a) * 0.45, np.sin(a) * 0.45, 0.89) for a in np.arange(5) * 2 * np.pi / 5]
+    corners = [B.nearest_vertex(ob, p) for p in pts]
+    B.edit_select(ob, corners)
+    assert bpy.ops.mesh.surface_coords_compute(exact=True) == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    V, T = B.positions(ob, world=True), B.triangles(ob)
+    exact = core.surface_coordinates(V, T, corners, exact=True)
+    fast = core.surface_coordinates(V, T, corners)
+    got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(5)], 1)
+    assert np.allclose(got[exact.vertices], exact.weights, atol=1e-6)
+    assert np.abs(exact.weights - fast.weights).max() > 1e-9, "exact mode must change something on a sphere"
