@@ -83,10 +83,12 @@ def measure(V, F, corners):
     preprocessed data (first segments, gradient polygon, mean value coordinates), as the paper's
     "per point" column."""
     from core.exp_map import exp_map_inverse, first_segments
-    t = time.perf_counter()
-    pol = core.SurfacePolygon(V, F, corners)
-    res = pol.coordinates()
-    total = time.perf_counter() - t
+    total = np.inf
+    for _ in range(2 if len(V) > 2e5 else 3):          # best of a few: the machine is shared
+        t = time.perf_counter()
+        pol = core.SurfacePolygon(V, F, corners)
+        res = pol.coordinates()
+        total = min(total, time.perf_counter() - t)
     pts = pol.inside_local
     best = np.inf
     for _ in range(5):
@@ -136,7 +138,7 @@ def scaling():
         V, F = shapes.icosphere(sub)
         c = int(np.argmax(V[:, 2]))
         corners = core.geodesic_polygon(V, F, c, r, 8)
-        best = min((measure(V, F, corners) for _ in range(3)), key=lambda m: m["total"])
+        best = measure(V, F, corners)
         first = first or best["total"]
         print(f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |")
     print()
