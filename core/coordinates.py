@@ -191,14 +191,17 @@ class SurfacePolygon:
                                "to be injective, pick closer corners")
         self._progress(1.0)
 
-    def _classify(self, prop: np.ndarray) -> bool:
+    def _classify(self, prop: np.ndarray, prefilter: bool = True) -> bool:
         """Find inside vertices; False if the interior reaches where the distances stop."""
         ct, dist = self.ct, self.dist
         # the sum of distances to the corners is convex inside the polygon's regular ball, so it
         # peaks at a corner: no vertex above that (plus a margin) can be inside; skip them cheaply
         total = dist.sum(1)
         bound = 1.05 * self.corner_distances.sum(1).max() + 2 * len(self.corners) * self.h
-        cand = np.flatnonzero(np.isfinite(total) & (total <= bound) & (ct.valence > 0))
+        if not prefilter:
+            bound = np.inf
+        reached = np.isfinite(total) & (ct.valence > 0)
+        cand = np.flatnonzero(reached & (total <= bound))
         frames = TangentFrames(ct, self.tangent)
         fs = first_segments(ct, dist, cand)
         g = exp_map_inverse(ct, frames, dist, cand, fs)
@@ -219,13 +222,16 @@ class SurfacePolygon:
         rows = pos[np.flatnonzero(inside_local)]
         if (rows < 0).any():
             return False
-        # inside must not touch a vertex whose distances are unknown
+        # inside must not touch a vertex whose distances are unknown (reach further), nor one
+        # the prefilter skipped (the bound was too tight there: classify them all)
         ee = face_edges(self.region.faces)
+        edge_out = inside_local[ee[:, 0]] & ~inside_local[ee[:, 1]]
+        if (edge_out & ~reached[ee[:, 1]]).any():
+            return False
         known = np.zeros(m, dtype=bool)
         known[cand] = True
-        touch = inside_local[ee[:, 0]] & ~known[ee[:, 1]]
-        if touch.any():
-            return False
+        if prefilter and (edge_out & ~known[ee[:, 1]]).any():
+            return self._classify(prop, prefilter=False)
         sign = np.rint(wn[rows])
         plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
         if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
