@@ -443,7 +443,14 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     ok = np.isfinite(lm).all(1)
     idx = np.flatnonzero(ok)
     err = ((lm[idx][None] - target[:, None]) ** 2).sum(-1)            # (n, k)
-    out = region.to_global[idx[np.argmin(err, axis=1)]]
+    best = np.argmin(err, axis=1)
+    off = np.sqrt(err[np.arange(n), best])
+    if (off > 0.5 * radius).any():           # a gross miss: the corner would not be near its place
+        k = int(np.argmax(off))
+        raise PolygonError(f"no vertex lies near the corner at angle {np.degrees(a[k]):.0f} deg, distance "
+                           f"{radius:g} from vertex {int(center)} (the surface ends or folds before); "
+                           "pick a smaller radius or another centre")
+    out = region.to_global[idx[best]]
     if len(np.unique(out)) < n:
         raise PolygonError(f"radius {radius:g} is too small for {n} distinct corners on this mesh")
     return out

@@ -156,3 +156,12 @@ def test_unknown_kinds_are_refused(plane):
         core.surface_coordinates(V, F, _square(), planar="harmonic")
     with pytest.raises(ValueError, match="choose one of"):
         core.surface_coordinates(V, F, _square(), tangent="exp")
+
+
+def test_geodesic_polygon_refuses_corners_off_the_surface(plane):
+    V, F = plane
+    corner_vertex = 0                                # a corner of the 2 x 2 sheet
+    with pytest.raises(core.PolygonError, match="no vertex lies near"):
+        core.geodesic_polygon(V, F, corner_vertex, 0.5, 8)
+    ok = core.geodesic_polygon(V, F, 15 * 31 + 15, 0.5, 8)
+    assert len(set(ok.tolist())) == 8
