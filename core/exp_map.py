@@ -76,8 +76,9 @@ def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Can
     (corner, source) pairs; only the winning candidate of each (vertex, source) gets its angle."""
     points = np.asarray(points, dtype=np.int64)
     cid, seg, seg_start = _corners_of(ct, points)
-    if np.any(ct.valence[points] == 0):
-        raise ValueError("first_segments: a query vertex has no faces")
+    val = ct.valence[points]
+    if len(val) and (val.min() == 0 or val.max() >= 4096):
+        raise ValueError("first_segments: a query vertex has no faces or over 4095 of them")
     geo = _corner_geometry(ct)
     p, a, b = ct.p[cid], ct.a[cid], ct.b[cid]
     la, lb = ct.la[cid][:, None], ct.lb[cid][:, None]
@@ -100,10 +101,12 @@ def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Can
         mis_b = np.abs(dp - db - lb)
     mis = np.fmin(np.fmin(mis_s, mis_a), mis_b)                  # fmin: NaN (unreached) loses
     mis[np.isnan(mis)] = np.inf
-    # per vertex: the corner with the smallest mismatch (first one on ties)
-    mmin = np.minimum.reduceat(mis, seg_start, axis=0)          # (q, n)
-    pick = np.where(mis == mmin[seg], np.arange(len(cid))[:, None], len(cid))
-    best = np.minimum(np.minimum.reduceat(pick, seg_start, axis=0), len(cid) - 1)   # (q, n)
+    # per vertex: the corner with the smallest mismatch, in one reduction: non-negative doubles
+    # order like their bit patterns, so the corner's rank within its vertex rides in the low 12
+    # mantissa bits (a relative 1e-12 of the mismatch; valence < 4096)
+    rank = (np.arange(len(cid)) - seg_start[seg])[:, None]
+    key = (mis.view(np.int64) & ~np.int64(0xFFF)) | rank
+    best = seg_start[:, None] + (np.minimum.reduceat(key, seg_start, axis=0) & 0xFFF)   # (q, n)
     take = lambda arr: np.take_along_axis(arr, best, 0)          # noqa: E731
     ms, ma = take(mis_s), take(mis_a)
     m = take(mis)
