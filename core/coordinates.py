@@ -16,7 +16,7 @@ import numpy as np
 
 from .center_of_mass import CenterOfMassSolver, SurfacePoints
 from .errors import MeshError, PolygonError
-from .exp_map import (TANGENT_MODES, Candidates, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
+from .exp_map import (TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
                       refine_by_shooting)
 from .geodesic import GeodesicSolver
 from .mesh import (CornerTable, Region, as_corner_list, as_vertices, connected_components, extract_region,
@@ -253,17 +253,12 @@ class SurfacePolygon:
         that end on the corners (:func:`~core.exp_map.refine_by_shooting`)."""
         ct, dist, pts = self.ct, self.dist, self.inside_local
         n = len(self.corners)
-        fs = first_segments(ct, dist, pts)
         P = np.repeat(pts, n)
         I = np.tile(np.arange(n), len(pts))
         L = dist[P, I]
-        rep = Candidates(**{k: (np.repeat(getattr(fs, k), n, axis=0) if getattr(fs, k) is not None else None)
-                            for k in ("corner", "phi", "kind", "mismatch", "t", "source")})
         todo = np.flatnonzero(L > 0)
-        shooter = Shooter(self.region.vertices, self.region.faces)
-        sub = Candidates(*(None if a is None else a[todo] for a in
-                           (rep.corner, rep.phi, rep.kind, rep.mismatch, rep.t, rep.source)))
-        c, phi, conv = refine_by_shooting(ct, shooter, P[todo], I[todo], L[todo], sub,
+        c, phi, conv = refine_by_shooting(ct, Shooter(self.region.vertices, self.region.faces), P[todo], L[todo],
+                                          self.segment_corner.reshape(-1)[todo], self.segment_phi.reshape(-1)[todo],
                                           self.region.vertices[self.local_corners[I[todo]]])
         u = self.frames.to_tangent(c, phi)
         sc, sp = self.segment_corner.reshape(-1).copy(), self.segment_phi.reshape(-1).copy()

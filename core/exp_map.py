@@ -350,16 +350,16 @@ class Shooter:
         return out, ok, d, end_n
 
 
-def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, targets: np.ndarray,
-                       length: np.ndarray, cand: Candidates, target_xyz: np.ndarray,
+def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, length: np.ndarray,
+                       corner: np.ndarray, phi: np.ndarray, target_xyz: np.ndarray,
                        tol: float = 1e-10, max_iter: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Make the first segments exact by shooting: find the ring angle psi at p whose straightest
     geodesic of length d_i(p) ends on v_i (Newton on the endpoint's sideways miss, bracketed
     bisection where the miss jumps, as it does across the shadow of a saddle vertex: there the
     root is the geodesic through that vertex).
 
-    points (k,) vertices p, targets (k,) column i, length (k,) d_i(p), cand: first_segments for
-    ``points`` (its columns), target_xyz (k, 3) v_i. Returns (corner (k,), phi (k,), converged (k,)).
+    points (k,) vertices p, length (k,) d_i(p), corner / phi (k,) the first guesses (from
+    :func:`first_segments`), target_xyz (k, 3) v_i. Returns (corner (k,), phi (k,), converged (k,)).
     """
     start, _ = ct.ring_angles()
     total = np.zeros(ct.n_vertices)
@@ -369,9 +369,7 @@ def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, ta
     order = np.argsort(key)
     skey = key[order]
     k = len(points)
-    r = np.arange(k)
-    c0, p0 = cand.corner[r, targets], cand.phi[r, targets]
-    psi = start[c0] + p0
+    psi = start[corner] + phi
     closed = ~ct.boundary_vertex[points]
     period = total[points]
 
