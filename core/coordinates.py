@@ -116,13 +116,19 @@ class SurfacePolygon:
         near = faces_near(V, F, P[:1], np.array([0.0]))
         h = max(_edge_scale(V, F[near]), 1e-12 * float(eu.max() or 1.0))
         ext = eu.max(1)
-        prop = 1.15 * ext + 2 * h            # propagation bound per corner (geodesic >= Euclidean)
-        reg = prop + 2 * h                   # region radius per corner (faces_near adds an edge)
+        # the bound per corner: first a guess from the Euclidean extent (geodesics are a little
+        # longer), then what the restricted distances demand (they can only overestimate, so a
+        # guess they fit is a valid bound); the region is the lens of those bounds
+        prop = 1.1 * ext + 2 * h
+        reg = prop + 2 * h
         prev_faces = -1
+        # first the intersection H of the corners' balls alone (where the polygon lies); if a needed
+        # geodesic could leave it, the lens that provably holds them all
+        tight = True
         for attempt in range(12):
             self._progress(0.05)
             t0 = time.perf_counter()
-            mask = faces_near(V, F, P, reg, hull=True, pad=2 * h)
+            mask = faces_near(V, F, P, reg, hull="core" if tight else True, pad=2 * h)
             region = extract_region(V, F, mask)
             loc = region.local(c)
             # restrict to the component holding corner 0
@@ -163,19 +169,26 @@ class SurfacePolygon:
                                        "pick corners on one connected piece of surface")
                 prev_faces = len(region.faces)
                 prop = np.where(miss, prop * 2, prop)
-                reg = np.maximum(reg, 1.3 * prop)
+                reg = prop + 2 * h
                 continue
             need = 1.05 * cd.max(0) + 2 * h
             if (need > prop).any():
-                prop = np.maximum(prop, need)
-                reg = np.maximum(reg, 1.3 * prop)
+                prop = np.maximum(prop, 1.01 * need)
+                reg = prop + 2 * h
                 prev_faces = len(region.faces)
                 continue
             self.region, self.ct, self.solver, self.dist = region, ct, solver, dist
+            #: which region the distances came from: "core" (the corners' ball intersection, checked)
+            #: or "lens" (provably holding every needed geodesic)
+            self.region_kind = "core" if tight else "lens"
             self.local_corners, self.h, self.corner_distances = loc, h, cd
             t2 = time.perf_counter()
             ok = self._classify(prop)
             self.timings["exp_map"] += time.perf_counter() - t2
+            if ok and tight and not self._paths_stay_inside(prop):
+                tight = False
+                prev_faces = len(region.faces)
+                continue
             if ok:
                 if self.exact:
                     t3 = time.perf_counter()
@@ -183,8 +196,8 @@ class SurfacePolygon:
                     self.timings["exact"] = time.perf_counter() - t3
                 break
             # interior touches the propagation frontier: reach further
-            prop = prop * 1.5
-            reg = np.maximum(reg, 1.3 * prop)
+            prop = prop * 1.3
+            reg = prop + 2 * h
             prev_faces = len(region.faces)
         else:
             raise PolygonError("could not bound the polygon's region; the polygon may be too large "
@@ -240,12 +253,44 @@ class SurfacePolygon:
                 "region (e.g. it wraps around the surface), so no unique centre of mass exists; "
                 "pick corners closer together")
         self.inside_local = np.flatnonzero(inside_local)
+        self._candidates = cand
         self.gradient = g[rows]
         self.gradient3 = frames.lift(cand[rows][:, None], g[rows])  # (r, n, 3) the same vectors in space
         #: (r, n) the first segment of each geodesic: corner (of ``ct``) it leaves through, angle in it
         self.segment_corner, self.segment_phi = fs.corner[rows], fs.phi[rows]
         self.frames = frames
         self.orientation = 1 if plus >= minus else -1
+        return True
+
+    def _paths_stay_inside(self, prop: np.ndarray) -> bool:
+        """Whether no needed geodesic can leave the region (then its distances are exact).
+
+        The distances were computed inside the region, so they can only be too long: D_i(p) >=
+        d_i(p). A shortest path from corner i to a candidate point p that left the region would cross
+        its cut rim at some y with |y - v_i| + |y - p| <= d_i(p) <= D_i(p). If no rim vertex comes
+        within two edges of that for any (i, p), every such path stays inside.
+        """
+        R = self.region
+        full = getattr(self, "_full_valence", None)
+        if full is None:
+            full = self._full_valence = np.bincount(self.triangles.ravel(), minlength=self.n_input_vertices)
+        rim = np.flatnonzero(self.ct.valence < full[R.to_global])        # cut, not the mesh's own boundary
+        if len(rim) == 0:
+            return True
+        cand = self._candidates
+        o = R.vertices[cand].mean(0)                 # centred: the Gram expansion below stays accurate
+        X = R.vertices[cand] - o
+        W = R.vertices[rim] - o
+        slack = 2 * self.h
+        step = max(1, (1 << 22) // max(len(cand), 1))
+        x2 = (X ** 2).sum(1)
+        for k in range(0, len(rim), step):
+            Wk = W[k:k + step]
+            wp = np.sqrt(np.maximum((Wk ** 2).sum(1)[:, None] + x2[None] - 2 * (Wk @ X.T), 0.0))   # (w, p)
+            for i, c in enumerate(self.local_corners):
+                wv = np.sqrt(((Wk - (R.vertices[c] - o)) ** 2).sum(1))
+                if ((wp - self.dist[cand, i][None]).min(1) <= slack - wv).any():
+                    return False
         return True
 
     def _shoot_exact(self) -> None:

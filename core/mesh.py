@@ -121,7 +121,7 @@ def extract_region(vertices: np.ndarray, faces: np.ndarray, face_mask: np.ndarra
 
 
 def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, radii: np.ndarray,
-               hull: bool = False, pad: float = 0.0) -> np.ndarray:
+               hull: bool | str = False, pad: float = 0.0) -> np.ndarray:
     """(T,) mask of the triangles that the geodesics we need can touch (Euclidean bounds only).
 
     ``hull=False``: geodesics of length <= radii[j] from centers[j]. Such a geodesic stays in the
@@ -131,6 +131,8 @@ def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, rad
     such a geodesic has |x - c_i| + |x - p| <= r_i, and p lies in the intersection H of the balls
     B(c_j, r_j), so |x - c_i| - r_i + max_j(|x - c_j| - r_j)^+ <= 0: a lens around the polygon,
     much smaller than the union of the balls.
+    ``hull="core"``: only the intersection H itself (a region that the geodesics may leave: the
+    caller checks, see :meth:`core.SurfacePolygon`).
     A triangle is kept when a vertex passes within its longest edge (+ ``pad``). Vertices outside
     the bounding box of the balls are skipped without computing distances.
     """
@@ -153,7 +155,12 @@ def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, rad
         X = vertices[vid]
         sd = np.sqrt(((X[:, None, :] - centers[None]) ** 2).sum(-1)) - radii[None]     # (k, n)
         sd = np.where(np.isfinite(sd), sd, np.inf)
-        slack_v = (np.maximum(sd.max(1), 0.0) + sd.min(1)) if hull else sd.min(1)
+        if hull == "core":
+            slack_v = sd.max(1)
+        elif hull:
+            slack_v = np.maximum(sd.max(1), 0.0) + sd.min(1)
+        else:
+            slack_v = sd.min(1)
         slack = np.full(len(vertices), np.inf)
         slack[vid] = slack_v
         # a NaN vertex of a face near the others takes its neighbours' slack (see above)
