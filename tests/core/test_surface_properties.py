@@ -291,3 +291,28 @@ def test_shooter_draws_straight_lines_on_the_plane():
     assert ok.all()
     np.testing.assert_allclose(end, V[p] + 0.7 * d0, atol=1e-12)
     np.testing.assert_allclose(d, d0, atol=1e-12)
+
+
+@pytest.mark.parametrize("surface", ["peaks", "spot", "bunny"])
+def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh):
+    """The local region (checked ball intersection, or the lens) loses no shortest path: the
+    distances of the inside vertices equal a full propagation over the whole connected mesh."""
+    from core.geodesic import GeodesicSolver
+    from core.mesh import connected_components, extract_region, face_edges, index_mask
+    if surface == "peaks":
+        V, F = shapes.height_field("peaks", n=61)
+        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6)
+    else:
+        V, faces = shared_mesh("spot.obj" if surface == "spot" else "stanford-bunny.obj")
+        F = core.mesh.triangulate(faces)[0]
+        used = np.unique(F)
+        c = 100 if surface == "spot" else int(used[5000])
+        corners = core.geodesic_polygon(V, F, c, 0.15 if surface == "spot" else 0.015, 7)
+    pol = core.SurfacePolygon(V, F, corners)
+    lab = connected_components(len(V), face_edges(F))
+    whole = extract_region(V, F, index_mask(len(F), np.flatnonzero(lab[F[:, 0]] == lab[corners[0]])))
+    solver = GeodesicSolver(whole.vertices, whole.faces)
+    rows = whole.local(pol.inside)
+    for i, c in list(enumerate(whole.local(corners)))[:3]:       # three corners keep it quick
+        ref = solver.distances(c)[rows]
+        np.testing.assert_allclose(pol.dist[pol.inside_local, i], ref, rtol=1e-12, atol=1e-12)
