@@ -57,6 +57,10 @@ def octagon(V, F):
             c = int(ids[int(frac * len(ids))])
             try:
                 corners = core.geodesic_polygon(V, F, c, frac_r * diag, 8)
+                g = core.coordinates_at_point(V, F, c, [corners]).gradient[0]
+                ln = np.linalg.norm(g, axis=1) / (frac_r * diag)
+                if ln.min() < 0.8 or ln.max() > 1.2:        # not a regular octagon here
+                    continue
                 core.SurfacePolygon(V, F, corners)
                 return corners, frac_r
             except core.SurfaceCoordsError:
@@ -109,8 +113,8 @@ def table1():
     names = ["spot.obj", "cheburashka.obj", "cat-00.off", "stanford-bunny.obj", "ogre.obj", "icosphere8"]
     print(f"### Table 1 — octagon of geodesic radius (% of the bounding-box diagonal), mean value\n")
     print("| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) | total (s) "
-          "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours | exact=True total (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         V, F = load(name)
         corners, rad = octagon(V, F)
@@ -123,9 +127,15 @@ def table1():
             base = baseline(V, F, corners)
             btxt = f"{base:.2f}"
         ratio = f"{base / m['total']:.0f}x" if base else "—"
+        if nv > 2e5:
+            etxt = "—"
+        else:
+            t = time.perf_counter()
+            core.SurfacePolygon(V, F, corners, exact=True).coordinates()
+            etxt = f"{time.perf_counter() - t:.2f}"
         print(f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
               f"{m['per_point'] * 1e6:.1f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
-              f"{pp / m['total']:.0f}x | {btxt} | {ratio} |")
+              f"{pp / m['total']:.0f}x | {btxt} | {ratio} | {etxt} |")
     print()
 
 

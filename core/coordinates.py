@@ -485,7 +485,7 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     err = ((lm[idx][None] - target[:, None]) ** 2).sum(-1)            # (n, k)
     best = np.argmin(err, axis=1)
     off = np.sqrt(err[np.arange(n), best])
-    if (off > 0.5 * radius).any():           # a gross miss: the corner would not be near its place
+    if (off > 0.35 * radius).any():          # a gross miss: the corner would not be near its place
         k = int(np.argmax(off))
         raise PolygonError(f"no vertex lies near the corner at angle {np.degrees(a[k]):.0f} deg, distance "
                            f"{radius:g} from vertex {int(center)} (the surface ends or folds before); "
