@@ -152,6 +152,12 @@ class SurfacePolygon:
             loc = region.local(c)
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
+            fans = ct.multi_fan_vertices()
+            if len(fans):
+                g = region.to_global[fans]
+                raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
+                                f"{g[:5].tolist()}; Select > Select All by Trait > Non Manifold and rip or "
+                                "separate them")
             solver = GeodesicSolver(region.vertices, region.faces)
             t1 = time.perf_counter()
             self.timings["region"] += t1 - t0

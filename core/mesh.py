@@ -331,6 +331,12 @@ class CornerTable:
         self.boundary_vertex = np.zeros(m, dtype=bool)
         self.boundary_vertex[self.p[self.succ < 0]] = True
 
+    def multi_fan_vertices(self) -> np.ndarray:
+        """(k,) local vertices whose faces form more than one fan (e.g. two cones touching at their
+        apexes), which pygeodesic silently does not propagate through."""
+        start, _ = self._walk_fans()
+        return np.unique(self.p[np.isnan(start)])
+
     def normals(self) -> np.ndarray:
         """(M, 3) unit vertex normals with Max's (1999) weights: sum over incident triangles of
         (e_a x e_b) / (|e_a|^2 |e_b|^2)."""
@@ -342,14 +348,12 @@ class CornerTable:
         ln[ln == 0] = 1.0
         return n / ln[:, None]
 
-    def ring_angles(self) -> tuple[np.ndarray, np.ndarray]:
-        """Welch–Witkin flattening of every one-ring.
-
-        Returns ``start`` (C,): the angle, around p and counter-clockwise from p's first corner, at
-        which corner c's edge p->a lies, and ``scale`` (M,): 2 pi / (angle sum) at interior vertices
-        (1 at boundary vertices), so that ``scale[p] * (start + phi)`` is the flattened polar angle
-        of a direction at angle phi inside corner c. Walks all fans at once (max valence steps).
-        """
+    def _walk_fans(self) -> tuple[np.ndarray, np.ndarray]:
+        """Walk every vertex's fan from its first corner: (start (C,) angle of each corner's edge
+        p->a from the fan's first edge, NaN for corners of a second fan; total (M,) angle sum)."""
+        cached = getattr(self, "_fans", None)
+        if cached is not None:
+            return cached
         m = self.n_vertices
         C = len(self.p)
         has_pred = np.zeros(C, dtype=bool)
@@ -376,10 +380,22 @@ class CornerTable:
             nxt = np.full(len(cur), -1)
             nxt[ok] = self.succ[cur[ok]]
             cur = nxt
+        self._fans = (start, total)
+        return start, total
+
+    def ring_angles(self) -> tuple[np.ndarray, np.ndarray]:
+        """Welch–Witkin flattening of every one-ring.
+
+        Returns ``start`` (C,): the angle, around p and counter-clockwise from p's first corner, at
+        which corner c's edge p->a lies, and ``scale`` (M,): 2 pi / (angle sum) at interior vertices
+        (1 at boundary vertices), so that ``scale[p] * (start + phi)`` is the flattened polar angle
+        of a direction at angle phi inside corner c. Walks all fans at once (max valence steps).
+        """
+        start, total = self._walk_fans()
         if np.isnan(start).any():
-            c = np.flatnonzero(np.isnan(start))[0]
-            raise MeshError(f"vertex {int(self.p[c])} (region-local) has more than one fan of faces "
-                            "(non-manifold vertex); rip or separate it")
+            bad = np.unique(self.p[np.isnan(start)])
+            raise MeshError(f"non-manifold vertices (region-local {bad[:5].tolist()}): their faces form more "
+                            "than one fan; rip or separate them")
         scale = np.where(self.boundary_vertex | (total <= 0), 1.0, 2 * np.pi / np.where(total > 0, total, 1))
         return start, scale
 

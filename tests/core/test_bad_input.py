@@ -165,3 +165,16 @@ def test_geodesic_polygon_refuses_corners_off_the_surface(plane):
         core.geodesic_polygon(V, F, corner_vertex, 0.5, 8)
     ok = core.geodesic_polygon(V, F, 15 * 31 + 15, 0.5, 8)
     assert len(set(ok.tolist())) == 8
+
+
+def test_two_fans_at_one_vertex_inside_polygon(plane):
+    """A cone touching the sheet only at its apex: pygeodesic would silently not cross it."""
+    V, F = plane
+    apex = 15 * 31 + 15
+    k = 6
+    a = np.arange(k) * 2 * np.pi / k
+    ring = V[apex] + np.c_[0.03 * np.cos(a), 0.03 * np.sin(a), np.full(k, 0.05)]
+    V2 = np.r_[V, ring]
+    cone = np.array([[apex, len(V) + (i + 1) % k, len(V) + i] for i in range(k)])
+    with pytest.raises(core.MeshError, match="non-manifold vertices"):
+        core.surface_coordinates(V2, np.r_[F, cone], _square())
