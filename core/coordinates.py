@@ -152,12 +152,7 @@ class SurfacePolygon:
             loc = region.local(c)
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
-            fans = ct.multi_fan_vertices()
-            if len(fans):
-                g = region.to_global[fans]
-                raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-                                f"{g[:5].tolist()}; Select > Select All by Trait > Non Manifold and rip or "
-                                "separate them")
+            _refuse_multi_fans(region, ct)
             solver = GeodesicSolver(region.vertices, region.faces)
             t1 = time.perf_counter()
             self.timings["region"] += t1 - t0
@@ -397,7 +392,16 @@ def _region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> t
     region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
     region = trim_region(region, V, F, region.local([point]))
     validate_region(region, V)
+    _refuse_multi_fans(region, CornerTable(region.vertices, region.faces))
     return region, int(region.local([point])[0])
+
+
+def _refuse_multi_fans(region: Region, ct: CornerTable) -> None:
+    fans = ct.multi_fan_vertices()
+    if len(fans):
+        raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
+                        f"{region.to_global[fans][:5].tolist()}; Select > Select All by Trait > Non Manifold "
+                        "and rip or separate them")
 
 
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
