@@ -383,17 +383,18 @@ class SurfacePolygon:
         return self._sides
 
 
-def _region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> tuple[Region, int]:
+def _region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> tuple[Region, int, CornerTable]:
     """The validated region a geodesic of length ``radius`` from vertex ``point`` can reach, on
-    the point's connected piece, and the point's local index."""
+    the point's connected piece, the point's local index and the region's corner table."""
     region = extract_region(V, F, faces_near(V, F, V[[point]], np.array([radius])))
     lab = connected_components(len(region.vertices), face_edges(region.faces))
     src = int(region.local([point])[0])
     region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
     region = trim_region(region, V, F, region.local([point]))
     validate_region(region, V)
-    _refuse_multi_fans(region, CornerTable(region.vertices, region.faces))
-    return region, int(region.local([point])[0])
+    ct = CornerTable(region.vertices, region.faces)
+    _refuse_multi_fans(region, ct)
+    return region, int(region.local([point])[0]), ct
 
 
 def _refuse_multi_fans(region: Region, ct: CornerTable) -> None:
@@ -456,7 +457,7 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     h = _edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
     R = max_distance or (1.1 * eu + 2 * h)
     for _ in range(12):
-        region, src = _region_around(V, F, pt, 1.2 * R)
+        region, src, ct = _region_around(V, F, pt, 1.2 * R)
         loc = region.local(allc)
         d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
         if (loc >= 0).all() and np.isfinite(d[loc]).all():
@@ -464,7 +465,6 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
         R *= 2
     else:
         raise PolygonError("some corners cannot be reached from the point; pick polygons on its piece of surface")
-    ct = CornerTable(region.vertices, region.faces)
     frames = TangentFrames(ct, tangent)
     lm = log_map(ct, frames, d, src)                                 # (m, 2)
     lut = dict(zip(allc.tolist(), loc.tolist()))
@@ -484,9 +484,8 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     bounded propagation). Useful to place test, benchmark and demo polygons."""
     V = as_vertices(vertices)
     F, _ = triangulate(faces)
-    region, src = _region_around(V, F, int(center), 1.3 * radius)
+    region, src, ct = _region_around(V, F, int(center), 1.3 * radius)
     d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * radius)
-    ct = CornerTable(region.vertices, region.faces)
     lm = log_map(ct, TangentFrames(ct, tangent), d, src)
     a = rotation + 2 * np.pi * np.arange(n) / n
     target = radius * np.stack([np.cos(a), np.sin(a)], 1)
