@@ -227,8 +227,8 @@ class SurfacePolygon:
         flag = np.zeros(m, dtype=bool)
         flag[cand[hit]] = True
         flag[self.local_corners] = True
-        e = face_edges(self.region.faces)
-        e = e[flag[e[:, 0]] & flag[e[:, 1]]]
+        ee = face_edges(self.region.faces)
+        e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
         lab = connected_components(m, e)
         inside_local = flag & np.isin(lab, lab[self.local_corners])
         pos = np.full(m, -1)
@@ -238,7 +238,6 @@ class SurfacePolygon:
             return False
         # inside must not touch a vertex whose distances are unknown (reach further), nor one
         # the prefilter skipped (the bound was too tight there: classify them all)
-        ee = face_edges(self.region.faces)
         edge_out = inside_local[ee[:, 0]] & ~inside_local[ee[:, 1]]
         if (edge_out & ~reached[ee[:, 1]]).any():
             return False
