@@ -30,8 +30,9 @@ def value_range(values):
 def iso_line_vertices(values, inside, edges, levels):
     """Vertices on an iso-line (value = k / levels for any integer k, negatives included).
 
-    A vertex is on a line when the nearest level is within half of the value change along its edges,
-    so every edge an iso-line crosses has an end point on it: lines stay unbroken at any resolution.
+    A vertex is on a line when it is the end nearer to a level of an edge that level crosses, and
+    the level is within half of the value change along its edges (a quarter level at most on
+    coarse meshes): lines are one vertex wide and unbroken on meshes finer than the levels.
     """
     values = np.asarray(values, np.float64)
     inside = np.asarray(inside, bool)
@@ -40,14 +41,21 @@ def iso_line_vertices(values, inside, edges, levels):
         return mark
     e = edges[inside[edges[:, 0]] & inside[edges[:, 1]]]
     s = values * levels
+    su, sw = s[e[:, 0]], s[e[:, 1]]
     step = np.zeros(len(values))
-    d = np.abs(s[e[:, 0]] - s[e[:, 1]])
+    d = np.abs(su - sw)
     np.maximum.at(step, e[:, 0], d)
     np.maximum.at(step, e[:, 1], d)
     off = np.abs(s - np.round(s))
-    # coarse meshes (an edge spanning a level or more) keep only the vertices close to a level
     tol = np.minimum(0.5 * step, 0.25)
-    return inside & ((off <= tol) | (off < 1e-9))
+    # the end of each crossing edge nearer to the level it crosses
+    lo, hi = np.minimum(su, sw), np.maximum(su, sw)
+    cross = np.ceil(lo) <= np.floor(hi)
+    near_u = off[e[:, 0]] <= off[e[:, 1]]
+    nearer = np.zeros(len(values), bool)
+    nearer[e[cross & near_u, 0]] = True
+    nearer[e[cross & ~near_u, 1]] = True
+    return inside & (((off <= tol) & nearer) | (off < 1e-9))
 
 
 def heat_colors(values, inside, edges, levels=20):

@@ -117,7 +117,7 @@ def build_scene():
     suzanne = bpy.context.active_object
     suzanne.name = "Suzanne"
     mod = suzanne.modifiers.new("Subdivision", "SUBSURF")
-    mod.levels = 3
+    mod.levels = 4
     bpy.ops.object.modifier_apply(modifier=mod.name)
     bpy.ops.object.shade_smooth()
 
@@ -219,7 +219,7 @@ def main():
     suzanne, sphere, flat, bent = build_scene()
 
     # 1. Suzanne: a pentagon on the forehead, coordinates, and corner 0 shown as a heat map
-    click_corners(suzanne, ring_corners(suzanne, nearest(suzanne, (0.0, -0.3, 0.95)), 9, 5))
+    click_corners(suzanne, ring_corners(suzanne, nearest(suzanne, (0.0, -0.3, 0.95)), 30, 5))
     bpy.ops.mesh.surface_coords_compute()
     bpy.ops.mesh.surface_coords_show(index=0)
     bpy.ops.object.mode_set(mode="OBJECT")
