@@ -248,10 +248,15 @@ class SurfacePolygon:
         sign = np.rint(wn[rows])
         plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
         if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
+            # where the minority sees the corners in reverse order: name the corner it crowds
+            few = cand[rows[sign == (-1 if plus >= minus else 1)]]
+            near = int(np.argmin(np.median(dist[few], axis=0)))
             raise PolygonError(
                 "the polygon is too large to be injective: its geodesic sides do not bound a unique "
-                "region (e.g. it wraps around the surface), so no unique centre of mass exists; "
-                "pick corners closer together")
+                "region (it wraps around the surface, or around a thin or sharp part: "
+                f"{min(plus, minus)} vertices near corner {int(self.corners[near])} see the corners in "
+                "reverse order), so no unique centre of mass exists; pick corners closer together or "
+                "away from that part")
         self.inside_local = np.flatnonzero(inside_local)
         self._candidates = cand
         self.gradient = g[rows]
