@@ -119,7 +119,7 @@ class SurfacePolygon:
         # the bound per corner: first a guess from the Euclidean extent (geodesics are a little
         # longer), then what the restricted distances demand (they can only overestimate, so a
         # guess they fit is a valid bound); the region is the lens of those bounds
-        prop = 1.1 * ext + 2 * h
+        prop = 1.05 * ext + 2 * h                # a guess: the farthest corner, a little longer
         reg = prop + 2 * h
         prev_faces = -1
         # first the intersection H of the corners' balls alone (where the polygon lies); if a needed
@@ -172,7 +172,9 @@ class SurfacePolygon:
                 prop = np.where(miss, prop * 2, prop)
                 reg = prop + 2 * h
                 continue
-            need = 1.05 * cd.max(0) + 2 * h
+            # the farthest polygon point from a corner is (in the plane) a corner; if curvature makes
+            # it farther, the frontier check in _classify grows the bound
+            need = cd.max(0) + 2 * h
             if (need > prop).any():
                 prop = np.maximum(prop, 1.01 * need)
                 reg = prop + 2 * h
