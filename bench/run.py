@@ -111,7 +111,7 @@ def paper_row(nv):
 
 def table1():
     names = ["spot.obj", "cheburashka.obj", "cat-00.off", "stanford-bunny.obj", "ogre.obj", "icosphere8"]
-    print(f"### Table 1 — octagon of geodesic radius (% of the bounding-box diagonal), mean value\n")
+    print("### Table 1 — octagon of geodesic radius (% of the bounding-box diagonal), mean value\n")
     print("| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) | total (s) "
           "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours | exact=True total (s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")

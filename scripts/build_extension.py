@@ -14,7 +14,6 @@ Exit code 3 means the wheels could not be fetched (pip could not reach the packa
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import shutil
 import subprocess

@@ -1,6 +1,5 @@
 """Helpers for test bodies that run inside the Blender worker (imports bpy: never import from pytest)."""
 import importlib
-import math
 
 import bmesh
 import bpy

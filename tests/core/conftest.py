@@ -6,7 +6,6 @@ import sys
 from functools import lru_cache
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
