@@ -43,9 +43,9 @@ def stored_or_error(obj):
     return corners
 
 
-def compute(geom, corners, planar, tangent, progress=None, exact=False):
-    res = core.surface_coordinates(geom.vertices, geom.triangles, corners,
-                                   planar=planar, tangent=tangent, progress=progress, exact=exact)
+def compute(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
+    res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
+                                   progress=progress, exact=exact, workers=workers)
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
     return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
                        geom.fingerprint(), geom.n_verts)

@@ -142,7 +142,8 @@ class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
     def run(self, context, progress):
         self.use_pref(context, "planar", "tangent")
         obj, geom, corners = self.polygon(context)
-        res = coords.compute(geom, corners, self.planar, self.tangent, progress, exact=self.exact)
+        res = coords.compute(geom, corners, self.planar, self.tangent, progress, exact=self.exact,
+                             workers=preferences.get(context, "workers"))
         with object_mode(obj):
             coords.write(obj, res)
         self.report({'INFO'}, f"{res.n} corners: coordinates on {len(res.vertices)} vertices "
@@ -495,7 +496,8 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
                 raise UserError(f"Target '{dst.name}' has no point or face-corner attribute '{self.transfer}'")
             src_vals = got
         m = core.correspond(s_geom.vertices, s_geom.triangles, s_corners, d_geom.vertices, d_geom.triangles,
-                            d_corners, planar=self.planar, tangent=self.tangent, progress=progress)
+                            d_corners, planar=self.planar, tangent=self.tangent, progress=progress,
+                            workers=preferences.get(context, "workers"))
         sv = np.asarray(m.source_vertices, np.int64)
         vert = np.full(s_geom.n_verts, -1, np.int32)
         vert[sv] = m.target_vertices

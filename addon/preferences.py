@@ -27,6 +27,9 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
                          description="Default planar barycentric coordinates lifted onto the surface")
     tangent: EnumProperty(name="Tangent Mode", items=TANGENT_ITEMS, default="project",
                           description="Default way of mapping geodesic directions into the tangent plane")
+    workers: IntProperty(name="Worker Processes", default=1, min=1, max=64,
+                         description="Propagate the corners' geodesics in this many processes (Linux only; "
+                         "elsewhere, or if they cannot start, one after the other)")
     iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, min=0, max=200,
                            description="Iso-lines per unit of coordinate drawn by Show Coordinate")
     draw_sides: BoolProperty(name="Draw Geodesic Sides", default=True,
@@ -44,6 +47,7 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
         col = layout.column(heading="Coordinates")
         col.prop(self, "planar")
         col.prop(self, "tangent")
+        col.prop(self, "workers")
         col = layout.column(heading="Display")
         col.prop(self, "iso_lines")
         col.prop(self, "draw_sides")
@@ -55,7 +59,7 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
 
 
 _FALLBACK = {
-    "planar": "mean_value", "tangent": "project", "iso_lines": names.ISO_LINES, "draw_sides": True,
+    "planar": "mean_value", "tangent": "project", "workers": 1, "iso_lines": names.ISO_LINES, "draw_sides": True,
     "decal_image_size": 1024, "marker_count": 12, "marker_size": 0.015,
 }
 

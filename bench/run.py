@@ -154,6 +154,29 @@ def scaling():
     print()
 
 
+def parallel():
+    """The operator's case in core alone: a 100K-vertex wavy sheet, an octagon holding ~5K
+    vertices, with the corners' propagations serial and in worker processes."""
+    import math
+    n = 317
+    V, F = shapes.grid(n, 2.0)
+    V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
+    pts = [(0.27 * math.cos(t), 0.27 * math.sin(t)) for t in np.arange(8) * math.pi / 4]
+    corners = [int(np.argmin(np.linalg.norm(V[:, :2] - p, axis=1))) for p in pts]
+    print("### Parallel propagations — 100K-vertex wavy sheet, octagon with ~5K inside vertices\n")
+    print("| workers | inside | geodesics (s) | total (s) | speed-up |")
+    print("|---|---|---|---|---|")
+    first = None
+    for w in sorted({1, 2, os.cpu_count() or 1}):
+        t = time.perf_counter()
+        pol = core.SurfacePolygon(V, F, corners, workers=w)
+        pol.coordinates()
+        total = time.perf_counter() - t
+        first = first or total
+        print(f"| {w} | {len(pol.inside):,} | {pol.timings['geodesics']:.2f} | {total:.2f} | {first / total:.1f}x |")
+    print()
+
+
 def memory_child():
     V, F = shapes.icosphere(8)
     corners, _ = octagon(V, F)
@@ -188,4 +211,5 @@ if __name__ == "__main__":
     table1()
     scaling()
     memory()
+    parallel()
     operator()

@@ -68,17 +68,19 @@ class Correspondence:
 
 def correspond(src_vertices, src_faces, src_corners: Sequence[int], dst_vertices, dst_faces,
                dst_corners: Sequence[int], planar: str = "mean_value", tangent: str = "project",
-               progress: Progress = None, exact: bool = False) -> Correspondence:
+               progress: Progress = None, exact: bool = False, workers: int = 1) -> Correspondence:
     """Correspondence refinement (section 8): each source point p maps to the Riemannian centre of
     mass of the target corners u_i with masses b_i(p), the minimiser of U(x) = sum b_i d^2(x, u_i)
     over the target polygon (first the best vertex, then the exact point on a triangle).
-    ``exact`` shoots the first segments on both surfaces (see :class:`~core.SurfacePolygon`)."""
+    ``exact`` and ``workers`` are those of :class:`~core.SurfacePolygon`, on both surfaces."""
     if len(src_corners) != len(dst_corners):
         raise PolygonError(f"source and target polygons need the same number of corners "
                            f"({len(src_corners)} vs {len(dst_corners)})")
     step = (lambda a, b: (lambda f: progress(a + (b - a) * f))) if progress else (lambda a, b: None)
-    src = SurfacePolygon(src_vertices, src_faces, src_corners, tangent=tangent, progress=step(0.0, 0.45), exact=exact)
-    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, tangent=tangent, progress=step(0.45, 0.9), exact=exact)
+    src = SurfacePolygon(src_vertices, src_faces, src_corners, tangent=tangent, progress=step(0.0, 0.45), exact=exact,
+                         workers=workers)
+    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, tangent=tangent, progress=step(0.45, 0.9), exact=exact,
+                         workers=workers)
     sc = src.coordinates(planar)
     pts = dst.center_of_mass(sc.weights)
     if progress:

@@ -18,7 +18,7 @@ from .center_of_mass import CenterOfMassSolver, SurfacePoints
 from .errors import MeshError, PolygonError
 from .exp_map import (TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
                       refine_by_shooting)
-from .geodesic import GeodesicSolver
+from .geodesic import GeodesicSolver, distance_fields
 from .mesh import (CornerTable, Region, as_corner_list, as_vertices, connected_components, extract_region,
                    face_edges, faces_near, index_mask, trim_region, triangulate,
                    validate_region)
@@ -71,7 +71,9 @@ class SurfacePolygon:
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons (fanned into triangles);
     corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
-    normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening).
+    normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening); ``exact`` shoots
+    every first segment onto its corner; ``workers`` > 1 runs the corners' propagations in that
+    many forked processes (POSIX; same results).
 
     Only a local region is used: the triangles a geodesic from a corner can reach within the
     polygon's needs (its geodesic extent from each corner, with a margin). That region is checked
@@ -82,7 +84,7 @@ class SurfacePolygon:
     """
 
     def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
-                 progress: Progress = None, exact: bool = False, *, _triangles=None):
+                 progress: Progress = None, exact: bool = False, workers: int = 1, *, _triangles=None):
         if tangent not in TANGENT_MODES:
             raise ValueError(f"unknown tangent mode {tangent!r}; choose one of {TANGENT_MODES}")
         V = as_vertices(vertices)
@@ -95,6 +97,7 @@ class SurfacePolygon:
         self.corners = c
         self.tangent = tangent
         self.exact = bool(exact)
+        self.workers = int(workers)
         used = np.zeros(len(V), dtype=bool)
         used[F.ravel()] = True
         if not used[c].all():
@@ -153,13 +156,10 @@ class SurfacePolygon:
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
             _refuse_multi_fans(region, ct)
-            solver = GeodesicSolver(region.vertices, region.faces)
             t1 = time.perf_counter()
             self.timings["region"] += t1 - t0
-            dist = np.empty((len(region.vertices), n))
-            for i in range(n):
-                dist[:, i] = solver.distances(loc[i], prop[i])
-                self._progress(0.1 + 0.6 * (i + 1) / n)
+            dist = distance_fields(region.vertices, region.faces, loc, prop, workers=self.workers,
+                                   progress=lambda f: self._progress(0.1 + 0.6 * f))
             self.timings["geodesics"] += time.perf_counter() - t1
             cd = dist[loc]                                          # (n, n): d(v_j, v_i) at [j, i]
             if not np.isfinite(cd).all():
@@ -180,7 +180,7 @@ class SurfacePolygon:
                 reg = prop + 2 * h
                 prev_faces = len(region.faces)
                 continue
-            self.region, self.ct, self.solver, self.dist = region, ct, solver, dist
+            self.region, self.ct, self.dist = region, ct, dist
             #: which region the distances came from: "core" (the corners' ball intersection, checked)
             #: or "lens" (provably holding every needed geodesic)
             self.region_kind = "core" if tight else "lens"
@@ -413,18 +413,19 @@ def _refuse_multi_fans(region: Region, ct: CornerTable) -> None:
 
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None,
-                        exact: bool = False) -> SurfaceCoordinates:
+                        exact: bool = False, workers: int = 1) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
     in polygon order. Returns :class:`SurfaceCoordinates` (``vertices`` (r,), ``weights`` (r, n)).
     ``exact=True`` makes every first segment exact by shooting geodesics onto the corners (slower:
     O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
+    ``workers`` > 1 propagates the corners in parallel processes (POSIX).
     """
     if planar not in PLANAR_KINDS:
         raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
     return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
-                          exact=exact).coordinates(planar)
+                          exact=exact, workers=workers).coordinates(planar)
 
 
 def center_of_mass(vertices, faces, corners: Sequence[int], weights) -> np.ndarray:

@@ -52,3 +52,53 @@ class GeodesicSolver:
         if pts is None:
             raise MeshError("the geodesic solver could not trace a path")   # pragma: no cover
         return float(length), np.asarray(pts, dtype=np.float64)[::-1].copy()
+
+
+# the region shared with forked workers (copy-on-write, never pickled)
+_WORKER: dict = {}
+
+
+def _worker_init(vertices: np.ndarray, faces: np.ndarray) -> None:
+    _WORKER["solver"] = GeodesicSolver(vertices, faces)
+
+
+def _worker_distances(source: int, max_distance: float) -> np.ndarray:
+    return _WORKER["solver"].distances(source, max_distance)
+
+
+def distance_fields(vertices: np.ndarray, faces: np.ndarray, sources, max_distances,
+                    workers: int = 1, progress=None) -> np.ndarray:
+    """(m, k) exact distance fields of the k ``sources`` on a validated submesh, column j bounded
+    by ``max_distances[j]``.
+
+    ``workers > 1`` runs the propagations in that many forked processes (Linux only: forking is not
+    safe under macOS's runtime and Windows cannot fork); each builds its own solver from the
+    inherited arrays. A worker that dies or a pool that cannot start falls back to running them
+    here, one after the other. The results are the same either way.
+    """
+    import multiprocessing as mp
+    import sys
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    sources = [int(s) for s in sources]
+    radii = [float(r) for r in np.broadcast_to(np.asarray(max_distances, dtype=np.float64), (len(sources),))]
+    out = np.empty((len(vertices), len(sources)))
+    workers = max(1, min(int(workers), len(sources)))
+    if workers > 1 and sys.platform.startswith("linux"):
+        try:
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"), initializer=_worker_init,
+                                     initargs=(vertices, faces)) as pool:
+                for j, d in enumerate(pool.map(_worker_distances, sources, radii)):
+                    out[:, j] = d
+                    if progress:
+                        progress((j + 1) / len(sources))
+            return out
+        except (OSError, BrokenProcessPool):
+            pass
+    solver = GeodesicSolver(vertices, faces)
+    for j, (s, r) in enumerate(zip(sources, radii)):
+        out[:, j] = solver.distances(s, r)
+        if progress:
+            progress((j + 1) / len(sources))
+    return out

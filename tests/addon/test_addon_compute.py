@@ -222,3 +222,21 @@ def test_compute_exact_directions_option_matches_core_exact_mode():
     got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(5)], 1)
     assert np.allclose(got[exact.vertices], exact.weights, atol=1e-6)
     assert np.abs(exact.weights - fast.weights).max() > 1e-9, "exact mode must change something on a sphere"
+
+
+@in_blender
+def test_compute_with_worker_processes_preference_matches_core():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    core = B.ext("core")
+    prefs = bpy.context.preferences.addons[B.PKG].preferences
+    prefs.workers = 2
+    ob = B.grid(30, 30)
+    corners = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.5, 0), (0.6, -0.6, 0), (0.5, 0.6, 0), (-0.6, 0.5, 0))]
+    B.edit_select(ob, corners)
+    assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners)
+    got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(4)], 1)
+    assert np.allclose(got[ref.vertices], ref.weights, atol=1e-6)

@@ -316,3 +316,12 @@ def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh)
     for i, c in list(enumerate(whole.local(corners)))[:3]:       # three corners keep it quick
         ref = solver.distances(c)[rows]
         np.testing.assert_allclose(pol.dist[pol.inside_local, i], ref, rtol=1e-12, atol=1e-12)
+
+
+def test_parallel_workers_give_the_same_coordinates(sphere):
+    V, F = sphere
+    corners = _ngon_on_sphere(V, 6)
+    one = core.surface_coordinates(V, F, corners)
+    two = core.surface_coordinates(V, F, corners, workers=2)
+    np.testing.assert_array_equal(one.vertices, two.vertices)
+    np.testing.assert_array_equal(one.weights, two.weights)
