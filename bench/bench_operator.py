@@ -80,6 +80,20 @@ def main():
     core_t = time.perf_counter() - t
     rows.append(("Object Mode (stored polygon)", min(obj_mode)))
     rows.append(("Edit Mode (clicked corners, incl. mode switches)", min(edit)))
+    # the same with the Worker Processes preference at the machine's core count (registered here
+    # without an add-on entry, the operators read the built-in defaults: set that one)
+    cores = os.cpu_count() or 1
+    if cores > 1:
+        from importlib import import_module
+        prefs = import_module(surface_coords.__name__ + ".addon.preferences")
+        prefs._FALLBACK["workers"] = cores
+        par = []
+        for _ in range(3):
+            t = time.perf_counter()
+            bpy.ops.mesh.surface_coords_compute()
+            par.append(time.perf_counter() - t)
+        prefs._FALLBACK["workers"] = 1
+        rows.append((f"Object Mode, {cores} worker processes", min(par)))
 
     print("### Compute operator end to end — `bpy.ops.mesh.surface_coords_compute()`, headless bpy "
           f"{bpy.app.version_string}\n")
