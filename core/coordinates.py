@@ -113,7 +113,6 @@ class SurfacePolygon:
     # ------------------------------------------------------------------ preprocessing
     def _build(self) -> None:
         V, F, c = self.input_vertices, self.triangles, self.corners
-        n = len(c)
         P = V[c]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))         # (n, n) Euclidean
         near = faces_near(V, F, P[:1], np.array([0.0]))
@@ -186,9 +185,9 @@ class SurfacePolygon:
             self.region_kind = "core" if tight else "lens"
             self.local_corners, self.h, self.corner_distances = loc, h, cd
             t2 = time.perf_counter()
-            ok = self._classify(prop)
+            ok = self._classify()
             self.timings["exp_map"] += time.perf_counter() - t2
-            if ok and tight and not self._paths_stay_inside(prop):
+            if ok and tight and not self._paths_stay_inside():
                 tight = False
                 prev_faces = len(region.faces)
                 continue
@@ -207,7 +206,7 @@ class SurfacePolygon:
                                "to be injective, pick closer corners")
         self._progress(1.0)
 
-    def _classify(self, prop: np.ndarray, prefilter: bool = True) -> bool:
+    def _classify(self, prefilter: bool = True) -> bool:
         """Find inside vertices; False if the interior reaches where the distances stop."""
         ct, dist = self.ct, self.dist
         # the sum of distances to the corners is convex inside the polygon's regular ball, so it
@@ -246,7 +245,7 @@ class SurfacePolygon:
         known = np.zeros(m, dtype=bool)
         known[cand] = True
         if prefilter and (edge_out & ~known[ee[:, 1]]).any():
-            return self._classify(prop, prefilter=False)
+            return self._classify(prefilter=False)
         sign = np.rint(wn[rows])
         plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
         if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
@@ -269,7 +268,7 @@ class SurfacePolygon:
         self.orientation = 1 if plus >= minus else -1
         return True
 
-    def _paths_stay_inside(self, prop: np.ndarray) -> bool:
+    def _paths_stay_inside(self) -> bool:
         """Whether no needed geodesic can leave the region (then its distances are exact).
 
         The distances were computed inside the region, so they can only be too long: D_i(p) >=
