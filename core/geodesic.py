@@ -6,11 +6,41 @@ only accepts a :class:`~core.mesh.Region` that :func:`~core.mesh.validate_region
 """
 from __future__ import annotations
 
+import types
 import warnings
 
 import numpy as np
 
 from .errors import MeshError
+
+
+class _WideIndexNumpy(types.ModuleType):
+    """NumPy as pygeodesic's module sees it, except that its int32 ``zeros`` are int64.
+
+    ``geodesicDistances`` writes ``best_source()`` of every vertex into an int32 array; for a
+    vertex beyond ``max_distance`` that value is uninitialised (C++ stack garbage, an unsigned).
+    NumPy 1.x wrapped it silently, NumPy 2.x raises ``OverflowError`` when it is >= 2**31, so a
+    whole process fails on every bounded propagation or on none. Widening that one array keeps any
+    unsigned value; we never read it. Distances are untouched (bit-identical, tested).
+    """
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+    @staticmethod
+    def zeros(shape, dtype=float, *args, **kwargs):
+        if np.dtype(dtype) == np.int32:
+            dtype = np.int64
+        return np.zeros(shape, dtype, *args, **kwargs)
+
+
+def _load_pygeodesic():
+    """pygeodesic's extension module, with the int32 overflow of bounded propagations defused."""
+    import pygeodesic.geodesic as geo   # imported lazily: core must import without it
+
+    if not isinstance(geo.__dict__.get("numpy"), _WideIndexNumpy):
+        geo.numpy = _WideIndexNumpy("numpy")
+    return geo
 
 
 class GeodesicSolver:
@@ -21,8 +51,7 @@ class GeodesicSolver:
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
-        import pygeodesic.geodesic as _geo   # imported lazily: core must import without it
-
+        _geo = _load_pygeodesic()
         if len(faces) == 0:
             raise MeshError("the region around the polygon has no faces")
         v = np.ascontiguousarray(vertices, dtype=np.float64)
@@ -36,7 +65,7 @@ class GeodesicSolver:
         """(m,) distances from local vertex ``source``; ``inf`` past ``max_distance``."""
         md = float(max_distance) if np.isfinite(max_distance) else 1e100
         with warnings.catch_warnings():
-            # pygeodesic casts the "no source" marker of unreached vertices into int32
+            # belt and braces for a pygeodesic that builds its index array some other way
             warnings.simplefilter("ignore", DeprecationWarning)
             d, _ = self._alg.geodesicDistances(np.array([int(source)], dtype=np.int32), None, md)
         if d is None:
