@@ -18,12 +18,12 @@ from .center_of_mass import CenterOfMassSolver, SurfacePoints
 from .errors import MeshError, PolygonError
 from .exp_map import (TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
                       refine_by_shooting)
-from .geodesic import GeodesicSolver, distance_fields
-from .mesh import (CornerTable, Region, as_corner_list, as_vertices, connected_components, extract_region,
-                   face_edges, faces_near, index_mask, trim_region, triangulate,
-                   validate_region)
+from .geodesic import GeodesicSolver
+from .mesh import (as_corner_list, as_vertices, connected_components, extract_region, face_edges, faces_near,
+                   index_mask, triangulate)
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
+from .region import LocalDistances, RegionGrowth, edge_scale, region_around
 
 Progress = Callable[[float], None] | None
 
@@ -59,11 +59,90 @@ class SurfaceCoordinates:
         return m
 
 
-def _edge_scale(V: np.ndarray, F: np.ndarray) -> float:
-    e = V[F[:, 1]] - V[F[:, 0]]
-    ln = np.sqrt((e ** 2).sum(1))
-    ln = ln[np.isfinite(ln)]
-    return float(np.median(ln)) if len(ln) else 0.0
+@dataclass
+class InsideSet:
+    """The vertices inside or on the polygon, with their gradient polygons.
+
+    ``vertices`` (r,) region-local indices; ``candidates`` (q,) every vertex whose gradient polygon
+    was built (what the construction read, with their one-rings); ``gradient`` (r, n, 2) tangent
+    coordinates and ``gradient3`` (r, n, 3) the same vectors in space; ``segment_corner``,
+    ``segment_phi`` (r, n) the first segment of each geodesic (corner of the corner table it leaves
+    through, angle in it); ``frames`` the tangent frames; ``orientation`` +1 or -1 (the winding
+    sign of the majority).
+    """
+
+    vertices: np.ndarray
+    candidates: np.ndarray
+    gradient: np.ndarray
+    gradient3: np.ndarray
+    segment_corner: np.ndarray
+    segment_phi: np.ndarray
+    frames: TangentFrames
+    orientation: int
+
+
+def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True) -> InsideSet | None:
+    """exp^-1 and the inside test on a region's distances: the vertices whose gradient polygon
+    winds around the origin (or lies on it), connected to the corners through such vertices.
+
+    Returns None when the interior reaches where the distances stop (the region must grow).
+    Raises :class:`PolygonError` when the polygon is not injective.
+    """
+    ct, dist, corners = local.ct, local.dist, local.corners
+    n = len(corners)
+    # the sum of distances to the corners is convex inside the polygon's regular ball, so it
+    # peaks at a corner: no vertex above that (plus a margin) can be inside; skip them cheaply
+    total = dist.sum(1)
+    bound = 1.05 * local.corner_distances.sum(1).max() + 2 * n * local.h
+    if not prefilter:
+        bound = np.inf
+    reached = np.isfinite(total) & (ct.valence > 0)
+    cand = np.flatnonzero(reached & (total <= bound))
+    frames = TangentFrames(ct, tangent)
+    fs = first_segments(ct, dist, cand)
+    g = exp_map_inverse(ct, frames, dist, cand, fs)
+    wn = winding_number(g)
+    onb = on_boundary(g, dist[cand])
+    hit = onb | (np.abs(np.rint(wn)) >= 1)
+    # keep what is connected to the corners through such vertices
+    m = len(local.region.vertices)
+    flag = np.zeros(m, dtype=bool)
+    flag[cand[hit]] = True
+    flag[corners] = True
+    ee = face_edges(local.region.faces)
+    e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
+    lab = connected_components(m, e)
+    inside_local = flag & np.isin(lab, lab[corners])
+    pos = np.full(m, -1)
+    pos[cand] = np.arange(len(cand))
+    rows = pos[np.flatnonzero(inside_local)]
+    if (rows < 0).any():
+        return None
+    # inside must not touch a vertex whose distances are unknown (reach further), nor one
+    # the prefilter skipped (the bound was too tight there: classify them all)
+    edge_out = inside_local[ee[:, 0]] & ~inside_local[ee[:, 1]]
+    if (edge_out & ~reached[ee[:, 1]]).any():
+        return None
+    known = np.zeros(m, dtype=bool)
+    known[cand] = True
+    if prefilter and (edge_out & ~known[ee[:, 1]]).any():
+        return classify_inside(local, tangent, prefilter=False)
+    sign = np.rint(wn[rows])
+    plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
+    if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
+        # where the minority sees the corners in reverse order: name the corner it crowds
+        few = cand[rows[sign == (-1 if plus >= minus else 1)]]
+        near = int(np.argmin(np.median(dist[few], axis=0)))
+        raise PolygonError(
+            "the polygon is too large to be injective: its geodesic sides do not bound a unique "
+            "region (it wraps around the surface, or around a thin or sharp part: "
+            f"{min(plus, minus)} vertices near corner {int(local.region.to_global[corners[near]])} see the "
+            "corners in reverse order), so no unique centre of mass exists; pick corners closer together or "
+            "away from that part")
+    return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
+                     gradient3=frames.lift(cand[rows][:, None], g[rows]),
+                     segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
+                     orientation=1 if plus >= minus else -1)
 
 
 class SurfacePolygon:
@@ -112,192 +191,40 @@ class SurfacePolygon:
 
     # ------------------------------------------------------------------ preprocessing
     def _build(self) -> None:
-        V, F, c = self.input_vertices, self.triangles, self.corners
-        P = V[c]
-        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))         # (n, n) Euclidean
-        near = faces_near(V, F, P[:1], np.array([0.0]))
-        h = max(_edge_scale(V, F[near]), 1e-12 * float(eu.max() or 1.0))
-        ext = eu.max(1)
-        # the bound per corner: first a guess from the Euclidean extent (geodesics are a little
-        # longer), then what the restricted distances demand (they can only overestimate, so a
-        # guess they fit is a valid bound); the region is the lens of those bounds
-        prop = 1.05 * ext + 2 * h                # a guess: the farthest corner, a little longer
-        reg = prop + 2 * h
-        prev_faces = -1
-        # first the intersection H of the corners' balls alone (where the polygon lies); if a needed
-        # geodesic could leave it, the lens that provably holds them all
-        tight = True
-        for attempt in range(12):
-            self._progress(0.05)
+        """The paper's pipeline: region -> exact distances -> exp^-1 -> inside (the planar
+        coordinates come per query, :meth:`coordinates`)."""
+        growth = RegionGrowth(self.input_vertices, self.triangles, self.corners, workers=self.workers,
+                              progress=self._progress, timings=self.timings)
+        while True:
+            local = growth.distances()                      # region -> exact distances on it
             t0 = time.perf_counter()
-            mask = faces_near(V, F, P, reg, hull="core" if tight else True, pad=2 * h)
-            region = extract_region(V, F, mask)
-            loc = region.local(c)
-            # restrict to the component holding corner 0
-            lab = connected_components(len(region.vertices), face_edges(region.faces))
-            if (loc < 0).any():
-                raise PolygonError("internal: a corner fell outside its own region")  # pragma: no cover
-            same = lab[loc] == lab[loc[0]]
-            if not same.all():
-                if len(region.faces) == prev_faces or mask.all():
-                    raise PolygonError(f"corners {c[~same].tolist()} are on a different connected part of the "
-                                       f"mesh than corner {int(c[0])}; pick all corners on one piece")
-                prev_faces = len(region.faces)
-                reg = reg * 2
-                prop = prop * 2
-                continue
-            keep = lab[region.faces[:, 0]] == lab[loc[0]]
-            if not keep.all():
-                region = extract_region(V, F, index_mask(len(F), region.face_global[keep]))
-                loc = region.local(c)
-            region = trim_region(region, V, F, loc)
-            loc = region.local(c)
-            validate_region(region, V)
-            ct = CornerTable(region.vertices, region.faces)
-            _refuse_multi_fans(region, ct)
-            t1 = time.perf_counter()
-            self.timings["region"] += t1 - t0
-            dist = distance_fields(region.vertices, region.faces, loc, prop, workers=self.workers,
-                                   progress=lambda f: self._progress(0.1 + 0.6 * f))
-            self.timings["geodesics"] += time.perf_counter() - t1
-            cd = dist[loc]                                          # (n, n): d(v_j, v_i) at [j, i]
-            if not np.isfinite(cd).all():
-                # some corner not reached: grow (a long detour, or another component)
-                miss = ~np.isfinite(cd).all(0)
-                if len(region.faces) == prev_faces and attempt > 0 and mask.all():
-                    raise PolygonError(f"corners {c[miss].tolist()} cannot reach all other corners; "
-                                       "pick corners on one connected piece of surface")
-                prev_faces = len(region.faces)
-                prop = np.where(miss, prop * 2, prop)
-                reg = prop + 2 * h
-                continue
-            # the farthest polygon point from a corner is (in the plane) a corner; if curvature makes
-            # it farther, the frontier check in _classify grows the bound
-            need = cd.max(0) + 2 * h
-            if (need > prop).any():
-                prop = np.maximum(prop, 1.01 * need)
-                reg = prop + 2 * h
-                prev_faces = len(region.faces)
-                continue
-            self.region, self.ct, self.dist = region, ct, dist
-            #: which region the distances came from: "core" (the corners' ball intersection, checked)
-            #: or "lens" (provably holding every needed geodesic)
-            self.region_kind = "core" if tight else "lens"
-            self.local_corners, self.h, self.corner_distances = loc, h, cd
-            t2 = time.perf_counter()
-            ok = self._classify()
-            self.timings["exp_map"] += time.perf_counter() - t2
-            if ok and tight and not self._paths_stay_inside():
-                tight = False
-                prev_faces = len(region.faces)
-                continue
-            if ok:
-                if self.exact:
-                    t3 = time.perf_counter()
-                    self._shoot_exact()
-                    self.timings["exact"] = time.perf_counter() - t3
+            inside = classify_inside(local, self.tangent)   # exp^-1 -> inside
+            self.timings["exp_map"] += time.perf_counter() - t0
+            if inside is None:                               # the interior reaches where distances stop
+                growth.grow()
+            elif growth.certify(local, inside.candidates):
                 break
-            # interior touches the propagation frontier: reach further
-            prop = prop * 1.3
-            reg = prop + 2 * h
-            prev_faces = len(region.faces)
-        else:
-            raise PolygonError("could not bound the polygon's region; the polygon may be too large "
-                               "to be injective, pick closer corners")
+        self._adopt(local, inside)
+        if self.exact:
+            t3 = time.perf_counter()
+            self._shoot_exact()
+            self.timings["exact"] = time.perf_counter() - t3
         self._progress(1.0)
 
-    def _classify(self, prefilter: bool = True) -> bool:
-        """Find inside vertices; False if the interior reaches where the distances stop."""
-        ct, dist = self.ct, self.dist
-        # the sum of distances to the corners is convex inside the polygon's regular ball, so it
-        # peaks at a corner: no vertex above that (plus a margin) can be inside; skip them cheaply
-        total = dist.sum(1)
-        bound = 1.05 * self.corner_distances.sum(1).max() + 2 * len(self.corners) * self.h
-        if not prefilter:
-            bound = np.inf
-        reached = np.isfinite(total) & (ct.valence > 0)
-        cand = np.flatnonzero(reached & (total <= bound))
-        frames = TangentFrames(ct, self.tangent)
-        fs = first_segments(ct, dist, cand)
-        g = exp_map_inverse(ct, frames, dist, cand, fs)
-        wn = winding_number(g)
-        onb = on_boundary(g, dist[cand])
-        hit = onb | (np.abs(np.rint(wn)) >= 1)
-        # keep what is connected to the corners through such vertices
-        m = len(self.region.vertices)
-        flag = np.zeros(m, dtype=bool)
-        flag[cand[hit]] = True
-        flag[self.local_corners] = True
-        ee = face_edges(self.region.faces)
-        e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
-        lab = connected_components(m, e)
-        inside_local = flag & np.isin(lab, lab[self.local_corners])
-        pos = np.full(m, -1)
-        pos[cand] = np.arange(len(cand))
-        rows = pos[np.flatnonzero(inside_local)]
-        if (rows < 0).any():
-            return False
-        # inside must not touch a vertex whose distances are unknown (reach further), nor one
-        # the prefilter skipped (the bound was too tight there: classify them all)
-        edge_out = inside_local[ee[:, 0]] & ~inside_local[ee[:, 1]]
-        if (edge_out & ~reached[ee[:, 1]]).any():
-            return False
-        known = np.zeros(m, dtype=bool)
-        known[cand] = True
-        if prefilter and (edge_out & ~known[ee[:, 1]]).any():
-            return self._classify(prefilter=False)
-        sign = np.rint(wn[rows])
-        plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
-        if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
-            # where the minority sees the corners in reverse order: name the corner it crowds
-            few = cand[rows[sign == (-1 if plus >= minus else 1)]]
-            near = int(np.argmin(np.median(dist[few], axis=0)))
-            raise PolygonError(
-                "the polygon is too large to be injective: its geodesic sides do not bound a unique "
-                "region (it wraps around the surface, or around a thin or sharp part: "
-                f"{min(plus, minus)} vertices near corner {int(self.corners[near])} see the corners in "
-                "reverse order), so no unique centre of mass exists; pick corners closer together or "
-                "away from that part")
-        self.inside_local = np.flatnonzero(inside_local)
-        self._candidates = cand
-        self.gradient = g[rows]
-        self.gradient3 = frames.lift(cand[rows][:, None], g[rows])  # (r, n, 3) the same vectors in space
+    def _adopt(self, local: LocalDistances, inside: InsideSet) -> None:
+        self.local = local
+        self.region, self.ct, self.dist = local.region, local.ct, local.dist
+        #: which region the distances came from: "core" (the corners' ball intersection, checked)
+        #: or "lens" (provably holding every needed geodesic)
+        self.region_kind = local.kind
+        self.local_corners, self.h, self.corner_distances = local.corners, local.h, local.corner_distances
+        self.inside_local = inside.vertices
+        self._candidates = inside.candidates
+        self.gradient, self.gradient3 = inside.gradient, inside.gradient3
         #: (r, n) the first segment of each geodesic: corner (of ``ct``) it leaves through, angle in it
-        self.segment_corner, self.segment_phi = fs.corner[rows], fs.phi[rows]
-        self.frames = frames
-        self.orientation = 1 if plus >= minus else -1
-        return True
-
-    def _paths_stay_inside(self) -> bool:
-        """Whether no needed geodesic can leave the region (then its distances are exact).
-
-        The distances were computed inside the region, so they can only be too long: D_i(p) >=
-        d_i(p). A shortest path from corner i to a candidate point p that left the region would cross
-        its cut rim at some y with |y - v_i| + |y - p| <= d_i(p) <= D_i(p). If no rim vertex comes
-        within two edges of that for any (i, p), every such path stays inside.
-        """
-        R = self.region
-        full = getattr(self, "_full_valence", None)
-        if full is None:
-            full = self._full_valence = np.bincount(self.triangles.ravel(), minlength=self.n_input_vertices)
-        rim = np.flatnonzero(self.ct.valence < full[R.to_global])        # cut, not the mesh's own boundary
-        if len(rim) == 0:
-            return True
-        cand = self._candidates
-        o = R.vertices[cand].mean(0)                 # centred: the Gram expansion below stays accurate
-        X = R.vertices[cand] - o
-        W = R.vertices[rim] - o
-        slack = 2 * self.h
-        step = max(1, (1 << 22) // max(len(cand), 1))
-        x2 = (X ** 2).sum(1)
-        for k in range(0, len(rim), step):
-            Wk = W[k:k + step]
-            wp = np.sqrt(np.maximum((Wk ** 2).sum(1)[:, None] + x2[None] - 2 * (Wk @ X.T), 0.0))   # (w, p)
-            for i, c in enumerate(self.local_corners):
-                wv = np.sqrt(((Wk - (R.vertices[c] - o)) ** 2).sum(1))
-                if ((wp - self.dist[cand, i][None]).min(1) <= slack - wv).any():
-                    return False
-        return True
+        self.segment_corner, self.segment_phi = inside.segment_corner, inside.segment_phi
+        self.frames = inside.frames
+        self.orientation = inside.orientation
 
     def _shoot_exact(self) -> None:
         """Replace the local first-segment estimates of the inside vertices by shot geodesics
@@ -388,28 +315,6 @@ class SurfacePolygon:
         return self._sides
 
 
-def _region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> tuple[Region, int, CornerTable]:
-    """The validated region a geodesic of length ``radius`` from vertex ``point`` can reach, on
-    the point's connected piece, the point's local index and the region's corner table."""
-    region = extract_region(V, F, faces_near(V, F, V[[point]], np.array([radius])))
-    lab = connected_components(len(region.vertices), face_edges(region.faces))
-    src = int(region.local([point])[0])
-    region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
-    region = trim_region(region, V, F, region.local([point]))
-    validate_region(region, V)
-    ct = CornerTable(region.vertices, region.faces)
-    _refuse_multi_fans(region, ct)
-    return region, int(region.local([point])[0]), ct
-
-
-def _refuse_multi_fans(region: Region, ct: CornerTable) -> None:
-    fans = ct.multi_fan_vertices()
-    if len(fans):
-        raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-                        f"{region.to_global[fans][:5].tolist()}; Select > Select All by Trait > Non Manifold "
-                        "and rip or separate them")
-
-
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None,
                         exact: bool = False, workers: int = 1) -> SurfaceCoordinates:
@@ -460,10 +365,10 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     pt = int(point)
     allc = np.unique(polys)
     eu = np.sqrt(((V[allc] - V[pt]) ** 2).sum(1)).max()
-    h = _edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
+    h = edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
     R = max_distance or (1.1 * eu + 2 * h)
     for _ in range(12):
-        region, src, ct = _region_around(V, F, pt, 1.2 * R)
+        region, src, ct = region_around(V, F, pt, 1.2 * R)
         loc = region.local(allc)
         d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
         if (loc >= 0).all() and np.isfinite(d[loc]).all():
@@ -490,7 +395,7 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     bounded propagation). Useful to place test, benchmark and demo polygons."""
     V = as_vertices(vertices)
     F, _ = triangulate(faces)
-    region, src, ct = _region_around(V, F, int(center), 1.3 * radius)
+    region, src, ct = region_around(V, F, int(center), 1.3 * radius)
     d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * radius)
     lm = log_map(ct, TangentFrames(ct, tangent), d, src)
     a = rotation + 2 * np.pi * np.arange(n) / n
