@@ -34,6 +34,7 @@ PIP_PLATFORM = {
     "win_amd64": "win_amd64",
     "macosx_10_9_universal2": "macosx_10_9_universal2",
     "macosx_10_9_x86_64": "macosx_10_9_x86_64",
+    "macosx_10_13_x86_64": "macosx_10_13_x86_64",
     "macosx_11_0_arm64": "macosx_11_0_arm64",
 }
 

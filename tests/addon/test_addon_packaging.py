@@ -8,26 +8,32 @@ import zipfile
 from sc_harness import REPO, in_blender
 
 
-def test_manifest_declares_extension_identity_and_wheels_per_platform():
+PYGEODESIC = "0.1.11"
+HOST_WHEELS = [f"wheels/pygeodesic-{PYGEODESIC}-{t}-{t}-manylinux_2_17_x86_64.manylinux2014_x86_64.whl"
+               for t in ("cp311", "cp313")]
+
+
+def test_manifest_declares_extension_identity_and_wheels_for_both_python_lines_per_platform():
     m = tomllib.loads((REPO / "blender_manifest.toml").read_text())
     assert (m["schema_version"], m["id"], m["type"]) == ("1.0.0", "surface_coords", "add-on")
-    assert m["name"] == "Surface Coordinates" and m["blender_version_min"] == "4.2.0"
+    # 4.5.0: the oldest Blender tested here; every release from 4.2.13 on filters wheels by Python tag
+    assert m["name"] == "Surface Coordinates" and m["blender_version_min"] == "4.5.0"
     assert m["license"] == ["SPDX:GPL-3.0-or-later"]
     assert set(m["platforms"]) == {"linux-x64", "windows-x64", "macos-arm64", "macos-x64"}
     sys.path.insert(0, str(REPO / "scripts"))
     import build_extension
     for plat in m["platforms"]:
-        served = [w for w in m["wheels"] if plat in build_extension.wheel_platforms(w)]
-        assert len(served) == 1, f"{plat}: {served}"
-        assert re.search(r"pygeodesic-0\.1\.9-cp311-cp311-", served[0])
+        served = sorted(w for w in m["wheels"] if plat in build_extension.wheel_platforms(w))
+        tags = [re.search(rf"pygeodesic-{re.escape(PYGEODESIC)}-(cp3\d+)-(cp3\d+)-", w).groups() for w in served]
+        # Blender 4.5 LTS runs Python 3.11, 5.1 and newer 3.13: one wheel each, on every platform
+        assert tags == [("cp311", "cp311"), ("cp313", "cp313")], f"{plat}: {served}"
 
 
 def test_zip_holds_only_the_extension_and_passes_blender_validate(extension_zip):
     names = zipfile.ZipFile(extension_zip).namelist()
     assert "blender_manifest.toml" in names and "__init__.py" in names
     assert any(n.startswith("addon/") for n in names) and "core/__init__.py" in names
-    assert [n for n in names if n.startswith("wheels/")] == [
-        "wheels/pygeodesic-0.1.9-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl"]
+    assert sorted(n for n in names if n.startswith("wheels/")) == HOST_WHEELS
     assert not [n for n in names if n.startswith(("tests/", "scripts/", "bench/", ".")) or "__pycache__" in n]
     manifest = zipfile.ZipFile(extension_zip).read("blender_manifest.toml").decode()
     assert 'platforms = ["linux-x64"]' in manifest
@@ -52,13 +58,15 @@ def test_addon_code_uses_relative_imports_and_never_edits_sys_path():
 @in_blender
 def test_extension_installs_into_sandbox_and_registers_operators():
     import os
+    import sys
     import bpy
     import sc_blender as B
     assert B.PKG in {a.module for a in bpy.context.preferences.addons}
     user = os.environ["BLENDER_USER_RESOURCES"]
     assert os.path.isdir(os.path.join(user, "extensions", "user_default", "surface_coords", "core"))
-    site = os.path.join(user, "extensions", ".local", "lib", "python3.11", "site-packages", "pygeodesic")
-    assert os.path.isdir(site), "the bundled pygeodesic wheel was not installed"
+    py = "python{}.{}".format(*sys.version_info[:2])
+    site = os.path.join(user, "extensions", ".local", "lib", py, "site-packages", "pygeodesic")
+    assert os.path.isdir(site), f"the bundled pygeodesic wheel was not installed for {py}"
     for op in ("mesh.surface_coords_compute", "mesh.surface_coords_decal", "mesh.surface_coords_colors",
                "mesh.surface_coords_show", "object.surface_coords_correspond"):
         mod, name = op.split(".")
