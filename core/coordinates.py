@@ -47,6 +47,7 @@ class SurfaceCoordinates:
     planar: str
     tangent: str
     polygon: "SurfacePolygon" = field(repr=False)
+    exact: bool = False
 
     @property
     def sides(self) -> list[np.ndarray]:
@@ -229,25 +230,63 @@ class SurfacePolygon:
     def _shoot_exact(self) -> None:
         """Replace the local first-segment estimates of the inside vertices by shot geodesics
         that end on the corners (:func:`~core.exp_map.refine_by_shooting`)."""
-        ct, dist, pts = self.ct, self.dist, self.inside_local
+        pts = self.inside_local
+        g, sc, sp, conv = self._shoot(pts, self.segment_corner, self.segment_phi)
+        self.segment_corner, self.segment_phi = sc, sp
+        self.gradient = g
+        self.gradient3 = self.frames.lift(pts[:, None], self.gradient)
+        #: fraction of (point, corner) pairs whose shot geodesic reached the corner
+        self.exact_converged = float(conv.mean()) if len(conv) else 1.0
+
+    def _shoot(self, pts: np.ndarray, corner: np.ndarray, phi: np.ndarray):
+        """Shot gradient polygons (k, n, 2) of local vertices ``pts`` (k,) from first guesses
+        ``corner`` / ``phi`` (k, n); also the refined (corner, phi) (k, n) and converged flags."""
+        ct, dist = self.ct, self.dist
         n = len(self.corners)
         P = np.repeat(pts, n)
         I = np.tile(np.arange(n), len(pts))
         L = dist[P, I]
         todo = np.flatnonzero(L > 0)
-        c, phi, conv = refine_by_shooting(ct, Shooter(self.region.vertices, self.region.faces), P[todo], L[todo],
-                                          self.segment_corner.reshape(-1)[todo], self.segment_phi.reshape(-1)[todo],
-                                          self.region.vertices[self.local_corners[I[todo]]])
-        u = self.frames.to_tangent(c, phi)
-        sc, sp = self.segment_corner.reshape(-1).copy(), self.segment_phi.reshape(-1).copy()
-        sc[todo], sp[todo] = c, phi
-        self.segment_corner, self.segment_phi = sc.reshape(len(pts), n), sp.reshape(len(pts), n)
-        g = self.gradient.reshape(-1, 2).copy()
+        c, ph, conv = refine_by_shooting(ct, Shooter(self.region.vertices, self.region.faces), P[todo], L[todo],
+                                         corner.reshape(-1)[todo], phi.reshape(-1)[todo],
+                                         self.region.vertices[self.local_corners[I[todo]]])
+        u = self.frames.to_tangent(c, ph)
+        sc, sp = corner.reshape(-1).copy(), phi.reshape(-1).copy()
+        sc[todo], sp[todo] = c, ph
+        g = np.zeros((len(P), 2))
         g[todo] = u * L[todo, None]
-        self.gradient = g.reshape(len(pts), n, 2)
-        self.gradient3 = self.frames.lift(pts[:, None], self.gradient)
-        #: fraction of (point, corner) pairs whose shot geodesic reached the corner
-        self.exact_converged = float(conv.mean()) if len(conv) else 1.0
+        return g.reshape(len(pts), n, 2), sc.reshape(len(pts), n), sp.reshape(len(pts), n), conv
+
+    def _margin(self, rings: int) -> np.ndarray:
+        """(k,) local vertices within ``rings`` edges of the inside whose gradient polygons can be
+        computed (every corner reached, a complete one-ring: not on the region's cut rim)."""
+        R, m = self.region, len(self.region.vertices)
+        full = getattr(self, "_full_valence", None)
+        if full is None:
+            full = self._full_valence = np.bincount(self.triangles.ravel(), minlength=self.n_input_vertices)
+        usable = np.isfinite(self.dist).all(1) & (self.ct.valence == full[R.to_global]) & (self.ct.valence > 0)
+        flag = np.zeros(m, dtype=bool)
+        flag[self.inside_local] = True
+        ee = face_edges(R.faces)
+        for _ in range(rings):
+            grow = flag[ee[:, 0]] & ~flag[ee[:, 1]] & usable[ee[:, 1]]
+            if not grow.any():
+                break
+            flag[ee[grow, 1]] = True
+        flag[self.inside_local] = False
+        return np.flatnonzero(flag)
+
+    def _gradients_at(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Gradient polygons (k, n, 2) and their lifts (k, n, 3) at local vertices ``pts`` (k,),
+        with this polygon's settings (tangent mode, exact)."""
+        n = len(self.corners)
+        if len(pts) == 0:
+            return np.zeros((0, n, 2)), np.zeros((0, n, 3))
+        fs = first_segments(self.ct, self.dist, pts)
+        g = exp_map_inverse(self.ct, self.frames, self.dist, pts, fs)
+        if self.exact:
+            g = self._shoot(pts, fs.corner, fs.phi)[0]
+        return g, self.frames.lift(pts[:, None], g)
 
     # ------------------------------------------------------------------ queries
     @property
@@ -263,27 +302,37 @@ class SurfacePolygon:
         w = planar_coordinates(self.gradient, planar)
         return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient,
                                   distances=self.dist[self.inside_local], corners=self.corners,
-                                  planar=planar, tangent=self.tangent, polygon=self)
+                                  planar=planar, tangent=self.tangent, polygon=self, exact=self.exact)
+
+    #: rings of vertices around the inside where :meth:`center_of_mass` also looks for the centre
+    MARGIN_RINGS = 3
 
     def center_of_mass(self, weights: np.ndarray) -> SurfacePoints:
         """The Riemannian centre of mass of the corners with masses ``weights`` ((n,) or (r, n)),
         as points on the input mesh (triangle indices into the triangulated input, barycentric,
-        xyz; ``vertex`` is the best input vertex)."""
+        xyz; ``vertex`` is the best input vertex), computed with this polygon's settings.
+
+        The centre is searched over the polygon and :attr:`MARGIN_RINGS` rings of vertices around
+        it; ``inside`` is False where it lies outside the polygon."""
         w = np.asarray(weights, dtype=np.float64)
         single = w.ndim == 1
         w = np.atleast_2d(w)
-        if w.shape[1] != len(self.corners):
+        if w.ndim != 2 or w.shape[1] != len(self.corners):
             raise ValueError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
         solver = getattr(self, "_com", None)
         if solver is None:
-            solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, self.inside_local,
-                                                    self.gradient, self.gradient3)
+            margin = self._margin(self.MARGIN_RINGS)
+            gm, gm3 = self._gradients_at(margin)
+            allowed = np.r_[self.inside_local, margin]
+            inside = np.r_[np.ones(len(self.inside_local), bool), np.zeros(len(margin), bool)]
+            solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, allowed,
+                                                    np.concatenate([self.gradient, gm]),
+                                                    np.concatenate([self.gradient3, gm3]), inside)
         sp = solver.solve(w)
         out = SurfacePoints(face=self.region.face_global[sp.face], barycentric=sp.barycentric, xyz=sp.xyz,
-                            vertex=self.region.to_global[sp.vertex], residual=sp.residual)
-        if single:
-            out = SurfacePoints(*(a[0] for a in (out.face, out.barycentric, out.xyz, out.vertex, out.residual)))
-        return out
+                            vertex=self.region.to_global[sp.vertex], residual=sp.residual,
+                            bracketed=sp.bracketed, inside=sp.inside)
+        return out.take(0) if single else out
 
     @property
     def sides(self) -> list[np.ndarray]:
@@ -332,10 +381,36 @@ def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "
                           exact=exact, workers=workers).coordinates(planar)
 
 
-def center_of_mass(vertices, faces, corners: Sequence[int], weights) -> np.ndarray:
+def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: str | None = None,
+                   exact: bool | None = None, workers: int = 1) -> np.ndarray:
     """Riemannian centre of mass of the corners with masses ``weights``: (n,) -> (3,) xyz on the
-    surface, (r, n) -> (r, 3). Use :meth:`SurfacePolygon.center_of_mass` for faces/barycentrics."""
-    return SurfacePolygon(vertices, faces, corners).center_of_mass(weights).xyz
+    surface, (r, n) -> (r, 3). Use :meth:`SurfacePolygon.center_of_mass` for faces/barycentrics.
+
+    The gradient polygons must be built as the weights' were: pass the same ``tangent`` and
+    ``exact`` as to :func:`surface_coordinates` (defaults ``"project"``, False), or pass its
+    :class:`SurfaceCoordinates` result as ``weights``: its settings are used (and its polygon
+    reused when the mesh and corners are the same); explicit settings that contradict it raise."""
+    if isinstance(weights, SurfaceCoordinates):
+        res = weights
+        for name, given, used in (("tangent", tangent, res.tangent), ("exact", exact, res.exact)):
+            if given is not None and given != used:
+                raise ValueError(f"{name}={given!r} contradicts the coordinates, which were computed with "
+                                 f"{name}={used!r}; leave {name} unset to use theirs")
+        pol = res.polygon
+        V = as_vertices(vertices)
+        c = as_corner_list(corners, len(V))
+        same = (V.shape == pol.input_vertices.shape and np.array_equal(V, pol.input_vertices)
+                and np.array_equal(c, pol.corners))
+        if same:
+            F, _ = triangulate(faces)
+            same = F.shape == pol.triangles.shape and np.array_equal(F, pol.triangles)
+        if not same:
+            pol = SurfacePolygon(V, faces, c, tangent=res.tangent, exact=res.exact, workers=workers)
+        return pol.center_of_mass(res.weights).xyz
+    tangent = "project" if tangent is None else tangent
+    exact = False if exact is None else bool(exact)
+    return SurfacePolygon(vertices, faces, corners, tangent=tangent, exact=exact,
+                          workers=workers).center_of_mass(weights).xyz
 
 
 @dataclass

@@ -93,8 +93,16 @@ def test_correspondence_between_different_meshes(shared_mesh):
         m = core.correspond(Vc, Fc, tri[:, 0], Vl, Fl, tri[:, 1])
     except core.PolygonError as e:
         pytest.fail(f"landmark triangle refused: {e}")
-    inside = set(core.surface_coordinates(Vl, Fl, tri[:, 1]).vertices.tolist())
-    assert set(m.target_vertices.tolist()) <= inside
+    inside = core.surface_coordinates(Vl, Fl, tri[:, 1]).vertices
+    # a small landmark triangle on two similar shapes: every point maps inside the target polygon
+    # (a side may cut a triangle none of whose vertices is inside: within an edge of those)
+    assert m.target_inside.all()
+    from conftest import triangles
+    Tl = triangles(Fl)
+    near = Tl[np.isin(Tl, inside).any(1)]
+    h = np.linalg.norm(Vl[near] - Vl[np.roll(near, 1, axis=1)], axis=-1).max()      # longest edge there
+    gap = np.linalg.norm(m.target_points[:, None] - Vl[inside][None], axis=-1).min(1)
+    assert gap.max() < h
     assert np.isfinite(m.target_points).all()
     # the corners map to the corners (Lagrange + reconstruction)
     src = {int(v): r for r, v in enumerate(m.source_vertices)}

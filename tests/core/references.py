@@ -1,0 +1,137 @@
+"""Independent references for the tests: closed forms written from the literature, sharing no code
+with ``core`` (only NumPy). Each states where it comes from.
+
+Planar coordinates of a point x with respect to a polygon v_1..v_n (the tests pass x = origin and
+v_i = g_i, the gradient polygon), surface log maps exp_p^{-1}(v) in closed form on the unit
+sphere, a cylinder and a cone, and the cylinder's geodesics (helices).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+# --------------------------------------------------------------------------- planar
+def _signed_angles(g):
+    """alpha_i: the signed angle at the origin from g_i to g_{i+1}, from arctan2 of each vector."""
+    th = np.arctan2(g[..., 1], g[..., 0])
+    return np.angle(np.exp(1j * (np.roll(th, -1, axis=-1) - th)))
+
+
+def mean_value_tan_half(g):
+    """Floater 2003 / Hormann–Floater 2006: w_i = (tan(alpha_{i-1}/2) + tan(alpha_i/2)) / |g_i|,
+    normalised. g (r, n, 2), origin strictly inside (not on a side). -> (r, n)."""
+    a = _signed_angles(g)
+    t = np.tan(a / 2)
+    w = (np.roll(t, 1, axis=-1) + t) / np.linalg.norm(g, axis=-1)
+    return w / w.sum(-1, keepdims=True)
+
+
+def _tri_area(a, b, c):
+    return 0.5 * ((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
+
+
+def wachspress_area_ratios(g):
+    """Wachspress 1975 (Meyer et al. 2002 form): w_i = C_i / (A_{i-1} A_i), C_i = area(v_{i-1}, v_i,
+    v_{i+1}), A_i = area(x, v_i, v_{i+1}); x = origin. Convex polygons. -> (r, n)."""
+    o = np.zeros_like(g[..., 0, :])[..., None, :]
+    gp, gn = np.roll(g, 1, axis=-2), np.roll(g, -1, axis=-2)
+    A = _tri_area(o, g, gn)
+    C = _tri_area(gp, g, gn)
+    w = C / (np.roll(A, 1, axis=-1) * A)
+    return w / w.sum(-1, keepdims=True)
+
+
+def discrete_harmonic_cotangents(g):
+    """Discrete harmonic (cotangent) coordinates (Pinkall–Polthier 1993; Eck et al. 1995):
+    w_i = cot(angle at v_{i-1} in triangle (x, v_{i-1}, v_i)) + cot(angle at v_{i+1} in triangle
+    (x, v_i, v_{i+1})), the two angles opposite the edge x v_i. x = origin. -> (r, n)."""
+    def cot_at(a, b, c):            # cotangent of the angle at a in triangle (a, b, c)
+        u, v = b - a, c - a
+        return (u * v).sum(-1) / np.abs(u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0])
+    x = np.zeros_like(g)
+    gp, gn = np.roll(g, 1, axis=-2), np.roll(g, -1, axis=-2)
+    w = cot_at(gp, x, g) + cot_at(gn, g, x)
+    return w / w.sum(-1, keepdims=True)
+
+
+def triangle_area_ratios(g):
+    """The unique barycentric coordinates of the origin in a triangle g (r, 3, 2): sub-areas over
+    the area (Möbius). -> (r, 3)."""
+    o = np.zeros_like(g[..., 0, :])
+    a, b, c = g[..., 0, :], g[..., 1, :], g[..., 2, :]
+    A = _tri_area(a, b, c)
+    return np.stack([_tri_area(o, b, c), _tri_area(a, o, c), _tri_area(a, b, o)], -1) / A[..., None]
+
+
+def maxent_edge_prior(g):
+    """Hormann–Sukumar 2008, edge-based prior: m_i ~ prod_{j not in {i-1, i}} rho_j with
+    rho_j = |v_j - x| + |v_{j+1} - x| - |v_{j+1} - v_j|. -> (r, n)."""
+    r = np.linalg.norm(g, axis=-1)
+    rho = r + np.roll(r, -1, axis=-1) - np.linalg.norm(np.roll(g, -1, axis=-2) - g, axis=-1)
+    n = g.shape[-2]
+    m = np.stack([np.prod(np.delete(rho, [(i - 1) % n, i], axis=-1), axis=-1) for i in range(n)], -1)
+    return m / m.sum(-1, keepdims=True)
+
+
+def inside_polygon(P, x):
+    """Even-odd point-in-polygon test of points x (k, 2) against polygon P (n, 2). -> (k,) bool."""
+    res = np.zeros(len(x), dtype=bool)
+    n = len(P)
+    for i in range(n):
+        a, b = P[i], P[(i + 1) % n]
+        cond = (a[1] > x[:, 1]) != (b[1] > x[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xi = a[0] + (x[:, 1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        res ^= cond & (x[:, 0] < xi)
+    return res
+
+
+# --------------------------------------------------------------------------- log maps
+def sphere_log_map(P, C):
+    """exp_p^{-1}(c) on the unit sphere: the great-circle direction (c - (p.c) p, normalised) with
+    length arccos(p.c), in an arbitrary tangent frame at each p. P (r, 3), C (n, 3) -> (r, n, 2)."""
+    cos = np.clip(P @ C.T, -1, 1)
+    w = C[None] - cos[..., None] * P[:, None]
+    ln = np.linalg.norm(w, axis=-1)
+    g3 = w / np.where(ln > 0, ln, 1)[..., None] * np.arccos(cos)[..., None]
+    u = np.cross(P, [0.3, 0.5, 0.7])
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    v = np.cross(P, u)
+    return np.stack([(g3 * u[:, None]).sum(-1), (g3 * v[:, None]).sum(-1)], -1)
+
+
+def cylinder_log_map(theta_p, y_p, theta_c, y_c, radius):
+    """exp_p^{-1}(c) on the cylinder of the given radius, points given as (angle, height): the
+    cylinder unrolls isometrically onto the plane, (theta, y) -> (radius theta, y); the shortest of
+    the unrolled copies is the geodesic. In the frame (e_theta, e_y), e_theta x e_y = outward
+    normal. theta_p, y_p (r,), theta_c, y_c (n,) -> (r, n, 2)."""
+    dth = np.angle(np.exp(1j * (theta_c[None] - theta_p[:, None])))
+    return np.stack([radius * dth, y_c[None] - y_p[:, None]], -1)
+
+
+def cone_log_map(s_p, phi_p, s_c, phi_c, half_angle):
+    """exp_p^{-1}(c) on a cone of the given half-angle, points given as (slant distance from the
+    apex, azimuth): the cone develops onto a plane sector of angle 2 pi sin(half_angle), the point
+    (s, phi) going to polar (s, phi sin(half_angle)); geodesics not through the apex are straight
+    there (the development angle between the two points must be below pi). In the frame
+    (radial, -azimuthal): radial x (-azimuthal) = outward normal (apex at the origin, the cone
+    opening towards +z, azimuth counter-clockwise about +z). -> (r, n, 2)."""
+    k = np.sin(half_angle)
+    full = 2 * np.pi * k
+    d = np.mod(k * (phi_c[None] - phi_p[:, None]) + full / 2, full) - full / 2     # nearest copy
+    return np.stack([s_c[None] * np.cos(d) - s_p[:, None], -s_c[None] * np.sin(d)], -1)
+
+
+def lengths_and_angles(g):
+    """Frame-free description of gradient polygons g (r, n, 2): lengths (r, n) and the signed
+    angles (r, n, n) from g_i to g_j (for pairs where both are non-zero)."""
+    ln = np.linalg.norm(g, axis=-1)
+    th = np.arctan2(g[..., 1], g[..., 0])
+    return ln, np.angle(np.exp(1j * (th[..., None, :] - th[..., :, None])))
+
+
+def cylinder_helix(theta0, y0, beta, t, radius):
+    """The geodesic of the cylinder from (theta0, y0) leaving at angle beta from the circumference
+    direction, after length t: a helix. -> (..., 3) points, axis along y (x = R sin, z = R cos)."""
+    th = theta0 + t * np.cos(beta) / radius
+    return np.stack([radius * np.sin(th), y0 + t * np.sin(beta), radius * np.cos(th)], -1)
