@@ -1,21 +1,35 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Glue between the mesh and :mod:`core`: resolve the polygon, compute or reuse coordinates, store them."""
+"""Glue between the mesh and :mod:`core`: resolve the polygon, compute or reuse coordinates, store them.
+
+Computed coordinates are kept in two places: on the mesh (attributes + the ``surface_coords`` state, with
+a checksum of the geometry they were computed on and one of the attributes themselves, so an edit of
+either is detected), and in a small in-memory cache keyed by geometry checksum, corners and settings.
+The cache outlives undo steps: a redo-panel tweak of Decal or Colors (the operator is undone and run
+again) finds its coordinates there instead of recomputing them.
+"""
+import collections
+
 import numpy as np
 
 from .. import core
-from . import meshdata, names, selection
+from . import meshdata, names, ownership, selection
 from .selection import UserError
+
+CACHE_SIZE = 4
+_CACHE: "collections.OrderedDict[tuple, Coordinates]" = collections.OrderedDict()
+stats = {"computed": 0, "cache_hits": 0}     # read by tests and the bench
 
 
 class Coordinates:
     """Coordinates of one polygon on one mesh (dense per-vertex arrays ready to write)."""
 
-    def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts):
+    def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts, exact=False):
         self.corners = np.asarray(corners, np.int64)
         self.vertices = np.asarray(vertices, np.int64)
         self.weights = np.asarray(weights, np.float64)
         self.planar = planar
         self.tangent = tangent
+        self.exact = bool(exact)
         self.sides = sides
         self.fingerprint = fingerprint
         self.n_verts = n_verts
@@ -34,21 +48,67 @@ class Coordinates:
         out[self.vertices] = self.weights[:, i]
         return out
 
+    def key(self):
+        return _key(self.fingerprint, self.corners, self.planar, self.tangent, self.exact)
+
+    def reordered(self, order):
+        """The same coordinates for the corners taken in ``order`` (a rotation and/or reversal)."""
+        order = np.asarray(order, np.int64)
+        new = self.corners[order]
+        sides = None
+        if self.sides:
+            by_ends = {}
+            for i, s in enumerate(self.sides):
+                by_ends[(int(self.corners[i]), int(self.corners[(i + 1) % self.n]))] = s
+            sides = []
+            for j in range(self.n):
+                a, b = int(new[j]), int(new[(j + 1) % self.n])
+                s = by_ends.get((a, b))
+                sides.append(s if s is not None else by_ends[(b, a)][::-1].copy())
+        return Coordinates(new, self.vertices, self.weights[:, order], self.planar, self.tangent, sides,
+                           self.fingerprint, self.n_verts, self.exact)
+
+
+def _key(fingerprint, corners, planar, tangent, exact):
+    return (fingerprint, tuple(int(c) for c in corners), planar, tangent, bool(exact))
+
+
+def _remember(res):
+    _CACHE[res.key()] = res
+    _CACHE.move_to_end(res.key())
+    while len(_CACHE) > CACHE_SIZE:
+        _CACHE.popitem(last=False)
+
+
+def clear_cache():
+    _CACHE.clear()
+
 
 def stored_or_error(obj):
     """The polygon stored on ``obj`` (Object Mode), or a UserError saying how to make one."""
     corners = selection.stored_polygon(obj.data)
     if corners is None:
-        raise UserError(f"'{obj.name}' has no polygon yet: " + selection.HOW_TO_SELECT)
+        raise UserError(f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
+                        + selection.HOW_TO_SELECT)
     return corners
 
 
 def compute(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
+    """Coordinates for ``corners`` on ``geom``: from the cache when these settings were computed before."""
+    key = _key(geom.fingerprint(), corners, planar, tangent, exact)
+    got = _CACHE.get(key)
+    if got is not None and got.n_verts == geom.n_verts:
+        _CACHE.move_to_end(key)
+        stats["cache_hits"] += 1
+        return got
     res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
                                    progress=progress, exact=exact, workers=workers)
+    stats["computed"] += 1
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
-    return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
-                       geom.fingerprint(), geom.n_verts)
+    out = Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
+                      geom.fingerprint(), geom.n_verts, exact)
+    _remember(out)
+    return out
 
 
 def state(me):
@@ -58,8 +118,22 @@ def state(me):
     return st
 
 
+def _attribute_checksum(me, n):
+    """Checksum of our coordinate and inside attributes as stored (None if one is missing or not ours)."""
+    arrays = []
+    for name in [names.INSIDE_ATTR] + [names.coord_attr(i) for i in range(n)]:
+        if not ownership.is_ours(me, name):
+            return None
+        got = meshdata.read_attribute(me, name)
+        if got is None:
+            return None
+        arrays.append(got[0])
+    return meshdata.checksum(*arrays)
+
+
 def load(obj, geom, corners):
-    """The stored coordinates, if they were computed for these corners on this very geometry."""
+    """The stored coordinates, if they were computed for these corners on this very geometry and the
+    attributes are still as written."""
     me = obj.data
     st = state(me)
     if st is None or st.get("fingerprint") != geom.fingerprint() or st.get("corners") != len(corners):
@@ -69,62 +143,130 @@ def load(obj, geom, corners):
     stored = selection.stored_polygon(me)
     if stored is None or not np.array_equal(stored, corners):
         return None
+    if st.get("checksum") != _attribute_checksum(me, len(corners)):
+        return None     # someone wrote into our attributes: do not trust them
     inside = meshdata.read_attribute(me, names.INSIDE_ATTR)
-    if inside is None or inside[1] != "BOOLEAN" or inside[2] != "POINT":
-        return None
     vi = np.flatnonzero(inside[0].ravel())
-    cols = []
-    for i in range(len(corners)):
-        got = meshdata.read_attribute(me, names.coord_attr(i))
-        if got is None or got[1] != "FLOAT" or got[2] != "POINT":
-            return None
-        cols.append(got[0].ravel()[vi].astype(np.float64))
+    cols = [meshdata.read_attribute(me, names.coord_attr(i))[0].ravel()[vi].astype(np.float64)
+            for i in range(len(corners))]
     sides = None
     flat, lens = st.get("sides"), st.get("side_lengths")
     if flat is not None and lens is not None:
         flat = np.asarray(list(flat), np.float64).reshape(-1, 3)
         sides = np.split(flat, np.cumsum(list(lens))[:-1])
     return Coordinates(corners, vi, np.stack(cols, 1), st.get("planar"), st.get("tangent"), sides,
-                       geom.fingerprint(), geom.n_verts)
+                       geom.fingerprint(), geom.n_verts, st.get("exact", False))
 
 
-def ensure(obj, geom, corners, planar, tangent, progress=None):
-    """Reuse the stored coordinates when valid for (corners, planar, tangent), else compute."""
+def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
+    """Reuse the stored (or cached) coordinates when valid for (corners, planar, tangent), else compute.
+
+    Returns (coordinates, fresh): ``fresh`` when they still have to be written on the mesh.
+    """
     got = load(obj, geom, corners)
     if got is not None and (planar is None or got.planar == planar) and (tangent is None or got.tangent == tangent):
         return got, False
     st = state(obj.data)
+    same_polygon = st is not None and list(st.get("corner_list", [])) == [int(c) for c in corners]
     planar = planar or (st.get("planar") if st else None) or "mean_value"
     tangent = tangent or (st.get("tangent") if st else None) or "project"
-    return compute(geom, corners, planar, tangent, progress), True
+    exact = bool(st.get("exact", False)) if same_polygon else False
+    return compute(geom, corners, planar, tangent, progress, exact=exact, workers=workers), True
+
+
+def layers_written(n):
+    return [names.CORNER_ATTR, names.INSIDE_ATTR] + [names.coord_attr(i) for i in range(n)]
+
+
+def check_writable(me, n):
+    """Refuse before anything is written if one of the layers ``write`` needs is the user's."""
+    ownership.claim(me, *layers_written(n))
 
 
 def write(obj, coords):
     """Store corners, coordinates, inside flags and the state on the mesh (Object Mode only)."""
     me = obj.data
+    check_writable(me, coords.n)
+    ownership.record(me, *layers_written(coords.n))
     meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
                                    selection.corner_attribute_values(coords.n_verts, coords.corners))
     for i in range(coords.n):
         meshdata.write_point_attribute(me, names.coord_attr(i), "FLOAT", coords.dense(i))
     for k, name in meshdata.coordinate_attribute_names(me):
         if k >= coords.n:
-            meshdata.remove_attribute(me, name)
+            ownership.remove_ours(me, name)
     meshdata.write_point_attribute(me, names.INSIDE_ATTR, "BOOLEAN", coords.inside_mask())
     st = {
         "corners": coords.n,
         "corner_list": [int(c) for c in coords.corners],
         "planar": coords.planar,
         "tangent": coords.tangent,
+        "exact": coords.exact,
         "inside": int(len(coords.vertices)),
-        "fingerprint": int(coords.fingerprint),
+        "fingerprint": coords.fingerprint,
+        "checksum": _attribute_checksum(me, coords.n),
     }
     if coords.sides:
         st["sides"] = np.concatenate(coords.sides).ravel().tolist()
         st["side_lengths"] = [int(len(s)) for s in coords.sides]
     me[names.STATE_PROP] = st
+    _remember(coords)
 
 
 def store_corners(obj, corners):
     me = obj.data
+    ownership.claim(me, names.CORNER_ATTR)
+    ownership.record(me, names.CORNER_ATTR)
     meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
                                    selection.corner_attribute_values(len(me.vertices), corners))
+
+
+# ---- what the panel shows -------------------------------------------------------------------------
+
+class Status:
+    """The stored polygon and whether the stored coordinates belong to it and to the current shape."""
+
+    def __init__(self, corners=None, state="none", message="", computed=None):
+        self.corners = corners          # stored corner vertex indices (array) or None
+        self.state = state              # none | damaged | not_computed | current | stale_polygon |
+        self.message = message          #   stale_geometry | stale_attributes | topology
+        self.computed = computed        # the state dict when coordinates were computed
+
+
+STATE_TEXT = {
+    "none": "No polygon stored",
+    "damaged": "Stored polygon is damaged",
+    "not_computed": "Not computed",
+    "current": "Up to date",
+    "stale_polygon": "Out of date: computed for another polygon",
+    "stale_geometry": "Out of date: the mesh changed",
+    "stale_attributes": "Out of date: coordinate attributes were edited",
+    "topology": "Cannot compute: a modifier changes the topology",
+}
+
+
+def status(obj, geom=None) -> Status:
+    """What is stored on ``obj``'s mesh and whether it is up to date (Object Mode data)."""
+    me = obj.data
+    try:
+        corners = selection.stored_polygon(me)
+    except UserError as ex:
+        return Status(None, "damaged", str(ex))
+    st = state(me)
+    if corners is None:
+        return Status(None, "none", STATE_TEXT["none"])
+    if st is None or "corner_list" not in st:
+        return Status(corners, "not_computed", STATE_TEXT["not_computed"])
+    computed = dict(st)
+    if list(st.get("corner_list", [])) != [int(c) for c in corners]:
+        return Status(corners, "stale_polygon", STATE_TEXT["stale_polygon"], computed)
+    if geom is None:
+        try:
+            geom = meshdata.Geometry(obj)
+        except UserError as ex:
+            return Status(corners, "topology", str(ex), computed)
+    if st.get("fingerprint") != geom.fingerprint():
+        return Status(corners, "stale_geometry", STATE_TEXT["stale_geometry"], computed)
+    if st.get("checksum") != _attribute_checksum(me, len(corners)):
+        return Status(corners, "stale_attributes", STATE_TEXT["stale_attributes"], computed)
+    return Status(corners, "current", STATE_TEXT["current"], computed)

@@ -6,7 +6,7 @@ on top, and the copies are assigned through object-linked material slots (the me
 """
 import bpy
 
-from . import names
+from . import names, ownership
 
 DECAL_TAG = "surface_coords_decal"
 
@@ -29,10 +29,11 @@ def _ensure_tree(mat):
 
 
 def build_decal_material(base, image, name):
-    """A copy of ``base`` (or a plain grey material when None) with the decal laid over it."""
-    old = bpy.data.materials.get(name)
-    if old is not None and old.get(DECAL_TAG):
-        bpy.data.materials.remove(old)
+    """A copy of ``base`` (or a plain grey material when None) with the decal laid over it.
+
+    Never replaces a material by name: another object's decal copy of the same material may be called
+    so (Blender then numbers the new one).
+    """
     if base is None:
         mat = bpy.data.materials.new(name)
         nt = _ensure_tree(mat)
@@ -95,12 +96,20 @@ def build_decal_material(base, image, name):
 
 
 def apply_decal(obj, image):
-    """Assign decal copies of every material slot of ``obj`` through object-linked slots."""
-    remove_decal(obj)
+    """Assign decal copies of every material slot of ``obj`` through object-linked slots.
+
+    Returns (made materials, notes): notes say what changed beyond our own data (for the report).
+    """
+    remove_decal(obj, keep=image)
     me = obj.data
+    notes = []
     if len(obj.material_slots) == 0:
         me.materials.append(None)       # a slot is needed; remove_decal takes it away again
         obj["surface_coords_added_slot"] = True
+        others = [o.name for o in bpy.data.objects if o.data == me and o != obj]
+        if others:
+            notes.append(f"{', '.join(repr(o) for o in others[:3])} share the mesh and got an empty "
+                         "material slot until Clear")
     saved = []
     made = []
     for slot in obj.material_slots:
@@ -108,14 +117,20 @@ def apply_decal(obj, image):
         base = slot.material
         slot.link = "OBJECT"
         mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX)
+        mat["surface_coords_object"] = obj.name
         slot.material = mat
         made.append(mat)
     obj["surface_coords_slots"] = [f"{link}|{name}" for link, name in saved]
-    return made
+    bases = [m.get("surface_coords_base") for m in made if m.get("surface_coords_base")]
+    if bases:
+        notes.append(f"its slots show decal copies of {', '.join(repr(b) for b in bases[:3])}: edit the "
+                     "originals after Clear")
+    return made, notes
 
 
-def remove_decal(obj):
-    """Undo :func:`apply_decal`: slots go back to what they were, our material copies are deleted."""
+def remove_decal(obj, keep=None):
+    """Undo :func:`apply_decal`: slots go back to what they were, our material copies and the generated
+    image are deleted once nothing uses them. Returns the names of the removed materials."""
     ours = []
     saved = [str(s).split("|", 1) for s in obj.get("surface_coords_slots", [])]
     for i, slot in enumerate(obj.material_slots):
@@ -132,6 +147,15 @@ def remove_decal(obj):
         if len(me.materials) == 1 and me.materials[0] is None:   # still only the slot we added
             me.materials.pop()
         del obj["surface_coords_added_slot"]
+    images = set()
+    removed = []
     for m in ours:
+        if m.node_tree is not None:
+            images |= {n.image for n in m.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage" and n.image}
         if m.users == 0:
+            removed.append(m.name)
             bpy.data.materials.remove(m)
+    for img in images:
+        if img != keep and ownership.created_by_us(img) and img.users == 0:
+            bpy.data.images.remove(img)
+    return removed

@@ -1,10 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Moving mesh data between Blender and NumPy (``foreach_get`` / ``foreach_set`` only)."""
-import zlib
+import hashlib
 
 import numpy as np
 
 from . import names
+from .errors import UserError
 
 VALUE_KEY = {
     "FLOAT": "value", "INT": "value", "BOOLEAN": "value", "INT8": "value",
@@ -19,22 +20,47 @@ NP_DTYPE = {"INT": np.int32, "INT8": np.int32, "BOOLEAN": bool, "INT32_2D": np.i
 
 
 class Geometry:
-    """World-space vertices and loop triangles of a mesh object, read once."""
+    """World-space vertices and loop triangles of a mesh object as the viewport shows it, read once.
 
-    def __init__(self, obj):
+    Shape keys and deforming modifiers are applied (the evaluated mesh: what the user sees). Modifiers
+    that add or remove geometry are refused: coordinates live on the mesh's own vertices, so the shape
+    seen must have exactly the mesh's topology.
+    """
+
+    def __init__(self, obj, depsgraph=None):
         me = obj.data
         self.obj = obj
         self.n_verts = len(me.vertices)
-        co = np.empty(self.n_verts * 3, np.float32)
-        me.vertices.foreach_get("co", co)
+        base_loops = loop_vertices(me)
+        src, ev = me, None
+        if _shows_other_shape(obj):
+            import bpy
+            deps = depsgraph if depsgraph is not None else bpy.context.evaluated_depsgraph_get()
+            ev = obj.evaluated_get(deps)
+            src = ev.to_mesh()
+        try:
+            if src is not me and (len(src.vertices) != self.n_verts or len(src.loops) != len(base_loops)
+                                  or not np.array_equal(loop_vertices(src), base_loops)):
+                mods = [m.name for m in obj.modifiers if m.show_viewport]
+                raise TopologyError(
+                    f"Apply or turn off the modifiers of '{obj.name}' that add or remove geometry "
+                    f"({', '.join(repr(m) for m in mods) or 'modifiers'}): the viewport shows "
+                    f"{len(src.vertices)} vertices, the mesh has {self.n_verts}")
+            co = np.empty(self.n_verts * 3, np.float32)
+            src.vertices.foreach_get("co", co)
+            self.local = co.reshape(-1, 3).astype(np.float64)
+            src.calc_loop_triangles()
+            tris = np.empty(len(src.loop_triangles) * 3, np.int32)
+            src.loop_triangles.foreach_get("vertices", tris)
+            self.triangles = tris.reshape(-1, 3).astype(np.int64)
+        finally:
+            if ev is not None:
+                ev.to_mesh_clear()
+        self.evaluated = src is not me
         m = np.array(obj.matrix_world, dtype=np.float64)
-        self.local = co.reshape(-1, 3).astype(np.float64)
         self.vertices = self.local @ m[:3, :3].T + m[:3, 3]
-        me.calc_loop_triangles()
-        tris = np.empty(len(me.loop_triangles) * 3, np.int32)
-        me.loop_triangles.foreach_get("vertices", tris)
-        self.triangles = tris.reshape(-1, 3).astype(np.int64)
         self._edges = None
+        self._fingerprint = None
 
     @property
     def edges(self):
@@ -45,16 +71,36 @@ class Geometry:
             self._edges = e.reshape(-1, 2).astype(np.int64)
         return self._edges
 
-    def fingerprint(self) -> int:
-        """Checksum of the world-space geometry and connectivity (detects edits since a compute)."""
-        h = zlib.crc32(np.ascontiguousarray(self.vertices, np.float32).tobytes())
-        h = zlib.crc32(np.ascontiguousarray(self.triangles, np.int32).tobytes(), h)
-        return h & 0x7FFFFFFF
+    def fingerprint(self) -> str:
+        """Checksum (hex) of the world-space geometry and connectivity (detects edits since a compute)."""
+        if self._fingerprint is None:
+            h = hashlib.blake2b(digest_size=12)
+            h.update(np.ascontiguousarray(self.vertices, np.float32).tobytes())
+            h.update(np.ascontiguousarray(self.triangles, np.int32).tobytes())
+            self._fingerprint = h.hexdigest()
+        return self._fingerprint
 
     def size(self) -> float:
         if self.n_verts == 0:
             return 1.0
         return float(np.linalg.norm(self.vertices.max(0) - self.vertices.min(0))) or 1.0
+
+
+class TopologyError(UserError):
+    """The viewport shows a mesh with other topology than the object's own (generative modifiers)."""
+
+
+def _shows_other_shape(obj) -> bool:
+    """Whether the viewport shape can differ from the mesh's vertex positions (shape keys, modifiers)."""
+    me = obj.data
+    return bool(me.shape_keys is not None or any(m.show_viewport for m in obj.modifiers))
+
+
+def checksum(*arrays) -> str:
+    h = hashlib.blake2b(digest_size=12)
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
 
 
 def vertex_flags(me, key: str, collection: str = "vertices") -> np.ndarray:

@@ -1,5 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Names of everything the add-on writes (scripts rely on them: keep them stable)."""
+"""Names of everything the add-on writes (scripts rely on them: keep them stable).
+
+Naming scheme (issue 10, item 8). Data that scripts and node trees read by name is snake_case with one
+prefix per feature: ``surface_coord_*`` (coordinates), ``surface_corr_*`` (correspondence). Things a user
+meets in Blender's lists (UV map, colour attributes, materials, images, helper objects) start with
+``Surface`` in CamelCase, as Blender names its own data ("UVMap", "Color"). One attribute per corner
+rather than one multi-component attribute: a polygon may have more than four corners (Blender's widest
+float attribute has four components), a shader's Attribute node and a Geometry Nodes field read a single
+float by name, and exporters (glTF ``_SURFACE_COORD_0``...) keep one channel per corner.
+"""
 import re
 
 CORNER_ATTR = "surface_coord_corner"        # INT, POINT: corner number or -1
@@ -13,10 +22,27 @@ CORR_VERTEX_ATTR = "surface_corr_vertex"    # INT, POINT: target vertex or -1
 CORR_POINT_ATTR = "surface_corr_point"      # FLOAT_VECTOR, POINT: target surface point (world space)
 CORR_TRANSFER_PREFIX = "surface_corr_"      # transferred attribute X -> surface_corr_X
 STATE_PROP = "surface_coords"               # ID property on the mesh: what was computed, on what
+OWNED_PROP = "surface_coords_owned"         # ID property on the mesh: names of the layers we created
+RESTORE_PROP = "surface_coords_restore"     # ID property on the mesh: the user's active layers before us
 HELPER_PROP = "surface_coords_helper"       # ID property tagging helper objects we create
+OWNER_PROP = "surface_coords_owner"         # ID property on a helper: the object it belongs to (ID pointer)
+PARTNER_PROP = "surface_coords_partner"     # ID property on a marker helper: the other object of the pair
+CREATED_PROP = "surface_coords_created"     # ID property tagging materials and images we created
 DECAL_MATERIAL_SUFFIX = " (SurfaceDecal)"
+DECAL_GRID_IMAGE = "SurfaceDecal Grid"
+SIDES_MATERIAL = "SurfaceCoords Sides"
+HELPER_SUFFIX = ".SurfaceCoords."           # helper objects: "<owner>.SurfaceCoords.sides" / ".markers"
 ISO_LINES = 20
+MAX_NAME = 63                               # Blender's attribute name limit (bytes)
+
+# Layers (attributes, UV maps) only we may write: a user's layer with one of these names is refused.
+_FIXED = {CORNER_ATTR, INSIDE_ATTR, PREVIEW_ATTR, CORR_VERTEX_ATTR, CORR_POINT_ATTR, DECAL_UV}
 
 
 def coord_attr(i: int) -> str:
     return f"{COORD_PREFIX}{i}"
+
+
+def is_reserved(name: str) -> bool:
+    """A name our operators write themselves (coordinates, corners, preview, correspondence, decal UV)."""
+    return name in _FIXED or bool(COORD_RE.match(name)) or name.startswith(CORR_TRANSFER_PREFIX)

@@ -10,7 +10,8 @@ from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatPrope
     IntProperty, StringProperty
 
 from .. import core
-from . import coords, heatmap, materials, meshdata, names, preferences, scene_objects, selection
+from . import coords, heatmap, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
+    viewport
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -55,26 +56,46 @@ def sync(obj):
         obj.update_from_editmode()
 
 
+def _polygon_available(context, obj):
+    """Whether an operator that needs a polygon can find one (selection in Edit Mode, or stored)."""
+    me = obj.data
+    if context.mode == "EDIT_MESH" and me.total_vert_sel > 0:
+        return True
+    if me.attributes.get(names.CORNER_ATTR) is None:
+        return False
+    if obj.mode == "EDIT":
+        return True     # attribute values are not readable in Edit Mode: the operator checks them
+    try:
+        return selection.stored_polygon(me) is not None
+    except UserError:
+        return True     # damaged: let the operator say what is wrong
+
+
 class SurfaceCoordsOperator:
     """Shared behaviour: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
 
     bl_options = {'REGISTER', 'UNDO'}
     modes = {"EDIT_MESH", "OBJECT"}
     reads_selection = True
+    needs_polygon = False
 
     @classmethod
     def poll(cls, context):
         obj = context.active_object
         if obj is None:
-            cls.poll_message_set("No active object: select a mesh object")
+            cls.poll_message_set("Select a mesh object: there is no active object")
             return False
         if obj.type != "MESH":
-            cls.poll_message_set(f"Active object '{obj.name}' is a {obj.type.lower()}, not a mesh: "
-                                 "select a mesh object")
+            cls.poll_message_set(f"Select a mesh object: the active object '{obj.name}' is a "
+                                 f"{obj.type.lower()}, not a mesh")
             return False
         if context.mode not in cls.modes:
             wanted = " or ".join(sorted("Edit Mode" if m == "EDIT_MESH" else "Object Mode" for m in cls.modes))
             cls.poll_message_set(f"Switch to {wanted} (now in {context.mode.replace('_', ' ').title()})")
+            return False
+        if cls.needs_polygon and not _polygon_available(context, obj):
+            cls.poll_message_set(f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
+                                 + selection.HOW_TO_SELECT)
             return False
         return True
 
@@ -88,6 +109,7 @@ class SurfaceCoordsOperator:
         obj = context.active_object
         was_edit = obj is not None and obj.mode == "EDIT"
         self.selected = None
+        self.created = []           # ID blocks made by this run: removed again if it fails
         try:
             if was_edit:
                 # read the selection while in Edit Mode, then work (and write) in Object Mode
@@ -97,23 +119,45 @@ class SurfaceCoordsOperator:
                 bpy.ops.object.mode_set(mode="OBJECT")
             return self.run(context, progress)
         except (UserError, core.SurfaceCoordsError) as ex:
+            self._discard_created()
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
         except Exception as ex:  # a bug: say so instead of leaving a half-done result
+            self._discard_created()
             traceback.print_exc()
-            self.report({'ERROR'}, f"Surface Coords failed unexpectedly ({type(ex).__name__}: {ex}); "
-                                   "please report this with the file")
+            self.report({'ERROR'}, f"Please report this bug with the file: Surface Coords failed unexpectedly "
+                                   f"({type(ex).__name__}: {ex})")
             return {'CANCELLED'}
         finally:
             progress.end()
             if was_edit and obj.mode != "EDIT":
                 bpy.ops.object.mode_set(mode="EDIT")
 
+    def _discard_created(self):
+        for idblock in reversed(self.created):
+            try:
+                coll = bpy.data.images if isinstance(idblock, bpy.types.Image) else bpy.data.materials
+                if idblock.users == 0:
+                    coll.remove(idblock)
+            except (ReferenceError, RuntimeError):
+                pass
+        self.created = []
+
     def polygon(self, context):
         obj = context.active_object
-        geom = meshdata.Geometry(obj)
+        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
         corners = self.selected if self.selected is not None else coords.stored_or_error(obj)
         return obj, geom, corners
+
+
+def corner_list_text(corners, limit=8):
+    """'0: v12, 1: v40, ...' for reports (which corner number is which vertex)."""
+    items = [f"{i}: v{int(c)}" for i, c in enumerate(corners[:limit])]
+    return ", ".join(items) + (", ..." if len(corners) > limit else "")
+
+
+def _label(items, key):
+    return dict((k, lab) for k, lab, _ in items).get(key, key)
 
 
 def _planar_prop():
@@ -127,27 +171,38 @@ def _tangent_prop():
                         description="How geodesic directions reach the tangent plane (default from the preferences)")
 
 
+def run_compute(context, obj, geom, corners, planar, tangent, exact, progress):
+    """Compute (or take from the cache) and store coordinates; returns them (a modal wrapper calls this)."""
+    coords.check_writable(obj.data, len(corners))
+    res = coords.compute(geom, corners, planar, tangent, progress, exact=exact,
+                         workers=preferences.get(context, "workers"))
+    with object_mode(obj):
+        coords.write(obj, res)
+    return res
+
+
 class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
-    """Compute barycentric coordinates on the surface for the selected polygon (Edit Mode: the selected
-    corners in click order or a closed edge loop; Object Mode: the stored polygon)"""
+    """Compute barycentric coordinates on the surface for the polygon (Edit Mode: the corners clicked in
+    order or a closed edge loop; nothing selected or Object Mode: the stored polygon)"""
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
+    needs_polygon = True
 
     planar: _planar_prop()
     tangent: _tangent_prop()
-    exact: BoolProperty(name="Exact Directions", default=False,
+    exact: BoolProperty(name="Exact Directions", default=False, options=_SKIP,
                         description="Shoot every geodesic onto its corner so that each direction is exact "
                         "(slower: cost grows with the polygon's size in edges)")
 
     def run(self, context, progress):
         self.use_pref(context, "planar", "tangent")
         obj, geom, corners = self.polygon(context)
-        res = coords.compute(geom, corners, self.planar, self.tangent, progress, exact=self.exact,
-                             workers=preferences.get(context, "workers"))
-        with object_mode(obj):
-            coords.write(obj, res)
-        self.report({'INFO'}, f"{res.n} corners: coordinates on {len(res.vertices)} vertices "
-                              f"({self.planar.replace('_', ' ')}, {self.tangent})")
+        res = run_compute(context, obj, geom, corners, self.planar, self.tangent, self.exact, progress)
+        shape = " (shape as shown: shape keys and modifiers applied)" if geom.evaluated else ""
+        self.report({'INFO'}, f"Coordinates on {len(res.vertices)} vertices, {res.n} corners "
+                              f"({corner_list_text(res.corners)}), "
+                              f"{_label(preferences.PLANAR_ITEMS, self.planar)}, "
+                              f"{_label(preferences.TANGENT_ITEMS, self.tangent)}{shape}")
         return {'FINISHED'}
 
 
@@ -157,42 +212,107 @@ class MESH_OT_surface_coords_set_polygon(SurfaceCoordsOperator, bpy.types.Operat
     bl_label = "Set Polygon from Selection"
     modes = {"EDIT_MESH"}
 
+    @classmethod
+    def poll(cls, context):
+        if not super().poll(context):
+            return False
+        if context.active_object.data.total_vert_sel < 3:
+            cls.poll_message_set("Select 3 or more corners: " + selection.HOW_TO_SELECT)
+            return False
+        return True
+
     def run(self, context, progress):
         obj = context.active_object
         corners = self.selected
         if corners is None:
-            raise UserError("Nothing is selected: " + selection.HOW_TO_SELECT)
+            raise UserError("Select 3 or more corners: " + selection.HOW_TO_SELECT)
         with object_mode(obj):
             coords.store_corners(obj, corners)
-        self.report({'INFO'}, f"Polygon with {len(corners)} corners stored")
+        self.report({'INFO'}, f"Polygon with {len(corners)} corners stored ({corner_list_text(corners)})")
+        return {'FINISHED'}
+
+
+class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
+    """Choose which corner is corner 0 and the direction of the stored polygon (the coordinates follow:
+    they are renumbered, not recomputed)"""
+    bl_idname = "mesh.surface_coords_reorder"
+    bl_label = "Reorder Corners"
+    reads_selection = False
+    needs_polygon = True
+
+    first: IntProperty(name="First Corner", default=0, min=0, options=_SKIP,
+                       description="The corner (by its current number) that becomes corner 0")
+    reverse: BoolProperty(name="Reverse Direction", default=False, options=_SKIP,
+                          description="Number the corners the other way round")
+
+    def run(self, context, progress):
+        obj = context.active_object
+        corners = coords.stored_or_error(obj)
+        n = len(corners)
+        if self.first >= n:
+            raise UserError(f"Pick a first corner from 0 to {n - 1}: the polygon has {n} corners")
+        order = (self.first + np.arange(n)) % n
+        if self.reverse:
+            order = (self.first - np.arange(n)) % n
+        if np.array_equal(order, np.arange(n)):
+            self.report({'INFO'}, f"Corner order unchanged ({corner_list_text(corners)})")
+            return {'FINISHED'}
+        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+        res = coords.load(obj, geom, corners)
+        with object_mode(obj):
+            if res is not None:
+                coords.write(obj, res.reordered(order))
+            else:
+                coords.store_corners(obj, corners[order])
+        self.report({'INFO'}, f"Corners renumbered: {corner_list_text(corners[order])}")
         return {'FINISHED'}
 
 
 class MESH_OT_surface_coords_clear(SurfaceCoordsOperator, bpy.types.Operator):
-    """Remove everything Surface Coords added to the active mesh (attributes, UV map, materials, helpers)"""
+    """Remove everything Surface Coords added to the active object (attributes, UV map, materials, helper
+    objects) and give back the active UV map, color attribute and viewport shading it changed"""
     bl_idname = "mesh.surface_coords_clear"
     bl_label = "Clear Surface Coordinates"
     reads_selection = False
 
+    def invoke(self, context, event):
+        return context.window_manager.invoke_confirm(self, event)
+
     def run(self, context, progress):
         obj = context.active_object
-        with object_mode(obj):
-            me = obj.data
-            for name in [a.name for a in me.attributes]:
-                if (name in (names.CORNER_ATTR, names.INSIDE_ATTR, names.COLORS_ATTR, names.PREVIEW_ATTR,
-                             names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR)
-                        or names.COORD_RE.match(name) or name in list(me.get("surface_coords_outputs", []))):
-                    meshdata.remove_attribute(me, name)
-            uv = me.uv_layers.get(names.DECAL_UV)
-            if uv is not None:
-                me.uv_layers.remove(uv)
-            for key in (names.STATE_PROP, "surface_coords_outputs"):
-                if key in me:
-                    del me[key]
-            materials.remove_decal(obj)
-            scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
-            scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND)
+        removed = clear_object(context, obj)
+        if removed:
+            self.report({'INFO'}, f"Removed from '{obj.name}': " + ", ".join(removed))
+        else:
+            self.report({'INFO'}, f"Nothing to clear on '{obj.name}'")
         return {'FINISHED'}
+
+
+def clear_object(context, obj):
+    """Remove what we added to ``obj`` (never a layer of the user's); returns what was removed."""
+    removed = []
+    with object_mode(obj):
+        me = obj.data
+        layers = []
+        for name in sorted(ownership.owned(me) | {a.name for a in me.attributes}):
+            if ownership.is_ours(me, name) and ownership.remove_ours(me, name):
+                layers.append(name)
+        if layers:
+            removed.append("layers " + ", ".join(layers))
+        removed += ownership.restore_active(me)
+        for key in (names.STATE_PROP, ownership.LEGACY_OUTPUTS, names.OWNED_PROP):
+            if key in me:
+                del me[key]
+        mats = materials.remove_decal(obj)
+        if mats:
+            removed.append("materials " + ", ".join(mats))
+        helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
+                   + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True))
+        if helpers:
+            removed.append("objects " + ", ".join(helpers))
+        if viewport.restore(obj):
+            removed.append("viewport shading restored")
+    return removed
 
 
 def _spread_neighbours(uv, known, edges):
@@ -217,13 +337,16 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
     the unit square, an n-gon to a regular n-gon) and a material showing the image over the object's look"""
     bl_idname = "mesh.surface_coords_decal"
     bl_label = "Surface Decal"
+    needs_polygon = True
 
-    rotation: FloatProperty(name="Rotation", subtype='ANGLE', default=0.0, description="Rotate the decal")
-    flip: BoolProperty(name="Flip", default=False, description="Mirror the decal")
+    rotation: FloatProperty(name="Rotation", subtype='ANGLE', default=0.0, options=_SKIP,
+                            description="Rotate the decal")
+    flip: BoolProperty(name="Flip", default=False, options=_SKIP, description="Mirror the decal")
     scale: FloatProperty(name="Scale", default=1.0, min=1e-3, soft_max=10.0,
                          description="Decal size (1: the image fills the polygon)")
-    image_name: StringProperty(name="Image", default="", description="Existing image to use (empty: generated grid)")
-    image_path: StringProperty(name="Image File", subtype='FILE_PATH', default="",
+    image_name: StringProperty(name="Image", default="", options=_SKIP,
+                               description="Existing image to use (empty: generated grid)")
+    image_path: StringProperty(name="Image File", subtype='FILE_PATH', default="", options=_SKIP,
                                description="Image file to load (used when no existing image is chosen)")
     use_material: BoolProperty(name="Material", default=True,
                                description="Show the image through decal copies of the object's materials")
@@ -236,50 +359,72 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
         layout.prop(self, "rotation")
         layout.prop(self, "flip")
         layout.prop(self, "scale")
-        layout.prop_search(self, "image_name", bpy.data, "images")
-        layout.prop(self, "image_path")
         layout.prop(self, "use_material")
+        col = layout.column()
+        col.active = self.use_material
+        col.prop_search(self, "image_name", bpy.data, "images")
+        col.prop(self, "image_path")
         layout.prop(self, "set_active")
 
     def image(self, context):
         if self.image_name:
             img = bpy.data.images.get(self.image_name)
             if img is None:
-                raise UserError(f"No image named '{self.image_name}': pick an existing image or give a file path")
+                raise UserError(f"Pick an existing image or give a file path: there is no image named "
+                                f"'{self.image_name}'")
             return img
         if self.image_path:
             path = bpy.path.abspath(self.image_path)
             if not os.path.isfile(path):
-                raise UserError(f"Image file '{self.image_path}' not found: give the path of an image file")
+                raise UserError(f"Give the path of an image file: '{self.image_path}' was not found")
+            before = set(bpy.data.images)
             try:
-                return bpy.data.images.load(path, check_existing=True)
+                img = bpy.data.images.load(path, check_existing=True)
             except RuntimeError as ex:
-                raise UserError(f"Cannot load image '{self.image_path}' ({ex}): use a PNG, JPEG or EXR file")
+                raise UserError(f"Use a PNG, JPEG or EXR file: cannot load '{self.image_path}' ({ex})")
+            if img not in before:
+                self.created.append(img)
+            if tuple(img.size) == (0, 0) or not img.has_data:
+                raise UserError(f"Use a PNG, JPEG or EXR file: '{self.image_path}' is not an image Blender "
+                                "can read")
+            return img
         size = preferences.get(context, "decal_image_size")
-        img = bpy.data.images.get("SurfaceDecal Grid")
-        if img is None or tuple(img.size) != (size, size):
-            img = bpy.data.images.new("SurfaceDecal Grid", size, size, alpha=True)
+        img = bpy.data.images.get(names.DECAL_GRID_IMAGE)
+        if img is None or not ownership.created_by_us(img) or tuple(img.size) != (size, size):
+            img = bpy.data.images.new(names.DECAL_GRID_IMAGE, size, size, alpha=True)
             img.generated_type = 'COLOR_GRID'
+            ownership.tag_created(img)
+            self.created.append(img)
         return img
 
     def run(self, context, progress):
         obj, geom, corners = self.polygon(context)
-        res, fresh = coords.ensure(obj, geom, corners, None, None, progress)
+        me = obj.data
+        coords.check_writable(me, len(corners))
+        ownership.claim(me, names.DECAL_UV)
+        res, fresh = coords.ensure(obj, geom, corners, None, None, progress,
+                                   workers=preferences.get(context, "workers"))
         uv_in = core.decal_uv(res.weights, None, rotation=self.rotation, flip=self.flip, scale=self.scale)
         img = self.image(context) if self.use_material else None
         uv = np.full((geom.n_verts, 2), -1.0)
         uv[res.vertices] = uv_in
         uv = _spread_neighbours(uv, res.inside_mask(), geom.edges)
+        notes = []
         with object_mode(obj):
             if fresh:
                 coords.write(obj, res)
-            me = obj.data
+            ownership.record(me, names.DECAL_UV)
             layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
             if self.set_active:
-                me.uv_layers.active = layer
+                prev = ownership.activate_uv(me, layer)
+                if prev and prev != names.DECAL_UV:
+                    notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
             if self.use_material:
-                materials.apply_decal(obj, img)
-        self.report({'INFO'}, f"Decal on {len(res.vertices)} vertices" + (f" with image '{img.name}'" if img else ""))
+                _made, more = materials.apply_decal(obj, img)
+                notes += more
+        self.created = []
+        self.report({'INFO'}, f"Decal on {len(res.vertices)} vertices" + (f" with image '{img.name}'" if img else "")
+                    + "".join(f"; {n}" for n in notes))
         return {'FINISHED'}
 
 
@@ -288,24 +433,35 @@ class SurfaceCoordsCornerColor(bpy.types.PropertyGroup):
 
 
 COLOR_SOURCES = [
-    ("CORNERS", "Corner Colours", "Colours picked per corner (default: distinct hues)"),
-    ("COLOR_ATTRIBUTE", "Colour Attribute", "Colours read at the corners from an existing colour attribute"),
-    ("ATTRIBUTE", "Any Attribute", "Interpolate any point attribute (float, vector, colour) into a new one"),
+    ("CORNERS", "Corner Colors", "Colors picked per corner (default: distinct hues)"),
+    ("COLOR_ATTRIBUTE", "Color Attribute", "Colors read at the corners from an existing color attribute"),
+    ("ATTRIBUTE", "Any Attribute", "Interpolate any point attribute (float, vector, color) into a new one"),
 ]
 
 
+def _check_output_name(me, out_name, ours):
+    if names.is_reserved(out_name):
+        raise UserError(f"Choose another output name: '{out_name}' is reserved for Surface Coords' own data")
+    if len(out_name.encode()) > names.MAX_NAME or out_name.startswith("."):
+        raise UserError(f"Choose another output name: '{out_name}' is too long or starts with '.'")
+    if me.attributes.get(out_name) is not None and not (out_name in ours and ownership.is_ours(me, out_name)):
+        raise UserError(f"Choose another output name: '{out_name}' is an attribute of yours")
+
+
 class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
-    """Interpolate colours given at the corners across the polygon into the colour attribute
+    """Interpolate colors given at the corners across the polygon into the color attribute
     'SurfaceColors', or interpolate any existing attribute into a new one"""
     bl_idname = "mesh.surface_coords_colors"
-    bl_label = "Surface Colours"
+    bl_label = "Surface Colors"
+    needs_polygon = True
 
-    source: EnumProperty(name="Source", items=COLOR_SOURCES, default="CORNERS")
-    corner_colors: CollectionProperty(type=SurfaceCoordsCornerColor, name="Corner Colours")
-    color_attribute: StringProperty(name="Colour Attribute", default="",
-                                    description="Colour attribute to read corner colours from (empty: the active one)")
-    attribute: StringProperty(name="Attribute", default="", description="Point attribute to interpolate")
-    output: StringProperty(name="Output", default="",
+    source: EnumProperty(name="Source", items=COLOR_SOURCES, default="CORNERS", options=_SKIP)
+    corner_colors: CollectionProperty(type=SurfaceCoordsCornerColor, name="Corner Colors", options=_SKIP)
+    color_attribute: StringProperty(name="Color Attribute", default="", options=_SKIP,
+                                    description="Color attribute to read corner colors from (empty: the active one)")
+    attribute: StringProperty(name="Attribute", default="", options=_SKIP,
+                              description="Point attribute to interpolate")
+    output: StringProperty(name="Output", default="", options=_SKIP,
                            description="Name of the written attribute (default: SurfaceColors, or <attribute>_surface)")
 
     def draw(self, context):
@@ -324,17 +480,13 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
 
     def run(self, context, progress):
         obj, geom, corners = self.polygon(context)
-        res, fresh = coords.ensure(obj, geom, corners, None, None, progress)
         me = obj.data
-        n = res.n
+        n = len(corners)
+        ours = ownership.owned(me) | {names.COLORS_ATTR}
         if self.source == "CORNERS":
             if len(self.corner_colors) not in (0, n):
-                raise UserError(f"{len(self.corner_colors)} corner colours given for a polygon with {n} corners: "
-                                f"give {n}")
-            if len(self.corner_colors) == 0:
-                for c in scene_objects.marker_palette(n):
-                    self.corner_colors.add().color = c
-            at_corners = np.array([tuple(c.color) for c in self.corner_colors], np.float64)
+                raise UserError(f"Give {n} corner colors: {len(self.corner_colors)} corner colors given for a "
+                                f"polygon with {n} corners")
             base, dtype = None, "FLOAT_COLOR"
             out_name = self.output or names.COLORS_ATTR
         else:
@@ -343,32 +495,41 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
                 if not src:
                     act = me.color_attributes.active_color
                     src = act.name if act is not None else ""
-                    if src in (names.COLORS_ATTR, names.PREVIEW_ATTR):
+                    if src in ours or names.is_reserved(src):
                         src = next((a.name for a in me.color_attributes
-                                    if a.name not in (names.COLORS_ATTR, names.PREVIEW_ATTR)), "")
+                                    if a.name not in ours and not names.is_reserved(a.name)), "")
                 if not src or me.color_attributes.get(src) is None:
-                    raise UserError(f"'{obj.name}' has no colour attribute '{src}': paint one or pick Corner Colours")
+                    raise UserError(f"Paint a color attribute or pick Corner Colors: '{obj.name}' has no color "
+                                    f"attribute '{src}'")
                 out_name = self.output or names.COLORS_ATTR
             else:
                 src = self.attribute
                 if not src or me.attributes.get(src) is None:
-                    raise UserError(f"'{obj.name}' has no attribute '{src}': name an existing point attribute")
+                    raise UserError(f"Name an existing point attribute: '{obj.name}' has no attribute '{src}'")
                 out_name = self.output or f"{src}_surface"
+            if out_name == src:
+                raise UserError(f"Choose another output name: '{out_name}' is the source attribute")
+        _check_output_name(me, out_name, ours)
+        coords.check_writable(me, n)
+        if self.source != "CORNERS":
             got = meshdata.point_values(me, src)
             if got is None:
-                raise UserError(f"Attribute '{src}' is not on points or face corners, or not a number type: "
-                                "use a float, vector or colour attribute")
+                raise UserError(f"Use a float, vector or color attribute: '{src}' is not on points or face "
+                                "corners, or not a number type")
             base, dtype = got
             dtype = {"BYTE_COLOR": "FLOAT_COLOR", "INT": "FLOAT", "INT8": "FLOAT", "BOOLEAN": "FLOAT",
                      "INT32_2D": "FLOAT2", "QUATERNION": "FLOAT_COLOR"}.get(dtype, dtype)
             if self.source == "COLOR_ATTRIBUTE":
                 dtype = "FLOAT_COLOR"
-            if out_name == src:
-                raise UserError(f"Output '{out_name}' is the source attribute: choose another output name")
+        res, fresh = coords.ensure(obj, geom, corners, None, None, progress,
+                                   workers=preferences.get(context, "workers"))
+        if self.source == "CORNERS":
+            if len(self.corner_colors) == 0:
+                for c in scene_objects.marker_palette(n):
+                    self.corner_colors.add().color = c
+            at_corners = np.array([tuple(c.color) for c in self.corner_colors], np.float64)
+        else:
             at_corners = base[res.corners]
-        ours = set(me.get("surface_coords_outputs", [])) | {names.COLORS_ATTR}
-        if me.attributes.get(out_name) is not None and out_name not in ours:
-            raise UserError(f"'{out_name}' is an attribute of yours: choose another output name")
         width = meshdata.WIDTH[dtype]
         vals = np.asarray(core.interpolate(res.weights, at_corners), np.float64).reshape(len(res.vertices), -1)
         full = np.empty((geom.n_verts, width))
@@ -377,69 +538,68 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
         else:
             full[:] = (0.8, 0.8, 0.8, 1.0)[:width] if width == 4 else 0.0
         full[res.vertices] = vals[:, :width]
+        notes = []
         with object_mode(obj):
             if fresh:
                 coords.write(obj, res)
+            ownership.record(me, out_name)
             meshdata.write_point_attribute(me, out_name, dtype, full)
-            if out_name != names.COLORS_ATTR:
-                me["surface_coords_outputs"] = sorted(set(me.get("surface_coords_outputs", [])) | {out_name})
             if dtype == "FLOAT_COLOR":
-                me.color_attributes.active_color = me.color_attributes[out_name]
-        self.report({'INFO'}, f"'{out_name}' interpolated on {len(res.vertices)} vertices")
+                prev = ownership.activate_color(me, out_name)
+                if prev and prev != out_name:
+                    notes.append(f"'{out_name}' is now the active color attribute (was '{prev}'; Clear "
+                                 "gives it back)")
+        self.report({'INFO'}, f"'{out_name}' interpolated on {len(res.vertices)} vertices"
+                    + "".join(f"; {t}" for t in notes))
         return {'FINISHED'}
 
 
-def _show_in_viewports(context):
-    screen = context.screen
-    if screen is None:
-        return
-    for area in screen.areas:
-        if area.type == "VIEW_3D":
-            for space in area.spaces:
-                if space.type == "VIEW_3D":
-                    if space.shading.type not in {"SOLID"}:
-                        space.shading.type = "SOLID"
-                    space.shading.color_type = "VERTEX"
-
-
 class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
-    """Paint one coordinate as a heat map with iso-lines (red high, blue low) into 'SurfaceCoordPreview',
-    show it in the viewport and draw the polygon's geodesic sides"""
+    """Paint one coordinate as a heat map with iso-lines (red high, blue low) into 'SurfaceCoordPreview'
+    and draw the polygon's geodesic sides; optionally show attribute colors in this 3D view"""
     bl_idname = "mesh.surface_coords_show"
     bl_label = "Show Coordinate"
+    needs_polygon = True
 
-    index: IntProperty(name="Coordinate", default=0, min=0, description="Corner whose coordinate is shown")
+    index: IntProperty(name="Coordinate", default=0, min=0, options=_SKIP,
+                       description="Corner whose coordinate is shown")
     iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, min=0, max=200, options=_SKIP,
                            description="Iso-lines per unit of coordinate (default from the preferences)")
     draw_sides: BoolProperty(name="Draw Sides", default=True, options=_SKIP,
                              description="Add a curve object along the polygon's geodesic sides")
-    switch_viewport: BoolProperty(name="Switch Viewport", default=True,
-                                  description="Show attribute colours in the 3D viewports")
+    switch_viewport: BoolProperty(name="Switch Viewport", default=False, options=_SKIP,
+                                  description="Show attribute colors in the 3D view this was run from "
+                                  "(Clear puts its shading back)")
 
     def run(self, context, progress):
         self.use_pref(context, "iso_lines", "draw_sides")
         obj, geom, corners = self.polygon(context)
         if self.index >= len(corners):
-            raise UserError(f"Coordinate {self.index} does not exist: the polygon has {len(corners)} corners "
-                            f"(0 to {len(corners) - 1})")
-        res, fresh = coords.ensure(obj, geom, corners, None, None, progress)
+            raise UserError(f"Pick a coordinate from 0 to {len(corners) - 1}: coordinate {self.index} does not "
+                            f"exist, the polygon has {len(corners)} corners")
+        me = obj.data
+        coords.check_writable(me, len(corners))
+        ownership.claim(me, names.PREVIEW_ATTR)
+        workers = preferences.get(context, "workers")
+        res, fresh = coords.ensure(obj, geom, corners, None, None, progress, workers=workers)
         if self.draw_sides and not res.sides:
-            res = coords.compute(geom, corners, res.planar, res.tangent, progress)
+            res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact, workers=workers)
             fresh = True
         colors = heatmap.heat_colors(res.dense(self.index), res.inside_mask(), geom.edges, self.iso_lines)
         with object_mode(obj):
             if fresh:
                 coords.write(obj, res)
-            me = obj.data
+            ownership.record(me, names.PREVIEW_ATTR)
             meshdata.write_point_attribute(me, names.PREVIEW_ATTR, "FLOAT_COLOR", colors)
-            me.color_attributes.active_color = me.color_attributes[names.PREVIEW_ATTR]
+            ownership.activate_color(me, names.PREVIEW_ATTR)
             if self.draw_sides:
                 scene_objects.draw_sides(context, obj, res.sides, 0.002 * geom.size())
             else:
                 scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
-        if self.switch_viewport:
-            _show_in_viewports(context)
-        self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown")
+        switched = viewport.show_attribute_colors(context, obj) if self.switch_viewport else False
+        self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown (corner {self.index} is vertex "
+                              f"{int(res.corners[self.index])})" + ("; this view now shows attribute colors"
+                                                                    if switched else ""))
         return {'FINISHED'}
 
 
@@ -456,45 +616,77 @@ def _farthest_points(points, k, first=0):
     return np.asarray(chosen, np.int64)
 
 
+def correspondence_pair(context):
+    """(source, target, message): From = the selected object (receives the map), To = the active one."""
+    dst = context.active_object
+    others = [o for o in context.selected_objects if o is not dst]
+    if len(others) != 1 or others[0].type != "MESH":
+        return None, dst, (f"Select exactly two mesh objects: first the one to map From (it receives the "
+                           f"data), then the one to map To last (active); {len(others) + 1} objects selected")
+    return others[0], dst, ""
+
+
 class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Operator):
-    """Map the source's polygon onto the target's (select the source, then the target last: active):
-    writes 'surface_corr_vertex' and 'surface_corr_point' on the source"""
+    """Map the polygon of the selected object (From) onto the polygon of the active object (To): every
+    From vertex inside gets the corresponding To surface point in 'surface_corr_point' and
+    'surface_corr_vertex', and optionally a To attribute carried over"""
     bl_idname = "object.surface_coords_correspond"
     bl_label = "Correspond Surfaces"
     modes = {"OBJECT"}
 
     planar: _planar_prop()
     tangent: _tangent_prop()
-    transfer: StringProperty(name="Transfer Attribute", default="",
-                             description="Target point attribute to carry over to the source as surface_corr_<name>")
+    transfer: StringProperty(name="Transfer Attribute", default="", options=_SKIP,
+                             description="Point attribute of the To (active) object to carry over to the From "
+                             "object as surface_corr_<name>")
     marker_count: IntProperty(name="Markers", default=12, min=0, max=500, options=_SKIP,
                               description="Marker pairs to add at corresponding points (default from the preferences)")
     marker_size: FloatProperty(name="Marker Size", default=0.015, min=1e-4, max=1.0, options=_SKIP,
-                               description="Marker radius as a fraction of the source's size")
+                               description="Marker radius as a fraction of the From object's size")
+
+    @classmethod
+    def poll(cls, context):
+        if not super().poll(context):
+            return False
+        src, dst, msg = correspondence_pair(context)
+        if src is None:
+            cls.poll_message_set(msg)
+            return False
+        for o in (src, dst):
+            if not _polygon_available(context, o):
+                cls.poll_message_set(f"Give '{o.name}' a polygon first: " + selection.HOW_TO_SELECT)
+                return False
+        return True
 
     def run(self, context, progress):
         self.use_pref(context, "planar", "tangent", "marker_count", "marker_size")
-        dst = context.active_object
-        others = [o for o in context.selected_objects if o is not dst]
-        if len(others) != 1 or others[0].type != "MESH":
-            raise UserError(f"Select exactly two mesh objects: the source, then the target last (active); "
-                            f"{len(others) + 1} objects selected")
-        src = others[0]
-        s_geom, d_geom = meshdata.Geometry(src), meshdata.Geometry(dst)
+        src, dst, msg = correspondence_pair(context)
+        if src is None:
+            raise UserError(msg)
+        deps = context.evaluated_depsgraph_get()
+        s_geom, d_geom = meshdata.Geometry(src, deps), meshdata.Geometry(dst, deps)
         s_corners = selection.stored_polygon(src.data)
         d_corners = selection.stored_polygon(dst.data)
         for o, c in ((src, s_corners), (dst, d_corners)):
             if c is None:
-                raise UserError(f"'{o.name}' has no polygon: " + selection.HOW_TO_SELECT + ", then run Compute")
+                raise UserError(f"Give '{o.name}' a polygon first: " + selection.HOW_TO_SELECT)
         if len(s_corners) != len(d_corners):
-            raise UserError(f"Different corner counts: source '{src.name}' has {len(s_corners)} corners, target "
-                            f"'{dst.name}' has {len(d_corners)}; give both polygons the same number of corners")
+            raise UserError(f"Give both polygons the same number of corners: different corner counts, From "
+                            f"'{src.name}' has {len(s_corners)} corners, To '{dst.name}' has {len(d_corners)}")
+        me = src.data
+        out = None
         src_vals = None
         if self.transfer:
+            out = names.CORR_TRANSFER_PREFIX + self.transfer
+            if out in (names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR) or len(out.encode()) > names.MAX_NAME:
+                raise UserError(f"Transfer another attribute: '{self.transfer}' would be written as '{out}', "
+                                "a name Surface Coords uses itself or one too long")
             got = meshdata.point_values(dst.data, self.transfer)
             if got is None:
-                raise UserError(f"Target '{dst.name}' has no point or face-corner attribute '{self.transfer}'")
+                raise UserError(f"Name a point or face-corner attribute of To '{dst.name}': it has no "
+                                f"'{self.transfer}'")
             src_vals = got
+        ownership.claim(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, *([out] if out else []))
         m = core.correspond(s_geom.vertices, s_geom.triangles, s_corners, d_geom.vertices, d_geom.triangles,
                             d_corners, planar=self.planar, tangent=self.tangent, progress=progress,
                             workers=preferences.get(context, "workers"))
@@ -503,7 +695,7 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
         vert[sv] = m.target_vertices
         point = np.zeros((s_geom.n_verts, 3))
         point[sv] = m.target_points
-        me = src.data
+        ownership.record(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR)
         meshdata.write_point_attribute(me, names.CORR_VERTEX_ATTR, "INT", vert)
         meshdata.write_point_attribute(me, names.CORR_POINT_ATTR, "FLOAT_VECTOR", point)
         if src_vals is not None:
@@ -517,19 +709,18 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             dtype = {"BYTE_COLOR": "FLOAT_COLOR", "INT32_2D": "FLOAT2", "QUATERNION": "FLOAT_COLOR"}.get(dtype, dtype)
             full = np.zeros((s_geom.n_verts, meshdata.WIDTH[dtype]))
             full[sv] = mapped[:, :full.shape[1]]
-            out = names.CORR_TRANSFER_PREFIX + self.transfer
+            ownership.record(me, out)
             meshdata.write_point_attribute(me, out, dtype, full)
-            me["surface_coords_outputs"] = sorted(set(me.get("surface_coords_outputs", [])) | {out})
+        scene_objects.remove_helpers(src, scene_objects.MARKERS_KIND, partners=True)
+        scene_objects.remove_helpers(dst, scene_objects.MARKERS_KIND, partners=True)
         if self.marker_count > 0 and len(sv):
             pick = _farthest_points(s_geom.vertices[sv], self.marker_count)
             pal = scene_objects.marker_palette(len(pick))
             r = self.marker_size * s_geom.size()
-            scene_objects.add_markers(context, src, s_geom.vertices[sv[pick]], pal, r, "source")
-            scene_objects.add_markers(context, dst, np.asarray(m.target_points)[pick], pal, r, "target")
-        else:
-            scene_objects.remove_helpers(src, scene_objects.MARKERS_KIND)
-            scene_objects.remove_helpers(dst, scene_objects.MARKERS_KIND)
-        self.report({'INFO'}, f"{len(sv)} vertices of '{src.name}' mapped onto '{dst.name}'")
+            scene_objects.add_markers(context, src, s_geom.vertices[sv[pick]], pal, r, "source", partner=dst)
+            scene_objects.add_markers(context, dst, np.asarray(m.target_points)[pick], pal, r, "target", partner=src)
+        self.report({'INFO'}, f"{len(sv)} vertices of '{src.name}' (From) mapped onto '{dst.name}' (To)"
+                    + (f"; '{out}' carried over" if out else ""))
         return {'FINISHED'}
 
 
@@ -537,6 +728,7 @@ classes = (
     SurfaceCoordsCornerColor,
     MESH_OT_surface_coords_compute,
     MESH_OT_surface_coords_set_polygon,
+    MESH_OT_surface_coords_reorder,
     MESH_OT_surface_coords_clear,
     MESH_OT_surface_coords_decal,
     MESH_OT_surface_coords_colors,

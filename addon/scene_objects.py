@@ -6,36 +6,60 @@ Each is tagged with an ID property so re-running replaces it and never touches t
 import bpy
 import numpy as np
 
-from . import names
+from . import names, ownership
 
 SIDES_KIND = "sides"
 MARKERS_KIND = "markers"
 
 
 def _helper_name(owner, kind):
-    return f"{owner.name}.SurfaceCoords.{kind}"
+    return f"{owner.name}{names.HELPER_SUFFIX}{kind}"
 
 
-def find_helpers(owner, kind):
-    return [o for o in bpy.data.objects
-            if o.get(names.HELPER_PROP) == kind and o.get("surface_coords_owner") == owner.name]
+def _is(ref, obj):
+    """``ref`` (an ID pointer, or a name in files from before pointers) designates ``obj``."""
+    if isinstance(ref, bpy.types.ID):
+        return ref == obj
+    return isinstance(ref, str) and ref == obj.name
 
 
-def remove_helpers(owner, kind):
-    for o in find_helpers(owner, kind):
+def find_helpers(owner, kind, partners=False):
+    """Helpers of ``kind`` tied to ``owner`` (by ID pointer: renaming the owner keeps them tied);
+    with ``partners``, also the other half of a marker pair whose partner is ``owner``."""
+    out = []
+    for o in bpy.data.objects:
+        if o.get(names.HELPER_PROP) != kind:
+            continue
+        if _is(o.get(names.OWNER_PROP), owner) or (partners and _is(o.get(names.PARTNER_PROP), owner)):
+            out.append(o)
+    return out
+
+
+def remove_helpers(owner, kind, partners=False):
+    """Delete ``owner``'s helpers of ``kind`` with their data and our materials; returns their names."""
+    removed = []
+    for o in find_helpers(owner, kind, partners):
         data = o.data
+        mats = list(getattr(data, "materials", []) or [])
+        removed.append(o.name)
         bpy.data.objects.remove(o, do_unlink=True)
         if data is not None and data.users == 0:
             if isinstance(data, bpy.types.Curve):
                 bpy.data.curves.remove(data)
             elif isinstance(data, bpy.types.Mesh):
                 bpy.data.meshes.remove(data)
+        for m in mats:
+            if m is not None and ownership.created_by_us(m) and m.users == 0:
+                bpy.data.materials.remove(m)
+    return removed
 
 
-def _link(context, obj, owner):
+def _link(context, obj, owner, partner=None):
     colls = owner.users_collection or (context.scene.collection,)
     colls[0].objects.link(obj)
-    obj["surface_coords_owner"] = owner.name
+    obj[names.OWNER_PROP] = owner
+    if partner is not None:
+        obj[names.PARTNER_PROP] = partner
     # follow the owner: geometry is in world space, so parent with the inverse of its matrix
     obj.parent = owner
     obj.matrix_parent_inverse = owner.matrix_world.inverted()
@@ -43,8 +67,9 @@ def _link(context, obj, owner):
 
 def _material(name, rgba):
     mat = bpy.data.materials.get(name)
-    if mat is None:
+    if mat is None or not ownership.created_by_us(mat):     # never recolour a user's material
         mat = bpy.data.materials.new(name)
+        ownership.tag_created(mat)
     mat.diffuse_color = rgba
     try:
         bsdf = mat.node_tree.nodes.get("Principled BSDF") if mat.node_tree else None
@@ -71,11 +96,10 @@ def draw_sides(context, owner, sides, radius):
         co = np.ones((len(pts), 4), np.float32)
         co[:, :3] = pts
         sp.points.foreach_set("co", co.ravel())
-    cu.materials.append(_material("SurfaceCoords Sides", (0.02, 0.02, 0.02, 1.0)))
+    cu.materials.append(_material(names.SIDES_MATERIAL, (0.02, 0.02, 0.02, 1.0)))
     ob = bpy.data.objects.new(_helper_name(owner, SIDES_KIND), cu)
     ob[names.HELPER_PROP] = SIDES_KIND
     _link(context, ob, owner)
-    ob.hide_select = True
     return ob
 
 
@@ -95,7 +119,7 @@ def marker_palette(k):
     return np.array([colorsys.hsv_to_rgb((i * 0.618034) % 1.0, 0.85, 0.95) + (1.0,) for i in range(k)])
 
 
-def add_markers(context, owner, points, colors, radius, label):
+def add_markers(context, owner, points, colors, radius, label, partner=None):
     """One mesh object holding a small sphere at each world-space point, coloured per point."""
     remove_helpers(owner, MARKERS_KIND)
     points = np.asarray(points, np.float64).reshape(-1, 3)
@@ -120,5 +144,5 @@ def add_markers(context, owner, points, colors, radius, label):
     ob = bpy.data.objects.new(_helper_name(owner, MARKERS_KIND), me)
     ob[names.HELPER_PROP] = MARKERS_KIND
     ob["surface_coords_label"] = label
-    _link(context, ob, owner)
+    _link(context, ob, owner, partner)
     return ob

@@ -4,10 +4,7 @@ import bmesh
 import numpy as np
 
 from . import meshdata, names
-
-
-class UserError(Exception):
-    """A problem the user can fix; the message says how."""
+from .errors import UserError  # noqa: F401  (re-exported: operators import it from here)
 
 
 HOW_TO_SELECT = ("in Edit Mode, Shift-click 3 or more corner vertices one by one in polygon order, "

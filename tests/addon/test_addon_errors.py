@@ -200,7 +200,7 @@ def test_bad_option_values_are_reported():
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_decal(image_name="nope"), "no image named 'nope'")
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_decal(image_path="/nonexistent/x.png"), "not found")
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
-                   "1 corner colours given", "give 3")
+                   "1 corner colors given", "give 3")
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="missing"),
                    "no attribute 'missing'")
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(source="COLOR_ATTRIBUTE"), "no colour attribute")
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(source="COLOR_ATTRIBUTE"), "no color attribute")

@@ -1,0 +1,227 @@
+"""Operator data safety: on every failure path of every operator, nothing of the user's data changes.
+
+Each case builds a scene, snapshots all of it (sc_userdata.user_data: positions, attributes with domains,
+types and values, UV maps and the active one, colour attributes, materials and slots, images, objects,
+ID properties, mode, selection), runs the operator through bpy.ops so that it fails, checks that the
+error says what to do, and compares the snapshot taken afterwards with the one before.
+"""
+import pytest
+
+from sc_harness import in_blender
+
+
+def _grid_quad(computed=False, edit=True):
+    import bpy
+    import sc_blender as B
+    import sc_userdata as U
+    ob = B.grid(12, 12)
+    me = ob.data
+    import numpy as np
+    w = me.attributes.new("weight", "FLOAT", "POINT")
+    w.data.foreach_set("value", np.linspace(0, 1, len(me.vertices)).astype(np.float32))
+    paint = me.color_attributes.new("Paint", "BYTE_COLOR", "CORNER")
+    paint.data.foreach_set("color", np.tile([0.2, 0.4, 0.6, 1.0], len(me.loops)).astype(np.float32))
+    me.color_attributes.active_color = paint
+    me.uv_layers.new(name="UVMap")
+    mat = bpy.data.materials.new("Skin")
+    me.materials.append(mat)
+    corners = U.quad(ob)
+    if computed:
+        B.edit_select(ob, corners)
+        assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+        bpy.ops.object.mode_set(mode="OBJECT")
+    if edit:
+        B.edit_select(ob, corners)
+    return ob, corners
+
+
+def _two_objects(counts=(4, 4)):
+    import bpy
+    import sc_blender as B
+    import sc_userdata as U
+    src = B.grid(10, 10, name="Source")
+    dst = B.grid(10, 10, name="Target")
+    dst.location = (3, 0, 0)
+    for ob, k in ((src, counts[0]), (dst, counts[1])):
+        B.edit_select(ob, U.quad(ob)[:k])
+        bpy.ops.mesh.surface_coords_set_polygon()
+        bpy.ops.object.mode_set(mode="OBJECT")
+    B.activate(src)
+    dst.select_set(True)
+    bpy.context.view_layer.objects.active = dst
+    return src, dst
+
+
+def case(name):
+    """(setup -> call) for each failure case; call must raise RuntimeError containing ``fragments``."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    ops = bpy.ops
+    if name == "compute_too_few":
+        ob, c = _grid_quad()
+        B.edit_select(ob, c[:2])
+        return ops.mesh.surface_coords_compute, ("select", "at least 3")
+    if name == "compute_unordered":
+        ob, c = _grid_quad()
+        B.edit_select(ob, [0, 1, 13, 14, 26], history=False)
+        return ops.mesh.surface_coords_compute, ("unordered selection",)
+    if name == "compute_no_polygon_object_mode":
+        _grid_quad(edit=False)
+        return ops.mesh.surface_coords_compute, ("has no polygon yet", "edit mode")
+    if name == "compute_user_attribute_named_like_ours":
+        ob, c = _grid_quad(edit=False)
+        ob.data.attributes.new("surface_coord_0", "FLOAT_VECTOR", "FACE")
+        B.edit_select(ob, c)
+        return ops.mesh.surface_coords_compute, ("rename your attribute 'surface_coord_0'",)
+    if name == "compute_rerun_with_user_attribute_in_the_way":
+        ob, c = _grid_quad(computed=True, edit=False)
+        ob.data.attributes.new("surface_coord_4", "INT", "EDGE")      # the user's, where a 5th corner goes
+        five = [B.nearest_vertex(ob, (0.6 * np.cos(t), 0.6 * np.sin(t), 0)) for t in np.arange(5) * 2 * np.pi / 5]
+        B.edit_select(ob, five)
+        return ops.mesh.surface_coords_compute, ("rename your attribute 'surface_coord_4'",)
+    if name == "compute_nonmanifold":
+        import bmesh
+        ob, c = _grid_quad(edit=False)
+        bm = bmesh.new()
+        bm.from_mesh(ob.data)
+        bm.verts.ensure_lookup_table()
+        center = B.nearest_vertex(ob, (0, 0, 0))
+        e = bm.verts[center].link_edges[0]
+        bm.faces.new((e.verts[0], e.verts[1], bm.verts.new((0, 0, 0.3))))
+        bm.to_mesh(ob.data)
+        bm.free()
+        B.edit_select(ob, c)
+        return ops.mesh.surface_coords_compute, ("non-manifold",)
+    if name == "compute_topology_modifier":
+        ob, c = _grid_quad(edit=False)
+        ob.modifiers.new("Subdivision", "SUBSURF")
+        B.edit_select(ob, c)
+        return ops.mesh.surface_coords_compute, ("apply or turn off the modifiers", "'subdivision'")
+    if name == "compute_damaged_polygon":
+        ob, c = _grid_quad(edit=False)
+        a = ob.data.attributes.new("surface_coord_corner", "INT", "POINT")
+        vals = np.full(len(ob.data.vertices), -1, np.int32)
+        vals[[0, 3, 9]] = [0, 1, 1]
+        a.data.foreach_set("value", vals)
+        return ops.mesh.surface_coords_compute, ("damaged",)
+    if name == "set_polygon_nothing_selected":
+        ob, c = _grid_quad()
+        B.edit_select(ob, [])
+        return ops.mesh.surface_coords_set_polygon, ("select 3 or more corners",)
+    if name == "set_polygon_user_corner_attribute":
+        ob, c = _grid_quad(edit=False)
+        ob.data.attributes.new("surface_coord_corner", "FLOAT", "POINT")
+        B.edit_select(ob, c)
+        return ops.mesh.surface_coords_set_polygon, ("rename your attribute 'surface_coord_corner'",)
+    if name == "reorder_first_out_of_range":
+        _grid_quad(computed=True, edit=False)
+        return lambda: ops.mesh.surface_coords_reorder(first=7), ("from 0 to 3",)
+    if name == "decal_missing_image_name":
+        _grid_quad(computed=True)
+        return lambda: ops.mesh.surface_coords_decal(image_name="nope"), ("no image named 'nope'",)
+    if name == "decal_missing_file":
+        _grid_quad()
+        return lambda: ops.mesh.surface_coords_decal(image_path="/nonexistent/x.png"), ("not found",)
+    if name == "decal_file_not_an_image":
+        import os
+        import tempfile
+        path = os.path.join(tempfile.mkdtemp(), "notes.png")
+        with open(path, "w") as fh:
+            fh.write("not an image\n")
+        _grid_quad()
+        return lambda: ops.mesh.surface_coords_decal(image_path=path), ("not an image",)
+    if name == "decal_user_uv_map_named_like_ours":
+        ob, c = _grid_quad(edit=False)
+        ob.data.uv_layers.new(name="SurfaceDecal")
+        B.edit_select(ob, c)
+        return ops.mesh.surface_coords_decal, ("rename your attribute 'surfacedecal'",)
+    if name == "colors_wrong_color_count":
+        _grid_quad()
+        return (lambda: ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
+                ("give 4 corner colors",))
+    if name == "colors_missing_attribute":
+        _grid_quad(computed=True)
+        return lambda: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="missing"), ("no attribute",)
+    if name == "colors_output_reserved":
+        _grid_quad(computed=True)
+        return lambda: ops.mesh.surface_coords_colors(output="surface_coord_0"), ("reserved",)
+    if name == "colors_output_reserved_corner":
+        _grid_quad(computed=True)
+        return lambda: ops.mesh.surface_coords_colors(output="surface_coord_corner"), ("reserved",)
+    if name == "colors_output_is_users":
+        _grid_quad(computed=True)
+        return lambda: ops.mesh.surface_coords_colors(output="weight"), ("'weight' is an attribute of yours",)
+    if name == "colors_output_is_source":
+        _grid_quad(computed=True)
+        return (lambda: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="weight", output="weight"),
+                ("is the source attribute",))
+    if name == "colors_no_color_attribute":
+        ob, c = _grid_quad(edit=False)
+        ob.data.color_attributes.remove(ob.data.color_attributes["Paint"])
+        B.edit_select(ob, c)
+        return lambda: ops.mesh.surface_coords_colors(source="COLOR_ATTRIBUTE"), ("no color attribute",)
+    if name == "show_index_out_of_range":
+        _grid_quad(computed=True)
+        return lambda: ops.mesh.surface_coords_show(index=4), ("coordinate 4 does not exist",)
+    if name == "show_user_preview_attribute":
+        ob, c = _grid_quad(computed=True, edit=False)
+        ob.data.attributes.new("SurfaceCoordPreview", "FLOAT", "POINT")
+        return ops.mesh.surface_coords_show, ("rename your attribute 'surfacecoordpreview'",)
+    if name == "correspond_one_object":
+        src, dst = _two_objects()
+        src.select_set(False)
+        return ops.object.surface_coords_correspond, ("select exactly two mesh objects",)
+    if name == "correspond_different_counts":
+        _two_objects((4, 3))
+        return ops.object.surface_coords_correspond, ("same number of corners", "different corner counts")
+    if name == "correspond_missing_transfer":
+        _two_objects()
+        return lambda: ops.object.surface_coords_correspond(transfer="heat"), ("has no 'heat'",)
+    if name == "correspond_transfer_reserved":
+        src, dst = _two_objects()
+        dst.data.attributes.new("vertex", "FLOAT", "POINT")
+        return lambda: ops.object.surface_coords_correspond(transfer="vertex"), ("uses itself",)
+    if name == "correspond_user_attribute_in_the_way":
+        src, dst = _two_objects()
+        src.data.attributes.new("surface_corr_point", "FLOAT", "FACE")
+        return ops.object.surface_coords_correspond, ("rename your attribute 'surface_corr_point'",)
+    raise KeyError(name)
+
+
+CASES = [
+    "compute_too_few", "compute_unordered", "compute_no_polygon_object_mode",
+    "compute_user_attribute_named_like_ours", "compute_rerun_with_user_attribute_in_the_way",
+    "compute_nonmanifold", "compute_topology_modifier", "compute_damaged_polygon",
+    "set_polygon_nothing_selected", "set_polygon_user_corner_attribute", "reorder_first_out_of_range",
+    "decal_missing_image_name", "decal_missing_file", "decal_file_not_an_image",
+    "decal_user_uv_map_named_like_ours", "colors_wrong_color_count", "colors_missing_attribute",
+    "colors_output_reserved", "colors_output_reserved_corner", "colors_output_is_users", "colors_output_is_source",
+    "colors_no_color_attribute", "show_index_out_of_range", "show_user_preview_attribute",
+    "correspond_one_object", "correspond_different_counts", "correspond_missing_transfer",
+    "correspond_transfer_reserved", "correspond_user_attribute_in_the_way",
+]
+
+
+@pytest.mark.parametrize("name", CASES)
+@in_blender
+def test_failure_path_leaves_all_data_unchanged(name):
+    import sc_blender as B
+    import sc_userdata as U
+    call, fragments = case(name)
+    before = U.user_data()
+    B.expect_error(call, *fragments)
+    U.assert_same(before, U.user_data())
+
+
+@in_blender
+def test_every_operator_is_covered_by_a_failure_case():
+    import bpy
+    ops = [name for name in dir(bpy.ops.mesh) if name.startswith("surface_coords_")] + \
+          [name for name in dir(bpy.ops.object) if name.startswith("surface_coords_")]
+    covered = {c.split("_")[0] for c in CASES}
+    for op in ops:
+        short = op.replace("surface_coords_", "").split("_")[0]
+        if short == "clear":
+            continue        # Clear has no failure path; test_clear_* check what it keeps
+        assert short in covered, f"{op} has no failure case"
