@@ -145,7 +145,11 @@ def remove_decal(obj, keep=None):
     if obj.get("surface_coords_added_slot"):
         me = obj.data
         if len(me.materials) == 1 and me.materials[0] is None:   # still only the slot we added
-            me.materials.pop()
+            # the operator (not Mesh.materials.pop) also shrinks the slot arrays of every object using
+            # the mesh, so no empty slot is left on them
+            with bpy.context.temp_override(object=obj, active_object=obj):
+                obj.active_material_index = 0
+                bpy.ops.object.material_slot_remove()
         del obj["surface_coords_added_slot"]
     images = set()
     removed = []

@@ -50,9 +50,13 @@ def _node_tree(mat):
     return nodes, links
 
 
-def user_data(ignore=None):
-    """Snapshot of the blend data; ``ignore(kind, name)`` may drop items we are allowed to create."""
+def user_data(ignore=None, internal=True):
+    """Snapshot of the blend data; ``ignore(kind, name)`` may drop items we are allowed to create;
+    ``internal=False`` leaves out Blender's internal layers (".select_vert"...: selection a test makes)."""
     ignore = ignore or (lambda kind, name: False)
+    if not internal:
+        user_ignore = ignore
+        ignore = lambda kind, name: (kind == "attribute" and name.startswith(".")) or user_ignore(kind, name)  # noqa: E731
     ctx = bpy.context
     snap = {"mode": ctx.mode,
             "active": ctx.view_layer.objects.active.name if ctx.view_layer.objects.active else None,
