@@ -109,10 +109,18 @@ def restore_active(me) -> list:
     if uv is not None:
         me.uv_layers.active = uv
         said.append(f"active UV map '{uv.name}'")
+    ca = me.color_attributes
     col = r.get("color")
-    if col and me.color_attributes.get(col) is not None:
-        me.color_attributes.active_color = me.color_attributes[col]
+    if col and ca.get(col) is not None:
+        ca.active_color = ca[col]
         said.append(f"active color attribute '{col}'")
+    # Blender keeps the active / default color by name: do not leave it naming a layer we removed
+    for prop in ("active_color_name", "default_color_name"):
+        if hasattr(ca, prop) and getattr(ca, prop) and ca.get(getattr(ca, prop)) is None:
+            try:
+                setattr(ca, prop, "")
+            except (AttributeError, TypeError):
+                pass
     if names.RESTORE_PROP in me:
         del me[names.RESTORE_PROP]
     return said

@@ -88,7 +88,7 @@ def user_data(ignore=None, internal=True):
             uv_active=None if uv_active and ignore("attribute", uv_active) else uv_active,
             uv_render=[u.name for u in me.uv_layers if u.active_render],
             color_active=ca.active_color.name if ca.active_color else None,
-            color_default=ca.active_color_name if hasattr(ca, "active_color_name") else None,
+            color_names=[getattr(ca, p, None) for p in ("active_color_name", "default_color_name")],
             materials=[m.name if m else None for m in me.materials],
             shape_keys=None if me.shape_keys is None else [
                 (k.name, _h(np.array([p.co[:] for p in k.data], np.float32))) for k in me.shape_keys.key_blocks],
