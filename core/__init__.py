@@ -12,12 +12,12 @@ from .applications import Correspondence, correspond, decal_uv, interpolate, reg
 from .center_of_mass import SurfacePoints
 from .coordinates import (PointCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass, geodesic_polygon,
                           coordinates_at_point, surface_coordinates)
-from .errors import MeshError, PolygonError, SurfaceCoordsError
+from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
 from .exp_map import TANGENT_MODES
 from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value, planar_coordinates, wachspress
 
 __all__ = [
-    "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError",
+    "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError", "UndefinedCoordinatesError",
     "SurfacePolygon", "SurfaceCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
     "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
     "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",

@@ -15,11 +15,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .center_of_mass import CenterOfMassSolver, SurfacePoints
-from .errors import MeshError, PolygonError
+from .errors import MeshError, PolygonError, UndefinedCoordinatesError
 from .exp_map import (TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
                       refine_by_shooting)
 from .geodesic import GeodesicSolver
-from .mesh import (as_corner_list, as_vertices, connected_components, extract_region, face_edges, faces_near,
+from .mesh import (_fmt, as_corner_list, as_vertices, connected_components, extract_region, face_edges, faces_near,
                    index_mask, triangulate)
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
@@ -299,7 +299,14 @@ class SurfacePolygon:
         :data:`~core.planar.PLANAR_KINDS`)."""
         if planar not in PLANAR_KINDS:
             raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
-        w = planar_coordinates(self.gradient, planar)
+        try:
+            w = planar_coordinates(self.gradient, planar)
+        except UndefinedCoordinatesError as e:
+            bad = self.inside[np.asarray(e.rows, dtype=np.int64)]
+            raise UndefinedCoordinatesError(
+                f"{planar} coordinates are undefined at {len(bad)} of the {len(self.inside)} vertices inside the "
+                f"polygon (vertices {_fmt(bad)}): there the gradient polygon is not convex and its weights sum to "
+                "zero; use mean_value (defined for any polygon) or corners that make a convex polygon", e.rows) from None
         return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient,
                                   distances=self.dist[self.inside_local], corners=self.corners,
                                   planar=planar, tangent=self.tangent, polygon=self, exact=self.exact)
@@ -415,8 +422,8 @@ def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: st
 
 @dataclass
 class PointCoordinates:
-    """Coordinates of one point with respect to s polygons: ``weights`` (s, n) (meaningful where
-    ``inside``), ``inside`` (s,) bool, ``gradient`` (s, n, 2)."""
+    """Coordinates of one point with respect to s polygons: ``weights`` (s, n) (rows sum to 1 where
+    ``inside``, NaN elsewhere), ``inside`` (s,) bool, ``gradient`` (s, n, 2)."""
 
     weights: np.ndarray
     inside: np.ndarray
@@ -459,7 +466,17 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     g = np.where(np.isfinite(g), g, 0.0)
     wn = winding_number(g)
     inside = (np.abs(np.rint(wn)) == 1) | on_boundary(g, d[li])
-    w = planar_coordinates(g, planar)
+    # only where the point is inside are the coordinates meaningful (and, for wachspress and
+    # discrete harmonic, defined): NaN elsewhere
+    w = np.full(polys.shape, np.nan)
+    if inside.any():
+        try:
+            w[inside] = planar_coordinates(g[inside], planar)
+        except UndefinedCoordinatesError as e:
+            bad = np.flatnonzero(inside)[np.asarray(e.rows, dtype=np.int64)]
+            raise UndefinedCoordinatesError(
+                f"{planar} coordinates of vertex {pt} are undefined for polygons {_fmt(bad)} (their gradient "
+                "polygons are not convex there and the weights sum to zero); use mean_value", bad) from None
     return PointCoordinates(weights=w, inside=inside, gradient=g)
 
 

@@ -11,3 +11,13 @@ class MeshError(SurfaceCoordsError):
 
 class PolygonError(SurfaceCoordsError):
     """The corner list does not describe a usable (injective) surface polygon."""
+
+
+class UndefinedCoordinatesError(PolygonError):
+    """Planar coordinates of a kind are undefined for some polygons (their weights sum to zero).
+
+    ``rows`` (k,): the indices of those polygons in the (r, n, 2) input."""
+
+    def __init__(self, message: str, rows=()):
+        super().__init__(message)
+        self.rows = rows
