@@ -178,3 +178,34 @@ def test_two_fans_at_one_vertex_inside_polygon(plane):
     cone = np.array([[apex, len(V) + (i + 1) % k, len(V) + i] for i in range(k)])
     with pytest.raises(core.MeshError, match="non-manifold vertices"):
         core.surface_coordinates(V2, np.r_[F, cone], _square())
+
+
+# --------------------------------------------------------------------------- issue 7 regressions
+@pytest.mark.parametrize("kind", ["wachspress", "discrete_harmonic"])
+def test_rows_sum_to_one_where_three_gradient_vectors_share_a_ray(shared_mesh, kind):
+    """Item 1: on cheburashka, vertex 5758 sees corners 1, 2, 3 of this octagon along one mesh edge
+    (three gradient vectors on one ray from the origin). Its row was all zeros; it is now the
+    limit, which for three points t_-1, t_0, t_1 on a ray is (t_1, 0, -t_-1) / (t_1 - t_-1)
+    (Wachspress) and (-t_0, t_-1 - t_1, t_0) / (t_-1 - t_1) (discrete harmonic)."""
+    V, faces = shared_mesh("cheburashka.obj")
+    corners = core.geodesic_polygon(V, faces, 664, 0.07, 8)
+    res = core.surface_coordinates(V, faces, corners, planar=kind)
+    assert np.isfinite(res.weights).all()
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-9)
+    g = res.gradient
+    cross = g[..., 0] * np.roll(g, -1, 1)[..., 1] - g[..., 1] * np.roll(g, -1, 1)[..., 0]
+    r = np.linalg.norm(g, axis=-1)
+    flat = np.abs(cross) <= 1e-12 * r * np.roll(r, -1, 1)
+    ray = flat & np.roll(flat, 1, 1) & (r > 0)
+    rows, mid = np.nonzero(ray)
+    assert len(rows) >= 1 and 5758 in res.vertices[rows]
+    for k, j in zip(rows, mid):
+        n = len(corners)
+        t = np.linalg.norm(g[k, [(j - 1) % n, j, (j + 1) % n]], axis=1)
+        ref = np.zeros(n)
+        idx = [(j - 1) % n, j, (j + 1) % n]
+        if kind == "wachspress":
+            ref[idx] = np.array([t[2], 0.0, -t[0]]) / (t[2] - t[0])
+        else:
+            ref[idx] = np.array([-t[1], t[0] - t[2], t[1]]) / (t[0] - t[2])
+        np.testing.assert_allclose(res.weights[k], ref, atol=1e-9 * np.abs(ref).max())
