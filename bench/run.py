@@ -24,48 +24,10 @@ import core  # noqa: E402
 from core import shapes  # noqa: E402
 from core.geodesic import GeodesicSolver  # noqa: E402
 from core.mesh import connected_components, extract_region, face_edges, index_mask, triangulate  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
+from polygons import load, octagon  # noqa: E402
 
 PAPER = [(2e3, 0.81, 0.0018), (4e3, 1.25, 0.0018), (8e3, 5.46, 0.0019), (17e3, 7.12, 0.0021),
          (27e3, 12.71, 0.0024), (53e3, 28.04, 0.0027)]
-RADIUS = 0.05          # octagon radius, as a fraction of the bounding-box diagonal
-
-
-def meshes_dir() -> Path:
-    for cand in (ROOT.parent / "shared" / "meshes", Path("/work/shared/meshes")):
-        if cand.is_dir():
-            return cand
-    raise SystemExit("shared meshes not found beside the checkout (../shared/meshes)")
-
-
-def load(name: str):
-    if name.startswith("icosphere"):
-        return shapes.icosphere(int(name[9:]))
-    V, faces = load_mesh(meshes_dir() / name)
-    return V, triangulate(faces)[0]
-
-
-def octagon(V, F):
-    """A regular geodesic octagon: radius RADIUS x diagonal (smaller where that one is not
-    injective on this mesh), around the first of a few fixed, spread-out vertices where it fits."""
-    used = np.zeros(len(V), dtype=bool)
-    used[F.ravel()] = True
-    diag = float(np.linalg.norm(np.ptp(V[used], axis=0)))
-    ids = np.flatnonzero(used)
-    for frac_r in (RADIUS, 0.03, 0.02):
-        for frac in (0.33, 0.5, 0.2, 0.7, 0.1):
-            c = int(ids[int(frac * len(ids))])
-            try:
-                corners = core.geodesic_polygon(V, F, c, frac_r * diag, 8)
-                g = core.coordinates_at_point(V, F, c, [corners]).gradient[0]
-                ln = np.linalg.norm(g, axis=1) / (frac_r * diag)
-                if ln.min() < 0.8 or ln.max() > 1.2:        # not a regular octagon here
-                    continue
-                core.SurfacePolygon(V, F, corners)
-                return corners, frac_r
-            except core.SurfaceCoordsError:
-                continue
-    raise RuntimeError("no octagon fits")
 
 
 def baseline(V, F, corners, n_measured=None) -> float:

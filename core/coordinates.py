@@ -69,7 +69,7 @@ class InsideSet:
     coordinates and ``gradient3`` (r, n, 3) the same vectors in space; ``segment_corner``,
     ``segment_phi`` (r, n) the first segment of each geodesic (corner of the corner table it leaves
     through, angle in it); ``frames`` the tangent frames; ``orientation`` +1 or -1 (the winding
-    sign of the majority).
+    sign of the majority); ``winding`` (r,) each vertex's winding sign.
     """
 
     vertices: np.ndarray
@@ -80,6 +80,7 @@ class InsideSet:
     segment_phi: np.ndarray
     frames: TangentFrames
     orientation: int
+    winding: np.ndarray
 
 
 def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True) -> InsideSet | None:
@@ -87,7 +88,7 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     winds around the origin (or lies on it), connected to the corners through such vertices.
 
     Returns None when the interior reaches where the distances stop (the region must grow).
-    Raises :class:`PolygonError` when the polygon is not injective.
+    Injectivity is checked once the distances are certified (:func:`refuse_non_injective`).
     """
     ct, dist, corners = local.ct, local.dist, local.corners
     n = len(corners)
@@ -130,20 +131,27 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
         return classify_inside(local, tangent, prefilter=False)
     sign = np.rint(wn[rows])
     plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
-    if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
-        # where the minority sees the corners in reverse order: name the corner it crowds
-        few = cand[rows[sign == (-1 if plus >= minus else 1)]]
-        near = int(np.argmin(np.median(dist[few], axis=0)))
-        raise PolygonError(
-            "the polygon is too large to be injective: its geodesic sides do not bound a unique "
-            "region (it wraps around the surface, or around a thin or sharp part: "
-            f"{min(plus, minus)} vertices near corner {int(local.region.to_global[corners[near]])} see the "
-            "corners in reverse order), so no unique centre of mass exists; pick corners closer together or "
-            "away from that part")
     return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
                      segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
-                     orientation=1 if plus >= minus else -1)
+                     orientation=1 if plus >= minus else -1, winding=sign)
+
+
+def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
+    """Raise :class:`PolygonError` when the inside vertices see the corners in both orders (the
+    polygon's sides do not bound a unique region). Only meaningful on certified distances."""
+    sign = inside.winding
+    plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
+    if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
+        # where the minority sees the corners in reverse order: name the corner it crowds
+        few = inside.vertices[sign == (-1 if plus >= minus else 1)]
+        near = int(np.argmin(np.median(local.dist[few], axis=0)))
+        raise PolygonError(
+            "the polygon is too large to be injective: its geodesic sides do not bound a unique "
+            "region (it wraps around the surface, or around a thin or sharp part: "
+            f"{min(plus, minus)} vertices near corner {int(local.region.to_global[local.corners[near]])} see the "
+            "corners in reverse order), so no unique centre of mass exists; pick corners closer together or "
+            "away from that part")
 
 
 class SurfacePolygon:
@@ -164,7 +172,8 @@ class SurfacePolygon:
     """
 
     def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
-                 progress: Progress = None, exact: bool = False, workers: int = 1, *, _triangles=None):
+                 progress: Progress = None, exact: bool = False, workers: int = 1, *, _triangles=None,
+                 _certified: bool = True):
         if tangent not in TANGENT_MODES:
             raise ValueError(f"unknown tangent mode {tangent!r}; choose one of {TANGENT_MODES}")
         V = as_vertices(vertices)
@@ -185,6 +194,7 @@ class SurfacePolygon:
         if not np.isfinite(V[c]).all():
             raise MeshError(f"corner vertices {c[~np.isfinite(V[c]).all(1)].tolist()} have NaN/infinite coordinates")
         self._progress = progress or (lambda f: None)
+        self._certified = _certified
         #: seconds spent per stage: "region" (cut, validation, tables), "geodesics" (exact
         #: propagations), "exp_map" (first segments, gradient polygons, inside test)
         self.timings = {"region": 0.0, "geodesics": 0.0, "exp_map": 0.0}
@@ -195,7 +205,7 @@ class SurfacePolygon:
         """The paper's pipeline: region -> exact distances -> exp^-1 -> inside (the planar
         coordinates come per query, :meth:`coordinates`)."""
         growth = RegionGrowth(self.input_vertices, self.triangles, self.corners, workers=self.workers,
-                              progress=self._progress, timings=self.timings)
+                              progress=self._progress, timings=self.timings, certified=self._certified)
         while True:
             local = growth.distances()                      # region -> exact distances on it
             t0 = time.perf_counter()
@@ -203,8 +213,9 @@ class SurfacePolygon:
             self.timings["exp_map"] += time.perf_counter() - t0
             if inside is None:                               # the interior reaches where distances stop
                 growth.grow()
-            elif growth.certify(local, inside.candidates):
+            elif growth.certify(local, inside.vertices):
                 break
+        refuse_non_injective(local, inside)
         self._adopt(local, inside)
         if self.exact:
             t3 = time.perf_counter()

@@ -131,3 +131,43 @@ def distance_fields(vertices: np.ndarray, faces: np.ndarray, sources, max_distan
         if progress:
             progress((j + 1) / len(sources))
     return out
+
+
+def _job_distances(vertices: np.ndarray, faces: np.ndarray, sources, max_distance: float) -> np.ndarray:
+    solver = GeodesicSolver(vertices, faces)
+    return np.stack([solver.distances(int(s), max_distance) for s in np.atleast_1d(sources)], axis=1)
+
+
+def distance_jobs(jobs, workers: int = 1, progress=None) -> list[np.ndarray]:
+    """Exact distance fields of independent propagations, each group on its own validated submesh.
+
+    ``jobs``: a sequence of (vertices (m, 3), faces (t, 3), sources (k,), max_distance); returns
+    one (m, k) array per job, in order. ``workers`` as in :func:`distance_fields` (then every
+    source is a task of its own).
+    """
+    import multiprocessing as mp
+    import sys
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    jobs = [(v, f, np.atleast_1d(np.asarray(s, dtype=np.int64)), float(r)) for v, f, s, r in jobs]
+    tasks = [(j, v, f, int(s), r) for j, (v, f, ss, r) in enumerate(jobs) for s in ss]
+    workers = max(1, min(int(workers), len(tasks)))
+    if workers > 1 and sys.platform.startswith("linux"):
+        try:
+            cols: list[list[np.ndarray]] = [[] for _ in jobs]
+            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+                res = pool.map(_job_distances, *zip(*[t[1:] for t in tasks]))
+                for n, (t, d) in enumerate(zip(tasks, res)):
+                    cols[t[0]].append(d[:, 0])
+                    if progress:
+                        progress((n + 1) / len(tasks))
+            return [np.stack(c, axis=1) for c in cols]
+        except (OSError, BrokenProcessPool):
+            pass
+    out = []
+    for n, job in enumerate(jobs):
+        out.append(_job_distances(*job))
+        if progress:
+            progress((n + 1) / len(jobs))
+    return out

@@ -26,7 +26,7 @@ from typing import Callable
 import numpy as np
 
 from .errors import MeshError, PolygonError
-from .geodesic import distance_fields
+from .geodesic import distance_fields, distance_jobs
 from .mesh import (CornerTable, Region, connected_components, extract_region, face_edges, faces_near, index_mask,
                    trim_region, validate_region)
 
@@ -75,8 +75,9 @@ class LocalDistances:
     local indices, ``dist`` (m, n) distance of local vertex k from corner i at [k, i] (``inf``
     past the corner's bound), ``corner_distances`` (n, n) d(v_j, v_i) at [j, i], ``h`` the median
     edge length near the polygon (mesh length unit), ``kind`` which candidate region it is
-    ("core": the corners' ball intersection, kept only if certified; "lens": the region that
-    provably holds every needed geodesic).
+    ("certified": per-corner rings around the polygon, certified at their rim; "core": the
+    corners' ball intersection, kept only if checked; "lens": the region that provably holds every
+    needed geodesic).
     """
 
     region: Region
@@ -86,38 +87,26 @@ class LocalDistances:
     corner_distances: np.ndarray
     h: float
     kind: str
+    #: (n,) rings around the polygon's estimate each corner propagated on, and (n,) the faces of
+    #: its region ("certified" regions only)
+    rings: np.ndarray | None = None
+    corner_faces: np.ndarray | None = None
 
 
-class RegionGrowth:
-    """Grows a polygon's local region until its distances are exact where they are read.
+class _LensGrowth:
+    """The fallback growth (for what the certified rings do not settle: corners on different
+    pieces, polygons too large to be injective): Euclidean ball bounds per corner, the checked
+    ball intersection first, then the lens that provably holds every needed geodesic."""
 
-    vertices (M, 3), faces (T, 3) the whole (triangulated) input; corners (n,) input vertex
-    indices. Use::
-
-        growth = RegionGrowth(V, F, corners)
-        while True:
-            local = growth.distances()            # candidate region -> exact distances on it
-            read = classify(local)                # the caller's construction; None: reach further
-            if read is None: growth.grow()
-            elif growth.certify(local, read): break
-
-    ``timings`` (dict) accumulates seconds in "region" (cut, validation, tables) and "geodesics"
-    (propagations). Raises :class:`PolygonError` when the corners are on different pieces, cannot
-    reach each other, or no bound works within :data:`MAX_ATTEMPTS` attempts.
-    """
-
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, workers: int = 1,
-                 progress: Progress = None, timings: dict | None = None):
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
+                 progress, timings: dict, full_valence: Callable[[], np.ndarray]):
         self.V, self.F, self.corners = vertices, faces, corners
         self.workers = workers
-        self._progress = progress or (lambda f: None)
-        self.timings = timings if timings is not None else {"region": 0.0, "geodesics": 0.0}
-        V, F, c = vertices, faces, corners
-        P = V[c]
-        self._P = P
+        self._progress = progress
+        self.timings = timings
+        self._P = P = vertices[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))         # (n, n) Euclidean
-        near = faces_near(V, F, P[:1], np.array([0.0]))
-        self.h = h = max(edge_scale(V, F[near]), 1e-12 * float(eu.max() or 1.0))
+        self.h = h
         ext = eu.max(1)
         # the bound per corner: first a guess from the Euclidean extent (geodesics are a little
         # longer), then what the restricted distances demand (they can only overestimate, so a
@@ -129,7 +118,7 @@ class RegionGrowth:
         # geodesic could leave it, the lens that provably holds them all
         self.tight = True
         self.attempt = 0
-        self._full_valence = None
+        self._valence = full_valence
 
     # ------------------------------------------------------------------ candidate region + distances
     def distances(self) -> LocalDistances:
@@ -205,15 +194,11 @@ class RegionGrowth:
     def certify(self, local: LocalDistances, read: np.ndarray) -> bool:
         """Whether the distances at the local vertices ``read`` (k,) are exact; if not, the next
         :meth:`distances` uses a region that provably holds them."""
+        read = read[np.isfinite(local.dist[read]).all(1)]
         if not self.tight or paths_stay_inside(local, read, self._valence()):
             return True
         self.tight = False
         return False
-
-    def _valence(self) -> np.ndarray:
-        if self._full_valence is None:
-            self._full_valence = np.bincount(self.F.ravel(), minlength=len(self.V))
-        return self._full_valence
 
 
 def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.ndarray) -> bool:
@@ -244,3 +229,359 @@ def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.
             if ((wp - local.dist[read, i][None]).min(1) <= slack - wv).any():
                 return False
     return True
+
+
+# ---------------------------------------------------------------------- the certified rings
+#: rings to start from per median edge of the polygon's diameter (the needed rings grow with the
+#: polygon: geodesics bend more over longer distances); measured on the bench polygons
+RINGS_PER_EDGE = 0.15
+MIN_RINGS = 3
+MAX_ROUNDS = 6
+
+
+def one_ring(faces: np.ndarray, n_vertices: int, vertices: np.ndarray, rings: int = 1) -> np.ndarray:
+    """(k,) ``vertices`` and every vertex within ``rings`` edges of them (local indices of a
+    submesh with ``faces`` (t, 3))."""
+    m = np.zeros(n_vertices, dtype=bool)
+    m[vertices] = True
+    for _ in range(rings):
+        m[faces[m[faces].any(1)]] = True
+    return np.flatnonzero(m)
+
+
+@dataclass
+class CornerRegion:
+    """One corner's certified propagation: its region's size (``rings``, ``faces``), the distances
+    on it by input vertex (``to_global`` (m,), ``dist`` (m,)), and its rim edges: ``rim_a``,
+    ``rim_b`` (e, 3) endpoints and ``rim_bound`` (e,) = (d(a) + d(b) - |ab|) / 2."""
+
+    rings: int
+    faces: int
+    to_global: np.ndarray
+    dist: np.ndarray
+    rim_a: np.ndarray
+    rim_b: np.ndarray
+    rim_bound: np.ndarray
+
+
+def _subregion(region: Region, face_mask: np.ndarray) -> Region:
+    """The masked faces of a region, as a region of the same input (indices composed)."""
+    sub = extract_region(region.vertices, region.faces, face_mask)
+    return Region(sub.vertices, sub.faces, region.to_global[sub.to_global], region.face_global[sub.face_global])
+
+
+def rim_edges(region: Region, valence: np.ndarray) -> np.ndarray:
+    """(e, 2) the region's rim edges (local vertex pairs): its boundary edges that are exits.
+
+    ``valence`` (m,) faces per region vertex in the whole mesh. A boundary edge of the region is
+    an exit unless both its ends keep all their faces: then it is the mesh's own boundary, and a
+    hole is no exit.
+    """
+    und = np.sort(face_edges(region.faces), axis=1)
+    key = und[:, 0] * len(region.vertices) + und[:, 1]
+    _, first, cnt = np.unique(key, return_index=True, return_counts=True)
+    bnd = und[first[cnt == 1]]
+    cut = np.bincount(region.faces.ravel(), minlength=len(region.vertices)) < valence
+    return bnd[cut[bnd].any(1)]
+
+
+def corner_region(region: Region, to_global: np.ndarray, dist: np.ndarray, rim: np.ndarray,
+                  rings: int = 0) -> CornerRegion:
+    """The certificate data of one propagation: ``region`` the submesh it ran on, ``to_global``
+    (m,) its vertices' input indices, ``dist`` (m,) the distances from the corner on it, ``rim``
+    (e, 2) its rim edges (:func:`rim_edges`)."""
+    A, B = region.vertices[rim[:, 0]], region.vertices[rim[:, 1]]
+    lb = 0.5 * (dist[rim[:, 0]] + dist[rim[:, 1]] - np.sqrt(((B - A) ** 2).sum(1)))
+    return CornerRegion(rings=rings, faces=len(region.faces), to_global=to_global, dist=dist,
+                        rim_a=A, rim_b=B, rim_bound=lb)
+
+
+def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """(q,) bool: distance ``d`` (q,) at points ``X`` (q, 3) is the true distance from the corner.
+
+    Any path from the corner to p that leaves the region first exits at a point y on a rim edge
+    (a, b), and its prefix lies in the region, so its length is at least d_R(y) + |y - p| >=
+    (d_R(a) + d_R(b) - |ab|) / 2 + dist(p, segment ab). When d_R(p) is at most that over every
+    rim edge, no path through the outside is shorter: d_R(p) is exact.
+    """
+    ok = np.isfinite(d)
+    if len(c.rim_bound) == 0 or not ok.any():
+        return ok
+    idx = np.flatnonzero(ok)
+    A, B, lb = c.rim_a, c.rim_b, c.rim_bound
+    M = 0.5 * (A + B)
+    half = 0.5 * np.sqrt(((B - A) ** 2).sum(1))
+    o = X[idx].mean(0)                      # centred: the Gram expansion stays accurate
+    Xc, Mc = X[idx] - o, M - o
+    step = max(1, (1 << 21) // len(M))
+    for s in range(0, len(idx), step):
+        sl = slice(s, s + step)
+        x = Xc[sl]
+        pm = np.sqrt(np.maximum((x ** 2).sum(1)[:, None] + (Mc ** 2).sum(1)[None] - 2 * (x @ Mc.T), 0.0))
+        # |p - m| - |ab|/2 <= dist(p, segment ab): a cheap lower bound, exact only where it decides
+        slack = lb[None] + pm - half[None] - d[idx[sl]][:, None]
+        close = slack < 1e-9 * (1.0 + d[idx[sl]][:, None])
+        if not close.any():
+            continue
+        pi, ei = np.nonzero(close)
+        P = X[idx[sl]][pi]
+        ab = B[ei] - A[ei]
+        t = np.clip(((P - A[ei]) * ab).sum(1) / np.maximum((ab ** 2).sum(1), 1e-300), 0.0, 1.0)
+        seg = np.sqrt(((P - A[ei] - t[:, None] * ab) ** 2).sum(1))
+        bad = lb[ei] + seg < d[idx[sl]][pi]
+        ok[idx[sl][np.unique(pi[bad])]] = False
+    return ok
+
+
+class _CertifiedGrowth:
+    """Per-corner regions: the polygon's estimate plus k_i rings, certified at the rim.
+
+    The estimate S of the polygon is {x : sum_j |x - v_j| <= max_i sum_j |v_i - v_j| + n h} (in
+    the plane the sum of distances is convex, so it peaks over the polygon at a corner; on the
+    corners' connected part of it). Corner i propagates on S plus k_i rings of faces; the rim
+    certificate (:func:`rim_certified`) then says where those distances are exact, and a corner
+    whose certificate fails where the construction reads grows its own rings only. k starts from
+    the polygon's diameter in edges (:data:`RINGS_PER_EDGE`).
+    """
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
+                 progress, timings: dict, full_valence: Callable[[], np.ndarray], rings: int | None = None):
+        self.V, self.F, self.corners = vertices, faces, corners
+        self.h, self.workers, self._progress, self.timings = h, workers, progress, timings
+        self._valence = full_valence
+        P = vertices[corners]
+        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
+        n = len(corners)
+        self.level = float(eu.sum(1).max()) + n * h
+        k0 = max(MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * eu.max() / h))) if rings is None else int(rings)
+        self.k = np.full(n, k0, dtype=np.int64)
+        self.pad = 1.0                       # the pool's margin, in units of (rings + 2) longest edges
+        self.rounds = 0
+        self.done: dict[int, CornerRegion] = {}
+        self.given_up = False
+
+    # --------------------------------------------------------------- the pool and its rings
+    def _pool(self):
+        """The faces near S with enough margin for the largest k: (pool Region, ring number of
+        every pool vertex from S (0 on S), faces per pool vertex in the whole mesh (exact where the
+        rings reach)); None when no pool holds the rings (fall back)."""
+        V, F, c = self.V, self.F, self.corners
+        P = V[c]
+        n = len(c)
+        kmax = int(self.k.max())
+        for _ in range(8):
+            margin = self.pad * (kmax + 2) * self.h * 2.0
+            centre = P.mean(0)
+            rad = self.level / n + margin                 # sum_j |x - v_j| >= n |x - centroid|
+            with np.errstate(invalid="ignore"):
+                d = np.abs(V - centre)
+                box = (d[:, 0] <= rad) & (d[:, 1] <= rad) & (d[:, 2] <= rad)
+            vid = np.flatnonzero(box)
+            tot = np.sqrt(((V[vid][:, None] - P[None]) ** 2).sum(-1)).sum(1)
+            keep = tot <= self.level + n * margin
+            near = np.zeros(len(V), dtype=bool)
+            near[vid[keep]] = True
+            fm = near[F[:, 0]] | near[F[:, 1]] | near[F[:, 2]]
+            pool = extract_region(V, F, fm)
+            g = pool.to_global
+            # every face of a vertex in ``near`` is in the pool, so its count there is the mesh's
+            # (outside ``near``: unknown, and the rings must not reach there)
+            val = np.bincount(pool.faces.ravel(), minlength=len(g))
+            inner = near[g]
+            loc = np.searchsorted(g, c)
+            s = np.zeros(len(g), dtype=bool)
+            s[np.searchsorted(g, vid[keep & (tot <= self.level)])] = True
+            s[loc] = True
+            # S on the corners' connected part of it
+            ee = face_edges(pool.faces)
+            lab = connected_components(len(g), ee[s[ee[:, 0]] & s[ee[:, 1]]])
+            s &= np.isin(lab, lab[loc])
+            hop = np.full(len(g), np.iinfo(np.int64).max)
+            hop[s] = 0
+            for r in range(kmax + 1):
+                fv = pool.faces[(hop[pool.faces] == r).any(1)].ravel()
+                hop[fv] = np.minimum(hop[fv], r + 1)
+            if not (~inner & (hop <= kmax + 1)).any():
+                return pool, hop, val
+            if near.all():
+                return None                                  # pragma: no cover
+            self.pad *= 2.0
+        return None                                          # pragma: no cover
+
+    # --------------------------------------------------------------- distances
+    def distances(self) -> LocalDistances | None:
+        """Propagate every corner whose rings changed, on its own region; the union of the
+        regions carries the distances (``inf`` where a corner's region ends). None: give up."""
+        if self.given_up or self.rounds >= MAX_ROUNDS:
+            return None
+        self.rounds += 1
+        self._progress(0.05)
+        V, c = self.V, self.corners
+        t0 = time.perf_counter()
+        got = self._pool()
+        if got is None:
+            self.given_up = True
+            return None
+        pool, hop, val = got
+        PV, PF = pool.vertices, pool.faces
+        kmax = int(self.k.max())
+        # the union of the corners' regions, in pool-local indices first (the pool holds every
+        # face around the vertices the rings reach, so trimming and rims are decided there)
+        u = extract_region(PV, PF, hop[PF].min(1) <= kmax)
+        ploc = np.searchsorted(pool.to_global, c)
+        uloc = np.searchsorted(u.to_global, ploc)
+        lab = connected_components(len(u.vertices), face_edges(u.faces))
+        if (lab[uloc] != lab[uloc[0]]).any():
+            # corners apart (other pieces, or a polygon no few rings join): the lens settles it
+            self.given_up = True
+            return None
+        keep = lab[u.faces[:, 0]] == lab[uloc[0]]
+        if not keep.all():
+            u = _subregion(u, keep)
+            uloc = np.searchsorted(u.to_global, ploc)
+        u = trim_region(u, PV, PF, uloc)
+        uloc = np.searchsorted(u.to_global, ploc)
+        union = Region(u.vertices, u.faces, pool.to_global[u.to_global], pool.face_global[u.face_global])
+        validate_region(union, V)
+        ct = CornerTable(union.vertices, union.faces)
+        refuse_multi_fans(union, ct)
+        hop_u = hop[u.to_global]
+        val_u = val[u.to_global]
+        # one region per distinct ring count (corners that agree share it, and its solver)
+        todo = [i for i in range(len(c)) if not (i in self.done and self.done[i].rings == self.k[i])]
+        groups: dict[int, list[int]] = {}
+        for i in todo:
+            groups.setdefault(int(self.k[i]), []).append(i)
+        jobs, regs = [], []
+        for k, members in groups.items():
+            reg = extract_region(union.vertices, union.faces, hop_u[union.faces].min(1) <= k)
+            reg = trim_region(reg, union.vertices, union.faces, np.searchsorted(reg.to_global, uloc[members]))
+            src = np.searchsorted(reg.to_global, uloc[members])
+            if (src >= len(reg.to_global)).any() or (reg.to_global[np.minimum(src, len(reg.to_global) - 1)]
+                                                     != uloc[members]).any():
+                self.given_up = True                         # pragma: no cover
+                return None
+            jobs.append((reg.vertices, reg.faces, src, np.inf))
+            regs.append((k, members, reg))
+        t1 = time.perf_counter()
+        self.timings["region"] += t1 - t0
+        fields = distance_jobs(jobs, workers=self.workers, progress=lambda f: self._progress(0.1 + 0.6 * f))
+        t2 = time.perf_counter()
+        self.timings["geodesics"] += t2 - t1
+        for (k, members, reg), d in zip(regs, fields):
+            gl = union.to_global[reg.to_global]
+            rim = rim_edges(reg, val_u[reg.to_global])
+            for j, i in enumerate(members):
+                self.done[i] = corner_region(reg, gl, d[:, j], rim, k)
+        # the distances of every corner on the union (input indices are sorted in both)
+        m = len(union.vertices)
+        dist = np.full((m, len(c)), np.inf)
+        for i in range(len(c)):
+            ci = self.done[i]
+            p = np.clip(np.searchsorted(union.to_global, ci.to_global), 0, m - 1)
+            ok = union.to_global[p] == ci.to_global
+            dist[p[ok], i] = ci.dist[ok]
+        self.timings["region"] += time.perf_counter() - t2
+        cd = dist[uloc]
+        if not np.isfinite(cd).all():
+            miss = ~np.isfinite(cd).all(0)
+            self._grow(miss)
+            return self.distances()
+        return LocalDistances(region=union, ct=ct, corners=uloc, dist=dist, corner_distances=cd, h=self.h,
+                              kind="certified", rings=np.array([self.done[i].rings for i in range(len(c))]),
+                              corner_faces=np.array([self.done[i].faces for i in range(len(c))]))
+
+    def _grow(self, which: np.ndarray) -> None:
+        before = self.k.copy()
+        self.k = np.where(which, self.k + np.maximum(2, (self.k + 1) // 2), self.k)
+        if (self.k == before).all():
+            self.given_up = True                             # pragma: no cover
+
+    def grow(self) -> None:
+        """The construction reached where some distances stop: more rings for every corner."""
+        self._grow(np.ones(len(self.k), dtype=bool))
+
+    def certify(self, local: LocalDistances, inside: np.ndarray) -> bool:
+        """Certify every corner's distances where the construction read them (the inside vertices
+        and two rings around them: the inside test of their neighbours reads those); grow the
+        corners that fail."""
+        R = local.region
+        read = one_ring(R.faces, len(R.vertices), inside, rings=2)
+        X = R.vertices[read]
+        fail = np.zeros(len(self.corners), dtype=bool)
+        for i in range(len(self.corners)):
+            fail[i] = not rim_certified(self.done[i], X, local.dist[read, i]).all()
+        #: the corners whose rings had to grow, for reports
+        if fail.any():
+            self._grow(fail)
+            return False
+        return True
+
+
+class RegionGrowth:
+    """Grows a polygon's local region until its distances are exact where they are read.
+
+    vertices (M, 3), faces (T, 3) the whole (triangulated) input; corners (n,) input vertex
+    indices. Use::
+
+        growth = RegionGrowth(V, F, corners)
+        while True:
+            local = growth.distances()            # candidate region -> exact distances on it
+            inside = classify(local)              # the caller's construction; None: reach further
+            if inside is None: growth.grow()
+            elif growth.certify(local, inside): break
+
+    First the certified rings (:class:`_CertifiedGrowth`: per-corner regions of a few rings around
+    the polygon, certified at their rim, ``kind="certified"``; ``rings`` overrides the starting
+    number of rings); what they do not settle within :data:`MAX_ROUNDS` falls back to the
+    Euclidean lens (``kind`` "core" or "lens"; ``certified=False`` starts there).
+    ``timings`` (dict) accumulates seconds in "region" (cut, validation, tables) and "geodesics"
+    (propagations). Raises :class:`PolygonError` when the corners are on different pieces, cannot
+    reach each other, or no bound works within :data:`MAX_ATTEMPTS` attempts.
+    """
+
+    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, workers: int = 1,
+                 progress: Progress = None, timings: dict | None = None, certified: bool = True,
+                 rings: int | None = None):
+        self.V, self.F, self.corners = vertices, faces, corners
+        progress = progress or (lambda f: None)
+        timings = timings if timings is not None else {"region": 0.0, "geodesics": 0.0}
+        P = vertices[corners]
+        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
+        around = np.unique(np.flatnonzero(faces.ravel() == corners[0]) // 3)       # corner 0's faces
+        self.h = max(edge_scale(vertices, faces[around]), 1e-12 * float(eu.max() or 1.0))
+        self._full_valence = None
+        args = (vertices, faces, corners, self.h, workers, progress, timings, self._valence)
+        self._cert = _CertifiedGrowth(*args, rings=rings) if certified else None
+        self._lens = None if certified else _LensGrowth(*args)
+        self._args = args
+
+    def _valence(self) -> np.ndarray:
+        if self._full_valence is None:
+            self._full_valence = np.bincount(self.F.ravel(), minlength=len(self.V))
+        return self._full_valence
+
+    @property
+    def corner_regions(self) -> dict[int, CornerRegion]:
+        """Corner index -> its certified region's last propagation (empty once on the lens)."""
+        return self._cert.done if self._cert is not None and self._lens is None else {}
+
+    def distances(self) -> LocalDistances:
+        """The next candidate region with its exact distance fields (see the class docstring)."""
+        if self._lens is None:
+            local = self._cert.distances()
+            if local is not None:
+                return local
+            self._lens = _LensGrowth(*self._args)
+        return self._lens.distances()
+
+    def grow(self) -> None:
+        (self._lens or self._cert).grow()
+
+    def certify(self, local: LocalDistances, inside: np.ndarray) -> bool:
+        """Whether the distances are exact wherever the construction read them for the inside
+        vertices ``inside`` (k,) (region-local): those and two rings around them."""
+        if local.kind == "certified":
+            return self._cert.certify(local, inside)
+        R = local.region
+        return self._lens.certify(local, one_ring(R.faces, len(R.vertices), inside, rings=2))

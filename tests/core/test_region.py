@@ -1,0 +1,130 @@
+"""The local region (core/region.py): its distances are the whole mesh's wherever they are read.
+
+The reference is a propagation over the whole connected mesh, which the region code never sees:
+no cut, no certificate. It is bounded by 1.02 x the farthest distance compared (MMP is exact below
+its bound, so every compared vertex gets its whole-mesh distance); the first case also checks one
+corner unbounded.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+import core
+from bench import polygons
+from core.geodesic import GeodesicSolver
+from core.mesh import connected_components, extract_region, face_edges, index_mask
+from core.region import RegionGrowth, corner_region, one_ring, rim_certified, rim_edges
+
+from conftest import meshes_dir
+
+
+@lru_cache(maxsize=None)
+def _mesh(name):
+    meshes_dir()                                 # skips (or fails under CI) without the shared meshes
+    return polygons.load(name)
+
+
+@lru_cache(maxsize=None)
+def _whole(name, corner):
+    """The whole connected piece of the mesh holding ``corner``, and its solver."""
+    V, F = _mesh(name)
+    lab = connected_components(len(V), face_edges(F))
+    whole = extract_region(V, F, index_mask(len(F), np.flatnonzero(lab[F[:, 0]] == lab[corner])))
+    return whole, GeodesicSolver(whole.vertices, whole.faces)
+
+
+CASES = [(f"{m} 5% octagon", m, ("octagon",)) for m in polygons.TABLE1 if not m.startswith("icosphere")]
+CASES += [(label, mesh, how) for label, mesh, how, _ in polygons.SPEED_CASES
+          if (mesh, how) != ("ogre.obj", ("octagon",))]
+
+
+@pytest.mark.parametrize("label,mesh,how", CASES, ids=[c[0] for c in CASES])
+def test_inside_distances_equal_whole_mesh_distances(label, mesh, how):
+    """Every corner's distance at every inside vertex and at the two rings around them (all that
+    the construction reads) equals the whole mesh's to 1e-12."""
+    V, F = _mesh(mesh)
+    corners = polygons.make_corners(V, F, how)
+    pol = core.SurfacePolygon(V, F, corners)
+    R = pol.region
+    read = one_ring(R.faces, len(R.vertices), pol.inside_local, rings=2)
+    whole, solver = _whole(mesh, int(corners[0]))
+    rows = whole.local(R.to_global[read])
+    assert (rows >= 0).all()
+    for i, c in enumerate(whole.local(corners)):
+        mine = pol.dist[read, i]
+        assert np.isfinite(mine).all(), f"corner {i}: the region does not reach what the construction reads"
+        ref = solver.distances(int(c), 1.02 * float(mine.max()))[rows]
+        np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12, err_msg=f"{label}, corner {i}")
+    if label == CASES[0][0]:
+        ref = solver.distances(int(whole.local(corners[:1])[0]))[rows]
+        np.testing.assert_allclose(pol.dist[read, 0], ref, rtol=0, atol=1e-12)
+
+
+def test_certificate_refuses_a_one_ring_region_on_a_star():
+    """On the faces of a star polygon plus one ring, some distances really are wrong (shortest
+    paths leave the region); the rim certificate refuses every one of them, and certifies only
+    values that equal the whole mesh's."""
+    V, F = _mesh("stanford-bunny.obj")
+    corners = polygons.sqrt_area_polygon(V, F, 0.08, "star")
+    pol = core.SurfacePolygon(V, F, corners)
+    inside = pol.inside                                          # input indices
+    whole, solver = _whole("stanford-bunny.obj", int(corners[0]))
+    full = np.bincount(F.ravel(), minlength=len(V))
+    wrong_total, refused_total = 0, 0
+    for i, c in enumerate(corners):
+        vmask = np.zeros(len(V), dtype=bool)
+        vmask[inside] = True
+        vmask[c] = True
+        fm = vmask[F].any(1)                                     # the polygon's faces ...
+        vmask[F[fm]] = True
+        reg = extract_region(V, F, vmask[F].any(1))              # ... plus one ring
+        lab = connected_components(len(reg.vertices), face_edges(reg.faces))
+        src = int(reg.local([c])[0])
+        reg = extract_region(V, F, index_mask(len(F), reg.face_global[lab[reg.faces[:, 0]] == lab[src]]))
+        src = int(reg.local([c])[0])
+        d = GeodesicSolver(reg.vertices, reg.faces).distances(src)
+        cr = corner_region(reg, reg.to_global, d, rim_edges(reg, full[reg.to_global]))
+        pts = reg.local(inside)
+        pts = pts[pts >= 0]
+        ref = solver.distances(int(whole.local([c])[0]), 1.02 * float(d[pts].max()))[whole.local(reg.to_global[pts])]
+        ok = rim_certified(cr, reg.vertices[pts], d[pts])
+        wrong = np.abs(d[pts] - ref) > 1e-12
+        assert not (ok & wrong).any(), f"corner {i}: the certificate passed a wrong distance"
+        assert (np.abs(d[pts][ok] - ref[ok]) <= 1e-12).all()
+        wrong_total += int(wrong.sum())
+        refused_total += int((~ok).sum())
+    assert wrong_total > 0, "a one-ring region should lose some shortest paths on this star"
+    assert refused_total >= wrong_total
+
+
+def test_certified_growth_refuses_too_few_rings_and_grows():
+    """Started from no ring at all, the growth's own certificate refuses the region where the
+    construction reads, and the final distances are still the whole mesh's."""
+    V, F = _mesh("stanford-bunny.obj")
+    corners = polygons.sqrt_area_polygon(V, F, 0.08, "star")
+    ref_pol = core.SurfacePolygon(V, F, corners)
+    growth = RegionGrowth(V, F, corners, rings=0)
+    local = growth.distances()
+    assert local.kind == "certified" and (local.rings == 0).all()
+    ins = local.region.local(ref_pol.inside)
+    assert (ins >= 0).all()
+    assert not growth.certify(local, ins)
+    grown = growth.distances()
+    assert (grown.rings >= 2).any()
+    both = grown.region.local(ref_pol.inside)
+    np.testing.assert_array_equal(grown.region.to_global[both], ref_pol.inside)
+
+
+def test_lens_fallback_gives_the_same_coordinates():
+    """The certified rings and the Euclidean lens (the fallback) agree on the inside set and the
+    coordinates: two constructions of the region, one answer."""
+    V, F = _mesh("stanford-bunny.obj")
+    corners = polygons.sqrt_area_polygon(V, F, 0.08, "octagon")
+    a = core.SurfacePolygon(V, F, corners)
+    b = core.SurfacePolygon(V, F, corners, _certified=False)
+    assert a.region_kind == "certified" and b.region_kind in ("core", "lens")
+    np.testing.assert_array_equal(a.inside, b.inside)
+    np.testing.assert_allclose(a.coordinates().weights, b.coordinates().weights, rtol=0, atol=1e-12)
