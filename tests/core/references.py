@@ -135,3 +135,71 @@ def cylinder_helix(theta0, y0, beta, t, radius):
     direction, after length t: a helix. -> (..., 3) points, axis along y (x = R sin, z = R cos)."""
     th = theta0 + t * np.cos(beta) / radius
     return np.stack([radius * np.sin(th), y0 + t * np.sin(beta), radius * np.cos(th)], -1)
+
+
+# --------------------------------------------------------------------------- closed-form surfaces
+def tube(n_around=96, n_along=41, radius=1.0, half_length=1.2):
+    """A closed tube (cylinder about the y axis, open ends), outward-oriented: vertex k * n_around
+    + j at angle theta_j = 2 pi j / n_around, height y_k. Its quads are planar rectangles, so the
+    mesh is intrinsically flat: it develops isometrically onto the plane with vertex (j, k) at
+    (chord * j, y_k), chord = 2 R sin(pi / n_around) (periodic in x with period n_around chord).
+    Returns V, F, theta (M,), y (M,), development (M, 2), period."""
+    th = 2 * np.pi * np.arange(n_around) / n_around
+    y = np.linspace(-half_length, half_length, n_along)
+    T, Y = np.meshgrid(th, y)
+    V = np.stack([radius * np.sin(T), Y, radius * np.cos(T)], -1).reshape(-1, 3)
+    idx = np.arange(n_along * n_around).reshape(n_along, n_around)
+    a, b = idx[:-1], np.roll(idx, -1, axis=1)[:-1]
+    c, d = np.roll(idx, -1, axis=1)[1:], idx[1:]
+    F = np.r_[np.c_[a.ravel(), b.ravel(), c.ravel()], np.c_[a.ravel(), c.ravel(), d.ravel()]].astype(np.int64)
+    chord = 2 * radius * np.sin(np.pi / n_around)
+    J = np.tile(np.arange(n_around), n_along)
+    dev = np.stack([chord * J, Y.ravel()], 1)
+    return V, F, T.ravel(), Y.ravel(), dev, chord * n_around
+
+
+def cone(n_rings=24, n_around=48, half_angle=np.pi / 6, length=1.0):
+    """A cone with apex at the origin (vertex 0), axis +z, outward-oriented; vertex 1 + (k - 1) *
+    n_around + j at slant distance s_k = k length / n_rings, azimuth phi_j = 2 pi j / n_around;
+    generators are mesh edges. Its trapezoids are planar, so away from the apex it is intrinsically
+    flat: it develops onto a sector, vertex (k, j) going to polar (s_k, j beta) with beta the apex
+    angle of one fan triangle, 2 asin(sin(half_angle) sin(pi / n_around)).
+    Returns V, F, s (M,), phi (M,), beta."""
+    s = np.arange(1, n_rings + 1) * length / n_rings
+    phi = 2 * np.pi * np.arange(n_around) / n_around
+    S, Ph = np.meshgrid(s, phi, indexing="ij")
+    r, z = S * np.sin(half_angle), S * np.cos(half_angle)
+    V = np.r_[[[0.0, 0.0, 0.0]], np.stack([r * np.cos(Ph), r * np.sin(Ph), z], -1).reshape(-1, 3)]
+    idx = 1 + np.arange(n_rings * n_around).reshape(n_rings, n_around)
+    nxt = np.roll(idx, -1, axis=1)
+    fan = np.c_[np.zeros(n_around, int), nxt[0], idx[0]]
+    a, b, c, d = idx[:-1], nxt[:-1], nxt[1:], idx[1:]
+    quads = np.r_[np.c_[a.ravel(), b.ravel(), c.ravel()], np.c_[a.ravel(), c.ravel(), d.ravel()]]
+    F = np.r_[fan, quads].astype(np.int64)
+    beta = 2 * np.arcsin(np.sin(half_angle) * np.sin(np.pi / n_around))
+    return V, F, np.r_[0.0, S.ravel()], np.r_[0.0, Ph.ravel()], beta
+
+
+def outward_oriented(V, F, outward):
+    """Whether every face's normal (by its vertex order) points along ``outward`` (T, 3)."""
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    return bool(((n * outward).sum(1) > 0).all())
+
+
+def development_log_map(dev_p, dev_c, period=None):
+    """exp_p^{-1}(c) of an intrinsically flat surface from its development: the straight segment
+    to the nearest periodic copy (period along x, for a tube). dev_p (r, 2), dev_c (n, 2) ->
+    (r, n, 2), in the development's own frame (orientation of the development)."""
+    g = dev_c[None] - dev_p[:, None]
+    if period:
+        g[..., 0] = np.mod(g[..., 0] + period / 2, period) - period / 2
+    return g
+
+
+def polar_development_log_map(s_p, psi_p, s_c, psi_c, full):
+    """exp_p^{-1}(c) on a developable cone from its development: points at polar (s, psi) of a
+    sector of angle ``full`` (the copies of c at psi_c + m full; the nearest one, which must be less
+    than pi away). In the frame (radial, clockwise) at p, whose orientation is the outward normal's
+    for :func:`cone`. -> (r, n, 2)."""
+    d = np.mod(psi_c[None] - psi_p[:, None] + full / 2, full) - full / 2
+    return np.stack([s_c[None] * np.cos(d) - s_p[:, None], -s_c[None] * np.sin(d)], -1)

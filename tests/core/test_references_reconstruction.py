@@ -8,7 +8,7 @@ import pytest
 import core
 from core import shapes
 from conftest import vid
-from references import inside_polygon, sphere_log_map
+from references import cone, inside_polygon, sphere_log_map
 
 
 def _sheet(kind):
@@ -110,20 +110,8 @@ def test_reconstruction_uses_the_settings_the_weights_came_from(tangent, exact):
         core.center_of_mass(V, F, corners, res, exact=not exact)
 
 
-def _cone(n_rings, n_around, half_angle=np.pi / 6, length=1.0):
-    """A cone (apex at the origin, axis +z, opening downwards is irrelevant: outward normals) with
-    vertex rings at slant distances k * length / n_rings; generators are mesh edges."""
-    s = np.arange(1, n_rings + 1) * length / n_rings
-    phi = 2 * np.pi * np.arange(n_around) / n_around
-    S, Ph = np.meshgrid(s, phi, indexing="ij")
-    r, z = S * np.sin(half_angle), S * np.cos(half_angle)
-    V = np.r_[[[0.0, 0.0, 0.0]], np.stack([r * np.cos(Ph), r * np.sin(Ph), z], -1).reshape(-1, 3)]
-    idx = 1 + np.arange(n_rings * n_around).reshape(n_rings, n_around)
-    nxt = np.roll(idx, -1, axis=1)
-    fan = np.c_[np.zeros(n_around, int), nxt[0], idx[0]]
-    a, b, c, d = idx[:-1], nxt[:-1], nxt[1:], idx[1:]
-    quads = np.r_[np.c_[a.ravel(), b.ravel(), c.ravel()], np.c_[a.ravel(), c.ravel(), d.ravel()]]
-    return V, np.r_[fan, quads].astype(np.int64)
+def _cone(n_rings, n_around):
+    return cone(n_rings, n_around)[:2]
 
 
 def _cone_corners(V, n_rings, n_around, ring, k):
