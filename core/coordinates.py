@@ -15,12 +15,13 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .center_of_mass import CenterOfMassSolver, SurfacePoints
-from .errors import MeshError, PolygonError, UndefinedCoordinatesError
+from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
 from .exp_map import (TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map,
                       refine_by_shooting)
 from .geodesic import GeodesicSolver
-from .mesh import (_fmt, as_corner_list, as_vertices, connected_components, extract_region, face_edges, faces_near,
-                   index_mask, triangulate)
+from .inputs import _as_array, as_angle, as_choice, as_corner_list, as_count, as_index, as_length, as_vertices
+from .mesh import _fmt, connected_components, extract_region, face_edges, faces_near, index_mask
+from .triangulation import triangulate
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
 from .region import LocalDistances, RegionGrowth, edge_scale, region_around
@@ -157,7 +158,8 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
 class SurfacePolygon:
     """A geodesic polygon on a triangle mesh, with everything its coordinates need.
 
-    vertices (M, 3) float; faces (T, 3) int or a list of polygons (fanned into triangles);
+    vertices (M, 3) float; faces (T, 3) int or a list of polygons (split into triangles by
+    :func:`core.triangulation.triangulate`);
     corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
     normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening); ``exact`` shoots
     every first segment onto its corner; ``workers`` > 1 runs the corners' propagations in that
@@ -174,13 +176,13 @@ class SurfacePolygon:
     def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
                  progress: Progress = None, exact: bool = False, workers: int = 1, *, _triangles=None,
                  _certified: bool = True):
-        if tangent not in TANGENT_MODES:
-            raise ValueError(f"unknown tangent mode {tangent!r}; choose one of {TANGENT_MODES}")
+        as_choice(tangent, TANGENT_MODES, "tangent mode")
         V = as_vertices(vertices)
-        F, origin = _triangles if _triangles is not None else triangulate(faces)
+        F, origin = _triangles if _triangles is not None else triangulate(faces, V)
         if len(F) and (F.min() < 0 or F.max() >= len(V)):
             raise MeshError(f"faces refer to vertex indices outside 0..{len(V) - 1}")
         c = as_corner_list(corners, len(V))
+        workers = as_count(workers, "workers", 1, SurfaceCoordsError)
         self.n_input_vertices = len(V)
         self.input_vertices, self.triangles, self.triangle_origin = V, F, origin
         self.corners = c
@@ -308,8 +310,7 @@ class SurfacePolygon:
     def coordinates(self, planar: str = "mean_value") -> SurfaceCoordinates:
         """Coordinates of every inside vertex with planar coordinates ``planar`` (one of
         :data:`~core.planar.PLANAR_KINDS`)."""
-        if planar not in PLANAR_KINDS:
-            raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
+        as_choice(planar, PLANAR_KINDS, "planar coordinates")
         try:
             w = planar_coordinates(self.gradient, planar)
         except UndefinedCoordinatesError as e:
@@ -336,7 +337,7 @@ class SurfacePolygon:
         single = w.ndim == 1
         w = np.atleast_2d(w)
         if w.ndim != 2 or w.shape[1] != len(self.corners):
-            raise ValueError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
+            raise SurfaceCoordsError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
         solver = getattr(self, "_com", None)
         if solver is None:
             margin = self._margin(self.MARGIN_RINGS)
@@ -393,8 +394,7 @@ def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "
     O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
     ``workers`` > 1 propagates the corners in parallel processes (POSIX).
     """
-    if planar not in PLANAR_KINDS:
-        raise ValueError(f"unknown planar coordinates {planar!r}; choose one of {PLANAR_KINDS}")
+    as_choice(planar, PLANAR_KINDS, "planar coordinates")
     return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
                           exact=exact, workers=workers).coordinates(planar)
 
@@ -450,12 +450,22 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     polygon then costs O(n). ``max_distance`` bounds the propagation (default: 1.1 x the largest
     Euclidean distance from the point to a corner, grown until every corner is reached).
     """
+    as_choice(planar, PLANAR_KINDS, "planar coordinates")
+    as_choice(tangent, TANGENT_MODES, "tangent mode")
     V = as_vertices(vertices)
-    F, _ = triangulate(faces)
-    polys = np.atleast_2d(np.asarray(polygons, dtype=np.int64))
-    for row in polys:
-        as_corner_list(row, len(V))
-    pt = int(point)
+    F, _ = triangulate(faces, V)
+    polys = _as_array(polygons, "polygons", PolygonError)
+    if polys.ndim == 1 and polys.dtype != object:
+        polys = polys[None]
+    if polys.ndim != 2 or len(polys) == 0:
+        raise PolygonError(f"polygons must be an (s, n) array of corner lists (s polygons of n corners), got "
+                           f"shape {polys.shape}")
+    polys = np.stack([as_corner_list(row, len(V)) for row in polys])
+    pt = as_index(point, len(V), "point")
+    if not np.isin(pt, F).any():
+        raise PolygonError(f"point {pt} belongs to no face; pick a vertex of the surface")
+    if max_distance is not None:
+        max_distance = as_length(max_distance, "max_distance")
     allc = np.unique(polys)
     eu = np.sqrt(((V[allc] - V[pt]) ** 2).sum(1)).max()
     h = edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
@@ -496,9 +506,18 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     """Corners (n,) of a regular geodesic n-gon: the vertices nearest to exp_c(radius * (cos a_k,
     sin a_k)), a_k = rotation + 2 pi k / n, around vertex ``center`` (found with the log map of one
     bounded propagation). Useful to place test, benchmark and demo polygons."""
+    as_choice(tangent, TANGENT_MODES, "tangent mode")
     V = as_vertices(vertices)
-    F, _ = triangulate(faces)
-    region, src, ct = region_around(V, F, int(center), 1.3 * radius)
+    F, _ = triangulate(faces, V)
+    center = as_index(center, len(V), "center")
+    radius = as_length(radius, "radius")
+    n = as_count(n, "n (the number of corners)", 3)
+    rotation = as_angle(rotation, "rotation")
+    if not np.isin(center, F).any():
+        raise PolygonError(f"center vertex {center} belongs to no face; pick a vertex of the surface")
+    if not np.isfinite(V[center]).all():
+        raise MeshError(f"center vertex {center} has NaN/infinite coordinates")
+    region, src, ct = region_around(V, F, center, 1.3 * radius)
     d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * radius)
     lm = log_map(ct, TangentFrames(ct, tangent), d, src)
     a = rotation + 2 * np.pi * np.arange(n) / n
@@ -510,8 +529,15 @@ def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, ta
     off = np.sqrt(err[np.arange(n), best])
     if (off > 0.35 * radius).any():          # a gross miss: the corner would not be near its place
         k = int(np.argmax(off))
+        h = edge_scale(region.vertices, region.faces)
+        if radius < 4 * h:
+            # the target falls between vertices: the mesh is too coarse for so small a polygon
+            raise PolygonError(f"radius {radius:g} is only {radius / h:.1f} edge lengths of the mesh around vertex "
+                               f"{center} (edges ~{h:.3g}): no vertex lies near the corner at angle "
+                               f"{np.degrees(a[k]):.0f} deg; pick a radius of at least {4 * h:.3g} (4 edges) or "
+                               "a finer mesh")
         raise PolygonError(f"no vertex lies near the corner at angle {np.degrees(a[k]):.0f} deg, distance "
-                           f"{radius:g} from vertex {int(center)} (the surface ends or folds before); "
+                           f"{radius:g} from vertex {center} (the surface ends or folds before); "
                            "pick a smaller radius or another centre")
     out = region.to_global[idx[best]]
     if len(np.unique(out)) < n:

@@ -8,52 +8,16 @@ exp-map candidates) is written over corners so that it is vectorised over the wh
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
 from .errors import MeshError
+from .inputs import as_corner_list, as_vertices  # noqa: F401  (re-exported: their old home)
+from .triangulation import triangulate  # noqa: F401
 
 # pygeodesic asserts (compiled out: undefined behaviour) below these; we refuse earlier.
 MIN_ANGLE = 1e-5          # radians
 MIN_EDGE_REL = 1e-12      # relative to the region's size
-
-
-def triangulate(faces) -> tuple[np.ndarray, np.ndarray]:
-    """Faces as a (T, 3) int array or a list of polygons -> ((T', 3) int64 triangles, (T',) origin).
-
-    Polygons with k > 3 vertices are fanned from their first vertex; ``origin[t]`` is the index of
-    the input face triangle t comes from.
-    """
-    if isinstance(faces, np.ndarray) and faces.ndim == 2 and faces.dtype != object:
-        f = faces.astype(np.int64, copy=False)
-        if f.shape[1] == 3:
-            return f, np.arange(len(f))
-        if f.shape[1] < 3:
-            raise MeshError(f"faces must have at least 3 vertices each, got shape {f.shape}")
-        k = f.shape[1]
-        tris = np.stack([np.repeat(f[:, :1], k - 2, 1), f[:, 1:-1], f[:, 2:]], axis=2).reshape(-1, 3)
-        return tris, np.repeat(np.arange(len(f)), k - 2)
-    sizes = np.fromiter((len(p) for p in faces), dtype=np.int64, count=len(faces))
-    if len(sizes) and sizes.min() < 3:
-        bad = int(np.argmin(sizes))
-        raise MeshError(f"face {bad} has {sizes[bad]} vertices; every face needs at least 3")
-    flat = np.fromiter((i for p in faces for i in p), dtype=np.int64, count=int(sizes.sum()))
-    start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    ntri = sizes - 2
-    origin = np.repeat(np.arange(len(sizes)), ntri)
-    # j-th triangle of face f: (first, first + j + 1, first + j + 2)
-    j = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
-    s = start[origin]
-    tris = np.stack([flat[s], flat[s + j + 1], flat[s + j + 2]], axis=1)
-    return tris, origin
-
-
-def as_vertices(vertices) -> np.ndarray:
-    v = np.asarray(vertices, dtype=np.float64)
-    if v.ndim != 2 or v.shape[1] != 3:
-        raise MeshError(f"vertices must have shape (M, 3), got {v.shape}")
-    return v
 
 
 def connected_components(n_vertices: int, edges: np.ndarray) -> np.ndarray:
@@ -398,20 +362,3 @@ class CornerTable:
                             "than one fan; rip or separate them")
         scale = np.where(self.boundary_vertex | (total <= 0), 1.0, 2 * np.pi / np.where(total > 0, total, 1))
         return start, scale
-
-
-def as_corner_list(corners: Sequence[int], n_vertices: int) -> np.ndarray:
-    from .errors import PolygonError
-    try:
-        c = np.asarray(corners, dtype=np.int64).ravel()
-    except (TypeError, ValueError):
-        raise PolygonError("corners must be a sequence of vertex indices") from None
-    if len(c) < 3:
-        raise PolygonError(f"a polygon needs at least 3 corners, got {len(c)}; select 3 or more vertices")
-    if (c < 0).any() or (c >= n_vertices).any():
-        bad = c[(c < 0) | (c >= n_vertices)]
-        raise PolygonError(f"corner indices out of range (mesh has {n_vertices} vertices): {_fmt(bad)}")
-    u, cnt = np.unique(c, return_counts=True)
-    if (cnt > 1).any():
-        raise PolygonError(f"corner vertices repeated: {_fmt(u[cnt > 1])}; each corner must be a distinct vertex")
-    return c

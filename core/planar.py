@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import UndefinedCoordinatesError
+from .errors import PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
 
 PLANAR_KINDS = ("mean_value", "wachspress", "discrete_harmonic", "maximum_entropy")
 
@@ -33,11 +33,17 @@ _NEAR_VERTEX = 1e-6
 
 
 def _prepare(polygons: np.ndarray):
-    g = np.asarray(polygons, dtype=np.float64)
+    try:
+        g = np.asarray(polygons, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as e:
+        raise PolygonError(f"polygons must be an (r, n, 2) array of numbers: {e}") from None
     if g.ndim == 2:
         g = g[None]
     if g.ndim != 3 or g.shape[2] != 2 or g.shape[1] < 3:
-        raise ValueError(f"polygons must have shape (r, n>=3, 2), got {np.shape(polygons)}")
+        raise PolygonError(f"polygons must have shape (r, n>=3, 2), got {np.shape(polygons)}")
+    if not np.isfinite(g).all():
+        rows = np.flatnonzero(~np.isfinite(g).all((1, 2)))
+        raise PolygonError(f"polygons hold NaN or infinite coordinates (rows {rows[:5].tolist()})")
     r = np.sqrt(np.einsum("rnk,rnk->rn", g, g))
     scale = r.max(axis=1)
     scale[~(scale > 0)] = 1.0
@@ -309,8 +315,7 @@ _KINDS = {
 
 def planar_coordinates(polygons: np.ndarray, kind: str = "mean_value") -> np.ndarray:
     """Dispatch to one of :data:`PLANAR_KINDS`. (r, n, 2) -> (r, n)."""
-    try:
-        fn = _KINDS[kind]
-    except KeyError:
-        raise ValueError(f"unknown planar coordinates {kind!r}; choose one of {PLANAR_KINDS}") from None
+    if not isinstance(kind, str) or kind not in _KINDS:
+        raise SurfaceCoordsError(f"unknown planar coordinates {kind!r}; choose one of {PLANAR_KINDS}")
+    fn = _KINDS[kind]
     return fn(polygons)

@@ -58,16 +58,52 @@ def test_corners_on_different_components(shared_mesh):
 
 
 def test_defect_inside_polygon_raises_mesh_error_naming_it(shared_mesh):
-    V, faces = shared_mesh("beast.obj")          # duplicate faces on vertices 13841/13842
-    F = triangulate(faces)[0]
+    """A duplicated triangle next to beast's vertex 13841 (the mesh itself has none: item 5)."""
+    V, faces = shared_mesh("beast.obj")
+    F = triangulate(faces, V)[0]
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     d = np.linalg.norm(V - V[13841], axis=1)
     ring = np.flatnonzero((d > 3 * h) & (d < 5 * h))
     ang = np.arctan2(*(V[ring] - V[13841])[:, :2].T)
     corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
+    near = int(np.flatnonzero((F == 13841).any(1))[0])
     with pytest.raises(core.MeshError, match="duplicate faces") as e:
-        core.surface_coordinates(V, faces, corners)
-    assert "13841" in str(e.value) or "13842" in str(e.value)
+        core.surface_coordinates(V, np.r_[F, F[near:near + 1, ::-1]], corners)
+    assert all(str(int(v)) in str(e.value) for v in F[near])
+
+
+def test_folded_quads_stay_valid(shared_mesh):
+    """Item 5: beast's quads 13901 and 13902 share three vertices, folded onto each other. Fanned
+    from their first vertex they became two copies of one triangle and the polygon was refused
+    ("duplicate faces ... 13841, 14192, 13842"), although the mesh has none; split on their other
+    diagonal (as Blender's triangulation does) the mesh is valid there. Checked by brute force:
+    no triangle twice, no edge on three triangles, the folded quads split along 1-3."""
+    from collections import Counter
+    V, faces = shared_mesh("beast.obj")
+    F, origin = triangulate(faces, V)
+    assert max(Counter(tuple(sorted(t)) for t in F.tolist()).values()) == 1
+    edges = Counter(tuple(sorted(e)) for t in F.tolist() for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])))
+    assert max(edges.values()) == 2
+    fan = [(i, tuple(sorted((f[0], f[j], f[j + 1])))) for i, f in enumerate(faces) for j in range(1, len(f) - 1)]
+    count = Counter(t for _, t in fan)
+    folded = {i for i, t in fan if count[t] > 1}
+    assert {13901, 13902} <= folded
+    for i in folded:
+        a, b, c, d = faces[i]
+        assert sorted(map(tuple, F[origin == i].tolist())) == sorted([(b, c, d), (b, d, a)])
+    h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
+    d = np.linalg.norm(V - V[13841], axis=1)
+    ring = np.flatnonzero((d > 3 * h) & (d < 5 * h))
+    ang = np.arctan2(*(V[ring] - V[13841])[:, :2].T)
+    corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
+    pol = core.SurfacePolygon(V, faces, corners)
+    assert {13841, 14192, 13842} <= set(pol.region.to_global.tolist())      # the fold is in the region
+    res = pol.coordinates()
+    assert len(res.vertices) > 20
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+    rows = {int(v): k for k, v in enumerate(res.vertices)}
+    for j, c in enumerate(corners):
+        np.testing.assert_array_equal(res.weights[rows[c]], np.eye(3)[j])
 
 
 def test_defects_away_from_polygon_do_not_matter(shared_mesh):
