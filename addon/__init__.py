@@ -2,12 +2,13 @@
 """Blender side of Surface Coordinates: operators, sidebar panel, preferences."""
 import bpy
 
-from . import preferences, operators, interface
+from . import geodesic_library, preferences, operators, interface
 
 _modules = (preferences, operators, interface)
 
 
 def register():
+    geodesic_library.check()   # a platform without pygeodesic still registers; the UI says why
     for m in _modules:
         for cls in m.classes:
             bpy.utils.register_class(cls)

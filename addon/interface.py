@@ -3,7 +3,7 @@
 import bmesh
 import bpy
 
-from . import names, preferences
+from . import geodesic_library, names, preferences
 
 
 def _stored_corner_count(me):
@@ -28,6 +28,7 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
+        geodesic_library.draw_notice(layout)
         obj = context.active_object
         if obj is None or obj.type != "MESH":
             layout.label(text="Select a mesh object", icon='INFO')

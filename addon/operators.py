@@ -12,6 +12,7 @@ from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatPrope
 from .. import core
 from . import coords, heatmap, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
     viewport
+from . import geodesic_library
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -78,9 +79,12 @@ class SurfaceCoordsOperator:
     modes = {"EDIT_MESH", "OBJECT"}
     reads_selection = True
     needs_polygon = False
+    needs_geodesics = True    # False: works without the geodesic library (it still warns)
 
     @classmethod
     def poll(cls, context):
+        if not geodesic_library.poll(cls):
+            return False
         obj = context.active_object
         if obj is None:
             cls.poll_message_set("Select a mesh object: there is no active object")
@@ -117,6 +121,7 @@ class SurfaceCoordsOperator:
                 if self.reads_selection:
                     self.selected = selection.selected_polygon(obj)
                 bpy.ops.object.mode_set(mode="OBJECT")
+            geodesic_library.warn_if_missing(self)
             return self.run(context, progress)
         except (UserError, core.SurfaceCoordsError) as ex:
             self._discard_created()
@@ -211,6 +216,7 @@ class MESH_OT_surface_coords_set_polygon(SurfaceCoordsOperator, bpy.types.Operat
     bl_idname = "mesh.surface_coords_set_polygon"
     bl_label = "Set Polygon from Selection"
     modes = {"EDIT_MESH"}
+    needs_geodesics = False
 
     @classmethod
     def poll(cls, context):
@@ -274,6 +280,7 @@ class MESH_OT_surface_coords_clear(SurfaceCoordsOperator, bpy.types.Operator):
     bl_idname = "mesh.surface_coords_clear"
     bl_label = "Clear Surface Coordinates"
     reads_selection = False
+    needs_geodesics = False
 
     def invoke(self, context, event):
         return context.window_manager.invoke_confirm(self, event)

@@ -16,6 +16,9 @@ MODULES = {}
 
 
 def install(zip_path):
+    # before Blender adds the extensions' site-packages: a pygeodesic that is not the bundled wheel
+    spec = importlib.util.find_spec("pygeodesic")
+    beside = None if spec is None else (spec.origin or str(list(spec.submodule_search_locations or [])))
     import bpy
     import addon_utils
     res = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default",
@@ -26,7 +29,8 @@ def install(zip_path):
         raise RuntimeError(f"install returned {res}; enabled={enabled}")
     return {"module": mod, "user_dir": os.environ["BLENDER_USER_RESOURCES"],
             "addons": sorted(a.module for a in bpy.context.preferences.addons),
-            "version": bpy.app.version_string}
+            "version": bpy.app.version_string, "python": sys.version.split()[0],
+            "numpy": __import__("numpy").__version__, "pygeodesic_beside": beside}
 
 
 def load(path):

@@ -28,6 +28,22 @@ def shared_meshes_dir() -> Path:
     return REPO.parent / "shared" / "meshes"
 
 
+def zip_variant(src: Path, dst: Path, manifest=None, drop=None) -> Path:
+    """A copy of the extension zip ``src`` at ``dst`` with its manifest text passed through
+    ``manifest(text) -> text`` and the members for which ``drop(name)`` is true left out (what
+    another build, platform or Blender would get; the pytest side only, no bpy)."""
+    import zipfile
+    with zipfile.ZipFile(src) as zi, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zo:
+        for info in zi.infolist():
+            if drop is not None and drop(info.filename):
+                continue
+            data = zi.read(info.filename)
+            if manifest is not None and info.filename == "blender_manifest.toml":
+                data = manifest(data.decode("utf-8")).encode("utf-8")
+            zo.writestr(info, data)
+    return dst
+
+
 def send(fh, obj):
     data = pickle.dumps(obj)
     fh.write(struct.pack("<Q", len(data)) + data)
