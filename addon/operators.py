@@ -245,6 +245,7 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
     bl_label = "Reorder Corners"
     reads_selection = False
     needs_polygon = True
+    needs_geodesics = False
 
     first: IntProperty(name="First Corner", default=0, min=0, options=_SKIP,
                        description="The corner (by its current number) that becomes corner 0")

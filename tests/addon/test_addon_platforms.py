@@ -120,7 +120,7 @@ class _Layout:
 def _says_the_geodesic_library_is_missing():
     """Runs inside a Blender where pygeodesic cannot load (the add-on enabled): registered, the panel
     says so, every operator that needs geodesics refuses with that sentence and writes nothing, the
-    two that do not (set polygon, clear) work and warn."""
+    three that do not (set polygon, reorder, clear) work and warn."""
     import bpy
     import sc_blender as B
     assert B.PKG in {a.module for a in bpy.context.preferences.addons}
@@ -137,25 +137,27 @@ def _says_the_geodesic_library_is_missing():
     corners = [B.nearest_vertex(ob, p) for p in ((-0.5, -0.5, 0), (0.5, -0.5, 0), (0.5, 0.5, 0), (-0.5, 0.5, 0))]
     before = {a.name for a in ob.data.attributes if not a.name.startswith(".")}
     B.edit_select(ob, corners)
-    for op in ("surface_coords_compute", "surface_coords_decal", "surface_coords_colors", "surface_coords_show"):
-        assert not getattr(bpy.ops.mesh, op).poll(), op
+    # every operator of the extension (as bpy.ops lists them): those that compute geodesics refuse
+    ops = {f"{m}.{n}": getattr(bpy.types, f"{m.upper()}_OT_{n}") for m in dir(bpy.ops)
+           for n in dir(getattr(bpy.ops, m)) if n.startswith("surface_coords")}
+    free = {i for i, c in ops.items() if not getattr(c, "needs_geodesics", True)}
+    assert free == {"mesh.surface_coords_set_polygon", "mesh.surface_coords_clear", "mesh.surface_coords_reorder"}
+    assert len(ops) - len(free) >= 5, sorted(ops)
+    for idname in sorted(set(ops) - free):
+        mod, name = idname.split(".")
+        op = getattr(getattr(bpy.ops, mod), name)
+        assert not op.poll(), idname
         with pytest.raises(RuntimeError) as ex:
-            getattr(bpy.ops.mesh, op)()
-        assert MISSING in str(ex.value), (op, str(ex.value))
+            op()
+        assert MISSING in str(ex.value), (idname, str(ex.value))
     res, out = _captured(lambda: bpy.ops.mesh.surface_coords_set_polygon())
     assert res == {"FINISHED"} and MISSING in out, out
     bpy.ops.object.mode_set(mode="OBJECT")
     names = {a.name for a in ob.data.attributes if not a.name.startswith(".")}
     assert names == before | {"surface_coord_corner"}, (names, before)    # only the polygon, stored
 
-    b = B.grid(10, 10, name="B")
-    B.activate(ob)
-    b.select_set(True)
-    bpy.context.view_layer.objects.active = b
-    assert not bpy.ops.object.surface_coords_correspond.poll()
-    with pytest.raises(RuntimeError, match=MISSING):
-        bpy.ops.object.surface_coords_correspond()
-    B.activate(ob)
+    res, out = _captured(lambda: bpy.ops.mesh.surface_coords_reorder(first=1))
+    assert res == {"FINISHED"} and MISSING in out, out
     res, out = _captured(lambda: bpy.ops.mesh.surface_coords_clear())
     assert res == {"FINISHED"} and MISSING in out, out
     assert "surface_coord_corner" not in ob.data.attributes
