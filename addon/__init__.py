@@ -1,10 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Blender side of Surface Coordinates: operators, sidebar panel, preferences."""
+"""Blender side of Surface Coordinates: operators, sidebar panel and menus, viewport overlay, preferences."""
 import bpy
 
-from . import geodesic_library, preferences, operators, interface
+from . import geodesic_library, preferences, operators, overlay, interface
 
-_modules = (preferences, operators, interface)
+_modules = (preferences, operators, overlay, interface)
 
 
 def register():

@@ -1,19 +1,69 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Sidebar panel: View3D > Sidebar > Surface Coords (Edit and Object Mode)."""
+"""User interface: the sidebar panel (View3D > Sidebar > Surface Coords) and menu entries.
+
+Menu entries make the operators findable with F3 search: Edit Mode's Vertex menu and context menu (the
+polygon), the UV menu (the decal), the Object menu and context menu (correspondence and the rest).
+"""
 import bmesh
 import bpy
 
-from . import geodesic_library, names, preferences
+from . import coords, geodesic_library, names, operators, overlay, preferences
+
+ICONS = {
+    "mesh.surface_coords_set_polygon": "VERTEXSEL",
+    "mesh.surface_coords_compute": "MOD_MESHDEFORM",
+    "mesh.surface_coords_reorder": "LOOP_FORWARDS",
+    "mesh.surface_coords_show": "HIDE_OFF",
+    "mesh.surface_coords_decal": "MOD_UVPROJECT",
+    "mesh.surface_coords_colors": "VPAINT_HLT",
+    "object.surface_coords_correspond": "MOD_DATA_TRANSFER",
+    "mesh.surface_coords_clear": "TRASH",
+}
+STATE_ICONS = {"current": "CHECKMARK", "none": "INFO", "not_computed": "INFO"}
+
+# --- what the panel shows, cached until the next depsgraph update (the evaluated mesh is read once) ----
+_status_cache = {}
 
 
-def _stored_corner_count(me):
-    st = me.get(names.STATE_PROP)
-    a = me.attributes.get(names.CORNER_ATTR)
-    if a is None:
-        return 0, st
-    if st is not None and "corner_list" in st:
-        return len(st["corner_list"]), st
-    return -1, st          # stored, count unknown here (e.g. set without a compute)
+@bpy.app.handlers.persistent
+def _forget_status(*_args):
+    _status_cache.clear()
+
+
+def panel_status(context, obj):
+    """coords.Status of ``obj`` for the panel. In Edit Mode the stored polygon is read from the edit mesh
+    and the geometry is checked when an operator runs (the edit mesh is not synced to the mesh)."""
+    if obj.mode == "EDIT":
+        pts = overlay.corner_points(obj)
+        corners = [vi for _, vi, _ in pts] or None
+        st = coords.state(obj.data)
+        if corners is None:
+            return coords.Status(None, "none", coords.STATE_TEXT["none"])
+        if st is None or "corner_list" not in st:
+            return coords.Status(corners, "not_computed", coords.STATE_TEXT["not_computed"])
+        if list(st["corner_list"]) != corners:
+            return coords.Status(corners, "stale_polygon", coords.STATE_TEXT["stale_polygon"], dict(st))
+        return coords.Status(corners, "edit", "Computed for this polygon (edits are checked when run)", dict(st))
+    key = obj.as_pointer()
+    got = _status_cache.get(key)
+    if got is None:
+        got = _status_cache[key] = coords.status(obj)
+    return got
+
+
+def _op(layout, idname, text=None, **props):
+    kw = {"icon": ICONS.get(idname, "NONE")}
+    if text is not None:
+        kw["text"] = text
+    op = layout.operator(idname, **kw)
+    for k, v in props.items():
+        setattr(op, k, v)
+    return op
+
+
+def _mesh_object(context):
+    obj = context.active_object
+    return obj if obj is not None and obj.type == "MESH" else None
 
 
 class VIEW3D_PT_surface_coords(bpy.types.Panel):
@@ -26,59 +76,182 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
     def poll(cls, context):
         return context.mode in {"EDIT_MESH", "OBJECT"}
 
+    def draw_header(self, context):
+        self.layout.prop(context.window_manager, "surface_coords_show_corners", text="", icon='SORTBYEXT')
+
     def draw(self, context):
         layout = self.layout
         geodesic_library.draw_notice(layout)
-        obj = context.active_object
-        if obj is None or obj.type != "MESH":
+        obj = _mesh_object(context)
+        if obj is None:
             layout.label(text="Select a mesh object", icon='INFO')
             return
-        me = obj.data
-        n, st = _stored_corner_count(me)
+        layout.prop(context.window_manager, "surface_coords_show_corners")
+        _op(layout, "mesh.surface_coords_clear", text="Clear")
 
-        box = layout.box()
-        box.label(text="Polygon", icon='MESH_DATA')
-        if n > 0:
-            box.label(text=f"{n} corners stored")
-        elif n < 0:
-            box.label(text="Stored (not computed yet)")
+
+class _SubPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Surface Coords"
+    bl_parent_id = "VIEW3D_PT_surface_coords"
+
+    @classmethod
+    def poll(cls, context):
+        return context.mode in {"EDIT_MESH", "OBJECT"} and _mesh_object(context) is not None
+
+
+class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
+    bl_label = "Polygon"
+
+    def draw(self, context):
+        layout = self.layout
+        obj = _mesh_object(context)
+        me = obj.data
+        status = panel_status(context, obj)
+        col = layout.column(align=True)
+        if status.corners is not None:
+            n = len(status.corners)
+            col.label(text=f"{n} corners stored", icon='MESH_DATA')
+            flow = col.grid_flow(row_major=True, columns=4, align=True)
+            for k, vi in enumerate(status.corners[:16]):
+                flow.label(text=f"{k}: v{int(vi)}")
+            if n > 16:
+                col.label(text=f"... and {n - 16} more")
+        elif status.state == "damaged":
+            col.label(text="Stored polygon is damaged", icon='ERROR')
+            col.label(text="Select the corners again")
         else:
-            box.label(text="No polygon stored", icon='ERROR')
+            col.label(text="No polygon stored", icon='INFO')
         if context.mode == "EDIT_MESH":
             bm = bmesh.from_edit_mesh(me)
             clicked = sum(1 for e in bm.select_history if isinstance(e, bmesh.types.BMVert))
-            box.label(text=f"Selected: {me.total_vert_sel} vertices, {clicked} clicked in order")
-            box.operator("mesh.surface_coords_set_polygon", icon='VERTEXSEL')
-            if me.total_vert_sel == 0 and n == 0:
-                box.label(text="Shift-click 3+ corners in order,")
-                box.label(text="or select a closed edge loop")
+            layout.label(text=f"Selected: {me.total_vert_sel} vertices, {clicked} clicked in order")
+            _op(layout, "mesh.surface_coords_set_polygon", text="Set from Selection")
+            if me.total_vert_sel == 0 and status.corners is None:
+                layout.label(text="Shift-click 3+ corners in order,")
+                layout.label(text="or select a closed edge loop")
+        if status.corners is not None:
+            row = layout.row(align=True)
+            _op(row, "mesh.surface_coords_reorder", text="Next First", first=1 % len(status.corners))
+            op = row.operator("mesh.surface_coords_reorder", text="Reverse", icon='LOOP_BACK')
+            op.reverse = True
 
-        box = layout.box()
-        box.label(text="Coordinates", icon='MOD_MESHDEFORM')
+
+class VIEW3D_PT_surface_coords_coordinates(_SubPanel, bpy.types.Panel):
+    bl_label = "Coordinates"
+
+    def draw(self, context):
+        layout = self.layout
+        obj = _mesh_object(context)
+        status = panel_status(context, obj)
+        col = layout.column(align=True)
+        col.label(text=coords.STATE_TEXT.get(status.state, status.message) if status.state != "topology"
+                  else coords.STATE_TEXT["topology"], icon=STATE_ICONS.get(status.state, 'ERROR'))
+        st = status.computed
         if st is not None and "planar" in st:
-            kind = dict((k, lab) for k, lab, _ in preferences.PLANAR_ITEMS).get(st["planar"], st["planar"])
-            box.label(text=f"{kind}, {st.get('tangent', '')}: {st.get('inside', 0)} vertices inside")
-        else:
-            box.label(text="Not computed")
-        row = box.row(align=True)
-        row.operator("mesh.surface_coords_compute", text="Compute", icon='PLAY')
+            kind = operators._label(preferences.PLANAR_ITEMS, st["planar"])
+            tangent = operators._label(preferences.TANGENT_ITEMS, st.get("tangent", "project"))
+            col.label(text=f"{kind}, {tangent}" + (", exact" if st.get("exact") else ""))
+            col.label(text=f"{st.get('inside', 0)} vertices inside, {st.get('corners', 0)} corners")
+        row = layout.row(align=True)
+        _op(row, "mesh.surface_coords_compute", text="Compute")
         row.operator_menu_enum("mesh.surface_coords_compute", "planar", text="", icon='DOWNARROW_HLT')
-        if n > 0:
-            box.label(text="Show coordinate:")
-            flow = box.grid_flow(row_major=True, columns=min(n, 8), align=True)
+        if status.corners is not None:
+            n = len(status.corners)
+            layout.label(text="Show Coordinate:")
+            flow = layout.grid_flow(row_major=True, columns=min(n, 8), align=True)
             for i in range(n):
-                flow.operator("mesh.surface_coords_show", text=str(i)).index = i
-
-        box = layout.box()
-        box.label(text="Applications", icon='TEXTURE')
-        box.operator("mesh.surface_coords_decal", icon='IMAGE_DATA')
-        box.operator("mesh.surface_coords_colors", icon='COLOR')
-        col = box.column()
-        col.enabled = context.mode == "OBJECT" and len(context.selected_objects) == 2
-        col.operator("object.surface_coords_correspond", icon='ARROW_LEFTRIGHT')
-        if context.mode == "OBJECT" and len(context.selected_objects) != 2:
-            box.label(text="Correspond: select source, then target")
-        layout.operator("mesh.surface_coords_clear", icon='TRASH')
+                op = flow.operator("mesh.surface_coords_show", text=str(i))
+                op.index = i
+                op.switch_viewport = True
 
 
-classes = (VIEW3D_PT_surface_coords,)
+class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
+    bl_label = "Applications"
+
+    def draw(self, context):
+        layout = self.layout
+        col = layout.column(align=True)
+        _op(col, "mesh.surface_coords_decal", text="Decal")
+        _op(col, "mesh.surface_coords_colors", text="Colors")
+        layout.separator()
+        src, dst, _msg = operators.correspondence_pair(context)
+        box = layout.column(align=True)
+        if context.mode == "OBJECT" and src is not None:
+            box.label(text=f"From: {src.name}", icon='FORWARD')
+            box.label(text=f"To: {dst.name} (active)", icon='PIVOT_ACTIVE')
+        else:
+            box.label(text="Correspond: select From,")
+            box.label(text="then To last (active)")
+        _op(box, "object.surface_coords_correspond", text="Correspond")
+
+
+# --- menus (F3 search finds operators that are in a menu) ------------------------------------------
+
+class VIEW3D_MT_surface_coords(bpy.types.Menu):
+    bl_label = "Surface Coordinates"
+    bl_idname = "VIEW3D_MT_surface_coords"
+
+    def draw(self, context):
+        layout = self.layout
+        if context.mode == "EDIT_MESH":
+            _op(layout, "mesh.surface_coords_set_polygon")
+        _op(layout, "mesh.surface_coords_compute")
+        _op(layout, "mesh.surface_coords_reorder")
+        _op(layout, "mesh.surface_coords_show")
+        layout.separator()
+        _op(layout, "mesh.surface_coords_decal")
+        _op(layout, "mesh.surface_coords_colors")
+        if context.mode == "OBJECT":
+            _op(layout, "object.surface_coords_correspond")
+        layout.separator()
+        _op(layout, "mesh.surface_coords_clear")
+
+
+def _menu_polygon(self, context):
+    layout = self.layout
+    layout.separator()
+    _op(layout, "mesh.surface_coords_set_polygon")
+    layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
+
+
+def _menu_uv(self, context):
+    layout = self.layout
+    layout.separator()
+    _op(layout, "mesh.surface_coords_decal")
+
+
+def _menu_object(self, context):
+    layout = self.layout
+    layout.separator()
+    _op(layout, "object.surface_coords_correspond")
+    layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
+
+
+# (menu class name, draw function): where each entry goes
+MENUS = (
+    ("VIEW3D_MT_edit_mesh_vertices", _menu_polygon),
+    ("VIEW3D_MT_edit_mesh_context_menu", _menu_polygon),
+    ("VIEW3D_MT_uv_map", _menu_uv),
+    ("VIEW3D_MT_object", _menu_object),
+    ("VIEW3D_MT_object_context_menu", _menu_object),
+)
+
+
+def register_extra():
+    for menu, fn in MENUS:
+        getattr(bpy.types, menu).append(fn)
+    if _forget_status not in bpy.app.handlers.depsgraph_update_post:
+        bpy.app.handlers.depsgraph_update_post.append(_forget_status)
+
+
+def unregister_extra():
+    for menu, fn in reversed(MENUS):
+        getattr(bpy.types, menu).remove(fn)
+    if _forget_status in bpy.app.handlers.depsgraph_update_post:
+        bpy.app.handlers.depsgraph_update_post.remove(_forget_status)
+
+
+classes = (VIEW3D_MT_surface_coords, VIEW3D_PT_surface_coords, VIEW3D_PT_surface_coords_polygon,
+           VIEW3D_PT_surface_coords_coordinates, VIEW3D_PT_surface_coords_applications)

@@ -72,6 +72,17 @@ def _polygon_available(context, obj):
         return True     # damaged: let the operator say what is wrong
 
 
+def _mark_data_changed():
+    """Make the undo step Blender pushes after an operator run from Edit Mode a whole-file one.
+
+    An Edit-Mode undo step restores the edit mesh (so our attributes and UV map), but not the mesh's ID
+    properties (our stored state) unless Blender knows that data-blocks changed; adding and removing a
+    data-block tells it so. Checked by test_one_undo_from_edit_mode_removes_everything_the_operator_added.
+    """
+    tmp = bpy.data.texts.new(".surface_coords_undo")
+    bpy.data.texts.remove(tmp)
+
+
 class SurfaceCoordsOperator:
     """Shared behaviour: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
 
@@ -122,7 +133,10 @@ class SurfaceCoordsOperator:
                     self.selected = selection.selected_polygon(obj)
                 bpy.ops.object.mode_set(mode="OBJECT")
             geodesic_library.warn_if_missing(self)
-            return self.run(context, progress)
+            result = self.run(context, progress)
+            if was_edit and 'FINISHED' in result:
+                _mark_data_changed()
+            return result
         except (UserError, core.SurfaceCoordsError) as ex:
             self._discard_created()
             self.report({'ERROR'}, str(ex))

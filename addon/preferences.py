@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Add-on preferences: the defaults every operator uses for options a caller does not set."""
+import sys
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
@@ -18,6 +20,10 @@ TANGENT_ITEMS = [
     ("project", "Project", "Project the first geodesic segment onto the tangent plane (vertex normal)"),
     ("flatten", "Flatten", "Welch-Witkin one-ring flattening: more robust on rough meshes"),
 ]
+
+
+# Parallel propagations fork worker processes: Linux only (elsewhere core runs them one after the other).
+PARALLEL_PLATFORM = sys.platform.startswith("linux")
 
 
 class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
@@ -47,7 +53,11 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
         col = layout.column(heading="Coordinates")
         col.prop(self, "planar")
         col.prop(self, "tangent")
-        col.prop(self, "workers")
+        if PARALLEL_PLATFORM:
+            col.prop(self, "workers")
+        else:
+            col.label(text="Worker Processes: Linux only (here the corners run one after the other)",
+                      icon='INFO')
         col = layout.column(heading="Display")
         col.prop(self, "iso_lines")
         col.prop(self, "draw_sides")

@@ -29,14 +29,15 @@ def selected_polygon(obj):
     active = bm.select_history.active
     active = active.index if isinstance(active, bmesh.types.BMVert) else None
     if len(sel) < 3:
-        raise UserError(f"Too few corners: {len(sel)} vertex selected, a polygon needs at least 3; "
-                        + HOW_TO_SELECT)
+        raise UserError(f"Select 3 or more corners: too few corners, {len(sel)} selected and a polygon needs "
+                        f"at least 3; " + HOW_TO_SELECT)
     if len(history) == len(sel) and set(history) == set(sel.tolist()):
         return np.asarray(history, np.int64)
     loop = closed_loop_order(me, sel, active)
     if loop is None:
-        raise UserError(f"Unordered selection: {len(sel)} vertices are selected but neither in click order "
-                        f"({len(history)} clicked) nor one closed edge loop; " + HOW_TO_SELECT)
+        raise UserError(f"Select the corners in click order or as one closed edge loop: unordered selection, "
+                        f"{len(sel)} vertices are selected, {len(history)} clicked, and they are not one closed "
+                        f"edge loop; " + HOW_TO_SELECT)
     return loop
 
 
@@ -79,8 +80,8 @@ def stored_polygon(me):
         return None
     vals, dt, domain = got
     if dt != "INT" or domain != "POINT":
-        raise UserError(f"Attribute '{names.CORNER_ATTR}' is not an INT point attribute; "
-                        "select the corners again in Edit Mode and run Compute")
+        raise UserError(f"Select the corners again in Edit Mode and run Compute: attribute "
+                        f"'{names.CORNER_ATTR}' is not an INT point attribute")
     vals = vals.ravel()
     idx = np.flatnonzero(vals >= 0)
     if len(idx) == 0:
@@ -88,9 +89,9 @@ def stored_polygon(me):
     num = vals[idx]
     order = np.argsort(num, kind="stable")
     if not np.array_equal(num[order], np.arange(len(idx))):
-        raise UserError(f"The stored polygon in '{names.CORNER_ATTR}' is damaged (corner numbers "
-                        f"{sorted(set(num.tolist()))[:8]} are not 0..n-1 once each); "
-                        "select the corners again in Edit Mode and run Compute")
+        raise UserError(f"Select the corners again in Edit Mode and run Compute: the stored polygon in "
+                        f"'{names.CORNER_ATTR}' is damaged (corner numbers {sorted(set(num.tolist()))[:8]} are "
+                        "not 0..n-1 once each)")
     return idx[order].astype(np.int64)
 
 
