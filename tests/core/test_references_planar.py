@@ -51,11 +51,18 @@ def _gradient_polygons(P, x):
     return P[None] - x[:, None]
 
 
+def _computed(kind, g):
+    """The kind's function and the dispatcher the surface code calls, which must agree."""
+    direct = getattr(core, kind)(g)
+    np.testing.assert_array_equal(core.planar_coordinates(g, kind), direct)
+    return direct
+
+
 @pytest.mark.parametrize("poly", ["convex7", "convex4", "L", "U", "star"])
 def test_mean_value_equals_tan_half_angle_formula(poly):
     P = {"convex7": _convex(7, 1), "convex4": _convex(4, 2), "L": L_SHAPE, "U": U_SHAPE, "star": STAR}[poly]
     g = _gradient_polygons(P, _points_in(P, 400, 3))
-    np.testing.assert_allclose(core.mean_value(g), mean_value_tan_half(g), rtol=0, atol=TOL)
+    np.testing.assert_allclose(_computed("mean_value", g), mean_value_tan_half(g), rtol=0, atol=TOL)
 
 
 def test_mean_value_is_not_positive_everywhere_on_non_convex_polygons():
@@ -72,7 +79,7 @@ def test_mean_value_is_not_positive_everywhere_on_non_convex_polygons():
 def test_wachspress_equals_area_ratios(n, seed):
     P = _convex(n, seed)
     g = _gradient_polygons(P, _points_in(P, 400, seed))
-    np.testing.assert_allclose(core.wachspress(g), wachspress_area_ratios(g), rtol=0, atol=TOL)
+    np.testing.assert_allclose(_computed("wachspress", g), wachspress_area_ratios(g), rtol=0, atol=TOL)
 
 
 def test_wachspress_is_bilinear_on_a_rectangle():
@@ -91,7 +98,7 @@ def test_discrete_harmonic_equals_cotangent_formula(n, seed):
     ref = discrete_harmonic_cotangents(g)
     # discrete harmonic weights can exceed 1 (and go negative) inside: compare relative to the row
     scale = np.maximum(1.0, np.abs(ref).max(1, keepdims=True))
-    assert (np.abs(core.discrete_harmonic(g) - ref) <= TOL * scale).all()
+    assert (np.abs(_computed("discrete_harmonic", g) - ref) <= TOL * scale).all()
 
 
 @pytest.mark.parametrize("poly", ["convex5", "convex8", "hexagon"])
@@ -102,7 +109,7 @@ def test_maximum_entropy_satisfies_its_optimality_conditions(poly):
     P = {"convex5": _convex(5, 13), "convex8": _convex(8, 14),
          "hexagon": np.stack([np.cos(np.arange(6) * np.pi / 3), np.sin(np.arange(6) * np.pi / 3)], 1)}[poly]
     g = _gradient_polygons(P, _points_in(P, 200, 15, margin=0.05))
-    b = core.maximum_entropy(g)
+    b = _computed("maximum_entropy", g)
     assert (b > 0).all()
     np.testing.assert_allclose(b.sum(1), 1.0, rtol=0, atol=TOL)
     scale = np.linalg.norm(g, axis=-1).max(1)
