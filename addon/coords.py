@@ -210,6 +210,7 @@ def write(obj, coords):
         st["sides"] = np.concatenate(coords.sides).ravel().tolist()
         st["side_lengths"] = [int(len(s)) for s in coords.sides]
     me[names.STATE_PROP] = st
+    me[names.POLYGON_PROP] = [int(c) for c in coords.corners]
     _remember(coords)
 
 
@@ -219,6 +220,7 @@ def store_corners(obj, corners):
     ownership.record(me, names.CORNER_ATTR)
     meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
                                    selection.corner_attribute_values(len(me.vertices), corners))
+    me[names.POLYGON_PROP] = [int(c) for c in corners]
 
 
 # ---- what the panel shows -------------------------------------------------------------------------

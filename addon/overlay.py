@@ -12,6 +12,7 @@ import numpy as np
 from . import names, selection
 
 _handle = None
+SCAN_LIMIT = 20000      # Edit Mode: up to this many vertices the corner layer is scanned on every redraw
 LABEL_COLOR = (1.0, 0.85, 0.2, 1.0)
 LINE_COLOR = (1.0, 0.85, 0.2, 0.8)
 
@@ -29,7 +30,16 @@ def corner_points(obj):
         layer = bm.verts.layers.int.get(names.CORNER_ATTR)
         if layer is None:
             return []
-        found = sorted((v[layer], v.index, tuple(v.co)) for v in bm.verts if v[layer] >= 0)
+        found = None
+        hint = me.get(names.POLYGON_PROP)      # the corners as last stored: on big meshes check only those
+        if hint is not None and len(bm.verts) > SCAN_LIMIT:
+            bm.verts.ensure_lookup_table()
+            hint = [int(i) for i in hint]
+            if all(0 <= i < len(bm.verts) for i in hint) and \
+                    [bm.verts[i][layer] for i in hint] == list(range(len(hint))):
+                found = [(k, i, tuple(bm.verts[i].co)) for k, i in enumerate(hint)]
+        if found is None:
+            found = sorted((v[layer], v.index, tuple(v.co)) for v in bm.verts if v[layer] >= 0)
         if [k for k, _, _ in found] != list(range(len(found))):
             return []
         idx = [i for _, i, _ in found]
@@ -42,7 +52,14 @@ def corner_points(obj):
         if corners is None:
             return []
         idx = [int(c) for c in corners]
-        co = np.array([me.vertices[i].co[:] for i in idx], np.float64).reshape(-1, 3)
+        verts = me.vertices
+        try:        # where the viewport shows them: shape keys and deforming modifiers applied
+            shown = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+            if shown is not None and len(shown.vertices) == len(verts):
+                verts = shown.vertices
+        except (RuntimeError, ReferenceError, AttributeError):
+            pass
+        co = np.array([verts[i].co[:] for i in idx], np.float64).reshape(-1, 3)
     m = np.array(obj.matrix_world, np.float64)
     world = co @ m[:3, :3].T + m[:3, 3]
     return [(k, idx[k], world[k]) for k in range(len(idx))]

@@ -85,7 +85,7 @@ def activate_uv(me, layer) -> str:
         r["uv"] = prev_name
         me[names.RESTORE_PROP] = r
     me.uv_layers.active = layer
-    return prev_name
+    return "" if prev_name in owned(me) else prev_name
 
 
 def activate_color(me, name: str) -> str:
@@ -98,7 +98,7 @@ def activate_color(me, name: str) -> str:
         r["color"] = prev_name
         me[names.RESTORE_PROP] = r
     ca.active_color = ca[name]
-    return prev_name
+    return "" if prev_name in owned(me) else prev_name
 
 
 def restore_active(me) -> list:

@@ -272,6 +272,9 @@ def test_active_color_attribute_uv_map_and_slot_link_changes_are_reported_and_un
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_colors)
     assert res == {"FINISHED"}
     assert "'SurfaceColors' is now the active color attribute (was 'Paint'" in text, text
+    bpy.ops.mesh.surface_coords_show()
+    res, text = U.capture_reports(bpy.ops.mesh.surface_coords_colors)
+    assert "is now the active" not in text, "replacing our own preview as the active layer is not news"
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_decal)
     assert res == {"FINISHED"}
     assert "'SurfaceDecal' is now the active UV map (was 'UVMap')" in text, text

@@ -141,10 +141,23 @@ def test_no_overlay_headless_and_corner_labels_follow_the_stored_order():
     bpy.ops.mesh.surface_coords_set_polygon()
     pts = ov.corner_points(ob)                       # Edit Mode: read from the edit mesh
     assert [(k, v) for k, v, _ in pts] == list(enumerate(c))
+    saved = ov.SCAN_LIMIT
+    try:
+        ov.SCAN_LIMIT = 0                            # the big-mesh path: only the stored corners are read
+        assert [(k, v) for k, v, _ in ov.corner_points(ob)] == list(enumerate(c))
+    finally:
+        ov.SCAN_LIMIT = saved
     bpy.ops.object.mode_set(mode="OBJECT")
     pts = ov.corner_points(ob)
     assert [(k, v) for k, v, _ in pts] == list(enumerate(c))
     assert np.allclose([w for _, _, w in pts], B.positions(ob, world=True)[c])
+    ob.shape_key_add(name="Basis")
+    key = ob.shape_key_add(name="Lift")
+    key.data[c[0]].co.z += 0.5
+    key.value = 1.0
+    bpy.context.view_layer.update()
+    pts = ov.corner_points(ob)                       # labels sit where the viewport shows the corner
+    assert abs(pts[0][2][2] - 0.5) < 1e-6 and abs(pts[1][2][2]) < 1e-6
     # arrow heads point from corner k to corner k+1
     xy = np.array([(0, 0), (100, 0), (100, 100), (0, 100)], float)
     segs = ov.direction_marks(xy, size=10)
