@@ -6,7 +6,7 @@
 #   .venv-5.2  bpy 5.2.4  > the extension suite, one Blender line each (requirements-<line>.txt).
 #   .venv-4.5  bpy 4.5.17 /  No pygeodesic in them: the wheel bundled in the zip must be what loads.
 
-.PHONY: test test-core test-extension bench demo extension venv venvs clean
+.PHONY: test test-core test-extension bench demo extension venv venvs clean mutate
 
 # --- interpreters: PATH first, then pyenv; a command that is only a pyenv shim for another
 # version does not count (it fails to run), so each candidate is asked for its version.
@@ -82,6 +82,11 @@ test-core: $(STAMP)
 	$(PY) -m pytest -q tests/core
 
 test-extension: $(foreach l,$(EXT_LINES),test-extension-$(l))
+
+# plant the curated bugs of scripts/mutate.py one at a time in a temporary copy and check that
+# the core tests catch every one (prints the table; non-zero if one survives)
+mutate: $(STAMP)
+	$(PY) scripts/mutate.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

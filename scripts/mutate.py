@@ -1,0 +1,271 @@
+#!/usr/bin/env python3
+"""``make mutate``: plant plausible bugs, one at a time, and check that the tests catch every one.
+
+Each mutant is a list of exact (file, old snippet, new snippet) replacements. All are checked
+against the working tree first: every snippet must occur exactly once, so a refactor shows up as
+"does not apply" (exit 2) instead of a mutant that silently tests nothing. Then, in a temporary
+copy of the repository (the real one is never touched), the tests that guard the code run
+unmutated (they must pass), and for each mutant the listed tests run with ``-x``: the mutant is
+*caught* when a test fails. The table is printed; the exit status is 1 if any mutant survived
+(or a run broke: a mutant must be a valid program), 0 when every one was caught.
+
+Usage: python scripts/mutate.py [--list] [--only SUBSTRING] [--timeout SECONDS]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PLANAR = "tests/core/test_references_planar.py"
+RECON = "tests/core/test_references_reconstruction.py"
+SURF = "tests/core/test_references_surfaces.py"
+APPS = "tests/core/test_references_applications.py"
+
+
+@dataclass
+class Mutant:
+    name: str
+    edits: list          # [(file, old, new), ...]
+    tests: list          # pytest node ids / files that must catch it
+
+
+MUTANTS = [
+    # ---------------------------------------------------------------- the review's table (issue 8)
+    Mutant("swap two corners' weights",
+           [("core/coordinates.py", "            w = planar_coordinates(self.gradient, planar)\n",
+             "            w = planar_coordinates(self.gradient, planar)[:, [1, 0] + list(range(2, len(self.corners)))]\n")],
+           [f"{APPS}::test_reversing_the_corner_order_reverses_the_coordinates"]),
+    Mutant("Euclidean instead of geodesic distances (exp^-1 and inside test)",
+           [("core/coordinates.py", "    ct, dist, corners = local.ct, local.dist, local.corners\n",
+             "    ct, dist, corners = local.ct, local.dist, local.corners\n"
+             "    X = local.region.vertices\n"
+             "    dist = np.where(np.isfinite(dist), np.sqrt(((X[:, None] - X[corners][None]) ** 2).sum(-1)), np.inf)\n")],
+           [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"]),
+    Mutant("first segment = chord v_i - p projected onto the tangent plane (rescaled to d)",
+           [("core/coordinates.py", "    g = exp_map_inverse(ct, frames, dist, cand, fs)\n",
+             "    X = local.region.vertices\n"
+             "    ch = X[corners][None] - X[cand][:, None]\n"
+             "    ch = np.stack([(ch * frames.u[cand][:, None]).sum(-1), (ch * frames.v[cand][:, None]).sum(-1)], -1)\n"
+             "    nrm = np.sqrt((ch ** 2).sum(-1))[..., None]\n"
+             "    g = ch / np.where(nrm > 0, nrm, 1.0) * dist[cand][..., None]\n")],
+           [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"]),
+    Mutant("no rescale to d(p) after the tangent projection",
+           [("core/exp_map.py", "        return np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)\n",
+             "        return np.stack([np.where(flat, 1.0, x), np.where(flat, 0.0, y)], -1)\n")],
+           [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"]),
+    Mutant("flatten without Welch-Witkin's 2 pi angle scaling",
+           [("core/exp_map.py", "            ang = self.scale[p] * (self.start[corner] + phi)\n",
+             "            ang = self.start[corner] + phi\n")],
+           [f"{SURF}::test_apex_gradient_polygon_closes_around_the_origin"]),
+    Mutant("centre of mass stopping at the best vertex (no triangle step)",
+           [("core/center_of_mass.py", "        bary = np.where(bracketed[:, None], bary, vb)\n", "        bary = vb\n")],
+           [f"{RECON}::test_reconstruction_at_non_vertex_points_on_the_plane"]),
+    Mutant("mean_value computing Wachspress",
+           [("core/planar.py", '    "mean_value": mean_value,\n', '    "mean_value": wachspress,\n')],
+           [f"{PLANAR}::test_mean_value_equals_tan_half_angle_formula"]),
+    Mutant("decal rotation ignored",
+           [("core/applications.py", "    uv = uv @ np.array([[c, s], [-s, c]])\n", "    uv = uv\n")],
+           [f"{APPS}::test_decal_corners_land_where_rotation_flip_and_scale_put_them"]),
+    Mutant("decal rotation sign reversed",
+           [("core/applications.py", "    c, s = np.cos(rotation), np.sin(rotation)\n",
+             "    c, s = np.cos(rotation), np.sin(-rotation)\n")],
+           [f"{APPS}::test_decal_corners_land_where_rotation_flip_and_scale_put_them"]),
+    Mutant("exact mode switched off",
+           [("core/coordinates.py", "        if self.exact:\n            t3 = time.perf_counter()\n",
+             "        if False:\n            t3 = time.perf_counter()\n")],
+           [f"{SURF}::test_gradient_polygons_on_the_sphere_match_the_closed_form"]),
+    # ---------------------------------------------------------------- the issue's further list
+    Mutant("vertex normals with area weights instead of Max's",
+           [("core/mesh.py", "        w = (np.sin(self.angle) / (self.la * self.lb))[:, None] * np.cross(self.e1, self.e2)\n",
+             "        w = (np.sin(self.angle) * (self.la * self.lb))[:, None] * np.cross(self.e1, self.e2)\n")],
+           [f"{APPS}::test_max_normals_are_exact_on_a_sphere"]),
+    Mutant("one-ring orientation flipped (successor = the clockwise neighbour)",
+           [("core/mesh.py", "        key_pa = self.p * m + self.a\n", "        key_pa = self.p * m + self.b\n"),
+            ("core/mesh.py", "        want = self.p * m + self.b\n", "        want = self.p * m + self.a\n")],
+           [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"]),
+    Mutant("off-by-one in the side polylines (last point dropped)",
+           [("core/coordinates.py", "                out.append(pts)\n", "                out.append(pts[:-1])\n")],
+           [f"{SURF}::test_sides_on_a_tube_are_its_geodesics"]),
+    Mutant("sides join corner i to corner i+2",
+           [("core/coordinates.py", "                j = (i + 1) % n\n", "                j = (i + 2) % n\n")],
+           [f"{SURF}::test_sides_on_a_tube_are_its_geodesics"]),
+    Mutant("inside test's winding sign (only counter-clockwise polygons have an inside)",
+           [("core/coordinates.py", "    hit = onb | (np.abs(np.rint(wn)) >= 1)\n", "    hit = onb | (np.rint(wn) >= 1)\n")],
+           [f"{APPS}::test_reversing_the_corner_order_reverses_the_coordinates"]),
+    Mutant("colour interpolation's corner order (values rolled by one corner)",
+           [("core/applications.py", "    return w @ v if v.ndim > 1 else w @ v\n", "    return w @ np.roll(v, 1, axis=0)\n")],
+           [f"{APPS}::test_interpolation_keeps_the_corner_order"]),
+    # ---------------------------------------------------------------- more
+    Mutant("mean value: tan(a_{i+1}/2) instead of tan(a_{i-1}/2)",
+           [("core/planar.py", "    w = (np.roll(ts, 1, axis=1) + ts) * inv_r\n", "    w = (np.roll(ts, -1, axis=1) + ts) * inv_r\n")],
+           [f"{PLANAR}::test_mean_value_equals_tan_half_angle_formula"]),
+    Mutant("discrete harmonic with the mean value exponent (p = 1)",
+           [("core/planar.py", '_three_point(polygons, 2, "discrete_harmonic")', '_three_point(polygons, 1, "discrete_harmonic")')],
+           [f"{PLANAR}::test_discrete_harmonic_equals_cotangent_formula"]),
+    Mutant("maximum entropy prior shifted by one side",
+           [("core/planar.py", "    logp, _ = _log_products(rho)", "    logp, _ = _log_products(np.roll(rho, 1, axis=1))")],
+           [f"{PLANAR}::test_maximum_entropy_satisfies_its_optimality_conditions"]),
+    Mutant("Lagrange: the delta on the farthest corner",
+           [("core/planar.py", "        k = np.argmin(r[rows], axis=1)\n", "        k = np.argmax(r[rows], axis=1)\n")],
+           ["tests/core/test_planar_coordinates.py::test_lagrange_property"]),
+    Mutant("virtual source unfolded onto p's side of the edge",
+           [("core/exp_map.py", "        Sy = (x * By - h * ABx) * invL\n", "        Sy = (x * By + h * ABx) * invL\n")],
+           [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"]),
+    Mutant("shooter: direction not turned across an edge",
+           [("core/exp_map.py", "            d[g2] = along[:, None] * eu - across[:, None] * w_new\n",
+             "            d[g2] = along[:, None] * eu + across[:, None] * w_new\n")],
+           [f"{SURF}::test_shooter_follows_helices_on_a_tube"]),
+    Mutant("centre of mass: no walk beyond the best vertex's triangles",
+           [("core/center_of_mass.py", "        for it in range(1, max_steps + 1):\n", "        for it in range(1, 1):\n")],
+           [f"{RECON}::test_reconstruction_at_non_vertex_points_on_the_plane"]),
+    Mutant("centre of mass: walk across the wrong edge",
+           [("core/center_of_mass.py", "            kk = np.argmin(lam[active], axis=1)\n",
+             "            kk = np.argmax(lam[active], axis=1)\n")],
+           [f"{RECON}::test_reconstruction_at_non_vertex_points_on_the_plane"]),
+    Mutant("correspondence searches only the polygon (no margin)",
+           [("core/coordinates.py", "    MARGIN_RINGS = 3\n", "    MARGIN_RINGS = 0\n")],
+           [f"{RECON}::test_correspondence_maps_to_the_affine_image_and_reports_points_outside"]),
+    Mutant("points mapped outside the target polygon reported inside",
+           [("core/center_of_mass.py",
+             "            inside[check] = (np.abs(np.rint(wn)) >= 1) | on_boundary(g, np.sqrt((g ** 2).sum(-1)))\n",
+             "            inside[check] = True\n")],
+           [f"{RECON}::test_correspondence_maps_to_the_affine_image_and_reports_points_outside"]),
+    Mutant("center_of_mass() rebuilds the polygon in the default mode",
+           [("core/coordinates.py", "    return SurfacePolygon(vertices, faces, corners, tangent=tangent, exact=exact,\n"
+             "                          workers=workers).center_of_mass(weights).xyz\n",
+             "    return SurfacePolygon(vertices, faces, corners,\n"
+             "                          workers=workers).center_of_mass(weights).xyz\n")],
+           [f"{RECON}::test_reconstruction_uses_the_settings_the_weights_came_from"]),
+    Mutant("decal flip mirrors v instead of u",
+           [("core/applications.py", "        uv[:, 0] = -uv[:, 0]\n", "        uv[:, 1] = -uv[:, 1]\n")],
+           [f"{APPS}::test_decal_corners_land_where_rotation_flip_and_scale_put_them"]),
+    Mutant("regular n-gon target not rotated to a horizontal first side",
+           [("core/applications.py", "    a = -np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n\n",
+             "    a = -np.pi / 2 + 2 * np.pi * np.arange(n) / n\n")],
+           [f"{APPS}::test_regular_ngon_decal_target_has_its_first_side_at_the_bottom"]),
+]
+
+
+def check_applies(root: Path) -> list[str]:
+    """Every snippet must occur exactly once in the given tree; returns the problems."""
+    problems = []
+    for k, m in enumerate(MUTANTS, 1):
+        texts = {}
+        for f, old, _ in m.edits:
+            path = root / f
+            if not path.is_file():
+                problems.append(f"mutant {k} ({m.name}) does not apply: {f} does not exist")
+                continue
+            text = texts.setdefault(f, path.read_text())
+            n = text.count(old)
+            if n != 1:
+                problems.append(f"mutant {k} ({m.name}) does not apply: its snippet occurs {n} times in {f} "
+                                f"(expected exactly once):\n    {old.strip()[:120]}")
+        for t in m.tests:
+            if not (root / t.split("::")[0]).is_file():
+                problems.append(f"mutant {k} ({m.name}): test file {t.split('::')[0]} does not exist")
+    return problems
+
+
+def copy_tree(dst: Path) -> Path:
+    """The repository's files (tracked and untracked-but-not-ignored) copied to dst/repo, with
+    dst/shared pointing at the shared data beside the checkout (as tests expect it)."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
+                           capture_output=True).stdout.decode().split("\0")
+    repo = dst / "repo"
+    for f in files:
+        if not f or not (ROOT / f).is_file():
+            continue
+        (repo / f).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / f, repo / f)
+    shared = ROOT.parent / "shared"
+    if shared.is_dir():
+        (dst / "shared").symlink_to(shared.resolve(), target_is_directory=True)
+    return repo
+
+
+def run_tests(repo: Path, tests: list[str], timeout: float) -> tuple[str, str, float]:
+    """(outcome, last line, seconds): outcome 'passed', 'failed', 'timeout' or 'error'."""
+    t0 = time.perf_counter()
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+    try:
+        r = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return "timeout", f"no result after {timeout:.0f} s", time.perf_counter() - t0
+    lines = [ln for ln in (r.stdout + r.stderr).strip().splitlines() if ln.strip()]
+    last = lines[-1] if lines else ""
+    outcome = {0: "passed", 1: "failed"}.get(r.returncode, "error")
+    if outcome == "error":
+        last = f"pytest exit {r.returncode}: " + " | ".join(lines[-3:])
+    return outcome, last, time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--only", help="run only mutants whose name contains this")
+    ap.add_argument("--timeout", type=float, default=600, help="seconds per test run (default 600)")
+    args = ap.parse_args(argv)
+    mutants = [m for m in MUTANTS if not args.only or args.only in m.name]
+    if args.list:
+        for k, m in enumerate(MUTANTS, 1):
+            print(f"{k:2d}. {m.name}  [{', '.join(sorted({f for f, _, _ in m.edits}))}]")
+        return 0
+    problems = check_applies(ROOT)
+    if problems:
+        print("\n".join(problems), file=sys.stderr)
+        print("\nThe code changed under these mutants: update their snippets in scripts/mutate.py.", file=sys.stderr)
+        return 2
+    env_ci = os.environ.get("CI")
+    with tempfile.TemporaryDirectory(prefix="surface-coords-mutate-") as tmp:
+        repo = copy_tree(Path(tmp))
+        guard = sorted({t for m in mutants for t in m.tests})
+        t0 = time.perf_counter()
+        outcome, last, secs = run_tests(repo, guard, args.timeout)
+        print(f"unmutated: the {len(guard)} guarding tests {outcome} ({secs:.0f} s): {last}")
+        if outcome != "passed":
+            print("the tests must pass on the unmutated code first", file=sys.stderr)
+            return 1
+        rows = []
+        for k, m in enumerate(mutants, 1):
+            originals = {}
+            for f, old, new in m.edits:
+                path = repo / f
+                if f not in originals:
+                    originals[f] = path.read_text()
+                path.write_text(path.read_text().replace(old, new, 1))
+            try:
+                outcome, last, secs = run_tests(repo, m.tests, args.timeout)
+            finally:
+                for f, text in originals.items():
+                    (repo / f).write_text(text)
+            verdict = {"failed": "caught", "timeout": "caught (timeout)", "passed": "SURVIVED",
+                       "error": "ERROR"}[outcome]
+            rows.append((k, m, verdict, last, secs))
+            print(f"  {k:2d}/{len(mutants)} {verdict:8s} {m.name} ({secs:.0f} s)", flush=True)
+        total = time.perf_counter() - t0
+    print()
+    print("| # | planted bug | file | caught by | result | tests | s |")
+    print("|---|---|---|---|---|---|---|")
+    for k, m, verdict, last, secs in rows:
+        files = ", ".join(sorted({f for f, _, _ in m.edits}))
+        by = "; ".join(t.split("/")[-1] for t in m.tests)
+        print(f"| {k} | {m.name} | {files} | {by} | {verdict} | {last.replace('|', '/')} | {secs:.0f} |")
+    bad = [r for r in rows if not r[2].startswith("caught")]
+    print(f"\n{len(rows) - len(bad)} of {len(rows)} planted bugs caught in {total:.0f} s"
+          + (f"; NOT caught: {', '.join(r[1].name for r in bad)}" if bad else "")
+          + ("" if env_ci is None else f" (CI={env_ci})"))
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
