@@ -7,6 +7,12 @@ Pure NumPy + pygeodesic; never imports bpy. Arrays in, arrays out::
     res.vertices, res.weights          # (r,) inside vertices, (r, n) coordinates
     core.center_of_mass(vertices, faces, corners, weights)      # (n,) -> (3,); (r, n) -> (r, 3)
     m = core.correspond(src_v, src_f, src_c, dst_v, dst_f, dst_c)
+
+Corners may be surface points anywhere on the mesh, not only vertices::
+
+    p = core.closest_points(vertices, triangles, [[0.1, 0.2, 0.3]]).points()[0]
+    corners = core.geodesic_polygon(vertices, triangles, p, width=0.10, height=0.06, rotation=0.3)
+    res = core.surface_coordinates(vertices, triangles, corners)   # rows per input vertex
 """
 from .applications import Correspondence, correspond, decal_uv, interpolate, regular_polygon
 from .center_of_mass import SurfacePoints
@@ -14,6 +20,8 @@ from .coordinates import (PointCoordinates, SurfaceCoordinates, SurfacePolygon, 
                           coordinates_at_point, surface_coordinates)
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
 from .exp_map import TANGENT_MODES
+from .placement import geodesic_rectangle, shoot_corners
+from .surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
 from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value, planar_coordinates, wachspress
 
 __all__ = [
@@ -21,5 +29,6 @@ __all__ = [
     "SurfacePolygon", "SurfaceCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
     "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
     "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",
-    "planar_coordinates",
+    "planar_coordinates", "SurfacePoint", "ClosestPoints", "InsertedPoints", "closest_points", "insert_points",
+    "geodesic_rectangle", "shoot_corners",
 ]

@@ -25,6 +25,8 @@ from .triangulation import triangulate
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
 from .region import LocalDistances, RegionGrowth, edge_scale, region_around
+from .placement import geodesic_rectangle, shoot_corners
+from .surface_point import SurfacePoint, insert_points, is_surface_point_list
 
 Progress = Callable[[float], None] | None
 
@@ -181,20 +183,41 @@ class SurfacePolygon:
         F, origin = _triangles if _triangles is not None else triangulate(faces, V)
         if len(F) and (F.min() < 0 or F.max() >= len(V)):
             raise MeshError(f"faces refer to vertex indices outside 0..{len(V) - 1}")
-        c = as_corner_list(corners, len(V))
         workers = as_count(workers, "workers", 1, SurfaceCoordsError)
         self.n_input_vertices = len(V)
         self.input_vertices, self.triangles, self.triangle_origin = V, F, origin
-        self.corners = c
+        #: the mesh the pipeline runs on: the input, or a copy with surface-point corners inserted
+        #: (``self.inserted``; results are mapped back to input vertices and triangles)
+        self._V, self._F, self.inserted = V, F, None
+        if is_surface_point_list(corners):
+            self.corner_points = list(corners)
+            if len(self.corner_points) < 3:
+                raise PolygonError(f"a polygon needs at least 3 corners, got {len(self.corner_points)}")
+            for k, q in enumerate(self.corner_points):
+                if not isinstance(q, SurfacePoint):
+                    if not (0 <= int(q) < len(V)):
+                        raise PolygonError(f"corner {k}: vertex index {int(q)} out of range (mesh has {len(V)} "
+                                           "vertices)")
+            self.inserted = ins = insert_points(V, F, self.corner_points)
+            self._V, self._F = ins.vertices, ins.faces
+            c = ins.index
+            #: (n,) the input vertex of every corner, -1 for a corner on a face or an edge
+            self.corners = np.where(c < len(V), c, -1)
+        else:
+            c = as_corner_list(corners, len(V))
+            self.corner_points = None
+            self.corners = c
+        self._work_corners = c
         self.tangent = tangent
         self.exact = bool(exact)
         self.workers = int(workers)
-        used = np.zeros(len(V), dtype=bool)
-        used[F.ravel()] = True
+        Vw = self._V
+        used = np.zeros(len(Vw), dtype=bool)
+        used[self._F.ravel()] = True
         if not used[c].all():
             raise PolygonError(f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface")
-        if not np.isfinite(V[c]).all():
-            raise MeshError(f"corner vertices {c[~np.isfinite(V[c]).all(1)].tolist()} have NaN/infinite coordinates")
+        if not np.isfinite(Vw[c]).all():
+            raise MeshError(f"corner vertices {c[~np.isfinite(Vw[c]).all(1)].tolist()} have NaN/infinite coordinates")
         self._progress = progress or (lambda f: None)
         self._certified = _certified
         #: seconds spent per stage: "region" (cut, validation, tables), "geodesics" (exact
@@ -206,7 +229,7 @@ class SurfacePolygon:
     def _build(self) -> None:
         """The paper's pipeline: region -> exact distances -> exp^-1 -> inside (the planar
         coordinates come per query, :meth:`coordinates`)."""
-        growth = RegionGrowth(self.input_vertices, self.triangles, self.corners, workers=self.workers,
+        growth = RegionGrowth(self._V, self._F, self._work_corners, workers=self.workers,
                               progress=self._progress, timings=self.timings, certified=self._certified)
         while True:
             local = growth.distances()                      # region -> exact distances on it
@@ -233,6 +256,8 @@ class SurfacePolygon:
         self.region_kind = local.kind
         self.local_corners, self.h, self.corner_distances = local.corners, local.h, local.corner_distances
         self.inside_local = inside.vertices
+        #: (r_all,) which inside vertices are input vertices (not inserted corners)
+        self._is_input = local.region.to_global[inside.vertices] < self.n_input_vertices
         self._candidates = inside.candidates
         self.gradient, self.gradient3 = inside.gradient, inside.gradient3
         #: (r, n) the first segment of each geodesic: corner (of ``ct``) it leaves through, angle in it
@@ -276,7 +301,7 @@ class SurfacePolygon:
         R, m = self.region, len(self.region.vertices)
         full = getattr(self, "_full_valence", None)
         if full is None:
-            full = self._full_valence = np.bincount(self.triangles.ravel(), minlength=self.n_input_vertices)
+            full = self._full_valence = np.bincount(self._F.ravel(), minlength=len(self._V))
         usable = np.isfinite(self.dist).all(1) & (self.ct.valence == full[R.to_global]) & (self.ct.valence > 0)
         flag = np.zeros(m, dtype=bool)
         flag[self.inside_local] = True
@@ -305,22 +330,23 @@ class SurfacePolygon:
     @property
     def inside(self) -> np.ndarray:
         """(r,) input indices of the vertices inside or on the polygon."""
-        return self.region.to_global[self.inside_local]
+        return self.region.to_global[self.inside_local[self._is_input]]
 
     def coordinates(self, planar: str = "mean_value") -> SurfaceCoordinates:
         """Coordinates of every inside vertex with planar coordinates ``planar`` (one of
         :data:`~core.planar.PLANAR_KINDS`)."""
         as_choice(planar, PLANAR_KINDS, "planar coordinates")
+        keep = self._is_input
         try:
-            w = planar_coordinates(self.gradient, planar)
+            w = planar_coordinates(self.gradient[keep], planar)
         except UndefinedCoordinatesError as e:
             bad = self.inside[np.asarray(e.rows, dtype=np.int64)]
             raise UndefinedCoordinatesError(
                 f"{planar} coordinates are undefined at {len(bad)} of the {len(self.inside)} vertices inside the "
                 f"polygon (vertices {_fmt(bad)}): there the gradient polygon is not convex and its weights sum to "
                 "zero; use mean_value (defined for any polygon) or corners that make a convex polygon", e.rows) from None
-        return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient,
-                                  distances=self.dist[self.inside_local], corners=self.corners,
+        return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient[keep],
+                                  distances=self.dist[self.inside_local[keep]], corners=self.corners,
                                   planar=planar, tangent=self.tangent, polygon=self, exact=self.exact)
 
     #: rings of vertices around the inside where :meth:`center_of_mass` also looks for the centre
@@ -348,8 +374,13 @@ class SurfacePolygon:
                                                     np.concatenate([self.gradient, gm]),
                                                     np.concatenate([self.gradient3, gm3]), inside)
         sp = solver.solve(w)
-        out = SurfacePoints(face=self.region.face_global[sp.face], barycentric=sp.barycentric, xyz=sp.xyz,
-                            vertex=self.region.to_global[sp.vertex], residual=sp.residual,
+        face, bary, vert = self.region.face_global[sp.face], sp.barycentric, self.region.to_global[sp.vertex]
+        if self.inserted is not None:       # back from the copy with inserted corners to the input
+            face, bary = self.inserted.to_input_point(face, sp.xyz, self.triangles, self.input_vertices)
+            vert = np.where(vert < self.n_input_vertices, vert,
+                            self.triangles[face, np.argmax(bary, axis=1)])
+        out = SurfacePoints(face=face, barycentric=bary, xyz=sp.xyz,
+                            vertex=vert, residual=sp.residual,
                             bracketed=sp.bracketed, inside=sp.inside)
         return out.take(0) if single else out
 
@@ -416,14 +447,17 @@ def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: st
                                  f"{name}={used!r}; leave {name} unset to use theirs")
         pol = res.polygon
         V = as_vertices(vertices)
-        c = as_corner_list(corners, len(V))
+        if is_surface_point_list(corners) or pol.corner_points is not None:
+            same_corners = pol.corner_points is not None and list(corners) == pol.corner_points
+        else:
+            same_corners = np.array_equal(as_corner_list(corners, len(V)), pol.corners)
         same = (V.shape == pol.input_vertices.shape and np.array_equal(V, pol.input_vertices)
-                and np.array_equal(c, pol.corners))
+                and same_corners)
         if same:
             F, _ = triangulate(faces)
             same = F.shape == pol.triangles.shape and np.array_equal(F, pol.triangles)
         if not same:
-            pol = SurfacePolygon(V, faces, c, tangent=res.tangent, exact=res.exact, workers=workers)
+            pol = SurfacePolygon(V, faces, corners, tangent=res.tangent, exact=res.exact, workers=workers)
         return pol.center_of_mass(res.weights).xyz
     tangent = "project" if tangent is None else tangent
     exact = False if exact is None else bool(exact)
@@ -501,12 +535,35 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     return PointCoordinates(weights=w, inside=inside, gradient=g)
 
 
-def geodesic_polygon(vertices, faces, center: int, radius: float, n: int = 8, tangent: str = "project",
-                     rotation: float = 0.0) -> np.ndarray:
-    """Corners (n,) of a regular geodesic n-gon: the vertices nearest to exp_c(radius * (cos a_k,
-    sin a_k)), a_k = rotation + 2 pi k / n, around vertex ``center`` (found with the log map of one
-    bounded propagation). Useful to place test, benchmark and demo polygons."""
+def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: int = 8, tangent: str = "project",
+                     rotation: float = 0.0, *, snap: bool = True, width: float | None = None,
+                     height: float | None = None, reference=None):
+    """Corners of a geodesic polygon around ``center``.
+
+    ``snap=False`` places them exactly, as surface points (list of :class:`SurfacePoint`): the
+    geodesics shot from the centre (a vertex or a :class:`SurfacePoint`) at angles a_k = rotation +
+    2 pi k / n and length ``radius`` (a regular n-gon), or, with ``width`` and ``height``, the 4
+    corners of a rectangle whose geodesic sides have exactly those lengths, its width axis at
+    ``rotation`` (:func:`~core.placement.geodesic_rectangle`). Angle 0 is ``reference`` (a
+    direction in space, default +X) projected onto the tangent plane at the centre.
+
+    ``snap=True`` (the default, kept for scripts written before surface points) returns (n,) the
+    vertices nearest to exp_c(radius * (cos a_k, sin a_k)) around vertex ``center`` (log map of
+    one bounded propagation; angle 0 is the centre's first ring edge).
+    """
+    if width is not None or height is not None:
+        if width is None or height is None:
+            raise PolygonError("give both width and height for a rectangle (or neither, with radius and n)")
+        # a rectangle is always placed exactly
+        return geodesic_rectangle(vertices, faces, center, as_length(width, "width"), as_length(height, "height"),
+                                  as_angle(rotation, "rotation"), reference=reference)
     as_choice(tangent, TANGENT_MODES, "tangent mode")
+    if not snap or isinstance(center, SurfacePoint):
+        radius = as_length(radius, "radius")
+        n = as_count(n, "n (the number of corners)", 3)
+        rotation = as_angle(rotation, "rotation")
+        a = rotation + 2 * np.pi * np.arange(n) / n
+        return shoot_corners(vertices, faces, center, a, np.full(n, radius), reference=reference)
     V = as_vertices(vertices)
     F, _ = triangulate(faces, V)
     center = as_index(center, len(V), "center")

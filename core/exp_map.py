@@ -280,6 +280,8 @@ class Shooter:
         done = rem <= 0
         out = x.copy()
         end_n = self.normal[f].copy()
+        #: after a call, (R,) the triangle each ray ended in (read by surface-point placement)
+        self.last_faces = end_f = f.copy()
         active = np.flatnonzero(~done)
         cur_f, cur_j = f.copy(), exit_j
         first = True
@@ -319,6 +321,7 @@ class Shooter:
             fin = a[stop & ~lost]
             out[fin] = x[fin] + rem[fin, None] * d[fin]
             end_n[a[stop]] = nrm[stop]
+            end_f[a[stop]] = ff[stop]
             ok[a[lost]] = False
             out[a[lost]] = x[a[lost]]
             go = ~stop

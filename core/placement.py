@@ -1,0 +1,275 @@
+"""Exact placement of geodesic polygons: corners shot from a centre along geodesics.
+
+A corner is exp_c(r (cos a, sin a)): the straightest geodesic of length r leaving the centre c at
+angle a in c's tangent plane (:class:`~core.exp_map.Shooter`, unfolded exactly triangle by
+triangle), ending at a surface point -- no snapping to vertices.
+
+* :func:`shoot_corners` -- given angles and lengths (a regular n-gon: equal lengths, equal steps);
+* :func:`geodesic_rectangle` -- a width x height rectangle: the corners keep the planar rectangle's
+  diagonal directions and their lengths are solved (Broyden from the planar Jacobian) so that the
+  exact geodesic side lengths (pygeodesic, between the points inserted into a copy of the mesh)
+  equal the request.
+
+Angle 0 is ``reference`` (a direction in space, default +X, else +Y when +X is nearly normal to
+the surface) projected onto the tangent plane at the centre; angles grow counter-clockwise about
+the surface normal (the side the triangles face).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import PolygonError
+from .exp_map import Shooter
+from .geodesic import GeodesicSolver
+from .inputs import as_vertices
+from .mesh import extract_region
+from .triangulation import triangulate
+from .region import edge_scale, region_around
+from .surface_point import SurfacePoint, barycentric_of, insert_points
+
+#: relative tolerance on the rectangle's side lengths
+SIDE_RTOL = 1e-10
+MAX_ITER = 40
+
+
+@dataclass
+class _Frame:
+    region: object
+    src: int
+    ct: object
+    shooter: Shooter
+    origin: np.ndarray          # region face -> input triangle
+    V: np.ndarray
+    F: np.ndarray
+    normal: np.ndarray
+    t1: np.ndarray
+    t2: np.ndarray
+    h: float
+
+
+def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
+    """The region within ``reach`` of the centre (a vertex or a :class:`SurfacePoint`, inserted
+    into a copy), its corner table and the tangent frame at the centre."""
+    if isinstance(center, SurfacePoint):
+        ins = insert_points(V, F, [center])
+        Vw, Fw, c, origin = ins.vertices, ins.faces, int(ins.index[0]), ins.origin
+    else:
+        c = int(center)
+        if not 0 <= c < len(V):
+            raise PolygonError(f"centre vertex {c} is out of range (the mesh has {len(V)} vertices)")
+        if not (F == c).any():
+            raise PolygonError(f"centre vertex {c} belongs to no face; pick a vertex of the surface")
+        Vw, Fw, origin = V, F, np.arange(len(F))
+    region, src, ct = region_around(Vw, Fw, c, reach)
+    n = ct.normals()[src]
+    ref = np.array([1.0, 0.0, 0.0]) if reference is None else np.asarray(reference, dtype=np.float64).ravel()
+    if ref.shape != (3,) or not np.isfinite(ref).all():
+        raise PolygonError(f"the reference direction must be 3 finite numbers, got {reference!r}")
+    t1 = ref - (ref @ n) * n
+    if np.linalg.norm(t1) < 0.1 * max(np.linalg.norm(ref), 1e-300):
+        if reference is not None and np.linalg.norm(ref) > 0 and np.linalg.norm(t1) > 1e-9 * np.linalg.norm(ref):
+            pass                                   # the caller's direction, nearly normal but usable
+        else:
+            alt = np.array([0.0, 1.0, 0.0])
+            t1 = alt - (alt @ n) * n
+    t1 /= np.linalg.norm(t1)
+    h = edge_scale(region.vertices, region.faces)
+    return _Frame(region=region, src=src, ct=ct, shooter=Shooter(region.vertices, region.faces),
+                  origin=origin[region.face_global], V=V, F=F, normal=n, t1=t1, t2=np.cross(n, t1), h=h)
+
+
+def _directions(fr: _Frame, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(k,) tangent angles -> (corner (k,), phi (k,)) of the centre's ring: the wedge the direction
+    projects into, the angle inside it interpolated linearly (exact where the ring is flat, as
+    around a point inside a face or on an edge)."""
+    ct, s = fr.ct, fr.src
+    ring = ct.by_vertex[ct.vertex_start[s]:ct.vertex_start[s + 1]]
+    P = fr.region.vertices
+    ang = lambda e: np.arctan2(e @ fr.t2, e @ fr.t1)                  # noqa: E731
+    aa = ang(P[ct.a[ring]] - P[s])
+    ab = ang(P[ct.b[ring]] - P[s])
+    span = np.mod(ab - aa, 2 * np.pi)
+    rel = np.mod(np.asarray(angles)[:, None] - aa[None], 2 * np.pi)  # (k, ring)
+    inw = rel <= span[None] * (1 + 1e-12)
+    if not inw.any(1).all():
+        k = int(np.flatnonzero(~inw.any(1))[0])
+        raise PolygonError(f"the surface ends at the centre in the direction {np.degrees(angles[k]):.1f} deg "
+                           "(the centre is on the mesh boundary); move the centre inside the surface")
+    j = np.argmax(inw, axis=1)
+    corner = ring[j]
+    frac = rel[np.arange(len(j)), j] / np.where(span[j] > 0, span[j], 1.0)
+    return corner, np.clip(frac, 0, 1) * ct.angle[corner]
+
+
+def _shoot(fr: _Frame, angles: np.ndarray, lengths: np.ndarray):
+    """Endpoints of the geodesics as (input points, region-local points)."""
+    corner, phi = _directions(fr, angles)
+    end, ok, _, _ = fr.shooter.shoot(corner, phi, lengths, fr.ct)
+    if not ok.all():
+        k = int(np.flatnonzero(~ok)[0])
+        raise PolygonError(f"the geodesic from the centre at {np.degrees(angles[k]):.1f} deg leaves the surface "
+                           f"(reaches its boundary) before length {lengths[k]:g}; make the polygon smaller or "
+                           "move it away from the boundary")
+    rf = fr.shooter.last_faces.copy()
+    R = fr.region
+    b_loc = _clean(barycentric_of(R.vertices[R.faces[rf]], end))
+    f_in = fr.origin[rf]
+    b_in = _clean(barycentric_of(fr.V[fr.F[f_in]], end))
+    pts = [SurfacePoint(f, b, x) for f, b, x in zip(f_in, b_in, end)]
+    loc = [SurfacePoint(f, b, x) for f, b, x in zip(rf, b_loc, end)]
+    return pts, loc, end
+
+
+def _clean(b: np.ndarray) -> np.ndarray:
+    b = np.clip(b, 0.0, None)
+    return b / b.sum(1, keepdims=True)
+
+
+def _local_h(V: np.ndarray, F: np.ndarray, center) -> float:
+    """Median edge length of the triangles at the centre."""
+    if isinstance(center, SurfacePoint):
+        if not 0 <= center.face < len(F):
+            raise PolygonError(f"centre face {center.face} is out of range (the mesh has {len(F)} triangles)")
+        t = F[[center.face]]
+    else:
+        c = int(center)
+        if not 0 <= c < len(V):
+            raise PolygonError(f"centre vertex {c} is out of range (the mesh has {len(V)} vertices)")
+        t = F[(F == c).any(1)]
+        if len(t) == 0:
+            raise PolygonError(f"centre vertex {c} belongs to no face; pick a vertex of the surface")
+    return edge_scale(V, t)
+
+
+def _triangles(vertices, faces):
+    V = as_vertices(vertices)
+    F, _ = triangulate(faces, V)
+    return V, F
+
+
+def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> list[SurfacePoint]:
+    """Corners exp_c(lengths[k] (cos angles[k], sin angles[k])) as surface points of the input
+    (triangle of :func:`~core.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex index or a
+    :class:`SurfacePoint`; angles in radians from ``reference`` (see the module), lengths in the
+    mesh's unit. Raises :class:`PolygonError` where a geodesic reaches the mesh boundary."""
+    V, F = _triangles(vertices, faces)
+    a = np.asarray(angles, dtype=np.float64).ravel()
+    L = np.asarray(lengths, dtype=np.float64).ravel() * np.ones(len(a))
+    if not (np.isfinite(a).all() and np.isfinite(L).all()) or (L <= 0).any():
+        raise PolygonError("angles must be finite and lengths finite and positive")
+    fr = _center_frame(V, F, center, 1.05 * float(L.max()) + 4 * _local_h(V, F, center), reference)
+    return _shoot(fr, a, L)[0]
+
+
+def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """Exact geodesic distance from corner k to corner k+1 (the points inserted into a copy of a
+    small region holding every path of length <= bound[k] between them)."""
+    R = fr.region
+    n = len(loc)
+    out = np.empty(n)
+    for k in range(n):
+        j = (k + 1) % n
+        B = bound[k]
+        for _ in range(6):
+            # a path of length <= B from x_k to x_j lies in the ellipse |x - x_k| + |x - x_j| <= B
+            X = R.vertices
+            s = np.linalg.norm(X - end[k], axis=1) + np.linalg.norm(X - end[j], axis=1)
+            fmask = (s[R.faces] <= B + 2 * fr.h).any(1)
+            fmask[[loc[k].face, loc[j].face]] = True
+            sub = extract_region(R.vertices, R.faces, fmask)
+            lut = np.full(len(R.faces), -1)
+            lut[sub.face_global] = np.arange(len(sub.faces))
+            pk = SurfacePoint(lut[loc[k].face], loc[k].barycentric)
+            pj = SurfacePoint(lut[loc[j].face], loc[j].barycentric)
+            ins = insert_points(sub.vertices, sub.faces, [pk, pj])
+            used = np.unique(ins.faces)
+            re = np.full(len(ins.vertices), -1)
+            re[used] = np.arange(len(used))
+            d = GeodesicSolver(ins.vertices[used], re[ins.faces]).distances(int(re[ins.index[0]]), B + 4 * fr.h)
+            dj = d[re[ins.index[1]]]
+            if np.isfinite(dj) and dj <= B:
+                out[k] = dj
+                break
+            B *= 1.5
+        else:
+            raise PolygonError("could not measure a side of the polygon (its corners are not connected "
+                               "within the surface around the centre); make it smaller")
+    return out
+
+
+def geodesic_rectangle(vertices, faces, center, width: float, height: float, rotation: float = 0.0,
+                       reference=None) -> list[SurfacePoint]:
+    """The 4 corners (counter-clockwise from the (-w/2, -h/2) one) of a geodesic rectangle of
+    exact side lengths ``width``, ``height``, ``width``, ``height`` around ``center`` (vertex index
+    or :class:`SurfacePoint`), its width axis at ``rotation`` radians from ``reference``.
+
+    The corners are shot from the centre along two geodesics through it (the diagonals, at angles
+    rotation +- alpha and their opposites); the four distances along them and alpha are solved
+    (Broyden, from the planar Jacobian) until the exact geodesic sides have the requested lengths
+    (relative :data:`SIDE_RTOL`) and the two diagonals are equally long. In the plane that is the
+    rectangle centred at the centre; on a curved surface the centre stays on both diagonals. Raises :class:`PolygonError` if that does not converge or a geodesic leaves
+    the surface."""
+    V, F = _triangles(vertices, faces)
+    w, hgt = float(width), float(height)
+    if not (np.isfinite(w) and np.isfinite(hgt) and w > 0 and hgt > 0):
+        raise PolygonError(f"width and height must be positive, got {width!r} x {height!r}")
+    rot = float(rotation)
+    sign = np.array([1, -1, 1, -1])                # corner k at rot + base_k + sign_k * alpha
+    base = np.array([np.pi, 0.0, 0.0, np.pi])
+
+    def angles(alpha):
+        return rot + base + sign * alpha
+
+    def residual_planar(x):
+        r, al = x[:4], x[4]
+        a = angles(al)
+        p = r[:, None] * np.stack([np.cos(a), np.sin(a)], 1)
+        d = np.linalg.norm(np.roll(p, -1, 0) - p, axis=1)
+        return np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
+
+    def planar_jacobian(x):
+        J = np.zeros((5, 5))
+        f0 = residual_planar(x)
+        eps = 1e-7 * max(x[:4].max(), 1e-300)
+        for k in range(5):
+            dx = np.zeros(5)
+            dx[k] = eps if k < 4 else 1e-7
+            J[:, k] = (residual_planar(x + dx) - f0) / dx[k]
+        return J
+
+    target = np.array([w, hgt, w, hgt])
+    x = np.r_[np.full(4, np.hypot(w, hgt) / 2), np.arctan2(hgt, w)]
+    h0 = _local_h(V, F, center)
+    reach = x[:4].max()
+    fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
+    J = planar_jacobian(x)
+    res_prev = step = None
+    for it in range(MAX_ITER):
+        r = x[:4]
+        if r.max() > 1.3 * reach:                # the corners went farther: a larger region
+            reach = r.max()
+            fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
+        pts, loc, end = _shoot(fr, angles(x[4]), r)
+        # no side is longer than the way through the centre: a bound that always holds
+        d = _side_lengths(fr, loc, end, 1.001 * (r + np.roll(r, -1)) + 2 * fr.h)
+        res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
+        if np.abs(res[:4] / target).max() <= SIDE_RTOL and abs(res[4]) <= SIDE_RTOL * target.max():
+            return pts
+        if res_prev is not None:                 # Broyden's good update of the Jacobian
+            J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
+        try:
+            step = np.linalg.solve(J, -res)
+        except np.linalg.LinAlgError:
+            J = planar_jacobian(x)
+            step = np.linalg.solve(J, -res)
+        # keep the corners on their rays and the opening inside (0, pi/2)
+        lim = np.r_[0.5 * r, 0.25]
+        step = step * min(1.0, float((lim / np.maximum(np.abs(step), 1e-300)).min()))
+        x = x + step
+        x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
+        res_prev = res
+    raise PolygonError(f"a {width:g} x {height:g} rectangle with exact geodesic sides does not exist around "
+                       f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
+                       "the decal is too large for the curvature here, make it smaller")

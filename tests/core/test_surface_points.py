@@ -1,0 +1,315 @@
+"""Surface-point corners (issue 11, core items 1-4): corners on faces and edges, closest-point
+snapping, exact placement by geodesics shot from a centre, and bad input.
+
+References the code under test did not produce: closed forms on a flat sheet (planar mean value
+coordinates of the corner positions, linear interpolation along a straight side), the same
+polygon with vertex corners, an isometric roll of the sheet, and pygeodesic's own exact path
+lengths between points inserted here by a separate 1-to-3 split of the whole mesh.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import core
+from core import shapes
+from core.errors import MeshError, PolygonError
+from core.surface_point import SurfacePoint, closest_points, insert_points
+
+from conftest import triangles, vid
+
+
+def face_of(V, F, xy):
+    """The point at (x, y) of a z = 0 sheet as a SurfacePoint (closest point)."""
+    return closest_points(V, F, [[xy[0], xy[1], 0.0]]).points()[0]
+
+
+def at_vertex(F, v):
+    f = int(np.flatnonzero((F == v).any(1))[0])
+    b = np.zeros(3)
+    b[int(np.flatnonzero(F[f] == v)[0])] = 1.0
+    return SurfacePoint(f, b)
+
+
+# ---------------------------------------------------------------------------- item 1: helpers
+def test_closest_points_on_a_sheet_are_the_vertical_projections():
+    V, F = shapes.grid(21, 2.0, jitter=0.3)
+    rng = np.random.default_rng(1)
+    X = np.c_[rng.uniform(-0.9, 0.9, (20, 2)), rng.uniform(-1, 1, 20)]
+    cp = closest_points(V, F, X)
+    np.testing.assert_allclose(cp.xyz, np.c_[X[:, :2], np.zeros(20)], atol=1e-12)
+    np.testing.assert_allclose(cp.distance, np.abs(X[:, 2]), atol=1e-12)
+    np.testing.assert_allclose(np.einsum("kj,kjd->kd", cp.barycentric, V[F[cp.face]]), cp.xyz, atol=1e-12)
+    assert (cp.barycentric >= -1e-12).all()
+
+
+def test_closest_points_off_the_sheet_land_on_its_rim():
+    V, F = shapes.grid(11, 2.0)
+    cp = closest_points(V, F, [[3.0, 0.2, 0.5], [2.0, 2.0, 0.0]])
+    np.testing.assert_allclose(cp.xyz, [[1.0, 0.2, 0.0], [1.0, 1.0, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(cp.distance, [np.hypot(2, 0.5), np.sqrt(2)], atol=1e-12)
+    with pytest.raises(PolygonError, match="farther than"):
+        closest_points(V, F, [[3.0, 0.2, 0.5]], max_distance=1.0)
+
+
+def test_insertion_never_touches_the_callers_arrays_and_keeps_the_surface():
+    V, F = shapes.icosphere(2)
+    V0, F0 = V.copy(), F.copy()
+    pts = [SurfacePoint(5, (0.2, 0.3, 0.5)), SurfacePoint(5, (0.6, 0.2, 0.2)),
+           SurfacePoint(9, (0.5, 0.5, 0.0)), 17]
+    ins = insert_points(V, F, pts)
+    assert np.array_equal(V, V0) and np.array_equal(F, F0)
+    assert np.array_equal(ins.vertices[:len(V)], V) and ins.index[3] == 17
+    # the pieces tile their input triangles: same total area per input triangle
+    area = lambda VV, FF: 0.5 * np.linalg.norm(np.cross(VV[FF[:, 1]] - VV[FF[:, 0]], VV[FF[:, 2]] - VV[FF[:, 0]]), axis=1)  # noqa: E731
+    per = np.bincount(ins.origin, area(ins.vertices, ins.faces), minlength=len(F))
+    np.testing.assert_allclose(per, area(V, F), rtol=1e-12)
+    for k, p in enumerate(pts[:3]):
+        np.testing.assert_allclose(ins.vertices[ins.index[k]], p.position(V, F), atol=1e-15)
+    # consistently oriented: every directed edge once
+    he = np.concatenate([ins.faces[:, [0, 1]], ins.faces[:, [1, 2]], ins.faces[:, [2, 0]]])
+    assert len(np.unique(he, axis=0)) == len(he)
+
+
+# ---------------------------------------------------------------------------- item 3: properties
+def test_vertex_as_surface_point_equals_the_vertex_corner():
+    V, F = shapes.height_field("paraboloid", 41)
+    corners = [vid(41, 14, 14), vid(41, 14, 26), vid(41, 26, 22), vid(41, 25, 13)]
+    a = core.surface_coordinates(V, F, corners)
+    mixed = [at_vertex(F, corners[0]), corners[1], at_vertex(F, corners[2]), at_vertex(F, corners[3])]
+    b = core.surface_coordinates(V, F, mixed)
+    assert np.array_equal(a.vertices, b.vertices)
+    np.testing.assert_allclose(b.weights, a.weights, atol=1e-9, rtol=0)
+    # a hair inside the face next to the vertex: the same to first order
+    f = at_vertex(F, corners[0])
+    bb = np.array(f.barycentric) * (1 - 3e-9) + 1e-9
+    c = core.surface_coordinates(V, F, [SurfacePoint(f.face, bb)] + mixed[1:])
+    assert np.array_equal(a.vertices, c.vertices)
+    np.testing.assert_allclose(c.weights, a.weights, atol=1e-6)
+
+
+def test_coordinates_change_continuously_as_a_corner_slides_across_a_face_and_over_an_edge():
+    n = 41
+    V, F = shapes.height_field("saddle", n)
+    h = 2.0 / (n - 1)
+    fixed = [vid(n, 14, 26), vid(n, 27, 25), vid(n, 26, 13)]
+    # corner 0 slides along x through cell interiors and over the vertical edge at x = x0 + h
+    x0, y0 = -1 + 14 * h, -1 + 14.3 * h
+    ts = np.linspace(0.1, 1.9, 37) * h
+    probe = None
+    W = []
+    for t in ts:
+        p = closest_points(V, F, [[x0 + t, y0, 0.5 * ((x0 + t) ** 2 - y0 ** 2)]]).points()[0]
+        res = core.surface_coordinates(V, F, [p] + fixed)
+        if probe is None:
+            probe = res.vertices[len(res.vertices) // 2::max(1, len(res.vertices) // 12)]
+        lut = {int(v): k for k, v in enumerate(res.vertices)}
+        W.append(np.array([res.weights[lut[int(v)]] for v in probe]))
+    W = np.array(W)                                  # (steps, probes, 4)
+    jump = np.abs(np.diff(W, axis=0)).max(axis=(1, 2))
+    # Lipschitz in the corner's position: no step jumps more than a few times the typical one
+    assert jump.max() <= 3 * np.median(jump) + 1e-9, jump
+    assert jump.max() < 0.05
+
+
+def test_coordinates_just_before_and_after_an_edge_agree():
+    n = 31
+    V, F = shapes.height_field("paraboloid", n)
+    h = 2.0 / (n - 1)
+    fixed = [vid(n, 10, 20), vid(n, 20, 19), vid(n, 19, 9)]
+    x, y0 = -1 + 10 * h, -1 + 10.4 * h          # the grid line x = const is an edge of the mesh
+    out = []
+    for dx in (-1e-7, 0.0, 1e-7):
+        p = closest_points(V, F, [[x + dx, y0, 0.5 * ((x + dx) ** 2 + y0 ** 2)]]).points()[0]
+        out.append(core.surface_coordinates(V, F, [p] + fixed))
+    assert all(np.array_equal(out[0].vertices, o.vertices) for o in out)
+    np.testing.assert_allclose(out[0].weights, out[1].weights, atol=1e-5)
+    np.testing.assert_allclose(out[2].weights, out[1].weights, atol=1e-5)
+
+
+@pytest.mark.parametrize("kind", ["mean_value", "wachspress", "discrete_harmonic"])
+def test_planar_reproduction_with_surface_point_corners(kind):
+    V, F = shapes.grid(41, 2.0, jitter=0.3)
+    C = np.array([[-0.43, -0.37], [0.51, -0.29], [0.38, 0.47], [-0.31, 0.55]])
+    pts = [face_of(V, F, c) for c in C]
+    res = core.surface_coordinates(V, F, pts, planar=kind)
+    P = V[res.vertices][:, :2]
+    ref = core.planar_coordinates(C[None] - P[:, None], kind)
+    np.testing.assert_allclose(res.weights, ref, atol=1e-9)
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+    # the inside set is the planar one (every vertex strictly inside the quadrilateral)
+    Q = V[:, :2]
+    def cross(a, b):
+        return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+    wn = sum(np.arctan2(cross(C[i] - Q, C[(i + 1) % 4] - Q), ((C[i] - Q) * (C[(i + 1) % 4] - Q)).sum(1))
+             for i in range(4)) / (2 * np.pi)
+    strictly = np.flatnonzero(np.abs(wn) > 0.5)
+    assert set(strictly.tolist()) <= set(res.vertices.tolist())
+    assert len(res.vertices) - len(strictly) <= 2          # only vertices on a side can be added
+
+
+def test_lagrange_and_partition_of_unity_with_surface_point_corners():
+    V, F = shapes.height_field("saddle", 41)
+    pts = [closest_points(V, F, [[x, y, 0.5 * (x * x - y * y)]]).points()[0]
+           for x, y in ((-0.31, -0.27), (0.33, -0.3), (0.29, 0.34), (-0.26, 0.31))]
+    pts[1] = int(np.argmin(((V[:, :2] - [0.33, -0.3]) ** 2).sum(1)))       # one vertex corner
+    pol = core.SurfacePolygon(V, F, pts)
+    res = pol.coordinates()
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+    # Lagrange at the vertex corner (an input vertex) ...
+    row = res.weights[list(res.vertices).index(pts[1])]
+    np.testing.assert_allclose(row, [0, 1, 0, 0], atol=1e-12)
+    assert res.corners[1] == pts[1] and (res.corners[[0, 2, 3]] == -1).all()
+    # ... and at the inserted corners (rows of the polygon's own copy of the mesh)
+    g_all = pol.gradient
+    at = pol.region.to_global[pol.inside_local]
+    for k in (0, 2, 3):
+        r = int(np.flatnonzero(at == pol.inserted.index[k])[0])
+        np.testing.assert_allclose(core.mean_value(g_all[r:r + 1])[0], np.eye(4)[k], atol=1e-12)
+    # results are per input vertex only
+    assert res.vertices.max() < len(V)
+
+
+def test_edge_linearity_between_surface_point_corners():
+    n = 41
+    V, F = shapes.grid(n, 2.0)
+    h = 2.0 / (n - 1)
+    y = -1 + 14 * h                                  # a grid row: the side runs along mesh edges
+    xa, xb = -1 + 12.37 * h, -1 + 27.61 * h          # off the vertices: the corners lie on edges
+    pts = [face_of(V, F, (xa, y)), face_of(V, F, (xb, y)), face_of(V, F, (0.1, 0.52)),
+           face_of(V, F, (-0.33, 0.41))]
+    res = core.surface_coordinates(V, F, pts)
+    on = np.flatnonzero(np.isclose(V[res.vertices, 1], y, atol=1e-12))
+    assert len(on) == 15
+    t = (V[res.vertices[on], 0] - xa) / (xb - xa)
+    np.testing.assert_allclose(res.weights[on, 0], 1 - t, atol=1e-9)
+    np.testing.assert_allclose(res.weights[on, 1], t, atol=1e-9)
+    np.testing.assert_allclose(res.weights[on, 2:], 0, atol=1e-9)
+
+
+@pytest.mark.parametrize("tangent", ["project", "flatten"])
+def test_isometry_invariance_with_surface_point_corners(tangent):
+    n = 61
+    V, F = shapes.grid(n, 2.0)
+    C = np.array([[-0.42, -0.35], [0.47, -0.31], [0.36, 0.44], [-0.29, 0.5]])
+    pts = [face_of(V, F, c) for c in C]
+    flat = core.surface_coordinates(V, F, pts, tangent=tangent, exact=True)
+    R = shapes.roll_onto_cylinder(V, 0.6)
+    rolled = core.surface_coordinates(R, F, pts, tangent=tangent, exact=True)   # same faces + barycentrics
+    assert np.array_equal(flat.vertices, rolled.vertices)
+    # the rolled sheet's flat triangles are chords of the cylinder: edge lengths change by
+    # ~(h/R)^2/24 ~ 1e-4 relative, so the discrete metric is isometric only to that order;
+    # "project" frames also see the roll through the vertex normals
+    np.testing.assert_allclose(rolled.weights, flat.weights, atol=1e-5 if tangent == "flatten" else 1e-4)
+
+
+# ---------------------------------------------------------------------------- item 2: exact placement
+def _insert_plainly(V, F, pts):
+    """The points inserted into the WHOLE mesh by a plain 1-to-3 split written here (not core's
+    insertion nor its region): (vertices, faces, new indices)."""
+    VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
+    for p in pts:
+        b = np.asarray(p.barycentric)
+        assert b.min() > 1e-6, "this reference splits faces only; the point is on an edge"
+        a, bb, c = F0[p.face]
+        VV.append((b @ V[[a, bb, c]])[None])
+        F0[p.face] = [a, bb, nv]
+        FF.append(np.array([[bb, c, nv], [c, a, nv]]))
+        idx.append(nv)
+        nv += 1
+    return np.concatenate(VV), np.concatenate([F0] + FF), idx
+
+
+def _independent_lengths(V, F, pts):
+    """pygeodesic's exact path lengths between consecutive points (see :func:`_insert_plainly`)."""
+    import pygeodesic.geodesic as pg
+    Vn, Fn, idx = _insert_plainly(V, F, pts)
+    alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
+    return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
+
+
+@pytest.mark.parametrize("surface", ["sphere", "paraboloid"])
+def test_rectangle_by_size_has_the_requested_geodesic_side_lengths(surface):
+    if surface == "sphere":
+        V, F = shapes.icosphere(4)
+        c = closest_points(V, F, [[0.31, 0.17, 2.0]]).points()[0]
+        w, hgt = 0.55, 0.32
+    else:
+        V, F = shapes.height_field("paraboloid", 81)
+        c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
+        w, hgt = 0.7, 0.45
+    pts = core.geodesic_polygon(V, F, c, width=w, height=hgt, rotation=0.4)
+    assert len(pts) == 4 and all(isinstance(p, SurfacePoint) for p in pts)
+    L = _independent_lengths(V, F, pts)
+    np.testing.assert_allclose(L, [w, hgt, w, hgt], rtol=1e-6)
+    assert all(max(p.barycentric) < 1 - 1e-6 for p in pts)          # not snapped to vertices
+    res = core.surface_coordinates(V, F, pts)
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+
+
+def test_rectangle_on_a_plane_is_the_planar_rectangle():
+    V, F = shapes.grid(41, 2.0, jitter=0.3)
+    c = face_of(V, F, (0.07, -0.04))
+    rot = 0.5
+    pts = core.geodesic_polygon(V, F, c, width=0.8, height=0.5, rotation=rot)
+    X = np.array([p.xyz for p in pts])[:, :2]
+    u = np.array([np.cos(rot), np.sin(rot)])
+    v = np.array([-u[1], u[0]])
+    ref = np.array([0.07, -0.04]) + np.array([[-0.4, -0.25], [0.4, -0.25], [0.4, 0.25], [-0.4, 0.25]]) @ np.stack([u, v])
+    np.testing.assert_allclose(X, ref, atol=1e-9)
+
+
+def test_regular_ngon_exact_corners_are_at_the_radius():
+    import pygeodesic.geodesic as pg
+    V, F = shapes.icosphere(4)
+    c = SurfacePoint(1234, (0.2, 0.35, 0.45))
+    pts = core.geodesic_polygon(V, F, c, 0.4, 6, snap=False, rotation=0.2)
+    assert len(pts) == 6 and all(isinstance(p, SurfacePoint) for p in pts)
+    Vn, Fn, idx = _insert_plainly(V, F, [c] + pts)
+    alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
+    d = [alg.geodesicDistance(idx[0], k)[0] for k in idx[1:]]
+    np.testing.assert_allclose(d, 0.4, rtol=1e-6)
+
+
+# ---------------------------------------------------------------------------- item 4: bad input
+@pytest.mark.parametrize("bad, match", [
+    (SurfacePoint(10 ** 6, (0.2, 0.3, 0.5)), "out of range"),
+    (SurfacePoint(-1, (0.2, 0.3, 0.5)), "out of range"),
+    (SurfacePoint(5, (0.2, 0.3, 0.6)), "sum to"),
+    (SurfacePoint(5, (-0.2, 0.7, 0.5)), "negative"),
+    (SurfacePoint(5, (np.nan, 0.5, 0.5)), "finite"),
+])
+def test_bad_surface_points_get_clear_errors(bad, match):
+    V, F = shapes.icosphere(3)
+    with pytest.raises(PolygonError, match=match):
+        core.surface_coordinates(V, F, [bad, 100, 200])
+
+
+def test_surface_point_on_a_degenerate_face_is_refused():
+    V, F = shapes.grid(11, 2.0)
+    V = V.copy()
+    V[F[7, 2]] = V[F[7, 0]] + 1e-9 * (V[F[7, 1]] - V[F[7, 0]])        # face 7 collapses to a needle
+    with pytest.raises(MeshError, match="degenerate"):
+        core.surface_coordinates(V, F, [SurfacePoint(7, (0.3, 0.3, 0.4)), 60, 80])
+
+
+def test_two_corners_on_the_same_point_are_refused():
+    V, F = shapes.icosphere(3)
+    p = SurfacePoint(5, (0.2, 0.3, 0.5))
+    with pytest.raises(PolygonError, match="same point"):
+        core.surface_coordinates(V, F, [p, SurfacePoint(5, (0.2, 0.3, 0.5)), 100])
+    v = int(F[5, 0])
+    with pytest.raises(PolygonError, match="same point"):
+        core.surface_coordinates(V, F, [SurfacePoint(5, (1.0, 0.0, 0.0)), v, 100])
+
+
+def test_bad_placements_get_clear_errors():
+    V, F = shapes.grid(21, 2.0)
+    c = face_of(V, F, (0.8, 0.0))
+    with pytest.raises(PolygonError, match="leaves the surface"):
+        core.geodesic_polygon(V, F, c, width=0.8, height=0.3)
+    with pytest.raises(PolygonError, match="positive"):
+        core.geodesic_polygon(V, F, c, width=-1, height=0.3)
+    with pytest.raises(PolygonError, match="both width and height"):
+        core.geodesic_polygon(V, F, c, width=0.2)
