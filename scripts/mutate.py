@@ -41,8 +41,8 @@ class Mutant:
 MUTANTS = [
     # ---------------------------------------------------------------- the review's table (issue 8)
     Mutant("swap two corners' weights",
-           [("core/coordinates.py", "            w = planar_coordinates(self.gradient, planar)\n",
-             "            w = planar_coordinates(self.gradient, planar)[:, [1, 0] + list(range(2, len(self.corners)))]\n")],
+           [("core/coordinates.py", "            w = planar_coordinates(self.gradient[keep], planar)\n",
+             "            w = planar_coordinates(self.gradient[keep], planar)[:, [1, 0] + list(range(2, len(self.corners)))]\n")],
            [f"{APPS}::test_reversing_the_corner_order_reverses_the_coordinates"]),
     Mutant("Euclidean instead of geodesic distances (exp^-1 and inside test)",
            [("core/coordinates.py", "    ct, dist, corners = local.ct, local.dist, local.corners\n",
