@@ -29,6 +29,7 @@ PLANAR = "tests/core/test_references_planar.py"
 RECON = "tests/core/test_references_reconstruction.py"
 SURF = "tests/core/test_references_surfaces.py"
 APPS = "tests/core/test_references_applications.py"
+OPTS = "tests/core/test_references_options.py"
 
 
 @dataclass
@@ -152,6 +153,21 @@ MUTANTS = [
            [("core/applications.py", "    a = -np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n\n",
              "    a = -np.pi / 2 + 2 * np.pi * np.arange(n) / n\n")],
            [f"{APPS}::test_regular_ngon_decal_target_has_its_first_side_at_the_bottom"]),
+    Mutant("worker pool silently falls back to serial",
+           [("core/geodesic.py", '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"), initializer=_worker_init,\n',
+             '            raise OSError("the pool cannot start")\n'
+             '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"), initializer=_worker_init,\n'),
+            ("core/geodesic.py", '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:\n',
+             '            raise OSError("the pool cannot start")\n'
+             '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:\n')],
+           [f"{OPTS}::test_workers_run_the_propagations_in_other_processes"]),
+    Mutant("geodesic_polygon ignores its rotation",
+           [("core/coordinates.py", "    a = rotation + 2 * np.pi * np.arange(n) / n\n", "    a = 2 * np.pi * np.arange(n) / n\n")],
+           [f"{OPTS}::test_geodesic_polygon_places_corners_on_the_geodesic_circle"]),
+    Mutant("correspondence target built in the default tangent mode",
+           [("core/applications.py", "    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, tangent=tangent, ",
+             "    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, ")],
+           [f"{OPTS}::test_correspondence_reconstructs_in_the_target_in_the_chosen_mode"]),
 ]
 
 

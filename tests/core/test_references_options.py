@@ -1,0 +1,115 @@
+"""Options checked against what they promise, not only "same result as the default": worker
+processes really run the propagations elsewhere (a silent fall-back to serial fails), progress
+reaches 1 monotonically, geodesic_polygon's radius / n / rotation against the tube's development,
+and correspondence's settings reach both surfaces."""
+import os
+import sys
+
+import numpy as np
+import pytest
+
+import core
+import core.geodesic as geodesic
+from references import development_log_map, tube
+
+
+def _recording(name, log):
+    """A stand-in for core.geodesic.<name> that appends the calling process id to ``log`` (a file:
+    forked workers write it too) and then does the real work. Pickled by reference, as the pool
+    sends it, it must be found under the original name."""
+    real = getattr(geodesic, name)
+
+    def wrapper(*args, **kwargs):
+        with open(log, "a") as fh:
+            fh.write(f"{os.getpid()}\n")
+        return real(*args, **kwargs)
+
+    wrapper.__module__, wrapper.__qualname__, wrapper.__name__ = geodesic.__name__, name, name
+    return wrapper
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="worker processes are forked on Linux only")
+def test_workers_run_the_propagations_in_other_processes(monkeypatch, tmp_path):
+    V, F, *_ = tube(64, 31)
+    corners = [5 * 64 + 3, 5 * 64 + 14, 20 * 64 + 12, 24 * 64 + 1, 15 * 64 + 60]
+    one = core.surface_coordinates(V, F, corners)
+    log = tmp_path / "pids.txt"
+    for name in ("_worker_distances", "_job_distances"):
+        monkeypatch.setattr(geodesic, name, _recording(name, log))
+    two = core.surface_coordinates(V, F, corners, workers=2)
+    pids = [int(x) for x in log.read_text().split()] if log.exists() else []
+    assert pids, "no propagation went through the worker pool"
+    assert os.getpid() not in pids, "propagations ran in the calling process: the pool fell back to serial"
+    assert len(set(pids)) >= 1
+    np.testing.assert_array_equal(one.vertices, two.vertices)
+    np.testing.assert_array_equal(one.weights, two.weights)
+
+
+def test_progress_reaches_one_monotonically():
+    V, F, *_ = tube(64, 31)
+    seen = []
+    corners = [5 * 64 + 3, 5 * 64 + 14, 20 * 64 + 12, 24 * 64 + 1, 15 * 64 + 60]
+    core.surface_coordinates(V, F, corners, progress=seen.append, exact=True)
+    assert seen and seen[-1] == 1.0
+    assert all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
+
+
+@pytest.mark.parametrize("n,radius,rotation", [(8, 0.6, 0.0), (5, 0.5, 0.7), (6, 0.45, -1.2)])
+def test_geodesic_polygon_places_corners_on_the_geodesic_circle(n, radius, rotation):
+    """On the tube (flat development), corner k is the vertex nearest to exp_c(radius (cos a_k,
+    sin a_k)), a_k = rotation + 2 pi k / n: each lies within half an edge diagonal of that point,
+    at the stated distance, 2 pi / n apart, and turning the rotation turns them by as much."""
+    V, F, th, y, dev, period = tube(96, 41)
+    center = 20 * 96 + 10
+    h = np.hypot(dev[1, 0] - dev[0, 0], y[96] - y[0])               # a cell's diagonal
+    c = core.geodesic_polygon(V, F, center, radius, n, rotation=rotation)
+    c0 = core.geodesic_polygon(V, F, center, radius, n, rotation=0.0)
+    g = development_log_map(dev[[center]], dev[c], period)[0]
+    g0 = development_log_map(dev[[center]], dev[c0], period)[0]
+    assert np.abs(np.linalg.norm(g, axis=1) - radius).max() < h / 2
+    ang = np.arctan2(g[:, 1], g[:, 0])
+    step = np.angle(np.exp(1j * (np.roll(ang, -1) - ang)))
+    assert np.abs(np.abs(step) - 2 * np.pi / n).max() < h / radius
+    assert len({np.sign(s) for s in step}) == 1                   # one way round
+    turn = np.angle(np.exp(1j * (ang - np.arctan2(g0[:, 1], g0[:, 0]))))
+    assert np.abs(np.abs(turn) - abs(np.angle(np.exp(1j * rotation)))).max() < h / radius + 1e-12
+
+
+@pytest.mark.parametrize("planar", ["wachspress", "maximum_entropy"])
+@pytest.mark.parametrize("tangent,exact", [("flatten", False), ("project", True)])
+def test_correspondence_settings_reach_both_surfaces(planar, tangent, exact):
+    """correspond(planar=, tangent=, exact=): the source weights are that kind in that mode, and the
+    target is reconstructed in the same mode: on a flat pair (a sheet and a moved, remeshed copy)
+    every source vertex lands on its image to 1e-9."""
+    from test_references_reconstruction import _pinned_sheet
+    xy = np.array([[-0.5, -0.45], [0.55, -0.5], [0.5, 0.5], [-0.1, 0.6], [-0.55, 0.2]])
+    Vs, Fs, cs = _pinned_sheet(6, xy)
+    Vt, Ft, ct = _pinned_sheet(9, xy)
+    rot = np.array([[np.cos(0.3), -np.sin(0.3), 0], [np.sin(0.3), np.cos(0.3), 0], [0, 0, 1.0]])
+    m = core.correspond(Vs, Fs, cs, Vt @ rot.T + [2.0, -1.0, 0.5], Ft, ct, planar=planar, tangent=tangent,
+                        exact=exact)
+    ref = core.surface_coordinates(Vs, Fs, cs, planar=planar, tangent=tangent, exact=exact)
+    np.testing.assert_array_equal(m.source_vertices, ref.vertices)
+    np.testing.assert_allclose(m.weights, ref.weights, rtol=0, atol=0)
+    image = Vs[m.source_vertices] @ rot.T + [2.0, -1.0, 0.5]
+    assert np.abs(m.target_points - image).max() < 1e-9
+    assert m.target_inside.all()
+
+
+def test_correspondence_reconstructs_in_the_target_in_the_chosen_mode():
+    """A rolled grid of planar rectangles is intrinsically flat; its development (columns a chord
+    apart) is the source. With tangent="flatten" both gradient fields are exact, so every source
+    vertex lands on its own image to 1e-9; the target's projection (the default mode) would move
+    the points by ~1e-4 of an edge."""
+    from core import shapes
+    n, R = 31, 0.8
+    V, F = shapes.grid(n, size=2.0)
+    target = shapes.roll_onto_cylinder(V, R)
+    dx = 2.0 / (n - 1)
+    chord = 2 * R * np.sin(dx / (2 * R))
+    source = V.copy()
+    source[:, 0] = np.round((V[:, 0] + 1.0) / dx) * chord            # the target's development
+    corners = [5 * n + 5, 5 * n + 25, 25 * n + 24, 25 * n + 6]
+    m = core.correspond(source, F, corners, target, F, corners, tangent="flatten")
+    err = np.linalg.norm(m.target_points - target[m.source_vertices], axis=1)
+    assert len(err) > 300 and err.max() < 1e-9, err.max()
