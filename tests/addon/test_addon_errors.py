@@ -125,8 +125,8 @@ def test_polygon_wrapping_around_a_sphere_is_refused():
     eq = np.flatnonzero(np.abs(co[:, 2]) < 1e-4)
     eq = eq[np.argsort(np.arctan2(co[eq, 1], co[eq, 0]))]
     B.edit_select(ob, eq[::4])                    # 4 corners around the equator: no unique inside
-    msg = B.expect_error(bpy.ops.mesh.surface_coords_compute)
-    assert "polygon" in msg.lower()
+    # the refusal that distinguishes a wrapping polygon (not the self-crossing one, not bad input)
+    B.expect_error(bpy.ops.mesh.surface_coords_compute, "too large to be injective")
     bpy.ops.object.mode_set(mode="OBJECT")
     assert _ours(ob) == []
 
