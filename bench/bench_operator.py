@@ -96,7 +96,7 @@ def main():
         rows.append((f"Object Mode, {cores} worker processes", min(par)))
 
     print("### Compute operator end to end — `bpy.ops.mesh.surface_coords_compute()`, headless bpy "
-          f"{bpy.app.version_string}\n")
+          f"{bpy.app.version_string} (Python {sys.version.split()[0]}, NumPy {np.__version__})\n")
     print("| mesh | \\|V\\| | corners | inside | mode | time (s, best of 3) | of which core | target |")
     print("|---|---|---|---|---|---|---|---|")
     for mode, t in rows:

@@ -169,7 +169,9 @@ if __name__ == "__main__":
         memory_child()
         sys.exit(0)
     os.environ.setdefault("PYTHONHASHSEED", "0")
-    print(f"# make bench — {time.strftime('%Y-%m-%d')}, numpy {np.__version__}, {os.cpu_count()} cores\n")
+    import pygeodesic.version
+    print(f"# make bench — {time.strftime('%Y-%m-%d')}, Python {sys.version.split()[0]}, NumPy {np.__version__}, "
+          f"pygeodesic {pygeodesic.version.__version__}, {os.cpu_count()} cores\n")
     table1()
     scaling()
     memory()

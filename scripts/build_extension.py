@@ -39,6 +39,32 @@ PIP_PLATFORM = {
 }
 
 
+# sha256 of every wheel the manifest lists, as published on PyPI: a fresh machine bundles the same bytes
+WHEEL_SHA256 = {
+    "pygeodesic-0.1.11-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl":
+        "054242d85e7c7ed0c65d8de94aebb869c0a29b0b1719bfbc4f321088159e5255",
+    "pygeodesic-0.1.11-cp313-cp313-manylinux_2_17_x86_64.manylinux2014_x86_64.whl":
+        "667dbfc3692b0d205140275157e6275d05910de9b3cecadff2d439ebb5386e8d",
+    "pygeodesic-0.1.11-cp311-cp311-win_amd64.whl":
+        "e8aad25facf737ce70669e6bf16056426ae0f786721f272077ee6fbc2dfdff1c",
+    "pygeodesic-0.1.11-cp313-cp313-win_amd64.whl":
+        "a76e838faf172001a12ca4cab6f6df17fc5e8cba13dd2317675df83e8a14c9ae",
+    "pygeodesic-0.1.11-cp311-cp311-macosx_11_0_arm64.whl":
+        "a6bde2fef5e06e6d3579bae9273dde166e068abd67616c76b96be10cd70ef9e9",
+    "pygeodesic-0.1.11-cp313-cp313-macosx_11_0_arm64.whl":
+        "4ebb75522b7e668a056ae33958d912dfbf5f6926048eb581cd1411c109a60475",
+    "pygeodesic-0.1.11-cp311-cp311-macosx_10_9_x86_64.whl":
+        "02228e385e8ae35d520f9de8872063f88a1faf475e396a3363617b83a2fb51d3",
+    "pygeodesic-0.1.11-cp313-cp313-macosx_10_13_x86_64.whl":
+        "223e77235d0cefafb9b37ab2bcd8b99f94d4f819dfcf18c32e6f83d270eaf614",
+}
+
+
+def sha256(path: Path) -> str:
+    import hashlib
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def blender_ext_script() -> Path:
     import importlib.util
     spec = importlib.util.find_spec("bpy")
@@ -89,6 +115,23 @@ def fetch_wheels(wheels: list[str]) -> bool:
     return ok
 
 
+def check_wheels(wheels: list[str]) -> bool:
+    """Every wheel to bundle has the sha256 pinned in WHEEL_SHA256 (a mismatching file is removed)."""
+    ok = True
+    for rel in wheels:
+        name = Path(rel).name
+        want = WHEEL_SHA256.get(name)
+        if want is None:
+            print(f"error: no sha256 pinned for {name}: add it to WHEEL_SHA256 in {Path(__file__).name}",
+                  file=sys.stderr)
+            ok = False
+        elif (got := sha256(WHEELS / name)) != want:
+            print(f"error: {name} has sha256 {got}, expected {want}; removed it, run again", file=sys.stderr)
+            (WHEELS / name).unlink()
+            ok = False
+    return ok
+
+
 def staged_manifest(text: str, platforms: list[str], wheels: list[str]) -> str:
     plat = "platforms = [" + ", ".join(f'"{p}"' for p in platforms) + "]"
     text = re.sub(r"(?m)^platforms\s*=\s*\[[^\]]*\]", plat, text)
@@ -120,6 +163,8 @@ def main(argv: list[str] | None = None) -> int:
 
     if not fetch_wheels(wheels):
         return EXIT_NO_WHEELS
+    if not check_wheels(wheels):
+        return 1
 
     if STAGE.exists():
         shutil.rmtree(STAGE)

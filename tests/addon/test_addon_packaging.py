@@ -27,6 +27,8 @@ def test_manifest_declares_extension_identity_and_wheels_for_both_python_lines_p
         tags = [re.search(rf"pygeodesic-{re.escape(PYGEODESIC)}-(cp3\d+)-(cp3\d+)-", w).groups() for w in served]
         # Blender 4.5 LTS runs Python 3.11, 5.1 and newer 3.13: one wheel each, on every platform
         assert tags == [("cp311", "cp311"), ("cp313", "cp313")], f"{plat}: {served}"
+    # each bundled file is pinned by its hash
+    assert {w.rsplit("/", 1)[-1] for w in m["wheels"]} == set(build_extension.WHEEL_SHA256)
 
 
 def test_zip_holds_only_the_extension_and_passes_blender_validate(extension_zip):
@@ -34,6 +36,12 @@ def test_zip_holds_only_the_extension_and_passes_blender_validate(extension_zip)
     assert "blender_manifest.toml" in names and "__init__.py" in names
     assert any(n.startswith("addon/") for n in names) and "core/__init__.py" in names
     assert sorted(n for n in names if n.startswith("wheels/")) == HOST_WHEELS
+    import hashlib
+    sys.path.insert(0, str(REPO / "scripts"))
+    import build_extension
+    for n in HOST_WHEELS:
+        data = zipfile.ZipFile(extension_zip).read(n)
+        assert hashlib.sha256(data).hexdigest() == build_extension.WHEEL_SHA256[n.split("/")[-1]], n
     assert not [n for n in names if n.startswith(("tests/", "scripts/", "bench/", ".")) or "__pycache__" in n]
     manifest = zipfile.ZipFile(extension_zip).read("blender_manifest.toml").decode()
     assert 'platforms = ["linux-x64"]' in manifest
