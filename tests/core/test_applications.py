@@ -74,8 +74,9 @@ def test_correspondence_recovers_an_isometry():
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     assert len(m.source_vertices) > 100
     err = np.linalg.norm(m.target_points - C[m.source_vertices], axis=1)
-    assert err.max() < 0.5 * h
-    assert np.mean(m.target_vertices == m.source_vertices) > 0.95
+    # isometric up to the rolled mesh's chords and the fast exp^-1 estimate: 1.5e-3 h measured
+    assert err.max() < 5e-3 * h
+    assert (m.target_vertices == m.source_vertices).all() and m.target_inside.all()
 
 
 def test_correspondence_between_different_meshes(shared_mesh):

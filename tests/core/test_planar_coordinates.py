@@ -79,7 +79,8 @@ def test_mean_value_non_convex_polygon():
     b = core.mean_value(L_SHAPE[None] - x[:, None])
     np.testing.assert_allclose(b.sum(1), 1.0, atol=1e-12)
     np.testing.assert_allclose(b @ L_SHAPE, x, atol=1e-10)
-    assert (b.sum(1) > 0).all()
+    # non-convex: some weights are negative (behind the reflex corner), and kept so
+    assert b.min() < -1e-3
 
 
 def test_unknown_kind_is_refused():

@@ -62,6 +62,11 @@ def test_gradient_polygons_on_a_tube_match_its_development(tube_polygon, tangent
     assert dl < 1e-12
     assert da < (1e-11 if tangent == "flatten" else 1e-3), da
     np.testing.assert_allclose(res.distances, np.linalg.norm(ref, axis=-1), rtol=0, atol=1e-12)
+    # the centre of mass property against the closed-form gradient polygon (not the code's own,
+    # for which it holds by construction): |sum_i b_i g_i| relative to the polygon's size
+    resid = np.linalg.norm(np.einsum("rn,rnk->rk", res.weights, ref), axis=1) / np.abs(ref).max()
+    # (measured: flatten 3e-15; project 3.5e-5, from its direction error)
+    assert resid.max() < (1e-11 if tangent == "flatten" else 1e-4), resid.max()
 
 
 @pytest.mark.parametrize("tangent", core.TANGENT_MODES)
@@ -239,6 +244,9 @@ def test_gradient_polygons_on_the_sphere_match_the_closed_form(sphere_polygon, t
     assert dl < 2e-4, dl
     assert da.max() < (0.01 if exact else 0.015), da.max()
     assert np.median(da) < (2.5e-3 if exact else 6e-3), np.median(da)
+    resid = np.linalg.norm(np.einsum("rn,rnk->rk", res.weights, ref), axis=1) / np.abs(ref).max()
+    # the centre of mass property with the closed-form gradient polygon: 8e-4 measured
+    assert resid.max() < 1.5e-3, resid.max()
 
 
 def test_surface_triangle_coordinates_are_area_ratios(sphere_polygon):

@@ -125,9 +125,11 @@ def test_edge_linearity(radius):
         b = res.weights[rows[v]]
         d3, d0 = res.distances[rows[v], 3], res.distances[rows[v], 0]
         L = d3 + d0
-        np.testing.assert_allclose(b[[1, 2]], 0, atol=1e-6)
-        np.testing.assert_allclose(b[3], 1 - d3 / L, atol=1e-6)
-        np.testing.assert_allclose(b[0], 1 - d0 / L, atol=1e-6)
+        # on a side the gradient polygon passes through the origin: the planar hat functions,
+        # exact up to rounding (1e-15 measured)
+        np.testing.assert_allclose(b[[1, 2]], 0, atol=1e-12)
+        np.testing.assert_allclose(b[3], 1 - d3 / L, atol=1e-12)
+        np.testing.assert_allclose(b[0], 1 - d0 / L, atol=1e-12)
 
 
 @pytest.mark.parametrize("scale", [1e-3, 37.0])
@@ -138,7 +140,9 @@ def test_similarity_invariance(sphere, scale):
     rot = np.linalg.qr(np.random.default_rng(0).normal(size=(3, 3)))[0]
     b = core.surface_coordinates(scale * V @ rot.T + 5.0, F, corners)
     np.testing.assert_array_equal(a.vertices, b.vertices)
-    np.testing.assert_allclose(a.weights, b.weights, atol=1e-9)
+    # only rounding differs: at scale 1e-3 about an offset of 5 the coordinates keep ~13 digits of
+    # the sphere's features (1.7e-12 measured)
+    np.testing.assert_allclose(a.weights, b.weights, atol=1e-11)
 
 
 @pytest.mark.parametrize("tangent", core.TANGENT_MODES)
@@ -151,8 +155,10 @@ def test_isometry_invariance(tangent):
     a = core.surface_coordinates(V, F, corners, tangent=tangent)
     b = core.surface_coordinates(C, F, corners, tangent=tangent)
     common, ia, ib = np.intersect1d(a.vertices, b.vertices, return_indices=True)
-    assert len(common) >= 0.98 * max(len(a.vertices), len(b.vertices))
-    assert np.abs(a.weights[ia] - b.weights[ib]).max() < 1e-3
+    assert len(common) == len(a.vertices) == len(b.vertices)
+    # the rolled jittered sheet is isometric up to its chords (shorter than the arcs by ~h^2/24R^2):
+    # 1.4e-4 (project) and 7e-5 (flatten) measured
+    assert np.abs(a.weights[ia] - b.weights[ib]).max() < 3e-4
 
 
 # --------------------------------------------------------------------------- accuracy of exp^{-1}
@@ -162,6 +168,7 @@ def test_sphere_matches_closed_form_exp_map(sphere, tangent):
     corners = _ngon_on_sphere(V)
     res = core.surface_coordinates(V, F, corners, tangent=tangent)
     ref = core.mean_value(_sphere_log(V[res.vertices], V[corners]))
+    # the icosphere's polyhedral geodesics against the sphere's: 8.1e-4 measured in either mode
     assert np.abs(res.weights - ref).max() < 1e-3
 
 
@@ -222,9 +229,10 @@ def test_unique_reconstruction(surface, sphere, shared_mesh):
     pts = pol.center_of_mass(res.weights)
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     err = np.linalg.norm(pts.xyz - V[res.vertices], axis=1)
-    assert err.max() < 0.5 * h
-    # the discrete answer is the vertex itself almost everywhere
-    assert np.mean(pts.vertex == res.vertices) > 0.95
+    # each vertex's own weights: its field vanishes there, so it comes back to rounding (1e-13 h
+    # measured); non-vertex points are tested in test_references_reconstruction.py
+    assert err.max() < 1e-9 * h
+    assert (pts.vertex == res.vertices).all() and pts.inside.all()
     # points lie on the surface: xyz is the barycentric combination of their triangle
     np.testing.assert_allclose(np.einsum("rk,rkd->rd", pts.barycentric, V[F[pts.face]]), pts.xyz, atol=1e-12)
 
