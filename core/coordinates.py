@@ -84,6 +84,13 @@ class InsideSet:
     frames: TangentFrames
     orientation: int
     winding: np.ndarray
+    #: region-local vertices that see the corners the wrong way (winding -orientation, or |winding| >= 2)
+    #: next to the polygon's own inside (not only through a corner), and their windings
+    wrong: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    wrong_winding: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the polygon's centre (region-local vertex minimising sum_i d_i^2) and its gradient polygon (n, 2)
+    reference: int = -1
+    reference_gradient: np.ndarray | None = None
 
 
 def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True) -> InsideSet | None:
@@ -108,11 +115,16 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     g = exp_map_inverse(ct, frames, dist, cand, fs)
     wn = winding_number(g)
     onb = on_boundary(g, dist[cand])
-    hit = onb | (np.abs(np.rint(wn)) >= 1)
-    # keep what is connected to the corners through such vertices
+    w = np.rint(wn)
+    # the orientation is the one the polygon's centre sees (the vertex minimising sum_i d_i^2, where
+    # the log map is best behaved), not a vote that vertices beyond a thin part could swing
+    k0 = int(np.argmin((dist[cand] ** 2).sum(1)))
+    o = int(w[k0]) if abs(w[k0]) == 1 else (1 if (w > 0).sum() >= (w < 0).sum() else -1)
+    # the polygon's own inside: vertices that see the corners in its order (or lie on it), connected
+    # to the corners through such vertices
     m = len(local.region.vertices)
     flag = np.zeros(m, dtype=bool)
-    flag[cand[hit]] = True
+    flag[cand[onb | (w == o)]] = True
     flag[corners] = True
     ee = face_edges(local.region.faces)
     e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
@@ -132,29 +144,132 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     known[cand] = True
     if prefilter and (edge_out & ~known[ee[:, 1]]).any():
         return classify_inside(local, tangent, prefilter=False)
-    sign = np.rint(wn[rows])
-    plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
+    # vertices seeing the corners the wrong way next to the inside proper (a corner alone does not
+    # join them: a vertex beyond a thin part that touches a corner is not the polygon's)
+    is_corner = np.zeros(m, dtype=bool)
+    is_corner[corners] = True
+    bad = np.zeros(m, dtype=bool)
+    bad[cand[~onb & (w != o) & (w != 0)]] = True
+    touch = edge_out & ~is_corner[ee[:, 0]] & bad[ee[:, 1]]
+    wrong = np.unique(ee[touch, 1])
+    sign = w[rows]
     return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
                      segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
-                     orientation=1 if plus >= minus else -1, winding=sign)
+                     orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]],
+                     reference=int(cand[k0]), reference_gradient=g[k0])
+
+
+def crossing_sides(g: np.ndarray) -> tuple[int, int] | None:
+    """(n, 2) planar polygon -> the first pair (i, j) of non-adjacent sides (i: vertex i to i+1)
+    that cross properly, or None when the polygon is simple."""
+    n = len(g)
+    if n < 4:
+        return None
+    i, j = np.triu_indices(n, 2)
+    keep = (j - i) % n != n - 1                             # sides n-1 and 0 are adjacent
+    i, j = i[keep], j[keep]
+    a, b, c, d = g[i], g[(i + 1) % n], g[j], g[(j + 1) % n]
+
+    def cr(o, p, q):
+        return (p[:, 0] - o[:, 0]) * (q[:, 1] - o[:, 1]) - (p[:, 1] - o[:, 1]) * (q[:, 0] - o[:, 0])
+    tol = 1e-9 * float((g ** 2).sum(1).max() or 1.0)
+    hit = (cr(a, b, c) * cr(a, b, d) < -tol ** 2) & (cr(c, d, a) * cr(c, d, b) < -tol ** 2)
+    if not hit.any():
+        return None
+    k = int(np.argmax(hit))
+    return int(i[k]), int(j[k])
 
 
 def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
-    """Raise :class:`PolygonError` when the inside vertices see the corners in both orders (the
-    polygon's sides do not bound a unique region). Only meaningful on certified distances."""
-    sign = inside.winding
-    plus, minus = int((sign > 0).sum()), int((sign < 0).sum())
-    if min(plus, minus) > max(2, 0.02 * max(plus, minus)):
-        # where the minority sees the corners in reverse order: name the corner it crowds
-        few = inside.vertices[sign == (-1 if plus >= minus else 1)]
-        near = int(np.argmin(np.median(local.dist[few], axis=0)))
+    """Raise :class:`PolygonError` when the corner order crosses itself (two geodesic sides cross,
+    as the polygon's centre sees them, or vertices next to the inside wind twice), or when
+    vertices next to the polygon's own inside see the corners in reverse order (its sides do not
+    bound a unique region). Only meaningful on certified distances."""
+    to_global = local.region.to_global
+    names = to_global[local.corners]
+    n = len(names)
+    cross = crossing_sides(inside.reference_gradient) if inside.reference_gradient is not None else None
+    twice = inside.wrong[np.abs(inside.wrong_winding) >= 2]
+    if cross is not None or len(twice):
+        if cross is not None:
+            i, j = cross
+            where = (f"the side from corner {int(names[i])} to {int(names[(i + 1) % n])} crosses the side from "
+                     f"corner {int(names[j])} to {int(names[(j + 1) % n])}")
+        else:
+            where = f"vertices {_fmt(to_global[twice])} lie inside it twice"
+        raise PolygonError(
+            f"the corner order crosses itself: {where} (corners in the order given: {_fmt(names, limit=12)}); "
+            "list the corners in order around the polygon, each next to its neighbours")
+    if len(inside.wrong):
+        # name the corner next to the wrong-way vertices (their nearest corner, the most common one)
+        near = np.argmin(local.dist[inside.wrong], axis=1)
+        c = int(np.bincount(near, minlength=n).argmax())
         raise PolygonError(
             "the polygon is too large to be injective: its geodesic sides do not bound a unique "
             "region (it wraps around the surface, or around a thin or sharp part: "
-            f"{min(plus, minus)} vertices near corner {int(local.region.to_global[local.corners[near]])} see the "
-            "corners in reverse order), so no unique centre of mass exists; pick corners closer together or "
-            "away from that part")
+            f"{len(inside.wrong)} vertices next to its inside, near corner {int(names[c])} (vertices "
+            f"{_fmt(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
+            "of mass exists; pick corners closer together or away from that part")
+
+
+#: the most corners a polygon may have (one exact propagation each, and the planar coordinates are
+#: O(n) per point): refused above, before any work
+MAX_CORNERS = 64
+
+
+def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray) -> None:
+    """Refuse, before any propagation, a polygon that cannot be injective because no regular
+    geodesic ball of its size fits on its piece of surface.
+
+    An injective polygon lies in a ball B(y, r) with B(y, 2r) geodesic and regular (Karcher); its
+    corners are at most D <= 2r apart. Inside a regular ball 2r sqrt(K) < pi/2, so by the
+    Bishop–Günther comparison area(B(y, 2r)) >= 2 pi (1 - cos(2r sqrt K)) / K >= 0.79 pi (2r)^2.
+    Hence 0.79 pi D^2 <= area of the piece: refused when 0.75 pi D_euclid^2 exceeds it (D_euclid
+    <= D). Exact for closed pieces. A geodesic ball cannot hold a hole (two paths around it would
+    meet behind it), only be cut by one at its rim, losing at most the hole's cap: a piece with
+    small holes (a loop of perimeter P capped by at most P^2 / (4 pi), all caps under a tenth of
+    the area) counts them as filled. Pieces with large boundaries (sheets) are not tested.
+    """
+    P = V[corners]
+    D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
+    tri = V[F]
+    area = 0.5 * np.sqrt((np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) ** 2).sum(1))
+    area = np.where(np.isfinite(area), area, 0.0)
+    need = 0.75 * np.pi * D ** 2
+    if not need > area.sum() / 50:                               # small against the whole mesh: skip
+        return
+    lab = connected_components(len(V), face_edges(F))
+    same = lab[corners] == lab[corners[0]]
+    if not same.all():
+        raise PolygonError(f"corners {corners[~same].tolist()} are on a different connected part of the mesh than "
+                           f"corner {int(corners[0])}; pick all corners on one piece")
+    mine = lab[F[:, 0]] == lab[corners[0]]
+    A = float(area[mine].sum())
+    if not need > A:
+        return
+    Fc = F[mine]
+    he = face_edges(Fc)
+    und = np.sort(he, axis=1)
+    m = len(V)
+    key = und[:, 0] * m + und[:, 1]
+    _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
+    bnd = und[cnt[inv] == 1]
+    caps = 0.0
+    if len(bnd):
+        loop = connected_components(m, bnd)[bnd[:, 0]]
+        ln = np.sqrt(((V[bnd[:, 0]] - V[bnd[:, 1]]) ** 2).sum(1))
+        per = np.bincount(np.unique(loop, return_inverse=True)[1], weights=ln)
+        caps = float((per ** 2).sum() / (4 * np.pi))
+        if caps > 0.1 * A:
+            return
+    if need > A + caps:
+        i, j = np.unravel_index(np.argmax(((P[:, None] - P[None]) ** 2).sum(-1)), (len(P), len(P)))
+        raise PolygonError(
+            f"the polygon is too large to be injective: corners {int(corners[i])} and {int(corners[j])} are {D:.4g} "
+            f"apart, and no geodesic ball that large fits on this piece of surface (area {A:.4g}; a polygon needs "
+            f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D ** 2:.4g}); pick corners closer "
+            "together")
 
 
 class SurfacePolygon:
@@ -218,6 +333,10 @@ class SurfacePolygon:
             raise PolygonError(f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface")
         if not np.isfinite(Vw[c]).all():
             raise MeshError(f"corner vertices {c[~np.isfinite(Vw[c]).all(1)].tolist()} have NaN/infinite coordinates")
+        if len(c) > MAX_CORNERS:
+            raise PolygonError(f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
+                               "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop")
+        refuse_too_large(Vw, self._F, c)
         self._progress = progress or (lambda f: None)
         self._certified = _certified
         #: seconds spent per stage: "region" (cut, validation, tables), "geodesics" (exact

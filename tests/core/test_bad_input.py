@@ -245,3 +245,65 @@ def test_rows_sum_to_one_where_three_gradient_vectors_share_a_ray(shared_mesh, k
         else:
             ref[idx] = np.array([-t[1], t[0] - t[2], t[1]]) / (t[0] - t[2])
         np.testing.assert_allclose(res.weights[k], ref, atol=1e-9 * np.abs(ref).max())
+
+
+def _pentagon(surface, shared_mesh):
+    if surface == "sphere":
+        V, F = shapes.icosphere(5)
+        a = 2 * np.pi * np.arange(5) / 5
+        pts = np.stack([np.sin(0.5) * np.cos(a), np.sin(0.5) * np.sin(a), np.full(5, np.cos(0.5))], 1)
+        return V, F, [int(np.argmin(((V - p) ** 2).sum(1))) for p in pts]
+    if surface == "peaks":
+        V, F = shapes.height_field("peaks", n=61)
+        return V, F, [int(c) for c in core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 5)]
+    V, F = shared_mesh("spot.obj")
+    return V, F, [int(c) for c in core.geodesic_polygon(V, F, 100, 0.12, 5)]
+
+
+@pytest.mark.parametrize("surface", ["sphere", "peaks", "spot"])
+@pytest.mark.parametrize("order", ["swap0", "swap1", "swap2", "swap3", "swap4", "pentagram"])
+def test_self_crossing_corner_order_is_refused(surface, order, shared_mesh):
+    """Item 2: two adjacent corners swapped (old: accepted 12 of 29 times, the wrong-way vertices
+    with negative weights) or a pentagram order (old: accepted, 67 vertices inside twice) make
+    geodesic sides cross: refused with its own message naming the corners."""
+    V, F, c = _pentagon(surface, shared_mesh)
+    assert len(core.surface_coordinates(V, F, c).vertices) > 20          # the proper order computes
+    if order == "pentagram":
+        bad = [c[i] for i in (0, 2, 4, 1, 3)]
+    else:
+        k = int(order[-1])
+        bad = list(c)
+        bad[k], bad[(k + 1) % 5] = bad[(k + 1) % 5], bad[k]
+    with pytest.raises(core.PolygonError, match="corner order crosses itself") as e:
+        core.surface_coordinates(V, F, bad)
+    msg = str(e.value)
+    assert "injective" not in msg
+    named = [int(x) for x in msg.split("crosses the side")[0].split("from corner")[1].split("to")]
+    assert set(named) <= set(c)
+
+
+def test_too_many_corners_are_refused_at_once(shared_mesh):
+    """Item 10: all 2,930 vertices of spot as corners ran past 300 s; above the documented limit
+    (core.coordinates.MAX_CORNERS) it is refused before any work."""
+    from core.coordinates import MAX_CORNERS
+    V, F = shared_mesh("spot.obj")
+    with pytest.raises(core.PolygonError, match=f"at most {MAX_CORNERS}"):
+        core.surface_coordinates(V, F, np.arange(len(V)))
+
+
+@pytest.mark.parametrize("name", ["stanford-bunny.obj", "spot.obj"])
+def test_whole_surface_polygon_is_refused_before_any_propagation(name, shared_mesh, monkeypatch):
+    """Item 10: a polygon spanning the whole bunny took 18 s to end in PolygonError. No regular
+    geodesic ball of its size fits on the surface (area bound), so it is refused up front."""
+    from core.geodesic import GeodesicSolver
+    V, faces = shared_mesh(name)
+    F = triangulate(faces, V)[0]
+    used = np.unique(F)
+    c = [int(used[np.argmax(V[used] @ d)]) for d in ([1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0])]
+
+    def no_propagation(*a, **k):
+        raise AssertionError("a propagation ran")
+    monkeypatch.setattr(GeodesicSolver, "distances", no_propagation)
+    with pytest.raises(core.PolygonError, match="too large to be injective") as e:
+        core.surface_coordinates(V, F, c)
+    assert "geodesic ball" in str(e.value)
