@@ -100,7 +100,7 @@ MUTANTS = [
            [("core/coordinates.py", "                j = (i + 1) % n\n", "                j = (i + 2) % n\n")],
            [f"{SURF}::test_sides_on_a_tube_are_its_geodesics"]),
     Mutant("inside test's winding sign (only counter-clockwise polygons have an inside)",
-           [("core/coordinates.py", "    hit = onb | (np.abs(np.rint(wn)) >= 1)\n", "    hit = onb | (np.rint(wn) >= 1)\n")],
+           [("core/coordinates.py", "    flag[cand[onb | (w == o)]] = True\n", "    flag[cand[onb | (w == 1)]] = True\n")],
            [f"{APPS}::test_reversing_the_corner_order_reverses_the_coordinates"]),
     Mutant("colour interpolation's corner order (values rolled by one corner)",
            [("core/applications.py", "    return w @ v if v.ndim > 1 else w @ v\n", "    return w @ np.roll(v, 1, axis=0)\n")],
