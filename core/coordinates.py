@@ -160,40 +160,49 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
                      reference=int(cand[k0]), reference_gradient=g[k0])
 
 
-def crossing_sides(g: np.ndarray) -> tuple[int, int] | None:
-    """(n, 2) planar polygon -> the first pair (i, j) of non-adjacent sides (i: vertex i to i+1)
-    that cross properly, or None when the polygon is simple."""
-    n = len(g)
-    if n < 4:
-        return None
-    i, j = np.triu_indices(n, 2)
-    keep = (j - i) % n != n - 1                             # sides n-1 and 0 are adjacent
-    i, j = i[keep], j[keep]
-    a, b, c, d = g[i], g[(i + 1) % n], g[j], g[(j + 1) % n]
+def crossing_sides(g: np.ndarray) -> np.ndarray:
+    """(q, n, 2) planar polygons -> (q,) index of the first pair of non-adjacent sides that cross
+    properly (into the pairs of :func:`side_pairs`), -1 where the polygon is simple."""
+    g = np.asarray(g, dtype=np.float64)
+    n = g.shape[1]
+    if n < 4 or len(g) == 0:
+        return np.full(len(g), -1)
+    i, j = side_pairs(n)
+    a, b, c, d = g[:, i], g[:, (i + 1) % n], g[:, j], g[:, (j + 1) % n]
 
     def cr(o, p, q):
-        return (p[:, 0] - o[:, 0]) * (q[:, 1] - o[:, 1]) - (p[:, 1] - o[:, 1]) * (q[:, 0] - o[:, 0])
-    tol = 1e-9 * float((g ** 2).sum(1).max() or 1.0)
-    hit = (cr(a, b, c) * cr(a, b, d) < -tol ** 2) & (cr(c, d, a) * cr(c, d, b) < -tol ** 2)
-    if not hit.any():
-        return None
-    k = int(np.argmax(hit))
-    return int(i[k]), int(j[k])
+        return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (q[..., 0] - o[..., 0])
+    tol = (1e-9 * (g ** 2).sum(-1).max(1)) ** 2
+    hit = (cr(a, b, c) * cr(a, b, d) < -tol[:, None]) & (cr(c, d, a) * cr(c, d, b) < -tol[:, None])
+    return np.where(hit.any(1), np.argmax(hit, axis=1), -1)
+
+
+def side_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (i, j) pairs of non-adjacent sides of an n-gon (side i: vertex i to i+1)."""
+    i, j = np.triu_indices(n, 2)
+    keep = (j - i) % n != n - 1                             # sides n-1 and 0 are adjacent
+    return i[keep], j[keep]
 
 
 def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
-    """Raise :class:`PolygonError` when the corner order crosses itself (two geodesic sides cross,
-    as the polygon's centre sees them, or vertices next to the inside wind twice), or when
+    """Raise :class:`PolygonError` when the corner order crosses itself (most inside vertices see
+    two sides of their gradient polygon cross, or vertices next to the inside wind twice), or when
     vertices next to the polygon's own inside see the corners in reverse order (its sides do not
     bound a unique region). Only meaningful on certified distances."""
     to_global = local.region.to_global
     names = to_global[local.corners]
     n = len(names)
-    cross = crossing_sides(inside.reference_gradient) if inside.reference_gradient is not None else None
+    # a crossing order is seen as crossing chords by (nearly) every inside vertex; a strongly curved
+    # part (a tip the polygon surrounds) bends the sides so that some vertices see chords cross too,
+    # so the majority decides
+    pair = crossing_sides(inside.gradient)
+    crossed = pair >= 0
     twice = inside.wrong[np.abs(inside.wrong_winding) >= 2]
-    if cross is not None or len(twice):
-        if cross is not None:
-            i, j = cross
+    if crossed.mean() > 0.5 or len(twice):
+        if crossed.any():
+            i, j = side_pairs(n)
+            k = int(np.bincount(pair[crossed]).argmax())
+            i, j = int(i[k]), int(j[k])
             where = (f"the side from corner {int(names[i])} to {int(names[(i + 1) % n])} crosses the side from "
                      f"corner {int(names[j])} to {int(names[(j + 1) % n])}")
         else:
