@@ -67,7 +67,11 @@ class Geometry:
         if self._edges is None:
             me = self.obj.data
             e = np.empty(len(me.edges) * 2, np.int32)
-            me.edges.foreach_get("vertices", e)
+            a = me.attributes.get(".edge_verts")       # as loop_vertices: the fast path of the same array
+            if a is not None and a.data_type == "INT32_2D" and len(a.data) * 2 == len(e):
+                a.data.foreach_get("value", e)
+            else:
+                me.edges.foreach_get("vertices", e)
             self._edges = e.reshape(-1, 2).astype(np.int64)
         return self._edges
 
@@ -175,6 +179,12 @@ def write_uv_map(me, name: str, uv_per_loop: np.ndarray):
 
 def loop_vertices(me) -> np.ndarray:
     lv = np.empty(len(me.loops), np.int32)
+    # the ".corner_vert" attribute is the same array read ~100x faster than MeshLoop.vertex_index
+    # (0.5 ms vs 120 ms for 400K loops); fall back where a build does not expose it
+    a = me.attributes.get(".corner_vert")
+    if a is not None and a.data_type == "INT" and a.domain == "CORNER" and len(a.data) == len(lv):
+        a.data.foreach_get("value", lv)
+        return lv
     me.loops.foreach_get("vertex_index", lv)
     return lv
 

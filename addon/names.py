@@ -22,6 +22,7 @@ CORR_VERTEX_ATTR = "surface_corr_vertex"    # INT, POINT: target vertex or -1
 CORR_POINT_ATTR = "surface_corr_point"      # FLOAT_VECTOR, POINT: target surface point (world space)
 CORR_TRANSFER_PREFIX = "surface_corr_"      # transferred attribute X -> surface_corr_X
 STATE_PROP = "surface_coords"               # ID property on the mesh: what was computed, on what
+PLACEMENT_PROP = "surface_coords_placement" # ID property on the mesh: the last Place Decal (centre, size, corners)
 POLYGON_PROP = "surface_coords_polygon"     # ID property on the mesh: the stored corners (mirror, for drawing)
 OWNED_PROP = "surface_coords_owned"         # ID property on the mesh: names of the layers we created
 RESTORE_PROP = "surface_coords_restore"     # ID property on the mesh: the user's active layers before us

@@ -322,7 +322,8 @@ def clear_object(context, obj):
         if layers:
             removed.append("layers " + ", ".join(layers))
         removed += ownership.restore_active(me)
-        for key in (names.STATE_PROP, ownership.LEGACY_OUTPUTS, names.OWNED_PROP, names.POLYGON_PROP):
+        for key in (names.STATE_PROP, ownership.LEGACY_OUTPUTS, names.OWNED_PROP, names.POLYGON_PROP,
+                    names.PLACEMENT_PROP):
             if key in me:
                 del me[key]
         mats = materials.remove_decal(obj)

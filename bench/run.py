@@ -164,6 +164,12 @@ def operator():
     subprocess.run([sys.executable, str(path)], check=False)
 
 
+def place_decal():
+    path = ROOT / "bench" / "bench_place_decal.py"
+    if path.exists():
+        subprocess.run([sys.executable, str(path)], check=False)
+
+
 if __name__ == "__main__":
     if "--memory-child" in sys.argv:
         memory_child()
@@ -177,3 +183,4 @@ if __name__ == "__main__":
     memory()
     parallel()
     operator()
+    place_decal()

@@ -31,6 +31,10 @@ from .surface_point import SurfacePoint, barycentric_of, insert_points
 
 #: relative tolerance on the rectangle's side lengths
 SIDE_RTOL = 1e-10
+#: accepted when the iteration stalls above SIDE_RTOL: a corner within 1e-4 rad of an edge is moved
+#: onto it when inserted (:data:`~core.surface_point.SPLIT_MIN_ANGLE`), which perturbs the measured
+#: sides by up to ~1e-8 relative
+SIDE_RTOL_STALLED = 1e-7
 MAX_ITER = 40
 
 
@@ -163,36 +167,49 @@ def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> l
     return _shoot(fr, a, L)[0]
 
 
-def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, bound: np.ndarray) -> np.ndarray:
-    """Exact geodesic distance from corner k to corner k+1 (the points inserted into a copy of a
-    small region holding every path of length <= bound[k] between them)."""
+def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray) -> np.ndarray:
+    """Exact geodesic distance from corner k to corner k+1, for an even number of corners: one
+    bounded propagation from every other corner reaches both its neighbours (the points inserted
+    into a copy of a small region holding every path of length <= the bound between them).
+
+    ``guess`` (n,) estimated side lengths: the propagations stop a little beyond them and are
+    extended (x1.5) for a side that is not reached."""
     R = fr.region
     n = len(loc)
-    out = np.empty(n)
-    for k in range(n):
-        j = (k + 1) % n
-        B = bound[k]
-        for _ in range(6):
-            # a path of length <= B from x_k to x_j lies in the ellipse |x - x_k| + |x - x_j| <= B
-            X = R.vertices
-            s = np.linalg.norm(X - end[k], axis=1) + np.linalg.norm(X - end[j], axis=1)
-            fmask = (s[R.faces] <= B + 2 * fr.h).any(1)
-            fmask[[loc[k].face, loc[j].face]] = True
+    out = np.full(n, np.nan)
+    B = 1.03 * np.asarray(guess, dtype=np.float64) + 2 * fr.h          # per side k (k -> k+1)
+    X = R.vertices
+    dist_to = [np.linalg.norm(X - end[k], axis=1) for k in range(n)]
+    for s in range(0, n, 2):
+        sides = [s, (s - 1) % n]                       # side s: s -> s+1; side s-1: s-1 -> s
+        nb = [(s + 1) % n, (s - 1) % n]
+        for _ in range(8):
+            # a path of length <= B from x_s to x_t lies in the ellipse |x - x_s| + |x - x_t| <= B
+            fmask = np.zeros(len(R.faces), dtype=bool)
+            for k, t in zip(sides, nb):
+                e = dist_to[s] + dist_to[t]
+                fmask |= (e[R.faces] <= B[k] + 2 * fr.h).any(1)
+            fmask[[loc[s].face] + [loc[t].face for t in nb]] = True
             sub = extract_region(R.vertices, R.faces, fmask)
             lut = np.full(len(R.faces), -1)
             lut[sub.face_global] = np.arange(len(sub.faces))
-            pk = SurfacePoint(lut[loc[k].face], loc[k].barycentric)
-            pj = SurfacePoint(lut[loc[j].face], loc[j].barycentric)
-            ins = insert_points(sub.vertices, sub.faces, [pk, pj])
+            pts = [SurfacePoint(lut[loc[q].face], loc[q].barycentric) for q in [s] + nb]
+            ins = insert_points(sub.vertices, sub.faces, pts)
             used = np.unique(ins.faces)
             re = np.full(len(ins.vertices), -1)
             re[used] = np.arange(len(used))
-            d = GeodesicSolver(ins.vertices[used], re[ins.faces]).distances(int(re[ins.index[0]]), B + 4 * fr.h)
-            dj = d[re[ins.index[1]]]
-            if np.isfinite(dj) and dj <= B:
-                out[k] = dj
+            d = GeodesicSolver(ins.vertices[used], re[ins.faces]).distances(int(re[ins.index[0]]),
+                                                                         float(max(B[k] for k in sides)) + 2 * fr.h)
+            got = [d[re[ins.index[1]]], d[re[ins.index[2]]]]
+            ok = [np.isfinite(g) and g <= B[k] for g, k in zip(got, sides)]
+            for g, k, o in zip(got, sides, ok):
+                if o:
+                    out[k] = g
+            if all(ok):
                 break
-            B *= 1.5
+            for k, o in zip(sides, ok):
+                if not o:
+                    B[k] *= 1.5
         else:
             raise PolygonError("could not measure a side of the polygon (its corners are not connected "
                                "within the surface around the centre); make it smaller")
@@ -246,17 +263,28 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
     fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
     J = planar_jacobian(x)
     res_prev = step = None
+    best, stall = (np.inf, None), 0
     for it in range(MAX_ITER):
         r = x[:4]
         if r.max() > 1.3 * reach:                # the corners went farther: a larger region
             reach = r.max()
             fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
-        pts, loc, end = _shoot(fr, angles(x[4]), r)
+        ang_k = angles(x[4])
+        pts, loc, end = _shoot(fr, ang_k, r)
         # no side is longer than the way through the centre: a bound that always holds
-        d = _side_lengths(fr, loc, end, 1.001 * (r + np.roll(r, -1)) + 2 * fr.h)
+        r1 = np.roll(r, -1)
+        est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
+        d = _side_lengths(fr, loc, end, np.maximum(est, target))
         res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
-        if np.abs(res[:4] / target).max() <= SIDE_RTOL and abs(res[4]) <= SIDE_RTOL * target.max():
+        miss = max(float(np.abs(res[:4] / target).max()), abs(res[4]) / target.max())
+        if miss <= SIDE_RTOL:
             return pts
+        if miss < best[0]:
+            best, stall = (miss, pts), 0
+        else:
+            stall += 1
+            if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
+                return best[1]
         if res_prev is not None:                 # Broyden's good update of the Jacobian
             J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
         try:
@@ -270,6 +298,8 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
         x = x + step
         x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
         res_prev = res
+    if best[0] <= SIDE_RTOL_STALLED:
+        return best[1]
     raise PolygonError(f"a {width:g} x {height:g} rectangle with exact geodesic sides does not exist around "
                        f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
                        "the decal is too large for the curvature here, make it smaller")

@@ -1,0 +1,276 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Place a decal by point, size and angle: ``mesh.surface_coords_place_decal``.
+
+The decal's centre is the closest surface point of the 3D cursor (or of a given world location),
+moved by ``offset`` along the surface; its corners are shot from there along geodesics (a
+rectangle whose geodesic sides are exactly width x height, or a regular n-gon), as surface points
+anywhere on the faces (:mod:`core.placement`). Its coordinates give the UV map ``SurfaceDecal``
+and the decal material in one step. Everything is in world space, so sizes are scene units
+whatever the object's scale.
+
+Redo-panel tweaks reuse what was computed: the mesh read and the cursor's snap are cached per
+(geometry, location), the corners and coordinates per placement, so changing only the image,
+flip or material settings costs no geodesics; size, rotation or offset re-place the corners and
+recompute (timed in ``make bench``).
+"""
+import collections
+import time
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
+
+from .. import core
+from . import materials, meshdata, names, operators, ownership, preferences
+from .selection import UserError
+
+_SKIP = {'SKIP_SAVE'}
+PLACEMENT_PROP = names.PLACEMENT_PROP
+CACHE_SIZE = 8
+_SNAPS: "collections.OrderedDict" = collections.OrderedDict()
+_PLACED: "collections.OrderedDict" = collections.OrderedDict()
+stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}     # read by tests and the bench
+
+
+def _remember(cache, key, value):
+    cache[key] = value
+    cache.move_to_end(key)
+    while len(cache) > CACHE_SIZE:
+        cache.popitem(last=False)
+
+
+def clear_cache():
+    _SNAPS.clear()
+    _PLACED.clear()
+
+
+SHAPES = [("RECTANGLE", "Rectangle", "Width x height, sides measured along the surface (geodesics)"),
+          ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the centre")]
+
+
+def snap(geom, location, max_distance):
+    """The closest surface point of a world location (cached per geometry and location)."""
+    key = (geom.fingerprint(), tuple(round(float(x), 12) for x in location))
+    got = _SNAPS.get(key)
+    if got is None:
+        got = core.closest_points(geom.vertices, geom.triangles, [location])
+        _remember(_SNAPS, key, got)
+        stats["snapped"] += 1
+    if got.distance[0] > max_distance:
+        raise UserError(f"Put the 3D cursor on the surface: it is {got.distance[0]:.4g} from the mesh, farther than "
+                        f"{max_distance:.4g} (set Max Distance to allow more)")
+    return got.points()[0]
+
+
+def place(geom, center, shape, width, height, sides, rotation, offset, reference, exact=False, workers=1):
+    """Corners (surface points), their coordinates and the centre actually used, for one placement
+    (cached: the same placement on the same geometry is not recomputed)."""
+    key = (geom.fingerprint(), center.face, center.barycentric, shape, round(width, 12), round(height, 12),
+           int(sides), round(rotation, 12), tuple(round(float(o), 12) for o in offset),
+           tuple(round(float(r), 9) for r in reference), bool(exact))
+    got = _PLACED.get(key)
+    if got is not None:
+        stats["reused"] += 1
+        return got
+    V, F = geom.vertices, geom.triangles
+    c = center
+    off = np.asarray(offset, dtype=np.float64)
+    if np.hypot(*off) > 0:
+        # the offset is a geodesic step from the snapped point, in the decal's own axes
+        ang = rotation + np.arctan2(off[1], off[0])
+        c = core.shoot_corners(V, F, center, [ang], [float(np.hypot(*off))], reference=reference)[0]
+    if shape == "RECTANGLE":
+        corners = core.geodesic_polygon(V, F, c, width=width, height=height, rotation=rotation, reference=reference)
+    else:
+        corners = core.geodesic_polygon(V, F, c, width / 2, int(sides), rotation=rotation, snap=False,
+                                        reference=reference)
+    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers)
+    got = (corners, res, c)
+    _remember(_PLACED, key, got)
+    stats["placed"] += 1
+    return got
+
+
+def side_lengths(res):
+    """Lengths of the polygon's geodesic sides (the exact polylines, world units)."""
+    return [float(np.linalg.norm(np.diff(s, axis=0), axis=1).sum()) for s in res.sides]
+
+
+class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
+    """Place a decal of a given size and angle at the 3D cursor (projected onto the closest point of the
+    active mesh) or at a given location: writes the UV map 'SurfaceDecal' and the decal material"""
+    bl_idname = "mesh.surface_coords_place_decal"
+    bl_label = "Place Decal"
+    reads_selection = False
+
+    shape: EnumProperty(options=_SKIP, name="Shape", items=SHAPES, default="RECTANGLE")
+    sides: IntProperty(name="Corners", default=6, min=3, max=64, description="Corners of a regular polygon decal")
+    width: FloatProperty(name="Width", default=0.2, min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
+                         description="Decal width along the surface (scene units); a polygon's diameter")
+    height: FloatProperty(name="Height", default=0.2, min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
+                          description="Decal height along the surface (scene units)")
+    rotation: FloatProperty(options=_SKIP, name="Rotation", default=0.0, subtype='ANGLE',
+                            description="Angle about the surface normal, from the object's X axis")
+    offset: FloatVectorProperty(options=_SKIP, name="Offset", size=2, default=(0.0, 0.0), subtype='XYZ', unit='LENGTH',
+                                description="Move the decal along the surface, in its own width/height axes")
+    use_cursor: BoolProperty(options=_SKIP, name="At 3D Cursor", default=True,
+                             description="Place at the 3D cursor (else at Location); the cursor is read once, "
+                             "so redo keeps the place")
+    location: FloatVectorProperty(options=_SKIP, name="Location", size=3, default=(0.0, 0.0, 0.0), subtype='TRANSLATION',
+                                  unit='LENGTH', description="World-space point projected onto the surface")
+    max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, min=0.0, subtype='DISTANCE', unit='LENGTH',
+                                description="Refuse a point farther than this from the surface "
+                                "(0: twice the decal's larger side, at least 5% of the object's size)")
+    exact: BoolProperty(options=_SKIP, name="Exact Directions", default=False,
+                        description="Shoot every geodesic direction exactly (slower)")
+    flip: BoolProperty(options=_SKIP, name="Flip", default=False, description="Mirror the decal")
+    image_name: StringProperty(options=_SKIP, name="Image", default="", description="Existing image to use (empty: generated grid)")
+    image_path: StringProperty(options=_SKIP, name="Image File", subtype='FILE_PATH', default="",
+                               description="Image file to load (used when no existing image is chosen)")
+    use_material: BoolProperty(options=_SKIP, name="Material", default=True,
+                               description="Show the image through decal copies of the object's materials")
+    set_active: BoolProperty(options=_SKIP, name="Make UV Map Active", default=True,
+                             description="Make 'SurfaceDecal' the active UV map (texture painting, viewport)")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "shape")
+        if self.shape == "POLYGON":
+            layout.prop(self, "sides")
+            layout.prop(self, "width", text="Diameter")
+        else:
+            layout.prop(self, "width")
+            layout.prop(self, "height")
+        layout.prop(self, "rotation")
+        layout.prop(self, "offset")
+        layout.prop(self, "use_cursor")
+        row = layout.row()
+        row.active = not self.use_cursor
+        row.prop(self, "location")
+        layout.prop(self, "max_distance")
+        layout.prop(self, "exact")
+        layout.prop(self, "flip")
+        layout.prop(self, "use_material")
+        col = layout.column()
+        col.active = self.use_material
+        col.prop_search(self, "image_name", bpy.data, "images")
+        col.prop(self, "image_path")
+        layout.prop(self, "set_active")
+
+    def image(self, context):
+        return operators.MESH_OT_surface_coords_decal.image(self, context)
+
+    def run(self, context, progress):
+        t0 = time.perf_counter()
+        obj = context.active_object
+        me = obj.data
+        if self.use_cursor:
+            # read once: the redo panel then re-places at the same point even if the cursor moves
+            self.location = tuple(context.scene.cursor.location)
+            self.use_cursor = False
+        ownership.claim(me, names.DECAL_UV)
+        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+        if len(geom.triangles) == 0:
+            raise UserError(f"'{obj.name}' has no faces to place a decal on")
+        height = self.width if self.shape == "POLYGON" else self.height
+        limit = self.max_distance or max(2 * max(self.width, height), 0.05 * geom.size())
+        center = snap(geom, np.array(self.location, dtype=np.float64), limit)
+        m = np.array(obj.matrix_world, dtype=np.float64)
+        reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
+        progress(0.1)
+        corners, res, used_center = place(geom, center, self.shape, self.width, height, self.sides, self.rotation,
+                                          self.offset, reference, self.exact,
+                                          workers=preferences.get(context, "workers"))
+        progress(0.8)
+        uv_in = core.decal_uv(res.weights, None, flip=self.flip)
+        img = self.image(context) if self.use_material else None
+        uv = np.full((geom.n_verts, 2), -1.0)
+        uv[res.vertices] = uv_in
+        known = np.zeros(geom.n_verts, bool)
+        known[res.vertices] = True
+        uv = operators._spread_neighbours(uv, known, geom.edges)
+        notes = []
+        with operators.object_mode(obj):
+            ownership.record(me, names.DECAL_UV)
+            layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
+            if self.set_active:
+                prev = ownership.activate_uv(me, layer)
+                if prev and prev != names.DECAL_UV:
+                    notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
+            if self.use_material:
+                _made, more = materials.apply_decal(obj, img)
+                notes += more
+            me[PLACEMENT_PROP] = {
+                "shape": self.shape, "sides": int(self.sides), "width": float(self.width), "height": float(height),
+                "rotation": float(self.rotation), "offset": [float(o) for o in self.offset],
+                "location": [float(x) for x in self.location],
+                "center": [int(used_center.face)] + [float(b) for b in used_center.barycentric],
+                "corners": [[int(p.face)] + [float(b) for b in p.barycentric] for p in corners],
+                "corner_xyz": [float(x) for p in corners for x in p.xyz],
+                "inside": int(len(res.vertices)), "fingerprint": geom.fingerprint(),
+            }
+        self.created = []
+        stats["last_seconds"] = time.perf_counter() - t0
+        size = (f"{self.width:.4g} wide, {self.sides} corners" if self.shape == "POLYGON"
+                else f"{self.width:.4g} x {height:.4g}")
+        self.report({'INFO'}, f"Decal {size} on {len(res.vertices)} vertices"
+                    + (f" with image '{img.name}'" if img else "") + "".join(f"; {n}" for n in notes))
+        return {'FINISHED'}
+
+
+def placement_of(me):
+    """The last placement stored on a mesh (dict) or None."""
+    st = me.get(PLACEMENT_PROP)
+    return st.to_dict() if hasattr(st, "to_dict") else None
+
+
+class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
+    """Where the decal came from: the last placement (centre, size, angle) and its button."""
+    bl_label = "Place Decal"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Surface Coords"
+    bl_parent_id = "VIEW3D_PT_surface_coords"
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == "MESH"
+
+    def draw(self, context):
+        layout = self.layout
+        obj = context.active_object
+        layout.operator(MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at 3D Cursor",
+                        icon='PIVOT_CURSOR')
+        st = placement_of(obj.data)
+        if st is None:
+            layout.label(text="No decal placed by size yet")
+            return
+        col = layout.column(align=True)
+        if st.get("shape") == "POLYGON":
+            col.label(text=f"{st.get('sides')}-gon, {st.get('width', 0):.4g} wide")
+        else:
+            col.label(text=f"Rectangle {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
+        col.label(text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices")
+        loc = st.get("location", [0, 0, 0])
+        col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
+
+
+def _menu(self, context):
+    self.layout.operator(MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at Cursor")
+
+
+def register_extra():
+    menu = getattr(bpy.types, "VIEW3D_MT_surface_coords", None)
+    if menu is not None:
+        menu.append(_menu)
+
+
+def unregister_extra():
+    menu = getattr(bpy.types, "VIEW3D_MT_surface_coords", None)
+    if menu is not None:
+        menu.remove(_menu)
+
+
+classes = (MESH_OT_surface_coords_place_decal, VIEW3D_PT_surface_coords_placement)

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Benchmark rows: ``mesh.surface_coords_place_decal`` (issue 11, item 5) through ``bpy.ops``.
+
+The ~100K-vertex wavy sheet of bench_operator.py, a 0.34 x 0.24 rectangle (~2K vertices inside)
+at the 3D cursor. Rows: the first placement (snap + corners + coordinates + UV map + material),
+then one redo step per property kind (what the redo panel runs after its undo): image-only
+(flip: reuses the placement), size, rotation and offset (re-place the corners and recompute).
+Target for one redo step: under 0.2 s. Run alone or from ``bench/run.py``.
+"""
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGET_S = 0.2
+
+
+def main():
+    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="surface_coords_bench_"))
+    import bpy
+    import numpy as np
+
+    pkg_dir = Path(tempfile.mkdtemp(prefix="surface_coords_pkg_"))
+    (pkg_dir / "surface_coords").symlink_to(ROOT, target_is_directory=True)
+    sys.path.insert(0, str(pkg_dir))
+    import surface_coords
+    surface_coords.register()
+    from importlib import import_module
+    P = import_module(surface_coords.__name__ + ".addon.placement")
+
+    for o in list(bpy.data.objects):
+        bpy.data.objects.remove(o)
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=316, y_subdivisions=316, size=2.0)
+    ob = bpy.context.active_object
+    me = ob.data
+    co = np.empty(len(me.vertices) * 3, np.float32)
+    me.vertices.foreach_get("co", co)
+    co = co.reshape(-1, 3)
+    co[:, 2] = 0.12 * np.sin(5 * co[:, 0]) * np.cos(4 * co[:, 1])
+    me.vertices.foreach_set("co", co.ravel())
+    me.update()
+    bpy.context.scene.cursor.location = (0.05, -0.03, 0.3)
+    op = bpy.ops.mesh.surface_coords_place_decal
+    base = dict(width=0.34, height=0.24, rotation=0.2)
+
+    def timed(**kw):
+        t = time.perf_counter()
+        assert op(**kw) == {"FINISHED"}
+        return time.perf_counter() - t
+
+    first = timed(**base)
+    inside = int(me[P.PLACEMENT_PROP]["inside"])
+    loc = tuple(me[P.PLACEMENT_PROP]["location"])
+    fixed = dict(base, use_cursor=False, location=loc)
+    rows = [("first placement (snap, corners, coordinates, UV map, material)", first, None)]
+    steps = [("redo: flip (image only, placement reused)", dict(flip=True)),
+             ("redo: width 0.34 -> 0.35", dict(width=0.35)),
+             ("redo: rotation 0.2 -> 0.3", dict(rotation=0.3)),
+             ("redo: offset (0.01, 0)", dict(offset=(0.01, 0.0)))]
+    for label, change in steps:
+        ts = []
+        for _ in range(3):
+            if "flip" not in change:
+                P._PLACED.clear()            # a genuine recompute each time (not the cached one)
+            bpy.ops.ed.undo_push(message="bench")
+            ts.append(timed(**dict(fixed, **change)))
+        rows.append((label, min(ts), TARGET_S))
+    # the engine alone for the size step, to split the time
+    core = surface_coords.core
+    geomod = import_module(surface_coords.__name__ + ".addon.meshdata")
+    geom = geomod.Geometry(ob)
+    c = core.closest_points(geom.vertices, geom.triangles, [loc]).points()[0]
+    ref = np.array(ob.matrix_world)[:3, 0]
+    t = time.perf_counter()
+    corners = core.geodesic_polygon(geom.vertices, geom.triangles, c, width=0.35, height=0.24, rotation=0.2,
+                                    reference=ref)
+    t_corners = time.perf_counter() - t
+    t = time.perf_counter()
+    core.surface_coordinates(geom.vertices, geom.triangles, corners)
+    t_coords = time.perf_counter() - t
+
+    print("### Place Decal — `bpy.ops.mesh.surface_coords_place_decal()`, headless bpy "
+          f"{bpy.app.version_string}\n")
+    print(f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} vertices. "
+          f"Core alone for the size step: corners {t_corners:.3f} s (rectangle with exact geodesic sides), "
+          f"coordinates {t_coords:.3f} s.\n")
+    print("| step | time (s, best of 3) | target |")
+    print("|---|---|---|")
+    for label, tt, target in rows:
+        tgt = "—" if target is None else f"< {target:g} s ({'ok' if tt < target else 'MISSED'})"
+        print(f"| {label} | {tt:.3f} | {tgt} |")
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

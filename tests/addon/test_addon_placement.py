@@ -1,0 +1,187 @@
+"""Place Decal (issue 11, items 5 and 8) through bpy.ops on the installed zip: at the 3D cursor on a
+sphere and on Suzanne, real size on the surface (pygeodesic path lengths between the corners,
+inserted by a plain face split written here), rotation, redo reuse, bad placements."""
+from sc_harness import in_blender
+
+
+def _helpers():
+    import numpy as np
+
+    def stored_corners(me):
+        core = __import__("sc_blender").ext("core")
+        st = me["surface_coords_placement"].to_dict()
+        return [core.SurfacePoint(int(c[0]), c[1:]) for c in st["corners"]], st
+
+    def geodesic_sides(V, F, pts):
+        """pygeodesic (the bundled wheel) path lengths between consecutive points, on the whole mesh
+        with the points inserted by a plain 1-to-3 split (independent of core's insertion)."""
+        import pygeodesic.geodesic as pg
+        VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
+        for p in pts:
+            b = np.asarray(p.barycentric)
+            a, bb, c = F0[p.face]
+            VV.append((b @ V[[a, bb, c]])[None])
+            if b.min() > 1e-9:
+                F0[p.face] = [a, bb, nv]
+                FF.append(np.array([[bb, c, nv], [c, a, nv]]))
+            else:                                    # on an edge: split the faces on both sides
+                k = int(np.argmin(b))
+                u, w = F0[p.face][(k + 1) % 3], F0[p.face][(k + 2) % 3]
+                for t in np.flatnonzero((F0 == u).any(1) & (F0 == w).any(1)):
+                    g = F0[t]
+                    r = int(np.flatnonzero((g != u) & (g != w))[0])
+                    g = np.roll(g, -((r + 1) % 3))
+                    F0[t] = [g[0], nv, g[2]]
+                    FF.append(np.array([[nv, g[1], g[2]]]))
+            idx.append(nv)
+            nv += 1
+        alg = pg.PyGeodesicAlgorithmExact(np.concatenate(VV), np.concatenate([F0] + FF).astype(np.int32))
+        return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
+
+    def loop_uv(me):
+        uv = np.empty(len(me.loops) * 2, np.float32)
+        me.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv)
+        lv = np.empty(len(me.loops), np.int32)
+        me.loops.foreach_get("vertex_index", lv)
+        return uv.reshape(-1, 2), lv
+
+    return stored_corners, geodesic_sides, loop_uv
+
+
+@in_blender
+def test_place_decal_at_cursor_on_a_sphere_has_its_size_on_the_surface():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    stored_corners, geodesic_sides, loop_uv = _helpers()
+    core = B.ext("core")
+    ob = B.uv_sphere(96, 48)
+    ob.location = (0.3, -0.2, 0.1)
+    ob.scale = (2.0, 2.0, 2.0)                       # scene units, not mesh units
+    bpy.context.view_layer.update()
+    bpy.context.scene.cursor.location = (0.3 + 0.5, -0.2 - 0.4, 0.1 + 2.3)   # off the surface: projected
+    snap = B.snapshot(ob)
+    assert bpy.ops.mesh.surface_coords_place_decal(width=1.2, height=0.8, rotation=0.3) == {"FINISHED"}
+    me = ob.data
+    pts, st = stored_corners(me)
+    V, F = B.positions(ob, True), B.triangles(ob)
+    L = geodesic_sides(V, F, pts)
+    np.testing.assert_allclose(L, [1.2, 0.8, 1.2, 0.8], rtol=1e-6)
+    # the UV map is the decal of those coordinates (recomputed here from the stored corners)
+    res = core.surface_coordinates(V, F, pts)
+    want = dict(zip(res.vertices.tolist(), core.decal_uv(res.weights)))
+    uv, lv = loop_uv(me)
+    for k in np.flatnonzero(np.isin(lv, res.vertices)):
+        assert np.allclose(uv[k], want[int(lv[k])], atol=1e-5)
+    assert len(res.vertices) > 20 and st["inside"] == len(res.vertices)
+    # the centre is the cursor's closest surface point
+    c = np.array(st["center"][1:]) @ V[F[int(st["center"][0])]]
+    cur = np.array(bpy.context.scene.cursor.location)
+    assert np.linalg.norm(c - np.array(ob.location)) > 1.99
+    assert np.allclose(np.cross(c - np.array(ob.location), cur - np.array(ob.location)), 0, atol=0.05)
+    assert me.uv_layers.active.name == "SurfaceDecal"
+    assert any(s.material and s.material.name.endswith("(SurfaceDecal)") for s in ob.material_slots)
+    B.assert_untouched(ob, snap)
+
+
+@in_blender
+def test_place_decal_on_suzanne_and_polygon_shape():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    stored_corners, geodesic_sides, loop_uv = _helpers()
+    bpy.ops.mesh.primitive_monkey_add()
+    ob = bpy.context.active_object
+    bpy.ops.object.modifier_add(type='SUBSURF')
+    ob.modifiers[-1].levels = 2
+    bpy.ops.object.modifier_apply(modifier=ob.modifiers[-1].name)
+    bpy.context.scene.cursor.location = (0.0, -0.95, 0.42)         # in front of the forehead
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.18) == {"FINISHED"}
+    pts, st = stored_corners(ob.data)
+    V, F = B.positions(ob, True), B.triangles(ob)
+    np.testing.assert_allclose(geodesic_sides(V, F, pts), [0.3, 0.18, 0.3, 0.18], rtol=1e-6)
+    assert st["inside"] > 30
+    # a regular hexagon: every corner at half the width from the centre along the surface
+    assert bpy.ops.mesh.surface_coords_place_decal(shape="POLYGON", sides=6, width=0.3) == {"FINISHED"}
+    pts, st = stored_corners(ob.data)
+    assert len(pts) == 6 and st["shape"] == "POLYGON"
+    cen = B.ext("core").SurfacePoint(int(st["center"][0]), st["center"][1:])
+    import pygeodesic.geodesic as pg  # noqa: F401
+    d = geodesic_sides(V, F, [cen, pts[0]])[0]
+    np.testing.assert_allclose(d, 0.15, rtol=1e-6)
+
+
+@in_blender
+def test_place_decal_rotation_turns_the_corners_about_the_normal():
+    import math
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    stored_corners, _, loop_uv = _helpers()
+    ob = B.grid(20, 20)
+    for rot in (0.0, math.pi / 2, 0.7):
+        assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.3), width=0.8,
+                                                       height=0.4, rotation=rot, use_material=False) == {"FINISHED"}
+        pts, st = stored_corners(ob.data)
+        X = np.array(st["corner_xyz"]).reshape(-1, 3)
+        u = np.array([math.cos(rot), math.sin(rot), 0])
+        v = np.array([-u[1], u[0], 0])
+        c = np.array([0.1, 0.05, 0.0])
+        want = np.array([c + sx * 0.4 * u + sy * 0.2 * v for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+        np.testing.assert_allclose(X, want, atol=1e-6)
+    # offset moves the centre along the decal's own axes
+    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.0), width=0.4,
+                                                   height=0.2, rotation=0.7, offset=(0.2, 0.1),
+                                                   use_material=False) == {"FINISHED"}
+    _, st = stored_corners(ob.data)
+    X = np.array(st["corner_xyz"]).reshape(-1, 3)
+    u = np.array([math.cos(0.7), math.sin(0.7), 0])
+    v = np.array([-u[1], u[0], 0])
+    np.testing.assert_allclose(X.mean(0), np.array([0.1, 0.05, 0]) + 0.2 * u + 0.1 * v, atol=1e-6)
+
+
+@in_blender
+def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_changes():
+    import bpy
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    P = B.ext("addon.placement")
+    ob = B.uv_sphere(32, 16)
+    bpy.context.scene.cursor.location = (0.0, 0.0, 1.5)
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3) == {"FINISHED"}
+    placed, reused, snapped = P.stats["placed"], P.stats["reused"], P.stats["snapped"]
+    loc = tuple(ob.data["surface_coords_placement"]["location"])
+    # what the redo panel does: undo, then the same operator with a changed property
+    bpy.ops.ed.undo_push(message="placed")
+    for kwargs in ({"flip": True}, {"use_material": False}, {"image_name": ""}):
+        assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.5, height=0.3,
+                                                       **kwargs) == {"FINISHED"}
+    assert (P.stats["placed"], P.stats["reused"], P.stats["snapped"]) == (placed, reused + 3, snapped), P.stats
+    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.6, height=0.3) \
+        == {"FINISHED"}
+    assert P.stats["placed"] == placed + 1 and P.stats["snapped"] == snapped      # the snap is reused
+    assert abs(ob.data["surface_coords_placement"]["width"] - 0.6) < 1e-6
+    # Clear removes the placement record with the rest
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    assert "surface_coords_placement" not in ob.data and "SurfaceDecal" not in ob.data.uv_layers
+
+
+@in_blender
+def test_place_decal_bad_placements_say_what_to_fix_and_write_nothing():
+    import bpy
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    ob = B.uv_sphere(32, 16)
+    snap = B.snapshot(ob)
+    slots = [s.material for s in ob.material_slots]
+    bpy.context.scene.cursor.location = (0.0, 0.0, 40.0)
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.2), "cursor", "surface")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 1.2)
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=4.0, height=3.0), "smaller")
+    assert "SurfaceDecal" not in ob.data.uv_layers
+    assert "surface_coords_placement" not in ob.data
+    assert [s.material for s in ob.material_slots] == slots
+    B.assert_untouched(ob, snap)
