@@ -257,20 +257,4 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
         col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
 
 
-def _menu(self, context):
-    self.layout.operator(MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at Cursor")
-
-
-def register_extra():
-    menu = getattr(bpy.types, "VIEW3D_MT_surface_coords", None)
-    if menu is not None:
-        menu.append(_menu)
-
-
-def unregister_extra():
-    menu = getattr(bpy.types, "VIEW3D_MT_surface_coords", None)
-    if menu is not None:
-        menu.remove(_menu)
-
-
 classes = (MESH_OT_surface_coords_place_decal, VIEW3D_PT_surface_coords_placement)

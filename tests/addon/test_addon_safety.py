@@ -136,6 +136,21 @@ def case(name):
         ob.data.uv_layers.new(name="SurfaceDecal")
         B.edit_select(ob, c)
         return ops.mesh.surface_coords_decal, ("rename your attribute 'surfacedecal'",)
+    if name == "place_cursor_far_from_the_mesh":
+        _grid_quad(edit=False)
+        bpy.context.scene.cursor.location = (0.0, 0.0, 30.0)
+        return lambda: ops.mesh.surface_coords_place_decal(width=0.3, height=0.2), ("3d cursor", "surface")
+    if name == "place_off_the_boundary":
+        bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)     # new objects appear at the cursor
+        _grid_quad(edit=False)
+        return (lambda: ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.0, 0.0), width=5.0,
+                                                            height=0.3), ("leaves the surface",))
+    if name == "place_user_uv_map_named_like_ours":
+        bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+        ob, c = _grid_quad(edit=False)
+        ob.data.uv_layers.new(name="SurfaceDecal")
+        return (lambda: ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.0, 0.0, 0.0), width=0.3,
+                                                            height=0.2), ("rename your attribute 'surfacedecal'",))
     if name == "colors_wrong_color_count":
         _grid_quad()
         return (lambda: ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
@@ -195,7 +210,8 @@ CASES = [
     "compute_nonmanifold", "compute_topology_modifier", "compute_damaged_polygon",
     "set_polygon_nothing_selected", "set_polygon_user_corner_attribute", "reorder_first_out_of_range",
     "decal_missing_image_name", "decal_missing_file", "decal_file_not_an_image",
-    "decal_user_uv_map_named_like_ours", "colors_wrong_color_count", "colors_missing_attribute",
+    "decal_user_uv_map_named_like_ours", "place_cursor_far_from_the_mesh", "place_off_the_boundary",
+    "place_user_uv_map_named_like_ours", "colors_wrong_color_count", "colors_missing_attribute",
     "colors_output_reserved", "colors_output_reserved_corner", "colors_output_is_users", "colors_output_is_source",
     "colors_no_color_attribute", "show_index_out_of_range", "show_user_preview_attribute",
     "correspond_one_object", "correspond_different_counts", "correspond_missing_transfer",
