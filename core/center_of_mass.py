@@ -112,13 +112,23 @@ class CenterOfMassSolver:
         lam[~ok] = -np.inf
         return lam, ok
 
-    def solve(self, weights: np.ndarray, budget: int = 1 << 22, max_steps: int = 64) -> SurfacePoints:
-        """weights (r, n) (normalised to sum 1) -> the centres of mass as :class:`SurfacePoints`."""
+    def solve(self, weights: np.ndarray, budget: int = 1 << 22, max_steps: int = 64,
+              chunk: int = 4096) -> SurfacePoints:
+        """weights (r, n) (normalised to sum 1) -> the centres of mass as :class:`SurfacePoints`
+        (in chunks of ``chunk`` rows: the triangles around each start vertex hold K x 3 x n x 3
+        numbers per row)."""
         w = np.atleast_2d(np.asarray(weights, dtype=np.float64))
         s = w.sum(1, keepdims=True)
         w = w / np.where(s != 0, s, 1.0)
         if len(self.allowed) == 0:
             raise ValueError("no vertex available to place the centre of mass on")
+        parts = [self._solve(w[i:i + chunk], budget, max_steps) for i in range(0, len(w), chunk)]
+        if len(parts) == 1:
+            return parts[0]
+        return SurfacePoints(*(np.concatenate([getattr(p, k) for p in parts])
+                               for k in SurfacePoints.__dataclass_fields__))
+
+    def _solve(self, w: np.ndarray, budget: int, max_steps: int) -> SurfacePoints:
         G = self.gradient
         q = len(w)
         best = np.empty(q, dtype=np.int64)
@@ -145,22 +155,24 @@ class CenterOfMassSolver:
         best_face, best_lam, best_score = face.copy(), lam.copy(), score.copy()
         # walk towards the zero: across the edge opposite the most negative coordinate
         active = np.flatnonzero(np.isfinite(score) & (score < -BRACKET_EPS))
-        seen = np.full((q, max_steps + 1), -1, dtype=np.int64)
-        seen[:, 0] = face
+        slot = np.full(q, -1)                       # the faces each walking row has visited
+        slot[active] = np.arange(len(active))
+        seen = np.full((len(active), max_steps + 1), -1, dtype=np.int64)
+        seen[:, 0] = face[active]
         for it in range(1, max_steps + 1):
             if active.size == 0:
                 break
             kk = np.argmin(lam[active], axis=1)
             nf = self.neighbour[face[active], kk]
             go = (nf >= 0) & self.face_ok[np.maximum(nf, 0)]
-            go &= ~(seen[active] == nf[:, None]).any(1)          # a cycle: stop at the best so far
+            go &= ~(seen[slot[active]] == nf[:, None]).any(1)    # a cycle: stop at the best so far
             active = active[go]
             nf = nf[go]
             if active.size == 0:
                 break
             lam_n, _ = self._zero_in(nf, w[active])
             face[active], lam[active] = nf, lam_n
-            seen[active, it] = nf
+            seen[slot[active], it] = nf
             sc = lam_n.min(-1)
             up = sc > best_score[active]
             u = active[up]
@@ -181,11 +193,11 @@ class CenterOfMassSolver:
         vb[r, pos] = 1.0
         bary = np.where(bracketed[:, None], bary, vb)
         xyz = np.einsum("rk,rkd->rd", bary, self.V[self.F[face]])
-        inside = self._inside(face, bary, w, bracketed, best)
+        inside = self._inside(face, bary, bracketed, best)
         return SurfacePoints(face=face, barycentric=bary, xyz=xyz, vertex=best, residual=resid,
                              bracketed=bracketed, inside=inside)
 
-    def _inside(self, face, bary, w, bracketed, best) -> np.ndarray:
+    def _inside(self, face, bary, bracketed, best) -> np.ndarray:
         """Whether each point lies inside or on the polygon: its triangle's vertices all are, or
         the gradient polygon interpolated at the point (in the triangle's plane) winds around it."""
         rows = np.maximum(self.row[self.F[face]], 0)                                    # (q, 3)

@@ -172,3 +172,16 @@ def test_correspondence_recovers_a_bend_between_different_meshings():
     assert len(err) > 300
     assert err.max() < 0.05, err.max()
     assert m.target_inside.all()
+
+
+def test_reconstruction_in_chunks_is_the_same():
+    """The solver works through many points in chunks (bounded memory): any chunking gives the
+    same points."""
+    V, F, corners = _sheet("sheared")
+    P = V[corners, :2]
+    w = core.mean_value(P[None] - _points_inside(P, 300, seed=5)[:, None])
+    pol = core.SurfacePolygon(V, F, corners)
+    a = pol.center_of_mass(w)
+    b = pol._com.solve(w, chunk=37)
+    for k in ("face", "barycentric", "xyz", "vertex", "residual", "bracketed", "inside"):
+        np.testing.assert_array_equal(getattr(b, k), getattr(a, k))
