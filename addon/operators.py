@@ -614,15 +614,18 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
                 coords.write(obj, res)
             ownership.record(me, names.PREVIEW_ATTR)
             meshdata.write_point_attribute(me, names.PREVIEW_ATTR, "FLOAT_COLOR", colors)
-            ownership.activate_color(me, names.PREVIEW_ATTR)
+            prev = ownership.activate_color(me, names.PREVIEW_ATTR)
             if self.draw_sides:
                 scene_objects.draw_sides(context, obj, res.sides, 0.002 * geom.size())
             else:
                 scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
         switched = viewport.show_attribute_colors(context, obj) if self.switch_viewport else False
+        notes = [f"'{names.PREVIEW_ATTR}' is now the active color attribute (was '{prev}'; Clear gives it "
+                 "back)"] if prev and prev != names.PREVIEW_ATTR else []
+        if switched:
+            notes.append("this view now shows attribute colors")
         self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown (corner {self.index} is vertex "
-                              f"{int(res.corners[self.index])})" + ("; this view now shows attribute colors"
-                                                                    if switched else ""))
+                              f"{int(res.corners[self.index])})" + "".join(f"; {t}" for t in notes))
         return {'FINISHED'}
 
 

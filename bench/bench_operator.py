@@ -55,15 +55,19 @@ def main():
         bm.select_history.add(bm.verts[i])
     bmesh.update_edit_mesh(me)
 
-    rows = []
+    from importlib import import_module
+    cache = import_module(surface_coords.__name__ + ".addon.coords")   # the redo cache: empty it so each
+    rows = []                                                            # timed compute really computes
     edit = []
     for _ in range(3):
+        cache.clear_cache()
         t = time.perf_counter()
         bpy.ops.mesh.surface_coords_compute()
         edit.append(time.perf_counter() - t)
     bpy.ops.object.mode_set(mode="OBJECT")
     obj_mode = []
     for _ in range(3):
+        cache.clear_cache()
         t = time.perf_counter()
         bpy.ops.mesh.surface_coords_compute()
         obj_mode.append(time.perf_counter() - t)
@@ -84,16 +88,35 @@ def main():
     # without an add-on entry, the operators read the built-in defaults: set that one)
     cores = os.cpu_count() or 1
     if cores > 1:
-        from importlib import import_module
         prefs = import_module(surface_coords.__name__ + ".addon.preferences")
         prefs._FALLBACK["workers"] = cores
         par = []
         for _ in range(3):
+            cache.clear_cache()
             t = time.perf_counter()
             bpy.ops.mesh.surface_coords_compute()
             par.append(time.perf_counter() - t)
         prefs._FALLBACK["workers"] = 1
         rows.append((f"Object Mode, {cores} worker processes", min(par)))
+    # a redo-panel tweak of the decal: undo (here: Clear, the mesh as before the decal) and run again
+    # with another rotation; the coordinates come from the cache
+    bpy.ops.mesh.surface_coords_clear()
+    cache.clear_cache()
+    bpy.ops.object.mode_set(mode="EDIT")          # the clicked corners are still selected
+    t = time.perf_counter()
+    bpy.ops.mesh.surface_coords_decal(rotation=0.0, use_material=False)
+    first_decal = time.perf_counter() - t
+    redo = []
+    for k in range(3):
+        bpy.ops.object.mode_set(mode="OBJECT")
+        bpy.ops.mesh.surface_coords_clear()
+        bpy.ops.object.mode_set(mode="EDIT")
+        t = time.perf_counter()
+        bpy.ops.mesh.surface_coords_decal(rotation=0.1 * (k + 1), use_material=False)
+        redo.append(time.perf_counter() - t)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    rows.append(("Decal, first run (computes)", first_decal))
+    rows.append(("Decal, redo-panel tweak (coordinates reused)", min(redo)))
 
     print("### Compute operator end to end — `bpy.ops.mesh.surface_coords_compute()`, headless bpy "
           f"{bpy.app.version_string} (Python {sys.version.split()[0]}, NumPy {np.__version__})\n")

@@ -241,3 +241,65 @@ def test_every_operator_is_covered_by_a_failure_case():
         if short == "clear":
             continue        # Clear has no failure path; test_clear_* check what it keeps
         assert short in covered, f"{op} has no failure case"
+
+
+def _ours(kind, name):
+    """What a successful operator may add or change: our layers, ID properties, helpers, materials, images."""
+    import bpy
+    if kind == "attribute":
+        return (name.startswith(("surface_coord", "surface_corr_", ".")) or name in (
+            "SurfaceDecal", "SurfaceColors", "SurfaceCoordPreview", "weight_surface"))
+    if kind == "prop":
+        return name.startswith("surface_coords")
+    if kind in ("object", "mesh", "curve"):
+        return ".SurfaceCoords." in name
+    if kind == "material":
+        m = bpy.data.materials.get(name)
+        return m is not None and bool(m.get("surface_coords_decal") or m.get("surface_coords_created"))
+    if kind == "image":
+        i = bpy.data.images.get(name)
+        return i is not None and bool(i.get("surface_coords_created"))
+    return False
+
+
+SUCCESS = {
+    "compute": lambda ops: ops.mesh.surface_coords_compute(),
+    "set_polygon": lambda ops: ops.mesh.surface_coords_set_polygon(),
+    "reorder": lambda ops: ops.mesh.surface_coords_reorder(first=1, reverse=True),
+    "show": lambda ops: ops.mesh.surface_coords_show(index=2),
+    "decal": lambda ops: ops.mesh.surface_coords_decal(set_active=False, use_material=False),
+    "colors": lambda ops: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="weight"),
+    "clear": lambda ops: ops.mesh.surface_coords_clear(),
+}
+
+
+@pytest.mark.parametrize("op", sorted(SUCCESS))
+@in_blender
+def test_success_changes_nothing_of_the_users_but_what_is_documented(op):
+    """A successful run touches only our layers, properties, helpers and materials; the active layers,
+    slots and everything else of the user's stay as they were (Decal with its material and Colors with a
+    color output change the active data and say so: test_addon_data_safety checks those reports)."""
+    import bpy
+    import sc_userdata as U
+    ob, c = _grid_quad(computed=op in ("reorder", "clear"))
+    before = U.user_data(ignore=_ours, internal=False)
+    res, text = U.capture_reports(lambda: SUCCESS[op](bpy.ops))
+    assert res == {"FINISHED"}, text
+    after = U.user_data(ignore=_ours, internal=False)
+    if op == "show":      # the heat map is shown through the active color attribute, and the report says so
+        assert "'SurfaceCoordPreview' is now the active color attribute (was 'Paint'" in text, text
+        for snap in (before, after):
+            snap["meshes"]["Grid"].pop("color_active")
+            snap["meshes"]["Grid"]["color_names"][0] = None
+    U.assert_same(before, after)
+
+
+@in_blender
+def test_correspond_success_changes_nothing_of_the_users():
+    import bpy
+    import sc_userdata as U
+    src, dst = _two_objects()
+    before = U.user_data(ignore=_ours, internal=False)
+    assert bpy.ops.object.surface_coords_correspond(marker_count=4) == {"FINISHED"}
+    assert [o for o in bpy.data.objects if o.get("surface_coords_helper")], "markers expected"
+    U.assert_same(before, U.user_data(ignore=_ours, internal=False))
