@@ -10,6 +10,7 @@ import pytest
 
 import core
 import core.geodesic as geodesic
+from core import shapes
 from references import development_log_map, tube
 
 
@@ -113,3 +114,53 @@ def test_correspondence_reconstructs_in_the_target_in_the_chosen_mode():
     m = core.correspond(source, F, corners, target, F, corners, tangent="flatten")
     err = np.linalg.norm(m.target_points - target[m.source_vertices], axis=1)
     assert len(err) > 300 and err.max() < 1e-9, err.max()
+
+
+@pytest.mark.parametrize("tangent", ["project", "flatten"])
+def test_coordinates_at_point_match_the_tubes_development(tangent):
+    """The second scenario (one propagation from the point, its log map carried outwards) against
+    the tube's development: lengths exact (1e-12); directions exact with flattening (2e-15
+    measured), within 2e-4 rad when projecting (the tangent plane's distortion, as in the first
+    scenario); inside exactly for the polygons around the point; the weights those of the
+    closed-form gradient polygon."""
+    from references import lengths_and_angles
+    V, F, th, y, dev, period = tube(96, 41)
+    tv = lambda j, k: k * 96 + j % 96          # noqa: E731
+    p = tv(2, 20)
+    polys = [[tv(-16, 12), tv(16, 10), tv(18, 28), tv(-16, 26)], [tv(-6, 14), tv(8, 15), tv(7, 27), tv(-5, 26)],
+             [tv(10, 5), tv(20, 5), tv(20, 12), tv(10, 12)]]
+    pc = core.coordinates_at_point(V, F, p, polys, tangent=tangent)
+    assert pc.inside.tolist() == [True, True, False]
+    for k, poly in enumerate(polys):
+        ref = development_log_map(dev[[p]], dev[poly], period)
+        l1, a1 = lengths_and_angles(pc.gradient[k][None])
+        l2, a2 = lengths_and_angles(ref)
+        assert np.abs(l1 - l2).max() < 1e-12
+        assert np.abs(np.angle(np.exp(1j * (a1 - a2)))).max() < (1e-11 if tangent == "flatten" else 5e-4)
+        if pc.inside[k]:
+            w = core.mean_value(ref)[0]
+            assert np.abs(pc.weights[k] - w).max() < (1e-12 if tangent == "flatten" else 5e-5)
+
+
+def test_coordinates_at_point_on_a_jittered_plane():
+    """The second scenario's log map carries each vertex's angle outwards by interpolating along
+    the edge its geodesic crosses (linear in the crossing point): exact on the tube's regular grid,
+    an approximation on irregular triangles, growing with the distance. Against the plane's exact
+    log map v - p: lengths to 1e-12; directions within 1.7e-7 rad measured for corners ~8 edges
+    away (1e-5 asked), 4e-3 for corners ~16 edges away (1e-2 asked)."""
+    from references import lengths_and_angles
+    n = 41
+    V, F = shapes.grid(n, 2.0, jitter=0.35, seed=12)
+    vid = lambda i, j: i * n + j          # noqa: E731
+    p = vid(20, 21)
+    near = [vid(12, 14), vid(13, 30), vid(28, 28), vid(27, 13)]
+    far = [vid(5, 6), vid(8, 33), vid(30, 36), vid(36, 12)]
+    for tangent in ("project", "flatten"):
+        pc = core.coordinates_at_point(V, F, p, [near, far], tangent=tangent)
+        assert pc.inside.all()
+        for k, (poly, tol) in enumerate(((near, 1e-5), (far, 1e-2))):
+            ref = (V[poly, :2] - V[p, :2])[None]
+            l1, a1 = lengths_and_angles(pc.gradient[k][None])
+            l2, a2 = lengths_and_angles(ref)
+            assert np.abs(l1 - l2).max() < 1e-12
+            assert np.abs(np.angle(np.exp(1j * (a1 - a2)))).max() < tol
