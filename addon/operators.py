@@ -225,27 +225,74 @@ class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
         return {'FINISHED'}
 
 
+class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
+    """A corner given by a script as a vertex index."""
+    index: IntProperty(name="Vertex", default=0, min=0, description="Corner vertex index")
+
+
+class SurfaceCoordsCornerLocation(bpy.types.PropertyGroup):
+    """A corner given by a script as a world-space location."""
+    co: FloatVectorProperty(name="Location", size=3, subtype='TRANSLATION', unit='LENGTH',
+                            description="World-space point snapped onto the surface (its nearest vertex)")
+
+
+def corners_from_inputs(context, obj, vertices, locations):
+    """Corner vertex indices from the operator's ``corner_vertices`` (as given) or ``corner_locations``
+    (snapped onto the surface, closest point, then to that face's nearest vertex: the stored polygon is a
+    vertex polygon; Place Decal keeps surface points exactly)."""
+    n_verts = len(obj.data.vertices)
+    if len(vertices) and len(locations):
+        raise UserError("Give the corners either as corner_vertices or as corner_locations, not both")
+    if len(vertices):
+        out = [int(it.index) for it in vertices]
+        for k, v in enumerate(out):
+            if v >= n_verts:
+                raise UserError(f"Give corner vertex indices from 0 to {n_verts - 1}: corner {k} is {v}")
+    else:
+        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+        cp = core.closest_points(geom.vertices, geom.triangles, [tuple(it.co) for it in locations])
+        tri = geom.triangles[cp.face]
+        out = [int(v) for v in tri[np.arange(len(tri)), np.argmax(cp.barycentric, axis=1)]]
+    if len(out) < 3:
+        raise UserError(f"Give 3 or more corners: got {len(out)}")
+    if len(set(out)) < len(out):
+        raise UserError(f"Give distinct corners: the corners are vertices {out}, some repeated (locations snap "
+                        "to their nearest vertex)")
+    return np.asarray(out, np.int64)
+
+
 class MESH_OT_surface_coords_set_polygon(SurfaceCoordsOperator, bpy.types.Operator):
-    """Store the selected corners (click order or closed edge loop) as the polygon, without computing"""
+    """Store the selected corners (click order or closed edge loop) as the polygon, without computing;
+    scripts may give the corners instead (vertex indices or world-space locations), in Object Mode too"""
     bl_idname = "mesh.surface_coords_set_polygon"
     bl_label = "Set Polygon from Selection"
-    modes = {"EDIT_MESH"}
+    modes = {"EDIT_MESH", "OBJECT"}
     needs_geodesics = False
+
+    corner_vertices: CollectionProperty(type=SurfaceCoordsCornerVertex, name="Corner Vertices", options=_SKIP,
+                                        description="Corners in polygon order, for scripts: "
+                                        "[{'name': '', 'index': 12}, ...] (empty: the Edit-Mode selection)")
+    corner_locations: CollectionProperty(type=SurfaceCoordsCornerLocation, name="Corner Locations", options=_SKIP,
+                                         description="Corners in polygon order as world-space points, for scripts: "
+                                         "[{'name': '', 'co': (x, y, z)}, ...]")
 
     @classmethod
     def poll(cls, context):
         if not super().poll(context):
             return False
-        if context.active_object.data.total_vert_sel < 3:
+        if context.mode == "EDIT_MESH" and context.active_object.data.total_vert_sel < 3:
             cls.poll_message_set("Select 3 or more corners: " + selection.HOW_TO_SELECT)
             return False
         return True
 
     def run(self, context, progress):
         obj = context.active_object
-        corners = self.selected
+        given = len(self.corner_vertices) or len(self.corner_locations)
+        corners = (corners_from_inputs(context, obj, self.corner_vertices, self.corner_locations) if given
+                   else self.selected)
         if corners is None:
-            raise UserError("Select 3 or more corners: " + selection.HOW_TO_SELECT)
+            raise UserError("Select 3 or more corners in Edit Mode, or give "
+                            "corner_vertices=[{'name': '', 'index': i}, ...]: " + selection.HOW_TO_SELECT)
         with object_mode(obj):
             coords.store_corners(obj, corners)
         self.report({'INFO'}, f"Polygon with {len(corners)} corners stored ({corner_list_text(corners)})")
@@ -330,6 +377,7 @@ def clear_object(context, obj):
         if mats:
             removed.append("materials " + ", ".join(mats))
         helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
+                   + scene_objects.remove_helpers(obj, "decal")        # decal_handle.KIND
                    + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True))
         if helpers:
             removed.append("objects " + ", ".join(helpers))
@@ -752,6 +800,8 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
 
 classes = (
     SurfaceCoordsCornerColor,
+    SurfaceCoordsCornerVertex,
+    SurfaceCoordsCornerLocation,
     MESH_OT_surface_coords_compute,
     MESH_OT_surface_coords_set_polygon,
     MESH_OT_surface_coords_reorder,

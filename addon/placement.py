@@ -116,19 +116,24 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
     use_cursor: BoolProperty(options=_SKIP, name="At 3D Cursor", default=True,
                              description="Place at the 3D cursor (else at Location); the cursor is read once, "
                              "so redo keeps the place")
-    location: FloatVectorProperty(options=_SKIP, name="Location", size=3, default=(0.0, 0.0, 0.0), subtype='TRANSLATION',
-                                  unit='LENGTH', description="World-space point projected onto the surface")
-    max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, min=0.0, subtype='DISTANCE', unit='LENGTH',
-                                description="Refuse a point farther than this from the surface "
+    location: FloatVectorProperty(options=_SKIP, name="Location", size=3, default=(0.0, 0.0, 0.0),
+                                  subtype='TRANSLATION', unit='LENGTH',
+                                  description="World-space point projected onto the surface")
+    max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, min=0.0, subtype='DISTANCE',
+                                unit='LENGTH', description="Refuse a point farther than this from the surface "
                                 "(0: twice the decal's larger side, at least 5% of the object's size)")
     exact: BoolProperty(options=_SKIP, name="Exact Directions", default=False,
                         description="Shoot every geodesic direction exactly (slower)")
     flip: BoolProperty(options=_SKIP, name="Flip", default=False, description="Mirror the decal")
-    image_name: StringProperty(options=_SKIP, name="Image", default="", description="Existing image to use (empty: generated grid)")
+    image_name: StringProperty(options=_SKIP, name="Image", default="",
+                               description="Existing image to use (empty: generated grid)")
     image_path: StringProperty(options=_SKIP, name="Image File", subtype='FILE_PATH', default="",
                                description="Image file to load (used when no existing image is chosen)")
     use_material: BoolProperty(options=_SKIP, name="Material", default=True,
                                description="Show the image through decal copies of the object's materials")
+    handle: BoolProperty(options=_SKIP, name="Handle", default=False,
+                         description="Add an image Empty that moves, turns and scales the decal on the surface "
+                         "with G, R, S (small decals follow live, large ones with Update Decals)")
     set_active: BoolProperty(options=_SKIP, name="Make UV Map Active", default=True,
                              description="Make 'SurfaceDecal' the active UV map (texture painting, viewport)")
 
@@ -157,6 +162,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         col.prop_search(self, "image_name", bpy.data, "images")
         col.prop(self, "image_path")
         layout.prop(self, "set_active")
+        layout.prop(self, "handle")
 
     def image(self, context):
         return operators.MESH_OT_surface_coords_decal.image(self, context)
@@ -164,52 +170,23 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
     def run(self, context, progress):
         t0 = time.perf_counter()
         obj = context.active_object
-        me = obj.data
         if self.use_cursor:
             # read once: the redo panel then re-places at the same point even if the cursor moves
             self.location = tuple(context.scene.cursor.location)
             self.use_cursor = False
-        ownership.claim(me, names.DECAL_UV)
-        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
-        if len(geom.triangles) == 0:
-            raise UserError(f"'{obj.name}' has no faces to place a decal on")
-        height = self.width if self.shape == "POLYGON" else self.height
-        limit = self.max_distance or max(2 * max(self.width, height), 0.05 * geom.size())
-        center = snap(geom, np.array(self.location, dtype=np.float64), limit)
         m = np.array(obj.matrix_world, dtype=np.float64)
         reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
-        progress(0.1)
-        corners, res, used_center = place(geom, center, self.shape, self.width, height, self.sides, self.rotation,
-                                          self.offset, reference, self.exact,
-                                          workers=preferences.get(context, "workers"))
-        progress(0.8)
-        uv_in = core.decal_uv(res.weights, None, flip=self.flip)
-        img = self.image(context) if self.use_material else None
-        uv = np.full((geom.n_verts, 2), -1.0)
-        uv[res.vertices] = uv_in
-        known = np.zeros(geom.n_verts, bool)
-        known[res.vertices] = True
-        uv = operators._spread_neighbours(uv, known, geom.edges)
-        notes = []
-        with operators.object_mode(obj):
-            ownership.record(me, names.DECAL_UV)
-            layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
-            if self.set_active:
-                prev = ownership.activate_uv(me, layer)
-                if prev and prev != names.DECAL_UV:
-                    notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
-            if self.use_material:
-                _made, more = materials.apply_decal(obj, img)
-                notes += more
-            me[PLACEMENT_PROP] = {
-                "shape": self.shape, "sides": int(self.sides), "width": float(self.width), "height": float(height),
-                "rotation": float(self.rotation), "offset": [float(o) for o in self.offset],
-                "location": [float(x) for x in self.location],
-                "center": [int(used_center.face)] + [float(b) for b in used_center.barycentric],
-                "corners": [[int(p.face)] + [float(b) for b in p.barycentric] for p in corners],
-                "corner_xyz": [float(x) for p in corners for x in p.xyz],
-                "inside": int(len(res.vertices)), "fingerprint": geom.fingerprint(),
-            }
+        img = None
+        if self.use_material:
+            img = self.image(context)
+        res, notes, height = apply(context, obj, location=self.location, shape=self.shape, sides=self.sides,
+                                   width=self.width, height=self.height, rotation=self.rotation, offset=self.offset,
+                                   reference=reference, exact=self.exact, flip=self.flip, image=img,
+                                   use_material=self.use_material, set_active=self.set_active,
+                                   max_distance=self.max_distance, progress=progress)
+        if self.handle:
+            from . import decal_handle
+            decal_handle.make_handle(context, obj, img)
         self.created = []
         stats["last_seconds"] = time.perf_counter() - t0
         size = (f"{self.width:.4g} wide, {self.sides} corners" if self.shape == "POLYGON"
@@ -217,6 +194,61 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         self.report({'INFO'}, f"Decal {size} on {len(res.vertices)} vertices"
                     + (f" with image '{img.name}'" if img else "") + "".join(f"; {n}" for n in notes))
         return {'FINISHED'}
+
+
+def apply(context, obj, *, location, shape, sides, width, height, rotation, offset, reference, exact=False,
+          flip=False, image=None, use_material=True, set_active=True, max_distance=0.0, progress=None):
+    """Place a decal on ``obj`` and write its UV map (and material with ``use_material``); returns
+    (coordinates, notes for the report, the height used). Nothing is written when it raises."""
+    progress = progress or (lambda f: None)
+    me = obj.data
+    ownership.claim(me, names.DECAL_UV)
+    geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+    if len(geom.triangles) == 0:
+        raise UserError(f"'{obj.name}' has no faces to place a decal on")
+    height = width if shape == "POLYGON" else height
+    limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
+    center = snap(geom, np.array(location, dtype=np.float64), limit)
+    progress(0.1)
+    corners, res, used_center = place(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
+                                      workers=preferences.get(context, "workers"))
+    progress(0.8)
+    uv_in = core.decal_uv(res.weights, None, flip=flip)
+    uv = np.full((geom.n_verts, 2), -1.0)
+    uv[res.vertices] = uv_in
+    known = np.zeros(geom.n_verts, bool)
+    known[res.vertices] = True
+    uv = operators._spread_neighbours(uv, known, geom.edges)
+    notes = []
+    with operators.object_mode(obj):
+        ownership.record(me, names.DECAL_UV)
+        layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
+        if set_active:
+            prev = ownership.activate_uv(me, layer)
+            if prev and prev != names.DECAL_UV:
+                notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
+        if use_material:
+            _made, more = materials.apply_decal(obj, image)
+            notes += more
+        me[PLACEMENT_PROP] = {
+            "shape": shape, "sides": int(sides), "width": float(width), "height": float(height),
+            "rotation": float(rotation), "offset": [float(o) for o in offset],
+            "location": [float(x) for x in location], "reference": [float(x) for x in reference],
+            "flip": bool(flip), "exact": bool(exact),
+            "center": [int(used_center.face)] + [float(b) for b in used_center.barycentric],
+            "center_xyz": [float(x) for x in used_center.position(geom.vertices, geom.triangles)],
+            "normal": [float(x) for x in _face_normal(geom, used_center.face)],
+            "corners": [[int(p.face)] + [float(b) for b in p.barycentric] for p in corners],
+            "corner_xyz": [float(x) for p in corners for x in p.xyz],
+            "inside": int(len(res.vertices)), "fingerprint": geom.fingerprint(),
+        }
+    return res, notes, height
+
+
+def _face_normal(geom, face):
+    a, b, c = geom.vertices[geom.triangles[face]]
+    n = np.cross(b - a, c - a)
+    return n / (np.linalg.norm(n) or 1.0)
 
 
 def placement_of(me):

@@ -226,7 +226,8 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
     rotation +- alpha and their opposites); the four distances along them and alpha are solved
     (Broyden, from the planar Jacobian) until the exact geodesic sides have the requested lengths
     (relative :data:`SIDE_RTOL`) and the two diagonals are equally long. In the plane that is the
-    rectangle centred at the centre; on a curved surface the centre stays on both diagonals. Raises :class:`PolygonError` if that does not converge or a geodesic leaves
+    rectangle centred at the centre; on a curved surface the centre stays on both diagonals.
+    Raises :class:`PolygonError` if that does not converge or a geodesic leaves
     the surface."""
     V, F = _triangles(vertices, faces)
     w, hgt = float(width), float(height)

@@ -185,3 +185,103 @@ def test_place_decal_bad_placements_say_what_to_fix_and_write_nothing():
     assert "surface_coords_placement" not in ob.data
     assert [s.material for s in ob.material_slots] == slots
     B.assert_untouched(ob, snap)
+
+
+@in_blender
+def test_set_polygon_takes_corner_indices_or_world_locations_from_a_script_in_object_mode():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    core = B.ext("core")
+    ob = B.grid(16, 16)
+    ob.location = (1.0, 2.0, 0.5)
+    bpy.context.view_layer.update()
+    assert ob.mode == "OBJECT"
+    quad = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.6, 0), (0.6, 0.6, 0), (-0.6, 0.6, 0))]
+    op = bpy.ops.mesh.surface_coords_set_polygon
+    assert op(corner_vertices=[{"name": "", "index": v} for v in quad]) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+    sel = B.ext("addon.selection")
+    assert list(sel.stored_polygon(ob.data)) == quad
+    ref = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), quad)
+    vals = B.attr(ob, "surface_coord_2")[0].ravel()
+    np.testing.assert_allclose(vals[ref.vertices], ref.weights[:, 2], atol=1e-6)
+    # world-space locations (the object is moved: they are world, not local) snap to the nearest vertex
+    W = B.positions(ob, True)
+    locs = [tuple(W[v] + np.array([0.013, -0.011, 0.2])) for v in quad[::-1]]
+    assert op(corner_locations=[{"name": "", "co": p} for p in locs]) == {"FINISHED"}
+    assert list(sel.stored_polygon(ob.data)) == quad[::-1]
+    # bad input says what to fix and stores nothing new
+    B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 1)]), "3 or more corners")
+    B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 10 ** 6, 3)]),
+                   "vertex indices from 0")
+    assert list(sel.stored_polygon(ob.data)) == quad[::-1]
+
+
+@in_blender
+def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
+    import math
+    import bpy
+    import mathutils
+    import numpy as np
+    import sc_blender as B
+    H = B.ext("addon.decal_handle")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    ob = B.grid(24, 24)
+    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6,
+                                                   height=0.4, rotation=0.0, handle=True) == {"FINISHED"}
+    (e,) = H.handles(ob)
+    assert e.empty_display_type == "IMAGE" and e.data is not None
+    m = np.array(e.matrix_world)
+    np.testing.assert_allclose(m[:3, 3], [0.1, 0.05, 0.0], atol=1e-6)
+    np.testing.assert_allclose([np.linalg.norm(m[:3, 0]), np.linalg.norm(m[:3, 1])], [0.6, 0.4], atol=1e-6)
+    uv_before = np.empty(len(ob.data.loops) * 2, np.float32)
+    ob.data.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv_before)
+    # G, R, S: move it off the surface, turn it 30 deg about Z, scale X by 1.5
+    rot = math.radians(30)
+    e.matrix_world = (mathutils.Matrix.Translation((0.3, -0.1, 0.25)) @ mathutils.Matrix.Rotation(rot, 4, "Z")
+                      @ mathutils.Matrix.Diagonal((0.9, 0.4, 1.0, 1.0)))
+    n0 = H.stats["updates"]
+    bpy.context.view_layer.update()                           # the depsgraph handler runs
+    assert H.stats["updates"] == n0 + 1, "the handle moved but the decal did not follow"
+    st = ob.data["surface_coords_placement"].to_dict()
+    X = np.array(st["corner_xyz"]).reshape(-1, 3)
+    u = np.array([math.cos(rot), math.sin(rot), 0])
+    v = np.array([-u[1], u[0], 0])
+    c = np.array([0.3, -0.1, 0.0])                            # snapped onto the sheet
+    want = np.array([c + sx * 0.45 * u + sy * 0.2 * v for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    np.testing.assert_allclose(X, want, atol=1e-5)
+    np.testing.assert_allclose(np.array(e.matrix_world)[:3, 3], c, atol=1e-6)   # the handle snapped too
+    uv_after = np.empty_like(uv_before)
+    ob.data.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv_after)
+    assert not np.allclose(uv_after, uv_before)
+    # the UVs are the decal of the new rectangle: its corners' nearest vertices get ~ the square's corners
+    core = B.ext("core")
+    pts = [core.SurfacePoint(int(q[0]), q[1:]) for q in st["corners"]]
+    res = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), pts)
+    want_uv = dict(zip(res.vertices.tolist(), core.decal_uv(res.weights)))
+    lv = np.empty(len(ob.data.loops), np.int32)
+    ob.data.loops.foreach_get("vertex_index", lv)
+    uv_after = uv_after.reshape(-1, 2)
+    for k in np.flatnonzero(np.isin(lv, res.vertices)):
+        assert np.allclose(uv_after[k], want_uv[int(lv[k])], atol=1e-5)
+    # nothing moved: no recomputation on further depsgraph updates
+    bpy.context.view_layer.update()
+    assert H.stats["updates"] == n0 + 1
+    # a large decal waits for Update Decals
+    old_limit = H.LIVE_LIMIT
+    H.LIVE_LIMIT = 10
+    try:
+        e.location = (0.0, 0.2, 0.0)
+        bpy.context.view_layer.update()
+        assert H.stats["updates"] == n0 + 1 and e[H.STALE_PROP]
+        assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
+        assert H.stats["updates"] == n0 + 2 and not e[H.STALE_PROP]
+        np.testing.assert_allclose(np.array(ob.data["surface_coords_placement"]["center_xyz"]), [0.0, 0.2, 0.0],
+                                   atol=1e-6)
+    finally:
+        H.LIVE_LIMIT = old_limit
+    # Clear removes the handle with the decal
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    assert H.handles(ob) == []

@@ -151,6 +151,9 @@ def case(name):
         ob.data.uv_layers.new(name="SurfaceDecal")
         return (lambda: ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.0, 0.0, 0.0), width=0.3,
                                                             height=0.2), ("rename your attribute 'surfacedecal'",))
+    if name == "update_decals_without_handles":
+        _grid_quad(edit=False)
+        return ops.object.surface_coords_update_decals, ("place a decal with handle first",)
     if name == "colors_wrong_color_count":
         _grid_quad()
         return (lambda: ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
@@ -211,7 +214,8 @@ CASES = [
     "set_polygon_nothing_selected", "set_polygon_user_corner_attribute", "reorder_first_out_of_range",
     "decal_missing_image_name", "decal_missing_file", "decal_file_not_an_image",
     "decal_user_uv_map_named_like_ours", "place_cursor_far_from_the_mesh", "place_off_the_boundary",
-    "place_user_uv_map_named_like_ours", "colors_wrong_color_count", "colors_missing_attribute",
+    "place_user_uv_map_named_like_ours", "update_decals_without_handles", "colors_wrong_color_count",
+    "colors_missing_attribute",
     "colors_output_reserved", "colors_output_reserved_corner", "colors_output_is_users", "colors_output_is_source",
     "colors_no_color_attribute", "show_index_out_of_range", "show_user_preview_attribute",
     "correspond_one_object", "correspond_different_counts", "correspond_missing_transfer",

@@ -61,7 +61,9 @@ def test_insertion_never_touches_the_callers_arrays_and_keeps_the_surface():
     assert np.array_equal(V, V0) and np.array_equal(F, F0)
     assert np.array_equal(ins.vertices[:len(V)], V) and ins.index[3] == 17
     # the pieces tile their input triangles: same total area per input triangle
-    area = lambda VV, FF: 0.5 * np.linalg.norm(np.cross(VV[FF[:, 1]] - VV[FF[:, 0]], VV[FF[:, 2]] - VV[FF[:, 0]]), axis=1)  # noqa: E731
+    def area(VV, FF):
+        return 0.5 * np.linalg.norm(np.cross(VV[FF[:, 1]] - VV[FF[:, 0]], VV[FF[:, 2]] - VV[FF[:, 0]]), axis=1)
+
     per = np.bincount(ins.origin, area(ins.vertices, ins.faces), minlength=len(F))
     np.testing.assert_allclose(per, area(V, F), rtol=1e-12)
     for k, p in enumerate(pts[:3]):
@@ -256,7 +258,8 @@ def test_rectangle_on_a_plane_is_the_planar_rectangle():
     X = np.array([p.xyz for p in pts])[:, :2]
     u = np.array([np.cos(rot), np.sin(rot)])
     v = np.array([-u[1], u[0]])
-    ref = np.array([0.07, -0.04]) + np.array([[-0.4, -0.25], [0.4, -0.25], [0.4, 0.25], [-0.4, 0.25]]) @ np.stack([u, v])
+    half = np.array([[-0.4, -0.25], [0.4, -0.25], [0.4, 0.25], [-0.4, 0.25]])
+    ref = np.array([0.07, -0.04]) + half @ np.stack([u, v])
     np.testing.assert_allclose(X, ref, atol=1e-9)
 
 

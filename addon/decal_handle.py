@@ -1,0 +1,202 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The decal handle: an image Empty that moves, turns and scales a placed decal with G, R, S.
+
+Place Decal with *Handle* adds an Empty (showing the decal's image, sized width x height, its Z
+along the surface normal) tied to the object. When the Empty moves, the decal follows on the
+surface: its location snaps to the closest surface point, its X axis (projected onto the tangent
+plane there) sets the angle, its X and Y scale set width and height. A depsgraph handler does it
+when the handle moved since the last update — never re-entered, so never more than one
+computation in flight — for decals of up to :data:`LIVE_LIMIT` vertices; larger ones are marked
+out of date and wait for *Update Decals* (``object.surface_coords_update_decals``), because one
+update costs several exact geodesic propagations.
+
+One decal per object: the handle drives the object's ``SurfaceDecal`` UV map and its decal
+material (the last placement); placing again replaces the handle. Several decals per object
+(one UV map each, or one shared map with a material per decal) are not supported yet.
+"""
+import bpy
+import numpy as np
+from bpy.app.handlers import persistent
+
+from . import geodesic_library, names, placement, scene_objects
+from .selection import UserError
+
+KIND = "decal"
+APPLIED_PROP = "surface_coords_applied"     # on the Empty: its world matrix when the decal last followed
+STALE_PROP = "surface_coords_stale"         # on the Empty: moved, waiting for Update Decals
+ERROR_PROP = "surface_coords_error"         # on the Empty: why the last update failed ("" when fine)
+#: decals holding more vertices than this wait for Update Decals instead of following live
+LIVE_LIMIT = 3000
+_state = {"busy": False}
+stats = {"updates": 0}
+
+
+def _frame(center, normal, x_axis, width, height):
+    """4x4 world matrix: origin at the centre, Z the normal, X the width axis (scaled by width), Y by height."""
+    n = np.asarray(normal, float)
+    n = n / (np.linalg.norm(n) or 1.0)
+    x = np.asarray(x_axis, float) - (np.dot(x_axis, n)) * n
+    if np.linalg.norm(x) < 1e-9:
+        x = np.cross(n, [0.0, 0.0, 1.0]) if abs(n[2]) < 0.9 else np.cross(n, [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(n, x)
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = x * width, y * height, n, center
+    return m
+
+
+def _placement_frame(st):
+    """The decal's frame from its stored placement (centre, normal, width axis, size)."""
+    n = np.array(st["normal"])
+    ref = np.array(st["reference"])
+    t1 = ref - ref.dot(n) * n
+    t1 /= np.linalg.norm(t1) or 1.0
+    rot = st["rotation"]
+    x = np.cos(rot) * t1 + np.sin(rot) * np.cross(n, t1)
+    return _frame(np.array(st["center_xyz"]), n, x, st["width"], st["height"])
+
+
+def _set_matrix(empty, m):
+    import mathutils
+    empty.matrix_world = mathutils.Matrix(m.tolist())
+    empty[APPLIED_PROP] = [float(v) for v in np.array(empty.matrix_world).ravel()]
+
+
+def handles(owner=None):
+    """The decal handles (of ``owner``, or all)."""
+    out = [o for o in bpy.data.objects if o.get(names.HELPER_PROP) == KIND]
+    if owner is not None:
+        out = [o for o in out if scene_objects._is(o.get(names.OWNER_PROP), owner)]
+    return out
+
+
+def make_handle(context, obj, image):
+    """(Re)create ``obj``'s handle at its last placement."""
+    scene_objects.remove_helpers(obj, KIND)
+    st = placement.placement_of(obj.data)
+    e = bpy.data.objects.new(obj.name + names.HELPER_SUFFIX + KIND, None)
+    if image is not None:
+        e.empty_display_type = 'IMAGE'
+        e.data = image
+        e.empty_image_offset = (-0.5, -0.5)
+        e.use_empty_image_alpha = True
+        e.color[3] = 0.6
+    else:
+        e.empty_display_type = 'ARROWS'
+    e.empty_display_size = 1.0
+    e[names.HELPER_PROP] = KIND
+    scene_objects._link(context, e, obj)
+    _set_matrix(e, _placement_frame(st))
+    e[STALE_PROP] = False
+    e[ERROR_PROP] = ""
+    return e
+
+
+def _moved(e):
+    got = e.get(APPLIED_PROP)
+    if got is None:
+        return True
+    return not np.allclose(np.array(e.matrix_world).ravel(), np.asarray(list(got)), atol=1e-6)
+
+
+def follow(context, e):
+    """Make the decal follow its handle ``e`` now (snap, angle, size), then snap the handle onto the
+    surface. Raises UserError / core errors with nothing written on failure."""
+    owner = e.get(names.OWNER_PROP)
+    if not isinstance(owner, bpy.types.Object) or owner.type != "MESH":
+        raise UserError(f"The decal handle '{e.name}' has lost its object; place the decal again")
+    st = placement.placement_of(owner.data)
+    if st is None:
+        raise UserError(f"'{owner.name}' has no placed decal any more; place it again")
+    m = np.array(e.matrix_world)
+    width, height = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))
+    if width <= 0 or height <= 0:
+        raise UserError(f"Scale the handle '{e.name}' to a positive size")
+    x_axis = m[:3, 0] / width
+    placement.apply(context, owner, location=m[:3, 3], shape=st["shape"], sides=st["sides"], width=width,
+                    height=height, rotation=0.0, offset=(0.0, 0.0), reference=x_axis, exact=st.get("exact", False),
+                    flip=st.get("flip", False), use_material=False, set_active=False)
+    _set_matrix(e, _placement_frame(placement.placement_of(owner.data)))
+    e[STALE_PROP] = False
+    e[ERROR_PROP] = ""
+    stats["updates"] += 1
+
+
+@persistent
+def on_depsgraph_update(scene, depsgraph=None):
+    """Follow moved handles of small decals; mark large ones out of date (never re-entered)."""
+    if _state["busy"]:
+        return
+    moved = [e for e in handles() if _moved(e)]
+    if not moved:
+        return
+    _state["busy"] = True
+    try:
+        for e in moved:
+            owner = e.get(names.OWNER_PROP)
+            st = placement.placement_of(owner.data) if isinstance(owner, bpy.types.Object) else None
+            if st is None or owner.mode != "OBJECT":
+                continue
+            if st.get("inside", 0) > LIVE_LIMIT:
+                if not e.get(STALE_PROP):
+                    e[STALE_PROP] = True
+                continue
+            try:
+                follow(bpy.context, e)
+            except Exception as ex:          # keep the decal as it was; say why on the handle
+                e[ERROR_PROP] = str(ex)
+                e[APPLIED_PROP] = [float(v) for v in np.array(e.matrix_world).ravel()]
+    finally:
+        _state["busy"] = False
+
+
+class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
+    """Make every decal follow its handle now (large decals wait for this instead of following live)"""
+    bl_idname = "object.surface_coords_update_decals"
+    bl_label = "Update Decals"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    needs_geodesics = True
+
+    @classmethod
+    def poll(cls, context):
+        if not geodesic_library.poll(cls):
+            return False
+        if not handles():
+            cls.poll_message_set("Place a decal with Handle first: there is no decal handle in this file")
+            return False
+        return True
+
+    def execute(self, context):
+        todo = [e for e in handles() if _moved(e) or e.get(STALE_PROP)]
+        if not todo:
+            self.report({'INFO'}, "Every decal already follows its handle")
+            return {'FINISHED'}
+        _state["busy"] = True
+        failed = []
+        try:
+            for e in todo:
+                try:
+                    follow(context, e)
+                except Exception as ex:
+                    failed.append(f"'{e.name}': {ex}")
+        finally:
+            _state["busy"] = False
+        if failed:
+            self.report({'ERROR'}, "; ".join(failed))
+            return {'CANCELLED'} if len(failed) == len(todo) else {'FINISHED'}
+        self.report({'INFO'}, f"{len(todo)} decal(s) updated")
+        return {'FINISHED'}
+
+
+def register_extra():
+    if on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
+        bpy.app.handlers.depsgraph_update_post.append(on_depsgraph_update)
+
+
+def unregister_extra():
+    if on_depsgraph_update in bpy.app.handlers.depsgraph_update_post:
+        bpy.app.handlers.depsgraph_update_post.remove(on_depsgraph_update)
+
+
+classes = (OBJECT_OT_surface_coords_update_decals,)
