@@ -24,7 +24,7 @@ import core  # noqa: E402
 from core import shapes  # noqa: E402
 from core.geodesic import GeodesicSolver  # noqa: E402
 from core.mesh import connected_components, extract_region, face_edges, index_mask, triangulate  # noqa: E402
-from polygons import load, octagon  # noqa: E402
+from polygons import SPEED_CASES, load, make_corners, octagon  # noqa: E402
 
 PAPER = [(2e3, 0.81, 0.0018), (4e3, 1.25, 0.0018), (8e3, 5.46, 0.0019), (17e3, 7.12, 0.0021),
          (27e3, 12.71, 0.0024), (53e3, 28.04, 0.0027)]
@@ -139,6 +139,45 @@ def parallel():
     print()
 
 
+def regions():
+    """Certified tight regions against eight full propagations and against the Euclidean lens (the
+    region method before; still the fallback), all in this run."""
+    print("### Certified regions — speed against eight full propagations, region size against the polygon\n")
+    print("| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k per corner "
+          "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    targets = {"bunny 0.08·√area octagon": 20, "bunny 0.10·√area octagon": 15, "ogre 5% octagon": 10}
+    for label, mesh, how, convex in SPEED_CASES:
+        V, F = load(mesh)
+        corners = make_corners(V, F, how)
+        ours = lens = np.inf
+        for _ in range(3):                              # best of a few: the machine is shared
+            t = time.perf_counter()
+            pol = core.SurfacePolygon(V, F, corners)
+            pol.coordinates()
+            ours = min(ours, time.perf_counter() - t)
+            t = time.perf_counter()
+            core.SurfacePolygon(V, F, corners, _certified=False).coordinates()
+            lens = min(lens, time.perf_counter() - t)
+        full = baseline(V, F, corners, None if label in targets else 2)
+        inside = np.zeros(len(V), dtype=bool)
+        inside[pol.inside] = True
+        poly_faces = int(inside[F].any(1).sum())
+        loc = pol.local
+        big = int(loc.corner_faces.max()) if loc.corner_faces is not None else len(pol.region.faces)
+        ks = " ".join(str(int(k)) for k in loc.rings) if loc.rings is not None else f"— ({pol.region_kind})"
+        ratio = full / ours
+        goals = []
+        if label in targets:
+            goals.append(f"≥ {targets[label]}x full: {'met' if ratio >= targets[label] else 'MISSED'}")
+        if convex:
+            goals.append(f"≤ 3x faces: {'met' if big <= 3 * poly_faces else 'MISSED'}")
+        goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
+        print(f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} | {ours:.3f} "
+              f"| {lens:.3f} | {full:.2f} | {ratio:.0f}x | {'; '.join(goals)} |")
+    print("\n8 full propagations: measured for the target rows, from 2 of the 8 for the others.\n")
+
+
 def memory_child():
     V, F = shapes.icosphere(8)
     corners, _ = octagon(V, F)
@@ -178,9 +217,8 @@ if __name__ == "__main__":
     import pygeodesic.version
     print(f"# make bench — {time.strftime('%Y-%m-%d')}, Python {sys.version.split()[0]}, NumPy {np.__version__}, "
           f"pygeodesic {pygeodesic.version.__version__}, {os.cpu_count()} cores\n")
-    table1()
-    scaling()
-    memory()
-    parallel()
-    operator()
-    place_decal()
+    tables = {"table1": table1, "regions": regions, "scaling": scaling, "memory": memory, "parallel": parallel,
+              "operator": operator, "place_decal": place_decal}
+    chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
+    for name in chosen:
+        tables[name]()

@@ -72,7 +72,7 @@ class Correspondence:
 
 def correspond(src_vertices, src_faces, src_corners: Sequence[int], dst_vertices, dst_faces,
                dst_corners: Sequence[int], planar: str = "mean_value", tangent: str = "project",
-               progress: Progress = None, exact: bool = False, workers: int = 1) -> Correspondence:
+               progress: Progress = None, exact: bool = False, workers: int | None = None) -> Correspondence:
     """Correspondence refinement (section 8): each source point p maps to the Riemannian centre of
     mass of the target corners u_i with masses b_i(p), the minimiser of U(x) = sum b_i d^2(x, u_i):
     the zero of grad U, bracketed in a triangle of the target polygon or of a margin of

@@ -288,8 +288,10 @@ class SurfacePolygon:
     :func:`core.triangulation.triangulate`);
     corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
     normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening); ``exact`` shoots
-    every first segment onto its corner; ``workers`` > 1 runs the corners' propagations in that
-    many forked processes (POSIX; same results).
+    every first segment onto its corner; ``workers``: the corners' propagations run in that many
+    worker processes (spawned, on every platform; same results), ``None`` (default, "Automatic"):
+    all cores when the work is worth a pool start, or whenever the process's pool already runs;
+    1: in this process (:func:`~core.geodesic.distance_jobs`).
 
     Only a local region is used: the triangles a geodesic from a corner can reach within the
     polygon's needs (its geodesic extent from each corner, with a margin). That region is checked
@@ -300,7 +302,7 @@ class SurfacePolygon:
     """
 
     def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
-                 progress: Progress = None, exact: bool = False, workers: int = 1, *, _triangles=None,
+                 progress: Progress = None, exact: bool = False, workers: int | None = None, *, _triangles=None,
                  _certified: bool = True):
         as_choice(tangent, TANGENT_MODES, "tangent mode")
         V = as_vertices(vertices)
@@ -334,7 +336,7 @@ class SurfacePolygon:
         self._work_corners = c
         self.tangent = tangent
         self.exact = bool(exact)
-        self.workers = int(workers)
+        self.workers = None if workers is None else int(workers)
         Vw = self._V
         used = np.zeros(len(Vw), dtype=bool)
         used[self._F.ravel()] = True
@@ -544,14 +546,14 @@ class SurfacePolygon:
 
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None,
-                        exact: bool = False, workers: int = 1) -> SurfaceCoordinates:
+                        exact: bool = False, workers: int | None = None) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
     in polygon order. Returns :class:`SurfaceCoordinates` (``vertices`` (r,), ``weights`` (r, n)).
     ``exact=True`` makes every first segment exact by shooting geodesics onto the corners (slower:
     O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
-    ``workers`` > 1 propagates the corners in parallel processes (POSIX).
+    ``workers``: processes for the corners' propagations (None: all cores, when worth it; 1: here).
     """
     as_choice(planar, PLANAR_KINDS, "planar coordinates")
     return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
@@ -559,7 +561,7 @@ def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "
 
 
 def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: str | None = None,
-                   exact: bool | None = None, workers: int = 1) -> np.ndarray:
+                   exact: bool | None = None, workers: int | None = None) -> np.ndarray:
     """Riemannian centre of mass of the corners with masses ``weights``: (n,) -> (3,) xyz on the
     surface, (r, n) -> (r, 3). Use :meth:`SurfacePolygon.center_of_mass` for faces/barycentrics.
 

@@ -21,3 +21,8 @@ class UndefinedCoordinatesError(PolygonError):
     def __init__(self, message: str, rows=()):
         super().__init__(message)
         self.rows = rows
+
+
+class WorkerError(SurfaceCoordsError):
+    """The worker processes that propagate the geodesics failed (a worker died twice: killed, out
+    of memory, or a crash in the geodesic library). Nothing was computed; use fewer or no workers."""

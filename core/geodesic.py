@@ -6,8 +6,18 @@ only accepts a :class:`~core.mesh.Region` that :func:`~core.mesh.validate_region
 """
 from __future__ import annotations
 
+import atexit
+import json
+import os
+import pickle
+import queue
+import subprocess
+import sys
+import threading
+import time
 import types
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -83,91 +93,334 @@ class GeodesicSolver:
         return float(length), np.asarray(pts, dtype=np.float64)[::-1].copy()
 
 
-# the region shared with forked workers (copy-on-write, never pickled)
-_WORKER: dict = {}
+# ---------------------------------------------------------------------- worker processes
+#: seconds a pool start (all workers ready) may take before it counts as failed
+START_TIMEOUT = 120.0
+#: in "automatic" mode, start a pool only when the rest of the work, run here, would take longer
+#: than this many pool start-ups
+START_WORTH = 1.0
+_BOOT = ("import sys, json; sys.path[:0] = json.loads(sys.argv[1]); "
+         "from core import _worker; _worker.main()")
 
 
-def _worker_init(vertices: np.ndarray, faces: np.ndarray) -> None:
-    _WORKER["solver"] = GeodesicSolver(vertices, faces)
+def resolve_workers(workers: int | None) -> int:
+    """``None`` or 0: every core this process may use ("Automatic"); else ``workers`` (>= 1)."""
+    if workers is None or int(workers) <= 0:
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except AttributeError:                      # macOS, Windows
+            return max(1, os.cpu_count() or 1)
+    return int(workers)
 
 
-def _worker_distances(source: int, max_distance: float) -> np.ndarray:
-    return _WORKER["solver"].distances(source, max_distance)
+def python_executable() -> str | None:
+    """The Python interpreter to start workers with: ``sys.executable`` (in Blender, its bundled
+    Python), or the interpreter beside ``sys.prefix`` when that is not a Python; None if none."""
+    exe = Path(sys.executable) if sys.executable else None
+    if exe is not None and exe.name.lower().startswith("python") and exe.exists():
+        return str(exe)
+    for cand in (Path(sys.prefix) / "bin" / f"python{sys.version_info[0]}.{sys.version_info[1]}",
+                 Path(sys.prefix) / "bin" / "python3", Path(sys.prefix) / "python.exe"):
+        if cand.exists():
+            return str(cand)
+    return None
+
+
+def worker_paths() -> list[str]:
+    """What a worker puts first on its ``sys.path``: the folder holding this ``core`` package, the
+    folder holding the pygeodesic in use (in Blender: the extension's bundled wheel), then this
+    process's own path."""
+    import importlib.util
+
+    out = [str(Path(__file__).resolve().parents[1])]
+    spec = importlib.util.find_spec("pygeodesic")
+    if spec is not None and spec.submodule_search_locations:
+        out.append(str(Path(list(spec.submodule_search_locations)[0]).resolve().parent))
+    out += [p for p in sys.path if isinstance(p, str) and p]
+    return list(dict.fromkeys(out))
+
+
+class _Worker:
+    def __init__(self, exe: str, paths: list[str]):
+        flags = getattr(subprocess, "CREATE_NO_WINDOW", 0)
+        self.proc = subprocess.Popen([exe, "-c", _BOOT, json.dumps(paths)], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, creationflags=flags)
+        self.pid = self.proc.pid
+        self.busy = False
+
+    def send(self, msg) -> None:
+        pickle.dump(msg, self.proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
+        self.proc.stdin.flush()
+
+    def recv(self):
+        return pickle.load(self.proc.stdout)
+
+    def kill(self) -> None:
+        try:
+            self.proc.kill()
+        except OSError:                                             # pragma: no cover
+            pass
+        for f in (self.proc.stdin, self.proc.stdout):
+            try:
+                f.close()
+            except OSError:                                         # pragma: no cover
+                pass
+        try:
+            self.proc.wait(timeout=5)
+        except (OSError, subprocess.TimeoutExpired):                # pragma: no cover
+            pass
+
+
+class _Died(Exception):
+    pass
+
+
+class WorkerPool:
+    """Worker processes for exact propagations, each a fresh interpreter (spawned, never forked:
+    the same on Linux, macOS and Windows, and safe inside Blender's threaded process).
+
+    ``size`` workers are started with :func:`python_executable` and :func:`worker_paths`;
+    ``startup`` is the seconds until all were ready. Use :func:`worker_pool` to get the process's
+    pool, which stays alive between calls.
+    """
+
+    def __init__(self, size: int):
+        exe = python_executable()
+        if exe is None:
+            raise OSError("no Python interpreter to start worker processes with")
+        t0 = time.perf_counter()
+        paths = worker_paths()
+        self.workers = [_Worker(exe, paths) for _ in range(size)]
+        self.broken = False
+        ready: list = [None] * size
+
+        def wait(k):
+            try:
+                ready[k] = self.workers[k].recv()
+            except Exception as exc:                                 # EOF: it could not start
+                ready[k] = exc
+
+        threads = [threading.Thread(target=wait, args=(k,), daemon=True) for k in range(size)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(max(0.0, START_TIMEOUT - (time.perf_counter() - t0)))
+        if not all(isinstance(r, tuple) and r[0] == "ready" for r in ready):
+            self.close()
+            raise OSError("worker processes did not start")
+        self.startup = time.perf_counter() - t0
+
+    @property
+    def size(self) -> int:
+        return len(self.workers)
+
+    def pids(self) -> list[int]:
+        return [w.pid for w in self.workers]
+
+    def busy_pids(self) -> list[int]:
+        """The pids of the workers computing a job now."""
+        return [w.pid for w in self.workers if w.busy]
+
+    def run(self, tasks: list, progress=None) -> list[np.ndarray]:
+        """Run (vertices, faces, source, max_distance) tasks; their distance arrays, in order.
+        Raises :class:`_Died` (and marks the pool broken) when a worker dies; then nothing is
+        returned."""
+        todo: queue.Queue = queue.Queue()
+        for j in range(len(tasks)):
+            todo.put(j)
+        out: list = [None] * len(tasks)
+        done: queue.Queue = queue.Queue()
+        stop = threading.Event()
+
+        def serve(w: _Worker):
+            while not stop.is_set():
+                try:
+                    j = todo.get_nowait()
+                except queue.Empty:
+                    return
+                try:
+                    w.busy = True
+                    w.send((j,) + tuple(tasks[j]))
+                    reply = w.recv()
+                except Exception:                    # EOF / broken pipe: the worker died
+                    done.put(("died", j, w.pid))
+                    return
+                finally:
+                    w.busy = False
+                done.put(reply)
+
+        threads = [threading.Thread(target=serve, args=(w,), daemon=True) for w in self.workers]
+        for t in threads:
+            t.start()
+        got, error, died = 0, None, None
+        while got < len(tasks):
+            try:
+                msg = done.get(timeout=0.5)
+            except queue.Empty:
+                if not any(t.is_alive() for t in threads) and done.empty():
+                    break                            # every worker gone before finishing
+                continue
+            if msg[0] == "died":
+                died = msg
+                stop.set()
+                break
+            j, status, payload = msg
+            if status == "error":
+                error = payload
+                stop.set()
+                break
+            out[j] = payload
+            got += 1
+            if progress:
+                progress(got / len(tasks))
+        stop.set()
+        for t in threads:
+            t.join()
+        if died is not None or got < len(tasks) and error is None:
+            self.broken = True
+            raise _Died(f"worker {died[2] if died else '?'} died during a propagation")
+        if error is not None:
+            raise MeshError(f"the geodesic solver failed in a worker process: {error}")
+        return out
+
+    def close(self) -> None:
+        for w in self.workers:
+            try:
+                if w.proc.poll() is None:
+                    w.send(None)
+            except Exception:
+                pass
+            w.kill()
+        self.workers = []
+        self.broken = True
+
+
+_POOL: WorkerPool | None = None
+_POOL_LOCK = threading.Lock()
+#: what the last :func:`distance_jobs` call did: ``mode`` ("serial" or "pool"), ``workers``,
+#: ``pids`` (the processes that computed), ``startup`` (s, when it started the pool), ``reruns``
+LAST_RUN: dict = {}
+
+
+def worker_pool(size: int, start: bool = True) -> WorkerPool | None:
+    """The process's pool of ``size`` workers, kept alive between calls (a broken or differently
+    sized one is replaced); None if it is not running and ``start`` is False."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is not None and (_POOL.broken or _POOL.size != size):
+            _POOL.close()
+            _POOL = None
+        if _POOL is None and start:
+            _POOL = WorkerPool(size)
+        return _POOL
+
+
+def shutdown_workers() -> None:
+    """Stop the worker processes (started again on demand)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is not None:
+            _POOL.close()
+            _POOL = None
+
+
+atexit.register(shutdown_workers)
 
 
 def distance_fields(vertices: np.ndarray, faces: np.ndarray, sources, max_distances,
-                    workers: int = 1, progress=None) -> np.ndarray:
+                    workers: int | None = 1, progress=None) -> np.ndarray:
     """(m, k) exact distance fields of the k ``sources`` on a validated submesh, column j bounded
-    by ``max_distances[j]``.
-
-    ``workers > 1`` runs the propagations in that many forked processes (Linux only: forking is not
-    safe under macOS's runtime and Windows cannot fork); each builds its own solver from the
-    inherited arrays. A worker that dies or a pool that cannot start falls back to running them
-    here, one after the other. The results are the same either way.
-    """
-    import multiprocessing as mp
-    import sys
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
-
-    sources = [int(s) for s in sources]
-    radii = [float(r) for r in np.broadcast_to(np.asarray(max_distances, dtype=np.float64), (len(sources),))]
-    out = np.empty((len(vertices), len(sources)))
-    workers = max(1, min(int(workers), len(sources)))
-    if workers > 1 and sys.platform.startswith("linux"):
-        try:
-            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"), initializer=_worker_init,
-                                     initargs=(vertices, faces)) as pool:
-                for j, d in enumerate(pool.map(_worker_distances, sources, radii)):
-                    out[:, j] = d
-                    if progress:
-                        progress((j + 1) / len(sources))
-            return out
-        except (OSError, BrokenProcessPool):
-            pass
-    solver = GeodesicSolver(vertices, faces)
-    for j, (s, r) in enumerate(zip(sources, radii)):
-        out[:, j] = solver.distances(s, r)
-        if progress:
-            progress((j + 1) / len(sources))
-    return out
+    by ``max_distances[j]``. ``workers`` as in :func:`distance_jobs`."""
+    sources = np.atleast_1d(np.asarray(sources, dtype=np.int64))
+    radii = np.broadcast_to(np.asarray(max_distances, dtype=np.float64), (len(sources),))
+    return distance_jobs([(vertices, faces, sources, radii)], workers=workers, progress=progress)[0]
 
 
-def _job_distances(vertices: np.ndarray, faces: np.ndarray, sources, max_distance: float) -> np.ndarray:
-    solver = GeodesicSolver(vertices, faces)
-    return np.stack([solver.distances(int(s), max_distance) for s in np.atleast_1d(sources)], axis=1)
+def _serial(task) -> np.ndarray:
+    v, f, s, r = task
+    return GeodesicSolver(v, f).distances(s, r)
 
 
-def distance_jobs(jobs, workers: int = 1, progress=None) -> list[np.ndarray]:
+def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarray]:
     """Exact distance fields of independent propagations, each group on its own validated submesh.
 
-    ``jobs``: a sequence of (vertices (m, 3), faces (t, 3), sources (k,), max_distance); returns
-    one (m, k) array per job, in order. ``workers`` as in :func:`distance_fields` (then every
-    source is a task of its own).
-    """
-    import multiprocessing as mp
-    import sys
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
+    ``jobs``: a sequence of (vertices (m, 3), faces (t, 3), sources (k,), max_distance scalar or
+    (k,)); returns one (m, k) array per job, in order.
 
-    jobs = [(v, f, np.atleast_1d(np.asarray(s, dtype=np.int64)), float(r)) for v, f, s, r in jobs]
-    tasks = [(j, v, f, int(s), r) for j, (v, f, ss, r) in enumerate(jobs) for s in ss]
-    workers = max(1, min(int(workers), len(tasks)))
-    if workers > 1 and sys.platform.startswith("linux"):
-        try:
-            cols: list[list[np.ndarray]] = [[] for _ in jobs]
-            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
-                res = pool.map(_job_distances, *zip(*[t[1:] for t in tasks]))
-                for n, (t, d) in enumerate(zip(tasks, res)):
-                    cols[t[0]].append(d[:, 0])
-                    if progress:
-                        progress((n + 1) / len(tasks))
-            return [np.stack(c, axis=1) for c in cols]
-        except (OSError, BrokenProcessPool):
-            pass
-    out = []
-    for n, job in enumerate(jobs):
-        out.append(_job_distances(*job))
+    ``workers``: 1 runs here; n > 1 runs every source as a task on the process's pool of n worker
+    processes (:func:`worker_pool`); ``None`` ("Automatic") uses all cores, starting the pool only
+    when the work is worth it (the first task runs here and is timed) or reusing it when it is
+    already running. A worker that dies mid-job makes the whole call run again on a fresh pool;
+    a second death raises :class:`~core.errors.WorkerError`; either way nothing half-computed is
+    returned. When no pool can start at all (no interpreter), everything runs here.
+    """
+    from .errors import WorkerError
+
+    norm = []
+    for v, f, s, r in jobs:
+        s = np.atleast_1d(np.asarray(s, dtype=np.int64))
+        norm.append((v, f, s, np.broadcast_to(np.asarray(r, dtype=np.float64), (len(s),))))
+    tasks = [(v, f, int(si), float(ri)) for v, f, s, r in norm for si, ri in zip(s, r)]
+    owner = [j for j, (_, _, s, _) in enumerate(norm) for _ in s]
+    auto = workers is None or int(workers) <= 0
+    n = min(resolve_workers(workers), len(tasks))
+    results: list = [None] * len(tasks)
+    LAST_RUN.clear()
+    LAST_RUN.update(mode="serial", workers=1, pids=[os.getpid()], startup=0.0, reruns=0)
+    first = 0
+    if n > 1 and auto and worker_pool(resolve_workers(workers), start=False) is None:
+        # worth starting the pool? time one task here first
+        t0 = time.perf_counter()
+        results[0] = _serial(tasks[0])
+        first = 1
         if progress:
-            progress((n + 1) / len(jobs))
-    return out
+            progress(1 / len(tasks))
+        rest = (time.perf_counter() - t0) * (len(tasks) - 1)
+        if rest * (1 - 1 / n) < START_WORTH * _START_ESTIMATE[0]:
+            n = 1
+    if n > 1 and first < len(tasks):
+        size = resolve_workers(workers)
+        for attempt in range(2):
+            fresh = worker_pool(size, start=False) is None
+            try:
+                pool = worker_pool(size)
+            except OSError:
+                break                                           # no pool at all: run here
+            if fresh:
+                _START_ESTIMATE[0] = pool.startup
+            sub = None
+            if progress:
+                def sub(f, _first=first):
+                    progress((_first + f * (len(tasks) - _first)) / len(tasks))
+            try:
+                part = pool.run(tasks[first:], progress=sub)
+            except _Died as exc:
+                shutdown_workers()
+                if attempt == 1:
+                    raise WorkerError(f"the geodesic worker processes failed twice ({exc}: killed, out of memory "
+                                      "or crashed); nothing was computed. Set Worker Processes to 1 to run the "
+                                      "propagations in this process") from None
+                LAST_RUN["reruns"] = 1
+                continue
+            results[first:] = part
+            LAST_RUN.update(mode="pool", workers=pool.size, pids=pool.pids(),
+                            startup=pool.startup if fresh else 0.0)
+            break
+    solvers: dict = {}
+    for k in range(len(tasks)):
+        if results[k] is None:
+            v, f, src, r = tasks[k]
+            solver = solvers.get(owner[k])
+            if solver is None:
+                solver = solvers[owner[k]] = GeodesicSolver(v, f)
+            results[k] = solver.distances(src, r)
+            if progress:
+                progress((k + 1) / len(tasks))
+    cols: list[list[np.ndarray]] = [[] for _ in norm]
+    for j, d in zip(owner, results):
+        cols[j].append(d)
+    return [np.stack(c, axis=1) for c in cols]
+
+
+#: the last measured pool start-up (s); a guess until one was measured
+_START_ESTIMATE = [0.5]

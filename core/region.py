@@ -236,6 +236,8 @@ def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.
 #: polygon: geodesics bend more over longer distances); measured on the bench polygons
 RINGS_PER_EDGE = 0.15
 MIN_RINGS = 3
+#: slack of the polygon estimate S, in edges per corner on the sum of distances
+ESTIMATE_SLACK = 1.0
 MAX_ROUNDS = 6
 
 
@@ -352,7 +354,7 @@ class _CertifiedGrowth:
         P = vertices[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
         n = len(corners)
-        self.level = float(eu.sum(1).max()) + n * h
+        self.level = float(eu.sum(1).max()) + ESTIMATE_SLACK * n * h
         k0 = max(MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * eu.max() / h))) if rings is None else int(rings)
         self.k = np.full(n, k0, dtype=np.int64)
         self.pad = 1.0                       # the pool's margin, in units of (rings + 2) longest edges

@@ -327,9 +327,14 @@ def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh)
 
 
 def test_parallel_workers_give_the_same_coordinates(sphere):
+    """Bit-identical coordinates from two worker processes, and they really ran there (a silent
+    fallback to this process would not show in the numbers)."""
+    import os
+    from core import geodesic
     V, F = sphere
     corners = _ngon_on_sphere(V, 6)
-    one = core.surface_coordinates(V, F, corners)
+    one = core.surface_coordinates(V, F, corners, workers=1)
     two = core.surface_coordinates(V, F, corners, workers=2)
+    assert geodesic.LAST_RUN["mode"] == "pool" and os.getpid() not in geodesic.LAST_RUN["pids"]
     np.testing.assert_array_equal(one.vertices, two.vertices)
     np.testing.assert_array_equal(one.weights, two.weights)

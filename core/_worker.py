@@ -1,0 +1,38 @@
+"""A worker process of :class:`core.geodesic.WorkerPool` (a fresh interpreter, never forked).
+
+Started as ``python -c <boot> <paths>``: the boot code puts the given paths (the folder holding
+this ``core`` package, the folder holding pygeodesic, then the parent's ``sys.path``) first and
+calls :func:`main`. Protocol on the binary stdin/stdout pipes, one pickle per message:
+parent -> worker ``(job_id, vertices, faces, source, max_distance)`` or ``None`` (quit); worker ->
+parent ``("ready", pid)`` once, then ``(job_id, "ok", distances)`` or ``(job_id, "error", text)``.
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import sys
+
+
+def main() -> None:
+    inp, out = sys.stdin.buffer, sys.stdout.buffer
+    sys.stdout = sys.stderr                      # a stray print must not corrupt the protocol
+    from core.geodesic import GeodesicSolver     # imports numpy and pygeodesic once, up front
+    from core.geodesic import _load_pygeodesic
+    _load_pygeodesic()
+    pickle.dump(("ready", os.getpid()), out, protocol=pickle.HIGHEST_PROTOCOL)
+    out.flush()
+    while True:
+        try:
+            msg = pickle.load(inp)
+        except EOFError:
+            return
+        if msg is None:
+            return
+        job, vertices, faces, source, max_distance = msg
+        try:
+            d = GeodesicSolver(vertices, faces).distances(source, max_distance)
+            reply = (job, "ok", d)
+        except Exception as exc:                 # reported to the parent, which raises it
+            reply = (job, "error", f"{type(exc).__name__}: {exc}")
+        pickle.dump(reply, out, protocol=pickle.HIGHEST_PROTOCOL)
+        out.flush()

@@ -1,0 +1,154 @@
+"""Worker processes for the corners' propagations (core/geodesic.py): spawned interpreters that
+give the same numbers as this process, stay alive between calls, and fail safely."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import core
+from core import geodesic as G
+from core import shapes
+from core.errors import WorkerError
+
+ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs POSIX signals to kill a worker")
+
+
+def _sheet_tasks(n=60, sources=4):
+    """Full propagations on a wavy sheet (regular meshes are MMP's slow case): a few tenths of a
+    second each, long enough to kill a worker in the middle of one."""
+    V, F = shapes.grid(n, 2.0)
+    V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
+    src = np.linspace(0, len(V) - 1, sources).astype(np.int64)
+    return V, F, src
+
+
+def _reference(V, F, src):
+    solver = G.GeodesicSolver(V, F)
+    return np.stack([solver.distances(int(s)) for s in src], axis=1)
+
+
+def test_workers_compute_in_other_processes_and_match_this_one():
+    """workers=2 really runs in two worker processes (not a silent serial fallback), with
+    bit-identical coordinates."""
+    V, F = shapes.icosphere(4)
+    corners = core.geodesic_polygon(V, F, int(np.argmax(V[:, 2])), 0.5, 6)
+    one = core.surface_coordinates(V, F, corners, workers=1)
+    assert G.LAST_RUN["mode"] == "serial"
+    two = core.surface_coordinates(V, F, corners, workers=2)
+    assert G.LAST_RUN["mode"] == "pool" and G.LAST_RUN["workers"] == 2
+    assert os.getpid() not in G.LAST_RUN["pids"] and len(set(G.LAST_RUN["pids"])) == 2
+    np.testing.assert_array_equal(one.vertices, two.vertices)
+    np.testing.assert_array_equal(one.weights, two.weights)
+
+
+def test_pool_stays_alive_between_calls():
+    V, F, src = _sheet_tasks(30, 3)
+    G.distance_jobs([(V, F, src, np.inf)], workers=2)
+    pids = list(G.LAST_RUN["pids"])
+    G.distance_jobs([(V, F, src, np.inf)], workers=2)
+    assert G.LAST_RUN["mode"] == "pool" and G.LAST_RUN["pids"] == pids and G.LAST_RUN["startup"] == 0.0
+
+
+def _run_with_killer(V, F, src, always: bool):
+    """distance_jobs on 2 workers while another thread kills a busy worker (once, or every time
+    one gets busy); (result or exception, whether the call hung, the killed pids)."""
+    G.shutdown_workers()
+    out: dict = {}
+    finished = threading.Event()
+    killed: set = set()
+
+    def killer():
+        while not finished.is_set():
+            pool = G._POOL
+            busy = pool.busy_pids() if pool is not None else []
+            for pid in busy:
+                if pid not in killed:
+                    time.sleep(0.05)                  # mid-job
+                    os.kill(pid, signal.SIGKILL)
+                    killed.add(pid)
+                    if not always:
+                        return
+            time.sleep(0.01)
+
+    def call():
+        try:
+            out["value"] = G.distance_jobs([(V, F, src, np.inf)], workers=2)
+        except Exception as exc:                      # noqa: BLE001 - the test inspects it
+            out["value"] = exc
+        finally:
+            finished.set()
+
+    k = threading.Thread(target=killer, daemon=True)
+    c = threading.Thread(target=call, daemon=True)
+    k.start()
+    c.start()
+    c.join(300)
+    hung = c.is_alive()
+    finished.set()
+    return out.get("value"), hung, killed
+
+
+def test_a_worker_killed_mid_job_reruns_on_a_fresh_pool():
+    V, F, src = _sheet_tasks()
+    ref = _reference(V, F, src)
+    got, hung, killed = _run_with_killer(V, F, src, always=False)
+    assert len(killed) == 1
+    assert not hung, "the call hung after a worker was killed"
+    assert not isinstance(got, Exception), got
+    np.testing.assert_array_equal(got[0], ref)              # complete and right, nothing half-written
+    assert G.LAST_RUN["reruns"] == 1 and G.LAST_RUN["mode"] == "pool"
+
+
+def test_workers_dying_again_give_a_clear_error_and_the_next_call_a_fresh_pool():
+    V, F, src = _sheet_tasks()
+    got, hung, killed = _run_with_killer(V, F, src, always=True)
+    assert len(killed) >= 2                                 # the first pool's worker and the rerun's
+    assert not hung, "the call hung after its workers were killed"
+    assert isinstance(got, WorkerError), got
+    assert "Worker Processes" in str(got) and "nothing was computed" in str(got)
+    # the next call gets a fresh pool and the right numbers
+    small = _sheet_tasks(30, 3)
+    res = G.distance_jobs([(small[0], small[1], small[2], np.inf)], workers=2)
+    assert G.LAST_RUN["mode"] == "pool" and G.LAST_RUN["startup"] > 0
+    assert not killed & set(G.LAST_RUN["pids"])
+    np.testing.assert_array_equal(res[0], _reference(*small))
+
+
+def test_spawned_workers_import_core_and_pygeodesic_from_the_paths_they_are_given(tmp_path):
+    """A process that found core by an explicit path (as Blender finds an extension), run in an
+    isolated interpreter (-I: no PYTHONPATH, no user site) from another folder: its workers are
+    fresh interpreters too and still import core and the same pygeodesic."""
+    code = (
+        "import sys; sys.path.insert(0, sys.argv[1]);"
+        "import numpy as np, pygeodesic, core.geodesic as G;"
+        "from core import shapes;"
+        "V, F = shapes.grid(20, 1.0);"
+        "r = G.distance_jobs([(V, F, [0, 5], np.inf)], workers=2);"
+        "assert G.LAST_RUN['mode'] == 'pool', G.LAST_RUN;"
+        "s = G.GeodesicSolver(V, F);"
+        "assert np.array_equal(r[0][:, 0], s.distances(0)) and np.array_equal(r[0][:, 1], s.distances(5));"
+        "print('ok', G.python_executable() == sys.executable)"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    out = subprocess.run([sys.executable, "-I", "-c", code, str(ROOT)], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["ok", "True"]
+
+
+def test_automatic_workers_stay_in_this_process_for_small_work():
+    """"Automatic" (workers=None) never starts a pool for work shorter than its start-up."""
+    G.shutdown_workers()
+    V, F = shapes.icosphere(3)
+    core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5))
+    assert G.LAST_RUN["mode"] == "serial" and G._POOL is None
+    assert G.resolve_workers(None) >= 1 and G.resolve_workers(3) == 3
