@@ -1,6 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Add-on preferences: the defaults every operator uses for options a caller does not set."""
-import sys
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
@@ -22,8 +21,6 @@ TANGENT_ITEMS = [
 ]
 
 
-# Parallel propagations fork worker processes: Linux only (elsewhere core runs them one after the other).
-PARALLEL_PLATFORM = sys.platform.startswith("linux")
 
 
 class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
@@ -33,9 +30,13 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
                          description="Default planar barycentric coordinates lifted onto the surface")
     tangent: EnumProperty(name="Tangent Mode", items=TANGENT_ITEMS, default="project",
                           description="Default way of mapping geodesic directions into the tangent plane")
-    workers: IntProperty(name="Worker Processes", default=1, min=1, max=64,
-                         description="Propagate the corners' geodesics in this many processes (Linux only; "
-                         "elsewhere, or if they cannot start, one after the other)")
+    workers_automatic: BoolProperty(name="Automatic", default=True,
+                                    description="Propagate the corners' geodesics on every core: worker processes "
+                                    "(Blender's own Python) start once, when a computation is long enough to be "
+                                    "worth it, and stay for the next ones")
+    workers: IntProperty(name="Worker Processes", default=2, min=1, max=64,
+                         description="Propagate the corners' geodesics in this many worker processes "
+                         "(1: inside Blender, one after the other)")
     iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, min=0, max=200,
                            description="Iso-lines per unit of coordinate drawn by Show Coordinate")
     draw_sides: BoolProperty(name="Draw Geodesic Sides", default=True,
@@ -53,11 +54,11 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
         col = layout.column(heading="Coordinates")
         col.prop(self, "planar")
         col.prop(self, "tangent")
-        if PARALLEL_PLATFORM:
-            col.prop(self, "workers")
-        else:
-            col.label(text="Worker Processes: Linux only (here the corners run one after the other)",
-                      icon='INFO')
+        row = col.row(heading="Worker Processes")
+        row.prop(self, "workers_automatic")
+        sub = row.row()
+        sub.enabled = not self.workers_automatic
+        sub.prop(self, "workers", text="")
         col = layout.column(heading="Display")
         col.prop(self, "iso_lines")
         col.prop(self, "draw_sides")
@@ -69,15 +70,21 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
 
 
 _FALLBACK = {
-    "planar": "mean_value", "tangent": "project", "workers": 1, "iso_lines": names.ISO_LINES, "draw_sides": True,
+    "planar": "mean_value", "tangent": "project", "workers_automatic": True, "workers": 2, "iso_lines": names.ISO_LINES, "draw_sides": True,
     "decal_image_size": 1024, "marker_count": 12, "marker_size": 0.015,
 }
 
 
 def get(context, key):
-    """Preference value, or the built-in default when the add-on is registered without being enabled."""
+    """Preference value, or the built-in default when the add-on is registered without being enabled.
+
+    ``"workers"`` is what core takes: None when *Automatic* is on (every core), else the count."""
     addon = context.preferences.addons.get(ADDON_ID)
     prefs = getattr(addon, "preferences", None) if addon is not None else None
+    if key == "workers":
+        auto = _FALLBACK["workers_automatic"] if prefs is None else prefs.workers_automatic
+        if auto:
+            return None
     if prefs is None:
         return _FALLBACK[key]
     return getattr(prefs, key)

@@ -57,7 +57,12 @@ def main():
 
     from importlib import import_module
     cache = import_module(surface_coords.__name__ + ".addon.coords")   # the redo cache: empty it so each
-    rows = []                                                            # timed compute really computes
+    # timed compute really computes; serial first (Worker Processes 1): registered here without an
+    # add-on entry, the operators read the built-in defaults: set those
+    prefs = import_module(surface_coords.__name__ + ".addon.preferences")
+    prefs._FALLBACK["workers_automatic"] = False
+    prefs._FALLBACK["workers"] = 1
+    rows = []
     edit = []
     for _ in range(3):
         cache.clear_cache()
@@ -80,24 +85,22 @@ def main():
     m = np.array(ob.matrix_world)
     wv = co.astype(np.float64) @ m[:3, :3].T + m[:3, 3]
     t = time.perf_counter()
-    core.surface_coordinates(wv, tris.reshape(-1, 3), corners)
+    core.surface_coordinates(wv, tris.reshape(-1, 3), corners, workers=1)
     core_t = time.perf_counter() - t
     rows.append(("Object Mode (stored polygon)", min(obj_mode)))
     rows.append(("Edit Mode (clicked corners, incl. mode switches)", min(edit)))
-    # the same with the Worker Processes preference at the machine's core count (registered here
-    # without an add-on entry, the operators read the built-in defaults: set that one)
+    # the same with the default Worker Processes preference, Automatic (every core; the first call
+    # also starts the pool, the later ones reuse it)
     cores = os.cpu_count() or 1
     if cores > 1:
-        prefs = import_module(surface_coords.__name__ + ".addon.preferences")
-        prefs._FALLBACK["workers"] = cores
+        prefs._FALLBACK["workers_automatic"] = True
         par = []
         for _ in range(3):
             cache.clear_cache()
             t = time.perf_counter()
             bpy.ops.mesh.surface_coords_compute()
             par.append(time.perf_counter() - t)
-        prefs._FALLBACK["workers"] = 1
-        rows.append((f"Object Mode, {cores} worker processes", min(par)))
+        rows.append((f"Object Mode, Automatic ({cores} worker processes, pool running)", min(par)))
     # a redo-panel tweak of the decal: undo (here: Clear, the mesh as before the decal) and run again
     # with another rotation; the coordinates come from the cache
     bpy.ops.mesh.surface_coords_clear()

@@ -18,14 +18,14 @@ from .applications import Correspondence, correspond, decal_uv, interpolate, reg
 from .center_of_mass import SurfacePoints
 from .coordinates import (PointCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass, geodesic_polygon,
                           coordinates_at_point, surface_coordinates)
-from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
+from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
 from .exp_map import TANGENT_MODES
 from .placement import geodesic_rectangle, shoot_corners
 from .surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
 from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value, planar_coordinates, wachspress
 
 __all__ = [
-    "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError", "UndefinedCoordinatesError",
+    "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError", "UndefinedCoordinatesError", "WorkerError",
     "SurfacePolygon", "SurfaceCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
     "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
     "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",

@@ -309,7 +309,7 @@ class SurfacePolygon:
         F, origin = _triangles if _triangles is not None else triangulate(faces, V)
         if len(F) and (F.min() < 0 or F.max() >= len(V)):
             raise MeshError(f"faces refer to vertex indices outside 0..{len(V) - 1}")
-        workers = as_count(workers, "workers", 1, SurfaceCoordsError)
+        workers = None if workers is None else as_count(workers, "workers", 1, SurfaceCoordsError)
         self.n_input_vertices = len(V)
         self.input_vertices, self.triangles, self.triangle_origin = V, F, origin
         #: the mesh the pipeline runs on: the input, or a copy with surface-point corners inserted

@@ -24,7 +24,7 @@ def reset_scene():
             coll.remove(item)
     bpy.context.view_layer.update()
     prefs = bpy.context.preferences.addons[PKG].preferences
-    for p in ("planar", "tangent", "workers", "iso_lines", "draw_sides", "decal_image_size", "marker_count", "marker_size"):
+    for p in ("planar", "tangent", "workers_automatic", "workers", "iso_lines", "draw_sides", "decal_image_size", "marker_count", "marker_size"):
         prefs.property_unset(p)
 
 

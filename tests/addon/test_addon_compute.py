@@ -231,12 +231,17 @@ def test_compute_with_worker_processes_preference_matches_core():
     import sc_blender as B
     core = B.ext("core")
     prefs = bpy.context.preferences.addons[B.PKG].preferences
+    prefs.workers_automatic = False
     prefs.workers = 2
     ob = B.grid(30, 30)
     corners = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.5, 0), (0.6, -0.6, 0), (0.5, 0.6, 0), (-0.6, 0.5, 0))]
     B.edit_select(ob, corners)
     assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+    # the propagations really ran in two spawned workers that imported the installed extension's
+    # core and its bundled pygeodesic (this Blender has no other)
+    run = B.ext("core.geodesic").LAST_RUN
+    assert run["mode"] == "pool" and run["workers"] == 2, run
     bpy.ops.object.mode_set(mode="OBJECT")
-    ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners)
+    ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners, workers=1)
     got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(4)], 1)
     assert np.allclose(got[ref.vertices], ref.weights, atol=1e-6)

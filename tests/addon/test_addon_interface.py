@@ -390,29 +390,30 @@ def test_correspondence_reads_from_and_to_in_panel_and_report():
     assert "of 'Flat' (From) mapped onto 'Bent' (To)" in text, text
 
 
-# --- 9. preferences per platform ----------------------------------------------------------------------
+# --- 9. worker processes preference ------------------------------------------------------------------
 
 @in_blender
-def test_worker_processes_preference_shown_only_where_it_works():
+def test_worker_processes_preference_is_automatic_by_default_on_every_platform():
+    """Automatic (every core) by default, shown on every platform (the workers are spawned
+    interpreters, not forks); the count is editable only when Automatic is off."""
     import bpy
     import sc_blender as B
     prefs_mod = B.ext("addon.preferences")
     prefs = bpy.context.preferences.addons[B.PKG].preferences
-    saved = prefs_mod.PARALLEL_PLATFORM
+    assert prefs.workers_automatic is True
+    assert prefs_mod.get(bpy.context, "workers") is None            # core's "Automatic"
+    fake = type("Fake", (), {"layout": Layout()})()
+    prefs_mod.SurfaceCoordsPreferences.draw(_Bound(prefs, fake.layout), bpy.context)
+    assert ("prop", "workers_automatic", "NONE") in fake.layout.log
+    assert ("prop", "workers", "NONE") in fake.layout.log
+    assert fake.layout.enabled is False                             # the count row, while Automatic
+    prefs.workers_automatic = False
+    prefs.workers = 3
     try:
-        prefs_mod.PARALLEL_PLATFORM = True
-        fake = type("Fake", (), {"layout": Layout()})()
-        type(prefs).draw(type("P", (), {"layout": fake.layout, **{k: getattr(prefs, k) for k in ()}})(),
-                         bpy.context) if False else prefs_mod.SurfaceCoordsPreferences.draw(_Bound(prefs, fake.layout),
-                                                                                              bpy.context)
-        assert ("prop", "workers", "NONE") in fake.layout.log
-        prefs_mod.PARALLEL_PLATFORM = False
-        fake = type("Fake", (), {"layout": Layout()})()
-        prefs_mod.SurfaceCoordsPreferences.draw(_Bound(prefs, fake.layout), bpy.context)
-        assert not [e for e in fake.layout.log if e[:2] == ("prop", "workers")]
-        assert any("Linux only" in e[1] for e in fake.layout.log if e[0] == "label")
+        assert prefs_mod.get(bpy.context, "workers") == 3
     finally:
-        prefs_mod.PARALLEL_PLATFORM = saved
+        prefs.property_unset("workers_automatic")
+        prefs.property_unset("workers")
 
 
 class _Bound:
