@@ -154,12 +154,7 @@ MUTANTS = [
              "    a = -np.pi / 2 + 2 * np.pi * np.arange(n) / n\n")],
            [f"{APPS}::test_regular_ngon_decal_target_has_its_first_side_at_the_bottom"]),
     Mutant("worker pool silently falls back to serial",
-           [("core/geodesic.py", '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"), initializer=_worker_init,\n',
-             '            raise OSError("the pool cannot start")\n'
-             '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"), initializer=_worker_init,\n'),
-            ("core/geodesic.py", '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:\n',
-             '            raise OSError("the pool cannot start")\n'
-             '            with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:\n')],
+           [("core/geodesic.py", "    if n > 1 and first < len(tasks):\n", "    if False:\n")],
            [f"{OPTS}::test_workers_run_the_propagations_in_other_processes"]),
     Mutant("geodesic_polygon ignores its rotation",
            [("core/coordinates.py",

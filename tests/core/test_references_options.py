@@ -14,34 +14,29 @@ from core import shapes
 from references import development_log_map, tube
 
 
-def _recording(name, log):
-    """A stand-in for core.geodesic.<name> that appends the calling process id to ``log`` (a file:
-    forked workers write it too) and then does the real work. Pickled by reference, as the pool
-    sends it, it must be found under the original name."""
-    real = getattr(geodesic, name)
-
-    def wrapper(*args, **kwargs):
-        with open(log, "a") as fh:
-            fh.write(f"{os.getpid()}\n")
-        return real(*args, **kwargs)
-
-    wrapper.__module__, wrapper.__qualname__, wrapper.__name__ = geodesic.__name__, name, name
-    return wrapper
+def _cpu_ticks(pid: int) -> int:
+    """User + system CPU time of a process, in clock ticks, as the kernel counts it."""
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return int(fields[11]) + int(fields[12])
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="worker processes are forked on Linux only")
-def test_workers_run_the_propagations_in_other_processes(monkeypatch, tmp_path):
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads worker CPU time from /proc (Linux)")
+def test_workers_run_the_propagations_in_other_processes():
+    """The pool's worker processes (spawned interpreters) do the propagations: the kernel's CPU
+    count of those processes grows by about the work, not this process's (a silent serial
+    fall-back fails). The workers are not forks, so nothing here is patched into them."""
     V, F, *_ = tube(64, 31)
     corners = [5 * 64 + 3, 5 * 64 + 14, 20 * 64 + 12, 24 * 64 + 1, 15 * 64 + 60]
-    one = core.surface_coordinates(V, F, corners)
-    log = tmp_path / "pids.txt"
-    for name in ("_worker_distances", "_job_distances"):
-        monkeypatch.setattr(geodesic, name, _recording(name, log))
+    one = core.surface_coordinates(V, F, corners, workers=1)
+    pool = geodesic.worker_pool(2)                      # started (or reused) before the measured call
+    pids = pool.pids()
+    assert os.getpid() not in pids and len(set(pids)) == 2
+    before = {p: _cpu_ticks(p) for p in pids}
     two = core.surface_coordinates(V, F, corners, workers=2)
-    pids = [int(x) for x in log.read_text().split()] if log.exists() else []
-    assert pids, "no propagation went through the worker pool"
-    assert os.getpid() not in pids, "propagations ran in the calling process: the pool fell back to serial"
-    assert len(set(pids)) >= 1
+    assert geodesic.worker_pool(2, start=False) is pool, "the pool was replaced: a worker failed"
+    spent = sum(_cpu_ticks(p) - before[p] for p in pids)
+    assert spent > 0, "the worker processes did no work: the propagations ran in the calling process"
     np.testing.assert_array_equal(one.vertices, two.vertices)
     np.testing.assert_array_equal(one.weights, two.weights)
 
