@@ -10,7 +10,7 @@ from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatPrope
     IntProperty, StringProperty
 
 from .. import core
-from . import coords, heatmap, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
+from . import coords, heatmap, heatmap_material, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
     viewport
 from . import geodesic_library
 from .selection import UserError
@@ -373,7 +373,7 @@ def clear_object(context, obj):
                     names.PLACEMENT_PROP):
             if key in me:
                 del me[key]
-        mats = materials.remove_decal(obj)
+        mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
         if mats:
             removed.append("materials " + ", ".join(mats))
         helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
@@ -491,6 +491,7 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
                 if prev and prev != names.DECAL_UV:
                     notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
             if self.use_material:
+                heatmap_material.remove(obj)        # the decal goes over the user's look, not the heat map
                 _made, more = materials.apply_decal(obj, img)
                 notes += more
         self.created = []
@@ -641,6 +642,10 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
     switch_viewport: BoolProperty(name="Switch Viewport", default=False, options=_SKIP,
                                   description="Show attribute colors in the 3D view this was run from "
                                   "(Clear puts its shading back)")
+    use_material: BoolProperty(name="Heat Map Material", default=True,
+                               description="Show the coordinate through a material drawing the heat map and "
+                               "iso-lines per pixel (Material Preview, Rendered: EEVEE and Cycles); the "
+                               "color attribute 'SurfaceCoordPreview' is written either way (Solid view)")
 
     def run(self, context, progress):
         self.use_pref(context, "iso_lines", "draw_sides")
@@ -663,6 +668,22 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
             ownership.record(me, names.PREVIEW_ATTR)
             meshdata.write_point_attribute(me, names.PREVIEW_ATTR, "FLOAT_COLOR", colors)
             prev = ownership.activate_color(me, names.PREVIEW_ATTR)
+            heat_note = ""
+            if self.use_material:
+                had_decal = bool(any(
+                    s.link == "OBJECT" and s.material is not None and s.material.get(materials.DECAL_TAG)
+                    for s in obj.material_slots))
+                vals = res.dense(self.index)[res.vertices]
+                lo, hi = heatmap.value_range(vals)
+                mat = heatmap_material.build_heat_material(obj, self.index, lo, hi, self.iso_lines,
+                                                           size=geom.size())
+                self.created.append(mat)
+                heatmap_material.apply(obj, mat)
+                heat_note = (f"; material '{mat.name}' shows it (Material Preview, Rendered"
+                             + ("; over the decal until Clear or Decal" if had_decal else "") + "; Clear gives the "
+                             "slots back)")
+            else:
+                heatmap_material.remove(obj)
             if self.draw_sides:
                 scene_objects.draw_sides(context, obj, res.sides, 0.002 * geom.size())
             else:
@@ -673,7 +694,7 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         if switched:
             notes.append("this view now shows attribute colors")
         self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown (corner {self.index} is vertex "
-                              f"{int(res.corners[self.index])})" + "".join(f"; {t}" for t in notes))
+                              f"{int(res.corners[self.index])})" + heat_note + "".join(f"; {t}" for t in notes))
         return {'FINISHED'}
 
 

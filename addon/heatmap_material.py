@@ -1,0 +1,307 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The heat-map material: one coordinate drawn per pixel, as in the paper's figures.
+
+The material reads the coordinate attribute ``surface_coord_<i>`` (Attribute node) and draws
+  * the paper's colour map (dark blue low -> cyan -> green -> yellow -> dark red high) over the whole
+    range the coordinate takes, negatives included (the Map Range node holds that range);
+  * iso-lines at every multiple of 1/levels, of constant width *on screen* (``line_width`` pixels),
+    computed per pixel, not painted into vertex colours;
+  * the object's grey outside the polygon (``surface_coord_inside``).
+
+Shader nodes have no ``fwidth``; the image-space derivative of s = levels * b is built from what both
+render engines give, exactly (no camera model, so perspective, orthographic and the viewport all work):
+  1. Surface gradients. The Bump node evaluates its Height with the engine's own screen derivatives
+     (Cycles: ray differentials; EEVEE: dFdx/dFdy) and returns N' = normalize(N - D g), g the surface
+     gradient of the height in world units (Blender's bump formula, ``svm_node_set_bump`` /
+     ``node_bump``: surfgrad / |det| is exactly that gradient, whatever the pixel footprint). Hence
+     g = (N - N' / (N'.N)) / D. This gives g_s = grad s and, for the Window texture coordinate (the
+     pixel's position on screen, 0..1), g_x = grad x_win and g_y = grad y_win.
+  2. The chain rule in the tangent plane: g_s = (ds/dx) g_x + (ds/dy) g_y, solved with cross products
+     (ds/dx = (g_s x g_y).N / (g_x x g_y).N, ds/dy = (g_x x g_s).N / (g_x x g_y).N), then divided by
+     the resolution in pixels (a driver on the scene's render settings keeps it current).
+So fwidth(s) = |(ds/dx / res_x, ds/dy / res_y)| per pixel, and a pixel is on a line where
+|s - round(s)| < (line_width / 2) * fwidth(s) (with a one-pixel smooth edge: antialiased). In the 3D
+viewport the window is the view's own, so lines keep a constant width on screen there too (in pixels
+of the render resolution: scaled by the ratio of the view's width to the render's).
+
+Data safety: the material is created by us (tagged), shown through object-linked slots (the mesh and
+its materials are untouched) and :func:`remove` (called by Clear, and before a decal is laid) puts the
+slots back exactly as they were.
+"""
+import bpy
+
+from . import heatmap, names, ownership
+
+HEAT_TAG = "surface_coords_heat"
+SLOTS_PROP = "surface_coords_heat_slots"
+ADDED_SLOT_PROP = "surface_coords_heat_added_slot"
+MATERIAL_NAME = "SurfaceCoords Heat Map"
+LINE_WIDTH = 2.0            # pixels (of the render resolution)
+# jet knots (display space), the colour map of heatmap.jet: piecewise linear between these
+JET_KNOTS = ((0.0, (0.0, 0.0, 0.5)), (0.125, (0.0, 0.0, 1.0)), (0.375, (0.0, 1.0, 1.0)),
+             (0.625, (1.0, 1.0, 0.0)), (0.875, (1.0, 0.0, 0.0)), (1.0, (0.5, 0.0, 0.0)))
+
+
+def _math(nt, op, a=None, b=None, loc=(0, 0), label=""):
+    n = nt.nodes.new("ShaderNodeMath")
+    n.operation = op
+    n.location = loc
+    if label:
+        n.label = label
+    for k, v in enumerate((a, b)):
+        if v is None:
+            continue
+        if isinstance(v, (int, float)):
+            n.inputs[k].default_value = v
+        else:
+            nt.links.new(v, n.inputs[k])
+    return n.outputs[0]
+
+
+def _vmath(nt, op, a=None, b=None, loc=(0, 0), scale=None, out=0):
+    n = nt.nodes.new("ShaderNodeVectorMath")
+    n.operation = op
+    n.location = loc
+    for k, v in enumerate((a, b)):
+        if v is not None:
+            nt.links.new(v, n.inputs[k])
+    if scale is not None:
+        if isinstance(scale, (int, float)):
+            n.inputs["Scale"].default_value = scale
+        else:
+            nt.links.new(scale, n.inputs["Scale"])
+    return n.outputs[out]
+
+
+def _sock(sockets, name, kind="RGBA"):
+    """The socket ``name`` of type ``kind`` (the Mix node has A/B/Result once per data type)."""
+    for x in sockets:
+        if x.name == name and x.type == kind and x.enabled:
+            return x
+    for x in sockets:
+        if x.name == name and x.type == kind:
+            return x
+    raise KeyError(name)
+
+
+def _surface_gradient(nt, height, N, D, loc, label):
+    """The surface gradient (world units) of ``height``, from a Bump node of distance ``D``:
+    N' = normalize(N - D g) for a tangent g, so g = (N - N' / (N'.N)) / D."""
+    bump = nt.nodes.new("ShaderNodeBump")
+    bump.label = label
+    bump.location = loc
+    bump.inputs["Strength"].default_value = 1.0
+    bump.inputs["Distance"].default_value = D
+    nt.links.new(height, bump.inputs["Height"])
+    nt.links.new(N, bump.inputs["Normal"])
+    n2 = bump.outputs["Normal"]
+    x, y = loc
+    inv = _math(nt, "DIVIDE", 1.0, _vmath(nt, "DOT_PRODUCT", n2, N, (x + 150, y), out=1), (x + 300, y))
+    g = _vmath(nt, "SUBTRACT", N, _vmath(nt, "SCALE", n2, None, (x + 450, y), scale=inv), (x + 600, y))
+    return _vmath(nt, "SCALE", g, None, (x + 750, y), scale=1.0 / D)
+
+
+def _resolution_node(nt, label, prop, loc):
+    """A Value node holding the render resolution in pixels, driven by the scene's render settings."""
+    node = nt.nodes.new("ShaderNodeValue")
+    node.name = node.label = label
+    node.location = loc
+    r = bpy.context.scene.render
+    node.outputs[0].default_value = getattr(r, prop) * r.resolution_percentage / 100.0
+    try:
+        fc = node.outputs[0].driver_add("default_value")
+        drv = fc.driver
+        drv.type = "SCRIPTED"
+        for name, path in (("res", "render." + prop), ("pct", "render.resolution_percentage")):
+            v = drv.variables.new()
+            v.name = name
+            v.type = "SINGLE_PROP"
+            v.targets[0].id_type = "SCENE"
+            v.targets[0].id = bpy.context.scene
+            v.targets[0].data_path = path
+        drv.expression = "res * pct / 100"      # a simple expression: evaluated without Python
+    except (TypeError, AttributeError, RuntimeError):
+        pass        # the value set above stays
+    return node.outputs[0]
+
+
+def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=LINE_WIDTH, size=1.0):
+    """A new material drawing coordinate ``index`` of ``obj`` (range [lo, hi]) with ``levels`` iso-lines
+    per unit. ``size``: the object's size (sets the Bump distance so the recovered gradient is well
+    conditioned). Returns the material (tagged as ours)."""
+    mat = bpy.data.materials.new(MATERIAL_NAME)
+    if mat.node_tree is None:
+        try:
+            mat.use_nodes = True
+        except AttributeError:
+            pass
+    ownership.tag_created(mat)
+    mat[HEAT_TAG] = True
+    mat["surface_coords_object"] = obj.name
+    mat["surface_coords_index"] = int(index)
+    mat.diffuse_color = (0.8, 0.8, 0.8, 1.0)
+    nt = mat.node_tree
+    nt.nodes.clear()
+    L = nt.links
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    out.location = (1600, 0)
+
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = "GEOMETRY"
+    attr.attribute_name = names.coord_attr(index)
+    attr.label = "Coordinate"
+    attr.location = (-1400, 200)
+    inside = nt.nodes.new("ShaderNodeAttribute")
+    inside.attribute_type = "GEOMETRY"
+    inside.attribute_name = names.INSIDE_ATTR
+    inside.label = "Inside"
+    inside.location = (-1400, 500)
+    b = attr.outputs["Fac"]
+
+    # colour: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)
+    rng = nt.nodes.new("ShaderNodeMapRange")
+    rng.label = "Coordinate Range"
+    rng.location = (-1100, 400)
+    rng.inputs["From Min"].default_value = float(lo)
+    rng.inputs["From Max"].default_value = float(hi)
+    L.new(b, rng.inputs["Value"])
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.label = "Heat Colours"
+    ramp.location = (-850, 400)
+    els = ramp.color_ramp.elements
+    while len(els) > 1:
+        els.remove(els[-1])
+    els[0].position = JET_KNOTS[0][0]
+    els[0].color = (*JET_KNOTS[0][1], 1.0)
+    for pos, col in JET_KNOTS[1:]:
+        e = els.new(pos)
+        e.color = (*col, 1.0)
+    L.new(rng.outputs["Result"], ramp.inputs["Fac"])
+    gamma = nt.nodes.new("ShaderNodeGamma")
+    gamma.location = (-550, 400)
+    gamma.inputs["Gamma"].default_value = 2.2
+    L.new(ramp.outputs["Color"], gamma.inputs["Color"])
+
+    # s = levels * b and its image-space derivative (see the module docstring)
+    s = _math(nt, "MULTIPLY", b, float(levels), (-1100, 0), "Levels")
+    geo = nt.nodes.new("ShaderNodeNewGeometry")
+    geo.location = (-1400, -300)
+    N = geo.outputs["True Normal"]
+    texco = nt.nodes.new("ShaderNodeTexCoord")
+    texco.location = (-1400, -600)
+    win = nt.nodes.new("ShaderNodeSeparateXYZ")
+    win.location = (-1200, -600)
+    nt.links.new(texco.outputs["Window"], win.inputs[0])
+    g = _surface_gradient(nt, s, N, max(float(size), 1e-6) / max(float(levels), 1.0), (-850, 0), "Gradient s")
+    gx = _surface_gradient(nt, win.outputs["X"], N, max(float(size), 1e-6), (-850, -400), "Gradient x")
+    gy = _surface_gradient(nt, win.outputs["Y"], N, max(float(size), 1e-6), (-850, -800), "Gradient y")
+    # g = a gx + b gy in the tangent plane: a = ds/dx, b = ds/dy (window units)
+    det = _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, gy, (200, -700)), N, (350, -700), out=1)
+    a = _math(nt, "DIVIDE", _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", g, gy, (200, -300)), N,
+                                   (350, -300), out=1), det, (500, -300), "ds/dx (window)")
+    bb = _math(nt, "DIVIDE", _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, g, (200, -500)), N,
+                                    (350, -500), out=1), det, (500, -500), "ds/dy (window)")
+    # per pixel: divide by the resolution (drivers keep it current with the render settings)
+    rx = _resolution_node(nt, "Resolution X", "resolution_x", (500, -850))
+    ry = _resolution_node(nt, "Resolution Y", "resolution_y", (500, -1000))
+    ax = _math(nt, "DIVIDE", a, rx, (650, -300))
+    by = _math(nt, "DIVIDE", bb, ry, (650, -500))
+    fw = _math(nt, "MAXIMUM", _math(nt, "SQRT", _math(nt, "ADD", _math(nt, "MULTIPLY", ax, ax, (800, -300)),
+                                                      _math(nt, "MULTIPLY", by, by, (800, -500)), (950, -400)),
+                                    None, (1050, -400)), 1e-9, (1150, -400), "Screen Derivative")
+    # distance to the nearest level, in pixels: |s - round(s)| / |grad_screen s|
+    frac = _math(nt, "ABSOLUTE", _math(nt, "SUBTRACT", s, _math(nt, "ROUND", s, None, (-900, 100)),
+                                       (-700, 100)), None, (-500, 100))
+    dist_px = _math(nt, "DIVIDE", frac, fw, (1050, -100), "Distance (px)")
+    edge = nt.nodes.new("ShaderNodeMapRange")
+    edge.label = "Iso-line"
+    edge.name = "Iso-line"
+    edge.location = (1200, -100)
+    edge.interpolation_type = "SMOOTHSTEP"
+    edge.inputs["From Min"].default_value = 0.5 * line_width - 0.5
+    edge.inputs["From Max"].default_value = 0.5 * line_width + 0.5
+    edge.inputs["To Min"].default_value = 1.0
+    edge.inputs["To Max"].default_value = 0.0
+    L.new(dist_px, edge.inputs["Value"])
+    line = _math(nt, "MULTIPLY", edge.outputs["Result"], inside.outputs["Fac"], (1350, -100))
+
+    # inside: heat colour, darkened on lines; outside: grey
+    dark = nt.nodes.new("ShaderNodeMix")
+    dark.data_type = "RGBA"
+    dark.blend_type = "MULTIPLY"
+    dark.location = (-300, 400)
+    _sock(dark.inputs, "Factor", "VALUE").default_value = 1.0
+    L.new(gamma.outputs["Color"], _sock(dark.inputs, "A"))
+    _sock(dark.inputs, "B").default_value = (heatmap.LINE_SHADE,) * 3 + (1.0,)
+    on_line = nt.nodes.new("ShaderNodeMix")
+    on_line.data_type = "RGBA"
+    on_line.location = (1450, 300)
+    on_line.label = "Lines"
+    L.new(line, _sock(on_line.inputs, "Factor", "VALUE"))
+    L.new(gamma.outputs["Color"], _sock(on_line.inputs, "A"))
+    L.new(_sock(dark.outputs, "Result"), _sock(on_line.inputs, "B"))
+    grey = nt.nodes.new("ShaderNodeMix")
+    grey.data_type = "RGBA"
+    grey.location = (1600, 450)
+    grey.label = "Inside"
+    L.new(inside.outputs["Fac"], _sock(grey.inputs, "Factor", "VALUE"))
+    _sock(grey.inputs, "A").default_value = tuple(heatmap.srgb_to_linear(heatmap.OUTSIDE[:3])) + (1.0,)
+    L.new(_sock(on_line.outputs, "Result"), _sock(grey.inputs, "B"))
+    bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
+    bsdf.location = (1800, 300)
+    bsdf.inputs["Roughness"].default_value = 0.8
+    for name in ("Specular IOR Level", "Specular"):       # matte, as the paper's figures: a highlight
+        if name in bsdf.inputs:                          # would wash the lines out
+            bsdf.inputs[name].default_value = 0.1
+            break
+    L.new(_sock(grey.outputs, "Result"), bsdf.inputs["Base Color"])
+    out.location = (2100, 300)
+    L.new(bsdf.outputs[0], out.inputs["Surface"])
+    return mat
+
+
+def heat_materials(obj):
+    return [s.material for s in obj.material_slots
+            if s.link == "OBJECT" and s.material is not None and s.material.get(HEAT_TAG)]
+
+
+def apply(obj, mat):
+    """Show ``mat`` on every material slot of ``obj`` through object-linked slots (after removing a
+    previous heat map). The slots' state before is kept for :func:`remove`."""
+    remove(obj)
+    me = obj.data
+    if len(obj.material_slots) == 0:
+        me.materials.append(None)
+        obj[ADDED_SLOT_PROP] = True
+    obj[SLOTS_PROP] = [f"{s.link}|{s.material.name if (s.link == 'OBJECT' and s.material) else ''}"
+                       for s in obj.material_slots]
+    for slot in obj.material_slots:
+        slot.link = "OBJECT"
+        slot.material = mat
+
+
+def remove(obj):
+    """Undo :func:`apply`: slots as they were, our heat materials deleted once unused. Returns names."""
+    ours = heat_materials(obj)
+    saved = [str(s).split("|", 1) for s in obj.get(SLOTS_PROP, [])]
+    for i, slot in enumerate(obj.material_slots):
+        m = slot.material if slot.link == "OBJECT" else None
+        if m is not None and m.get(HEAT_TAG):
+            link, name = saved[i] if i < len(saved) else ("DATA", "")
+            slot.material = bpy.data.materials.get(name) if name else None
+            slot.link = link
+    if SLOTS_PROP in obj:
+        del obj[SLOTS_PROP]
+    if obj.get(ADDED_SLOT_PROP):
+        me = obj.data
+        if len(me.materials) == 1 and me.materials[0] is None:
+            with bpy.context.temp_override(object=obj, active_object=obj):
+                obj.active_material_index = 0
+                bpy.ops.object.material_slot_remove()
+        del obj[ADDED_SLOT_PROP]
+    removed = []
+    for m in {id(m): m for m in ours}.values():
+        if m.users == 0:
+            removed.append(m.name)
+            bpy.data.materials.remove(m)
+    return removed
