@@ -6,7 +6,7 @@ on top, and the copies are assigned through object-linked material slots (the me
 """
 import bpy
 
-from . import names, ownership
+from . import heatmap_material, names, ownership
 
 DECAL_TAG = "surface_coords_decal"
 
@@ -100,6 +100,7 @@ def apply_decal(obj, image):
 
     Returns (made materials, notes): notes say what changed beyond our own data (for the report).
     """
+    heatmap_material.remove(obj)        # the decal goes over the user's look, not over a heat map
     remove_decal(obj, keep=image)
     me = obj.data
     notes = []

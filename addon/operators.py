@@ -491,7 +491,6 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
                 if prev and prev != names.DECAL_UV:
                     notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
             if self.use_material:
-                heatmap_material.remove(obj)        # the decal goes over the user's look, not the heat map
                 _made, more = materials.apply_decal(obj, img)
                 notes += more
         self.created = []

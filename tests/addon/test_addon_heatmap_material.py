@@ -190,3 +190,26 @@ def test_heat_material_iso_lines_keep_their_screen_width_under_foreshortening():
     assert gaps.max() > 1.6 * gaps.min(), f"the view is not foreshortened enough to test: {gaps}"
     widths = np.array([n for _, n in runs])
     assert widths.min() >= 1 and widths.max() <= 3, f"line widths (px) vary with depth: {widths}"
+
+
+@in_blender
+def test_heat_material_over_a_decal_gives_the_decal_back_and_clear_gives_the_users_material_back():
+    import bpy
+    import sc_blender as B
+    ob, _ = _triangle_strip()
+    skin = bpy.data.materials.new("Skin")
+    ob.data.materials.append(skin)
+    assert bpy.ops.mesh.surface_coords_decal() == {"FINISHED"}
+    decal = ob.material_slots[0].material
+    assert decal.name.startswith("Skin (SurfaceDecal)")
+    assert bpy.ops.mesh.surface_coords_show(index=0) == {"FINISHED"}
+    assert ob.material_slots[0].material.get("surface_coords_heat")
+    assert bpy.ops.mesh.surface_coords_decal(rotation=0.5) == {"FINISHED"}     # the decal takes over again
+    m = ob.material_slots[0].material
+    assert m.get("surface_coords_decal") and m.get("surface_coords_base") == "Skin", "decal of the heat map"
+    assert not [x.name for x in bpy.data.materials if x.get("surface_coords_heat")]
+    assert bpy.ops.mesh.surface_coords_show(index=2) == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.ops.mesh.surface_coords_clear()
+    assert ob.material_slots[0].link == "DATA" and ob.material_slots[0].material == skin
+    assert sorted(x.name for x in bpy.data.materials) == ["Skin"]
