@@ -95,6 +95,12 @@ def build_decal_material(base, image, name):
     return mat
 
 
+def has_decal(obj) -> bool:
+    """Whether ``obj`` shows one of our decal materials through an object-linked slot."""
+    return any(s.link == "OBJECT" and s.material is not None and s.material.get(DECAL_TAG)
+               for s in obj.material_slots)
+
+
 def apply_decal(obj, image):
     """Assign decal copies of every material slot of ``obj`` through object-linked slots.
 

@@ -137,9 +137,13 @@ class SurfaceCoordsOperator:
             if was_edit and 'FINISHED' in result:
                 _mark_data_changed()
             return result
-        except (UserError, core.SurfaceCoordsError) as ex:
+        except UserError as ex:
             self._discard_created()
             self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        except core.SurfaceCoordsError as ex:
+            self._discard_created()
+            self.report({'ERROR'}, core_error_text(ex))
             return {'CANCELLED'}
         except Exception as ex:  # a bug: say so instead of leaving a half-done result
             self._discard_created()
@@ -167,6 +171,18 @@ class SurfaceCoordsOperator:
         geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
         corners = self.selected if self.selected is not None else coords.stored_or_error(obj)
         return obj, geom, corners
+
+
+def core_error_text(ex) -> str:
+    """The engine's refusal for the status bar: first what to do, then the engine's own words."""
+    if isinstance(ex, core.MeshError):
+        what = "Repair the mesh near the polygon or pick corners elsewhere"
+    elif isinstance(ex, core.PolygonError):
+        what = "Pick other corners"
+    else:
+        what = "Pick other corners or settings"
+    text = str(ex)
+    return f"{what}: {text[:1].lower() + text[1:]}" if text else what
 
 
 def corner_list_text(corners, limit=8):
@@ -362,6 +378,16 @@ def clear_object(context, obj):
     removed = []
     with object_mode(obj):
         me = obj.data
+        sharing = [o.name for o in bpy.data.objects if o != obj and o.data == me and materials.has_decal(o)]
+        if sharing:
+            # a linked duplicate still shows a decal that reads these layers: keep the mesh's data
+            mats = materials.remove_decal(obj)
+            helpers = scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
+            removed += (["materials " + ", ".join(mats)] if mats else []) + (
+                ["objects " + ", ".join(helpers)] if helpers else [])
+            removed.append(f"mesh data kept: {', '.join(repr(n) for n in sharing[:3])} share the mesh and "
+                           "show a decal (Clear them too to remove it)")
+            return removed
         layers = []
         for name in sorted(ownership.owned(me) | {a.name for a in me.attributes}):
             if ownership.is_ours(me, name) and ownership.remove_ours(me, name):

@@ -128,6 +128,33 @@ def test_decal_on_a_linked_duplicate_leaves_the_other_object_as_it_was_after_cle
 
 
 @in_blender
+def test_clear_on_one_linked_duplicate_keeps_the_decal_of_the_other():
+    """Item 16: decals on objects sharing a mesh leave each other intact (Clear included)."""
+    import bpy
+    import sc_blender as B
+    import sc_userdata as U
+    a = B.grid(10, 10, name="A")
+    a.data.materials.append(bpy.data.materials.new("Skin"))
+    b = bpy.data.objects.new("B", a.data)
+    bpy.context.scene.collection.objects.link(b)
+    before = U.user_data(internal=False)
+    for ob in (a, b):
+        B.edit_select(ob, U.quad(a))
+        assert bpy.ops.mesh.surface_coords_decal() == {"FINISHED"}
+        bpy.ops.object.mode_set(mode="OBJECT")
+    mat_b = b.material_slots[0].material
+    B.activate(a)
+    res, text = U.capture_reports(bpy.ops.mesh.surface_coords_clear)
+    assert "mesh data kept: 'B' share" in text, text
+    assert b.material_slots[0].material == mat_b and "SurfaceDecal" in a.data.uv_layers
+    assert a.material_slots[0].material.name == "Skin" and a.material_slots[0].link == "DATA"
+    B.activate(b)
+    bpy.ops.mesh.surface_coords_clear()
+    B.activate(a)
+    U.assert_same(before, U.user_data(internal=False))
+
+
+@in_blender
 def test_decal_refuses_a_file_that_is_not_an_image():
     """Item 14: a text file used to give FINISHED and a broken 0x0 image."""
     import os

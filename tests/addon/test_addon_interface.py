@@ -361,6 +361,16 @@ def test_labels_spelling_subpanels_and_clear_report():
     msg = B.expect_error(bpy.ops.mesh.surface_coords_compute, "too few corners")
     first = msg.replace("Error: ", "").split(":")[0]
     assert first.lower().startswith("select") and len(first) < 80, msg
+    # the engine's refusals get the same shape: what to do, then the engine's words
+    bpy.ops.object.mode_set(mode="OBJECT")
+    sphere = B.uv_sphere(16, 8)
+    co = B.positions(sphere)
+    import numpy as np
+    eq = np.flatnonzero(np.abs(co[:, 2]) < 1e-4)
+    eq = eq[np.argsort(np.arctan2(co[eq, 1], co[eq, 0]))]
+    B.edit_select(sphere, eq[::4])
+    msg = B.expect_error(bpy.ops.mesh.surface_coords_compute, "pick other corners: ")
+    assert msg.replace("Error: ", "").startswith("Pick other corners: "), msg
     del ui
 
 
