@@ -6,15 +6,16 @@
 #   .venv-5.2  bpy 5.2.4  > the extension suite, one Blender line each (requirements-<line>.txt).
 #   .venv-4.5  bpy 4.5.17 /  No pygeodesic in them: the wheel bundled in the zip must be what loads.
 
-.PHONY: test test-core test-extension bench demo extension venv venvs clean mutate
+.PHONY: test test-core test-extension bench demo extension venv venvs pythons clean mutate
 
 # --- interpreters: PATH first, then pyenv; a command that is only a pyenv shim for another
-# version does not count (it fails to run), so each candidate is asked for its version.
+# version does not count (it fails to run), so each candidate is asked for its version (and must
+# be able to make venvs).
 PYENV_ROOT ?= $(shell pyenv root 2>/dev/null || echo $$HOME/.pyenv)
 # $(call find_python,3.13): the first candidate that runs and reports that major.minor
 find_python = $(shell for c in python$(1) "$(PYENV_ROOT)/versions/$(1).0/bin/python$(1)" \
 	$(PYENV_ROOT)/versions/$(1).*/bin/python$(1); do \
-	  v=$$("$$c" -c 'import sys; print("%d.%d" % sys.version_info[:2], sys.executable)' 2>/dev/null); \
+	  v=$$("$$c" -c 'import sys, venv, ensurepip; print("%d.%d" % sys.version_info[:2], sys.executable)' 2>/dev/null); \
 	  [ "$${v%% *}" = "$(1)" ] && { echo "$${v#* }"; break; }; done)
 ifndef PYTHON313
 PYTHON313 := $(call find_python,3.13)
@@ -22,6 +23,11 @@ endif
 ifndef PYTHON311
 PYTHON311 := $(call find_python,3.11)
 endif
+
+# which interpreter each environment is made from
+pythons:
+	@echo "python3.13: $(or $(PYTHON313),not found) (.venv, .venv-5.3, .venv-5.2)"
+	@echo "python3.11: $(or $(PYTHON311),not found) (.venv-4.5)"
 
 # the versions these machines carry under pyenv, suggested when one is missing
 PYENV_SUGGEST_3.13 := 3.13.0
