@@ -23,12 +23,26 @@ def pytest_configure(config):
         config.option.reportchars = chars + "s"
 
 
+def _fail_instead(rep) -> None:
+    reason = rep.longrepr[2] if isinstance(rep.longrepr, tuple) else str(rep.longrepr)
+    rep.outcome = "failed"
+    rep.longrepr = (f"skipped with CI set, so this fails (CI must run every test; provide what is "
+                    f"missing): {reason}")
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_makereport(item, call):
     outcome = yield
     rep = outcome.get_result()
     if rep.skipped and not hasattr(rep, "wasxfail") and ci_is_set():
-        reason = rep.longrepr[2] if isinstance(rep.longrepr, tuple) else str(rep.longrepr)
-        rep.outcome = "failed"
-        rep.longrepr = (f"skipped with CI set, so this fails (CI must run every test; provide what is "
-                        f"missing): {reason}")
+        _fail_instead(rep)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    """A whole module skipped at import (``pytest.skip(..., allow_module_level=True)``,
+    ``importorskip``) fails too."""
+    outcome = yield
+    rep = outcome.get_result()
+    if rep.skipped and ci_is_set():
+        _fail_instead(rep)
