@@ -133,6 +133,8 @@ class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
                 layout.label(text="or select a closed edge loop")
         if status.corners is not None:
             row = layout.row(align=True)
+            if context.mode == "EDIT_MESH":
+                _op(row, "mesh.surface_coords_reorder", text="Active First")
             _op(row, "mesh.surface_coords_reorder", text="Next First", first=1 % len(status.corners))
             op = row.operator("mesh.surface_coords_reorder", text="Reverse", icon='LOOP_BACK')
             op.reverse = True

@@ -4,6 +4,7 @@ import contextlib
 import os
 import traceback
 
+import bmesh
 import bpy
 import numpy as np
 from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, \
@@ -124,10 +125,14 @@ class SurfaceCoordsOperator:
         obj = context.active_object
         was_edit = obj is not None and obj.mode == "EDIT"
         self.selected = None
+        self.active_vertex = None   # Edit Mode: the vertex clicked last (the active one), if any
         self.created = []           # ID blocks made by this run: removed again if it fails
         try:
             if was_edit:
                 # read the selection while in Edit Mode, then work (and write) in Object Mode
+                act = bmesh.from_edit_mesh(obj.data).select_history.active
+                if isinstance(act, bmesh.types.BMVert) and act.select:
+                    self.active_vertex = act.index
                 obj.update_from_editmode()
                 if self.reads_selection:
                     self.selected = selection.selected_polygon(obj)
@@ -325,7 +330,8 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
     needs_geodesics = False
 
     first: IntProperty(name="First Corner", default=0, min=0, options=_SKIP,
-                       description="The corner (by its current number) that becomes corner 0")
+                       description="The corner (by its current number) that becomes corner 0 (in Edit Mode, "
+                       "when not set: the active vertex, if it is a corner)")
     reverse: BoolProperty(name="Reverse Direction", default=False, options=_SKIP,
                           description="Number the corners the other way round")
 
@@ -333,6 +339,10 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
         obj = context.active_object
         corners = coords.stored_or_error(obj)
         n = len(corners)
+        if not self.properties.is_property_set("first") and self.active_vertex is not None:
+            hit = np.flatnonzero(corners == self.active_vertex)
+            if len(hit):
+                self.first = int(hit[0])
         if self.first >= n:
             raise UserError(f"Pick a first corner from 0 to {n - 1}: the polygon has {n} corners")
         order = (self.first + np.arange(n)) % n

@@ -200,6 +200,20 @@ def test_reorder_picks_the_first_corner_and_flips_direction_without_recomputing(
     ref = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), rev)
     got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(5)], 1)
     assert np.allclose(got[ref.vertices], ref.weights, atol=1e-6)
+    # Edit Mode: the active (last clicked) vertex becomes corner 0
+    import bmesh
+    B.edit_select(ob, [])
+    bm = bmesh.from_edit_mesh(ob.data)
+    bm.verts.ensure_lookup_table()
+    v = bm.verts[rev[3]]
+    v.select = True
+    bm.select_history.add(v)
+    bmesh.update_edit_mesh(ob.data)
+    assert bpy.ops.mesh.surface_coords_reorder() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    vals = B.attr(ob, "surface_coord_corner")[0].ravel()
+    assert int(vals[rev[3]]) == 0 and int(vals[rev[4]]) == 1
+    assert bpy.ops.mesh.surface_coords_reorder(first=2) == {"FINISHED"}     # back to rev
     st = ob.data["surface_coords"]
     sides = np.asarray(list(st["sides"])).reshape(-1, 3)
     first_len = st["side_lengths"][0]
