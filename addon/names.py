@@ -23,6 +23,7 @@ CORR_POINT_ATTR = "surface_corr_point"      # FLOAT_VECTOR, POINT: target surfac
 CORR_TRANSFER_PREFIX = "surface_corr_"      # transferred attribute X -> surface_corr_X
 STATE_PROP = "surface_coords"               # ID property on the mesh: what was computed, on what
 PLACEMENT_PROP = "surface_coords_placement" # ID property on the mesh: the last Place Decal (centre, size, corners)
+DECAL_MASK_ATTR = "surface_coord_decal_inside"  # BOOLEAN, POINT: inside the placed decal (its material's mask)
 POLYGON_PROP = "surface_coords_polygon"     # ID property on the mesh: the stored corners (mirror, for drawing)
 OWNED_PROP = "surface_coords_owned"         # ID property on the mesh: names of the layers we created
 RESTORE_PROP = "surface_coords_restore"     # ID property on the mesh: the user's active layers before us
@@ -38,7 +39,7 @@ ISO_LINES = 20
 MAX_NAME = 63                               # Blender's attribute name limit (bytes)
 
 # Layers (attributes, UV maps) only we may write: a user's layer with one of these names is refused.
-_FIXED = {CORNER_ATTR, INSIDE_ATTR, PREVIEW_ATTR, CORR_VERTEX_ATTR, CORR_POINT_ATTR, DECAL_UV}
+_FIXED = {CORNER_ATTR, INSIDE_ATTR, PREVIEW_ATTR, CORR_VERTEX_ATTR, CORR_POINT_ATTR, DECAL_UV, DECAL_MASK_ATTR}
 
 
 def coord_attr(i: int) -> str:

@@ -202,7 +202,7 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     (coordinates, notes for the report, the height used). Nothing is written when it raises."""
     progress = progress or (lambda f: None)
     me = obj.data
-    ownership.claim(me, names.DECAL_UV)
+    ownership.claim(me, names.DECAL_UV, names.DECAL_MASK_ATTR)
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
@@ -221,15 +221,22 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     uv = operators._spread_neighbours(uv, known, geom.edges)
     notes = []
     with operators.object_mode(obj):
-        ownership.record(me, names.DECAL_UV)
+        ownership.record(me, names.DECAL_UV, names.DECAL_MASK_ATTR)
         layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
+        # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
+        # stored vertex polygon, which a placement leaves alone
+        meshdata.write_point_attribute(me, names.DECAL_MASK_ATTR, "BOOLEAN", known)
         if set_active:
             prev = ownership.activate_uv(me, layer)
             if prev and prev != names.DECAL_UV:
                 notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
         if use_material:
-            _made, more = materials.apply_decal(obj, image)
+            made, more = materials.apply_decal(obj, image)
             notes += more
+            for mat in made:                  # mask with the placement's inside flags
+                for node in mat.node_tree.nodes:
+                    if node.bl_idname == "ShaderNodeAttribute" and node.attribute_name == names.INSIDE_ATTR:
+                        node.attribute_name = names.DECAL_MASK_ATTR
         me[PLACEMENT_PROP] = {
             "shape": shape, "sides": int(sides), "width": float(width), "height": float(height),
             "rotation": float(rotation), "offset": [float(o) for o in offset],

@@ -212,6 +212,20 @@ def render(path, objects, color_type, view=(0.0, -1.0, 0.35), lens=50, hide_othe
         bpy.data.images.remove(img)
 
 
+def place_decal_step(suzanne):
+    """Place Decal: a label of exact size at the 3D cursor on Suzanne's forehead, over a clay material."""
+    activate(suzanne)
+    base = bpy.data.materials.get("Clay Suzanne") or bpy.data.materials.new("Clay Suzanne")
+    base.use_nodes = True
+    base.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.55, 0.6, 0.7, 1.0)
+    if not suzanne.data.materials:
+        suzanne.data.materials.append(base)
+    bpy.context.scene.cursor.location = (0.0, -0.6, 1.25)          # above the forehead
+    bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3, rotation=0.0)
+    render(OUT / "suzanne_place_decal.png", [suzanne], "TEXTURE", view=(0.0, -1.0, 0.9), lens=60,
+           engine="CYCLES")
+
+
 def main():
     OUT.mkdir(exist_ok=True)
     register_from_checkout()
@@ -260,6 +274,9 @@ def main():
     bpy.ops.object.surface_coords_correspond(transfer="SurfaceColors", marker_count=16)
     flat.data.color_attributes.active_color = flat.data.color_attributes["surface_corr_SurfaceColors"]
     render(OUT / "sheet_correspondence.png", [flat, bent], "VERTEX", view=(0.0, -1.0, 1.2), size=(800, 400))
+
+    # 5. Place Decal at the 3D cursor (a rectangle measured along the surface)
+    place_decal_step(suzanne)
 
     bpy.ops.wm.save_as_mainfile(filepath=str(OUT / "demo.blend"))
     print("saved", OUT / "demo.blend")

@@ -316,3 +316,16 @@ def test_bad_placements_get_clear_errors():
         core.geodesic_polygon(V, F, c, width=-1, height=0.3)
     with pytest.raises(PolygonError, match="both width and height"):
         core.geodesic_polygon(V, F, c, width=0.2)
+
+
+def test_unique_reconstruction_with_surface_point_corners_maps_back_to_input_triangles():
+    V, F = shapes.grid(31, 2.0, jitter=0.2)
+    C = np.array([[-0.41, -0.33], [0.45, -0.37], [0.39, 0.42], [-0.36, 0.47]])
+    pts = [face_of(V, F, c) for c in C]
+    pol = core.SurfacePolygon(V, F, pts)
+    res = pol.coordinates()
+    sp = pol.center_of_mass(res.weights[::7])
+    assert (sp.face < len(F)).all() and (sp.vertex < len(V)).all()
+    # on the plane the centre of mass with the coordinates as masses is the point itself
+    np.testing.assert_allclose(sp.xyz, V[res.vertices[::7]], atol=1e-9)
+    np.testing.assert_allclose(np.einsum("rk,rkd->rd", sp.barycentric, V[F[sp.face]]), sp.xyz, atol=1e-9)
