@@ -28,6 +28,7 @@ _status_cache = {}
 @bpy.app.handlers.persistent
 def _forget_status(*_args):
     _status_cache.clear()
+    operators._poll_cache.clear()
 
 
 def panel_status(context, obj):
@@ -231,9 +232,16 @@ def _menu_object(self, context):
     layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
 
 
+def _menu_select(self, context):
+    layout = self.layout
+    layout.separator()
+    _op(layout, "mesh.surface_coords_set_polygon")
+
+
 # (menu class name, draw function): where each entry goes
 MENUS = (
     ("VIEW3D_MT_edit_mesh_vertices", _menu_polygon),
+    ("VIEW3D_MT_select_edit_mesh", _menu_select),
     ("VIEW3D_MT_edit_mesh_context_menu", _menu_polygon),
     ("VIEW3D_MT_uv_map", _menu_uv),
     ("VIEW3D_MT_object", _menu_object),

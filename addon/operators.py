@@ -67,10 +67,22 @@ def _polygon_available(context, obj):
         return False
     if obj.mode == "EDIT":
         return True     # attribute values are not readable in Edit Mode: the operator checks them
+    key = me.as_pointer()
+    if key in _poll_cache:
+        return True
     try:
-        return selection.stored_polygon(me) is not None
+        got = selection.stored_polygon(me) is not None
     except UserError:
-        return True     # damaged: let the operator say what is wrong
+        got = True      # damaged: let the operator say what is wrong
+    if got:
+        _poll_cache[key] = True
+    return got
+
+
+# meshes known to store a polygon: buttons poll on every redraw, so the corner attribute is read once per
+# depsgraph update (interface.py empties this with the panel's status cache; every run of ours too). Only
+# "yes" is remembered: a stale yes costs a clear error on click, a stale no would refuse a valid call.
+_poll_cache = {}
 
 
 def _mark_data_changed():
@@ -157,6 +169,7 @@ class SurfaceCoordsOperator:
                                    f"({type(ex).__name__}: {ex})")
             return {'CANCELLED'}
         finally:
+            _poll_cache.clear()
             progress.end()
             if was_edit and obj.mode != "EDIT":
                 bpy.ops.object.mode_set(mode="EDIT")

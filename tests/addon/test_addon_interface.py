@@ -100,6 +100,7 @@ def test_menus_hold_the_operators_where_a_user_looks():
         where[menu] = [e[1] for e in fake.layout.log if e[0] in ("operator", "menu")]
     assert "mesh.surface_coords_set_polygon" in where["VIEW3D_MT_edit_mesh_vertices"]
     assert "mesh.surface_coords_set_polygon" in where["VIEW3D_MT_edit_mesh_context_menu"]
+    assert "mesh.surface_coords_set_polygon" in where["VIEW3D_MT_select_edit_mesh"]
     assert "mesh.surface_coords_decal" in where["VIEW3D_MT_uv_map"]
     assert "object.surface_coords_correspond" in where["VIEW3D_MT_object"]
     assert "VIEW3D_MT_surface_coords" in where["VIEW3D_MT_edit_mesh_vertices"]
@@ -292,6 +293,17 @@ def test_poll_refuses_with_a_message_what_can_be_known_before_running():
     for op in ("compute", "decal", "colors", "show", "reorder"):
         assert not getattr(bpy.ops.mesh, f"surface_coords_{op}").poll(), op
         B.expect_error(getattr(bpy.ops.mesh, f"surface_coords_{op}"), "has no polygon yet", "shift-click")
+    # a script that writes the corner attribute is seen at once (no depsgraph update needed)
+    import numpy as np
+    a = ob.data.attributes.new("surface_coord_corner", "INT", "POINT")
+    vals = np.full(len(ob.data.vertices), -1, np.int32)
+    a.data.foreach_set("value", vals)
+    assert not bpy.ops.mesh.surface_coords_compute.poll()
+    vals[[0, 4, 40]] = [0, 1, 2]
+    a.data.foreach_set("value", vals)
+    assert bpy.ops.mesh.surface_coords_compute.poll()
+    ob.data.attributes.remove(ob.data.attributes["surface_coord_corner"])
+    assert not bpy.ops.mesh.surface_coords_compute.poll()
     B.edit_select(ob, [0, 1])
     assert not bpy.ops.mesh.surface_coords_set_polygon.poll()
     B.expect_error(bpy.ops.mesh.surface_coords_set_polygon, "select 3 or more corners")
