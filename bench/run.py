@@ -52,7 +52,7 @@ def measure(V, F, corners):
     total = np.inf
     for _ in range(2 if len(V) > 2e5 else 3):          # best of a few: the machine is shared
         t = time.perf_counter()
-        pol = core.SurfacePolygon(V, F, corners)
+        pol = core.SurfacePolygon(V, F, corners, workers=1)
         res = pol.coordinates()
         total = min(total, time.perf_counter() - t)
     pts = pol.inside_local
@@ -93,7 +93,7 @@ def table1():
             etxt = "—"
         else:
             t = time.perf_counter()
-            core.SurfacePolygon(V, F, corners, exact=True).coordinates()
+            core.SurfacePolygon(V, F, corners, exact=True, workers=1).coordinates()
             etxt = f"{time.perf_counter() - t:.2f}"
         print(f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
               f"{m['per_point'] * 1e6:.1f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
@@ -117,25 +117,47 @@ def scaling():
 
 
 def parallel():
-    """The operator's case in core alone: a 100K-vertex wavy sheet, an octagon holding ~5K
-    vertices, with the corners' propagations serial and in worker processes."""
+    """The operator's case in core alone: a 100K-vertex wavy sheet (regular meshes are MMP's worst
+    case), an octagon holding ~5K vertices, the corners' propagations here and in the worker
+    pool (started before the timed runs; its start-up is reported on its own)."""
     import math
+    from core import geodesic
     n = 317
     V, F = shapes.grid(n, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
     pts = [(0.27 * math.cos(t), 0.27 * math.sin(t)) for t in np.arange(8) * math.pi / 4]
     corners = [int(np.argmin(np.linalg.norm(V[:, :2] - p, axis=1))) for p in pts]
+    cores = geodesic.resolve_workers(None)
+    geodesic.shutdown_workers()
+    t = time.perf_counter()
+    pool = geodesic.worker_pool(cores) if cores > 1 else None
+    start = time.perf_counter() - t
     print("### Parallel propagations — 100K-vertex wavy sheet, octagon with ~5K inside vertices\n")
-    print("| workers | inside | geodesics (s) | total (s) | speed-up |")
-    print("|---|---|---|---|---|")
+    if pool is not None:
+        print(f"Worker pool start-up ({cores} spawned interpreters, once per session): {start:.2f} s "
+              f"(workers ready after {pool.startup:.2f} s)\n")
+    print("| workers | inside | region faces (largest corner) | rings k | geodesics (s) | total (s) | speed-up "
+          "| parallel efficiency | target |")
+    print("|---|---|---|---|---|---|---|---|---|")
     first = None
-    for w in sorted({1, 2, os.cpu_count() or 1}):
-        t = time.perf_counter()
-        pol = core.SurfacePolygon(V, F, corners, workers=w)
-        pol.coordinates()
-        total = time.perf_counter() - t
+    for w in sorted({1, cores}):
+        best = None
+        for _ in range(2):                                # best of 2: the machine is shared
+            t = time.perf_counter()
+            pol = core.SurfacePolygon(V, F, corners, workers=w)
+            pol.coordinates()
+            total = time.perf_counter() - t
+            if best is None or total < best[0]:
+                best = (total, pol.timings["geodesics"], pol, dict(geodesic.LAST_RUN))
+        total, geo, pol, run = best
         first = first or total
-        print(f"| {w} | {len(pol.inside):,} | {pol.timings['geodesics']:.2f} | {total:.2f} | {first / total:.1f}x |")
+        eff = first / total / w
+        ks = " ".join(str(int(k)) for k in pol.local.rings) if pol.local.rings is not None else pol.region_kind
+        big = int(pol.local.corner_faces.max()) if pol.local.corner_faces is not None else len(pol.region.faces)
+        goal = "—" if w == 1 else f"≥ 0.8: {'met' if eff >= 0.8 else 'MISSED'}"
+        mode = f"{w} ({run['mode']})"
+        print(f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | {first / total:.2f}x "
+              f"| {eff:.2f} | {goal} |")
     print()
 
 
@@ -153,11 +175,11 @@ def regions():
         ours = lens = np.inf
         for _ in range(3):                              # best of a few: the machine is shared
             t = time.perf_counter()
-            pol = core.SurfacePolygon(V, F, corners)
+            pol = core.SurfacePolygon(V, F, corners, workers=1)
             pol.coordinates()
             ours = min(ours, time.perf_counter() - t)
             t = time.perf_counter()
-            core.SurfacePolygon(V, F, corners, _certified=False).coordinates()
+            core.SurfacePolygon(V, F, corners, workers=1, _certified=False).coordinates()
             lens = min(lens, time.perf_counter() - t)
         full = baseline(V, F, corners, None if label in targets else 2)
         inside = np.zeros(len(V), dtype=bool)

@@ -232,9 +232,12 @@ def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.
 
 
 # ---------------------------------------------------------------------- the certified rings
-#: rings to start from per median edge of the polygon's diameter (the needed rings grow with the
-#: polygon: geodesics bend more over longer distances); measured on the bench polygons
-RINGS_PER_EDGE = 0.15
+#: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Measured
+#: (faces propagated, retries included, on the bench polygons and the 100K wavy sheet): starting
+#: from 3 rings and growing a failing corner by what its certificate says it is short does less
+#: work than scaling the start with the polygon (0.15 ring per edge: the sheet needs 2-3 rings at
+#: 86 edges across, the bunny 0.10 octagon 5-6 at 28), so the scale is off by default
+RINGS_PER_EDGE = 0.0
 MIN_RINGS = 3
 #: slack of the polygon estimate S, in edges per corner on the sum of distances
 ESTIMATE_SLACK = 1.0
@@ -306,10 +309,16 @@ def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
     (d_R(a) + d_R(b) - |ab|) / 2 + dist(p, segment ab). When d_R(p) is at most that over every
     rim edge, no path through the outside is shorter: d_R(p) is exact.
     """
-    ok = np.isfinite(d)
-    if len(c.rim_bound) == 0 or not ok.any():
-        return ok
-    idx = np.flatnonzero(ok)
+    return rim_shortfall(c, X, d) == 0.0
+
+
+def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """(q,) by how much (length unit) ``d`` at ``X`` exceeds the rim bound of
+    :func:`rim_certified`: 0 where certified, ``inf`` where ``d`` is unknown."""
+    short = np.where(np.isfinite(d), 0.0, np.inf)
+    idx = np.flatnonzero(np.isfinite(d))
+    if len(c.rim_bound) == 0 or len(idx) == 0:
+        return short
     A, B, lb = c.rim_a, c.rim_b, c.rim_bound
     M = 0.5 * (A + B)
     half = 0.5 * np.sqrt(((B - A) ** 2).sum(1))
@@ -330,9 +339,10 @@ def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
         ab = B[ei] - A[ei]
         t = np.clip(((P - A[ei]) * ab).sum(1) / np.maximum((ab ** 2).sum(1), 1e-300), 0.0, 1.0)
         seg = np.sqrt(((P - A[ei] - t[:, None] * ab) ** 2).sum(1))
-        bad = lb[ei] + seg < d[idx[sl]][pi]
-        ok[idx[sl][np.unique(pi[bad])]] = False
-    return ok
+        over = d[idx[sl]][pi] - (lb[ei] + seg)
+        bad = over > 0
+        np.maximum.at(short, idx[sl][pi[bad]], over[bad])
+    return short
 
 
 class _CertifiedGrowth:
@@ -342,8 +352,8 @@ class _CertifiedGrowth:
     the plane the sum of distances is convex, so it peaks over the polygon at a corner; on the
     corners' connected part of it). Corner i propagates on S plus k_i rings of faces; the rim
     certificate (:func:`rim_certified`) then says where those distances are exact, and a corner
-    whose certificate fails where the construction reads grows its own rings only. k starts from
-    the polygon's diameter in edges (:data:`RINGS_PER_EDGE`).
+    whose certificate fails where the construction reads grows its own rings only, by about as many
+    rings as edge lengths it is short (:func:`rim_shortfall`); k starts from :data:`MIN_RINGS`.
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
@@ -361,6 +371,8 @@ class _CertifiedGrowth:
         self.rounds = 0
         self.done: dict[int, CornerRegion] = {}
         self.given_up = False
+        #: faces of every propagation run so far (retries included)
+        self.propagated: list[int] = []
 
     # --------------------------------------------------------------- the pool and its rings
     def _pool(self):
@@ -465,6 +477,7 @@ class _CertifiedGrowth:
                 return None
             jobs.append((reg.vertices, reg.faces, src, np.inf))
             regs.append((k, members, reg))
+            self.propagated += [len(reg.faces)] * len(members)
         t1 = time.perf_counter()
         self.timings["region"] += t1 - t0
         fields = distance_jobs(jobs, workers=self.workers, progress=lambda f: self._progress(0.1 + 0.6 * f))
@@ -493,9 +506,12 @@ class _CertifiedGrowth:
                               kind="certified", rings=np.array([self.done[i].rings for i in range(len(c))]),
                               corner_faces=np.array([self.done[i].faces for i in range(len(c))]))
 
-    def _grow(self, which: np.ndarray) -> None:
+    def _grow(self, which: np.ndarray, extra: np.ndarray | None = None) -> None:
         before = self.k.copy()
-        self.k = np.where(which, self.k + np.maximum(2, (self.k + 1) // 2), self.k)
+        step = np.maximum(2, (self.k + 1) // 2)
+        if extra is not None:
+            step = np.maximum(step, extra)
+        self.k = np.where(which, self.k + step, self.k)
         if (self.k == before).all():
             self.given_up = True                             # pragma: no cover
 
@@ -510,12 +526,14 @@ class _CertifiedGrowth:
         R = local.region
         read = one_ring(R.faces, len(R.vertices), inside, rings=2)
         X = R.vertices[read]
-        fail = np.zeros(len(self.corners), dtype=bool)
+        need = np.zeros(len(self.corners))
         for i in range(len(self.corners)):
-            fail[i] = not rim_certified(self.done[i], X, local.dist[read, i]).all()
-        #: the corners whose rings had to grow, for reports
+            need[i] = rim_shortfall(self.done[i], X, local.dist[read, i]).max(initial=0.0)
+        fail = need > 0
         if fail.any():
-            self._grow(fail)
+            # about one ring per edge length short (a ring moves the rim about an edge further)
+            extra = np.where(np.isfinite(need), np.ceil(need / self.h), 0).astype(np.int64) + 1
+            self._grow(fail, extra)
             return False
         return True
 
