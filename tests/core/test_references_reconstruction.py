@@ -74,17 +74,19 @@ def test_reconstruction_at_non_vertex_points_on_the_sphere(sphere):
     C = V[corners]
     rng = np.random.default_rng(2)
     # points of the spherical cap, kept when the closed-form gradient polygon winds around them
-    z = rng.uniform(np.cos(0.5), 1.0, 4000)
-    t = rng.uniform(0, 2 * np.pi, 4000)
+    z = rng.uniform(np.cos(0.5), 1.0, 20000)
+    t = rng.uniform(0, 2 * np.pi, 20000)
     p = np.stack([np.sqrt(1 - z ** 2) * np.cos(t), np.sqrt(1 - z ** 2) * np.sin(t), z], 1)
     g = sphere_log_map(p, C)
     wn = core.polygon.winding_number(g)
-    p, g = p[np.abs(wn) > 0.5][:300], g[np.abs(wn) > 0.5][:300]
+    p, g = p[np.abs(wn) > 0.5], g[np.abs(wn) > 0.5]          # ~15,000 points
     w = core.mean_value(g)
     pts = core.SurfacePolygon(V, F, corners).center_of_mass(w)
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     err = np.linalg.norm(pts.xyz / np.linalg.norm(pts.xyz, axis=1)[:, None] - p, axis=1) / h
-    assert pts.bracketed.all()
+    # every zero is bracketed; about 1 in 2,500 walks ends in a cycle between triangles whose
+    # planes disagree on the field's zero near their shared edge (accepted: 0.008 h there)
+    assert pts.bracketed.all() and pts.inside.all()
     assert np.median(err) < 1e-2 and err.max() < 4e-2, (np.median(err), err.max())
 
 
