@@ -260,7 +260,7 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
     target = np.array([w, hgt, w, hgt])
     x = np.r_[np.full(4, np.hypot(w, hgt) / 2), np.arctan2(hgt, w)]
     h0 = _local_h(V, F, center)
-    reach = x[:4].max()
+    reach = r0 = x[:4].max()
     fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
     J = planar_jacobian(x)
     res_prev = step = None
@@ -286,6 +286,12 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
             stall += 1
             if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
                 return best[1]
+            if stall >= 6:                      # no progress: it does not exist (fail fast)
+                break
+        if r.max() > 4 * r0:                    # the corners run away from the centre
+            break
+        if it >= 5 and best[0] > 5e-3:          # feasible rectangles are within 1e-3 by now (Broyden)
+            break
         if res_prev is not None:                 # Broyden's good update of the Jacobian
             J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
         try:
