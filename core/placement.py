@@ -290,7 +290,7 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
                 break
         if r.max() > 4 * r0:                    # the corners run away from the centre
             break
-        if it >= 5 and best[0] > 5e-3:          # feasible rectangles are within 1e-3 by now (Broyden)
+        if it >= 8 and best[0] > 1e-2:          # feasible rectangles are within 1e-3 by now (Broyden)
             break
         if res_prev is not None:                 # Broyden's good update of the Jacobian
             J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
