@@ -242,6 +242,8 @@ class WorkerPool:
                     w.busy = True
                     w.send((j,) + tuple(tasks[j]))
                     reply = w.recv()
+                    if not (isinstance(reply, tuple) and len(reply) == 3 and reply[0] == j):
+                        raise _Died("a worker answered another job")     # never mix up results
                 except Exception:                    # EOF / broken pipe: the worker died
                     done.put(("died", j, w.pid))
                     return
@@ -252,6 +254,9 @@ class WorkerPool:
         threads = [threading.Thread(target=serve, args=(w,), daemon=True) for w in self.workers]
         for t in threads:
             t.start()
+        # until this call ends normally the pool counts as broken: an interrupted call (Ctrl-C,
+        # a cancelled job) leaves answers in the pipes that the next call must never read
+        self.broken = True
         got, error, died = 0, None, None
         while got < len(tasks):
             try:
@@ -281,6 +286,7 @@ class WorkerPool:
             raise _Died(f"worker {died[2] if died else '?'} died during a propagation")
         if error is not None:
             raise MeshError(f"the geodesic solver failed in a worker process: {error}")
+        self.broken = False
         return out
 
     def close(self) -> None:

@@ -152,3 +152,22 @@ def test_automatic_workers_stay_in_this_process_for_small_work():
     core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5))
     assert G.LAST_RUN["mode"] == "serial" and G._POOL is None
     assert G.resolve_workers(None) >= 1 and G.resolve_workers(3) == 3
+
+
+def test_an_interrupted_call_never_leaks_answers_into_the_next_one():
+    """A call interrupted while workers still compute (here its progress callback raises, as a
+    cancelled job would) leaves the pool unusable: the next call gets a fresh pool and the right
+    numbers, never a previous call's answers."""
+    V, F, src = _sheet_tasks(40, 4)
+
+    def interrupt(f):
+        raise KeyboardInterrupt
+
+    G.distance_jobs([(V, F, src[:2], np.inf)], workers=2)          # a running pool
+    pids = set(G.LAST_RUN["pids"])
+    with pytest.raises(KeyboardInterrupt):
+        G.distance_jobs([(V, F, src, np.inf)], workers=2, progress=interrupt)
+    other = np.array([src[1], src[0], src[3], src[2]])
+    res = G.distance_jobs([(V, F, other, np.inf)], workers=2)
+    assert G.LAST_RUN["mode"] == "pool" and not pids & set(G.LAST_RUN["pids"])
+    np.testing.assert_array_equal(res[0], _reference(V, F, other))
