@@ -19,6 +19,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent.parent
 IN_WORKER = os.environ.get("SURFACE_COORDS_TEST_WORKER") == "1"
+# longest a worker may take to start or to run one test body
+TIMEOUT_S = float(os.environ.get("SURFACE_COORDS_TEST_TIMEOUT", "900"))
 
 
 def shared_meshes_dir() -> Path:
@@ -84,6 +86,16 @@ class BlenderWorker:
             return ""
 
     def _recv(self):
+        import select
+        # a hung Blender fails its test instead of stalling CI (requests and answers alternate, so
+        # nothing is left in the reader's buffer while we wait)
+        ready, _, _ = select.select([self.proc.stdout], [], [], TIMEOUT_S)
+        if not ready:
+            self.proc.kill()
+            self.proc.wait()
+            self.proc = None
+            return "crash", (f"Blender worker gave no answer in {TIMEOUT_S:.0f} s (SURFACE_COORDS_TEST_TIMEOUT): "
+                             f"killed\n--- worker log ---\n{self.log_tail()}")
         try:
             return recv(self.proc.stdout)
         except (EOFError, pickle.UnpicklingError) as ex:
