@@ -15,6 +15,8 @@ ICONS = {
     "mesh.surface_coords_reorder": "LOOP_FORWARDS",
     "mesh.surface_coords_show": "HIDE_OFF",
     "mesh.surface_coords_decal": "MOD_UVPROJECT",
+    "mesh.surface_coords_place_decal": "PIVOT_CURSOR",
+    "object.surface_coords_update_decals": "FILE_REFRESH",
     "mesh.surface_coords_colors": "VPAINT_HLT",
     "object.surface_coords_correspond": "MOD_DATA_TRANSFER",
     "mesh.surface_coords_clear": "TRASH",
@@ -205,9 +207,11 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         _op(layout, "mesh.surface_coords_show")
         layout.separator()
         _op(layout, "mesh.surface_coords_decal")
+        _op(layout, "mesh.surface_coords_place_decal")
         _op(layout, "mesh.surface_coords_colors")
         if context.mode == "OBJECT":
             _op(layout, "object.surface_coords_correspond")
+            _op(layout, "object.surface_coords_update_decals")
         layout.separator()
         _op(layout, "mesh.surface_coords_clear")
 
@@ -223,6 +227,7 @@ def _menu_uv(self, context):
     layout = self.layout
     layout.separator()
     _op(layout, "mesh.surface_coords_decal")
+    _op(layout, "mesh.surface_coords_place_decal")
 
 
 def _menu_object(self, context):

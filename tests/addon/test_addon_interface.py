@@ -109,7 +109,10 @@ def test_menus_hold_the_operators_where_a_user_looks():
     edit = operators(draw(bpy.types.VIEW3D_MT_surface_coords))
     bpy.ops.object.mode_set(mode="OBJECT")
     obj = operators(draw(bpy.types.VIEW3D_MT_surface_coords))
-    assert set(edit) | set(obj) == set(OPS)
+    assert set(edit) | set(obj) >= set(OPS)
+    registered = {f"{mod}.{name}" for mod in ("mesh", "object") for name in dir(getattr(bpy.ops, mod))
+                  if name.startswith("surface_coords_")}
+    assert registered <= set(edit) | set(obj), f"not in any menu (F3 cannot find): {registered - set(edit) - set(obj)}"
     assert "object.surface_coords_correspond" in obj and "mesh.surface_coords_set_polygon" in edit
 
 
