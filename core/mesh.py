@@ -18,6 +18,7 @@ from .triangulation import triangulate  # noqa: F401
 # pygeodesic asserts (compiled out: undefined behaviour) below these; we refuse earlier.
 MIN_ANGLE = 1e-5          # radians
 MIN_EDGE_REL = 1e-12      # relative to the region's size
+FAR_OFF = 1e4             # a vertex whose every edge is this many typical edges long is a stray
 
 
 def connected_components(n_vertices: int, edges: np.ndarray) -> np.ndarray:
@@ -226,6 +227,19 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
         raise MeshError(f"inconsistent face orientation near the polygon, at the edge between vertices "
                         f"{_fmt(g[[dk[0] // m, dk[0] % m]])}; recalculate normals (Mesh > Normals > "
                         "Recalculate Outside)")
+    # a vertex far off the rest of the surface (a stray 1e30) makes every face near it a needle
+    # and the region's size meaningless: name it instead of its faces
+    el = np.sqrt(((V[F] - V[np.roll(F, -1, axis=1)]) ** 2).sum(-1)).ravel()          # (3t,) edge p -> next
+    typical = float(np.median(el)) if len(el) else 0.0
+    if typical > 0:
+        shortest = np.full(len(V), np.inf)
+        np.minimum.at(shortest, F.ravel(), el)
+        np.minimum.at(shortest, np.roll(F, -1, axis=1).ravel(), el)
+        far = np.flatnonzero(shortest > FAR_OFF * typical)
+        if len(far):
+            raise MeshError(f"vertices far off the surface near the polygon: {_fmt(g[far], input_vertices)}, each "
+                            f"at least {shortest[far].min():.3g} from its neighbours (edges there are ~{typical:.3g}); "
+                            "move them back or delete them")
     # degenerate triangles
     scale = float(np.ptp(V, axis=0).max()) or 1.0
     e0 = V[F[:, 1]] - V[F[:, 0]]

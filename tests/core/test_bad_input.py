@@ -307,3 +307,17 @@ def test_whole_surface_polygon_is_refused_before_any_propagation(name, shared_me
     with pytest.raises(core.PolygonError, match="too large to be injective") as e:
         core.surface_coordinates(V, F, c)
     assert "geodesic ball" in str(e.value)
+
+
+def test_far_off_vertex_is_named_not_its_faces(shared_mesh):
+    """Item 9: one vertex at 1e30 inside the polygon was reported as "1043 degenerate faces …
+    vertices 795, 798, 206"; the message now names that vertex."""
+    V, F = shared_mesh("spot.obj")
+    c = core.geodesic_polygon(V, F, 100, 0.12, 6)
+    inside = core.surface_coordinates(V, F, c).vertices
+    v = int(inside[len(inside) // 2])
+    V2 = V.copy()
+    V2[v] = 1e30
+    with pytest.raises(core.MeshError, match="far off") as e:
+        core.surface_coordinates(V2, F, c)
+    assert str(v) in str(e.value) and "degenerate" not in str(e.value)
