@@ -6,7 +6,7 @@
 #   .venv-5.2  bpy 5.2.4  > the extension suite, one Blender line each (requirements-<line>.txt).
 #   .venv-4.5  bpy 4.5.17 /  No pygeodesic in them: the wheel bundled in the zip must be what loads.
 
-.PHONY: test test-core test-extension bench demo extension venv venvs pythons clean mutate
+.PHONY: test test-core test-extension bench demo extension venv venvs pythons clean fuzz mutate
 
 # --- interpreters: PATH first, then pyenv; a command that is only a pyenv shim for another
 # version does not count (it fails to run), so each candidate is asked for its version (and must
@@ -93,6 +93,11 @@ test-extension: $(foreach l,$(EXT_LINES),test-extension-$(l))
 # the core tests catch every one (prints the table; non-zero if one survives)
 mutate: $(STAMP)
 	$(PY) scripts/mutate.py
+
+# the bad-input sweep: >= 500 cases through core, each in its own process with a time limit; a
+# table, and exit 1 on any defect (a fixed sample of it runs in test-core)
+fuzz: $(STAMP)
+	$(PY) scripts/fuzz.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

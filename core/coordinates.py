@@ -243,7 +243,8 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray) -> None:
     P = V[corners]
     D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
     tri = V[F]
-    area = 0.5 * np.sqrt((np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) ** 2).sum(1))
+    with np.errstate(invalid="ignore", over="ignore"):          # NaN/Inf vertices: validation names them
+        area = 0.5 * np.sqrt((np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) ** 2).sum(1))
     area = np.where(np.isfinite(area), area, 0.0)
     need = 0.75 * np.pi * D ** 2
     if not need > area.sum() / 50:                               # small against the whole mesh: skip

@@ -63,10 +63,10 @@ def _fan(P, fid):
 def _tri_quality(V, t):
     """(.., 3) triangles -> (normal (.., 3) unnormalised, sin of the smallest angle (..,))."""
     a, b, c = V[t[..., 0]], V[t[..., 1]], V[t[..., 2]]
-    n = np.cross(b - a, c - a)
-    ln = np.sort(np.stack([np.linalg.norm(b - a, axis=-1), np.linalg.norm(c - b, axis=-1),
-                           np.linalg.norm(a - c, axis=-1)], -1), axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        n = np.cross(b - a, c - a)
+        ln = np.sort(np.stack([np.linalg.norm(b - a, axis=-1), np.linalg.norm(c - b, axis=-1),
+                               np.linalg.norm(a - c, axis=-1)], -1), axis=-1)
         q = np.linalg.norm(n, axis=-1) / (ln[..., 1] * ln[..., 2])
     return n, np.nan_to_num(q)
 
