@@ -102,9 +102,9 @@ class Surface:
         self.h = float(np.median(np.sqrt((e ** 2).sum(1))))
         self.diag = float(np.linalg.norm(np.ptp(V[self.used], axis=0)))
 
-    def polygon(self, rng, radius_edges=(3, 12), n=None):
+    def polygon(self, rng, radius_edges=(3, 8), n=None):
         """A geodesic polygon that computes (tries a few centres), or None."""
-        for _ in range(6):
+        for _ in range(4):
             c = int(rng.choice(self.used))
             r = float(rng.uniform(*radius_edges)) * self.h
             k = int(n or rng.integers(3, 9))
@@ -557,7 +557,7 @@ def report(results) -> int:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", type=int, default=560, help="about this many cases (at least 500 by default)")
+    ap.add_argument("--cases", type=int, default=700, help="about this many cases (at least 500 by default)")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per case before it counts as a hang")

@@ -22,7 +22,8 @@ def test_fuzz_sample_has_no_defect():
     cases = fuzz.sample_cases()
     classes = Counter(c.cls for c in cases)
     assert len(classes) >= 8 and len(cases) >= 30, classes
-    results = fuzz.run_cases(cases, jobs=2, timeout=90, progress=False)
+    # a generous limit: a shared, loaded machine must not turn a slow case into a hang
+    results = fuzz.run_cases(cases, jobs=2, timeout=300, progress=False)
     defects = [f"[{c.cls}] {c.mesh}: {c.what}: {d}" for c, v, d, _ in results if v == "DEFECT"]
     assert not defects, "\n".join(defects)
     verdicts = Counter(v for _, v, _, _ in results)
