@@ -125,10 +125,13 @@ def _resolution_node(nt, label, prop, loc):
     return node.outputs[0]
 
 
-def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=LINE_WIDTH, size=1.0):
+def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=LINE_WIDTH, size=1.0,
+                        attribute=None, outside_attribute=None):
     """A new material drawing coordinate ``index`` of ``obj`` (range [lo, hi]) with ``levels`` iso-lines
     per unit. ``size``: the object's size (sets the Bump distance so the recovered gradient is well
-    conditioned). Returns the material (tagged as ours)."""
+    conditioned). ``attribute``: another float point attribute to draw instead (an interpolated value);
+    ``outside_attribute``: drawn the same way outside the polygon instead of grey (e.g. the function the
+    interpolant inside approximates). Returns the material (tagged as ours)."""
     mat = bpy.data.materials.new(MATERIAL_NAME)
     if mat.node_tree is None:
         try:
@@ -148,7 +151,7 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
 
     attr = nt.nodes.new("ShaderNodeAttribute")
     attr.attribute_type = "GEOMETRY"
-    attr.attribute_name = names.coord_attr(index)
+    attr.attribute_name = attribute or names.coord_attr(index)
     attr.label = "Coordinate"
     attr.location = (-1400, 200)
     inside = nt.nodes.new("ShaderNodeAttribute")
@@ -157,6 +160,19 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
     inside.label = "Inside"
     inside.location = (-1400, 500)
     b = attr.outputs["Fac"]
+    if outside_attribute:
+        other = nt.nodes.new("ShaderNodeAttribute")
+        other.attribute_type = "GEOMETRY"
+        other.attribute_name = outside_attribute
+        other.label = "Outside"
+        other.location = (-1600, 200)
+        pick = nt.nodes.new("ShaderNodeMix")
+        pick.data_type = "FLOAT"
+        pick.location = (-1250, 250)
+        L.new(inside.outputs["Fac"], _sock(pick.inputs, "Factor", "VALUE"))
+        L.new(other.outputs["Fac"], _sock(pick.inputs, "A", "VALUE"))
+        L.new(attr.outputs["Fac"], _sock(pick.inputs, "B", "VALUE"))
+        b = _sock(pick.outputs, "Result", "VALUE")
 
     # colour: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)
     rng = nt.nodes.new("ShaderNodeMapRange")
@@ -223,7 +239,8 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
     edge.inputs["To Min"].default_value = 1.0
     edge.inputs["To Max"].default_value = 0.0
     L.new(dist_px, edge.inputs["Value"])
-    line = _math(nt, "MULTIPLY", edge.outputs["Result"], inside.outputs["Fac"], (1350, -100))
+    line = (edge.outputs["Result"] if outside_attribute else
+            _math(nt, "MULTIPLY", edge.outputs["Result"], inside.outputs["Fac"], (1350, -100)))
 
     # inside: heat colour, darkened on lines; outside: grey
     dark = nt.nodes.new("ShaderNodeMix")
@@ -244,7 +261,10 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
     grey.data_type = "RGBA"
     grey.location = (1600, 450)
     grey.label = "Inside"
-    L.new(inside.outputs["Fac"], _sock(grey.inputs, "Factor", "VALUE"))
+    if outside_attribute:
+        _sock(grey.inputs, "Factor", "VALUE").default_value = 1.0
+    else:
+        L.new(inside.outputs["Fac"], _sock(grey.inputs, "Factor", "VALUE"))
     _sock(grey.inputs, "A").default_value = tuple(heatmap.srgb_to_linear(heatmap.OUTSIDE[:3])) + (1.0,)
     L.new(_sock(on_line.outputs, "Result"), _sock(grey.inputs, "B"))
     bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")

@@ -3,7 +3,9 @@
 
 Builds Suzanne, a UV sphere and a grid bent isometrically onto a cylinder (plus its flat twin), drives the
 operators through ``bpy.ops`` exactly as a user or script would, saves ``out/demo.blend`` and renders a
-PNG of each result with Workbench into ``out/``. Needs nothing from outside the project.
+PNG of each result with Workbench into ``out/``; then recreates the paper's figures with Cycles at 1280x720
+(scripts/paper_figures.py; the real meshes come from ``../shared/meshes`` beside the checkout, and without
+them only the sheet figure is made). ``--docs`` also writes the README's copies into ``docs/img/``.
 
 The add-on package is registered from this checkout (the repository root *is* the extension package):
 the same code the zip installs, no download needed.
@@ -201,7 +203,158 @@ def render(path, objects, color_type, view=(0.0, -1.0, 0.35), lens=50, hide_othe
     scene.render.filepath = str(path)
     bpy.ops.render.render(write_still=True)
     print("rendered", path)
-    if "--docs" in sys.argv:  # small copies for the README
+
+
+
+def main_part(obj):
+    """Vertices of the largest connected part (Suzanne's eyes are separate parts)."""
+    e = np.empty(len(obj.data.edges) * 2, np.int32)
+    obj.data.edges.foreach_get("vertices", e)
+    e = e.reshape(-1, 2)
+    lab = np.arange(len(obj.data.vertices))
+    while True:
+        m = np.minimum(lab[e[:, 0]], lab[e[:, 1]])
+        new = lab.copy()
+        np.minimum.at(new, e[:, 0], m)
+        np.minimum.at(new, e[:, 1], m)
+        new = new[new]
+        if np.array_equal(new, lab):
+            break
+        lab = new
+    return lab == np.bincount(lab).argmax()
+
+
+def nearest(obj, p):
+    d = np.linalg.norm(world_positions(obj) - np.asarray(p), axis=1)
+    d[~main_part(obj)] = np.inf
+    return int(np.argmin(d))
+
+
+def ring_corners(obj, center, rings, n):
+    """n vertices at graph distance ``rings`` around ``center``, in angular order (a nice n-gon)."""
+    e = np.empty(len(obj.data.edges) * 2, np.int32)
+    obj.data.edges.foreach_get("vertices", e)
+    e = e.reshape(-1, 2)
+    dist = np.full(len(obj.data.vertices), -1)
+    dist[center] = 0
+    for d in range(1, rings + 1):
+        front = dist == d - 1
+        hit = np.concatenate([e[front[e[:, 0]], 1], e[front[e[:, 1]], 0]])
+        hit = hit[dist[hit] < 0]
+        dist[hit] = d
+    ring = np.flatnonzero(dist == rings)
+    p = world_positions(obj)
+    q = p[ring] - p[center]
+    _, _, vt = np.linalg.svd(q - q.mean(0))
+    ring = ring[np.argsort(np.arctan2(q @ vt[1], q @ vt[0]))]
+    return [int(ring[int(k * len(ring) / n)]) for k in range(n)]
+
+
+def click_corners(obj, corners):
+    """What a user does: Edit Mode, vertex select, Shift-click the corners in order."""
+    activate(obj)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_mode(type="VERT")
+    bpy.ops.mesh.select_all(action="DESELECT")
+    bm = bmesh.from_edit_mesh(obj.data)
+    bm.verts.ensure_lookup_table()
+    bm.select_history.clear()
+    for i in corners:
+        bm.verts[i].select = True
+        bm.select_history.add(bm.verts[i])
+    bmesh.update_edit_mesh(obj.data)
+
+
+def build_scene():
+    bpy.ops.mesh.primitive_monkey_add(location=(0, 0, 0))
+    suzanne = bpy.context.active_object
+    suzanne.name = "Suzanne"
+    mod = suzanne.modifiers.new("Subdivision", "SUBSURF")
+    mod.levels = 4
+    bpy.ops.object.modifier_apply(modifier=mod.name)
+    bpy.ops.object.shade_smooth()
+
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48, location=(3, 0, 0))
+    sphere = bpy.context.active_object
+    sphere.name = "Sphere"
+    bpy.ops.object.shade_smooth()
+
+    flat, bent = None, None
+    for name, x0, bend in (("Sheet", 6.0, False), ("BentSheet", 9.0, True)):
+        bpy.ops.mesh.primitive_grid_add(x_subdivisions=120, y_subdivisions=120, size=2.0, location=(x0, 0, 0))
+        ob = bpy.context.active_object
+        ob.name = name
+        if bend:  # isometric bend: roll the sheet onto a cylinder of radius R (lengths unchanged)
+            co = np.empty(len(ob.data.vertices) * 3, np.float32)
+            ob.data.vertices.foreach_get("co", co)
+            co = co.reshape(-1, 3)
+            R = 0.7
+            x = co[:, 0].copy()
+            co[:, 0] = R * np.sin(x / R)
+            co[:, 2] = R * (1 - np.cos(x / R))
+            ob.data.vertices.foreach_set("co", co.ravel())
+            ob.data.update()
+            bent = ob
+        else:
+            flat = ob
+        bpy.ops.object.shade_smooth()
+    return suzanne, sphere, flat, bent
+
+
+def render(path, objects, color_type, view=(0.0, -1.0, 0.35), lens=50, hide_others=True, size=(640, 480),
+           engine="BLENDER_WORKBENCH"):
+    """Workbench (attribute colours) or, for materials, a few Cycles CPU samples."""
+    scene = bpy.context.scene
+    scene.render.engine = engine
+    if engine == "CYCLES":
+        scene.cycles.device = "CPU"
+        scene.cycles.samples = 24
+        scene.cycles.use_denoising = False
+        world = scene.world or bpy.data.worlds.new("DemoWorld")
+        scene.world = world
+        world.color = (0.05, 0.05, 0.06)
+        if world.node_tree is not None:
+            bg = world.node_tree.nodes.get("Background")
+            if bg is not None:
+                bg.inputs["Color"].default_value = (0.05, 0.05, 0.06, 1.0)
+        if bpy.data.objects.get("DemoSun") is None:
+            sun = bpy.data.objects.new("DemoSun", bpy.data.lights.new("DemoSun", "SUN"))
+            sun.data.energy = 4.0
+            sun.rotation_euler = (math.radians(50), math.radians(-20), math.radians(-30))
+            scene.collection.objects.link(sun)
+    scene.render.resolution_x, scene.render.resolution_y = size
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = False
+    scene.display.shading.light = "STUDIO"
+    scene.display.shading.color_type = color_type
+    scene.display.shading.show_cavity = False
+    scene.display.shading.show_object_outline = False
+    scene.display.shading.single_color = (0.8, 0.8, 0.8)
+    scene.render.image_settings.file_format = "PNG"
+    keep = set(objects)
+    for o in objects:
+        keep.update(c for c in bpy.data.objects if c.parent == o)
+    for o in scene.objects:
+        o.hide_render = hide_others and o not in keep and o.type == "MESH" or (o.type == "CURVE" and o not in keep)
+    pts = np.concatenate([world_positions(o) for o in objects])
+    lo, hi = pts.min(0), pts.max(0)
+    center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2
+    cam_data = bpy.data.cameras.get("DemoCam") or bpy.data.cameras.new("DemoCam")
+    cam_data.lens = lens
+    cam = bpy.data.objects.get("DemoCam") or bpy.data.objects.new("DemoCam", cam_data)
+    if cam.name not in scene.collection.objects:
+        scene.collection.objects.link(cam)
+    d = np.asarray(view, float)
+    d /= np.linalg.norm(d)
+    dist = radius / math.tan(cam_data.angle / 2) * 1.1
+    cam.location = center + d * dist
+    from mathutils import Vector
+    cam.rotation_euler = (Vector(center) - cam.location).to_track_quat("-Z", "Y").to_euler()
+    scene.camera = cam
+    scene.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    print("rendered", path)
+    if False:  # the README shows the paper's figures now (scripts/paper_figures.py writes docs/img)
         docs = ROOT / "docs" / "img"
         docs.mkdir(parents=True, exist_ok=True)
         img = bpy.data.images.load(str(path))
@@ -227,8 +380,19 @@ def place_decal_step(suzanne):
 
 
 def main():
+    """The paper's figures (issue 12), each scene saved beside its PNG. The operator tour below
+    (:func:`tour`, Workbench) is kept for ``--tour``: it alone took longer than the demo's 3-minute budget."""
     OUT.mkdir(exist_ok=True)
     register_from_checkout()
+    if "--tour" in sys.argv:
+        tour()
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import paper_figures
+    paper_figures.run(OUT, docs="--docs" in sys.argv)
+    return 0
+
+
+def tour():
     clear_scene()
     suzanne, sphere, flat, bent = build_scene()
 
@@ -280,7 +444,7 @@ def main():
 
     bpy.ops.wm.save_as_mainfile(filepath=str(OUT / "demo.blend"))
     print("saved", OUT / "demo.blend")
-    return 0
+
 
 
 if __name__ == "__main__":
