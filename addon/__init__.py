@@ -2,9 +2,9 @@
 """Blender side of Surface Coordinates: operators, sidebar panel and menus, viewport overlay, preferences."""
 import bpy
 
-from . import geodesic_library, preferences, operators, overlay, interface, placement, decal_handle
+from . import geodesic_library, preferences, operators, overlay, interface, placement, decal_handle, layout
 
-_modules = (preferences, operators, overlay, interface, placement, decal_handle)
+_modules = (preferences, operators, overlay, interface, placement, decal_handle, layout)
 
 
 def register():

@@ -16,6 +16,7 @@ INSIDE_ATTR = "surface_coord_inside"        # BOOLEAN, POINT
 COORD_PREFIX = "surface_coord_"             # FLOAT, POINT: surface_coord_0 ... _{n-1}
 COORD_RE = re.compile(r"^surface_coord_(\d+)$")
 DECAL_UV = "SurfaceDecal"                   # UV map (FLOAT2, CORNER)
+LAYOUT_UV = "SurfaceLayout"                 # UV map (FLOAT2, CORNER): seamless layout of several quads
 COLORS_ATTR = "SurfaceColors"               # colour attribute (FLOAT_COLOR, POINT)
 PREVIEW_ATTR = "SurfaceCoordPreview"        # colour attribute (FLOAT_COLOR, POINT)
 CORR_VERTEX_ATTR = "surface_corr_vertex"    # INT, POINT: target vertex or -1

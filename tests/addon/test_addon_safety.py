@@ -204,10 +204,19 @@ def case(name):
         src, dst = _two_objects()
         src.data.attributes.new("surface_corr_point", "FLOAT", "FACE")
         return ops.object.surface_coords_correspond, ("rename your attribute 'surface_corr_point'",)
+    if name == "layout_bad_corner_count":
+        _grid_quad(edit=False)
+        return lambda: ops.mesh.surface_coords_layout(polygons="0 1 2", columns=1), ("4 corners per quad",)
+    if name == "layout_user_uv_map_named_like_ours":
+        ob, c = _grid_quad(edit=False)
+        ob.data.uv_layers.new(name="SurfaceLayout")
+        return (lambda: ops.mesh.surface_coords_layout(polygons=" ".join(str(v) for v in c), columns=1),
+                ("rename your attribute 'surfacelayout'",))
     raise KeyError(name)
 
 
 CASES = [
+    "layout_bad_corner_count", "layout_user_uv_map_named_like_ours",
     "compute_too_few", "compute_unordered", "compute_no_polygon_object_mode",
     "compute_user_attribute_named_like_ours", "compute_rerun_with_user_attribute_in_the_way",
     "compute_nonmanifold", "compute_topology_modifier", "compute_damaged_polygon",

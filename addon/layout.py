@@ -1,0 +1,78 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Seamless Layout UV (issue 12 item 3): several quads sharing sides, one UV map 'SurfaceLayout'.
+
+Each quad maps to its cell of a regular grid in UV space (:func:`core.layout_uv`); edge linearity makes
+adjacent quads agree on their shared sides, so a tiled texture runs across them without a seam. The
+layout comes from a script (or the redo panel) as corner lists; the UV map is ours (recorded in the
+owned-layer registry: Clear removes it and gives back the active UV map).
+"""
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, IntProperty, StringProperty
+
+from .. import core
+from . import meshdata, names, operators, ownership, preferences
+from .selection import UserError
+
+
+def parse_polygons(text: str, n_verts: int) -> np.ndarray:
+    """'a b c d; e f g h' (commas allowed) -> (k, 4) vertex indices, checked."""
+    quads = []
+    for k, part in enumerate(p for p in text.replace(",", " ").split(";") if p.strip()):
+        try:
+            quad = [int(t) for t in part.split()]
+        except ValueError:
+            raise UserError(f"Give whole vertex numbers: quad {k} is '{part.strip()}'")
+        if len(quad) != 4:
+            raise UserError(f"Give 4 corners per quad: quad {k} has {len(quad)} ('{part.strip()}')")
+        bad = [v for v in quad if not 0 <= v < n_verts]
+        if bad:
+            raise UserError(f"Use vertices 0 to {n_verts - 1}: quad {k} names vertex {bad[0]}")
+        quads.append(quad)
+    if not quads:
+        raise UserError("Give the layout's quads: corner lists like '0 1 12 11; 1 2 13 12', "
+                        "bottom-left, bottom-right, top-right, top-left of each cell, cells row by row")
+    return np.array(quads, np.int64)
+
+
+class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.Operator):
+    """Write one UV map 'SurfaceLayout' for several quads sharing sides: each quad maps to its cell of a
+    regular grid (row by row, Columns cells per row), seamless across the shared sides"""
+    bl_idname = "mesh.surface_coords_layout"
+    bl_label = "Seamless Layout UV"
+    reads_selection = False
+
+    polygons: StringProperty(name="Quads", default="", options={'SKIP_SAVE'},
+                             description="Corner vertex lists, quads separated by ';' (bottom-left, bottom-right, "
+                             "top-right, top-left of each cell), cells row by row")
+    columns: IntProperty(name="Columns", default=1, min=1, max=1000, options={'SKIP_SAVE'},
+                         description="Cells per row of the layout")
+    set_active: BoolProperty(name="Make UV Map Active", default=True,
+                             description="Make 'SurfaceLayout' the active UV map")
+
+    def run(self, context, progress):
+        obj = context.active_object
+        me = obj.data
+        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+        quads = parse_polygons(self.polygons, geom.n_verts)
+        ownership.claim(me, names.LAYOUT_UV)
+        lay = core.layout_uv(geom.vertices, geom.triangles, quads, self.columns, progress=progress,
+                             workers=preferences.get(context, "workers"))
+        known = ~np.isnan(lay.uv[:, 0])
+        uv = np.where(known[:, None], lay.uv, -1.0)
+        uv = operators._spread_neighbours(uv, known, geom.edges)
+        notes = []
+        with operators.object_mode(obj):
+            ownership.record(me, names.LAYOUT_UV)
+            layer = meshdata.write_uv_map(me, names.LAYOUT_UV, uv[meshdata.loop_vertices(me)])
+            if self.set_active:
+                prev = ownership.activate_uv(me, layer)
+                if prev and prev != names.LAYOUT_UV:
+                    notes.append(f"'{names.LAYOUT_UV}' is now the active UV map (was '{prev}'; Clear gives it back)")
+        self.report({'INFO'}, f"'{names.LAYOUT_UV}': {len(quads)} quads in {self.columns} columns on "
+                    f"{int(known.sum())} vertices, largest jump across a shared side "
+                    f"{lay.shared_jump:.1e} cells" + "".join(f"; {t}" for t in notes))
+        return {'FINISHED'}
+
+
+classes = (MESH_OT_surface_coords_layout,)
