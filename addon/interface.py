@@ -17,6 +17,7 @@ ICONS = {
     "mesh.surface_coords_decal": "MOD_UVPROJECT",
     "mesh.surface_coords_place_decal": "PIVOT_CURSOR",
     "object.surface_coords_update_decals": "FILE_REFRESH",
+    "mesh.surface_coords_layout": "UV",
     "mesh.surface_coords_colors": "VPAINT_HLT",
     "object.surface_coords_correspond": "MOD_DATA_TRANSFER",
     "mesh.surface_coords_clear": "TRASH",
@@ -208,6 +209,7 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         layout.separator()
         _op(layout, "mesh.surface_coords_decal")
         _op(layout, "mesh.surface_coords_place_decal")
+        _op(layout, "mesh.surface_coords_layout")
         _op(layout, "mesh.surface_coords_colors")
         if context.mode == "OBJECT":
             _op(layout, "object.surface_coords_correspond")
@@ -228,6 +230,7 @@ def _menu_uv(self, context):
     layout.separator()
     _op(layout, "mesh.surface_coords_decal")
     _op(layout, "mesh.surface_coords_place_decal")
+    _op(layout, "mesh.surface_coords_layout")
 
 
 def _menu_object(self, context):
