@@ -21,6 +21,7 @@ COLORS_ATTR = "SurfaceColors"               # colour attribute (FLOAT_COLOR, POI
 PREVIEW_ATTR = "SurfaceCoordPreview"        # colour attribute (FLOAT_COLOR, POINT)
 CORR_VERTEX_ATTR = "surface_corr_vertex"    # INT, POINT: target vertex or -1
 CORR_POINT_ATTR = "surface_corr_point"      # FLOAT_VECTOR, POINT: target surface point (world space)
+CORR_INSIDE_ATTR = "surface_corr_inside"    # BOOLEAN, POINT: the target point lies inside the To polygon
 CORR_TRANSFER_PREFIX = "surface_corr_"      # transferred attribute X -> surface_corr_X
 STATE_PROP = "surface_coords"               # ID property on the mesh: what was computed, on what
 PLACEMENT_PROP = "surface_coords_placement" # ID property on the mesh: the last Place Decal (centre, size, corners)
@@ -40,7 +41,8 @@ ISO_LINES = 20
 MAX_NAME = 63                               # Blender's attribute name limit (bytes)
 
 # Layers (attributes, UV maps) only we may write: a user's layer with one of these names is refused.
-_FIXED = {CORNER_ATTR, INSIDE_ATTR, PREVIEW_ATTR, CORR_VERTEX_ATTR, CORR_POINT_ATTR, DECAL_UV, DECAL_MASK_ATTR}
+_FIXED = {CORNER_ATTR, INSIDE_ATTR, PREVIEW_ATTR, CORR_VERTEX_ATTR, CORR_POINT_ATTR, CORR_INSIDE_ATTR, DECAL_UV,
+          DECAL_MASK_ATTR}
 
 
 def coord_attr(i: int) -> str:

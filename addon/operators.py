@@ -821,7 +821,8 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
         src_vals = None
         if self.transfer:
             out = names.CORR_TRANSFER_PREFIX + self.transfer
-            if out in (names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR) or len(out.encode()) > names.MAX_NAME:
+            if out in (names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR) \
+                    or len(out.encode()) > names.MAX_NAME:
                 raise UserError(f"Transfer another attribute: '{self.transfer}' would be written as '{out}', "
                                 "a name Surface Coords uses itself or one too long")
             got = meshdata.point_values(dst.data, self.transfer)
@@ -829,7 +830,8 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
                 raise UserError(f"Name a point or face-corner attribute of To '{dst.name}': it has no "
                                 f"'{self.transfer}'")
             src_vals = got
-        ownership.claim(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, *([out] if out else []))
+        ownership.claim(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR,
+                        *([out] if out else []))
         m = core.correspond(s_geom.vertices, s_geom.triangles, s_corners, d_geom.vertices, d_geom.triangles,
                             d_corners, planar=self.planar, tangent=self.tangent, progress=progress,
                             workers=preferences.get(context, "workers"))
@@ -838,9 +840,14 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
         vert[sv] = m.target_vertices
         point = np.zeros((s_geom.n_verts, 3))
         point[sv] = m.target_points
-        ownership.record(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR)
+        # where the surfaces are not isometric a point can land outside the To polygon: say so
+        inside = np.zeros(s_geom.n_verts, bool)
+        inside[sv] = m.target_inside
+        n_out = int(len(sv) - np.count_nonzero(m.target_inside))
+        ownership.record(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR)
         meshdata.write_point_attribute(me, names.CORR_VERTEX_ATTR, "INT", vert)
         meshdata.write_point_attribute(me, names.CORR_POINT_ATTR, "FLOAT_VECTOR", point)
+        meshdata.write_point_attribute(me, names.CORR_INSIDE_ATTR, "BOOLEAN", inside)
         if src_vals is not None:
             vals, dtype = src_vals
             tri = d_geom.triangles[np.asarray(m.target_faces, np.int64)]
@@ -862,7 +869,10 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             r = self.marker_size * s_geom.size()
             scene_objects.add_markers(context, src, s_geom.vertices[sv[pick]], pal, r, "source", partner=dst)
             scene_objects.add_markers(context, dst, np.asarray(m.target_points)[pick], pal, r, "target", partner=src)
-        self.report({'INFO'}, f"{len(sv)} vertices of '{src.name}' (From) mapped onto '{dst.name}' (To)"
+        self.report({'WARNING'} if n_out else {'INFO'},
+                    f"{len(sv)} vertices of '{src.name}' (From) mapped onto '{dst.name}' (To)"
+                    + (f"; {n_out} land outside To's polygon (the surfaces differ there; "
+                       f"'{names.CORR_INSIDE_ATTR}' is False for them)" if n_out else "")
                     + (f"; '{out}' carried over" if out else ""))
         return {'FINISHED'}
 

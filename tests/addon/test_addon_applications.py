@@ -302,6 +302,50 @@ def test_correspond_writes_map_matching_core_and_markers():
 
 
 @in_blender
+def test_correspond_flags_points_that_land_outside_the_to_polygon():
+    """From a square to a dart (a concave quad) on flat grids the map is affine in the coordinates
+    (Σ b_i u_i), so points near the dart's reflex corner land outside it; 'surface_corr_inside'
+    must say which, as a planar even-odd test of the written points does (an independent check)."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    src = B.grid(24, 24, name="From")
+    dst = B.grid(24, 24, name="To")
+    dst.location = (3, 0, 0)
+    bpy.context.view_layer.update()
+    cs = _quad(B, src)
+    dart = [(0.0, 0.7, 0), (0.7, -0.7, 0), (0.0, -0.1, 0), (-0.7, -0.7, 0)]
+    cd = [B.nearest_vertex(dst, p) for p in dart]
+    for ob, c in ((src, cs), (dst, cd)):
+        B.edit_select(ob, c)
+        bpy.ops.mesh.surface_coords_compute()
+        bpy.ops.object.mode_set(mode="OBJECT")
+    B.activate(src)
+    dst.select_set(True)
+    bpy.context.view_layer.objects.active = dst
+    assert bpy.ops.object.surface_coords_correspond(marker_count=0) == {"FINISHED"}
+    inside, dt, dom = B.attr(src, "surface_corr_inside")
+    assert (dt, dom) == ("BOOLEAN", "POINT")
+    inside = inside.ravel().astype(bool)
+    mapped = B.attr(src, "surface_corr_vertex")[0].ravel() >= 0
+    assert not inside[~mapped].any(), "vertices outside the From polygon are not flagged inside"
+    pts = B.attr(src, "surface_corr_point")[0][mapped, :2] - np.array([3.0, 0.0])
+    poly = B.positions(dst)[cd, :2]
+    # even-odd test and distance to the dart's boundary, in the To object's local plane
+    x, y = pts[:, 0:1], pts[:, 1:2]
+    a, b = poly, np.roll(poly, -1, axis=0)
+    crosses = ((a[:, 1] > y) != (b[:, 1] > y)) & (x < a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0])
+                                                  / np.where(b[:, 1] == a[:, 1], 1.0, b[:, 1] - a[:, 1]))
+    ref = crosses.sum(axis=1) % 2 == 1
+    ab = b - a
+    t = np.clip(((pts[:, None] - a) * ab).sum(-1) / (ab * ab).sum(-1), 0, 1)
+    gap = np.linalg.norm(pts[:, None] - (a + t[..., None] * ab), axis=-1).min(axis=1)
+    clear = gap > 0.02     # a tenth of an edge: leave the points on the boundary itself out
+    assert (~ref[clear]).sum() > 20, "the dart should send many points outside"
+    assert np.array_equal(inside[mapped][clear], ref[clear])
+
+
+@in_blender
 def test_correspond_refuses_different_corner_counts_and_wrong_selection():
     import bpy
     import sc_blender as B
