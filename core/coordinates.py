@@ -242,9 +242,14 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray) -> None:
     """
     P = V[corners]
     D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
-    tri = V[F]
+    # written out: np.cross is 3x slower on (T, 3) arrays, and this pass runs over the whole mesh
+    p0 = V[F[:, 0]]
     with np.errstate(invalid="ignore", over="ignore"):          # NaN/Inf vertices: validation names them
-        area = 0.5 * np.sqrt((np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) ** 2).sum(1))
+        u, v = V[F[:, 1]] - p0, V[F[:, 2]] - p0
+        cx = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+        cy = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+        cz = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+        area = 0.5 * np.sqrt(cx * cx + cy * cy + cz * cz)
     area = np.where(np.isfinite(area), area, 0.0)
     need = 0.75 * np.pi * D ** 2
     if not need > area.sum() / 50:                               # small against the whole mesh: skip
