@@ -103,3 +103,29 @@ def test_every_operator_runs_with_defaults_alone():
     b.select_set(True)
     bpy.context.view_layer.objects.active = b
     assert bpy.ops.object.surface_coords_correspond() == {"FINISHED"}
+
+
+def test_every_platform_zip_is_built_and_validated_by_blenders_builder_with_both_wheels(tmp_path):
+    """`make extension`: one zip per platform, each with that platform's cp311 and cp313 wheels, built
+    and validated by this Blender's own builder."""
+    import os
+    r = subprocess.run([sys.executable, str(REPO / "scripts" / "build_extension.py"), "--output-dir", str(tmp_path)],
+                       capture_output=True, text=True, cwd=str(REPO), timeout=900)
+    if r.returncode == 3 and not os.environ.get("CI"):
+        import pytest
+        pytest.skip("pip cannot reach the package index to fetch the wheels:\n" + (r.stdout + r.stderr)[-1500:])
+    assert r.returncode == 0, r.stdout + r.stderr
+    expect = {
+        "linux_x64": {"cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64",
+                      "cp313-cp313-manylinux_2_17_x86_64.manylinux2014_x86_64"},
+        "windows_x64": {"cp311-cp311-win_amd64", "cp313-cp313-win_amd64"},
+        "macos_arm64": {"cp311-cp311-macosx_11_0_arm64", "cp313-cp313-macosx_11_0_arm64"},
+        "macos_x64": {"cp311-cp311-macosx_10_9_x86_64", "cp313-cp313-macosx_10_13_x86_64"},
+    }
+    assert sorted(p.name for p in tmp_path.glob("*.zip")) == sorted(f"surface_coords-1.0.0-{p}.zip" for p in expect)
+    for plat, tags in expect.items():
+        z = zipfile.ZipFile(tmp_path / f"surface_coords-1.0.0-{plat}.zip")
+        wheels = {n[len(f"wheels/pygeodesic-{PYGEODESIC}-"):-len(".whl")] for n in z.namelist() if n.startswith("wheels/")}
+        assert wheels == tags, (plat, wheels)
+        assert f'platforms = ["{plat.replace("_", "-")}"]' in z.read("blender_manifest.toml").decode()
+        assert f"built and validated {tmp_path / z.filename.split('/')[-1]}" in r.stdout, r.stdout[-2000:]
