@@ -213,3 +213,26 @@ def test_heat_material_over_a_decal_gives_the_decal_back_and_clear_gives_the_use
     bpy.ops.mesh.surface_coords_clear()
     assert ob.material_slots[0].link == "DATA" and ob.material_slots[0].material == skin
     assert sorted(x.name for x in bpy.data.materials) == ["Skin"]
+
+
+@in_blender
+def test_heat_material_draws_another_attribute_and_the_outside_one_without_grey():
+    """The figure-7 form: an interpolated value inside, the true one outside, lines everywhere."""
+    import bpy
+    import sc_blender as B
+    hm = B.ext("addon.heatmap_material")
+    ob, _ = _triangle_strip()
+    bpy.ops.object.mode_set(mode="OBJECT")
+    mat = hm.build_heat_material(ob, 0, 0.0, 1.0, levels=10, size=4.0, attribute="inside_value",
+                                 outside_attribute="outside_value")
+    nodes = mat.node_tree.nodes
+    names = {n.attribute_name for n in nodes if n.bl_idname == "ShaderNodeAttribute"}
+    assert names == {"inside_value", "outside_value", "surface_coord_inside"}
+    assert next(n for n in nodes if n.label == "Levels").inputs[1].default_value == 10
+    grey = next(n for n in nodes if n.label == "Inside" and n.bl_idname == "ShaderNodeMix")
+    fac = hm._sock(grey.inputs, "Factor", "VALUE")
+    assert not fac.is_linked and fac.default_value == 1.0, "no grey outside: the outside value is drawn"
+    hm.apply(ob, mat)
+    assert ob.material_slots[0].material == mat
+    assert hm.remove(ob) == ["SurfaceCoords Heat Map"]
+    assert len(ob.material_slots) == 0 and "SurfaceCoords Heat Map" not in bpy.data.materials
