@@ -327,9 +327,8 @@ class SurfacePolygon:
                 raise PolygonError(f"a polygon needs at least 3 corners, got {len(self.corner_points)}")
             for k, q in enumerate(self.corner_points):
                 if not isinstance(q, SurfacePoint):
-                    if not (0 <= int(q) < len(V)):
-                        raise PolygonError(f"corner {k}: vertex index {int(q)} out of range (mesh has {len(V)} "
-                                           "vertices)")
+                    # the same check as a vertex-only list: no silent truncation of 2.6 to 2
+                    self.corner_points[k] = as_index(q, len(V), f"corner {k}")
             self.inserted = ins = insert_points(V, F, self.corner_points)
             self._V, self._F = ins.vertices, ins.faces
             c = ins.index

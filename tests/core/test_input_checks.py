@@ -142,3 +142,14 @@ def test_unknown_kinds_are_our_errors(plane):
             core.surface_coordinates(V, F, _square(), **kw)
     with pytest.raises(core.SurfaceCoordsError, match="workers"):
         core.surface_coordinates(V, F, _square(), workers=0)
+
+
+@pytest.mark.parametrize("bad, match", [(2.6, "whole vertex index"), ("3", "vertex index"), (10**9, "out of range"),
+                                        (True, "vertex index")])
+def test_vertex_corners_in_a_surface_point_list_are_checked_like_vertex_lists(plane, bad, match):
+    """A list mixing surface points and vertex indices must not truncate or accept what a vertex-only list
+    refuses (2.6 used to become vertex 2)."""
+    V, F = plane
+    corners = [core.SurfacePoint(0, (0.2, 0.3, 0.5)), 40, 45, bad]
+    with pytest.raises(core.PolygonError, match=match):
+        core.surface_coordinates(V, F, corners)
