@@ -80,6 +80,11 @@ def _remember(res):
         _CACHE.popitem(last=False)
 
 
+def remember(res):
+    """Put freshly computed coordinates into the cache (main thread)."""
+    _remember(res)
+
+
 def clear_cache():
     _CACHE.clear()
 
@@ -95,20 +100,33 @@ def stored_or_error(obj):
 
 def compute(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
     """Coordinates for ``corners`` on ``geom``: from the cache when these settings were computed before."""
+    got = cached(geom, corners, planar, tangent, exact)
+    if got is not None:
+        return got
+    out = compute_uncached(geom, corners, planar, tangent, progress, exact=exact, workers=workers)
+    _remember(out)
+    return out
+
+
+def cached(geom, corners, planar, tangent, exact=False):
+    """The cached coordinates for these settings, or None (main thread: the cache is not locked)."""
     key = _key(geom.fingerprint(), corners, planar, tangent, exact)
     got = _CACHE.get(key)
     if got is not None and got.n_verts == geom.n_verts:
         _CACHE.move_to_end(key)
         stats["cache_hits"] += 1
         return got
+    return None
+
+
+def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
+    """Run core on ``geom``'s arrays (no bpy: a modal job calls this in its thread); not cached yet."""
     res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
                                    progress=progress, exact=exact, workers=workers)
     stats["computed"] += 1
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
-    out = Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
-                      geom.fingerprint(), geom.n_verts, exact)
-    _remember(out)
-    return out
+    return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
+                       geom.fingerprint(), geom.n_verts, exact)
 
 
 def state(me):

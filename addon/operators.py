@@ -11,9 +11,10 @@ from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatPrope
     IntProperty, StringProperty
 
 from .. import core
+from ..core import geodesic
 from . import coords, heatmap, heatmap_material, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
     viewport
-from . import geodesic_library
+from . import geodesic_library, jobs
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -38,6 +39,16 @@ class Progress:
         if self.started:
             self.wm.progress_end()
             self.started = False
+
+
+def has_window(context) -> bool:
+    """Whether a user interface can show a modal job (not headless, not a script without a window)."""
+    return not bpy.app.background and context.window is not None
+
+
+# events a running job lets through to the viewport (looking around is fine; editing is not)
+_NAVIGATION = {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE',
+               'TRACKPADPAN', 'TRACKPADZOOM', 'MOUSEROTATE', 'NDOF_MOTION', 'WINDOW_DEACTIVATE'}
 
 
 @contextlib.contextmanager
@@ -132,47 +143,174 @@ class SurfaceCoordsOperator:
             if not self.properties.is_property_set(p):
                 setattr(self, p, preferences.get(context, p))
 
-    def execute(self, context):
-        progress = Progress(context)
+    # compute and correspond: from the UI their core call runs as a modal job (jobs.Job) off the main
+    # thread; they define ``steps(context)``, a generator that yields that call as ``work(progress)`` and
+    # writes its result when it is sent back (on the main thread, after the job finished)
+    background_job = False
+
+    def _enter(self, context):
+        """Read the selection in Edit Mode, then leave it: the operator works (and writes) in Object Mode."""
         obj = context.active_object
-        was_edit = obj is not None and obj.mode == "EDIT"
+        self._obj = obj
+        self._was_edit = obj is not None and obj.mode == "EDIT"
         self.selected = None
         self.active_vertex = None   # Edit Mode: the vertex clicked last (the active one), if any
         self.created = []           # ID blocks made by this run: removed again if it fails
-        try:
-            if was_edit:
-                # read the selection while in Edit Mode, then work (and write) in Object Mode
-                act = bmesh.from_edit_mesh(obj.data).select_history.active
-                if isinstance(act, bmesh.types.BMVert) and act.select:
-                    self.active_vertex = act.index
-                obj.update_from_editmode()
-                if self.reads_selection:
-                    self.selected = selection.selected_polygon(obj)
-                bpy.ops.object.mode_set(mode="OBJECT")
-            geodesic_library.warn_if_missing(self)
-            result = self.run(context, progress)
-            if was_edit and 'FINISHED' in result:
-                _mark_data_changed()
-            return result
-        except UserError as ex:
-            self._discard_created()
+        if self._was_edit:
+            act = bmesh.from_edit_mesh(obj.data).select_history.active
+            if isinstance(act, bmesh.types.BMVert) and act.select:
+                self.active_vertex = act.index
+            obj.update_from_editmode()
+            if self.reads_selection:
+                self.selected = selection.selected_polygon(obj)
+            bpy.ops.object.mode_set(mode="OBJECT")
+        geodesic_library.warn_if_missing(self)
+
+    def _succeeded(self, result):
+        if self._was_edit and 'FINISHED' in result:
+            _mark_data_changed()
+        return result
+
+    def _failed(self, ex):
+        """Report why the run stopped; whatever it created is removed again."""
+        self._discard_created()
+        if isinstance(ex, jobs.Cancelled):
+            self.report({'WARNING'}, f"{self.bl_label} cancelled: nothing was written")
+        elif isinstance(ex, UserError):
             self.report({'ERROR'}, str(ex))
-            return {'CANCELLED'}
-        except core.SurfaceCoordsError as ex:
-            self._discard_created()
+        elif isinstance(ex, core.SurfaceCoordsError):
             self.report({'ERROR'}, core_error_text(ex))
-            return {'CANCELLED'}
-        except Exception as ex:  # a bug: say so instead of leaving a half-done result
-            self._discard_created()
-            traceback.print_exc()
+        else:  # a bug: say so instead of leaving a half-done result
+            traceback.print_exception(type(ex), ex, ex.__traceback__)
             self.report({'ERROR'}, f"Please report this bug with the file: Surface Coords failed unexpectedly "
                                    f"({type(ex).__name__}: {ex})")
-            return {'CANCELLED'}
-        finally:
-            _poll_cache.clear()
-            progress.end()
-            if was_edit and obj.mode != "EDIT":
+        return {'CANCELLED'}
+
+    def _restore(self):
+        _poll_cache.clear()
+        try:
+            obj = getattr(self, "_obj", None)
+            if getattr(self, "_was_edit", False) and obj.mode != "EDIT":
                 bpy.ops.object.mode_set(mode="EDIT")
+        except (ReferenceError, RuntimeError):
+            pass    # the object is gone (or not active any more): nothing to give back
+
+    def execute(self, context):
+        progress = Progress(context)
+        try:
+            self._enter(context)
+            return self._succeeded(self.run(context, progress))
+        except Exception as ex:
+            return self._failed(ex)
+        finally:
+            progress.end()
+            self._restore()
+
+    def run(self, context, progress):
+        """Synchronous run (scripts, headless, redo): the steps with their work called right here."""
+        return jobs.drive(self.steps(context), progress, context)
+
+    # ---- the modal job (a window exists) ----
+
+    def invoke(self, context, event):
+        if not self.background_job or not has_window(context):
+            return self.execute(context)
+        return self.start_job(context)
+
+    def start_job(self, context):
+        """Begin the steps and start their first work as a job; with a window also the timer, the modal
+        handler and the progress bar. Returns {'RUNNING_MODAL'}, or the result when it ended already."""
+        self._job = None
+        self._timer = None
+        try:
+            self._enter(context)
+            self._steps = self.steps(context)
+            work = next(self._steps)
+        except StopIteration as stop:
+            self._restore()
+            return self._succeeded(stop.value)
+        except Exception as ex:
+            self._restore()
+            return self._failed(ex)
+        self._job = jobs.Job(work).start()
+        if has_window(context):
+            wm = context.window_manager
+            self._timer = wm.event_timer_add(0.1, window=context.window)
+            wm.modal_handler_add(self)
+            wm.progress_begin(0.0, 1.0)
+            self._show(context)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        """Esc or right-click asks the job to stop; a timer event polls it; view navigation passes through,
+        other events are held back (the scene must not change under the job)."""
+        job = self._job
+        if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
+            job.cancel()
+            self._show(context)
+            return {'RUNNING_MODAL'}
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'} if event.type in _NAVIGATION else {'RUNNING_MODAL'}
+        if not job.done:
+            self._show(context)
+            return {'RUNNING_MODAL'}
+        return self._job_finished(context)
+
+    def _job_finished(self, context):
+        job = self._job
+        self._end_ui(context)
+        try:
+            if job.cancelled:
+                # stop the worker processes still busy with the interrupted run (core replaces the pool)
+                geodesic.shutdown_workers()
+                raise jobs.Cancelled("cancelled")
+            if job.error is not None:
+                raise job.error
+            try:
+                work = self._steps.send((job.result, context))
+            except StopIteration as stop:
+                return self._succeeded(stop.value)
+            self._steps.close()
+            raise RuntimeError("an operator step yielded a second work")
+        except Exception as ex:
+            return self._failed(ex)
+        finally:
+            self._restore()
+
+    def cancel(self, context):
+        """Blender ends the modal run (file loaded, window closed): stop the job, write nothing."""
+        job = getattr(self, "_job", None)
+        if job is not None:
+            job.cancel()
+            job.wait(30.0)
+            geodesic.shutdown_workers()
+        self._end_ui(context)
+        self._restore()
+
+    def _show(self, context):
+        job = self._job
+        wm = context.window_manager
+        if job is None or self._timer is None:
+            return
+        wm.progress_update(job.fraction)
+        text = (f"{self.bl_label}: cancelling..." if job.cancelled else
+                f"{self.bl_label}: {100 * job.fraction:.0f}% (Esc or right-click to cancel)")
+        if context.workspace is not None:
+            context.workspace.status_text_set(text)
+        if context.area is not None:
+            context.area.header_text_set(text)
+
+    def _end_ui(self, context):
+        if getattr(self, "_timer", None) is None:
+            return
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        self._timer = None
+        wm.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        if context.area is not None:
+            context.area.header_text_set(None)
 
     def _discard_created(self):
         for idblock in reversed(self.created):
@@ -224,14 +362,27 @@ def _tangent_prop():
                         description="How geodesic directions reach the tangent plane (default from the preferences)")
 
 
-def run_compute(context, obj, geom, corners, planar, tangent, exact, progress):
-    """Compute (or take from the cache) and store coordinates; returns them (a modal wrapper calls this)."""
+def compute_steps(context, obj, geom, corners, planar, tangent, exact):
+    """Steps of a compute (see ``SurfaceCoordsOperator.steps``): checks on the main thread, yields the
+    core call (or cache hit) as ``work(progress)``, then stores what it returned; returns the coordinates."""
     coords.check_writable(obj.data, len(corners))
-    res = coords.compute(geom, corners, planar, tangent, progress, exact=exact,
-                         workers=preferences.get(context, "workers"))
+    workers = preferences.get(context, "workers")
+    res = coords.cached(geom, corners, planar, tangent, exact)     # a hit is instant: no job
+    if res is None:
+        def work(progress):
+            return coords.compute_uncached(geom, corners, planar, tangent, progress, exact=exact, workers=workers)
+
+        res, context = yield work
+        _check_still_there(obj)
+        coords.remember(res)
     with object_mode(obj):
         coords.write(obj, res)
     return res
+
+
+def run_compute(context, obj, geom, corners, planar, tangent, exact, progress):
+    """Compute (or take from the cache) and store coordinates synchronously; returns them."""
+    return jobs.drive(compute_steps(context, obj, geom, corners, planar, tangent, exact), progress, context)
 
 
 class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
@@ -240,6 +391,7 @@ class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
     needs_polygon = True
+    background_job = True
 
     planar: _planar_prop()
     tangent: _tangent_prop()
@@ -247,10 +399,10 @@ class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
                         description="Shoot every geodesic onto its corner so that each direction is exact "
                         "(slower: cost grows with the polygon's size in edges)")
 
-    def run(self, context, progress):
+    def steps(self, context):
         self.use_pref(context, "planar", "tangent")
         obj, geom, corners = self.polygon(context)
-        res = run_compute(context, obj, geom, corners, self.planar, self.tangent, self.exact, progress)
+        res = yield from compute_steps(context, obj, geom, corners, self.planar, self.tangent, self.exact)
         shape = " (shape as shown: shape keys and modifiers applied)" if geom.evaluated else ""
         self.report({'INFO'}, f"Coordinates on {len(res.vertices)} vertices, {res.n} corners "
                               f"({corner_list_text(res.corners)}), "
@@ -769,6 +921,15 @@ def correspondence_pair(context):
     return others[0], dst, ""
 
 
+def _check_still_there(*objs):
+    """After a modal job: refuse to write when an object was deleted while it ran."""
+    for o in objs:
+        try:
+            o.name
+        except ReferenceError:
+            raise UserError("Run it again: an object was deleted while Surface Coords computed") from None
+
+
 class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Operator):
     """Map the polygon of the selected object (From) onto the polygon of the active object (To): every
     From vertex inside gets the corresponding To surface point in 'surface_corr_point' and
@@ -776,6 +937,7 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
     bl_idname = "object.surface_coords_correspond"
     bl_label = "Correspond Surfaces"
     modes = {"OBJECT"}
+    background_job = True
 
     planar: _planar_prop()
     tangent: _tangent_prop()
@@ -801,7 +963,7 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
                 return False
         return True
 
-    def run(self, context, progress):
+    def steps(self, context):
         self.use_pref(context, "planar", "tangent", "marker_count", "marker_size")
         src, dst, msg = correspondence_pair(context)
         if src is None:
@@ -832,9 +994,14 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             src_vals = got
         ownership.claim(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR,
                         *([out] if out else []))
-        m = core.correspond(s_geom.vertices, s_geom.triangles, s_corners, d_geom.vertices, d_geom.triangles,
-                            d_corners, planar=self.planar, tangent=self.tangent, progress=progress,
-                            workers=preferences.get(context, "workers"))
+        planar, tangent, workers = self.planar, self.tangent, preferences.get(context, "workers")
+
+        def work(progress):
+            return core.correspond(s_geom.vertices, s_geom.triangles, s_corners, d_geom.vertices, d_geom.triangles,
+                                   d_corners, planar=planar, tangent=tangent, progress=progress, workers=workers)
+
+        m, context = yield work
+        _check_still_there(src, dst)
         sv = np.asarray(m.source_vertices, np.int64)
         vert = np.full(s_geom.n_verts, -1, np.int32)
         vert[sv] = m.target_vertices
