@@ -6,13 +6,17 @@ Headless Blender delivers no events, so the tests register a subclass of the ins
 operator's own ``modal`` handler fake events (TIMER, ESC, RIGHTMOUSE, navigation, keys) until it ends.
 What only a window adds (timer registration, modal handler, progress bar and status text) is not run here.
 """
+import contextlib
+
 import pytest
 
 from sc_harness import in_blender
 
 
+@contextlib.contextmanager
 def _job_operator(base_name, cancel_with=None):
-    """Register (once) a test operator driving ``base_name``'s modal job with fake events; returns its log."""
+    """A test operator driving ``base_name``'s modal job with fake events, registered for the ``with``:
+    yields (its bpy.ops function, its log)."""
     import time
     import bpy
     import sc_blender as B
@@ -61,7 +65,10 @@ def _job_operator(base_name, cancel_with=None):
     cls = type(cls_name, base.__bases__, ns)
     bpy.utils.register_class(cls)
     mod, name = idname.split(".")
-    return getattr(getattr(bpy.ops, mod), name), cls.log
+    try:
+        yield getattr(getattr(bpy.ops, mod), name), cls.log
+    finally:
+        bpy.utils.unregister_class(cls)
 
 
 def _store_polygon(ob, corners):
@@ -93,30 +100,30 @@ def test_compute_job_polled_to_completion_writes_what_the_synchronous_run_writes
     import numpy as np
     import sc_blender as B
     core = B.ext("core")
-    run, log = _job_operator("MESH_OT_surface_coords_compute")
-    ob, corners = _big_grid_with_polygon(40)
-    B.ext("addon.coords")._CACHE.clear()
-    assert run(planar="wachspress") == {"FINISHED"}
-    assert log["first"] == {"RUNNING_MODAL"}, "the job must run in the background, not inside start_job"
-    assert log["navigation"] == {"PASS_THROUGH"} and log["key"] == {"RUNNING_MODAL"}
-    assert log["job"].error is None and not log["job"].cancelled
-    assert log["fractions"][-1] == 1.0 and max(log["fractions"]) <= 1.0
-    assert np.all(np.diff(log["fractions"]) >= 0), "progress never goes back"
-    modal = _coords(ob, 4)
-    st = dict(ob.data["surface_coords"])
-    assert st["planar"] == "wachspress"
-    # the same run synchronously (cache emptied: really computed again) writes the same values
-    cache = B.ext("addon.coords")
-    cache._CACHE.clear()
-    computed = cache.stats["computed"]
-    assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
-    assert cache.stats["computed"] == computed + 1
-    assert np.array_equal(_coords(ob, 4), modal)
-    ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners, planar="wachspress")
-    assert np.allclose(modal[ref.vertices], ref.weights, atol=1e-6)
-    # cached settings: instant, no job started
-    assert run(planar="wachspress") == {"FINISHED"} and log["first"] == {"FINISHED"} and "job" not in log
-    assert cache.stats["computed"] == computed + 1
+    with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
+        ob, corners = _big_grid_with_polygon(40)
+        B.ext("addon.coords")._CACHE.clear()
+        assert run(planar="wachspress") == {"FINISHED"}
+        assert log["first"] == {"RUNNING_MODAL"}, "the job must run in the background, not inside start_job"
+        assert log["navigation"] == {"PASS_THROUGH"} and log["key"] == {"RUNNING_MODAL"}
+        assert log["job"].error is None and not log["job"].cancelled
+        assert log["fractions"][-1] == 1.0 and max(log["fractions"]) <= 1.0
+        assert np.all(np.diff(log["fractions"]) >= 0), "progress never goes back"
+        modal = _coords(ob, 4)
+        st = dict(ob.data["surface_coords"])
+        assert st["planar"] == "wachspress"
+        # the same run synchronously (cache emptied: really computed again) writes the same values
+        cache = B.ext("addon.coords")
+        cache._CACHE.clear()
+        computed = cache.stats["computed"]
+        assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
+        assert cache.stats["computed"] == computed + 1
+        assert np.array_equal(_coords(ob, 4), modal)
+        ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners, planar="wachspress")
+        assert np.allclose(modal[ref.vertices], ref.weights, atol=1e-6)
+        # cached settings: instant, no job started
+        assert run(planar="wachspress") == {"FINISHED"} and log["first"] == {"FINISHED"} and "job" not in log
+        assert cache.stats["computed"] == computed + 1
 
 
 @in_blender
@@ -124,16 +131,16 @@ def test_compute_job_from_edit_mode_reads_the_selection_and_gives_edit_mode_back
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
-    run, log = _job_operator("MESH_OT_surface_coords_compute")
-    ob = B.grid(20, 20)
-    corners = U.quad(ob)
-    B.edit_select(ob, corners)
-    assert run() == {"FINISHED"} and log["first"] == {"RUNNING_MODAL"}
-    assert ob.mode == "EDIT"
-    import bpy
-    bpy.ops.object.mode_set(mode="OBJECT")
-    corner_vals = B.attr(ob, "surface_coord_corner")[0].ravel()
-    assert [int(np.flatnonzero(corner_vals == k)[0]) for k in range(4)] == corners
+    with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
+        ob = B.grid(20, 20)
+        corners = U.quad(ob)
+        B.edit_select(ob, corners)
+        assert run() == {"FINISHED"} and log["first"] == {"RUNNING_MODAL"}
+        assert ob.mode == "EDIT"
+        import bpy
+        bpy.ops.object.mode_set(mode="OBJECT")
+        corner_vals = B.attr(ob, "surface_coord_corner")[0].ravel()
+        assert [int(np.flatnonzero(corner_vals == k)[0]) for k in range(4)] == corners
 
 
 @pytest.mark.parametrize("key", ["ESC", "RIGHTMOUSE"])
@@ -143,27 +150,27 @@ def test_cancelled_compute_job_stops_core_and_writes_nothing(key):
     import sc_blender as B
     import sc_userdata as U
     jobs = B.ext("addon.jobs")
-    run, log = _job_operator("MESH_OT_surface_coords_compute", cancel_with=key)
-    ob, corners = _big_grid_with_polygon(90)
-    assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}        # earlier results to keep
-    cache = B.ext("addon.coords")
-    cache._CACHE.clear()
-    computed = cache.stats["computed"]
-    before = U.user_data()
-    got, text = U.capture_reports(lambda: run(planar="discrete_harmonic"))
-    assert isinstance(got, RuntimeError) or got == {"CANCELLED"}, got
-    assert "cancelled: nothing was written" in text.lower(), text
-    job = log["job"]
-    assert log["cancel_reply"] == {"RUNNING_MODAL"}, "Esc waits for core to stop before ending"
-    assert 0 < log["fraction_at_cancel"] < 1
-    assert isinstance(job.error, jobs.Cancelled), f"core must have been interrupted, got {job.error!r}"
-    assert job.result is None
-    U.assert_same(before, U.user_data())
-    assert cache.stats["computed"] == computed and not cache._CACHE, "nothing cached either"
-    assert ob.data["surface_coords"]["planar"] == "mean_value"
-    # and the next run works (the interrupted worker pool is replaced)
-    assert bpy.ops.mesh.surface_coords_compute(planar="discrete_harmonic") == {"FINISHED"}
-    assert ob.data["surface_coords"]["planar"] == "discrete_harmonic"
+    with _job_operator("MESH_OT_surface_coords_compute", cancel_with=key) as (run, log):
+        ob, corners = _big_grid_with_polygon(90)
+        assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}        # earlier results to keep
+        cache = B.ext("addon.coords")
+        cache._CACHE.clear()
+        computed = cache.stats["computed"]
+        before = U.user_data()
+        got, text = U.capture_reports(lambda: run(planar="discrete_harmonic"))
+        assert isinstance(got, RuntimeError) or got == {"CANCELLED"}, got
+        assert "cancelled: nothing was written" in text.lower(), text
+        job = log["job"]
+        assert log["cancel_reply"] == {"RUNNING_MODAL"}, "Esc waits for core to stop before ending"
+        assert 0 < log["fraction_at_cancel"] < 1
+        assert isinstance(job.error, jobs.Cancelled), f"core must have been interrupted, got {job.error!r}"
+        assert job.result is None
+        U.assert_same(before, U.user_data())
+        assert cache.stats["computed"] == computed and not cache._CACHE, "nothing cached either"
+        assert ob.data["surface_coords"]["planar"] == "mean_value"
+        # and the next run works (the interrupted worker pool is replaced)
+        assert bpy.ops.mesh.surface_coords_compute(planar="discrete_harmonic") == {"FINISHED"}
+        assert ob.data["surface_coords"]["planar"] == "discrete_harmonic"
 
 
 def _pair(n=24):
@@ -186,17 +193,17 @@ def test_correspond_job_polled_to_completion_writes_what_the_synchronous_run_wri
     import bpy
     import numpy as np
     import sc_blender as B
-    run, log = _job_operator("OBJECT_OT_surface_coords_correspond")
-    src, dst = _pair()
-    assert run(marker_count=4) == {"FINISHED"}
-    assert log["first"] == {"RUNNING_MODAL"} and log["job"].error is None
-    assert log["fractions"][-1] == 1.0
-    point = B.attr(src, "surface_corr_point")[0].copy()
-    vert = B.attr(src, "surface_corr_vertex")[0].copy()
-    assert np.count_nonzero(vert >= 0) > 10
-    assert bpy.ops.object.surface_coords_correspond(marker_count=4) == {"FINISHED"}
-    assert np.array_equal(B.attr(src, "surface_corr_point")[0], point)
-    assert np.array_equal(B.attr(src, "surface_corr_vertex")[0], vert)
+    with _job_operator("OBJECT_OT_surface_coords_correspond") as (run, log):
+        src, dst = _pair()
+        assert run(marker_count=4) == {"FINISHED"}
+        assert log["first"] == {"RUNNING_MODAL"} and log["job"].error is None
+        assert log["fractions"][-1] == 1.0
+        point = B.attr(src, "surface_corr_point")[0].copy()
+        vert = B.attr(src, "surface_corr_vertex")[0].copy()
+        assert np.count_nonzero(vert >= 0) > 10
+        assert bpy.ops.object.surface_coords_correspond(marker_count=4) == {"FINISHED"}
+        assert np.array_equal(B.attr(src, "surface_corr_point")[0], point)
+        assert np.array_equal(B.attr(src, "surface_corr_vertex")[0], vert)
 
 
 @in_blender
@@ -204,14 +211,14 @@ def test_cancelled_correspond_job_writes_nothing():
     import sc_userdata as U
     import sc_blender as B
     jobs = B.ext("addon.jobs")
-    run, log = _job_operator("OBJECT_OT_surface_coords_correspond", cancel_with="ESC")
-    src, dst = _pair(60)
-    before = U.user_data()
-    got, text = U.capture_reports(lambda: run(marker_count=4))
-    assert "cancelled: nothing was written" in text.lower(), text
-    assert isinstance(log["job"].error, jobs.Cancelled)
-    U.assert_same(before, U.user_data())
-    assert "surface_corr_point" not in src.data.attributes
+    with _job_operator("OBJECT_OT_surface_coords_correspond", cancel_with="ESC") as (run, log):
+        src, dst = _pair(60)
+        before = U.user_data()
+        got, text = U.capture_reports(lambda: run(marker_count=4))
+        assert "cancelled: nothing was written" in text.lower(), text
+        assert isinstance(log["job"].error, jobs.Cancelled)
+        U.assert_same(before, U.user_data())
+        assert "surface_corr_point" not in src.data.attributes
 
 
 @in_blender
@@ -238,23 +245,23 @@ def test_job_reports_core_errors_like_the_synchronous_run():
     import bpy
     import sc_blender as B
     import sc_userdata as U
-    run, log = _job_operator("MESH_OT_surface_coords_compute")
-    import bmesh
-    ob = B.grid(12, 12)
-    # a fin on an inner edge: non-manifold, which core refuses (inside the job's thread)
-    bm = bmesh.new()
-    bm.from_mesh(ob.data)
-    bm.verts.ensure_lookup_table()
-    e = bm.verts[B.nearest_vertex(ob, (0, 0, 0))].link_edges[0]
-    bm.faces.new((e.verts[0], e.verts[1], bm.verts.new((0, 0, 0.3))))
-    bm.to_mesh(ob.data)
-    bm.free()
-    _store_polygon(ob, U.quad(ob))
-    before = U.user_data()
-    sync, sync_text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_compute())
-    got, text = U.capture_reports(lambda: run())
-    assert isinstance(sync, RuntimeError) and isinstance(got, RuntimeError)
-    assert "non-manifold" in str(sync).lower(), sync
-    assert str(got).replace("_modal_test", "") == str(sync), (got, sync)
-    assert log["job"].error is not None, "the error must come from core inside the job"
-    U.assert_same(before, U.user_data())
+    with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
+        import bmesh
+        ob = B.grid(12, 12)
+        # a fin on an inner edge: non-manifold, which core refuses (inside the job's thread)
+        bm = bmesh.new()
+        bm.from_mesh(ob.data)
+        bm.verts.ensure_lookup_table()
+        e = bm.verts[B.nearest_vertex(ob, (0, 0, 0))].link_edges[0]
+        bm.faces.new((e.verts[0], e.verts[1], bm.verts.new((0, 0, 0.3))))
+        bm.to_mesh(ob.data)
+        bm.free()
+        _store_polygon(ob, U.quad(ob))
+        before = U.user_data()
+        sync, sync_text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_compute())
+        got, text = U.capture_reports(lambda: run())
+        assert isinstance(sync, RuntimeError) and isinstance(got, RuntimeError)
+        assert "non-manifold" in str(sync).lower(), sync
+        assert str(got).replace("_modal_test", "") == str(sync), (got, sync)
+        assert log["job"].error is not None, "the error must come from core inside the job"
+        U.assert_same(before, U.user_data())
