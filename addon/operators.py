@@ -235,6 +235,8 @@ class SurfaceCoordsOperator:
         self._job = jobs.Job(work).start()
         if has_window(context):
             wm = context.window_manager
+            # the status bar and header the text goes to: cleared there again, wherever the mouse is then
+            self._workspace, self._area = context.workspace, context.area
             self._timer = wm.event_timer_add(0.1, window=context.window)
             wm.modal_handler_add(self)
             wm.progress_begin(0.0, 1.0)
@@ -295,10 +297,7 @@ class SurfaceCoordsOperator:
         wm.progress_update(job.fraction)
         text = (f"{self.bl_label}: cancelling..." if job.cancelled else
                 f"{self.bl_label}: {100 * job.fraction:.0f}% (Esc or right-click to cancel)")
-        if context.workspace is not None:
-            context.workspace.status_text_set(text)
-        if context.area is not None:
-            context.area.header_text_set(text)
+        self._texts(text)
 
     def _end_ui(self, context):
         if getattr(self, "_timer", None) is None:
@@ -307,10 +306,16 @@ class SurfaceCoordsOperator:
         wm.event_timer_remove(self._timer)
         self._timer = None
         wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
-        if context.area is not None:
-            context.area.header_text_set(None)
+        self._texts(None)
+
+    def _texts(self, text):
+        """Status bar and header text (None gives Blender's own back)."""
+        for target, setter in ((self._workspace, "status_text_set"), (self._area, "header_text_set")):
+            try:
+                if target is not None:
+                    getattr(target, setter)(text)
+            except ReferenceError:
+                pass    # the area was closed meanwhile
 
     def _discard_created(self):
         for idblock in reversed(self.created):
