@@ -24,6 +24,9 @@ import bpy  # noqa: E402  (bpy first: it makes bmesh importable)
 import bmesh  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from paper_figures import activate, click_corners, world_positions  # noqa: E402  (one copy of the scene helpers)
+
 
 def register_from_checkout():
     """Import the checkout as package ``surface_coords`` (a symlink in a temp dir) and register it."""
@@ -39,20 +42,6 @@ def clear_scene():
     for coll in (bpy.data.objects, bpy.data.meshes, bpy.data.materials, bpy.data.cameras, bpy.data.lights):
         for item in list(coll):
             coll.remove(item)
-
-
-def activate(obj):
-    for o in bpy.context.scene.objects:
-        o.select_set(False)
-    obj.select_set(True)
-    bpy.context.view_layer.objects.active = obj
-
-
-def world_positions(obj):
-    co = np.empty(len(obj.data.vertices) * 3, np.float32)
-    obj.data.vertices.foreach_get("co", co)
-    m = np.array(obj.matrix_world)
-    return co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
 
 
 def main_part(obj):
@@ -97,21 +86,6 @@ def ring_corners(obj, center, rings, n):
     _, _, vt = np.linalg.svd(q - q.mean(0))
     ring = ring[np.argsort(np.arctan2(q @ vt[1], q @ vt[0]))]
     return [int(ring[int(k * len(ring) / n)]) for k in range(n)]
-
-
-def click_corners(obj, corners):
-    """What a user does: Edit Mode, vertex select, Shift-click the corners in order."""
-    activate(obj)
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.mesh.select_mode(type="VERT")
-    bpy.ops.mesh.select_all(action="DESELECT")
-    bm = bmesh.from_edit_mesh(obj.data)
-    bm.verts.ensure_lookup_table()
-    bm.select_history.clear()
-    for i in corners:
-        bm.verts[i].select = True
-        bm.select_history.add(bm.verts[i])
-    bmesh.update_edit_mesh(obj.data)
 
 
 def build_scene():
