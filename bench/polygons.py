@@ -81,7 +81,7 @@ def octagon(V: np.ndarray, F: np.ndarray):
         for frac in (0.33, 0.5, 0.2, 0.7, 0.1):
             c = int(ids[int(frac * len(ids))])
             try:
-                corners = core.geodesic_polygon(V, F, c, frac_r * diag, 8)
+                corners = core.geodesic_polygon(V, F, c, frac_r * diag, 8, snap=True)
                 g = core.coordinates_at_point(V, F, c, [corners]).gradient[0]
                 ln = np.linalg.norm(g, axis=1) / (frac_r * diag)
                 if ln.min() < 0.8 or ln.max() > 1.2:        # not a regular octagon here
@@ -100,7 +100,7 @@ def sqrt_area_polygon(V: np.ndarray, F: np.ndarray, frac: float, shape: str = "o
     r = frac * np.sqrt(surface_area(V, F))
     c = centre_vertex(F)
     if shape == "octagon":
-        return core.geodesic_polygon(V, F, c, r, 8)
+        return core.geodesic_polygon(V, F, c, r, 8, snap=True)
     return polygon_at(V, F, c, star_targets(r) if shape == "star" else ear_targets(r))
 
 

@@ -109,7 +109,7 @@ def scaling():
     for sub, r in ((4, 0.2), (6, 0.05)):
         V, F = shapes.icosphere(sub)
         c = int(np.argmax(V[:, 2]))
-        corners = core.geodesic_polygon(V, F, c, r, 8)
+        corners = core.geodesic_polygon(V, F, c, r, 8, snap=True)
         best = measure(V, F, corners)
         first = first or best["total"]
         print(f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |")

@@ -671,20 +671,20 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
 
 
 def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: int = 8, tangent: str = "project",
-                     rotation: float = 0.0, *, snap: bool = True, width: float | None = None,
+                     rotation: float = 0.0, *, snap: bool = False, width: float | None = None,
                      height: float | None = None, reference=None):
     """Corners of a geodesic polygon around ``center``.
 
-    ``snap=False`` places them exactly, as surface points (list of :class:`SurfacePoint`): the
+    By default they are placed exactly, as surface points (list of :class:`SurfacePoint`): the
     geodesics shot from the centre (a vertex or a :class:`SurfacePoint`) at angles a_k = rotation +
     2 pi k / n and length ``radius`` (a regular n-gon), or, with ``width`` and ``height``, the 4
     corners of a rectangle whose geodesic sides have exactly those lengths, its width axis at
     ``rotation`` (:func:`~core.placement.geodesic_rectangle`). Angle 0 is ``reference`` (a
     direction in space, default +X) projected onto the tangent plane at the centre.
 
-    ``snap=True`` (the default, kept for scripts written before surface points) returns (n,) the
-    vertices nearest to exp_c(radius * (cos a_k, sin a_k)) around vertex ``center`` (log map of
-    one bounded propagation; angle 0 is the centre's first ring edge).
+    ``snap=True`` (n-gons around a vertex only) returns (n,) the vertices nearest to
+    exp_c(radius * (cos a_k, sin a_k)) instead (log map of one bounded propagation; angle 0 is the
+    centre's first ring edge): a vertex polygon, as :func:`coordinates_at_point` needs.
     """
     if width is not None or height is not None:
         if width is None or height is None:
@@ -697,6 +697,8 @@ def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: in
         radius = as_length(radius, "radius")
         n = as_count(n, "n (the number of corners)", 3)
         rotation = as_angle(rotation, "rotation")
+        if not isinstance(center, SurfacePoint):     # the same checks as a snapped centre (no 2.6 -> 2)
+            center = as_index(center, len(as_vertices(vertices)), "center")
         a = rotation + 2 * np.pi * np.arange(n) / n
         return shoot_corners(vertices, faces, center, a, np.full(n, radius), reference=reference)
     V = as_vertices(vertices)

@@ -109,7 +109,7 @@ class Surface:
             r = float(rng.uniform(*radius_edges)) * self.h
             k = int(n or rng.integers(3, 9))
             try:
-                corners = core.geodesic_polygon(self.V, self.F, c, r, k)
+                corners = core.geodesic_polygon(self.V, self.F, c, r, k, snap=True)
                 pol = core.SurfacePolygon(self.V, self.F, corners)
             except core.SurfaceCoordsError:
                 continue
@@ -136,7 +136,7 @@ def polygon_cases(s: Surface, rng, count: int) -> list[Case]:
         kind, tangent = KINDS[k % len(KINDS)], TANGENTS[(k // len(KINDS)) % 2]
 
         def run(V, F, c=c, r=scale * s.h, n=n, kind=kind, tangent=tangent):
-            corners = core.geodesic_polygon(V, F, c, r, n, tangent=tangent)
+            corners = core.geodesic_polygon(V, F, c, r, n, tangent=tangent, snap=True)
             return corners, core.surface_coordinates(V, F, corners, planar=kind, tangent=tangent)
         out.append(Case("random polygon", s.name, f"centre {c}, radius {scale:.3g} edges, n={n}, {kind}/{tangent}",
                         run, (s.V, s.faces), check="placed"))
@@ -281,7 +281,7 @@ def geodesic_polygon_cases(s: Surface, rng) -> list[Case]:
         bad.append(("loose centre", dict(center=loose[0])))
     out = []
     for what, kw in bad:
-        args = dict(center=c, radius=6 * s.h, n=6) | kw
+        args = dict(center=c, radius=6 * s.h, n=6, snap=True) | kw
         out.append(Case("geodesic_polygon arguments", s.name, what, core.geodesic_polygon, (s.V, s.F), args,
                         expect="refuse", check="none"))
     extra = [("radius of one edge", dict(radius=1.0 * s.h)), ("many corners", dict(n=40))]
@@ -289,7 +289,7 @@ def geodesic_polygon_cases(s: Surface, rng) -> list[Case]:
         extra.append(("huge radius", dict(radius=10 * s.diag)))
     for what, kw in extra:
         out.append(Case("geodesic_polygon arguments", s.name, what, core.geodesic_polygon, (s.V, s.F),
-                        dict(center=c, radius=6 * s.h, n=6) | kw, check="corners"))
+                        dict(center=c, radius=6 * s.h, n=6, snap=True) | kw, check="corners"))
     return out
 
 

@@ -69,7 +69,7 @@ def test_correspondence_recovers_an_isometry():
     n = 41
     V, F = shapes.grid(n, size=2.0, jitter=0.2, seed=4)
     C = shapes.roll_onto_cylinder(V, 0.8)
-    corners = core.geodesic_polygon(V, F, vid(n, 20, 20), 0.6, 5)
+    corners = core.geodesic_polygon(V, F, vid(n, 20, 20), 0.6, 5, snap=True)
     m = core.correspond(V, F, corners, C, F, corners)
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     assert len(m.source_vertices) > 100
@@ -122,7 +122,7 @@ def test_fixed_point_many_polygons_matches_fixed_polygon(sheet):
     V, F = shapes.height_field("saddle", n=61)
     n = 61
     p = vid(n, 30, 31)
-    polys = [core.geodesic_polygon(V, F, vid(n, 30, 30), r, k, rotation=0.3 * k) for r, k in ((0.5, 5), (0.7, 6), (0.4, 4))]
+    polys = [core.geodesic_polygon(V, F, vid(n, 30, 30), r, k, rotation=0.3 * k, snap=True) for r, k in ((0.5, 5), (0.7, 6), (0.4, 4))]
     for poly in polys:
         one = core.surface_coordinates(V, F, poly)
         row = int(np.flatnonzero(one.vertices == p)[0])
@@ -130,7 +130,7 @@ def test_fixed_point_many_polygons_matches_fixed_polygon(sheet):
         assert pc.inside[0]
         assert np.abs(pc.weights[0] - one.weights[row]).max() < 2e-3
     # many polygons at once, including one that does not contain the point
-    far = core.geodesic_polygon(V, F, vid(n, 10, 10), 0.2, 4)
+    far = core.geodesic_polygon(V, F, vid(n, 10, 10), 0.2, 4, snap=True)
     pc = core.coordinates_at_point(V, F, p, [polys[2], [int(x) for x in far]])
     assert pc.inside.tolist() == [True, False]
 

@@ -110,7 +110,7 @@ def test_defects_away_from_polygon_do_not_matter(shared_mesh):
     V, faces = shared_mesh("beast.obj")          # quads and n-gons, far from its defects
     F = triangulate(faces)[0]
     far = int(np.argmax(np.linalg.norm(V - V[13841], axis=1)))
-    corners = core.geodesic_polygon(V, faces, far, 8 * np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)), 5)
+    corners = core.geodesic_polygon(V, faces, far, 8 * np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)), 5, snap=True)
     res = core.surface_coordinates(V, faces, corners)
     assert len(res.vertices) > 20 and np.isfinite(res.weights).all()
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
@@ -159,7 +159,7 @@ def test_unused_vertices_holes_and_components_are_handled(shared_mesh):
     used = np.zeros(len(V), dtype=bool)
     used[F.ravel()] = True
     center = int(np.flatnonzero(used)[1000])
-    corners = core.geodesic_polygon(V, F, center, 0.01, 6)
+    corners = core.geodesic_polygon(V, F, center, 0.01, 6, snap=True)
     res = core.surface_coordinates(V, F, corners)
     assert len(res.vertices) > 10
     assert used[res.vertices].all()
@@ -198,8 +198,8 @@ def test_geodesic_polygon_refuses_corners_off_the_surface(plane):
     V, F = plane
     corner_vertex = 0                                # a corner of the 2 x 2 sheet
     with pytest.raises(core.PolygonError, match="no vertex lies near"):
-        core.geodesic_polygon(V, F, corner_vertex, 0.5, 8)
-    ok = core.geodesic_polygon(V, F, 15 * 31 + 15, 0.5, 8)
+        core.geodesic_polygon(V, F, corner_vertex, 0.5, 8, snap=True)
+    ok = core.geodesic_polygon(V, F, 15 * 31 + 15, 0.5, 8, snap=True)
     assert len(set(ok.tolist())) == 8
 
 
@@ -224,7 +224,7 @@ def test_rows_sum_to_one_where_three_gradient_vectors_share_a_ray(shared_mesh, k
     limit, which for three points t_-1, t_0, t_1 on a ray is (t_1, 0, -t_-1) / (t_1 - t_-1)
     (Wachspress) and (-t_0, t_-1 - t_1, t_0) / (t_-1 - t_1) (discrete harmonic)."""
     V, faces = shared_mesh("cheburashka.obj")
-    corners = core.geodesic_polygon(V, faces, 664, 0.07, 8)
+    corners = core.geodesic_polygon(V, faces, 664, 0.07, 8, snap=True)
     res = core.surface_coordinates(V, faces, corners, planar=kind)
     assert np.isfinite(res.weights).all()
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-9)
@@ -255,9 +255,9 @@ def _pentagon(surface, shared_mesh):
         return V, F, [int(np.argmin(((V - p) ** 2).sum(1))) for p in pts]
     if surface == "peaks":
         V, F = shapes.height_field("peaks", n=61)
-        return V, F, [int(c) for c in core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 5)]
+        return V, F, [int(c) for c in core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 5, snap=True)]
     V, F = shared_mesh("spot.obj")
-    return V, F, [int(c) for c in core.geodesic_polygon(V, F, 100, 0.12, 5)]
+    return V, F, [int(c) for c in core.geodesic_polygon(V, F, 100, 0.12, 5, snap=True)]
 
 
 @pytest.mark.parametrize("surface", ["sphere", "peaks", "spot"])
@@ -313,7 +313,7 @@ def test_far_off_vertex_is_named_not_its_faces(shared_mesh):
     """Item 9: one vertex at 1e30 inside the polygon was reported as "1043 degenerate faces …
     vertices 795, 798, 206"; the message now names that vertex."""
     V, F = shared_mesh("spot.obj")
-    c = core.geodesic_polygon(V, F, 100, 0.12, 6)
+    c = core.geodesic_polygon(V, F, 100, 0.12, 6, snap=True)
     inside = core.surface_coordinates(V, F, c).vertices
     v = int(inside[len(inside) // 2])
     V2 = V.copy()

@@ -95,11 +95,12 @@ def test_whole_float_indices_are_accepted(plane):
     (dict(n=4.5), "whole number"),
     (dict(rotation=float("nan")), "finite"),
 ])
-def test_bad_geodesic_polygon_arguments(plane, capfd, kwargs, match):
+@pytest.mark.parametrize("snap", [False, True], ids=["exact", "snapped"])
+def test_bad_geodesic_polygon_arguments(plane, capfd, kwargs, match, snap):
     V, F = plane
     args = dict(center=10 * 21 + 10, radius=0.3, n=5) | kwargs
     with pytest.raises(core.PolygonError, match=match):
-        core.geodesic_polygon(V, F, **args)
+        core.geodesic_polygon(V, F, **args, snap=snap)
     out, err = capfd.readouterr()
     assert out == ""                          # nothing reaches pygeodesic (it prints to stdout)
 
@@ -107,7 +108,24 @@ def test_bad_geodesic_polygon_arguments(plane, capfd, kwargs, match):
 def test_geodesic_polygon_returns_what_was_asked(plane):
     V, F = plane
     for n in (3, 5, 12):
-        assert len(core.geodesic_polygon(V, F, 10 * 21 + 10, 0.5, n)) == n
+        assert len(core.geodesic_polygon(V, F, 10 * 21 + 10, 0.5, n, snap=True)) == n
+        exact = core.geodesic_polygon(V, F, 10 * 21 + 10, 0.5, n)
+        assert len(exact) == n and all(isinstance(p, core.SurfacePoint) for p in exact)
+
+
+def test_geodesic_polygon_places_corners_exactly_by_default(plane):
+    """Issue 11, item 2: no snapping unless asked. On the plane exp_c is c + r (cos a, sin a)
+    (a closed form), at a = rotation + 2 pi k / n from +X; the snapped corners are vertices."""
+    V, F = plane
+    c = 10 * 21 + 10
+    pts = core.geodesic_polygon(V, F, c, 0.37, 7, rotation=0.25)
+    a = 0.25 + 2 * np.pi * np.arange(7) / 7
+    want = V[c] + 0.37 * np.c_[np.cos(a), np.sin(a), np.zeros(7)]
+    got = np.array([p.position(V, F) for p in pts])
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    assert pts == core.geodesic_polygon(V, F, c, 0.37, 7, rotation=0.25, snap=False)
+    snapped = core.geodesic_polygon(V, F, c, 0.37, 7, rotation=0.25, snap=True)
+    assert np.asarray(snapped).dtype.kind == "i" and len(snapped) == 7
 
 
 def test_geodesic_polygon_radius_below_the_mesh_resolution_says_so():
@@ -117,9 +135,9 @@ def test_geodesic_polygon_radius_below_the_mesh_resolution_says_so():
     centre, h = 10 * 21 + 10, 0.1
     for r in (0.8 * h, 1.0 * h):
         with pytest.raises(core.PolygonError, match="edge lengths") as e:
-            core.geodesic_polygon(V, F, centre, r, 8)
+            core.geodesic_polygon(V, F, centre, r, 8, snap=True)
         assert "smaller radius" not in str(e.value)
-    assert len(core.geodesic_polygon(V, F, centre, 5 * h, 8)) == 8
+    assert len(core.geodesic_polygon(V, F, centre, 5 * h, 8, snap=True)) == 8
 
 
 @pytest.mark.parametrize("point,polygons,match", [

@@ -58,8 +58,8 @@ def test_geodesic_polygon_places_corners_on_the_geodesic_circle(n, radius, rotat
     V, F, th, y, dev, period = tube(96, 41)
     center = 20 * 96 + 10
     h = np.hypot(dev[1, 0] - dev[0, 0], y[96] - y[0])               # a cell's diagonal
-    c = core.geodesic_polygon(V, F, center, radius, n, rotation=rotation)
-    c0 = core.geodesic_polygon(V, F, center, radius, n, rotation=0.0)
+    c = core.geodesic_polygon(V, F, center, radius, n, rotation=rotation, snap=True)
+    c0 = core.geodesic_polygon(V, F, center, radius, n, rotation=0.0, snap=True)
     g = development_log_map(dev[[center]], dev[c], period)[0]
     g0 = development_log_map(dev[[center]], dev[c0], period)[0]
     assert np.abs(np.linalg.norm(g, axis=1) - radius).max() < h / 2

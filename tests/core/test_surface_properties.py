@@ -59,7 +59,7 @@ def test_partition_of_unity_and_center_of_mass_property(surface, kind, sphere):
         corners = _ngon_on_sphere(V)
     else:
         V, F = shapes.height_field(surface, n=61)
-        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6)
+        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6, snap=True)
     res = core.surface_coordinates(V, F, corners, planar=kind)
     assert len(res.vertices) > 50
     assert np.isfinite(res.weights).all()
@@ -151,7 +151,7 @@ def test_isometry_invariance(tangent):
     n = 61
     V, F = shapes.grid(n, size=2.0, jitter=0.25, seed=1)
     C = shapes.roll_onto_cylinder(V, 0.6)
-    corners = core.geodesic_polygon(V, F, vid(n, 30, 30), 0.7, 8)
+    corners = core.geodesic_polygon(V, F, vid(n, 30, 30), 0.7, 8, snap=True)
     a = core.surface_coordinates(V, F, corners, tangent=tangent)
     b = core.surface_coordinates(C, F, corners, tangent=tangent)
     common, ia, ib = np.intersect1d(a.vertices, b.vertices, return_indices=True)
@@ -200,7 +200,7 @@ def _traced_reference(pol, rows, kind="mean_value"):
 @pytest.mark.parametrize("name,center,radius", [("spot.obj", 100, 0.1), ("cheburashka.obj", 100, 0.06)])
 def test_real_mesh_matches_traced_geodesics(shared_mesh, name, center, radius):
     V, faces = shared_mesh(name)
-    corners = core.geodesic_polygon(V, faces, center, radius, 8)
+    corners = core.geodesic_polygon(V, faces, center, radius, 8, snap=True)
     pol = core.SurfacePolygon(V, faces, corners)
     res = pol.coordinates()
     rows = np.random.default_rng(0).choice(len(res.vertices), min(25, len(res.vertices)), replace=False)
@@ -219,10 +219,10 @@ def test_unique_reconstruction(surface, sphere, shared_mesh):
         corners = _ngon_on_sphere(V)
     elif surface == "peaks":
         V, F = shapes.height_field("peaks", n=61)
-        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6)
+        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6, snap=True)
     else:
         V, F = shared_mesh("spot.obj")
-        corners = core.geodesic_polygon(V, F, 100, 0.12, 8)
+        corners = core.geodesic_polygon(V, F, 100, 0.12, 8, snap=True)
         F = core.mesh.triangulate(F)[0]
     pol = core.SurfacePolygon(V, F, corners)
     res = pol.coordinates()
@@ -253,7 +253,7 @@ def test_exact_mode_matches_traced_geodesics(shared_mesh, name, center, radius):
     """exact=True shoots each first segment onto its corner: the traced construction is then
     reproduced to rounding wherever the shortest geodesic is unique."""
     V, faces = shared_mesh(name)
-    corners = core.geodesic_polygon(V, faces, center, radius, 8)
+    corners = core.geodesic_polygon(V, faces, center, radius, 8, snap=True)
     pol = core.SurfacePolygon(V, faces, corners, exact=True)
     res = pol.coordinates()
     rows = np.random.default_rng(0).choice(len(res.vertices), min(25, len(res.vertices)), replace=False)
@@ -268,7 +268,7 @@ def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
     ends on v_i (fast estimate: within a fraction of an edge; exact mode: to rounding)."""
     from core.exp_map import Shooter
     V, faces = shared_mesh("spot.obj")
-    corners = core.geodesic_polygon(V, faces, 100, 0.12, 8)
+    corners = core.geodesic_polygon(V, faces, 100, 0.12, 8, snap=True)
     for exact, med_tol in ((False, 0.1), (True, 1e-9)):
         pol = core.SurfacePolygon(V, faces, corners, exact=exact)
         n = len(corners)
@@ -309,13 +309,13 @@ def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh)
     from core.mesh import connected_components, extract_region, face_edges, index_mask
     if surface == "peaks":
         V, F = shapes.height_field("peaks", n=61)
-        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6)
+        corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6, snap=True)
     else:
         V, faces = shared_mesh("spot.obj" if surface == "spot" else "stanford-bunny.obj")
         F = core.mesh.triangulate(faces)[0]
         used = np.unique(F)
         c = 100 if surface == "spot" else int(used[5000])
-        corners = core.geodesic_polygon(V, F, c, 0.15 if surface == "spot" else 0.015, 7)
+        corners = core.geodesic_polygon(V, F, c, 0.15 if surface == "spot" else 0.015, 7, snap=True)
     pol = core.SurfacePolygon(V, F, corners)
     lab = connected_components(len(V), face_edges(F))
     whole = extract_region(V, F, index_mask(len(F), np.flatnonzero(lab[F[:, 0]] == lab[corners[0]])))

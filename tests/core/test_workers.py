@@ -40,7 +40,7 @@ def test_workers_compute_in_other_processes_and_match_this_one():
     """workers=2 really runs in two worker processes (not a silent serial fallback), with
     bit-identical coordinates."""
     V, F = shapes.icosphere(4)
-    corners = core.geodesic_polygon(V, F, int(np.argmax(V[:, 2])), 0.5, 6)
+    corners = core.geodesic_polygon(V, F, int(np.argmax(V[:, 2])), 0.5, 6, snap=True)
     one = core.surface_coordinates(V, F, corners, workers=1)
     assert G.LAST_RUN["mode"] == "serial"
     two = core.surface_coordinates(V, F, corners, workers=2)
@@ -149,7 +149,7 @@ def test_automatic_workers_stay_in_this_process_for_small_work():
     """"Automatic" (workers=None) never starts a pool for work shorter than its start-up."""
     G.shutdown_workers()
     V, F = shapes.icosphere(3)
-    core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5))
+    core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5, snap=True))
     assert G.LAST_RUN["mode"] == "serial" and G._POOL is None
     assert G.resolve_workers(None) >= 1 and G.resolve_workers(3) == 3
 
