@@ -20,11 +20,62 @@ _CACHE: "collections.OrderedDict[tuple, Coordinates]" = collections.OrderedDict(
 stats = {"computed": 0, "cache_hits": 0}     # read by tests and the bench
 
 
-class Coordinates:
-    """Coordinates of one polygon on one mesh (dense per-vertex arrays ready to write)."""
+def corner_key(corners) -> tuple:
+    """A hashable key of a corner list: vertex indices, or surface points (face, barycentrics)."""
+    out = []
+    for c in corners:
+        if isinstance(c, (int, np.integer)):
+            out.append(int(c))
+        else:
+            out.append((int(c.face),) + tuple(round(float(b), 12) for b in c.barycentric))
+    return tuple(out)
 
-    def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts, exact=False):
+
+def _state_corners(corners):
+    """(state key, value) recording which polygon coordinates were computed for."""
+    if selection.is_points(corners):
+        return "corner_points", [float(x) for c in corners for x in (c.face, *c.barycentric)]
+    return "corner_list", [int(c) for c in corners]
+
+
+def state_matches(st, corners) -> bool:
+    """Whether the stored state ``st`` was computed for ``corners``."""
+    if st is None:
+        return False
+    k, want = _state_corners(corners)
+    got = st.get(k)
+    if got is None:
+        return False
+    got = list(got)
+    if k == "corner_list":
+        return got == want
+    return len(got) == len(want) and bool(np.allclose(got, want, rtol=0.0, atol=1e-12))
+
+
+def corner_values(res, geom, base: np.ndarray) -> np.ndarray:
+    """(n, w) per-vertex values ``base`` (M, w) read at the polygon's corners: a vertex's own value, or
+    interpolated linearly on the face a surface-point corner lies on."""
+    if res.points is None:
+        return base[res.corners]
+    out = []
+    for c in res.points:
+        if isinstance(c, (int, np.integer)):
+            out.append(base[int(c)])
+        else:
+            out.append(np.asarray(c.barycentric) @ base[geom.triangles[int(c.face)]])
+    return np.asarray(out, np.float64)
+
+
+class Coordinates:
+    """Coordinates of one polygon on one mesh (dense per-vertex arrays ready to write).
+
+    ``corners`` (n,) the vertex of every corner (-1 for a corner on a face); ``points`` the polygon's
+    corners as given when they are surface points (else None)."""
+
+    def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts, exact=False,
+                 points=None):
         self.corners = np.asarray(corners, np.int64)
+        self.points = None if points is None else list(points)
         self.vertices = np.asarray(vertices, np.int64)
         self.weights = np.asarray(weights, np.float64)
         self.planar = planar
@@ -38,6 +89,11 @@ class Coordinates:
     def n(self):
         return len(self.corners)
 
+    @property
+    def polygon(self):
+        """The corners as the polygon is stored: surface points, or vertex indices."""
+        return self.points if self.points is not None else self.corners
+
     def inside_mask(self):
         m = np.zeros(self.n_verts, bool)
         m[self.vertices] = True
@@ -49,7 +105,7 @@ class Coordinates:
         return out
 
     def key(self):
-        return _key(self.fingerprint, self.corners, self.planar, self.tangent, self.exact)
+        return _key(self.fingerprint, self.polygon, self.planar, self.tangent, self.exact)
 
     def reordered(self, order):
         """The same coordinates for the corners taken in ``order`` (a rotation and/or reversal)."""
@@ -57,20 +113,20 @@ class Coordinates:
         new = self.corners[order]
         sides = None
         if self.sides:
-            by_ends = {}
-            for i, s in enumerate(self.sides):
-                by_ends[(int(self.corners[i]), int(self.corners[(i + 1) % self.n]))] = s
+            # side i runs from corner i to corner i + 1 (by position: surface points have no vertex)
+            by_ends = {(i, (i + 1) % self.n): s for i, s in enumerate(self.sides)}
             sides = []
             for j in range(self.n):
-                a, b = int(new[j]), int(new[(j + 1) % self.n])
+                a, b = int(order[j]), int(order[(j + 1) % self.n])
                 s = by_ends.get((a, b))
                 sides.append(s if s is not None else by_ends[(b, a)][::-1].copy())
+        points = None if self.points is None else [self.points[i] for i in order]
         return Coordinates(new, self.vertices, self.weights[:, order], self.planar, self.tangent, sides,
-                           self.fingerprint, self.n_verts, self.exact)
+                           self.fingerprint, self.n_verts, self.exact, points=points)
 
 
 def _key(fingerprint, corners, planar, tangent, exact):
-    return (fingerprint, tuple(int(c) for c in corners), planar, tangent, bool(exact))
+    return (fingerprint, corner_key(corners), planar, tangent, bool(exact))
 
 
 def _remember(res):
@@ -89,12 +145,17 @@ def clear_cache():
     _CACHE.clear()
 
 
-def stored_or_error(obj):
-    """The polygon stored on ``obj`` (Object Mode), or a UserError saying how to make one."""
-    corners = selection.stored_polygon(obj.data)
+def stored_or_error(obj, geom=None):
+    """The polygon stored on ``obj`` (Object Mode): vertex indices, or surface points (from locations or
+    a placed decal); a UserError saying how to make one when there is none."""
+    corners = selection.stored_corners(obj.data)
     if corners is None:
         raise UserError(f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
                         + selection.HOW_TO_SELECT)
+    if geom is not None and selection.is_points(corners):
+        bad = [k for k, c in enumerate(corners) if not 0 <= c.face < len(geom.triangles)]
+        if bad:
+            raise UserError(f"Give the polygon again: stored corner {bad[0]} lies on a face the mesh no longer has")
     return corners
 
 
@@ -126,7 +187,8 @@ def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False,
     stats["computed"] += 1
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
     return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
-                       geom.fingerprint(), geom.n_verts, exact)
+                       geom.fingerprint(), geom.n_verts, exact,
+                       points=list(corners) if selection.is_points(corners) else None)
 
 
 def state(me):
@@ -156,10 +218,10 @@ def load(obj, geom, corners):
     st = state(me)
     if st is None or st.get("fingerprint") != geom.fingerprint() or st.get("corners") != len(corners):
         return None
-    if list(st.get("corner_list", [])) != [int(c) for c in corners]:
+    if not state_matches(st, corners):
         return None
-    stored = selection.stored_polygon(me)
-    if stored is None or not np.array_equal(stored, corners):
+    stored = selection.stored_corners(me)
+    if stored is None or corner_key(stored) != corner_key(corners):
         return None
     if st.get("checksum") != _attribute_checksum(me, len(corners)):
         return None     # someone wrote into our attributes: do not trust them
@@ -172,8 +234,11 @@ def load(obj, geom, corners):
     if flat is not None and lens is not None:
         flat = np.asarray(list(flat), np.float64).reshape(-1, 3)
         sides = np.split(flat, np.cumsum(list(lens))[:-1])
-    return Coordinates(corners, vi, np.stack(cols, 1), st.get("planar"), st.get("tangent"), sides,
-                       geom.fingerprint(), geom.n_verts, st.get("exact", False))
+    points = list(corners) if selection.is_points(corners) else None
+    vert = st.get("corner_vertices")
+    vert = [int(v) for v in vert] if vert is not None and points is not None else corners
+    return Coordinates(vert, vi, np.stack(cols, 1), st.get("planar"), st.get("tangent"), sides,
+                       geom.fingerprint(), geom.n_verts, st.get("exact", False), points=points)
 
 
 def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
@@ -185,15 +250,15 @@ def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
     if got is not None and (planar is None or got.planar == planar) and (tangent is None or got.tangent == tangent):
         return got, False
     st = state(obj.data)
-    same_polygon = st is not None and list(st.get("corner_list", [])) == [int(c) for c in corners]
+    same_polygon = state_matches(st, corners)
     planar = planar or (st.get("planar") if st else None) or "mean_value"
     tangent = tangent or (st.get("tangent") if st else None) or "project"
     exact = bool(st.get("exact", False)) if same_polygon else False
     return compute(geom, corners, planar, tangent, progress, exact=exact, workers=workers), True
 
 
-def layers_written(n):
-    return [names.CORNER_ATTR, names.INSIDE_ATTR] + [names.coord_attr(i) for i in range(n)]
+def layers_written(n, points=False):
+    return ([] if points else [names.CORNER_ATTR]) + [names.INSIDE_ATTR] + [names.coord_attr(i) for i in range(n)]
 
 
 def check_writable(me, n):
@@ -201,22 +266,24 @@ def check_writable(me, n):
     ownership.claim(me, *layers_written(n))
 
 
-def write(obj, coords):
-    """Store corners, coordinates, inside flags and the state on the mesh (Object Mode only)."""
+def write(obj, coords, source=None):
+    """Store corners, coordinates, inside flags and the state on the mesh (Object Mode only); ``source``
+    where the polygon came from (a key of ``selection.SOURCES``; None: as stored before)."""
     me = obj.data
     check_writable(me, coords.n)
-    ownership.record(me, *layers_written(coords.n))
-    meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
-                                   selection.corner_attribute_values(coords.n_verts, coords.corners))
+    ownership.record(me, *layers_written(coords.n, coords.points is not None))
+    store_corners(obj, coords.polygon, source)
     for i in range(coords.n):
         meshdata.write_point_attribute(me, names.coord_attr(i), "FLOAT", coords.dense(i))
     for k, name in meshdata.coordinate_attribute_names(me):
         if k >= coords.n:
             ownership.remove_ours(me, name)
     meshdata.write_point_attribute(me, names.INSIDE_ATTR, "BOOLEAN", coords.inside_mask())
+    key, value = _state_corners(coords.polygon)
     st = {
         "corners": coords.n,
-        "corner_list": [int(c) for c in coords.corners],
+        key: value,
+        "corner_vertices": [int(c) for c in coords.corners],
         "planar": coords.planar,
         "tangent": coords.tangent,
         "exact": coords.exact,
@@ -228,17 +295,36 @@ def write(obj, coords):
         st["sides"] = np.concatenate(coords.sides).ravel().tolist()
         st["side_lengths"] = [int(len(s)) for s in coords.sides]
     me[names.STATE_PROP] = st
-    me[names.POLYGON_PROP] = [int(c) for c in coords.corners]
     _remember(coords)
 
 
-def store_corners(obj, corners):
+def store_corners(obj, corners, source=None):
+    """Store the polygon: vertex corners in ``surface_coord_corner``, surface points in the mesh's
+    ``surface_coords_corner_points`` (face, barycentrics; the corner attribute is removed then, so one
+    polygon is stored at a time). ``source``: a key of ``selection.SOURCES`` (None: keep the stored one
+    when it is of the same kind)."""
     me = obj.data
+    points = selection.is_points(corners)
+    if source is None:
+        cur = selection.polygon_source(me)
+        kind = ("LOCATIONS", "PLACEMENT") if points else ("SELECTION", "VERTICES")
+        source = cur if cur in kind else kind[0]
     ownership.claim(me, names.CORNER_ATTR)
-    ownership.record(me, names.CORNER_ATTR)
-    meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
-                                   selection.corner_attribute_values(len(me.vertices), corners))
-    me[names.POLYGON_PROP] = [int(c) for c in corners]
+    if points:
+        ownership.remove_ours(me, names.CORNER_ATTR)
+        me[names.CORNER_POINTS_PROP] = {
+            "points": [float(x) for c in corners for x in (c.face, *c.barycentric)],
+            "topology": selection.topology_key(me)}
+        if names.POLYGON_PROP in me:
+            del me[names.POLYGON_PROP]
+    else:
+        ownership.record(me, names.CORNER_ATTR)
+        meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
+                                       selection.corner_attribute_values(len(me.vertices), corners))
+        me[names.POLYGON_PROP] = [int(c) for c in corners]
+        if names.CORNER_POINTS_PROP in me:
+            del me[names.CORNER_POINTS_PROP]
+    me[names.POLYGON_SOURCE_PROP] = source
 
 
 # ---- what the panel shows -------------------------------------------------------------------------
@@ -247,7 +333,7 @@ class Status:
     """The stored polygon and whether the stored coordinates belong to it and to the current shape."""
 
     def __init__(self, corners=None, state="none", message="", computed=None):
-        self.corners = corners          # stored corner vertex indices (array) or None
+        self.corners = corners          # stored corners (vertex index array, or surface points) or None
         self.state = state              # none | damaged | not_computed | current | stale_polygon |
         self.message = message          #   stale_geometry | stale_attributes | topology
         self.computed = computed        # the state dict when coordinates were computed
@@ -269,16 +355,16 @@ def status(obj, geom=None) -> Status:
     """What is stored on ``obj``'s mesh and whether it is up to date (Object Mode data)."""
     me = obj.data
     try:
-        corners = selection.stored_polygon(me)
+        corners = selection.stored_corners(me)
     except UserError as ex:
         return Status(None, "damaged", str(ex))
     st = state(me)
     if corners is None:
         return Status(None, "none", STATE_TEXT["none"])
-    if st is None or "corner_list" not in st:
+    if st is None or ("corner_list" not in st and "corner_points" not in st):
         return Status(corners, "not_computed", STATE_TEXT["not_computed"])
     computed = dict(st)
-    if list(st.get("corner_list", [])) != [int(c) for c in corners]:
+    if not state_matches(st, corners):
         return Status(corners, "stale_polygon", STATE_TEXT["stale_polygon"], computed)
     if geom is None:
         try:

@@ -7,7 +7,7 @@ polygon), the UV menu (the decal), the Object menu and context menu (corresponde
 import bmesh
 import bpy
 
-from . import coords, geodesic_library, names, operators, overlay, preferences
+from . import coords, geodesic_library, names, operators, overlay, preferences, selection
 
 ICONS = {
     "mesh.surface_coords_set_polygon": "VERTEXSEL",
@@ -41,11 +41,16 @@ def panel_status(context, obj):
         pts = overlay.corner_points(obj)
         corners = [vi for _, vi, _ in pts] or None
         st = coords.state(obj.data)
+        if corners is None or min(corners) < 0:
+            try:        # a surface-point polygon (locations, Place Decal): ID properties read fine here
+                corners = selection.stored_points(obj.data)
+            except selection.UserError as ex:
+                return coords.Status(None, "damaged", str(ex))
         if corners is None:
             return coords.Status(None, "none", coords.STATE_TEXT["none"])
-        if st is None or "corner_list" not in st:
+        if st is None or ("corner_list" not in st and "corner_points" not in st):
             return coords.Status(corners, "not_computed", coords.STATE_TEXT["not_computed"])
-        if list(st["corner_list"]) != corners:
+        if not coords.state_matches(st, corners):
             return coords.Status(corners, "stale_polygon", coords.STATE_TEXT["stale_polygon"], dict(st))
         return coords.Status(corners, "edit", "Computed for this polygon (edits are checked when run)", dict(st))
     key = obj.as_pointer()
@@ -117,9 +122,13 @@ class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
         if status.corners is not None:
             n = len(status.corners)
             col.label(text=f"{n} corners stored", icon='MESH_DATA')
+            src = selection.polygon_source(me)
+            if src:
+                col.label(text=f"From {selection.SOURCES[src]}"
+                          + (" (corners on faces)" if selection.is_points(status.corners) else ""))
             flow = col.grid_flow(row_major=True, columns=4, align=True)
-            for k, vi in enumerate(status.corners[:16]):
-                flow.label(text=f"{k}: v{int(vi)}")
+            for k, c in enumerate(list(status.corners)[:16]):
+                flow.label(text=f"{k}: {selection.corner_label(c)}")
             if n > 16:
                 col.label(text=f"... and {n - 16} more")
         elif status.state == "damaged":

@@ -75,14 +75,14 @@ def _polygon_available(context, obj):
     if context.mode == "EDIT_MESH" and me.total_vert_sel > 0:
         return True
     if me.attributes.get(names.CORNER_ATTR) is None:
-        return False
+        return me.get(names.CORNER_POINTS_PROP) is not None     # a surface-point polygon (checked when run)
     if obj.mode == "EDIT":
         return True     # attribute values are not readable in Edit Mode: the operator checks them
     key = me.as_pointer()
     if key in _poll_cache:
         return True
     try:
-        got = selection.stored_polygon(me) is not None
+        got = selection.stored_corners(me) is not None
     except UserError:
         got = True      # damaged: let the operator say what is wrong
     if got:
@@ -330,7 +330,7 @@ class SurfaceCoordsOperator:
     def polygon(self, context):
         obj = context.active_object
         geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
-        corners = self.selected if self.selected is not None else coords.stored_or_error(obj)
+        corners = self.selected if self.selected is not None else coords.stored_or_error(obj, geom)
         return obj, geom, corners
 
 
@@ -347,8 +347,8 @@ def core_error_text(ex) -> str:
 
 
 def corner_list_text(corners, limit=8):
-    """'0: v12, 1: v40, ...' for reports (which corner number is which vertex)."""
-    items = [f"{i}: v{int(c)}" for i, c in enumerate(corners[:limit])]
+    """'0: v12, 1: v40, ...' for reports (which corner number is which vertex; 'f340': on face 340)."""
+    items = [f"{i}: {selection.corner_label(c)}" for i, c in enumerate(list(corners)[:limit])]
     return ", ".join(items) + (", ..." if len(corners) > limit else "")
 
 
@@ -367,9 +367,44 @@ def _tangent_prop():
                         description="How geodesic directions reach the tangent plane (default from the preferences)")
 
 
-def compute_steps(context, obj, geom, corners, planar, tangent, exact):
+class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
+    """A corner given by a script as a vertex index."""
+    index: IntProperty(name="Vertex", default=0, min=0, description="Corner vertex index")
+
+
+class SurfaceCoordsCornerLocation(bpy.types.PropertyGroup):
+    """A corner given by a script as a world-space location."""
+    co: FloatVectorProperty(name="Location", size=3, subtype='TRANSLATION', unit='LENGTH',
+                            description="World-space point, snapped onto the closest point of the surface (exactly: not to a vertex)")
+
+
+#: a location farther than this fraction of the object's size from its surface is refused
+LOCATION_LIMIT = 0.25
+
+
+class CornerInputs:
+    """The corner properties of Set Polygon and Compute (one definition): a script gives the polygon
+    directly, as vertex indices or as world-space locations snapped onto the surface."""
+
+    corner_vertices: CollectionProperty(type=SurfaceCoordsCornerVertex, name="Corner Vertices", options=_SKIP,
+                                        description="Corners in polygon order, for scripts: "
+                                        "[{'name': '', 'index': 12}, ...] (empty: the selection or stored polygon)")
+    corner_locations: CollectionProperty(type=SurfaceCoordsCornerLocation, name="Corner Locations", options=_SKIP,
+                                         description="Corners in polygon order as world-space points, for scripts: "
+                                         "[{'name': '', 'co': (x, y, z)}, ...]; each is snapped onto the closest "
+                                         "point of the surface (on a face, not to a vertex)")
+
+    def given_corners(self, context, obj):
+        """(corners, source) from the properties, or (None, None) when neither is set."""
+        if not (len(self.corner_vertices) or len(self.corner_locations)):
+            return None, None
+        return corners_from_inputs(context, obj, self.corner_vertices, self.corner_locations)
+
+
+def compute_steps(context, obj, geom, corners, planar, tangent, exact, source=None):
     """Steps of a compute (see ``SurfaceCoordsOperator.steps``): checks on the main thread, yields the
-    core call (or cache hit) as ``work(progress)``, then stores what it returned; returns the coordinates."""
+    core call (or cache hit) as ``work(progress)``, then stores what it returned; returns the coordinates.
+    ``source``: where the polygon came from (``selection.SOURCES``; None: as stored)."""
     coords.check_writable(obj.data, len(corners))
     workers = preferences.get(context, "workers")
     res = coords.cached(geom, corners, planar, tangent, exact)     # a hit is instant: no job
@@ -381,7 +416,7 @@ def compute_steps(context, obj, geom, corners, planar, tangent, exact):
         _check_still_there(obj)
         coords.remember(res)
     with object_mode(obj):
-        coords.write(obj, res)
+        coords.write(obj, res, source)
     return res
 
 
@@ -390,12 +425,15 @@ def run_compute(context, obj, geom, corners, planar, tangent, exact, progress):
     return jobs.drive(compute_steps(context, obj, geom, corners, planar, tangent, exact), progress, context)
 
 
-class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
+class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.types.Operator):
     """Compute barycentric coordinates on the surface for the polygon (Edit Mode: the corners clicked in
-    order or a closed edge loop; nothing selected or Object Mode: the stored polygon)"""
+    order or a closed edge loop; nothing selected or Object Mode: the stored polygon; scripts may give the
+    corners as vertex indices or world-space locations)"""
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
-    needs_polygon = True
+    # a script may give corner_vertices / corner_locations, which poll cannot see: the polygon is
+    # looked for when it runs (the same message as the other operators' poll)
+    needs_polygon = False
     background_job = True
 
     planar: _planar_prop()
@@ -406,66 +444,67 @@ class MESH_OT_surface_coords_compute(SurfaceCoordsOperator, bpy.types.Operator):
 
     def steps(self, context):
         self.use_pref(context, "planar", "tangent")
-        obj, geom, corners = self.polygon(context)
-        res = yield from compute_steps(context, obj, geom, corners, self.planar, self.tangent, self.exact)
+        obj = context.active_object
+        given, source = self.given_corners(context, obj)
+        if given is not None:
+            geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+            corners = given
+        else:
+            obj, geom, corners = self.polygon(context)
+            source = "SELECTION" if self.selected is not None else None
+        res = yield from compute_steps(context, obj, geom, corners, self.planar, self.tangent, self.exact, source)
         shape = " (shape as shown: shape keys and modifiers applied)" if geom.evaluated else ""
         self.report({'INFO'}, f"Coordinates on {len(res.vertices)} vertices, {res.n} corners "
-                              f"({corner_list_text(res.corners)}), "
+                              f"({corner_list_text(res.polygon)}), "
                               f"{_label(preferences.PLANAR_ITEMS, self.planar)}, "
                               f"{_label(preferences.TANGENT_ITEMS, self.tangent)}{shape}")
         return {'FINISHED'}
 
 
-class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
-    """A corner given by a script as a vertex index."""
-    index: IntProperty(name="Vertex", default=0, min=0, description="Corner vertex index")
-
-
-class SurfaceCoordsCornerLocation(bpy.types.PropertyGroup):
-    """A corner given by a script as a world-space location."""
-    co: FloatVectorProperty(name="Location", size=3, subtype='TRANSLATION', unit='LENGTH',
-                            description="World-space point snapped onto the surface (its nearest vertex)")
-
-
 def corners_from_inputs(context, obj, vertices, locations):
-    """Corner vertex indices from the operator's ``corner_vertices`` (as given) or ``corner_locations``
-    (snapped onto the surface, closest point, then to that face's nearest vertex: the stored polygon is a
-    vertex polygon; Place Decal keeps surface points exactly)."""
+    """(corners, source) from the operator's ``corner_vertices`` (vertex indices, as given) or
+    ``corner_locations`` (world space, snapped onto the closest point of the surface: surface points on
+    the faces, no snapping to vertices). Raises UserError saying what to fix."""
     n_verts = len(obj.data.vertices)
     if len(vertices) and len(locations):
         raise UserError("Give the corners either as corner_vertices or as corner_locations, not both")
+    if len(vertices) + len(locations) < 3:
+        raise UserError(f"Give 3 or more corners: got {len(vertices) + len(locations)}")
     if len(vertices):
         out = [int(it.index) for it in vertices]
         for k, v in enumerate(out):
             if v >= n_verts:
                 raise UserError(f"Give corner vertex indices from 0 to {n_verts - 1}: corner {k} is {v}")
-    else:
-        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
-        cp = core.closest_points(geom.vertices, geom.triangles, [tuple(it.co) for it in locations])
-        tri = geom.triangles[cp.face]
-        out = [int(v) for v in tri[np.arange(len(tri)), np.argmax(cp.barycentric, axis=1)]]
-    if len(out) < 3:
-        raise UserError(f"Give 3 or more corners: got {len(out)}")
-    if len(set(out)) < len(out):
-        raise UserError(f"Give distinct corners: the corners are vertices {out}, some repeated (locations snap "
-                        "to their nearest vertex)")
-    return np.asarray(out, np.int64)
+        if len(set(out)) < len(out):
+            raise UserError(f"Give distinct corners: the corner vertices {out} repeat one")
+        return np.asarray(out, np.int64), "VERTICES"
+    geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+    if len(geom.triangles) == 0:
+        raise UserError(f"'{obj.name}' has no faces to put corners on")
+    cp = core.closest_points(geom.vertices, geom.triangles, [tuple(it.co) for it in locations])
+    limit = LOCATION_LIMIT * geom.size()
+    far = np.flatnonzero(cp.distance > limit)
+    if len(far):
+        k = int(far[0])
+        raise UserError(f"Put corner {k}'s location on (or near) the surface: it is {cp.distance[k]:.4g} from "
+                        f"'{obj.name}', farther than {limit:.4g} (a quarter of the object's size)")
+    X = cp.xyz
+    d = np.linalg.norm(X[:, None] - X[None], axis=-1)
+    np.fill_diagonal(d, np.inf)
+    if d.min() <= 1e-9 * geom.size():
+        i, j = np.unravel_index(np.argmin(d), d.shape)
+        raise UserError(f"Give distinct corners: locations {min(i, j)} and {max(i, j)} snap to the same point "
+                        "of the surface")
+    return cp.points(), "LOCATIONS"
 
 
-class MESH_OT_surface_coords_set_polygon(SurfaceCoordsOperator, bpy.types.Operator):
+class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bpy.types.Operator):
     """Store the selected corners (click order or closed edge loop) as the polygon, without computing;
     scripts may give the corners instead (vertex indices or world-space locations), in Object Mode too"""
     bl_idname = "mesh.surface_coords_set_polygon"
     bl_label = "Set Polygon from Selection"
     modes = {"EDIT_MESH", "OBJECT"}
     needs_geodesics = False
-
-    corner_vertices: CollectionProperty(type=SurfaceCoordsCornerVertex, name="Corner Vertices", options=_SKIP,
-                                        description="Corners in polygon order, for scripts: "
-                                        "[{'name': '', 'index': 12}, ...] (empty: the Edit-Mode selection)")
-    corner_locations: CollectionProperty(type=SurfaceCoordsCornerLocation, name="Corner Locations", options=_SKIP,
-                                         description="Corners in polygon order as world-space points, for scripts: "
-                                         "[{'name': '', 'co': (x, y, z)}, ...]")
 
     @classmethod
     def poll(cls, context):
@@ -478,14 +517,14 @@ class MESH_OT_surface_coords_set_polygon(SurfaceCoordsOperator, bpy.types.Operat
 
     def run(self, context, progress):
         obj = context.active_object
-        given = len(self.corner_vertices) or len(self.corner_locations)
-        corners = (corners_from_inputs(context, obj, self.corner_vertices, self.corner_locations) if given
-                   else self.selected)
+        corners, source = self.given_corners(context, obj)
+        if corners is None:
+            corners, source = self.selected, "SELECTION"
         if corners is None:
             raise UserError("Select 3 or more corners in Edit Mode, or give "
                             "corner_vertices=[{'name': '', 'index': i}, ...]: " + selection.HOW_TO_SELECT)
         with object_mode(obj):
-            coords.store_corners(obj, corners)
+            coords.store_corners(obj, corners, source)
         self.report({'INFO'}, f"Polygon with {len(corners)} corners stored ({corner_list_text(corners)})")
         return {'FINISHED'}
 
@@ -509,7 +548,8 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
         obj = context.active_object
         corners = coords.stored_or_error(obj)
         n = len(corners)
-        if not self.properties.is_property_set("first") and self.active_vertex is not None:
+        points = selection.is_points(corners)
+        if not self.properties.is_property_set("first") and self.active_vertex is not None and not points:
             hit = np.flatnonzero(corners == self.active_vertex)
             if len(hit):
                 self.first = int(hit[0])
@@ -523,12 +563,13 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
             return {'FINISHED'}
         geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
         res = coords.load(obj, geom, corners)
+        new = [corners[i] for i in order] if points else corners[order]
         with object_mode(obj):
             if res is not None:
                 coords.write(obj, res.reordered(order))
             else:
-                coords.store_corners(obj, corners[order])
-        self.report({'INFO'}, f"Corners renumbered: {corner_list_text(corners[order])}")
+                coords.store_corners(obj, new)
+        self.report({'INFO'}, f"Corners renumbered: {corner_list_text(new)}")
         return {'FINISHED'}
 
 
@@ -576,7 +617,7 @@ def clear_object(context, obj):
             removed.append("layers " + ", ".join(layers))
         removed += ownership.restore_active(me)
         for key in (names.STATE_PROP, ownership.LEGACY_OUTPUTS, names.OWNED_PROP, names.POLYGON_PROP,
-                    names.PLACEMENT_PROP):
+                    names.PLACEMENT_PROP, names.CORNER_POINTS_PROP, names.POLYGON_SOURCE_PROP):
             if key in me:
                 del me[key]
         mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
@@ -806,7 +847,7 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
                     self.corner_colors.add().color = c
             at_corners = np.array([tuple(c.color) for c in self.corner_colors], np.float64)
         else:
-            at_corners = base[res.corners]
+            at_corners = coords.corner_values(res, geom, base)
         width = meshdata.WIDTH[dtype]
         vals = np.asarray(core.interpolate(res.weights, at_corners), np.float64).reshape(len(res.vertices), -1)
         full = np.empty((geom.n_verts, width))
@@ -898,8 +939,9 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
                  "back)"] if prev and prev != names.PREVIEW_ATTR else []
         if switched:
             notes.append("this view now shows attribute colors")
-        self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown (corner {self.index} is vertex "
-                              f"{int(res.corners[self.index])})" + heat_note + "".join(f"; {t}" for t in notes))
+        where = (f"vertex {int(res.corners[self.index])}" if res.points is None else
+                 f"on face {int(res.points[self.index].face)}")
+        self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown (corner {self.index} is {where})" + heat_note + "".join(f"; {t}" for t in notes))
         return {'FINISHED'}
 
 
@@ -975,8 +1017,8 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             raise UserError(msg)
         deps = context.evaluated_depsgraph_get()
         s_geom, d_geom = meshdata.Geometry(src, deps), meshdata.Geometry(dst, deps)
-        s_corners = selection.stored_polygon(src.data)
-        d_corners = selection.stored_polygon(dst.data)
+        s_corners = selection.stored_corners(src.data)
+        d_corners = selection.stored_corners(dst.data)
         for o, c in ((src, s_corners), (dst, d_corners)):
             if c is None:
                 raise UserError(f"Give '{o.name}' a polygon first: " + selection.HOW_TO_SELECT)

@@ -18,12 +18,39 @@ LINE_COLOR = (1.0, 0.85, 0.2, 0.8)
 
 
 def corner_points(obj):
-    """[(corner number, vertex index, world position (3,))] of the polygon stored on ``obj``, in order.
+    """[(corner number, vertex index, world position (3,))] of the polygon stored on ``obj``, in order
+    (vertex index -1 for a corner on a face: a surface-point polygon from locations or Place Decal).
 
     Works in Edit Mode too (reads the corner layer of the edit mesh). Empty when there is none.
     """
     if obj is None or obj.type != "MESH":
         return []
+    return _vertex_corner_points(obj) or _surface_corner_points(obj)
+
+
+def _surface_corner_points(obj):
+    """The stored surface-point corners, placed on the mesh's loop triangles (base shape)."""
+    me = obj.data
+    try:
+        pts = selection.stored_points(me)
+    except selection.UserError:
+        return []
+    if not pts:
+        return []
+    tris = me.loop_triangles
+    if len(tris) == 0:
+        me.calc_loop_triangles()
+        tris = me.loop_triangles
+    if any(not 0 <= p.face < len(tris) for p in pts):
+        return []
+    co = np.array([np.asarray(p.barycentric) @ np.array([me.vertices[v].co[:] for v in tris[p.face].vertices])
+                   for p in pts], np.float64).reshape(-1, 3)
+    m = np.array(obj.matrix_world, np.float64)
+    world = co @ m[:3, :3].T + m[:3, 3]
+    return [(k, -1, world[k]) for k in range(len(pts))]
+
+
+def _vertex_corner_points(obj):
     me = obj.data
     if obj.mode == "EDIT":
         bm = bmesh.from_edit_mesh(me)

@@ -21,7 +21,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from .. import core
-from . import materials, meshdata, names, operators, ownership, preferences
+from . import coords, materials, meshdata, names, operators, ownership, preferences
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -82,8 +82,7 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     if shape == "RECTANGLE":
         corners = core.geodesic_polygon(V, F, c, width=width, height=height, rotation=rotation, reference=reference)
     else:
-        corners = core.geodesic_polygon(V, F, c, width / 2, int(sides), rotation=rotation, snap=False,
-                                        reference=reference)
+        corners = core.geodesic_polygon(V, F, c, width / 2, int(sides), rotation=rotation, reference=reference)
     res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers)
     got = (corners, res, c)
     _remember(_PLACED, key, got)
@@ -202,7 +201,7 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     (coordinates, notes for the report, the height used). Nothing is written when it raises."""
     progress = progress or (lambda f: None)
     me = obj.data
-    ownership.claim(me, names.DECAL_UV, names.DECAL_MASK_ATTR)
+    ownership.claim(me, names.DECAL_UV, names.DECAL_MASK_ATTR, names.CORNER_ATTR)
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
@@ -249,6 +248,11 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
             "corner_xyz": [float(x) for p in corners for x in p.xyz],
             "inside": int(len(res.vertices)), "fingerprint": geom.fingerprint(),
         }
+        # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
+        # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
+        coords.store_corners(obj, corners, "PLACEMENT")
+    coords.remember(coords.Coordinates(res.corners, res.vertices, res.weights, res.planar, res.tangent, None,
+                                       geom.fingerprint(), geom.n_verts, res.exact, points=corners))
     return res, notes, height
 
 

@@ -99,3 +99,75 @@ def corner_attribute_values(n_verts: int, corners) -> np.ndarray:
     vals = np.full(n_verts, -1, np.int32)
     vals[np.asarray(corners, np.int64)] = np.arange(len(corners), dtype=np.int32)
     return vals
+
+
+# ---- surface-point polygons (corners on faces: from world locations or a placed decal) --------------
+
+#: where a stored polygon came from (ID property ``surface_coords_polygon_source``), as the panel says it
+SOURCES = {
+    "SELECTION": "vertex selection",
+    "VERTICES": "vertex indices (script)",
+    "LOCATIONS": "locations on the surface",
+    "PLACEMENT": "Place Decal",
+    "ATTRIBUTE": "corner attribute",
+}
+
+
+def topology_key(me) -> list:
+    """What a surface point's face index depends on (the mesh's loop triangles): counts that the panel
+    can compare cheaply; operators also compare the triangles' checksum (``Geometry.topology()``)."""
+    return [len(me.vertices), len(me.polygons), len(me.loops)]
+
+
+def stored_points(me):
+    """The stored surface-point polygon as a list of ``core.SurfacePoint`` (faces index the mesh's loop
+    triangles), or None. Raises UserError when it is damaged or the mesh's faces changed since."""
+    from .. import core
+    st = me.get(names.CORNER_POINTS_PROP)
+    if st is None:
+        return None
+    try:
+        flat = np.asarray(list(st["points"]), np.float64).reshape(-1, 4)
+        topo = [int(x) for x in st["topology"]]
+    except (KeyError, TypeError, ValueError):
+        raise UserError("Give the polygon again (Set Polygon, or place the decal again): the stored surface-point "
+                        f"polygon '{names.CORNER_POINTS_PROP}' is damaged") from None
+    if topo != topology_key(me):
+        raise UserError("Give the polygon again (Set Polygon, or place the decal again): the mesh's faces changed "
+                        "since its corners were stored on them")
+    return [core.SurfacePoint(int(f), b) for f, *b in flat]
+
+
+def stored_corners(me):
+    """The stored polygon: vertex indices (array) from ``surface_coord_corner`` when it holds corners, else
+    the stored surface points (list), else None. Raises UserError if damaged."""
+    got = stored_polygon(me)
+    if got is not None:
+        return got
+    return stored_points(me)
+
+
+def polygon_source(me) -> str:
+    """Key of :data:`SOURCES` for the stored polygon ('' when none is stored)."""
+    try:
+        vertex = stored_polygon(me) is not None
+    except UserError:
+        vertex = True
+    src = str(me.get(names.POLYGON_SOURCE_PROP, ""))
+    if vertex:
+        return src if src in ("SELECTION", "VERTICES") else "ATTRIBUTE"
+    if me.get(names.CORNER_POINTS_PROP) is not None:
+        return src if src in ("LOCATIONS", "PLACEMENT") else "LOCATIONS"
+    return ""
+
+
+def is_points(corners) -> bool:
+    return corners is not None and not isinstance(corners, np.ndarray) and any(
+        not isinstance(c, (int, np.integer)) for c in corners)
+
+
+def corner_label(c) -> str:
+    """'v12' for a vertex corner, 'f340' for a corner on a face (surface point)."""
+    if isinstance(c, (int, np.integer)):
+        return f"v{int(c)}"
+    return f"f{int(c.face)}"

@@ -293,24 +293,27 @@ def test_poll_refuses_with_a_message_what_can_be_known_before_running():
     import sc_blender as B
     ob = B.grid(8, 8)
     B.activate(ob)
-    for op in ("compute", "decal", "colors", "show", "reorder"):
+    for op in ("decal", "colors", "show", "reorder"):
         assert not getattr(bpy.ops.mesh, f"surface_coords_{op}").poll(), op
         B.expect_error(getattr(bpy.ops.mesh, f"surface_coords_{op}"), "has no polygon yet", "shift-click")
+    # Compute takes the corners from a script too (poll cannot see them): it says the same when run
+    assert bpy.ops.mesh.surface_coords_compute.poll()
+    B.expect_error(bpy.ops.mesh.surface_coords_compute, "has no polygon yet", "shift-click")
     # a script that writes the corner attribute is seen at once (no depsgraph update needed)
     import numpy as np
     a = ob.data.attributes.new("surface_coord_corner", "INT", "POINT")
     vals = np.full(len(ob.data.vertices), -1, np.int32)
     a.data.foreach_set("value", vals)
-    assert not bpy.ops.mesh.surface_coords_compute.poll()
+    assert not bpy.ops.mesh.surface_coords_show.poll()
     vals[[0, 4, 40]] = [0, 1, 2]
     a.data.foreach_set("value", vals)
-    assert bpy.ops.mesh.surface_coords_compute.poll()
+    assert bpy.ops.mesh.surface_coords_show.poll()
     ob.data.attributes.remove(ob.data.attributes["surface_coord_corner"])
-    assert not bpy.ops.mesh.surface_coords_compute.poll()
+    assert not bpy.ops.mesh.surface_coords_show.poll()
     B.edit_select(ob, [0, 1])
     assert not bpy.ops.mesh.surface_coords_set_polygon.poll()
     B.expect_error(bpy.ops.mesh.surface_coords_set_polygon, "select 3 or more corners")
-    assert bpy.ops.mesh.surface_coords_compute.poll(), "a selection in Edit Mode may be a polygon"
+    assert bpy.ops.mesh.surface_coords_show.poll(), "a selection in Edit Mode may be a polygon"
     bpy.ops.object.mode_set(mode="OBJECT")
     other = B.grid(8, 8, name="Other")
     assert not bpy.ops.object.surface_coords_correspond.poll()

@@ -213,16 +213,21 @@ def test_set_polygon_takes_corner_indices_or_world_locations_from_a_script_in_ob
     ref = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), quad)
     vals = B.attr(ob, "surface_coord_2")[0].ravel()
     np.testing.assert_allclose(vals[ref.vertices], ref.weights[:, 2], atol=1e-6)
-    # world-space locations (the object is moved: they are world, not local) snap to the nearest vertex
+    # world-space locations (the object is moved: they are world, not local) snap onto the closest
+    # surface point, exactly (not to a vertex): on the flat sheet, straight below
     W = B.positions(ob, True)
     locs = [tuple(W[v] + np.array([0.013, -0.011, 0.2])) for v in quad[::-1]]
     assert op(corner_locations=[{"name": "", "co": p} for p in locs]) == {"FINISHED"}
-    assert list(sel.stored_polygon(ob.data)) == quad[::-1]
+    assert sel.stored_polygon(ob.data) is None
+    pts = sel.stored_points(ob.data)
+    F = B.triangles(ob)
+    got = np.array([np.asarray(p.barycentric) @ W[F[p.face]] for p in pts])
+    np.testing.assert_allclose(got, W[quad[::-1]] + np.array([0.013, -0.011, 0.0]), atol=1e-6)
     # bad input says what to fix and stores nothing new
     B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 1)]), "3 or more corners")
     B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 10 ** 6, 3)]),
                    "vertex indices from 0")
-    assert list(sel.stored_polygon(ob.data)) == quad[::-1]
+    assert sel.stored_points(ob.data) == pts
 
 
 @in_blender
