@@ -16,7 +16,7 @@ Corners may be surface points anywhere on the mesh, not only vertices::
 """
 from .applications import Correspondence, correspond, decal_uv, interpolate, regular_polygon
 from .center_of_mass import SurfacePoints
-from .coordinates import (PointCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass, geodesic_polygon,
+from .coordinates import (PointCoordinates, RingCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass, geodesic_polygon,
                           coordinates_at_point, surface_coordinates)
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
 from .exp_map import TANGENT_MODES
@@ -27,7 +27,7 @@ from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value
 
 __all__ = [
     "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError", "UndefinedCoordinatesError", "WorkerError",
-    "SurfacePolygon", "SurfaceCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
+    "SurfacePolygon", "SurfaceCoordinates", "RingCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
     "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
     "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",
     "planar_coordinates", "SurfacePoint", "ClosestPoints", "InsertedPoints", "closest_points", "insert_points",

@@ -51,6 +51,8 @@ class SurfaceCoordinates:
     tangent: str
     polygon: "SurfacePolygon" = field(repr=False)
     exact: bool = False
+    #: the coordinates on the ring of vertices just outside (``outer_ring=True``), else None
+    ring: "RingCoordinates | None" = None
 
     @property
     def sides(self) -> list[np.ndarray]:
@@ -61,6 +63,41 @@ class SurfaceCoordinates:
         m = np.zeros(self.polygon.n_input_vertices, dtype=bool)
         m[self.vertices] = True
         return m
+
+    def with_ring(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The inside rows followed by the outer ring's: (vertices (r+k,), weights (r+k, n), inside
+        (r+k,) bool, False on the ring). Needs ``outer_ring=True``."""
+        if self.ring is None:
+            raise SurfaceCoordsError("these coordinates were computed without the outer ring; pass outer_ring=True")
+        inside = np.r_[np.ones(len(self.vertices), bool), np.zeros(len(self.ring.vertices), bool)]
+        return (np.r_[self.vertices, self.ring.vertices], np.concatenate([self.weights, self.ring.weights]), inside)
+
+
+@dataclass
+class RingCoordinates:
+    """Coordinates of the vertices just outside a polygon: every outside neighbour of an inside
+    vertex (so every face with a vertex inside has coordinates at all its vertices, and texture
+    coordinates continue across the sides inside those faces).
+
+    They come from the same formula as inside: the planar coordinates of the origin with respect
+    to the gradient polygon, which for these points lies outside it (mean value: the signed angles
+    of Hormann & Floater, defined off the polygon's boundary; Wachspress and discrete harmonic:
+    the same rational functions, continued). A row is returned only where it is a true set of
+    barycentric coordinates: finite, summing to 1 and with sum_i b_i g_i = 0 (the centre of mass
+    property, to 1e-9 of the polygon's size). The others are listed in ``undefined``: maximum
+    entropy coordinates do not exist outside the gradient polygon's convex hull (no b >= 0 has
+    sum b_i g_i = 0), the three-point kinds have poles, and a vertex on the region's cut rim has no
+    complete one-ring to take exp^-1 from.
+
+    ``vertices`` (k,) input indices; ``weights`` (k, n), rows sum to 1; ``gradient`` (k, n, 2);
+    ``distances`` (k, n); ``undefined`` (j,) input indices of outside neighbours left out.
+    """
+
+    vertices: np.ndarray
+    weights: np.ndarray
+    gradient: np.ndarray
+    distances: np.ndarray
+    undefined: np.ndarray
 
 
 @dataclass
@@ -467,9 +504,10 @@ class SurfacePolygon:
         """(r,) input indices of the vertices inside or on the polygon."""
         return self.region.to_global[self.inside_local[self._is_input]]
 
-    def coordinates(self, planar: str = "mean_value") -> SurfaceCoordinates:
+    def coordinates(self, planar: str = "mean_value", outer_ring: bool = False) -> SurfaceCoordinates:
         """Coordinates of every inside vertex with planar coordinates ``planar`` (one of
-        :data:`~core.planar.PLANAR_KINDS`)."""
+        :data:`~core.planar.PLANAR_KINDS`); with ``outer_ring``, also those of the ring of vertices
+        just outside (:meth:`outer_ring`, in ``.ring``)."""
         as_choice(planar, PLANAR_KINDS, "planar coordinates")
         keep = self._is_input
         try:
@@ -482,7 +520,45 @@ class SurfacePolygon:
                 "zero; use mean_value (defined for any polygon) or corners that make a convex polygon", e.rows) from None
         return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient[keep],
                                   distances=self.dist[self.inside_local[keep]], corners=self.corners,
-                                  planar=planar, tangent=self.tangent, polygon=self, exact=self.exact)
+                                  planar=planar, tangent=self.tangent, polygon=self, exact=self.exact,
+                                  ring=self.outer_ring(planar) if outer_ring else None)
+
+    #: relative residual |sum_i b_i g_i| / max_i |g_i| above which a ring row is not coordinates
+    RING_TOLERANCE = 1e-9
+
+    def outer_ring(self, planar: str = "mean_value") -> RingCoordinates:
+        """Coordinates on the vertices just outside the polygon (:class:`RingCoordinates`): every
+        outside neighbour of an inside vertex. Their distances are certified with the inside's
+        (its two rings are), so their gradient polygons are as exact as inside."""
+        as_choice(planar, PLANAR_KINDS, "planar coordinates")
+        R, m = self.region, len(self.region.vertices)
+        flag = np.zeros(m, dtype=bool)
+        flag[self.inside_local] = True
+        ee = face_edges(R.faces)
+        near = np.unique(ee[flag[ee[:, 0]] & ~flag[ee[:, 1]], 1])
+        near = near[R.to_global[near] < self.n_input_vertices]
+        usable = set(self._margin(1).tolist())
+        ok = np.array([v in usable for v in near.tolist()], dtype=bool)
+        pts = near[ok]
+        n = len(self.corners)
+        g, _ = self._gradients_at(pts)
+        w = np.full((len(pts), n), np.nan)
+        rows = np.arange(len(pts))
+        while len(rows):                 # the kinds work row by row: drop the rows they refuse
+            try:
+                w[rows] = planar_coordinates(g[rows], planar)
+                break
+            except UndefinedCoordinatesError as e:
+                bad = rows[np.asarray(e.rows, dtype=np.int64)]
+                rows = np.setdiff1d(rows, bad)
+        scale = np.sqrt((g ** 2).sum(-1)).max(1, initial=0.0) if len(pts) else np.zeros(0)
+        res = np.sqrt((np.einsum("rn,rnk->rk", np.nan_to_num(w), g) ** 2).sum(1))
+        good = (np.isfinite(w).all(1) & (np.abs(w.sum(1) - 1.0) <= 1e-9 * np.maximum(1.0, np.abs(w).max(1, initial=1)))
+                & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300)))
+        keep = pts[good]
+        undefined = np.r_[near[~ok], pts[~good]]
+        return RingCoordinates(vertices=R.to_global[keep], weights=w[good], gradient=g[good],
+                               distances=self.dist[keep], undefined=np.sort(R.to_global[undefined]))
 
     #: rings of vertices around the inside where :meth:`center_of_mass` also looks for the centre
     MARGIN_RINGS = 3
@@ -551,7 +627,8 @@ class SurfacePolygon:
 
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None,
-                        exact: bool = False, workers: int | None = None) -> SurfaceCoordinates:
+                        exact: bool = False, workers: int | None = None,
+                        outer_ring: bool = False) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
@@ -559,10 +636,12 @@ def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "
     ``exact=True`` makes every first segment exact by shooting geodesics onto the corners (slower:
     O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
     ``workers``: processes for the corners' propagations (None: all cores, when worth it; 1: here).
+    ``outer_ring=True`` also gives the coordinates of the vertices just outside, in ``.ring``
+    (:class:`RingCoordinates`; ``.with_ring()`` concatenates them with a separate inside mask).
     """
     as_choice(planar, PLANAR_KINDS, "planar coordinates")
     return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
-                          exact=exact, workers=workers).coordinates(planar)
+                          exact=exact, workers=workers).coordinates(planar, outer_ring=outer_ring)
 
 
 def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: str | None = None,
