@@ -73,7 +73,12 @@ class Coordinates:
     corners as given when they are surface points (else None)."""
 
     def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts, exact=False,
-                 points=None):
+                 points=None, ring_vertices=None, ring_weights=None):
+        #: the ring of vertices just outside (core's outer_ring): (k,) and (k, n); None when not known
+        #: (state written before the ring was kept)
+        self.ring_vertices = None if ring_vertices is None else np.asarray(ring_vertices, np.int64)
+        self.ring_weights = (None if ring_weights is None
+                             else np.asarray(ring_weights, np.float64).reshape(-1, len(corners)))
         self.corners = np.asarray(corners, np.int64)
         self.points = None if points is None else list(points)
         self.vertices = np.asarray(vertices, np.int64)
@@ -122,7 +127,9 @@ class Coordinates:
                 sides.append(s if s is not None else by_ends[(b, a)][::-1].copy())
         points = None if self.points is None else [self.points[i] for i in order]
         return Coordinates(new, self.vertices, self.weights[:, order], self.planar, self.tangent, sides,
-                           self.fingerprint, self.n_verts, self.exact, points=points)
+                           self.fingerprint, self.n_verts, self.exact, points=points,
+                           ring_vertices=self.ring_vertices,
+                           ring_weights=None if self.ring_weights is None else self.ring_weights[:, order])
 
 
 def _key(fingerprint, corners, planar, tangent, exact):
@@ -183,12 +190,13 @@ def cached(geom, corners, planar, tangent, exact=False):
 def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
     """Run core on ``geom``'s arrays (no bpy: a modal job calls this in its thread); not cached yet."""
     res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
-                                   progress=progress, exact=exact, workers=workers)
+                                   progress=progress, exact=exact, workers=workers, outer_ring=True)
     stats["computed"] += 1
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
     return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
                        geom.fingerprint(), geom.n_verts, exact,
-                       points=list(corners) if selection.is_points(corners) else None)
+                       points=list(corners) if selection.is_points(corners) else None,
+                       ring_vertices=res.ring.vertices, ring_weights=res.ring.weights)
 
 
 def state(me):
@@ -237,8 +245,14 @@ def load(obj, geom, corners):
     points = list(corners) if selection.is_points(corners) else None
     vert = st.get("corner_vertices")
     vert = [int(v) for v in vert] if vert is not None and points is not None else corners
+    ring_v, ring_w = st.get("ring"), st.get("ring_weights")
+    if ring_v is not None and ring_w is not None:
+        ring_v, ring_w = np.asarray(list(ring_v), np.int64), np.asarray(list(ring_w), np.float64)
+        if ring_w.size != len(ring_v) * len(corners) or (len(ring_v) and ring_v.max() >= geom.n_verts):
+            ring_v = ring_w = None
     return Coordinates(vert, vi, np.stack(cols, 1), st.get("planar"), st.get("tangent"), sides,
-                       geom.fingerprint(), geom.n_verts, st.get("exact", False), points=points)
+                       geom.fingerprint(), geom.n_verts, st.get("exact", False), points=points,
+                       ring_vertices=ring_v, ring_weights=ring_w)
 
 
 def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
@@ -291,6 +305,11 @@ def write(obj, coords, source=None):
         "fingerprint": coords.fingerprint,
         "checksum": _attribute_checksum(me, coords.n),
     }
+    if coords.ring_vertices is not None:
+        # the outer ring's coordinates (decal UVs across the sides): not attributes of their own, the
+        # coordinate attributes stay 0 outside the polygon
+        st["ring"] = [int(v) for v in coords.ring_vertices]
+        st["ring_weights"] = coords.ring_weights.ravel().tolist()
     if coords.sides:
         st["sides"] = np.concatenate(coords.sides).ravel().tolist()
         st["side_lengths"] = [int(len(s)) for s in coords.sides]

@@ -3,7 +3,16 @@
 
 The user's materials are never edited: each is copied to "<name> (SurfaceDecal)" with the decal mixed
 on top, and the copies are assigned through object-linked material slots (the mesh keeps its own).
+
+The decal's edge is cut per pixel (issue 12, item 1): the UV map carries the coordinates on the
+polygon's inside *and* on the ring of vertices just outside it (``core`` ``outer_ring``), so inside a
+face that straddles a side the texture coordinates continue across it, and the material keeps a pixel
+only where its UV lies in the target polygon (the unit square, or the regular n-gon, undone from the
+decal's rotation, flip and scale). The edge then lies on the geodesic side inside faces, not on mesh
+edges. A face shows the decal only where all its vertices carry decal UVs (``surface_coord_decal_uv``).
 """
+import math
+
 import bpy
 
 from . import heatmap_material, names, ownership
@@ -28,8 +37,62 @@ def _ensure_tree(mat):
     return mat.node_tree
 
 
-def build_decal_material(base, image, name):
+CLIP_LABEL = "Surface Decal Clip"
+
+
+def _math(nt, op, a, b=None, loc=(0, 0), c=None):
+    n = nt.nodes.new("ShaderNodeMath")
+    n.operation = op
+    n.location = loc
+    for k, v in enumerate((a, b, c)):
+        if v is None:
+            continue
+        if isinstance(v, (int, float)):
+            n.inputs[k].default_value = float(v)
+        else:
+            nt.links.new(v, n.inputs[k])
+    return n.outputs[0]
+
+
+def polygon_clip(nt, uv, sides, rotation=0.0, flip=False, scale=1.0, loc=(0, 0)):
+    """A 0/1 socket: whether the UV ``uv`` (a vector socket) lies in the decal's target polygon, per pixel.
+
+    The target (:func:`core.regular_polygon`: the unit square for 4 sides, else the regular n-gon inscribed
+    in it, first side at the bottom) is where ``core.decal_uv`` puts the polygon before its rotation, flip
+    and scale; they are undone in polar form about the centre (0.5, 0.5): r -> r * scale, angle ->
+    angle - rotation, mirrored (pi - angle) with flip. A regular polygon of apothem a whose side 0 faces
+    angle -pi/2 holds the point (r, t) iff r cos(wrap(t + pi/2, -pi/n, pi/n)) <= a (a = 0.5 for the
+    square, 0.5 cos(pi/n) for the n-gon)."""
+    n = int(sides)
+    x, y = loc
+    sep = nt.nodes.new("ShaderNodeSeparateXYZ")
+    sep.location = (x, y)
+    sep.label = CLIP_LABEL
+    nt.links.new(uv, sep.inputs[0])
+    du = _math(nt, "SUBTRACT", sep.outputs[0], 0.5, (x + 180, y + 60))
+    dv = _math(nt, "SUBTRACT", sep.outputs[1], 0.5, (x + 180, y - 60))
+    r = _math(nt, "SQRT", _math(nt, "ADD", _math(nt, "MULTIPLY", du, du, (x + 360, y + 120)),
+                                _math(nt, "MULTIPLY", dv, dv, (x + 360, y)), (x + 540, y + 60)), None, (x + 720, y + 60))
+    t = _math(nt, "SUBTRACT", _math(nt, "ARCTAN2", dv, du, (x + 360, y - 120)), float(rotation), (x + 540, y - 120))
+    if flip:
+        t = _math(nt, "SUBTRACT", math.pi, t, (x + 720, y - 120))
+    psi = _math(nt, "WRAP", _math(nt, "ADD", t, math.pi / 2, (x + 900, y - 120)), math.pi / n,
+                (x + 1080, y - 120), c=-math.pi / n)
+    reach = _math(nt, "MULTIPLY", _math(nt, "MULTIPLY", r, float(scale), (x + 900, y + 60)),
+                  _math(nt, "COSINE", psi, None, (x + 1260, y - 120)), (x + 1440, y))
+    apothem = 0.5 if n == 4 else 0.5 * math.cos(math.pi / n)
+    out = _math(nt, "LESS_THAN", reach, apothem, (x + 1620, y))
+    out.node.label = CLIP_LABEL
+    return out
+
+
+def build_decal_material(base, image, name, shape=None):
     """A copy of ``base`` (or a plain grey material when None) with the decal laid over it.
+
+    ``shape`` (sides, rotation, flip, scale) of the decal's UVs: the material then clips per pixel at
+    the target polygon (:func:`polygon_clip`) and shows the decal only on faces whose vertices all carry
+    decal UVs (``surface_coord_decal_uv``); None: masked by the inside attribute per vertex (the edge
+    follows the mesh).
 
     Never replaces a material by name: another object's decal copy of the same material may be called
     so (Blender then numbers the new one).
@@ -68,7 +131,7 @@ def build_decal_material(base, image, name):
     tex.label = "Surface Decal"
     inside = nodes.new("ShaderNodeAttribute")
     inside.attribute_type = "GEOMETRY"
-    inside.attribute_name = names.INSIDE_ATTR
+    inside.attribute_name = names.INSIDE_ATTR if shape is None else names.DECAL_UV_ATTR
     inside.location = (x - 850, y - 50)
     mask = nodes.new("ShaderNodeMath")
     mask.operation = "MULTIPLY"
@@ -83,7 +146,14 @@ def build_decal_material(base, image, name):
     links.new(uv.outputs["UV"], tex.inputs["Vector"])
     links.new(tex.outputs["Color"], decal.inputs["Base Color"])
     links.new(tex.outputs["Alpha"], mask.inputs[0])
-    links.new(inside.outputs["Fac"], mask.inputs[1])
+    if shape is None:
+        links.new(inside.outputs["Fac"], mask.inputs[1])
+    else:
+        sides, rotation, flip, scale = shape
+        # every vertex of the face carries decal UVs: 1 exactly (0.9999: the interpolation's rounding)
+        face = _math(nt, "GREATER_THAN", inside.outputs["Fac"], 0.9999, (x - 700, y - 50))
+        clip = polygon_clip(nt, uv.outputs["UV"], sides, rotation, flip, scale, (x - 2900, y - 400))
+        links.new(_math(nt, "MULTIPLY", face, clip, (x - 700, y - 200)), mask.inputs[1])
     links.new(mask.outputs[0], mix.inputs["Fac"])
     links.new(under, mix.inputs[1])
     links.new(decal.outputs[0], mix.inputs[2])
@@ -101,8 +171,9 @@ def has_decal(obj) -> bool:
                for s in obj.material_slots)
 
 
-def apply_decal(obj, image):
-    """Assign decal copies of every material slot of ``obj`` through object-linked slots.
+def apply_decal(obj, image, shape=None):
+    """Assign decal copies of every material slot of ``obj`` through object-linked slots (``shape``:
+    see :func:`build_decal_material`).
 
     Returns (made materials, notes): notes say what changed beyond our own data (for the report).
     """
@@ -123,7 +194,8 @@ def apply_decal(obj, image):
         saved.append([slot.link, slot.material.name if (slot.link == "OBJECT" and slot.material) else ""])
         base = slot.material
         slot.link = "OBJECT"
-        mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX)
+        mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX,
+                                   shape)
         mat["surface_coords_object"] = obj.name
         slot.material = mat
         made.append(mat)

@@ -25,7 +25,8 @@ CORR_INSIDE_ATTR = "surface_corr_inside"    # BOOLEAN, POINT: the target point l
 CORR_TRANSFER_PREFIX = "surface_corr_"      # transferred attribute X -> surface_corr_X
 STATE_PROP = "surface_coords"               # ID property on the mesh: what was computed, on what
 PLACEMENT_PROP = "surface_coords_placement" # ID property on the mesh: the last Place Decal (centre, size, corners)
-DECAL_MASK_ATTR = "surface_coord_decal_inside"  # BOOLEAN, POINT: inside the placed decal (its material's mask)
+DECAL_MASK_ATTR = "surface_coord_decal_inside"  # BOOLEAN, POINT: inside the placed decal
+DECAL_UV_ATTR = "surface_coord_decal_uv"    # BOOLEAN, POINT: has decal UVs (inside or the ring just outside)
 POLYGON_PROP = "surface_coords_polygon"     # ID property on the mesh: the stored corners (mirror, for drawing)
 CORNER_POINTS_PROP = "surface_coords_corner_points"  # ID property on the mesh: a stored surface-point polygon
 POLYGON_SOURCE_PROP = "surface_coords_polygon_source"  # ID property on the mesh: where the stored polygon came from
@@ -44,7 +45,7 @@ MAX_NAME = 63                               # Blender's attribute name limit (by
 
 # Layers (attributes, UV maps) only we may write: a user's layer with one of these names is refused.
 _FIXED = {CORNER_ATTR, INSIDE_ATTR, PREVIEW_ATTR, CORR_VERTEX_ATTR, CORR_POINT_ATTR, CORR_INSIDE_ATTR, DECAL_UV,
-          DECAL_MASK_ATTR}
+          DECAL_MASK_ATTR, DECAL_UV_ATTR}
 
 
 def coord_attr(i: int) -> str:

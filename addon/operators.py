@@ -14,7 +14,7 @@ from .. import core
 from ..core import geodesic
 from . import coords, heatmap, heatmap_material, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
     viewport
-from . import geodesic_library, jobs
+from . import decal_edge, geodesic_library, jobs
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -719,26 +719,29 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
         obj, geom, corners = self.polygon(context)
         me = obj.data
         coords.check_writable(me, len(corners))
-        ownership.claim(me, names.DECAL_UV)
+        ownership.claim(me, names.DECAL_UV, names.DECAL_UV_ATTR)
         res, fresh = coords.ensure(obj, geom, corners, None, None, progress,
                                    workers=preferences.get(context, "workers"))
-        uv_in = core.decal_uv(res.weights, None, rotation=self.rotation, flip=self.flip, scale=self.scale)
+        if res.ring_vertices is None:       # stored before the outer ring was kept: compute it once
+            res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact,
+                                 workers=preferences.get(context, "workers"))
+            fresh = True
         img = self.image(context) if self.use_material else None
-        uv = np.full((geom.n_verts, 2), -1.0)
-        uv[res.vertices] = uv_in
-        uv = _spread_neighbours(uv, res.inside_mask(), geom.edges)
+        uv, has_uv = decal_edge.decal_uvs(geom.n_verts, geom.edges, res.vertices, res.weights, res.ring_vertices,
+                                          res.ring_weights, rotation=self.rotation, flip=self.flip, scale=self.scale)
         notes = []
         with object_mode(obj):
             if fresh:
                 coords.write(obj, res)
-            ownership.record(me, names.DECAL_UV)
+            ownership.record(me, names.DECAL_UV, names.DECAL_UV_ATTR)
             layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
+            meshdata.write_point_attribute(me, names.DECAL_UV_ATTR, "BOOLEAN", has_uv)
             if self.set_active:
                 prev = ownership.activate_uv(me, layer)
                 if prev and prev != names.DECAL_UV:
                     notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
             if self.use_material:
-                _made, more = materials.apply_decal(obj, img)
+                _made, more = materials.apply_decal(obj, img, shape=(res.n, self.rotation, self.flip, self.scale))
                 notes += more
         self.created = []
         self.report({'INFO'}, f"Decal on {len(res.vertices)} vertices" + (f" with image '{img.name}'" if img else "")

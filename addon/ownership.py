@@ -15,7 +15,7 @@ _KIND = {
     names.CORNER_ATTR: ("INT", "POINT"), names.INSIDE_ATTR: ("BOOLEAN", "POINT"),
     names.PREVIEW_ATTR: ("FLOAT_COLOR", "POINT"), names.CORR_VERTEX_ATTR: ("INT", "POINT"),
     names.CORR_POINT_ATTR: ("FLOAT_VECTOR", "POINT"), names.CORR_INSIDE_ATTR: ("BOOLEAN", "POINT"),
-    names.DECAL_UV: ("FLOAT2", "CORNER"),
+    names.DECAL_UV: ("FLOAT2", "CORNER"), names.DECAL_UV_ATTR: ("BOOLEAN", "POINT"),
     names.LAYOUT_UV: ("FLOAT2", "CORNER"),
 }
 LEGACY_OUTPUTS = "surface_coords_outputs"   # before the registry: outputs of Colours / Correspond

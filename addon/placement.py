@@ -21,7 +21,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from .. import core
-from . import coords, materials, meshdata, names, operators, ownership, preferences
+from . import coords, decal_edge, materials, meshdata, names, operators, ownership, preferences
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -83,7 +83,7 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
         corners = core.geodesic_polygon(V, F, c, width=width, height=height, rotation=rotation, reference=reference)
     else:
         corners = core.geodesic_polygon(V, F, c, width / 2, int(sides), rotation=rotation, reference=reference)
-    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers)
+    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=True)
     got = (corners, res, c)
     _remember(_PLACED, key, got)
     stats["placed"] += 1
@@ -201,7 +201,7 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     (coordinates, notes for the report, the height used). Nothing is written when it raises."""
     progress = progress or (lambda f: None)
     me = obj.data
-    ownership.claim(me, names.DECAL_UV, names.DECAL_MASK_ATTR, names.CORNER_ATTR)
+    ownership.claim(me, names.DECAL_UV, names.DECAL_MASK_ATTR, names.DECAL_UV_ATTR, names.CORNER_ATTR)
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
@@ -212,30 +212,25 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     corners, res, used_center = place(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
                                       workers=preferences.get(context, "workers"))
     progress(0.8)
-    uv_in = core.decal_uv(res.weights, None, flip=flip)
-    uv = np.full((geom.n_verts, 2), -1.0)
-    uv[res.vertices] = uv_in
+    uv, has_uv = decal_edge.decal_uvs(geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices,
+                                      res.ring.weights, flip=flip)
     known = np.zeros(geom.n_verts, bool)
     known[res.vertices] = True
-    uv = operators._spread_neighbours(uv, known, geom.edges)
     notes = []
     with operators.object_mode(obj):
-        ownership.record(me, names.DECAL_UV, names.DECAL_MASK_ATTR)
+        ownership.record(me, names.DECAL_UV, names.DECAL_MASK_ATTR, names.DECAL_UV_ATTR)
         layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
         # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
         # stored vertex polygon, which a placement leaves alone
         meshdata.write_point_attribute(me, names.DECAL_MASK_ATTR, "BOOLEAN", known)
+        meshdata.write_point_attribute(me, names.DECAL_UV_ATTR, "BOOLEAN", has_uv)
         if set_active:
             prev = ownership.activate_uv(me, layer)
             if prev and prev != names.DECAL_UV:
                 notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
         if use_material:
-            made, more = materials.apply_decal(obj, image)
+            _made, more = materials.apply_decal(obj, image, shape=(len(corners), 0.0, flip, 1.0))
             notes += more
-            for mat in made:                  # mask with the placement's inside flags
-                for node in mat.node_tree.nodes:
-                    if node.bl_idname == "ShaderNodeAttribute" and node.attribute_name == names.INSIDE_ATTR:
-                        node.attribute_name = names.DECAL_MASK_ATTR
         me[PLACEMENT_PROP] = {
             "shape": shape, "sides": int(sides), "width": float(width), "height": float(height),
             "rotation": float(rotation), "offset": [float(o) for o in offset],

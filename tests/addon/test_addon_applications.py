@@ -90,7 +90,10 @@ def test_decal_material_lays_image_over_existing_look_without_editing_it():
     tex = [n for n in nodes if n.bl_idname == "ShaderNodeTexImage"]
     assert len(tex) == 1 and tex[0].image is not None and tex[0].extension == "CLIP"
     assert any(n.bl_idname == "ShaderNodeUVMap" and n.uv_map == "SurfaceDecal" for n in nodes)
-    assert any(n.bl_idname == "ShaderNodeAttribute" and n.attribute_name == "surface_coord_inside" for n in nodes)
+    # the decal shows on faces whose vertices all carry decal UVs (inside and the ring just outside),
+    # clipped per pixel at the unit square (issue 12 item 1)
+    assert any(n.bl_idname == "ShaderNodeAttribute" and n.attribute_name == "surface_coord_decal_uv" for n in nodes)
+    assert any(n.bl_idname == "ShaderNodeMath" and n.label == "Surface Decal Clip" for n in nodes)
     bpy.ops.mesh.surface_coords_clear()
     assert ob.material_slots[0].link == "DATA" and ob.material_slots[0].material == base
     assert not any(m.name.startswith("Skin (SurfaceDecal)") for m in bpy.data.materials)

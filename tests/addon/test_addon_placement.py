@@ -82,12 +82,13 @@ def test_place_decal_at_cursor_on_a_sphere_has_its_size_on_the_surface():
     assert np.allclose(np.cross(c - np.array(ob.location), cur - np.array(ob.location)), 0, atol=0.05)
     assert me.uv_layers.active.name == "SurfaceDecal"
     assert any(s.material and s.material.name.endswith("(SurfaceDecal)") for s in ob.material_slots)
-    # the material shows the image where the decal's own mask is set: exactly its inside vertices
+    # the decal's own inside mask is exactly its inside vertices; the material reads the decal-UV mask
+    # (inside and the ring just outside: tests/addon/test_addon_decal_edge.py), never the stored polygon's
     mask = B.attr(ob, "surface_coord_decal_inside")[0].ravel().astype(bool)
     assert set(np.flatnonzero(mask).tolist()) == set(res.vertices.tolist())
     mat = next(s.material for s in ob.material_slots if s.material)
     attrs = {n.attribute_name for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeAttribute"}
-    assert "surface_coord_decal_inside" in attrs and "surface_coord_inside" not in attrs
+    assert attrs == {"surface_coord_decal_uv"}
     B.assert_untouched(ob, snap)
 
 
