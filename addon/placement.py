@@ -247,7 +247,8 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
         # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
         coords.store_corners(obj, corners, "PLACEMENT")
     coords.remember(coords.Coordinates(res.corners, res.vertices, res.weights, res.planar, res.tangent, None,
-                                       geom.fingerprint(), geom.n_verts, res.exact, points=corners))
+                                       geom.fingerprint(), geom.n_verts, res.exact, points=corners,
+                                       ring_vertices=res.ring.vertices, ring_weights=res.ring.weights))
     return res, notes, height
 
 
