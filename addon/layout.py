@@ -3,8 +3,10 @@
 
 Each quad maps to its cell of a regular grid in UV space (:func:`core.layout_uv`); edge linearity makes
 adjacent quads agree on their shared sides, so a tiled texture runs across them without a seam. The
-layout comes from a script (or the redo panel) as corner lists; the UV map is ours (recorded in the
-owned-layer registry: Clear removes it and gives back the active UV map).
+layout is marked in Edit Mode by selected edge loops (a strip or grid of cells whose sides are the
+selected edges: :func:`core.layout_from_edges`), or comes from a script (or the redo panel) as corner
+lists; the UV map is ours (recorded in the owned-layer registry: Clear removes it and gives back the
+active UV map).
 """
 import bpy
 import numpy as np
@@ -31,22 +33,33 @@ def parse_polygons(text: str, n_verts: int) -> np.ndarray:
         quads.append(quad)
     if not quads:
         raise UserError("Give the layout's quads: corner lists like '0 1 12 11; 1 2 13 12', "
-                        "bottom-left, bottom-right, top-right, top-left of each cell, cells row by row")
+                        "bottom-left, bottom-right, top-right, top-left of each cell, cells row by row; or select "
+                        "its edge loops in Edit Mode")
     return np.array(quads, np.int64)
 
 
+def selected_edges(me) -> np.ndarray:
+    """(k, 2) the selected edges (mesh data synced from Edit Mode)."""
+    esel = meshdata.vertex_flags(me, "select", "edges")
+    ev = np.empty(len(me.edges) * 2, np.int32)
+    me.edges.foreach_get("vertices", ev)
+    return ev.reshape(-1, 2)[esel].astype(np.int64)
+
+
 class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    """Write one UV map 'SurfaceLayout' for several quads sharing sides: each quad maps to its cell of a
-    regular grid (row by row, Columns cells per row), seamless across the shared sides"""
+    """Write one UV map 'SurfaceLayout' for several quads sharing sides, marked by selected edge loops in
+    Edit Mode (a strip or grid of cells) or given as corner lists: each quad maps to its cell of a regular
+    grid, seamless across the shared sides"""
     bl_idname = "mesh.surface_coords_layout"
     bl_label = "Seamless Layout UV"
     reads_selection = False
 
     polygons: StringProperty(name="Quads", default="", options={'SKIP_SAVE'},
                              description="Corner vertex lists, quads separated by ';' (bottom-left, bottom-right, "
-                             "top-right, top-left of each cell), cells row by row")
+                             "top-right, top-left of each cell), cells row by row; empty: the edge loops selected "
+                             "in Edit Mode")
     columns: IntProperty(name="Columns", default=1, min=1, max=1000, options={'SKIP_SAVE'},
-                         description="Cells per row of the layout")
+                         description="Cells per row of the layout (corner lists only: edge loops give their own)")
     set_active: BoolProperty(name="Make UV Map Active", default=True,
                              description="Make 'SurfaceLayout' the active UV map")
 
@@ -54,9 +67,18 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
         obj = context.active_object
         me = obj.data
         geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
-        quads = parse_polygons(self.polygons, geom.n_verts)
+        if self.polygons.strip() or not self._was_edit:
+            quads, columns = parse_polygons(self.polygons, geom.n_verts), self.columns
+            source = ""
+        else:
+            edges = selected_edges(me)
+            if len(edges) == 0:
+                raise UserError("Select the layout's edge loops (Alt-click the loops that bound the cells of a strip "
+                                "or grid of quads), or give the quads' corner lists")
+            quads, columns = core.layout_from_edges(geom.vertices, geom.triangles, edges)
+            source = f" from {len(edges)} selected edges"
         ownership.claim(me, names.LAYOUT_UV)
-        lay = core.layout_uv(geom.vertices, geom.triangles, quads, self.columns, progress=progress,
+        lay = core.layout_uv(geom.vertices, geom.triangles, quads, columns, progress=progress,
                              workers=preferences.get(context, "workers"))
         known = ~np.isnan(lay.uv[:, 0])
         uv = np.where(known[:, None], lay.uv, -1.0)
@@ -69,7 +91,7 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
                 prev = ownership.activate_uv(me, layer)
                 if prev and prev != names.LAYOUT_UV:
                     notes.append(f"'{names.LAYOUT_UV}' is now the active UV map (was '{prev}'; Clear gives it back)")
-        self.report({'INFO'}, f"'{names.LAYOUT_UV}': {len(quads)} quads in {self.columns} columns on "
+        self.report({'INFO'}, f"'{names.LAYOUT_UV}': {len(quads)} quads in {columns} columns{source} on "
                     f"{int(known.sum())} vertices, largest jump across a shared side "
                     f"{lay.shared_jump:.1e} cells" + "".join(f"; {t}" for t in notes))
         return {'FINISHED'}

@@ -81,3 +81,78 @@ def test_layout_errors_say_what_to_fix_and_write_nothing():
     text = "; ".join(" ".join(str(v) for v in x) for x in q)
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons=text, columns=3), "different cell corners")
     assert "SurfaceLayout" not in ob.data.uv_layers
+
+
+def _grid_vertex_ids(B, ob):
+    import numpy as np
+    co = B.positions(ob)
+    xs, ys = np.unique(np.round(co[:, 0], 6)), np.unique(np.round(co[:, 1], 6))
+    return {(int(np.searchsorted(xs, x)), int(np.searchsorted(ys, y))): k for k, (x, y) in enumerate(np.round(co[:, :2], 6))}
+
+
+def _loop_edges(vid, xs, ys, x_range, y_range):
+    e = [(vid[(x, y)], vid[(x, y + 1)]) for x in xs for y in range(*y_range)]
+    return e + [(vid[(x, y)], vid[(x + 1, y)]) for y in ys for x in range(*x_range)]
+
+
+def _layout_uv_per_vertex(me):
+    import numpy as np
+    uv = np.empty(len(me.loops) * 2, np.float32)
+    me.uv_layers["SurfaceLayout"].uv.foreach_get("vector", uv)
+    lv = np.empty(len(me.loops), np.int32)
+    me.loops.foreach_get("vertex_index", lv)
+    out = np.full((len(me.vertices), 2), np.nan)
+    out[lv] = uv.reshape(-1, 2)
+    return out
+
+
+@in_blender
+def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout():
+    """The 3 x 2 layout marked by selecting its edge loops (the grid lines every 8 edges) gives exactly the
+    UV map of the same quads given as corner lists."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    ob, quads = _grid_layout(B, bpy)
+    vid = _grid_vertex_ids(B, ob)
+    text = "; ".join(" ".join(str(v) for v in q) for q in quads)
+    B.activate(ob)
+    assert bpy.ops.mesh.surface_coords_layout(polygons=text, columns=3) == {"FINISHED"}
+    want = _layout_uv_per_vertex(ob.data)
+    bpy.ops.mesh.surface_coords_clear()
+    snap = B.snapshot(ob)
+    B.edit_select(ob, edges=_loop_edges(vid, [0, 8, 16, 24], [0, 8, 16], (0, 24), (0, 16)))
+    assert bpy.ops.mesh.surface_coords_layout() == {"FINISHED"}
+    assert ob.mode == "EDIT"                                   # the user's mode is given back
+    bpy.ops.object.mode_set(mode="OBJECT")
+    got = _layout_uv_per_vertex(ob.data)
+    known = ~np.isnan(want[:, 0])
+    assert known.sum() == len(ob.data.vertices)
+    np.testing.assert_allclose(got, want, atol=1e-6)
+    # a strip of two cells inside the grid, its rim away from the border: cells left to right
+    bpy.ops.mesh.surface_coords_clear()
+    B.edit_select(ob, edges=_loop_edges(vid, [4, 10, 16], [3, 11], (4, 16), (3, 11)))
+    assert bpy.ops.mesh.surface_coords_layout() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    got = _layout_uv_per_vertex(ob.data)
+    corners = [(4, 3), (10, 3), (16, 3), (4, 11), (10, 11), (16, 11)]
+    uv = np.array([got[vid[c]] for c in corners])
+    np.testing.assert_allclose(uv, [(0, 0), (0.5, 0), (1, 0), (0, 0.5), (0.5, 0.5), (1, 0.5)], atol=1e-6)
+    bpy.ops.mesh.surface_coords_clear()
+    B.assert_untouched(ob, snap)
+
+
+@in_blender
+def test_layout_from_edges_that_bound_no_grid_says_what_to_fix_and_writes_nothing():
+    import bpy
+    import sc_blender as B
+    ob, _ = _grid_layout(B, bpy)
+    vid = _grid_vertex_ids(B, ob)
+    snap = B.snapshot(ob)
+    B.edit_select(ob, edges=_loop_edges(vid, [4, 10], [3], (4, 10), (3, 11)))      # a U: loose ends
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(), "end at vertex")
+    B.edit_select(ob, verts=[0, 1, 2])
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(), "select the layout's edge loops")
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert "SurfaceLayout" not in ob.data.uv_layers
+    B.assert_untouched(ob, snap)

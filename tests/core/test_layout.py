@@ -115,3 +115,61 @@ def test_inconsistent_layout_is_refused_naming_the_vertex():
         core.layout_uv(verts, faces, quads, cols)
     with pytest.raises(core.PolygonError, match="quads"):
         core.layout_uv(verts, faces, quads[:, :3], cols)
+
+
+# ---- a layout marked by edge loops (issue 12 item 3, what a user selects in Edit Mode) ----------------
+
+def _grid_line_edges(idx, xs, ys, x_range, y_range):
+    """Mesh edges along the grid lines x = xs (from y_range[0] to y_range[1]) and y = ys."""
+    e = []
+    for x in xs:
+        e += [(idx[y, x], idx[y + 1, x]) for y in range(y_range[0], y_range[1])]
+    for y in ys:
+        e += [(idx[y, x], idx[y, x + 1]) for x in range(x_range[0], x_range[1])]
+    return np.array(e)
+
+
+def test_layout_from_edge_loops_gives_the_cells_corner_lists():
+    verts, faces, idx, *_ = rolled_sheet()
+    want, cols = layout(idx)
+    xs, ys = [c * STEP for c in range(cols + 1)], [r * STEP for r in range(len(want) // cols + 1)]
+    edges = _grid_line_edges(idx, xs, ys, (0, xs[-1]), (0, ys[-1]))
+    rng = np.random.default_rng(3)
+    quads, got_cols = core.layout_from_edges(verts, faces, edges[rng.permutation(len(edges))][:, ::-1])
+    assert got_cols == cols
+    np.testing.assert_array_equal(quads, want)
+    # a strip (one row) somewhere inside the sheet, its rim away from the mesh's border
+    edges = _grid_line_edges(idx, [2, 7, 12, 17], [3, 9], (2, 17), (3, 9))
+    quads, got_cols = core.layout_from_edges(verts, faces, edges)
+    assert got_cols == 3 and len(quads) == 3
+    np.testing.assert_array_equal(quads[1], [idx[3, 7], idx[3, 12], idx[9, 12], idx[9, 7]])
+    lay = core.layout_uv(verts, faces, quads, got_cols)
+    assert lay.shared_jump < 1e-3
+
+
+def test_layout_from_edges_on_a_closed_surface_takes_the_smaller_piece():
+    from core import shapes
+    V, F = shapes.icosphere(3)
+    # a quad of great-circle-ish edge runs: the 4 sides of a small cell found by walking the mesh
+    tri = F[0]
+    a, b, c = (int(x) for x in tri)
+    other = [int(x) for x in F[(np.isin(F, [a, c]).sum(1) == 2) & ~(F == b).any(1)][0] if x not in (a, c)][0]
+    edges = np.array([(a, b), (b, c), (c, other), (other, a)])
+    quads, cols = core.layout_from_edges(V, F, edges, turn_degrees=10.0)
+    assert cols == 1 and len(quads) == 1 and set(quads[0].tolist()) == {a, b, c, other}
+    # counter-clockwise about the outward normal (not mirrored)
+    P = V[quads[0]]
+    assert np.dot(np.cross(P[1] - P[0], P[3] - P[0]), P.mean(0)) > 0
+
+
+def test_layout_from_edges_refuses_what_is_not_a_grid():
+    verts, faces, idx, *_ = rolled_sheet()
+    with pytest.raises(core.PolygonError, match="end at vertex"):
+        core.layout_from_edges(verts, faces, _grid_line_edges(idx, [2, 7], [3], (2, 7), (3, 9)))
+    # an L of three cells: not a full grid
+    e = np.r_[_grid_line_edges(idx, [0, 8, 16], [0, 8], (0, 16), (0, 8)),
+              _grid_line_edges(idx, [0, 8], [16], (0, 8), (8, 16))]
+    with pytest.raises(core.PolygonError, match="do not fill"):
+        core.layout_from_edges(verts, faces, e)
+    with pytest.raises(core.PolygonError, match="4 sides"):
+        core.layout_from_edges(verts, faces, [(0, 1), (1, 2)])
