@@ -125,6 +125,10 @@ class InsideSet:
     #: next to the polygon's own inside (not only through a corner), and their windings
     wrong: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     wrong_winding: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: region-local inside vertices next to which a corner's shortest geodesic switches sides (its cut
+    #: locus meets the inside's rim: the sides wind around a tube-like part), and that corner (local)
+    cut: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    cut_corner: int = -1
     #: the polygon's centre (region-local vertex minimising sum_i d_i^2) and its gradient polygon (n, 2)
     reference: int = -1
     reference_gradient: np.ndarray | None = None
@@ -189,12 +193,64 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     bad[cand[~onb & (w != o) & (w != 0)]] = True
     touch = edge_out & ~is_corner[ee[:, 0]] & bad[ee[:, 1]]
     wrong = np.unique(ee[touch, 1])
+    cut, cut_corner = _cut_locus_rim(ee[edge_out & known[ee[:, 1]]], pos, g, dist[cand], local.h, corners)
     sign = w[rows]
     return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
                      segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
-                     orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]],
+                     orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]], cut=cut,
+                     cut_corner=cut_corner,
                      reference=int(cand[k0]), reference_gradient=g[k0])
+
+
+#: a frame-free angle between two gradient vectors that changes by more than this across one edge
+#: is a jump (a cut locus), not the smooth change of the log map (at most ~2 h / d per edge; pairs
+#: with a corner closer than CUT_MIN_EDGES edges are not read)
+CUT_JUMP = np.pi / 2
+CUT_MIN_EDGES = 4.0
+
+
+def _cut_locus_rim(edges: np.ndarray, pos: np.ndarray, g: np.ndarray, d: np.ndarray, h: float,
+                   corners: np.ndarray) -> tuple[np.ndarray, int]:
+    """Where the inside set ends at a cut locus instead of at a side.
+
+    The inside of an injective polygon is bounded by its sides: across every edge (u inside, v just
+    outside) the log map changes smoothly, the origin crossing a side of the gradient polygon. Where
+    a corner's shortest geodesic switches to the other way around a tube-like part, its gradient
+    vector jumps instead: the winding there changes without any side being crossed, and the
+    polygon's sides wind around the part and bound no disc. Detected by the signed angle between
+    consecutive gradient vectors (frame-free, so u's and v's tangent frames need not agree).
+    ``edges`` (e, 2) region-local (inside, outside) pairs, ``pos`` local -> row of ``g`` (q, n, 2)
+    and ``d`` (q, n). Returns the inside vertices at such a jump and the corner (local) involved.
+    """
+    if len(edges) == 0:
+        return np.zeros(0, np.int64), -1
+    is_corner = np.zeros(len(pos), dtype=bool)
+    is_corner[corners] = True
+    edges = edges[~is_corner[edges[:, 0]] & ~is_corner[edges[:, 1]]]
+    a, b = pos[edges[:, 0]], pos[edges[:, 1]]
+    ga, gb = g[a], g[b]
+
+    def pair_angle(x):
+        y = np.roll(x, -1, axis=1)
+        return np.arctan2(x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0], (x * y).sum(-1))
+    jump = np.abs(np.angle(np.exp(1j * (pair_angle(ga) - pair_angle(gb)))))      # wrapped to [0, pi]
+    far = np.minimum(d[a], d[b]) >= CUT_MIN_EDGES * h
+    far = far & np.roll(far, -1, axis=1)                   # both corners of the pair far enough
+    # a side crossing can coincide with a jump (a bump's cut locus reaching the rim): only a
+    # vertex whose origin lies well inside its gradient polygon, far from every side, ends the
+    # inside without a side there
+    p, q = ga, np.roll(ga, -1, axis=1)
+    t = np.clip(-(p * (q - p)).sum(-1) / np.maximum(((q - p) ** 2).sum(-1), 1e-300), 0.0, 1.0)
+    off_sides = np.linalg.norm(p + t[..., None] * (q - p), axis=-1).min(1) > CUT_MIN_EDGES * h
+    hit = (jump > CUT_JUMP) & far & off_sides[:, None]
+    rows = hit.any(1)
+    if not rows.any():
+        return np.zeros(0, np.int64), -1
+    # the corner the jumping pairs share most: pair (i, i+1) jumps when corner i or i+1 switches
+    k = np.flatnonzero(hit) % hit.shape[1]
+    votes = np.bincount(np.r_[k, (k + 1) % hit.shape[1]], minlength=hit.shape[1])
+    return np.unique(edges[rows, 0]), int(np.argmax(votes))
 
 
 def crossing_sides(g: np.ndarray) -> np.ndarray:
@@ -247,6 +303,12 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
         raise PolygonError(
             f"the corner order crosses itself: {where} (corners in the order given: {_fmt(names, limit=12)}); "
             "list the corners in order around the polygon, each next to its neighbours")
+    if len(inside.cut):
+        raise PolygonError(
+            "the polygon is too large to be injective: its geodesic sides wind around a tube-like part "
+            f"and bound no disc (the shortest geodesics from corner {int(names[inside.cut_corner])} switch "
+            f"to the other way around next to vertices {_fmt(to_global[inside.cut])}); pick corners closer "
+            "together, all on one side of that part")
     if len(inside.wrong):
         # name the corner next to the wrong-way vertices (their nearest corner, the most common one)
         near = np.argmin(local.dist[inside.wrong], axis=1)
