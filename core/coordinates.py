@@ -129,6 +129,9 @@ class InsideSet:
     #: locus meets the inside's rim: the sides wind around a tube-like part), and that corner (local)
     cut: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cut_corner: int = -1
+    #: region-local vertices enclosed by the inside set but not in it (a hole: the inside of a
+    #: polygon is a disc, so their gradient polygons are wrong)
+    holes: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     #: the polygon's centre (region-local vertex minimising sum_i d_i^2) and its gradient polygon (n, 2)
     reference: int = -1
     reference_gradient: np.ndarray | None = None
@@ -194,13 +197,29 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     touch = edge_out & ~is_corner[ee[:, 0]] & bad[ee[:, 1]]
     wrong = np.unique(ee[touch, 1])
     cut, cut_corner = _cut_locus_rim(ee[edge_out & known[ee[:, 1]]], pos, g, dist[cand], local.h, corners)
+    holes = _enclosed(m, ee, inside_local)
     sign = w[rows]
     return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
                      segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
                      orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]], cut=cut,
-                     cut_corner=cut_corner,
+                     cut_corner=cut_corner, holes=holes,
                      reference=int(cand[k0]), reference_gradient=g[k0])
+
+
+def _enclosed(m: int, ee: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """Vertices not in ``inside`` (m,) bool that cannot reach the region's rim (its boundary edges,
+    mesh holes included) without crossing it: holes in the inside set. ``ee`` (3t, 2) the region's
+    directed face edges. Returns (k,) region-local indices."""
+    und = np.sort(ee, axis=1)
+    key = und[:, 0] * m + und[:, 1]
+    _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
+    rim = np.zeros(m, dtype=bool)
+    rim[und[cnt[inv] == 1].ravel()] = True
+    out = ~inside
+    lab = connected_components(m, ee[out[ee[:, 0]] & out[ee[:, 1]]])
+    open_ = np.isin(lab, lab[rim & out])
+    return np.flatnonzero(out & ~open_)
 
 
 #: a frame-free angle between two gradient vectors that changes by more than this across one edge
@@ -303,6 +322,8 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
         raise PolygonError(
             f"the corner order crosses itself: {where} (corners in the order given: {_fmt(names, limit=12)}); "
             "list the corners in order around the polygon, each next to its neighbours")
+    if len(inside.holes):
+        _refuse_hole(local, inside)
     if len(inside.cut):
         raise PolygonError(
             "the polygon is too large to be injective: its geodesic sides wind around a tube-like part "
@@ -319,6 +340,36 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             f"{len(inside.wrong)} vertices next to its inside, near corner {int(names[c])} (vertices "
             f"{_fmt(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
             "of mass exists; pick corners closer together or away from that part")
+
+
+def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
+    """Vertices enclosed by the inside but not in it: a face folded over next to them (the mesh's
+    defect: name it and its fix) or a corner's cut locus inside the polygon (too large)."""
+    F, V, g = local.region.faces, local.region.vertices, local.region.to_global
+    hole = inside.holes
+    near = np.isin(F, hole).any(1)
+    near = np.isin(F, np.unique(F[near])).any(1)               # the hole's faces and their neighbours
+    nrm = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    turned = ((nrm[:, None, :] * inside.frames.normal[F]).sum(-1) <= 0).any(1)
+    fold = np.flatnonzero(near & turned)
+    where = _fmt(g[hole])
+    if len(fold):
+        f = int(fold[0])
+        P = V[F[f]]
+        a, b = P - np.roll(P, 1, axis=0), np.roll(P, -1, axis=0) - P
+        ang = np.degrees(np.arccos(np.clip((-a * b).sum(1) / np.sqrt((a * a).sum(1) * (b * b).sum(1)), -1, 1)))
+        # the sliver's thickness: Degenerate Dissolve removes it at a Merge Distance above that
+        thick = np.linalg.norm(nrm[f]) / np.sqrt((b * b).sum(1)).max()
+        raise MeshError(
+            f"a face inside the polygon is folded over onto its neighbours (the triangle on vertices "
+            f"{_fmt(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
+            f"directions to the corners at vertices {where} next to it are not defined, so the polygon would "
+            "have a hole there; select those vertices and run Mesh > Clean Up > Degenerate Dissolve with a "
+            f"Merge Distance of about {2 * thick:.2g}, or move the polygon off the fold")
+    raise PolygonError(
+        f"the polygon is too large to be injective: vertices {where} inside it see the corners in another "
+        "order than the rest (a corner's cut locus crosses the polygon), so its sides bound no disc; pick "
+        "corners closer together")
 
 
 #: the most corners a polygon may have (one exact propagation each, and the planar coordinates are

@@ -130,6 +130,13 @@ class TangentFrames:
 
     ``to_tangent(corner, phi)`` maps a direction at angle phi inside a corner to a unit 2-D vector in
     the tangent plane of the corner's vertex.
+
+    "project" is only a map of the one-ring onto the tangent plane where every face of the ring
+    keeps its orientation there. A ring with a face folded over (a sliver turned back onto its
+    neighbours, common in scans) projects onto itself twice: directions in the folded face land
+    on the wrong side, and gradient polygons there wind wrongly (a notch in the inside, or a
+    polygon refused for a cut locus it does not have). Such vertices (``folded``) take the
+    intrinsic Welch–Witkin flattening instead, which is a bijection of every ring.
     """
 
     def __init__(self, ct: CornerTable, mode: str = "project"):
@@ -146,6 +153,16 @@ class TangentFrames:
             np.minimum.at(first, ct.p, np.arange(len(ct.p)))
         first = np.minimum(first, len(ct.p) - 1)
         n = ct.normals()
+        self.folded = np.zeros(ct.n_vertices, dtype=bool)
+        if mode == "project":
+            # a corner whose triangle's orientation does not survive the projection (e1 x e2 . n <= 0)
+            flip = (np.cross(ct.e1, ct.e2) * n[ct.p]).sum(1) <= 0
+            self.folded[ct.p[flip]] = True
+            if self.folded.any():
+                self.start, self.scale = ct.ring_angles()
+                zero = np.full(ct.n_vertices, len(ct.p), dtype=np.int64)
+                np.minimum.at(zero, ct.p, np.where(self.start == 0, np.arange(len(ct.p)), len(ct.p)))
+                first = np.where(self.folded, np.minimum(zero, len(ct.p) - 1), first)
         u = ct.e1[first] - (ct.e1[first] * n).sum(1)[:, None] * n
         ln = np.sqrt((u ** 2).sum(1))
         u = u / np.where(ln > 0, ln, 1.0)[:, None]
@@ -175,7 +192,12 @@ class TangentFrames:
         ln = np.sqrt(x * x + y * y)
         flat = ln < 1e-12        # direction along the normal: keep the in-plane angle instead
         ln = np.where(flat, 1.0, ln)
-        return np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)
+        out = np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)
+        fold = self.folded[p]
+        if fold.any():
+            ang = self.scale[p[fold]] * (self.start[corner[fold]] + np.asarray(phi)[fold])
+            out[fold] = np.stack([np.cos(ang), np.sin(ang)], -1)
+        return out
 
 
 def exp_map_inverse(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, points: np.ndarray,

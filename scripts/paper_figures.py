@@ -301,8 +301,10 @@ def figure_polygons(meshes, out, docs):
     bpy.context.view_layer.update()
     bpy.ops.object.select_all(action="DESELECT")
     placed = []
-    for ob, n, radius, height in ((spot, 3, 0.40, 0.5), (cheb, 4, 0.22, 0.3), (cat, 5, 0.13, 0.62)):
-        c = ring_corners(ob, facing_vertex(ob, (0, -1, 0), height), radius, n, phase=math.pi / 2)
+    # Cheburashka's quad is turned by 45 degrees: upright, it covers a folded sliver of the scan
+    # (vertices 164, 165, 2531), which core refuses rather than leave a hole in the inside
+    for ob, n, radius, height, phase in ((spot, 3, 0.40, 0.5, 90), (cheb, 4, 0.22, 0.3, 45), (cat, 5, 0.13, 0.62, 90)):
+        c = ring_corners(ob, facing_vertex(ob, (0, -1, 0), height), radius, n, phase=math.radians(phase))
         show(ob, c, 0)
         placed.append(corner_dot(ob, c[0], 0.025))
     render("fig_polygons", [spot, cheb, cat] + placed, (0.0, -1.0, 0.25), out, docs)

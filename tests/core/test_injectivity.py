@@ -86,3 +86,63 @@ def test_polygon_under_half_a_turn_is_accepted_with_its_developed_coordinates(nu
     ok = np.isfinite(want).all(1)
     assert ok.mean() > 0.9
     assert np.abs(res.weights[ok] - want[ok]).max() < 30 * (h / R0) ** 2 + 1e-3
+
+
+# ---- a face folded over onto its neighbours (a sliver turned back, as scans and decimation leave) ----
+
+def folded_grid(eps: float):
+    """A flat 31 x 31 unit grid whose vertex q = (15, 15) is pushed just across the edge
+    (15, 14)-(16, 15) of one of its triangles: that triangle turns over (angle near 180 degrees at q),
+    the surface folds back on itself there by ``eps`` sqrt(2). Returns V, F, q, square corners."""
+    N = 31
+    i, j = np.meshgrid(np.arange(N), np.arange(N), indexing="ij")
+    V = np.c_[i.ravel(), j.ravel(), np.zeros(N * N)].astype(float)
+    a, b = np.meshgrid(np.arange(N - 1), np.arange(N - 1), indexing="ij")
+    v00, v10, v11, v01 = (a * N + b).ravel(), ((a + 1) * N + b).ravel(), ((a + 1) * N + b + 1).ravel(), (a * N + b + 1).ravel()
+    F = np.r_[np.c_[v00, v10, v11], np.c_[v00, v11, v01]]
+    q = 15 * N + 15
+    V[q, :2] = [15.5 + eps, 14.5 - eps]
+    return V, F, q, [9 * N + 9, 22 * N + 9, 22 * N + 22, 9 * N + 22]
+
+
+def test_a_thin_fold_inside_the_polygon_leaves_no_hole():
+    # the default tangent mode projects each one-ring onto the vertex's tangent plane; a folded face
+    # lands on the wrong side there and the fold's vertex used to drop out of the inside (a hole in
+    # the decal, nothing said). Its ring is flattened intrinsically instead: the vertex is inside,
+    # its coordinates close to the plane's (the fold perturbs the metric by ~eps)
+    V, F, q, corners = folded_grid(0.02)
+    res = core.surface_coordinates(V, F, corners, workers=1)
+    assert q in res.vertices
+    inside = np.zeros(len(V), dtype=bool)
+    inside[res.vertices] = True
+    f_in = F[inside[F].all(1)]
+    edges = np.unique(np.sort(np.r_[f_in[:, [0, 1]], f_in[:, [1, 2]], f_in[:, [2, 0]]], axis=1), axis=0)
+    assert len(np.unique(f_in)) - len(edges) + len(f_in) == 1          # Euler characteristic of a disc
+    P = V[corners, :2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        want = mean_value_closed_form(V[res.vertices, :2], P)
+    ok = np.isfinite(want).all(1)
+    err = np.abs(res.weights - want).max(1)
+    far = np.linalg.norm(V[res.vertices, :2] - V[q, :2], axis=1) > 6
+    assert err[res.vertices == q][0] < 0.03
+    assert err[ok & far].max() < 2e-3 and err[ok].max() < 0.03
+    np.testing.assert_allclose(res.weights.sum(1), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("eps", [0.1, 0.3])
+def test_a_fold_that_would_leave_a_hole_is_refused_naming_the_face(eps):
+    V, F, q, corners = folded_grid(eps)
+    with pytest.raises(core.MeshError, match="folded over") as err:
+        core.surface_coordinates(V, F, corners, workers=1)
+    msg = str(err.value)
+    assert f"vertices {q} next to it" in msg and "Degenerate Dissolve" in msg
+    named = [int(x) for x in msg.split("triangle on vertices ")[1].split(",")[:3] if x.strip().isdigit()]
+    assert q in named
+
+
+def test_cheburashka_fold_is_named_instead_of_a_hole(shared_mesh):
+    # cheburashka.obj has a folded sliver (vertices 165, 164, 2531: angles 172.6, 3.9, 3.6 degrees);
+    # this quad (make demo's until now) was accepted with vertex 165 missing from its inside
+    V, F = shared_mesh("cheburashka.obj")
+    with pytest.raises(core.MeshError, match=r"triangle on vertices 165, 164, 2531"):
+        core.surface_coordinates(V, F, [75, 2872, 1674, 1290], workers=1)
