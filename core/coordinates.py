@@ -197,7 +197,7 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     touch = edge_out & ~is_corner[ee[:, 0]] & bad[ee[:, 1]]
     wrong = np.unique(ee[touch, 1])
     cut, cut_corner = _cut_locus_rim(ee[edge_out & known[ee[:, 1]]], pos, g, dist[cand], local.h, corners)
-    holes = _enclosed(m, ee, inside_local)
+    holes = _enclosed(m, ee, inside_local, total, corners)
     sign = w[rows]
     return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
@@ -207,18 +207,28 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
                      reference=int(cand[k0]), reference_gradient=g[k0])
 
 
-def _enclosed(m: int, ee: np.ndarray, inside: np.ndarray) -> np.ndarray:
-    """Vertices not in ``inside`` (m,) bool that cannot reach the region's rim (its boundary edges,
-    mesh holes included) without crossing it: holes in the inside set. ``ee`` (3t, 2) the region's
+def _enclosed(m: int, ee: np.ndarray, inside: np.ndarray, total: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """Vertices not in ``inside`` (m,) bool that cannot reach the exterior without crossing it:
+    holes in the inside set. The exterior is what reaches the region's rim (its boundary edges,
+    mesh holes included) or, on a closed region (a whole closed surface), the vertex farthest from
+    the corners (``total`` (m,) the sum of its distances to them). An enclosed piece next to a
+    corner is the exterior wedge at that corner pinched off by the mesh (the inside is one vertex
+    thin there, and the corner itself counts as inside), not a hole. ``ee`` (3t, 2) the region's
     directed face edges. Returns (k,) region-local indices."""
     und = np.sort(ee, axis=1)
     key = und[:, 0] * m + und[:, 1]
     _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
-    rim = np.zeros(m, dtype=bool)
-    rim[und[cnt[inv] == 1].ravel()] = True
     out = ~inside
+    seed = np.zeros(m, dtype=bool)
+    seed[und[cnt[inv] == 1].ravel()] = True
+    far = np.where(out & np.isfinite(total), total, -np.inf)
+    if np.isfinite(far.max()):
+        seed[int(np.argmax(far))] = True
+    is_corner = np.zeros(m, dtype=bool)
+    is_corner[corners] = True
+    seed[ee[is_corner[ee[:, 0]], 1]] = True
     lab = connected_components(m, ee[out[ee[:, 0]] & out[ee[:, 1]]])
-    open_ = np.isin(lab, lab[rim & out])
+    open_ = np.isin(lab, lab[seed & out])
     return np.flatnonzero(out & ~open_)
 
 

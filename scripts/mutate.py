@@ -30,6 +30,7 @@ RECON = "tests/core/test_references_reconstruction.py"
 SURF = "tests/core/test_references_surfaces.py"
 APPS = "tests/core/test_references_applications.py"
 OPTS = "tests/core/test_references_options.py"
+INJ = "tests/core/test_injectivity.py"
 
 
 @dataclass
@@ -172,6 +173,18 @@ MUTANTS = [
            [("core/applications.py", "    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, tangent=tangent, ",
              "    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, ")],
            [f"{OPTS}::test_correspondence_reconstructs_in_the_target_in_the_chosen_mode"]),
+    Mutant("project mode projects folded one-rings too (no intrinsic fallback)",
+           [("core/exp_map.py", "            self.folded[ct.p[flip]] = True\n", "            pass\n")],
+           [f"{INJ}::test_a_thin_fold_inside_the_polygon_leaves_no_hole"]),
+    Mutant("a hole in the inside is not refused",
+           [("core/coordinates.py", "    if len(inside.holes):\n", "    if False:\n")],
+           [f"{INJ}::test_a_fold_that_would_leave_a_hole_is_refused_naming_the_face"]),
+    Mutant("the exterior wedge at a corner counts as a hole",
+           [("core/coordinates.py", "    seed[ee[is_corner[ee[:, 0]], 1]] = True\n", "    pass\n")],
+           [f"{INJ}::test_the_exterior_wedge_at_a_corner_is_not_a_hole"]),
+    Mutant("sides winding around a tube are not refused (no cut-locus rim test)",
+           [("core/coordinates.py", "    if len(inside.cut):\n", "    if False:\n")],
+           [f"{INJ}::test_sides_winding_around_a_tube_are_refused_at_every_resolution"]),
 ]
 
 

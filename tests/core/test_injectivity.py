@@ -146,3 +146,41 @@ def test_cheburashka_fold_is_named_instead_of_a_hole(shared_mesh):
     V, F = shared_mesh("cheburashka.obj")
     with pytest.raises(core.MeshError, match=r"triangle on vertices 165, 164, 2531"):
         core.surface_coordinates(V, F, [75, 2872, 1674, 1290], workers=1)
+
+
+def uv_sphere(segments: int, rings: int):
+    """Blender's UV sphere layout: two poles and rings - 1 latitude rings of ``segments`` vertices."""
+    lat = np.pi * np.arange(1, rings) / rings
+    lon = 2 * np.pi * np.arange(segments) / segments
+    La, Lo = np.meshgrid(lat, lon, indexing="ij")
+    V = np.r_[[[0, 0, 1.0]], np.c_[(np.sin(La) * np.cos(Lo)).ravel(), (np.sin(La) * np.sin(Lo)).ravel(),
+                                   np.cos(La).ravel()], [[0, 0, -1.0]]]
+    ring = lambda r: 1 + r * segments + np.arange(segments)
+    nxt = lambda r: 1 + r * segments + (np.arange(segments) + 1) % segments
+    F = [np.c_[np.zeros(segments, int), nxt(0), ring(0)]]
+    for r in range(rings - 2):
+        F += [np.c_[ring(r), nxt(r), nxt(r + 1)], np.c_[ring(r), nxt(r + 1), ring(r + 1)]]
+    south = len(V) - 1
+    F.append(np.c_[ring(rings - 2), nxt(rings - 2), np.full(segments, south)])
+    return V, np.concatenate(F)
+
+
+def test_a_cap_on_a_closed_sphere_has_no_hole_and_its_whole_inside():
+    # on a closed surface the region has no rim: the exterior is the far side, not a hole
+    V, F = uv_sphere(16, 8)
+    z = V[:, 2]
+    ring = np.flatnonzero(np.abs(z - np.cos(3 * np.pi / 8)) < 1e-9)   # the ring just above the equator
+    ring = ring[np.argsort(np.arctan2(V[ring, 1], V[ring, 0]))]
+    res = core.surface_coordinates(V, F, ring.tolist(), workers=1)
+    assert sorted(res.vertices.tolist()) == np.flatnonzero(z > np.cos(3 * np.pi / 8) - 1e-9).tolist()
+    np.testing.assert_allclose(res.weights.sum(1), 1.0, atol=1e-12)
+
+
+def test_the_exterior_wedge_at_a_corner_is_not_a_hole(shared_mesh):
+    # a 3-ring quad around a hoof tip of the camel: at corner 4278 the inside is one vertex thin and,
+    # with the corner itself, pinches off three outside vertices (4256, 4257, 4276) of the exterior
+    # wedge; they are outside the polygon, not a hole in it
+    V, F = shared_mesh("camel-gallop-01.off")
+    res = core.surface_coordinates(V, F, [4349, 4227, 4341, 4278], workers=1)
+    assert 4221 in res.vertices and not np.isin([4256, 4257, 4276], res.vertices).any()
+    np.testing.assert_allclose(res.weights.sum(1), 1.0, atol=1e-12)
