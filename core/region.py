@@ -242,6 +242,11 @@ MIN_RINGS = 3
 #: slack of the polygon estimate S, in edges per corner on the sum of distances
 ESTIMATE_SLACK = 1.0
 MAX_ROUNDS = 6
+#: a union of corner regions above this fraction of the mesh's faces is replaced by the corners'
+#: whole connected piece: its distances need no certificate (it has no rim), and one propagation
+#: per corner there costs less than more rounds of growing regions that end near it anyway (far-
+#: apart corners, and polygons too large to be injective, which used to take 3 rounds)
+WHOLE_FRACTION = 0.4
 
 
 def one_ring(faces: np.ndarray, n_vertices: int, vertices: np.ndarray, rings: int = 1) -> np.ndarray:
@@ -371,6 +376,9 @@ class _CertifiedGrowth:
         self.rounds = 0
         self.done: dict[int, CornerRegion] = {}
         self.given_up = False
+        #: the corners' whole connected piece is the region (see :data:`WHOLE_FRACTION`); None: it
+        #: has a defect, so regions keep growing instead
+        self.whole: bool | None = False
         #: faces of every propagation run so far (retries included)
         self.propagated: list[int] = []
 
@@ -432,6 +440,10 @@ class _CertifiedGrowth:
         self._progress(0.05)
         V, c = self.V, self.corners
         t0 = time.perf_counter()
+        if self.whole:
+            local = self._whole_piece(t0)
+            if local is not None or self.given_up:
+                return local
         got = self._pool()
         if got is None:
             self.given_up = True
@@ -454,6 +466,11 @@ class _CertifiedGrowth:
             u = _subregion(u, keep)
             uloc = np.searchsorted(u.to_global, ploc)
         u = trim_region(u, PV, PF, uloc)
+        if len(u.faces) > WHOLE_FRACTION * len(self.F) and self.whole is not None:
+            self.whole = True
+            local = self._whole_piece(t0)
+            if local is not None or self.given_up:
+                return local
         uloc = np.searchsorted(u.to_global, ploc)
         union = Region(u.vertices, u.faces, pool.to_global[u.to_global], pool.face_global[u.face_global])
         validate_region(union, V)
@@ -506,7 +523,47 @@ class _CertifiedGrowth:
                               kind="certified", rings=np.array([self.done[i].rings for i in range(len(c))]),
                               corner_faces=np.array([self.done[i].faces for i in range(len(c))]))
 
+    def _whole_piece(self, t0: float) -> LocalDistances | None:
+        """Every corner propagated on the corners' whole connected piece (no rim: exact)."""
+        V, F, c = self.V, self.F, self.corners
+        lab = connected_components(len(V), face_edges(F))
+        region = extract_region(V, F, lab[F[:, 0]] == lab[c[0]])
+        loc = np.searchsorted(region.to_global, c)
+        if (loc >= len(region.to_global)).any() or (region.to_global[np.minimum(loc, len(region.to_global) - 1)] != c).any():
+            self.given_up = True                             # corners on other pieces: the lens says so
+            return None
+        region = trim_region(region, V, F, loc)
+        loc = np.searchsorted(region.to_global, c)
+        try:
+            validate_region(region, V)
+            ct = CornerTable(region.vertices, region.faces)
+            refuse_multi_fans(region, ct)
+        except MeshError:
+            # a defect somewhere on the piece: keep growing regions that may stay clear of it
+            self.whole = None
+            return None
+        self.propagated += [len(region.faces)] * len(c)
+        t1 = time.perf_counter()
+        self.timings["region"] += t1 - t0
+        dist = distance_jobs([(region.vertices, region.faces, loc, np.inf)], workers=self.workers,
+                             progress=lambda f: self._progress(0.1 + 0.6 * f))[0]
+        self.timings["geodesics"] += time.perf_counter() - t1
+        none = np.zeros((0, 3))
+        for i in range(len(c)):
+            self.done[i] = CornerRegion(rings=-1, faces=len(region.faces), to_global=region.to_global,
+                                        dist=dist[:, i], rim_a=none, rim_b=none, rim_bound=np.zeros(0))
+        cd = dist[loc]
+        if not np.isfinite(cd).all():
+            self.given_up = True                             # not reachable on the piece: the lens says so
+            return None
+        return LocalDistances(region=region, ct=ct, corners=loc, dist=dist, corner_distances=cd, h=self.h,
+                              kind="certified", rings=np.full(len(c), -1),
+                              corner_faces=np.full(len(c), len(region.faces)))
+
     def _grow(self, which: np.ndarray, extra: np.ndarray | None = None) -> None:
+        if self.whole is True:
+            self.given_up = True                             # pragma: no cover  (no rim: nothing to grow)
+            return
         before = self.k.copy()
         step = np.maximum(2, (self.k + 1) // 2)
         if extra is not None:

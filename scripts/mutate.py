@@ -185,6 +185,9 @@ MUTANTS = [
     Mutant("sides winding around a tube are not refused (no cut-locus rim test)",
            [("core/coordinates.py", "    if len(inside.cut):\n", "    if False:\n")],
            [f"{INJ}::test_sides_winding_around_a_tube_are_refused_at_every_resolution"]),
+    Mutant("far-apart corners keep growing regions instead of taking the whole piece",
+           [("core/region.py", "WHOLE_FRACTION = 0.4\n", "WHOLE_FRACTION = 2.0\n")],
+           ["tests/core/test_region.py::test_far_apart_corners_propagate_once_on_the_whole_piece"]),
 ]
 
 

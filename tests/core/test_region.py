@@ -128,3 +128,46 @@ def test_lens_fallback_gives_the_same_coordinates():
     assert a.region_kind == "certified" and b.region_kind in ("core", "lens")
     np.testing.assert_array_equal(a.inside, b.inside)
     np.testing.assert_allclose(a.coordinates().weights, b.coordinates().weights, rtol=0, atol=1e-12)
+
+
+def test_far_apart_corners_propagate_once_on_the_whole_piece():
+    """Corners whose regions would cover most of the mesh (here four random bunny vertices, just
+    under the area bound, a polygon too large to be injective) propagate once each on the whole
+    connected piece: no rim, so nothing to certify or retry (it took three growing rounds, the
+    last on the whole mesh anyway: ~2.5x the work). The verdict is the same as before."""
+    V, F = _mesh("stanford-bunny.obj")
+    corners = [9755, 18455, 30649, 22987]
+    growth = RegionGrowth(V, F, np.asarray(corners))
+    local = growth.distances()
+    whole, solver = _whole("stanford-bunny.obj", corners[0])
+    assert len(local.region.faces) == len(whole.faces)
+    assert growth._cert.propagated == [len(whole.faces)] * 4
+    # exact: the whole piece's own propagation, from one corner (an independent solver)
+    ref = solver.distances(int(np.searchsorted(whole.to_global, corners[1])))
+    mine = local.dist[local.region.local(whole.to_global), 1]
+    np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12)
+    with pytest.raises(core.PolygonError, match="too large to be injective"):
+        core.SurfacePolygon(V, F, corners, workers=1)
+
+
+def test_a_defect_on_the_whole_piece_keeps_the_regions_growing(monkeypatch):
+    """The whole piece is only taken when it validates: a defect far from the polygon (which its
+    regions never reach) must not turn a large valid polygon into an error."""
+    import core.region as region
+    V, F = _mesh("stanford-bunny.obj")
+    corners = polygons.sqrt_area_polygon(V, F, 0.10, "octagon")
+    want = core.SurfacePolygon(V, F, corners, workers=1)
+    monkeypatch.setattr(region, "WHOLE_FRACTION", 0.0)          # every union counts as "most of it"
+    calls = []
+    real = region.validate_region
+
+    def refuse_whole(reg, verts):
+        if len(reg.faces) >= len(F) - 1000:
+            calls.append(len(reg.faces))
+            raise core.MeshError("a defect far away")
+        return real(reg, verts)
+    monkeypatch.setattr(region, "validate_region", refuse_whole)
+    got = core.SurfacePolygon(V, F, corners, workers=1)
+    assert calls and got.region_kind == "certified"
+    np.testing.assert_array_equal(got.inside, want.inside)
+    np.testing.assert_allclose(got.coordinates().weights, want.coordinates().weights, rtol=0, atol=1e-12)
