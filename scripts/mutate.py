@@ -188,6 +188,9 @@ MUTANTS = [
     Mutant("far-apart corners keep growing regions instead of taking the whole piece",
            [("core/region.py", "WHOLE_FRACTION = 0.4\n", "WHOLE_FRACTION = 2.0\n")],
            ["tests/core/test_region.py::test_far_apart_corners_propagate_once_on_the_whole_piece"]),
+    Mutant("the injectivity refusal names the first corner, not the one next to the wrong-way vertices",
+           [("core/coordinates.py", "        c = int(np.bincount(near, minlength=n).argmax())\n", "        c = 0\n")],
+           [f"{INJ}::test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices"]),
 ]
 
 

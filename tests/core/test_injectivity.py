@@ -184,3 +184,30 @@ def test_the_exterior_wedge_at_a_corner_is_not_a_hole(shared_mesh):
     res = core.surface_coordinates(V, F, [4349, 4227, 4341, 4278], workers=1)
     assert 4221 in res.vertices and not np.isin([4256, 4257, 4276], res.vertices).any()
     np.testing.assert_allclose(res.weights.sum(1), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("corners", [[4392, 6199, 5192, 4787, 3759, 2734], [3392, 3999, 3075, 5617]])
+def test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices(shared_mesh, corners):
+    # polygons on Cheburashka that reach over the rim of a thin part: a few vertices next to the
+    # inside see the corners in reverse order. The message names them and the corner next to them,
+    # whichever corner is listed first and in either direction; "next to" checked against a
+    # propagation over the whole mesh from every corner (a solver the construction never sees)
+    from core.geodesic import GeodesicSolver
+    from core.triangulation import triangulate
+    V, faces = shared_mesh("cheburashka.obj")
+    V = np.asarray(V, float)
+    F = triangulate(faces, V)[0]
+    said = set()
+    for order in [corners[k:] + corners[:k] for k in range(len(corners))] + [corners[::-1]]:
+        with pytest.raises(core.PolygonError, match="see the corners in reverse order") as err:
+            core.surface_coordinates(V, F, order, workers=1)
+        msg = str(err.value)
+        named = int(msg.split("near corner ")[1].split(" ")[0])
+        verts = tuple(int(x) for x in msg.split("(vertices ")[1].split(")")[0].split(", "))
+        said.add((named, verts))
+    assert len(said) == 1
+    (named, verts), = said
+    solver = GeodesicSolver(V, F)                  # cheburashka is one closed piece, every vertex used
+    d = np.array([solver.distances(c)[list(verts)] for c in corners])      # (n, k)
+    assert (np.argmin(d, axis=0) == corners.index(named)).all()
+    assert named != corners[0]
