@@ -211,3 +211,15 @@ def test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices
     d = np.array([solver.distances(c)[list(verts)] for c in corners])      # (n, k)
     assert (np.argmin(d, axis=0) == corners.index(named)).all()
     assert named != corners[0]
+
+
+def test_a_polygon_around_a_sharp_cone_apex_is_refused():
+    # the cone of half-angle 30 degrees has total angle pi at its apex: seen from a point near the
+    # apex, every corner of a pentagon around it lies within half a turn, so no gradient polygon
+    # there winds around the origin (main used to return the pentagon's inside without its 221
+    # vertices nearest the apex, nothing said)
+    from references import cone
+    V, F = cone(24, 48)[:2]
+    corners = (1 + 15 * 48 + (np.arange(5) * 48) // 5).tolist()
+    with pytest.raises(core.PolygonError, match="too large to be injective.*another order"):
+        core.surface_coordinates(V, F, corners, workers=1)

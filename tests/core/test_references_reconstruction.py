@@ -98,7 +98,9 @@ def test_reconstruction_uses_the_settings_the_weights_came_from(tangent, exact):
     only (the other modes differ by up to ~2 edges on a cone). 1e-9 of the size: rounding of the
     2 x 2 solve at a vertex whose own field vanishes."""
     V, F = _cone(n_rings=24, n_around=48)
-    corners = [int(x) for x in _cone_corners(V, 24, 48, ring=16, k=5)]
+    # a pentagon on the cone's side: one around the apex (total angle pi) is not injective, its
+    # corners' cut loci cross it (refused: the vertices near the apex see the corners out of turn)
+    corners = [int(x) for x in _cone_corners(V, 24, 48, [8, 8, 14, 20, 20], [0, 12, 16, 12, 0])]
     res = core.surface_coordinates(V, F, corners, tangent=tangent, exact=exact)
     rows = np.random.default_rng(0).choice(len(res.vertices), 60, replace=False)
     by_args = core.center_of_mass(V, F, corners, res.weights[rows], tangent=tangent, exact=exact)
@@ -116,8 +118,9 @@ def _cone(n_rings, n_around):
     return cone(n_rings, n_around)[:2]
 
 
-def _cone_corners(V, n_rings, n_around, ring, k):
-    return 1 + (ring - 1) * n_around + (np.arange(k) * n_around) // k
+def _cone_corners(V, n_rings, n_around, rings, around):
+    """Vertices (ring k, azimuth step j) of :func:`references.cone`."""
+    return 1 + (np.asarray(rings) - 1) * n_around + np.asarray(around) % n_around
 
 
 # --------------------------------------------------------------------------- correspondence
