@@ -333,6 +333,20 @@ def shutdown_workers() -> None:
 atexit.register(shutdown_workers)
 
 
+def _forget_pool_in_child() -> None:
+    """A forked child (multiprocessing's default on Linux, a test harness, a user's script) must
+    not use its parent's workers: their pipes are shared with the parent, so both would read each
+    other's answers or wait forever. The child forgets them (the parent still owns and closes
+    them) and starts its own pool on demand."""
+    global _POOL, _POOL_LOCK
+    _POOL = None
+    _POOL_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool_in_child)
+
+
 def distance_fields(vertices: np.ndarray, faces: np.ndarray, sources, max_distances,
                     workers: int | None = 1, progress=None) -> np.ndarray:
     """(m, k) exact distance fields of the k ``sources`` on a validated submesh, column j bounded

@@ -191,6 +191,9 @@ MUTANTS = [
     Mutant("the injectivity refusal names the first corner, not the one next to the wrong-way vertices",
            [("core/coordinates.py", "        c = int(np.bincount(near, minlength=n).argmax())\n", "        c = 0\n")],
            [f"{INJ}::test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices"]),
+    Mutant("a forked child keeps its parent's worker pool",
+           [("core/geodesic.py", "    os.register_at_fork(after_in_child=_forget_pool_in_child)\n", "    pass\n")],
+           ["tests/core/test_workers.py::test_a_forked_child_never_uses_its_parents_workers"]),
 ]
 
 

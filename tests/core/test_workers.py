@@ -171,3 +171,41 @@ def test_an_interrupted_call_never_leaks_answers_into_the_next_one():
     res = G.distance_jobs([(V, F, other, np.inf)], workers=2)
     assert G.LAST_RUN["mode"] == "pool" and not pids & set(G.LAST_RUN["pids"])
     np.testing.assert_array_equal(res[0], _reference(V, F, other))
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="fork is POSIX only")
+def test_a_forked_child_never_uses_its_parents_workers():
+    """A child forked while this process's pool runs (multiprocessing's fork start, the fuzz
+    harness) gets its own pool or none, never the parent's workers: their pipes are shared, and a
+    child talking to them hung (or could read the parent's answers). Both processes still compute."""
+    V, F, src = _sheet_tasks(30, 3)
+    want = _reference(V, F, src)
+    G.distance_jobs([(V, F, src, np.inf)], workers=2)               # the parent's pool is running
+    parent_pids = list(G.LAST_RUN["pids"])
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:                                                    # the child: report and leave
+        try:
+            ok = G.worker_pool(2, start=False) is None
+            got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]
+            ok = ok and np.array_equal(got, want) and not set(G.LAST_RUN["pids"]) & set(parent_pids)
+            G.shutdown_workers()
+            os.write(w, b"ok" if ok else b"no")
+        finally:
+            os._exit(0)
+    os.close(w)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        done, _ = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        pytest.fail("the forked child hung")
+    assert os.read(r, 2) == b"ok"
+    os.close(r)
+    got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]        # the parent's pool still works
+    assert G.LAST_RUN["pids"] == parent_pids
+    np.testing.assert_array_equal(got, want)
