@@ -387,6 +387,19 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
 MAX_CORNERS = 64
 
 
+def _face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(T,) triangle areas, 0 where not finite (NaN/Inf vertices: validation names them)."""
+    # written out: np.cross is 3x slower on (T, 3) arrays
+    p0 = V[F[:, 0]]
+    with np.errstate(invalid="ignore", over="ignore"):
+        u, v = V[F[:, 1]] - p0, V[F[:, 2]] - p0
+        cx = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+        cy = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+        cz = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+        area = 0.5 * np.sqrt(cx * cx + cy * cy + cz * cz)
+    return np.where(np.isfinite(area), area, 0.0)
+
+
 def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray) -> None:
     """Refuse, before any propagation, a polygon that cannot be injective because no regular
     geodesic ball of its size fits on its piece of surface.
@@ -402,17 +415,15 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray) -> None:
     """
     P = V[corners]
     D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
-    # written out: np.cross is 3x slower on (T, 3) arrays, and this pass runs over the whole mesh
-    p0 = V[F[:, 0]]
-    with np.errstate(invalid="ignore", over="ignore"):          # NaN/Inf vertices: validation names them
-        u, v = V[F[:, 1]] - p0, V[F[:, 2]] - p0
-        cx = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
-        cy = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
-        cz = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-        area = 0.5 * np.sqrt(cx * cx + cy * cy + cz * cz)
-    area = np.where(np.isfinite(area), area, 0.0)
     need = 0.75 * np.pi * D ** 2
-    if not need > area.sum() / 50:                               # small against the whole mesh: skip
+    # small against the whole mesh: skip, on an estimate of the mesh's area from every s-th face
+    # (no O(mesh) pass for the usual small polygon; a wrong skip only costs time: the injectivity
+    # tests after the propagations refuse such a polygon too)
+    s = max(1, len(F) // 4096)
+    if not need > s * _face_areas(V, F[::s]).sum() / 50:
+        return
+    area = _face_areas(V, F)
+    if not need > area.sum() / 50:
         return
     lab = connected_components(len(V), face_edges(F))
     same = lab[corners] == lab[corners[0]]

@@ -29,6 +29,9 @@ def triangulate(faces, vertices: np.ndarray | None = None) -> tuple[np.ndarray, 
     """
     V = None if vertices is None else np.asarray(vertices, dtype=np.float64)
     flat, sizes = parse_faces(faces, None if V is None else len(V))
+    if len(sizes) and sizes[0] == 3 and len(flat) == 3 * len(sizes):
+        # all triangles (sizes >= 3 each and 3 per face on average: every one is 3): nothing to split
+        return flat.reshape(-1, 3).astype(np.int64, copy=False), np.arange(len(sizes), dtype=np.int64)
     start = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
     tris, origin = [], []
     for k in np.unique(sizes):
