@@ -77,7 +77,7 @@ def _placed(ob):
     return np.array(st["center_xyz"]), [core.SurfacePoint(int(c[0]), c[1:]) for c in st["corners"]]
 
 
-def _render(ob, c, res_x, res_y, samples, corners):
+def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
     """Render the decal (film transparent: black background) and project its traced geodesic sides
     through the camera with the render's own settings; returns (intensity (H, W), row 0 = bottom;
     projected sides (k, 2) in pixels)."""
@@ -89,6 +89,7 @@ def _render(ob, c, res_x, res_y, samples, corners):
     sc = bpy.context.scene
     # the scene's settings are put back afterwards: later tests in this Blender render too
     saved = [(sc.render, "engine"), (sc.cycles, "device"), (sc.cycles, "samples"), (sc.cycles, "use_denoising"),
+             (sc.eevee, "taa_render_samples"), (sc.eevee, "use_shadows"), (sc.eevee, "use_raytracing"),
              (sc.cycles, "max_bounces"), (sc.render, "resolution_x"), (sc.render, "resolution_y"),
              (sc.render, "resolution_percentage"), (sc.view_settings, "view_transform"), (sc.render, "film_transparent"),
              (sc.render.image_settings, "file_format"), (sc.render.image_settings, "color_mode"),
@@ -96,11 +97,15 @@ def _render(ob, c, res_x, res_y, samples, corners):
     saved = [(o, k, getattr(o, k)) for o, k in saved]
     world = None
     try:
-        sc.render.engine = "CYCLES"
-        sc.cycles.device = "CPU"
-        sc.cycles.samples = samples
-        sc.cycles.use_denoising = False
-        sc.cycles.max_bounces = 0
+        if engine == "EEVEE":
+            from test_addon_heatmap_material import use_eevee
+            use_eevee(sc, samples)
+        else:
+            sc.render.engine = "CYCLES"
+            sc.cycles.device = "CPU"
+            sc.cycles.samples = samples
+            sc.cycles.use_denoising = False
+            sc.cycles.max_bounces = 0
         sc.render.resolution_x, sc.render.resolution_y, sc.render.resolution_percentage = res_x, res_y, 100
         sc.view_settings.view_transform = "Standard"
         world = bpy.data.worlds.new("EdgeWorld")

@@ -23,15 +23,29 @@ def _triangle_strip():
     return ob, co
 
 
-def _render(tmp, name, location, rotation, samples=8):
+def use_eevee(sc, samples):
+    """EEVEE for a headless render: it runs here on Mesa's software OpenGL (llvmpipe, through EGL) once
+    shadows and ray tracing are off; the first render compiles the shaders (~20 s)."""
+    items = [e.identifier for e in sc.render.bl_rna.properties["engine"].enum_items]
+    sc.render.engine = "BLENDER_EEVEE" if "BLENDER_EEVEE" in items else "BLENDER_EEVEE_NEXT"   # 4.5: _NEXT
+    sc.eevee.taa_render_samples = samples
+    for k in ("use_shadows", "use_raytracing", "use_gtao"):
+        if hasattr(sc.eevee, k):
+            setattr(sc.eevee, k, False)
+
+
+def _render(tmp, name, location, rotation, samples=8, engine="CYCLES"):
     import os
     import bpy
     import numpy as np
     sc = bpy.context.scene
-    sc.render.engine = "CYCLES"
-    sc.cycles.device = "CPU"
-    sc.cycles.samples = samples
-    sc.cycles.use_denoising = False
+    if engine == "EEVEE":
+        use_eevee(sc, samples)
+    else:
+        sc.render.engine = "CYCLES"
+        sc.cycles.device = "CPU"
+        sc.cycles.samples = samples
+        sc.cycles.use_denoising = False
     sc.render.resolution_x, sc.render.resolution_y, sc.render.resolution_percentage = 320, 180, 100
     sc.view_settings.view_transform = "Standard"
     cam = bpy.data.objects.get("TestCam") or bpy.data.objects.new("TestCam", bpy.data.cameras.new("TestCam"))
@@ -137,6 +151,12 @@ def test_heat_material_node_tree_reads_the_coordinate_attribute_and_builds_the_i
 
 @in_blender
 def test_heat_material_render_shows_the_twenty_per_unit_iso_lines_at_the_closed_form_places():
+    iso_lines_at_closed_form_places("CYCLES", 8)
+
+
+def iso_lines_at_closed_form_places(engine, samples):
+    """The closed-form check of the iso-lines, rendered with ``engine`` (also run with EEVEE:
+    tests/addon/test_addon_eevee.py)."""
     import math
     import tempfile
     import bpy
@@ -145,7 +165,7 @@ def test_heat_material_render_shows_the_twenty_per_unit_iso_lines_at_the_closed_
     assert bpy.ops.mesh.surface_coords_show(index=1) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
     tmp = tempfile.mkdtemp()
-    px = _render(tmp, "top", (0, 0, 6), (0, 0, 0))
+    px = _render(tmp, "top", (0, 0, 6), (0, 0, 0), samples=samples, engine=engine)
     # perspective camera straight down: x_px = 160 + x * 320 / (2 * 6 * tan(fov / 2))
     fov = bpy.context.scene.camera.data.angle
     scale = 320 / (2 * 6 * math.tan(fov / 2))
