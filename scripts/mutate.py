@@ -194,6 +194,16 @@ MUTANTS = [
     Mutant("a forked child keeps its parent's worker pool",
            [("core/geodesic.py", "    os.register_at_fork(after_in_child=_forget_pool_in_child)\n", "    pass\n")],
            ["tests/core/test_workers.py::test_a_forked_child_never_uses_its_parents_workers"]),
+    # ---------------------------------------------------------------- the decal's edge (issue 12 item 1)
+    Mutant("outer ring keeps rows that are no coordinates (no centre-of-mass check)",
+           [("core/coordinates.py", "                & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300)))\n",
+             "                )\n")],
+           ["tests/core/test_decal_edge.py::test_maximum_entropy_has_no_outer_ring"]),
+    Mutant("outer ring's negative coordinates clipped to zero (renormalised)",
+           [("core/coordinates.py", "                w[rows] = planar_coordinates(g[rows], planar)\n",
+             "                w[rows] = np.abs(planar_coordinates(g[rows], planar))\n"
+             "                w[rows] /= w[rows].sum(1, keepdims=True)\n")],
+           ["tests/core/test_decal_edge.py::test_outer_ring_has_linear_precision_on_the_plane"]),
 ]
 
 
