@@ -37,7 +37,11 @@ def decal_uv(weights: np.ndarray, target: np.ndarray | None = None, rotation: fl
              flip: bool = False, scale: float = 1.0) -> np.ndarray:
     """Decal texture coordinates (section 8): uv(p) = sum_i b_i(p) t_i for a planar target
     polygon t (n, 2) (default :func:`regular_polygon`). ``rotation`` (radians, counter-clockwise),
-    ``flip`` (mirror u) and ``scale`` act about the centre (0.5, 0.5). weights (r, n) -> (r, 2)."""
+    ``flip`` (mirror u) and ``scale`` act about the centre (0.5, 0.5). weights (r, n) -> (r, 2).
+
+    Rows of the outer ring (``surface_coordinates(..., outer_ring=True).with_ring()``) map outside the
+    target: interpolated in a face that straddles a side, the UV crosses the target's boundary where
+    the geodesic side does, so a renderer can clip there per pixel."""
     w = np.asarray(weights, dtype=np.float64)
     n = w.shape[-1]
     t = regular_polygon(n) if target is None else np.asarray(target, dtype=np.float64)

@@ -13,7 +13,7 @@ def _place_on_sphere(shape="RECTANGLE"):
     import numpy as np
     import sc_blender as B
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
-    ob = B.uv_sphere(64, 32)
+    ob = B.uv_sphere(96, 48)
     black = bpy.data.materials.new("Black")
     black.use_nodes = True
     black.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.0, 0.0, 0.0, 1.0)
