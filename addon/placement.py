@@ -29,6 +29,7 @@ PLACEMENT_PROP = names.PLACEMENT_PROP
 CACHE_SIZE = 8
 _SNAPS: "collections.OrderedDict" = collections.OrderedDict()
 _PLACED: "collections.OrderedDict" = collections.OrderedDict()
+_PLACERS: "collections.OrderedDict" = collections.OrderedDict()   # geometry -> core.Placer (its regions, last solve)
 stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}     # read by tests and the bench
 
 
@@ -42,6 +43,21 @@ def _remember(cache, key, value):
 def clear_cache():
     _SNAPS.clear()
     _PLACED.clear()
+    _PLACERS.clear()
+
+
+def placer(geom):
+    """The core.Placer of this geometry (kept across redo steps: the centre's region and the last
+    rectangle's solution are reused, so a size or angle tweak starts next to its answer)."""
+    key = geom.fingerprint()
+    got = _PLACERS.get(key)
+    if got is None:
+        got = core.Placer(geom.vertices, geom.triangles)
+        _PLACERS[key] = got
+    _PLACERS.move_to_end(key)
+    while len(_PLACERS) > 2:
+        _PLACERS.popitem(last=False)
+    return got
 
 
 SHAPES = [("RECTANGLE", "Rectangle", "Width x height, sides measured along the surface (geodesics)"),
@@ -73,16 +89,18 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
         stats["reused"] += 1
         return got
     V, F = geom.vertices, geom.triangles
+    pl = placer(geom)
     c = center
     off = np.asarray(offset, dtype=np.float64)
     if np.hypot(*off) > 0:
         # the offset is a geodesic step from the snapped point, in the decal's own axes
         ang = rotation + np.arctan2(off[1], off[0])
-        c = core.shoot_corners(V, F, center, [ang], [float(np.hypot(*off))], reference=reference)[0]
+        c = pl.shoot(center, [ang], [float(np.hypot(*off))], reference=reference)[0]
     if shape == "RECTANGLE":
-        corners = core.geodesic_polygon(V, F, c, width=width, height=height, rotation=rotation, reference=reference)
-    else:
-        corners = core.geodesic_polygon(V, F, c, width / 2, int(sides), rotation=rotation, reference=reference)
+        corners = pl.rectangle(c, width, height, rotation, reference=reference)
+    else:                                   # a regular n-gon: corners at half the width (exact)
+        a = rotation + 2 * np.pi * np.arange(int(sides)) / int(sides)
+        corners = pl.shoot(c, a, np.full(int(sides), width / 2), reference=reference)
     res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=True)
     got = (corners, res, c)
     _remember(_PLACED, key, got)

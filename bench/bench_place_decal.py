@@ -55,15 +55,24 @@ def main():
     loc = tuple(me[P.PLACEMENT_PROP]["location"])
     fixed = dict(base, use_cursor=False, location=loc)
     rows = [("first placement (snap, corners, coordinates, UV map, material)", first, None)]
-    steps = [("redo: flip (image only, placement reused)", dict(flip=True)),
-             ("redo: width 0.34 -> 0.35", dict(width=0.35)),
-             ("redo: rotation 0.2 -> 0.3", dict(rotation=0.3)),
-             ("redo: offset (0.01, 0)", dict(offset=(0.01, 0.0)))]
-    for label, change in steps:
+    # each kind of tweak as a slider drag: three steps, each to a new value (a step never repeats the
+    # one before, so nothing is answered from the placement cache)
+    steps = [("redo: flip (image only, placement reused)", [dict(flip=True)] * 3, False),
+             ("redo: width 0.34 -> 0.35 -> 0.36 -> 0.37", [dict(width=w) for w in (0.35, 0.36, 0.37)], False),
+             ("redo: rotation 0.2 -> 0.25 -> 0.3 -> 0.35", [dict(rotation=r) for r in (0.25, 0.3, 0.35)], False),
+             ("redo: offset 0 -> 0.01 -> 0.02 -> 0.03", [dict(offset=(o, 0.0)) for o in (0.01, 0.02, 0.03)], False),
+             ("redo: width, the placer's memory dropped (cold solve)", [dict(width=w) for w in (0.35, 0.36, 0.37)],
+              True)]
+    for label, changes, cold in steps:
         ts = []
-        for _ in range(3):
+        if not changes[0].get("flip"):
+            P._PLACED.clear()
+            assert op(**fixed) == {"FINISHED"}          # back to the base placement (not timed)
+        for change in changes:
             if "flip" not in change:
                 P._PLACED.clear()            # a genuine recompute each time (not the cached one)
+            if cold and hasattr(P, "_PLACERS"):
+                P._PLACERS.clear()
             bpy.ops.ed.undo_push(message="bench")
             ts.append(timed(**dict(fixed, **change)))
         rows.append((label, min(ts), TARGET_S))
@@ -86,7 +95,7 @@ def main():
     print(f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} vertices. "
           f"Core alone for the size step: corners {t_corners:.3f} s (rectangle with exact geodesic sides), "
           f"coordinates {t_coords:.3f} s.\n")
-    print("| step | time (s, best of 3) | target |")
+    print("| step | time (s, best of 3 steps) | target |")
     print("|---|---|---|")
     for label, tt, target in rows:
         tgt = "—" if target is None else f"< {target:g} s ({'ok' if tt < target else 'MISSED'})"

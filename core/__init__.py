@@ -21,7 +21,7 @@ from .coordinates import (PointCoordinates, RingCoordinates, SurfaceCoordinates,
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
 from .exp_map import TANGENT_MODES
 from .layout import LayoutUV, layout_from_edges, layout_uv
-from .placement import geodesic_rectangle, shoot_corners
+from .placement import Placer, geodesic_rectangle, shoot_corners
 from .surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
 from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value, planar_coordinates, wachspress
 
@@ -31,5 +31,5 @@ __all__ = [
     "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
     "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",
     "planar_coordinates", "SurfacePoint", "ClosestPoints", "InsertedPoints", "closest_points", "insert_points",
-    "geodesic_rectangle", "shoot_corners", "LayoutUV", "layout_uv", "layout_from_edges",
+    "geodesic_rectangle", "shoot_corners", "Placer", "LayoutUV", "layout_uv", "layout_from_edges",
 ]

@@ -264,6 +264,18 @@ def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: in
     return out
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(k, 3) x (k, 3) -> (k, 3) cross products, written out: the shooter calls this a few times per
+    triangle crossed, where np.cross's axis handling costs 3x the arithmetic (same formula, same bits)."""
+    out = np.empty((max(len(a), len(b)), 3))
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    np.subtract(a1 * b2, a2 * b1, out=out[:, 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[:, 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[:, 2])
+    return out
+
+
 class Shooter:
     """The exponential map exp_p: straightest geodesics shot across the triangles (unfolded
     exactly edge by edge), vectorised over many rays. Used to check exp_p(exp_p^{-1}(v)) = v.
@@ -326,10 +338,10 @@ class Shooter:
                 U = V[F[ff, j]]
                 W = V[F[ff, (j + 1) % 3]]
                 e = W - U
-                den = (np.cross(d[a], e) * nrm).sum(1)
+                den = (_cross(d[a], e) * nrm).sum(1)
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    s = (np.cross(U - x[a], e) * nrm).sum(1) / den
-                    t = (np.cross(x[a] - U, d[a]) * nrm).sum(1) / (-den)
+                    s = (_cross(U - x[a], e) * nrm).sum(1) / den
+                    t = (_cross(x[a] - U, d[a]) * nrm).sum(1) / (-den)
                 good = np.isfinite(s) & (s > -1e-12) & (t >= -1e-9) & (t <= 1 + 1e-9)
                 s = np.where(s > tiny, s, np.where(good, 1e300, s))     # rank touching exits last
                 upd = good & (s < best_s)
@@ -363,8 +375,8 @@ class Shooter:
             # unfold the direction across the edge: keep its along-edge part, turn the rest
             eu = (W - U)[~edge_out]
             eu = eu / np.linalg.norm(eu, axis=1)[:, None]
-            w_old = np.cross(self.normal[fg[~edge_out]], eu)          # in the old face, pointing inwards
-            w_new = np.cross(self.normal[nf], -eu)                     # in the new face, inwards there
+            w_old = _cross(self.normal[fg[~edge_out]], eu)          # in the old face, pointing inwards
+            w_new = _cross(self.normal[nf], -eu)                     # in the new face, inwards there
             along = (d[g2] * eu).sum(1)
             across = (d[g2] * w_old).sum(1)                            # negative: leaving the old face
             d[g2] = along[:, None] * eu - across[:, None] * w_new

@@ -24,10 +24,10 @@ from .errors import PolygonError
 from .exp_map import Shooter
 from .geodesic import GeodesicSolver
 from .inputs import as_vertices
-from .mesh import extract_region
+from .mesh import extract_region, faces_near
 from .triangulation import triangulate
 from .region import edge_scale, region_around
-from .surface_point import SurfacePoint, barycentric_of, insert_points
+from .surface_point import SurfacePoint, barycentric_of, insert_points, validate_surface_points
 
 #: relative tolerance on the rectangle's side lengths
 SIDE_RTOL = 1e-10
@@ -57,8 +57,16 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
     """The region within ``reach`` of the centre (a vertex or a :class:`SurfacePoint`, inserted
     into a copy), its corner table and the tangent frame at the centre."""
     if isinstance(center, SurfacePoint):
-        ins = insert_points(V, F, [center])
-        Vw, Fw, c, origin = ins.vertices, ins.faces, int(ins.index[0]), ins.origin
+        # insert the centre into a copy of the faces within reach only (what region_around keeps of
+        # the whole mesh is the same: faces_near is a per-face test), not into a copy of the whole mesh
+        x = validate_surface_points([center], V, F)[0]          # errors name the input's face
+        mask = faces_near(V, F, x[None], np.array([reach]))
+        mask[center.face] = True
+        sub = extract_region(V, F, mask)
+        lut = np.full(len(F), -1, dtype=np.int64)
+        lut[sub.face_global] = np.arange(len(sub.faces))
+        ins = insert_points(sub.vertices, sub.faces, [SurfacePoint(lut[center.face], center.barycentric)])
+        Vw, Fw, c, origin = ins.vertices, ins.faces, int(ins.index[0]), sub.face_global[ins.origin]
     else:
         c = int(center)
         if not 0 <= c < len(V):
@@ -158,13 +166,7 @@ def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> l
     (triangle of :func:`~core.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex index or a
     :class:`SurfacePoint`; angles in radians from ``reference`` (see the module), lengths in the
     mesh's unit. Raises :class:`PolygonError` where a geodesic reaches the mesh boundary."""
-    V, F = _triangles(vertices, faces)
-    a = np.asarray(angles, dtype=np.float64).ravel()
-    L = np.asarray(lengths, dtype=np.float64).ravel() * np.ones(len(a))
-    if not (np.isfinite(a).all() and np.isfinite(L).all()) or (L <= 0).any():
-        raise PolygonError("angles must be finite and lengths finite and positive")
-    fr = _center_frame(V, F, center, 1.05 * float(L.max()) + 4 * _local_h(V, F, center), reference)
-    return _shoot(fr, a, L)[0]
+    return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
 
 
 def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray) -> np.ndarray:
@@ -228,85 +230,187 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
     (relative :data:`SIDE_RTOL`) and the two diagonals are equally long. In the plane that is the
     rectangle centred at the centre; on a curved surface the centre stays on both diagonals.
     Raises :class:`PolygonError` if that does not converge or a geodesic leaves
-    the surface."""
-    V, F = _triangles(vertices, faces)
-    w, hgt = float(width), float(height)
-    if not (np.isfinite(w) and np.isfinite(hgt) and w > 0 and hgt > 0):
-        raise PolygonError(f"width and height must be positive, got {width!r} x {height!r}")
-    rot = float(rotation)
-    sign = np.array([1, -1, 1, -1])                # corner k at rot + base_k + sign_k * alpha
-    base = np.array([np.pi, 0.0, 0.0, np.pi])
+    the surface. (:class:`Placer` places many on one mesh, reusing what it can.)"""
+    return Placer(vertices, faces, frame_pad=1.0).rectangle(center, width, height, rotation, reference)
 
-    def angles(alpha):
-        return rot + base + sign * alpha
 
-    def residual_planar(x):
-        r, al = x[:4], x[4]
-        a = angles(al)
-        p = r[:, None] * np.stack([np.cos(a), np.sin(a)], 1)
-        d = np.linalg.norm(np.roll(p, -1, 0) - p, axis=1)
-        return np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
+def _center_key(center, reference) -> tuple:
+    c = (int(center.face),) + tuple(center.barycentric) if isinstance(center, SurfacePoint) else (int(center),)
+    r = None if reference is None else tuple(float(x) for x in np.asarray(reference, dtype=np.float64).ravel())
+    return c, r
 
-    def planar_jacobian(x):
-        J = np.zeros((5, 5))
-        f0 = residual_planar(x)
-        eps = 1e-7 * max(x[:4].max(), 1e-300)
-        for k in range(5):
-            dx = np.zeros(5)
-            dx[k] = eps if k < 4 else 1e-7
-            J[:, k] = (residual_planar(x + dx) - f0) / dx[k]
-        return J
 
-    target = np.array([w, hgt, w, hgt])
-    x = np.r_[np.full(4, np.hypot(w, hgt) / 2), np.arctan2(hgt, w)]
-    h0 = _local_h(V, F, center)
-    reach = r0 = x[:4].max()
-    fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
-    J = planar_jacobian(x)
-    res_prev = step = None
-    best, stall = (np.inf, None), 0
-    for it in range(MAX_ITER):
-        r = x[:4]
-        if r.max() > 1.3 * reach:                # the corners went farther: a larger region
-            reach = r.max()
-            fr = _center_frame(V, F, center, 2.6 * reach + 4 * h0, reference)
-        ang_k = angles(x[4])
-        pts, loc, end = _shoot(fr, ang_k, r)
-        # no side is longer than the way through the centre: a bound that always holds
-        r1 = np.roll(r, -1)
-        est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
-        d = _side_lengths(fr, loc, end, np.maximum(est, target))
-        res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
-        miss = max(float(np.abs(res[:4] / target).max()), abs(res[4]) / target.max())
-        if miss <= SIDE_RTOL:
-            return pts
-        if miss < best[0]:
-            best, stall = (miss, pts), 0
+class Placer:
+    """Exact placements (:func:`shoot_corners`, :func:`geodesic_rectangle`) repeated on one mesh, as a
+    redo panel or a decal handle asks for them: the mesh is triangulated and checked once, the
+    centre's region and tangent frame are kept (a few centres), and a rectangle's solve starts from
+    the last solution (its Jacobian too; a size change is predicted by one Newton step from it).
+    Results are the same exact placements, to the same tolerance (:data:`SIDE_RTOL`): only the
+    starting point of the iteration changes, and a warm start that fails is retried cold.
+
+    vertices (M, 3), faces as :func:`~core.triangulation.triangulate` takes them. The caller must
+    not change the arrays afterwards (make a new Placer for a new mesh).
+    """
+
+    FRAMES = 4
+
+    def __init__(self, vertices, faces, frame_pad: float = 1.15):
+        self.V, self.F = _triangles(vertices, faces)
+        #: a centre's region that turned out too small (a growing decal) is cut again this much
+        #: larger than asked, so that the next steps find it big enough
+        self.frame_pad = float(frame_pad)
+        self._frames: list = []          # [(key, reach, frame)], most recent last
+        self._last = None                # the last rectangle solve (see :meth:`rectangle`)
+        #: what the last call did: "iterations" (side measurements), "warm" (started from the last
+        #: solution), "frames_reused"
+        self.info: dict = {}
+
+    def frame(self, center, reach: float, reference=None) -> _Frame:
+        """The centre's region holding geodesics of length ``reach`` and its frame (kept)."""
+        key = _center_key(center, reference)
+        grows = False
+        for i, (k, r, fr) in enumerate(self._frames):
+            if k == key and r >= reach:
+                self._frames.append(self._frames.pop(i))
+                self.info["frames_reused"] = self.info.get("frames_reused", 0) + 1
+                return fr
+            grows |= k == key
+        if grows:       # the decal grows here (a size slider): cut more than asked, for the next steps
+            reach *= self.frame_pad
+        fr = _center_frame(self.V, self.F, center, reach, reference)
+        self._frames.append((key, reach, fr))
+        del self._frames[:-self.FRAMES]
+        return fr
+
+    def shoot(self, center, angles, lengths, reference=None) -> list[SurfacePoint]:
+        """:func:`shoot_corners` on this mesh."""
+        V, F = self.V, self.F
+        a = np.asarray(angles, dtype=np.float64).ravel()
+        L = np.asarray(lengths, dtype=np.float64).ravel() * np.ones(len(a))
+        if not (np.isfinite(a).all() and np.isfinite(L).all()) or (L <= 0).any():
+            raise PolygonError("angles must be finite and lengths finite and positive")
+        fr = self.frame(center, 1.05 * float(L.max()) + 4 * _local_h(V, F, center), reference)
+        return _shoot(fr, a, L)[0]
+
+    def rectangle(self, center, width: float, height: float, rotation: float = 0.0,
+                  reference=None) -> list[SurfacePoint]:
+        """:func:`geodesic_rectangle` on this mesh (warm-started from the last rectangle placed
+        near the same centre)."""
+        w, hgt = float(width), float(height)
+        if not (np.isfinite(w) and np.isfinite(hgt) and w > 0 and hgt > 0):
+            raise PolygonError(f"width and height must be positive, got {width!r} x {height!r}")
+        self.info = {"warm": False, "iterations": 0}
+        last = self._last
+        if last is not None and _center_key(center, reference)[1] == last["reference"]:
+            h0 = _local_h(self.V, self.F, center)
+            here = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+            if np.linalg.norm(here - last["xyz"]) <= max(w, hgt, last["width"], last["height"]) + 4 * h0:
+                try:
+                    return self._solve(center, w, hgt, float(rotation), reference, last)
+                except PolygonError:
+                    pass                      # a warm start that fails says nothing: solve cold
+        return self._solve(center, w, hgt, float(rotation), reference, None)
+
+    def _solve(self, center, w, hgt, rot, reference, warm):
+        V, F = self.V, self.F
+        sign = np.array([1, -1, 1, -1])                # corner k at rot + base_k + sign_k * alpha
+        base = np.array([np.pi, 0.0, 0.0, np.pi])
+
+        def angles(alpha):
+            return rot + base + sign * alpha
+
+        target = np.array([w, hgt, w, hgt])
+
+        def residual_planar(x):
+            r, al = x[:4], x[4]
+            a = angles(al)
+            p = r[:, None] * np.stack([np.cos(a), np.sin(a)], 1)
+            d = np.linalg.norm(np.roll(p, -1, 0) - p, axis=1)
+            return np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
+
+        def planar_jacobian(x):
+            J = np.zeros((5, 5))
+            f0 = residual_planar(x)
+            eps = 1e-7 * max(x[:4].max(), 1e-300)
+            for k in range(5):
+                dx = np.zeros(5)
+                dx[k] = eps if k < 4 else 1e-7
+                J[:, k] = (residual_planar(x + dx) - f0) / dx[k]
+            return J
+
+        x = np.r_[np.full(4, np.hypot(w, hgt) / 2), np.arctan2(hgt, w)]
+        h0 = _local_h(V, F, center)
+        reach = r0 = x[:4].max()
+        if warm is not None:
+            # start where the last solve ended (its Jacobian too); a change of size moves the
+            # solution by about J^-1 (the change of the targets): one Newton step, no measurement
+            J = warm["J"].copy()
+            x = warm["x"].copy()
+            dt = np.r_[target - warm["target"], 0.0]
+            try:
+                x = x + np.linalg.solve(J, dt)
+            except np.linalg.LinAlgError:
+                pass
+            x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
+            if not (np.isfinite(x).all() and (x[:4] > 0).all()):
+                raise PolygonError("warm start left the admissible range")
+            self.info["warm"] = True
         else:
-            stall += 1
-            if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
-                return best[1]
-            if stall >= 6:                      # no progress: it does not exist (fail fast)
-                break
-        if r.max() > 4 * r0:                    # the corners run away from the centre
-            break
-        if it >= 8 and best[0] > 1e-2:          # feasible rectangles are within 1e-3 by now (Broyden)
-            break
-        if res_prev is not None:                 # Broyden's good update of the Jacobian
-            J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
-        try:
-            step = np.linalg.solve(J, -res)
-        except np.linalg.LinAlgError:
             J = planar_jacobian(x)
-            step = np.linalg.solve(J, -res)
-        # keep the corners on their rays and the opening inside (0, pi/2)
-        lim = np.r_[0.5 * r, 0.25]
-        step = step * min(1.0, float((lim / np.maximum(np.abs(step), 1e-300)).min()))
-        x = x + step
-        x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
-        res_prev = res
-    if best[0] <= SIDE_RTOL_STALLED:
-        return best[1]
-    raise PolygonError(f"a {width:g} x {height:g} rectangle with exact geodesic sides does not exist around "
-                       f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
-                       "the decal is too large for the curvature here, make it smaller")
+        fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
+        res_prev = step = None
+        best, stall = (np.inf, None, None), 0
+        res = np.full(5, np.nan)
+        for it in range(MAX_ITER):
+            r = x[:4]
+            if r.max() > 1.3 * reach:                # the corners went farther: a larger region
+                reach = r.max()
+                fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
+            ang_k = angles(x[4])
+            pts, loc, end = _shoot(fr, ang_k, r)
+            # no side is longer than the way through the centre: a bound that always holds
+            r1 = np.roll(r, -1)
+            est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
+            d = _side_lengths(fr, loc, end, np.maximum(est, target))
+            self.info["iterations"] = it + 1
+            res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
+            miss = max(float(np.abs(res[:4] / target).max()), abs(res[4]) / target.max())
+            self.info.setdefault("misses", []).append(miss)        # read by tests and the bench
+            if miss <= SIDE_RTOL:
+                return self._done(pts, x, J, target, w, hgt, center, reference)
+            if miss < best[0]:
+                best, stall = (miss, pts, x.copy()), 0
+            else:
+                stall += 1
+                if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
+                    return self._done(best[1], best[2], J, target, w, hgt, center, reference)
+                if stall >= 6:                      # no progress: it does not exist (fail fast)
+                    break
+            if r.max() > 4 * r0:                    # the corners run away from the centre
+                break
+            if it >= 8 and best[0] > 1e-2:          # feasible rectangles are within 1e-3 by now (Broyden)
+                break
+            if res_prev is not None:                 # Broyden's good update of the Jacobian
+                J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
+            try:
+                step = np.linalg.solve(J, -res)
+            except np.linalg.LinAlgError:
+                J = planar_jacobian(x)
+                step = np.linalg.solve(J, -res)
+            # keep the corners on their rays and the opening inside (0, pi/2)
+            lim = np.r_[0.5 * r, 0.25]
+            step = step * min(1.0, float((lim / np.maximum(np.abs(step), 1e-300)).min()))
+            x = x + step
+            x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
+            res_prev = res
+        if best[0] <= SIDE_RTOL_STALLED:
+            return self._done(best[1], best[2], J, target, w, hgt, center, reference)
+        raise PolygonError(f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
+                           f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
+                           "the decal is too large for the curvature here, make it smaller")
+
+    def _done(self, pts, x, J, target, w, hgt, center, reference):
+        xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+        self._last = {"x": x.copy(), "J": J.copy(), "target": target.copy(), "width": w, "height": hgt,
+                      "xyz": np.asarray(xyz, dtype=np.float64), "reference": _center_key(center, reference)[1]}
+        return pts

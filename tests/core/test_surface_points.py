@@ -250,6 +250,34 @@ def test_rectangle_by_size_has_the_requested_geodesic_side_lengths(surface):
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
 
 
+def test_placer_redo_steps_are_the_same_exact_rectangles():
+    """A redo panel's steps (size, angle, another centre) through one core.Placer: it reuses the
+    centre's region and starts from the last solution, but every rectangle still has the requested
+    geodesic sides (pygeodesic on the whole mesh, points inserted independently) and matches a cold
+    geodesic_rectangle; the warm start needs fewer side measurements than the cold solve."""
+    V, F = shapes.height_field("paraboloid", 81)
+    c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
+    c2 = closest_points(V, F, [[0.16, -0.05, 1.0]]).points()[0]
+    pl = core.Placer(V, F)
+    pl.rectangle(c, 0.7, 0.45, 0.4)
+    cold_iterations = pl.info["iterations"]
+    warm_iterations, reused = [], []
+    steps = ((c, 0.72, 0.45, 0.4), (c, 0.72, 0.47, 0.55), (c, 0.7, 0.44, 0.7), (c2, 0.72, 0.47, 0.55))
+    for center, w, hgt, rot in steps:
+        pts = pl.rectangle(center, w, hgt, rot)
+        assert pl.info["warm"]
+        warm_iterations.append(pl.info["iterations"])
+        reused.append(pl.info.get("frames_reused", 0))
+        np.testing.assert_allclose(_independent_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
+        cold = core.geodesic_rectangle(V, F, center, w, hgt, rot)
+        X = np.array([q.position(V, F) for q in pts])
+        Y = np.array([q.position(V, F) for q in cold])
+        np.testing.assert_allclose(X, Y, atol=1e-8)
+    # same centre: its region is kept (cut larger once the decal grew); another centre: a new one
+    assert reused[1] >= 1 and reused[2] >= 1 and reused[3] == 0, reused
+    assert max(warm_iterations[:3]) < cold_iterations, (cold_iterations, warm_iterations)
+
+
 def test_rectangle_on_a_plane_is_the_planar_rectangle():
     V, F = shapes.grid(41, 2.0, jitter=0.3)
     c = face_of(V, F, (0.07, -0.04))
