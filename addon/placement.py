@@ -108,6 +108,43 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     return got
 
 
+#: sizes tried, as fractions of the refused one, for the size that fits (each a whole placement)
+FIT_SCALES = (0.75, 0.5, 0.35, 0.25)
+
+
+def _size_text(x: float) -> float:
+    """``x`` rounded down to 3 significant digits, as the number the message prints (and a script or
+    the redo panel types back: the same float, so the placement it was checked with is reused)."""
+    e = np.floor(np.log10(x)) - 2
+    return float(f"{np.floor(x / 10.0 ** e) * 10.0 ** e:.3g}")
+
+
+def fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact=False, workers=1):
+    """After a refusal: the largest of :data:`FIT_SCALES` times the decal's size that places here
+    (corners and coordinates, checked by placing it), as (width, height), or None."""
+    for s in FIT_SCALES:
+        w, h = _size_text(s * width), _size_text(s * height)
+        try:
+            place(geom, center, shape, w, h, sides, rotation, offset, reference, exact, workers=workers)
+        except (core.PolygonError, core.MeshError):
+            continue
+        return w, h
+    return None
+
+
+def decal_error_text(ex, fits=None) -> str:
+    """A placement's refusal for the status bar: what to change about the decal first (its size, its
+    place, or the mesh), then the engine's own words (which speak of corners and polygons). ``fits``:
+    (width, height) that was placed here instead."""
+    text = str(ex)
+    text = text[:1].lower() + text[1:]
+    size = f"at most {fits[0]:g} x {fits[1]:g} (that size fits here)" if fits else "smaller"
+    if isinstance(ex, core.MeshError):
+        return (f"Repair the mesh near the decal, or move the decal or make it {size} so that it stays away "
+                f"from the defect: {text}")
+    return f"Make the decal {size} or move it: {text}"
+
+
 def side_lengths(res):
     """Lengths of the polygon's geodesic sides (the exact polylines, world units)."""
     return [float(np.linalg.norm(np.diff(s, axis=0), axis=1).sum()) for s in res.sides]
@@ -227,8 +264,13 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
     center = snap(geom, np.array(location, dtype=np.float64), limit)
     progress(0.1)
-    corners, res, used_center = place(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
-                                      workers=preferences.get(context, "workers"))
+    try:
+        corners, res, used_center = place(geom, center, shape, width, height, sides, rotation, offset, reference,
+                                          exact, workers=preferences.get(context, "workers"))
+    except (core.PolygonError, core.MeshError) as ex:
+        fits = fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
+                            workers=preferences.get(context, "workers"))
+        raise UserError(decal_error_text(ex, fits)) from None
     progress(0.8)
     uv, has_uv = decal_edge.decal_uvs(geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices,
                                       res.ring.weights, flip=flip)

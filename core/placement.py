@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import PolygonError
+from .errors import MeshError, PolygonError
 from .exp_map import Shooter
 from .geodesic import GeodesicSolver
 from .inputs import as_vertices
@@ -57,24 +57,25 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
     """The region within ``reach`` of the centre (a vertex or a :class:`SurfacePoint`, inserted
     into a copy), its corner table and the tangent frame at the centre."""
     if isinstance(center, SurfacePoint):
-        # insert the centre into a copy of the faces within reach only (what region_around keeps of
-        # the whole mesh is the same: faces_near is a per-face test), not into a copy of the whole mesh
         x = validate_surface_points([center], V, F)[0]          # errors name the input's face
-        mask = faces_near(V, F, x[None], np.array([reach]))
-        mask[center.face] = True
-        sub = extract_region(V, F, mask)
-        lut = np.full(len(F), -1, dtype=np.int64)
-        lut[sub.face_global] = np.arange(len(sub.faces))
-        ins = insert_points(sub.vertices, sub.faces, [SurfacePoint(lut[center.face], center.barycentric)])
-        Vw, Fw, c, origin = ins.vertices, ins.faces, int(ins.index[0]), sub.face_global[ins.origin]
+        got = _region_in_cut(V, F, center, x, reach)
+        if got is None:
+            # the whole mesh with the centre inserted (a copy): what the cut could not settle, and
+            # a genuine defect, reported with the input's vertex numbers
+            ins = insert_points(V, F, [center])
+            Vw, Fw, c, origin = ins.vertices, ins.faces, int(ins.index[0]), ins.origin
+            region, src, ct = region_around(Vw, Fw, c, reach)
+            origin = origin[region.face_global]
+        else:
+            region, src, ct, origin = got
     else:
         c = int(center)
         if not 0 <= c < len(V):
             raise PolygonError(f"centre vertex {c} is out of range (the mesh has {len(V)} vertices)")
         if not (F == c).any():
             raise PolygonError(f"centre vertex {c} belongs to no face; pick a vertex of the surface")
-        Vw, Fw, origin = V, F, np.arange(len(F))
-    region, src, ct = region_around(Vw, Fw, c, reach)
+        region, src, ct = region_around(V, F, c, reach)
+        origin = region.face_global
     n = ct.normals()[src]
     ref = np.array([1.0, 0.0, 0.0]) if reference is None else np.asarray(reference, dtype=np.float64).ravel()
     if ref.shape != (3,) or not np.isfinite(ref).all():
@@ -89,7 +90,35 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
     t1 /= np.linalg.norm(t1)
     h = edge_scale(region.vertices, region.faces)
     return _Frame(region=region, src=src, ct=ct, shooter=Shooter(region.vertices, region.faces),
-                  origin=origin[region.face_global], V=V, F=F, normal=n, t1=t1, t2=np.cross(n, t1), h=h)
+                  origin=origin, V=V, F=F, normal=n, t1=t1, t2=np.cross(n, t1), h=h)
+
+
+def _region_in_cut(V, F, center: SurfacePoint, x: np.ndarray, reach: float):
+    """The centre's region (:func:`~core.region.region_around`) computed on a copy of a cut around
+    the centre, with the centre inserted there, instead of on a copy of the whole mesh: (region, its
+    centre, corner table, region face -> input triangle), or None when the cut cannot stand in for
+    the mesh (the region reaches the cut's rim, where cutting made bow-ties the mesh does not have,
+    or the region is refused: then the whole mesh says why, with its own vertex numbers)."""
+    e = V[F[center.face]] - np.roll(V[F[center.face]], 1, axis=0)
+    pad = 4.0 * float(np.sqrt((e ** 2).sum(1)).max())
+    mask = faces_near(V, F, x[None], np.array([1.25 * reach + pad]))
+    mask[center.face] = True
+    sub = extract_region(V, F, mask)
+    lut = np.full(len(F), -1, dtype=np.int64)
+    lut[sub.face_global] = np.arange(len(sub.faces))
+    ins = insert_points(sub.vertices, sub.faces, [SurfacePoint(lut[center.face], center.barycentric)])
+    try:
+        region, src, ct = region_around(ins.vertices, ins.faces, int(ins.index[0]), reach)
+    except MeshError:
+        return None
+    # the cut's rim: its vertices with a face of the mesh outside the cut
+    rim = np.zeros(len(V), dtype=bool)
+    rim[F[~mask].ravel()] = True
+    g = region.to_global
+    g = g[g < len(sub.vertices)]                   # input vertices (the inserted centre is not on the rim)
+    if rim[sub.to_global[g]].any():
+        return None
+    return region, src, ct, sub.face_global[ins.origin][region.face_global]
 
 
 def _directions(fr: _Frame, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -240,6 +269,12 @@ def _center_key(center, reference) -> tuple:
     return c, r
 
 
+def _round_down(x: float, digits: int = 3) -> float:
+    """``x`` > 0 rounded down to ``digits`` significant digits (a size that was found, never above)."""
+    e = np.floor(np.log10(x)) - (digits - 1)
+    return float(np.floor(x / 10.0 ** e) * 10.0 ** e)
+
+
 class Placer:
     """Exact placements (:func:`shoot_corners`, :func:`geodesic_rectangle`) repeated on one mesh, as a
     redo panel or a decal handle asks for them: the mesh is triangulated and checked once, the
@@ -309,7 +344,51 @@ class Placer:
                     return self._solve(center, w, hgt, float(rotation), reference, last)
                 except PolygonError:
                     pass                      # a warm start that fails says nothing: solve cold
-        return self._solve(center, w, hgt, float(rotation), reference, None)
+        try:
+            return self._solve(center, w, hgt, float(rotation), reference, None)
+        except PolygonError as ex:
+            return self._grow(center, w, hgt, float(rotation), reference, ex)
+
+    #: most solves a continuation (:meth:`_grow`) may take before it gives up
+    GROW_SOLVES = 12
+
+    def _grow(self, center, w, hgt, rot, reference, failed: PolygonError):
+        """Where the solve from the planar guess fails (a surface that curves strongly at the
+        decal's scale: the planar guess is tens of percent off and Broyden wanders), find the
+        rectangle by continuation in size: solve a smaller one, then grow it to the requested size
+        in steps, each started from the last solution. If it cannot be grown all the way, the
+        error says up to which size a rectangle was found here."""
+        solves, s = 0, None
+        for s0 in (0.5, 0.25):
+            solves += 1
+            try:
+                self._solve(center, s0 * w, s0 * hgt, rot, reference, None)
+                s = s0
+                break
+            except PolygonError:
+                continue
+        if s is None:
+            raise failed
+        step = 1.3
+        while solves < self.GROW_SOLVES:
+            nxt = min(1.0, s * step)
+            solves += 1
+            try:
+                pts = self._solve(center, nxt * w, nxt * hgt, rot, reference, self._last)
+            except PolygonError:
+                if step < 1.05:
+                    break
+                step = float(np.sqrt(step))
+                continue
+            s = nxt
+            if s >= 1.0:
+                self.info["continued"] = True
+                return pts
+        fw, fh = _round_down(s * w), _round_down(s * hgt)
+        raise PolygonError(f"a {w:g} x {hgt:g} rectangle with exact geodesic sides was not found around this centre: "
+                           f"one was found up to {fw:g} x {fh:g} ({100 * s:.0f}% of the size) and not beyond, the "
+                           f"surface curves too much here (or ends) for a larger one; make the decal at most "
+                           f"{fw:g} x {fh:g} or move it (the full size: {failed})")
 
     def _solve(self, center, w, hgt, rot, reference, warm):
         V, F = self.V, self.F

@@ -297,3 +297,38 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
     # Clear removes the handle with the decal
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     assert H.handles(ob) == []
+
+
+@in_blender
+def test_place_decal_on_a_scan_mesh_is_found_or_says_which_size_fits():
+    """Issue 11: on cat-00 a 3% x 2% decal (of the bounding-box diagonal) at a strongly curved point
+    used to be refused ("does not exist"); it is placed now with exact sides. A larger one is
+    refused with the size that fits there, nothing written, and that size then places."""
+    import re
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    _, geodesic_sides, _ = _helpers()
+    stored_corners = _helpers()[0]
+    ob = B.shared_mesh("cat-00.off")
+    V, F = B.positions(ob, True), B.triangles(ob)
+    diag = float(np.linalg.norm(V.max(0) - V.min(0)))
+    face, bary, rot = 13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542
+    loc = tuple(np.asarray(bary) @ V[F[face]])
+    op = bpy.ops.mesh.surface_coords_place_decal
+    kw = dict(use_cursor=False, location=loc, rotation=rot, use_material=False)
+    assert op(width=0.03 * diag, height=0.02 * diag, **kw) == {"FINISHED"}
+    pts, _ = stored_corners(ob.data)
+    np.testing.assert_allclose(geodesic_sides(V, F, pts), [0.03 * diag, 0.02 * diag] * 2, rtol=1e-6)
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    snap = B.snapshot(ob)
+    msg = B.expect_error(lambda: op(width=0.048 * diag, height=0.032 * diag, **kw),
+                         "make the decal at most", "that size fits here) or move it")
+    assert "SurfaceDecal" not in ob.data.uv_layers and "surface_coords_placement" not in ob.data
+    B.assert_untouched(ob, snap)
+    w2, h2 = (float(x) for x in re.search(r"^Error: Make the decal at most ([0-9.e-]+) x ([0-9.e-]+)", msg).groups())
+    assert w2 < 0.048 * diag and h2 < 0.032 * diag
+    assert op(width=w2, height=h2, **kw) == {"FINISHED"}          # what the redo panel does next
+    pts, _ = stored_corners(ob.data)
+    np.testing.assert_allclose(geodesic_sides(V, F, pts), [w2, h2, w2, h2], rtol=1e-6)

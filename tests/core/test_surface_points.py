@@ -278,6 +278,48 @@ def test_placer_redo_steps_are_the_same_exact_rectangles():
     assert max(warm_iterations[:3]) < cold_iterations, (cold_iterations, warm_iterations)
 
 
+# issue 11: "placement succeeds at 2 of 3 random points on the scan meshes". On cat-00 a 3% x 2%
+# (of the bounding-box diagonal) rectangle, ~4.5 edges wide, at two of the random points:
+CAT_POINTS = [(7937, (0.978807180998904, 0.019014278822406774, 0.0021785401786893178), 2.5549638088547897),
+              (13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542)]
+
+
+@pytest.mark.parametrize("k", [0, 1])
+def test_rectangles_on_the_cat_are_found_where_they_exist(shared_mesh, k):
+    """Point 0: the centre's region cut from a copy of its neighbourhood must not be refused for the
+    bow-ties the cut itself makes (a false "non-manifold vertices" refusal on a clean mesh). Point
+    1: the surface curves so much at this scale that the planar first guess is 26% off and Broyden
+    wandered off ("does not exist"); continuation in size finds it. Both have exact sides
+    (pygeodesic on the whole mesh, points inserted independently)."""
+    V, faces = shared_mesh("cat-00.off")
+    F = triangles(faces)
+    diag = float(np.linalg.norm(V.max(0) - V.min(0)))
+    f, b, rot = CAT_POINTS[k]
+    w, hgt = 0.03 * diag, 0.02 * diag
+    pts = core.geodesic_polygon(V, F, SurfacePoint(f, b), width=w, height=hgt, rotation=rot)
+    np.testing.assert_allclose(_independent_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
+    res = core.surface_coordinates(V, F, pts)
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+
+
+def test_a_rectangle_too_large_for_the_curvature_says_up_to_which_size_one_exists(shared_mesh):
+    """Where no larger rectangle is found, the refusal names a size that was found there, and asking
+    for it next (as the redo panel does, on the same Placer) places it with exact sides."""
+    import re
+    V, faces = shared_mesh("cat-00.off")
+    F = triangles(faces)
+    diag = float(np.linalg.norm(V.max(0) - V.min(0)))
+    f, b, rot = CAT_POINTS[1]
+    w, hgt = 0.048 * diag, 0.032 * diag
+    pl = core.Placer(V, F)
+    with pytest.raises(PolygonError, match="make the decal at most") as e:
+        pl.rectangle(SurfacePoint(f, b), w, hgt, rot)
+    w2, h2 = (float(x) for x in re.search(r"at most ([0-9.e-]+) x ([0-9.e-]+)", str(e.value)).groups())
+    assert w2 < w and h2 < hgt and abs(w2 / h2 - 1.5) < 0.01
+    pts = pl.rectangle(SurfacePoint(f, b), w2, h2, rot)
+    np.testing.assert_allclose(_independent_lengths(V, F, pts), [w2, h2, w2, h2], rtol=1e-6)
+
+
 def test_rectangle_on_a_plane_is_the_planar_rectangle():
     V, F = shapes.grid(41, 2.0, jitter=0.3)
     c = face_of(V, F, (0.07, -0.04))
