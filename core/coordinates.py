@@ -336,10 +336,11 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
         _refuse_hole(local, inside)
     if len(inside.cut):
         raise PolygonError(
-            "the polygon is too large to be injective: its geodesic sides wind around a tube-like part "
-            f"and bound no disc (the shortest geodesics from corner {int(names[inside.cut_corner])} switch "
-            f"to the other way around next to vertices {_fmt(to_global[inside.cut])}); pick corners closer "
-            "together, all on one side of that part")
+            "the polygon is too large to be injective: the shortest geodesics from corner "
+            f"{int(names[inside.cut_corner])} switch to another way around (a bump, a tube-like part such as a "
+            f"limb, or a hole) next to vertices {_fmt(to_global[inside.cut])} inside it, away from every side: "
+            "that corner's cut locus crosses the polygon (its sides may wind around the part), so they bound "
+            "no disc; pick corners closer together, all on one side of that part")
     if len(inside.wrong):
         # name the corner next to the wrong-way vertices (their nearest corner, the most common one)
         near = np.argmin(local.dist[inside.wrong], axis=1)
