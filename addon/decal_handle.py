@@ -10,9 +10,9 @@ computation in flight — for decals of up to :data:`LIVE_LIMIT` vertices; large
 out of date and wait for *Update Decals* (``object.surface_coords_update_decals``), because one
 update costs several exact geodesic propagations.
 
-One decal per object: the handle drives the object's ``SurfaceDecal`` UV map and its decal
-material (the last placement); placing again replaces the handle. Several decals per object
-(one UV map each, or one shared map with a material per decal) are not supported yet.
+Several decals per object: each handle drives one placed decal (its number in the ID property
+``surface_coords_decal_id``), that decal's own UV map and masks; placing another decal with a handle
+adds a second handle and leaves the first decal and its handle alone.
 """
 import bpy
 import numpy as np
@@ -70,11 +70,17 @@ def handles(owner=None):
     return out
 
 
-def make_handle(context, obj, image):
-    """(Re)create ``obj``'s handle at its last placement."""
-    scene_objects.remove_helpers(obj, KIND)
-    st = placement.placement_of(obj.data)
-    e = bpy.data.objects.new(obj.name + names.HELPER_SUFFIX + KIND, None)
+def _remove_handle(obj, k):
+    for e in handles(obj):
+        if int(e.get(names.DECAL_ID_PROP, 0)) == int(k):
+            bpy.data.objects.remove(e, do_unlink=True)
+
+
+def make_handle(context, obj, image, k=0):
+    """(Re)create the handle of ``obj``'s decal ``k`` at its placement (other decals' handles stay)."""
+    _remove_handle(obj, k)
+    st = placement.decal_record(obj.data, k)
+    e = bpy.data.objects.new(obj.name + names.HELPER_SUFFIX + KIND + (f".{k}" if k else ""), None)
     if image is not None:
         e.empty_display_type = 'IMAGE'
         e.data = image
@@ -85,6 +91,7 @@ def make_handle(context, obj, image):
         e.empty_display_type = 'ARROWS'
     e.empty_display_size = 1.0
     e[names.HELPER_PROP] = KIND
+    e[names.DECAL_ID_PROP] = int(k)
     scene_objects._link(context, e, obj)
     _set_matrix(e, _placement_frame(st))
     e[STALE_PROP] = False
@@ -105,18 +112,21 @@ def follow(context, e):
     owner = e.get(names.OWNER_PROP)
     if not isinstance(owner, bpy.types.Object) or owner.type != "MESH":
         raise UserError(f"The decal handle '{e.name}' has lost its object; place the decal again")
-    st = placement.placement_of(owner.data)
+    k = int(e.get(names.DECAL_ID_PROP, 0))
+    st = placement.decal_record(owner.data, k)
     if st is None:
-        raise UserError(f"'{owner.name}' has no placed decal any more; place it again")
+        raise UserError(f"'{owner.name}' has no placed decal {k} any more; place it again")
     m = np.array(e.matrix_world)
     width, height = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))
     if width <= 0 or height <= 0:
         raise UserError(f"Scale the handle '{e.name}' to a positive size")
     x_axis = m[:3, 0] / width
+    # the material already reads this decal's UV map and masks by name: only they are rewritten
     placement.apply(context, owner, location=m[:3, 3], shape=st["shape"], sides=st["sides"], width=width,
                     height=height, rotation=0.0, offset=(0.0, 0.0), reference=x_axis, exact=st.get("exact", False),
-                    flip=st.get("flip", False), use_material=False, set_active=False)
-    _set_matrix(e, _placement_frame(placement.placement_of(owner.data)))
+                    flip=st.get("flip", False), image=bpy.data.images.get(st.get("image", "")),
+                    use_material=st.get("material", False), set_active=False, decal=k, rebuild_material=False)
+    _set_matrix(e, _placement_frame(placement.decal_record(owner.data, k)))
     e[STALE_PROP] = False
     e[ERROR_PROP] = ""
     stats["updates"] += 1
@@ -134,7 +144,8 @@ def on_depsgraph_update(scene, depsgraph=None):
     try:
         for e in moved:
             owner = e.get(names.OWNER_PROP)
-            st = placement.placement_of(owner.data) if isinstance(owner, bpy.types.Object) else None
+            st = (placement.decal_record(owner.data, int(e.get(names.DECAL_ID_PROP, 0)))
+                  if isinstance(owner, bpy.types.Object) else None)
             if st is None or owner.mode != "OBJECT":
                 continue
             if st.get("inside", 0) > LIVE_LIMIT:

@@ -86,7 +86,7 @@ def polygon_clip(nt, uv, sides, rotation=0.0, flip=False, scale=1.0, loc=(0, 0))
     return out
 
 
-def build_decal_material(base, image, name, shape=None):
+def build_decal_material(base, image, name, shape=None, layers=None):
     """A copy of ``base`` (or a plain grey material when None) with the decal laid over it.
 
     ``shape`` (sides, rotation, flip, scale) of the decal's UVs: the material then clips per pixel at
@@ -94,9 +94,14 @@ def build_decal_material(base, image, name, shape=None):
     decal UVs (``surface_coord_decal_uv``); None: masked by the inside attribute per vertex (the edge
     follows the mesh).
 
+    ``layers``: several decals, [(image, UV map, mask attribute, shape), ...] laid on in that order (the
+    last on top; each placed decal has its own UV map and masks); None: the one decal above.
+
     Never replaces a material by name: another object's decal copy of the same material may be called
     so (Blender then numbers the new one).
     """
+    if layers is None:
+        layers = [(image, names.DECAL_UV, names.INSIDE_ATTR if shape is None else names.DECAL_UV_ATTR, shape)]
     if base is None:
         mat = bpy.data.materials.new(name)
         nt = _ensure_tree(mat)
@@ -106,7 +111,7 @@ def build_decal_material(base, image, name, shape=None):
         nt = _ensure_tree(mat)
     mat[DECAL_TAG] = True
     mat["surface_coords_base"] = base.name if base is not None else ""
-    nodes, links = nt.nodes, nt.links
+    nodes = nt.nodes
     out = _output_node(nt)
     if out is None:
         out = nodes.new("ShaderNodeOutputMaterial")
@@ -119,9 +124,26 @@ def build_decal_material(base, image, name, shape=None):
         if base is not None:
             bsdf.inputs["Base Color"].default_value = base.diffuse_color
         under = bsdf.outputs[0]
-    x, y = out.location.x, out.location.y
+    texs = []
+    for i, (img, uv_name, mask_attr, shp) in enumerate(layers):
+        under, tex = _decal_layer(nt, under, img, uv_name, mask_attr, shp,
+                                  (out.location.x, out.location.y - 1200 * i))
+        texs.append(tex)
+    nt.links.new(under, surf)
+    for n in nodes:
+        n.select = False
+    if texs:
+        texs[-1].select = True
+        nodes.active = texs[-1]     # Workbench's Texture colour and Texture Paint show the decal image
+    return mat
+
+
+def _decal_layer(nt, under, image, uv_name, mask_attr, shape, loc):
+    """One decal mixed over the shader socket ``under``: (the mix's output socket, its image node)."""
+    nodes, links = nt.nodes, nt.links
+    x, y = loc
     uv = nodes.new("ShaderNodeUVMap")
-    uv.uv_map = names.DECAL_UV
+    uv.uv_map = uv_name
     uv.location = (x - 1100, y + 300)
     tex = nodes.new("ShaderNodeTexImage")
     tex.image = image
@@ -131,7 +153,7 @@ def build_decal_material(base, image, name, shape=None):
     tex.label = "Surface Decal"
     inside = nodes.new("ShaderNodeAttribute")
     inside.attribute_type = "GEOMETRY"
-    inside.attribute_name = names.INSIDE_ATTR if shape is None else names.DECAL_UV_ATTR
+    inside.attribute_name = mask_attr
     inside.location = (x - 850, y - 50)
     mask = nodes.new("ShaderNodeMath")
     mask.operation = "MULTIPLY"
@@ -157,12 +179,7 @@ def build_decal_material(base, image, name, shape=None):
     links.new(mask.outputs[0], mix.inputs["Fac"])
     links.new(under, mix.inputs[1])
     links.new(decal.outputs[0], mix.inputs[2])
-    links.new(mix.outputs[0], surf)
-    for n in nodes:
-        n.select = False
-    tex.select = True
-    nodes.active = tex          # Workbench's Texture colour and Texture Paint show the decal image
-    return mat
+    return mix.outputs[0], tex
 
 
 def has_decal(obj) -> bool:
@@ -171,14 +188,14 @@ def has_decal(obj) -> bool:
                for s in obj.material_slots)
 
 
-def apply_decal(obj, image, shape=None):
-    """Assign decal copies of every material slot of ``obj`` through object-linked slots (``shape``:
-    see :func:`build_decal_material`).
+def apply_decal(obj, image, shape=None, layers=None):
+    """Assign decal copies of every material slot of ``obj`` through object-linked slots (``shape``,
+    ``layers``: see :func:`build_decal_material`).
 
     Returns (made materials, notes): notes say what changed beyond our own data (for the report).
     """
     heatmap_material.remove(obj)        # the decal goes over the user's look, not over a heat map
-    remove_decal(obj, keep=image)
+    remove_decal(obj, keep={image} if layers is None else {lay[0] for lay in layers})
     me = obj.data
     notes = []
     if len(obj.material_slots) == 0:
@@ -195,7 +212,7 @@ def apply_decal(obj, image, shape=None):
         base = slot.material
         slot.link = "OBJECT"
         mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX,
-                                   shape)
+                                   shape, layers)
         mat["surface_coords_object"] = obj.name
         slot.material = mat
         made.append(mat)
@@ -207,7 +224,7 @@ def apply_decal(obj, image, shape=None):
     return made, notes
 
 
-def remove_decal(obj, keep=None):
+def remove_decal(obj, keep=()):
     """Undo :func:`apply_decal`: slots go back to what they were, our material copies and the generated
     image are deleted once nothing uses them. Returns the names of the removed materials."""
     ours = []
@@ -239,6 +256,6 @@ def remove_decal(obj, keep=None):
             removed.append(m.name)
             bpy.data.materials.remove(m)
     for img in images:
-        if img != keep and ownership.created_by_us(img) and img.users == 0:
+        if img not in keep and ownership.created_by_us(img) and img.users == 0:
             bpy.data.images.remove(img)
     return removed

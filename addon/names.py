@@ -52,6 +52,21 @@ def coord_attr(i: int) -> str:
     return f"{COORD_PREFIX}{i}"
 
 
+# Several placed decals per object: decal k has its own UV map and masks (decal 0 the names above)
+DECALS_PROP = "surface_coords_decals"       # ID property on the mesh: every placed decal's record, by number
+DECAL_ID_PROP = "surface_coords_decal_id"   # ID property on a decal handle: the decal it drives
+MAX_UV_MAPS = 8                             # Blender's limit per mesh
+DECAL_N_RE = re.compile(r"^(SurfaceDecal\.\d+|surface_coord_decal_(inside|uv)_\d+)$")
+
+
+def decal_layers(k: int) -> tuple:
+    """(UV map, inside mask, has-UV mask) names of placed decal ``k``."""
+    if k == 0:
+        return DECAL_UV, DECAL_MASK_ATTR, DECAL_UV_ATTR
+    return f"{DECAL_UV}.{k}", f"{DECAL_MASK_ATTR}_{k}", f"{DECAL_UV_ATTR}_{k}"
+
+
 def is_reserved(name: str) -> bool:
     """A name our operators write themselves (coordinates, corners, preview, correspondence, decal UV)."""
-    return name in _FIXED or bool(COORD_RE.match(name)) or name.startswith(CORR_TRANSFER_PREFIX)
+    return (name in _FIXED or bool(COORD_RE.match(name)) or name.startswith(CORR_TRANSFER_PREFIX)
+            or bool(DECAL_N_RE.match(name)))

@@ -617,15 +617,17 @@ def clear_object(context, obj):
             removed.append("layers " + ", ".join(layers))
         removed += ownership.restore_active(me)
         for key in (names.STATE_PROP, ownership.LEGACY_OUTPUTS, names.OWNED_PROP, names.POLYGON_PROP,
-                    names.PLACEMENT_PROP, names.CORNER_POINTS_PROP, names.POLYGON_SOURCE_PROP):
+                    names.PLACEMENT_PROP, names.DECALS_PROP, names.CORNER_POINTS_PROP, names.POLYGON_SOURCE_PROP):
             if key in me:
                 del me[key]
-        mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
-        if mats:
-            removed.append("materials " + ", ".join(mats))
+        # the helpers first: decal handles show the decal's image, which goes with the materials once
+        # nothing uses it any more
         helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
                    + scene_objects.remove_helpers(obj, "decal")        # decal_handle.KIND
                    + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True))
+        mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
+        if mats:
+            removed.append("materials " + ", ".join(mats))
         if helpers:
             removed.append("objects " + ", ".join(helpers))
         if viewport.restore(obj):
@@ -740,8 +742,14 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
                 prev = ownership.activate_uv(me, layer)
                 if prev and prev != names.DECAL_UV:
                     notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
+            # this is decal 0 (its UV map 'SurfaceDecal'): a placed decal 0 is replaced, placed decals 1, 2, ...
+            # keep their layers in the material
+            from . import placement
+            placement.forget_decal(obj, 0)
+            others = placement.material_layers(placement.decals_of(me))
             if self.use_material:
-                _made, more = materials.apply_decal(obj, img, shape=(res.n, self.rotation, self.flip, self.scale))
+                _made, more = materials.apply_decal(obj, img, layers=[
+                    (img, names.DECAL_UV, names.DECAL_UV_ATTR, (res.n, self.rotation, self.flip, self.scale))] + others)
                 notes += more
         self.created = []
         self.report({'INFO'}, f"Decal on {len(res.vertices)} vertices" + (f" with image '{img.name}'" if img else "")

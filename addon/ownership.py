@@ -39,6 +39,8 @@ def is_ours(me, name: str) -> bool:
     if name not in owned(me):
         return False
     kind = _KIND.get(name, ("FLOAT", "POINT") if names.COORD_RE.match(name) else None)
+    if kind is None and names.DECAL_N_RE.match(name):
+        kind = ("FLOAT2", "CORNER") if name.startswith(names.DECAL_UV) else ("BOOLEAN", "POINT")
     return kind is None or (a.data_type, a.domain) == kind
 
 

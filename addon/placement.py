@@ -185,6 +185,9 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
                                description="Image file to load (used when no existing image is chosen)")
     use_material: BoolProperty(options=_SKIP, name="Material", default=True,
                                description="Show the image through decal copies of the object's materials")
+    decal: IntProperty(options=_SKIP, name="Decal", default=-1, min=-1,
+                       description="Which of the object's decals this places: -1 a new one (placing again keeps "
+                       "the others), k replaces decal k")
     handle: BoolProperty(options=_SKIP, name="Handle", default=False,
                          description="Add an image Empty that moves, turns and scales the decal on the surface "
                          "with G, R, S (small decals follow live, large ones with Update Decals)")
@@ -217,6 +220,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         col.prop(self, "image_path")
         layout.prop(self, "set_active")
         layout.prop(self, "handle")
+        layout.prop(self, "decal")
 
     def image(self, context):
         return operators.MESH_OT_surface_coords_decal.image(self, context)
@@ -237,26 +241,38 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
                                    width=self.width, height=self.height, rotation=self.rotation, offset=self.offset,
                                    reference=reference, exact=self.exact, flip=self.flip, image=img,
                                    use_material=self.use_material, set_active=self.set_active,
-                                   max_distance=self.max_distance, progress=progress)
+                                   max_distance=self.max_distance, progress=progress,
+                                   decal=None if self.decal < 0 else self.decal)
+        k = int(placement_of(obj.data)["decal"])
+        self.decal = k            # the redo panel re-places this same decal
         if self.handle:
             from . import decal_handle
-            decal_handle.make_handle(context, obj, img)
+            decal_handle.make_handle(context, obj, img, k)
         self.created = []
         stats["last_seconds"] = time.perf_counter() - t0
         size = (f"{self.width:.4g} wide, {self.sides} corners" if self.shape == "POLYGON"
                 else f"{self.width:.4g} x {height:.4g}")
-        self.report({'INFO'}, f"Decal {size} on {len(res.vertices)} vertices"
+        self.report({'INFO'}, f"Decal {k} ({size}) on {len(res.vertices)} vertices"
                     + (f" with image '{img.name}'" if img else "") + "".join(f"; {n}" for n in notes))
         return {'FINISHED'}
 
 
 def apply(context, obj, *, location, shape, sides, width, height, rotation, offset, reference, exact=False,
-          flip=False, image=None, use_material=True, set_active=True, max_distance=0.0, progress=None):
-    """Place a decal on ``obj`` and write its UV map (and material with ``use_material``); returns
-    (coordinates, notes for the report, the height used). Nothing is written when it raises."""
+          flip=False, image=None, use_material=True, set_active=True, max_distance=0.0, progress=None, decal=None,
+          rebuild_material=True):
+    """Place decal number ``decal`` of ``obj`` (None: a new one; the others are left as they are) and
+    write its UV map and masks, and the decal material of all its decals (``rebuild_material``; a
+    decal with ``use_material`` has a layer in it); returns (coordinates, notes for the report, the
+    height used). Nothing is written when it raises."""
     progress = progress or (lambda f: None)
     me = obj.data
-    ownership.claim(me, names.DECAL_UV, names.DECAL_MASK_ATTR, names.DECAL_UV_ATTR, names.CORNER_ATTR)
+    recs = decals_of(me)
+    k = int(decal) if decal is not None else min(set(range(len(recs) + 1)) - set(recs))
+    uv_name, mask_name, has_name = names.decal_layers(k)
+    ownership.claim(me, uv_name, mask_name, has_name, names.CORNER_ATTR)
+    if me.uv_layers.get(uv_name) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
+        raise UserError(f"Remove a decal (Clear) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV maps, "
+                        f"Blender's most, and each placed decal needs its own")
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
@@ -278,20 +294,17 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     known[res.vertices] = True
     notes = []
     with operators.object_mode(obj):
-        ownership.record(me, names.DECAL_UV, names.DECAL_MASK_ATTR, names.DECAL_UV_ATTR)
-        layer = meshdata.write_uv_map(me, names.DECAL_UV, uv[meshdata.loop_vertices(me)])
+        ownership.record(me, uv_name, mask_name, has_name)
+        layer = meshdata.write_uv_map(me, uv_name, uv[meshdata.loop_vertices(me)])
         # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
-        # stored vertex polygon, which a placement leaves alone
-        meshdata.write_point_attribute(me, names.DECAL_MASK_ATTR, "BOOLEAN", known)
-        meshdata.write_point_attribute(me, names.DECAL_UV_ATTR, "BOOLEAN", has_uv)
+        # stored polygon's computed coordinates, which a placement leaves alone
+        meshdata.write_point_attribute(me, mask_name, "BOOLEAN", known)
+        meshdata.write_point_attribute(me, has_name, "BOOLEAN", has_uv)
         if set_active:
             prev = ownership.activate_uv(me, layer)
-            if prev and prev != names.DECAL_UV:
-                notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
-        if use_material:
-            _made, more = materials.apply_decal(obj, image, shape=(len(corners), 0.0, flip, 1.0))
-            notes += more
-        me[PLACEMENT_PROP] = {
+            if prev and prev != uv_name:
+                notes.append(f"'{uv_name}' is now the active UV map (was '{prev}')")
+        record = {
             "shape": shape, "sides": int(sides), "width": float(width), "height": float(height),
             "rotation": float(rotation), "offset": [float(o) for o in offset],
             "location": [float(x) for x in location], "reference": [float(x) for x in reference],
@@ -302,7 +315,14 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
             "corners": [[int(p.face)] + [float(b) for b in p.barycentric] for p in corners],
             "corner_xyz": [float(x) for p in corners for x in p.xyz],
             "inside": int(len(res.vertices)), "fingerprint": geom.fingerprint(),
+            "decal": k, "uv": uv_name, "mask": mask_name, "has_uv": has_name, "n": len(corners),
+            "image": image.name if image is not None else "", "material": bool(use_material and image is not None),
         }
+        recs[k] = record
+        me[names.DECALS_PROP] = {str(j): r for j, r in sorted(recs.items())}
+        me[PLACEMENT_PROP] = record
+        if rebuild_material:
+            notes += rebuild_decal_material(obj, recs, {k: image})
         # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
         # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
         coords.store_corners(obj, corners, "PLACEMENT")
@@ -324,6 +344,60 @@ def placement_of(me):
     return st.to_dict() if hasattr(st, "to_dict") else None
 
 
+def decals_of(me) -> dict:
+    """Every placed decal of a mesh: {number: record} (the record as :func:`placement_of` gives it)."""
+    st = me.get(names.DECALS_PROP)
+    if st is None or not hasattr(st, "to_dict"):
+        last = placement_of(me)                      # a file from before several decals
+        return {} if last is None else {int(last.get("decal", 0)): last}
+    return {int(k): v for k, v in st.to_dict().items()}
+
+
+def decal_record(me, k):
+    return decals_of(me).get(int(k))
+
+
+def material_layers(recs, images=None) -> list:
+    """The decal material's layers ((image, UV map, mask, shape), see ``materials.build_decal_material``)
+    of the decals in ``recs`` that show an image, in decal order (a later decal lies over an earlier
+    one where they overlap). ``images``: {decal: image} for images not looked up by name."""
+    images = images or {}
+    layers = []
+    for j, r in sorted(recs.items()):
+        img = images.get(j) or bpy.data.images.get(r.get("image", ""))
+        if r.get("material") and img is not None:
+            uv_name, _, has_name = names.decal_layers(j)
+            layers.append((img, r.get("uv", uv_name), r.get("has_uv", has_name),
+                           (int(r.get("n", len(r.get("corners", [])))), 0.0, bool(r.get("flip")), 1.0)))
+    return layers
+
+
+def forget_decal(obj, k):
+    """Drop placed decal ``k``'s record and handle (its layers were taken over: Surface Decal writes
+    decal 0's UV map from the stored polygon)."""
+    me = obj.data
+    recs = decals_of(me)
+    if k not in recs:
+        return
+    del recs[k]
+    me[names.DECALS_PROP] = {str(j): r for j, r in sorted(recs.items())}
+    last = placement_of(me)
+    if last is not None and int(last.get("decal", 0)) == k:
+        del me[PLACEMENT_PROP]
+    from . import decal_handle
+    decal_handle._remove_handle(obj, k)
+
+
+def rebuild_decal_material(obj, recs, images=None):
+    """The decal material of ``obj`` with a layer for every decal in ``recs`` that shows an image;
+    removed when none does. Returns notes for the report."""
+    layers = material_layers(recs, images)
+    if not layers:
+        materials.remove_decal(obj)
+        return []
+    return materials.apply_decal(obj, None, layers=layers)[1]
+
+
 class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     """Where the decal came from: the last placement (centre, size, angle) and its button."""
     bl_label = "Place Decal"
@@ -342,18 +416,20 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
         obj = context.active_object
         layout.operator(MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at 3D Cursor",
                         icon='PIVOT_CURSOR')
-        st = placement_of(obj.data)
-        if st is None:
+        recs = decals_of(obj.data)
+        if not recs:
             layout.label(text="No decal placed by size yet")
             return
-        col = layout.column(align=True)
-        if st.get("shape") == "POLYGON":
-            col.label(text=f"{st.get('sides')}-gon, {st.get('width', 0):.4g} wide")
-        else:
-            col.label(text=f"Rectangle {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
-        col.label(text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices")
-        loc = st.get("location", [0, 0, 0])
-        col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
+        for k, st in sorted(recs.items()):
+            col = layout.column(align=True)
+            if st.get("shape") == "POLYGON":
+                col.label(text=f"Decal {k}: {st.get('sides')}-gon, {st.get('width', 0):.4g} wide")
+            else:
+                col.label(text=f"Decal {k}: {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
+            col.label(text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices, "
+                           f"UV map '{st.get('uv', names.DECAL_UV)}'")
+            loc = st.get("location", [0, 0, 0])
+            col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
 
 
 classes = (MESH_OT_surface_coords_place_decal, VIEW3D_PT_surface_coords_placement)

@@ -332,3 +332,165 @@ def test_place_decal_on_a_scan_mesh_is_found_or_says_which_size_fits():
     assert op(width=w2, height=h2, **kw) == {"FINISHED"}          # what the redo panel does next
     pts, _ = stored_corners(ob.data)
     np.testing.assert_allclose(geodesic_sides(V, F, pts), [w2, h2, w2, h2], rtol=1e-6)
+
+
+def _loop_uv(me, name):
+    import numpy as np
+    uv = np.empty(len(me.loops) * 2, np.float32)
+    me.uv_layers[name].uv.foreach_get("vector", uv)
+    return uv.reshape(-1, 2)
+
+
+@in_blender
+def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the_users_data():
+    """Issue 11, several decals per object: each placed decal has its own UV map and masks, and the
+    decal material lays every decal's image over the object's look. Placing a second decal (and
+    re-placing it, as its redo does) leaves the first one's layers as they were; Clear gives back
+    exactly the user's data."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    stored_corners, _, _ = _helpers()
+    core = B.ext("core")
+    ob = B.grid(30, 30)
+    mat = bpy.data.materials.new("Paint")
+    ob.data.materials.append(mat)
+    ob.data.uv_layers.new(name="UserUV")
+    before = U.user_data(internal=False)
+    op = bpy.ops.mesh.surface_coords_place_decal
+    assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, rotation=0.2) == {"FINISHED"}
+    first = {n: _loop_uv(ob.data, "SurfaceDecal").copy() for n in ["uv"]}["uv"]
+    mask0 = B.attr(ob, "surface_coord_decal_uv")[0].copy()
+    assert op(use_cursor=False, location=(0.45, 0.35, 0.1), width=0.4, height=0.4, rotation=-0.5) == {"FINISHED"}
+    me = ob.data
+    assert {"SurfaceDecal", "SurfaceDecal.1"} <= {u.name for u in me.uv_layers}
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)      # the first decal is intact
+    np.testing.assert_array_equal(B.attr(ob, "surface_coord_decal_uv")[0], mask0)
+    # the second decal's UV map is the decal of its own coordinates
+    recs = B.ext("addon.placement").decals_of(me)
+    assert sorted(recs) == [0, 1] and recs[1]["uv"] == "SurfaceDecal.1"
+    pts = [core.SurfacePoint(int(c[0]), c[1:]) for c in recs[1]["corners"]]
+    V, F = B.positions(ob, True), B.triangles(ob)
+    res = core.surface_coordinates(V, F, pts)
+    want = dict(zip(res.vertices.tolist(), core.decal_uv(res.weights)))
+    uv1 = _loop_uv(me, "SurfaceDecal.1")
+    lv = np.empty(len(me.loops), np.int32)
+    me.loops.foreach_get("vertex_index", lv)
+    hits = np.flatnonzero(np.isin(lv, res.vertices))
+    assert len(hits) > 50
+    for i in hits:
+        assert np.allclose(uv1[i], want[int(lv[i])], atol=1e-5)
+    # the two decals do not overlap here: where decal 1 has UVs, decal 0 has none, and vice versa
+    has0 = B.attr(ob, "surface_coord_decal_uv")[0].ravel().astype(bool)
+    has1 = B.attr(ob, "surface_coord_decal_uv_1")[0].ravel().astype(bool)
+    assert has0.any() and has1.any() and not (has0 & has1).any()
+    # one material copy per slot shows both: an image layer per decal, each with its own UV map
+    slot_mat = ob.material_slots[0].material
+    assert slot_mat is not mat and slot_mat.name.endswith("(SurfaceDecal)")
+    uvmaps = sorted(n.uv_map for n in slot_mat.node_tree.nodes if n.bl_idname == "ShaderNodeUVMap")
+    assert uvmaps == ["SurfaceDecal", "SurfaceDecal.1"]
+    assert mat.node_tree is None or not any(n.bl_idname == "ShaderNodeUVMap" for n in mat.node_tree.nodes)
+    # re-placing decal 1 (its redo panel) moves only decal 1
+    assert op(use_cursor=False, location=(0.4, 0.3, 0.1), width=0.45, height=0.4, rotation=-0.5, decal=1) \
+        == {"FINISHED"}
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)
+    assert not np.array_equal(_loop_uv(me, "SurfaceDecal.1"), uv1)
+    assert sorted(B.ext("addon.placement").decals_of(me)) == [0, 1]
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    U.assert_same(before, U.user_data(internal=False))
+
+
+@in_blender
+def test_two_decal_handles_each_move_their_own_decal():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    H = B.ext("addon.decal_handle")
+    P = B.ext("addon.placement")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = B.grid(30, 30)
+    before = U.user_data(internal=False)
+    op = bpy.ops.mesh.surface_coords_place_decal
+    assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, handle=True) == {"FINISHED"}
+    assert op(use_cursor=False, location=(0.45, 0.35, 0.1), width=0.4, height=0.4, handle=True) == {"FINISHED"}
+    hs = {int(e[B.ext("addon.names").DECAL_ID_PROP]): e for e in H.handles(ob)}
+    assert sorted(hs) == [0, 1], "the second handle replaced the first"
+    uv0, uv1 = _loop_uv(ob.data, "SurfaceDecal").copy(), _loop_uv(ob.data, "SurfaceDecal.1").copy()
+    # move handle 1: decal 1 follows, decal 0 stays
+    n0 = H.stats["updates"]
+    hs[1].location = (0.3, 0.5, 0.2)
+    bpy.context.view_layer.update()
+    assert H.stats["updates"] == n0 + 1
+    np.testing.assert_allclose(P.decal_record(ob.data, 1)["center_xyz"], [0.3, 0.5, 0.0], atol=1e-6)
+    np.testing.assert_allclose(P.decal_record(ob.data, 0)["center_xyz"], [-0.4, -0.3, 0.0], atol=1e-6)
+    np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
+    assert not np.array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
+    uv1 = _loop_uv(ob.data, "SurfaceDecal.1").copy()
+    # move handle 0: decal 0 follows, decal 1 stays
+    hs[0].location = (-0.5, -0.2, 0.3)
+    bpy.context.view_layer.update()
+    assert H.stats["updates"] == n0 + 2
+    np.testing.assert_allclose(P.decal_record(ob.data, 0)["center_xyz"], [-0.5, -0.2, 0.0], atol=1e-6)
+    np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
+    assert not np.array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
+    # both still shown by the material
+    uvmaps = sorted(n.uv_map for n in ob.material_slots[0].material.node_tree.nodes
+                    if n.bl_idname == "ShaderNodeUVMap")
+    assert uvmaps == ["SurfaceDecal", "SurfaceDecal.1"]
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    assert H.handles(ob) == []
+    U.assert_same(before, U.user_data(internal=False))
+
+
+@in_blender
+def test_a_decal_past_blenders_uv_map_limit_is_refused_and_writes_nothing():
+    import bpy
+    import sc_blender as B
+    import sc_userdata as U
+    import test_addon_interface as TI
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = B.grid(16, 16)
+    for i in range(6):                       # the grid has 'UVMap': 7 maps of the user's
+        ob.data.uv_layers.new(name=f"Mine{i}")
+    op = bpy.ops.mesh.surface_coords_place_decal
+    assert op(use_cursor=False, location=(-0.4, -0.3, 0.0), width=0.5, height=0.3) == {"FINISHED"}
+    labels = TI.labels(TI.draw(bpy.types.VIEW3D_PT_surface_coords_placement))
+    assert "Decal 0: 0.5 x 0.3" in labels
+    before = U.user_data()
+    B.expect_error(lambda: op(use_cursor=False, location=(0.4, 0.3, 0.0), width=0.4, height=0.4),
+                   "remove a decal (clear) or a uv map first", "8 uv maps")
+    U.assert_same(before, U.user_data())
+
+
+@in_blender
+def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_placed_decals():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    P = B.ext("addon.placement")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = B.grid(30, 30)
+    before = U.user_data(internal=False)
+    op = bpy.ops.mesh.surface_coords_place_decal
+    assert op(use_cursor=False, location=(-0.4, -0.3, 0.0), width=0.5, height=0.3) == {"FINISHED"}
+    assert op(use_cursor=False, location=(0.45, 0.35, 0.0), width=0.4, height=0.4) == {"FINISHED"}
+    uv1 = _loop_uv(ob.data, "SurfaceDecal.1").copy()
+    quad = [B.nearest_vertex(ob, p) for p in ((-0.7, 0.2, 0), (-0.2, 0.2, 0), (-0.2, 0.7, 0), (-0.7, 0.7, 0))]
+    assert bpy.ops.mesh.surface_coords_compute(corner_vertices=[{"name": "", "index": v} for v in quad]) \
+        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_decal() == {"FINISHED"}
+    assert sorted(P.decals_of(ob.data)) == [1]                 # placed decal 0 was replaced, 1 kept
+    np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
+    uvmaps = sorted(n.uv_map for n in ob.material_slots[0].material.node_tree.nodes
+                    if n.bl_idname == "ShaderNodeUVMap")
+    assert uvmaps == ["SurfaceDecal", "SurfaceDecal.1"]
+    # a new placement takes the free number 0 again, and leaves decal 1 alone
+    assert op(use_cursor=False, location=(0.4, -0.5, 0.0), width=0.3, height=0.2) == {"FINISHED"}
+    assert sorted(P.decals_of(ob.data)) == [0, 1]
+    np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    U.assert_same(before, U.user_data(internal=False))
