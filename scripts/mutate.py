@@ -204,6 +204,17 @@ MUTANTS = [
              "                w[rows] = np.abs(planar_coordinates(g[rows], planar))\n"
              "                w[rows] /= w[rows].sum(1, keepdims=True)\n")],
            ["tests/core/test_decal_edge.py::test_outer_ring_has_linear_precision_on_the_plane"]),
+    # ---------------------------------------------------------------- exact placement (issue 11)
+    Mutant("geodesic_polygon snaps its corners to vertices by default",
+           [("core/coordinates.py", "rotation: float = 0.0, *, snap: bool = False,", "rotation: float = 0.0, *, snap: bool = True,")],
+           ["tests/core/test_input_checks.py::test_geodesic_polygon_places_corners_exactly_by_default"]),
+    Mutant("Placer reuses a centre's region for another centre",
+           [("core/placement.py", "            if k == key and r >= reach:\n", "            if r >= reach:\n")],
+           ["tests/core/test_surface_points.py::test_placer_redo_steps_are_the_same_exact_rectangles"]),
+    Mutant("a rectangle the planar first guess misses is not grown from a smaller one",
+           [("core/placement.py", "            return self._grow(center, w, hgt, float(rotation), reference, ex)\n",
+             "            raise ex\n")],
+           ["tests/core/test_surface_points.py::test_rectangles_on_the_cat_are_found_where_they_exist"]),
 ]
 
 
