@@ -53,7 +53,7 @@ def main():
     first = timed(**base)
     inside = int(me[P.PLACEMENT_PROP]["inside"])
     loc = tuple(me[P.PLACEMENT_PROP]["location"])
-    fixed = dict(base, use_cursor=False, location=loc)
+    fixed = dict(base, use_cursor=False, location=loc, decal=0)   # a redo re-places the same decal
     rows = [("first placement (snap, corners, coordinates, UV map, material)", first, None)]
     # each kind of tweak as a slider drag: three steps, each to a new value (a step never repeats the
     # one before, so nothing is answered from the placement cache)
