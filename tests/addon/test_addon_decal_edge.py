@@ -240,3 +240,70 @@ def test_render_decal_operator_edge_with_rotation_flip_and_scale():
     _note(f"decal operator (rotation 0.5, flip, scale 1.5) edge vs geodesic sides: {count} crossings, "
           f"max {d.max():.2f} px, mean {d.mean():.2f} px")
     assert d.max() <= 1.5, d.max()
+
+
+def _sphere_quad():
+    """A vertex quad on the sphere, selected in Edit Mode, and the sphere."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = B.uv_sphere(64, 32)
+    c = np.array([0.2, -1.0, 0.25]) / np.linalg.norm([0.2, -1.0, 0.25])
+    e1 = np.cross(c, [0, 0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(e1, c)
+    corners = [B.nearest_vertex(ob, c + 0.42 * (np.cos(t) * e1 + np.sin(t) * e2)) for t in (0.3, 1.9, 3.4, 4.9)]
+    return ob, corners
+
+
+def _decal_uvs_by_vertex(ob):
+    import numpy as np
+    me = ob.data
+    uv = np.empty(len(me.loops) * 2, np.float32)
+    me.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv)
+    lv = np.empty(len(me.loops), np.int32)
+    me.loops.foreach_get("vertex_index", lv)
+    out = np.full((len(me.vertices), 2), np.nan)
+    out[lv] = uv.reshape(-1, 2)
+    return out
+
+
+@in_blender
+def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets_its_ring():
+    """Reorder renumbers the stored coordinates without recomputing: the ring's columns follow the
+    corners (the UV map then equals core's for the new order). A state stored before the ring was kept
+    (no 'ring' in it) makes Decal compute the ring once."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    core = B.ext("core")
+    ob, corners = _sphere_quad()
+    B.edit_select(ob, corners)
+    assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert bpy.ops.mesh.surface_coords_reorder(first=1) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_decal(use_material=False) == {"FINISHED"}
+    new = corners[1:] + corners[:1]
+    V, F = B.positions(ob, True), B.triangles(ob)
+    v, w, _ = core.surface_coordinates(V, F, new, outer_ring=True).with_ring()
+    got = _decal_uvs_by_vertex(ob)
+    np.testing.assert_allclose(got[v], core.decal_uv(w), atol=1e-5)
+    # an old state: no ring stored, nothing cached
+    st = ob.data["surface_coords"]
+    del st["ring"]
+    del st["ring_weights"]
+    B.ext("addon.coords").clear_cache()
+    bpy.ops.mesh.surface_coords_clear()
+    B.edit_select(ob, new)
+    assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    st = ob.data["surface_coords"]
+    del st["ring"]
+    del st["ring_weights"]
+    B.ext("addon.coords").clear_cache()
+    assert bpy.ops.mesh.surface_coords_decal(use_material=False) == {"FINISHED"}
+    has = B.attr(ob, "surface_coord_decal_uv")[0].ravel().astype(bool)
+    assert set(np.flatnonzero(has).tolist()) == set(v.tolist())
+    np.testing.assert_allclose(_decal_uvs_by_vertex(ob)[v], core.decal_uv(w), atol=1e-5)
+    assert "ring" in ob.data["surface_coords"]        # written again with the fresh coordinates
