@@ -198,17 +198,20 @@ def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> l
     return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
 
 
-def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray) -> np.ndarray:
+def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray,
+                  margin: float = 0.03) -> np.ndarray:
     """Exact geodesic distance from corner k to corner k+1, for an even number of corners: one
     bounded propagation from every other corner reaches both its neighbours (the points inserted
     into a copy of a small region holding every path of length <= the bound between them).
 
-    ``guess`` (n,) estimated side lengths: the propagations stop a little beyond them and are
-    extended (x1.5) for a side that is not reached."""
+    ``guess`` (n,) estimated side lengths: the propagations stop ``margin`` (relative) beyond them
+    and are extended (x1.5) for a side that is not reached. Every side found within its bound is
+    exact (its shortest path lies in the bound's ellipse, which the region holds); the margin only
+    sets how much is propagated."""
     R = fr.region
     n = len(loc)
     out = np.full(n, np.nan)
-    B = 1.03 * np.asarray(guess, dtype=np.float64) + 2 * fr.h          # per side k (k -> k+1)
+    B = (1.0 + margin) * np.asarray(guess, dtype=np.float64) + 2 * fr.h          # per side k (k -> k+1)
     X = R.vertices
     dist_to = [np.linalg.norm(X - end[k], axis=1) for k in range(n)]
     for s in range(0, n, 2):
@@ -440,6 +443,7 @@ class Placer:
         res_prev = step = None
         best, stall = (np.inf, None, None), 0
         res = np.full(5, np.nan)
+        d_prev, miss = None, np.inf
         for it in range(MAX_ITER):
             r = x[:4]
             if r.max() > 1.3 * reach:                # the corners went farther: a larger region
@@ -450,7 +454,13 @@ class Placer:
             # no side is longer than the way through the centre: a bound that always holds
             r1 = np.roll(r, -1)
             est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
-            d = _side_lengths(fr, loc, end, np.maximum(est, target))
+            if d_prev is None:
+                d = _side_lengths(fr, loc, end, np.maximum(est, target))
+            else:
+                # near the solution a step changes the sides by about the last miss: propagate only a
+                # little beyond the last lengths (smaller ellipses; a side not reached is extended)
+                d = _side_lengths(fr, loc, end, np.maximum(d_prev, target), margin=min(0.03, max(0.002, 4 * miss)))
+            d_prev = d
             self.info["iterations"] = it + 1
             res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
             miss = max(float(np.abs(res[:4] / target).max()), abs(res[4]) / target.max())
