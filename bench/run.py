@@ -56,15 +56,22 @@ def measure(V, F, corners):
         res = pol.coordinates()
         total = min(total, time.perf_counter() - t)
     pts = pol.inside_local
-    best = np.inf
-    for _ in range(5):
-        t = time.perf_counter()
-        g = exp_map_inverse(pol.ct, pol.frames, pol.dist, pts, first_segments(pol.ct, pol.dist, pts))
-        core.mean_value(g)
-        best = min(best, time.perf_counter() - t)
-    per_point = best / len(pts)
-    return dict(total=total, pre=total - best, per_point=per_point, inside=len(res.vertices),
-                region=len(pol.region.vertices))
+
+    def timed(p):
+        best = np.inf
+        for _ in range(5):
+            t = time.perf_counter()
+            g = exp_map_inverse(pol.ct, pol.frames, pol.dist, p, first_segments(pol.ct, pol.dist, p))
+            core.mean_value(g)
+            best = min(best, time.perf_counter() - t)
+        return best
+    best = timed(pts)
+    # the marginal cost: the slope between the polygon's points and twice as many (the same points
+    # again), which leaves out the fixed cost of the NumPy calls (what dominates small polygons)
+    many = timed(np.tile(pts, 2))
+    marginal = max(many - best, 0.0) / len(pts)
+    return dict(total=total, pre=total - best, per_point=best / len(pts), marginal=marginal,
+                fixed=max(best - marginal * len(pts), 0.0), inside=len(res.vertices), region=len(pol.region.vertices))
 
 
 def paper_row(nv):
@@ -74,9 +81,10 @@ def paper_row(nv):
 def table1():
     names = ["spot.obj", "cheburashka.obj", "cat-00.off", "stanford-bunny.obj", "ogre.obj", "icosphere8"]
     print("### Table 1 — octagon of geodesic radius (% of the bounding-box diagonal), mean value\n")
-    print("| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) | total (s) "
+    print("| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) "
+          "| per point, marginal (µs) | fixed per call (µs) | total (s) "
           "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours | exact=True total (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         V, F = load(name)
         corners, rad = octagon(V, F)
@@ -96,7 +104,7 @@ def table1():
             core.SurfacePolygon(V, F, corners, exact=True, workers=1).coordinates()
             etxt = f"{time.perf_counter() - t:.2f}"
         print(f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
-              f"{m['per_point'] * 1e6:.1f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
+              f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
               f"{pp / m['total']:.0f}x | {btxt} | {ratio} | {etxt} |")
     print()
 
