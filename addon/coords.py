@@ -190,7 +190,7 @@ def cached(geom, corners, planar, tangent, exact=False):
 def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
     """Run core on ``geom``'s arrays (no bpy: a modal job calls this in its thread); not cached yet."""
     res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
-                                   progress=progress, exact=exact, workers=workers, outer_ring=True)
+                                   progress=progress, exact=exact, workers=workers, outer_ring=2)
     stats["computed"] += 1
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
     return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,

@@ -101,7 +101,7 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     else:                                   # a regular n-gon: corners at half the width (exact)
         a = rotation + 2 * np.pi * np.arange(int(sides)) / int(sides)
         corners = pl.shoot(c, a, np.full(int(sides), width / 2), reference=reference)
-    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=True)
+    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=2)
     got = (corners, res, c)
     _remember(_PLACED, key, got)
     stats["placed"] += 1

@@ -481,7 +481,7 @@ class SurfacePolygon:
 
     def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
                  progress: Progress = None, exact: bool = False, workers: int | None = None, *, _triangles=None,
-                 _certified: bool = True):
+                 _certified: bool = True, ring_depth: int = 1):
         as_choice(tangent, TANGENT_MODES, "tangent mode")
         V = as_vertices(vertices)
         F, origin = _triangles if _triangles is not None else triangulate(faces, V)
@@ -527,6 +527,9 @@ class SurfacePolygon:
         refuse_too_large(Vw, self._F, c)
         self._progress = progress or (lambda f: None)
         self._certified = _certified
+        #: outer rings of vertices whose coordinates :meth:`outer_ring` may give (their distances,
+        #: and their one-rings', are certified with the inside's)
+        self.ring_depth = as_count(ring_depth, "ring_depth", 1, SurfaceCoordsError)
         #: seconds spent per stage: "region" (cut, validation, tables), "geodesics" (exact
         #: propagations), "exp_map" (first segments, gradient polygons, inside test)
         self.timings = {"region": 0.0, "geodesics": 0.0, "exp_map": 0.0}
@@ -537,7 +540,8 @@ class SurfacePolygon:
         """The paper's pipeline: region -> exact distances -> exp^-1 -> inside (the planar
         coordinates come per query, :meth:`coordinates`)."""
         growth = RegionGrowth(self._V, self._F, self._work_corners, workers=self.workers,
-                              progress=self._progress, timings=self.timings, certified=self._certified)
+                              progress=self._progress, timings=self.timings, certified=self._certified,
+                              read_rings=1 + self.ring_depth)
         while True:
             local = growth.distances()                      # region -> exact distances on it
             t0 = time.perf_counter()
@@ -639,10 +643,11 @@ class SurfacePolygon:
         """(r,) input indices of the vertices inside or on the polygon."""
         return self.region.to_global[self.inside_local[self._is_input]]
 
-    def coordinates(self, planar: str = "mean_value", outer_ring: bool = False) -> SurfaceCoordinates:
+    def coordinates(self, planar: str = "mean_value", outer_ring: bool | int = False) -> SurfaceCoordinates:
         """Coordinates of every inside vertex with planar coordinates ``planar`` (one of
         :data:`~core.planar.PLANAR_KINDS`); with ``outer_ring``, also those of the ring of vertices
-        just outside (:meth:`outer_ring`, in ``.ring``)."""
+        just outside (:meth:`outer_ring`, in ``.ring``; an int: that many rings, at most
+        :attr:`ring_depth`)."""
         as_choice(planar, PLANAR_KINDS, "planar coordinates")
         keep = self._is_input
         try:
@@ -656,23 +661,32 @@ class SurfacePolygon:
         return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient[keep],
                                   distances=self.dist[self.inside_local[keep]], corners=self.corners,
                                   planar=planar, tangent=self.tangent, polygon=self, exact=self.exact,
-                                  ring=self.outer_ring(planar) if outer_ring else None)
+                                  ring=self.outer_ring(planar, int(outer_ring)) if outer_ring else None)
 
     #: relative residual |sum_i b_i g_i| / max_i |g_i| above which a ring row is not coordinates
     RING_TOLERANCE = 1e-9
 
-    def outer_ring(self, planar: str = "mean_value") -> RingCoordinates:
+    def outer_ring(self, planar: str = "mean_value", depth: int = 1) -> RingCoordinates:
         """Coordinates on the vertices just outside the polygon (:class:`RingCoordinates`): every
-        outside neighbour of an inside vertex. Their distances are certified with the inside's
-        (its two rings are), so their gradient polygons are as exact as inside."""
+        outside vertex within ``depth`` edges of an inside vertex (1: its outside neighbours; 2 also
+        reaches the faces near a corner on a face that hold no inside vertex). Their distances are
+        certified with the inside's (the polygon was built with ``ring_depth >= depth``: the
+        inside and depth + 1 rings are), so their gradient polygons are as exact as inside."""
         as_choice(planar, PLANAR_KINDS, "planar coordinates")
+        depth = as_count(depth, "outer ring depth", 1, SurfaceCoordsError)
+        if depth > self.ring_depth:
+            raise SurfaceCoordsError(f"{depth} outer rings were asked for, but the polygon was built for "
+                                     f"{self.ring_depth}: pass ring_depth={depth} to SurfacePolygon")
         R, m = self.region, len(self.region.vertices)
         flag = np.zeros(m, dtype=bool)
         flag[self.inside_local] = True
         ee = face_edges(R.faces)
-        near = np.unique(ee[flag[ee[:, 0]] & ~flag[ee[:, 1]], 1])
+        reach = flag.copy()
+        for _ in range(depth):
+            reach[ee[reach[ee[:, 0]], 1]] = True
+        near = np.flatnonzero(reach & ~flag)
         near = near[R.to_global[near] < self.n_input_vertices]
-        usable = set(self._margin(1).tolist())
+        usable = set(self._margin(depth).tolist())
         ok = np.array([v in usable for v in near.tolist()], dtype=bool)
         pts = near[ok]
         n = len(self.corners)
@@ -763,7 +777,7 @@ class SurfacePolygon:
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None,
                         exact: bool = False, workers: int | None = None,
-                        outer_ring: bool = False) -> SurfaceCoordinates:
+                        outer_ring: bool | int = False) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
@@ -772,11 +786,13 @@ def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "
     O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
     ``workers``: processes for the corners' propagations (None: all cores, when worth it; 1: here).
     ``outer_ring=True`` also gives the coordinates of the vertices just outside, in ``.ring``
-    (:class:`RingCoordinates`; ``.with_ring()`` concatenates them with a separate inside mask).
+    (:class:`RingCoordinates`; ``.with_ring()`` concatenates them with a separate inside mask);
+    ``outer_ring=2`` the two rings outside (what a decal's edge needs where a corner lies on a face).
     """
     as_choice(planar, PLANAR_KINDS, "planar coordinates")
+    depth = max(1, int(outer_ring)) if outer_ring is not False else 1
     return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
-                          exact=exact, workers=workers).coordinates(planar, outer_ring=outer_ring)
+                          exact=exact, workers=workers, ring_depth=depth).coordinates(planar, outer_ring=outer_ring)
 
 
 def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: str | None = None,

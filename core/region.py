@@ -576,12 +576,12 @@ class _CertifiedGrowth:
         """The construction reached where some distances stop: more rings for every corner."""
         self._grow(np.ones(len(self.k), dtype=bool))
 
-    def certify(self, local: LocalDistances, inside: np.ndarray) -> bool:
+    def certify(self, local: LocalDistances, inside: np.ndarray, rings: int = 2) -> bool:
         """Certify every corner's distances where the construction read them (the inside vertices
-        and two rings around them: the inside test of their neighbours reads those); grow the
+        and ``rings`` rings around them: two for the inside test of their neighbours); grow the
         corners that fail."""
         R = local.region
-        read = one_ring(R.faces, len(R.vertices), inside, rings=2)
+        read = one_ring(R.faces, len(R.vertices), inside, rings=rings)
         X = R.vertices[read]
         need = np.zeros(len(self.corners))
         for i in range(len(self.corners)):
@@ -619,8 +619,11 @@ class RegionGrowth:
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, workers: int = 1,
                  progress: Progress = None, timings: dict | None = None, certified: bool = True,
-                 rings: int | None = None):
+                 rings: int | None = None, read_rings: int = 2):
         self.V, self.F, self.corners = vertices, faces, corners
+        #: rings of vertices around the inside whose distances the construction reads (2: the
+        #: inside test of the inside's neighbours; one more per outer ring of coordinates wanted)
+        self.read_rings = int(read_rings)
         progress = progress or (lambda f: None)
         timings = timings if timings is not None else {"region": 0.0, "geodesics": 0.0}
         P = vertices[corners]
@@ -659,6 +662,6 @@ class RegionGrowth:
         """Whether the distances are exact wherever the construction read them for the inside
         vertices ``inside`` (k,) (region-local): those and two rings around them."""
         if local.kind == "certified":
-            return self._cert.certify(local, inside)
+            return self._cert.certify(local, inside, self.read_rings)
         R = local.region
-        return self._lens.certify(local, one_ring(R.faces, len(R.vertices), inside, rings=2))
+        return self._lens.certify(local, one_ring(R.faces, len(R.vertices), inside, rings=self.read_rings))

@@ -4,7 +4,7 @@
 interpolated in the input triangles at every point where a traced geodesic side crosses a mesh edge,
 its distance to the target's side (decal size 1), and how many crossings fall in a face with a vertex
 without coordinates (outside the outer ring). Run: .venv/bin/python scripts/decal_edge_sweep.py
-(about a minute). Prints one line per decal."""
+(about a minute; --rings 1 for the first outer ring only). Prints one line per decal."""
 import sys
 from pathlib import Path
 
@@ -30,6 +30,10 @@ def seg_dist(P, a, b):
     return np.linalg.norm(P - (a + t[:, None] * d), axis=1)
 
 
+#: outer rings of coordinates (the add-on's Decal and Place Decal use 2); ``--rings 1`` for the first only
+DEPTH = int(sys.argv[sys.argv.index("--rings") + 1]) if "--rings" in sys.argv else 2
+
+
 def main():
     rng = np.random.default_rng(1)
     target = core.regular_polygon(4)
@@ -43,8 +47,8 @@ def main():
                 p = core.closest_points(V, F, [V[rng.integers(len(V))]]).points()[0]
                 try:
                     corners = core.geodesic_polygon(V, F, p, width=frac * diag, height=frac * diag * 2 / 3, rotation=0.3)
-                    pol = core.SurfacePolygon(V, F, corners)
-                    res = pol.coordinates(outer_ring=True)
+                    pol = core.SurfacePolygon(V, F, corners, ring_depth=DEPTH)
+                    res = pol.coordinates(outer_ring=DEPTH)
                 except core.SurfaceCoordsError as e:
                     print(f"{name} {frac:.2f}: refused ({str(e)[:60]}...)")
                     continue

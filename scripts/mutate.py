@@ -215,6 +215,10 @@ MUTANTS = [
            [("core/placement.py", "            return self._grow(center, w, hgt, float(rotation), reference, ex)\n",
              "            raise ex\n")],
            ["tests/core/test_surface_points.py::test_rectangles_on_the_cat_are_found_where_they_exist"]),
+    Mutant("two outer rings certified like one (the certificate reads two rings whatever the depth)",
+           [("core/coordinates.py", "                              read_rings=1 + self.ring_depth)\n",
+             "                              read_rings=2)\n")],
+           ["tests/core/test_decal_edge.py::test_outer_rings_are_certified_with_the_inside"]),
 ]
 
 

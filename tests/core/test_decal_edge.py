@@ -148,3 +148,60 @@ def test_with_ring_needs_the_ring():
     V, F, corners = _sphere_rectangle()
     with pytest.raises(core.SurfaceCoordsError, match="outer_ring=True"):
         core.surface_coordinates(V, F, corners).with_ring()
+
+
+def test_two_outer_rings_have_linear_precision_on_the_plane():
+    # the second ring is as exact as the first: its distances (and their one-rings') are certified
+    n = 41
+    V, F = shapes.grid(n, 2.0, jitter=0.3, seed=4)
+    corners = [9 * n + 9, 9 * n + 31, 31 * n + 31, 31 * n + 9]
+    one = core.surface_coordinates(V, F, corners, outer_ring=True).ring
+    two = core.surface_coordinates(V, F, corners, outer_ring=2).ring
+    assert set(one.vertices.tolist()) < set(two.vertices.tolist()) and len(two.vertices) > len(one.vertices) + 60
+    np.testing.assert_allclose(two.weights @ V[corners], V[two.vertices], atol=1e-9)
+    with pytest.raises(core.SurfaceCoordsError, match="ring_depth=2"):
+        core.SurfacePolygon(V, F, corners).coordinates(outer_ring=2)
+
+
+def test_two_outer_rings_cover_every_face_a_side_crosses_on_a_coarse_mesh(shared_mesh):
+    # spot (2 to 5 edges across these decals): a side leaving a corner that lies on a face crosses
+    # faces with no inside vertex and a vertex beyond the first ring, where the decal edge then
+    # followed the mesh; with two rings every such face has coordinates at all its corners. The
+    # faces crossed are found from the traced sides by a closest-point search on the input mesh
+    from core.triangulation import triangulate
+    V, faces = shared_mesh("spot.obj")
+    V = np.asarray(V, float)
+    F = triangulate(faces)[0]
+    diag = np.linalg.norm(np.ptp(V, 0))
+    rng = np.random.default_rng(1)                 # scripts/decal_edge_sweep.py's first spot decals
+    missed = {1: 0, 2: 0}
+    for _ in range(3):
+        p = core.closest_points(V, F, [V[rng.integers(len(V))]]).points()[0]
+        corners = core.geodesic_polygon(V, F, p, width=0.06 * diag, height=0.04 * diag, rotation=0.3)
+        pol = core.SurfacePolygon(V, F, corners, ring_depth=2)
+        for depth in (1, 2):
+            v, w, _ = pol.coordinates(outer_ring=depth).with_ring()
+            np.testing.assert_allclose(w.sum(1), 1.0, atol=1e-12)
+            has = np.zeros(len(V), bool)
+            has[v] = True
+            for s in pol.sides:
+                cp = core.closest_points(V, F, s[1:-1])
+                missed[depth] += int((~has[F[cp.face]].all(1)).sum())
+    assert missed[1] > 0 and missed[2] == 0, missed
+
+
+def test_outer_rings_are_certified_with_the_inside(monkeypatch):
+    # what the certificate must hold exact: the inside and depth + 1 rings (the ring's own one-rings)
+    import core.region as region
+    seen = []
+    real = region.RegionGrowth.certify
+
+    def spy(self, local, inside):
+        seen.append(self.read_rings)
+        return real(self, local, inside)
+    monkeypatch.setattr(region.RegionGrowth, "certify", spy)
+    V, F, corners = _sphere_hexagon()
+    for depth in (1, 2, 3):
+        seen.clear()
+        core.SurfacePolygon(V, F, corners, ring_depth=depth)
+        assert seen and set(seen) == {depth + 1}
