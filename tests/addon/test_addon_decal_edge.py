@@ -39,7 +39,7 @@ def test_decal_uvs_continue_on_the_outer_ring_and_the_material_clips_at_the_targ
     st = me["surface_coords_placement"].to_dict()
     pts = [core.SurfacePoint(int(c[0]), c[1:]) for c in st["corners"]]
     V, F = B.positions(ob, True), B.triangles(ob)
-    res = core.surface_coordinates(V, F, pts, outer_ring=True)
+    res = core.surface_coordinates(V, F, pts, outer_ring=2)      # the add-on writes two rings
     assert len(res.ring.vertices) > 30 and len(res.ring.undefined) == 0
     v, w, inside = res.with_ring()
     want = dict(zip(v.tolist(), core.decal_uv(w)))
@@ -286,7 +286,7 @@ def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets
     assert bpy.ops.mesh.surface_coords_decal(use_material=False) == {"FINISHED"}
     new = corners[1:] + corners[:1]
     V, F = B.positions(ob, True), B.triangles(ob)
-    v, w, _ = core.surface_coordinates(V, F, new, outer_ring=True).with_ring()
+    v, w, _ = core.surface_coordinates(V, F, new, outer_ring=2).with_ring()
     got = _decal_uvs_by_vertex(ob)
     np.testing.assert_allclose(got[v], core.decal_uv(w), atol=1e-5)
     # an old state: no ring stored, nothing cached
