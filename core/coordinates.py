@@ -176,6 +176,22 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     inside_local = flag & np.isin(lab, lab[corners])
     pos = np.full(m, -1)
     pos[cand] = np.arange(len(cand))
+    # a vertex the inside encloses that lies on a side (within SIDE_SNAP edges in its tangent plane:
+    # a side passing by a cone point, the discrete log map putting it just outside) is on the
+    # polygon, not a hole in it; the other holes are refused (refuse_non_injective)
+    holes = _enclosed(m, ee, inside_local, total, corners)
+    hp = pos[holes]
+    near = np.zeros(len(holes), dtype=bool)
+    if len(holes):
+        # each hole vertex's own scale: its longest edge
+        RV = local.region.vertices
+        el = np.sqrt(((RV[ee[:, 0]] - RV[ee[:, 1]]) ** 2).sum(1))
+        longest = np.zeros(m)
+        np.maximum.at(longest, ee[:, 0], el)
+        ok = hp >= 0
+        near[ok] = _distance_to_sides(g[hp[ok]]) <= SIDE_SNAP * longest[holes[ok]]
+    inside_local[holes[near]] = True
+    holes = holes[~near]
     rows = pos[np.flatnonzero(inside_local)]
     if (rows < 0).any():
         return None
@@ -197,7 +213,6 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     touch = edge_out & ~is_corner[ee[:, 0]] & bad[ee[:, 1]]
     wrong = np.unique(ee[touch, 1])
     cut, cut_corner = _cut_locus_rim(ee[edge_out & known[ee[:, 1]]], pos, g, dist[cand], local.h, corners)
-    holes = _enclosed(m, ee, inside_local, total, corners)
     sign = w[rows]
     return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
@@ -205,6 +220,20 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
                      orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]], cut=cut,
                      cut_corner=cut_corner, holes=holes,
                      reference=int(cand[k0]), reference_gradient=g[k0])
+
+
+#: a vertex enclosed by the inside whose origin lies this many of its longest edges (or less) from
+#: a side of its gradient polygon is on the polygon's side (the discrete log map's tolerance), not
+#: a hole
+SIDE_SNAP = 0.5
+
+
+def _distance_to_sides(g: np.ndarray) -> np.ndarray:
+    """(q, n, 2) gradient polygons -> (q,) distance from the origin to their nearest side."""
+    a, b = g, np.roll(g, -1, axis=1)
+    ab = b - a
+    t = np.clip(-(a * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-300), 0.0, 1.0)
+    return np.sqrt(((a + t[..., None] * ab) ** 2).sum(-1)).min(1, initial=np.inf)
 
 
 def _enclosed(m: int, ee: np.ndarray, inside: np.ndarray, total: np.ndarray, corners: np.ndarray) -> np.ndarray:

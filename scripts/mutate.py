@@ -219,6 +219,9 @@ MUTANTS = [
            [("core/coordinates.py", "                              read_rings=1 + self.ring_depth)\n",
              "                              read_rings=2)\n")],
            ["tests/core/test_decal_edge.py::test_outer_rings_are_certified_with_the_inside"]),
+    Mutant("a vertex on a side that the inside encloses counts as a hole",
+           [("core/coordinates.py", "SIDE_SNAP = 0.5\n", "SIDE_SNAP = 0.0\n")],
+           [f"{INJ}::test_a_vertex_on_a_side_that_the_inside_encloses_is_inside"]),
 ]
 
 

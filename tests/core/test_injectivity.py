@@ -223,3 +223,34 @@ def test_a_polygon_around_a_sharp_cone_apex_is_refused():
     corners = (1 + 15 * 48 + (np.arange(5) * 48) // 5).tolist()
     with pytest.raises(core.PolygonError, match="too large to be injective.*another order"):
         core.surface_coordinates(V, F, corners, workers=1)
+
+
+def test_a_vertex_on_a_side_that_the_inside_encloses_is_inside(shared_mesh):
+    # ogre, a 3% x 2% rectangle (scripts/placement_sweep.py's point 1): side 3 passes 0.4 edges from
+    # vertex 43227 (a cone point, 4 degrees of angle deficit), whose discrete log map puts it just
+    # outside while all its neighbours are inside. It is on the polygon, not a hole: inside, the
+    # inside a disc (it was refused as a cut locus; before the hole test, silently left out)
+    from core.triangulation import triangulate
+    V, faces = shared_mesh("ogre.obj")
+    V = np.asarray(V, float)
+    F = triangulate(faces, V)[0]
+    diag = float(np.linalg.norm(np.nanmax(V, 0) - np.nanmin(V, 0)))
+    rng = np.random.default_rng(0)
+    A = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
+    A = np.where(np.isfinite(A), A, 0.0)
+    for _ in range(2):
+        f, b, rot = int(rng.choice(len(F), p=A / A.sum())), rng.dirichlet([1, 1, 1]), float(rng.uniform(0, np.pi))
+    assert f == 117906
+    corners = core.geodesic_polygon(V, F, core.SurfacePoint(f, b), width=0.03 * diag, height=0.02 * diag, rotation=rot)
+    pol = core.SurfacePolygon(V, F, corners, workers=1)
+    ring = np.unique(F[(F == 43227).any(1)])
+    h = np.linalg.norm(V[ring] - V[43227], axis=1).max()                # its longest edge
+    assert min(np.linalg.norm(s - V[43227], axis=1).min() for s in pol.sides) < 0.5 * h
+    res = pol.coordinates()
+    assert 43227 in res.vertices
+    np.testing.assert_allclose(res.weights.sum(1), 1.0, atol=1e-12)
+    inside = np.zeros(len(V), dtype=bool)
+    inside[res.vertices] = True
+    f_in = F[inside[F].all(1)]
+    edges = np.unique(np.sort(np.r_[f_in[:, [0, 1]], f_in[:, [1, 2]], f_in[:, [2, 0]]], axis=1), axis=0)
+    assert len(np.unique(f_in)) - len(edges) + len(f_in) == 1          # a disc
