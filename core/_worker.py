@@ -5,6 +5,8 @@ this ``core`` package, the folder holding pygeodesic, then the parent's ``sys.pa
 calls :func:`main`. Protocol on the binary stdin/stdout pipes, one pickle per message:
 parent -> worker ``(job_id, vertices, faces, source, max_distance)`` or ``None`` (quit); worker ->
 parent ``("ready", pid)`` once, then ``(job_id, "ok", distances)`` or ``(job_id, "error", text)``.
+``vertices`` and ``faces`` are None for "the mesh of your previous task" (sent once per worker and
+call, not per corner: the worker keeps its solver).
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ def main() -> None:
     _load_pygeodesic()
     pickle.dump(("ready", os.getpid()), out, protocol=pickle.HIGHEST_PROTOCOL)
     out.flush()
+    solver = None
     while True:
         try:
             msg = pickle.load(inp)
@@ -30,7 +33,12 @@ def main() -> None:
             return
         job, vertices, faces, source, max_distance = msg
         try:
-            d = GeodesicSolver(vertices, faces).distances(source, max_distance)
+            if vertices is not None:
+                solver = None                    # a failed build must not leave the last mesh's
+                solver = GeodesicSolver(vertices, faces)
+            elif solver is None:
+                raise RuntimeError("a task without a mesh came first")
+            d = solver.distances(source, max_distance)
             reply = (job, "ok", d)
         except Exception as exc:                 # reported to the parent, which raises it
             reply = (job, "error", f"{type(exc).__name__}: {exc}")

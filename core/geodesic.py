@@ -147,6 +147,8 @@ class _Worker:
                                      stdout=subprocess.PIPE, creationflags=flags)
         self.pid = self.proc.pid
         self.busy = False
+        #: the mesh (key within the current call) this worker's solver holds, None at a call's start
+        self.mesh = None
 
     def send(self, msg) -> None:
         pickle.dump(msg, self.proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
@@ -228,6 +230,11 @@ class WorkerPool:
         todo: queue.Queue = queue.Queue()
         for j in range(len(tasks)):
             todo.put(j)
+        # a worker gets each mesh once per call (its solver is kept), then only sources; the keys
+        # are the arrays' ids, valid while ``tasks`` holds them (never reused across calls)
+        key = [(id(t[0]), id(t[1])) for t in tasks]
+        for w in self.workers:
+            w.mesh = None
         out: list = [None] * len(tasks)
         done: queue.Queue = queue.Queue()
         stop = threading.Event()
@@ -240,7 +247,13 @@ class WorkerPool:
                     return
                 try:
                     w.busy = True
-                    w.send((j,) + tuple(tasks[j]))
+                    v, f, src, r = tasks[j]
+                    if w.mesh == key[j]:
+                        w.send((j, None, None, src, r))
+                    else:
+                        w.mesh = None                        # until the worker has it
+                        w.send((j, v, f, src, r))
+                        w.mesh = key[j]
                     reply = w.recv()
                     if not (isinstance(reply, tuple) and len(reply) == 3 and reply[0] == j):
                         raise _Died("a worker answered another job")     # never mix up results

@@ -222,6 +222,9 @@ MUTANTS = [
     Mutant("a vertex on a side that the inside encloses counts as a hole",
            [("core/coordinates.py", "SIDE_SNAP = 0.5\n", "SIDE_SNAP = 0.0\n")],
            [f"{INJ}::test_a_vertex_on_a_side_that_the_inside_encloses_is_inside"]),
+    Mutant("a worker reuses its solver for another mesh",
+           [("core/geodesic.py", "                    if w.mesh == key[j]:\n", "                    if w.mesh is not None:\n")],
+           ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"]),
 ]
 
 

@@ -209,3 +209,20 @@ def test_a_forked_child_never_uses_its_parents_workers():
     got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]        # the parent's pool still works
     assert G.LAST_RUN["pids"] == parent_pids
     np.testing.assert_array_equal(got, want)
+
+
+def test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes():
+    """A worker gets a mesh once per call and then only sources (its solver is kept): jobs on
+    different meshes, interleaved over the workers, still give every job its own mesh's distances,
+    bit for bit, call after call (a stale solver would answer with the wrong mesh)."""
+    a = _sheet_tasks(30, 3)
+    V2, F2 = shapes.icosphere(3)
+    b = (V2, F2, np.array([0, 7, 40, 99, 150]))
+    want = [_reference(*a), _reference(*b)]
+    jobs = [(a[0], a[1], a[2], np.inf), (b[0], b[1], b[2], np.inf)]
+    for order in (jobs, jobs[::-1], jobs):
+        got = G.distance_jobs(order, workers=2)
+        assert G.LAST_RUN["mode"] == "pool"
+        ref = want if order[0][0] is a[0] else want[::-1]
+        for g, r in zip(got, ref):
+            np.testing.assert_array_equal(g, r)
