@@ -235,3 +235,38 @@ def ring_polygon(verts, tris, center, rings, n):
     ring = ring[np.argsort(ang)]
     step = len(ring) / n
     return [int(ring[int(k * step)]) for k in range(n)]
+
+
+def uv_by_vertex(obj, layer):
+    """(M, 2) the UV map ``layer`` of ``obj``'s mesh per vertex, NaN where a vertex has no loop
+    (our maps give every loop of a vertex the same UV)."""
+    me = obj.data
+    uv = np.empty(len(me.loops) * 2, np.float32)
+    me.uv_layers[layer].uv.foreach_get("vector", uv)
+    lv = np.empty(len(me.loops), np.int32)
+    me.loops.foreach_get("vertex_index", lv)
+    out = np.full((len(me.vertices), 2), np.nan)
+    out[lv] = uv.reshape(-1, 2)
+    return out
+
+
+def use_eevee(sc, samples):
+    """EEVEE for a headless render: it runs here on Mesa's software OpenGL (llvmpipe, through EGL) once
+    shadows and ray tracing are off; the first render compiles the shaders (~20 s)."""
+    items = [e.identifier for e in sc.render.bl_rna.properties["engine"].enum_items]
+    sc.render.engine = "BLENDER_EEVEE" if "BLENDER_EEVEE" in items else "BLENDER_EEVEE_NEXT"   # 4.5: _NEXT
+    sc.eevee.taa_render_samples = samples
+    for k in ("use_shadows", "use_raytracing", "use_gtao"):
+        if hasattr(sc.eevee, k):
+            setattr(sc.eevee, k, False)
+
+
+def use_engine(sc, engine, samples):
+    """A test render's engine: ``"EEVEE"`` (:func:`use_eevee`) or Cycles on the CPU, no denoising."""
+    if engine == "EEVEE":
+        use_eevee(sc, samples)
+    else:
+        sc.render.engine = "CYCLES"
+        sc.cycles.device = "CPU"
+        sc.cycles.samples = samples
+        sc.cycles.use_denoising = False

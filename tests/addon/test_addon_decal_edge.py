@@ -84,6 +84,7 @@ def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
     import os
     import tempfile
     import bpy
+    import sc_blender as B
     import numpy as np
     from mathutils import Vector
     sc = bpy.context.scene
@@ -97,14 +98,8 @@ def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
     saved = [(o, k, getattr(o, k)) for o, k in saved]
     world = None
     try:
-        if engine == "EEVEE":
-            from test_addon_heatmap_material import use_eevee
-            use_eevee(sc, samples)
-        else:
-            sc.render.engine = "CYCLES"
-            sc.cycles.device = "CPU"
-            sc.cycles.samples = samples
-            sc.cycles.use_denoising = False
+        B.use_engine(sc, engine, samples)
+        if engine != "EEVEE":
             sc.cycles.max_bounces = 0
         sc.render.resolution_x, sc.render.resolution_y, sc.render.resolution_percentage = res_x, res_y, 100
         sc.view_settings.view_transform = "Standard"
@@ -257,18 +252,6 @@ def _sphere_quad():
     return ob, corners
 
 
-def _decal_uvs_by_vertex(ob):
-    import numpy as np
-    me = ob.data
-    uv = np.empty(len(me.loops) * 2, np.float32)
-    me.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv)
-    lv = np.empty(len(me.loops), np.int32)
-    me.loops.foreach_get("vertex_index", lv)
-    out = np.full((len(me.vertices), 2), np.nan)
-    out[lv] = uv.reshape(-1, 2)
-    return out
-
-
 @in_blender
 def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets_its_ring():
     """Reorder renumbers the stored coordinates without recomputing: the ring's columns follow the
@@ -287,7 +270,7 @@ def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets
     new = corners[1:] + corners[:1]
     V, F = B.positions(ob, True), B.triangles(ob)
     v, w, _ = core.surface_coordinates(V, F, new, outer_ring=2).with_ring()
-    got = _decal_uvs_by_vertex(ob)
+    got = B.uv_by_vertex(ob, "SurfaceDecal")
     np.testing.assert_allclose(got[v], core.decal_uv(w), atol=1e-5)
     # an old state: no ring stored, nothing cached
     st = ob.data["surface_coords"]
@@ -305,5 +288,5 @@ def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets
     assert bpy.ops.mesh.surface_coords_decal(use_material=False) == {"FINISHED"}
     has = B.attr(ob, "surface_coord_decal_uv")[0].ravel().astype(bool)
     assert set(np.flatnonzero(has).tolist()) == set(v.tolist())
-    np.testing.assert_allclose(_decal_uvs_by_vertex(ob)[v], core.decal_uv(w), atol=1e-5)
+    np.testing.assert_allclose(B.uv_by_vertex(ob, "SurfaceDecal")[v], core.decal_uv(w), atol=1e-5)
     assert "ring" in ob.data["surface_coords"]        # written again with the fresh coordinates

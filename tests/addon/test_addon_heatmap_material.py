@@ -23,29 +23,13 @@ def _triangle_strip():
     return ob, co
 
 
-def use_eevee(sc, samples):
-    """EEVEE for a headless render: it runs here on Mesa's software OpenGL (llvmpipe, through EGL) once
-    shadows and ray tracing are off; the first render compiles the shaders (~20 s)."""
-    items = [e.identifier for e in sc.render.bl_rna.properties["engine"].enum_items]
-    sc.render.engine = "BLENDER_EEVEE" if "BLENDER_EEVEE" in items else "BLENDER_EEVEE_NEXT"   # 4.5: _NEXT
-    sc.eevee.taa_render_samples = samples
-    for k in ("use_shadows", "use_raytracing", "use_gtao"):
-        if hasattr(sc.eevee, k):
-            setattr(sc.eevee, k, False)
-
-
 def _render(tmp, name, location, rotation, samples=8, engine="CYCLES"):
     import os
     import bpy
+    import sc_blender as B
     import numpy as np
     sc = bpy.context.scene
-    if engine == "EEVEE":
-        use_eevee(sc, samples)
-    else:
-        sc.render.engine = "CYCLES"
-        sc.cycles.device = "CPU"
-        sc.cycles.samples = samples
-        sc.cycles.use_denoising = False
+    B.use_engine(sc, engine, samples)
     sc.render.resolution_x, sc.render.resolution_y, sc.render.resolution_percentage = 320, 180, 100
     sc.view_settings.view_transform = "Standard"
     cam = bpy.data.objects.get("TestCam") or bpy.data.objects.new("TestCam", bpy.data.cameras.new("TestCam"))

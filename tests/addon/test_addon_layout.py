@@ -95,17 +95,6 @@ def _loop_edges(vid, xs, ys, x_range, y_range):
     return e + [(vid[(x, y)], vid[(x + 1, y)]) for y in ys for x in range(*x_range)]
 
 
-def _layout_uv_per_vertex(me):
-    import numpy as np
-    uv = np.empty(len(me.loops) * 2, np.float32)
-    me.uv_layers["SurfaceLayout"].uv.foreach_get("vector", uv)
-    lv = np.empty(len(me.loops), np.int32)
-    me.loops.foreach_get("vertex_index", lv)
-    out = np.full((len(me.vertices), 2), np.nan)
-    out[lv] = uv.reshape(-1, 2)
-    return out
-
-
 @in_blender
 def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout():
     """The 3 x 2 layout marked by selecting its edge loops (the grid lines every 8 edges) gives exactly the
@@ -118,14 +107,14 @@ def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout(
     text = "; ".join(" ".join(str(v) for v in q) for q in quads)
     B.activate(ob)
     assert bpy.ops.mesh.surface_coords_layout(polygons=text, columns=3) == {"FINISHED"}
-    want = _layout_uv_per_vertex(ob.data)
+    want = B.uv_by_vertex(ob, "SurfaceLayout")
     bpy.ops.mesh.surface_coords_clear()
     snap = B.snapshot(ob)
     B.edit_select(ob, edges=_loop_edges(vid, [0, 8, 16, 24], [0, 8, 16], (0, 24), (0, 16)))
     assert bpy.ops.mesh.surface_coords_layout() == {"FINISHED"}
     assert ob.mode == "EDIT"                                   # the user's mode is given back
     bpy.ops.object.mode_set(mode="OBJECT")
-    got = _layout_uv_per_vertex(ob.data)
+    got = B.uv_by_vertex(ob, "SurfaceLayout")
     known = ~np.isnan(want[:, 0])
     assert known.sum() == len(ob.data.vertices)
     np.testing.assert_allclose(got, want, atol=1e-6)
@@ -134,7 +123,7 @@ def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout(
     B.edit_select(ob, edges=_loop_edges(vid, [4, 10, 16], [3, 11], (4, 16), (3, 11)))
     assert bpy.ops.mesh.surface_coords_layout() == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
-    got = _layout_uv_per_vertex(ob.data)
+    got = B.uv_by_vertex(ob, "SurfaceLayout")
     corners = [(4, 3), (10, 3), (16, 3), (4, 11), (10, 11), (16, 11)]
     uv = np.array([got[vid[c]] for c in corners])
     np.testing.assert_allclose(uv, [(0, 0), (0.5, 0), (1, 0), (0, 0.5), (0.5, 0.5), (1, 0.5)], atol=1e-6)
