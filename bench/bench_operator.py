@@ -10,37 +10,18 @@ Target: under 1 s. Run alone (``python bench/bench_operator.py``) or from ``benc
 import math
 import os
 import sys
-import tempfile
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
 TARGET_S = 1.0
 
 
 def main():
-    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="surface_coords_bench_"))
+    from blender_sheet import register_extension, wavy_sheet
+    surface_coords = register_extension()          # sets Blender's user folder first: before bpy
     import bpy
     import bmesh
     import numpy as np
-
-    pkg_dir = Path(tempfile.mkdtemp(prefix="surface_coords_pkg_"))
-    (pkg_dir / "surface_coords").symlink_to(ROOT, target_is_directory=True)
-    sys.path.insert(0, str(pkg_dir))
-    import surface_coords
-    surface_coords.register()
-
-    for o in list(bpy.data.objects):
-        bpy.data.objects.remove(o)
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=316, y_subdivisions=316, size=2.0)
-    ob = bpy.context.active_object
-    me = ob.data
-    co = np.empty(len(me.vertices) * 3, np.float32)
-    me.vertices.foreach_get("co", co)
-    co = co.reshape(-1, 3)
-    co[:, 2] = 0.12 * np.sin(5 * co[:, 0]) * np.cos(4 * co[:, 1])
-    me.vertices.foreach_set("co", co.ravel())
-    me.update()
+    ob, me, co = wavy_sheet()
     r = 0.27
     pts = [(r * math.cos(t), r * math.sin(t)) for t in np.arange(8) * math.pi / 4]
     corners = [int(np.argmin(np.linalg.norm(co[:, :2] - p, axis=1))) for p in pts]

@@ -7,40 +7,20 @@ then one redo step per property kind (what the redo panel runs after its undo): 
 (flip: reuses the placement), size, rotation and offset (re-place the corners and recompute).
 Target for one redo step: under 0.2 s. Run alone or from ``bench/run.py``.
 """
-import os
 import sys
-import tempfile
 import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
 TARGET_S = 0.2
 
 
 def main():
-    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="surface_coords_bench_"))
+    from blender_sheet import register_extension, wavy_sheet
+    surface_coords = register_extension()          # sets Blender's user folder first: before bpy
     import bpy
     import numpy as np
-
-    pkg_dir = Path(tempfile.mkdtemp(prefix="surface_coords_pkg_"))
-    (pkg_dir / "surface_coords").symlink_to(ROOT, target_is_directory=True)
-    sys.path.insert(0, str(pkg_dir))
-    import surface_coords
-    surface_coords.register()
     from importlib import import_module
     P = import_module(surface_coords.__name__ + ".addon.placement")
-
-    for o in list(bpy.data.objects):
-        bpy.data.objects.remove(o)
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=316, y_subdivisions=316, size=2.0)
-    ob = bpy.context.active_object
-    me = ob.data
-    co = np.empty(len(me.vertices) * 3, np.float32)
-    me.vertices.foreach_get("co", co)
-    co = co.reshape(-1, 3)
-    co[:, 2] = 0.12 * np.sin(5 * co[:, 0]) * np.cos(4 * co[:, 1])
-    me.vertices.foreach_set("co", co.ravel())
-    me.update()
+    ob, me, co = wavy_sheet()
     bpy.context.scene.cursor.location = (0.05, -0.03, 0.3)
     op = bpy.ops.mesh.surface_coords_place_decal
     base = dict(width=0.34, height=0.24, rotation=0.2)
