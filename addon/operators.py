@@ -652,6 +652,16 @@ def _spread_neighbours(uv, known, edges):
     return uv
 
 
+def draw_decal_look(layout, op) -> None:
+    """The redo panel's material, image and active-UV rows, shared by Surface Decal and Place Decal."""
+    layout.prop(op, "use_material")
+    col = layout.column()
+    col.active = op.use_material
+    col.prop_search(op, "image_name", bpy.data, "images")
+    col.prop(op, "image_path")
+    layout.prop(op, "set_active")
+
+
 class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
     """Lay an image on the surface inside the polygon: writes the UV map 'SurfaceDecal' (a quad maps to
     the unit square, an n-gon to a regular n-gon) and a material showing the image over the object's look"""
@@ -679,12 +689,7 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
         layout.prop(self, "rotation")
         layout.prop(self, "flip")
         layout.prop(self, "scale")
-        layout.prop(self, "use_material")
-        col = layout.column()
-        col.active = self.use_material
-        col.prop_search(self, "image_name", bpy.data, "images")
-        col.prop(self, "image_path")
-        layout.prop(self, "set_active")
+        draw_decal_look(layout, self)
 
     def image(self, context):
         if self.image_name:

@@ -213,12 +213,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         layout.prop(self, "max_distance")
         layout.prop(self, "exact")
         layout.prop(self, "flip")
-        layout.prop(self, "use_material")
-        col = layout.column()
-        col.active = self.use_material
-        col.prop_search(self, "image_name", bpy.data, "images")
-        col.prop(self, "image_path")
-        layout.prop(self, "set_active")
+        operators.draw_decal_look(layout, self)
         layout.prop(self, "handle")
         layout.prop(self, "decal")
 

@@ -501,3 +501,18 @@ def test_one_undo_from_edit_mode_removes_everything_the_operator_added(op):
         assert bpy.ops.ed.undo() == {"FINISHED"}
     assert bpy.context.active_object.mode == "EDIT"
     U.assert_same(before, U.user_data())
+
+
+@in_blender
+def test_decal_redo_panels_show_the_material_and_image_rows():
+    """Surface Decal and Place Decal draw the same material / image / active-UV rows in their redo
+    panels (one shared drawing), each with its own settings around them."""
+    import bpy
+    for cls, own in ((bpy.types.MESH_OT_surface_coords_decal, {"rotation", "scale"}),
+                     (bpy.types.MESH_OT_surface_coords_place_decal, {"width", "offset", "handle", "decal"})):
+        fake = type("Op", (), {"layout": Layout(), "use_material": True, "use_cursor": True, "shape": "RECTANGLE",
+                               "image_name": "", "image_path": "", "bl_idname": cls.bl_idname})()
+        cls.draw(fake, bpy.context)
+        names = [e[1] for e in fake.layout.log if e[0] in ("prop", "prop_search")]
+        assert {"use_material", "image_name", "image_path", "set_active"} <= set(names), names
+        assert own <= set(names), names
