@@ -18,6 +18,7 @@ rescaled to length d(p).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -276,12 +277,28 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
+def _over(a: float, b: float, c: float, ln: float) -> tuple[float, float, float]:
+    """(a, b, c) / ln as NumPy divides: IEEE inf / NaN (and its warning) for ln = 0, where Python raises."""
+    if ln == 0:
+        return tuple(float(v) for v in np.array([a, b, c]) / ln)
+    return a / ln, b / ln, c / ln
+
+
 class Shooter:
     """The exponential map exp_p: straightest geodesics shot across the triangles (unfolded
     exactly edge by edge), vectorised over many rays. Used to check exp_p(exp_p^{-1}(v)) = v.
 
+    A few rays (at most :attr:`SCALAR_RAYS`, as exact placement shoots them) are traced one by one
+    in Python floats instead: a ray crosses ~100 triangles, and per triangle the vectorised path
+    pays ~60 NumPy calls whatever the number of rays. The scalar path performs the same
+    floating-point operations in the same order, so its results are bit-identical.
+
     vertices (m, 3), faces (t, 3) (a consistently oriented manifold region).
     """
+
+    #: most rays traced by the scalar path (measured on the 100K wavy sheet: 4 rays ~20x faster
+    #: than vectorised, 64 rays ~1.7x; the two break even near 100)
+    SCALAR_RAYS = 64
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
         self.V, self.F = vertices, faces
@@ -295,6 +312,7 @@ class Shooter:
         self.twin = np.where(hit, order[pos], -1)                                   # half-edge -> twin
         n = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
         self.normal = n / np.linalg.norm(n, axis=1)[:, None]
+        self._faces: dict = {}          # face -> its lists for the scalar path (see _face)
 
     def shoot(self, corner: np.ndarray, phi: np.ndarray, length: np.ndarray, ct: CornerTable,
               max_steps: int = 10000):
@@ -308,6 +326,8 @@ class Shooter:
         d = np.cos(phi)[:, None] * ct.e1[corner] + np.sin(phi)[:, None] * ct.e2[corner]
         x = V[ct.p[corner]].copy()
         rem = np.asarray(length, dtype=np.float64).copy()
+        if len(f) <= self.SCALAR_RAYS and x.dtype == np.float64 and d.dtype == np.float64:
+            return self._shoot_scalar(f, k, x, d, rem, max_steps)
         # first leg: to the opposite edge (local index k+1) of the start triangle
         exit_j = (k + 1) % 3
         ok = np.ones(len(f), dtype=bool)
@@ -385,6 +405,97 @@ class Shooter:
             cur_j[g2] = tw2 % 3
             active = g2
         return out, ok, d, end_n
+
+    def _face(self, f: int) -> tuple:
+        """Face f as Python lists for :meth:`_shoot_scalar`, converted on first use and kept: (its
+        corners' positions [[x, y, z]] * 3, normal [x, y, z], twins of its half-edges [3]). A shot
+        touches a few hundred faces; converting a 50K-face region up front would cost ~60 ms."""
+        rec = self._faces[f] = (self.V[self.F[f]].tolist(), self.normal[f].tolist(),
+                                self.twin[3 * f:3 * f + 3].tolist())
+        return rec
+
+    def _shoot_scalar(self, f, k, x, d, rem, max_steps):
+        """:meth:`shoot` ray by ray in Python floats, from the start faces ``f`` (R,), corners' local
+        indices ``k`` (R,), start points ``x`` (R, 3), directions ``d`` (R, 3) and lengths ``rem``
+        (R,). Every expression mirrors the vectorised one term by term: NumPy's elementwise float64
+        operations are IEEE ones as Python's, a 3-element ``.sum(1)`` is ((0 + a) + b) + c (the
+        0.0 + only shows in the sign of a zero) and the row norm sqrt of that sum of squares.
+        Division by a zero ``den`` is skipped: there the vectorised s is not finite, never taken."""
+        known, convert = self._faces.get, self._face
+        inf = math.inf
+        sqrt = math.sqrt
+        n_rays = len(f)
+        outs, oks, dirs, norms, faces = [], [], [], [], []
+        for f0, k0, (x0, x1, x2), (d0, d1, d2), r in zip(f.tolist(), k.tolist(), x.tolist(), d.tolist(),
+                                                          rem.tolist()):
+            out, ok = (x0, x1, x2), True
+            rec = known(f0) or convert(f0)
+            end, end_f = rec, f0                    # the face returned (and its normal)
+            ff, js = f0, ((k0 + 1) % 3,)        # first leg: to the opposite edge of the start triangle
+            for _ in range(0 if r <= 0 else max_steps):
+                P, (n0, n1, n2), twins = rec
+                best_s, best_j, best_t = inf, 0, 0.0
+                # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
+                tiny = 1e-9 * max(r, 1e-300)
+                for j in js:
+                    u0, u1, u2 = P[j]
+                    w0, w1, w2 = P[(j + 1) % 3]
+                    e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
+                    den = 0.0 + (d1 * e2 - d2 * e1) * n0 + (d2 * e0 - d0 * e2) * n1 + (d0 * e1 - d1 * e0) * n2
+                    if den == 0:
+                        continue
+                    a0, a1, a2 = u0 - x0, u1 - x1, u2 - x2
+                    s = (0.0 + (a1 * e2 - a2 * e1) * n0 + (a2 * e0 - a0 * e2) * n1 + (a0 * e1 - a1 * e0) * n2) / den
+                    b0, b1, b2 = x0 - u0, x1 - u1, x2 - u2
+                    t = (0.0 + (b1 * d2 - b2 * d1) * n0 + (b2 * d0 - b0 * d2) * n1 + (b0 * d1 - b1 * d0) * n2) / -den
+                    if -1e-12 < s < inf and -1e-9 <= t <= 1 + 1e-9:
+                        if not s > tiny:
+                            s = 1e300                   # rank touching exits last
+                        if s < best_s:
+                            best_s, best_j, best_t = s, j, (0.0 if t < 0 else 1.0 if t > 1 else t)
+                if best_s >= 1e300:
+                    best_s = 0.0
+                if best_s == inf:                       # as the vectorised "lost" (inf >= 1e300 above)
+                    ok, out, end, end_f = False, (x0, x1, x2), rec, ff
+                    break
+                if best_s >= r:
+                    out, end, end_f = (x0 + r * d0, x1 + r * d1, x2 + r * d2), rec, ff
+                    break
+                u0, u1, u2 = P[best_j]
+                w0, w1, w2 = P[(best_j + 1) % 3]
+                e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
+                x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
+                r -= best_s
+                tw = twins[best_j]
+                if tw < 0:                              # through the boundary: the start face stays
+                    ok, out = False, (x0, x1, x2)
+                    break
+                nf = tw // 3
+                # unfold the direction across the edge: keep its along-edge part, turn the rest
+                ln = sqrt(0.0 + e0 * e0 + e1 * e1 + e2 * e2)
+                q0, q1, q2 = _over(e0, e1, e2, ln)
+                o0, o1, o2 = n1 * q2 - n2 * q1, n2 * q0 - n0 * q2, n0 * q1 - n1 * q0      # w_old
+                rec = known(nf) or convert(nf)
+                m0, m1, m2 = rec[1]
+                p0, p1, p2 = -q0, -q1, -q2
+                v0, v1, v2 = m1 * p2 - m2 * p1, m2 * p0 - m0 * p2, m0 * p1 - m1 * p0      # w_new
+                along = 0.0 + d0 * q0 + d1 * q1 + d2 * q2
+                across = 0.0 + d0 * o0 + d1 * o1 + d2 * o2
+                d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2
+                d0, d1, d2 = _over(d0, d1, d2, sqrt(0.0 + d0 * d0 + d1 * d1 + d2 * d2))
+                ff = nf
+                j0 = tw % 3
+                js = ((j0 + 1) % 3, (j0 + 2) % 3)        # leave through one of the other two
+            outs.append(out)
+            oks.append(ok)
+            dirs.append((d0, d1, d2))
+            norms.append(end[1])
+            faces.append(end_f)
+        shape = (n_rays, 3)
+        #: after a call, (R,) the triangle each ray ended in (read by surface-point placement)
+        self.last_faces = np.array(faces, dtype=f.dtype).reshape(n_rays)
+        return (np.array(outs, dtype=np.float64).reshape(shape), np.array(oks, dtype=bool).reshape(n_rays),
+                np.array(dirs, dtype=np.float64).reshape(shape), np.array(norms, dtype=np.float64).reshape(shape))
 
 
 def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, length: np.ndarray,
