@@ -226,6 +226,47 @@ def memory():
     print()
 
 
+def shooter():
+    """Exact placement's shots: a few rays from the centre per call, many calls per redo step. The
+    100K-vertex wavy sheet, the centre's region as Place Decal cuts it for a 0.34 x 0.24 rectangle,
+    rays along its diagonals (length 0.21), through :class:`core.exp_map.Shooter`'s two paths
+    (forced by its ray threshold), alternated in the same run; "scalar, first shot" includes
+    converting the faces it touches to Python lists (kept for the next shots)."""
+    from core.exp_map import Shooter
+    from core.placement import Placer, _directions
+    V, F = shapes.grid(317, 2.0)
+    V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
+    c = int(np.argmin(np.linalg.norm(V[:, :2] - (0.05, -0.03), axis=1)))
+    r = float(np.hypot(0.34, 0.24) / 2)
+    fr = Placer(V, F).frame(c, 2.6 * r + 0.05)
+    rng = np.random.default_rng(0)
+    print("### Shooter — rays on the wavy sheet (100K vertices), vectorised vs scalar path\n")
+    print(f"Region {len(fr.region.faces):,} faces; rays of length {r:.3f} (~{r / (2 / 316):.0f} edge lengths). "
+          f"The scalar path is taken for at most {Shooter.SCALAR_RAYS} rays.\n")
+    print("| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / scalar |")
+    print("|---|---|---|---|---|")
+    for k in (1, 4, 8, 64):
+        al = np.arctan2(0.24, 0.34)
+        ang = 0.2 + np.array([np.pi + al, -al, al, np.pi - al]) if k == 4 else rng.uniform(0, 2 * np.pi, k)
+        corner, phi = _directions(fr, ang)
+        L = np.full(k, r)
+        vec, sca = Shooter(fr.region.vertices, fr.region.faces), Shooter(fr.region.vertices, fr.region.faces)
+        vec.SCALAR_RAYS, sca.SCALAR_RAYS = 0, k
+        t = time.perf_counter()
+        sca.shoot(corner, phi, L, fr.ct)
+        cold = time.perf_counter() - t
+        tv = ts = np.inf
+        for _ in range(5 if k < 64 else 3):          # best of a few, alternated: the machine is shared
+            t = time.perf_counter()
+            vec.shoot(corner, phi, L, fr.ct)
+            tv = min(tv, time.perf_counter() - t)
+            t = time.perf_counter()
+            sca.shoot(corner, phi, L, fr.ct)
+            ts = min(ts, time.perf_counter() - t)
+        print(f"| {k} | {tv * 1e3:.1f} | {ts * 1e3:.2f} | {cold * 1e3:.2f} | {tv / ts:.1f}x |")
+    print()
+
+
 def operator():
     path = ROOT / "bench" / "bench_operator.py"
     if not path.exists():
@@ -248,7 +289,7 @@ if __name__ == "__main__":
     print(f"# make bench — {time.strftime('%Y-%m-%d')}, Python {sys.version.split()[0]}, NumPy {np.__version__}, "
           f"pygeodesic {pygeodesic.version.__version__}, {os.cpu_count()} cores\n")
     tables = {"table1": table1, "regions": regions, "scaling": scaling, "memory": memory, "parallel": parallel,
-              "operator": operator, "place_decal": place_decal}
+              "shooter": shooter, "operator": operator, "place_decal": place_decal}
     chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
     for name in chosen:
         tables[name]()
