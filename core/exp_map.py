@@ -290,14 +290,14 @@ class Shooter:
 
     A few rays (at most :attr:`SCALAR_RAYS`, as exact placement shoots them) are traced one by one
     in Python floats instead: a ray crosses ~100 triangles, and per triangle the vectorised path
-    pays ~60 NumPy calls whatever the number of rays. The scalar path performs the same
+    pays a few hundred NumPy calls whatever the number of rays. The scalar path performs the same
     floating-point operations in the same order, so its results are bit-identical.
 
     vertices (m, 3), faces (t, 3) (a consistently oriented manifold region).
     """
 
-    #: most rays traced by the scalar path (measured on the 100K wavy sheet: 4 rays ~20x faster
-    #: than vectorised, 64 rays ~1.7x; the two break even near 100)
+    #: most rays traced by the scalar path (``bench/run.py shooter``, the 100K wavy sheet: 4 rays
+    #: 20-45x faster than vectorised, 64 rays ~1.8x; the two break even near 100)
     SCALAR_RAYS = 64
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
