@@ -18,6 +18,7 @@ import bpy
 from . import heatmap_material, names, ownership
 
 DECAL_TAG = "surface_coords_decal"
+LAYER_PROP = "surface_coords_layer"     # on a layer's mix node: its UV map, mask and shape
 
 
 def _output_node(nt):
@@ -165,6 +166,11 @@ def _decal_layer(nt, under, image, uv_name, mask_attr, shape, loc):
     mix = nodes.new("ShaderNodeMixShader")
     mix.location = (x - 200, y + 100)
     mix.label = "Surface Decal Mix"
+    # what the layer shows, read back when the material is rebuilt (Surface Decal's layer has no
+    # placement record to rebuild it from)
+    sides, rotation, flip, scale = shape if shape is not None else (0, 0.0, False, 1.0)
+    mix[LAYER_PROP] = {"uv": uv_name, "mask": mask_attr, "sides": int(sides), "rotation": float(rotation),
+                       "flip": bool(flip), "scale": float(scale)}
     links.new(uv.outputs["UV"], tex.inputs["Vector"])
     links.new(tex.outputs["Color"], decal.inputs["Base Color"])
     links.new(tex.outputs["Alpha"], mask.inputs[0])
@@ -180,6 +186,36 @@ def _decal_layer(nt, under, image, uv_name, mask_attr, shape, loc):
     links.new(under, mix.inputs[1])
     links.new(decal.outputs[0], mix.inputs[2])
     return mix.outputs[0], tex
+
+
+def shown_layers(obj) -> list:
+    """The layers ((image, UV map, mask, shape), see :func:`build_decal_material`) that ``obj``'s decal
+    material shows now, bottom first (read from its first decal copy; a copy made before the layers
+    were tagged gives none)."""
+    mat = next((s.material for s in obj.material_slots if s.link == "OBJECT" and s.material is not None
+                and s.material.get(DECAL_TAG) and s.material.node_tree is not None), None)
+    if mat is None:
+        return []
+    nodes = mat.node_tree.nodes
+    images = {}
+    for n in nodes:
+        if n.bl_idname == "ShaderNodeTexImage" and n.image is not None and n.inputs["Vector"].is_linked:
+            src = n.inputs["Vector"].links[0].from_node
+            if src.bl_idname == "ShaderNodeUVMap":
+                images[src.uv_map] = n.image
+    layers = []
+    out = _output_node(mat.node_tree)
+    surf = out.inputs["Surface"] if out is not None else None
+    node = surf.links[0].from_node if surf is not None and surf.is_linked else None
+    while node is not None and node.get(LAYER_PROP) is not None:      # the mix chain, top layer first
+        t = node[LAYER_PROP].to_dict()
+        img = images.get(t.get("uv"))
+        if img is not None:
+            shape = (t["sides"], t["rotation"], bool(t["flip"]), t["scale"]) if t.get("sides") else None
+            layers.append((img, t["uv"], t["mask"], shape))
+        under = node.inputs[1]
+        node = under.links[0].from_node if under.is_linked else None
+    return layers[::-1]
 
 
 def has_decal(obj) -> bool:

@@ -383,10 +383,15 @@ def forget_decal(obj, k):
     decal_handle._remove_handle(obj, k)
 
 
-def rebuild_decal_material(obj, recs, images=None):
-    """The decal material of ``obj`` with a layer for every decal in ``recs`` that shows an image;
-    removed when none does. Returns notes for the report."""
-    layers = material_layers(recs, images)
+def rebuild_decal_material(obj, recs, images=None, drop=()):
+    """The decal material of ``obj`` with a layer for every decal in ``recs`` that shows an image, and
+    Surface Decal's layer (decal 0 from the stored polygon) unless a placed decal 0 replaced it or its
+    UV map is in ``drop``; removed when none is left. Returns notes for the report."""
+    # Surface Decal's layer has no record to rebuild it from: it is taken as the material shows it
+    # (a material from before the layers were tagged shows none, and the layer goes as it did then)
+    kept = [lay for lay in materials.shown_layers(obj) if lay[1] == names.DECAL_UV and 0 not in recs
+            and lay[1] not in drop and obj.data.uv_layers.get(lay[1]) is not None]
+    layers = kept + material_layers(recs, images)
     if not layers:
         materials.remove_decal(obj)
         return []
