@@ -16,6 +16,7 @@ ICONS = {
     "mesh.surface_coords_show": "HIDE_OFF",
     "mesh.surface_coords_decal": "MOD_UVPROJECT",
     "mesh.surface_coords_place_decal": "PIVOT_CURSOR",
+    "mesh.surface_coords_remove_decal": "X",
     "object.surface_coords_update_decals": "FILE_REFRESH",
     "mesh.surface_coords_layout": "UV",
     "mesh.surface_coords_colors": "VPAINT_HLT",
@@ -218,6 +219,7 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         layout.separator()
         _op(layout, "mesh.surface_coords_decal")
         _op(layout, "mesh.surface_coords_place_decal")
+        _op(layout, "mesh.surface_coords_remove_decal")
         _op(layout, "mesh.surface_coords_layout")
         _op(layout, "mesh.surface_coords_colors")
         if context.mode == "OBJECT":

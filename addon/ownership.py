@@ -92,6 +92,17 @@ def activate_uv(me, layer) -> str:
     return "" if prev_name in owned(me) else prev_name
 
 
+def give_back_uv(me) -> str:
+    """After the active UV map (ours) was removed while others of ours stay: make the map that was
+    active before ours active again (still remembered for Clear). Returns its name ('' when gone)."""
+    name = _restore(me).get("uv", "")
+    uv = me.uv_layers.get(name) if name else None
+    if uv is None:
+        return ""
+    me.uv_layers.active = uv
+    return name
+
+
 def activate_color(me, name: str) -> str:
     """Make colour attribute ``name`` (ours) the active one; returns the previous active name."""
     ca = me.color_attributes

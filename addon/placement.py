@@ -398,6 +398,102 @@ def rebuild_decal_material(obj, recs, images=None, drop=()):
     return materials.apply_decal(obj, None, layers=layers)[1]
 
 
+def last_decal(me):
+    """The number of the decal placed last (the last placement, else the highest number), or None."""
+    recs = decals_of(me)
+    last = placement_of(me)
+    if last is not None and int(last.get("decal", 0)) in recs:
+        return int(last.get("decal", 0))
+    return max(recs) if recs else None
+
+
+def _numbers(ks) -> str:
+    ks = [str(k) for k in sorted(ks)]
+    return ks[0] if len(ks) == 1 else ", ".join(ks[:-1]) + " or " + ks[-1]
+
+
+def _stores_polygon_of(me, rec) -> bool:
+    """Whether the stored polygon is this placement's corners (Place Decal stored it, nothing since)."""
+    st = me.get(names.CORNER_POINTS_PROP)
+    if st is None or me.get(names.POLYGON_SOURCE_PROP) != "PLACEMENT":
+        return False
+    try:
+        stored = np.asarray(list(st["points"]), np.float64)
+    except (KeyError, TypeError, ValueError):
+        return False
+    return np.array_equal(stored, np.asarray(rec.get("corners", []), np.float64).ravel())
+
+
+def remove_decal(obj, k=None):
+    """Remove placed decal ``k`` of ``obj`` (None: the last placed): its UV map and masks (when ours),
+    record, handle and material layer; the other decals stay bit for bit. Returns (k, report text).
+    Raises UserError, nothing written, when there is no such decal."""
+    me = obj.data
+    recs = decals_of(me)
+    if k is None:
+        k = last_decal(me)
+    if not recs:
+        raise UserError(f"Place a decal first: '{obj.name}' has no placed decal to remove")
+    if k not in recs:
+        raise UserError(f"Pick decal {_numbers(recs)}: '{obj.name}' has no decal {k}")
+    rec = recs.pop(k)
+    uv_name, mask_name, has_name = names.decal_layers(k)
+    uv_name, mask_name, has_name = rec.get("uv", uv_name), rec.get("mask", mask_name), rec.get("has_uv", has_name)
+    said, notes = [], []
+    uvs = me.uv_layers
+    active = uvs.active.name if uvs.active is not None else ""
+    render = next((u.name for u in uvs if u.active_render), "")
+    with operators.object_mode(obj):
+        for name in (uv_name, mask_name, has_name):
+            if ownership.remove_ours(me, name):
+                said.append(f"'{name}'")
+            elif me.attributes.get(name) is not None:
+                notes.append(f"'{name}' is yours (not made by Surface Coords) and stays")
+        forget_decal(obj, k)        # its record (and the last placement, if it was this one) and handle
+        if rec.get("material") or any(lay[1] == uv_name for lay in materials.shown_layers(obj)):
+            notes += rebuild_decal_material(obj, recs, drop={uv_name})
+        # Blender keeps the active and render UV maps by index: name them again
+        if uvs.get(active) is not None:
+            uvs.active = uvs[active]
+        elif active:                # the removed map was active: the user's own map, as before ours
+            back = ownership.give_back_uv(me)
+            if back:
+                notes.append(f"'{back}' is the active UV map again")
+        if uvs.get(render) is not None:
+            uvs[render].active_render = True
+    if _stores_polygon_of(me, rec):
+        # The stored polygon is what Compute, Show, Colors, Surface Decal and Correspond work on, not
+        # part of the decal: it stays, and so do coordinates computed on it (still right for it, and
+        # Colors or Correspond results may have been made from them). Clear or Set Polygon replaces it.
+        notes.append(f"the stored polygon is still decal {k}'s corners (Show, Colors, Decal use it; "
+                     "Set Polygon or Clear replaces it)")
+    left = f"decals {', '.join(str(j) for j in sorted(recs))} stay" if len(recs) > 1 else (
+        f"decal {next(iter(recs))} stays" if recs else "no decal left")
+    text = (f"Decal {k} removed from '{obj.name}'" + (f" ({', '.join(said)})" if said else "") + f"; {left}"
+            + "".join(f"; {n}" for n in notes))
+    return k, text
+
+
+class MESH_OT_surface_coords_remove_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
+    """Remove one placed decal of the active object: its UV map, masks, material layer and handle (the
+    other decals stay as they are)"""
+    bl_idname = "mesh.surface_coords_remove_decal"
+    bl_label = "Remove Decal"
+    reads_selection = False
+    needs_geodesics = False
+
+    decal: IntProperty(options=_SKIP, name="Decal", default=-1, min=-1,
+                       description="Which of the object's decals to remove (its number in the Place Decal "
+                       "panel); -1: the one placed last")
+
+    def run(self, context, progress):
+        obj = context.active_object
+        k, text = remove_decal(obj, None if self.decal < 0 else self.decal)
+        self.decal = k            # the redo panel removes this same decal
+        self.report({'INFO'}, text)
+        return {'FINISHED'}
+
+
 class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     """Where the decal came from: the last placement (centre, size, angle) and its button."""
     bl_label = "Place Decal"
@@ -422,14 +518,16 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
             return
         for k, st in sorted(recs.items()):
             col = layout.column(align=True)
+            row = col.row(align=True)
             if st.get("shape") == "POLYGON":
-                col.label(text=f"Decal {k}: {st.get('sides')}-gon, {st.get('width', 0):.4g} wide")
+                row.label(text=f"Decal {k}: {st.get('sides')}-gon, {st.get('width', 0):.4g} wide")
             else:
-                col.label(text=f"Decal {k}: {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
+                row.label(text=f"Decal {k}: {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
+            row.operator(MESH_OT_surface_coords_remove_decal.bl_idname, text="", icon='X').decal = k
             col.label(text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices, "
                            f"UV map '{st.get('uv', names.DECAL_UV)}'")
             loc = st.get("location", [0, 0, 0])
             col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
 
 
-classes = (MESH_OT_surface_coords_place_decal, VIEW3D_PT_surface_coords_placement)
+classes = (MESH_OT_surface_coords_place_decal, MESH_OT_surface_coords_remove_decal, VIEW3D_PT_surface_coords_placement)
