@@ -494,3 +494,191 @@ def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_pl
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     U.assert_same(before, U.user_data(internal=False))
+
+
+def _layer_signatures(mat):
+    """{UV map: what its decal layer is made of} of a decal material, read from the node tree alone:
+    for every image node, the nodes feeding the mix that lays it on (not what lies under it), each as
+    (type, operation, unlinked input values), and the image. Equal signatures: the same layer."""
+    nt = mat.node_tree
+
+    def upstream(node, seen):
+        for sock in node.inputs:
+            for link in sock.links:
+                if link.from_node not in seen:
+                    seen.add(link.from_node)
+                    upstream(link.from_node, seen)
+        return seen
+
+    def describe(n):
+        vals = tuple(round(float(v), 9) if isinstance(v, float) else repr(v)
+                     for s in n.inputs if not s.is_linked and hasattr(s, "default_value")
+                     for v in (s.default_value if hasattr(s.default_value, "__len__") else [s.default_value]))
+        return (n.bl_idname, getattr(n, "operation", ""), getattr(n, "attribute_name", ""),
+                getattr(n, "uv_map", ""), vals)
+
+    out = {}
+    for tex in (n for n in nt.nodes if n.bl_idname == "ShaderNodeTexImage"):
+        uv = tex.inputs["Vector"].links[0].from_node.uv_map
+        mix = next(l.to_node for l in tex.outputs["Color"].links[0].to_node.outputs[0].links
+                   if l.to_node.bl_idname == "ShaderNodeMixShader")
+        under = upstream(mix.inputs[1].links[0].from_node, {mix.inputs[1].links[0].from_node})
+        mine = {mix} | upstream(mix, set()) - under - {mix.inputs[1].links[0].from_node}
+        out[uv] = (tex.image.name, sorted(describe(n) for n in mine))
+    return out
+
+
+def _undo_context():
+    import bpy
+    win = bpy.context.window_manager.windows[0]
+    area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return bpy.context.temp_override(window=win, area=area, region=region)
+
+
+@in_blender
+def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_bit():
+    """Remove Decal: of three decals with images on a sphere, the middle one goes (UV map, masks,
+    record, handle, material layer); the other two keep their UV maps, masks, records, handles and
+    material layers exactly (compared with what was read before the removal); the user's UV maps,
+    one named like ours, stay. A decal that does not exist is refused, nothing changed; undo brings
+    the decal back; the default removes the last placed one and gives the active UV map back; a new
+    placement takes the free number."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    H = B.ext("addon.decal_handle")
+    P = B.ext("addon.placement")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = B.uv_sphere(48, 24)
+    ob.data.materials.append(bpy.data.materials.new("Paint"))
+    ob.data.uv_layers.new(name="UserUV")
+    ob.data.uv_layers.new(name="SurfaceDecal.5")           # the user's, named like ours
+    assert ob.data.uv_layers.active.name == "UVMap"
+    imgs = [bpy.data.images.new(n, 8, 8) for n in ("A", "B", "C")]
+    user = {n: _loop_uv(ob.data, n).copy() for n in ("UVMap", "UserUV", "SurfaceDecal.5")}
+    before_all = U.user_data(internal=False)
+    op = bpy.ops.mesh.surface_coords_place_decal
+    for loc, img, handle in (((1.3, 0.0, 0.2), "A", True), ((0.0, 1.3, 0.2), "B", True),
+                             ((-1.3, 0.0, 0.2), "C", False)):
+        assert op(use_cursor=False, location=loc, width=0.5, height=0.4, image_name=img,
+                  handle=handle) == {"FINISHED"}
+    me = ob.data
+    assert sorted(P.decals_of(me)) == [0, 1, 2] and me.uv_layers.active.name == "SurfaceDecal.2"
+    kept = {"SurfaceDecal": "", "SurfaceDecal.2": "_2"}
+    uvs = {n: _loop_uv(me, n).copy() for n in kept}
+    masks = {f"surface_coord_decal_{m}{s}": B.attr(ob, f"surface_coord_decal_{m}{s}")[0].copy()
+             for s in kept.values() for m in ("inside", "uv")}
+    recs = {k: P.decal_record(me, k) for k in (0, 2)}
+    sig = _layer_signatures(ob.material_slots[0].material)
+    assert sorted(sig) == ["SurfaceDecal", "SurfaceDecal.1", "SurfaceDecal.2"]
+    assert [sig[n][0] for n in sorted(sig)] == ["A", "B", "C"]
+    import test_addon_interface as TI
+    log = TI.draw(bpy.types.VIEW3D_PT_surface_coords_placement)
+    assert [e[4].decal for e in log if e[:2] == ("operator", "mesh.surface_coords_remove_decal")] == [0, 1, 2]
+    handle0 = next(e for e in H.handles(ob) if e[B.ext("addon.names").DECAL_ID_PROP] == 0)
+    m0 = np.array(handle0.matrix_world)
+    remove = bpy.ops.mesh.surface_coords_remove_decal
+
+    # no such decal: refused, naming the decals there are, nothing changed
+    # (the error report raises here; the CANCELLED it returns is not seen through bpy.ops headless)
+    snap = U.user_data()
+    B.expect_error(lambda: remove(decal=7), "pick decal 0, 1 or 2", "has no decal 7")
+    U.assert_same(snap, U.user_data())
+
+    with _undo_context():
+        bpy.ops.ed.undo_push(message="three decals")
+        snap = U.user_data()
+        assert remove(decal=1) == {"FINISHED"}
+        ob = bpy.data.objects["Sphere"]
+        me = ob.data
+        assert "SurfaceDecal.1" not in me.uv_layers
+        assert not {"surface_coord_decal_inside_1", "surface_coord_decal_uv_1"} & set(me.attributes.keys())
+        assert sorted(P.decals_of(me)) == [0, 2]
+        assert me["surface_coords_placement"]["decal"] == 2
+        assert sorted(e[B.ext("addon.names").DECAL_ID_PROP] for e in H.handles(ob)) == [0]
+        np.testing.assert_array_equal(np.array(H.handles(ob)[0].matrix_world), m0)
+        for n, uv in uvs.items():
+            np.testing.assert_array_equal(_loop_uv(me, n), uv)
+        for n, v in masks.items():
+            np.testing.assert_array_equal(B.attr(ob, n)[0], v)
+        assert {k: P.decal_record(me, k) for k in (0, 2)} == recs
+        for n, uv in user.items():
+            np.testing.assert_array_equal(_loop_uv(me, n), uv)
+        assert me.uv_layers.active.name == "SurfaceDecal.2"
+        # the material: exactly the two remaining layers, each as it was
+        mat = ob.material_slots[0].material
+        texs = [n for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage"]
+        assert sorted(t.image.name for t in texs) == ["A", "C"]
+        assert sorted(n.uv_map for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeUVMap") \
+            == ["SurfaceDecal", "SurfaceDecal.2"]
+        after = _layer_signatures(mat)
+        assert after == {n: sig[n] for n in kept}
+        assert "B" in bpy.data.images                  # the user's image stays (unused now)
+        bpy.ops.ed.undo_push(message="Remove Decal")
+        assert bpy.ops.ed.undo() == {"FINISHED"}
+    U.assert_same(snap, U.user_data())
+    ob = bpy.data.objects["Sphere"]
+    assert sorted(P.decals_of(ob.data)) == [0, 1, 2] and "SurfaceDecal.1" in ob.data.uv_layers
+
+    # the default removes the decal placed last (the active UV map): the user's map is active again
+    assert remove(decal=1) == {"FINISHED"}
+    assert remove() == {"FINISHED"}
+    me = ob.data
+    assert sorted(P.decals_of(me)) == [0] and "SurfaceDecal.2" not in me.uv_layers
+    assert me.uv_layers.active.name == "UVMap"
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), uvs["SurfaceDecal"])
+    # a new decal takes the smallest free number
+    assert op(use_cursor=False, location=(0.0, -1.3, 0.2), width=0.4, height=0.3, image_name="B") == {"FINISHED"}
+    assert sorted(P.decals_of(me)) == [0, 1] and me["surface_coords_placement"]["decal"] == 1
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), uvs["SurfaceDecal"])
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    U.assert_same(before_all, U.user_data(internal=False))
+
+
+@in_blender
+def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_layer():
+    """A UV map with the removed decal's name that the ownership registry does not list (how a layer
+    of the user's looks, e.g. one that came in with Join) stays, values and all, while the decal's
+    masks, record and material layer go. Surface Decal's decal 0 (no placement record) keeps its
+    material layer when a placed decal is removed."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    P = B.ext("addon.placement")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = B.grid(30, 30)
+    for img in "ABCS":
+        bpy.data.images.new(img, 8, 8)
+    before_all = U.user_data(internal=False)
+    op = bpy.ops.mesh.surface_coords_place_decal
+    for loc, size, img in (((-0.4, -0.3, 0.0), (0.5, 0.3), "A"), ((0.45, 0.35, 0.0), (0.4, 0.4), "B"),
+                           ((0.4, -0.5, 0.0), (0.3, 0.2), "C")):
+        assert op(use_cursor=False, location=loc, width=size[0], height=size[1], image_name=img) == {"FINISHED"}
+    me = ob.data
+    B.ext("addon.ownership").forget(me, "SurfaceDecal.1")
+    uv1 = _loop_uv(me, "SurfaceDecal.1").copy()
+    res, text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_remove_decal(decal=1))
+    assert res == {"FINISHED"}, res
+    assert "'SurfaceDecal.1' is yours" in text, text
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal.1"), uv1)
+    assert not {"surface_coord_decal_inside_1", "surface_coord_decal_uv_1"} & set(me.attributes.keys())
+    assert sorted(P.decals_of(me)) == [0, 2]
+    assert sorted(_layer_signatures(ob.material_slots[0].material)) == ["SurfaceDecal", "SurfaceDecal.2"]
+    # Surface Decal from the stored polygon (decal 2's corners) replaces placed decal 0 ...
+    assert bpy.ops.mesh.surface_coords_decal(image_name="S", rotation=0.4) == {"FINISHED"}
+    assert sorted(P.decals_of(me)) == [2]
+    sig = _layer_signatures(ob.material_slots[0].material)
+    assert sig["SurfaceDecal"][0] == "S"
+    # ... and removing placed decal 2 leaves its layer as it was (rotation and all)
+    res, text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_remove_decal())
+    assert res == {"FINISHED"}, res
+    assert "the stored polygon is still decal 2's corners" in text, text
+    assert P.decals_of(me) == {} and "SurfaceDecal.2" not in me.uv_layers
+    assert _layer_signatures(ob.material_slots[0].material) == {"SurfaceDecal": sig["SurfaceDecal"]}
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_remove_decal(), "place a decal first")
+    me.uv_layers.remove(me.uv_layers["SurfaceDecal.1"])      # the user's: Clear would leave it
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    U.assert_same(before_all, U.user_data(internal=False))
