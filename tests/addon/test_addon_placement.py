@@ -639,10 +639,10 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
 
 @in_blender
 def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_layer():
-    """A UV map with the removed decal's name that the ownership registry does not list (how a layer
-    of the user's looks, e.g. one that came in with Join) stays, values and all, while the decal's
-    masks, record and material layer go. Surface Decal's decal 0 (no placement record) keeps its
-    material layer when a placed decal is removed."""
+    """A UV map with the removed decal's name that the ownership registry does not list (that is what
+    makes a layer the user's) stays, values and all, while the decal's masks, record and material
+    layer go. Surface Decal's decal 0 (no placement record) keeps its material layer when placed
+    decals are removed; the report says the stored polygon (the removed decal's corners) stays."""
     import bpy
     import numpy as np
     import sc_blender as B
@@ -658,27 +658,29 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
                            ((0.4, -0.5, 0.0), (0.3, 0.2), "C")):
         assert op(use_cursor=False, location=loc, width=size[0], height=size[1], image_name=img) == {"FINISHED"}
     me = ob.data
-    B.ext("addon.ownership").forget(me, "SurfaceDecal.1")
-    uv1 = _loop_uv(me, "SurfaceDecal.1").copy()
-    res, text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_remove_decal(decal=1))
+    B.ext("addon.ownership").forget(me, "SurfaceDecal")
+    uv0 = _loop_uv(me, "SurfaceDecal").copy()
+    res, text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_remove_decal(decal=0))
     assert res == {"FINISHED"}, res
-    assert "'SurfaceDecal.1' is yours" in text, text
-    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal.1"), uv1)
-    assert not {"surface_coord_decal_inside_1", "surface_coord_decal_uv_1"} & set(me.attributes.keys())
-    assert sorted(P.decals_of(me)) == [0, 2]
-    assert sorted(_layer_signatures(ob.material_slots[0].material)) == ["SurfaceDecal", "SurfaceDecal.2"]
-    # Surface Decal from the stored polygon (decal 2's corners) replaces placed decal 0 ...
+    assert "'SurfaceDecal' is yours" in text, text
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), uv0)
+    assert not {"surface_coord_decal_inside", "surface_coord_decal_uv"} & set(me.attributes.keys())
+    assert sorted(P.decals_of(me)) == [1, 2]
+    assert sorted(_layer_signatures(ob.material_slots[0].material)) == ["SurfaceDecal.1", "SurfaceDecal.2"]
+    me.uv_layers.remove(me.uv_layers["SurfaceDecal"])        # the user deletes theirs
+    # Surface Decal from the stored polygon (decal 2's corners) is decal 0 ...
     assert bpy.ops.mesh.surface_coords_decal(image_name="S", rotation=0.4) == {"FINISHED"}
-    assert sorted(P.decals_of(me)) == [2]
+    assert sorted(P.decals_of(me)) == [1, 2]
     sig = _layer_signatures(ob.material_slots[0].material)
-    assert sig["SurfaceDecal"][0] == "S"
-    # ... and removing placed decal 2 leaves its layer as it was (rotation and all)
+    assert sorted(sig) == ["SurfaceDecal", "SurfaceDecal.1", "SurfaceDecal.2"] and sig["SurfaceDecal"][0] == "S"
+    # ... and removing the placed decals leaves its layer as it was (rotation and all)
     res, text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_remove_decal())
     assert res == {"FINISHED"}, res
-    assert "the stored polygon is still decal 2's corners" in text, text
-    assert P.decals_of(me) == {} and "SurfaceDecal.2" not in me.uv_layers
+    assert "Decal 2 removed" in text and "the stored polygon is still decal 2's corners" in text, text
+    assert _layer_signatures(ob.material_slots[0].material) == {n: sig[n] for n in ("SurfaceDecal", "SurfaceDecal.1")}
+    assert bpy.ops.mesh.surface_coords_remove_decal() == {"FINISHED"}
+    assert P.decals_of(me) == {} and not {"SurfaceDecal.1", "SurfaceDecal.2"} & set(me.uv_layers.keys())
     assert _layer_signatures(ob.material_slots[0].material) == {"SurfaceDecal": sig["SurfaceDecal"]}
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_remove_decal(), "place a decal first")
-    me.uv_layers.remove(me.uv_layers["SurfaceDecal.1"])      # the user's: Clear would leave it
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     U.assert_same(before_all, U.user_data(internal=False))
