@@ -266,7 +266,7 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     uv_name, mask_name, has_name = names.decal_layers(k)
     ownership.claim(me, uv_name, mask_name, has_name, names.CORNER_ATTR)
     if me.uv_layers.get(uv_name) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
-        raise UserError(f"Remove a decal (Clear) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV maps, "
+        raise UserError(f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV maps, "
                         f"Blender's most, and each placed decal needs its own")
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:

@@ -461,7 +461,7 @@ def test_a_decal_past_blenders_uv_map_limit_is_refused_and_writes_nothing():
     assert "Decal 0: 0.5 x 0.3" in labels
     before = U.user_data()
     B.expect_error(lambda: op(use_cursor=False, location=(0.4, 0.3, 0.0), width=0.4, height=0.4),
-                   "remove a decal (clear) or a uv map first", "8 uv maps")
+                   "remove a decal (remove decal) or a uv map first", "8 uv maps")
     U.assert_same(before, U.user_data())
 
 
