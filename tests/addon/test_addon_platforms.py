@@ -120,7 +120,7 @@ class _Layout:
 def _says_the_geodesic_library_is_missing():
     """Runs inside a Blender where pygeodesic cannot load (the add-on enabled): registered, the panel
     says so, every operator that needs geodesics refuses with that sentence and writes nothing, the
-    three that do not (set polygon, reorder, clear) work and warn."""
+    four that do not (set polygon, reorder, clear, remove decal) work and warn."""
     import bpy
     import sc_blender as B
     assert B.PKG in {a.module for a in bpy.context.preferences.addons}
@@ -141,7 +141,8 @@ def _says_the_geodesic_library_is_missing():
     ops = {f"{m}.{n}": getattr(bpy.types, f"{m.upper()}_OT_{n}") for m in dir(bpy.ops)
            for n in dir(getattr(bpy.ops, m)) if n.startswith("surface_coords")}
     free = {i for i, c in ops.items() if not getattr(c, "needs_geodesics", True)}
-    assert free == {"mesh.surface_coords_set_polygon", "mesh.surface_coords_clear", "mesh.surface_coords_reorder"}
+    assert free == {"mesh.surface_coords_set_polygon", "mesh.surface_coords_clear", "mesh.surface_coords_reorder",
+                    "mesh.surface_coords_remove_decal"}
     assert len(ops) - len(free) >= 5, sorted(ops)
     for idname in sorted(set(ops) - free):
         mod, name = idname.split(".")
@@ -161,6 +162,10 @@ def _says_the_geodesic_library_is_missing():
     res, out = _captured(lambda: bpy.ops.mesh.surface_coords_clear())
     assert res == {"FINISHED"} and MISSING in out, out
     assert "surface_coord_corner" not in ob.data.attributes
+    # Remove Decal runs (decals placed elsewhere can be removed here): with none, it says so
+    with pytest.raises(RuntimeError) as ex:
+        bpy.ops.mesh.surface_coords_remove_decal()
+    assert "Place a decal first" in str(ex.value), str(ex.value)
 
 
 def _pygeodesic_hidden_state():

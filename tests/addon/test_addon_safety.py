@@ -154,6 +154,15 @@ def case(name):
     if name == "update_decals_without_handles":
         _grid_quad(edit=False)
         return ops.object.surface_coords_update_decals, ("place a decal with handle first",)
+    if name in ("remove_no_such_decal", "remove_without_decals"):
+        bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+        ob, c = _grid_quad(edit=False)
+        if name == "remove_without_decals":
+            return ops.mesh.surface_coords_remove_decal, ("place a decal first", "no placed decal")
+        for loc in ((-0.4, -0.3, 0.0), (0.45, 0.35, 0.0)):
+            assert ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.3, height=0.3) \
+                == {"FINISHED"}
+        return lambda: ops.mesh.surface_coords_remove_decal(decal=2), ("pick decal 0 or 1", "has no decal 2")
     if name == "colors_wrong_color_count":
         _grid_quad()
         return (lambda: ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
@@ -223,7 +232,8 @@ CASES = [
     "set_polygon_nothing_selected", "set_polygon_user_corner_attribute", "reorder_first_out_of_range",
     "decal_missing_image_name", "decal_missing_file", "decal_file_not_an_image",
     "decal_user_uv_map_named_like_ours", "place_cursor_far_from_the_mesh", "place_off_the_boundary",
-    "place_user_uv_map_named_like_ours", "update_decals_without_handles", "colors_wrong_color_count",
+    "place_user_uv_map_named_like_ours", "update_decals_without_handles", "remove_no_such_decal",
+    "remove_without_decals", "colors_wrong_color_count",
     "colors_missing_attribute",
     "colors_output_reserved", "colors_output_reserved_corner", "colors_output_is_users", "colors_output_is_source",
     "colors_no_color_attribute", "show_index_out_of_range", "show_user_preview_attribute",
