@@ -266,8 +266,8 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     uv_name, mask_name, has_name = names.decal_layers(k)
     ownership.claim(me, uv_name, mask_name, has_name, names.CORNER_ATTR)
     if me.uv_layers.get(uv_name) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
-        raise UserError(f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV maps, "
-                        f"Blender's most, and each placed decal needs its own")
+        raise UserError(f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
+                        f"maps, Blender's most, and each placed decal needs its own")
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
@@ -452,7 +452,7 @@ def remove_decal(obj, k=None):
         forget_decal(obj, k)        # its record (and the last placement, if it was this one) and handle
         if rec.get("material") or any(lay[1] == uv_name for lay in materials.shown_layers(obj)):
             notes += rebuild_decal_material(obj, recs, drop={uv_name})
-        # Blender keeps the active and render UV maps by index: name them again
+        # whatever Blender makes active or render when a layer goes: the ones that were stay so
         if uvs.get(active) is not None:
             uvs.active = uvs[active]
         elif active:                # the removed map was active: the user's own map, as before ours
@@ -530,4 +530,5 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
             col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
 
 
-classes = (MESH_OT_surface_coords_place_decal, MESH_OT_surface_coords_remove_decal, VIEW3D_PT_surface_coords_placement)
+classes = (MESH_OT_surface_coords_place_decal, MESH_OT_surface_coords_remove_decal,
+           VIEW3D_PT_surface_coords_placement)

@@ -678,7 +678,10 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
     assert res == {"FINISHED"}, res
     assert "Decal 2 removed" in text and "the stored polygon is still decal 2's corners" in text, text
     assert _layer_signatures(ob.material_slots[0].material) == {n: sig[n] for n in ("SurfaceDecal", "SurfaceDecal.1")}
+    B.edit_select(ob)                                          # from Edit Mode too, and back to it
     assert bpy.ops.mesh.surface_coords_remove_decal() == {"FINISHED"}
+    assert ob.mode == "EDIT"
+    bpy.ops.object.mode_set(mode="OBJECT")
     assert P.decals_of(me) == {} and not {"SurfaceDecal.1", "SurfaceDecal.2"} & set(me.uv_layers.keys())
     assert _layer_signatures(ob.material_slots[0].material) == {"SurfaceDecal": sig["SurfaceDecal"]}
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_remove_decal(), "place a decal first")
