@@ -90,6 +90,7 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
         return got
     V, F = geom.vertices, geom.triangles
     pl = placer(geom)
+    pl.workers = workers           # the rectangle's side measurements run on the pool too
     c = center
     off = np.asarray(offset, dtype=np.float64)
     if np.hypot(*off) > 0:

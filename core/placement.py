@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import MeshError, PolygonError
 from .exp_map import Shooter
-from .geodesic import GeodesicSolver
+from .geodesic import distance_jobs
 from .inputs import as_vertices
 from .mesh import extract_region, faces_near
 from .triangulation import triangulate
@@ -51,6 +51,8 @@ class _Frame:
     t1: np.ndarray
     t2: np.ndarray
     h: float
+    longest: np.ndarray | None = None       # see _face_bounds
+    nearest: np.ndarray | None = None
 
 
 def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
@@ -198,31 +200,67 @@ def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> l
     return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
 
 
+def _face_bounds(fr: _Frame) -> tuple[np.ndarray, np.ndarray]:
+    """(t,) the longest edge of every triangle of the centre's region, and (t,) the distance from
+    the centre to its nearest vertex less that edge (no point of the triangle is nearer); kept."""
+    if fr.longest is None:
+        P = fr.region.vertices[fr.region.faces]
+        fr.longest = np.sqrt(((P - np.roll(P, 1, axis=1)) ** 2).sum(-1)).max(1)
+        dc = np.linalg.norm(fr.region.vertices - fr.region.vertices[fr.src], axis=1)
+        fr.nearest = dc[fr.region.faces].min(1) - fr.longest
+    return fr.longest, fr.nearest
+
+
 def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray,
-                  margin: float = 0.03) -> np.ndarray:
+                  margin: float = 0.03, workers: int | None = 1, first: bool = True) -> np.ndarray:
     """Exact geodesic distance from corner k to corner k+1, for an even number of corners: one
     bounded propagation from every other corner reaches both its neighbours (the points inserted
-    into a copy of a small region holding every path of length <= the bound between them).
+    into a copy of a small region holding every path of length <= the bound between them). The
+    propagations are independent: with ``workers`` they run at once on the worker pool
+    (:func:`~core.geodesic.distance_jobs`; the same distances as run here).
 
-    ``guess`` (n,) estimated side lengths: the propagations stop ``margin`` (relative) beyond them
-    and are extended (x1.5) for a side that is not reached. Every side found within its bound is
+    ``guess`` (n,) estimated side lengths: the propagations stop ``margin`` (relative; plus two
+    edges on the ``first`` measurement, where the guess is an estimate, not a measured length)
+    beyond them and are extended for a side that is not reached. Every side found within its bound is
     exact (its shortest path lies in the bound's ellipse, which the region holds); the margin only
     sets how much is propagated."""
     R = fr.region
     n = len(loc)
     out = np.full(n, np.nan)
-    B = (1.0 + margin) * np.asarray(guess, dtype=np.float64) + 2 * fr.h          # per side k (k -> k+1)
-    X = R.vertices
-    dist_to = [np.linalg.norm(X - end[k], axis=1) for k in range(n)]
-    for s in range(0, n, 2):
-        sides = [s, (s - 1) % n]                       # side s: s -> s+1; side s-1: s-1 -> s
-        nb = [(s + 1) % n, (s - 1) % n]
-        for _ in range(8):
-            # a path of length <= B from x_s to x_t lies in the ellipse |x - x_s| + |x - x_t| <= B
-            fmask = np.zeros(len(R.faces), dtype=bool)
+    guess = np.asarray(guess, dtype=np.float64)
+    B = (1.0 + margin) * guess + (2 * fr.h if first else 0.0)          # per side k (k -> k+1)
+    longest, nearest = _face_bounds(fr)
+    c = R.vertices[fr.src]
+    reach = float(np.linalg.norm(end - c, axis=1).max())
+    pending = list(range(0, n, 2))
+    for _ in range(8):
+        # every ellipsoid below lies in the ball of radius B / 2 about its side's midpoint, so within
+        # reach + B / 2 of the centre: only the faces that reach into that ball are looked at
+        cf = np.flatnonzero(nearest <= reach + 0.5 * float(B.max()))
+        cv, Fc = np.unique(R.faces[cf], return_inverse=True)
+        Fc = Fc.reshape(-1, 3)
+        X = R.vertices[cv]
+        le = longest[cf]
+        dist_to = [np.linalg.norm(X - end[k], axis=1) for k in range(n)]
+        jobs, wanted = [], []
+        for s in pending:
+            sides = [s, (s - 1) % n]                       # side s: s -> s+1; side s-1: s-1 -> s
+            nb = [(s + 1) % n, (s - 1) % n]
+            # a path of length <= B from x_s to x_t lies in the ellipsoid |y - x_s| + |y - x_t| <= B,
+            # whose points are within b = sqrt(B^2 - |x_s x_t|^2) / 2 of the line x_s x_t (the sum is
+            # smallest, 2 sqrt(|x_s x_t|^2 / 4 + rho^2), abreast of the midpoint); a face holding such
+            # a point y has its vertices within its longest edge of y: both bounds keep every face
+            # the path may cross, and the second one keeps a strip, not an ellipse, along a long side
+            near = np.zeros(len(cf), dtype=bool)
             for k, t in zip(sides, nb):
                 e = dist_to[s] + dist_to[t]
-                fmask |= (e[R.faces] <= B[k] + 2 * fr.h).any(1)
+                chord = end[t] - end[s]
+                lc = float(np.linalg.norm(chord))
+                rho = np.linalg.norm(np.cross(X - end[s], chord / max(lc, 1e-300)), axis=1)
+                b = 0.5 * np.sqrt(max(B[k] ** 2 - lc ** 2, 0.0))
+                near |= (e[Fc].min(1) <= B[k] + 2 * le) & (rho[Fc].min(1) <= b + le)
+            fmask = np.zeros(len(R.faces), dtype=bool)
+            fmask[cf[near]] = True
             fmask[[loc[s].face] + [loc[t].face for t in nb]] = True
             sub = extract_region(R.vertices, R.faces, fmask)
             lut = np.full(len(R.faces), -1)
@@ -232,22 +270,25 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
             used = np.unique(ins.faces)
             re = np.full(len(ins.vertices), -1)
             re[used] = np.arange(len(used))
-            d = GeodesicSolver(ins.vertices[used], re[ins.faces]).distances(int(re[ins.index[0]]),
-                                                                         float(max(B[k] for k in sides)) + 2 * fr.h)
-            got = [d[re[ins.index[1]]], d[re[ins.index[2]]]]
-            ok = [np.isfinite(g) and g <= B[k] for g, k in zip(got, sides)]
-            for g, k, o in zip(got, sides, ok):
-                if o:
+            jobs.append((ins.vertices[used], re[ins.faces], [int(re[ins.index[0]])],
+                         float(max(B[k] for k in sides)) + 2 * fr.h))
+            wanted.append((sides, re[ins.index[1:3]]))
+        retry = []
+        for s, (sides, at), d in zip(pending, wanted, distance_jobs(jobs, workers)):
+            ok = True
+            for g, k in zip(d[at, 0], sides):
+                if np.isfinite(g) and g <= B[k]:
                     out[k] = g
-            if all(ok):
-                break
-            for k, o in zip(sides, ok):
-                if not o:
-                    B[k] *= 1.5
-        else:
-            raise PolygonError("could not measure a side of the polygon (its corners are not connected "
-                               "within the surface around the centre); make it smaller")
-    return out
+                else:                  # not reached: three times the slack (at least 2 edges) again
+                    B[k] = guess[k] + max(3 * (B[k] - guess[k]), 2 * fr.h)
+                    ok = False
+            if not ok:
+                retry.append(s)
+        pending = retry
+        if not pending:
+            return out
+    raise PolygonError("could not measure a side of the polygon (its corners are not connected "
+                       "within the surface around the centre); make it smaller")
 
 
 def geodesic_rectangle(vertices, faces, center, width: float, height: float, rotation: float = 0.0,
@@ -292,13 +333,17 @@ class Placer:
 
     FRAMES = 4
 
-    def __init__(self, vertices, faces, frame_pad: float = 1.15):
+    def __init__(self, vertices, faces, frame_pad: float = 1.15, workers: int | None = 1):
         self.V, self.F = _triangles(vertices, faces)
+        #: worker processes for the side measurements (:func:`~core.geodesic.distance_jobs`: 1 runs
+        #: here, None all cores)
+        self.workers = workers
         #: a centre's region that turned out too small (a growing decal) is cut again this much
         #: larger than asked, so that the next steps find it big enough
         self.frame_pad = float(frame_pad)
         self._frames: list = []          # [(key, reach, frame)], most recent last
         self._last = None                # the last rectangle solve (see :meth:`rectangle`)
+        self._before_last = None         # the one before (a slider drag is extrapolated from both)
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
         #: solution), "frames_reused"
         self.info: dict = {}
@@ -427,12 +472,14 @@ class Placer:
             # start where the last solve ended (its Jacobian too); a change of size moves the
             # solution by about J^-1 (the change of the targets): one Newton step, no measurement
             J = warm["J"].copy()
-            x = warm["x"].copy()
-            dt = np.r_[target - warm["target"], 0.0]
-            try:
-                x = x + np.linalg.solve(J, dt)
-            except np.linalg.LinAlgError:
-                pass
+            x = self._extrapolated(center, w, hgt, rot, reference)
+            if x is None:
+                x = warm["x"].copy()
+                dt = np.r_[target - warm["target"], 0.0]
+                try:
+                    x = x + np.linalg.solve(J, dt)
+                except np.linalg.LinAlgError:
+                    pass
             x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
             if not (np.isfinite(x).all() and (x[:4] > 0).all()):
                 raise PolygonError("warm start left the admissible range")
@@ -455,24 +502,25 @@ class Placer:
             r1 = np.roll(r, -1)
             est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
             if d_prev is None:
-                d = _side_lengths(fr, loc, end, np.maximum(est, target))
+                d = _side_lengths(fr, loc, end, np.maximum(est, target), workers=self.workers)
             else:
                 # near the solution a step changes the sides by about the last miss: propagate only a
                 # little beyond the last lengths (smaller ellipses; a side not reached is extended)
-                d = _side_lengths(fr, loc, end, np.maximum(d_prev, target), margin=min(0.03, max(0.002, 4 * miss)))
+                d = _side_lengths(fr, loc, end, np.maximum(d_prev, target), margin=min(0.03, max(0.002, 4 * miss)),
+                                  workers=self.workers, first=False)
             d_prev = d
             self.info["iterations"] = it + 1
             res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
             miss = max(float(np.abs(res[:4] / target).max()), abs(res[4]) / target.max())
             self.info.setdefault("misses", []).append(miss)        # read by tests and the bench
             if miss <= SIDE_RTOL:
-                return self._done(pts, x, J, target, w, hgt, center, reference)
+                return self._done(pts, x, J, target, w, hgt, center, reference, rot)
             if miss < best[0]:
                 best, stall = (miss, pts, x.copy()), 0
             else:
                 stall += 1
                 if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
-                    return self._done(best[1], best[2], J, target, w, hgt, center, reference)
+                    return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
                 if stall >= 6:                      # no progress: it does not exist (fail fast)
                     break
             if r.max() > 4 * r0:                    # the corners run away from the centre
@@ -493,13 +541,40 @@ class Placer:
             x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
             res_prev = res
         if best[0] <= SIDE_RTOL_STALLED:
-            return self._done(best[1], best[2], J, target, w, hgt, center, reference)
+            return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
         raise PolygonError(f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
                            f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
                            "the decal is too large for the curvature here, make it smaller")
 
-    def _done(self, pts, x, J, target, w, hgt, center, reference):
+    def _params(self, center, w, hgt, rot) -> np.ndarray:
+        """A placement's parameters as one vector in length units: size, rotation (times the size,
+        so that a turn moves the corners about that much) and the centre's position."""
         xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+        return np.r_[w, hgt, rot * np.hypot(w, hgt) / 2, np.asarray(xyz, dtype=np.float64)]
+
+    def _extrapolated(self, center, w, hgt, rot, reference):
+        """The solution predicted from the last two solves when this request continues their change
+        (a slider drag: width, height, rotation or offset moving one way): linear in the step, so
+        the first measurement misses by the change's second order only. None when it does not."""
+        a, b = self._before_last, self._last
+        if a is None or b is None or a["reference"] != b["reference"] or \
+                _center_key(center, reference)[1] != b["reference"]:
+            return None
+        d1 = b["p"] - a["p"]
+        d2 = self._params(center, w, hgt, rot) - b["p"]
+        n1, n2 = np.linalg.norm(d1), np.linalg.norm(d2)
+        if n1 == 0 or n2 == 0 or d1 @ d2 < 0.999 * n1 * n2:
+            return None
+        t = n2 / n1
+        if t > 3:                                 # far beyond what was seen: not a prediction
+            return None
+        x = b["x"] + t * (b["x"] - a["x"])
+        return x if np.isfinite(x).all() and (x[:4] > 0).all() else None
+
+    def _done(self, pts, x, J, target, w, hgt, center, reference, rot):
+        xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+        self._before_last = self._last
         self._last = {"x": x.copy(), "J": J.copy(), "target": target.copy(), "width": w, "height": hgt,
-                      "xyz": np.asarray(xyz, dtype=np.float64), "reference": _center_key(center, reference)[1]}
+                      "xyz": np.asarray(xyz, dtype=np.float64), "reference": _center_key(center, reference)[1],
+                      "p": self._params(center, w, hgt, rot)}
         return pts
