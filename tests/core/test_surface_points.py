@@ -250,6 +250,29 @@ def test_rectangle_by_size_has_the_requested_geodesic_side_lengths(surface):
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
 
 
+@pytest.mark.parametrize("first", [True, False])
+def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
+    """The sides of a placement are measured on a strip along each chord (the bound's ellipsoid
+    lies within sqrt(B^2 - chord^2) / 2 of it): those lengths must equal pygeodesic's on the whole
+    mesh (points inserted independently) to rounding, also when the strip is as thin as a redo
+    step makes it (a guess 0.2% short of the true lengths: the bound is reached after a retry) and
+    on a surface curved enough that the geodesics bow far from the chords."""
+    from core import placement as P
+    V, F = shapes.icosphere(4)
+    c = closest_points(V, F, [[0.31, 0.17, 2.0]]).points()[0]
+    pl = core.Placer(V, F)
+    a = np.array([0.3, 1.9, 3.4, 4.6])                     # an irregular quadrilateral
+    r = np.array([0.55, 0.62, 0.48, 0.7])
+    fr = pl.frame(c, 2.6 * r.max())
+    pts, loc, end = P._shoot(fr, a, r)
+    exact = _independent_lengths(V, F, pts)
+    chord = np.linalg.norm(np.roll(end, -1, 0) - end, axis=1)
+    assert (exact / chord - 1).min() > 5e-3                  # the geodesics bow away from the chords
+    guess = exact if first else 0.998 * exact
+    got = P._side_lengths(fr, loc, end, guess, margin=0.03 if first else 0.002, first=first)
+    np.testing.assert_allclose(got, exact, rtol=1e-12)
+
+
 def test_placer_redo_steps_are_the_same_exact_rectangles():
     """A redo panel's steps (size, angle, another centre) through one core.Placer: it reuses the
     centre's region and starts from the last solution, but every rectangle still has the requested
