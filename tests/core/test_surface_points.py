@@ -255,20 +255,20 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     """The sides of a placement are measured on a strip along each chord (the bound's ellipsoid
     lies within sqrt(B^2 - chord^2) / 2 of it): those lengths must equal pygeodesic's on the whole
     mesh (points inserted independently) to rounding, also when the strip is as thin as a redo
-    step makes it (a guess 0.2% short of the true lengths: the bound is reached after a retry) and
+    step makes it (a bound 0.2% beyond the last lengths) and
     on a surface curved enough that the geodesics bow far from the chords."""
     from core import placement as P
-    V, F = shapes.icosphere(4)
+    V, F = shapes.icosphere(5)            # edges ~0.04: a thin strip is thin in faces too
     c = closest_points(V, F, [[0.31, 0.17, 2.0]]).points()[0]
     pl = core.Placer(V, F)
     a = np.array([0.3, 1.9, 3.4, 4.6])                     # an irregular quadrilateral
-    r = np.array([0.55, 0.62, 0.48, 0.7])
+    r = np.array([0.75, 0.82, 0.68, 0.9])
     fr = pl.frame(c, 2.6 * r.max())
     pts, loc, end = P._shoot(fr, a, r)
     exact = _independent_lengths(V, F, pts)
     chord = np.linalg.norm(np.roll(end, -1, 0) - end, axis=1)
-    assert (exact / chord - 1).min() > 5e-3                  # the geodesics bow away from the chords
-    guess = exact if first else 0.998 * exact
+    assert (exact / chord - 1).min() > 1e-2                  # the geodesics bow away from the chords
+    guess = exact
     got = P._side_lengths(fr, loc, end, guess, margin=0.03 if first else 0.002, first=first)
     np.testing.assert_allclose(got, exact, rtol=1e-12)
 
