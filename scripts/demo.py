@@ -25,7 +25,7 @@ import bmesh  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from paper_figures import activate, click_corners, world_positions  # noqa: E402  (one copy of the scene helpers)
+from paper_figures import activate, click_corners, roll_onto_cylinder, world_positions  # noqa: E402  (one copy of the scene helpers)
 
 
 def register_from_checkout():
@@ -107,16 +107,8 @@ def build_scene():
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=120, y_subdivisions=120, size=2.0, location=(x0, 0, 0))
         ob = bpy.context.active_object
         ob.name = name
-        if bend:  # isometric bend: roll the sheet onto a cylinder of radius R (lengths unchanged)
-            co = np.empty(len(ob.data.vertices) * 3, np.float32)
-            ob.data.vertices.foreach_get("co", co)
-            co = co.reshape(-1, 3)
-            R = 0.7
-            x = co[:, 0].copy()
-            co[:, 0] = R * np.sin(x / R)
-            co[:, 2] = R * (1 - np.cos(x / R))
-            ob.data.vertices.foreach_set("co", co.ravel())
-            ob.data.update()
+        if bend:  # isometric bend: roll the sheet onto a cylinder (lengths unchanged)
+            roll_onto_cylinder(ob, 0.7)
             bent = ob
         else:
             flat = ob

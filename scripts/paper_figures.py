@@ -149,6 +149,30 @@ def click_corners(obj, corners):
     bmesh.update_edit_mesh(obj.data)
 
 
+def roll_onto_cylinder(ob, radius):
+    """Bend a grid object in its z = 0 plane onto a cylinder of ``radius`` about its y axis: an
+    isometric bend (lengths along the surface unchanged, :func:`core.shapes.roll_onto_cylinder`)."""
+    co = np.empty(len(ob.data.vertices) * 3, np.float32)
+    ob.data.vertices.foreach_get("co", co)
+    co = co.reshape(-1, 3)
+    x = co[:, 0].copy()
+    co[:, 0] = radius * np.sin(x / radius)
+    co[:, 2] = radius * (1 - np.cos(x / radius))
+    ob.data.vertices.foreach_set("co", co.ravel())
+    ob.data.update()
+
+
+def plain_material(ob, name, rgb):
+    """Append a plain material of colour ``rgb`` (viewport and Principled base colour) to ``ob``."""
+    mat = bpy.data.materials.new(name)
+    mat.diffuse_color = (*rgb, 1.0)
+    if mat.node_tree is None:
+        mat.use_nodes = True
+    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (*rgb, 1.0)
+    ob.data.materials.append(mat)
+    return mat
+
+
 def sphere_marker(name, location, radius, color):
     me = bpy.data.meshes.new(name)
     bm = bmesh.new()
@@ -317,16 +341,8 @@ def figure_isometry(out, docs):
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=100, y_subdivisions=100, size=2.0, location=(x0, 0, 0))
         ob = bpy.context.active_object
         ob.name = name
-        if bend:        # roll onto a cylinder of radius R: lengths along the surface unchanged
-            co = np.empty(len(ob.data.vertices) * 3, np.float32)
-            ob.data.vertices.foreach_get("co", co)
-            co = co.reshape(-1, 3)
-            R = 0.85
-            x = co[:, 0].copy()
-            co[:, 0] = R * np.sin(x / R)
-            co[:, 2] = R * (1 - np.cos(x / R))
-            ob.data.vertices.foreach_set("co", co.ravel())
-            ob.data.update()
+        if bend:        # roll onto a cylinder: lengths along the surface unchanged
+            roll_onto_cylinder(ob, 0.85)
         ob.data.shade_smooth()
         objs.append(ob)
     bpy.context.view_layer.update()
@@ -399,12 +415,7 @@ def figure_decals(meshes, out, docs):
         if name == "Spot":
             ob.rotation_euler = (0, 0, math.radians(-90))
         bpy.context.view_layer.update()
-        base = bpy.data.materials.new(f"{name} clay")
-        base.diffuse_color = (0.8, 0.62, 0.5, 1.0)
-        if base.node_tree is None:
-            base.use_nodes = True
-        base.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.8, 0.62, 0.5, 1.0)
-        ob.data.materials.append(base)
+        plain_material(ob, f"{name} clay", (0.8, 0.62, 0.5))
         c = ring_corners(ob, facing_vertex(ob, (0, -1, 0), height), radius, n, phase=math.pi / 4)
         click_corners(ob, c)
         assert bpy.ops.mesh.surface_coords_decal(image_name=img.name) == {"FINISHED"}
@@ -422,12 +433,7 @@ def figure_correspondence(meshes, out, docs):
     lion = mesh_object("Lion", *read_mesh(meshes / "lion-00.off"), location=(0.95, 0, 0))
     for ob in (cat, lion):
         ob.rotation_euler = (0, 0, math.radians(-90))
-        grey = bpy.data.materials.new(f"{ob.name} grey")
-        grey.diffuse_color = (0.75, 0.75, 0.75, 1.0)
-        if grey.node_tree is None:
-            grey.use_nodes = True
-        grey.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.75, 0.75, 0.75, 1.0)
-        ob.data.materials.append(grey)
+        plain_material(ob, f"{ob.name} grey", (0.75, 0.75, 0.75))
     bpy.context.view_layer.update()
     for ob, col in ((cat, 0), (lion, 1)):
         click_corners(ob, [int(v) for v in tri[:, col]])
