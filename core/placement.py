@@ -212,7 +212,8 @@ def _face_bounds(fr: _Frame) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray,
-                  margin: float = 0.03, workers: int | None = 1, first: bool = True) -> np.ndarray:
+                  margin: float = 0.03, workers: int | None = 1, first: bool = True,
+                  moved: np.ndarray | None = None) -> np.ndarray:
     """Exact geodesic distance from corner k to corner k+1, for an even number of corners: one
     bounded propagation from every other corner reaches both its neighbours (the points inserted
     into a copy of a small region holding every path of length <= the bound between them). The
@@ -223,7 +224,12 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
     edges on the ``first`` measurement, where the guess is an estimate, not a measured length)
     beyond them and are extended for a side that is not reached. Every side found within its bound is
     exact (its shortest path lies in the bound's ellipse, which the region holds); the margin only
-    sets how much is propagated."""
+    sets how much is propagated.
+
+    ``moved`` (n,), if given, receives how far each corner was moved when inserted (a corner that
+    nearly touches an edge is put on it, :data:`~core.surface_point.SPLIT_MIN_ANGLE`): the sides
+    are exact between the inserted points, so side k is within moved[k] + moved[k+1] of the
+    distance between the corners as given."""
     R = fr.region
     n = len(loc)
     out = np.full(n, np.nan)
@@ -267,6 +273,9 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
             lut[sub.face_global] = np.arange(len(sub.faces))
             pts = [SurfacePoint(lut[loc[q].face], loc[q].barycentric) for q in [s] + nb]
             ins = insert_points(sub.vertices, sub.faces, pts)
+            if moved is not None:
+                for q, mv in zip([s] + nb, ins.moved):
+                    moved[q] = max(moved[q], float(mv))
             used = np.unique(ins.faces)
             re = np.full(len(ins.vertices), -1)
             re[used] = np.arange(len(used))
@@ -498,22 +507,30 @@ class Placer:
                 fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
             ang_k = angles(x[4])
             pts, loc, end = _shoot(fr, ang_k, r)
+            moved = np.zeros(4)
             # no side is longer than the way through the centre: a bound that always holds
             r1 = np.roll(r, -1)
             est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
             if d_prev is None:
-                d = _side_lengths(fr, loc, end, np.maximum(est, target), workers=self.workers)
+                d = _side_lengths(fr, loc, end, np.maximum(est, target), workers=self.workers, moved=moved)
             else:
                 # near the solution a step changes the sides by about the last miss: propagate only a
                 # little beyond the last lengths (smaller ellipses; a side not reached is extended)
                 d = _side_lengths(fr, loc, end, np.maximum(d_prev, target), margin=min(0.03, max(0.002, 4 * miss)),
-                                  workers=self.workers, first=False)
+                                  workers=self.workers, first=False, moved=moved)
             d_prev = d
             self.info["iterations"] = it + 1
             res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
-            miss = max(float(np.abs(res[:4] / target).max()), abs(res[4]) / target.max())
+            side_miss = float(np.abs(res[:4] / target).max())
+            miss = max(side_miss, abs(res[4]) / target.max())
+            # a corner that nearly touches an edge is measured on it (moved <= ~1e-4 of an edge):
+            # while it stays that close, no step changes what is measured across the edge, and the
+            # sides are as exact as the corners can be inserted (a rectangle on a Blender grid at
+            # round sizes puts its corners on the grid lines, up to float32 rounding)
+            snap = float(((moved + np.roll(moved, -1)) / target).max())
             self.info.setdefault("misses", []).append(miss)        # read by tests and the bench
-            if miss <= SIDE_RTOL:
+            if miss <= SIDE_RTOL or (0 < snap and side_miss <= SIDE_RTOL + snap
+                                     and abs(res[4]) / target.max() <= SIDE_RTOL):
                 return self._done(pts, x, J, target, w, hgt, center, reference, rot)
             if miss < best[0]:
                 best, stall = (miss, pts, x.copy()), 0

@@ -356,6 +356,32 @@ def test_rectangle_on_a_plane_is_the_planar_rectangle():
     np.testing.assert_allclose(X, ref, atol=1e-9)
 
 
+@pytest.mark.parametrize("w,hgt", [(0.3, 0.2), (0.4, 0.3), (0.5, 0.3)])
+def test_rectangle_on_a_blender_grid_with_corners_on_its_lines_is_placed(w, hgt):
+    """Blender's 30 x 30 grid of size 2 (float32 coordinates, quads split as its loop triangles
+    are): a rectangle at (-0.4, -0.3) with rotation 0 puts its corners within float32 rounding of
+    the grid lines, where insertion puts them onto the lines. The sides between the inserted
+    points are then off by that rounding whatever the step, and this was refused as "does not
+    exist". It is the planar rectangle (closed form: on a plane the geodesic sides are the
+    chords), and its coordinates reproduce the plane."""
+    n = 31
+    f32 = np.float32
+    xs = (f32(-1) + np.arange(n, dtype=f32) * f32(2 / 30)).astype(np.float64)   # as Blender computes them
+    X, Y = np.meshgrid(xs, xs, indexing="xy")
+    V = np.c_[X.ravel(), Y.ravel(), np.zeros(X.size)]
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    F = np.r_[np.c_[a, b, c], np.c_[a, c, d]]
+    center = closest_points(V, F, [[-0.4, -0.3, 0.0]]).points()[0]
+    pts = core.geodesic_polygon(V, F, center, width=w, height=hgt, rotation=0.0, reference=[1.0, 0.0, 0.0])
+    X = np.array([p.xyz for p in pts])[:, :2]
+    ref = np.array([-0.4, -0.3]) + np.array([[-w, -hgt], [w, -hgt], [w, hgt], [-w, hgt]]) / 2
+    np.testing.assert_allclose(X, ref, atol=1e-7)
+    res = core.surface_coordinates(V, F, pts)
+    np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
+    np.testing.assert_allclose(res.weights @ X, V[res.vertices, :2], atol=1e-6)      # planar reproduction
+
+
 def test_regular_ngon_exact_corners_are_at_the_radius():
     import pygeodesic.geodesic as pg
     V, F = shapes.icosphere(4)
