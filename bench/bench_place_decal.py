@@ -69,12 +69,20 @@ def main():
     t = time.perf_counter()
     core.surface_coordinates(geom.vertices, geom.triangles, corners)
     t_coords = time.perf_counter() - t
+    floor = propagation_floor(core, geom.vertices, geom.triangles, corners)
 
     print("### Place Decal — `bpy.ops.mesh.surface_coords_place_decal()`, headless bpy "
           f"{bpy.app.version_string}\n")
     print(f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} vertices. "
           f"Core alone for the size step: corners {t_corners:.3f} s (rectangle with exact geodesic sides), "
           f"coordinates {t_coords:.3f} s.\n")
+    print("**What one redo step cannot go below** (the coordinates need one exact propagation per corner, each "
+          "reaching the far side of the decal; same sheet, serial, best of 3):\n")
+    print("| propagations from the 4 corners | faces | per corner (s) | 4 corners on 2 cores (s) |")
+    print("|---|---|---|---|")
+    for label, faces, per in floor:
+        print(f"| {label} | {faces:,} | {' / '.join(f'{x:.3f}' for x in per)} | {sum(per) / 2:.3f} |")
+    print()
     print("| step | time (s, best of 3 steps) | target |")
     print("|---|---|---|")
     for label, tt, target in rows:
@@ -82,6 +90,40 @@ def main():
         print(f"| {label} | {tt:.3f} | {tgt} |")
     print()
     return 0
+
+
+def propagation_floor(core, V, F, corners):
+    """[(label, faces, per-corner seconds)]: one exact propagation from each corner to its farthest
+    inside vertex, on the certified region the coordinates use and on nothing but the polygon's own
+    faces (those with an inside vertex: any exact method must cover them); the time of the second,
+    shared by two cores, is a floor for a redo step's coordinates before anything else is done."""
+    import numpy as np
+    from importlib import import_module
+    geodesic = import_module(core.__name__ + ".geodesic")
+    mesh = import_module(core.__name__ + ".mesh")
+    pol = core.SurfacePolygon(V, F, corners, workers=1, ring_depth=2)
+    R, ins = pol.region, pol.inside_local
+    far = [float(pol.dist[ins, k].max()) for k in range(len(corners))]
+    keep = np.zeros(len(R.vertices), dtype=bool)
+    keep[ins] = True
+    keep[pol.local_corners] = True
+    sub = mesh.extract_region(R.vertices, R.faces, keep[R.faces].any(1))
+    rows = []
+    for label, VV, FF, src in (("certified region (what the coordinates propagate on)", R.vertices, R.faces,
+                                pol.local_corners),
+                               ("the polygon's own faces only", sub.vertices, sub.faces,
+                                np.searchsorted(sub.to_global, pol.local_corners))):
+        solver = geodesic.GeodesicSolver(VV, FF)
+        per = []
+        for k, s in enumerate(src):
+            best = np.inf
+            for _ in range(3):
+                t = time.perf_counter()
+                solver.distances(int(s), far[k])
+                best = min(best, time.perf_counter() - t)
+            per.append(best)
+        rows.append((label, len(FF), per))
+    return rows
 
 
 if __name__ == "__main__":
