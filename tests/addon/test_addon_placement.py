@@ -150,6 +150,26 @@ def test_place_decal_rotation_turns_the_corners_about_the_normal():
     np.testing.assert_allclose(X.mean(0), np.array([0.1, 0.05, 0]) + 0.2 * u + 0.1 * v, atol=1e-6)
 
 
+
+@in_blender
+def test_place_decal_at_round_sizes_on_a_grid_with_corners_on_its_lines():
+    """Blender's 30 x 30 grid: decals at (-0.4, -0.3) of 0.3 x 0.2 and 0.4 x 0.3 put their corners on
+    the grid lines (up to float32 rounding); they were refused as "does not exist". They are the
+    planar rectangles (closed form)."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    stored_corners, _, _ = _helpers()
+    ob = B.grid(30, 30)
+    for w, h in ((0.3, 0.2), (0.4, 0.3)):
+        assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(-0.4, -0.3, 0.0), width=w,
+                                                       height=h, rotation=0.0, use_material=False) == {"FINISHED"}
+        _, st = stored_corners(ob.data)
+        X = np.array(st["corner_xyz"]).reshape(-1, 3)
+        want = np.array([[-0.4 + sx * w / 2, -0.3 + sy * h / 2, 0.0] for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+        np.testing.assert_allclose(X, want, atol=1e-6)
+
 @in_blender
 def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_changes():
     import bpy
