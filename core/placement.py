@@ -24,7 +24,7 @@ from .errors import MeshError, PolygonError
 from .exp_map import Shooter
 from .geodesic import distance_jobs
 from .inputs import as_vertices
-from .mesh import extract_region, faces_near
+from .mesh import CornerTable, Region, extract_region, faces_near
 from .triangulation import triangulate
 from .region import edge_scale, region_around
 from .surface_point import SurfacePoint, barycentric_of, insert_points, validate_surface_points
@@ -78,6 +78,12 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
             raise PolygonError(f"centre vertex {c} belongs to no face; pick a vertex of the surface")
         region, src, ct = region_around(V, F, c, reach)
         origin = region.face_global
+    return _frame_of(region, src, ct, origin, V, F, reference)
+
+
+def _frame_of(region, src: int, ct, origin: np.ndarray, V, F, reference) -> _Frame:
+    """The frame of a centre's region (its local vertex ``src``): the normal there, the tangent
+    directions of angle 0 and 90 degrees (from ``reference``), the shooter."""
     n = ct.normals()[src]
     ref = np.array([1.0, 0.0, 0.0]) if reference is None else np.asarray(reference, dtype=np.float64).ravel()
     if ref.shape != (3,) or not np.isfinite(ref).all():
@@ -93,6 +99,29 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
     h = edge_scale(region.vertices, region.faces)
     return _Frame(region=region, src=src, ct=ct, shooter=Shooter(region.vertices, region.faces),
                   origin=origin, V=V, F=F, normal=n, t1=t1, t2=np.cross(n, t1), h=h)
+
+
+def _frame_within(fr0: _Frame, reach0: float, center: SurfacePoint, x: np.ndarray, reach: float, reference):
+    """The frame of a centre that lies inside another centre's region ``fr0`` (cut for ``reach0``),
+    reach ``reach`` within it: the new centre inserted into a copy of that region, which holds every
+    face within ``reach`` of it (the ball about the new centre lies in the old one), instead of a new
+    cut from the mesh (an offset or a moved handle: a few centimetres of a decal's size away). The
+    old centre stays a vertex of it, inside a flat face: the surface is the same. None when the
+    ball does not fit or the point's triangle is not in the region."""
+    R = fr0.region
+    if np.linalg.norm(x - R.vertices[fr0.src]) + reach > reach0:
+        return None
+    cand = np.flatnonzero(fr0.origin == center.face)
+    if len(cand) == 0:
+        return None
+    bc = barycentric_of(R.vertices[R.faces[cand]], np.repeat(x[None], len(cand), 0))
+    j = int(np.argmax(bc.min(1)))
+    ins = insert_points(R.vertices, R.faces, [SurfacePoint(int(cand[j]), _clean(bc[[j]])[0])])
+    region = Region(ins.vertices, ins.faces, np.r_[R.to_global, np.full(len(ins.vertices) - len(R.vertices), -1)],
+                    R.face_global[ins.origin])
+    src = int(ins.index[0])
+    return _frame_of(region, src, CornerTable(region.vertices, region.faces), fr0.origin[ins.origin],
+                     fr0.V, fr0.F, reference)
 
 
 def _region_in_cut(V, F, center: SurfacePoint, x: np.ndarray, reach: float):
@@ -369,7 +398,18 @@ class Placer:
             grows |= k == key
         if grows:       # the decal grows here (a size slider): cut more than asked, for the next steps
             reach *= self.frame_pad
-        fr = _center_frame(self.V, self.F, center, reach, reference)
+        fr = None
+        if isinstance(center, SurfacePoint):
+            x = validate_surface_points([center], self.V, self.F)[0]
+            for _, r, fr0 in reversed(self._frames):
+                fr = _frame_within(fr0, r, center, x, reach, reference)
+                if fr is not None:
+                    self.info["frames_within"] = self.info.get("frames_within", 0) + 1
+                    break
+        if fr is None:
+            if isinstance(center, SurfacePoint) and not grows:
+                reach *= self.frame_pad     # a decal's centre moves (offset, handle): keep room for it
+            fr = _center_frame(self.V, self.F, center, reach, reference)
         self._frames.append((key, reach, fr))
         del self._frames[:-self.FRAMES]
         return fr

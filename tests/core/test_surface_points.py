@@ -301,6 +301,25 @@ def test_placer_redo_steps_are_the_same_exact_rectangles():
     assert max(warm_iterations[:3]) < cold_iterations, (cold_iterations, warm_iterations)
 
 
+
+def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rectangle():
+    """An offset or a moved handle: the new centre lies a little away from the last one, inside its
+    region. The placer inserts it into a copy of that region instead of cutting a new one; the
+    rectangle is the one a fresh placer finds (and has the requested geodesic sides)."""
+    V, F = shapes.height_field("paraboloid", 81)
+    c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
+    pl = core.Placer(V, F)
+    pl.rectangle(c, 0.5, 0.3, 0.4)
+    for off in (0.01, 0.03):
+        moved = pl.shoot(c, [0.4], [off])[0]
+        pts = pl.rectangle(moved, 0.5, 0.3, 0.4)
+        assert pl.info.get("frames_within", 0) == 1, pl.info
+        fresh = core.Placer(V, F).rectangle(moved, 0.5, 0.3, 0.4)
+        X = np.array([q.position(V, F) for q in pts])
+        Y = np.array([q.position(V, F) for q in fresh])
+        np.testing.assert_allclose(X, Y, atol=1e-8)
+        np.testing.assert_allclose(_independent_lengths(V, F, pts), [0.5, 0.3, 0.5, 0.3], rtol=1e-6)
+
 # issue 11: "placement succeeds at 2 of 3 random points on the scan meshes". On cat-00 a 3% x 2%
 # (of the bounding-box diagonal) rectangle, ~4.5 edges wide, at two of the random points:
 CAT_POINTS = [(7937, (0.978807180998904, 0.019014278822406774, 0.0021785401786893178), 2.5549638088547897),
