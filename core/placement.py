@@ -52,6 +52,7 @@ class _Frame:
     t2: np.ndarray
     h: float
     longest: np.ndarray | None = None       # see _face_bounds
+    last_directions: np.ndarray | None = None   # (k, 3) the last shot's directions at its ends
     nearest: np.ndarray | None = None
 
 
@@ -178,7 +179,7 @@ def _directions(fr: _Frame, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 def _shoot(fr: _Frame, angles: np.ndarray, lengths: np.ndarray):
     """Endpoints of the geodesics as (input points, region-local points)."""
     corner, phi = _directions(fr, angles)
-    end, ok, _, _ = fr.shooter.shoot(corner, phi, lengths, fr.ct)
+    end, ok, fr.last_directions, _ = fr.shooter.shoot(corner, phi, lengths, fr.ct)
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
         raise PolygonError(f"the geodesic from the centre at {np.degrees(angles[k]):.1f} deg leaves the surface "
@@ -229,6 +230,51 @@ def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> l
     return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
 
 
+#: angle step (radians) of the finite difference for d x_k / d theta_k (the exp map is smooth in
+#: the angle between the rays' vertex crossings; 1e-7 rad moves a corner 1e-7 of its distance)
+ANGLE_STEP = 1e-7
+
+
+def _first_variation(tangents: dict, dr: np.ndarray, dth: np.ndarray, sign: np.ndarray) -> np.ndarray | None:
+    """(5, 5) Jacobian of the rectangle's residual (4 sides - targets, r0 + r2 - r1 - r3) in
+    (r0..r3, alpha), from the first variation of length: side k between corners k and j = k+1
+    changes by -u_kj . dx_k - u_jk . dx_j (u: unit directions of the side at its ends, ``tangents``
+    from :func:`_side_lengths`); dx_k = dr[k] d r_k + dth[k] sign[k] d alpha. None where a tangent
+    is missing or not finite (Broyden's update is used then)."""
+    J = np.zeros((5, 5))
+    for k in range(4):
+        j = (k + 1) % 4
+        ukj, ujk = tangents.get((k, j)), tangents.get((j, k))
+        if ukj is None or ujk is None or not (np.isfinite(ukj).all() and np.isfinite(ujk).all()):
+            return None
+        J[k, k] = -ukj @ dr[k]
+        J[k, j] = -ujk @ dr[j]
+        J[k, 4] = -(ukj @ dth[k]) * sign[k] - (ujk @ dth[j]) * sign[j]
+    J[4, :4] = [1.0, -1.0, 1.0, -1.0]
+    return J if np.isfinite(J).all() else None
+
+
+def _end_tangents(job, d: np.ndarray, s: int, nb: list, at: np.ndarray, tangents: dict) -> None:
+    """The unit directions of the shortest paths from corner s to its neighbours ``nb``, at both
+    ends (see :func:`_side_lengths`): at the neighbour, the first segment towards s in the
+    distance field ``d`` (m,) of the job's mesh; at s, the direction in which the path shot back
+    from the neighbour arrives, reversed."""
+    from .exp_map import first_segments
+    V, F, src = job[0], job[1], int(job[2][0])
+    ct = CornerTable(V, F)
+    at = np.asarray(at, dtype=np.int64)
+    if not np.isfinite(d[at]).all():
+        return
+    cand = first_segments(ct, d[:, None], at)
+    c, ph = cand.corner[:, 0], cand.phi[:, 0]
+    u = np.cos(ph)[:, None] * ct.e1[c] + np.sin(ph)[:, None] * ct.e2[c]
+    end, ok, back, _ = Shooter(V, F).shoot(c, ph, d[at], ct)
+    for j, t in enumerate(nb):
+        tangents[(t, s)] = u[j]
+        if ok[j]:
+            tangents[(s, t)] = -back[j]
+
+
 def _face_bounds(fr: _Frame) -> tuple[np.ndarray, np.ndarray]:
     """(t,) the longest edge of every triangle of the centre's region, and (t,) the distance from
     the centre to its nearest vertex less that edge (no point of the triangle is nearer); kept."""
@@ -242,7 +288,7 @@ def _face_bounds(fr: _Frame) -> tuple[np.ndarray, np.ndarray]:
 
 def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray,
                   margin: float = 0.03, workers: int | None = 1, first: bool = True,
-                  moved: np.ndarray | None = None) -> np.ndarray:
+                  moved: np.ndarray | None = None, tangents: dict | None = None) -> np.ndarray:
     """Exact geodesic distance from corner k to corner k+1, for an even number of corners: one
     bounded propagation from every other corner reaches both its neighbours (the points inserted
     into a copy of a small region holding every path of length <= the bound between them). The
@@ -258,7 +304,12 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
     ``moved`` (n,), if given, receives how far each corner was moved when inserted (a corner that
     nearly touches an edge is put on it, :data:`~core.surface_point.SPLIT_MIN_ANGLE`): the sides
     are exact between the inserted points, so side k is within moved[k] + moved[k+1] of the
-    distance between the corners as given."""
+    distance between the corners as given.
+
+    ``tangents``, if given, receives {(k, j): u} for both ends of every side: u (3,) the unit
+    direction at corner k of the shortest path to its neighbour j (first variation: moving corner
+    k by dx changes the side by -u . dx). At the far end it comes from the distance field (the
+    first segment, :func:`~core.exp_map.first_segments`), at the source by shooting back along it."""
     R = fr.region
     n = len(loc)
     out = np.full(n, np.nan)
@@ -277,7 +328,7 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
         X = R.vertices[cv]
         le = longest[cf]
         dist_to = [np.linalg.norm(X - end[k], axis=1) for k in range(n)]
-        jobs, wanted = [], []
+        jobs, wanted, nbs = [], [], []
         for s in pending:
             sides = [s, (s - 1) % n]                       # side s: s -> s+1; side s-1: s-1 -> s
             nb = [(s + 1) % n, (s - 1) % n]
@@ -311,8 +362,12 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
             jobs.append((ins.vertices[used], re[ins.faces], [int(re[ins.index[0]])],
                          float(max(B[k] for k in sides)) + 2 * fr.h))
             wanted.append((sides, re[ins.index[1:3]]))
+            nbs.append(nb)
         retry = []
-        for s, (sides, at), d in zip(pending, wanted, distance_jobs(jobs, workers)):
+        fields = distance_jobs(jobs, workers)
+        for s, (sides, at), d, nb, job in zip(pending, wanted, fields, nbs, jobs):
+            if tangents is not None:
+                _end_tangents(job, d[:, 0], s, nb, at, tangents)
             ok = True
             for g, k in zip(d[at, 0], sides):
                 if np.isfinite(g) and g <= B[k]:
@@ -547,17 +602,22 @@ class Placer:
                 fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
             ang_k = angles(x[4])
             pts, loc, end = _shoot(fr, ang_k, r)
+            dr = fr.last_directions.copy()                    # d x_k / d r_k
+            c_eps, p_eps = _directions(fr, ang_k + ANGLE_STEP)
+            dth = (fr.shooter.shoot(c_eps, p_eps, r, fr.ct)[0] - end) / ANGLE_STEP    # d x_k / d theta_k
             moved = np.zeros(4)
+            tangents: dict = {}
             # no side is longer than the way through the centre: a bound that always holds
             r1 = np.roll(r, -1)
             est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
             if d_prev is None:
-                d = _side_lengths(fr, loc, end, np.maximum(est, target), workers=self.workers, moved=moved)
+                d = _side_lengths(fr, loc, end, np.maximum(est, target), workers=self.workers, moved=moved,
+                                  tangents=tangents)
             else:
                 # near the solution a step changes the sides by about the last miss: propagate only a
                 # little beyond the last lengths (smaller ellipses; a side not reached is extended)
                 d = _side_lengths(fr, loc, end, np.maximum(d_prev, target), margin=min(0.03, max(0.002, 4 * miss)),
-                                  workers=self.workers, first=False, moved=moved)
+                                  workers=self.workers, first=False, moved=moved, tangents=tangents)
             d_prev = d
             self.info["iterations"] = it + 1
             res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
@@ -584,7 +644,10 @@ class Placer:
                 break
             if it >= 8 and best[0] > 1e-2:          # feasible rectangles are within 1e-3 by now (Broyden)
                 break
-            if res_prev is not None:                 # Broyden's good update of the Jacobian
+            Ja = _first_variation(tangents, dr, dth, sign)
+            if Ja is not None:                       # the sides' exact derivatives here: Newton
+                J = Ja
+            elif res_prev is not None:               # else Broyden's good update of the Jacobian
                 J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
             try:
                 step = np.linalg.solve(J, -res)

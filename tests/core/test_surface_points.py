@@ -273,11 +273,48 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     np.testing.assert_allclose(got, exact, rtol=1e-12)
 
 
+def test_the_rectangle_jacobian_from_the_sides_end_directions_matches_finite_differences():
+    """The rectangle's Newton step uses the first variation of length (a side changes by -u . dx
+    at each end, u its unit direction there, read from the distance field and by shooting back):
+    against central differences of the exact measured sides (pygeodesic on the strips) on a smooth
+    surface, every entry agrees to 1e-3 of the matrix's scale."""
+    from core import placement as P
+    V, F = shapes.height_field("paraboloid", 121)
+    c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
+    pl = core.Placer(V, F)
+    sign = np.array([1, -1, 1, -1])
+    base = np.array([np.pi, 0.0, 0.0, np.pi])
+    x0 = np.array([0.41, 0.43, 0.40, 0.42, 0.6])
+    fr = pl.frame(c, 2.6 * x0[:4].max())
+
+    def measure(x, tangents=None):
+        ang = 0.4 + base + sign * x[4]
+        _, loc, end = P._shoot(fr, ang, x[:4])
+        dr = fr.last_directions.copy()
+        d = P._side_lengths(fr, loc, end, np.full(4, 0.6), tangents=tangents)
+        return np.r_[d, x[0] + x[2] - x[1] - x[3]], dr, ang
+
+    tangents = {}
+    _, dr, ang = measure(x0, tangents)
+    ce, pe = P._directions(fr, ang + P.ANGLE_STEP)
+    _, loc0, end0 = P._shoot(fr, ang, x0[:4])
+    dth = (fr.shooter.shoot(ce, pe, x0[:4], fr.ct)[0] - end0) / P.ANGLE_STEP
+    Ja = P._first_variation(tangents, dr, dth, sign)
+    assert Ja is not None
+    Jd = np.zeros((5, 5))
+    for k in range(5):
+        e = np.zeros(5)
+        e[k] = 1e-5
+        Jd[:, k] = (measure(x0 + e)[0] - measure(x0 - e)[0]) / 2e-5
+    np.testing.assert_allclose(Ja, Jd, atol=1e-3 * np.abs(Jd).max())
+
+
 def test_placer_redo_steps_are_the_same_exact_rectangles():
     """A redo panel's steps (size, angle, another centre) through one core.Placer: it reuses the
     centre's region and starts from the last solution, but every rectangle still has the requested
     geodesic sides (pygeodesic on the whole mesh, points inserted independently) and matches a cold
-    geodesic_rectangle; the warm start needs fewer side measurements than the cold solve."""
+    geodesic_rectangle; the warm start needs no more side measurements than the cold solve, fewer on
+    average."""
     V, F = shapes.height_field("paraboloid", 81)
     c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
     c2 = closest_points(V, F, [[0.16, -0.05, 1.0]]).points()[0]
@@ -298,7 +335,10 @@ def test_placer_redo_steps_are_the_same_exact_rectangles():
         np.testing.assert_allclose(X, Y, atol=1e-8)
     # same centre: its region is kept (cut larger once the decal grew); another centre: a new one
     assert reused[1] >= 1 and reused[2] >= 1 and reused[3] == 0, reused
-    assert max(warm_iterations[:3]) < cold_iterations, (cold_iterations, warm_iterations)
+    # Newton from the sides' first variation needs 3-4 measurements either way; the warm start never
+    # needs more, and fewer on average
+    assert max(warm_iterations[:3]) <= cold_iterations and sum(warm_iterations[:3]) < 3 * cold_iterations, \
+        (cold_iterations, warm_iterations)
 
 
 
