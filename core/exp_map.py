@@ -30,6 +30,12 @@ TANGENT_MODES = ("project", "flatten")
 # relative rounding slack when testing whether S lies in the corner's wedge
 _WEDGE_EPS = 1e-9
 
+# a shot ray whose exit point is within this fraction of its edge from an end passes through that
+# vertex: the edge test already grants 1e-9 of slack past the ends (the exit edge is rounding's
+# choice there, not geometry's), rays through a vertex miss it by ~1e-13 of an edge after a hundred
+# triangles, and snapping onto it moves the ray by at most 1e-9 of an edge
+_VERTEX_T = 1e-9
+
 
 @dataclass
 class Candidates:
@@ -284,6 +290,41 @@ def _over(a: float, b: float, c: float, ln: float) -> tuple[float, float, float]
     return a / ln, b / ln, c / ln
 
 
+def _half_angles(ct: CornerTable) -> np.ndarray:
+    """(M,) half the total angle around every vertex (cached on the table)."""
+    half = getattr(ct, "_half_angle", None)
+    if half is None:
+        half = ct._half_angle = 0.5 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)
+    return half
+
+
+def _through_vertex(ct: CornerTable, c_in: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rays (k,) arriving at the vertex of corners ``c_in`` (k,) with directions ``d`` (k, 3) in
+    those corners' faces, continued as straightest geodesics (Polthier & Schmies 2006): they leave
+    at half the vertex's total angle Theta from the way they came, on either side (straight on at a
+    flat vertex). Returns the outgoing (corner (k,), phi (k,), direction (k, 3)) at the vertex, the
+    angle phi inside the corner from its edge p->a. Interior vertices only (a closed fan).
+    :meth:`Shooter._shoot_scalar` repeats these operations in Python floats."""
+    E1, E2 = ct.e1[c_in], ct.e2[c_in]
+    # the way back, -d, lies in c_in's wedge: its angle there (rounding may put it a hair outside)
+    al = np.arctan2(-(d * E2).sum(1), -(d * E1).sum(1))
+    th = ct.angle[c_in]
+    al = np.where(al < 0, 0.0, np.where(al > th, th, al))
+    w = ct.p[c_in]
+    turn = _half_angles(ct)[w] + al            # counter-clockwise from c_in's edge p->a
+    c = c_in.copy()
+    steps = np.zeros(len(c), dtype=np.int64)
+    cap = ct.valence[w]
+    for _ in range(int(cap.max(initial=0))):
+        walk = (turn > ct.angle[c]) & (steps < cap)
+        if not walk.any():
+            break
+        turn = np.where(walk, turn - ct.angle[c], turn)
+        c = np.where(walk, ct.succ[c], c)
+        steps += walk
+    return c, turn, np.cos(turn)[:, None] * ct.e1[c] + np.sin(turn)[:, None] * ct.e2[c]
+
+
 class Shooter:
     """The exponential map exp_p: straightest geodesics shot across the triangles (unfolded
     exactly edge by edge), vectorised over many rays. Used to check exp_p(exp_p^{-1}(v)) = v.
@@ -292,6 +333,11 @@ class Shooter:
     in Python floats instead: a ray crosses ~100 triangles, and per triangle the vectorised path
     pays a few hundred NumPy calls whatever the number of rays. The scalar path performs the same
     floating-point operations in the same order, so its results are bit-identical.
+
+    A ray that reaches a vertex (within :data:`_VERTEX_T` of an edge's end: along an edge, or along
+    a regular grid's diagonal) goes on as the straightest geodesic through it (:func:`_through_vertex`)
+    and leaves it like a ray from that vertex; at a boundary vertex it leaves the region (ok False,
+    ending there).
 
     vertices (m, 3), faces (t, 3) (a consistently oriented manifold region).
     """
@@ -318,8 +364,8 @@ class Shooter:
               max_steps: int = 10000):
         """Rays from the vertex of ``corner`` (R,) at angle ``phi`` (R,) inside that corner, of
         geodesic length ``length`` (R,). Returns endpoints (R, 3), ok (R,) (False where a ray
-        left the region through a boundary), and the rays' final directions (R, 3) and the normals
-        of the triangles they end in (R, 3)."""
+        left the region through a boundary, or found no way out of a triangle), and the rays' final
+        directions (R, 3) and the normals of the triangles they end in (R, 3)."""
         V, F = self.V, self.F
         f = corner // 3
         k = corner % 3
@@ -327,9 +373,12 @@ class Shooter:
         x = V[ct.p[corner]].copy()
         rem = np.asarray(length, dtype=np.float64).copy()
         if len(f) <= self.SCALAR_RAYS and x.dtype == np.float64 and d.dtype == np.float64:
-            return self._shoot_scalar(f, k, x, d, rem, max_steps)
+            return self._shoot_scalar(f, k, x, d, rem, max_steps, ct)
         # first leg: to the opposite edge (local index k+1) of the start triangle
         exit_j = (k + 1) % 3
+        # a ray leaving a vertex (the start, or one it passed through) exits through the edge
+        # opposite it, cur_j; one that came in through edge cur_j leaves through one of the other two
+        single = np.ones(len(f), dtype=bool)
         ok = np.ones(len(f), dtype=bool)
         done = rem <= 0
         out = x.copy()
@@ -338,23 +387,24 @@ class Shooter:
         self.last_faces = end_f = f.copy()
         active = np.flatnonzero(~done)
         cur_f, cur_j = f.copy(), exit_j
-        first = True
+        bnd = ct.boundary_vertex
         for _ in range(max_steps):
             if active.size == 0:
                 break
             a = active
             ff = cur_f[a]
             nrm = self.normal[ff]
-            if first:
-                js = [cur_j[a]]
-            else:
-                js = [(cur_j[a] + 1) % 3, (cur_j[a] + 2) % 3]    # leave through one of the other two
+            sg, cj = single[a], cur_j[a]
+            if sg.all():
+                js = [(cj, None)]
+            else:           # (edge, rays that look at it): the scalar path's order, edge by edge
+                js = [(np.where(sg, cj, (cj + 1) % 3), None), ((cj + 2) % 3, ~sg if sg.any() else None)]
             best_s = np.full(len(a), np.inf)
             best_j = np.zeros(len(a), dtype=np.int64)
             best_t = np.zeros(len(a))
             # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
             tiny = 1e-9 * np.maximum(rem[a], 1e-300)
-            for j in js:
+            for j, use in js:
                 U = V[F[ff, j]]
                 W = V[F[ff, (j + 1) % 3]]
                 e = W - U
@@ -363,13 +413,15 @@ class Shooter:
                     s = (_cross(U - x[a], e) * nrm).sum(1) / den
                     t = (_cross(x[a] - U, d[a]) * nrm).sum(1) / (-den)
                 good = np.isfinite(s) & (s > -1e-12) & (t >= -1e-9) & (t <= 1 + 1e-9)
+                if use is not None:
+                    good &= use
                 s = np.where(s > tiny, s, np.where(good, 1e300, s))     # rank touching exits last
                 upd = good & (s < best_s)
                 best_s = np.where(upd, s, best_s)
                 best_j = np.where(upd, j, best_j)
                 best_t = np.where(upd, np.clip(t, 0, 1), best_t)
-            first = False
-            best_s = np.where(best_s >= 1e300, 0.0, best_s)
+            # a touching exit taken after all is a step of 0; inf (no exit at all) stays lost
+            best_s = np.where((best_s >= 1e300) & (best_s < np.inf), 0.0, best_s)
             lost = ~np.isfinite(best_s)
             stop = (best_s >= rem[a]) | lost
             fin = a[stop & ~lost]
@@ -386,6 +438,24 @@ class Shooter:
             W = V[F[fg, (jj + 1) % 3]]
             x[g] = U + best_t[go, None] * (W - U)
             rem[g] -= best_s[go]
+            bt = best_t[go]
+            at_u = bt <= _VERTEX_T
+            vert = at_u | (bt >= 1 - _VERTEX_T)
+            through = g[:0]
+            if vert.any():
+                # through a vertex: onto it, then on from it as from a start (boundary: out there)
+                lw = np.where(at_u, jj, (jj + 1) % 3)[vert]
+                gv, wv = g[vert], F[fg[vert], lw]
+                x[gv] = V[wv]
+                out_v = bnd[wv]
+                ok[gv[out_v]] = False
+                out[gv[out_v]] = x[gv[out_v]]
+                through = gv[~out_v]
+                c_out, _, d[through] = _through_vertex(ct, 3 * fg[vert][~out_v] + lw[~out_v], d[through])
+                cur_f[through] = c_out // 3
+                cur_j[through] = (c_out % 3 + 1) % 3
+                single[through] = True
+                g, jj, fg, U, W = g[~vert], jj[~vert], fg[~vert], U[~vert], W[~vert]
             tw = self.twin[fg * 3 + jj]
             edge_out = tw < 0
             ok[g[edge_out]] = False
@@ -403,27 +473,31 @@ class Shooter:
             d[g2] /= np.linalg.norm(d[g2], axis=1)[:, None]
             cur_f[g2] = nf
             cur_j[g2] = tw2 % 3
-            active = g2
+            single[g2] = False
+            active = np.concatenate([g2, through]) if len(through) else g2
         return out, ok, d, end_n
 
     def _face(self, f: int) -> tuple:
         """Face f as Python lists for :meth:`_shoot_scalar`, converted on first use and kept: (its
-        corners' positions [[x, y, z]] * 3, normal [x, y, z], twins of its half-edges [3]). A shot
-        touches a few hundred faces; converting a 50K-face region up front would cost ~60 ms."""
+        corners' positions [[x, y, z]] * 3, normal [x, y, z], twins of its half-edges [3], vertex
+        indices [3]). A shot touches a few hundred faces; converting a 50K-face region up front
+        would cost ~60 ms."""
         rec = self._faces[f] = (self.V[self.F[f]].tolist(), self.normal[f].tolist(),
-                                self.twin[3 * f:3 * f + 3].tolist())
+                                self.twin[3 * f:3 * f + 3].tolist(), self.F[f].tolist())
         return rec
 
-    def _shoot_scalar(self, f, k, x, d, rem, max_steps):
+    def _shoot_scalar(self, f, k, x, d, rem, max_steps, ct):
         """:meth:`shoot` ray by ray in Python floats, from the start faces ``f`` (R,), corners' local
         indices ``k`` (R,), start points ``x`` (R, 3), directions ``d`` (R, 3) and lengths ``rem``
         (R,). Every expression mirrors the vectorised one term by term: NumPy's elementwise float64
         operations are IEEE ones as Python's, a 3-element ``.sum(1)`` is ((0 + a) + b) + c (the
-        0.0 + only shows in the sign of a zero) and the row norm sqrt of that sum of squares.
+        0.0 + only shows in the sign of a zero) and the row norm sqrt of that sum of squares; the
+        transcendental functions (through a vertex) are NumPy's own, called on the same values.
         Division by a zero ``den`` is skipped: there the vectorised s is not finite, never taken."""
         known, convert = self._faces.get, self._face
         inf = math.inf
         sqrt = math.sqrt
+        v_lo, v_hi = _VERTEX_T, 1 - _VERTEX_T
         n_rays = len(f)
         outs, oks, dirs, norms, faces = [], [], [], [], []
         for f0, k0, (x0, x1, x2), (d0, d1, d2), r in zip(f.tolist(), k.tolist(), x.tolist(), d.tolist(),
@@ -433,7 +507,7 @@ class Shooter:
             end, end_f = rec, f0                    # the face returned (and its normal)
             ff, js = f0, ((k0 + 1) % 3,)        # first leg: to the opposite edge of the start triangle
             for _ in range(0 if r <= 0 else max_steps):
-                P, (n0, n1, n2), twins = rec
+                P, (n0, n1, n2), twins, ids = rec
                 best_s, best_j, best_t = inf, 0, 0.0
                 # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
                 tiny = 1e-9 * max(r, 1e-300)
@@ -453,9 +527,9 @@ class Shooter:
                             s = 1e300                   # rank touching exits last
                         if s < best_s:
                             best_s, best_j, best_t = s, j, (0.0 if t < 0 else 1.0 if t > 1 else t)
-                if best_s >= 1e300:
+                if 1e300 <= best_s < inf:               # a touching exit taken after all: a step of 0
                     best_s = 0.0
-                if best_s == inf:                       # as the vectorised "lost" (inf >= 1e300 above)
+                if best_s == inf:                       # no way out (as the vectorised "lost")
                     ok, out, end, end_f = False, (x0, x1, x2), rec, ff
                     break
                 if best_s >= r:
@@ -466,6 +540,33 @@ class Shooter:
                 e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
                 x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
                 r -= best_s
+                if best_t <= v_lo or best_t >= v_hi:   # through a vertex: _through_vertex's steps
+                    lw = best_j if best_t <= v_lo else (best_j + 1) % 3
+                    x0, x1, x2 = P[lw]
+                    wv = ids[lw]
+                    if ct.boundary_vertex[wv]:
+                        ok, out = False, (x0, x1, x2)
+                        break
+                    c = 3 * ff + lw
+                    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
+                    al = float(np.arctan2(-(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
+                                          -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2])))
+                    th = float(ct.angle[c])
+                    al = 0.0 if al < 0 else th if al > th else al
+                    turn = float(_half_angles(ct)[wv]) + al
+                    for _ in range(int(ct.valence[wv])):
+                        th = float(ct.angle[c])
+                        if not turn > th:
+                            break
+                        turn -= th
+                        c = int(ct.succ[c])
+                    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
+                    cs, sn = float(np.cos(turn)), float(np.sin(turn))
+                    d0, d1, d2 = cs * E1[0] + sn * E2[0], cs * E1[1] + sn * E2[1], cs * E1[2] + sn * E2[2]
+                    ff = c // 3
+                    rec = known(ff) or convert(ff)
+                    js = ((c % 3 + 1) % 3,)             # out through the edge opposite the vertex
+                    continue
                 tw = twins[best_j]
                 if tw < 0:                              # through the boundary: the start face stays
                     ok, out = False, (x0, x1, x2)

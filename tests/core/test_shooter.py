@@ -1,7 +1,9 @@
 """``Shooter.shoot``'s two paths: the scalar one (a few rays per call, as exact placement shoots
-them) and the vectorised one (many rays) give the same bits, on curved, closed and open meshes; and
-both follow closed forms that owe nothing to the code: straight lines on a flat grid (to the point
-where they leave it), great circles on the unit icosphere (to its discretisation)."""
+them) and the vectorised one (many rays) give the same bits, on curved, closed and open meshes and
+for rays through vertices; and both follow closed forms that owe nothing to the code: straight
+lines on a flat grid (to the point where they leave it, through vertices too), great circles on
+the unit icosphere (to its discretisation), and the development of a polyhedral cone and saddle
+through their apex (Polthier and Schmies' straightest geodesics)."""
 import numpy as np
 import pytest
 
@@ -125,14 +127,14 @@ def _exit_distance(x, d, half):
 @pytest.mark.parametrize("jitter", [0.0, 0.3])
 def test_on_a_flat_grid_rays_are_straight_lines_to_the_boundary(jitter):
     """end = start + length * direction, the direction unchanged; a ray longer than its line's way
-    out of the square stops where the line leaves it (ok False). Rays exactly along an edge are left
-    out: there the exit through that edge is 0 / 0 up to rounding, and on the regular grid a ray
-    along a diagonal can end ~3e-4 off its length (both paths alike; compared bit for bit above)."""
+    out of the square stops where the line leaves it (ok False). A fifth of the rays run exactly
+    along an edge: on the regular grid along its lines and diagonals, through vertex after vertex
+    (each crossed straight on: the grid is flat there)."""
     n = 31
     V, F = shapes.grid(n, 2.0, jitter=jitter, seed=9)
     ct = CornerTable(V, F)
     inner = np.flatnonzero((np.abs(V[:, :2]) < 1 - 1e-9).all(1))
-    c, phi, L = _rays(ct, 300, seed=4, max_length=2.5, starts=inner, along_edges=False)
+    c, phi, L = _rays(ct, 300, seed=4, max_length=2.5, starts=inner)
     d0 = np.cos(phi)[:, None] * ct.e1[c] + np.sin(phi)[:, None] * ct.e2[c]
     x0 = V[ct.p[c]]
     s_out = _exit_distance(x0[:, :2], d0[:, :2], 1.0)
@@ -145,6 +147,158 @@ def test_on_a_flat_grid_rays_are_straight_lines_to_the_boundary(jitter):
         np.testing.assert_allclose(d[ok], d0[ok], rtol=0, atol=1e-12)
         np.testing.assert_allclose(nrm, np.tile([0.0, 0.0, 1.0], (len(c), 1)), rtol=0, atol=1e-15)
     assert 50 <= leaves[clear].sum() <= 250
+
+
+def _aim(ct, s, direction):
+    """(corner, phi) at vertex s of the direction (3,) in the plane of its faces: the corner whose
+    wedge holds it (the first, on a wedge's edge)."""
+    ring = ct.by_vertex[ct.vertex_start[s]:ct.vertex_start[s + 1]]
+    u = direction / np.linalg.norm(direction)
+    for c in ring:
+        phi = np.arctan2(u @ ct.e2[c], u @ ct.e1[c])
+        off = abs(u @ np.cross(ct.e1[c], ct.e2[c]))
+        if off < 1e-12 and -1e-15 <= phi <= ct.angle[c] + 1e-15:
+            return c, min(max(phi, 0.0), ct.angle[c])
+    raise AssertionError(f"no wedge at vertex {s} holds {direction}")
+
+
+def test_on_a_flat_grid_rays_through_vertices_are_straight_lines():
+    """On the regular grid, from points inside triangles (inserted into the mesh) aimed exactly at
+    a grid vertex: along the anti-diagonal and along (2, 1)-type slopes the line passes through
+    vertex after vertex between the triangles' edges, other slopes through that vertex only; and
+    from vertices along lines, diagonals and (1, 2) slopes. end = start + length * direction
+    (closed form), in both paths, never off the sheet (every line stays inside it)."""
+    n = 21
+    V, F = shapes.grid(n, 2.0)
+    h = 2.0 / (n - 1)
+    rng = np.random.default_rng(7)
+    slopes = np.array([[1, -1], [-1, 1], [2, 1], [1, 2], [-2, 1], [1, -2], [-1, -2], [3, 1]], dtype=float)
+    a = rng.uniform(0.1, np.pi / 4 - 0.1, 16) + np.pi / 4 * np.arange(16)     # clear of the edges' slopes
+    slopes = np.r_[slopes, np.c_[np.cos(a), np.sin(a)]]
+    from core.surface_point import closest_points, insert_points
+    pts, dirs, lengths = [], [], []
+    for sl in np.tile(slopes, (4, 1)):
+        u = sl / np.linalg.norm(sl)
+        q = h * rng.integers(-3, 4, 2)                   # the vertex aimed at
+        while True:                                      # a start well inside a triangle
+            back = h * rng.uniform(0.2, 1.8)
+            p = closest_points(V, F, [np.r_[q - back * u, 0.0]]).points()[0]
+            if min(p.barycentric) > 0.02:
+                break
+        pts.append(p)
+        dirs.append(u)
+        lengths.append(back + rng.uniform(0.2, 0.5))      # past q, inside the sheet
+    ins = insert_points(V, F, pts)
+    V2, F2 = ins.vertices, ins.faces
+    ct = CornerTable(V2, F2)
+    cs, phis = zip(*[_aim(ct, s, np.r_[u, 0.0]) for s, u in zip(ins.index, dirs)])
+    # and from grid vertices: along edges (lines, diagonals) and the (1, 2) slopes between them
+    for k in range(40):
+        v = int(np.flatnonzero((np.abs(V[:, :2] - h * rng.integers(-4, 5, 2)) < 1e-9).all(1))[0])
+        sl = [[1, 0], [0, 1], [-1, 0], [0, -1], [1, 1], [-1, -1], [1, -1], [1, 2], [-2, -1], [2, -1]][k % 10]
+        u = np.array(sl, dtype=float) / np.hypot(*sl)
+        c, phi = _aim(ct, v, np.r_[u, 0.0])
+        cs, phis = cs + (c,), phis + (phi,)
+        dirs.append(u)
+        lengths.append(rng.uniform(0.3, 0.55))
+    c, phi, L = np.array(cs), np.array(phis), np.array(lengths)
+    d0 = np.c_[dirs, np.zeros(len(dirs))]
+    want = V2[ct.p[c]] + L[:, None] * d0
+    vec, sca = _shoot_both(Shooter(V2, F2), c, phi, L, ct)
+    _assert_same_bits(vec, sca)
+    for end, ok, d, nrm, faces in (vec, sca):
+        assert ok.all()
+        np.testing.assert_allclose(end, want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(d, d0, rtol=0, atol=1e-12)
+        b = np.linalg.solve(np.c_[V2[F2[faces]][:, :, :2], np.ones((len(c), 3, 1))].transpose(0, 2, 1),
+                            np.c_[end[:, :2], np.ones(len(c))][..., None])
+        assert (b >= -1e-9).all()                          # the end face holds the endpoint
+
+
+def _polyhedral_cone(base_z, apex_z=0.0, m=8, radius=1.0):
+    """A pyramid's lateral faces, each split into m^2 triangles: the apex (vertex 0) is the only
+    curved vertex (every other one lies inside a planar face or on a straight ridge: angle 2 pi, or
+    on the rim). ``base_z`` (N,) the heights of the N base corners (equal: a cone, total angle
+    below 2 pi; alternating: a saddle above it). Returns V, F, unfold(x (3,)) ->
+    (rho, psi) polar coordinates of the development (distance from the apex, angle around it from
+    ridge 0), fold(rho, psi) -> (point (3,), unit direction (3,) away from the apex) and the apex's total
+    angle Theta."""
+    N = len(base_z)
+    A = np.array([0.0, 0.0, apex_z])
+    t = 2 * np.pi * np.arange(N) / N
+    B = np.c_[radius * np.cos(t), radius * np.sin(t), base_z]
+    ids, P = {}, [A]
+
+    def vid(j, i, k):                        # point i/m down face j, k/m across it
+        if i == 0:
+            return 0
+        key = ("r", j % N, i) if k == 0 else ("r", (j + 1) % N, i) if k == i else ("f", j, i, k)
+        if key not in ids:
+            ids[key] = len(P)
+            P.append(A + i / m * (B[j] - A) + k / m * (B[(j + 1) % N] - B[j]))
+        return ids[key]
+
+    F = []
+    for j in range(N):
+        for i in range(m):
+            for k in range(i + 1):
+                F.append((vid(j, i, k), vid(j, i + 1, k), vid(j, i + 1, k + 1)))
+                if k < i:
+                    F.append((vid(j, i, k), vid(j, i + 1, k + 1), vid(j, i, k + 1)))
+    u = (B - A) / np.linalg.norm(B - A, axis=1)[:, None]
+    un = np.roll(u, -1, axis=0)
+    alpha = np.arccos(np.clip((u * un).sum(1), -1, 1))             # the faces' angles at the apex
+    w = un - (u * un).sum(1)[:, None] * u
+    w /= np.linalg.norm(w, axis=1)[:, None]
+    Psi = np.r_[0.0, np.cumsum(alpha)]
+    Theta = Psi[-1]
+
+    def unfold(x):
+        r = x - A
+        for j in range(N):                   # the face holding x (either, on a ridge)
+            a = np.arctan2(w[j] @ r, u[j] @ r)
+            if abs(np.cross(u[j], w[j]) @ r) < 1e-12 and -1e-12 <= a <= alpha[j] + 1e-12:
+                return np.linalg.norm(r), Psi[j] + a
+        raise AssertionError(f"{x} is on no face")
+
+    def fold(rho, psi):
+        psi = np.mod(psi, Theta)
+        j = min(int(np.searchsorted(Psi, psi, "right")) - 1, N - 1)
+        a = psi - Psi[j]
+        e = np.cos(a) * u[j] + np.sin(a) * w[j]
+        return A + rho * e, e
+
+    return np.array(P), np.array(F, dtype=np.int64), unfold, fold, Theta
+
+
+@pytest.mark.parametrize("kind", ["cone", "saddle"])
+def test_straightest_geodesics_through_a_curved_vertex_leave_it_at_half_its_angle(kind):
+    """Polthier and Schmies' straightest geodesic through a vertex of total angle Theta leaves it at
+    Theta / 2 from the way it came, on both sides. On a polyhedral cone (Theta < 2 pi) and saddle
+    (Theta > 2 pi) apex, rays from vertices (inside the faces, between them, or on ridges) aimed
+    at the apex end, in the development, at (length - rho0, psi0 + Theta / 2) (closed form)."""
+    N = 6
+    base = np.zeros(N) if kind == "cone" else 0.8 * (-1.0) ** np.arange(N)
+    V, F, unfold, fold, Theta = _polyhedral_cone(base, apex_z=0.7 if kind == "cone" else 0.0)
+    assert (Theta < 2 * np.pi - 0.5) if kind == "cone" else (Theta > 2 * np.pi + 0.5)
+    ct = CornerTable(V, F)
+    rho = np.linalg.norm(V - V[0], axis=1)
+    rng = np.random.default_rng(3)
+    s = rng.choice(np.flatnonzero((rho > 0) & (rho < 0.6 * rho.max())), 70, replace=False)
+    cs, phis, L, want, wdir = [], [], [], [], []
+    for v in s:
+        c, phi = _aim(ct, int(v), V[0] - V[v])
+        rho0, psi0 = unfold(V[v])
+        beyond = rng.uniform(0.05, 0.3)               # the rim is > 0.8 away from the apex
+        x, e = fold(beyond, psi0 + Theta / 2)
+        cs.append(c), phis.append(phi), L.append(rho0 + beyond), want.append(x), wdir.append(e)
+    c, phi, L = np.array(cs), np.array(phis), np.array(L)
+    vec, sca = _shoot_both(Shooter(V, F), c, phi, L, ct)
+    _assert_same_bits(vec, sca)
+    for end, ok, d, nrm, _ in (vec, sca):
+        assert ok.all()
+        np.testing.assert_allclose(end, want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(d, wdir, rtol=0, atol=1e-12)
 
 
 def test_on_the_unit_icosphere_rays_follow_great_circles():
