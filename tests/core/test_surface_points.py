@@ -441,6 +441,24 @@ def test_rectangle_on_a_blender_grid_with_corners_on_its_lines_is_placed(w, hgt)
     np.testing.assert_allclose(res.weights @ X, V[res.vertices, :2], atol=1e-6)      # planar reproduction
 
 
+@pytest.mark.parametrize("r", [0.3, 0.37, 0.5])
+def test_polygons_from_vertices_of_a_regular_grid_have_their_corners_in_closed_form(r):
+    """The everyday Blender case: a regular grid, a vertex centre, round angles, so that the corner
+    geodesics run along the triangles' diagonals or through vertex after vertex: regular 4-gons at
+    rotation pi/4 (corners at r along the diagonals) and squares at rotation 0 (corners at
+    (+-r/2, +-r/2)) are the planar ones."""
+    n = 21
+    V, F = shapes.grid(n, 2.0)
+    for v in (vid(n, 10, 10), vid(n, 6, 8), vid(n, 7, 9), vid(n, 11, 9), vid(n, 11, 10), vid(n, 14, 13)):
+        pts = core.geodesic_polygon(V, F, v, r, 4, rotation=np.pi / 4)
+        a = np.pi / 4 + np.pi / 2 * np.arange(4)
+        np.testing.assert_allclose(np.array([p.xyz for p in pts]),
+                                   V[v] + r * np.c_[np.cos(a), np.sin(a), np.zeros(4)], rtol=0, atol=1e-9)
+        sq = core.geodesic_polygon(V, F, v, width=r, height=r, rotation=0.0)
+        half = r / 2 * np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]])
+        np.testing.assert_allclose(np.array([p.xyz for p in sq]), V[v] + half, rtol=0, atol=1e-9)
+
+
 def test_regular_ngon_exact_corners_are_at_the_radius():
     import pygeodesic.geodesic as pg
     V, F = shapes.icosphere(4)
