@@ -117,6 +117,19 @@ def test_a_ray_of_length_zero_or_less_stays_at_its_start_in_both_paths():
         np.testing.assert_array_equal(n, sh.normal[c // 3])
 
 
+def test_a_ray_with_no_way_out_of_its_triangle_is_reported_lost_in_both_paths():
+    """A direction outside the start corner (phi beyond its angle) meets the opposite edge nowhere:
+    the ray is lost (ok False, at its start, in its start face), not moved to a vertex."""
+    V, F = _wavy(21)
+    ct = CornerTable(V, F)
+    c = np.arange(0, len(ct.p), 37)[:80]
+    phi = ct.angle[c] + 0.5 * (2 * np.pi - ct.angle[c])       # pointing away from the opposite edge
+    for end, ok, d, n, faces in _shoot_both(Shooter(V, F), c, phi, np.full(len(c), 0.3), ct):
+        assert not ok.any()
+        np.testing.assert_array_equal(end, V[ct.p[c]])
+        np.testing.assert_array_equal(faces, c // 3)
+
+
 def _exit_distance(x, d, half):
     """Distance along the lines x + s d (k, 2) to the boundary of the square [-half, half]^2."""
     with np.errstate(divide="ignore"):
