@@ -35,6 +35,10 @@ _WEDGE_EPS = 1e-9
 # choice there, not geometry's), rays through a vertex miss it by ~1e-13 of an edge after a hundred
 # triangles, and snapping onto it moves the ray by at most 1e-9 of an edge
 _VERTEX_T = 1e-9
+# ... when it arrives there: the way back lies in the exit face's corner at that vertex (to this
+# many radians of rounding); a ray that only clips the corner (entering and leaving the face a
+# hair from the vertex, already past it) crosses the edge as anywhere else
+_VERTEX_A = 1e-9
 
 
 @dataclass
@@ -298,17 +302,23 @@ def _half_angles(ct: CornerTable) -> np.ndarray:
     return half
 
 
-def _through_vertex(ct: CornerTable, c_in: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rays (k,) arriving at the vertex of corners ``c_in`` (k,) with directions ``d`` (k, 3) in
-    those corners' faces, continued as straightest geodesics (Polthier & Schmies 2006): they leave
-    at half the vertex's total angle Theta from the way they came, on either side (straight on at a
-    flat vertex). Returns the outgoing (corner (k,), phi (k,), direction (k, 3)) at the vertex, the
-    angle phi inside the corner from its edge p->a. Interior vertices only (a closed fan).
-    :meth:`Shooter._shoot_scalar` repeats these operations in Python floats."""
+def _back_angle(ct: CornerTable, c_in: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """(k,) the angle of the way back, -d (k, 3), in the plane of corners ``c_in`` (k,), from their
+    edge p->a towards p->b (in [0, angle] when it lies in the corner)."""
     E1, E2 = ct.e1[c_in], ct.e2[c_in]
-    # the way back, -d, lies in c_in's wedge: its angle there (rounding may put it a hair outside)
-    al = np.arctan2(-(d * E2).sum(1), -(d * E1).sum(1))
+    return np.arctan2(-(d * E2).sum(1), -(d * E1).sum(1))
+
+
+def _through_vertex(ct: CornerTable, c_in: np.ndarray, al: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rays (k,) arriving at the vertex of corners ``c_in`` (k,) through those corners, the way back
+    at angle ``al`` (k,) in them (:func:`_back_angle`), continued as straightest geodesics (Polthier
+    & Schmies 2006): they leave at half the vertex's total angle Theta from the way they came, on
+    either side (straight on at a flat vertex). Returns the outgoing (corner (k,), phi (k,),
+    direction (k, 3)) at the vertex, the angle phi inside the corner from its edge p->a. Interior
+    vertices only (a closed fan). :meth:`Shooter._shoot_scalar` repeats these operations in Python
+    floats."""
     th = ct.angle[c_in]
+    # rounding may put the way back a hair outside the corner
     al = np.where(al < 0, 0.0, np.where(al > th, th, al))
     w = ct.p[c_in]
     turn = _half_angles(ct)[w] + al            # counter-clockwise from c_in's edge p->a
@@ -445,13 +455,18 @@ class Shooter:
             if vert.any():
                 # through a vertex: onto it, then on from it as from a start (boundary: out there)
                 lw = np.where(at_u, jj, (jj + 1) % 3)[vert]
+                al = _back_angle(ct, 3 * fg[vert] + lw, d[g[vert]])
+                arrive = (al >= -_VERTEX_A) & (al <= ct.angle[3 * fg[vert] + lw] + _VERTEX_A)
+                vert[vert] = arrive
+                lw, al = lw[arrive], al[arrive]
+            if vert.any():
                 gv, wv = g[vert], F[fg[vert], lw]
                 x[gv] = V[wv]
                 out_v = bnd[wv]
                 ok[gv[out_v]] = False
                 out[gv[out_v]] = x[gv[out_v]]
                 through = gv[~out_v]
-                c_out, _, d[through] = _through_vertex(ct, 3 * fg[vert][~out_v] + lw[~out_v], d[through])
+                c_out, _, d[through] = _through_vertex(ct, 3 * fg[vert][~out_v] + lw[~out_v], al[~out_v])
                 cur_f[through] = c_out // 3
                 cur_j[through] = (c_out % 3 + 1) % 3
                 single[through] = True
@@ -540,18 +555,22 @@ class Shooter:
                 e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
                 x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
                 r -= best_s
-                if best_t <= v_lo or best_t >= v_hi:   # through a vertex: _through_vertex's steps
+                if best_t <= v_lo or best_t >= v_hi:   # at a vertex: _back_angle's, _through_vertex's steps
                     lw = best_j if best_t <= v_lo else (best_j + 1) % 3
-                    x0, x1, x2 = P[lw]
-                    wv = ids[lw]
-                    if ct.boundary_vertex[wv]:
-                        ok, out = False, (x0, x1, x2)
-                        break
                     c = 3 * ff + lw
                     E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
                     al = float(np.arctan2(-(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
                                           -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2])))
                     th = float(ct.angle[c])
+                    arrive = al >= -_VERTEX_A and al <= th + _VERTEX_A
+                else:
+                    arrive = False
+                if arrive:                              # through it
+                    x0, x1, x2 = P[lw]
+                    wv = ids[lw]
+                    if ct.boundary_vertex[wv]:
+                        ok, out = False, (x0, x1, x2)
+                        break
                     al = 0.0 if al < 0 else th if al > th else al
                     turn = float(_half_angles(ct)[wv]) + al
                     for _ in range(int(ct.valence[wv])):

@@ -228,6 +228,35 @@ def test_on_a_flat_grid_rays_through_vertices_are_straight_lines():
         assert (b >= -1e-9).all()                          # the end face holds the endpoint
 
 
+def test_rays_a_hair_beside_a_vertex_agree_bit_for_bit_and_stay_straight():
+    """Rays from grid vertices aimed 1e-10 to 1e-8 of an edge beside another vertex: too far to pass
+    through it (see exp_map._VERTEX_T), near enough that the triangle they enter there is left at
+    s ~ 0 (a touching exit, taken only when nothing else is). Both paths alike, bit for bit, and
+    straight lines (a touching exit is taken as a step of 0: up to 1e-9 of the remaining length
+    each, two or three beside a vertex)."""
+    n = 41
+    V, F = shapes.grid(n, 2.0)
+    ct = CornerTable(V, F)
+    h = 2.0 / (n - 1)
+    rng = np.random.default_rng(11)
+    cs, phis, dirs = [], [], []
+    for k in range(240):
+        v = int(np.flatnonzero((np.abs(V[:, :2] - h * rng.integers(-4, 5, 2)) < 1e-9).all(1))[0])
+        ab = np.array([[3, 1], [1, 3], [2, 1], [1, 2], [3, 2], [2, 3]][k % 6]) * rng.choice([-1, 1], 2)
+        off = rng.choice([-1, 1]) * 10 ** rng.uniform(-10, -8) * h / np.linalg.norm(ab * h)
+        a = np.arctan2(ab[1], ab[0]) + off
+        u = np.array([np.cos(a), np.sin(a), 0.0])
+        c, phi = _aim(ct, v, u)
+        cs.append(c), phis.append(phi), dirs.append(u)
+    c, phi = np.array(cs), np.array(phis)
+    L = rng.uniform(0.5, 0.75, len(c))                 # inside the sheet
+    d0 = np.cos(phi)[:, None] * ct.e1[c] + np.sin(phi)[:, None] * ct.e2[c]
+    vec, sca = _shoot_both(Shooter(V, F), c, phi, L, ct)
+    _assert_same_bits(vec, sca)
+    assert vec[1].all()
+    np.testing.assert_allclose(vec[0], V[ct.p[c]] + L[:, None] * d0, rtol=0, atol=3e-9)
+
+
 def _polyhedral_cone(base_z, apex_z=0.0, m=8, radius=1.0):
     """A pyramid's lateral faces, each split into m^2 triangles: the apex (vertex 0) is the only
     curved vertex (every other one lies inside a planar face or on a straight ridge: angle 2 pi, or
