@@ -363,22 +363,28 @@ def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rec
 # issue 11: "placement succeeds at 2 of 3 random points on the scan meshes". On cat-00 a 3% x 2%
 # (of the bounding-box diagonal) rectangle, ~4.5 edges wide, at two of the random points:
 CAT_POINTS = [(7937, (0.978807180998904, 0.019014278822406774, 0.0021785401786893178), 2.5549638088547897),
-              (13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542)]
+              (13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542),
+              # 4% x 2.67%: Newton from the planar guess wanders off here too; continuation finds it
+              (9106, (0.46708838393391505, 0.05403205750091181, 0.47887955856517317), 0.6744254013518456)]
+CAT_SIZES = [(0.03, 0.02), (0.03, 0.02), (0.04, 0.04 * 2 / 3)]
 
 
-@pytest.mark.parametrize("k", [0, 1])
+@pytest.mark.parametrize("k", [0, 1, 2])
 def test_rectangles_on_the_cat_are_found_where_they_exist(shared_mesh, k):
     """Point 0: the centre's region cut from a copy of its neighbourhood must not be refused for the
     bow-ties the cut itself makes (a false "non-manifold vertices" refusal on a clean mesh). Point
     1: the surface curves so much at this scale that the planar first guess is 26% off and Broyden
-    wandered off ("does not exist"); continuation in size finds it. Both have exact sides
-    (pygeodesic on the whole mesh, points inserted independently)."""
+    wandered off ("does not exist"); Newton from the sides' first variation finds it now. Point 2:
+    Newton from the planar guess wanders off too; continuation in size finds it (the placer says
+    so). All have exact sides (pygeodesic on the whole mesh, points inserted independently)."""
     V, faces = shared_mesh("cat-00.off")
     F = triangles(faces)
     diag = float(np.linalg.norm(V.max(0) - V.min(0)))
     f, b, rot = CAT_POINTS[k]
-    w, hgt = 0.03 * diag, 0.02 * diag
-    pts = core.geodesic_polygon(V, F, SurfacePoint(f, b), width=w, height=hgt, rotation=rot)
+    w, hgt = CAT_SIZES[k][0] * diag, CAT_SIZES[k][1] * diag
+    pl = core.Placer(V, F)
+    pts = pl.rectangle(SurfacePoint(f, b), w, hgt, rot)
+    assert pl.info.get("continued", False) == (k == 2), pl.info
     np.testing.assert_allclose(_independent_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
     res = core.surface_coordinates(V, F, pts)
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
