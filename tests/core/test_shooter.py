@@ -76,6 +76,16 @@ def _assert_same_bits(vec, sca):
         assert same.all(), f"{name} differ for rays {np.flatnonzero(~same.reshape(len(a), -1).all(1))[:10]}"
 
 
+def _assert_both_end_at(vec, sca, want, wdir):
+    """Both paths agree bit for bit, and every ray is ok and ends at ``want`` (k, 3) going
+    ``wdir`` (k, 3), to 1e-12."""
+    _assert_same_bits(vec, sca)
+    for end, ok, d, _, _ in (vec, sca):
+        assert ok.all()
+        np.testing.assert_allclose(end, want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(d, wdir, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("name", ["spot", "spot patch", "sphere", "flat grid", "wavy sheet"])
 def test_scalar_and_vectorised_paths_agree_bit_for_bit(name, shared_mesh):
     V, F, longest = _mesh(name, shared_mesh)
@@ -218,14 +228,11 @@ def test_on_a_flat_grid_rays_through_vertices_are_straight_lines():
     d0 = np.c_[dirs, np.zeros(len(dirs))]
     want = V2[ct.p[c]] + L[:, None] * d0
     vec, sca = _shoot_both(Shooter(V2, F2), c, phi, L, ct)
-    _assert_same_bits(vec, sca)
-    for end, ok, d, nrm, faces in (vec, sca):
-        assert ok.all()
-        np.testing.assert_allclose(end, want, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(d, d0, rtol=0, atol=1e-12)
-        b = np.linalg.solve(np.c_[V2[F2[faces]][:, :, :2], np.ones((len(c), 3, 1))].transpose(0, 2, 1),
-                            np.c_[end[:, :2], np.ones(len(c))][..., None])
-        assert (b >= -1e-9).all()                          # the end face holds the endpoint
+    _assert_both_end_at(vec, sca, want, d0)
+    end, faces = vec[0], vec[4]                              # the same bits in both paths
+    b = np.linalg.solve(np.c_[V2[F2[faces]][:, :, :2], np.ones((len(c), 3, 1))].transpose(0, 2, 1),
+                        np.c_[end[:, :2], np.ones(len(c))][..., None])
+    assert (b >= -1e-9).all()                              # the end face holds the endpoint
 
 
 def test_rays_a_hair_beside_a_vertex_agree_bit_for_bit_and_stay_straight():
@@ -336,11 +343,7 @@ def test_straightest_geodesics_through_a_curved_vertex_leave_it_at_half_its_angl
         cs.append(c), phis.append(phi), L.append(rho0 + beyond), want.append(x), wdir.append(e)
     c, phi, L = np.array(cs), np.array(phis), np.array(L)
     vec, sca = _shoot_both(Shooter(V, F), c, phi, L, ct)
-    _assert_same_bits(vec, sca)
-    for end, ok, d, nrm, _ in (vec, sca):
-        assert ok.all()
-        np.testing.assert_allclose(end, want, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(d, wdir, rtol=0, atol=1e-12)
+    _assert_both_end_at(vec, sca, want, wdir)
 
 
 def test_on_the_unit_icosphere_rays_follow_great_circles():
