@@ -241,6 +241,15 @@ RINGS_PER_EDGE = 0.0
 MIN_RINGS = 3
 #: slack of the polygon estimate S, in edges per corner on the sum of distances
 ESTIMATE_SLACK = 1.0
+#: a polygon fewer median edges across than this starts from SMALL_RINGS rings and an estimate
+#: slack of ESTIMATE_SLACK * (diameter / SMALL_EDGES)^3: the Euclidean estimate falls short of a
+#: geodesic polygon by about the cube of its size (the arc-chord difference), so a small one needs
+#: little slack, and the rim certificate holds right at the rim of what the construction reads.
+#: Measured on the bench polygons: faces propagated halve on those under 15 edges (cheburashka's
+#: 0.08 octagon, the 5% octagons of spot and cheburashka: from 6-7x their faces to 3x), and the
+#: larger ones keep their start (slack 0.45 at 18 edges made the ogre's corners retry)
+SMALL_EDGES = 15.0
+SMALL_RINGS = 2
 MAX_ROUNDS = 6
 #: a union of corner regions above this fraction of the mesh's faces is replaced by the corners'
 #: whole connected piece: its distances need no certificate (it has no rim), and one propagation
@@ -262,15 +271,15 @@ def one_ring(faces: np.ndarray, n_vertices: int, vertices: np.ndarray, rings: in
 @dataclass
 class CornerRegion:
     """One corner's certified propagation: its region's size (``rings``, ``faces``), the distances
-    on it by input vertex (``to_global`` (m,), ``dist`` (m,)), and its rim edges: ``rim_a``,
-    ``rim_b`` (e, 3) endpoints and ``rim_bound`` (e,) = (d(a) + d(b) - |ab|) / 2."""
+    on it by input vertex (``to_global`` (m,), ``dist`` (m,)), and per rim edge (a, b) the exit
+    point ``rim_y`` (e, 3) where the lower bound of :func:`rim_shortfall` is decided and
+    ``rim_bound`` (e,) the least length of a path in the region to that point."""
 
     rings: int
     faces: int
     to_global: np.ndarray
     dist: np.ndarray
-    rim_a: np.ndarray
-    rim_b: np.ndarray
+    rim_y: np.ndarray
     rim_bound: np.ndarray
 
 
@@ -295,15 +304,31 @@ def rim_edges(region: Region, valence: np.ndarray) -> np.ndarray:
     return bnd[cut[bnd].any(1)]
 
 
+def rim_exit_bound(A: np.ndarray, B: np.ndarray, da: np.ndarray, db: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per rim edge, where a path leaving through it is shortest at the least: (y (e, 3), g (e,)).
+
+    ``A``, ``B`` (e, 3) the edge's ends, ``da``, ``db`` (e,) the region's distances there. At the
+    point y(t) = A + t (B - A)/L the region's distance is at least g(t) = max(da - t, db - (L - t))
+    (it is 1-Lipschitz along the edge, which lies in the region). A path exiting at y(t) and
+    ending at p is at least f(t) = g(t) + |y(t) - p| long. f falls on [0, t*] (slope -1 + at most
+    1) and rises after, for every p, so its least value is at t* = (da - db + L) / 2, where g is
+    (da + db - L) / 2: one point y* per edge serves every p, and g(t*) + |y* - p| is at least the
+    segment bound g(t*) + dist(p, ab) (sharper where y* is not p's foot on the edge). t* is
+    clipped to the edge for distances that break the Lipschitz bound by rounding.
+    """
+    L = np.sqrt(((B - A) ** 2).sum(1))
+    t = np.clip(0.5 * (da - db + L), 0.0, L)
+    g = np.maximum(da - t, db - (L - t))
+    return A + (t / np.maximum(L, 1e-300))[:, None] * (B - A), g
+
+
 def corner_region(region: Region, to_global: np.ndarray, dist: np.ndarray, rim: np.ndarray,
                   rings: int = 0) -> CornerRegion:
     """The certificate data of one propagation: ``region`` the submesh it ran on, ``to_global``
     (m,) its vertices' input indices, ``dist`` (m,) the distances from the corner on it, ``rim``
     (e, 2) its rim edges (:func:`rim_edges`)."""
-    A, B = region.vertices[rim[:, 0]], region.vertices[rim[:, 1]]
-    lb = 0.5 * (dist[rim[:, 0]] + dist[rim[:, 1]] - np.sqrt(((B - A) ** 2).sum(1)))
-    return CornerRegion(rings=rings, faces=len(region.faces), to_global=to_global, dist=dist,
-                        rim_a=A, rim_b=B, rim_bound=lb)
+    y, g = rim_exit_bound(region.vertices[rim[:, 0]], region.vertices[rim[:, 1]], dist[rim[:, 0]], dist[rim[:, 1]])
+    return CornerRegion(rings=rings, faces=len(region.faces), to_global=to_global, dist=dist, rim_y=y, rim_bound=g)
 
 
 def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -311,8 +336,8 @@ def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
 
     Any path from the corner to p that leaves the region first exits at a point y on a rim edge
     (a, b), and its prefix lies in the region, so its length is at least d_R(y) + |y - p| >=
-    (d_R(a) + d_R(b) - |ab|) / 2 + dist(p, segment ab). When d_R(p) is at most that over every
-    rim edge, no path through the outside is shorter: d_R(p) is exact.
+    g(t*) + |y* - p| (:func:`rim_exit_bound`). When d_R(p) is at most that over every rim edge, no
+    path through the outside is shorter: d_R(p) is exact.
     """
     return rim_shortfall(c, X, d) == 0.0
 
@@ -324,27 +349,21 @@ def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
     idx = np.flatnonzero(np.isfinite(d))
     if len(c.rim_bound) == 0 or len(idx) == 0:
         return short
-    A, B, lb = c.rim_a, c.rim_b, c.rim_bound
-    M = 0.5 * (A + B)
-    half = 0.5 * np.sqrt(((B - A) ** 2).sum(1))
+    Y, lb = c.rim_y, c.rim_bound
     o = X[idx].mean(0)                      # centred: the Gram expansion stays accurate
-    Xc, Mc = X[idx] - o, M - o
-    step = max(1, (1 << 21) // len(M))
+    Xc, Yc = X[idx] - o, Y - o
+    y2 = (Yc ** 2).sum(1)
+    step = max(1, (1 << 21) // len(Y))
     for s in range(0, len(idx), step):
         sl = slice(s, s + step)
         x = Xc[sl]
-        pm = np.sqrt(np.maximum((x ** 2).sum(1)[:, None] + (Mc ** 2).sum(1)[None] - 2 * (x @ Mc.T), 0.0))
-        # |p - m| - |ab|/2 <= dist(p, segment ab): a cheap lower bound, exact only where it decides
-        slack = lb[None] + pm - half[None] - d[idx[sl]][:, None]
-        close = slack < 1e-9 * (1.0 + d[idx[sl]][:, None])
+        py = np.sqrt(np.maximum((x ** 2).sum(1)[:, None] + y2[None] - 2 * (x @ Yc.T), 0.0))
+        # the Gram form rounds: it only selects the pairs that are close, decided exactly below
+        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None])
         if not close.any():
             continue
         pi, ei = np.nonzero(close)
-        P = X[idx[sl]][pi]
-        ab = B[ei] - A[ei]
-        t = np.clip(((P - A[ei]) * ab).sum(1) / np.maximum((ab ** 2).sum(1), 1e-300), 0.0, 1.0)
-        seg = np.sqrt(((P - A[ei] - t[:, None] * ab) ** 2).sum(1))
-        over = d[idx[sl]][pi] - (lb[ei] + seg)
+        over = d[idx[sl]][pi] - (lb[ei] + np.sqrt(((X[idx[sl]][pi] - Y[ei]) ** 2).sum(1)))
         bad = over > 0
         np.maximum.at(short, idx[sl][pi[bad]], over[bad])
     return short
@@ -353,12 +372,14 @@ def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
 class _CertifiedGrowth:
     """Per-corner regions: the polygon's estimate plus k_i rings, certified at the rim.
 
-    The estimate S of the polygon is {x : sum_j |x - v_j| <= max_i sum_j |v_i - v_j| + n h} (in
+    The estimate S of the polygon is {x : sum_j |x - v_j| <= max_i sum_j |v_i - v_j| + s n h} (in
     the plane the sum of distances is convex, so it peaks over the polygon at a corner; on the
-    corners' connected part of it). Corner i propagates on S plus k_i rings of faces; the rim
-    certificate (:func:`rim_certified`) then says where those distances are exact, and a corner
-    whose certificate fails where the construction reads grows its own rings only, by about as many
-    rings as edge lengths it is short (:func:`rim_shortfall`); k starts from :data:`MIN_RINGS`.
+    corners' connected part of it; s is :data:`ESTIMATE_SLACK`, less for a small polygon, see
+    :data:`SMALL_EDGES`). Corner i propagates on S plus k_i rings of faces; the rim certificate
+    (:func:`rim_certified`) then says where those distances are exact, and a corner whose
+    certificate fails where the construction reads grows its own rings only, by about as many rings
+    as edge lengths it is short (:func:`rim_shortfall`); k starts from :data:`MIN_RINGS`
+    (:data:`SMALL_RINGS` for a small polygon).
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
@@ -369,8 +390,12 @@ class _CertifiedGrowth:
         P = vertices[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
         n = len(corners)
-        self.level = float(eu.sum(1).max()) + ESTIMATE_SLACK * n * h
-        k0 = max(MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * eu.max() / h))) if rings is None else int(rings)
+        edges = float(eu.max()) / h                    # the polygon's diameter in edges
+        small = edges < SMALL_EDGES
+        slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** 3)
+        self.level = float(eu.sum(1).max()) + slack * n * h
+        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))
+        k0 = k0 if rings is None else int(rings)
         self.k = np.full(n, k0, dtype=np.int64)
         self.pad = 1.0                       # the pool's margin, in units of (rings + 2) longest edges
         self.rounds = 0
@@ -548,10 +573,9 @@ class _CertifiedGrowth:
         dist = distance_jobs([(region.vertices, region.faces, loc, np.inf)], workers=self.workers,
                              progress=lambda f: self._progress(0.1 + 0.6 * f))[0]
         self.timings["geodesics"] += time.perf_counter() - t1
-        none = np.zeros((0, 3))
         for i in range(len(c)):
             self.done[i] = CornerRegion(rings=-1, faces=len(region.faces), to_global=region.to_global,
-                                        dist=dist[:, i], rim_a=none, rim_b=none, rim_bound=np.zeros(0))
+                                        dist=dist[:, i], rim_y=np.zeros((0, 3)), rim_bound=np.zeros(0))
         cd = dist[loc]
         if not np.isfinite(cd).all():
             self.given_up = True                             # not reachable on the piece: the lens says so

@@ -16,7 +16,7 @@ import core
 from bench import polygons
 from core.geodesic import GeodesicSolver
 from core.mesh import connected_components, extract_region, face_edges, index_mask
-from core.region import RegionGrowth, corner_region, one_ring, rim_certified, rim_edges
+from core.region import RegionGrowth, corner_region, one_ring, rim_certified, rim_edges, rim_exit_bound
 
 from conftest import meshes_dir
 
@@ -98,6 +98,51 @@ def test_certificate_refuses_a_one_ring_region_on_a_star():
         refused_total += int((~ok).sum())
     assert wrong_total > 0, "a one-ring region should lose some shortest paths on this star"
     assert refused_total >= wrong_total
+
+
+def test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge():
+    """The certificate's bound per rim edge, g(t*) + |y* - p|, against a brute-force minimum over
+    1e5 exit points of max(da - t, db - (L - t)) + |y(t) - p| (the least length the Lipschitz
+    distance allows a path from the corner through y(t) to p): equal to the sampling's error, for
+    random edges, distances and points, and never below the segment bound it replaced (sharper for
+    most pairs)."""
+    rng = np.random.default_rng(7)
+    e, q = 60, 40
+    A, B = rng.normal(size=(e, 3)), rng.normal(size=(e, 3))
+    L = np.linalg.norm(B - A, axis=1)
+    da = rng.uniform(1.0, 3.0, e)
+    db = da + rng.uniform(-1.0, 1.0, e) * L                    # 1-Lipschitz along the edge
+    db[:5] = da[:5] + L[:5] * (1 + 1e-12)                      # rounding past the bound: clipped
+    P = rng.normal(size=(q, 3)) * 2
+    y, g = rim_exit_bound(A, B, da, db)
+    closed = g[:, None] + np.linalg.norm(P[None] - y[:, None], axis=-1)      # (e, q)
+    t = np.linspace(0.0, 1.0, 100_001)[None, :] * L[:, None]                 # (e, s)
+    gt = np.maximum(da[:, None] - t, db[:, None] - (L[:, None] - t))
+    Y = A[:, None] + (t / L[:, None])[..., None] * (B - A)[:, None]          # (e, s, 3)
+    brute = np.stack([(gt + np.linalg.norm(Y - p, axis=-1)).min(1) for p in P], axis=1)
+    np.testing.assert_allclose(closed, brute, rtol=0, atol=2 * L.max() / 100_000)
+    assert (closed <= brute + 1e-12).all()                     # a lower bound: never above the minimum
+    ab = B - A
+    s_ = np.clip((((P[None] - A[:, None]) * ab[:, None]).sum(-1)) / (L ** 2)[:, None], 0, 1)
+    seg = np.linalg.norm(P[None] - A[:, None] - s_[..., None] * ab[:, None], axis=-1)
+    segment_bound = 0.5 * (da + db - L)[:, None] + seg
+    assert (closed >= segment_bound - 1e-12).all()
+    assert (closed > segment_bound + 1e-6).mean() > 0.5
+
+
+def test_small_polygon_regions_are_within_three_times_its_faces():
+    """Cheburashka's 0.08·√area octagon (70 inside vertices, ~7 edges across) starts from two rings
+    and little estimate slack, and its rim certificate holds there: every corner's region is at
+    most 3x the polygon's faces (it was 6.3x from three rings and a full edge of slack per corner),
+    with no retry."""
+    V, F = _mesh("cheburashka.obj")
+    corners = polygons.sqrt_area_polygon(V, F, 0.08, "octagon")
+    pol = core.SurfacePolygon(V, F, corners, workers=1)
+    inside = np.zeros(len(V), dtype=bool)
+    inside[pol.inside] = True
+    poly_faces = int(inside[F].any(1).sum())
+    assert (pol.local.rings == 2).all()
+    assert pol.local.corner_faces.max() <= 3 * poly_faces
 
 
 def test_certified_growth_refuses_too_few_rings_and_grows():
