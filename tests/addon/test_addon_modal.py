@@ -4,7 +4,9 @@ polls it, Esc / right-click cancel it, results are written only after it finishe
 Headless Blender delivers no events, so the tests register a subclass of the installed operator whose
 ``execute`` starts the job exactly as ``invoke`` does with a window (``start_job``) and then feeds the
 operator's own ``modal`` handler fake events (TIMER, ESC, RIGHTMOUSE, navigation, keys) until it ends.
-What only a window adds (timer registration, modal handler, progress bar and status text) is not run here.
+What only a window adds (timer registration, modal handler, progress bar, status and header text) runs
+with ``window=True``: the operator then gets a stand-in context whose window manager, workspace and area
+record those calls (Blender's own drawing of them needs a real window, which PyPI's bpy does not have).
 """
 import contextlib
 
@@ -13,10 +15,45 @@ import pytest
 from sc_harness import in_blender
 
 
+class _Recorder:
+    """Records the calls made on it as (name, args) in ``calls``; other attributes come from ``real``."""
+
+    def __init__(self, calls, real=None, methods=()):
+        self._calls, self._real, self._methods = calls, real, set(methods)
+
+    def __getattr__(self, name):
+        if name in self._methods:
+            def record(*args, **kw):
+                self._calls.append((name, args, kw))
+                return ("timer", len(self._calls)) if name == "event_timer_add" else None
+            return record
+        return getattr(self._real, name)
+
+
+class _WindowContext:
+    """Blender's context with a window: the window manager's timer, modal handler and progress calls and
+    the workspace's status and area's header texts are recorded in ``calls``; the rest is the real context."""
+
+    WM = ("event_timer_add", "event_timer_remove", "modal_handler_add", "progress_begin", "progress_update",
+          "progress_end")
+
+    def __init__(self, real, calls):
+        self._real = real
+        self.window = ("window",)
+        self.window_manager = _Recorder(calls, real.window_manager, self.WM)
+        self.workspace = _Recorder(calls, None, ("status_text_set",))
+        self.area = _Recorder(calls, None, ("header_text_set",))
+
+    def __getattr__(self, name):
+        return getattr(self._real, name)
+
+
 @contextlib.contextmanager
-def _job_operator(base_name, cancel_with=None):
+def _job_operator(base_name, cancel_with=None, window=False, blender_cancels=False):
     """A test operator driving ``base_name``'s modal job with fake events, registered for the ``with``:
-    yields (its bpy.ops function, its log)."""
+    yields (its bpy.ops function, its log). ``window``: the operator sees a window (:class:`_WindowContext`,
+    its calls in ``log["ui"]``); ``blender_cancels``: Blender ends the modal run once the job is under way
+    (``cancel``, as when a file is loaded), instead of the job finishing."""
     import time
     import bpy
     import sc_blender as B
@@ -32,6 +69,9 @@ def _job_operator(base_name, cancel_with=None):
     def execute(self, context):
         log = type(self).log
         log.clear()
+        if window:
+            log["ui"] = []
+            context = _WindowContext(context, log["ui"])
         first = self.start_job(context)
         log["first"] = first
         if first != {"RUNNING_MODAL"}:
@@ -43,6 +83,11 @@ def _job_operator(base_name, cancel_with=None):
         cancel = type(self).cancel_with
         t0 = time.perf_counter()
         while True:
+            if blender_cancels and job.fraction > 0:
+                log["fraction_at_cancel"] = job.fraction
+                self.cancel(context)
+                log["result"] = None
+                return {'CANCELLED'}
             if cancel and job.fraction > 0 and not job.cancelled:
                 log["fraction_at_cancel"] = job.fraction
                 log["cancel_reply"] = self.modal(context, Event(cancel))
@@ -65,9 +110,13 @@ def _job_operator(base_name, cancel_with=None):
     cls = type(cls_name, base.__bases__, ns)
     bpy.utils.register_class(cls)
     mod, name = idname.split(".")
+    real_has_window = ops.has_window
+    if window:
+        ops.has_window = lambda context: isinstance(context, _WindowContext) or real_has_window(context)
     try:
         yield getattr(getattr(bpy.ops, mod), name), cls.log
     finally:
+        ops.has_window = real_has_window
         bpy.utils.unregister_class(cls)
 
 
@@ -265,3 +314,95 @@ def test_job_reports_core_errors_like_the_synchronous_run():
         assert str(got).replace("_modal_test", "") == str(sync), (got, sync)
         assert log["job"].error is not None, "the error must come from core inside the job"
         U.assert_same(before, U.user_data())
+
+
+def _assert_window_ui(ui, op_class_name, cancelled=False):
+    """The window-only calls of one modal run, in ``ui`` order: one timer and modal handler, the progress
+    bar begun before any update, updates within [0, 1] and never going back, the status and header text
+    showing the percentage (and "cancelling..." after Esc), then the timer removed, the bar ended and both
+    texts given back to Blender, once each and after every update."""
+    names = [c[0] for c in ui]
+    adds = [c for c in ui if c[0] == "event_timer_add"]
+    assert len(adds) == 1 and adds[0][1] == (0.1,) and adds[0][2] == {"window": ("window",)}, adds
+    handlers = [c for c in ui if c[0] == "modal_handler_add"]
+    assert len(handlers) == 1 and type(handlers[0][1][0]).__name__ == op_class_name, handlers
+    assert names.count("progress_begin") == 1 and ui[names.index("progress_begin")][1] == (0.0, 1.0)
+    ups = [i for i, n in enumerate(names) if n == "progress_update"]
+    assert ups and ups[0] > names.index("progress_begin")
+    vals = [ui[i][1][0] for i in ups]
+    assert all(0.0 <= v <= 1.0 for v in vals) and all(b >= a for a, b in zip(vals, vals[1:])), vals
+    removes = [c for c in ui if c[0] == "event_timer_remove"]
+    assert len(removes) == 1 and removes[0][1] == (("timer", names.index("event_timer_add") + 1),), removes
+    assert names.count("progress_end") == 1
+    end = max(names.index("event_timer_remove"), names.index("progress_end"))
+    assert ups[-1] < end
+    for setter in ("status_text_set", "header_text_set"):
+        texts = [c[1][0] for c in ui if c[0] == setter]
+        assert texts[-1] is None, f"{setter}: Blender's own text must come back"
+        shown = texts[:-1]
+        assert shown and all("% (Esc or right-click to cancel)" in t or t.endswith("cancelling...") for t in shown)
+        assert any(t.endswith("cancelling...") for t in shown) == cancelled, shown
+        last_set = max(i for i, c in enumerate(ui) if c[0] == setter)
+        assert last_set > ups[-1]
+
+
+@in_blender
+def test_window_job_shows_progress_and_text_then_gives_them_back():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    with _job_operator("MESH_OT_surface_coords_compute", window=True) as (run, log):
+        ob, corners = _big_grid_with_polygon(40)
+        B.ext("addon.coords")._CACHE.clear()
+        assert run(planar="wachspress") == {"FINISHED"}
+        assert log["first"] == {"RUNNING_MODAL"} and log["job"].error is None
+        _assert_window_ui(log["ui"], "MESH_OT_surface_coords_compute_modal_test")
+        modal = _coords(ob, 4)
+        B.ext("addon.coords")._CACHE.clear()
+        assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
+        assert np.array_equal(_coords(ob, 4), modal), "the windowed job writes what the synchronous run writes"
+
+
+@in_blender
+def test_window_job_cancelled_says_cancelling_then_gives_the_ui_back_and_writes_nothing():
+    import sc_blender as B
+    import sc_userdata as U
+    with _job_operator("MESH_OT_surface_coords_compute", cancel_with="ESC", window=True) as (run, log):
+        ob, corners = _big_grid_with_polygon(90)
+        B.ext("addon.coords")._CACHE.clear()
+        before = U.user_data()
+        got, text = U.capture_reports(lambda: run(planar="discrete_harmonic"))
+        assert "cancelled: nothing was written" in text.lower(), text
+        _assert_window_ui(log["ui"], "MESH_OT_surface_coords_compute_modal_test", cancelled=True)
+        U.assert_same(before, U.user_data())
+
+
+@in_blender
+def test_blender_ending_the_modal_run_stops_the_job_gives_the_ui_back_and_writes_nothing():
+    """Blender calls ``cancel`` when it ends a modal operator itself (a file loaded, the window closed):
+    the job is stopped and waited for, the timer, bar and texts are given back, nothing is written, Edit
+    Mode comes back, and the next run works."""
+    import bpy
+    import sc_blender as B
+    import sc_userdata as U
+    with _job_operator("MESH_OT_surface_coords_compute", window=True, blender_cancels=True) as (run, log):
+        ob = B.grid(90, 90)
+        corners = U.quad(ob, 0.8)
+        B.edit_select(ob, corners)
+        bpy.ops.object.mode_set(mode="OBJECT")      # the snapshot in Object Mode (Edit Mode data is not synced)
+        before = U.user_data()
+        bpy.ops.object.mode_set(mode="EDIT")        # the same selection again
+        B.ext("addon.coords")._CACHE.clear()
+        assert run() == {"CANCELLED"}
+        job = log["job"]
+        assert job.cancelled and job.done, "the job must be stopped and waited for"
+        assert 0 < log["fraction_at_cancel"] < 1
+        _assert_window_ui(log["ui"], "MESH_OT_surface_coords_compute_modal_test")
+        assert ob.mode == "EDIT", "Edit Mode is given back"
+        bpy.ops.object.mode_set(mode="OBJECT")
+        U.assert_same(before, U.user_data())
+        assert "surface_coord_0" not in ob.data.attributes
+        B.edit_select(ob, corners)
+        assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
+        bpy.ops.object.mode_set(mode="OBJECT")
+        assert "surface_coord_0" in ob.data.attributes
