@@ -72,7 +72,7 @@ def ear_targets(r: float) -> np.ndarray:
 def octagon(V: np.ndarray, F: np.ndarray):
     """Table 1's regular geodesic octagon: radius RADIUS x diagonal (smaller where that one is
     not injective on this mesh), around the first of a few fixed, spread-out vertices where it
-    fits. Returns (corners (8,), radius fraction)."""
+    fits and holds its centre. Returns (corners (8,), radius fraction)."""
     used = np.zeros(len(V), dtype=bool)
     used[F.ravel()] = True
     diag = float(np.linalg.norm(np.ptp(V[used], axis=0)))
@@ -86,7 +86,10 @@ def octagon(V: np.ndarray, F: np.ndarray):
                 ln = np.linalg.norm(g, axis=1) / (frac_r * diag)
                 if ln.min() < 0.8 or ln.max() > 1.2:        # not a regular octagon here
                     continue
-                core.SurfacePolygon(V, F, corners)
+                # a centre outside means the sides met beyond it (the octagon wraps the tip of a thin
+                # part: the cat's ear at 5%, two corners 0.003 apart): not the regular octagon wanted
+                if c not in core.SurfacePolygon(V, F, corners).inside:
+                    continue
                 return corners, frac_r
             except core.SurfaceCoordsError:
                 continue
