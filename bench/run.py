@@ -24,7 +24,7 @@ import core  # noqa: E402
 from core import shapes  # noqa: E402
 from core.geodesic import GeodesicSolver  # noqa: E402
 from core.mesh import connected_components, extract_region, face_edges, index_mask, triangulate  # noqa: E402
-from polygons import SPEED_CASES, load, make_corners, octagon  # noqa: E402
+from polygons import SPEED_CASES, TABLE1, load, make_corners, octagon  # noqa: E402
 
 PAPER = [(2e3, 0.81, 0.0018), (4e3, 1.25, 0.0018), (8e3, 5.46, 0.0019), (17e3, 7.12, 0.0021),
          (27e3, 12.71, 0.0024), (53e3, 28.04, 0.0027)]
@@ -177,7 +177,10 @@ def regions():
           "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     targets = {"bunny 0.08·√area octagon": 20, "bunny 0.10·√area octagon": 15, "ogre 5% octagon": 10}
-    for label, mesh, how, convex in SPEED_CASES:
+    # Table 1's octagons are bench polygons too (the ogre's is a row above; icosphere8's baseline takes minutes)
+    table1_octagons = [(f"{m} Table 1 octagon", m, ("octagon",), True) for m in TABLE1
+                       if m not in ("ogre.obj", "icosphere8")]
+    for label, mesh, how, convex in SPEED_CASES + table1_octagons:
         V, F = load(mesh)
         corners = make_corners(V, F, how)
         ours = lens = np.inf
