@@ -177,14 +177,15 @@ def regions():
           "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     targets = {"bunny 0.08·√area octagon": 20, "bunny 0.10·√area octagon": 15, "ogre 5% octagon": 10}
-    # Table 1's octagons are bench polygons too (the ogre's is a row above; icosphere8's baseline takes minutes)
-    table1_octagons = [(f"{m} Table 1 octagon", m, ("octagon",), True) for m in TABLE1
-                       if m not in ("ogre.obj", "icosphere8")]
+    # Table 1's octagons are bench polygons too (the ogre's is a row above; icosphere8: one run, and
+    # no full propagations, which take minutes there)
+    table1_octagons = [(f"{m} Table 1 octagon", m, ("octagon",), True) for m in TABLE1 if m != "ogre.obj"]
     for label, mesh, how, convex in SPEED_CASES + table1_octagons:
+        huge = mesh == "icosphere8"
         V, F = load(mesh)
         corners = make_corners(V, F, how)
         ours = lens = np.inf
-        for _ in range(3):                              # best of a few: the machine is shared
+        for _ in range(1 if huge else 3):               # best of a few: the machine is shared
             t = time.perf_counter()
             pol = core.SurfacePolygon(V, F, corners, workers=1)
             pol.coordinates()
@@ -192,14 +193,14 @@ def regions():
             t = time.perf_counter()
             core.SurfacePolygon(V, F, corners, workers=1, _certified=False).coordinates()
             lens = min(lens, time.perf_counter() - t)
-        full = baseline(V, F, corners, None if label in targets else 2)
+        full = None if huge else baseline(V, F, corners, None if label in targets else 2)
         inside = np.zeros(len(V), dtype=bool)
         inside[pol.inside] = True
         poly_faces = int(inside[F].any(1).sum())
         loc = pol.local
         big = int(loc.corner_faces.max()) if loc.corner_faces is not None else len(pol.region.faces)
         ks = " ".join(str(int(k)) for k in loc.rings) if loc.rings is not None else f"— ({pol.region_kind})"
-        ratio = full / ours
+        ratio = full / ours if full else None
         goals = []
         if label in targets:
             goals.append(f"≥ {targets[label]}x full: {'met' if ratio >= targets[label] else 'MISSED'}")
@@ -207,7 +208,8 @@ def regions():
             goals.append(f"≤ 3x faces: {'met' if big <= 3 * poly_faces else 'MISSED'}")
         goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
         print(f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} | {ours:.3f} "
-              f"| {lens:.3f} | {full:.2f} | {ratio:.0f}x | {'; '.join(goals)} |")
+              f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | {f'{ratio:.0f}x' if ratio else '—'} "
+              f"| {'; '.join(goals)} |")
     print("\n8 full propagations: measured for the target rows, from 2 of the 8 for the others.\n")
 
 
