@@ -241,15 +241,21 @@ RINGS_PER_EDGE = 0.0
 MIN_RINGS = 3
 #: slack of the polygon estimate S, in edges per corner on the sum of distances
 ESTIMATE_SLACK = 1.0
-#: a polygon fewer median edges across than this starts from SMALL_RINGS rings and an estimate
-#: slack of ESTIMATE_SLACK * (diameter / SMALL_EDGES)^3: the Euclidean estimate falls short of a
-#: geodesic polygon by about the cube of its size (the arc-chord difference), so a small one needs
-#: little slack, and the rim certificate holds right at the rim of what the construction reads.
-#: Measured on the bench polygons: faces propagated halve on those under 15 edges (cheburashka's
-#: 0.08 octagon, the 5% octagons of spot and cheburashka: from 6-7x their faces to 3x), and the
-#: larger ones keep their start (slack 0.45 at 18 edges made the ogre's corners retry)
+#: a polygon fewer median edges across than this starts from SMALL_RINGS rings (or as many as the
+#: construction reads, if more) and an estimate slack of ESTIMATE_SLACK * (diameter /
+#: SMALL_EDGES)^SLACK_POWER: the Euclidean estimate falls short of a geodesic polygon by about the
+#: cube of its size (the arc-chord difference), so a small one needs little slack, and the rim
+#: certificate holds right at the rim of what the construction reads. Measured: the bench's small
+#: polygons (cheburashka's 0.08 octagon, the 5% octagons of spot and cheburashka) went from 6-7x
+#: their faces to 3x; on 35 random polygons 4-20 edges across on five meshes, faces propagated per
+#: polygon face (retries included, both with the sharper rim bound) 25.4 -> 21.5 with one outer
+#: ring, 26.7 -> 26.3 with two, with more retries (1 -> 8, 5 -> 12) and CPU time the same within
+#: noise. A slack of 1 with two rings
+#: retries less but leaves cheburashka's octagon at 4.9x; the larger polygons keep their start
+#: (slack 0.45 at 18 edges made the ogre's corners retry)
 SMALL_EDGES = 15.0
 SMALL_RINGS = 2
+SLACK_POWER = 3
 MAX_ROUNDS = 6
 #: a union of corner regions above this fraction of the mesh's faces is replaced by the corners'
 #: whole connected piece: its distances need no certificate (it has no rim), and one propagation
@@ -383,7 +389,8 @@ class _CertifiedGrowth:
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
-                 progress, timings: dict, full_valence: Callable[[], np.ndarray], rings: int | None = None):
+                 progress, timings: dict, full_valence: Callable[[], np.ndarray], rings: int | None = None,
+                 read_rings: int = 2):
         self.V, self.F, self.corners = vertices, faces, corners
         self.h, self.workers, self._progress, self.timings = h, workers, progress, timings
         self._valence = full_valence
@@ -392,9 +399,11 @@ class _CertifiedGrowth:
         n = len(corners)
         edges = float(eu.max()) / h                    # the polygon's diameter in edges
         small = edges < SMALL_EDGES
-        slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** 3)
+        slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** SLACK_POWER)
         self.level = float(eu.sum(1).max()) + slack * n * h
-        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))
+        # never fewer rings than the construction reads around the inside (outer rings of coordinates
+        # read more): a region short of them fails its certificate by construction and retries
+        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))
         k0 = k0 if rings is None else int(rings)
         self.k = np.full(n, k0, dtype=np.int64)
         self.pad = 1.0                       # the pool's margin, in units of (rings + 2) longest edges
@@ -656,7 +665,7 @@ class RegionGrowth:
         self.h = max(edge_scale(vertices, faces[around]), 1e-12 * float(eu.max() or 1.0))
         self._full_valence = None
         args = (vertices, faces, corners, self.h, workers, progress, timings, self._valence)
-        self._cert = _CertifiedGrowth(*args, rings=rings) if certified else None
+        self._cert = _CertifiedGrowth(*args, rings=rings, read_rings=self.read_rings) if certified else None
         self._lens = None if certified else _LensGrowth(*args)
         self._args = args
 

@@ -145,6 +145,23 @@ def test_small_polygon_regions_are_within_three_times_its_faces():
     assert pol.local.corner_faces.max() <= 3 * poly_faces
 
 
+def test_a_small_polygon_with_two_outer_rings_starts_from_the_rings_it_reads():
+    """With two outer rings of coordinates the construction reads three rings around the inside, so
+    a small polygon starts from three rings, not its usual two (a region short of what is read fails
+    its certificate by construction and retries: every corner ended at 4+ rings), and the distances
+    it reads there are the whole mesh's."""
+    V, F = _mesh("spot.obj")
+    corners, _ = polygons.octagon(V, F)
+    pol = core.SurfacePolygon(V, F, corners, workers=1, ring_depth=2)
+    assert (pol.local.rings == 3).all(), pol.local.rings
+    R = pol.region
+    read = one_ring(R.faces, len(R.vertices), pol.inside_local, rings=3)
+    whole, solver = _whole("spot.obj", int(corners[0]))
+    mine = pol.dist[read, 0]
+    ref = solver.distances(int(whole.local(corners[:1])[0]), 1.02 * float(mine.max()))[whole.local(R.to_global[read])]
+    np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12)
+
+
 def test_certified_growth_refuses_too_few_rings_and_grows():
     """Started from no ring at all, the growth's own certificate refuses the region where the
     construction reads, and the final distances are still the whole mesh's."""
