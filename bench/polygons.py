@@ -87,7 +87,7 @@ def octagon(V: np.ndarray, F: np.ndarray):
                 if ln.min() < 0.8 or ln.max() > 1.2:        # not a regular octagon here
                     continue
                 # a centre outside means the sides met beyond it (the octagon wraps the tip of a thin
-                # part: the cat's ear at 5%, two corners 0.003 apart): not the regular octagon wanted
+                # part: the cat's at 5%, two corners 0.003 apart): not the regular octagon wanted
                 if c not in core.SurfacePolygon(V, F, corners).inside:
                     continue
                 return corners, frac_r

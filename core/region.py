@@ -250,9 +250,9 @@ ESTIMATE_SLACK = 1.0
 #: their faces to 3x; on 35 random polygons 4-20 edges across on five meshes, faces propagated per
 #: polygon face (retries included, both with the sharper rim bound) 25.4 -> 21.5 with one outer
 #: ring, 26.7 -> 26.3 with two, with more retries (1 -> 8, 5 -> 12) and CPU time the same within
-#: noise. A slack of 1 with two rings
-#: retries less but leaves cheburashka's octagon at 4.9x; the larger polygons keep their start
-#: (slack 0.45 at 18 edges made the ogre's corners retry)
+#: noise (scripts/region_start_sweep.py). A slack of 1 with two rings retries less but leaves
+#: cheburashka's octagon at 4.9x; the larger polygons keep their start (slack 0.45 at 18 edges
+#: made the ogre's corners retry)
 SMALL_EDGES = 15.0
 SMALL_RINGS = 2
 SLACK_POWER = 3
