@@ -363,9 +363,13 @@ def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
     for s in range(0, len(idx), step):
         sl = slice(s, s + step)
         x = Xc[sl]
-        py = np.sqrt(np.maximum((x ** 2).sum(1)[:, None] + y2[None] - 2 * (x @ Yc.T), 0.0))
-        # the Gram form rounds: it only selects the pairs that are close, decided exactly below
-        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None])
+        x2 = (x ** 2).sum(1)
+        py = np.sqrt(np.maximum(x2[:, None] + y2[None] - 2 * (x @ Yc.T), 0.0))
+        # the Gram form rounds (its squares by up to ~4 eps (|x|^2 + |y|^2), so a distance by up to
+        # the root of that: 1e-8 of the polygon's size for a point next to an exit point): it only
+        # selects the pairs that may be close, with that much margin, and they are decided exactly below
+        gram = np.sqrt(16 * np.finfo(float).eps * (float(x2.max()) + float(y2.max())))
+        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None]) + gram
         if not close.any():
             continue
         pi, ei = np.nonzero(close)

@@ -16,7 +16,8 @@ import core
 from bench import polygons
 from core.geodesic import GeodesicSolver
 from core.mesh import connected_components, extract_region, face_edges, index_mask
-from core.region import RegionGrowth, corner_region, one_ring, rim_certified, rim_edges, rim_exit_bound
+from core.region import (CornerRegion, RegionGrowth, corner_region, one_ring, rim_certified, rim_edges,
+                         rim_exit_bound, rim_shortfall)
 
 from conftest import meshes_dir
 
@@ -128,6 +129,25 @@ def test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge():
     segment_bound = 0.5 * (da + db - L)[:, None] + seg
     assert (closed >= segment_bound - 1e-12).all()
     assert (closed > segment_bound + 1e-6).mean() > 0.5
+
+
+def test_rim_shortfall_sees_a_point_next_to_an_exit_point():
+    """A read point 1e-9 from a rim edge's exit point, its distance 5e-9 above the bound there (far
+    read points beside it make the Gram form of the distances round by ~1e-8): the shortfall is
+    found and measured exactly, 200 times out of 200 (the filter used to miss 44 of them, so a
+    distance 5e-9 too long would have been certified)."""
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        y = rng.normal(size=3)
+        p = y + rng.normal(size=3) * 1e-9 / np.sqrt(3)
+        X = np.vstack([p, rng.normal(size=(5, 3)) * 3])
+        g = 2.0
+        d = np.r_[g + np.linalg.norm(p - y) + 5e-9, np.zeros(5)]
+        c = CornerRegion(rings=0, faces=0, to_global=np.zeros(0), dist=np.zeros(0), rim_y=y[None],
+                         rim_bound=np.array([g]))
+        short = rim_shortfall(c, X, d)
+        np.testing.assert_allclose(short[0], 5e-9, rtol=0, atol=1e-14)
+        assert (short[1:] == 0).all()
 
 
 def test_small_polygon_regions_are_within_three_times_its_faces():
