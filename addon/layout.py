@@ -21,10 +21,10 @@ def parse_polygons(text: str, n_verts: int) -> np.ndarray:
     """'a b c d; e f g h' (commas allowed) -> (k, 4) vertex indices, checked."""
     quads = []
     for k, part in enumerate(p for p in text.replace(",", " ").split(";") if p.strip()):
-        try:
-            quad = [int(t) for t in part.split()]
-        except ValueError:
-            raise UserError(f"Give whole vertex numbers: quad {k} is '{part.strip()}'")
+        # int() also reads other scripts' digits ('\u0661' is 1): only 0-9 are vertex numbers
+        if not all(t.isascii() and t.isdigit() for t in part.split()):
+            raise UserError(f"Give whole vertex numbers (digits 0-9): quad {k} is '{part.strip()}'")
+        quad = [int(t) for t in part.split()]
         if len(quad) != 4:
             raise UserError(f"Give 4 corners per quad: quad {k} has {len(quad)} ('{part.strip()}')")
         bad = [v for v in quad if not 0 <= v < n_verts]

@@ -64,6 +64,28 @@ def icosphere(subdivisions: int = 5, radius: float = 1.0):
     return V * radius, F
 
 
+def uv_sphere(segments: int = 64, rings: int = 32, radius: float = 1.0, diagonal: int = 0):
+    """A UV sphere like Blender's Add > UV Sphere: ``segments`` around, ``rings`` from pole to pole,
+    quads split into triangles along the diagonal from their corner 0 (``diagonal=0``, as Blender's
+    loop triangles do) or corner 1, triangle fans at the poles. (2 + (rings - 1) segments) vertices."""
+    th = np.pi * np.arange(1, rings) / rings                 # polar angle of each inner ring
+    ph = 2 * np.pi * np.arange(segments) / segments
+    ring = np.stack([np.sin(th)[:, None] * np.cos(ph)[None], np.sin(th)[:, None] * np.sin(ph)[None],
+                     np.repeat(np.cos(th)[:, None], segments, 1)], -1).reshape(-1, 3)
+    V = np.r_[[[0.0, 0.0, 1.0]], ring, [[0.0, 0.0, -1.0]]] * radius
+    idx = 1 + np.arange((rings - 1) * segments).reshape(rings - 1, segments)
+    nxt = np.roll(idx, -1, axis=1)
+    a, b, c, d = idx[:-1].ravel(), nxt[:-1].ravel(), nxt[1:].ravel(), idx[1:].ravel()
+    quads = np.c_[a, d, c, b]                               # outward (counter-clockwise seen from outside)
+    if diagonal:
+        quads = np.roll(quads, -1, axis=1)
+    south = len(V) - 1
+    F = np.r_[np.c_[np.zeros(segments, np.int64), idx[0], nxt[0]],
+              quads[:, [0, 1, 2]], quads[:, [0, 2, 3]],
+              np.c_[np.full(segments, south), nxt[-1], idx[-1]]]
+    return V, F.astype(np.int64)
+
+
 def roll_onto_cylinder(vertices: np.ndarray, radius: float) -> np.ndarray:
     """Isometric bend of a sheet in the z = 0 plane: x -> arc of a cylinder of the given radius
     (about the y axis). Geodesic distances are unchanged (same connectivity)."""

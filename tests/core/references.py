@@ -203,3 +203,57 @@ def polar_development_log_map(s_p, psi_p, s_c, psi_c, full):
     for :func:`cone`. -> (r, n, 2)."""
     d = np.mod(psi_c[None] - psi_p[:, None] + full / 2, full) - full / 2
     return np.stack([s_c[None] * np.cos(d) - s_p[:, None], -s_c[None] * np.sin(d)], -1)
+
+
+# --------------------------------------------------------------------------- enclosed vertices
+def enclosed_by_paths(V: np.ndarray, F: np.ndarray, paths: list, outside_vertex: int,
+                      band: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices a closed curve of mesh paths encloses, by brute force: every path point is on
+    a mesh vertex or an edge (the nearest of all of them); two vertices joined by an edge are on the
+    same side of the curve when it crosses the edge an even number of times (Jordan); a search from
+    ``outside_vertex`` two-colours the vertices off the curve. Returns (inside (m,), near (m,): on the
+    curve or within ``band`` (m,) of it, where a discrete inside test may go either way)."""
+    m = len(V)
+    E = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    # only what lies within the curve's bounding box (widened by the longest edge) can be on it
+    P = np.concatenate([np.asarray(p) for p in paths])
+    pad = np.sqrt(((V[E[:, 0]] - V[E[:, 1]]) ** 2).sum(1)).max() + float(np.max(band))
+    box = ((V >= P.min(0) - pad) & (V <= P.max(0) + pad)).all(1)
+    Eb = np.flatnonzero(box[E[:, 0]] | box[E[:, 1]])
+    A, B = V[E[Eb, 0]], V[E[Eb, 1]]
+    AB = B - A
+    scale = float(np.abs(V).max())
+    on = np.zeros(m, dtype=bool)
+    crossings = np.zeros(len(E), dtype=np.int64)
+    for pts in paths:
+        for q in np.asarray(pts):
+            dv = np.sqrt(((V - q) ** 2).sum(1))
+            if dv.min() <= 1e-9 * scale:
+                on[int(np.argmin(dv))] = True
+                continue
+            t = np.clip(((q - A) * AB).sum(1) / (AB * AB).sum(1), 0, 1)
+            crossings[Eb[int(np.argmin(((A + t[:, None] * AB - q) ** 2).sum(1)))]] += 1
+    nbr = [[] for _ in range(m)]
+    for (u, v), c in zip(E.tolist(), crossings.tolist()):
+        nbr[u].append((v, c % 2))
+        nbr[v].append((u, c % 2))
+    colour = np.full(m, -1)
+    colour[outside_vertex] = 0
+    todo = [outside_vertex]
+    while todo:
+        u = todo.pop()
+        for v, odd in nbr[u]:
+            if not on[v] and colour[v] < 0:
+                colour[v] = colour[u] ^ odd
+                todo.append(v)
+    near = np.zeros(m, dtype=bool)
+    vb = np.flatnonzero(box)
+    for pts in paths:
+        Q = np.asarray(pts)
+        a, b = Q[:-1], Q[1:]
+        q = V[vb, None]
+        t = np.clip(((q - a) * (b - a)).sum(-1) / np.maximum(((b - a) ** 2).sum(-1), 1e-300), 0, 1)
+        near[vb] |= np.sqrt(((a + t[..., None] * (b - a) - q) ** 2).sum(-1)).min(1) < band[vb]
+    used = np.zeros(m, dtype=bool)
+    used[F.ravel()] = True
+    return used & ~on & (colour != 0), near | on

@@ -85,11 +85,21 @@ def test_correspondence_between_different_meshes(shared_mesh):
     Vl, Fl = shared_mesh("lion-00.off")
     from conftest import meshes_dir
     pairs = np.loadtxt(meshes_dir() / "cat-lion-landmarks.txt", dtype=int)
-    # three landmarks close to each other on the cat make an injective triangle
+    # the smallest landmark triangle that is a polygon on both shapes (the very smallest winds
+    # around a part of the lion, the next hold slivers of the mesh folded over: both are refused)
+    from itertools import combinations
     d = np.linalg.norm(Vc[pairs[:, 0]][:, None] - Vc[pairs[:, 0]][None], axis=-1)
-    i, j = np.unravel_index(np.argmin(d + np.eye(len(d)) * 1e9), d.shape)
-    k = int(np.argmin(d[i] + d[j] + np.isin(np.arange(len(d)), [i, j]) * 1e9))
-    tri = pairs[[i, j, k]]
+    by_size = sorted(combinations(range(len(pairs)), 3), key=lambda t: d[t[0], t[1]] + d[t[1], t[2]] + d[t[0], t[2]])
+    for t in by_size[:10]:
+        tri = pairs[list(t)]
+        try:
+            core.surface_coordinates(Vc, Fc, tri[:, 0])
+            core.surface_coordinates(Vl, Fl, tri[:, 1])
+            break
+        except (core.PolygonError, core.MeshError):
+            continue
+    else:
+        pytest.fail("none of the ten smallest landmark triangles is a polygon on both shapes")
     try:
         m = core.correspond(Vc, Fc, tri[:, 0], Vl, Fl, tri[:, 1])
     except core.PolygonError as e:

@@ -63,7 +63,9 @@ def test_defect_inside_polygon_raises_mesh_error_naming_it(shared_mesh):
     F = triangulate(faces, V)[0]
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     d = np.linalg.norm(V - V[13841], axis=1)
-    ring = np.flatnonzero((d > 3 * h) & (d < 5 * h))
+    # (corners 3-5 edges out make a triangle that also encloses a sliver folded over onto its
+    # neighbours, refused for that: this one holds the quads in its region, not the sliver)
+    ring = np.flatnonzero((d > 2.5 * h) & (d < 3.5 * h))
     ang = np.arctan2(*(V[ring] - V[13841])[:, :2].T)
     corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
     near = int(np.flatnonzero((F == 13841).any(1))[0])
@@ -93,7 +95,9 @@ def test_folded_quads_stay_valid(shared_mesh):
         assert sorted(map(tuple, F[origin == i].tolist())) == sorted([(b, c, d), (b, d, a)])
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     d = np.linalg.norm(V - V[13841], axis=1)
-    ring = np.flatnonzero((d > 3 * h) & (d < 5 * h))
+    # (corners 3-5 edges out make a triangle that also encloses a sliver folded over onto its
+    # neighbours, refused for that: this one holds the quads in its region, not the sliver)
+    ring = np.flatnonzero((d > 2.5 * h) & (d < 3.5 * h))
     ang = np.arctan2(*(V[ring] - V[13841])[:, :2].T)
     corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
     pol = core.SurfacePolygon(V, faces, corners)
