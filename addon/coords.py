@@ -70,10 +70,13 @@ class Coordinates:
     """Coordinates of one polygon on one mesh (dense per-vertex arrays ready to write).
 
     ``corners`` (n,) the vertex of every corner (-1 for a corner on a face); ``points`` the polygon's
-    corners as given when they are surface points (else None)."""
+    corners as given when they are surface points (else None). ``sides``: n polylines (k_i, 3) in
+    world space, side i from corner i to corner i + 1, or None when not known; ``trace_sides``: a
+    callable returning them, called once when they are first asked for (tracing costs a geodesic path
+    per side, so a placement leaves it until the sides are drawn)."""
 
     def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts, exact=False,
-                 points=None, ring_vertices=None, ring_weights=None):
+                 points=None, ring_vertices=None, ring_weights=None, trace_sides=None):
         #: the ring of vertices just outside (core's outer_ring): (k,) and (k, n); None when not known
         #: (state written before the ring was kept)
         self.ring_vertices = None if ring_vertices is None else np.asarray(ring_vertices, np.int64)
@@ -86,13 +89,28 @@ class Coordinates:
         self.planar = planar
         self.tangent = tangent
         self.exact = bool(exact)
-        self.sides = sides
+        self.traced_sides = sides           # the sides known so far (None: not traced yet)
+        self._trace_sides = trace_sides
         self.fingerprint = fingerprint
         self.n_verts = n_verts
 
     @property
     def n(self):
         return len(self.corners)
+
+    @property
+    def sides_known(self) -> bool:
+        """Whether the sides are known or can be traced (without tracing them)."""
+        return bool(self.traced_sides) or self._trace_sides is not None
+
+    @property
+    def sides(self):
+        """The sides (see the class), traced now if they are not known yet and can be; None when they
+        cannot be known. A core error while tracing propagates (and is raised again on the next ask)."""
+        if not self.traced_sides and self._trace_sides is not None:
+            self.traced_sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in self._trace_sides()]
+            self._trace_sides = None
+        return self.traced_sides
 
     @property
     def polygon(self):
@@ -116,20 +134,31 @@ class Coordinates:
         """The same coordinates for the corners taken in ``order`` (a rotation and/or reversal)."""
         order = np.asarray(order, np.int64)
         new = self.corners[order]
-        sides = None
-        if self.sides:
-            # side i runs from corner i to corner i + 1 (by position: surface points have no vertex)
-            by_ends = {(i, (i + 1) % self.n): s for i, s in enumerate(self.sides)}
-            sides = []
-            for j in range(self.n):
-                a, b = int(order[j]), int(order[(j + 1) % self.n])
-                s = by_ends.get((a, b))
-                sides.append(s if s is not None else by_ends[(b, a)][::-1].copy())
+        sides, trace = None, None
+        if self.traced_sides:
+            sides = _reordered_sides(self.traced_sides, order)
+        elif self.sides_known:
+            def trace():
+                return _reordered_sides(self.sides, order)
         points = None if self.points is None else [self.points[i] for i in order]
         return Coordinates(new, self.vertices, self.weights[:, order], self.planar, self.tangent, sides,
                            self.fingerprint, self.n_verts, self.exact, points=points,
                            ring_vertices=self.ring_vertices,
-                           ring_weights=None if self.ring_weights is None else self.ring_weights[:, order])
+                           ring_weights=None if self.ring_weights is None else self.ring_weights[:, order],
+                           trace_sides=trace)
+
+
+def _reordered_sides(sides, order):
+    """The n sides (side i from corner i to i + 1) of the polygon whose corners are taken in ``order``."""
+    n = len(order)
+    # by position: surface points have no vertex
+    by_ends = {(i, (i + 1) % n): s for i, s in enumerate(sides)}
+    out = []
+    for j in range(n):
+        a, b = int(order[j]), int(order[(j + 1) % n])
+        s = by_ends.get((a, b))
+        out.append(s if s is not None else by_ends[(b, a)][::-1].copy())
+    return out
 
 
 def _key(fingerprint, corners, planar, tangent, exact):
@@ -310,9 +339,9 @@ def write(obj, coords, source=None):
         # coordinate attributes stay 0 outside the polygon
         st["ring"] = [int(v) for v in coords.ring_vertices]
         st["ring_weights"] = coords.ring_weights.ravel().tolist()
-    if coords.sides:
-        st["sides"] = np.concatenate(coords.sides).ravel().tolist()
-        st["side_lengths"] = [int(len(s)) for s in coords.sides]
+    if coords.traced_sides:         # stored when known (a placement's are traced only when drawn)
+        st["sides"] = np.concatenate(coords.traced_sides).ravel().tolist()
+        st["side_lengths"] = [int(len(s)) for s in coords.traced_sides]
     me[names.STATE_PROP] = st
     _remember(coords)
 

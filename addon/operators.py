@@ -920,9 +920,18 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         ownership.claim(me, names.PREVIEW_ATTR)
         workers = preferences.get(context, "workers")
         res, fresh = coords.ensure(obj, geom, corners, None, None, progress, workers=workers)
-        if self.draw_sides and not res.sides:
-            res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact, workers=workers)
-            fresh = True
+        sides, no_sides = None, ""
+        if self.draw_sides:
+            if not res.sides_known:        # stored without its sides
+                res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact,
+                                     workers=workers)
+                fresh = True
+            try:
+                sides = res.sides
+            except core.SurfaceCoordsError as ex:
+                no_sides = f": {ex}"
+            if not sides:
+                no_sides = "the geodesic sides are not drawn: they could not be traced" + no_sides
         colors = heatmap.heat_colors(res.dense(self.index), res.inside_mask(), geom.edges, self.iso_lines)
         with object_mode(obj):
             if fresh:
@@ -946,13 +955,15 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
                              "slots back)")
             else:
                 heatmap_material.remove(obj)
-            if self.draw_sides:
-                scene_objects.draw_sides(context, obj, res.sides, 0.002 * geom.size())
+            if sides:
+                scene_objects.draw_sides(context, obj, sides, 0.002 * geom.size())
             else:
                 scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
         switched = viewport.show_attribute_colors(context, obj) if self.switch_viewport else False
         notes = [f"'{names.PREVIEW_ATTR}' is now the active color attribute (was '{prev}'; Clear gives it "
                  "back)"] if prev and prev != names.PREVIEW_ATTR else []
+        if no_sides:
+            notes.append(no_sides)
         if switched:
             notes.append("this view now shows attribute colors")
         where = (f"vertex {int(res.corners[self.index])}" if res.points is None else

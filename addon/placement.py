@@ -322,9 +322,11 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
         # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
         # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
         coords.store_corners(obj, corners, "PLACEMENT")
+    # the sides are traced when first drawn (Show), not for every placement and redo step
     coords.remember(coords.Coordinates(res.corners, res.vertices, res.weights, res.planar, res.tangent, None,
                                        geom.fingerprint(), geom.n_verts, res.exact, points=corners,
-                                       ring_vertices=res.ring.vertices, ring_weights=res.ring.weights))
+                                       ring_vertices=res.ring.vertices, ring_weights=res.ring.weights,
+                                       trace_sides=lambda: res.sides))
     return res, notes, height
 
 
