@@ -221,11 +221,40 @@ def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False,
     res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
                                    progress=progress, exact=exact, workers=workers, outer_ring=2)
     stats["computed"] += 1
+    check_encloses_a_vertex(geom, res.vertices, res.corners, corners)
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
     return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
                        geom.fingerprint(), geom.n_verts, exact,
                        points=list(corners) if selection.is_points(corners) else None,
                        ring_vertices=res.ring.vertices, ring_weights=res.ring.weights)
+
+
+def edge_length_near(geom, corners) -> float:
+    """Median edge length (world units) of the triangles the corners lie on or touch (no bpy; the
+    median, so that the diagonals splitting quads into triangles do not count)."""
+    if selection.is_points(corners):
+        tri = geom.triangles[[int(c.face) for c in corners]]
+    else:
+        tri = geom.triangles[np.isin(geom.triangles, np.asarray(corners, np.int64)).any(1)]
+    if len(tri) == 0:
+        return 0.0
+    X = geom.vertices[tri]
+    return float(np.median(np.linalg.norm(X - np.roll(X, 1, axis=1), axis=2)))
+
+
+def check_encloses_a_vertex(geom, vertices, corner_vertices, corners, decal=False) -> None:
+    """Refuse (UserError) a polygon whose inside ``vertices`` holds no mesh vertex besides its own
+    corners (``corner_vertices``: each corner's vertex, -1 for one on a face; ``corners`` as given):
+    its coordinates would be the corners' alone, so a decal or heat map would show nothing while
+    reporting success (the mesh is too coarse for the polygon). No bpy (runs in a job's thread)."""
+    if len(np.setdiff1d(np.asarray(vertices, np.int64), np.asarray(corner_vertices, np.int64))):
+        return
+    edge = f"; the mesh's edges there are about {edge_length_near(geom, corners):.3g} long"
+    if decal:
+        raise UserError("The decal covers no vertex: subdivide or make it larger (a decal shows through the "
+                        f"vertices it covers{edge}); nothing was written")
+    raise UserError("Pick corners farther apart or subdivide the mesh: the polygon encloses no vertex besides "
+                    f"its corners, so there is nothing to give coordinates to{edge}; nothing was written")
 
 
 def state(me):

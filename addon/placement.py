@@ -283,6 +283,7 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
         fits = fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
                             workers=preferences.get(context, "workers"))
         raise UserError(decal_error_text(ex, fits)) from None
+    coords.check_encloses_a_vertex(geom, res.vertices, res.corners, corners, decal=True)
     progress(0.8)
     uv, has_uv = decal_edge.decal_uvs(geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices,
                                       res.ring.weights, flip=flip)
