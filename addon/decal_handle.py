@@ -13,6 +13,11 @@ update costs several exact geodesic propagations.
 Several decals per object: each handle drives one placed decal (its number in the ID property
 ``surface_coords_decal_id``), that decal's own UV map and masks; placing another decal with a handle
 adds a second handle and leaves the first decal and its handle alone.
+
+A decal follows exactly one handle: the object keeps a pointer to it (``surface_coords_decal_handles``,
+which a copy of the handle alone does not change). A copy (Shift+D) becomes a plain Empty: its tags
+are removed. A handle whose object was deleted (an orphan) drives nothing; Update Decals reports it and
+Clear removes it.
 """
 import bpy
 import numpy as np
@@ -63,17 +68,77 @@ def _set_matrix(empty, m):
 
 
 def handles(owner=None):
-    """The decal handles (of ``owner``, or all)."""
+    """The decal handles (of ``owner``, or all), copies and orphans included."""
     out = [o for o in bpy.data.objects if o.get(names.HELPER_PROP) == KIND]
     if owner is not None:
         out = [o for o in out if scene_objects._is(o.get(names.OWNER_PROP), owner)]
     return out
 
 
+def owner_of(e):
+    """The mesh object handle ``e`` belongs to, or None when it was deleted (an orphan)."""
+    owner = e.get(names.OWNER_PROP)
+    ok = isinstance(owner, bpy.types.Object) and owner.type == "MESH" and scene_objects.in_scene(owner)
+    return owner if ok else None
+
+
+def _register(owner, k, e):
+    reg = owner.get(names.DECAL_HANDLES_PROP)
+    reg = {} if reg is None or not hasattr(reg, "to_dict") else reg.to_dict()
+    if e is None:
+        reg.pop(str(int(k)), None)
+    else:
+        reg[str(int(k))] = e
+    owner[names.DECAL_HANDLES_PROP] = reg
+
+
+def is_the_handle(e, owner) -> bool:
+    """Whether ``e`` is the one handle that drives its decal on ``owner`` (not a copy of it)."""
+    k = int(e.get(names.DECAL_ID_PROP, 0))
+    reg = owner.get(names.DECAL_HANDLES_PROP)
+    got = reg.get(str(k)) if reg is not None and hasattr(reg, "get") else None
+    if isinstance(got, bpy.types.Object):
+        return got == e
+    # placed before the pointer was kept (or the handle it named was deleted): the first of the
+    # decal's handles by name is the one, and is kept from now on
+    first = min((h for h in handles(owner) if int(h.get(names.DECAL_ID_PROP, 0)) == k), key=lambda h: h.name)
+    _register(owner, k, first)
+    return first == e
+
+
+#: the ID properties that make an Empty a decal handle (removed from a copy)
+_TAGS = (names.HELPER_PROP, names.OWNER_PROP, names.DECAL_ID_PROP, APPLIED_PROP, STALE_PROP, ERROR_PROP)
+
+
+def release(e) -> None:
+    """Make ``e`` (a copy of a handle) a plain Empty: it keeps its look and place, drives nothing."""
+    for key in _TAGS:
+        if key in e:
+            del e[key]
+
+
+def release_copies() -> list:
+    """Release every copy of a handle (see :func:`release`); returns their names."""
+    out = []
+    for e in handles():
+        owner = owner_of(e)
+        if owner is not None and not is_the_handle(e, owner):
+            out.append(e.name)
+            release(e)
+    return out
+
+
+def orphans() -> list:
+    """The handles whose object was deleted."""
+    return [e for e in handles() if owner_of(e) is None]
+
+
 def _remove_handle(obj, k):
     for e in handles(obj):
         if int(e.get(names.DECAL_ID_PROP, 0)) == int(k):
             bpy.data.objects.remove(e, do_unlink=True)
+    if names.DECAL_HANDLES_PROP in obj:
+        _register(obj, k, None)
 
 
 def make_handle(context, obj, image, k=0):
@@ -93,6 +158,7 @@ def make_handle(context, obj, image, k=0):
     e[names.HELPER_PROP] = KIND
     e[names.DECAL_ID_PROP] = int(k)
     scene_objects._link(context, e, obj)
+    _register(obj, k, e)
     _set_matrix(e, _placement_frame(st))
     e[STALE_PROP] = False
     e[ERROR_PROP] = ""
@@ -109,8 +175,8 @@ def _moved(e):
 def follow(context, e):
     """Make the decal follow its handle ``e`` now (snap, angle, size), then snap the handle onto the
     surface. Raises UserError / core errors with nothing written on failure."""
-    owner = e.get(names.OWNER_PROP)
-    if not isinstance(owner, bpy.types.Object) or owner.type != "MESH":
+    owner = owner_of(e)
+    if owner is None:
         raise UserError(f"The decal handle '{e.name}' has lost its object; place the decal again")
     k = int(e.get(names.DECAL_ID_PROP, 0))
     st = placement.decal_record(owner.data, k)
@@ -137,15 +203,17 @@ def on_depsgraph_update(scene, depsgraph=None):
     """Follow moved handles of small decals; mark large ones out of date (never re-entered)."""
     if _state["busy"]:
         return
-    moved = [e for e in handles() if _moved(e)]
-    if not moved:
+    hs = handles()
+    if not hs:
         return
     _state["busy"] = True
     try:
-        for e in moved:
-            owner = e.get(names.OWNER_PROP)
-            st = (placement.decal_record(owner.data, int(e.get(names.DECAL_ID_PROP, 0)))
-                  if isinstance(owner, bpy.types.Object) else None)
+        release_copies()          # a copy (Shift+D) never drives the decal
+        for e in hs:
+            owner = owner_of(e)
+            if owner is None or e.get(names.HELPER_PROP) != KIND or not _moved(e):
+                continue          # an orphan drives nothing (Update Decals reports it), a copy was released
+            st = placement.decal_record(owner.data, int(e.get(names.DECAL_ID_PROP, 0)))
             if st is None or owner.mode != "OBJECT":
                 continue
             if st.get("inside", 0) > LIVE_LIMIT:
@@ -179,13 +247,12 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
         return True
 
     def execute(self, context):
-        todo = [e for e in handles() if _moved(e) or e.get(STALE_PROP)]
-        if not todo:
-            self.report({'INFO'}, "Every decal already follows its handle")
-            return {'FINISHED'}
         _state["busy"] = True
         failed = []
         try:
+            copies = release_copies()
+            lost = [e.name for e in orphans()]
+            todo = [e for e in handles() if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP))]
             for e in todo:
                 try:
                     follow(context, e)
@@ -193,11 +260,26 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
                     failed.append(f"'{e.name}': {ex}")
         finally:
             _state["busy"] = False
-        if failed:
-            self.report({'ERROR'}, "; ".join(failed))
-            return {'CANCELLED'} if len(failed) == len(todo) else {'FINISHED'}
-        self.report({'INFO'}, f"{len(todo)} decal(s) updated")
+        notes = [f"{_names(lost)} lost {'its' if len(lost) == 1 else 'their'} object (deleted) and drive"
+                 f"{'s' if len(lost) == 1 else ''} nothing: Clear removes them, or delete them"] if lost else []
+        if copies:
+            notes.append(f"{_names(copies)}: a copy of a handle, now a plain Empty (a decal follows one handle)")
+        done = len(todo) - len(failed)
+        if failed and not done:
+            self.report({'ERROR'}, "; ".join(failed + notes))
+            return {'CANCELLED'}
+        text = (f"{done} decal(s) updated" if todo else "Every decal already follows its handle")
+        if failed or notes:
+            # what could be updated was: the rest is a warning, not a failure of the whole run
+            self.report({'WARNING'}, "; ".join([text] + [f"not updated {f}" for f in failed] + notes))
+        else:
+            self.report({'INFO'}, text)
         return {'FINISHED'}
+
+
+def _names(items) -> str:
+    shown = ", ".join(f"'{n}'" for n in items[:4])
+    return shown + (f" and {len(items) - 4} more" if len(items) > 4 else "")
 
 
 def register_extra():

@@ -55,6 +55,7 @@ def coord_attr(i: int) -> str:
 # Several placed decals per object: decal k has its own UV map and masks (decal 0 the names above)
 DECALS_PROP = "surface_coords_decals"       # ID property on the mesh: every placed decal's record, by number
 DECAL_ID_PROP = "surface_coords_decal_id"   # ID property on a decal handle: the decal it drives
+DECAL_HANDLES_PROP = "surface_coords_decal_handles"  # ID property on an object: {decal: its one handle}
 MAX_UV_MAPS = 8                             # Blender's limit per mesh
 DECAL_N_RE = re.compile(r"^(SurfaceDecal\.\d+|surface_coord_decal_(inside|uv)_\d+)$")
 

@@ -624,7 +624,10 @@ def clear_object(context, obj):
         # nothing uses it any more
         helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
                    + scene_objects.remove_helpers(obj, "decal")        # decal_handle.KIND
-                   + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True))
+                   + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True)
+                   + scene_objects.remove_orphans())         # helpers of deleted objects: no one else clears them
+        if names.DECAL_HANDLES_PROP in obj:
+            del obj[names.DECAL_HANDLES_PROP]
         mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
         if mats:
             removed.append("materials " + ", ".join(mats))

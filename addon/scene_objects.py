@@ -35,10 +35,41 @@ def find_helpers(owner, kind, partners=False):
     return out
 
 
+def in_scene(obj) -> bool:
+    """Whether ``obj`` is still in a collection. A deleted object the pointer of a helper refers to is
+    kept by Blender in the file (the pointer is a user), but it is in no collection any more."""
+    return bool(obj.users_collection)
+
+
+def orphans():
+    """Helpers of any kind whose object is gone (deleted: in no collection, the pointer empty, or a name
+    no object has)."""
+    out = []
+    for o in bpy.data.objects:
+        if o.get(names.HELPER_PROP) is None:
+            continue
+        ref = o.get(names.OWNER_PROP)
+        if isinstance(ref, str) and ref in bpy.data.objects:
+            ref = bpy.data.objects[ref]
+        if isinstance(ref, bpy.types.Object) and in_scene(ref):
+            continue
+        out.append(o)
+    return out
+
+
+def remove_orphans():
+    """Delete the helpers whose object was deleted (see :func:`orphans`); returns their names."""
+    return _remove_objects(orphans())
+
+
 def remove_helpers(owner, kind, partners=False):
     """Delete ``owner``'s helpers of ``kind`` with their data and our materials; returns their names."""
+    return _remove_objects(find_helpers(owner, kind, partners))
+
+
+def _remove_objects(objs):
     removed = []
-    for o in find_helpers(owner, kind, partners):
+    for o in objs:
         data = o.data
         mats = list(getattr(data, "materials", []) or [])
         removed.append(o.name)
