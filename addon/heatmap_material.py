@@ -321,7 +321,9 @@ def remove(obj):
         del obj[ADDED_SLOT_PROP]
     removed = []
     for m in {id(m): m for m in ours}.values():
-        if m.users == 0:
+        if ownership.renamed_by_user(m):
+            ownership.release(m)        # renamed: the user's now (kept, with a fake user)
+        elif m.users == 0:
             removed.append(m.name)
             bpy.data.materials.remove(m)
     return removed

@@ -19,6 +19,8 @@ from . import heatmap_material, names, ownership
 
 DECAL_TAG = "surface_coords_decal"
 LAYER_PROP = "surface_coords_layer"     # on a layer's mix node: its UV map, mask and shape
+SLOTS_PROP = "surface_coords_slots"     # on the object: each slot's link and object-linked material name
+SLOT_MATERIALS_PROP = "surface_coords_slot_materials"  # on the object: {slot: its object-linked material}
 
 
 def _output_node(nt):
@@ -111,6 +113,7 @@ def build_decal_material(base, image, name, shape=None, layers=None):
         mat.name = name
         nt = _ensure_tree(mat)
     mat[DECAL_TAG] = True
+    ownership.tag_created(mat)          # with the name it got: renamed, it is the user's
     mat["surface_coords_base"] = base.name if base is not None else ""
     nodes = nt.nodes
     out = _output_node(nt)
@@ -231,9 +234,9 @@ def apply_decal(obj, image, shape=None, layers=None):
     Returns (made materials, notes): notes say what changed beyond our own data (for the report).
     """
     heatmap_material.remove(obj)        # the decal goes over the user's look, not over a heat map
-    remove_decal(obj, keep={image} if layers is None else {lay[0] for lay in layers})
-    me = obj.data
     notes = []
+    remove_decal(obj, keep={image} if layers is None else {lay[0] for lay in layers}, notes=notes)
+    me = obj.data
     if len(obj.material_slots) == 0:
         me.materials.append(None)       # a slot is needed; remove_decal takes it away again
         obj["surface_coords_added_slot"] = True
@@ -243,8 +246,11 @@ def apply_decal(obj, image, shape=None, layers=None):
                          "material slot until Clear")
     saved = []
     made = []
-    for slot in obj.material_slots:
+    linked = {}
+    for i, slot in enumerate(obj.material_slots):
         saved.append([slot.link, slot.material.name if (slot.link == "OBJECT" and slot.material) else ""])
+        if slot.link == "OBJECT" and slot.material is not None:
+            linked[str(i)] = slot.material      # given back by pointer: the user may rename it meanwhile
         base = slot.material
         slot.link = "OBJECT"
         mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX,
@@ -252,7 +258,8 @@ def apply_decal(obj, image, shape=None, layers=None):
         mat["surface_coords_object"] = obj.name
         slot.material = mat
         made.append(mat)
-    obj["surface_coords_slots"] = [f"{link}|{name}" for link, name in saved]
+    obj[SLOTS_PROP] = [f"{link}|{name}" for link, name in saved]
+    obj[SLOT_MATERIALS_PROP] = linked
     bases = [m.get("surface_coords_base") for m in made if m.get("surface_coords_base")]
     if bases:
         notes.append(f"its slots show decal copies of {', '.join(repr(b) for b in bases[:3])}: edit the "
@@ -260,20 +267,41 @@ def apply_decal(obj, image, shape=None, layers=None):
     return made, notes
 
 
-def remove_decal(obj, keep=()):
+def renamed(mat) -> bool:
+    """Whether the user renamed our decal material (one made before the name was recorded: when its
+    name lost the decal suffix)."""
+    if mat.get(names.CREATED_NAME_PROP) is not None:
+        return ownership.renamed_by_user(mat)
+    return names.DECAL_MATERIAL_SUFFIX not in mat.name
+
+
+def _saved_material(obj, i, name):
+    """The object-linked material slot ``i`` had before the decal: by pointer (None when the user
+    deleted it), by name in files from before the pointers."""
+    ptrs = obj.get(SLOT_MATERIALS_PROP)
+    if ptrs is not None and hasattr(ptrs, "keys"):
+        got = ptrs.get(str(i))
+        return got if isinstance(got, bpy.types.Material) else None
+    return bpy.data.materials.get(name) if name else None
+
+
+def remove_decal(obj, keep=(), notes=None):
     """Undo :func:`apply_decal`: slots go back to what they were, our material copies and the generated
-    image are deleted once nothing uses them. Returns the names of the removed materials."""
-    ours = []
-    saved = [str(s).split("|", 1) for s in obj.get("surface_coords_slots", [])]
+    image are deleted once nothing uses them. A decal material the user renamed is theirs: it is kept
+    (with a fake user, untagged) and said in ``notes`` (a list, when given). Returns the names of the
+    removed materials."""
+    ours = {}
+    saved = [str(s).split("|", 1) for s in obj.get(SLOTS_PROP, [])]
     for i, slot in enumerate(obj.material_slots):
         m = slot.material if slot.link == "OBJECT" else None
         if m is not None and m.get(DECAL_TAG):
-            ours.append(m)
+            ours[m.name] = m
             link, name = saved[i] if i < len(saved) else ("DATA", "")
-            slot.material = bpy.data.materials.get(name) if name else None
+            slot.material = _saved_material(obj, i, name) if link == "OBJECT" else None
             slot.link = link
-    if "surface_coords_slots" in obj:
-        del obj["surface_coords_slots"]
+    for key in (SLOTS_PROP, SLOT_MATERIALS_PROP):
+        if key in obj:
+            del obj[key]
     if obj.get("surface_coords_added_slot"):
         me = obj.data
         if len(me.materials) == 1 and me.materials[0] is None:   # still only the slot we added
@@ -285,10 +313,15 @@ def remove_decal(obj, keep=()):
         del obj["surface_coords_added_slot"]
     images = set()
     removed = []
-    for m in ours:
+    for m in ours.values():
         if m.node_tree is not None:
             images |= {n.image for n in m.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage" and n.image}
-        if m.users == 0:
+        if renamed(m):
+            kept = ownership.release(m)
+            if notes is not None:
+                notes.append(f"'{kept}' (a decal material you renamed) is yours: kept, no longer in a slot "
+                             "(it has a fake user, so it is saved)")
+        elif m.users == 0:
             removed.append(m.name)
             bpy.data.materials.remove(m)
     for img in images:

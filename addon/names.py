@@ -36,6 +36,7 @@ HELPER_PROP = "surface_coords_helper"       # ID property tagging helper objects
 OWNER_PROP = "surface_coords_owner"         # ID property on a helper: the object it belongs to (ID pointer)
 PARTNER_PROP = "surface_coords_partner"     # ID property on a marker helper: the other object of the pair
 CREATED_PROP = "surface_coords_created"     # ID property tagging materials and images we created
+CREATED_NAME_PROP = "surface_coords_created_name"  # ...and the name it had then (renamed: the user's)
 DECAL_MATERIAL_SUFFIX = " (SurfaceDecal)"
 DECAL_GRID_IMAGE = "SurfaceDecal Grid"
 SIDES_MATERIAL = "SurfaceCoords Sides"

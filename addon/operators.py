@@ -628,9 +628,11 @@ def clear_object(context, obj):
                    + scene_objects.remove_orphans())         # helpers of deleted objects: no one else clears them
         if names.DECAL_HANDLES_PROP in obj:
             del obj[names.DECAL_HANDLES_PROP]
-        mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
+        kept = []
+        mats = heatmap_material.remove(obj) + materials.remove_decal(obj, notes=kept)
         if mats:
             removed.append("materials " + ", ".join(mats))
+        removed += kept
         if helpers:
             removed.append("objects " + ", ".join(helpers))
         if viewport.restore(obj):

@@ -142,8 +142,26 @@ def restore_active(me) -> list:
 
 
 def tag_created(idblock) -> None:
+    """Mark a data-block (material, image) as ours, with the name it has now (call after naming it)."""
     idblock[names.CREATED_PROP] = True
+    idblock[names.CREATED_NAME_PROP] = idblock.name
+
+
+def renamed_by_user(idblock) -> bool:
+    """Whether the user renamed a data-block we made: what the user renamed is theirs."""
+    given = idblock.get(names.CREATED_NAME_PROP)
+    return isinstance(given, str) and idblock.name != given
 
 
 def created_by_us(idblock) -> bool:
-    return bool(idblock is not None and idblock.get(names.CREATED_PROP))
+    """Ours to reuse, recolour and delete: made by us and not renamed by the user since."""
+    return bool(idblock is not None and idblock.get(names.CREATED_PROP)) and not renamed_by_user(idblock)
+
+
+def release(idblock) -> str:
+    """Hand a data-block we made (and the user renamed) over to the user: our tags go, and a fake
+    user keeps it in the file when no slot uses it any more. Returns its name."""
+    for key in [k for k in idblock.keys() if k.startswith("surface_coords")]:
+        del idblock[key]
+    idblock.use_fake_user = True
+    return idblock.name
