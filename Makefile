@@ -89,10 +89,11 @@ test-core: $(STAMP)
 
 test-extension: $(foreach l,$(EXT_LINES),test-extension-$(l))
 
-# plant the curated bugs of scripts/mutate.py one at a time in a temporary copy and check that
-# the core tests catch every one (prints the table; non-zero if one survives)
-mutate: $(STAMP)
-	$(PY) scripts/mutate.py
+# plant the curated bugs of scripts/mutate.py (and scripts/mutants_addon.py) one at a time in a
+# temporary copy and check that the tests catch every one: core mutants by tests/core, addon mutants
+# by a few extension tests under .venv-5.3 (prints the table; non-zero if one survives)
+mutate: $(STAMP) .venv-5.3/.installed
+	$(PY) scripts/mutate.py --addon-python .venv-5.3/bin/python
 
 # the bad-input sweep: >= 500 cases through core, each in its own process with a time limit; a
 # table, and exit 1 on any defect (a fixed sample of it runs in test-core)

@@ -9,7 +9,13 @@ unmutated (they must pass), and for each mutant the listed tests run with ``-x``
 *caught* when a test fails. The table is printed; the exit status is 1 if any mutant survived
 (or a run broke: a mutant must be a valid program), 0 when every one was caught.
 
-Usage: python scripts/mutate.py [--list] [--only SUBSTRING] [--timeout SECONDS]
+Mutants of ``addon/`` (scripts/mutants_addon.py) are caught by a few tests of the extension suite,
+run under a Blender line's interpreter (``--addon-python``; default: .venv-5.3 of the repository's
+main checkout): those tests build the extension zip from the mutated copy and install it, so the
+mutant is what Blender runs.
+
+Usage: python scripts/mutate.py [--list] [--only SUBSTRING] [--timeout SECONDS] [--addon-python PATH]
+                                [--no-addon]
 """
 from __future__ import annotations
 
@@ -22,6 +28,8 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+import mutants_addon
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,6 +46,7 @@ class Mutant:
     name: str
     edits: list          # [(file, old, new), ...]
     tests: list          # pytest node ids / files that must catch it
+    addon: bool = False  # caught by the extension suite (run under --addon-python)
 
 
 MUTANTS = [
@@ -275,10 +284,33 @@ MUTANTS = [
 ]
 
 
+def all_mutants() -> list:
+    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py."""
+    return (MUTANTS + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
+            + [Mutant(n, e, t, addon=True) for n, e, t in mutants_addon.ADDON])
+
+
+def default_addon_python() -> str:
+    """The extension suite's interpreter: $SURFACE_COORDS_ADDON_PYTHON, else .venv-5.3 of the main
+    checkout (where a worktree's venvs live), else of this one."""
+    env = os.environ.get("SURFACE_COORDS_ADDON_PYTHON")
+    if env:
+        return env
+    try:
+        common = subprocess.run(["git", "rev-parse", "--path-format=absolute", "--git-common-dir"], cwd=ROOT,
+                                check=True, capture_output=True, text=True).stdout.strip()
+        main = Path(common).parent / ".venv-5.3" / "bin" / "python"
+        if main.is_file():
+            return str(main)
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return str(ROOT / ".venv-5.3" / "bin" / "python")
+
+
 def check_applies(root: Path) -> list[str]:
     """Every snippet must occur exactly once in the given tree; returns the problems."""
     problems = []
-    for k, m in enumerate(MUTANTS, 1):
+    for k, m in enumerate(all_mutants(), 1):
         texts = {}
         for f, old, _ in m.edits:
             path = root / f
@@ -310,13 +342,15 @@ def copy_tree(dst: Path) -> Path:
     shared = ROOT.parent / "shared"
     if shared.is_dir():
         (dst / "shared").symlink_to(shared.resolve(), target_is_directory=True)
+    if (ROOT / "wheels").is_dir():        # gitignored: the extension zip's wheels, fetched once
+        shutil.copytree(ROOT / "wheels", repo / "wheels")
     return repo
 
 
-def run_tests(repo: Path, tests: list[str], timeout: float) -> tuple[str, str, float]:
+def run_tests(repo: Path, tests: list[str], timeout: float, python: str = sys.executable) -> tuple[str, str, float]:
     """(outcome, last line, seconds): outcome 'passed', 'failed', 'timeout' or 'error'."""
     t0 = time.perf_counter()
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+    cmd = [python, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
     try:
         r = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -332,14 +366,25 @@ def run_tests(repo: Path, tests: list[str], timeout: float) -> tuple[str, str, f
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
-    ap.add_argument("--only", help="run only mutants whose name contains this")
+    ap.add_argument("--only", action="append",
+                    help="run only mutants whose name contains this (repeat for several)")
     ap.add_argument("--timeout", type=float, default=600, help="seconds per test run (default 600)")
+    ap.add_argument("--addon-python", default=None,
+                    help="interpreter of the extension suite for addon mutants (default: .venv-5.3)")
+    ap.add_argument("--no-addon", action="store_true", help="leave the addon mutants out")
     args = ap.parse_args(argv)
-    mutants = [m for m in MUTANTS if not args.only or args.only in m.name]
+    every = all_mutants()
+    mutants = [m for m in every if (not args.only or any(o in m.name for o in args.only))
+               and not (args.no_addon and m.addon)]
     if args.list:
-        for k, m in enumerate(MUTANTS, 1):
+        for k, m in enumerate(every, 1):
             print(f"{k:2d}. {m.name}  [{', '.join(sorted({f for f, _, _ in m.edits}))}]")
         return 0
+    addon_python = args.addon_python or default_addon_python()
+    if any(m.addon for m in mutants) and not Path(addon_python).is_file():
+        print(f"no interpreter for the addon mutants at {addon_python} (make venvs, or give --addon-python; "
+              "--no-addon leaves them out)", file=sys.stderr)
+        return 2
     problems = check_applies(ROOT)
     if problems:
         print("\n".join(problems), file=sys.stderr)
@@ -348,13 +393,18 @@ def main(argv=None) -> int:
     env_ci = os.environ.get("CI")
     with tempfile.TemporaryDirectory(prefix="surface-coords-mutate-") as tmp:
         repo = copy_tree(Path(tmp))
-        guard = sorted({t for m in mutants for t in m.tests})
         t0 = time.perf_counter()
-        outcome, last, secs = run_tests(repo, guard, args.timeout)
-        print(f"unmutated: the {len(guard)} guarding tests {outcome} ({secs:.0f} s): {last}")
-        if outcome != "passed":
-            print("the tests must pass on the unmutated code first", file=sys.stderr)
-            return 1
+        for addon in (False, True):
+            guard = sorted({t for m in mutants if m.addon == addon for t in m.tests})
+            if not guard:
+                continue
+            python = addon_python if addon else sys.executable
+            outcome, last, secs = run_tests(repo, guard, args.timeout, python)
+            print(f"unmutated: the {len(guard)} guarding {'extension' if addon else 'core'} tests {outcome} "
+                  f"({secs:.0f} s): {last}")
+            if outcome != "passed":
+                print("the tests must pass on the unmutated code first", file=sys.stderr)
+                return 1
         rows = []
         for k, m in enumerate(mutants, 1):
             originals = {}
@@ -364,7 +414,8 @@ def main(argv=None) -> int:
                     originals[f] = path.read_text()
                 path.write_text(path.read_text().replace(old, new, 1))
             try:
-                outcome, last, secs = run_tests(repo, m.tests, args.timeout)
+                outcome, last, secs = run_tests(repo, m.tests, args.timeout,
+                                                addon_python if m.addon else sys.executable)
             finally:
                 for f, text in originals.items():
                     (repo / f).write_text(text)
