@@ -34,6 +34,7 @@ from . import heatmap, names, ownership
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"
+SLOT_MATERIALS_PROP = "surface_coords_heat_slot_materials"   # {slot: its object-linked material} (pointers)
 ADDED_SLOT_PROP = "surface_coords_heat_added_slot"
 MATERIAL_NAME = "SurfaceCoords Heat Map"
 LINE_WIDTH = 2.0            # pixels (of the render resolution)
@@ -295,9 +296,22 @@ def apply(obj, mat):
         obj[ADDED_SLOT_PROP] = True
     obj[SLOTS_PROP] = [f"{s.link}|{s.material.name if (s.link == 'OBJECT' and s.material) else ''}"
                        for s in obj.material_slots]
+    # given back by pointer: the user (or Place Decal) may rename the material meanwhile
+    obj[SLOT_MATERIALS_PROP] = {str(i): s.material for i, s in enumerate(obj.material_slots)
+                                if s.link == "OBJECT" and s.material is not None}
     for slot in obj.material_slots:
         slot.link = "OBJECT"
         slot.material = mat
+
+
+def _saved_material(obj, i, name):
+    """The object-linked material of slot ``i`` before the heat map: by pointer (None when deleted
+    since), by name in files from before the pointers."""
+    ptrs = obj.get(SLOT_MATERIALS_PROP)
+    if ptrs is not None and hasattr(ptrs, "keys"):
+        got = ptrs.get(str(i))
+        return got if isinstance(got, bpy.types.Material) else None
+    return bpy.data.materials.get(name) if name else None
 
 
 def remove(obj):
@@ -308,10 +322,11 @@ def remove(obj):
         m = slot.material if slot.link == "OBJECT" else None
         if m is not None and m.get(HEAT_TAG):
             link, name = saved[i] if i < len(saved) else ("DATA", "")
-            slot.material = bpy.data.materials.get(name) if name else None
+            slot.material = _saved_material(obj, i, name) if link == "OBJECT" else None
             slot.link = link
-    if SLOTS_PROP in obj:
-        del obj[SLOTS_PROP]
+    for key in (SLOTS_PROP, SLOT_MATERIALS_PROP):
+        if key in obj:
+            del obj[key]
     if obj.get(ADDED_SLOT_PROP):
         me = obj.data
         if len(me.materials) == 1 and me.materials[0] is None:

@@ -61,7 +61,7 @@ def test_a_decal_material_the_user_renamed_is_kept_and_never_recreated_over():
 
 
 @in_blender
-def test_clear_gives_back_an_object_linked_material_the_user_renamed_meanwhile():
+def test_clear_gives_back_object_linked_materials_the_user_renamed_meanwhile():
     import bpy
     import sc_blender as B
     ob = _sheet(B)
@@ -76,6 +76,16 @@ def test_clear_gives_back_an_object_linked_material_the_user_renamed_meanwhile()
     slot = ob.material_slots[0]
     assert slot.link == "OBJECT" and slot.material == mine
     assert ob.data.materials[0].name == "DataMat"
+    # the heat map over the decal gives the decal back, renamed meanwhile or not
+    assert _place() == {"FINISHED"}
+    decal = ob.material_slots[0].material
+    assert bpy.ops.mesh.surface_coords_show(index=0) == {"FINISHED"}
+    assert ob.material_slots[0].material != decal
+    decal.name = "Decal, renamed"
+    mine.name = "ObjectMat, renamed twice"
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    assert ob.material_slots[0].link == "OBJECT" and ob.material_slots[0].material == mine
+    assert bpy.data.materials.get("Decal, renamed") == decal          # renamed: the user's, kept
 
 
 @in_blender
