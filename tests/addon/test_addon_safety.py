@@ -318,7 +318,8 @@ def test_success_changes_nothing_of_the_users_but_what_is_documented(op):
         # the slots back: test_addon_heatmap_material), and the report says so
         assert "material 'SurfaceCoords Heat Map' shows it" in text and "Clear gives the slots back" in text, text
         assert after["objects"]["Grid"]["slots"] == [("OBJECT", "SurfaceCoords Heat Map")]
-        assert after["objects"]["Grid"]["props"] == before["objects"]["Grid"]["props"] + ["surface_coords_heat_slots"]
+        assert after["objects"]["Grid"]["props"] == before["objects"]["Grid"]["props"] + [
+            "surface_coords_heat_slot_materials", "surface_coords_heat_slots"]
         for snap in (before, after):
             snap["objects"]["Grid"].pop("slots")
             snap["objects"]["Grid"].pop("props")
