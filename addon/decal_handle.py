@@ -68,8 +68,9 @@ def _set_matrix(empty, m):
 
 
 def handles(owner=None):
-    """The decal handles (of ``owner``, or all), copies and orphans included."""
-    out = [o for o in bpy.data.objects if o.get(names.HELPER_PROP) == KIND]
+    """The decal handles (of ``owner``, or all), copies and orphans included; not one the user deleted
+    (Blender keeps it while the object's pointer to it is a user, in no collection)."""
+    out = [o for o in bpy.data.objects if o.get(names.HELPER_PROP) == KIND and scene_objects.in_scene(o)]
     if owner is not None:
         out = [o for o in out if scene_objects._is(o.get(names.OWNER_PROP), owner)]
     return out
@@ -97,7 +98,7 @@ def is_the_handle(e, owner) -> bool:
     k = int(e.get(names.DECAL_ID_PROP, 0))
     reg = owner.get(names.DECAL_HANDLES_PROP)
     got = reg.get(str(k)) if reg is not None and hasattr(reg, "get") else None
-    if isinstance(got, bpy.types.Object):
+    if isinstance(got, bpy.types.Object) and scene_objects.in_scene(got):
         return got == e
     # placed before the pointer was kept (or the handle it named was deleted): the first of the
     # decal's handles by name is the one, and is kept from now on

@@ -104,3 +104,29 @@ def test_update_decals_updates_what_it_can_reports_orphans_and_clear_removes_the
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_clear)
     assert res == {"FINISHED"} and orphan_name in text, text
     assert orphan_name not in bpy.data.objects and H.handles() == []
+
+
+@in_blender
+def test_a_handle_the_user_deleted_drives_nothing_and_placing_again_makes_a_new_one():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    H = B.ext("addon.decal_handle")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = _placed(B, "Sheet")
+    (e,) = H.handles(ob)
+    B.activate(e)
+    assert bpy.ops.object.delete() == {"FINISHED"}
+    assert H.handles(ob) == [] and H.handles() == []
+    before = _center(ob)
+    B.activate(ob)
+    bpy.context.view_layer.update()
+    np.testing.assert_allclose(_center(ob), before, atol=1e-12)
+    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.2, 0.1, 0.0), width=0.5,
+                                                   height=0.3, decal=0, handle=True) == {"FINISHED"}
+    (e2,) = H.handles(ob)
+    _move(e2, (-0.2, 0.1, 0.0))
+    np.testing.assert_allclose(_center(ob), [-0.2, 0.1, 0.0], atol=1e-6)
+    B.activate(ob)
+    assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
+    assert H.handles() == [] and "surface_coords_decal_handles" not in ob
