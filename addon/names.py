@@ -36,6 +36,7 @@ HELPER_PROP = "surface_coords_helper"       # ID property tagging helper objects
 OWNER_PROP = "surface_coords_owner"         # ID property on a helper: the object it belongs to (ID pointer)
 PARTNER_PROP = "surface_coords_partner"     # ID property on a marker helper: the other object of the pair
 CREATED_PROP = "surface_coords_created"     # ID property tagging materials and images we created
+CREATED_NAME_PROP = "surface_coords_created_name"  # ...and the name it had then (renamed: the user's)
 DECAL_MATERIAL_SUFFIX = " (SurfaceDecal)"
 DECAL_GRID_IMAGE = "SurfaceDecal Grid"
 SIDES_MATERIAL = "SurfaceCoords Sides"
@@ -55,6 +56,7 @@ def coord_attr(i: int) -> str:
 # Several placed decals per object: decal k has its own UV map and masks (decal 0 the names above)
 DECALS_PROP = "surface_coords_decals"       # ID property on the mesh: every placed decal's record, by number
 DECAL_ID_PROP = "surface_coords_decal_id"   # ID property on a decal handle: the decal it drives
+DECAL_HANDLES_PROP = "surface_coords_decal_handles"  # ID property on an object: {decal: its one handle}
 MAX_UV_MAPS = 8                             # Blender's limit per mesh
 DECAL_N_RE = re.compile(r"^(SurfaceDecal\.\d+|surface_coord_decal_(inside|uv)_\d+)$")
 

@@ -624,10 +624,15 @@ def clear_object(context, obj):
         # nothing uses it any more
         helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
                    + scene_objects.remove_helpers(obj, "decal")        # decal_handle.KIND
-                   + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True))
-        mats = heatmap_material.remove(obj) + materials.remove_decal(obj)
+                   + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True)
+                   + scene_objects.remove_orphans())         # helpers of deleted objects: no one else clears them
+        if names.DECAL_HANDLES_PROP in obj:
+            del obj[names.DECAL_HANDLES_PROP]
+        kept = []
+        mats = heatmap_material.remove(obj) + materials.remove_decal(obj, notes=kept)
         if mats:
             removed.append("materials " + ", ".join(mats))
+        removed += kept
         if helpers:
             removed.append("objects " + ", ".join(helpers))
         if viewport.restore(obj):
@@ -920,9 +925,18 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         ownership.claim(me, names.PREVIEW_ATTR)
         workers = preferences.get(context, "workers")
         res, fresh = coords.ensure(obj, geom, corners, None, None, progress, workers=workers)
-        if self.draw_sides and not res.sides:
-            res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact, workers=workers)
-            fresh = True
+        sides, no_sides = None, ""
+        if self.draw_sides:
+            if not res.sides_known:        # stored without its sides
+                res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact,
+                                     workers=workers)
+                fresh = True
+            try:
+                sides = res.sides
+            except core.SurfaceCoordsError as ex:
+                no_sides = f": {ex}"
+            if not sides:
+                no_sides = "the geodesic sides are not drawn: they could not be traced" + no_sides
         colors = heatmap.heat_colors(res.dense(self.index), res.inside_mask(), geom.edges, self.iso_lines)
         with object_mode(obj):
             if fresh:
@@ -946,13 +960,15 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
                              "slots back)")
             else:
                 heatmap_material.remove(obj)
-            if self.draw_sides:
-                scene_objects.draw_sides(context, obj, res.sides, 0.002 * geom.size())
+            if sides:
+                scene_objects.draw_sides(context, obj, sides, 0.002 * geom.size())
             else:
                 scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
         switched = viewport.show_attribute_colors(context, obj) if self.switch_viewport else False
         notes = [f"'{names.PREVIEW_ATTR}' is now the active color attribute (was '{prev}'; Clear gives it "
                  "back)"] if prev and prev != names.PREVIEW_ATTR else []
+        if no_sides:
+            notes.append(no_sides)
         if switched:
             notes.append("this view now shows attribute colors")
         where = (f"vertex {int(res.corners[self.index])}" if res.points is None else
