@@ -9,6 +9,7 @@ import numpy as np
 
 from .coordinates import SurfacePolygon, Progress
 from .errors import PolygonError
+from .inputs import as_angle, as_count, as_length
 
 
 def interpolate(weights: np.ndarray, values) -> np.ndarray:
@@ -25,8 +26,7 @@ def regular_polygon(n: int) -> np.ndarray:
     """(n, 2) decal target: the unit square (0,0),(1,0),(1,1),(0,1) for n == 4, else a regular
     n-gon inscribed in the unit square (centre (0.5, 0.5), radius 0.5), counter-clockwise, its
     first side horizontal at the bottom."""
-    if n < 3:
-        raise PolygonError(f"a polygon needs at least 3 corners, got {n}")
+    n = as_count(n, "n (the number of corners)", 3)
     if n == 4:
         return np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     a = -np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n
@@ -42,6 +42,8 @@ def decal_uv(weights: np.ndarray, target: np.ndarray | None = None, rotation: fl
     Rows of the outer ring (``surface_coordinates(..., outer_ring=True).with_ring()``) map outside the
     target: interpolated in a face that straddles a side, the UV crosses the target's boundary where
     the geodesic side does, so a renderer can clip there per pixel."""
+    rotation = as_angle(rotation, "rotation")
+    scale = as_length(scale, "scale")
     w = np.asarray(weights, dtype=np.float64)
     n = w.shape[-1]
     t = regular_polygon(n) if target is None else np.asarray(target, dtype=np.float64)

@@ -13,6 +13,11 @@ class PolygonError(SurfaceCoordsError):
     """The corner list does not describe a usable (injective) surface polygon."""
 
 
+class CoincidentCornersError(PolygonError):
+    """Two corners fall on one point of the surface (given so, or closer together than a point can be
+    inserted apart from a vertex or another corner: a polygon too small for the mesh there)."""
+
+
 class UndefinedCoordinatesError(PolygonError):
     """Planar coordinates of a kind are undefined for some polygons (their weights sum to zero).
 

@@ -164,6 +164,12 @@ def as_corner_list(corners, n_vertices: int) -> np.ndarray:
     return c
 
 
+def as_index_array(x, what: str, err=PolygonError) -> np.ndarray:
+    """An array of whole vertex indices (integers, or floats that are whole numbers) as int64, its
+    shape kept; fractions, NaN, strings and booleans are refused naming ``what``."""
+    return _integral(_as_array(x, what, err), what, err)
+
+
 def as_index(x, n: int, what: str, err=PolygonError) -> int:
     """One vertex index (an integer, or a whole float) in 0..n-1."""
     if isinstance(x, (bool, np.bool_)) or isinstance(x, (str, bytes)):
@@ -181,41 +187,74 @@ def as_index(x, n: int, what: str, err=PolygonError) -> int:
     return int(i)
 
 
-def as_count(x, what: str, minimum: int, err=PolygonError) -> int:
-    """A whole number >= minimum (an integer, or a whole float)."""
-    if isinstance(x, (bool, np.bool_)) or isinstance(x, (str, bytes)):
-        raise err(f"{what} must be an integer >= {minimum}, got {x!r}")
+def as_count(x, what: str, minimum: int, err=PolygonError, maximum: int | None = None) -> int:
+    """A whole number in minimum..maximum (an integer, or a whole float; no maximum when None)."""
+    valid = f"a whole number >= {minimum}" if maximum is None else f"a whole number from {minimum} to {maximum}"
+    if isinstance(x, (bool, np.bool_, str, bytes)):
+        raise err(f"{what} must be {valid} (got {x!r})")
     if isinstance(x, (float, np.floating)):
         if not (np.isfinite(x) and x == int(x)):
-            raise err(f"{what} must be a whole number >= {minimum}, got {x!r}")
+            raise err(f"{what} must be {valid} (got {x!r})")
         x = int(x)
     try:
         i = operator.index(x)
     except TypeError:
-        raise err(f"{what} must be an integer >= {minimum}, got {type(x).__name__}") from None
-    if i < minimum:
-        raise err(f"{what} must be at least {minimum}, got {i}")
+        raise err(f"{what} must be {valid} (got {type(x).__name__})") from None
+    if i < minimum or (maximum is not None and i > maximum):
+        raise err(f"{what} must be {valid} (got {i})")
     return int(i)
 
 
+def _real(x, what: str, valid: str, err) -> float:
+    """``x`` as a float when it is one real number (not a bool, string, array or complex)."""
+    if isinstance(x, (bool, np.bool_, str, bytes)) or not isinstance(x, numbers.Real):
+        raise err(f"{what} must be {valid} (got {x!r})")
+    return float(x)
+
+
 def as_length(x, what: str, err=PolygonError, allow_zero: bool = False) -> float:
-    """A finite positive real number (a length in the mesh's unit)."""
-    if isinstance(x, (bool, np.bool_)) or isinstance(x, (str, bytes)) or not isinstance(x, numbers.Real):
-        raise err(f"{what} must be a positive number, got {x!r}")
-    v = float(x)
+    """A finite real number > 0 (>= 0 with ``allow_zero``): a length in the mesh's unit."""
+    valid = "a finite number " + (">= 0" if allow_zero else "> 0")
+    v = _real(x, what, valid, err)
     if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise err(f"{what} must be a finite positive number, got {v!r}")
+        raise err(f"{what} must be {valid} (got {v:.6g})")
     return v
+
+
+#: rotations beyond this many turns are reduced modulo 2 pi: an angle of 1e12 rad holds no
+#: direction to 1e-4 rad (its float spacing), and steps of a few 1e-7 rad would vanish in it
+TURN = 2.0 * np.pi
 
 
 def as_angle(x, what: str, err=PolygonError) -> float:
-    """A finite real number (radians)."""
-    if isinstance(x, (bool, np.bool_)) or isinstance(x, (str, bytes)) or not isinstance(x, numbers.Real):
-        raise err(f"{what} must be a number (radians), got {x!r}")
-    v = float(x)
+    """A finite real number of radians, reduced into [-pi, pi] when it lies beyond one turn (the
+    same direction; angles within one turn are returned as given)."""
+    v = _real(x, what, "a finite number of radians", err)
     if not np.isfinite(v):
-        raise err(f"{what} must be finite, got {v!r}")
-    return v
+        raise err(f"{what} must be a finite number of radians (got {v:.6g})")
+    return float(reduce_angles(v)) if abs(v) > TURN else v
+
+
+def reduce_angles(a):
+    """Angles (radians, finite) minus whole turns, into [-pi, pi] (the remainder is exact: no
+    rounding of the large angle first)."""
+    r = np.fmod(a, TURN)
+    return r - TURN * np.round(r / TURN)
+
+
+def as_vector(x, size: int, what: str, err=PolygonError) -> np.ndarray:
+    """``size`` finite real numbers (a position, an offset, a direction) as a float64 array."""
+    valid = f"{size} finite numbers"
+    if isinstance(x, (str, bytes)):
+        raise err(f"{what} must be {valid} (got {x!r})")
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise err(f"{what} must be {valid} (got {x!r})") from None
+    if a.shape != (size,) or not np.isfinite(a).all():
+        got = tuple(float(v) for v in a.ravel()) if a.size <= 8 else f"shape {a.shape}"
+        raise err(f"{what} must be {valid} (got {got})")
+    return a
 
 
 def as_choice(x, choices, what: str) -> str:

@@ -17,6 +17,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import PolygonError
+from .inputs import as_count, as_index_array
 from .mesh import connected_components
 
 CELL_CORNERS = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
@@ -88,7 +89,8 @@ def layout_uv(vertices, faces, polygons: Sequence[Sequence[int]], columns: int, 
     is sum_i b_i(p) t_i with t its quad's cell corners. Raises PolygonError for an inconsistent layout.
     """
     from .coordinates import surface_coordinates
-    polys = np.asarray(polygons, dtype=np.int64)
+    polys = as_index_array(polygons, "polygons")
+    columns = as_count(columns, "columns", 1)
     if polys.ndim != 2 or polys.shape[1] != 4 or len(polys) == 0:
         raise PolygonError(f"give the layout as quads (k, 4) of corner vertices, got shape {polys.shape}")
     targets, size = layout_targets(len(polys), columns)

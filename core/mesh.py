@@ -172,28 +172,38 @@ def trim_region(region: Region, vertices: np.ndarray, faces: np.ndarray, protect
     return region
 
 
-def _fmt(idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5) -> str:
+def _fmt(idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5, n_input: int | None = None) -> str:
+    """Vertex numbers for a message; those >= ``n_input`` are points inserted into a copy of the
+    mesh (a centre or corner on a face), which the user's mesh does not have: said as such."""
     idx = np.asarray(idx).ravel()
-    s = ", ".join(str(int(i)) for i in idx[:limit])
-    if len(idx) > limit:
-        s += f", … ({len(idx)} in all)"
+    extra = idx >= n_input if n_input is not None else np.zeros(len(idx), dtype=bool)
+    own = idx[~extra]
+    s = ", ".join(str(int(i)) for i in own[:limit])
+    if len(own) > limit:
+        s += f", … ({len(own)} in all)"
+    if extra.any():
+        k = int(extra.sum())
+        s += (" and " if s else "") + (f"{k} points" if k > 1 else "a point") + \
+            " inserted on its faces (a centre or corner placed on a face, not a vertex of the mesh)"
     if vertices is not None and len(idx):
         x = vertices[int(idx[0])]
         s += f" (first at {x[0]:.4g}, {x[1]:.4g}, {x[2]:.4g})"
     return s
 
 
-def validate_region(region: Region, input_vertices: np.ndarray) -> None:
+def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | None = None) -> None:
     """Refuse, with a message naming the input vertices, what pygeodesic cannot take.
 
     Checks (within the region only): finite coordinates, no zero-length edge or near-zero angle,
     no duplicate face, no edge shared by more than two faces, consistent orientation, no vertex
-    whose faces form more than one fan (bow-tie). Raises :class:`MeshError`.
+    whose faces form more than one fan (bow-tie). Raises :class:`MeshError`. ``n_input``: when
+    ``input_vertices`` is a copy of the mesh with points inserted after its first ``n_input``
+    vertices, those points are not named as vertices.
     """
     V, F, g = region.vertices, region.faces, region.to_global
     bad = ~np.isfinite(V).all(1)
     if bad.any():
-        raise MeshError(f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad])}; "
+        raise MeshError(f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad], n_input=n_input)}; "
                         "fix or delete them")
     # duplicate faces (same vertex set, any order)
     srt = np.sort(F, axis=1)
@@ -205,7 +215,7 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
         _, first, cnt = np.unique(srt, axis=0, return_index=True, return_counts=True)
     if (cnt > 1).any():
         dup = F[first[cnt > 1]]
-        raise MeshError(f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]])}"
+        raise MeshError(f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]], n_input=n_input)}"
                         f" ({int((cnt > 1).sum())} duplicated); delete the duplicates "
                         "(Merge by Distance, or select and delete the doubled faces)")
     # edges: undirected multiplicity and directed orientation
@@ -218,14 +228,14 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
         k = uniq[ucnt > 2]
         verts = np.stack([k // m, k % m], 1)
         raise MeshError(f"non-manifold edges near the polygon (an edge shared by 3+ faces), between vertices "
-                        f"{_fmt(g[verts[0]])}; {len(k)} such edges. Select > Select All by Trait > Non "
+                        f"{_fmt(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by Trait > Non "
                         "Manifold, then dissolve or separate the extra faces")
     dkey = he[:, 0] * m + he[:, 1]
     _, dcnt = np.unique(dkey, return_counts=True)
     if (dcnt > 1).any():
         dk = np.unique(dkey)[dcnt > 1]
         raise MeshError(f"inconsistent face orientation near the polygon, at the edge between vertices "
-                        f"{_fmt(g[[dk[0] // m, dk[0] % m]])}; recalculate normals (Mesh > Normals > "
+                        f"{_fmt(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > Normals > "
                         "Recalculate Outside)")
     # a vertex far off the rest of the surface (a stray 1e30) makes every face near it a needle
     # and the region's size meaningless: name it instead of its faces
@@ -237,7 +247,7 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
         np.minimum.at(shortest, np.roll(F, -1, axis=1).ravel(), el)
         far = np.flatnonzero(shortest > FAR_OFF * typical)
         if len(far):
-            raise MeshError(f"vertices far off the surface near the polygon: {_fmt(g[far], input_vertices)}, each "
+            raise MeshError(f"vertices far off the surface near the polygon: {_fmt(g[far], input_vertices, n_input=n_input)}, each "
                             f"at least {shortest[far].min():.3g} from its neighbours (edges there are ~{typical:.3g}); "
                             "move them back or delete them")
     # degenerate triangles
@@ -256,7 +266,7 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
     if thin.any():
         t = np.flatnonzero(thin)
         raise MeshError(f"{len(t)} degenerate (zero-area or needle) faces near the polygon, on vertices "
-                        f"{_fmt(g[F[t[0]]], input_vertices)}; use Mesh > Clean Up > Degenerate Dissolve "
+                        f"{_fmt(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > Degenerate Dissolve "
                         "or Merge by Distance")
     # bow-tie vertices: number of boundary half-edges leaving a vertex > 1, or a closed fan plus more
     boundary_he = ucnt[inv] == 1
@@ -264,7 +274,7 @@ def validate_region(region: Region, input_vertices: np.ndarray) -> None:
     if (starts > 1).any():
         v = np.flatnonzero(starts > 1)
         raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-                        f"{_fmt(g[v], input_vertices)}; Select > Select All by Trait > Non Manifold and "
+                        f"{_fmt(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non Manifold and "
                         "rip or separate them")
     # interior vertex with two closed fans: detected by counting fan cycles in CornerTable
 

@@ -22,9 +22,10 @@ import numpy as np
 
 from .errors import MeshError, PolygonError
 from .exp_map import Shooter
+from .extent import diameter_bound
 from .geodesic import distance_jobs
-from .inputs import as_vertices
-from .mesh import CornerTable, Region, extract_region, faces_near
+from .inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
+from .mesh import CornerTable, Region, connected_components, extract_region, face_edges, faces_near
 from .triangulation import triangulate
 from .region import edge_scale, region_around
 from .surface_point import SurfacePoint, barycentric_of, insert_points, validate_surface_points
@@ -67,7 +68,7 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
             # a genuine defect, reported with the input's vertex numbers
             ins = insert_points(V, F, [center])
             Vw, Fw, c, origin = ins.vertices, ins.faces, int(ins.index[0]), ins.origin
-            region, src, ct = region_around(Vw, Fw, c, reach)
+            region, src, ct = region_around(Vw, Fw, c, reach, n_input=len(V))
             origin = origin[region.face_global]
         else:
             region, src, ct, origin = got
@@ -436,6 +437,8 @@ class Placer:
         self.frame_pad = float(frame_pad)
         self._frames: list = []          # [(key, reach, frame)], most recent last
         self._last = None                # the last rectangle solve (see :meth:`rectangle`)
+        self._pieces = None              # vertex -> connected piece, and piece -> extent bound
+        self._extents: dict = {}
         self._before_last = None         # the one before (a slider drag is extrapolated from both)
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
         #: solution), "frames_reused"
@@ -469,13 +472,39 @@ class Placer:
         del self._frames[:-self.FRAMES]
         return fr
 
+    def extent(self, center) -> float:
+        """An upper bound on the geodesic distance between any two points of the connected piece of
+        the mesh holding ``center`` (a vertex or a :class:`SurfacePoint`), from its edges
+        (:func:`~core.extent.diameter_bound`; kept per piece). No side of a polygon placed there is
+        longer."""
+        v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
+        if self._pieces is None:
+            self._pieces = connected_components(len(self.V), face_edges(self.F))
+        piece = int(self._pieces[v])
+        if piece not in self._extents:
+            self._extents[piece] = diameter_bound(self.V, self.F, v)
+        return self._extents[piece]
+
+    def _refuse_beyond(self, center, size: float, what: str) -> None:
+        """Refuse, before any propagation, a size no polygon on the centre's piece can have."""
+        _local_h(self.V, self.F, center)                # range checks of the centre first
+        bound = self.extent(center)
+        if size > bound:
+            raise PolygonError(f"{what} cannot fit on this surface: no two of its points are more than {bound:.4g} "
+                               f"apart along it (a bound from its edges), so every side and length must be at "
+                               f"most that; make it smaller than {bound:.4g}")
+
     def shoot(self, center, angles, lengths, reference=None) -> list[SurfacePoint]:
         """:func:`shoot_corners` on this mesh."""
         V, F = self.V, self.F
         a = np.asarray(angles, dtype=np.float64).ravel()
         L = np.asarray(lengths, dtype=np.float64).ravel() * np.ones(len(a))
-        if not (np.isfinite(a).all() and np.isfinite(L).all()) or (L <= 0).any():
-            raise PolygonError("angles must be finite and lengths finite and positive")
+        if not np.isfinite(a).all():
+            raise PolygonError(f"angles must be finite numbers of radians (got {float(a[~np.isfinite(a)][0]):.6g})")
+        if not np.isfinite(L).all() or (L <= 0).any():
+            raise PolygonError(f"lengths must be finite numbers > 0 (got {float(L[~(np.isfinite(L) & (L > 0))][0]):.6g})")
+        a = np.where(np.abs(a) > TURN, reduce_angles(a), a)     # the same directions
+        self._refuse_beyond(center, float(L.max()), f"a geodesic of length {float(L.max()):g}")
         fr = self.frame(center, 1.05 * float(L.max()) + 4 * _local_h(V, F, center), reference)
         return _shoot(fr, a, L)[0]
 
@@ -483,9 +512,9 @@ class Placer:
                   reference=None) -> list[SurfacePoint]:
         """:func:`geodesic_rectangle` on this mesh (warm-started from the last rectangle placed
         near the same centre)."""
-        w, hgt = float(width), float(height)
-        if not (np.isfinite(w) and np.isfinite(hgt) and w > 0 and hgt > 0):
-            raise PolygonError(f"width and height must be positive, got {width!r} x {height!r}")
+        w, hgt = as_length(width, "width"), as_length(height, "height")
+        rotation = as_angle(rotation, "rotation")
+        self._refuse_beyond(center, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
         self.info = {"warm": False, "iterations": 0}
         last = self._last
         if last is not None and _center_key(center, reference)[1] == last["reference"]:

@@ -53,15 +53,18 @@ def refuse_multi_fans(region: Region, ct: CornerTable) -> None:
                         "and rip or separate them")
 
 
-def region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float) -> tuple[Region, int, CornerTable]:
+def region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float,
+                  n_input: int | None = None) -> tuple[Region, int, CornerTable]:
     """The validated region a geodesic of length ``radius`` from vertex ``point`` can reach, on
-    the point's connected piece, the point's local index and the region's corner table."""
+    the point's connected piece, the point's local index and the region's corner table.
+    ``n_input``: ``V`` holds the input's vertices first and then points inserted into a copy
+    (:func:`~core.mesh.validate_region` does not name those as vertices)."""
     region = extract_region(V, F, faces_near(V, F, V[[point]], np.array([radius])))
     lab = connected_components(len(region.vertices), face_edges(region.faces))
     src = int(region.local([point])[0])
     region = extract_region(V, F, index_mask(len(F), region.face_global[lab[region.faces[:, 0]] == lab[src]]))
     region = trim_region(region, V, F, region.local([point]))
-    validate_region(region, V)
+    validate_region(region, V, n_input)
     ct = CornerTable(region.vertices, region.faces)
     refuse_multi_fans(region, ct)
     return region, int(region.local([point])[0]), ct

@@ -14,7 +14,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import MeshError, PolygonError
+from .errors import CoincidentCornersError, MeshError, PolygonError
+from .inputs import as_length
 from .mesh import MIN_ANGLE
 
 #: barycentric weights may miss summing to 1 (or dip below 0) by this much (rounding)
@@ -247,7 +248,7 @@ def insert_points(vertices: np.ndarray, triangles: np.ndarray, points: Sequence)
     if (cnt > 1).any():
         dup = u[cnt > 1][0]
         who = np.flatnonzero(index == dup).tolist()
-        raise PolygonError(f"corners {who} are the same point of the surface"
+        raise CoincidentCornersError(f"corners {who} are the same point of the surface"
                            + (f" (vertex {int(dup)})" if dup < M else "")
                            + "; every corner must be a distinct point")
     Vn = np.concatenate([V0, np.array(newV).reshape(-1, 3)])
@@ -320,7 +321,10 @@ def closest_points(vertices, triangles, positions, max_distance: float | None = 
     F = np.asarray(triangles, dtype=np.int64)
     X = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     if not np.isfinite(X).all():
-        raise PolygonError("positions to snap onto the surface must be finite numbers")
+        k = int(np.flatnonzero(~np.isfinite(X).all(1))[0])
+        raise PolygonError(f"positions must be finite numbers (position {k} is {tuple(X[k].tolist())})")
+    if max_distance is not None:
+        max_distance = as_length(max_distance, "max_distance", allow_zero=True)
     if len(F) == 0:
         raise MeshError("the mesh has no faces to snap onto")
     A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]

@@ -81,19 +81,20 @@ def test_whole_float_indices_are_accepted(plane):
 
 
 @pytest.mark.parametrize("kwargs,match", [
-    (dict(radius=-0.3), "positive"),
-    (dict(radius=float("nan")), "finite positive"),
-    (dict(radius=float("inf")), "finite positive"),
-    (dict(radius=0.0), "positive"),
-    (dict(radius="0.3"), "positive number"),
+    (dict(radius=-0.3), r"radius must be a finite number > 0 \(got -0.3\)"),
+    (dict(radius=float("nan")), r"radius must be a finite number > 0 \(got nan\)"),
+    (dict(radius=float("inf")), r"radius must be a finite number > 0 \(got inf\)"),
+    (dict(radius=0.0), r"radius must be a finite number > 0 \(got 0\)"),
+    (dict(radius="0.3"), r"radius must be a finite number > 0 \(got '0.3'\)"),
     (dict(center=10 ** 9), "out of range"),
     (dict(center=-1), "out of range"),
     (dict(center=110.5), "whole vertex index"),
     (dict(center=True), "vertex index"),
-    (dict(n=2), "at least 3"),
-    (dict(n=0), "at least 3"),
-    (dict(n=4.5), "whole number"),
-    (dict(rotation=float("nan")), "finite"),
+    (dict(n=2), r"n \(the number of corners\) must be a whole number >= 3 \(got 2\)"),
+    (dict(n=0), r"must be a whole number >= 3 \(got 0\)"),
+    (dict(n=4.5), r"must be a whole number >= 3 \(got 4.5\)"),
+    (dict(rotation=float("nan")), r"rotation must be a finite number of radians \(got nan\)"),
+    (dict(rotation=float("-inf")), r"rotation must be a finite number of radians \(got -inf\)"),
 ])
 @pytest.mark.parametrize("snap", [False, True], ids=["exact", "snapped"])
 def test_bad_geodesic_polygon_arguments(plane, capfd, kwargs, match, snap):
