@@ -125,7 +125,8 @@ def follow(context, e):
     placement.apply(context, owner, location=m[:3, 3], shape=st["shape"], sides=st["sides"], width=width,
                     height=height, rotation=0.0, offset=(0.0, 0.0), reference=x_axis, exact=st.get("exact", False),
                     flip=st.get("flip", False), image=bpy.data.images.get(st.get("image", "")),
-                    use_material=st.get("material", False), set_active=False, decal=k, rebuild_material=False)
+                    use_material=st.get("material", False), set_active=False, decal=k, rebuild_material=False,
+                    what=f"the handle '{e.name}'")
     _set_matrix(e, _placement_frame(placement.decal_record(owner.data, k)))
     e[STALE_PROP] = False
     e[ERROR_PROP] = ""

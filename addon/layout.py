@@ -58,7 +58,8 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
                              description="Corner vertex lists, quads separated by ';' (bottom-left, bottom-right, "
                              "top-right, top-left of each cell), cells row by row; empty: the edge loops selected "
                              "in Edit Mode")
-    columns: IntProperty(name="Columns", default=1, min=1, max=1000, options={'SKIP_SAVE'},
+    checked = (("columns", "whole", 1, 1000),)
+    columns: IntProperty(name="Columns", default=1, soft_min=1, soft_max=1000, options={'SKIP_SAVE'},
                          description="Cells per row of the layout (corner lists only: edge loops give their own)")
     set_active: BoolProperty(name="Make UV Map Active", default=True,
                              description="Make 'SurfaceLayout' the active UV map")

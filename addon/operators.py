@@ -14,7 +14,7 @@ from .. import core
 from ..core import geodesic
 from . import coords, heatmap, heatmap_material, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
     viewport
-from . import decal_edge, geodesic_library, jobs
+from . import arguments, decal_edge, geodesic_library, jobs
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -150,6 +150,8 @@ class SurfaceCoordsOperator:
 
     def _enter(self, context):
         """Read the selection in Edit Mode, then leave it: the operator works (and writes) in Object Mode."""
+        self.created = []
+        arguments.check(self)       # every property as given, before anything is read or written
         obj = context.active_object
         self._obj = obj
         self._was_edit = obj is not None and obj.mode == "EDIT"
@@ -369,7 +371,7 @@ def _tangent_prop():
 
 class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
     """A corner given by a script as a vertex index."""
-    index: IntProperty(name="Vertex", default=0, min=0, description="Corner vertex index")
+    index: IntProperty(name="Vertex", default=0, soft_min=0, description="Corner vertex index")
 
 
 class SurfaceCoordsCornerLocation(bpy.types.PropertyGroup):
@@ -471,13 +473,13 @@ def corners_from_inputs(context, obj, vertices, locations):
     if len(vertices) + len(locations) < 3:
         raise UserError(f"Give 3 or more corners: got {len(vertices) + len(locations)}")
     if len(vertices):
-        out = [int(it.index) for it in vertices]
-        for k, v in enumerate(out):
-            if v >= n_verts:
-                raise UserError(f"Give corner vertex indices from 0 to {n_verts - 1}: corner {k} is {v}")
+        out = [arguments.whole(it.index, f"corner_vertices[{k}].index (a vertex of '{obj.name}')", 0, n_verts - 1)
+               for k, it in enumerate(vertices)]
         if len(set(out)) < len(out):
             raise UserError(f"Give distinct corners: the corner vertices {out} repeat one")
         return np.asarray(out, np.int64), "VERTICES"
+    for k, it in enumerate(locations):
+        arguments.vector(it.co, f"corner_locations[{k}].co")
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to put corners on")
@@ -538,7 +540,8 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
     needs_polygon = True
     needs_geodesics = False
 
-    first: IntProperty(name="First Corner", default=0, min=0, options=_SKIP,
+    checked = (("first", "whole", 0),)
+    first: IntProperty(name="First Corner", default=0, soft_min=0, options=_SKIP,
                        description="The corner (by its current number) that becomes corner 0 (in Edit Mode, "
                        "when not set: the active vertex, if it is a corner)")
     reverse: BoolProperty(name="Reverse Direction", default=False, options=_SKIP,
@@ -669,10 +672,11 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
     bl_label = "Surface Decal"
     needs_polygon = True
 
+    checked = (("rotation", "angle"), ("scale", "length"))
     rotation: FloatProperty(name="Rotation", subtype='ANGLE', default=0.0, options=_SKIP,
                             description="Rotate the decal")
     flip: BoolProperty(name="Flip", default=False, options=_SKIP, description="Mirror the decal")
-    scale: FloatProperty(name="Scale", default=1.0, min=1e-3, soft_max=10.0,
+    scale: FloatProperty(name="Scale", default=1.0, soft_min=1e-3, soft_max=10.0,
                          description="Decal size (1: the image fills the polygon)")
     image_name: StringProperty(name="Image", default="", options=_SKIP,
                                description="Existing image to use (empty: generated grid)")
@@ -895,9 +899,10 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
     bl_label = "Show Coordinate"
     needs_polygon = True
 
-    index: IntProperty(name="Coordinate", default=0, min=0, options=_SKIP,
+    checked = (("index", "whole", 0), ("iso_lines", "whole", 0, 200))
+    index: IntProperty(name="Coordinate", default=0, soft_min=0, options=_SKIP,
                        description="Corner whose coordinate is shown")
-    iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, min=0, max=200, options=_SKIP,
+    iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, soft_min=0, soft_max=200, options=_SKIP,
                            description="Iso-lines per unit of coordinate (default from the preferences)")
     draw_sides: BoolProperty(name="Draw Sides", default=True, options=_SKIP,
                              description="Add a curve object along the polygon's geodesic sides")
@@ -1007,9 +1012,10 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
     transfer: StringProperty(name="Transfer Attribute", default="", options=_SKIP,
                              description="Point attribute of the To (active) object to carry over to the From "
                              "object as surface_corr_<name>")
-    marker_count: IntProperty(name="Markers", default=12, min=0, max=500, options=_SKIP,
+    checked = (("marker_count", "whole", 0, 500), ("marker_size", "length"))
+    marker_count: IntProperty(name="Markers", default=12, soft_min=0, soft_max=500, options=_SKIP,
                               description="Marker pairs to add at corresponding points (default from the preferences)")
-    marker_size: FloatProperty(name="Marker Size", default=0.015, min=1e-4, max=1.0, options=_SKIP,
+    marker_size: FloatProperty(name="Marker Size", default=0.015, soft_min=1e-4, soft_max=1.0, options=_SKIP,
                                description="Marker radius as a fraction of the From object's size")
 
     @classmethod

@@ -21,7 +21,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from .. import core
-from . import coords, decal_edge, materials, meshdata, names, operators, ownership, preferences
+from . import arguments, coords, decal_edge, materials, meshdata, names, operators, ownership, preferences
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -64,8 +64,9 @@ SHAPES = [("RECTANGLE", "Rectangle", "Width x height, sides measured along the s
           ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the centre")]
 
 
-def snap(geom, location, max_distance):
-    """The closest surface point of a world location (cached per geometry and location)."""
+def snap(geom, location, max_distance, what="the 3D cursor", hint=" (set Max Distance to allow more)"):
+    """The closest surface point of a world location (cached per geometry and location); ``what``
+    names what the user put there (the cursor, Location, a handle) in the refusal."""
     key = (geom.fingerprint(), tuple(round(float(x), 12) for x in location))
     got = _SNAPS.get(key)
     if got is None:
@@ -73,8 +74,8 @@ def snap(geom, location, max_distance):
         _remember(_SNAPS, key, got)
         stats["snapped"] += 1
     if got.distance[0] > max_distance:
-        raise UserError(f"Put the 3D cursor on the surface: it is {got.distance[0]:.4g} from the mesh, farther than "
-                        f"{max_distance:.4g} (set Max Distance to allow more)")
+        raise UserError(f"Put {what} on the surface: it is {got.distance[0]:.4g} from the mesh, farther than "
+                        f"{max_distance:.4g}{hint}")
     return got.points()[0]
 
 
@@ -159,10 +160,12 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
     reads_selection = False
 
     shape: EnumProperty(options=_SKIP, name="Shape", items=SHAPES, default="RECTANGLE")
-    sides: IntProperty(name="Corners", default=6, min=3, max=64, description="Corners of a regular polygon decal")
-    width: FloatProperty(name="Width", default=0.2, min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
+    checked = (("sides", "whole", 3, 64), ("width", "length"), ("height", "length"), ("rotation", "angle"),
+               ("offset", "vector"), ("location", "vector"), ("max_distance", "distance"), ("decal", "whole", -1))
+    sides: IntProperty(name="Corners", default=6, soft_min=3, soft_max=64, description="Corners of a regular polygon decal")
+    width: FloatProperty(name="Width", default=0.2, soft_min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
                          description="Decal width along the surface (scene units); a polygon's diameter")
-    height: FloatProperty(name="Height", default=0.2, min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
+    height: FloatProperty(name="Height", default=0.2, soft_min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
                           description="Decal height along the surface (scene units)")
     rotation: FloatProperty(options=_SKIP, name="Rotation", default=0.0, subtype='ANGLE',
                             description="Angle about the surface normal, from the object's X axis")
@@ -174,7 +177,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
     location: FloatVectorProperty(options=_SKIP, name="Location", size=3, default=(0.0, 0.0, 0.0),
                                   subtype='TRANSLATION', unit='LENGTH',
                                   description="World-space point projected onto the surface")
-    max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, min=0.0, subtype='DISTANCE',
+    max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, soft_min=0.0, subtype='DISTANCE',
                                 unit='LENGTH', description="Refuse a point farther than this from the surface "
                                 "(0: twice the decal's larger side, at least 5% of the object's size)")
     exact: BoolProperty(options=_SKIP, name="Exact Directions", default=False,
@@ -186,7 +189,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
                                description="Image file to load (used when no existing image is chosen)")
     use_material: BoolProperty(options=_SKIP, name="Material", default=True,
                                description="Show the image through decal copies of the object's materials")
-    decal: IntProperty(options=_SKIP, name="Decal", default=-1, min=-1,
+    decal: IntProperty(options=_SKIP, name="Decal", default=-1, soft_min=-1,
                        description="Which of the object's decals this places: -1 a new one (placing again keeps "
                        "the others), k replaces decal k")
     handle: BoolProperty(options=_SKIP, name="Handle", default=False,
@@ -224,6 +227,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
     def run(self, context, progress):
         t0 = time.perf_counter()
         obj = context.active_object
+        what = "the 3D cursor" if self.use_cursor else "Location"
         if self.use_cursor:
             # read once: the redo panel then re-places at the same point even if the cursor moves
             self.location = tuple(context.scene.cursor.location)
@@ -238,7 +242,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
                                    reference=reference, exact=self.exact, flip=self.flip, image=img,
                                    use_material=self.use_material, set_active=self.set_active,
                                    max_distance=self.max_distance, progress=progress,
-                                   decal=None if self.decal < 0 else self.decal)
+                                   decal=None if self.decal < 0 else self.decal, what=what)
         k = int(placement_of(obj.data)["decal"])
         self.decal = k            # the redo panel re-places this same decal
         if self.handle:
@@ -255,12 +259,22 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
 
 def apply(context, obj, *, location, shape, sides, width, height, rotation, offset, reference, exact=False,
           flip=False, image=None, use_material=True, set_active=True, max_distance=0.0, progress=None, decal=None,
-          rebuild_material=True):
+          rebuild_material=True, what="the 3D cursor"):
     """Place decal number ``decal`` of ``obj`` (None: a new one; the others are left as they are) and
     write its UV map and masks, and the decal material of all its decals (``rebuild_material``; a
     decal with ``use_material`` has a layer in it); returns (coordinates, notes for the report, the
-    height used). Nothing is written when it raises."""
+    height used). ``what`` put the decal at ``location`` (named when that is off the surface).
+    Nothing is written when it raises."""
     progress = progress or (lambda f: None)
+    sides = arguments.whole(sides, "sides", 3, 64)
+    width = arguments.length(width, "width")
+    if shape != "POLYGON":
+        height = arguments.length(height, "height")
+    rotation = arguments.angle(rotation, "rotation")        # a large one taken modulo 2 pi, as stored
+    offset = arguments.vector(offset, "offset")
+    location = arguments.vector(location, f"the location of {what}")
+    reference = arguments.vector(reference, "the reference direction")
+    max_distance = arguments.length(max_distance, "max_distance", allow_zero=True)
     me = obj.data
     recs = decals_of(me)
     k = int(decal) if decal is not None else min(set(range(len(recs) + 1)) - set(recs))
@@ -274,11 +288,21 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
     height = width if shape == "POLYGON" else height
     limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
-    center = snap(geom, np.array(location, dtype=np.float64), limit)
+    cursor_like = what in ("the 3D cursor", "Location")
+    center = snap(geom, np.array(location, dtype=np.float64), limit, what,
+                  " (set Max Distance to allow more)" if cursor_like else "")
+    reach = float(np.hypot(*offset))
+    if reach > 0 and reach > placer(geom).extent(center):
+        bound = placer(geom).extent(center)
+        raise UserError(f"offset must be at most {bound:.4g} long (got {reach:.4g}): no two points of "
+                        f"'{obj.name}' are farther apart along its surface")
     progress(0.1)
     try:
         corners, res, used_center = place(geom, center, shape, width, height, sides, rotation, offset, reference,
                                           exact, workers=preferences.get(context, "workers"))
+    except core.errors.CoincidentCornersError as ex:
+        raise UserError(f"Make the decal larger: at {width:g} x {height:g} its corners fall on one point of the "
+                        f"mesh ({ex})") from None
     except (core.PolygonError, core.MeshError) as ex:
         fits = fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
                             workers=preferences.get(context, "workers"))
@@ -483,7 +507,8 @@ class MESH_OT_surface_coords_remove_decal(operators.SurfaceCoordsOperator, bpy.t
     reads_selection = False
     needs_geodesics = False
 
-    decal: IntProperty(options=_SKIP, name="Decal", default=-1, min=-1,
+    checked = (("decal", "whole", -1),)
+    decal: IntProperty(options=_SKIP, name="Decal", default=-1, soft_min=-1,
                        description="Which of the object's decals to remove (its number in the Place Decal "
                        "panel); -1: the one placed last")
 
