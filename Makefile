@@ -94,10 +94,13 @@ test-extension: $(foreach l,$(EXT_LINES),test-extension-$(l))
 mutate: $(STAMP)
 	$(PY) scripts/mutate.py
 
-# the bad-input sweep: >= 500 cases through core, each in its own process with a time limit; a
-# table, and exit 1 on any defect (a fixed sample of it runs in test-core)
-fuzz: $(STAMP)
+# the bad-input sweeps: >= 500 cases through core, each in its own process with a time limit, then
+# >= 300 operator calls through the installed extension in Blender 5.3 (placement, handles, remove,
+# layout, corners from scripts); a table each, and exit 1 on any defect (fixed samples of them run
+# in test-core and in the extension suite)
+fuzz: $(STAMP) .venv-5.3/.installed
 	$(PY) scripts/fuzz.py
+	.venv-5.3/bin/python scripts/fuzz_operators.py
 
 bench: $(STAMP)
 	$(PY) bench/run.py

@@ -1,0 +1,409 @@
+"""The operator sweep of ``make fuzz`` (scripts/fuzz_operators.py), run inside the Blender worker
+with the installed extension: Place Decal, decal handles, Remove Decal, Seamless Layout UV, Set
+Polygon and Compute with corners from scripts, and the other operators' numeric properties, with
+valid, unusual and bad values.
+
+Each call is judged:
+
+* ``ok``      FINISHED, and what it wrote is what was asked, checked against what the call's own
+              arguments imply (the record holds the size asked and the rotation modulo 2 pi, an
+              offset moved the centre, a decal covers vertices with finite UVs in [0, 1], the
+              stored corners are the given ones, the point was within the allowed distance);
+* ``refused`` our own clear report (RuntimeError from ``bpy.ops`` carrying it), and nothing of the
+              user's data (nor ours) changed (:func:`sc_userdata.user_data` before and after);
+* ``DEFECT``  a silently wrong result, a bad value accepted (FINISHED where it must be refused), a
+              foreign exception (anything but our report: a bug report, a TypeError from inside),
+              or data changed by a refused call.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import bpy
+import numpy as np
+
+import sc_blender as B
+import sc_userdata as U
+
+NAN, INF = float("nan"), float("inf")
+#: words of a report that is not our own clear refusal
+FOREIGN = ("please report this bug", "failed unexpectedly", "traceback", "error converting")
+GRID_N = 12                              # subdivisions of the fuzzed grid: (GRID_N + 1)^2 vertices
+
+
+@dataclass
+class Call:
+    """One operator call: ``bpy.ops.<op>(**kwargs)`` after ``setup`` on ``mesh``; ``expect``
+    "any" (a result or our refusal) or "refuse"."""
+
+    cls: str
+    mesh: str
+    op: str
+    kwargs: dict = field(default_factory=dict)
+    expect: str = "any"
+    setup: str = ""
+    cursor: tuple = (0.0, 0.0, 0.0)
+    then: dict | None = None               # handles: where the handle is moved (location, scale)
+
+    @property
+    def what(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.kwargs.items())
+        return f"{self.setup + ': ' if self.setup else ''}{self.op}({args})" + (f" then {self.then}" if self.then else "")
+
+
+# --------------------------------------------------------------------------- scenes
+def _mesh(name):
+    if name == "grid":
+        return B.grid(GRID_N, GRID_N, 2.0)
+    return B.uv_sphere(24, 12)
+
+
+def _surface_point(mesh, rng):
+    if mesh == "grid":
+        return (float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-0.6, 0.6)), 0.0)
+    v = rng.normal(size=3)
+    return tuple(float(x) for x in v / np.linalg.norm(v))
+
+
+def _prepare(call):
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new meshes are made at the cursor
+    ob = _mesh(call.mesh)
+    B.activate(ob)
+    bpy.context.scene.cursor.location = call.cursor
+    if call.setup in ("two decals", "handle"):
+        bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.2, handle=call.setup == "handle")
+        if call.setup == "two decals":
+            bpy.context.scene.cursor.location = (0.35 * np.sign(call.cursor[0] or 1), 0.1, call.cursor[2])
+            bpy.ops.mesh.surface_coords_place_decal(width=0.2, height=0.2)
+    elif call.setup == "polygon":
+        n = GRID_N + 1
+        c = [3 * n + 3, 3 * n + 8, 8 * n + 8, 8 * n + 3] if call.mesh == "grid" else [100, 104, 152, 148]
+        bpy.ops.mesh.surface_coords_set_polygon(corner_vertices=[{"name": "", "index": i} for i in c])
+    return ob
+
+
+# --------------------------------------------------------------------------- checks of a result
+def _nearest_surface_bound(ob, p):
+    """(lower, upper) bounds of the distance from ``p`` to the mesh from its vertices alone: the
+    nearest vertex is an upper bound; less the longest edge, a lower one."""
+    co = B.positions(ob, world=True)
+    d = float(np.linalg.norm(co - np.asarray(p, float), axis=1).min())
+    me = ob.data
+    ev = np.empty(len(me.edges) * 2, np.int32)
+    me.edges.foreach_get("vertices", ev)
+    ev = ev.reshape(-1, 2)
+    longest = float(np.linalg.norm(co[ev[:, 0]] - co[ev[:, 1]], axis=1).max())
+    return d - longest, d
+
+
+def _check_decal(ob, call):
+    kw = call.kwargs
+    rec = ob.data["surface_coords_placement"].to_dict()
+    f32 = lambda x: float(np.float32(x))          # noqa: E731 - what a float property holds
+    if abs(rec["width"] - f32(kw.get("width", 0.2))) > 1e-6 * max(1.0, abs(rec["width"])):
+        return f"record width {rec['width']} for width={kw.get('width', 0.2)!r}"
+    if rec["shape"] == "RECTANGLE" and abs(rec["height"] - f32(kw.get("height", 0.2))) > 1e-6:
+        return f"record height {rec['height']} for height={kw.get('height', 0.2)!r}"
+    rot = math.remainder(f32(kw.get("rotation", 0.0)), 2 * math.pi)
+    if abs(math.remainder(rec["rotation"] - rot, 2 * math.pi)) > 1e-6:
+        return f"record rotation {rec['rotation']} is not rotation={kw.get('rotation')!r} modulo 2 pi"
+    if rec["inside"] <= 0:
+        return f"a decal on {rec['inside']} vertices reported as placed"
+    off = np.asarray(kw.get("offset", (0.0, 0.0)), float)
+    loc = np.asarray(rec["location"], float)
+    lo, _ = _nearest_surface_bound(ob, loc)
+    moved = float(np.linalg.norm(np.asarray(rec["center_xyz"]) - loc))
+    if np.hypot(*off) > 0 and moved + max(lo, 0.0) < 0.5 * np.hypot(*off) - 1e-6:
+        return f"the centre moved {moved:.4g} for an offset of {np.hypot(*off):.4g}"
+    limit = kw.get("max_distance", 0.0) or max(2 * max(rec["width"], rec["height"]), 0.05 * 2.0)
+    if lo > limit + 1e-9:
+        return f"placed although the location is at least {lo:.4g} from the mesh (limit {limit:.4g})"
+    uv, _, _ = B.attr(ob, rec["uv"])
+    inside = B.attr(ob, rec["mask"])[0].ravel().astype(bool)
+    lv = np.empty(len(ob.data.loops), np.int32)
+    ob.data.loops.foreach_get("vertex_index", lv)
+    at = uv[inside[lv]]
+    if not np.isfinite(at).all() or (at < -1e-5).any() or (at > 1 + 1e-5).any():
+        return f"inside UVs not finite or outside [0, 1]: range {np.nanmin(at):.4g}..{np.nanmax(at):.4g}"
+    return None
+
+
+def _check_corners(ob, call):
+    sel = B.ext("addon.selection")
+    stored = sel.stored_corners(ob.data)
+    given = call.kwargs.get("corner_vertices")
+    if given is not None and [int(i) for i in stored] != [d["index"] for d in given]:
+        return f"stored corners {list(stored)} are not the given {[d['index'] for d in given]}"
+    if call.op.endswith("compute"):
+        inside = B.attr(ob, "surface_coord_inside")[0].ravel()
+        if inside.sum() == 0:
+            return "coordinates reported on 0 vertices"
+    return None
+
+
+def _check_layout(ob, call):
+    uv = ob.data.uv_layers.get("SurfaceLayout")
+    if uv is None:
+        return "no 'SurfaceLayout' UV map after a FINISHED layout"
+    buf = np.empty(len(uv.data) * 2, np.float32)
+    uv.data.foreach_get("uv", buf)
+    if not np.isfinite(buf).all():
+        return "non-finite layout UVs"
+    return None
+
+
+def _check_remove(ob, call, before):
+    k = call.kwargs.get("decal", -1)
+    left = set(ob.data.get("surface_coords_decals", {}).keys())
+    had = set(before["meshes"][ob.data.name]["props"].get("surface_coords_decals", {}).keys())
+    if k >= 0 and str(k) in left:
+        return f"decal {k} still recorded after Remove Decal"
+    if len(had - left) != 1:
+        return f"Remove Decal removed {sorted(had - left)} of {sorted(had)}"
+    return None
+
+
+def _check_handles(ob, call):
+    for e in [o for o in bpy.data.objects if o.get("surface_coords_owner") is ob]:
+        if e.get("surface_coords_error"):
+            continue                                   # refused on the handle: said there
+        rec = ob.data["surface_coords_placement"].to_dict()
+        if np.linalg.norm(np.asarray(rec["location"]) - np.asarray(call.then["location"])) > 1e-4:
+            return f"decal at {rec['location']} although its handle is at {call.then['location']} with no error"
+    return None
+
+
+# --------------------------------------------------------------------------- one call
+def run_call(call):
+    """(verdict, detail) of one call in a fresh scene."""
+    B.reset_scene()
+    try:
+        ob = _prepare(call)
+    except RuntimeError as ex:                        # the setup's own placement refused here
+        msg = str(ex)
+        return ("DEFECT", f"foreign report in the setup: {msg[:300]}") if any(
+            w in msg.lower() for w in FOREIGN) else ("refused", f"setup: {msg}")
+    before = U.user_data()
+    op = getattr(getattr(bpy.ops, call.op.split(".")[0]), call.op.split(".")[1])
+    res, printed = U.capture_reports(lambda: op(**call.kwargs))
+    if call.then is not None and not isinstance(res, Exception):
+        e = next(o for o in bpy.data.objects if o.get("surface_coords_owner") is ob)
+        e.location = call.then["location"]
+        e.scale = call.then["scale"]
+        bpy.context.view_layer.update()
+        res, printed = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
+    if isinstance(res, RuntimeError):
+        msg = str(res)
+        if any(w in msg.lower() for w in FOREIGN):
+            return "DEFECT", f"foreign report: {msg[:300]}"
+        if call.then is None:
+            d = U.diff(before, U.user_data())
+        else:                                         # the handle's own bookkeeping may change
+            d = U.diff(before["meshes"], U.user_data()["meshes"])
+        if d:
+            return "DEFECT", f"refused ({msg[:120]}) but data changed: {d[:3]}"
+        return "refused", msg
+    if isinstance(res, Exception):
+        return "DEFECT", f"foreign exception {type(res).__name__}: {str(res)[:300]}"
+    if "FINISHED" not in res:
+        d = U.diff(before, U.user_data())
+        return ("DEFECT", f"{res} changed data: {d[:3]}") if d else ("refused", f"{res}: {printed[-200:]}")
+    if call.expect == "refuse":
+        return "DEFECT", f"accepted silently: {res}; {printed.strip()[-200:]}"
+    check = {"mesh.surface_coords_place_decal": _check_decal, "mesh.surface_coords_layout": _check_layout,
+             "mesh.surface_coords_set_polygon": _check_corners, "mesh.surface_coords_compute": _check_corners}
+    if call.then is not None:
+        wrong = _check_handles(ob, call)
+    elif call.op == "mesh.surface_coords_remove_decal":
+        wrong = _check_remove(ob, call, before)
+    else:
+        wrong = check.get(call.op, lambda o, c: None)(ob, call)
+    return ("DEFECT", f"wrong result: {wrong}") if wrong else ("ok", None)
+
+
+# --------------------------------------------------------------------------- the calls
+BAD_PLACE = {
+    "width": [0.0, -1.0, NAN, INF, -INF, 1e30], "height": [0.0, -0.5, NAN, INF],
+    "rotation": [NAN, INF, -INF], "offset": [(NAN, 0.0), (INF, 0.0), (0.0, -INF), (1e30, 0.0)],
+    "max_distance": [NAN, -1.0, INF], "sides": [2, 0, -3, 65, 1000], "decal": [-2, -100],
+    "location": [(NAN, 0.0, 0.0), (0.0, INF, 0.0), (0.0, 0.0, 29.0)],
+}
+ODD_PLACE = {"rotation": [1e12, 1e15, -7.5, 2 * math.pi, 100.0], "width": [1e-6, 3.0, 100.0],
+             "offset": [(0.1, 0.0), (0.0, -0.15), (0.05, 0.05)], "max_distance": [1e-9, 0.01, 10.0]}
+
+
+def _place_calls(rng, n_valid, n_bad):
+    calls = []
+    for _ in range(n_valid):
+        mesh = str(rng.choice(["grid", "sphere"]))
+        kw = dict(width=float(rng.uniform(0.08, 0.5)), height=float(rng.uniform(0.08, 0.5)),
+                  rotation=float(rng.uniform(-4, 4)))
+        if rng.random() < 0.3:
+            kw["shape"], kw["sides"] = "POLYGON", int(rng.integers(3, 9))
+        if rng.random() < 0.5:
+            key = str(rng.choice(list(ODD_PLACE)))
+            vals = ODD_PLACE[key]
+            kw[key] = vals[int(rng.integers(len(vals)))]
+        calls.append(Call("place: valid and odd", mesh, "mesh.surface_coords_place_decal", kw,
+                          cursor=_surface_point(mesh, rng)))
+    keys = list(BAD_PLACE)
+    for i in range(n_bad):
+        key = keys[i % len(keys)]
+        vals = BAD_PLACE[key]
+        val = vals[int(rng.integers(len(vals)))]
+        mesh = str(rng.choice(["grid", "sphere"]))
+        kw = {key: val}
+        if key == "location":
+            kw["use_cursor"] = False
+        if key == "sides":
+            kw["shape"] = "POLYGON"
+        expect = "any" if (key, val) in (("width", 1e30),) else "refuse"
+        calls.append(Call("place: bad argument", mesh, "mesh.surface_coords_place_decal", kw, expect=expect,
+                          cursor=_surface_point(mesh, rng)))
+    # a NaN cursor
+    calls.append(Call("place: bad argument", "grid", "mesh.surface_coords_place_decal", {}, "refuse",
+                      cursor=(NAN, 0.0, 0.0)))
+    return calls
+
+
+def _remove_calls(rng, n):
+    out = []
+    for _ in range(n):
+        k = int(rng.choice([-3, -1, -1, 0, 1, 2, 7]))
+        out.append(Call("remove", "grid", "mesh.surface_coords_remove_decal", {"decal": k},
+                        "refuse" if k < -1 or k > 1 else "any", setup="two decals",
+                        cursor=_surface_point("grid", rng)))
+    return out
+
+
+def _handle_calls(rng, n):
+    out = []
+    for _ in range(n):
+        mesh = str(rng.choice(["grid", "sphere"]))
+        start = _surface_point(mesh, rng)
+        r = rng.random()
+        if r < 0.5:
+            to = _surface_point(mesh, rng)
+        elif r < 0.75:
+            to = tuple(float(x) for x in 40 * np.asarray(_surface_point(mesh, rng)) + [0, 0, 40])
+        else:
+            to = start
+        scale = [(1.0, 1.0, 1.0), (0.0, 1.0, 1.0), (1.5, 0.7, 1.0), (1e-7, 1e-7, 1.0), (80.0, 80.0, 1.0)][
+            int(rng.integers(5))]
+        out.append(Call("handles", mesh, "mesh.surface_coords_place_decal", {"width": 0.3, "height": 0.2,
+                        "handle": True}, cursor=start, then={"location": to, "scale": scale}))
+    return out
+
+
+def _layout_calls(rng, n):
+    m = GRID_N + 1
+    out = []
+    for _ in range(n):
+        r = rng.random()
+        s, cols = int(rng.integers(2, 5)), 1
+        r0, c0 = int(rng.integers(0, GRID_N - 2 * s)), int(rng.integers(0, GRID_N - 2 * s))
+
+        def quad(r, c):
+            return f"{r * m + c} {r * m + c + s} {(r + s) * m + c + s} {(r + s) * m + c}"
+        if r < 0.4:
+            text, expect = quad(r0, c0) + "; " + quad(r0, c0 + s), "any"
+            cols = 2
+        elif r < 0.6:
+            text, expect = quad(r0, c0), "any"
+        else:
+            text = str(rng.choice(["1 2 3", "a b c d", "-1 0 14 13", f"0 1 {m * m + 5} {m}", "0 0 0 0",
+                                   "1.5 2 3 4", "0 1 2 3", "nan 1 2 3"]))
+            expect = "refuse"
+        if rng.random() < 0.2:
+            cols, expect = int(rng.choice([0, -1, 1001])), "refuse"
+        out.append(Call("layout", "grid", "mesh.surface_coords_layout", {"polygons": text, "columns": cols}, expect))
+    return out
+
+
+def _corner_calls(rng, n):
+    m = GRID_N + 1
+    out = []
+    for _ in range(n):
+        op = str(rng.choice(["mesh.surface_coords_set_polygon", "mesh.surface_coords_compute"]))
+        r = rng.random()
+        if r < 0.35:
+            c = [3 * m + 3, 3 * m + 8, 8 * m + 8, 8 * m + 3][: int(rng.integers(3, 5))]
+            kw, expect = {"corner_vertices": [{"name": "", "index": i} for i in c]}, "any"
+        elif r < 0.7:
+            c = [int(x) for x in rng.integers(0, m * m, 4)]
+            c[int(rng.integers(4))] = int(rng.choice([-1, -50, m * m, 10 ** 6, c[0]]))
+            kw, expect = {"corner_vertices": [{"name": "", "index": i} for i in c]}, "refuse"
+        else:
+            pts = [(-0.4, -0.4, 0.0), (0.4, -0.4, 0.0), (0.4, 0.4, 0.0), (-0.4, 0.4, 0.0)]
+            expect = "any"
+            if rng.random() < 0.6:
+                pts[int(rng.integers(4))] = [(NAN, 0.0, 0.0), (0.0, 0.0, 50.0), (0.0, INF, 0.0)][int(rng.integers(3))]
+                expect = "refuse"
+            kw = {"corner_locations": [{"name": "", "co": p} for p in pts]}
+        out.append(Call("corners from scripts", "grid", op, kw, expect))
+    return out
+
+
+def _property_calls(rng, n):
+    table = [("mesh.surface_coords_show", "index", [0, 3, -1, 4, 99]),
+             ("mesh.surface_coords_show", "iso_lines", [0, 10, -1, 201]),
+             ("mesh.surface_coords_reorder", "first", [0, 2, -1, 4]),
+             ("mesh.surface_coords_decal", "rotation", [0.5, 1e12, NAN, INF]),
+             ("mesh.surface_coords_decal", "scale", [1.0, 0.5, 0.0, -1.0, NAN])]
+    bad = {("index", -1), ("index", 4), ("index", 99), ("iso_lines", -1), ("iso_lines", 201), ("first", -1),
+           ("first", 4), ("rotation", NAN), ("rotation", INF), ("scale", 0.0), ("scale", -1.0)}
+    out = []
+    for i in range(n):
+        op, prop, vals = table[i % len(table)]
+        v = vals[int(rng.integers(len(vals)))]
+        refuse = (prop, v) in bad or (isinstance(v, float) and math.isnan(v))
+        out.append(Call("other properties", "grid", op, {prop: v}, "refuse" if refuse else "any", setup="polygon"))
+    return out
+
+
+def build_calls(n: int = 340, seed: int = 11) -> list:
+    """About ``n`` calls (>= 300 by default) over every class."""
+    rng = np.random.default_rng(seed)
+    k = max(n // 34, 1)
+    return (_place_calls(rng, 8 * k, 8 * k) + _remove_calls(rng, 3 * k) + _handle_calls(rng, 3 * k)
+            + _layout_calls(rng, 4 * k) + _corner_calls(rng, 5 * k) + _property_calls(rng, 3 * k))
+
+
+def sample_calls() -> list:
+    """A small fixed sample of every class (the extension suite runs it); its valid placements are
+    large enough to cover vertices on both meshes."""
+    calls = build_calls(68, seed=5)
+    by = {}
+    for c in calls:
+        if c.cls == "place: valid and odd" and min(c.kwargs["width"], c.kwargs["height"]) < 0.3:
+            continue
+        by.setdefault(c.cls, []).append(c)
+    return [c for cs in by.values() for c in cs[:4]]
+
+
+def run_calls(calls) -> list:
+    """[(class, mesh, what, verdict, detail)] of every call (a Blender crash ends the worker: the
+    caller counts the calls not answered)."""
+    out = []
+    for c in calls:
+        verdict, detail = run_call(c)
+        out.append((c.cls, c.mesh, c.what, verdict, detail))
+    return out
+
+
+def summary(rows) -> Counter:
+    return Counter(v for *_, v, _ in rows)
+
+
+def sweep_to_file(out: str, start: int, stop: int, n: int = 340, seed: int = 11) -> None:
+    """Run calls[start:stop] of :func:`build_calls` and append one JSON line per call to ``out`` as
+    it ends (a crash then shows which call it was: the first one missing)."""
+    import json
+    calls = build_calls(n, seed)[start:stop]
+    for i, c in enumerate(calls):
+        verdict, detail = run_call(c)
+        with open(out, "a") as fh:
+            fh.write(json.dumps({"i": start + i, "cls": c.cls, "mesh": c.mesh, "what": c.what,
+                                 "verdict": verdict, "detail": detail}) + "\n")
