@@ -31,6 +31,7 @@ SURF = "tests/core/test_references_surfaces.py"
 APPS = "tests/core/test_references_applications.py"
 OPTS = "tests/core/test_references_options.py"
 INJ = "tests/core/test_injectivity.py"
+ARGS = "tests/core/test_arguments.py"
 
 
 @dataclass
@@ -272,6 +273,22 @@ MUTANTS = [
     Mutant("a worker reuses its solver for another mesh",
            [("core/geodesic.py", "                    if w.mesh == key[j]:\n", "                    if w.mesh is not None:\n")],
            ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"]),
+    # ---------------------------------------------------------------- arguments and sizes (issue 18)
+    Mutant("a large rotation used as given (not reduced modulo 2 pi)",
+           [("core/inputs.py", "    return float(reduce_angles(v)) if abs(v) > TURN else v\n", "    return v\n")],
+           [f"{ARGS}::test_a_large_rotation_places_the_rectangle_of_its_remainder"]),
+    Mutant("the surface's extent bound without its factor 2 and its last edge (refuses sizes that fit)",
+           [("core/extent.py", "    return 2.0 * longest * (int(hops.max()) + 1)\n",
+             "    return 0.5 * longest * int(hops.max())\n")],
+           [f"{ARGS}::test_the_extent_bound_is_never_below_a_geodesic_distance"]),
+    Mutant("closest_points takes a NaN max_distance (the distance check turned off)",
+           [("core/surface_point.py", "    if max_distance is not None:\n        max_distance = as_length(max_distance, "
+             "\"max_distance\", allow_zero=True)\n", "")],
+           [f"{ARGS}::test_other_scalar_arguments_are_checked"]),
+    Mutant("a point inserted into a copy of the mesh named as a vertex of it",
+           [("core/mesh.py", "    extra = idx >= n_input if n_input is not None else np.zeros(len(idx), dtype=bool)\n",
+             "    extra = np.zeros(len(idx), dtype=bool)\n")],
+           [f"{ARGS}::test_a_duplicate_face_message_names_only_vertices_of_the_mesh"]),
 ]
 
 
