@@ -17,7 +17,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import PolygonError
-from .inputs import as_count, as_index_array
+from .inputs import as_count, as_index_array, as_length
 from .mesh import connected_components
 
 CELL_CORNERS = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
@@ -135,7 +135,10 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
     """
     V = np.asarray(vertices, dtype=np.float64)
     T = np.asarray(triangles, dtype=np.int64)
-    E = np.unique(np.sort(np.asarray(edges, dtype=np.int64).reshape(-1, 2), axis=1), axis=0)
+    turn = as_length(turn_degrees, "turn_degrees")
+    if turn >= 180:
+        raise PolygonError(f"turn_degrees must be a finite number in (0, 180) (got {turn:.6g})")
+    E = np.unique(np.sort(as_index_array(edges, "edges").reshape(-1, 2), axis=1), axis=0)
     m = len(V)
     if len(E) < 4:
         raise PolygonError(f"select the layout's edge loops: {len(E)} edges are selected, a cell needs 4 sides")
@@ -158,7 +161,7 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
         u1 = V[other[two, 0]] - V[two]
         u2 = V[other[two, 1]] - V[two]
         c = np.einsum("kd,kd->k", u1, u2) / np.maximum(np.linalg.norm(u1, axis=1) * np.linalg.norm(u2, axis=1), 1e-300)
-        node[two[c > np.cos(np.pi - np.radians(turn_degrees))]] = True
+        node[two[c > np.cos(np.pi - np.radians(turn))]] = True
     # the pieces: triangles joined across edges that are not selected
     key = lambda a, b: np.minimum(a, b) * m + np.maximum(a, b)          # noqa: E731
     da, db = T.ravel(), np.roll(T, -1, axis=1).ravel()                  # directed edges a -> b of each triangle

@@ -97,6 +97,13 @@ def test_other_scalar_arguments_are_checked(plane):
         core.layout_uv(V, F, quad, 1.5)
     with pytest.raises(core.PolygonError, match="polygons must be whole vertex indices"):
         core.layout_uv(V, F, np.array(quad) + 0.5, 1)
+    edges = [[0, 1], [1, 2], [2, 23], [23, 22]]
+    with pytest.raises(core.PolygonError, match=r"turn_degrees must be a finite number > 0 \(got nan\)"):
+        core.layout_from_edges(V, F, edges, turn_degrees=float("nan"))
+    with pytest.raises(core.PolygonError, match=r"turn_degrees must be a finite number in \(0, 180\) \(got 200\)"):
+        core.layout_from_edges(V, F, edges, turn_degrees=200.0)
+    with pytest.raises(core.PolygonError, match="edges must be whole vertex indices"):
+        core.layout_from_edges(V, F, np.array(edges) + 0.5)
 
 
 def _no_propagation(*args, **kwargs):
