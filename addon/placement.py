@@ -303,6 +303,9 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     except core.errors.CoincidentCornersError as ex:
         raise UserError(f"Make the decal larger: at {width:g} x {height:g} its corners fall on one point of the "
                         f"mesh ({ex})") from None
+    except core.errors.BeyondSurfaceError as ex:
+        # no smaller size needs trying to say so (each try is a whole solve): the bound is the advice
+        raise UserError(decal_error_text(ex)) from None
     except (core.PolygonError, core.MeshError) as ex:
         fits = fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
                             workers=preferences.get(context, "workers"))

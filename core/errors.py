@@ -18,6 +18,15 @@ class CoincidentCornersError(PolygonError):
     inserted apart from a vertex or another corner: a polygon too small for the mesh there)."""
 
 
+class BeyondSurfaceError(PolygonError):
+    """A requested size (a side, a radius, a shot length) is longer than any two points of the
+    surface can be apart: no placement of it exists there. ``limit``: that bound (mesh units)."""
+
+    def __init__(self, message: str, limit: float = float("inf")):
+        super().__init__(message)
+        self.limit = limit
+
+
 class UndefinedCoordinatesError(PolygonError):
     """Planar coordinates of a kind are undefined for some polygons (their weights sum to zero).
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import MeshError, PolygonError
+from .errors import BeyondSurfaceError, MeshError, PolygonError
 from .exp_map import Shooter
 from .extent import diameter_bound
 from .geodesic import distance_jobs
@@ -490,9 +490,9 @@ class Placer:
         _local_h(self.V, self.F, center)                # range checks of the centre first
         bound = self.extent(center)
         if size > bound:
-            raise PolygonError(f"{what} cannot fit on this surface: no two of its points are more than {bound:.4g} "
-                               f"apart along it (a bound from its edges), so every side and length must be at "
-                               f"most that; make it smaller than {bound:.4g}")
+            raise BeyondSurfaceError(f"{what} cannot fit on this surface: no two of its points are more than "
+                                     f"{bound:.4g} apart along it (a bound from its edges), so every side and "
+                                     f"length must be at most that; make it smaller than {bound:.4g}", bound)
 
     def shoot(self, center, angles, lengths, reference=None) -> list[SurfacePoint]:
         """:func:`shoot_corners` on this mesh."""

@@ -162,3 +162,26 @@ def test_a_decal_larger_than_the_surface_is_refused_as_such():
     bpy.context.scene.cursor.location = (0.0, -0.3, 0.954)
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=100.0, height=100.0),
                    "cannot fit on this surface", "make it smaller than")
+
+
+@in_blender
+def test_a_decal_beyond_the_surface_is_refused_without_trying_smaller_sizes():
+    """Just beyond the bound, 3/4 of the size is within it: the refusal must not solve that (each
+    solve of a size that cannot fit took tens of seconds on a unit sphere), the bound is the advice."""
+    import bpy
+    import sc_blender as B
+    ob = B.uv_sphere(32, 16)
+    bpy.context.scene.cursor.location = (0.0, -0.3, 0.954)
+    geom = B.ext("addon.meshdata").Geometry(ob, bpy.context.evaluated_depsgraph_get())
+    bound = B.ext("core.extent").diameter_bound(geom.vertices, geom.triangles, 0)
+    placer_cls = B.ext("core.placement").Placer
+    real = placer_cls._solve
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("a size was solved after the refusal by the bound")
+    placer_cls._solve = no_solve
+    try:
+        B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=1.2 * bound, height=1.2 * bound),
+                       "cannot fit on this surface", "make it smaller than")
+    finally:
+        placer_cls._solve = real

@@ -247,7 +247,7 @@ def test_set_polygon_takes_corner_indices_or_world_locations_from_a_script_in_ob
     # bad input says what to fix and stores nothing new
     B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 1)]), "3 or more corners")
     B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 10 ** 6, 3)]),
-                   "vertex indices from 0")
+                   "corner_vertices[1].index", "must be a whole number from 0 to", "(got 1000000)")
     assert sel.stored_points(ob.data) == pts
 
 

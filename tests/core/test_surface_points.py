@@ -514,7 +514,7 @@ def test_bad_placements_get_clear_errors():
     c = face_of(V, F, (0.8, 0.0))
     with pytest.raises(PolygonError, match="leaves the surface"):
         core.geodesic_polygon(V, F, c, width=0.8, height=0.3)
-    with pytest.raises(PolygonError, match="positive"):
+    with pytest.raises(PolygonError, match=r"width must be a finite number > 0 \(got -1\)"):
         core.geodesic_polygon(V, F, c, width=-1, height=0.3)
     with pytest.raises(PolygonError, match="both width and height"):
         core.geodesic_polygon(V, F, c, width=0.2)
