@@ -8,7 +8,7 @@ unusual and bad values. Each call is ok, refused (our own report, nothing change
 (a silently wrong result, a bad value accepted, a foreign exception, data changed on failure, a
 Blender crash). Prints a table; exits 1 on any defect. Run it with an extension environment:
 
-    .venv-5.3/bin/python scripts/fuzz_operators.py [--cases N] [--seed S] [--chunk K]
+    .venv-5.3/bin/python scripts/fuzz_operators.py [--cases N] [--seed S] [--chunk K] [--show CLASS]
 """
 from __future__ import annotations
 
@@ -71,7 +71,7 @@ def run(n: int, seed: int, chunk: int, tmp: Path) -> list:
     return [rows[i] for i in sorted(rows)]
 
 
-def report(rows) -> int:
+def report(rows, show: str = "") -> int:
     by = defaultdict(Counter)
     for r in rows:
         by[r["cls"]][r["verdict"]] += 1
@@ -83,6 +83,9 @@ def report(rows) -> int:
         tot.update(c)
         print(f"{cls:<{width}} {sum(c.values()):>6} {c['ok']:>6} {c['refused']:>8} {c['DEFECT']:>7}")
     print(f"{'all':<{width}} {sum(tot.values()):>6} {tot['ok']:>6} {tot['refused']:>8} {tot['DEFECT']:>7}")
+    for r in rows:
+        if show and show in r["cls"] and r["verdict"] != "DEFECT":
+            print(f"\n{r['verdict']} [{r['cls']}] {r['mesh']}: {r['what']}\n  {r['detail']}")
     defects = [r for r in rows if r["verdict"] == "DEFECT"]
     for r in defects:
         print(f"\nDEFECT [{r['cls']}] {r['mesh']}: {r['what']}\n  {r['detail']}")
@@ -95,11 +98,12 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=340, help="about this many calls (a multiple of 34)")
     ap.add_argument("--seed", type=int, default=11)
     ap.add_argument("--chunk", type=int, default=40, help="calls per request to the Blender worker")
+    ap.add_argument("--show", default="", help="also print the ok and refused calls of classes containing this")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="sc_fuzz_ops_") as tmp:
         rows = run(args.cases, args.seed, args.chunk, Path(tmp))
-    code = report(rows)
+    code = report(rows, args.show)
     print(f"total {time.perf_counter() - t0:.0f} s")
     return code
 

@@ -189,11 +189,19 @@ def run_call(call):
     op = getattr(getattr(bpy.ops, call.op.split(".")[0]), call.op.split(".")[1])
     res, printed = U.capture_reports(lambda: op(**call.kwargs))
     if call.then is not None and not isinstance(res, Exception):
+        placed = U.user_data()["meshes"]
         e = next(o for o in bpy.data.objects if o.get("surface_coords_owner") is ob)
         e.location = call.then["location"]
         e.scale = call.then["scale"]
         bpy.context.view_layer.update()
         res, printed = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
+        said = e.get("surface_coords_error", "")
+        if said and not isinstance(res, Exception):      # refused on the handle: the decal stays as placed
+            if any(w in said.lower() for w in FOREIGN):
+                return "DEFECT", f"foreign report on the handle: {said[:300]}"
+            d = U.diff(placed, U.user_data()["meshes"])
+            return ("DEFECT", f"handle refused ({said[:120]}) but the mesh changed: {d[:3]}") if d else (
+                "refused", said)
     if isinstance(res, RuntimeError):
         msg = str(res)
         if any(w in msg.lower() for w in FOREIGN):
