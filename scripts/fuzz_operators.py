@@ -30,10 +30,10 @@ import sc_harness  # noqa: E402
 
 def build_zip(out: Path) -> Path:
     r = subprocess.run([sys.executable, str(ROOT / "scripts" / "build_extension.py"), "--platform", "linux-x64",
-                        "--output-dir", str(out)], capture_output=True, text=True, cwd=str(ROOT))
+                        "--output-dir", str(out)], capture_output=True, text=True, cwd=str(ROOT), check=False)
     if r.returncode != 0:
         sys.exit(f"build_extension.py failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
-    return sorted(out.glob("surface_coords-*-linux_x64.zip"))[0]
+    return min(out.glob("surface_coords-*-linux_x64.zip"))
 
 
 def run(n: int, seed: int, chunk: int, tmp: Path) -> list:

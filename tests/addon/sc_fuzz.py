@@ -313,7 +313,7 @@ def _layout_calls(rng, n):
         s, cols = int(rng.integers(2, 5)), 1
         r0, c0 = int(rng.integers(0, GRID_N - 2 * s)), int(rng.integers(0, GRID_N - 2 * s))
 
-        def quad(r, c):
+        def quad(r, c, s=s):
             return f"{r * m + c} {r * m + c + s} {(r + s) * m + c + s} {(r + s) * m + c}"
         if r < 0.4:
             text, expect = quad(r0, c0) + "; " + quad(r0, c0 + s), "any"
