@@ -744,15 +744,22 @@ class SurfacePolygon:
     def center_of_mass(self, weights: np.ndarray) -> SurfacePoints:
         """The Riemannian centre of mass of the corners with masses ``weights`` ((n,) or (r, n)),
         as points on the input mesh (triangle indices into the triangulated input, barycentric,
-        xyz; ``vertex`` is the best input vertex), computed with this polygon's settings.
+        xyz; ``vertex`` is the input vertex with the smallest U), computed with this polygon's
+        settings.
 
         The centre is searched over the polygon and :attr:`MARGIN_RINGS` rings of vertices around
-        it; ``inside`` is False where it lies outside the polygon."""
+        it; ``inside`` is False where it lies outside the polygon; ``minimum`` says that the point
+        was verified a local minimiser of U (see :mod:`core.center_of_mass`)."""
         w = np.asarray(weights, dtype=np.float64)
         single = w.ndim == 1
         w = np.atleast_2d(w)
         if w.ndim != 2 or w.shape[1] != len(self.corners):
             raise SurfaceCoordsError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
+        total = w.sum(1)
+        bad = np.flatnonzero(~np.isfinite(w).all(1) | ~(np.abs(total) > 1e-12 * np.abs(w).sum(1)))
+        if len(bad):
+            raise SurfaceCoordsError(f"weights rows {bad[:5].tolist()} are not finite or sum to 0: give masses "
+                                     "that are finite and sum to non-zero (they are scaled to sum 1)")
         solver = getattr(self, "_com", None)
         if solver is None:
             margin = self._margin(self.MARGIN_RINGS)
@@ -760,7 +767,7 @@ class SurfacePolygon:
             allowed = np.r_[self.inside_local, margin]
             inside = np.r_[np.ones(len(self.inside_local), bool), np.zeros(len(margin), bool)]
             solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, allowed,
-                                                    np.concatenate([self.gradient, gm]),
+                                                    self.dist[allowed], np.concatenate([self.gradient, gm]),
                                                     np.concatenate([self.gradient3, gm3]), inside)
         sp = solver.solve(w)
         face, bary, vert = self.region.face_global[sp.face], sp.barycentric, self.region.to_global[sp.vertex]
@@ -770,7 +777,8 @@ class SurfacePolygon:
                             self.triangles[face, np.argmax(bary, axis=1)])
         out = SurfacePoints(face=face, barycentric=bary, xyz=sp.xyz,
                             vertex=vert, residual=sp.residual,
-                            bracketed=sp.bracketed, inside=sp.inside)
+                            bracketed=sp.bracketed, inside=sp.inside, potential=sp.potential,
+                            minimum=sp.minimum)
         return out.take(0) if single else out
 
     @property

@@ -31,6 +31,7 @@ SURF = "tests/core/test_references_surfaces.py"
 APPS = "tests/core/test_references_applications.py"
 OPTS = "tests/core/test_references_options.py"
 INJ = "tests/core/test_injectivity.py"
+CORR = "tests/core/test_correspondence_minimum.py"
 
 
 @dataclass
@@ -69,7 +70,9 @@ MUTANTS = [
              "            ang = self.start[corner] + phi\n")],
            [f"{SURF}::test_apex_gradient_polygon_closes_around_the_origin"]),
     Mutant("centre of mass stopping at the best vertex (no triangle step)",
-           [("core/center_of_mass.py", "        bary = np.where(bracketed[:, None], bary, vb)\n", "        bary = vb\n")],
+           [("core/center_of_mass.py", "        redo = np.flatnonzero(~bracketed | ", "        redo = np.flatnonzero(True | "),
+            ("core/center_of_mass.py", "        keep = np.isfinite(val[r, k]) & (val[r, k] < own)\n",
+             "        keep = np.zeros(q, dtype=bool)\n")],
            [f"{RECON}::test_reconstruction_at_non_vertex_points_on_the_plane"]),
     Mutant("mean_value computing Wachspress",
            [("core/planar.py", '    "mean_value": mean_value,\n', '    "mean_value": wachspress,\n')],
@@ -272,6 +275,23 @@ MUTANTS = [
     Mutant("a worker reuses its solver for another mesh",
            [("core/geodesic.py", "                    if w.mesh == key[j]:\n", "                    if w.mesh is not None:\n")],
            ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"]),
+    Mutant("centre of mass starts from the vertex with the smallest |grad U| instead of the smallest U",
+           [("core/center_of_mass.py",
+             "            best[i:i + step] = self.allowed[np.argmin(w[i:i + step] @ self.D2.T, axis=1)]\n",
+             ("            best[i:i + step] = self.allowed[np.argmin((np.einsum('qn,knd->qkd', w[i:i + step], "
+              "self.gradient) ** 2).sum(-1), axis=1)]\n"))],
+           [f"{CORR}::test_points_next_to_corners_land_on_the_truth_at_local_minima_of_U",
+            f"{CORR}::test_camel_poses_map_to_local_minima_of_U"]),
+    Mutant("centre of mass: the zero of the estimated grad U accepted without checking U around it",
+           [("core/center_of_mass.py",
+             "        redo = np.flatnonzero(~bracketed | ~(potential <= ring_min + MINIMUM_TOL * self.edge2[face]))\n",
+             "        redo = np.flatnonzero(~bracketed)\n"),
+            ("core/center_of_mass.py", "        if (known & ~minimum).any():\n", "        if False:\n")],
+           [f"{CORR}::test_camel_poses_map_to_local_minima_of_U"]),
+    Mutant("centre of mass: the minimiser over a triangle's third side solved with the wrong sign",
+           [("core/center_of_mass.py", "    t_s = np.clip((c2 - c1 + 2 * (g22 - g12)) / (2 * safe(g33)), 0, 1)\n",
+             "    t_s = np.clip((c1 - c2 + 2 * (g22 - g12)) / (2 * safe(g33)), 0, 1)\n")],
+           [f"{CORR}::test_the_minimiser_over_a_triangle_is_that_of_the_quadratic"]),
 ]
 
 

@@ -230,11 +230,31 @@ def test_unique_reconstruction(surface, sphere, shared_mesh):
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
     err = np.linalg.norm(pts.xyz - V[res.vertices], axis=1)
     # each vertex's own weights: its field vanishes there, so it comes back to rounding (1e-13 h
-    # measured); non-vertex points are tested in test_references_reconstruction.py
-    assert err.max() < 1e-9 * h
-    assert (pts.vertex == res.vertices).all() and pts.inside.all()
+    # measured) where it is the minimiser of U; non-vertex points are tested in
+    # test_references_reconstruction.py
+    own = np.ones(len(err), bool)
+    if surface == "peaks":
+        # this hexagon is larger than Karcher's theorem allows on peaks' bumps: at about a third
+        # of the vertices U (exact distances over the whole mesh) is lower elsewhere (some are
+        # saddles of U, also with exactly shot geodesics). There the centre of mass is that
+        # minimiser, a verified local minimum with a lower U (some in the margin, outside).
+        U = res.weights @ (_whole_mesh_distances(V, F, corners) ** 2).T
+        own = np.argmin(U, axis=1) == res.vertices
+        assert 0.5 < own.mean() < 0.9
+        r = np.flatnonzero(~own)
+        assert (U[r, pts.vertex[r]] < U[r, res.vertices[r]]).all() and pts.minimum.all()
+    assert err[own].max() < 1e-9 * h
+    assert (pts.vertex[own] == res.vertices[own]).all() and pts.inside[own].all()
     # points lie on the surface: xyz is the barycentric combination of their triangle
     np.testing.assert_allclose(np.einsum("rk,rkd->rd", pts.barycentric, V[F[pts.face]]), pts.xyz, atol=1e-12)
+
+
+def _whole_mesh_distances(V, F, sources):
+    """(M, s) exact distances from each of ``sources``, by pygeodesic over the whole mesh."""
+    from pygeodesic import geodesic
+    alg = geodesic.PyGeodesicAlgorithmExact(np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32))
+    return np.stack([np.asarray(alg.geodesicDistances(np.array([int(s)], np.int32), None)[0], float)
+                     for s in sources], 1)
 
 
 def test_center_of_mass_function_shapes(sphere):
