@@ -6,7 +6,7 @@
 #   .venv-5.2  bpy 5.2.4  > the extension suite, one Blender line each (requirements-<line>.txt).
 #   .venv-4.5  bpy 4.5.17 /  No pygeodesic in them: the wheel bundled in the zip must be what loads.
 
-.PHONY: test test-core test-extension bench demo extension venv venvs pythons clean fuzz mutate
+.PHONY: test test-core test-extension bench demo docs extension venv venvs pythons clean fuzz mutate
 
 # --- interpreters: PATH first, then pyenv; a command that is only a pyenv shim for another
 # version does not count (it fails to run), so each candidate is asked for its version (and must
@@ -99,8 +99,14 @@ mutate: $(STAMP)
 fuzz: $(STAMP)
 	$(PY) scripts/fuzz.py
 
+# every table; writes bench/RESULTS.md (date, commit, machine and load in its header)
 bench: $(STAMP)
 	$(PY) bench/run.py
+
+# the generated reference pages docs/operators.md (registered operators' RNA) and docs/python-api.md
+# (core.__all__); re-run after changing an operator, a property or a public core docstring
+docs: $(STAMP)
+	$(PY) scripts/make_docs.py
 
 demo: $(STAMP)
 	$(PY) scripts/demo.py

@@ -276,13 +276,91 @@ def operator():
     path = ROOT / "bench" / "bench_operator.py"
     if not path.exists():
         return
-    subprocess.run([sys.executable, str(path)], check=False)
+    run_table_script(path)
 
 
 def place_decal():
     path = ROOT / "bench" / "bench_place_decal.py"
     if path.exists():
-        subprocess.run([sys.executable, str(path)], check=False)
+        run_table_script(path)
+
+
+def run_table_script(path):
+    """A table made in its own process (headless bpy): its tables join this run's output."""
+    r = subprocess.run([sys.executable, str(path)], check=False, capture_output=True, text=True)
+    sys.stderr.write(r.stderr)
+    print(r.stdout, end="")
+
+
+RESULTS = ROOT / "bench" / "RESULTS.md"
+# RESULTS.md keeps everything from this line on when a new run rewrites the part above it
+EARLIER = "<!-- earlier runs: kept by bench/run.py below this line -->"
+
+
+class Tee:
+    """Print as usual and keep a copy (what RESULTS.md gets)."""
+
+    def __init__(self, out):
+        self.out, self.parts = out, []
+
+    def write(self, s):
+        self.parts.append(s)
+        return self.out.write(s)
+
+    def flush(self):
+        self.out.flush()
+
+
+def machine():
+    """The host: CPU model, cores, OS and architecture (the figures only compare within one run)."""
+    import platform
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()} {platform.machine()}"
+
+
+def commit():
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                              text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True, check=False).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown (not a git checkout)"
+    return head + (" with uncommitted changes" if dirty else "")
+
+
+def results_header(started, load_before, load_after, seconds, chosen, versions):
+    return "\n".join([
+        "# Benchmark results",
+        "",
+        "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures measured",
+        "in the same run; compare runs only on the same machine and load. What each table measures and why:",
+        "the docstrings of `bench/run.py`, `bench/bench_operator.py` and `bench/bench_place_decal.py`.",
+        "",
+        "| | |",
+        "|---|---|",
+        f"| date | {started} |",
+        f"| commit | {commit()} |",
+        f"| machine | {machine()} |",
+        (f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the start, "
+         f"{' / '.join(f'{x:.2f}' for x in load_after)} at the end |"),
+        f"| software | {versions} |",
+        f"| tables | {', '.join(chosen)} ({seconds:.0f} s) |",
+        "",
+        "",
+    ])
+
+
+def write_results(text, header):
+    """RESULTS.md: this run on top, the earlier runs' section (if any) kept below it."""
+    old = RESULTS.read_text() if RESULTS.exists() else ""
+    kept = old[old.index(EARLIER):] if EARLIER in old else EARLIER + "\n"
+    RESULTS.write_text(header + text.rstrip() + "\n\n" + kept)
 
 
 if __name__ == "__main__":
@@ -291,10 +369,21 @@ if __name__ == "__main__":
         sys.exit(0)
     os.environ.setdefault("PYTHONHASHSEED", "0")
     import pygeodesic.version
-    print(f"# make bench — {time.strftime('%Y-%m-%d')}, Python {sys.version.split()[0]}, NumPy {np.__version__}, "
-          f"pygeodesic {pygeodesic.version.__version__}, {os.cpu_count()} cores\n")
     tables = {"table1": table1, "regions": regions, "scaling": scaling, "memory": memory, "parallel": parallel,
               "shooter": shooter, "operator": operator, "place_decal": place_decal}
     chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
+    # the whole run rewrites RESULTS.md; a few tables only print, unless --write is given
+    write = "--write" in sys.argv or chosen == list(tables)
+    versions = (f"Python {sys.version.split()[0]}, NumPy {np.__version__}, "
+                f"pygeodesic {pygeodesic.version.__version__}")
+    started, load_before, t0 = time.strftime("%Y-%m-%d %H:%M %Z"), os.getloadavg(), time.perf_counter()
+    tee = sys.stdout = Tee(sys.stdout)
+    print(f"# make bench — {started}, {versions}, {os.cpu_count()} cores\n")
     for name in chosen:
         tables[name]()
+    sys.stdout = tee.out
+    if write:
+        body = "".join(tee.parts).split("\n", 2)[2]        # the first line is in the header instead
+        write_results(body, results_header(started, load_before, os.getloadavg(), time.perf_counter() - t0,
+                                           chosen, versions))
+        print(f"wrote {RESULTS.relative_to(ROOT)}")
