@@ -17,7 +17,7 @@ from .selection import UserError
 
 CACHE_SIZE = 4
 _CACHE: "collections.OrderedDict[tuple, Coordinates]" = collections.OrderedDict()
-stats = {"computed": 0, "cache_hits": 0}     # read by tests and the bench
+stats = {"computed": 0, "cache_hits": 0}     # counters: whether a run computed or reused (the redo cache)
 
 
 def corner_key(corners) -> tuple:

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Decal UVs up to the pixel-sharp edge (issue 12, item 1): per-vertex texture coordinates on the
+"""Decal UVs up to the pixel-sharp edge: per-vertex texture coordinates on the
 polygon's inside and on the ring of vertices just outside it (``core``'s ``outer_ring``), so they
 continue across the sides inside the faces that straddle them; the decal material clips per pixel at
 the target polygon (:func:`materials.polygon_clip`) and shows the decal only on faces whose vertices

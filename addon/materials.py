@@ -4,12 +4,12 @@
 The user's materials are never edited: each is copied to "<name> (SurfaceDecal)" with the decal mixed
 on top, and the copies are assigned through object-linked material slots (the mesh keeps its own).
 
-The decal's edge is cut per pixel (issue 12, item 1): the UV map carries the coordinates on the
-polygon's inside *and* on the ring of vertices just outside it (``core`` ``outer_ring``), so inside a
-face that straddles a side the texture coordinates continue across it, and the material keeps a pixel
-only where its UV lies in the target polygon (the unit square, or the regular n-gon, undone from the
-decal's rotation, flip and scale). The edge then lies on the geodesic side inside faces, not on mesh
-edges. A face shows the decal only where all its vertices carry decal UVs (``surface_coord_decal_uv``).
+The decal's edge is cut per pixel, so that it follows the geodesic sides rather than mesh edges: the
+UV map carries the coordinates on the polygon's inside *and* on the ring of vertices just outside it
+(``core`` ``outer_ring``), so inside a face that straddles a side the texture coordinates continue
+across it, and the material keeps a pixel only where its UV lies in the target polygon (the unit
+square, or the regular n-gon, undone from the decal's rotation, flip and scale). A face shows the
+decal only where all its vertices carry decal UVs (``surface_coord_decal_uv``).
 """
 import math
 

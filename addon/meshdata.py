@@ -179,8 +179,8 @@ def write_uv_map(me, name: str, uv_per_loop: np.ndarray):
 
 def loop_vertices(me) -> np.ndarray:
     lv = np.empty(len(me.loops), np.int32)
-    # the ".corner_vert" attribute is the same array read ~100x faster than MeshLoop.vertex_index
-    # (0.5 ms vs 120 ms for 400K loops); fall back where a build does not expose it
+    # the ".corner_vert" attribute is the same array as MeshLoop.vertex_index, read in one bulk copy
+    # instead of per-loop RNA access; fall back where a build does not expose it
     a = me.attributes.get(".corner_vert")
     if a is not None and a.data_type == "INT" and a.domain == "CORNER" and len(a.data) == len(lv):
         a.data.foreach_get("value", lv)

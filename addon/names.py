@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Names of everything the add-on writes (scripts rely on them: keep them stable).
 
-Naming scheme (issue 10, item 8). Data that scripts and node trees read by name is snake_case with one
+Naming scheme: data that scripts and node trees read by name is snake_case with one
 prefix per feature: ``surface_coord_*`` (coordinates), ``surface_corr_*`` (correspondence). Things a user
 meets in Blender's lists (UV map, colour attributes, materials, images, helper objects) start with
 ``Surface`` in CamelCase, as Blender names its own data ("UVMap", "Color"). One attribute per corner

@@ -352,8 +352,8 @@ class Shooter:
     vertices (m, 3), faces (t, 3) (a consistently oriented manifold region).
     """
 
-    #: most rays traced by the scalar path (``bench/run.py shooter``, the 100K wavy sheet: 4 rays
-    #: 20-45x faster than vectorised, 64 rays ~1.8x; the two break even near 100)
+    #: most rays traced by the scalar path: for a few rays (what placement shoots) plain Python floats
+    #: beat NumPy's per-call overhead; for many rays the vectorised path wins (``bench/run.py shooter``)
     SCALAR_RAYS = 64
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
@@ -495,8 +495,8 @@ class Shooter:
     def _face(self, f: int) -> tuple:
         """Face f as Python lists for :meth:`_shoot_scalar`, converted on first use and kept: (its
         corners' positions [[x, y, z]] * 3, normal [x, y, z], twins of its half-edges [3], vertex
-        indices [3]). A shot touches a few hundred faces; converting a 50K-face region up front
-        would cost ~60 ms."""
+        indices [3]). A shot touches a few hundred faces, so converting a whole region up front would
+        cost more than the shot."""
         rec = self._faces[f] = (self.V[self.F[f]].tolist(), self.normal[f].tolist(),
                                 self.twin[3 * f:3 * f + 3].tolist(), self.F[f].tolist())
         return rec

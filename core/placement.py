@@ -628,7 +628,7 @@ class Placer:
             # sides are as exact as the corners can be inserted (a rectangle on a Blender grid at
             # round sizes puts its corners on the grid lines, up to float32 rounding)
             snap = float(((moved + np.roll(moved, -1)) / target).max())
-            self.info.setdefault("misses", []).append(miss)        # read by tests and the bench
+            self.info.setdefault("misses", []).append(miss)        # how each measurement missed, for diagnosis
             if miss <= SIDE_RTOL or (0 < snap and side_miss <= SIDE_RTOL + snap
                                      and abs(res[4]) / target.max() <= SIDE_RTOL):
                 return self._done(pts, x, J, target, w, hgt, center, reference, rot)

@@ -232,11 +232,10 @@ def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.
 
 
 # ---------------------------------------------------------------------- the certified rings
-#: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Measured
-#: (faces propagated, retries included, on the bench polygons and the 100K wavy sheet): starting
-#: from 3 rings and growing a failing corner by what its certificate says it is short does less
-#: work than scaling the start with the polygon (0.15 ring per edge: the sheet needs 2-3 rings at
-#: 86 edges across, the bunny 0.10 octagon 5-6 at 28), so the scale is off by default
+#: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Off by
+#: default: the rings a polygon needs do not grow with its size on regular meshes, so a start that
+#: scales with the polygon overshoots; growing a failing corner by what its certificate says it is
+#: short costs less (bench/RESULTS.md has the comparison)
 RINGS_PER_EDGE = 0.0
 MIN_RINGS = 3
 #: slack of the polygon estimate S, in edges per corner on the sum of distances
@@ -245,14 +244,10 @@ ESTIMATE_SLACK = 1.0
 #: construction reads, if more) and an estimate slack of ESTIMATE_SLACK * (diameter /
 #: SMALL_EDGES)^SLACK_POWER: the Euclidean estimate falls short of a geodesic polygon by about the
 #: cube of its size (the arc-chord difference), so a small one needs little slack, and the rim
-#: certificate holds right at the rim of what the construction reads. Measured: the bench's small
-#: polygons (cheburashka's 0.08 octagon, the 5% octagons of spot and cheburashka) went from 6-7x
-#: their faces to 3x; on 35 random polygons 4-20 edges across on five meshes, faces propagated per
-#: polygon face (retries included, both with the sharper rim bound) 25.4 -> 21.5 with one outer
-#: ring, 26.7 -> 26.3 with two, with more retries (1 -> 8, 5 -> 12) and CPU time the same within
-#: noise (scripts/region_start_sweep.py). A slack of 1 with two rings retries less but leaves
-#: cheburashka's octagon at 4.9x; the larger polygons keep their start (slack 0.45 at 18 edges
-#: made the ogre's corners retry)
+#: certificate holds right at the rim of what the construction reads. This keeps small polygons'
+#: regions near the polygon's own size (a constant slack would add rings of margin they do not
+#: need) at the price of a few more retries; larger polygons keep the full slack, since a cubic one
+#: there makes corners retry (scripts/region_start_sweep.py compares the start policies)
 SMALL_EDGES = 15.0
 SMALL_RINGS = 2
 SLACK_POWER = 3

@@ -186,7 +186,7 @@ def place_decal_step(suzanne):
 
 
 def main():
-    """The paper's figures (issue 12), each scene saved beside its PNG. The operator tour below
+    """The paper's figures, each scene saved beside its PNG. The operator tour below
     (:func:`tour`, Workbench) is kept for ``--tour``: it alone took longer than the demo's 3-minute budget."""
     OUT.mkdir(exist_ok=True)
     register_from_checkout()

@@ -1,4 +1,4 @@
-"""The paper's figures, recreated by ``make demo`` (issue 12, item 4): Cycles CPU, 1280x720, few samples.
+"""The paper's figures, recreated by ``make demo``: Cycles CPU, 1280x720, few samples.
 
 Each function builds its scene with the extension's operators (``bpy.ops``, as a user or a script would),
 renders one PNG into ``out/`` and, with ``--docs``, a copy for the README into ``docs/img/``. The real
