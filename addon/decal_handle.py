@@ -162,7 +162,7 @@ def on_depsgraph_update(scene, depsgraph=None):
 
 
 class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
-    """Make every decal follow its handle now (large decals wait for this instead of following live)"""
+    bl_description = "Make every decal follow its moved handle now (large decals wait for this instead of following live)"
     bl_idname = "object.surface_coords_update_decals"
     bl_label = "Update Decals"
     bl_options = {'REGISTER', 'UNDO'}

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Seamless Layout UV (issue 12 item 3): several quads sharing sides, one UV map 'SurfaceLayout'.
+"""Seamless Layout UV: several quads sharing sides, one UV map 'SurfaceLayout'.
 
 Each quad maps to its cell of a regular grid in UV space (:func:`core.layout_uv`); edge linearity makes
 adjacent quads agree on their shared sides, so a tiled texture runs across them without a seam. The
@@ -47,19 +47,17 @@ def selected_edges(me) -> np.ndarray:
 
 
 class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    """Write one UV map 'SurfaceLayout' for several quads sharing sides, marked by selected edge loops in
-    Edit Mode (a strip or grid of cells) or given as corner lists: each quad maps to its cell of a regular
-    grid, seamless across the shared sides"""
+    bl_description = ("Write one seamless UV map 'SurfaceLayout' for a strip or grid of quads sharing sides, "
+                      "marked by selected edge loops or given as corner lists")
     bl_idname = "mesh.surface_coords_layout"
     bl_label = "Seamless Layout UV"
     reads_selection = False
 
     polygons: StringProperty(name="Quads", default="", options={'SKIP_SAVE'},
-                             description="Corner vertex lists, quads separated by ';' (bottom-left, bottom-right, "
-                             "top-right, top-left of each cell), cells row by row; empty: the edge loops selected "
-                             "in Edit Mode")
+                             description="Quads as corner vertex lists separated by ';', row by row, corners counter-clockwise "
+                             "from bottom-left (empty: the selected edge loops)")
     columns: IntProperty(name="Columns", default=1, min=1, max=1000, options={'SKIP_SAVE'},
-                         description="Cells per row of the layout (corner lists only: edge loops give their own)")
+                         description="Cells per row of the layout, for corner lists (edge loops give their own)")
     set_active: BoolProperty(name="Make UV Map Active", default=True,
                              description="Make 'SurfaceLayout' the active UV map")
 

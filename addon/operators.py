@@ -101,7 +101,7 @@ def _mark_data_changed():
 
     An Edit-Mode undo step restores the edit mesh (so our attributes and UV map), but not the mesh's ID
     properties (our stored state) unless Blender knows that data-blocks changed; adding and removing a
-    data-block tells it so. Checked by test_one_undo_from_edit_mode_removes_everything_the_operator_added.
+    data-block tells it so, and one Ctrl Z then removes everything the operator added.
     """
     tmp = bpy.data.texts.new(".surface_coords_undo")
     bpy.data.texts.remove(tmp)
@@ -358,24 +358,23 @@ def _label(items, key):
 
 def _planar_prop():
     return EnumProperty(name="Planar Coordinates", items=preferences.PLANAR_ITEMS, default="mean_value",
-                        options=_SKIP, description="Planar coordinates lifted onto the surface "
-                        "(default from the preferences)")
+                        options=_SKIP, description="Planar coordinates to lift onto the surface (unset: the preferences' choice)")
 
 
 def _tangent_prop():
     return EnumProperty(name="Tangent Mode", items=preferences.TANGENT_ITEMS, default="project", options=_SKIP,
-                        description="How geodesic directions reach the tangent plane (default from the preferences)")
+                        description="How geodesic directions are mapped into the tangent plane (unset: the preferences' choice)")
 
 
 class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
     """A corner given by a script as a vertex index."""
-    index: IntProperty(name="Vertex", default=0, min=0, description="Corner vertex index")
+    index: IntProperty(name="Vertex", default=0, min=0, description="Index of the corner's vertex")
 
 
 class SurfaceCoordsCornerLocation(bpy.types.PropertyGroup):
     """A corner given by a script as a world-space location."""
     co: FloatVectorProperty(name="Location", size=3, subtype='TRANSLATION', unit='LENGTH',
-                            description="World-space point, snapped onto the closest point of the surface (exactly: not to a vertex)")
+                            description="World-space point, moved onto the closest point of the surface (not to a vertex)")
 
 
 #: a location farther than this fraction of the object's size from its surface is refused
@@ -387,12 +386,11 @@ class CornerInputs:
     directly, as vertex indices or as world-space locations snapped onto the surface."""
 
     corner_vertices: CollectionProperty(type=SurfaceCoordsCornerVertex, name="Corner Vertices", options=_SKIP,
-                                        description="Corners in polygon order, for scripts: "
-                                        "[{'name': '', 'index': 12}, ...] (empty: the selection or stored polygon)")
+                                        description="Corners in polygon order as vertex indices, for scripts "
+                                        "(empty: the selection or the stored polygon)")
     corner_locations: CollectionProperty(type=SurfaceCoordsCornerLocation, name="Corner Locations", options=_SKIP,
-                                         description="Corners in polygon order as world-space points, for scripts: "
-                                         "[{'name': '', 'co': (x, y, z)}, ...]; each is snapped onto the closest "
-                                         "point of the surface (on a face, not to a vertex)")
+                                         description="Corners in polygon order as world-space points moved onto the surface, "
+                                         "for scripts (empty: the selection or the stored polygon)")
 
     def given_corners(self, context, obj):
         """(corners, source) from the properties, or (None, None) when neither is set."""
@@ -426,9 +424,8 @@ def run_compute(context, obj, geom, corners, planar, tangent, exact, progress):
 
 
 class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.types.Operator):
-    """Compute barycentric coordinates on the surface for the polygon (Edit Mode: the corners clicked in
-    order or a closed edge loop; nothing selected or Object Mode: the stored polygon; scripts may give the
-    corners as vertex indices or world-space locations)"""
+    bl_description = ("Compute surface coordinates inside the polygon: the corners clicked in order, a closed "
+                      "edge loop, or the stored polygon")
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
     # a script may give corner_vertices / corner_locations, which poll cannot see: the polygon is
@@ -440,7 +437,7 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
     tangent: _tangent_prop()
     exact: BoolProperty(name="Exact Directions", default=False, options=_SKIP,
                         description="Shoot every geodesic onto its corner so that each direction is exact "
-                        "(slower: cost grows with the polygon's size in edges)")
+                        "(slower on large polygons)")
 
     def steps(self, context):
         self.use_pref(context, "planar", "tangent")
@@ -499,8 +496,7 @@ def corners_from_inputs(context, obj, vertices, locations):
 
 
 class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bpy.types.Operator):
-    """Store the selected corners (click order or closed edge loop) as the polygon, without computing;
-    scripts may give the corners instead (vertex indices or world-space locations), in Object Mode too"""
+    bl_description = "Store the selected corners (in click order, or a closed edge loop) as the polygon without computing"
     bl_idname = "mesh.surface_coords_set_polygon"
     bl_label = "Set Polygon from Selection"
     modes = {"EDIT_MESH", "OBJECT"}
@@ -530,8 +526,7 @@ class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bp
 
 
 class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
-    """Choose which corner is corner 0 and the direction of the stored polygon (the coordinates follow:
-    they are renumbered, not recomputed)"""
+    bl_description = "Choose the first corner and the direction of the stored polygon, renumbering its coordinates"
     bl_idname = "mesh.surface_coords_reorder"
     bl_label = "Reorder Corners"
     reads_selection = False
@@ -539,8 +534,8 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
     needs_geodesics = False
 
     first: IntProperty(name="First Corner", default=0, min=0, options=_SKIP,
-                       description="The corner (by its current number) that becomes corner 0 (in Edit Mode, "
-                       "when not set: the active vertex, if it is a corner)")
+                       description="Current number of the corner that becomes corner 0 (unset in Edit Mode: "
+                       "the active vertex, if it is a corner)")
     reverse: BoolProperty(name="Reverse Direction", default=False, options=_SKIP,
                           description="Number the corners the other way round")
 
@@ -574,8 +569,8 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
 
 
 class MESH_OT_surface_coords_clear(SurfaceCoordsOperator, bpy.types.Operator):
-    """Remove everything Surface Coords added to the active object (attributes, UV map, materials, helper
-    objects) and give back the active UV map, color attribute and viewport shading it changed"""
+    bl_description = ("Remove everything Surface Coordinates added to the active object and give back the "
+                      "active UV map, color attribute and shading it changed")
     bl_idname = "mesh.surface_coords_clear"
     bl_label = "Clear Surface Coordinates"
     reads_selection = False
@@ -663,25 +658,25 @@ def draw_decal_look(layout, op) -> None:
 
 
 class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
-    """Lay an image on the surface inside the polygon: writes the UV map 'SurfaceDecal' (a quad maps to
-    the unit square, an n-gon to a regular n-gon) and a material showing the image over the object's look"""
+    bl_description = ("Lay an image inside the stored polygon through the UV map 'SurfaceDecal' and a material "
+                      "that shows it over the object's own look")
     bl_idname = "mesh.surface_coords_decal"
     bl_label = "Surface Decal"
     needs_polygon = True
 
     rotation: FloatProperty(name="Rotation", subtype='ANGLE', default=0.0, options=_SKIP,
-                            description="Rotate the decal")
+                            description="Turn the decal about the polygon's centre")
     flip: BoolProperty(name="Flip", default=False, options=_SKIP, description="Mirror the decal")
     scale: FloatProperty(name="Scale", default=1.0, min=1e-3, soft_max=10.0,
-                         description="Decal size (1: the image fills the polygon)")
+                         description="Size of the image in the polygon (1: the image fills the polygon)")
     image_name: StringProperty(name="Image", default="", options=_SKIP,
-                               description="Existing image to use (empty: generated grid)")
+                               description="Image to show (empty: a generated color grid)")
     image_path: StringProperty(name="Image File", subtype='FILE_PATH', default="", options=_SKIP,
-                               description="Image file to load (used when no existing image is chosen)")
+                               description="Image file to load when no image is chosen")
     use_material: BoolProperty(name="Material", default=True,
                                description="Show the image through decal copies of the object's materials")
     set_active: BoolProperty(name="Make UV Map Active", default=True,
-                             description="Make 'SurfaceDecal' the active UV map (texture painting, viewport)")
+                             description="Make 'SurfaceDecal' the active UV map, for texture painting and the viewport")
 
     def draw(self, context):
         layout = self.layout
@@ -763,11 +758,12 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
 
 
 class SurfaceCoordsCornerColor(bpy.types.PropertyGroup):
-    color: FloatVectorProperty(name="Color", subtype='COLOR', size=4, min=0.0, max=1.0, default=(1, 1, 1, 1))
+    color: FloatVectorProperty(name="Color", subtype='COLOR', size=4, min=0.0, max=1.0, default=(1, 1, 1, 1),
+                               description="Color at this corner")
 
 
 COLOR_SOURCES = [
-    ("CORNERS", "Corner Colors", "Colors picked per corner (default: distinct hues)"),
+    ("CORNERS", "Corner Colors", "Colors picked per corner (unset: distinct hues)"),
     ("COLOR_ATTRIBUTE", "Color Attribute", "Colors read at the corners from an existing color attribute"),
     ("ATTRIBUTE", "Any Attribute", "Interpolate any point attribute (float, vector, color) into a new one"),
 ]
@@ -783,20 +779,22 @@ def _check_output_name(me, out_name, ours):
 
 
 class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
-    """Interpolate colors given at the corners across the polygon into the color attribute
-    'SurfaceColors', or interpolate any existing attribute into a new one"""
+    bl_description = ("Blend colors given at the corners across the polygon into 'SurfaceColors', or "
+                      "interpolate any point attribute into a new one")
     bl_idname = "mesh.surface_coords_colors"
     bl_label = "Surface Colors"
     needs_polygon = True
 
-    source: EnumProperty(name="Source", items=COLOR_SOURCES, default="CORNERS", options=_SKIP)
-    corner_colors: CollectionProperty(type=SurfaceCoordsCornerColor, name="Corner Colors", options=_SKIP)
+    source: EnumProperty(name="Source", items=COLOR_SOURCES, default="CORNERS", options=_SKIP,
+                         description="Where the values to interpolate come from")
+    corner_colors: CollectionProperty(type=SurfaceCoordsCornerColor, name="Corner Colors", options=_SKIP,
+                                      description="One color per corner, in corner order (empty: distinct hues)")
     color_attribute: StringProperty(name="Color Attribute", default="", options=_SKIP,
                                     description="Color attribute to read corner colors from (empty: the active one)")
     attribute: StringProperty(name="Attribute", default="", options=_SKIP,
-                              description="Point attribute to interpolate")
+                              description="Point attribute whose corner values are interpolated")
     output: StringProperty(name="Output", default="", options=_SKIP,
-                           description="Name of the written attribute (default: SurfaceColors, or <attribute>_surface)")
+                           description="Name of the attribute to write (empty: SurfaceColors, or <attribute>_surface)")
 
     def draw(self, context):
         layout = self.layout
@@ -889,25 +887,22 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
 
 
 class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
-    """Paint one coordinate as a heat map with iso-lines (red high, blue low) into 'SurfaceCoordPreview'
-    and draw the polygon's geodesic sides; optionally show attribute colors in this 3D view"""
+    bl_description = "Show one coordinate as a heat map with iso-lines (red high, blue low) and draw the polygon's sides"
     bl_idname = "mesh.surface_coords_show"
     bl_label = "Show Coordinate"
     needs_polygon = True
 
     index: IntProperty(name="Coordinate", default=0, min=0, options=_SKIP,
-                       description="Corner whose coordinate is shown")
+                       description="Number of the corner whose coordinate is shown")
     iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, min=0, max=200, options=_SKIP,
-                           description="Iso-lines per unit of coordinate (default from the preferences)")
+                           description="Iso-lines per unit of coordinate (unset: the preferences' choice)")
     draw_sides: BoolProperty(name="Draw Sides", default=True, options=_SKIP,
                              description="Add a curve object along the polygon's geodesic sides")
     switch_viewport: BoolProperty(name="Switch Viewport", default=False, options=_SKIP,
-                                  description="Show attribute colors in the 3D view this was run from "
-                                  "(Clear puts its shading back)")
+                                  description="Switch the 3D view this runs from to attribute colors (Clear puts its shading back)")
     use_material: BoolProperty(name="Heat Map Material", default=True,
-                               description="Show the coordinate through a material drawing the heat map and "
-                               "iso-lines per pixel (Material Preview, Rendered: EEVEE and Cycles); the "
-                               "color attribute 'SurfaceCoordPreview' is written either way (Solid view)")
+                               description="Draw the heat map and iso-lines per pixel through a material, for Material Preview "
+                               "and Rendered views")
 
     def run(self, context, progress):
         self.use_pref(context, "iso_lines", "draw_sides")
@@ -994,9 +989,8 @@ def _check_still_there(*objs):
 
 
 class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Operator):
-    """Map the polygon of the selected object (From) onto the polygon of the active object (To): every
-    From vertex inside gets the corresponding To surface point in 'surface_corr_point' and
-    'surface_corr_vertex', and optionally a To attribute carried over"""
+    bl_description = ("Map the polygon of the selected object (From) onto that of the active object (To), "
+                      "optionally carrying an attribute over")
     bl_idname = "object.surface_coords_correspond"
     bl_label = "Correspond Surfaces"
     modes = {"OBJECT"}
@@ -1008,7 +1002,7 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
                              description="Point attribute of the To (active) object to carry over to the From "
                              "object as surface_corr_<name>")
     marker_count: IntProperty(name="Markers", default=12, min=0, max=500, options=_SKIP,
-                              description="Marker pairs to add at corresponding points (default from the preferences)")
+                              description="Marker pairs to add at corresponding points (unset: the preferences' choice)")
     marker_size: FloatProperty(name="Marker Size", default=0.015, min=1e-4, max=1.0, options=_SKIP,
                                description="Marker radius as a fraction of the From object's size")
 

@@ -11,7 +11,7 @@ whatever the object's scale.
 Redo-panel tweaks reuse what was computed: the mesh read and the cursor's snap are cached per
 (geometry, location), the corners and coordinates per placement, so changing only the image,
 flip or material settings costs no geodesics; size, rotation or offset re-place the corners and
-recompute (timed in ``make bench``).
+recompute, starting from the last placement.
 """
 import collections
 import time
@@ -30,7 +30,7 @@ CACHE_SIZE = 8
 _SNAPS: "collections.OrderedDict" = collections.OrderedDict()
 _PLACED: "collections.OrderedDict" = collections.OrderedDict()
 _PLACERS: "collections.OrderedDict" = collections.OrderedDict()   # geometry -> core.Placer (its regions, last solve)
-stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}     # read by tests and the bench
+stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}     # counters: what a run placed or reused
 
 
 def _remember(cache, key, value):
@@ -60,7 +60,7 @@ def placer(geom):
     return got
 
 
-SHAPES = [("RECTANGLE", "Rectangle", "Width x height, sides measured along the surface (geodesics)"),
+SHAPES = [("RECTANGLE", "Rectangle", "A width x height rectangle whose geodesic sides are measured along the surface"),
           ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the centre")]
 
 
@@ -152,48 +152,46 @@ def side_lengths(res):
 
 
 class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    """Place a decal of a given size and angle at the 3D cursor (projected onto the closest point of the
-    active mesh) or at a given location: writes the UV map 'SurfaceDecal' and the decal material"""
+    bl_description = "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
     bl_idname = "mesh.surface_coords_place_decal"
     bl_label = "Place Decal"
     reads_selection = False
 
-    shape: EnumProperty(options=_SKIP, name="Shape", items=SHAPES, default="RECTANGLE")
+    shape: EnumProperty(options=_SKIP, name="Shape", items=SHAPES, default="RECTANGLE", description="Outline of the decal")
     sides: IntProperty(name="Corners", default=6, min=3, max=64, description="Corners of a regular polygon decal")
     width: FloatProperty(name="Width", default=0.2, min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
-                         description="Decal width along the surface (scene units); a polygon's diameter")
+                         description="Width of the decal measured along the surface (a regular polygon's diameter)")
     height: FloatProperty(name="Height", default=0.2, min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
-                          description="Decal height along the surface (scene units)")
+                          description="Height of the decal measured along the surface")
     rotation: FloatProperty(options=_SKIP, name="Rotation", default=0.0, subtype='ANGLE',
-                            description="Angle about the surface normal, from the object's X axis")
+                            description="Angle of the decal about the surface normal, from the object's X axis")
     offset: FloatVectorProperty(options=_SKIP, name="Offset", size=2, default=(0.0, 0.0), subtype='XYZ', unit='LENGTH',
-                                description="Move the decal along the surface, in its own width/height axes")
+                                description="Move the decal along the surface, along its own width and height")
     use_cursor: BoolProperty(options=_SKIP, name="At 3D Cursor", default=True,
-                             description="Place at the 3D cursor (else at Location); the cursor is read once, "
-                             "so redo keeps the place")
+                             description="Place the decal at the 3D cursor, read once so that redo keeps the place "
+                             "(off: at Location)")
     location: FloatVectorProperty(options=_SKIP, name="Location", size=3, default=(0.0, 0.0, 0.0),
                                   subtype='TRANSLATION', unit='LENGTH',
-                                  description="World-space point projected onto the surface")
+                                  description="World-space point where the decal goes, moved onto the closest point of the surface")
     max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, min=0.0, subtype='DISTANCE',
                                 unit='LENGTH', description="Refuse a point farther than this from the surface "
                                 "(0: twice the decal's larger side, at least 5% of the object's size)")
     exact: BoolProperty(options=_SKIP, name="Exact Directions", default=False,
-                        description="Shoot every geodesic direction exactly (slower)")
+                        description="Shoot every geodesic onto its corner so that each direction is exact (slower)")
     flip: BoolProperty(options=_SKIP, name="Flip", default=False, description="Mirror the decal")
     image_name: StringProperty(options=_SKIP, name="Image", default="",
-                               description="Existing image to use (empty: generated grid)")
+                               description="Image to show (empty: a generated color grid)")
     image_path: StringProperty(options=_SKIP, name="Image File", subtype='FILE_PATH', default="",
-                               description="Image file to load (used when no existing image is chosen)")
+                               description="Image file to load when no image is chosen")
     use_material: BoolProperty(options=_SKIP, name="Material", default=True,
                                description="Show the image through decal copies of the object's materials")
     decal: IntProperty(options=_SKIP, name="Decal", default=-1, min=-1,
-                       description="Which of the object's decals this places: -1 a new one (placing again keeps "
-                       "the others), k replaces decal k")
+                       description="Number of the decal to place again (-1: add a new decal and keep the others)")
     handle: BoolProperty(options=_SKIP, name="Handle", default=False,
                          description="Add an image Empty that moves, turns and scales the decal on the surface "
-                         "with G, R, S (small decals follow live, large ones with Update Decals)")
+                         "with G, R and S")
     set_active: BoolProperty(options=_SKIP, name="Make UV Map Active", default=True,
-                             description="Make 'SurfaceDecal' the active UV map (texture painting, viewport)")
+                             description="Make the decal's UV map the active one, for texture painting and the viewport")
 
     def draw(self, context):
         layout = self.layout
@@ -476,16 +474,14 @@ def remove_decal(obj, k=None):
 
 
 class MESH_OT_surface_coords_remove_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    """Remove one placed decal of the active object: its UV map, masks, material layer and handle (the
-    other decals stay as they are)"""
+    bl_description = "Remove one placed decal with its UV map, masks, material layer and handle, keeping the others"
     bl_idname = "mesh.surface_coords_remove_decal"
     bl_label = "Remove Decal"
     reads_selection = False
     needs_geodesics = False
 
     decal: IntProperty(options=_SKIP, name="Decal", default=-1, min=-1,
-                       description="Which of the object's decals to remove (its number in the Place Decal "
-                       "panel); -1: the one placed last")
+                       description="Number of the decal to remove, as listed in the Place Decal panel (-1: the one placed last)")
 
     def run(self, context, progress):
         obj = context.active_object

@@ -10,14 +10,14 @@ from . import names
 ADDON_ID = __package__.rpartition(".")[0] or __package__
 
 PLANAR_ITEMS = [
-    ("mean_value", "Mean Value", "Mean value coordinates (Hormann-Floater): valid for any polygon"),
-    ("wachspress", "Wachspress", "Wachspress coordinates: rational, for convex polygons"),
-    ("discrete_harmonic", "Discrete Harmonic", "Discrete harmonic (cotangent) coordinates"),
-    ("maximum_entropy", "Maximum Entropy", "Maximum entropy coordinates (Hormann-Sukumar): non-negative"),
+    ("mean_value", "Mean Value", "Mean value coordinates (Hormann and Floater), defined for any polygon"),
+    ("wachspress", "Wachspress", "Wachspress coordinates, smooth and rational, for convex polygons"),
+    ("discrete_harmonic", "Discrete Harmonic", "Discrete harmonic (cotangent) coordinates, for convex polygons"),
+    ("maximum_entropy", "Maximum Entropy", "Maximum entropy coordinates (Hormann and Sukumar), never negative"),
 ]
 TANGENT_ITEMS = [
-    ("project", "Project", "Project the first geodesic segment onto the tangent plane (vertex normal)"),
-    ("flatten", "Flatten", "Welch-Witkin one-ring flattening: more robust on rough meshes"),
+    ("project", "Project", "Project each geodesic's first segment onto the tangent plane of the vertex normal"),
+    ("flatten", "Flatten", "Flatten each vertex's one-ring (Welch and Witkin), more robust on rough meshes"),
 ]
 
 
@@ -27,16 +27,14 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
     bl_idname = ADDON_ID
 
     planar: EnumProperty(name="Planar Coordinates", items=PLANAR_ITEMS, default="mean_value",
-                         description="Default planar barycentric coordinates lifted onto the surface")
+                         description="Planar coordinates lifted onto the surface when an operator is not told which")
     tangent: EnumProperty(name="Tangent Mode", items=TANGENT_ITEMS, default="project",
-                          description="Default way of mapping geodesic directions into the tangent plane")
+                          description="How geodesic directions are mapped into the tangent plane when an operator is not told")
     workers_automatic: BoolProperty(name="Automatic", default=True,
-                                    description="Propagate the corners' geodesics on every core: worker processes "
-                                    "(Blender's own Python) start once, when a computation is long enough to be "
-                                    "worth it, and stay for the next ones")
+                                    description="Use every core, starting worker processes once when a computation is long enough "
+                                    "to gain from them")
     workers: IntProperty(name="Worker Processes", default=2, min=1, max=64,
-                         description="Propagate the corners' geodesics in this many worker processes "
-                         "(1: inside Blender, one after the other)")
+                         description="Number of worker processes that propagate the corners' geodesics (1: inside Blender)")
     iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, min=0, max=200,
                            description="Iso-lines per unit of coordinate drawn by Show Coordinate")
     draw_sides: BoolProperty(name="Draw Geodesic Sides", default=True,

@@ -30,6 +30,8 @@ CATEGORIES = ("mesh", "object")
 PREFIX = "surface_coords_"
 FLOAT_LIMIT = 1e30     # RNA's "no bound" is FLT_MAX; shown as unbounded
 INT_LIMIT = 2**31 - 1
+PREFERENCES_CLASS = "SurfaceCoordsPreferences"
+WINDOW_TOGGLES = ("surface_coords_show_corners",)
 
 OPERATORS_HEADER = """# Operator reference
 
@@ -82,7 +84,7 @@ def fmt_default(p):
 
 def fmt_range(p):
     if p.type not in ("INT", "FLOAT"):
-        return ""
+        return "—"
     limit = INT_LIMIT if p.type == "INT" else FLOAT_LIMIT
 
     def bound(lo, hi):
@@ -116,7 +118,7 @@ def cell(text):
 def property_rows(rna):
     rows, enums, groups = [], [], []
     for p in rna.properties:
-        if p.identifier == "rna_type":
+        if p.identifier in ("rna_type", "bl_idname"):
             continue
         rows.append(f"| `{p.identifier}` | {cell(p.name)} | {fmt_type(p)} | `{fmt_default(p)}` | {fmt_range(p)} "
                     f"| {cell(p.description)} |")
@@ -170,7 +172,41 @@ def operators_markdown():
     out.append("")
     for op in ops:
         out += operator_section(op)
+    out += settings_section()
     return "\n".join(out).rstrip() + "\n"
+
+
+def preferences_rna():
+    """The extension's AddonPreferences RNA (whatever module name Blender registered it under)."""
+    import bpy
+    for addon in bpy.context.preferences.addons:
+        prefs = addon.preferences
+        if prefs is not None and prefs.bl_rna.identifier == PREFERENCES_CLASS:
+            return prefs.bl_rna
+    for name, module in sorted(sys.modules.items()):     # registered, but not enabled as an add-on
+        if name.endswith(".addon.preferences") and hasattr(module, PREFERENCES_CLASS):
+            return getattr(module, PREFERENCES_CLASS).bl_rna
+    raise RuntimeError("the extension's preferences are not registered: register the extension first")
+
+
+def settings_section():
+    """The preferences (the defaults operators fall back to) and the 3D view's toggle."""
+    import bpy
+    rows, enums, _ = property_rows(preferences_rna())
+    out = ["## Preferences", "",
+           "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an option",
+           "a caller leaves unset.", "",
+           "| property | label | type | default | range | description |", "|---|---|---|---|---|---|"] + rows + [""]
+    for ident, items in enums:
+        out += [f"`{ident}` choices:", ""] + [f"- `{k}` — {cell(name)}: {cell(desc)}" for k, name, desc in items] + [""]
+    wm = bpy.types.WindowManager.bl_rna.properties
+    toggles = [wm[name] for name in WINDOW_TOGGLES if name in wm]
+    if toggles:
+        out += ["## 3D view", "", "Stored on the window manager (`bpy.context.window_manager.<property>`), not in files.", "",
+                "| property | label | type | default | range | description |", "|---|---|---|---|---|---|"]
+        out += [f"| `{p.identifier}` | {cell(p.name)} | {fmt_type(p)} | `{fmt_default(p)}` | {fmt_range(p)} "
+                f"| {cell(p.description)} |" for p in toggles] + [""]
+    return out
 
 
 def anchor(title):

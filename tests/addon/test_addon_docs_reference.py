@@ -30,3 +30,45 @@ def test_operator_reference_lists_every_registered_operator_with_a_tooltip():
                 op = getattr(getattr(bpy.ops, cat), name)
                 assert f"`bpy.ops.{cat}.{name}()`" in text, name
                 assert op.get_rna_type().description.strip(), f"{cat}.{name} has no tooltip"
+
+
+def _tooltips():
+    """(where, text) of every tooltip the extension registers: operators, their properties and enum items,
+    the property groups their collections hold, the preferences and the 3D view's toggle."""
+    import bpy
+    spec = importlib.util.spec_from_file_location("make_docs", REPO / "scripts" / "make_docs.py")
+    make_docs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_docs)
+    structs = []
+    for op in make_docs.registered_operators():
+        rna = op.get_rna_type()
+        yield op.idname_py(), rna.description
+        structs.append((op.idname_py(), rna))
+    structs.append(("preferences", make_docs.preferences_rna()))
+    seen = set()
+    while structs:
+        where, rna = structs.pop()
+        for p in rna.properties:
+            if p.identifier in ("rna_type", "name", "bl_idname"):
+                continue
+            yield f"{where}.{p.identifier}", p.description
+            if p.type == "ENUM":
+                for item in p.enum_items:
+                    yield f"{where}.{p.identifier}[{item.identifier}]", item.description
+            if p.type == "COLLECTION" and p.fixed_type.identifier not in seen:
+                seen.add(p.fixed_type.identifier)
+                structs.append((p.fixed_type.identifier, p.fixed_type))
+    for name in make_docs.WINDOW_TOGGLES:
+        yield name, bpy.types.WindowManager.bl_rna.properties[name].description
+
+
+@in_blender
+def test_every_tooltip_is_one_line_one_sentence_without_a_trailing_period():
+    bad = []
+    for where, text in _tooltips():
+        body = text.replace("e.g.", "eg").replace("i.e.", "ie")
+        if (not text.strip() or "\n" in text or text.rstrip().endswith(".") or ". " in body
+                or text != text.strip() or len(text) > 140 or not text[0].isupper()):
+            bad.append(f"{where}: {text!r}")
+    assert not bad, "tooltips must be one capitalised sentence on one line, at most 140 characters, " \
+                    "without a trailing period:\n" + "\n".join(bad)
