@@ -5,7 +5,8 @@ Builds Suzanne, a UV sphere and a grid bent isometrically onto a cylinder (plus 
 operators through ``bpy.ops`` exactly as a user or script would, saves ``out/demo.blend`` and renders a
 PNG of each result with Workbench into ``out/``; then recreates the paper's figures with Cycles at 1280x720
 (scripts/paper_figures.py; the real meshes come from ``../shared/meshes`` beside the checkout, and without
-them only the sheet figure is made). ``--docs`` also writes the README's copies into ``docs/img/``.
+them only the sheet figure is made). ``--docs`` also renders the user guide's pictures and writes every
+picture the docs show into ``docs/img/`` (800 px wide, compressed); ``--guide`` renders only the guide's.
 
 The add-on package is registered from this checkout (the repository root *is* the extension package):
 the same code the zip installs, no download needed.
@@ -186,16 +187,130 @@ def place_decal_step(suzanne):
 
 
 def main():
-    """The paper's figures, each scene saved beside its PNG. The operator tour below
-    (:func:`tour`, Workbench) is kept for ``--tour``: it alone took longer than the demo's 3-minute budget."""
+    """The paper's figures, each scene saved beside its PNG. ``--docs`` also renders the user guide's
+    pictures (:func:`guide_figures`) and copies every picture the docs show into docs/img/;
+    ``--guide`` renders only the guide's. The operator tour below (:func:`tour`, Workbench) is kept
+    for ``--tour``: it is slow, and the figures show the same operators."""
     OUT.mkdir(exist_ok=True)
     register_from_checkout()
     if "--tour" in sys.argv:
         tour()
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    import paper_figures
-    paper_figures.run(OUT, docs="--docs" in sys.argv)
+    docs = "--docs" in sys.argv or "--guide" in sys.argv
+    if docs:
+        guide_figures(docs=True)
+    if "--guide" not in sys.argv:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import paper_figures
+        paper_figures.run(OUT, docs=docs)
     return 0
+
+
+GUIDE_SIZE = (800, 450)     # small pictures: the docs show them at about this width
+
+
+def to_docs(name):
+    """docs/img/<name>.jpg from out/<name>.png (small, as every picture the docs show)."""
+    from paper_figures import docs_copy
+    docs_copy(OUT / f"{name}.png", name)
+
+
+def clay(obj, name, rgb):
+    mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    mat.use_nodes = True
+    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (*rgb, 1.0)
+    obj.data.materials.append(mat)
+    return mat
+
+
+def guide_colors():
+    """Surface Colors: one hue per corner of a pentagon on the bent sheet, blended across it."""
+    clear_scene()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=100, y_subdivisions=100, size=2.0)
+    sheet = bpy.context.active_object
+    sheet.name = "BentSheet"
+    roll_onto_cylinder(sheet, 0.7)
+    bpy.ops.object.shade_smooth()
+    p = world_positions(sheet)
+    angles = np.pi / 2 + np.arange(5) * 2 * np.pi / 5
+    corners = [int(np.argmin(np.linalg.norm(p[:, 1:2] - 0.75 * np.sin(a), axis=1)
+                             + np.abs(np.arcsin(np.clip(p[:, 0] / 0.7, -1, 1)) * 0.7 - 0.75 * np.cos(a))))
+               for a in angles]
+    click_corners(sheet, corners)
+    assert bpy.ops.mesh.surface_coords_colors() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    render(OUT / "guide_colors.png", [sheet], "VERTEX", view=(0.3, -1.0, 1.0), size=GUIDE_SIZE)
+    to_docs("guide_colors")
+
+
+def guide_layout():
+    """Seamless Layout UV: a 3 x 2 grid of quads on a bent sheet, one checker across all six cells."""
+    clear_scene()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=90, y_subdivisions=60, size=2.0)
+    sheet = bpy.context.active_object
+    sheet.name = "LayoutSheet"
+    sheet.scale = (1.0, 0.66, 1.0)
+    bpy.ops.object.transform_apply(scale=True)
+    p = world_positions(sheet)
+
+    def at(x, y):
+        return int(np.argmin(np.linalg.norm(p[:, :2] - (x, y), axis=1)))
+    xs, ys = (-0.9, -0.3, 0.3, 0.9), (-0.6, 0.0, 0.6)
+    quads = [[at(xs[c], ys[r]), at(xs[c + 1], ys[r]), at(xs[c + 1], ys[r + 1]), at(xs[c], ys[r + 1])]
+             for r in range(2) for c in range(3)]
+    roll_onto_cylinder(sheet, 0.6)
+    bpy.ops.object.shade_smooth()
+    activate(sheet)
+    text = "; ".join(" ".join(str(v) for v in q) for q in quads)
+    assert bpy.ops.mesh.surface_coords_layout(polygons=text, columns=3) == {"FINISHED"}
+    mat = clay(sheet, "Layout Checker", (0.8, 0.8, 0.8))
+    nt = mat.node_tree
+    uv = nt.nodes.new("ShaderNodeUVMap")
+    uv.uv_map = "SurfaceLayout"
+    checker = nt.nodes.new("ShaderNodeTexChecker")
+    checker.inputs["Scale"].default_value = 24.0
+    checker.inputs["Color1"].default_value = (0.9, 0.85, 0.2, 1.0)
+    checker.inputs["Color2"].default_value = (0.1, 0.2, 0.6, 1.0)
+    nt.links.new(uv.outputs["UV"], checker.inputs["Vector"])
+    nt.links.new(checker.outputs["Color"], nt.nodes["Principled BSDF"].inputs["Base Color"])
+    render(OUT / "guide_layout.png", [sheet], "TEXTURE", view=(0.2, -1.0, 1.1), size=GUIDE_SIZE, engine="CYCLES")
+    to_docs("guide_layout")
+
+
+def guide_decals():
+    """Several decals on one sphere, the second with a handle that was then moved and turned."""
+    clear_scene()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48)
+    sphere = bpy.context.active_object
+    sphere.name = "Sphere"
+    bpy.ops.object.shade_smooth()
+    clay(sphere, "Clay Sphere", (0.75, 0.45, 0.3))
+    activate(sphere)
+    bpy.context.scene.cursor.location = (-0.45, -0.9, 0.1)
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.35, rotation=0.2) == {"FINISHED"}
+    bpy.context.scene.cursor.location = (0.45, -0.9, -0.1)
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.45, height=0.45, shape="POLYGON", sides=6,
+                                                   handle=True) == {"FINISHED"}
+    handle = next(o for o in bpy.data.objects if o.type == "EMPTY")
+    handle.location = (0.5, -0.8, -0.35)          # what G and R do with the handle in the viewport
+    handle.rotation_euler.rotate_axis("Z", 0.5)
+    bpy.context.view_layer.update()
+    bpy.ops.object.surface_coords_update_decals()
+    render(OUT / "guide_decals.png", [sphere], "TEXTURE", view=(0.0, -1.0, 0.15), lens=70, size=GUIDE_SIZE,
+           engine="CYCLES")
+    to_docs("guide_decals")
+
+
+def guide_figures(docs=True):
+    """The user guide's pictures of results the paper's figures do not show (colors, the seamless
+    layout, several decals with a handle), and the README's Place Decal picture."""
+    guide_colors()
+    guide_layout()
+    guide_decals()
+    clear_scene()
+    suzanne = build_scene()[0]
+    place_decal_step(suzanne)
+    if docs:
+        to_docs("suzanne_place_decal")
 
 
 def tour():

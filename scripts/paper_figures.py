@@ -292,6 +292,31 @@ def frame(objects, view, lens=50.0, margin=1.08):
     return cam
 
 
+DOCS_WIDTH = 800        # pictures in docs/img/ are at most this wide: small in the repository
+
+
+def docs_copy(png, name):
+    """Write docs/img/<name>.png from a rendered PNG: scaled to DOCS_WIDTH, RGB, fully compressed,
+    through Blender's own image writer (no imaging library needed); returns its path."""
+    dst = ROOT / "docs" / "img" / f"{name}.png"
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    img = bpy.data.images.load(str(png))
+    w, h = img.size
+    if w > DOCS_WIDTH:
+        img.scale(DOCS_WIDTH, round(h * DOCS_WIDTH / w))
+    scene = bpy.context.scene
+    settings = scene.render.image_settings
+    old = settings.file_format, settings.color_mode, settings.color_depth, settings.compression
+    settings.file_format, settings.color_mode, settings.color_depth, settings.compression = "PNG", "RGB", "8", 100
+    try:
+        img.save_render(str(dst), scene=scene)
+    finally:
+        settings.file_format, settings.color_mode, settings.color_depth, settings.compression = old
+        bpy.data.images.remove(img)
+    print("docs picture", dst)
+    return dst
+
+
 def render(name, objects, view, out, docs=False, lens=50.0):
     scene = bpy.context.scene
     keep = set(objects)
@@ -305,10 +330,7 @@ def render(name, objects, view, out, docs=False, lens=50.0):
     bpy.ops.render.render(write_still=True)
     print(f"rendered {path} ({time.time() - t:.1f} s)")
     if docs:
-        import shutil
-        d = ROOT / "docs" / "img"
-        d.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(path, d / f"{name}.png")
+        docs_copy(path, name)
     bpy.ops.wm.save_as_mainfile(filepath=str(Path(out) / f"{name}.blend"), copy=True)
     return path
 
