@@ -122,9 +122,10 @@ def test_every_platform_zip_is_built_and_validated_by_blenders_builder_with_both
         "macos_arm64": {"cp311-cp311-macosx_11_0_arm64", "cp313-cp313-macosx_11_0_arm64"},
         "macos_x64": {"cp311-cp311-macosx_10_9_x86_64", "cp313-cp313-macosx_10_13_x86_64"},
     }
-    assert sorted(p.name for p in tmp_path.glob("*.zip")) == sorted(f"surface_coords-1.0.0-{p}.zip" for p in expect)
+    version = tomllib.loads((REPO / "blender_manifest.toml").read_text())["version"]
+    assert sorted(p.name for p in tmp_path.glob("*.zip")) == sorted(f"surface_coords-{version}-{p}.zip" for p in expect)
     for plat, tags in expect.items():
-        z = zipfile.ZipFile(tmp_path / f"surface_coords-1.0.0-{plat}.zip")
+        z = zipfile.ZipFile(tmp_path / f"surface_coords-{version}-{plat}.zip")
         wheels = {n[len(f"wheels/pygeodesic-{PYGEODESIC}-"):-len(".whl")] for n in z.namelist() if n.startswith("wheels/")}
         assert wheels == tags, (plat, wheels)
         assert f'platforms = ["{plat.replace("_", "-")}"]' in z.read("blender_manifest.toml").decode()
