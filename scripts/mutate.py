@@ -272,6 +272,10 @@ MUTANTS = [
     Mutant("a worker reuses its solver for another mesh",
            [("core/geodesic.py", "                    if w.mesh == key[j]:\n", "                    if w.mesh is not None:\n")],
            ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"]),
+    # ---------------------------------------------------------------- the generated reference pages
+    Mutant("the Python API page is generated without the docstrings",
+           [("scripts/make_docs.py", '    out += [doc, ""]\n', '    out += [""]\n')],
+           ["tests/core/test_docs_reference.py::test_python_api_page_is_what_the_generator_writes_from_core_all"]),
 ]
 
 
