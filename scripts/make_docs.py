@@ -53,6 +53,67 @@ API_HEADER = """# Python API of `core`
 `core` is pure NumPy + pygeodesic and never imports `bpy`: `import core` from the repository root
 (or from the extension folder). Arrays in, arrays out; lengths are in mesh units. Every name below
 is in `core.__all__`. How it is computed: [method](method.md).
+
+## Examples
+
+A polygon, its coordinates and what they are used for:
+
+```python
+import core
+from core.meshio import load_mesh          # tiny OBJ/OFF reader; any (M,3) / (T,3) arrays do
+
+V, faces = load_mesh("spot.obj")
+corners = core.geodesic_polygon(V, faces, center=100, radius=0.12, n=8)   # exact corners (surface points)
+# snap=True: the nearest vertices instead; or give your own vertex list
+
+res = core.surface_coordinates(V, faces, corners, planar="mean_value")    # tangent="flatten" too
+res = core.surface_coordinates(V, faces, corners, exact=True)   # shoot every direction exactly (slower)
+res = core.surface_coordinates(V, faces, corners, workers=4)    # corners propagated in 4 worker processes
+# workers=None (the default, "Automatic"): every core, when the work is worth a pool start; 1: in this process
+res.vertices          # (r,) vertices inside or on the polygon
+res.weights           # (r, n) coordinates, rows sum to 1
+res.gradient          # (r, n, 2) gradient polygons exp_p^-1(v_i), mesh length units
+res.sides             # n exact geodesic polylines (k_i, 3), corner i -> corner i+1
+
+core.interpolate(res.weights, values)       # values (n,) or (n, k): scalars, vectors, colours
+core.decal_uv(res.weights)                  # quad -> unit square, n-gon -> regular n-gon; target=, rotation=, flip=, scale=
+res = core.surface_coordinates(V, faces, corners, outer_ring=True)   # also the ring of vertices just outside (2: two rings)
+res.ring.vertices, res.ring.weights         # (k,), (k, n): the same formula outside (see method.md)
+v, w, inside = res.with_ring()              # inside rows then ring rows, the inside mask kept apart
+core.decal_uv(w)                            # UVs that continue across the sides: clip them at the target per pixel
+core.center_of_mass(V, faces, corners, w)   # (n,) -> (3,) point on the surface; (r, n) -> (r, 3)
+core.center_of_mass(V, faces, corners, res) # the result itself: reconstructs with its tangent / exact
+                                            # (or pass the same tangent=, exact= as for the weights)
+
+m = core.correspond(V1, F1, c1, V2, F2, c2) # correspondence refinement (paper section 8)
+m.source_vertices, m.target_vertices, m.target_points, m.target_faces, m.target_barycentric
+m.target_inside                             # False where a point maps outside the target polygon
+
+pol = core.SurfacePolygon(V, faces, corners)   # keeps the region, distance fields and solver:
+pol.coordinates("wachspress"); pol.center_of_mass(w).barycentric; pol.sides
+
+core.coordinates_at_point(V, faces, point, polygons)   # fixed point, many polygons (one propagation)
+```
+
+Corners need not be mesh vertices: a `core.SurfacePoint(face, barycentric)` is a point on a triangle
+(an index into the triangulated faces and the barycentric weights of its three vertices), and a
+corner list may mix them with vertex indices:
+
+```python
+from core.triangulation import triangulate
+F = triangulate(faces, V)[0]                 # triangles: SurfacePoint.face indexes these
+p = core.closest_points(V, F, [[0.1, 0.2, 0.3]]).points()[0]   # snap a 3-D position (closest point)
+rect = core.geodesic_polygon(V, F, p, width=0.10, height=0.06, rotation=0.3)  # 4 SurfacePoints
+hexagon = core.geodesic_polygon(V, F, p, radius=0.05, n=6)                   # exact n-gon
+res = core.surface_coordinates(V, F, rect)   # rows per input vertex, as with vertex corners
+res.corners                                  # (n,) vertex of each corner, -1 for one on a face
+core.shoot_corners(V, F, p, angles, lengths) # exp_p at any angles (radians) and lengths
+```
+
+Every error is a `core.SurfaceCoordsError` (a `ValueError`) that names the argument and what to fix
+([the table of bad inputs](method.md#bad-input)).
+
+## Reference
 """
 
 
