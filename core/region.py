@@ -255,7 +255,7 @@ MAX_ROUNDS = 6
 #: a union of corner regions above this fraction of the mesh's faces is replaced by the corners'
 #: whole connected piece: its distances need no certificate (it has no rim), and one propagation
 #: per corner there costs less than more rounds of growing regions that end near it anyway (far-
-#: apart corners, and polygons too large to be injective, which used to take 3 rounds)
+#: apart corners, and polygons too large to be injective)
 WHOLE_FRACTION = 0.4
 
 
