@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark rows: ``mesh.surface_coords_place_decal`` (issue 11, item 5) through ``bpy.ops``.
+"""Benchmark rows: ``mesh.surface_coords_place_decal`` through ``bpy.ops``.
 
 The ~100K-vertex wavy sheet of bench_operator.py, a 0.34 x 0.24 rectangle (~2K vertices inside)
 at the 3D cursor. Rows: the first placement (snap + corners + coordinates + UV map + material),

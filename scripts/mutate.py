@@ -41,7 +41,7 @@ class Mutant:
 
 
 MUTANTS = [
-    # ---------------------------------------------------------------- the review's table (issue 8)
+    # ---------------------------------------------------------------- the review's table
     Mutant("swap two corners' weights",
            [("core/coordinates.py", "            w = planar_coordinates(self.gradient[keep], planar)\n",
              "            w = planar_coordinates(self.gradient[keep], planar)[:, [1, 0] + list(range(2, len(self.corners)))]\n")],
@@ -230,7 +230,7 @@ MUTANTS = [
     Mutant("a forked child keeps its parent's worker pool",
            [("core/geodesic.py", "    os.register_at_fork(after_in_child=_forget_pool_in_child)\n", "    pass\n")],
            ["tests/core/test_workers.py::test_a_forked_child_never_uses_its_parents_workers"]),
-    # ---------------------------------------------------------------- the decal's edge (issue 12 item 1)
+    # ---------------------------------------------------------------- the decal's edge
     Mutant("outer ring keeps rows that are no coordinates (no centre-of-mass check)",
            [("core/coordinates.py", "                & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300)))\n",
              "                )\n")],
@@ -240,7 +240,7 @@ MUTANTS = [
              "                w[rows] = np.abs(planar_coordinates(g[rows], planar))\n"
              "                w[rows] /= w[rows].sum(1, keepdims=True)\n")],
            ["tests/core/test_decal_edge.py::test_outer_ring_has_linear_precision_on_the_plane"]),
-    # ---------------------------------------------------------------- exact placement (issue 11)
+    # ---------------------------------------------------------------- exact placement
     Mutant("geodesic_polygon snaps its corners to vertices by default",
            [("core/coordinates.py", "rotation: float = 0.0, *, snap: bool = False,", "rotation: float = 0.0, *, snap: bool = True,")],
            ["tests/core/test_input_checks.py::test_geodesic_polygon_places_corners_exactly_by_default"]),
