@@ -264,18 +264,29 @@ class SurfacePolygon:
                               progress=self._progress, timings=self.timings, certified=self._certified,
                               read_rings=1 + self.ring_depth)
         opened = 0
-        while True:
-            local = growth.distances()                      # region -> exact distances on it
+
+        def classify(local: LocalDistances, trace: bool) -> InsideSet | None:
+            nonlocal opened
             t0 = time.perf_counter()
             try:
-                inside = classify_inside(local, self.tangent)   # exp^-1 -> inside
+                return classify_inside(local, self.tangent, trace=trace)    # exp^-1 -> inside
             except OpenSides:
                 # the region's rim cuts the polygon; past a few growths, the sides themselves are open
                 opened += 1
                 if opened > MAX_OPEN_GROWTHS:
                     raise
-                inside = None
-            self.timings["exp_map"] += time.perf_counter() - t0
+                return None
+            finally:
+                self.timings["exp_map"] += time.perf_counter() - t0
+        # the sides are traced (n more propagations, on thin strips) once the region holds the
+        # winding's inside, and on every region after that
+        trace = False
+        while True:
+            local = growth.distances()                      # region -> exact distances on it
+            inside = classify(local, trace)
+            if inside is not None and not trace:
+                trace = True
+                inside = classify(local, trace)
             if inside is None:                               # the interior reaches where distances stop
                 growth.grow()
             elif growth.certify(local, inside.vertices):

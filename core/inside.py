@@ -60,9 +60,12 @@ class InsideSet:
     reference_gradient: np.ndarray | None = None
 
 
-def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True) -> InsideSet | None:
+def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True, trace: bool = True,
+                    _traced: tuple | None = None) -> InsideSet | None:
     """exp^-1 and the inside test on a region's distances: the vertices whose gradient polygon
-    winds around the origin (or lies on it) that the traced sides enclose (or pass through).
+    winds around the origin (or lies on it), connected through such vertices to a corner or (with
+    ``trace``) to a vertex the polygon's traced sides enclose; with ``trace``, what the sides
+    enclose is also checked against the winding (``disagree``).
 
     Returns None when the interior reaches where the distances stop (the region must grow).
     Injectivity is checked once the distances are certified (:func:`refuse_non_injective`).
@@ -94,23 +97,21 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     pos = np.full(m, -1)
     pos[cand] = np.arange(len(cand))
     ee = face_edges(local.region.faces)
-    L = local.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]
-    if not np.isfinite(L).all():
-        return None
-    # the polygon's own inside: the vertices that see the corners in its order (or lie on it) among
-    # those its traced sides enclose (beyond a thin part, far vertices can see them so too)
-    sides = trace_sides(local.region, dist, corners, L, local.h)
-    enc = enclosed(local.region, sides, _outside_seeds(m, ee, total, reached, bound))
-    enc.inside &= ct.valence > 0
-    if (enc.inside & ~reached).any():
-        return None
-    if prefilter and ((enc.inside | enc.cut_off) & reached & ~known).any():
-        return classify_inside(local, tangent, prefilter=False)
+    enc = sides = None
+    if trace:
+        traced = _traced or _traced_enclosure(local, ee, total, reached, bound)
+        if traced is None:
+            return None
+        sides, enc = traced
+        if (enc.inside & ~reached).any():
+            return None
+        if prefilter and ((enc.inside | enc.cut_off) & reached & ~known).any():
+            return classify_inside(local, tangent, prefilter=False, trace=True, _traced=traced)
     # the polygon's own winding vertices: those connected, through winding vertices, to a corner or
     # to a vertex the traced sides enclose or pass through (beyond a thin part, far ones wind too)
     e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
     lab = connected_components(m, e)
-    anchor = np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]
+    anchor = corners if enc is None else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]
     inside_local = flag & np.isin(lab, lab[anchor])
     # a vertex the inside encloses that lies on a side (within SIDE_SNAP edges in its tangent plane:
     # a side passing by a cone point, the discrete log map putting it just outside) is on the
@@ -125,13 +126,7 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
     near[ok] = _distance_to_sides(g[hp[ok]]) <= SIDE_SNAP * longest[holes[ok]]
     inside_local[holes[near]] = True
     holes = holes[~near]
-    # the check: what the traced sides enclose, away from them, the winding must hold too
-    apart = np.flatnonzero(enc.inside & ~inside_local)
-    apart = apart[~np.isin(apart, holes)]
-    # (not next to a corner either: there the direction to it is the log map's least certain)
-    d_corner = dist[apart].min(1) if len(apart) else np.zeros(0)
-    disagree = apart[(distance_to_sides(RV[apart], sides) > SIDE_SNAP * longest[apart])
-                     & (d_corner > 2 * longest[apart])]
+    disagree = np.zeros(0, np.int64) if enc is None else _disagreement(local, enc, sides, inside_local, holes, longest)
     rows = pos[np.flatnonzero(inside_local)]
     if (rows < 0).any():
         return None
@@ -158,6 +153,33 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True)
                      orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]], cut=cut,
                      cut_corner=cut_corner, holes=holes, disagree=disagree,
                      reference=int(cand[k0]), reference_gradient=g[k0])
+
+
+def _traced_enclosure(local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray,
+                      bound: float) -> tuple | None:
+    """(traced sides, :class:`~core.sides.Enclosure`) of the polygon on its region, or None when
+    a side's length is not known there yet."""
+    n = len(local.corners)
+    L = local.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]
+    if not np.isfinite(L).all():
+        return None
+    sides = trace_sides(local.region, local.dist, local.corners, L)
+    m = len(local.region.vertices)
+    enc = enclosed(local.region, sides, _outside_seeds(m, ee, total, reached, bound))
+    enc.inside &= local.ct.valence > 0
+    return sides, enc
+
+
+def _disagreement(local: LocalDistances, enc, sides: list, inside: np.ndarray, holes: np.ndarray,
+                  longest: np.ndarray) -> np.ndarray:
+    """Region-local vertices the traced sides enclose that the winding leaves out (not holes, which
+    are refused on their own), away from the sides (SIDE_SNAP of its longest edge) and from the
+    corners (two edges: there the direction to a corner is the log map's least certain)."""
+    apart = np.flatnonzero(enc.inside & ~inside)
+    apart = apart[~np.isin(apart, holes)]
+    far = local.dist[apart].min(1) > 2 * longest[apart] if len(apart) else np.zeros(0, bool)
+    off = distance_to_sides(local.region.vertices[apart], sides) > SIDE_SNAP * longest[apart]
+    return apart[far & off]
 
 
 #: a vertex enclosed by the inside whose origin lies this many of its longest edges (or less) from

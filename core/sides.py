@@ -1,7 +1,7 @@
 """The polygon's sides as traced curves on the mesh, and the vertices they enclose.
 
-A side is the exact geodesic from corner i to corner i+1 (pygeodesic's MMP path on a thin strip
-around it that the geodesic cannot leave). Traced through the mesh, each path is a sequence of
+A side is the exact geodesic from corner i to corner i+1 (pygeodesic's MMP path on the thin strip
+around it that the geodesic cannot leave, :func:`side_strip`). Traced through the mesh, each path is a sequence of
 mesh vertices it passes and edges it crosses. Removing those from the vertex graph leaves the
 vertices off the curve in pieces; the pieces that reach the region's rim are outside, the others
 are enclosed (Jordan: the sides of an injective polygon bound a disc).
@@ -19,10 +19,6 @@ import numpy as np
 from .errors import MeshError, PolygonError
 from .geodesic import GeodesicSolver
 from .mesh import Region, connected_components, extract_region, face_edges, index_mask
-
-#: strip around side i that holds its geodesic: d_i + d_{i+1} <= L_i + STRIP_EDGES * h
-STRIP_EDGES = 4.0
-
 
 class OpenSides(PolygonError):
     """The traced sides do not bound a region on the mesh they were traced on (its rim cuts the
@@ -54,83 +50,66 @@ class Enclosure:
     cut_off: np.ndarray
 
 
-def side_strip(region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray, h: float,
+def side_strip(region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray,
                i: int) -> tuple[Region, int, int]:
-    """The piece of ``region`` a geodesic from corner i to corner i+1 cannot leave: the faces with
-    a vertex where d_i + d_{i+1} <= L_i + margin, connected to corner i. Returns it and the two
-    corners' indices in it."""
+    """The piece of ``region`` a geodesic from corner i to corner i+1 cannot leave, and the two
+    corners' indices in it: the faces with a vertex v where d_i(v) + d_{i+1}(v) <= L_i + 2 e, e the
+    face's longest edge (a face the geodesic crosses at x has such a vertex: d(v) <= d(x) + |v - x|
+    for both distances), connected to corner i."""
     n = len(corners)
     j = (i + 1) % n
-    ok = dist[:, i] + dist[:, j] <= lengths[i] + STRIP_EDGES * h
-    sub = extract_region(region.vertices, region.faces, ok[region.faces].any(1))
-    local = np.full(len(region.vertices), -1)
+    F, X = region.faces, region.vertices
+    e = np.sqrt(((X[F] - X[np.roll(F, 1, axis=1)]) ** 2).sum(-1)).max(1)
+    s = dist[:, i] + dist[:, j]
+    keep = s[F].min(1) <= lengths[i] + 2 * e * (1 + 1e-9)
+    sub = extract_region(X, F, keep)
+    local = np.full(len(X), -1)
     local[sub.to_global] = np.arange(len(sub.to_global))
     lab = connected_components(len(sub.vertices), face_edges(sub.faces))
-    s = int(local[corners[i]])
-    keep = lab[sub.faces[:, 0]] == lab[s]
-    if not keep.all():
-        sub = extract_region(region.vertices, region.faces, index_mask(len(region.faces), sub.face_global[keep]))
+    start = int(local[corners[i]])
+    piece = lab[sub.faces[:, 0]] == lab[start]
+    if not piece.all():
+        sub = extract_region(X, F, index_mask(len(F), sub.face_global[piece]))
         local[:] = -1
         local[sub.to_global] = np.arange(len(sub.to_global))
     return sub, int(local[corners[i]]), int(local[corners[j]])
 
 
-def _vertex_faces(faces: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """CSR of the faces around every vertex: faces ``order[start[v]:start[v + 1]]`` contain v."""
-    flat = faces.ravel()
-    order = np.argsort(flat, kind="stable") // 3
-    start = np.r_[0, np.cumsum(np.bincount(flat, minlength=m))]
-    return order, start
+def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh element of every point of a path on a (small) triangle mesh.
 
-
-def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray, source: int) -> tuple[np.ndarray, np.ndarray]:
-    """The mesh element of every point of a path on a triangle mesh, walking from ``source``.
-
-    ``points`` (k, 3) a geodesic polyline starting at vertex ``source`` whose consecutive points
-    share a face (MMP paths bend only at vertices and cross edges elsewhere). Returns (a, b) (k,):
-    the vertex a point is at (b = -1), or the edge (a, b) it crosses."""
-    order, start = _vertex_faces(faces, len(vertices))
-    k = len(points)
-    a, b = np.full(k, -1), np.full(k, -1)
-    a[0] = source
-    scale = np.abs(points).max() if k else 1.0
-    if k and np.abs(points[0] - vertices[source]).max() > 1e-9 * max(scale, 1e-300):
-        raise MeshError("a traced side does not start at its corner")   # pragma: no cover
-    for p in range(1, k):
-        near = order[start[a[p - 1]]:start[a[p - 1] + 1]]
-        if b[p - 1] >= 0:                      # an edge: the faces on both sides of it
-            near = near[(faces[near] == b[p - 1]).any(1)]
-        cand = faces[near]
-        q = points[p]
-        # every vertex and edge of the candidate faces; the point is on the nearest one
-        ends = np.concatenate([cand[:, [0, 1]], cand[:, [1, 2]], cand[:, [2, 0]]])
-        A, B = vertices[ends[:, 0]], vertices[ends[:, 1]]
-        ab = B - A
-        t = np.clip(((q - A) * ab).sum(1) / np.maximum((ab * ab).sum(1), 1e-300), 0.0, 1.0)
-        dist = np.sqrt(((A + t[:, None] * ab - q) ** 2).sum(1))
-        e = int(np.argmin(dist))
-        if dist[e] > 1e-6 * max(scale, 1e-300):
-            raise MeshError("a traced side left the faces around its last point")   # pragma: no cover
-        span = np.sqrt((ab[e] ** 2).sum())
-        tol = 1e-9 * max(span, 1e-300)
-        if t[e] * span <= tol:
-            a[p] = ends[e, 0]
-        elif (1 - t[e]) * span <= tol:
-            a[p] = ends[e, 1]
-        else:
-            a[p], b[p] = ends[e]
+    ``points`` (k, 3) a geodesic polyline (MMP paths bend only at vertices and cross edges
+    elsewhere, so every point is on an edge). Returns (a, b) (k,): the vertex a point is at
+    (b = -1), or the edge (a, b) it crosses: the nearest of all the mesh's edges."""
+    E = np.unique(np.sort(face_edges(faces), axis=1), axis=0)
+    A, B = vertices[E[:, 0]], vertices[E[:, 1]]
+    AB = B - A
+    span2 = np.maximum((AB * AB).sum(1), 1e-300)
+    a, b = np.full(len(points), -1), np.full(len(points), -1)
+    scale = max(float(np.abs(points).max(initial=0.0)), 1e-300)
+    for lo in range(0, len(points), 64):
+        q = points[lo:lo + 64, None, :]
+        t = np.clip(((q - A) * AB).sum(-1) / span2, 0.0, 1.0)            # (p, e)
+        d2 = ((A + t[..., None] * AB - q) ** 2).sum(-1)
+        e = np.argmin(d2, axis=1)
+        if (np.sqrt(d2[np.arange(len(e)), e]) > 1e-6 * scale).any():
+            raise MeshError("a traced side left the faces it was traced on")   # pragma: no cover
+        te, span = t[np.arange(len(e)), e], np.sqrt(span2[e])
+        tol = 1e-9 * span
+        at_a, at_b = te * span <= tol, (1 - te) * span <= tol
+        a[lo:lo + 64] = np.where(at_b, E[e, 1], E[e, 0])
+        b[lo:lo + 64] = np.where(at_a | at_b, -1, E[e, 1])
     return a, b
 
 
-def trace_sides(region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray,
-                h: float) -> list[TracedSide]:
+def trace_sides(region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray) -> list[TracedSide]:
     """The n sides of the polygon with region-local ``corners`` (n,), exact distances ``dist``
     (m, n) and side lengths ``lengths`` (n,) (L_i = d(v_i, v_{i+1})), traced on their strips."""
     out = []
     for i in range(len(corners)):
-        sub, s, t = side_strip(region, dist, corners, lengths, h, i)
+        sub, s, t = side_strip(region, dist, corners, lengths, i)
         _, pts = GeodesicSolver(sub.vertices, sub.faces).path(s, t)
-        sa, sb = locate_path(pts, sub.vertices, sub.faces, s)
+        sa, sb = locate_path(pts, sub.vertices, sub.faces)
         a = sub.to_global[sa]
         b = np.where(sb >= 0, sub.to_global[np.maximum(sb, 0)], -1)
         out.append(TracedSide(points=pts, a=a, b=b))
