@@ -64,8 +64,8 @@ class Correspondence:
     point lies outside the target polygon (the surfaces are not isometric there: the point is then
     the centre of mass found in the margin around the polygon, or the best point searched when it
     lies farther); ``target_minimum`` (r,) True where the point is verified a local minimiser of
-    U (False only for points at the rim of that margin, which are outside); ``weights`` (r, n)
-    the source coordinates used."""
+    U (False only where its one-ring reaches past the vertices searched, in the margin's outer
+    rings: the minimiser may lie beyond); ``weights`` (r, n) the source coordinates used."""
 
     source_vertices: np.ndarray
     target_vertices: np.ndarray
