@@ -1,6 +1,7 @@
 """`make bench`: the paper's Table 1 (octagon, meshes from 2K to 62K vertices and a 655K one),
 against the paper's figures and a baseline measured in the same run, plus the scaling and memory
-targets, and the compute operator end to end. Prints Markdown tables.
+targets, correspondence refinement against the brute-force minimiser, and the compute operator end
+to end. Prints Markdown tables.
 
 Baseline (the paper's preprocessing): one full single-source exact propagation from each corner
 over the whole connected mesh, with pygeodesic.
@@ -272,6 +273,71 @@ def shooter():
     print()
 
 
+def correspondence():
+    """Correspondence refinement between camel gallop poses (remeshed, near-isometric): polygons
+    around random vertices of pose 07 (the corners of the other pose by position). Against U
+    from whole-mesh exact distances: whether each point mapped inside is a local minimum of U
+    (U at the point from its triangle, no vertex of its one-ring lower by more than MINIMUM_TOL
+    edges squared), and its geodesic distance to the brute-force minimiser (the inside vertex of
+    least U)."""
+    print("### Correspondence — camel poses, against the brute-force minimiser of U\n")
+    print("| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser (edges) "
+          "| median (edges) | correspond (s) |")
+    print("|---|---|---|---|---|---|---|")
+    Vt, Ft = load("camel-gallop-07.off")                 # no defects: whole-mesh propagations are safe
+    solver = GeodesicSolver(Vt, Ft)
+    h = float(np.median(np.linalg.norm(Vt[Ft[:, 1]] - Vt[Ft[:, 0]], axis=1)))
+    ring = [[] for _ in Vt]
+    for f, t in enumerate(Ft):
+        for v in t:
+            ring[v].append(f)
+    for pose in ("10", "04"):
+        Vs, Fs = load(f"camel-gallop-{pose}.off")
+        shift = Vt.mean(0) - Vs.mean(0)
+        rng = np.random.default_rng(0)
+        polygons, minima, far, secs = 0, [], [], 0.0
+        while polygons < 8:
+            c, r, k = int(rng.integers(len(Vt))), rng.uniform(0.04, 0.12), int(rng.integers(3, 7))
+            try:
+                ct = [int(x) for x in core.geodesic_polygon(Vt, Ft, c, r, k, snap=True)]
+                cs = [int(np.argmin(((Vs + shift - Vt[q]) ** 2).sum(1))) for q in ct]
+                t = time.perf_counter()
+                m = core.correspond(Vs, Fs, cs, Vt, Ft, ct, workers=1)
+                secs += time.perf_counter() - t
+            except core.SurfaceCoordsError:
+                continue                                  # refused (not injective, a defect): skip
+            polygons += 1
+            _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far)
+        far = np.array(far)
+        print(f"| {pose} → 07 | {polygons} | {len(minima)} | {np.mean(minima):.1%} "
+              f"| {far[:, 0].max():.2f} ({far[:, 1].max():.2f}) | {np.median(far[:, 0]):.2f} | {secs:.1f} |")
+    print(f"\nEdges: the target's median edge, {h:.4f} (in brackets: the longest edge of the point's "
+          "triangle). Polygons that core refuses are skipped.\n")
+
+
+def _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far) -> None:
+    """Append, per point of ``m`` mapped inside, whether it is a local minimum of U (to
+    ``minima``) and its geodesic distance to the inside vertex of least U (to ``far``: in median
+    edges and in the longest edge of the point's triangle)."""
+    from core.center_of_mass import MINIMUM_TOL
+    U = m.weights @ (np.stack([solver.distances(q) for q in ct], 1) ** 2).T      # (r, M)
+    inside = core.SurfacePolygon(Vt, Ft, ct, workers=1).inside
+    best = inside[np.argmin(U[:, inside], axis=1)]
+    rows = np.flatnonzero(m.target_inside)
+    from_best = {int(b): solver.distances(int(b), 20 * h) for b in np.unique(best[rows])}
+    for row in rows:
+        tri, lam, x = Ft[m.target_faces[row]], m.target_barycentric[row], m.target_points[row]
+        P = Vt[tri]
+        sq = ((P - x) ** 2).sum(1)
+        # a squared distance at x from its triangle's corners, exact for one unfolded source
+        ux = lam @ (U[row, tri] - sq)
+        one_ring = np.unique(Ft[np.concatenate([ring[v] for v in tri])])
+        e2 = ((P - np.roll(P, 1, axis=0)) ** 2).sum(1).max()
+        minima.append(ux <= U[row, one_ring].min() + MINIMUM_TOL * e2)
+        d = np.sqrt(max(0.0, lam @ (from_best[int(best[row])][tri] ** 2 - sq)))
+        far.append((d / h, d / np.sqrt(e2)))
+
+
 def operator():
     path = ROOT / "bench" / "bench_operator.py"
     if not path.exists():
@@ -294,7 +360,8 @@ if __name__ == "__main__":
     print(f"# make bench — {time.strftime('%Y-%m-%d')}, Python {sys.version.split()[0]}, NumPy {np.__version__}, "
           f"pygeodesic {pygeodesic.version.__version__}, {os.cpu_count()} cores\n")
     tables = {"table1": table1, "regions": regions, "scaling": scaling, "memory": memory, "parallel": parallel,
-              "shooter": shooter, "operator": operator, "place_decal": place_decal}
+              "shooter": shooter, "correspondence": correspondence, "operator": operator,
+              "place_decal": place_decal}
     chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
     for name in chosen:
         tables[name]()
