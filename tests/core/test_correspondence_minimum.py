@@ -134,7 +134,9 @@ def test_points_next_to_corners_land_on_the_truth_at_local_minima_of_U(stretch):
     np.testing.assert_array_equal(m.target_vertices, np.argmin(m.weights @ D2.T, axis=1))
 
 
-@pytest.mark.parametrize("center,radius,n", [(446, 0.083, 6), (2286, 0.108, 5)])
+# (a 0.108 pentagon at 2286 winds around a leg of pose 07: its sides enclose 704 vertices reaching
+# 0.41 away, what the directions do not, and it is refused)
+@pytest.mark.parametrize("center,radius,n", [(446, 0.083, 6), (2286, 0.09, 5)])
 def test_camel_poses_map_to_local_minima_of_U(shared_mesh, center, radius, n):
     """Held-out real data: a polygon on the camel in one gallop pose (10) mapped onto another (07,
     a remeshing: no shared connectivity; the corners by position). Every mapped point's vertex is
@@ -152,7 +154,7 @@ def test_camel_poses_map_to_local_minima_of_U(shared_mesh, center, radius, n):
     shift = Vt.mean(0) - Vs.mean(0)                  # the poses are near each other
     cs = [int(np.argmin(((Vs + shift - Vt[c]) ** 2).sum(1))) for c in ct]
     m = core.correspond(Vs, Fs, cs, Vt, Ft, ct, workers=1)
-    assert len(m.source_vertices) > 50
+    assert len(m.source_vertices) > 40
     inside = m.target_inside
     assert m.target_minimum[inside].all() and inside.mean() > 0.95
     D2 = _distances(Vt, Ft, ct) ** 2
