@@ -15,6 +15,7 @@ EMPTY = "tests/addon/test_addon_empty_inside.py"
 USER = "tests/addon/test_addon_user_materials.py"
 PLACE = "tests/addon/test_addon_placement.py"
 FRAMES = "tests/core/test_layout_cells_and_frames.py"
+INSIDE_ADDON = "tests/addon/test_addon_inside_set.py"
 
 ADDON = [
     ("decal handle: the frame's rotation sign flipped",
@@ -66,6 +67,10 @@ ADDON = [
     ("a decal material the user renamed is deleted",
      [("addon/materials.py", "        if renamed(m):\n", "        if False:\n")],
      [f"{USER}::test_a_decal_material_the_user_renamed_is_kept_and_never_recreated_over"]),
+    ("layout: other scripts' digits read as vertex numbers",
+     [("addon/layout.py", "        if not all(t.isascii() and t.isdigit() for t in part.split()):\n",
+       "        if not all(t.isdigit() for t in part.split()):\n")],
+     [f"{INSIDE_ADDON}::test_layout_quads_of_collinear_or_non_ascii_corners_are_refused"]),
 ]
 
 CORE = [

@@ -41,6 +41,7 @@ OPTS = "tests/core/test_references_options.py"
 INJ = "tests/core/test_injectivity.py"
 ARGS = "tests/core/test_arguments.py"
 CORR = "tests/core/test_correspondence_minimum.py"
+INSIDE = "tests/core/test_inside_set.py"
 
 
 @dataclass
@@ -322,6 +323,18 @@ MUTANTS = [
     Mutant("the Python API page is generated without the docstrings",
            [("scripts/make_docs.py", '    out += [doc, ""]\n', '    out += [""]\n')],
            ["tests/core/test_docs_reference.py::test_python_api_page_is_what_the_generator_writes_from_core_all"]),
+    # ---------------------------------------------------------------- the inside set
+    Mutant("the inside chosen by connectivity to the corners alone (the traced sides' enclosure unused)",
+           [("core/inside.py", "    anchor = corners if enc is None else np.r_[corners, np.flatnonzero(flag & (enc.inside | "
+             "enc.on_curve | enc.cut_off))]\n", "    anchor = corners\n")],
+           [f"{INSIDE}::test_decal_rectangles_on_a_uv_sphere_hold_every_enclosed_vertex"]),
+    Mutant("collinear corners accepted (no area check)",
+           [("core/inside.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
+           [f"{INSIDE}::test_polygons_without_area_are_refused"]),
+    Mutant("an edge the sides cross twice counted as crossed (parity dropped)",
+           [("core/sides.py", "    odd = np.isin(und[:, 0] * m + und[:, 1], ck[cc % 2 == 1])\n",
+             "    odd = np.isin(und[:, 0] * m + und[:, 1], ck)\n")],
+           [INSIDE]),
 ]
 
 

@@ -35,3 +35,16 @@ def test_a_decal_whose_corner_triangles_hold_no_inside_vertex_covers_its_inside(
     k = int(np.argmin(np.linalg.norm(V - c, axis=1)))
     assert np.linalg.norm(V[k] - c) < 0.02 and np.allclose(uv[k], 0.5, atol=0.1), uv[k]
     assert core is not None
+
+
+@in_blender
+def test_layout_quads_of_collinear_or_non_ascii_corners_are_refused():
+    """Four vertices on one grid line span no area; '١ ٢ ٣ ٤' (Arabic-Indic digits) are not vertex
+    numbers, though int() reads them as 1 to 4. Both refused, nothing written."""
+    import bpy
+    import sc_blender as B
+    ob = B.grid(10, 10)
+    snap = B.snapshot(ob)
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="52 54 56 58"), "collinear")
+    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="\u0661 \u0662 \u0663 \u0664"), "digits 0-9")
+    B.assert_untouched(ob, snap)

@@ -172,3 +172,22 @@ def test_random_polygons_on_scans_return_what_their_traced_sides_enclose(shared_
         _compare(res, ref, band, f"{name} polygon {k} around vertex {c}")
         accepted += 1
     assert accepted >= 10
+
+
+def test_a_polygon_whose_sides_wind_around_a_leg_is_refused(shared_mesh):
+    """A pentagon on the camel whose sides go around a leg: on the whole (closed) mesh they cut off
+    a piece reaching 4x farther than the corners (brute force over pygeodesic's own paths), which
+    the directions to the corners do not hold. Refused; it used to give 140 vertices coordinates."""
+    from pygeodesic import geodesic
+    from references import enclosed_by_paths
+    V, faces = shared_mesh("camel-gallop-07.off")
+    F = triangles(faces)
+    corners = [int(c) for c in core.geodesic_polygon(V, F, 2286, 0.108, 5, snap=True)]
+    alg = geodesic.PyGeodesicAlgorithmExact(V, F)
+    paths = [alg.geodesicDistance(corners[(i + 1) % 5], corners[i])[1] for i in range(5)]
+    far = int(np.argmax(((V - V[corners].mean(0)) ** 2).sum(1)))
+    ref, _ = enclosed_by_paths(V, F, paths, far, np.zeros(len(V)))
+    spread = np.linalg.norm(V[corners] - V[corners].mean(0), axis=1).max()
+    assert np.linalg.norm(V[ref] - V[corners].mean(0), axis=1).max() > 3 * spread
+    with pytest.raises(core.PolygonError, match="bound a region|wind around|too large to be injective"):
+        core.surface_coordinates(V, F, corners, workers=1)
