@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .ball import refuse_too_large
 from .errors import BeyondSurfaceError, MeshError, PolygonError
 from .exp_map import Shooter
 from .extent import diameter_bound
@@ -515,6 +516,9 @@ class Placer:
         w, hgt = as_length(width, "width"), as_length(height, "height")
         rotation = as_angle(rotation, "rotation")
         self._refuse_beyond(center, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
+        # its sides are shortest geodesics between its corners: the ball it needs has that diameter
+        v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
+        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), what=f"a {w:g} x {hgt:g} rectangle")
         self.info = {"warm": False, "iterations": 0}
         last = self._last
         if last is not None and _center_key(center, reference)[1] == last["reference"]:

@@ -335,6 +335,10 @@ MUTANTS = [
            [("core/sides.py", "    odd = np.isin(und[:, 0] * m + und[:, 1], ck[cc % 2 == 1])\n",
              "    odd = np.isin(und[:, 0] * m + und[:, 1], ck)\n")],
            [INSIDE]),
+    Mutant("a rectangle too large for any geodesic ball solved instead of refused",
+           [("core/placement.py", "        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), "
+             "what=f\"a {w:g} x {hgt:g} rectangle\")\n", "")],
+           [f"{ARGS}::test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving"]),
 ]
 
 

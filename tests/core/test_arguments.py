@@ -156,3 +156,19 @@ def test_a_duplicate_face_message_names_only_vertices_of_the_mesh(plane):
     assert named and max(named) < len(V), str(got.value)
     assert set(named) <= set(F[fi]) | set(F[fj]), str(got.value)
     assert "a point inserted" in str(got.value)
+
+
+def test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving():
+    """3.0 x 0.2 on a unit sphere: its width side is a shortest geodesic of length 3, so it needs a
+    regular ball of area at least 0.79 pi 3^2 = 22 > 4 pi. Refused from the areas alone, naming the
+    longest side that could fit; a 2.0 x 0.5 rectangle, under that, is still placed."""
+    from core.shapes import uv_sphere
+    V, F = uv_sphere(64, 32)
+    pl = core.Placer(V, F)
+    c = core.closest_points(V, F, [(1, 0, 0)]).points()[0]
+    with pytest.raises(core.errors.BeyondSurfaceError, match="cannot be injective") as err:
+        pl.rectangle(c, 3.0, 0.2)
+    area = 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    assert err.value.limit == pytest.approx(np.sqrt(area / (0.75 * np.pi)))
+    assert 2.0 < err.value.limit < 3.0
+    assert len(pl.rectangle(c, 2.0, 0.5)) == 4
