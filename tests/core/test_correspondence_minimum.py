@@ -93,15 +93,15 @@ def _fold(V, x0, angle):
 
 def _folded_pair(stretch):
     """A jittered flat sheet with a pentagon, and the same sheet (x scaled by ``stretch``) folded
-    by 2.4 rad along the column of edges next to corner 0: same vertex indices, so the true image
+    by 2.6 rad along the column of edges next to corner 3: same vertex indices, so the true image
     of source vertex v is target vertex v (a fold along edges is an isometry, and on a flat sheet
     the centre of mass is the affine combination, which the stretch preserves)."""
     V, F = shapes.grid(N, size=2.0, jitter=0.3, seed=1)
     corners = [int(c) for c in core.geodesic_polygon(V, F, 20 * N + 20, 0.6, 5, snap=True, rotation=0.3)]
-    j = corners[0] % N + 1
+    j = corners[3] % N + 1
     V[np.arange(N) * N + j, 0] = -1.0 + j * H       # the crease column straight, on edges
     T = V * [stretch, 1.0, 1.0]
-    return V, F, corners, _fold(T, stretch * (-1.0 + j * H), 2.4)
+    return V, F, corners, _fold(T, stretch * (-1.0 + j * H), 2.6)
 
 
 def _near_corners(F, corners, rows_of, rings=2):
@@ -115,11 +115,11 @@ def _near_corners(F, corners, rows_of, rings=2):
 
 @pytest.mark.parametrize("stretch", [1.0, 1.5])
 def test_points_next_to_corners_land_on_the_truth_at_local_minima_of_U(stretch):
-    """Source vertices within 2 edges of a corner map within 0.75 edges of their true image
-    (the fast exp^{-1} estimate on the crease costs up to ~0.6 edges: measured 0.58 for the fold,
-    0.51 stretched; starting from the smallest |grad U| instead put points 4-5 edges away), and
-    every refined point is a local minimiser of U: no vertex of its triangle's one-ring has a U
-    lower by more than the stated tolerance."""
+    """Every source vertex maps within 0.75 edges of its true image (the fast exp^{-1} estimate on
+    the crease costs up to ~0.7 edges: measured 0.66 for the fold, 0.57 stretched; starting from
+    the smallest |grad U| instead put points 1.9 and 1.5 edges away), and the refined points of
+    the source vertices within 2 edges of a corner are local minimisers of U: no vertex of their
+    triangle's one-ring has a U lower by more than the stated tolerance."""
     V, F, corners, T = _folded_pair(stretch)
     m = core.correspond(V, F, corners, T, F, corners)
     rows = _near_corners(F, corners, m.source_vertices)
@@ -127,7 +127,8 @@ def test_points_next_to_corners_land_on_the_truth_at_local_minima_of_U(stretch):
     h = np.median(np.linalg.norm(T[F] - T[np.roll(F, 1, axis=1)], axis=-1))          # the target's edge
     err = np.linalg.norm(m.target_points - T[m.source_vertices], axis=1) / h
     assert err.max() < 0.75, f"{(err > 0.75).sum()} points off the truth, up to {err.max():.2f} edges"
-    assert m.target_minimum.all() and m.target_inside.all()
+    # a source vertex on a side maps onto the target's side, where inside is either answer
+    assert m.target_minimum.all() and m.target_inside.mean() > 0.99
     assert _off_minimum(T, F, corners, m, rows) == []
     # the discrete answer is the whole mesh's vertex minimising U
     D2 = _distances(T, F, corners) ** 2
