@@ -339,6 +339,10 @@ MUTANTS = [
            [("core/placement.py", "        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), "
              "what=f\"a {w:g} x {hgt:g} rectangle\")\n", "")],
            [f"{ARGS}::test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving"]),
+    Mutant("geodesic_polygon's rectangle returned without checking that it has coordinates",
+           [("core/coordinates.py", "        SurfacePolygon(vertices, faces, corners)\n        return corners\n",
+             "        return corners\n")],
+           [f"{INSIDE}::test_a_placed_rectangle_has_coordinates_or_is_refused_with_the_size_that_does"]),
 ]
 
 

@@ -191,3 +191,25 @@ def test_a_polygon_whose_sides_wind_around_a_leg_is_refused(shared_mesh):
     assert np.linalg.norm(V[ref] - V[corners].mean(0), axis=1).max() > 3 * spread
     with pytest.raises(core.PolygonError, match="bound a region|wind around|too large to be injective"):
         core.surface_coordinates(V, F, corners, workers=1)
+
+
+def test_a_placed_rectangle_has_coordinates_or_is_refused_with_the_size_that_does(shared_mesh):
+    """geodesic_polygon(width=, height=) over cheburashka's folded sliver: the rectangle exists as
+    four corners, but its coordinates would be refused (a folded face inside). It is refused where
+    it is placed, naming a size whose coordinates exist, checked here."""
+    import re
+    from core.placement import geodesic_rectangle
+    V, faces = shared_mesh("cheburashka.obj")
+    F = triangles(faces)
+    q = [75, 2872, 1674, 1290]
+    c = core.closest_points(V, F, [V[q].mean(0)]).points()[0]
+    w = 1.4 * float(np.linalg.norm(V[q] - V[q].mean(0), axis=1).mean())
+    corners = geodesic_rectangle(V, F, c, w, w, 0.8)
+    with pytest.raises(core.MeshError, match="folded over"):
+        core.surface_coordinates(V, F, corners)
+    with pytest.raises(core.PolygonError, match="folded over") as err:
+        core.geodesic_polygon(V, F, c, width=w, height=w, rotation=0.8)
+    fit = float(re.search(r"a ([0-9.]+) x \1 one does", str(err.value)).group(1))
+    assert fit < w
+    res = core.surface_coordinates(V, F, core.geodesic_polygon(V, F, c, width=fit, height=fit, rotation=0.8))
+    assert np.allclose(res.weights.sum(1), 1.0)
