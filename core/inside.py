@@ -97,7 +97,7 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True,
     pos = np.full(m, -1)
     pos[cand] = np.arange(len(cand))
     ee = face_edges(local.region.faces)
-    enc = sides = None
+    enc = sides = traced = None
     if trace:
         traced = _traced or _traced_enclosure(local, ee, total, reached, bound)
         if traced is None:
@@ -136,7 +136,7 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True,
     if (edge_out & ~reached[ee[:, 1]]).any():
         return None
     if prefilter and (edge_out & ~known[ee[:, 1]]).any():
-        return classify_inside(local, tangent, prefilter=False)
+        return classify_inside(local, tangent, prefilter=False, trace=trace, _traced=traced)
     # vertices seeing the corners the wrong way next to the inside proper (a corner alone does not
     # join them: a vertex beyond a thin part that touches a corner is not the polygon's)
     is_corner = np.zeros(m, dtype=bool)
