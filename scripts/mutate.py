@@ -442,7 +442,8 @@ def main(argv=None) -> int:
         for k, m in enumerate(every, 1):
             print(f"{k:2d}. {m.name}  [{', '.join(sorted({f for f, _, _ in m.edits}))}]")
         return 0
-    addon_python = args.addon_python or default_addon_python()
+    # absolute: the tests run in a temporary copy of the repository
+    addon_python = str(Path(args.addon_python or default_addon_python()).absolute())
     if any(m.addon for m in mutants) and not Path(addon_python).is_file():
         print(f"no interpreter for the addon mutants at {addon_python} (make venvs, or give --addon-python; "
               "--no-addon leaves them out)", file=sys.stderr)
