@@ -254,7 +254,9 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
         try:
             copies = release_copies()
             lost = [e.name for e in orphans()]
-            todo = [e for e in handles() if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP))]
+            # a handle whose last live update failed is not followed by its decal: try it again
+            todo = [e for e in handles() if owner_of(e) is not None
+                    and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))]
             for e in todo:
                 try:
                     follow(context, e)

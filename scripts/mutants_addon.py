@@ -71,6 +71,10 @@ ADDON = [
      [("addon/layout.py", "        if not all(t.isascii() and t.isdigit() for t in part.split()):\n",
        "        if not all(t.isdigit() for t in part.split()):\n")],
      [f"{INSIDE_ADDON}::test_layout_quads_of_collinear_or_non_ascii_corners_are_refused"]),
+    ("Update Decals skips a handle whose last live update failed (says every decal follows)",
+     [("addon/decal_handle.py", "                    and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))]\n",
+       "                    and (_moved(e) or e.get(STALE_PROP))]\n")],
+     [f"{HANDLES}::test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_failed"]),
 ]
 
 CORE = [

@@ -130,3 +130,29 @@ def test_a_handle_the_user_deleted_drives_nothing_and_placing_again_makes_a_new_
     B.activate(ob)
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     assert H.handles() == [] and "surface_coords_decal_handles" not in ob
+
+
+@in_blender
+def test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_failed():
+    """A handle moved far off the mesh: the live update is refused (the decal stays where it was),
+    so the decal does not follow it. Update Decals tries again and says so; it used to report
+    "Every decal already follows its handle"."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    H = B.ext("addon.decal_handle")
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    ob = _placed(B, "Sheet")
+    (e,) = H.handles(ob)
+    before = _center(ob)
+    _move(e, (0.0, 0.0, 30.0))
+    assert "handle" in e[H.ERROR_PROP].lower() and "surface" in e[H.ERROR_PROP].lower(), e[H.ERROR_PROP]
+    np.testing.assert_allclose(_center(ob), before, atol=1e-12)
+    res, text = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
+    assert "already follows" not in text, text
+    assert isinstance(res, RuntimeError) or res == {"CANCELLED"}, (res, text)
+    assert "surface" in str(res).lower() + text.lower()
+    _move(e, (0.1, 0.0, 0.05))                       # back on the surface: it follows again
+    np.testing.assert_allclose(_center(ob), [0.1, 0.0, 0.0], atol=1e-6)
+    assert e[H.ERROR_PROP] == ""
