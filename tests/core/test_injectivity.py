@@ -65,7 +65,9 @@ WINDING = [(0.0, 0.25), (0.3, 0.5), (0.5, 1.3), (0.58, 0.5)]
 @pytest.mark.parametrize("nu, nv", [(64, 60), (96, 90), (128, 120)])
 def test_sides_winding_around_a_tube_are_refused_at_every_resolution(nu, nv):
     V, F, idx = tapered_tube(nu, nv)
-    with pytest.raises(core.PolygonError, match="too large to be injective"):
+    # the message says why: a corner's shortest geodesics switch to the other way around the tube
+    # (the traced sides, which bound no disc there, would refuse it too, saying less)
+    with pytest.raises(core.PolygonError, match="too large to be injective.*switch to another way around"):
         core.surface_coordinates(V, F, corner_ids(idx, nu, nv, WINDING), workers=1)
 
 
