@@ -286,7 +286,7 @@ MUTANTS = [
     Mutant("a worker reuses its solver for another mesh",
            [("core/geodesic.py", "                    if w.mesh == key[j]:\n", "                    if w.mesh is not None:\n")],
            ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"]),
-    # ---------------------------------------------------------------- arguments and sizes (issue 18)
+    # ---------------------------------------------------------------- arguments and sizes
     Mutant("a large rotation used as given (not reduced modulo 2 pi)",
            [("core/inputs.py", "    return float(reduce_angles(v)) if abs(v) > TURN else v\n", "    return v\n")],
            [f"{ARGS}::test_a_large_rotation_places_the_rectangle_of_its_remainder"]),

@@ -91,7 +91,7 @@ def test_decal_material_lays_image_over_existing_look_without_editing_it():
     assert len(tex) == 1 and tex[0].image is not None and tex[0].extension == "CLIP"
     assert any(n.bl_idname == "ShaderNodeUVMap" and n.uv_map == "SurfaceDecal" for n in nodes)
     # the decal shows on faces whose vertices all carry decal UVs (inside and the ring just outside),
-    # clipped per pixel at the unit square (issue 12 item 1)
+    # clipped per pixel at the unit square
     assert any(n.bl_idname == "ShaderNodeAttribute" and n.attribute_name == "surface_coord_decal_uv" for n in nodes)
     assert any(n.bl_idname == "ShaderNodeMath" and n.label == "Surface Decal Clip" for n in nodes)
     bpy.ops.mesh.surface_coords_clear()

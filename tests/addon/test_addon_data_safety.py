@@ -1,4 +1,4 @@
-"""Issue 7, Blender data safety (items 6, 11-19): one regression test per defect, through bpy.ops."""
+"""Blender data safety: one regression test per defect, through bpy.ops."""
 from sc_harness import in_blender
 
 

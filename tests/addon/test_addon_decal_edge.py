@@ -1,4 +1,4 @@
-"""Issue 12 item 1: the decal's edge at pixel sharpness, through bpy.ops on the installed zip.
+"""The decal's edge at pixel sharpness, through bpy.ops on the installed zip.
 
 The UV map carries the coordinates of the ring of vertices just outside the polygon (checked against
 core's outer ring recomputed here from the stored corners), the material clips per pixel at the target

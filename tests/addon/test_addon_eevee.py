@@ -1,4 +1,4 @@
-"""EEVEE, headless (issue 12, items 1 and 2 claim it): the per-pixel heat map's iso-lines and the decal's
+"""EEVEE, headless (the decal edge and the heat map claim it): the per-pixel heat map's iso-lines and the decal's
 pixel-sharp edge rendered with EEVEE, the same closed-form checks as the Cycles tests.
 
 EEVEE runs here without a display on Mesa's software OpenGL 4.5 (llvmpipe) through EGL: Blender prints

@@ -1,4 +1,4 @@
-"""Issue 10, 'Feels like part of Blender': menus, overlay data, reorder, panel state, poll messages,
+"""Feeling like part of Blender: menus, overlay data, reorder, panel state, poll messages,
 remembered settings, labels and reports, From/To wording, per-platform preferences, undo from Edit Mode."""
 import pytest
 

@@ -1,4 +1,4 @@
-"""Issue 12 item 3 through bpy.ops: Seamless Layout UV (mesh.surface_coords_layout)."""
+"""Through bpy.ops: Seamless Layout UV (mesh.surface_coords_layout)."""
 from sc_harness import in_blender
 
 

@@ -1,4 +1,4 @@
-"""Place Decal (issue 11, items 5 and 8) through bpy.ops on the installed zip: at the 3D cursor on a
+"""Place Decal through bpy.ops on the installed zip: at the 3D cursor on a
 sphere and on Suzanne, real size on the surface (pygeodesic path lengths between the corners,
 inserted by a plain face split written here), rotation, redo reuse, bad placements."""
 from sc_harness import in_blender
@@ -321,7 +321,7 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
 
 @in_blender
 def test_place_decal_on_a_scan_mesh_is_found_or_says_which_size_fits():
-    """Issue 11: on cat-00 a 3% x 2% decal (of the bounding-box diagonal) at a strongly curved point
+    """On cat-00 a 3% x 2% decal (of the bounding-box diagonal) at a strongly curved point
     used to be refused ("does not exist"); it is placed now with exact sides. A larger one is
     refused with the size that fits there, nothing written, and that size then places."""
     import re
@@ -363,7 +363,7 @@ def _loop_uv(me, name):
 
 @in_blender
 def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the_users_data():
-    """Issue 11, several decals per object: each placed decal has its own UV map and masks, and the
+    """Several decals per object: each placed decal has its own UV map and masks, and the
     decal material lays every decal's image over the object's look. Placing a second decal (and
     re-placing it, as its redo does) leaves the first one's layers as they were; Clear gives back
     exactly the user's data."""

@@ -1,4 +1,4 @@
-"""Blender lines and platforms (issue 6): the bundled wheel is what loads, pygeodesic's NumPy-2 fix
+"""Blender lines and platforms: the bundled wheel is what loads, pygeodesic's NumPy-2 fix
 holds inside Blender, a platform without the library still registers and says so, and Blender's own
 installer refuses a zip that is not for this Blender or this platform.
 

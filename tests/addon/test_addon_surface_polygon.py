@@ -1,4 +1,4 @@
-"""Issue 11, item 7: scripts give the polygon directly to Set Polygon and Compute (vertex indices, or
+"""Scripts give the polygon directly to Set Polygon and Compute (vertex indices, or
 world-space locations snapped onto the surface: corners on the faces), and every corner-based
 operator works with a stored surface-point polygon (from locations or from Place Decal); the panel
 says where the polygon came from. References are closed forms on flat sheets (planar reproduction:

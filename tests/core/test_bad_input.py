@@ -58,7 +58,7 @@ def test_corners_on_different_components(shared_mesh):
 
 
 def test_defect_inside_polygon_raises_mesh_error_naming_it(shared_mesh):
-    """A duplicated triangle next to beast's vertex 13841 (the mesh itself has none: item 5)."""
+    """A duplicated triangle next to beast's vertex 13841 (the mesh itself has none)."""
     V, faces = shared_mesh("beast.obj")
     F = triangulate(faces, V)[0]
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
@@ -220,7 +220,7 @@ def test_two_fans_at_one_vertex_inside_polygon(plane):
         core.surface_coordinates(V2, np.r_[F, cone], _square())
 
 
-# --------------------------------------------------------------------------- issue 7 regressions
+# --------------------------------------------------------------------------- bad-input regressions
 @pytest.mark.parametrize("kind", ["wachspress", "discrete_harmonic"])
 def test_rows_sum_to_one_where_three_gradient_vectors_share_a_ray(shared_mesh, kind):
     """Item 1: on cheburashka, vertex 5758 sees corners 1, 2, 3 of this octagon along one mesh edge

@@ -1,4 +1,4 @@
-"""The decal's edge at pixel sharpness (issue 12, item 1): coordinates on the ring of vertices just
+"""The decal's edge at pixel sharpness: coordinates on the ring of vertices just
 outside the polygon, so that texture coordinates continue across the sides inside the faces that
 straddle them, and the material can clip per pixel at the target polygon.
 
@@ -122,7 +122,7 @@ def _distance_to_segment(P, a, b):
 @pytest.mark.parametrize("case,planar", [("sphere rectangle", "mean_value"), ("sphere hexagon", "mean_value"),
                                          ("sphere hexagon", "wachspress"), ("bent sheet rectangle", "mean_value")])
 def test_decal_uv_at_every_side_crossing_lies_on_the_target_boundary(case, planar):
-    """Issue 12, item 1: inside every face crossing a side, the UV the renderer interpolates at the exact
+    """Inside every face crossing a side, the UV the renderer interpolates at the exact
     crossing point lies on the target polygon's side, within 1e-3 of the decal's size (1 in UV)."""
     V, F, corners = CASES[case]()
     res = core.surface_coordinates(V, F, corners, planar=planar, outer_ring=True)

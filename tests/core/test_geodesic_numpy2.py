@@ -1,4 +1,4 @@
-"""Bounded exact propagations under NumPy 2 (issue 6): pygeodesic's int32 ``best_source`` overflow.
+"""Bounded exact propagations under NumPy 2: pygeodesic's int32 ``best_source`` overflow.
 
 ``geodesicDistances(sources, None, max_distance)`` writes ``best_source()`` of every vertex into an
 int32 array; for vertices beyond ``max_distance`` that value is uninitialised memory, fixed for the

@@ -2,7 +2,7 @@
 
 A polygon whose geodesic sides wind once around the tube bounds no disc: no point has a unique
 gradient polygon "inside" it, and the construction must refuse it, at every resolution of the same
-body (issue 7, item 9: nearly identical inputs get the same verdict). A polygon spanning less than
+body (nearly identical inputs get the same verdict). A polygon spanning less than
 half a turn is an ordinary flat polygon in the development and must be accepted, with the planar
 mean value coordinates of the developed corners.
 """

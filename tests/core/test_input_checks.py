@@ -1,4 +1,4 @@
-"""Malformed arguments get our own error naming the argument (issue 7, items 7 and 8): never a
+"""Malformed arguments get our own error naming the argument: never a
 TypeError/IndexError/OverflowError from inside, never a silent truncation, rounding, flattening
 or a shorter result than asked for."""
 import numpy as np
@@ -115,7 +115,7 @@ def test_geodesic_polygon_returns_what_was_asked(plane):
 
 
 def test_geodesic_polygon_places_corners_exactly_by_default(plane):
-    """Issue 11, item 2: no snapping unless asked. On the plane exp_c is c + r (cos a, sin a)
+    """No snapping unless asked. On the plane exp_c is c + r (cos a, sin a)
     (a closed form), at a = rotation + 2 pi k / n from +X; the snapped corners are vertices."""
     V, F = plane
     c = 10 * 21 + 10

@@ -1,4 +1,4 @@
-"""Seamless adjacent decals (issue 12 item 3): several quads sharing sides, one UV map (core.layout_uv).
+"""Seamless adjacent decals: several quads sharing sides, one UV map (core.layout_uv).
 
 The surface is a sheet rolled onto a cylinder (developable: lengths along it are those of the flat
 sheet), meshed on a grid whose lines are geodesics (rulings along the axis, circles around it), so the
@@ -117,7 +117,7 @@ def test_inconsistent_layout_is_refused_naming_the_vertex():
         core.layout_uv(verts, faces, quads[:, :3], cols)
 
 
-# ---- a layout marked by edge loops (issue 12 item 3, what a user selects in Edit Mode) ----------------
+# ---- a layout marked by edge loops (what a user selects in Edit Mode) ----------------------------------
 
 def _grid_line_edges(idx, xs, ys, x_range, y_range):
     """Mesh edges along the grid lines x = xs (from y_range[0] to y_range[1]) and y = ys."""

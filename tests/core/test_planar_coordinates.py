@@ -89,7 +89,7 @@ def test_unknown_kind_is_refused():
 
 
 # --------------------------------------------------------------------------- degenerate gradient polygons
-RAY = np.array([(1, 0), (2, 0), (3, 0), (0, 1), (-1, 0), (0, -1)], dtype=float)   # issue 7, item 1
+RAY = np.array([(1, 0), (2, 0), (3, 0), (0, 1), (-1, 0), (0, -1)], dtype=float)
 
 
 def _ray_polygon(rng, t, k_before=2, k_after=1):

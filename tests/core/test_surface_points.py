@@ -1,4 +1,4 @@
-"""Surface-point corners (issue 11, core items 1-4): corners on faces and edges, closest-point
+"""Surface-point corners: corners on faces and edges, closest-point
 snapping, exact placement by geodesics shot from a centre, and bad input.
 
 References the code under test did not produce: closed forms on a flat sheet (planar mean value
@@ -31,7 +31,7 @@ def at_vertex(F, v):
     return SurfacePoint(f, b)
 
 
-# ---------------------------------------------------------------------------- item 1: helpers
+# ---------------------------------------------------------------------------- helpers
 def test_closest_points_on_a_sheet_are_the_vertical_projections():
     V, F = shapes.grid(21, 2.0, jitter=0.3)
     rng = np.random.default_rng(1)
@@ -73,7 +73,7 @@ def test_insertion_never_touches_the_callers_arrays_and_keeps_the_surface():
     assert len(np.unique(he, axis=0)) == len(he)
 
 
-# ---------------------------------------------------------------------------- item 3: properties
+# ---------------------------------------------------------------------------- properties
 def test_vertex_as_surface_point_equals_the_vertex_corner():
     V, F = shapes.height_field("paraboloid", 41)
     corners = [vid(41, 14, 14), vid(41, 14, 26), vid(41, 26, 22), vid(41, 25, 13)]
@@ -206,7 +206,7 @@ def test_isometry_invariance_with_surface_point_corners(tangent):
     np.testing.assert_allclose(rolled.weights, flat.weights, atol=1e-5 if tangent == "flatten" else 1e-4)
 
 
-# ---------------------------------------------------------------------------- item 2: exact placement
+# ---------------------------------------------------------------------------- exact placement
 def _insert_plainly(V, F, pts):
     """The points inserted into the WHOLE mesh by a plain 1-to-3 split written here (not core's
     insertion nor its region): (vertices, faces, new indices)."""
@@ -360,7 +360,7 @@ def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rec
         np.testing.assert_allclose(X, Y, atol=1e-8)
         np.testing.assert_allclose(_independent_lengths(V, F, pts), [0.5, 0.3, 0.5, 0.3], rtol=1e-6)
 
-# issue 11: "placement succeeds at 2 of 3 random points on the scan meshes". On cat-00 a 3% x 2%
+# placement must succeed at most random points of the scan meshes. On cat-00 a 3% x 2%
 # (of the bounding-box diagonal) rectangle, ~4.5 edges wide, at two of the random points:
 CAT_POINTS = [(7937, (0.978807180998904, 0.019014278822406774, 0.0021785401786893178), 2.5549638088547897),
               (13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542),
@@ -477,7 +477,7 @@ def test_regular_ngon_exact_corners_are_at_the_radius():
     np.testing.assert_allclose(d, 0.4, rtol=1e-6)
 
 
-# ---------------------------------------------------------------------------- item 4: bad input
+# ---------------------------------------------------------------------------- bad input
 @pytest.mark.parametrize("bad, match", [
     (SurfacePoint(10 ** 6, (0.2, 0.3, 0.5)), "out of range"),
     (SurfacePoint(-1, (0.2, 0.3, 0.5)), "out of range"),

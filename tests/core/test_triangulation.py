@@ -1,4 +1,4 @@
-"""Quads and n-gons become triangles that keep a valid mesh valid (issue 7, item 5)."""
+"""Quads and n-gons become triangles that keep a valid mesh valid."""
 import numpy as np
 import pytest
 
