@@ -348,8 +348,9 @@ def figure_polygons(meshes, out, docs):
     bpy.ops.object.select_all(action="DESELECT")
     placed = []
     # Cheburashka's quad is turned by 45 degrees: upright, it covers a folded sliver of the scan
-    # (vertices 164, 165, 2531), which core refuses rather than leave a hole in the inside
-    for ob, n, radius, height, phase in ((spot, 3, 0.40, 0.5, 90), (cheb, 4, 0.22, 0.3, 45), (cat, 5, 0.13, 0.62, 90)):
+    # (vertices 164, 165, 2531), which core refuses rather than leave a hole in the inside. Spot's
+    # triangle stays under 0.4: at 0.4 a corner's shortest paths go round the other way inside it
+    for ob, n, radius, height, phase in ((spot, 3, 0.35, 0.5, 90), (cheb, 4, 0.22, 0.3, 45), (cat, 5, 0.13, 0.62, 90)):
         c = ring_corners(ob, facing_vertex(ob, (0, -1, 0), height), radius, n, phase=math.radians(phase))
         show(ob, c, 0)
         placed.append(corner_dot(ob, c[0], 0.025))
@@ -450,7 +451,8 @@ def figure_correspondence(meshes, out, docs):
     """Figure 10: cat -> lion. Three shared landmarks (labelled dark blue spheres) make the triangle on
     both; the coloured spheres are new correspondences found with surface coordinates."""
     pairs = np.loadtxt(meshes / "cat-lion-landmarks.txt", int)
-    tri = pairs[[12, 19, 9]]
+    # (12, 19, 9) winds around a part on both: its sides enclose 1,014 cat vertices, the directions 167
+    tri = pairs[[12, 2, 9]]
     cat = mesh_object("Cat", *read_mesh(meshes / "cat-00.off"), location=(-0.95, 0, 0))
     lion = mesh_object("Lion", *read_mesh(meshes / "lion-00.off"), location=(0.95, 0, 0))
     for ob in (cat, lion):
