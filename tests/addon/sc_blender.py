@@ -23,6 +23,9 @@ def reset_scene():
         for item in list(coll):
             coll.remove(item)
     bpy.context.view_layer.update()
+    # new objects appear at the 3D cursor: a test that moved it must not move the next test's objects
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    bpy.context.scene.cursor.rotation_euler = (0.0, 0.0, 0.0)
     prefs = bpy.context.preferences.addons[PKG].preferences
     for p in ("planar", "tangent", "workers_automatic", "workers", "iso_lines", "draw_sides", "decal_image_size", "marker_count", "marker_size"):
         prefs.property_unset(p)

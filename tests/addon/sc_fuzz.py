@@ -196,9 +196,13 @@ def run_call(call):
         bpy.context.view_layer.update()
         res, printed = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
         said = e.get("surface_coords_error", "")
-        if said and not isinstance(res, Exception):      # refused on the handle: the decal stays as placed
+        # refused on the handle (Update Decals tried it again and said why, or left it to the handle):
+        # the decal stays as placed
+        if said and (not isinstance(res, Exception) or isinstance(res, RuntimeError)):
             if any(w in said.lower() for w in FOREIGN):
                 return "DEFECT", f"foreign report on the handle: {said[:300]}"
+            if isinstance(res, RuntimeError) and any(w in str(res).lower() for w in FOREIGN):
+                return "DEFECT", f"foreign report: {str(res)[:300]}"
             d = U.diff(placed, U.user_data()["meshes"])
             return ("DEFECT", f"handle refused ({said[:120]}) but the mesh changed: {d[:3]}") if d else (
                 "refused", said)
