@@ -20,9 +20,9 @@ from .exp_map import TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, fir
 from .geodesic import GeodesicSolver
 from .ball import refuse_too_large
 from .inside import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
-from .sides import OpenSides
+from .sides import OpenSides, trace_sides
 from .inputs import _as_array, as_angle, as_choice, as_corner_list, as_count, as_index, as_length, as_vertices
-from .mesh import _fmt, connected_components, extract_region, face_edges, faces_near, index_mask
+from .mesh import _fmt, face_edges, faces_near
 from .triangulation import triangulate
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
@@ -246,6 +246,8 @@ class SurfacePolygon:
         self.segment_corner, self.segment_phi = inside.segment_corner, inside.segment_phi
         self.frames = inside.frames
         self.orientation = inside.orientation
+        #: the sides the inside test traced (None when it did not trace them)
+        self._traced = inside.sides
 
     def _shoot_exact(self) -> None:
         """Replace the local first-segment estimates of the inside vertices by shot geodesics
@@ -425,33 +427,17 @@ class SurfacePolygon:
 
     @property
     def sides(self) -> list[np.ndarray]:
-        """n exact geodesic polylines (k_i, 3), from corner i to corner i+1 (xyz of the input).
-
-        Each is traced by pygeodesic on the small region {x : d_i(x) + d_{i+1}(x) <= L_i + margin}
-        that the geodesic cannot leave."""
+        """n exact geodesic polylines (k_i, 3), from corner i to corner i+1 (xyz of the input): the
+        sides the inside test traced (:func:`~core.sides.trace_sides`, pygeodesic on the strip of
+        faces each can cross)."""
         if getattr(self, "_sides", None) is None:
-            R, d, loc = self.region, self.dist, self.local_corners
-            out = []
-            n = len(loc)
-            for i in range(n):
-                j = (i + 1) % n
-                L = self.corner_distances[j, i]
-                ok = d[:, i] + d[:, j] <= L + 4 * self.h
-                fm = ok[R.faces].any(1)
-                sub = extract_region(R.vertices, R.faces, fm)
-                lab = connected_components(len(sub.vertices), face_edges(sub.faces))
-                li = {int(g): k for k, g in enumerate(sub.to_global)}
-                s, t = li[int(loc[i])], li[int(loc[j])]
-                keep = lab[sub.faces[:, 0]] == lab[s]
-                if not keep.all():
-                    sub = extract_region(R.vertices, R.faces, index_mask(len(R.faces), sub.face_global[keep]))
-                    li = {int(g): k for k, g in enumerate(sub.to_global)}
-                    s, t = li[int(loc[i])], li[int(loc[j])]
-                _, pts = GeodesicSolver(sub.vertices, sub.faces).path(s, t)
-                out.append(pts)
-            self._sides = out
+            traced = self._traced
+            if traced is None:
+                n = len(self.local_corners)
+                L = self.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]
+                traced = trace_sides(self.region, self.dist, self.local_corners, L)
+            self._sides = [t.points for t in traced]
         return self._sides
-
 
 def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
                         tangent: str = "project", progress: Progress = None,

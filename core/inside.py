@@ -55,6 +55,8 @@ class InsideSet:
     #: region-local vertices the traced sides enclose, away from them, that the winding does not
     #: put inside (the two constructions disagree: refused)
     disagree: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    #: the traced sides (:class:`~core.sides.TracedSide`), when the classification traced them
+    sides: list | None = None
     #: the polygon's centre (region-local vertex minimising sum_i d_i^2) and its gradient polygon (n, 2)
     reference: int = -1
     reference_gradient: np.ndarray | None = None
@@ -151,7 +153,7 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True,
                      gradient3=frames.lift(cand[rows][:, None], g[rows]),
                      segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
                      orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]], cut=cut,
-                     cut_corner=cut_corner, holes=holes, disagree=disagree,
+                     cut_corner=cut_corner, holes=holes, disagree=disagree, sides=sides,
                      reference=int(cand[k0]), reference_gradient=g[k0])
 
 
