@@ -6,7 +6,7 @@
 #   .venv-5.2  bpy 5.2.4  > the extension suite, one Blender line each (requirements-<line>.txt).
 #   .venv-4.5  bpy 4.5.17 /  No pygeodesic in them: the wheel bundled in the zip must be what loads.
 
-.PHONY: test test-core test-extension bench demo docs extension venv venvs pythons clean fuzz mutate
+.PHONY: test lint test-core test-extension bench demo docs extension venv venvs pythons clean fuzz mutate
 
 # --- interpreters: PATH first, then pyenv; a command that is only a pyenv shim for another
 # version does not count (it fails to run), so each candidate is asked for its version (and must
@@ -82,7 +82,18 @@ $(eval $(call ext_line,4.5,3.11,4.5.17))
 
 # The whole suite on the newest Blender (core in .venv, the extension in .venv-5.3), then the
 # extension suite on the two LTS lines.
-test: test-core test-extension
+test: lint test-core test-extension
+
+# ruff (pinned in requirements-lint.txt, installed into .venv on first use): format check and the
+# rules of pyproject.toml, over the whole tree
+LINT_STAMP := $(VENV)/.lint-installed
+$(LINT_STAMP): $(STAMP) requirements-lint.txt
+	$(PY) -m pip install --quiet -r requirements-lint.txt
+	@touch $@
+
+lint: $(LINT_STAMP)
+	$(VENV)/bin/ruff format --check --quiet .
+	$(VENV)/bin/ruff check --quiet .
 
 test-core: $(STAMP)
 	$(PY) -m pytest -q tests/core

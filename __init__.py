@@ -8,9 +8,11 @@ Extension entry point: Blender imports this package (as ``bl_ext.<repo>.surface_
 
 def register():
     from . import addon
+
     addon.register()
 
 
 def unregister():
     from . import addon
+
     addon.unregister()

@@ -1,14 +1,15 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Blender side of Surface Coordinates: operators, sidebar panel and menus, viewport overlay, preferences."""
+
 import bpy
 
-from . import geodesic_library, preferences, operators, overlay, interface, placement, decal_handle, layout
+from . import decal_handle, geodesic_library, interface, layout, operators, overlay, placement, preferences
 
 _modules = (preferences, operators, overlay, interface, placement, decal_handle, layout)
 
 
 def register():
-    geodesic_library.check()   # a platform without pygeodesic still registers; the UI says why
+    geodesic_library.check()  # a platform without pygeodesic still registers; the UI says why
     for m in _modules:
         for cls in m.classes:
             bpy.utils.register_class(cls)

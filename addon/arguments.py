@@ -15,6 +15,7 @@ is read or written.
 * ``"vector"``: finite numbers (any length);
 * ``"whole"``: a whole number in limits[0]..limits[1] (limits[1] None: no maximum).
 """
+
 import numpy as np
 
 from ..core import inputs

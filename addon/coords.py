@@ -7,6 +7,7 @@ either is detected), and in a small in-memory cache keyed by geometry checksum, 
 The cache outlives undo steps: a redo-panel tweak of Decal or Colors (the operator is undone and run
 again) finds its coordinates there instead of recomputing them.
 """
+
 import collections
 
 import numpy as np
@@ -17,7 +18,7 @@ from .selection import UserError
 
 CACHE_SIZE = 4
 _CACHE: "collections.OrderedDict[tuple, Coordinates]" = collections.OrderedDict()
-stats = {"computed": 0, "cache_hits": 0}     # counters: whether a run computed or reused (the redo cache)
+stats = {"computed": 0, "cache_hits": 0}  # counters: whether a run computed or reused (the redo cache)
 
 
 def corner_key(corners) -> tuple:
@@ -75,13 +76,28 @@ class Coordinates:
     callable returning them, called once when they are first asked for (tracing costs a geodesic path
     per side, so a placement leaves it until the sides are drawn)."""
 
-    def __init__(self, corners, vertices, weights, planar, tangent, sides, fingerprint, n_verts, exact=False,
-                 points=None, ring_vertices=None, ring_weights=None, trace_sides=None):
+    def __init__(
+        self,
+        corners,
+        vertices,
+        weights,
+        planar,
+        tangent,
+        sides,
+        fingerprint,
+        n_verts,
+        exact=False,
+        points=None,
+        ring_vertices=None,
+        ring_weights=None,
+        trace_sides=None,
+    ):
         #: the ring of vertices just outside (core's outer_ring): (k,) and (k, n); None when not known
         #: (state written before the ring was kept)
         self.ring_vertices = None if ring_vertices is None else np.asarray(ring_vertices, np.int64)
-        self.ring_weights = (None if ring_weights is None
-                             else np.asarray(ring_weights, np.float64).reshape(-1, len(corners)))
+        self.ring_weights = (
+            None if ring_weights is None else np.asarray(ring_weights, np.float64).reshape(-1, len(corners))
+        )
         self.corners = np.asarray(corners, np.int64)
         self.points = None if points is None else list(points)
         self.vertices = np.asarray(vertices, np.int64)
@@ -89,7 +105,7 @@ class Coordinates:
         self.planar = planar
         self.tangent = tangent
         self.exact = bool(exact)
-        self.traced_sides = sides           # the sides known so far (None: not traced yet)
+        self.traced_sides = sides  # the sides known so far (None: not traced yet)
         self._trace_sides = trace_sides
         self.fingerprint = fingerprint
         self.n_verts = n_verts
@@ -138,14 +154,26 @@ class Coordinates:
         if self.traced_sides:
             sides = _reordered_sides(self.traced_sides, order)
         elif self.sides_known:
+
             def trace():
                 return _reordered_sides(self.sides, order)
+
         points = None if self.points is None else [self.points[i] for i in order]
-        return Coordinates(new, self.vertices, self.weights[:, order], self.planar, self.tangent, sides,
-                           self.fingerprint, self.n_verts, self.exact, points=points,
-                           ring_vertices=self.ring_vertices,
-                           ring_weights=None if self.ring_weights is None else self.ring_weights[:, order],
-                           trace_sides=trace)
+        return Coordinates(
+            new,
+            self.vertices,
+            self.weights[:, order],
+            self.planar,
+            self.tangent,
+            sides,
+            self.fingerprint,
+            self.n_verts,
+            self.exact,
+            points=points,
+            ring_vertices=self.ring_vertices,
+            ring_weights=None if self.ring_weights is None else self.ring_weights[:, order],
+            trace_sides=trace,
+        )
 
 
 def _reordered_sides(sides, order):
@@ -186,12 +214,15 @@ def stored_or_error(obj, geom=None):
     a placed decal); a UserError saying how to make one when there is none."""
     corners = selection.stored_corners(obj.data)
     if corners is None:
-        raise UserError(f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
-                        + selection.HOW_TO_SELECT)
+        raise UserError(
+            f"Select the polygon's corners first: '{obj.name}' has no polygon yet; " + selection.HOW_TO_SELECT
+        )
     if geom is not None and selection.is_points(corners):
         bad = [k for k, c in enumerate(corners) if not 0 <= c.face < len(geom.triangles)]
         if bad:
-            raise UserError(f"Give the polygon again: stored corner {bad[0]} lies on a face the mesh no longer has")
+            raise UserError(
+                f"Give the polygon again: stored corner {bad[0]} lies on a face the mesh no longer has"
+            )
     return corners
 
 
@@ -218,15 +249,34 @@ def cached(geom, corners, planar, tangent, exact=False):
 
 def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False, workers=1):
     """Run core on ``geom``'s arrays (no bpy: a modal job calls this in its thread); not cached yet."""
-    res = core.surface_coordinates(geom.vertices, geom.triangles, corners, planar=planar, tangent=tangent,
-                                   progress=progress, exact=exact, workers=workers, outer_ring=2)
+    res = core.surface_coordinates(
+        geom.vertices,
+        geom.triangles,
+        corners,
+        planar=planar,
+        tangent=tangent,
+        progress=progress,
+        exact=exact,
+        workers=workers,
+        outer_ring=2,
+    )
     stats["computed"] += 1
     check_encloses_a_vertex(geom, res.vertices, res.corners, corners)
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
-    return Coordinates(res.corners, res.vertices, res.weights, planar, tangent, sides,
-                       geom.fingerprint(), geom.n_verts, exact,
-                       points=list(corners) if selection.is_points(corners) else None,
-                       ring_vertices=res.ring.vertices, ring_weights=res.ring.weights)
+    return Coordinates(
+        res.corners,
+        res.vertices,
+        res.weights,
+        planar,
+        tangent,
+        sides,
+        geom.fingerprint(),
+        geom.n_verts,
+        exact,
+        points=list(corners) if selection.is_points(corners) else None,
+        ring_vertices=res.ring.vertices,
+        ring_weights=res.ring.weights,
+    )
 
 
 def edge_length_near(geom, corners) -> float:
@@ -251,10 +301,14 @@ def check_encloses_a_vertex(geom, vertices, corner_vertices, corners, decal=Fals
         return
     edge = f"; the mesh's edges there are about {edge_length_near(geom, corners):.3g} long"
     if decal:
-        raise UserError("The decal covers no vertex: subdivide or make it larger (a decal shows through the "
-                        f"vertices it covers{edge}); nothing was written")
-    raise UserError("Pick corners farther apart or subdivide the mesh: the polygon encloses no vertex besides "
-                    f"its corners, so there is nothing to give coordinates to{edge}; nothing was written")
+        raise UserError(
+            "The decal covers no vertex: subdivide or make it larger (a decal shows through the "
+            f"vertices it covers{edge}); nothing was written"
+        )
+    raise UserError(
+        "Pick corners farther apart or subdivide the mesh: the polygon encloses no vertex besides "
+        f"its corners, so there is nothing to give coordinates to{edge}; nothing was written"
+    )
 
 
 def state(me):
@@ -290,11 +344,13 @@ def load(obj, geom, corners):
     if stored is None or corner_key(stored) != corner_key(corners):
         return None
     if st.get("checksum") != _attribute_checksum(me, len(corners)):
-        return None     # someone wrote into our attributes: do not trust them
+        return None  # someone wrote into our attributes: do not trust them
     inside = meshdata.read_attribute(me, names.INSIDE_ATTR)
     vi = np.flatnonzero(inside[0].ravel())
-    cols = [meshdata.read_attribute(me, names.coord_attr(i))[0].ravel()[vi].astype(np.float64)
-            for i in range(len(corners))]
+    cols = [
+        meshdata.read_attribute(me, names.coord_attr(i))[0].ravel()[vi].astype(np.float64)
+        for i in range(len(corners))
+    ]
     sides = None
     flat, lens = st.get("sides"), st.get("side_lengths")
     if flat is not None and lens is not None:
@@ -308,9 +364,20 @@ def load(obj, geom, corners):
         ring_v, ring_w = np.asarray(list(ring_v), np.int64), np.asarray(list(ring_w), np.float64)
         if ring_w.size != len(ring_v) * len(corners) or (len(ring_v) and ring_v.max() >= geom.n_verts):
             ring_v = ring_w = None
-    return Coordinates(vert, vi, np.stack(cols, 1), st.get("planar"), st.get("tangent"), sides,
-                       geom.fingerprint(), geom.n_verts, st.get("exact", False), points=points,
-                       ring_vertices=ring_v, ring_weights=ring_w)
+    return Coordinates(
+        vert,
+        vi,
+        np.stack(cols, 1),
+        st.get("planar"),
+        st.get("tangent"),
+        sides,
+        geom.fingerprint(),
+        geom.n_verts,
+        st.get("exact", False),
+        points=points,
+        ring_vertices=ring_v,
+        ring_weights=ring_w,
+    )
 
 
 def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
@@ -319,7 +386,11 @@ def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
     Returns (coordinates, fresh): ``fresh`` when they still have to be written on the mesh.
     """
     got = load(obj, geom, corners)
-    if got is not None and (planar is None or got.planar == planar) and (tangent is None or got.tangent == tangent):
+    if (
+        got is not None
+        and (planar is None or got.planar == planar)
+        and (tangent is None or got.tangent == tangent)
+    ):
         return got, False
     st = state(obj.data)
     same_polygon = state_matches(st, corners)
@@ -330,7 +401,11 @@ def ensure(obj, geom, corners, planar, tangent, progress=None, workers=1):
 
 
 def layers_written(n, points=False):
-    return ([] if points else [names.CORNER_ATTR]) + [names.INSIDE_ATTR] + [names.coord_attr(i) for i in range(n)]
+    return (
+        ([] if points else [names.CORNER_ATTR])
+        + [names.INSIDE_ATTR]
+        + [names.coord_attr(i) for i in range(n)]
+    )
 
 
 def check_writable(me, n):
@@ -368,7 +443,7 @@ def write(obj, coords, source=None):
         # coordinate attributes stay 0 outside the polygon
         st["ring"] = [int(v) for v in coords.ring_vertices]
         st["ring_weights"] = coords.ring_weights.ravel().tolist()
-    if coords.traced_sides:         # stored when known (a placement's are traced only when drawn)
+    if coords.traced_sides:  # stored when known (a placement's are traced only when drawn)
         st["sides"] = np.concatenate(coords.traced_sides).ravel().tolist()
         st["side_lengths"] = [int(len(s)) for s in coords.traced_sides]
     me[names.STATE_PROP] = st
@@ -391,13 +466,15 @@ def store_corners(obj, corners, source=None):
         ownership.remove_ours(me, names.CORNER_ATTR)
         me[names.CORNER_POINTS_PROP] = {
             "points": [float(x) for c in corners for x in (c.face, *c.barycentric)],
-            "topology": selection.topology_key(me)}
+            "topology": selection.topology_key(me),
+        }
         if names.POLYGON_PROP in me:
             del me[names.POLYGON_PROP]
     else:
         ownership.record(me, names.CORNER_ATTR)
-        meshdata.write_point_attribute(me, names.CORNER_ATTR, "INT",
-                                       selection.corner_attribute_values(len(me.vertices), corners))
+        meshdata.write_point_attribute(
+            me, names.CORNER_ATTR, "INT", selection.corner_attribute_values(len(me.vertices), corners)
+        )
         me[names.POLYGON_PROP] = [int(c) for c in corners]
         if names.CORNER_POINTS_PROP in me:
             del me[names.CORNER_POINTS_PROP]
@@ -406,14 +483,15 @@ def store_corners(obj, corners, source=None):
 
 # ---- what the panel shows -------------------------------------------------------------------------
 
+
 class Status:
     """The stored polygon and whether the stored coordinates belong to it and to the current shape."""
 
     def __init__(self, corners=None, state="none", message="", computed=None):
-        self.corners = corners          # stored corners (vertex index array, or surface points) or None
-        self.state = state              # none | damaged | not_computed | current | stale_polygon |
-        self.message = message          #   stale_geometry | stale_attributes | topology
-        self.computed = computed        # the state dict when coordinates were computed
+        self.corners = corners  # stored corners (vertex index array, or surface points) or None
+        self.state = state  # none | damaged | not_computed | current | stale_polygon |
+        self.message = message  #   stale_geometry | stale_attributes | topology
+        self.computed = computed  # the state dict when coordinates were computed
 
 
 STATE_TEXT = {

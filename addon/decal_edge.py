@@ -5,17 +5,20 @@ continue across the sides inside the faces that straddle them; the decal materia
 the target polygon (:func:`materials.polygon_clip`) and shows the decal only on faces whose vertices
 all carry decal UVs (the BOOLEAN point attribute ``surface_coord_decal_uv`` this writes beside the UV
 map)."""
+
 import numpy as np
 
 from .. import core
 
 
-def decal_uvs(n_verts, edges, vertices, weights, ring_vertices, ring_weights, rotation=0.0, flip=False,
-              scale=1.0):
+def decal_uvs(
+    n_verts, edges, vertices, weights, ring_vertices, ring_weights, rotation=0.0, flip=False, scale=1.0
+):
     """(uv (M, 2), has_uv (M,) bool): ``core.decal_uv`` on the inside rows ``vertices`` / ``weights`` and
     the ring's; the vertices next to those get their neighbours' mean (tidy in the UV editor; the
     material does not show them)."""
     from .operators import _spread_neighbours
+
     rv = np.zeros(0, np.int64) if ring_vertices is None else np.asarray(ring_vertices, np.int64)
     n = np.shape(weights)[1]
     rw = np.zeros((0, n)) if ring_weights is None else np.asarray(ring_weights, np.float64).reshape(-1, n)

@@ -19,6 +19,7 @@ which a copy of the handle alone does not change). A copy (Shift+D) becomes a pl
 are removed. A handle whose object was deleted (an orphan) drives nothing; Update Decals reports it and
 Clear removes it.
 """
+
 import bpy
 import numpy as np
 from bpy.app.handlers import persistent
@@ -27,9 +28,9 @@ from . import geodesic_library, names, placement, scene_objects
 from .selection import UserError
 
 KIND = "decal"
-APPLIED_PROP = "surface_coords_applied"     # on the Empty: its world matrix when the decal last followed
-STALE_PROP = "surface_coords_stale"         # on the Empty: moved, waiting for Update Decals
-ERROR_PROP = "surface_coords_error"         # on the Empty: why the last update failed ("" when fine)
+APPLIED_PROP = "surface_coords_applied"  # on the Empty: its world matrix when the decal last followed
+STALE_PROP = "surface_coords_stale"  # on the Empty: moved, waiting for Update Decals
+ERROR_PROP = "surface_coords_error"  # on the Empty: why the last update failed ("" when fine)
 #: decals holding more vertices than this wait for Update Decals instead of following live
 LIVE_LIMIT = 3000
 _state = {"busy": False}
@@ -63,6 +64,7 @@ def _placement_frame(st):
 
 def _set_matrix(empty, m):
     import mathutils
+
     empty.matrix_world = mathutils.Matrix(m.tolist())
     empty[APPLIED_PROP] = [float(v) for v in np.array(empty.matrix_world).ravel()]
 
@@ -189,11 +191,26 @@ def follow(context, e):
         raise UserError(f"Scale the handle '{e.name}' to a positive size")
     x_axis = m[:3, 0] / width
     # the material already reads this decal's UV map and masks by name: only they are rewritten
-    placement.apply(context, owner, location=m[:3, 3], shape=st["shape"], sides=st["sides"], width=width,
-                    height=height, rotation=0.0, offset=(0.0, 0.0), reference=x_axis, exact=st.get("exact", False),
-                    flip=st.get("flip", False), image=bpy.data.images.get(st.get("image", "")),
-                    use_material=st.get("material", False), set_active=False, decal=k, rebuild_material=False,
-                    what=f"the handle '{e.name}'")
+    placement.apply(
+        context,
+        owner,
+        location=m[:3, 3],
+        shape=st["shape"],
+        sides=st["sides"],
+        width=width,
+        height=height,
+        rotation=0.0,
+        offset=(0.0, 0.0),
+        reference=x_axis,
+        exact=st.get("exact", False),
+        flip=st.get("flip", False),
+        image=bpy.data.images.get(st.get("image", "")),
+        use_material=st.get("material", False),
+        set_active=False,
+        decal=k,
+        rebuild_material=False,
+        what=f"the handle '{e.name}'",
+    )
     _set_matrix(e, _placement_frame(placement.decal_record(owner.data, k)))
     e[STALE_PROP] = False
     e[ERROR_PROP] = ""
@@ -210,11 +227,11 @@ def on_depsgraph_update(scene, depsgraph=None):
         return
     _state["busy"] = True
     try:
-        release_copies()          # a copy (Shift+D) never drives the decal
+        release_copies()  # a copy (Shift+D) never drives the decal
         for e in hs:
             owner = owner_of(e)
             if owner is None or e.get(names.HELPER_PROP) != KIND or not _moved(e):
-                continue          # an orphan drives nothing (Update Decals reports it), a copy was released
+                continue  # an orphan drives nothing (Update Decals reports it), a copy was released
             st = placement.decal_record(owner.data, int(e.get(names.DECAL_ID_PROP, 0)))
             if st is None or owner.mode != "OBJECT":
                 continue
@@ -224,7 +241,7 @@ def on_depsgraph_update(scene, depsgraph=None):
                 continue
             try:
                 follow(bpy.context, e)
-            except Exception as ex:          # keep the decal as it was; say why on the handle
+            except Exception as ex:  # keep the decal as it was; say why on the handle
                 e[ERROR_PROP] = str(ex)
                 e[APPLIED_PROP] = [float(v) for v in np.array(e.matrix_world).ravel()]
     finally:
@@ -232,7 +249,9 @@ def on_depsgraph_update(scene, depsgraph=None):
 
 
 class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
-    bl_description = "Make every decal follow its moved handle now (large decals wait for this instead of following live)"
+    bl_description = (
+        "Make every decal follow its moved handle now (large decals wait for this instead of following live)"
+    )
     bl_idname = "object.surface_coords_update_decals"
     bl_label = "Update Decals"
     bl_options = {'REGISTER', 'UNDO'}
@@ -255,8 +274,11 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
             copies = release_copies()
             lost = [e.name for e in orphans()]
             # a handle whose last live update failed is not followed by its decal: try it again
-            todo = [e for e in handles() if owner_of(e) is not None
-                    and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))]
+            todo = [
+                e
+                for e in handles()
+                if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))
+            ]
             for e in todo:
                 try:
                     follow(context, e)
@@ -264,15 +286,23 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
                     failed.append(f"'{e.name}': {ex}")
         finally:
             _state["busy"] = False
-        notes = [f"{_names(lost)} lost {'its' if len(lost) == 1 else 'their'} object (deleted) and drive"
-                 f"{'s' if len(lost) == 1 else ''} nothing: Clear removes them, or delete them"] if lost else []
+        notes = (
+            [
+                f"{_names(lost)} lost {'its' if len(lost) == 1 else 'their'} object (deleted) and drive"
+                f"{'s' if len(lost) == 1 else ''} nothing: Clear removes them, or delete them"
+            ]
+            if lost
+            else []
+        )
         if copies:
-            notes.append(f"{_names(copies)}: a copy of a handle, now a plain Empty (a decal follows one handle)")
+            notes.append(
+                f"{_names(copies)}: a copy of a handle, now a plain Empty (a decal follows one handle)"
+            )
         done = len(todo) - len(failed)
         if failed and not done:
             self.report({'ERROR'}, "; ".join(failed + notes))
             return {'CANCELLED'}
-        text = (f"{done} decal(s) updated" if todo else "Every decal already follows its handle")
+        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle"
         if failed or notes:
             # what could be updated was: the rest is a warning, not a failure of the whole run
             self.report({'WARNING'}, "; ".join([text] + [f"not updated {f}" for f in failed] + notes))

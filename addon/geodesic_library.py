@@ -7,6 +7,7 @@ The extension registers without it (``core`` imports pygeodesic lazily); then th
 tooltip of the greyed-out button, or the ``RuntimeError`` a script gets) and the ones that do not
 (set polygon, clear) still work and warn. Checked again each time the add-on is enabled.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -31,11 +32,13 @@ def check() -> str | None:
     """Try to load pygeodesic now; return (and remember) :func:`missing`'s answer."""
     try:
         importlib.import_module("pygeodesic.geodesic")
-    except Exception as ex:   # ImportError, or OSError/ImportError from a binary for another platform
+    except Exception as ex:  # ImportError, or OSError/ImportError from a binary for another platform
         py = "{}.{}".format(*sys.version_info[:2])
-        _state["missing"] = (f"Geodesic library missing for this platform ({blender_platform()}, Python {py}): "
-                             f"Surface Coordinates cannot compute here. Its zips carry pygeodesic for "
-                             f"{', '.join(SERVED)}; install the zip made for your platform")
+        _state["missing"] = (
+            f"Geodesic library missing for this platform ({blender_platform()}, Python {py}): "
+            f"Surface Coordinates cannot compute here. Its zips carry pygeodesic for "
+            f"{', '.join(SERVED)}; install the zip made for your platform"
+        )
         _state["detail"] = f"{type(ex).__name__}: {ex}"
         print(f"Surface Coordinates: {_state['missing']} ({_state['detail']})")
     else:

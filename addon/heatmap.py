@@ -1,9 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Heat-map colouring of one coordinate with iso-lines, as in the paper's figures (pure NumPy)."""
+
 import numpy as np
 
 OUTSIDE = (0.55, 0.55, 0.55, 1.0)
-LINE_SHADE = 0.12      # iso-lines: the heat colour, darkened
+LINE_SHADE = 0.12  # iso-lines: the heat colour, darkened
 
 
 def jet(t):

@@ -28,19 +28,26 @@ Data safety: the material is created by us (tagged), shown through object-linked
 its materials are untouched) and :func:`remove` (called by Clear, and before a decal is laid) puts the
 slots back exactly as they were.
 """
+
 import bpy
 
 from . import heatmap, names, ownership
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"
-SLOT_MATERIALS_PROP = "surface_coords_heat_slot_materials"   # {slot: its object-linked material} (pointers)
+SLOT_MATERIALS_PROP = "surface_coords_heat_slot_materials"  # {slot: its object-linked material} (pointers)
 ADDED_SLOT_PROP = "surface_coords_heat_added_slot"
 MATERIAL_NAME = "SurfaceCoords Heat Map"
-LINE_WIDTH = 2.0            # pixels (of the render resolution)
+LINE_WIDTH = 2.0  # pixels (of the render resolution)
 # jet knots (display space), the colour map of heatmap.jet: piecewise linear between these
-JET_KNOTS = ((0.0, (0.0, 0.0, 0.5)), (0.125, (0.0, 0.0, 1.0)), (0.375, (0.0, 1.0, 1.0)),
-             (0.625, (1.0, 1.0, 0.0)), (0.875, (1.0, 0.0, 0.0)), (1.0, (0.5, 0.0, 0.0)))
+JET_KNOTS = (
+    (0.0, (0.0, 0.0, 0.5)),
+    (0.125, (0.0, 0.0, 1.0)),
+    (0.375, (0.0, 1.0, 1.0)),
+    (0.625, (1.0, 1.0, 0.0)),
+    (0.875, (1.0, 0.0, 0.0)),
+    (1.0, (0.5, 0.0, 0.0)),
+)
 
 
 def _math(nt, op, a=None, b=None, loc=(0, 0), label=""):
@@ -120,14 +127,23 @@ def _resolution_node(nt, label, prop, loc):
             v.targets[0].id_type = "SCENE"
             v.targets[0].id = bpy.context.scene
             v.targets[0].data_path = path
-        drv.expression = "res * pct / 100"      # a simple expression: evaluated without Python
+        drv.expression = "res * pct / 100"  # a simple expression: evaluated without Python
     except (TypeError, AttributeError, RuntimeError):
-        pass        # the value set above stays
+        pass  # the value set above stays
     return node.outputs[0]
 
 
-def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=LINE_WIDTH, size=1.0,
-                        attribute=None, outside_attribute=None):
+def build_heat_material(
+    obj,
+    index,
+    lo,
+    hi,
+    levels=names.ISO_LINES,
+    line_width=LINE_WIDTH,
+    size=1.0,
+    attribute=None,
+    outside_attribute=None,
+):
     """A new material drawing coordinate ``index`` of ``obj`` (range [lo, hi]) with ``levels`` iso-lines
     per unit. ``size``: the object's size (sets the Bump distance so the recovered gradient is well
     conditioned). ``attribute``: another float point attribute to draw instead (an interpolated value);
@@ -214,21 +230,55 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
     gy = _surface_gradient(nt, win.outputs["Y"], N, max(float(size), 1e-6), (-850, -800), "Gradient y")
     # g = a gx + b gy in the tangent plane: a = ds/dx, b = ds/dy (window units)
     det = _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, gy, (200, -700)), N, (350, -700), out=1)
-    a = _math(nt, "DIVIDE", _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", g, gy, (200, -300)), N,
-                                   (350, -300), out=1), det, (500, -300), "ds/dx (window)")
-    bb = _math(nt, "DIVIDE", _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, g, (200, -500)), N,
-                                    (350, -500), out=1), det, (500, -500), "ds/dy (window)")
+    a = _math(
+        nt,
+        "DIVIDE",
+        _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", g, gy, (200, -300)), N, (350, -300), out=1),
+        det,
+        (500, -300),
+        "ds/dx (window)",
+    )
+    bb = _math(
+        nt,
+        "DIVIDE",
+        _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, g, (200, -500)), N, (350, -500), out=1),
+        det,
+        (500, -500),
+        "ds/dy (window)",
+    )
     # per pixel: divide by the resolution (drivers keep it current with the render settings)
     rx = _resolution_node(nt, "Resolution X", "resolution_x", (500, -850))
     ry = _resolution_node(nt, "Resolution Y", "resolution_y", (500, -1000))
     ax = _math(nt, "DIVIDE", a, rx, (650, -300))
     by = _math(nt, "DIVIDE", bb, ry, (650, -500))
-    fw = _math(nt, "MAXIMUM", _math(nt, "SQRT", _math(nt, "ADD", _math(nt, "MULTIPLY", ax, ax, (800, -300)),
-                                                      _math(nt, "MULTIPLY", by, by, (800, -500)), (950, -400)),
-                                    None, (1050, -400)), 1e-9, (1150, -400), "Screen Derivative")
+    fw = _math(
+        nt,
+        "MAXIMUM",
+        _math(
+            nt,
+            "SQRT",
+            _math(
+                nt,
+                "ADD",
+                _math(nt, "MULTIPLY", ax, ax, (800, -300)),
+                _math(nt, "MULTIPLY", by, by, (800, -500)),
+                (950, -400),
+            ),
+            None,
+            (1050, -400),
+        ),
+        1e-9,
+        (1150, -400),
+        "Screen Derivative",
+    )
     # distance to the nearest level, in pixels: |s - round(s)| / |grad_screen s|
-    frac = _math(nt, "ABSOLUTE", _math(nt, "SUBTRACT", s, _math(nt, "ROUND", s, None, (-900, 100)),
-                                       (-700, 100)), None, (-500, 100))
+    frac = _math(
+        nt,
+        "ABSOLUTE",
+        _math(nt, "SUBTRACT", s, _math(nt, "ROUND", s, None, (-900, 100)), (-700, 100)),
+        None,
+        (-500, 100),
+    )
     dist_px = _math(nt, "DIVIDE", frac, fw, (1050, -100), "Distance (px)")
     edge = nt.nodes.new("ShaderNodeMapRange")
     edge.label = "Iso-line"
@@ -240,8 +290,11 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
     edge.inputs["To Min"].default_value = 1.0
     edge.inputs["To Max"].default_value = 0.0
     L.new(dist_px, edge.inputs["Value"])
-    line = (edge.outputs["Result"] if outside_attribute else
-            _math(nt, "MULTIPLY", edge.outputs["Result"], inside.outputs["Fac"], (1350, -100)))
+    line = (
+        edge.outputs["Result"]
+        if outside_attribute
+        else _math(nt, "MULTIPLY", edge.outputs["Result"], inside.outputs["Fac"], (1350, -100))
+    )
 
     # inside: heat colour, darkened on lines; outside: grey
     dark = nt.nodes.new("ShaderNodeMix")
@@ -271,8 +324,8 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
     bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
     bsdf.location = (1800, 300)
     bsdf.inputs["Roughness"].default_value = 0.8
-    for name in ("Specular IOR Level", "Specular"):       # matte, as the paper's figures: a highlight
-        if name in bsdf.inputs:                          # would wash the lines out
+    for name in ("Specular IOR Level", "Specular"):  # matte, as the paper's figures: a highlight
+        if name in bsdf.inputs:  # would wash the lines out
             bsdf.inputs[name].default_value = 0.1
             break
     L.new(_sock(grey.outputs, "Result"), bsdf.inputs["Base Color"])
@@ -282,8 +335,11 @@ def build_heat_material(obj, index, lo, hi, levels=names.ISO_LINES, line_width=L
 
 
 def heat_materials(obj):
-    return [s.material for s in obj.material_slots
-            if s.link == "OBJECT" and s.material is not None and s.material.get(HEAT_TAG)]
+    return [
+        s.material
+        for s in obj.material_slots
+        if s.link == "OBJECT" and s.material is not None and s.material.get(HEAT_TAG)
+    ]
 
 
 def apply(obj, mat):
@@ -294,11 +350,16 @@ def apply(obj, mat):
     if len(obj.material_slots) == 0:
         me.materials.append(None)
         obj[ADDED_SLOT_PROP] = True
-    obj[SLOTS_PROP] = [f"{s.link}|{s.material.name if (s.link == 'OBJECT' and s.material) else ''}"
-                       for s in obj.material_slots]
+    obj[SLOTS_PROP] = [
+        f"{s.link}|{s.material.name if (s.link == 'OBJECT' and s.material) else ''}"
+        for s in obj.material_slots
+    ]
     # given back by pointer: the user (or Place Decal) may rename the material meanwhile
-    obj[SLOT_MATERIALS_PROP] = {str(i): s.material for i, s in enumerate(obj.material_slots)
-                                if s.link == "OBJECT" and s.material is not None}
+    obj[SLOT_MATERIALS_PROP] = {
+        str(i): s.material
+        for i, s in enumerate(obj.material_slots)
+        if s.link == "OBJECT" and s.material is not None
+    }
     for slot in obj.material_slots:
         slot.link = "OBJECT"
         slot.material = mat
@@ -337,7 +398,7 @@ def remove(obj):
     removed = []
     for m in {id(m): m for m in ours}.values():
         if ownership.renamed_by_user(m):
-            ownership.release(m)        # renamed: the user's now (kept, with a fake user)
+            ownership.release(m)  # renamed: the user's now (kept, with a fake user)
         elif m.users == 0:
             removed.append(m.name)
             bpy.data.materials.remove(m)

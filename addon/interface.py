@@ -4,10 +4,11 @@
 Menu entries make the operators findable with F3 search: Edit Mode's Vertex menu and context menu (the
 polygon), the UV menu (the decal), the Object menu and context menu (correspondence and the rest).
 """
+
 import bmesh
 import bpy
 
-from . import coords, geodesic_library, names, operators, overlay, preferences, selection
+from . import coords, geodesic_library, operators, overlay, preferences, selection
 
 ICONS = {
     "mesh.surface_coords_set_polygon": "VERTEXSEL",
@@ -43,7 +44,7 @@ def panel_status(context, obj):
         corners = [vi for _, vi, _ in pts] or None
         st = coords.state(obj.data)
         if corners is None or min(corners) < 0:
-            try:        # a surface-point polygon (locations, Place Decal): ID properties read fine here
+            try:  # a surface-point polygon (locations, Place Decal): ID properties read fine here
                 corners = selection.stored_points(obj.data)
             except selection.UserError as ex:
                 return coords.Status(None, "damaged", str(ex))
@@ -53,7 +54,9 @@ def panel_status(context, obj):
             return coords.Status(corners, "not_computed", coords.STATE_TEXT["not_computed"])
         if not coords.state_matches(st, corners):
             return coords.Status(corners, "stale_polygon", coords.STATE_TEXT["stale_polygon"], dict(st))
-        return coords.Status(corners, "edit", "Computed for this polygon (edits are checked when run)", dict(st))
+        return coords.Status(
+            corners, "edit", "Computed for this polygon (edits are checked when run)", dict(st)
+        )
     key = obj.as_pointer()
     got = _status_cache.get(key)
     if got is None:
@@ -125,8 +128,10 @@ class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
             col.label(text=f"{n} corners stored", icon='MESH_DATA')
             src = selection.polygon_source(me)
             if src:
-                col.label(text=f"From {selection.SOURCES[src]}"
-                          + (" (corners on faces)" if selection.is_points(status.corners) else ""))
+                col.label(
+                    text=f"From {selection.SOURCES[src]}"
+                    + (" (corners on faces)" if selection.is_points(status.corners) else "")
+                )
             flow = col.grid_flow(row_major=True, columns=4, align=True)
             for k, c in enumerate(list(status.corners)[:16]):
                 flow.label(text=f"{k}: {selection.corner_label(c)}")
@@ -162,8 +167,12 @@ class VIEW3D_PT_surface_coords_coordinates(_SubPanel, bpy.types.Panel):
         obj = _mesh_object(context)
         status = panel_status(context, obj)
         col = layout.column(align=True)
-        col.label(text=coords.STATE_TEXT.get(status.state, status.message) if status.state != "topology"
-                  else coords.STATE_TEXT["topology"], icon=STATE_ICONS.get(status.state, 'ERROR'))
+        col.label(
+            text=coords.STATE_TEXT.get(status.state, status.message)
+            if status.state != "topology"
+            else coords.STATE_TEXT["topology"],
+            icon=STATE_ICONS.get(status.state, 'ERROR'),
+        )
         st = status.computed
         if st is not None and "planar" in st:
             kind = operators._label(preferences.PLANAR_ITEMS, st["planar"])
@@ -204,6 +213,7 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
 
 
 # --- menus (F3 search finds operators that are in a menu) ------------------------------------------
+
 
 class VIEW3D_MT_surface_coords(bpy.types.Menu):
     bl_label = "Surface Coordinates"
@@ -282,5 +292,10 @@ def unregister_extra():
         bpy.app.handlers.depsgraph_update_post.remove(_forget_status)
 
 
-classes = (VIEW3D_MT_surface_coords, VIEW3D_PT_surface_coords, VIEW3D_PT_surface_coords_polygon,
-           VIEW3D_PT_surface_coords_coordinates, VIEW3D_PT_surface_coords_applications)
+classes = (
+    VIEW3D_MT_surface_coords,
+    VIEW3D_PT_surface_coords,
+    VIEW3D_PT_surface_coords_polygon,
+    VIEW3D_PT_surface_coords_coordinates,
+    VIEW3D_PT_surface_coords_applications,
+)

@@ -7,6 +7,7 @@ thread after it finished. Cancelling sets a flag that the core ``progress`` call
 raises :class:`Cancelled` inside core, so the call stops at its next progress step with nothing
 returned (core marks its worker pool for replacement when a pooled run is interrupted).
 """
+
 import threading
 
 
@@ -24,7 +25,7 @@ class Job:
         self.work = work
         self.fraction = 0.0
         self.result = None
-        self.error = None           # the exception the work raised (Cancelled when cancelled)
+        self.error = None  # the exception the work raised (Cancelled when cancelled)
         self.cancelled = False
         self._thread = threading.Thread(target=self._run, name="surface-coords-job", daemon=True)
 
@@ -36,7 +37,7 @@ class Job:
     def _run(self):
         try:
             self.result = self.work(self.progress)
-        except BaseException as ex:     # handed to the main thread, which reports it
+        except BaseException as ex:  # handed to the main thread, which reports it
             self.error = ex
 
     def start(self) -> "Job":

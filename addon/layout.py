@@ -8,6 +8,7 @@ selected edges: :func:`core.layout_from_edges`), or comes from a script (or the 
 lists; the UV map is ours (recorded in the owned-layer registry: Clear removes it and gives back the
 active UV map).
 """
+
 import bpy
 import numpy as np
 from bpy.props import BoolProperty, IntProperty, StringProperty
@@ -32,9 +33,11 @@ def parse_polygons(text: str, n_verts: int) -> np.ndarray:
             raise UserError(f"Use vertices 0 to {n_verts - 1}: quad {k} names vertex {bad[0]}")
         quads.append(quad)
     if not quads:
-        raise UserError("Give the layout's quads: corner lists like '0 1 12 11; 1 2 13 12', "
-                        "bottom-left, bottom-right, top-right, top-left of each cell, cells row by row; or select "
-                        "its edge loops in Edit Mode")
+        raise UserError(
+            "Give the layout's quads: corner lists like '0 1 12 11; 1 2 13 12', "
+            "bottom-left, bottom-right, top-right, top-left of each cell, cells row by row; or select "
+            "its edge loops in Edit Mode"
+        )
     return np.array(quads, np.int64)
 
 
@@ -47,20 +50,33 @@ def selected_edges(me) -> np.ndarray:
 
 
 class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = ("Write one seamless UV map 'SurfaceLayout' for a strip or grid of quads sharing sides, "
-                      "marked by selected edge loops or given as corner lists")
+    bl_description = (
+        "Write one seamless UV map 'SurfaceLayout' for a strip or grid of quads sharing sides, "
+        "marked by selected edge loops or given as corner lists"
+    )
     bl_idname = "mesh.surface_coords_layout"
     bl_label = "Seamless Layout UV"
     reads_selection = False
 
-    polygons: StringProperty(name="Quads", default="", options={'SKIP_SAVE'},
-                             description="Quads as corner vertex lists separated by ';', row by row, corners counter-clockwise "
-                             "from bottom-left (empty: the selected edge loops)")
+    polygons: StringProperty(
+        name="Quads",
+        default="",
+        options={'SKIP_SAVE'},
+        description="Quads as corner vertex lists separated by ';', row by row, corners counter-clockwise "
+        "from bottom-left (empty: the selected edge loops)",
+    )
     checked = (("columns", "whole", 1, 1000),)
-    columns: IntProperty(name="Columns", default=1, soft_min=1, soft_max=1000, options={'SKIP_SAVE'},
-                         description="Cells per row of the layout, for corner lists (edge loops give their own)")
-    set_active: BoolProperty(name="Make UV Map Active", default=True,
-                             description="Make 'SurfaceLayout' the active UV map")
+    columns: IntProperty(
+        name="Columns",
+        default=1,
+        soft_min=1,
+        soft_max=1000,
+        options={'SKIP_SAVE'},
+        description="Cells per row of the layout, for corner lists (edge loops give their own)",
+    )
+    set_active: BoolProperty(
+        name="Make UV Map Active", default=True, description="Make 'SurfaceLayout' the active UV map"
+    )
 
     def run(self, context, progress):
         obj = context.active_object
@@ -72,13 +88,21 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
         else:
             edges = selected_edges(me)
             if len(edges) == 0:
-                raise UserError("Select the layout's edge loops (Alt-click the loops that bound the cells of a strip "
-                                "or grid of quads), or give the quads' corner lists")
+                raise UserError(
+                    "Select the layout's edge loops (Alt-click the loops that bound the cells of a strip "
+                    "or grid of quads), or give the quads' corner lists"
+                )
             quads, columns = core.layout_from_edges(geom.vertices, geom.triangles, edges)
             source = f" from {len(edges)} selected edges"
         ownership.claim(me, names.LAYOUT_UV)
-        lay = core.layout_uv(geom.vertices, geom.triangles, quads, columns, progress=progress,
-                             workers=preferences.get(context, "workers"))
+        lay = core.layout_uv(
+            geom.vertices,
+            geom.triangles,
+            quads,
+            columns,
+            progress=progress,
+            workers=preferences.get(context, "workers"),
+        )
         known = ~np.isnan(lay.uv[:, 0])
         uv = np.where(known[:, None], lay.uv, -1.0)
         uv = operators._spread_neighbours(uv, known, geom.edges)
@@ -89,10 +113,15 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
             if self.set_active:
                 prev = ownership.activate_uv(me, layer)
                 if prev and prev != names.LAYOUT_UV:
-                    notes.append(f"'{names.LAYOUT_UV}' is now the active UV map (was '{prev}'; Clear gives it back)")
-        self.report({'INFO'}, f"'{names.LAYOUT_UV}': {len(quads)} quads in {columns} columns{source} on "
-                    f"{int(known.sum())} vertices, largest jump across a shared side "
-                    f"{lay.shared_jump:.1e} cells" + "".join(f"; {t}" for t in notes))
+                    notes.append(
+                        f"'{names.LAYOUT_UV}' is now the active UV map (was '{prev}'; Clear gives it back)"
+                    )
+        self.report(
+            {'INFO'},
+            f"'{names.LAYOUT_UV}': {len(quads)} quads in {columns} columns{source} on "
+            f"{int(known.sum())} vertices, largest jump across a shared side "
+            f"{lay.shared_jump:.1e} cells" + "".join(f"; {t}" for t in notes),
+        )
         return {'FINISHED'}
 
 

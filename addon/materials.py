@@ -11,6 +11,7 @@ across it, and the material keeps a pixel only where its UV lies in the target p
 square, or the regular n-gon, undone from the decal's rotation, flip and scale). A face shows the
 decal only where all its vertices carry decal UVs (``surface_coord_decal_uv``).
 """
+
 import math
 
 import bpy
@@ -18,8 +19,8 @@ import bpy
 from . import heatmap_material, names, ownership
 
 DECAL_TAG = "surface_coords_decal"
-LAYER_PROP = "surface_coords_layer"     # on a layer's mix node: its UV map, mask and shape
-SLOTS_PROP = "surface_coords_slots"     # on the object: each slot's link and object-linked material name
+LAYER_PROP = "surface_coords_layer"  # on a layer's mix node: its UV map, mask and shape
+SLOTS_PROP = "surface_coords_slots"  # on the object: each slot's link and object-linked material name
 SLOT_MATERIALS_PROP = "surface_coords_slot_materials"  # on the object: {slot: its object-linked material}
 
 
@@ -74,15 +75,39 @@ def polygon_clip(nt, uv, sides, rotation=0.0, flip=False, scale=1.0, loc=(0, 0))
     nt.links.new(uv, sep.inputs[0])
     du = _math(nt, "SUBTRACT", sep.outputs[0], 0.5, (x + 180, y + 60))
     dv = _math(nt, "SUBTRACT", sep.outputs[1], 0.5, (x + 180, y - 60))
-    r = _math(nt, "SQRT", _math(nt, "ADD", _math(nt, "MULTIPLY", du, du, (x + 360, y + 120)),
-                                _math(nt, "MULTIPLY", dv, dv, (x + 360, y)), (x + 540, y + 60)), None, (x + 720, y + 60))
-    t = _math(nt, "SUBTRACT", _math(nt, "ARCTAN2", dv, du, (x + 360, y - 120)), float(rotation), (x + 540, y - 120))
+    r = _math(
+        nt,
+        "SQRT",
+        _math(
+            nt,
+            "ADD",
+            _math(nt, "MULTIPLY", du, du, (x + 360, y + 120)),
+            _math(nt, "MULTIPLY", dv, dv, (x + 360, y)),
+            (x + 540, y + 60),
+        ),
+        None,
+        (x + 720, y + 60),
+    )
+    t = _math(
+        nt, "SUBTRACT", _math(nt, "ARCTAN2", dv, du, (x + 360, y - 120)), float(rotation), (x + 540, y - 120)
+    )
     if flip:
         t = _math(nt, "SUBTRACT", math.pi, t, (x + 720, y - 120))
-    psi = _math(nt, "WRAP", _math(nt, "ADD", t, math.pi / 2, (x + 900, y - 120)), math.pi / n,
-                (x + 1080, y - 120), c=-math.pi / n)
-    reach = _math(nt, "MULTIPLY", _math(nt, "MULTIPLY", r, float(scale), (x + 900, y + 60)),
-                  _math(nt, "COSINE", psi, None, (x + 1260, y - 120)), (x + 1440, y))
+    psi = _math(
+        nt,
+        "WRAP",
+        _math(nt, "ADD", t, math.pi / 2, (x + 900, y - 120)),
+        math.pi / n,
+        (x + 1080, y - 120),
+        c=-math.pi / n,
+    )
+    reach = _math(
+        nt,
+        "MULTIPLY",
+        _math(nt, "MULTIPLY", r, float(scale), (x + 900, y + 60)),
+        _math(nt, "COSINE", psi, None, (x + 1260, y - 120)),
+        (x + 1440, y),
+    )
     apothem = 0.5 if n == 4 else 0.5 * math.cos(math.pi / n)
     out = _math(nt, "LESS_THAN", reach, apothem, (x + 1620, y))
     out.node.label = CLIP_LABEL
@@ -113,7 +138,7 @@ def build_decal_material(base, image, name, shape=None, layers=None):
         mat.name = name
         nt = _ensure_tree(mat)
     mat[DECAL_TAG] = True
-    ownership.tag_created(mat)          # with the name it got: renamed, it is the user's
+    ownership.tag_created(mat)  # with the name it got: renamed, it is the user's
     mat["surface_coords_base"] = base.name if base is not None else ""
     nodes = nt.nodes
     out = _output_node(nt)
@@ -130,15 +155,16 @@ def build_decal_material(base, image, name, shape=None, layers=None):
         under = bsdf.outputs[0]
     texs = []
     for i, (img, uv_name, mask_attr, shp) in enumerate(layers):
-        under, tex = _decal_layer(nt, under, img, uv_name, mask_attr, shp,
-                                  (out.location.x, out.location.y - 1200 * i))
+        under, tex = _decal_layer(
+            nt, under, img, uv_name, mask_attr, shp, (out.location.x, out.location.y - 1200 * i)
+        )
         texs.append(tex)
     nt.links.new(under, surf)
     for n in nodes:
         n.select = False
     if texs:
         texs[-1].select = True
-        nodes.active = texs[-1]     # Workbench's Texture colour and Texture Paint show the decal image
+        nodes.active = texs[-1]  # Workbench's Texture colour and Texture Paint show the decal image
     return mat
 
 
@@ -172,8 +198,14 @@ def _decal_layer(nt, under, image, uv_name, mask_attr, shape, loc):
     # what the layer shows, read back when the material is rebuilt (Surface Decal's layer has no
     # placement record to rebuild it from)
     sides, rotation, flip, scale = shape if shape is not None else (0, 0.0, False, 1.0)
-    mix[LAYER_PROP] = {"uv": uv_name, "mask": mask_attr, "sides": int(sides), "rotation": float(rotation),
-                       "flip": bool(flip), "scale": float(scale)}
+    mix[LAYER_PROP] = {
+        "uv": uv_name,
+        "mask": mask_attr,
+        "sides": int(sides),
+        "rotation": float(rotation),
+        "flip": bool(flip),
+        "scale": float(scale),
+    }
     links.new(uv.outputs["UV"], tex.inputs["Vector"])
     links.new(tex.outputs["Color"], decal.inputs["Base Color"])
     links.new(tex.outputs["Alpha"], mask.inputs[0])
@@ -195,8 +227,17 @@ def shown_layers(obj) -> list:
     """The layers ((image, UV map, mask, shape), see :func:`build_decal_material`) that ``obj``'s decal
     material shows now, bottom first (read from its first decal copy; a copy made before the layers
     were tagged gives none)."""
-    mat = next((s.material for s in obj.material_slots if s.link == "OBJECT" and s.material is not None
-                and s.material.get(DECAL_TAG) and s.material.node_tree is not None), None)
+    mat = next(
+        (
+            s.material
+            for s in obj.material_slots
+            if s.link == "OBJECT"
+            and s.material is not None
+            and s.material.get(DECAL_TAG)
+            and s.material.node_tree is not None
+        ),
+        None,
+    )
     if mat is None:
         return []
     nodes = mat.node_tree.nodes
@@ -210,7 +251,7 @@ def shown_layers(obj) -> list:
     out = _output_node(mat.node_tree)
     surf = out.inputs["Surface"] if out is not None else None
     node = surf.links[0].from_node if surf is not None and surf.is_linked else None
-    while node is not None and node.get(LAYER_PROP) is not None:      # the mix chain, top layer first
+    while node is not None and node.get(LAYER_PROP) is not None:  # the mix chain, top layer first
         t = node[LAYER_PROP].to_dict()
         img = images.get(t.get("uv"))
         if img is not None:
@@ -223,8 +264,10 @@ def shown_layers(obj) -> list:
 
 def has_decal(obj) -> bool:
     """Whether ``obj`` shows one of our decal materials through an object-linked slot."""
-    return any(s.link == "OBJECT" and s.material is not None and s.material.get(DECAL_TAG)
-               for s in obj.material_slots)
+    return any(
+        s.link == "OBJECT" and s.material is not None and s.material.get(DECAL_TAG)
+        for s in obj.material_slots
+    )
 
 
 def apply_decal(obj, image, shape=None, layers=None):
@@ -233,28 +276,31 @@ def apply_decal(obj, image, shape=None, layers=None):
 
     Returns (made materials, notes): notes say what changed beyond our own data (for the report).
     """
-    heatmap_material.remove(obj)        # the decal goes over the user's look, not over a heat map
+    heatmap_material.remove(obj)  # the decal goes over the user's look, not over a heat map
     notes = []
     remove_decal(obj, keep={image} if layers is None else {lay[0] for lay in layers}, notes=notes)
     me = obj.data
     if len(obj.material_slots) == 0:
-        me.materials.append(None)       # a slot is needed; remove_decal takes it away again
+        me.materials.append(None)  # a slot is needed; remove_decal takes it away again
         obj["surface_coords_added_slot"] = True
         others = [o.name for o in bpy.data.objects if o.data == me and o != obj]
         if others:
-            notes.append(f"{', '.join(repr(o) for o in others[:3])} share the mesh and got an empty "
-                         "material slot until Clear")
+            notes.append(
+                f"{', '.join(repr(o) for o in others[:3])} share the mesh and got an empty "
+                "material slot until Clear"
+            )
     saved = []
     made = []
     linked = {}
     for i, slot in enumerate(obj.material_slots):
         saved.append([slot.link, slot.material.name if (slot.link == "OBJECT" and slot.material) else ""])
         if slot.link == "OBJECT" and slot.material is not None:
-            linked[str(i)] = slot.material      # given back by pointer: the user may rename it meanwhile
+            linked[str(i)] = slot.material  # given back by pointer: the user may rename it meanwhile
         base = slot.material
         slot.link = "OBJECT"
-        mat = build_decal_material(base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX,
-                                   shape, layers)
+        mat = build_decal_material(
+            base, image, (base.name if base else obj.name) + names.DECAL_MATERIAL_SUFFIX, shape, layers
+        )
         mat["surface_coords_object"] = obj.name
         slot.material = mat
         made.append(mat)
@@ -262,8 +308,10 @@ def apply_decal(obj, image, shape=None, layers=None):
     obj[SLOT_MATERIALS_PROP] = linked
     bases = [m.get("surface_coords_base") for m in made if m.get("surface_coords_base")]
     if bases:
-        notes.append(f"its slots show decal copies of {', '.join(repr(b) for b in bases[:3])}: edit the "
-                     "originals after Clear")
+        notes.append(
+            f"its slots show decal copies of {', '.join(repr(b) for b in bases[:3])}: edit the "
+            "originals after Clear"
+        )
     return made, notes
 
 
@@ -304,7 +352,7 @@ def remove_decal(obj, keep=(), notes=None):
             del obj[key]
     if obj.get("surface_coords_added_slot"):
         me = obj.data
-        if len(me.materials) == 1 and me.materials[0] is None:   # still only the slot we added
+        if len(me.materials) == 1 and me.materials[0] is None:  # still only the slot we added
             # the operator (not Mesh.materials.pop) also shrinks the slot arrays of every object using
             # the mesh, so no empty slot is left on them
             with bpy.context.temp_override(object=obj, active_object=obj):
@@ -319,8 +367,10 @@ def remove_decal(obj, keep=(), notes=None):
         if renamed(m):
             kept = ownership.release(m)
             if notes is not None:
-                notes.append(f"'{kept}' (a decal material you renamed) is yours: kept, no longer in a slot "
-                             "(it has a fake user, so it is saved)")
+                notes.append(
+                    f"'{kept}' (a decal material you renamed) is yours: kept, no longer in a slot "
+                    "(it has a fake user, so it is saved)"
+                )
         elif m.users == 0:
             removed.append(m.name)
             bpy.data.materials.remove(m)

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Moving mesh data between Blender and NumPy (``foreach_get`` / ``foreach_set`` only)."""
+
 import hashlib
 
 import numpy as np
@@ -8,13 +9,28 @@ from . import names
 from .errors import UserError
 
 VALUE_KEY = {
-    "FLOAT": "value", "INT": "value", "BOOLEAN": "value", "INT8": "value",
-    "FLOAT_VECTOR": "vector", "FLOAT_COLOR": "color", "BYTE_COLOR": "color",
-    "FLOAT2": "vector", "INT32_2D": "value", "QUATERNION": "value",
+    "FLOAT": "value",
+    "INT": "value",
+    "BOOLEAN": "value",
+    "INT8": "value",
+    "FLOAT_VECTOR": "vector",
+    "FLOAT_COLOR": "color",
+    "BYTE_COLOR": "color",
+    "FLOAT2": "vector",
+    "INT32_2D": "value",
+    "QUATERNION": "value",
 }
 WIDTH = {
-    "FLOAT": 1, "INT": 1, "BOOLEAN": 1, "INT8": 1, "FLOAT_VECTOR": 3, "FLOAT_COLOR": 4,
-    "BYTE_COLOR": 4, "FLOAT2": 2, "INT32_2D": 2, "QUATERNION": 4,
+    "FLOAT": 1,
+    "INT": 1,
+    "BOOLEAN": 1,
+    "INT8": 1,
+    "FLOAT_VECTOR": 3,
+    "FLOAT_COLOR": 4,
+    "BYTE_COLOR": 4,
+    "FLOAT2": 2,
+    "INT32_2D": 2,
+    "QUATERNION": 4,
 }
 NP_DTYPE = {"INT": np.int32, "INT8": np.int32, "BOOLEAN": bool, "INT32_2D": np.int32}
 
@@ -35,17 +51,22 @@ class Geometry:
         src, ev = me, None
         if _shows_other_shape(obj):
             import bpy
+
             deps = depsgraph if depsgraph is not None else bpy.context.evaluated_depsgraph_get()
             ev = obj.evaluated_get(deps)
             src = ev.to_mesh()
         try:
-            if src is not me and (len(src.vertices) != self.n_verts or len(src.loops) != len(base_loops)
-                                  or not np.array_equal(loop_vertices(src), base_loops)):
+            if src is not me and (
+                len(src.vertices) != self.n_verts
+                or len(src.loops) != len(base_loops)
+                or not np.array_equal(loop_vertices(src), base_loops)
+            ):
                 mods = [m.name for m in obj.modifiers if m.show_viewport]
                 raise TopologyError(
                     f"Apply or turn off the modifiers of '{obj.name}' that add or remove geometry "
                     f"({', '.join(repr(m) for m in mods) or 'modifiers'}): the viewport shows "
-                    f"{len(src.vertices)} vertices, the mesh has {self.n_verts}")
+                    f"{len(src.vertices)} vertices, the mesh has {self.n_verts}"
+                )
             co = np.empty(self.n_verts * 3, np.float32)
             src.vertices.foreach_get("co", co)
             self.local = co.reshape(-1, 3).astype(np.float64)
@@ -67,7 +88,7 @@ class Geometry:
         if self._edges is None:
             me = self.obj.data
             e = np.empty(len(me.edges) * 2, np.int32)
-            a = me.attributes.get(".edge_verts")       # as loop_vertices: the fast path of the same array
+            a = me.attributes.get(".edge_verts")  # as loop_vertices: the fast path of the same array
             if a is not None and a.data_type == "INT32_2D" and len(a.data) * 2 == len(e):
                 a.data.foreach_get("value", e)
             else:

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Operators. Their ``bl_idname``s are a stable scripting interface: keep them."""
+
 import contextlib
 import os
 import traceback
@@ -7,14 +8,35 @@ import traceback
 import bmesh
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty, \
-    IntProperty, StringProperty
+from bpy.props import (
+    BoolProperty,
+    CollectionProperty,
+    EnumProperty,
+    FloatProperty,
+    FloatVectorProperty,
+    IntProperty,
+    StringProperty,
+)
 
 from .. import core
 from ..core import geodesic
-from . import coords, heatmap, heatmap_material, materials, meshdata, names, ownership, preferences, scene_objects, selection, \
-    viewport
-from . import arguments, decal_edge, geodesic_library, jobs
+from . import (
+    arguments,
+    coords,
+    decal_edge,
+    geodesic_library,
+    heatmap,
+    heatmap_material,
+    jobs,
+    materials,
+    meshdata,
+    names,
+    ownership,
+    preferences,
+    scene_objects,
+    selection,
+    viewport,
+)
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -47,8 +69,18 @@ def has_window(context) -> bool:
 
 
 # events a running job lets through to the viewport (looking around is fine; editing is not)
-_NAVIGATION = {'MOUSEMOVE', 'INBETWEEN_MOUSEMOVE', 'MIDDLEMOUSE', 'WHEELUPMOUSE', 'WHEELDOWNMOUSE',
-               'TRACKPADPAN', 'TRACKPADZOOM', 'MOUSEROTATE', 'NDOF_MOTION', 'WINDOW_DEACTIVATE'}
+_NAVIGATION = {
+    'MOUSEMOVE',
+    'INBETWEEN_MOUSEMOVE',
+    'MIDDLEMOUSE',
+    'WHEELUPMOUSE',
+    'WHEELDOWNMOUSE',
+    'TRACKPADPAN',
+    'TRACKPADZOOM',
+    'MOUSEROTATE',
+    'NDOF_MOTION',
+    'WINDOW_DEACTIVATE',
+}
 
 
 @contextlib.contextmanager
@@ -75,16 +107,16 @@ def _polygon_available(context, obj):
     if context.mode == "EDIT_MESH" and me.total_vert_sel > 0:
         return True
     if me.attributes.get(names.CORNER_ATTR) is None:
-        return me.get(names.CORNER_POINTS_PROP) is not None     # a surface-point polygon (checked when run)
+        return me.get(names.CORNER_POINTS_PROP) is not None  # a surface-point polygon (checked when run)
     if obj.mode == "EDIT":
-        return True     # attribute values are not readable in Edit Mode: the operator checks them
+        return True  # attribute values are not readable in Edit Mode: the operator checks them
     key = me.as_pointer()
     if key in _poll_cache:
         return True
     try:
         got = selection.stored_corners(me) is not None
     except UserError:
-        got = True      # damaged: let the operator say what is wrong
+        got = True  # damaged: let the operator say what is wrong
     if got:
         _poll_cache[key] = True
     return got
@@ -114,7 +146,7 @@ class SurfaceCoordsOperator:
     modes = {"EDIT_MESH", "OBJECT"}
     reads_selection = True
     needs_polygon = False
-    needs_geodesics = True    # False: works without the geodesic library (it still warns)
+    needs_geodesics = True  # False: works without the geodesic library (it still warns)
 
     @classmethod
     def poll(cls, context):
@@ -125,16 +157,21 @@ class SurfaceCoordsOperator:
             cls.poll_message_set("Select a mesh object: there is no active object")
             return False
         if obj.type != "MESH":
-            cls.poll_message_set(f"Select a mesh object: the active object '{obj.name}' is a "
-                                 f"{obj.type.lower()}, not a mesh")
+            cls.poll_message_set(
+                f"Select a mesh object: the active object '{obj.name}' is a {obj.type.lower()}, not a mesh"
+            )
             return False
         if context.mode not in cls.modes:
-            wanted = " or ".join(sorted("Edit Mode" if m == "EDIT_MESH" else "Object Mode" for m in cls.modes))
+            wanted = " or ".join(
+                sorted("Edit Mode" if m == "EDIT_MESH" else "Object Mode" for m in cls.modes)
+            )
             cls.poll_message_set(f"Switch to {wanted} (now in {context.mode.replace('_', ' ').title()})")
             return False
         if cls.needs_polygon and not _polygon_available(context, obj):
-            cls.poll_message_set(f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
-                                 + selection.HOW_TO_SELECT)
+            cls.poll_message_set(
+                f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
+                + selection.HOW_TO_SELECT
+            )
             return False
         return True
 
@@ -151,13 +188,13 @@ class SurfaceCoordsOperator:
     def _enter(self, context):
         """Read the selection in Edit Mode, then leave it: the operator works (and writes) in Object Mode."""
         self.created = []
-        arguments.check(self)       # every property as given, before anything is read or written
+        arguments.check(self)  # every property as given, before anything is read or written
         obj = context.active_object
         self._obj = obj
         self._was_edit = obj is not None and obj.mode == "EDIT"
         self.selected = None
-        self.active_vertex = None   # Edit Mode: the vertex clicked last (the active one), if any
-        self.created = []           # ID blocks made by this run: removed again if it fails
+        self.active_vertex = None  # Edit Mode: the vertex clicked last (the active one), if any
+        self.created = []  # ID blocks made by this run: removed again if it fails
         if self._was_edit:
             act = bmesh.from_edit_mesh(obj.data).select_history.active
             if isinstance(act, bmesh.types.BMVert) and act.select:
@@ -184,8 +221,11 @@ class SurfaceCoordsOperator:
             self.report({'ERROR'}, core_error_text(ex))
         else:  # a bug: say so instead of leaving a half-done result
             traceback.print_exception(type(ex), ex, ex.__traceback__)
-            self.report({'ERROR'}, f"Please report this bug with the file: Surface Coords failed unexpectedly "
-                                   f"({type(ex).__name__}: {ex})")
+            self.report(
+                {'ERROR'},
+                f"Please report this bug with the file: Surface Coords failed unexpectedly "
+                f"({type(ex).__name__}: {ex})",
+            )
         return {'CANCELLED'}
 
     def _restore(self):
@@ -195,7 +235,7 @@ class SurfaceCoordsOperator:
             if getattr(self, "_was_edit", False) and obj.mode != "EDIT":
                 bpy.ops.object.mode_set(mode="EDIT")
         except (ReferenceError, RuntimeError):
-            pass    # the object is gone (or not active any more): nothing to give back
+            pass  # the object is gone (or not active any more): nothing to give back
 
     def execute(self, context):
         progress = Progress(context)
@@ -297,8 +337,11 @@ class SurfaceCoordsOperator:
         if job is None or self._timer is None:
             return
         wm.progress_update(job.fraction)
-        text = (f"{self.bl_label}: cancelling..." if job.cancelled else
-                f"{self.bl_label}: {100 * job.fraction:.0f}% (Esc or right-click to cancel)")
+        text = (
+            f"{self.bl_label}: cancelling..."
+            if job.cancelled
+            else f"{self.bl_label}: {100 * job.fraction:.0f}% (Esc or right-click to cancel)"
+        )
         self._texts(text)
 
     def _end_ui(self, context):
@@ -317,7 +360,7 @@ class SurfaceCoordsOperator:
                 if target is not None:
                     getattr(target, setter)(text)
             except ReferenceError:
-                pass    # the area was closed meanwhile
+                pass  # the area was closed meanwhile
 
     def _discard_created(self):
         for idblock in reversed(self.created):
@@ -359,24 +402,41 @@ def _label(items, key):
 
 
 def _planar_prop():
-    return EnumProperty(name="Planar Coordinates", items=preferences.PLANAR_ITEMS, default="mean_value",
-                        options=_SKIP, description="Planar coordinates to lift onto the surface (unset: the preferences' choice)")
+    return EnumProperty(
+        name="Planar Coordinates",
+        items=preferences.PLANAR_ITEMS,
+        default="mean_value",
+        options=_SKIP,
+        description="Planar coordinates to lift onto the surface (unset: the preferences' choice)",
+    )
 
 
 def _tangent_prop():
-    return EnumProperty(name="Tangent Mode", items=preferences.TANGENT_ITEMS, default="project", options=_SKIP,
-                        description="How geodesic directions are mapped into the tangent plane (unset: the preferences' choice)")
+    return EnumProperty(
+        name="Tangent Mode",
+        items=preferences.TANGENT_ITEMS,
+        default="project",
+        options=_SKIP,
+        description="How geodesic directions are mapped into the tangent plane (unset: the preferences' choice)",
+    )
 
 
 class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
     """A corner given by a script as a vertex index."""
+
     index: IntProperty(name="Vertex", default=0, soft_min=0, description="Index of the corner's vertex")
 
 
 class SurfaceCoordsCornerLocation(bpy.types.PropertyGroup):
     """A corner given by a script as a world-space location."""
-    co: FloatVectorProperty(name="Location", size=3, subtype='TRANSLATION', unit='LENGTH',
-                            description="World-space point, moved onto the closest point of the surface (not to a vertex)")
+
+    co: FloatVectorProperty(
+        name="Location",
+        size=3,
+        subtype='TRANSLATION',
+        unit='LENGTH',
+        description="World-space point, moved onto the closest point of the surface (not to a vertex)",
+    )
 
 
 #: a location farther than this fraction of the object's size from its surface is refused
@@ -387,12 +447,20 @@ class CornerInputs:
     """The corner properties of Set Polygon and Compute (one definition): a script gives the polygon
     directly, as vertex indices or as world-space locations snapped onto the surface."""
 
-    corner_vertices: CollectionProperty(type=SurfaceCoordsCornerVertex, name="Corner Vertices", options=_SKIP,
-                                        description="Corners in polygon order as vertex indices, for scripts "
-                                        "(empty: the selection or the stored polygon)")
-    corner_locations: CollectionProperty(type=SurfaceCoordsCornerLocation, name="Corner Locations", options=_SKIP,
-                                         description="Corners in polygon order as world-space points moved onto the surface, "
-                                         "for scripts (empty: the selection or the stored polygon)")
+    corner_vertices: CollectionProperty(
+        type=SurfaceCoordsCornerVertex,
+        name="Corner Vertices",
+        options=_SKIP,
+        description="Corners in polygon order as vertex indices, for scripts "
+        "(empty: the selection or the stored polygon)",
+    )
+    corner_locations: CollectionProperty(
+        type=SurfaceCoordsCornerLocation,
+        name="Corner Locations",
+        options=_SKIP,
+        description="Corners in polygon order as world-space points moved onto the surface, "
+        "for scripts (empty: the selection or the stored polygon)",
+    )
 
     def given_corners(self, context, obj):
         """(corners, source) from the properties, or (None, None) when neither is set."""
@@ -407,10 +475,13 @@ def compute_steps(context, obj, geom, corners, planar, tangent, exact, source=No
     ``source``: where the polygon came from (``selection.SOURCES``; None: as stored)."""
     coords.check_writable(obj.data, len(corners))
     workers = preferences.get(context, "workers")
-    res = coords.cached(geom, corners, planar, tangent, exact)     # a hit is instant: no job
+    res = coords.cached(geom, corners, planar, tangent, exact)  # a hit is instant: no job
     if res is None:
+
         def work(progress):
-            return coords.compute_uncached(geom, corners, planar, tangent, progress, exact=exact, workers=workers)
+            return coords.compute_uncached(
+                geom, corners, planar, tangent, progress, exact=exact, workers=workers
+            )
 
         res, context = yield work
         _check_still_there(obj)
@@ -426,8 +497,10 @@ def run_compute(context, obj, geom, corners, planar, tangent, exact, progress):
 
 
 class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = ("Compute surface coordinates inside the polygon: the corners clicked in order, a closed "
-                      "edge loop, or the stored polygon")
+    bl_description = (
+        "Compute surface coordinates inside the polygon: the corners clicked in order, a closed "
+        "edge loop, or the stored polygon"
+    )
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
     # a script may give corner_vertices / corner_locations, which poll cannot see: the polygon is
@@ -437,9 +510,13 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
 
     planar: _planar_prop()
     tangent: _tangent_prop()
-    exact: BoolProperty(name="Exact Directions", default=False, options=_SKIP,
-                        description="Shoot every geodesic onto its corner so that each direction is exact "
-                        "(slower on large polygons)")
+    exact: BoolProperty(
+        name="Exact Directions",
+        default=False,
+        options=_SKIP,
+        description="Shoot every geodesic onto its corner so that each direction is exact "
+        "(slower on large polygons)",
+    )
 
     def steps(self, context):
         self.use_pref(context, "planar", "tangent")
@@ -451,12 +528,17 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
         else:
             obj, geom, corners = self.polygon(context)
             source = "SELECTION" if self.selected is not None else None
-        res = yield from compute_steps(context, obj, geom, corners, self.planar, self.tangent, self.exact, source)
+        res = yield from compute_steps(
+            context, obj, geom, corners, self.planar, self.tangent, self.exact, source
+        )
         shape = " (shape as shown: shape keys and modifiers applied)" if geom.evaluated else ""
-        self.report({'INFO'}, f"Coordinates on {len(res.vertices)} vertices, {res.n} corners "
-                              f"({corner_list_text(res.polygon)}), "
-                              f"{_label(preferences.PLANAR_ITEMS, self.planar)}, "
-                              f"{_label(preferences.TANGENT_ITEMS, self.tangent)}{shape}")
+        self.report(
+            {'INFO'},
+            f"Coordinates on {len(res.vertices)} vertices, {res.n} corners "
+            f"({corner_list_text(res.polygon)}), "
+            f"{_label(preferences.PLANAR_ITEMS, self.planar)}, "
+            f"{_label(preferences.TANGENT_ITEMS, self.tangent)}{shape}",
+        )
         return {'FINISHED'}
 
 
@@ -470,8 +552,12 @@ def corners_from_inputs(context, obj, vertices, locations):
     if len(vertices) + len(locations) < 3:
         raise UserError(f"Give 3 or more corners: got {len(vertices) + len(locations)}")
     if len(vertices):
-        out = [arguments.whole(it.index, f"corner_vertices[{k}].index (a vertex of '{obj.name}')", 0, n_verts - 1)
-               for k, it in enumerate(vertices)]
+        out = [
+            arguments.whole(
+                it.index, f"corner_vertices[{k}].index (a vertex of '{obj.name}')", 0, n_verts - 1
+            )
+            for k, it in enumerate(vertices)
+        ]
         if len(set(out)) < len(out):
             raise UserError(f"Give distinct corners: the corner vertices {out} repeat one")
         return np.asarray(out, np.int64), "VERTICES"
@@ -485,20 +571,26 @@ def corners_from_inputs(context, obj, vertices, locations):
     far = np.flatnonzero(cp.distance > limit)
     if len(far):
         k = int(far[0])
-        raise UserError(f"Put corner {k}'s location on (or near) the surface: it is {cp.distance[k]:.4g} from "
-                        f"'{obj.name}', farther than {limit:.4g} (a quarter of the object's size)")
+        raise UserError(
+            f"Put corner {k}'s location on (or near) the surface: it is {cp.distance[k]:.4g} from "
+            f"'{obj.name}', farther than {limit:.4g} (a quarter of the object's size)"
+        )
     X = cp.xyz
     d = np.linalg.norm(X[:, None] - X[None], axis=-1)
     np.fill_diagonal(d, np.inf)
     if d.min() <= 1e-9 * geom.size():
         i, j = np.unravel_index(np.argmin(d), d.shape)
-        raise UserError(f"Give distinct corners: locations {min(i, j)} and {max(i, j)} snap to the same point "
-                        "of the surface")
+        raise UserError(
+            f"Give distinct corners: locations {min(i, j)} and {max(i, j)} snap to the same point "
+            "of the surface"
+        )
     return cp.points(), "LOCATIONS"
 
 
 class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = "Store the selected corners (in click order, or a closed edge loop) as the polygon without computing"
+    bl_description = (
+        "Store the selected corners (in click order, or a closed edge loop) as the polygon without computing"
+    )
     bl_idname = "mesh.surface_coords_set_polygon"
     bl_label = "Set Polygon from Selection"
     modes = {"EDIT_MESH", "OBJECT"}
@@ -519,8 +611,10 @@ class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bp
         if corners is None:
             corners, source = self.selected, "SELECTION"
         if corners is None:
-            raise UserError("Select 3 or more corners in Edit Mode, or give "
-                            "corner_vertices=[{'name': '', 'index': i}, ...]: " + selection.HOW_TO_SELECT)
+            raise UserError(
+                "Select 3 or more corners in Edit Mode, or give "
+                "corner_vertices=[{'name': '', 'index': i}, ...]: " + selection.HOW_TO_SELECT
+            )
         with object_mode(obj):
             coords.store_corners(obj, corners, source)
         self.report({'INFO'}, f"Polygon with {len(corners)} corners stored ({corner_list_text(corners)})")
@@ -528,7 +622,9 @@ class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bp
 
 
 class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = "Choose the first corner and the direction of the stored polygon, renumbering its coordinates"
+    bl_description = (
+        "Choose the first corner and the direction of the stored polygon, renumbering its coordinates"
+    )
     bl_idname = "mesh.surface_coords_reorder"
     bl_label = "Reorder Corners"
     reads_selection = False
@@ -536,11 +632,20 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
     needs_geodesics = False
 
     checked = (("first", "whole", 0),)
-    first: IntProperty(name="First Corner", default=0, soft_min=0, options=_SKIP,
-                       description="Current number of the corner that becomes corner 0 (unset in Edit Mode: "
-                       "the active vertex, if it is a corner)")
-    reverse: BoolProperty(name="Reverse Direction", default=False, options=_SKIP,
-                          description="Number the corners the other way round")
+    first: IntProperty(
+        name="First Corner",
+        default=0,
+        soft_min=0,
+        options=_SKIP,
+        description="Current number of the corner that becomes corner 0 (unset in Edit Mode: "
+        "the active vertex, if it is a corner)",
+    )
+    reverse: BoolProperty(
+        name="Reverse Direction",
+        default=False,
+        options=_SKIP,
+        description="Number the corners the other way round",
+    )
 
     def run(self, context, progress):
         obj = context.active_object
@@ -572,8 +677,10 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
 
 
 class MESH_OT_surface_coords_clear(SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = ("Remove everything Surface Coordinates added to the active object and give back the "
-                      "active UV map, color attribute and shading it changed")
+    bl_description = (
+        "Remove everything Surface Coordinates added to the active object and give back the "
+        "active UV map, color attribute and shading it changed"
+    )
     bl_idname = "mesh.surface_coords_clear"
     bl_label = "Clear Surface Coordinates"
     reads_selection = False
@@ -603,9 +710,12 @@ def clear_object(context, obj):
             mats = materials.remove_decal(obj)
             helpers = scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
             removed += (["materials " + ", ".join(mats)] if mats else []) + (
-                ["objects " + ", ".join(helpers)] if helpers else [])
-            removed.append(f"mesh data kept: {', '.join(repr(n) for n in sharing[:3])} share the mesh and "
-                           "show a decal (Clear them too to remove it)")
+                ["objects " + ", ".join(helpers)] if helpers else []
+            )
+            removed.append(
+                f"mesh data kept: {', '.join(repr(n) for n in sharing[:3])} share the mesh and "
+                "show a decal (Clear them too to remove it)"
+            )
             return removed
         layers = []
         for name in sorted(ownership.owned(me) | {a.name for a in me.attributes}):
@@ -614,16 +724,26 @@ def clear_object(context, obj):
         if layers:
             removed.append("layers " + ", ".join(layers))
         removed += ownership.restore_active(me)
-        for key in (names.STATE_PROP, ownership.LEGACY_OUTPUTS, names.OWNED_PROP, names.POLYGON_PROP,
-                    names.PLACEMENT_PROP, names.DECALS_PROP, names.CORNER_POINTS_PROP, names.POLYGON_SOURCE_PROP):
+        for key in (
+            names.STATE_PROP,
+            ownership.LEGACY_OUTPUTS,
+            names.OWNED_PROP,
+            names.POLYGON_PROP,
+            names.PLACEMENT_PROP,
+            names.DECALS_PROP,
+            names.CORNER_POINTS_PROP,
+            names.POLYGON_SOURCE_PROP,
+        ):
             if key in me:
                 del me[key]
         # the helpers first: decal handles show the decal's image, which goes with the materials once
         # nothing uses it any more
-        helpers = (scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
-                   + scene_objects.remove_helpers(obj, "decal")        # decal_handle.KIND
-                   + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True)
-                   + scene_objects.remove_orphans())         # helpers of deleted objects: no one else clears them
+        helpers = (
+            scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
+            + scene_objects.remove_helpers(obj, "decal")  # decal_handle.KIND
+            + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True)
+            + scene_objects.remove_orphans()
+        )  # helpers of deleted objects: no one else clears them
         if names.DECAL_HANDLES_PROP in obj:
             del obj[names.DECAL_HANDLES_PROP]
         kept = []
@@ -666,26 +786,50 @@ def draw_decal_look(layout, op) -> None:
 
 
 class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = ("Lay an image inside the stored polygon through the UV map 'SurfaceDecal' and a material "
-                      "that shows it over the object's own look")
+    bl_description = (
+        "Lay an image inside the stored polygon through the UV map 'SurfaceDecal' and a material "
+        "that shows it over the object's own look"
+    )
     bl_idname = "mesh.surface_coords_decal"
     bl_label = "Surface Decal"
     needs_polygon = True
 
     checked = (("rotation", "angle"), ("scale", "length"))
-    rotation: FloatProperty(name="Rotation", subtype='ANGLE', default=0.0, options=_SKIP,
-                            description="Turn the decal about the polygon's centre")
+    rotation: FloatProperty(
+        name="Rotation",
+        subtype='ANGLE',
+        default=0.0,
+        options=_SKIP,
+        description="Turn the decal about the polygon's centre",
+    )
     flip: BoolProperty(name="Flip", default=False, options=_SKIP, description="Mirror the decal")
-    scale: FloatProperty(name="Scale", default=1.0, soft_min=1e-3, soft_max=10.0,
-                         description="Size of the image in the polygon (1: the image fills the polygon)")
-    image_name: StringProperty(name="Image", default="", options=_SKIP,
-                               description="Image to show (empty: a generated color grid)")
-    image_path: StringProperty(name="Image File", subtype='FILE_PATH', default="", options=_SKIP,
-                               description="Image file to load when no image is chosen")
-    use_material: BoolProperty(name="Material", default=True,
-                               description="Show the image through decal copies of the object's materials")
-    set_active: BoolProperty(name="Make UV Map Active", default=True,
-                             description="Make 'SurfaceDecal' the active UV map, for texture painting and the viewport")
+    scale: FloatProperty(
+        name="Scale",
+        default=1.0,
+        soft_min=1e-3,
+        soft_max=10.0,
+        description="Size of the image in the polygon (1: the image fills the polygon)",
+    )
+    image_name: StringProperty(
+        name="Image", default="", options=_SKIP, description="Image to show (empty: a generated color grid)"
+    )
+    image_path: StringProperty(
+        name="Image File",
+        subtype='FILE_PATH',
+        default="",
+        options=_SKIP,
+        description="Image file to load when no image is chosen",
+    )
+    use_material: BoolProperty(
+        name="Material",
+        default=True,
+        description="Show the image through decal copies of the object's materials",
+    )
+    set_active: BoolProperty(
+        name="Make UV Map Active",
+        default=True,
+        description="Make 'SurfaceDecal' the active UV map, for texture painting and the viewport",
+    )
 
     def draw(self, context):
         layout = self.layout
@@ -699,8 +843,9 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
         if self.image_name:
             img = bpy.data.images.get(self.image_name)
             if img is None:
-                raise UserError(f"Pick an existing image or give a file path: there is no image named "
-                                f"'{self.image_name}'")
+                raise UserError(
+                    f"Pick an existing image or give a file path: there is no image named '{self.image_name}'"
+                )
             return img
         if self.image_path:
             path = bpy.path.abspath(self.image_path)
@@ -714,8 +859,9 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
             if img not in before:
                 self.created.append(img)
             if tuple(img.size) == (0, 0) or not img.has_data:
-                raise UserError(f"Use a PNG, JPEG or EXR file: '{self.image_path}' is not an image Blender "
-                                "can read")
+                raise UserError(
+                    f"Use a PNG, JPEG or EXR file: '{self.image_path}' is not an image Blender can read"
+                )
             return img
         size = preferences.get(context, "decal_image_size")
         img = bpy.data.images.get(names.DECAL_GRID_IMAGE)
@@ -731,15 +877,32 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
         me = obj.data
         coords.check_writable(me, len(corners))
         ownership.claim(me, names.DECAL_UV, names.DECAL_UV_ATTR)
-        res, fresh = coords.ensure(obj, geom, corners, None, None, progress,
-                                   workers=preferences.get(context, "workers"))
-        if res.ring_vertices is None:       # stored before the outer ring was kept: compute it once
-            res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact,
-                                 workers=preferences.get(context, "workers"))
+        res, fresh = coords.ensure(
+            obj, geom, corners, None, None, progress, workers=preferences.get(context, "workers")
+        )
+        if res.ring_vertices is None:  # stored before the outer ring was kept: compute it once
+            res = coords.compute(
+                geom,
+                corners,
+                res.planar,
+                res.tangent,
+                progress,
+                exact=res.exact,
+                workers=preferences.get(context, "workers"),
+            )
             fresh = True
         img = self.image(context) if self.use_material else None
-        uv, has_uv = decal_edge.decal_uvs(geom.n_verts, geom.edges, res.vertices, res.weights, res.ring_vertices,
-                                          res.ring_weights, rotation=self.rotation, flip=self.flip, scale=self.scale)
+        uv, has_uv = decal_edge.decal_uvs(
+            geom.n_verts,
+            geom.edges,
+            res.vertices,
+            res.weights,
+            res.ring_vertices,
+            res.ring_weights,
+            rotation=self.rotation,
+            flip=self.flip,
+            scale=self.scale,
+        )
         notes = []
         with object_mode(obj):
             if fresh:
@@ -754,21 +917,44 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
             # this is decal 0 (its UV map 'SurfaceDecal'): a placed decal 0 is replaced, placed decals 1, 2, ...
             # keep their layers in the material
             from . import placement
+
             placement.forget_decal(obj, 0)
             others = placement.material_layers(placement.decals_of(me))
             if self.use_material:
-                _made, more = materials.apply_decal(obj, img, layers=[
-                    (img, names.DECAL_UV, names.DECAL_UV_ATTR, (res.n, self.rotation, self.flip, self.scale))] + others)
+                _made, more = materials.apply_decal(
+                    obj,
+                    img,
+                    layers=[
+                        (
+                            img,
+                            names.DECAL_UV,
+                            names.DECAL_UV_ATTR,
+                            (res.n, self.rotation, self.flip, self.scale),
+                        )
+                    ]
+                    + others,
+                )
                 notes += more
         self.created = []
-        self.report({'INFO'}, f"Decal on {len(res.vertices)} vertices" + (f" with image '{img.name}'" if img else "")
-                    + "".join(f"; {n}" for n in notes))
+        self.report(
+            {'INFO'},
+            f"Decal on {len(res.vertices)} vertices"
+            + (f" with image '{img.name}'" if img else "")
+            + "".join(f"; {n}" for n in notes),
+        )
         return {'FINISHED'}
 
 
 class SurfaceCoordsCornerColor(bpy.types.PropertyGroup):
-    color: FloatVectorProperty(name="Color", subtype='COLOR', size=4, min=0.0, max=1.0, default=(1, 1, 1, 1),
-                               description="Color at this corner")
+    color: FloatVectorProperty(
+        name="Color",
+        subtype='COLOR',
+        size=4,
+        min=0.0,
+        max=1.0,
+        default=(1, 1, 1, 1),
+        description="Color at this corner",
+    )
 
 
 COLOR_SOURCES = [
@@ -788,22 +974,45 @@ def _check_output_name(me, out_name, ours):
 
 
 class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = ("Blend colors given at the corners across the polygon into 'SurfaceColors', or "
-                      "interpolate any point attribute into a new one")
+    bl_description = (
+        "Blend colors given at the corners across the polygon into 'SurfaceColors', or "
+        "interpolate any point attribute into a new one"
+    )
     bl_idname = "mesh.surface_coords_colors"
     bl_label = "Surface Colors"
     needs_polygon = True
 
-    source: EnumProperty(name="Source", items=COLOR_SOURCES, default="CORNERS", options=_SKIP,
-                         description="Where the values to interpolate come from")
-    corner_colors: CollectionProperty(type=SurfaceCoordsCornerColor, name="Corner Colors", options=_SKIP,
-                                      description="One color per corner, in corner order (empty: distinct hues)")
-    color_attribute: StringProperty(name="Color Attribute", default="", options=_SKIP,
-                                    description="Color attribute to read corner colors from (empty: the active one)")
-    attribute: StringProperty(name="Attribute", default="", options=_SKIP,
-                              description="Point attribute whose corner values are interpolated")
-    output: StringProperty(name="Output", default="", options=_SKIP,
-                           description="Name of the attribute to write (empty: SurfaceColors, or <attribute>_surface)")
+    source: EnumProperty(
+        name="Source",
+        items=COLOR_SOURCES,
+        default="CORNERS",
+        options=_SKIP,
+        description="Where the values to interpolate come from",
+    )
+    corner_colors: CollectionProperty(
+        type=SurfaceCoordsCornerColor,
+        name="Corner Colors",
+        options=_SKIP,
+        description="One color per corner, in corner order (empty: distinct hues)",
+    )
+    color_attribute: StringProperty(
+        name="Color Attribute",
+        default="",
+        options=_SKIP,
+        description="Color attribute to read corner colors from (empty: the active one)",
+    )
+    attribute: StringProperty(
+        name="Attribute",
+        default="",
+        options=_SKIP,
+        description="Point attribute whose corner values are interpolated",
+    )
+    output: StringProperty(
+        name="Output",
+        default="",
+        options=_SKIP,
+        description="Name of the attribute to write (empty: SurfaceColors, or <attribute>_surface)",
+    )
 
     def draw(self, context):
         layout = self.layout
@@ -826,8 +1035,10 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
         ours = ownership.owned(me) | {names.COLORS_ATTR}
         if self.source == "CORNERS":
             if len(self.corner_colors) not in (0, n):
-                raise UserError(f"Give {n} corner colors: {len(self.corner_colors)} corner colors given for a "
-                                f"polygon with {n} corners")
+                raise UserError(
+                    f"Give {n} corner colors: {len(self.corner_colors)} corner colors given for a "
+                    f"polygon with {n} corners"
+                )
             base, dtype = None, "FLOAT_COLOR"
             out_name = self.output or names.COLORS_ATTR
         else:
@@ -837,16 +1048,26 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
                     act = me.color_attributes.active_color
                     src = act.name if act is not None else ""
                     if src in ours or names.is_reserved(src):
-                        src = next((a.name for a in me.color_attributes
-                                    if a.name not in ours and not names.is_reserved(a.name)), "")
+                        src = next(
+                            (
+                                a.name
+                                for a in me.color_attributes
+                                if a.name not in ours and not names.is_reserved(a.name)
+                            ),
+                            "",
+                        )
                 if not src or me.color_attributes.get(src) is None:
-                    raise UserError(f"Paint a color attribute or pick Corner Colors: '{obj.name}' has no color "
-                                    f"attribute '{src}'")
+                    raise UserError(
+                        f"Paint a color attribute or pick Corner Colors: '{obj.name}' has no color "
+                        f"attribute '{src}'"
+                    )
                 out_name = self.output or names.COLORS_ATTR
             else:
                 src = self.attribute
                 if not src or me.attributes.get(src) is None:
-                    raise UserError(f"Name an existing point attribute: '{obj.name}' has no attribute '{src}'")
+                    raise UserError(
+                        f"Name an existing point attribute: '{obj.name}' has no attribute '{src}'"
+                    )
                 out_name = self.output or f"{src}_surface"
             if out_name == src:
                 raise UserError(f"Choose another output name: '{out_name}' is the source attribute")
@@ -855,15 +1076,24 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
         if self.source != "CORNERS":
             got = meshdata.point_values(me, src)
             if got is None:
-                raise UserError(f"Use a float, vector or color attribute: '{src}' is not on points or face "
-                                "corners, or not a number type")
+                raise UserError(
+                    f"Use a float, vector or color attribute: '{src}' is not on points or face "
+                    "corners, or not a number type"
+                )
             base, dtype = got
-            dtype = {"BYTE_COLOR": "FLOAT_COLOR", "INT": "FLOAT", "INT8": "FLOAT", "BOOLEAN": "FLOAT",
-                     "INT32_2D": "FLOAT2", "QUATERNION": "FLOAT_COLOR"}.get(dtype, dtype)
+            dtype = {
+                "BYTE_COLOR": "FLOAT_COLOR",
+                "INT": "FLOAT",
+                "INT8": "FLOAT",
+                "BOOLEAN": "FLOAT",
+                "INT32_2D": "FLOAT2",
+                "QUATERNION": "FLOAT_COLOR",
+            }.get(dtype, dtype)
             if self.source == "COLOR_ATTRIBUTE":
                 dtype = "FLOAT_COLOR"
-        res, fresh = coords.ensure(obj, geom, corners, None, None, progress,
-                                   workers=preferences.get(context, "workers"))
+        res, fresh = coords.ensure(
+            obj, geom, corners, None, None, progress, workers=preferences.get(context, "workers")
+        )
         if self.source == "CORNERS":
             if len(self.corner_colors) == 0:
                 for c in scene_objects.marker_palette(n):
@@ -872,7 +1102,9 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
         else:
             at_corners = coords.corner_values(res, geom, base)
         width = meshdata.WIDTH[dtype]
-        vals = np.asarray(core.interpolate(res.weights, at_corners), np.float64).reshape(len(res.vertices), -1)
+        vals = np.asarray(core.interpolate(res.weights, at_corners), np.float64).reshape(
+            len(res.vertices), -1
+        )
         full = np.empty((geom.n_verts, width))
         if base is not None and base.shape[1] == width:
             full[:] = base
@@ -888,38 +1120,67 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
             if dtype == "FLOAT_COLOR":
                 prev = ownership.activate_color(me, out_name)
                 if prev and prev != out_name:
-                    notes.append(f"'{out_name}' is now the active color attribute (was '{prev}'; Clear "
-                                 "gives it back)")
-        self.report({'INFO'}, f"'{out_name}' interpolated on {len(res.vertices)} vertices"
-                    + "".join(f"; {t}" for t in notes))
+                    notes.append(
+                        f"'{out_name}' is now the active color attribute (was '{prev}'; Clear gives it back)"
+                    )
+        self.report(
+            {'INFO'},
+            f"'{out_name}' interpolated on {len(res.vertices)} vertices" + "".join(f"; {t}" for t in notes),
+        )
         return {'FINISHED'}
 
 
 class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = "Show one coordinate as a heat map with iso-lines (red high, blue low) and draw the polygon's sides"
+    bl_description = (
+        "Show one coordinate as a heat map with iso-lines (red high, blue low) and draw the polygon's sides"
+    )
     bl_idname = "mesh.surface_coords_show"
     bl_label = "Show Coordinate"
     needs_polygon = True
 
     checked = (("index", "whole", 0), ("iso_lines", "whole", 0, 200))
-    index: IntProperty(name="Coordinate", default=0, soft_min=0, options=_SKIP,
-                       description="Number of the corner whose coordinate is shown")
-    iso_lines: IntProperty(name="Iso-lines", default=names.ISO_LINES, soft_min=0, soft_max=200, options=_SKIP,
-                           description="Iso-lines per unit of coordinate (unset: the preferences' choice)")
-    draw_sides: BoolProperty(name="Draw Sides", default=True, options=_SKIP,
-                             description="Add a curve object along the polygon's geodesic sides")
-    switch_viewport: BoolProperty(name="Switch Viewport", default=False, options=_SKIP,
-                                  description="Switch the 3D view this runs from to attribute colors (Clear puts its shading back)")
-    use_material: BoolProperty(name="Heat Map Material", default=True,
-                               description="Draw the heat map and iso-lines per pixel through a material, for Material Preview "
-                               "and Rendered views")
+    index: IntProperty(
+        name="Coordinate",
+        default=0,
+        soft_min=0,
+        options=_SKIP,
+        description="Number of the corner whose coordinate is shown",
+    )
+    iso_lines: IntProperty(
+        name="Iso-lines",
+        default=names.ISO_LINES,
+        soft_min=0,
+        soft_max=200,
+        options=_SKIP,
+        description="Iso-lines per unit of coordinate (unset: the preferences' choice)",
+    )
+    draw_sides: BoolProperty(
+        name="Draw Sides",
+        default=True,
+        options=_SKIP,
+        description="Add a curve object along the polygon's geodesic sides",
+    )
+    switch_viewport: BoolProperty(
+        name="Switch Viewport",
+        default=False,
+        options=_SKIP,
+        description="Switch the 3D view this runs from to attribute colors (Clear puts its shading back)",
+    )
+    use_material: BoolProperty(
+        name="Heat Map Material",
+        default=True,
+        description="Draw the heat map and iso-lines per pixel through a material, for Material Preview "
+        "and Rendered views",
+    )
 
     def run(self, context, progress):
         self.use_pref(context, "iso_lines", "draw_sides")
         obj, geom, corners = self.polygon(context)
         if self.index >= len(corners):
-            raise UserError(f"Pick a coordinate from 0 to {len(corners) - 1}: coordinate {self.index} does not "
-                            f"exist, the polygon has {len(corners)} corners")
+            raise UserError(
+                f"Pick a coordinate from 0 to {len(corners) - 1}: coordinate {self.index} does not "
+                f"exist, the polygon has {len(corners)} corners"
+            )
         me = obj.data
         coords.check_writable(me, len(corners))
         ownership.claim(me, names.PREVIEW_ATTR)
@@ -927,9 +1188,10 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         res, fresh = coords.ensure(obj, geom, corners, None, None, progress, workers=workers)
         sides, no_sides = None, ""
         if self.draw_sides:
-            if not res.sides_known:        # stored without its sides
-                res = coords.compute(geom, corners, res.planar, res.tangent, progress, exact=res.exact,
-                                     workers=workers)
+            if not res.sides_known:  # stored without its sides
+                res = coords.compute(
+                    geom, corners, res.planar, res.tangent, progress, exact=res.exact, workers=workers
+                )
                 fresh = True
             try:
                 sides = res.sides
@@ -946,18 +1208,25 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
             prev = ownership.activate_color(me, names.PREVIEW_ATTR)
             heat_note = ""
             if self.use_material:
-                had_decal = bool(any(
-                    s.link == "OBJECT" and s.material is not None and s.material.get(materials.DECAL_TAG)
-                    for s in obj.material_slots))
+                had_decal = bool(
+                    any(
+                        s.link == "OBJECT" and s.material is not None and s.material.get(materials.DECAL_TAG)
+                        for s in obj.material_slots
+                    )
+                )
                 vals = res.dense(self.index)[res.vertices]
                 lo, hi = heatmap.value_range(vals)
-                mat = heatmap_material.build_heat_material(obj, self.index, lo, hi, self.iso_lines,
-                                                           size=geom.size())
+                mat = heatmap_material.build_heat_material(
+                    obj, self.index, lo, hi, self.iso_lines, size=geom.size()
+                )
                 self.created.append(mat)
                 heatmap_material.apply(obj, mat)
-                heat_note = (f"; material '{mat.name}' shows it (Material Preview, Rendered"
-                             + ("; over the decal until Clear or Decal" if had_decal else "") + "; Clear gives the "
-                             "slots back)")
+                heat_note = (
+                    f"; material '{mat.name}' shows it (Material Preview, Rendered"
+                    + ("; over the decal until Clear or Decal" if had_decal else "")
+                    + "; Clear gives the "
+                    "slots back)"
+                )
             else:
                 heatmap_material.remove(obj)
             if sides:
@@ -965,15 +1234,26 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
             else:
                 scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
         switched = viewport.show_attribute_colors(context, obj) if self.switch_viewport else False
-        notes = [f"'{names.PREVIEW_ATTR}' is now the active color attribute (was '{prev}'; Clear gives it "
-                 "back)"] if prev and prev != names.PREVIEW_ATTR else []
+        notes = (
+            [f"'{names.PREVIEW_ATTR}' is now the active color attribute (was '{prev}'; Clear gives it back)"]
+            if prev and prev != names.PREVIEW_ATTR
+            else []
+        )
         if no_sides:
             notes.append(no_sides)
         if switched:
             notes.append("this view now shows attribute colors")
-        where = (f"vertex {int(res.corners[self.index])}" if res.points is None else
-                 f"on face {int(res.points[self.index].face)}")
-        self.report({'INFO'}, f"Coordinate {self.index} of {res.n} shown (corner {self.index} is {where})" + heat_note + "".join(f"; {t}" for t in notes))
+        where = (
+            f"vertex {int(res.corners[self.index])}"
+            if res.points is None
+            else f"on face {int(res.points[self.index].face)}"
+        )
+        self.report(
+            {'INFO'},
+            f"Coordinate {self.index} of {res.n} shown (corner {self.index} is {where})"
+            + heat_note
+            + "".join(f"; {t}" for t in notes),
+        )
         return {'FINISHED'}
 
 
@@ -995,8 +1275,14 @@ def correspondence_pair(context):
     dst = context.active_object
     others = [o for o in context.selected_objects if o is not dst]
     if len(others) != 1 or others[0].type != "MESH":
-        return None, dst, (f"Select exactly two mesh objects: first the one to map From (it receives the "
-                           f"data), then the one to map To last (active); {len(others) + 1} objects selected")
+        return (
+            None,
+            dst,
+            (
+                f"Select exactly two mesh objects: first the one to map From (it receives the "
+                f"data), then the one to map To last (active); {len(others) + 1} objects selected"
+            ),
+        )
     return others[0], dst, ""
 
 
@@ -1010,8 +1296,10 @@ def _check_still_there(*objs):
 
 
 class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = ("Map the polygon of the selected object (From) onto that of the active object (To), "
-                      "optionally carrying an attribute over")
+    bl_description = (
+        "Map the polygon of the selected object (From) onto that of the active object (To), "
+        "optionally carrying an attribute over"
+    )
     bl_idname = "object.surface_coords_correspond"
     bl_label = "Correspond Surfaces"
     modes = {"OBJECT"}
@@ -1019,14 +1307,30 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
 
     planar: _planar_prop()
     tangent: _tangent_prop()
-    transfer: StringProperty(name="Transfer Attribute", default="", options=_SKIP,
-                             description="Point attribute of the To (active) object to carry over to the From "
-                             "object as surface_corr_<name>")
+    transfer: StringProperty(
+        name="Transfer Attribute",
+        default="",
+        options=_SKIP,
+        description="Point attribute of the To (active) object to carry over to the From "
+        "object as surface_corr_<name>",
+    )
     checked = (("marker_count", "whole", 0, 500), ("marker_size", "length"))
-    marker_count: IntProperty(name="Markers", default=12, soft_min=0, soft_max=500, options=_SKIP,
-                              description="Marker pairs to add at corresponding points (unset: the preferences' choice)")
-    marker_size: FloatProperty(name="Marker Size", default=0.015, soft_min=1e-4, soft_max=1.0, options=_SKIP,
-                               description="Marker radius as a fraction of the From object's size")
+    marker_count: IntProperty(
+        name="Markers",
+        default=12,
+        soft_min=0,
+        soft_max=500,
+        options=_SKIP,
+        description="Marker pairs to add at corresponding points (unset: the preferences' choice)",
+    )
+    marker_size: FloatProperty(
+        name="Marker Size",
+        default=0.015,
+        soft_min=1e-4,
+        soft_max=1.0,
+        options=_SKIP,
+        description="Marker radius as a fraction of the From object's size",
+    )
 
     @classmethod
     def poll(cls, context):
@@ -1055,29 +1359,47 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             if c is None:
                 raise UserError(f"Give '{o.name}' a polygon first: " + selection.HOW_TO_SELECT)
         if len(s_corners) != len(d_corners):
-            raise UserError(f"Give both polygons the same number of corners: different corner counts, From "
-                            f"'{src.name}' has {len(s_corners)} corners, To '{dst.name}' has {len(d_corners)}")
+            raise UserError(
+                f"Give both polygons the same number of corners: different corner counts, From "
+                f"'{src.name}' has {len(s_corners)} corners, To '{dst.name}' has {len(d_corners)}"
+            )
         me = src.data
         out = None
         src_vals = None
         if self.transfer:
             out = names.CORR_TRANSFER_PREFIX + self.transfer
-            if out in (names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR) \
-                    or len(out.encode()) > names.MAX_NAME:
-                raise UserError(f"Transfer another attribute: '{self.transfer}' would be written as '{out}', "
-                                "a name Surface Coords uses itself or one too long")
+            if (
+                out in (names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR)
+                or len(out.encode()) > names.MAX_NAME
+            ):
+                raise UserError(
+                    f"Transfer another attribute: '{self.transfer}' would be written as '{out}', "
+                    "a name Surface Coords uses itself or one too long"
+                )
             got = meshdata.point_values(dst.data, self.transfer)
             if got is None:
-                raise UserError(f"Name a point or face-corner attribute of To '{dst.name}': it has no "
-                                f"'{self.transfer}'")
+                raise UserError(
+                    f"Name a point or face-corner attribute of To '{dst.name}': it has no '{self.transfer}'"
+                )
             src_vals = got
-        ownership.claim(me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR,
-                        *([out] if out else []))
+        ownership.claim(
+            me, names.CORR_VERTEX_ATTR, names.CORR_POINT_ATTR, names.CORR_INSIDE_ATTR, *([out] if out else [])
+        )
         planar, tangent, workers = self.planar, self.tangent, preferences.get(context, "workers")
 
         def work(progress):
-            return core.correspond(s_geom.vertices, s_geom.triangles, s_corners, d_geom.vertices, d_geom.triangles,
-                                   d_corners, planar=planar, tangent=tangent, progress=progress, workers=workers)
+            return core.correspond(
+                s_geom.vertices,
+                s_geom.triangles,
+                s_corners,
+                d_geom.vertices,
+                d_geom.triangles,
+                d_corners,
+                planar=planar,
+                tangent=tangent,
+                progress=progress,
+                workers=workers,
+            )
 
         m, context = yield work
         _check_still_there(src, dst)
@@ -1102,9 +1424,11 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             if dtype in ("INT", "BOOLEAN", "INT8"):
                 mapped = vals[np.asarray(m.target_vertices, np.int64)]
                 dtype = "FLOAT" if dtype != "INT" else "INT"
-            dtype = {"BYTE_COLOR": "FLOAT_COLOR", "INT32_2D": "FLOAT2", "QUATERNION": "FLOAT_COLOR"}.get(dtype, dtype)
+            dtype = {"BYTE_COLOR": "FLOAT_COLOR", "INT32_2D": "FLOAT2", "QUATERNION": "FLOAT_COLOR"}.get(
+                dtype, dtype
+            )
             full = np.zeros((s_geom.n_verts, meshdata.WIDTH[dtype]))
-            full[sv] = mapped[:, :full.shape[1]]
+            full[sv] = mapped[:, : full.shape[1]]
             ownership.record(me, out)
             meshdata.write_point_attribute(me, out, dtype, full)
         scene_objects.remove_helpers(src, scene_objects.MARKERS_KIND, partners=True)
@@ -1114,12 +1438,20 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
             pal = scene_objects.marker_palette(len(pick))
             r = self.marker_size * s_geom.size()
             scene_objects.add_markers(context, src, s_geom.vertices[sv[pick]], pal, r, "source", partner=dst)
-            scene_objects.add_markers(context, dst, np.asarray(m.target_points)[pick], pal, r, "target", partner=src)
-        self.report({'WARNING'} if n_out else {'INFO'},
-                    f"{len(sv)} vertices of '{src.name}' (From) mapped onto '{dst.name}' (To)"
-                    + (f"; {n_out} land outside To's polygon (the surfaces differ there; "
-                       f"'{names.CORR_INSIDE_ATTR}' is False for them)" if n_out else "")
-                    + (f"; '{out}' carried over" if out else ""))
+            scene_objects.add_markers(
+                context, dst, np.asarray(m.target_points)[pick], pal, r, "target", partner=src
+            )
+        self.report(
+            {'WARNING'} if n_out else {'INFO'},
+            f"{len(sv)} vertices of '{src.name}' (From) mapped onto '{dst.name}' (To)"
+            + (
+                f"; {n_out} land outside To's polygon (the surfaces differ there; "
+                f"'{names.CORR_INSIDE_ATTR}' is False for them)"
+                if n_out
+                else ""
+            )
+            + (f"; '{out}' carried over" if out else ""),
+        )
         return {'FINISHED'}
 
 

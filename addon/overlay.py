@@ -5,6 +5,7 @@ Drawn only where there is a window to draw in: under ``bpy.app.background`` (hea
 draw handler is added. What is drawn comes from :func:`corner_points` and :func:`direction_marks`, plain
 functions the tests call headless.
 """
+
 import bmesh
 import bpy
 import numpy as np
@@ -12,7 +13,7 @@ import numpy as np
 from . import names, selection
 
 _handle = None
-SCAN_LIMIT = 20000      # Edit Mode: up to this many vertices the corner layer is scanned on every redraw
+SCAN_LIMIT = 20000  # Edit Mode: up to this many vertices the corner layer is scanned on every redraw
 LABEL_COLOR = (1.0, 0.85, 0.2, 1.0)
 LINE_COLOR = (1.0, 0.85, 0.2, 0.8)
 
@@ -43,8 +44,13 @@ def _surface_corner_points(obj):
         tris = me.loop_triangles
     if any(not 0 <= p.face < len(tris) for p in pts):
         return []
-    co = np.array([np.asarray(p.barycentric) @ np.array([me.vertices[v].co[:] for v in tris[p.face].vertices])
-                   for p in pts], np.float64).reshape(-1, 3)
+    co = np.array(
+        [
+            np.asarray(p.barycentric) @ np.array([me.vertices[v].co[:] for v in tris[p.face].vertices])
+            for p in pts
+        ],
+        np.float64,
+    ).reshape(-1, 3)
     m = np.array(obj.matrix_world, np.float64)
     world = co @ m[:3, :3].T + m[:3, 3]
     return [(k, -1, world[k]) for k in range(len(pts))]
@@ -58,12 +64,13 @@ def _vertex_corner_points(obj):
         if layer is None:
             return []
         found = None
-        hint = me.get(names.POLYGON_PROP)      # the corners as last stored: on big meshes check only those
+        hint = me.get(names.POLYGON_PROP)  # the corners as last stored: on big meshes check only those
         if hint is not None and len(bm.verts) > SCAN_LIMIT:
             bm.verts.ensure_lookup_table()
             hint = [int(i) for i in hint]
-            if all(0 <= i < len(bm.verts) for i in hint) and \
-                    [bm.verts[i][layer] for i in hint] == list(range(len(hint))):
+            if all(0 <= i < len(bm.verts) for i in hint) and [bm.verts[i][layer] for i in hint] == list(
+                range(len(hint))
+            ):
                 found = [(k, i, tuple(bm.verts[i].co)) for k, i in enumerate(hint)]
         if found is None:
             found = sorted((v[layer], v.index, tuple(v.co)) for v in bm.verts if v[layer] >= 0)
@@ -80,7 +87,7 @@ def _vertex_corner_points(obj):
             return []
         idx = [int(c) for c in corners]
         verts = me.vertices
-        try:        # where the viewport shows them: shape keys and deforming modifiers applied
+        try:  # where the viewport shows them: shape keys and deforming modifiers applied
             shown = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
             if shown is not None and len(shown.vertices) == len(verts):
                 verts = shown.vertices
@@ -118,6 +125,7 @@ def _draw():
     import gpu
     from bpy_extras.view3d_utils import location_3d_to_region_2d
     from gpu_extras.batch import batch_for_shader
+
     context = bpy.context
     wm = context.window_manager
     if not getattr(wm, "surface_coords_show_corners", True):
@@ -153,8 +161,10 @@ def _draw():
 def register_extra():
     global _handle
     bpy.types.WindowManager.surface_coords_show_corners = bpy.props.BoolProperty(
-        name="Corner Labels", default=True,
-        description="Show the stored polygon's corner numbers and direction in the 3D viewport")
+        name="Corner Labels",
+        default=True,
+        description="Show the stored polygon's corner numbers and direction in the 3D viewport",
+    )
     if not bpy.app.background and _handle is None:
         _handle = bpy.types.SpaceView3D.draw_handler_add(_draw, (), "WINDOW", "POST_PIXEL")
 

@@ -7,18 +7,23 @@ it) is the user's: operators refuse to write it and Clear leaves it alone. Befor
 of our layers the active UV map or colour attribute, the user's active one is remembered in
 ``surface_coords_restore`` so that Clear can give it back.
 """
+
 from . import names
 from .errors import UserError
 
 # (data_type, domain) each fixed name is written with; coordinates are FLOAT POINT
 _KIND = {
-    names.CORNER_ATTR: ("INT", "POINT"), names.INSIDE_ATTR: ("BOOLEAN", "POINT"),
-    names.PREVIEW_ATTR: ("FLOAT_COLOR", "POINT"), names.CORR_VERTEX_ATTR: ("INT", "POINT"),
-    names.CORR_POINT_ATTR: ("FLOAT_VECTOR", "POINT"), names.CORR_INSIDE_ATTR: ("BOOLEAN", "POINT"),
-    names.DECAL_UV: ("FLOAT2", "CORNER"), names.DECAL_UV_ATTR: ("BOOLEAN", "POINT"),
+    names.CORNER_ATTR: ("INT", "POINT"),
+    names.INSIDE_ATTR: ("BOOLEAN", "POINT"),
+    names.PREVIEW_ATTR: ("FLOAT_COLOR", "POINT"),
+    names.CORR_VERTEX_ATTR: ("INT", "POINT"),
+    names.CORR_POINT_ATTR: ("FLOAT_VECTOR", "POINT"),
+    names.CORR_INSIDE_ATTR: ("BOOLEAN", "POINT"),
+    names.DECAL_UV: ("FLOAT2", "CORNER"),
+    names.DECAL_UV_ATTR: ("BOOLEAN", "POINT"),
     names.LAYOUT_UV: ("FLOAT2", "CORNER"),
 }
-LEGACY_OUTPUTS = "surface_coords_outputs"   # before the registry: outputs of Colours / Correspond
+LEGACY_OUTPUTS = "surface_coords_outputs"  # before the registry: outputs of Colours / Correspond
 
 
 def owned(me) -> set:
@@ -35,7 +40,7 @@ def is_ours(me, name: str) -> bool:
     if a is None:
         return False
     if name == names.CORNER_ATTR and (a.data_type, a.domain) == _KIND[name]:
-        return True     # the documented way to hand us a polygon from a script
+        return True  # the documented way to hand us a polygon from a script
     if name not in owned(me):
         return False
     kind = _KIND.get(name, ("FLOAT", "POINT") if names.COORD_RE.match(name) else None)
@@ -49,8 +54,10 @@ def claim(me, *layer_names: str) -> None:
     for name in layer_names:
         if me.attributes.get(name) is not None and not is_ours(me, name):
             a = me.attributes[name]
-            raise UserError(f"Rename your attribute '{name}' ({a.domain.lower()} {a.data_type.lower()}) in "
-                            f"Object Data > Attributes: Surface Coords writes a layer of that name")
+            raise UserError(
+                f"Rename your attribute '{name}' ({a.domain.lower()} {a.data_type.lower()}) in "
+                f"Object Data > Attributes: Surface Coords writes a layer of that name"
+            )
 
 
 def record(me, *layer_names: str) -> None:

@@ -13,12 +13,20 @@ Redo-panel tweaks reuse what was computed: the mesh read and the cursor's snap a
 flip or material settings costs no geodesics; size, rotation or offset re-place the corners and
 recompute, starting from the last placement.
 """
+
 import collections
 import time
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
+from bpy.props import (
+    BoolProperty,
+    EnumProperty,
+    FloatProperty,
+    FloatVectorProperty,
+    IntProperty,
+    StringProperty,
+)
 
 from .. import core
 from . import arguments, coords, decal_edge, materials, meshdata, names, operators, ownership, preferences
@@ -29,8 +37,10 @@ PLACEMENT_PROP = names.PLACEMENT_PROP
 CACHE_SIZE = 8
 _SNAPS: "collections.OrderedDict" = collections.OrderedDict()
 _PLACED: "collections.OrderedDict" = collections.OrderedDict()
-_PLACERS: "collections.OrderedDict" = collections.OrderedDict()   # geometry -> core.Placer (its regions, last solve)
-stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}     # counters: what a run placed or reused
+_PLACERS: "collections.OrderedDict" = (
+    collections.OrderedDict()
+)  # geometry -> core.Placer (its regions, last solve)
+stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}  # counters: what a run placed or reused
 
 
 def _remember(cache, key, value):
@@ -60,8 +70,14 @@ def placer(geom):
     return got
 
 
-SHAPES = [("RECTANGLE", "Rectangle", "A width x height rectangle whose geodesic sides are measured along the surface"),
-          ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the centre")]
+SHAPES = [
+    (
+        "RECTANGLE",
+        "Rectangle",
+        "A width x height rectangle whose geodesic sides are measured along the surface",
+    ),
+    ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the centre"),
+]
 
 
 def snap(geom, location, max_distance, what="the 3D cursor", hint=" (set Max Distance to allow more)"):
@@ -74,24 +90,36 @@ def snap(geom, location, max_distance, what="the 3D cursor", hint=" (set Max Dis
         _remember(_SNAPS, key, got)
         stats["snapped"] += 1
     if got.distance[0] > max_distance:
-        raise UserError(f"Put {what} on the surface: it is {got.distance[0]:.4g} from the mesh, farther than "
-                        f"{max_distance:.4g}{hint}")
+        raise UserError(
+            f"Put {what} on the surface: it is {got.distance[0]:.4g} from the mesh, farther than "
+            f"{max_distance:.4g}{hint}"
+        )
     return got.points()[0]
 
 
 def place(geom, center, shape, width, height, sides, rotation, offset, reference, exact=False, workers=1):
     """Corners (surface points), their coordinates and the centre actually used, for one placement
     (cached: the same placement on the same geometry is not recomputed)."""
-    key = (geom.fingerprint(), center.face, center.barycentric, shape, round(width, 12), round(height, 12),
-           int(sides), round(rotation, 12), tuple(round(float(o), 12) for o in offset),
-           tuple(round(float(r), 9) for r in reference), bool(exact))
+    key = (
+        geom.fingerprint(),
+        center.face,
+        center.barycentric,
+        shape,
+        round(width, 12),
+        round(height, 12),
+        int(sides),
+        round(rotation, 12),
+        tuple(round(float(o), 12) for o in offset),
+        tuple(round(float(r), 9) for r in reference),
+        bool(exact),
+    )
     got = _PLACED.get(key)
     if got is not None:
         stats["reused"] += 1
         return got
     V, F = geom.vertices, geom.triangles
     pl = placer(geom)
-    pl.workers = workers           # the rectangle's side measurements run on the pool too
+    pl.workers = workers  # the rectangle's side measurements run on the pool too
     c = center
     off = np.asarray(offset, dtype=np.float64)
     if np.hypot(*off) > 0:
@@ -100,7 +128,7 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
         c = pl.shoot(center, [ang], [float(np.hypot(*off))], reference=reference)[0]
     if shape == "RECTANGLE":
         corners = pl.rectangle(c, width, height, rotation, reference=reference)
-    else:                                   # a regular n-gon: corners at half the width (exact)
+    else:  # a regular n-gon: corners at half the width (exact)
         a = rotation + 2 * np.pi * np.arange(int(sides)) / int(sides)
         corners = pl.shoot(c, a, np.full(int(sides), width / 2), reference=reference)
     res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=2)
@@ -118,10 +146,12 @@ def _size_text(x: float) -> float:
     """``x`` rounded down to 3 significant digits, as the number the message prints (and a script or
     the redo panel types back: the same float, so the placement it was checked with is reused)."""
     e = np.floor(np.log10(x)) - 2
-    return float(f"{np.floor(x / 10.0 ** e) * 10.0 ** e:.3g}")
+    return float(f"{np.floor(x / 10.0**e) * 10.0**e:.3g}")
 
 
-def fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact=False, workers=1):
+def fitting_size(
+    geom, center, shape, width, height, sides, rotation, offset, reference, exact=False, workers=1
+):
     """After a refusal: the largest of :data:`FIT_SCALES` times the decal's size that places here
     (corners and coordinates, checked by placing it), as (width, height), or None."""
     for s in FIT_SCALES:
@@ -142,8 +172,10 @@ def decal_error_text(ex, fits=None) -> str:
     text = text[:1].lower() + text[1:]
     size = f"at most {fits[0]:g} x {fits[1]:g} (that size fits here)" if fits else "smaller"
     if isinstance(ex, core.MeshError):
-        return (f"Repair the mesh near the decal, or move the decal or make it {size} so that it stays away "
-                f"from the defect: {text}")
+        return (
+            f"Repair the mesh near the decal, or move the decal or make it {size} so that it stays away "
+            f"from the defect: {text}"
+        )
     return f"Make the decal {size} or move it: {text}"
 
 
@@ -153,48 +185,132 @@ def side_lengths(res):
 
 
 class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
+    bl_description = (
+        "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
+    )
     bl_idname = "mesh.surface_coords_place_decal"
     bl_label = "Place Decal"
     reads_selection = False
 
-    shape: EnumProperty(options=_SKIP, name="Shape", items=SHAPES, default="RECTANGLE", description="Outline of the decal")
-    checked = (("sides", "whole", 3, 64), ("width", "length"), ("height", "length"), ("rotation", "angle"),
-               ("offset", "vector"), ("location", "vector"), ("max_distance", "distance"), ("decal", "whole", -1))
-    sides: IntProperty(name="Corners", default=6, soft_min=3, soft_max=64, description="Corners of a regular polygon decal")
-    width: FloatProperty(name="Width", default=0.2, soft_min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
-                         description="Width of the decal measured along the surface (a regular polygon's diameter)")
-    height: FloatProperty(name="Height", default=0.2, soft_min=1e-6, soft_max=10.0, subtype='DISTANCE', unit='LENGTH',
-                          description="Height of the decal measured along the surface")
-    rotation: FloatProperty(options=_SKIP, name="Rotation", default=0.0, subtype='ANGLE',
-                            description="Angle of the decal about the surface normal, from the object's X axis")
-    offset: FloatVectorProperty(options=_SKIP, name="Offset", size=2, default=(0.0, 0.0), subtype='XYZ', unit='LENGTH',
-                                description="Move the decal along the surface, along its own width and height")
-    use_cursor: BoolProperty(options=_SKIP, name="At 3D Cursor", default=True,
-                             description="Place the decal at the 3D cursor, read once so that redo keeps the place "
-                             "(off: at Location)")
-    location: FloatVectorProperty(options=_SKIP, name="Location", size=3, default=(0.0, 0.0, 0.0),
-                                  subtype='TRANSLATION', unit='LENGTH',
-                                  description="World-space point where the decal goes, moved onto the closest point of the surface")
-    max_distance: FloatProperty(options=_SKIP, name="Max Distance", default=0.0, soft_min=0.0, subtype='DISTANCE',
-                                unit='LENGTH', description="Refuse a point farther than this from the surface "
-                                "(0: twice the decal's larger side, at least 5% of the object's size)")
-    exact: BoolProperty(options=_SKIP, name="Exact Directions", default=False,
-                        description="Shoot every geodesic onto its corner so that each direction is exact (slower)")
+    shape: EnumProperty(
+        options=_SKIP, name="Shape", items=SHAPES, default="RECTANGLE", description="Outline of the decal"
+    )
+    checked = (
+        ("sides", "whole", 3, 64),
+        ("width", "length"),
+        ("height", "length"),
+        ("rotation", "angle"),
+        ("offset", "vector"),
+        ("location", "vector"),
+        ("max_distance", "distance"),
+        ("decal", "whole", -1),
+    )
+    sides: IntProperty(
+        name="Corners", default=6, soft_min=3, soft_max=64, description="Corners of a regular polygon decal"
+    )
+    width: FloatProperty(
+        name="Width",
+        default=0.2,
+        soft_min=1e-6,
+        soft_max=10.0,
+        subtype='DISTANCE',
+        unit='LENGTH',
+        description="Width of the decal measured along the surface (a regular polygon's diameter)",
+    )
+    height: FloatProperty(
+        name="Height",
+        default=0.2,
+        soft_min=1e-6,
+        soft_max=10.0,
+        subtype='DISTANCE',
+        unit='LENGTH',
+        description="Height of the decal measured along the surface",
+    )
+    rotation: FloatProperty(
+        options=_SKIP,
+        name="Rotation",
+        default=0.0,
+        subtype='ANGLE',
+        description="Angle of the decal about the surface normal, from the object's X axis",
+    )
+    offset: FloatVectorProperty(
+        options=_SKIP,
+        name="Offset",
+        size=2,
+        default=(0.0, 0.0),
+        subtype='XYZ',
+        unit='LENGTH',
+        description="Move the decal along the surface, along its own width and height",
+    )
+    use_cursor: BoolProperty(
+        options=_SKIP,
+        name="At 3D Cursor",
+        default=True,
+        description="Place the decal at the 3D cursor, read once so that redo keeps the place "
+        "(off: at Location)",
+    )
+    location: FloatVectorProperty(
+        options=_SKIP,
+        name="Location",
+        size=3,
+        default=(0.0, 0.0, 0.0),
+        subtype='TRANSLATION',
+        unit='LENGTH',
+        description="World-space point where the decal goes, moved onto the closest point of the surface",
+    )
+    max_distance: FloatProperty(
+        options=_SKIP,
+        name="Max Distance",
+        default=0.0,
+        soft_min=0.0,
+        subtype='DISTANCE',
+        unit='LENGTH',
+        description="Refuse a point farther than this from the surface "
+        "(0: twice the decal's larger side, at least 5% of the object's size)",
+    )
+    exact: BoolProperty(
+        options=_SKIP,
+        name="Exact Directions",
+        default=False,
+        description="Shoot every geodesic onto its corner so that each direction is exact (slower)",
+    )
     flip: BoolProperty(options=_SKIP, name="Flip", default=False, description="Mirror the decal")
-    image_name: StringProperty(options=_SKIP, name="Image", default="",
-                               description="Image to show (empty: a generated color grid)")
-    image_path: StringProperty(options=_SKIP, name="Image File", subtype='FILE_PATH', default="",
-                               description="Image file to load when no image is chosen")
-    use_material: BoolProperty(options=_SKIP, name="Material", default=True,
-                               description="Show the image through decal copies of the object's materials")
-    decal: IntProperty(options=_SKIP, name="Decal", default=-1, soft_min=-1,
-                       description="Number of the decal to place again (-1: add a new decal and keep the others)")
-    handle: BoolProperty(options=_SKIP, name="Handle", default=False,
-                         description="Add an image Empty that moves, turns and scales the decal on the surface "
-                         "with G, R and S")
-    set_active: BoolProperty(options=_SKIP, name="Make UV Map Active", default=True,
-                             description="Make the decal's UV map the active one, for texture painting and the viewport")
+    image_name: StringProperty(
+        options=_SKIP, name="Image", default="", description="Image to show (empty: a generated color grid)"
+    )
+    image_path: StringProperty(
+        options=_SKIP,
+        name="Image File",
+        subtype='FILE_PATH',
+        default="",
+        description="Image file to load when no image is chosen",
+    )
+    use_material: BoolProperty(
+        options=_SKIP,
+        name="Material",
+        default=True,
+        description="Show the image through decal copies of the object's materials",
+    )
+    decal: IntProperty(
+        options=_SKIP,
+        name="Decal",
+        default=-1,
+        soft_min=-1,
+        description="Number of the decal to place again (-1: add a new decal and keep the others)",
+    )
+    handle: BoolProperty(
+        options=_SKIP,
+        name="Handle",
+        default=False,
+        description="Add an image Empty that moves, turns and scales the decal on the surface "
+        "with G, R and S",
+    )
+    set_active: BoolProperty(
+        options=_SKIP,
+        name="Make UV Map Active",
+        default=True,
+        description="Make the decal's UV map the active one, for texture painting and the viewport",
+    )
 
     def draw(self, context):
         layout = self.layout
@@ -235,29 +351,72 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         img = None
         if self.use_material:
             img = self.image(context)
-        res, notes, height = apply(context, obj, location=self.location, shape=self.shape, sides=self.sides,
-                                   width=self.width, height=self.height, rotation=self.rotation, offset=self.offset,
-                                   reference=reference, exact=self.exact, flip=self.flip, image=img,
-                                   use_material=self.use_material, set_active=self.set_active,
-                                   max_distance=self.max_distance, progress=progress,
-                                   decal=None if self.decal < 0 else self.decal, what=what)
+        res, notes, height = apply(
+            context,
+            obj,
+            location=self.location,
+            shape=self.shape,
+            sides=self.sides,
+            width=self.width,
+            height=self.height,
+            rotation=self.rotation,
+            offset=self.offset,
+            reference=reference,
+            exact=self.exact,
+            flip=self.flip,
+            image=img,
+            use_material=self.use_material,
+            set_active=self.set_active,
+            max_distance=self.max_distance,
+            progress=progress,
+            decal=None if self.decal < 0 else self.decal,
+            what=what,
+        )
         k = int(placement_of(obj.data)["decal"])
-        self.decal = k            # the redo panel re-places this same decal
+        self.decal = k  # the redo panel re-places this same decal
         if self.handle:
             from . import decal_handle
+
             decal_handle.make_handle(context, obj, img, k)
         self.created = []
         stats["last_seconds"] = time.perf_counter() - t0
-        size = (f"{self.width:.4g} wide, {self.sides} corners" if self.shape == "POLYGON"
-                else f"{self.width:.4g} x {height:.4g}")
-        self.report({'INFO'}, f"Decal {k} ({size}) on {len(res.vertices)} vertices"
-                    + (f" with image '{img.name}'" if img else "") + "".join(f"; {n}" for n in notes))
+        size = (
+            f"{self.width:.4g} wide, {self.sides} corners"
+            if self.shape == "POLYGON"
+            else f"{self.width:.4g} x {height:.4g}"
+        )
+        self.report(
+            {'INFO'},
+            f"Decal {k} ({size}) on {len(res.vertices)} vertices"
+            + (f" with image '{img.name}'" if img else "")
+            + "".join(f"; {n}" for n in notes),
+        )
         return {'FINISHED'}
 
 
-def apply(context, obj, *, location, shape, sides, width, height, rotation, offset, reference, exact=False,
-          flip=False, image=None, use_material=True, set_active=True, max_distance=0.0, progress=None, decal=None,
-          rebuild_material=True, what="the 3D cursor"):
+def apply(
+    context,
+    obj,
+    *,
+    location,
+    shape,
+    sides,
+    width,
+    height,
+    rotation,
+    offset,
+    reference,
+    exact=False,
+    flip=False,
+    image=None,
+    use_material=True,
+    set_active=True,
+    max_distance=0.0,
+    progress=None,
+    decal=None,
+    rebuild_material=True,
+    what="the 3D cursor",
+):
     """Place decal number ``decal`` of ``obj`` (None: a new one; the others are left as they are) and
     write its UV map and masks, and the decal material of all its decals (``rebuild_material``; a
     decal with ``use_material`` has a layer in it); returns (coordinates, notes for the report, the
@@ -268,7 +427,7 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     width = arguments.length(width, "width")
     if shape != "POLYGON":
         height = arguments.length(height, "height")
-    rotation = arguments.angle(rotation, "rotation")        # a large one taken modulo 2 pi, as stored
+    rotation = arguments.angle(rotation, "rotation")  # a large one taken modulo 2 pi, as stored
     offset = arguments.vector(offset, "offset")
     location = arguments.vector(location, f"the location of {what}")
     reference = arguments.vector(reference, "the reference direction")
@@ -279,39 +438,73 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
     uv_name, mask_name, has_name = names.decal_layers(k)
     ownership.claim(me, uv_name, mask_name, has_name, names.CORNER_ATTR)
     if me.uv_layers.get(uv_name) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
-        raise UserError(f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
-                        f"maps, Blender's most, and each placed decal needs its own")
+        raise UserError(
+            f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
+            f"maps, Blender's most, and each placed decal needs its own"
+        )
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
     height = width if shape == "POLYGON" else height
     limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
     cursor_like = what in ("the 3D cursor", "Location")
-    center = snap(geom, np.array(location, dtype=np.float64), limit, what,
-                  " (set Max Distance to allow more)" if cursor_like else "")
+    center = snap(
+        geom,
+        np.array(location, dtype=np.float64),
+        limit,
+        what,
+        " (set Max Distance to allow more)" if cursor_like else "",
+    )
     reach = float(np.hypot(*offset))
     if reach > 0 and reach > placer(geom).extent(center):
         bound = placer(geom).extent(center)
-        raise UserError(f"offset must be at most {bound:.4g} long (got {reach:.4g}): no two points of "
-                        f"'{obj.name}' are farther apart along its surface")
+        raise UserError(
+            f"offset must be at most {bound:.4g} long (got {reach:.4g}): no two points of "
+            f"'{obj.name}' are farther apart along its surface"
+        )
     progress(0.1)
     try:
-        corners, res, used_center = place(geom, center, shape, width, height, sides, rotation, offset, reference,
-                                          exact, workers=preferences.get(context, "workers"))
+        corners, res, used_center = place(
+            geom,
+            center,
+            shape,
+            width,
+            height,
+            sides,
+            rotation,
+            offset,
+            reference,
+            exact,
+            workers=preferences.get(context, "workers"),
+        )
     except core.errors.CoincidentCornersError as ex:
-        raise UserError(f"Make the decal larger: at {width:g} x {height:g} its corners fall on one point of the "
-                        f"mesh ({ex})") from None
+        raise UserError(
+            f"Make the decal larger: at {width:g} x {height:g} its corners fall on one point of the "
+            f"mesh ({ex})"
+        ) from None
     except core.errors.BeyondSurfaceError as ex:
         # no smaller size needs trying to say so (each try is a whole solve): the bound is the advice
         raise UserError(decal_error_text(ex)) from None
     except (core.PolygonError, core.MeshError) as ex:
-        fits = fitting_size(geom, center, shape, width, height, sides, rotation, offset, reference, exact,
-                            workers=preferences.get(context, "workers"))
+        fits = fitting_size(
+            geom,
+            center,
+            shape,
+            width,
+            height,
+            sides,
+            rotation,
+            offset,
+            reference,
+            exact,
+            workers=preferences.get(context, "workers"),
+        )
         raise UserError(decal_error_text(ex, fits)) from None
     coords.check_encloses_a_vertex(geom, res.vertices, res.corners, corners, decal=True)
     progress(0.8)
-    uv, has_uv = decal_edge.decal_uvs(geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices,
-                                      res.ring.weights, flip=flip)
+    uv, has_uv = decal_edge.decal_uvs(
+        geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices, res.ring.weights, flip=flip
+    )
     known = np.zeros(geom.n_verts, bool)
     known[res.vertices] = True
     notes = []
@@ -327,18 +520,30 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
             if prev and prev != uv_name:
                 notes.append(f"'{uv_name}' is now the active UV map (was '{prev}')")
         record = {
-            "shape": shape, "sides": int(sides), "width": float(width), "height": float(height),
-            "rotation": float(rotation), "offset": [float(o) for o in offset],
-            "location": [float(x) for x in location], "reference": [float(x) for x in reference],
-            "flip": bool(flip), "exact": bool(exact),
+            "shape": shape,
+            "sides": int(sides),
+            "width": float(width),
+            "height": float(height),
+            "rotation": float(rotation),
+            "offset": [float(o) for o in offset],
+            "location": [float(x) for x in location],
+            "reference": [float(x) for x in reference],
+            "flip": bool(flip),
+            "exact": bool(exact),
             "center": [int(used_center.face)] + [float(b) for b in used_center.barycentric],
             "center_xyz": [float(x) for x in used_center.position(geom.vertices, geom.triangles)],
             "normal": [float(x) for x in _face_normal(geom, used_center.face)],
             "corners": [[int(p.face)] + [float(b) for b in p.barycentric] for p in corners],
             "corner_xyz": [float(x) for p in corners for x in p.xyz],
-            "inside": int(len(res.vertices)), "fingerprint": geom.fingerprint(),
-            "decal": k, "uv": uv_name, "mask": mask_name, "has_uv": has_name, "n": len(corners),
-            "image": image.name if image is not None else "", "material": bool(use_material and image is not None),
+            "inside": int(len(res.vertices)),
+            "fingerprint": geom.fingerprint(),
+            "decal": k,
+            "uv": uv_name,
+            "mask": mask_name,
+            "has_uv": has_name,
+            "n": len(corners),
+            "image": image.name if image is not None else "",
+            "material": bool(use_material and image is not None),
         }
         recs[k] = record
         me[names.DECALS_PROP] = {str(j): r for j, r in sorted(recs.items())}
@@ -349,10 +554,23 @@ def apply(context, obj, *, location, shape, sides, width, height, rotation, offs
         # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
         coords.store_corners(obj, corners, "PLACEMENT")
     # the sides are traced when first drawn (Show), not for every placement and redo step
-    coords.remember(coords.Coordinates(res.corners, res.vertices, res.weights, res.planar, res.tangent, None,
-                                       geom.fingerprint(), geom.n_verts, res.exact, points=corners,
-                                       ring_vertices=res.ring.vertices, ring_weights=res.ring.weights,
-                                       trace_sides=lambda: res.sides))
+    coords.remember(
+        coords.Coordinates(
+            res.corners,
+            res.vertices,
+            res.weights,
+            res.planar,
+            res.tangent,
+            None,
+            geom.fingerprint(),
+            geom.n_verts,
+            res.exact,
+            points=corners,
+            ring_vertices=res.ring.vertices,
+            ring_weights=res.ring.weights,
+            trace_sides=lambda: res.sides,
+        )
+    )
     return res, notes, height
 
 
@@ -372,7 +590,7 @@ def decals_of(me) -> dict:
     """Every placed decal of a mesh: {number: record} (the record as :func:`placement_of` gives it)."""
     st = me.get(names.DECALS_PROP)
     if st is None or not hasattr(st, "to_dict"):
-        last = placement_of(me)                      # a file from before several decals
+        last = placement_of(me)  # a file from before several decals
         return {} if last is None else {int(last.get("decal", 0)): last}
     return {int(k): v for k, v in st.to_dict().items()}
 
@@ -391,8 +609,14 @@ def material_layers(recs, images=None) -> list:
         img = images.get(j) or bpy.data.images.get(r.get("image", ""))
         if r.get("material") and img is not None:
             uv_name, _, has_name = names.decal_layers(j)
-            layers.append((img, r.get("uv", uv_name), r.get("has_uv", has_name),
-                           (int(r.get("n", len(r.get("corners", [])))), 0.0, bool(r.get("flip")), 1.0)))
+            layers.append(
+                (
+                    img,
+                    r.get("uv", uv_name),
+                    r.get("has_uv", has_name),
+                    (int(r.get("n", len(r.get("corners", [])))), 0.0, bool(r.get("flip")), 1.0),
+                )
+            )
     return layers
 
 
@@ -409,6 +633,7 @@ def forget_decal(obj, k):
     if last is not None and int(last.get("decal", 0)) == k:
         del me[PLACEMENT_PROP]
     from . import decal_handle
+
     decal_handle._remove_handle(obj, k)
 
 
@@ -418,8 +643,14 @@ def rebuild_decal_material(obj, recs, images=None, drop=()):
     UV map is in ``drop``; removed when none is left. Returns notes for the report."""
     # Surface Decal's layer has no record to rebuild it from: it is taken as the material shows it
     # (a material from before the layers were tagged shows none, and the layer goes as it did then)
-    kept = [lay for lay in materials.shown_layers(obj) if lay[1] == names.DECAL_UV and 0 not in recs
-            and lay[1] not in drop and obj.data.uv_layers.get(lay[1]) is not None]
+    kept = [
+        lay
+        for lay in materials.shown_layers(obj)
+        if lay[1] == names.DECAL_UV
+        and 0 not in recs
+        and lay[1] not in drop
+        and obj.data.uv_layers.get(lay[1]) is not None
+    ]
     layers = kept + material_layers(recs, images)
     if not layers:
         materials.remove_decal(obj)
@@ -467,7 +698,11 @@ def remove_decal(obj, k=None):
         raise UserError(f"Pick decal {_numbers(recs)}: '{obj.name}' has no decal {k}")
     rec = recs.pop(k)
     uv_name, mask_name, has_name = names.decal_layers(k)
-    uv_name, mask_name, has_name = rec.get("uv", uv_name), rec.get("mask", mask_name), rec.get("has_uv", has_name)
+    uv_name, mask_name, has_name = (
+        rec.get("uv", uv_name),
+        rec.get("mask", mask_name),
+        rec.get("has_uv", has_name),
+    )
     said, notes = [], []
     uvs = me.uv_layers
     active = uvs.active.name if uvs.active is not None else ""
@@ -478,13 +713,13 @@ def remove_decal(obj, k=None):
                 said.append(f"'{name}'")
             elif me.attributes.get(name) is not None:
                 notes.append(f"'{name}' is yours (not made by Surface Coords) and stays")
-        forget_decal(obj, k)        # its record (and the last placement, if it was this one) and handle
+        forget_decal(obj, k)  # its record (and the last placement, if it was this one) and handle
         if rec.get("material") or any(lay[1] == uv_name for lay in materials.shown_layers(obj)):
             notes += rebuild_decal_material(obj, recs, drop={uv_name})
         # whatever Blender makes active or render when a layer goes: the ones that were stay so
         if uvs.get(active) is not None:
             uvs.active = uvs[active]
-        elif active:                # the removed map was active: the user's own map, as before ours
+        elif active:  # the removed map was active: the user's own map, as before ours
             back = ownership.give_back_uv(me)
             if back:
                 notes.append(f"'{back}' is the active UV map again")
@@ -494,36 +729,53 @@ def remove_decal(obj, k=None):
         # The stored polygon is what Compute, Show, Colors, Surface Decal and Correspond work on, not
         # part of the decal: it stays, and so do coordinates computed on it (still right for it, and
         # Colors or Correspond results may have been made from them). Clear or Set Polygon replaces it.
-        notes.append(f"the stored polygon is still decal {k}'s corners (Show, Colors, Decal use it; "
-                     "Set Polygon or Clear replaces it)")
-    left = f"decals {', '.join(str(j) for j in sorted(recs))} stay" if len(recs) > 1 else (
-        f"decal {next(iter(recs))} stays" if recs else "no decal left")
-    text = (f"Decal {k} removed from '{obj.name}'" + (f" ({', '.join(said)})" if said else "") + f"; {left}"
-            + "".join(f"; {n}" for n in notes))
+        notes.append(
+            f"the stored polygon is still decal {k}'s corners (Show, Colors, Decal use it; "
+            "Set Polygon or Clear replaces it)"
+        )
+    left = (
+        f"decals {', '.join(str(j) for j in sorted(recs))} stay"
+        if len(recs) > 1
+        else (f"decal {next(iter(recs))} stays" if recs else "no decal left")
+    )
+    text = (
+        f"Decal {k} removed from '{obj.name}'"
+        + (f" ({', '.join(said)})" if said else "")
+        + f"; {left}"
+        + "".join(f"; {n}" for n in notes)
+    )
     return k, text
 
 
 class MESH_OT_surface_coords_remove_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
-    bl_description = "Remove one placed decal with its UV map, masks, material layer and handle, keeping the others"
+    bl_description = (
+        "Remove one placed decal with its UV map, masks, material layer and handle, keeping the others"
+    )
     bl_idname = "mesh.surface_coords_remove_decal"
     bl_label = "Remove Decal"
     reads_selection = False
     needs_geodesics = False
 
     checked = (("decal", "whole", -1),)
-    decal: IntProperty(options=_SKIP, name="Decal", default=-1, soft_min=-1,
-                       description="Number of the decal to remove, as listed in the Place Decal panel (-1: the one placed last)")
+    decal: IntProperty(
+        options=_SKIP,
+        name="Decal",
+        default=-1,
+        soft_min=-1,
+        description="Number of the decal to remove, as listed in the Place Decal panel (-1: the one placed last)",
+    )
 
     def run(self, context, progress):
         obj = context.active_object
         k, text = remove_decal(obj, None if self.decal < 0 else self.decal)
-        self.decal = k            # the redo panel removes this same decal
+        self.decal = k  # the redo panel removes this same decal
         self.report({'INFO'}, text)
         return {'FINISHED'}
 
 
 class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     """Where the decal came from: the last placement (centre, size, angle) and its button."""
+
     bl_label = "Place Decal"
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -538,8 +790,9 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         obj = context.active_object
-        layout.operator(MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at 3D Cursor",
-                        icon='PIVOT_CURSOR')
+        layout.operator(
+            MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at 3D Cursor", icon='PIVOT_CURSOR'
+        )
         recs = decals_of(obj.data)
         if not recs:
             layout.label(text="No decal placed by size yet")
@@ -552,11 +805,16 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
             else:
                 row.label(text=f"Decal {k}: {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
             row.operator(MESH_OT_surface_coords_remove_decal.bl_idname, text="", icon='X').decal = k
-            col.label(text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices, "
-                           f"UV map '{st.get('uv', names.DECAL_UV)}'")
+            col.label(
+                text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices, "
+                f"UV map '{st.get('uv', names.DECAL_UV)}'"
+            )
             loc = st.get("location", [0, 0, 0])
             col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
 
 
-classes = (MESH_OT_surface_coords_place_decal, MESH_OT_surface_coords_remove_decal,
-           VIEW3D_PT_surface_coords_placement)
+classes = (
+    MESH_OT_surface_coords_place_decal,
+    MESH_OT_surface_coords_remove_decal,
+    VIEW3D_PT_surface_coords_placement,
+)

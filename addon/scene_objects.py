@@ -3,6 +3,7 @@
 
 Each is tagged with an ID property so re-running replaces it and never touches the user's objects.
 """
+
 import bpy
 import numpy as np
 
@@ -98,7 +99,7 @@ def _link(context, obj, owner, partner=None):
 
 def _material(name, rgba):
     mat = bpy.data.materials.get(name)
-    if mat is None or not ownership.created_by_us(mat):     # never recolour a user's material
+    if mat is None or not ownership.created_by_us(mat):  # never recolour a user's material
         mat = bpy.data.materials.new(name)
         ownership.tag_created(mat)
     mat.diffuse_color = rgba
@@ -135,18 +136,56 @@ def draw_sides(context, owner, sides, radius):
 
 
 def _icosphere():
-    t = (1.0 + 5 ** 0.5) / 2
-    v = np.array([(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t),
-                  (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)], np.float64)
+    t = (1.0 + 5**0.5) / 2
+    v = np.array(
+        [
+            (-1, t, 0),
+            (1, t, 0),
+            (-1, -t, 0),
+            (1, -t, 0),
+            (0, -1, t),
+            (0, 1, t),
+            (0, -1, -t),
+            (0, 1, -t),
+            (t, 0, -1),
+            (t, 0, 1),
+            (-t, 0, -1),
+            (-t, 0, 1),
+        ],
+        np.float64,
+    )
     v /= np.linalg.norm(v, axis=1, keepdims=True)
-    f = np.array([(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-                  (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-                  (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)], np.int64)
+    f = np.array(
+        [
+            (0, 11, 5),
+            (0, 5, 1),
+            (0, 1, 7),
+            (0, 7, 10),
+            (0, 10, 11),
+            (1, 5, 9),
+            (5, 11, 4),
+            (11, 10, 2),
+            (10, 7, 6),
+            (7, 1, 8),
+            (3, 9, 4),
+            (3, 4, 2),
+            (3, 2, 6),
+            (3, 6, 8),
+            (3, 8, 9),
+            (4, 9, 5),
+            (2, 4, 11),
+            (6, 2, 10),
+            (8, 6, 7),
+            (9, 8, 1),
+        ],
+        np.int64,
+    )
     return v, f
 
 
 def marker_palette(k):
     import colorsys
+
     return np.array([colorsys.hsv_to_rgb((i * 0.618034) % 1.0, 0.85, 0.95) + (1.0,) for i in range(k)])
 
 

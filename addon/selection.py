@@ -1,14 +1,16 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Where the polygon comes from: the Edit-Mode selection, or the corners stored on the mesh."""
+
 import bmesh
 import numpy as np
 
 from . import meshdata, names
 from .errors import UserError  # noqa: F401  (re-exported: operators import it from here)
 
-
-HOW_TO_SELECT = ("in Edit Mode, Shift-click 3 or more corner vertices one by one in polygon order, "
-                 "or select one closed edge loop")
+HOW_TO_SELECT = (
+    "in Edit Mode, Shift-click 3 or more corner vertices one by one in polygon order, "
+    "or select one closed edge loop"
+)
 
 
 def selected_polygon(obj):
@@ -29,15 +31,19 @@ def selected_polygon(obj):
     active = bm.select_history.active
     active = active.index if isinstance(active, bmesh.types.BMVert) else None
     if len(sel) < 3:
-        raise UserError(f"Select 3 or more corners: too few corners, {len(sel)} selected and a polygon needs "
-                        f"at least 3; " + HOW_TO_SELECT)
+        raise UserError(
+            f"Select 3 or more corners: too few corners, {len(sel)} selected and a polygon needs "
+            f"at least 3; " + HOW_TO_SELECT
+        )
     if len(history) == len(sel) and set(history) == set(sel.tolist()):
         return np.asarray(history, np.int64)
     loop = closed_loop_order(me, sel, active)
     if loop is None:
-        raise UserError(f"Select the corners in click order or as one closed edge loop: unordered selection, "
-                        f"{len(sel)} vertices are selected, {len(history)} clicked, and they are not one closed "
-                        f"edge loop; " + HOW_TO_SELECT)
+        raise UserError(
+            f"Select the corners in click order or as one closed edge loop: unordered selection, "
+            f"{len(sel)} vertices are selected, {len(history)} clicked, and they are not one closed "
+            f"edge loop; " + HOW_TO_SELECT
+        )
     return loop
 
 
@@ -80,8 +86,10 @@ def stored_polygon(me):
         return None
     vals, dt, domain = got
     if dt != "INT" or domain != "POINT":
-        raise UserError(f"Select the corners again in Edit Mode and run Compute: attribute "
-                        f"'{names.CORNER_ATTR}' is not an INT point attribute")
+        raise UserError(
+            f"Select the corners again in Edit Mode and run Compute: attribute "
+            f"'{names.CORNER_ATTR}' is not an INT point attribute"
+        )
     vals = vals.ravel()
     idx = np.flatnonzero(vals >= 0)
     if len(idx) == 0:
@@ -89,9 +97,11 @@ def stored_polygon(me):
     num = vals[idx]
     order = np.argsort(num, kind="stable")
     if not np.array_equal(num[order], np.arange(len(idx))):
-        raise UserError(f"Select the corners again in Edit Mode and run Compute: the stored polygon in "
-                        f"'{names.CORNER_ATTR}' is damaged (corner numbers {sorted(set(num.tolist()))[:8]} are "
-                        "not 0..n-1 once each)")
+        raise UserError(
+            f"Select the corners again in Edit Mode and run Compute: the stored polygon in "
+            f"'{names.CORNER_ATTR}' is damaged (corner numbers {sorted(set(num.tolist()))[:8]} are "
+            "not 0..n-1 once each)"
+        )
     return idx[order].astype(np.int64)
 
 
@@ -123,6 +133,7 @@ def stored_points(me):
     """The stored surface-point polygon as a list of ``core.SurfacePoint`` (faces index the mesh's loop
     triangles), or None. Raises UserError when it is damaged or the mesh's faces changed since."""
     from .. import core
+
     st = me.get(names.CORNER_POINTS_PROP)
     if st is None:
         return None
@@ -130,11 +141,15 @@ def stored_points(me):
         flat = np.asarray(list(st["points"]), np.float64).reshape(-1, 4)
         topo = [int(x) for x in st["topology"]]
     except (KeyError, TypeError, ValueError):
-        raise UserError("Give the polygon again (Set Polygon, or place the decal again): the stored surface-point "
-                        f"polygon '{names.CORNER_POINTS_PROP}' is damaged") from None
+        raise UserError(
+            "Give the polygon again (Set Polygon, or place the decal again): the stored surface-point "
+            f"polygon '{names.CORNER_POINTS_PROP}' is damaged"
+        ) from None
     if topo != topology_key(me):
-        raise UserError("Give the polygon again (Set Polygon, or place the decal again): the mesh's faces changed "
-                        "since its corners were stored on them")
+        raise UserError(
+            "Give the polygon again (Set Polygon, or place the decal again): the mesh's faces changed "
+            "since its corners were stored on them"
+        )
     return [core.SurfacePoint(int(f), b) for f, *b in flat]
 
 
@@ -162,8 +177,11 @@ def polygon_source(me) -> str:
 
 
 def is_points(corners) -> bool:
-    return corners is not None and not isinstance(corners, np.ndarray) and any(
-        not isinstance(c, (int, np.integer)) for c in corners)
+    return (
+        corners is not None
+        and not isinstance(corners, np.ndarray)
+        and any(not isinstance(c, (int, np.integer)) for c in corners)
+    )
 
 
 def corner_label(c) -> str:

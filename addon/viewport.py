@@ -4,6 +4,7 @@
 What the view showed before is kept here for this session (spaces cannot carry ID properties), keyed by
 the space, so that Clear of the object puts back exactly that view's shading.
 """
+
 import bpy
 
 # space pointer -> (owner object pointer, shading type, color type) before we switched it

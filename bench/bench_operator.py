@@ -7,6 +7,7 @@ with no saddle vertices is the exact-geodesic solver's worst case, see the READM
 Measured in Object Mode (stored polygon) and from an Edit-Mode selection (includes the mode switches).
 Target: under 1 s. Run alone (``python bench/bench_operator.py``) or from ``bench/run.py``.
 """
+
 import math
 import os
 import sys
@@ -17,10 +18,12 @@ TARGET_S = 1.0
 
 def main():
     from blender_sheet import register_extension, wavy_sheet
-    surface_coords = register_extension()          # sets Blender's user folder first: before bpy
-    import bpy
+
+    surface_coords = register_extension()  # sets Blender's user folder first: before bpy
     import bmesh
+    import bpy
     import numpy as np
+
     ob, me, co = wavy_sheet()
     r = 0.27
     pts = [(r * math.cos(t), r * math.sin(t)) for t in np.arange(8) * math.pi / 4]
@@ -37,7 +40,8 @@ def main():
     bmesh.update_edit_mesh(me)
 
     from importlib import import_module
-    cache = import_module(surface_coords.__name__ + ".addon.coords")   # the redo cache: empty it so each
+
+    cache = import_module(surface_coords.__name__ + ".addon.coords")  # the redo cache: empty it so each
     # timed compute really computes; serial first (Worker Processes 1): registered here without an
     # add-on entry, the operators read the built-in defaults: set those
     prefs = import_module(surface_coords.__name__ + ".addon.preferences")
@@ -86,7 +90,7 @@ def main():
     # with another rotation; the coordinates come from the cache
     bpy.ops.mesh.surface_coords_clear()
     cache.clear_cache()
-    bpy.ops.object.mode_set(mode="EDIT")          # the clicked corners are still selected
+    bpy.ops.object.mode_set(mode="EDIT")  # the clicked corners are still selected
     t = time.perf_counter()
     bpy.ops.mesh.surface_coords_decal(rotation=0.0, use_material=False)
     first_decal = time.perf_counter() - t
@@ -102,14 +106,18 @@ def main():
     rows.append(("Decal, first run (computes)", first_decal))
     rows.append(("Decal, redo-panel tweak (coordinates reused)", min(redo)))
 
-    print("### Compute operator end to end — `bpy.ops.mesh.surface_coords_compute()`, headless bpy "
-          f"{bpy.app.version_string} (Python {sys.version.split()[0]}, NumPy {np.__version__})\n")
+    print(
+        "### Compute operator end to end — `bpy.ops.mesh.surface_coords_compute()`, headless bpy "
+        f"{bpy.app.version_string} (Python {sys.version.split()[0]}, NumPy {np.__version__})\n"
+    )
     print("| mesh | \\|V\\| | corners | inside | mode | time (s, best of 3) | of which core | target |")
     print("|---|---|---|---|---|---|---|---|")
     for mode, t in rows:
         ok = "ok" if t < TARGET_S else "MISSED"
-        print(f"| wavy grid 316x316 | {len(me.vertices):,} | {len(corners)} | {inside:,} | {mode} | {t:.3f} | {core_t:.3f} | "
-              f"< {TARGET_S:.0f} s ({ok}) |")
+        print(
+            f"| wavy grid 316x316 | {len(me.vertices):,} | {len(corners)} | {inside:,} | {mode} | {t:.3f} | {core_t:.3f} | "
+            f"< {TARGET_S:.0f} s ({ok}) |"
+        )
     print()
     return 0
 

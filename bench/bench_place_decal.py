@@ -7,6 +7,7 @@ then one redo step per property kind (what the redo panel runs after its undo): 
 (flip: reuses the placement), size, rotation and offset (re-place the corners and recompute).
 Target for one redo step: under 0.2 s. Run alone or from ``bench/run.py``.
 """
+
 import sys
 import time
 
@@ -15,10 +16,13 @@ TARGET_S = 0.2
 
 def main():
     from blender_sheet import register_extension, wavy_sheet
-    surface_coords = register_extension()          # sets Blender's user folder first: before bpy
+
+    surface_coords = register_extension()  # sets Blender's user folder first: before bpy
+    from importlib import import_module
+
     import bpy
     import numpy as np
-    from importlib import import_module
+
     P = import_module(surface_coords.__name__ + ".addon.placement")
     ob, me, co = wavy_sheet()
     bpy.context.scene.cursor.location = (0.05, -0.03, 0.3)
@@ -33,24 +37,33 @@ def main():
     first = timed(**base)
     inside = int(me[P.PLACEMENT_PROP]["inside"])
     loc = tuple(me[P.PLACEMENT_PROP]["location"])
-    fixed = dict(base, use_cursor=False, location=loc, decal=0)   # a redo re-places the same decal
+    fixed = dict(base, use_cursor=False, location=loc, decal=0)  # a redo re-places the same decal
     rows = [("first placement (snap, corners, coordinates, UV map, material)", first, None)]
     # each kind of tweak as a slider drag: three steps, each to a new value (a step never repeats the
     # one before, so nothing is answered from the placement cache)
-    steps = [("redo: flip (image only, placement reused)", [dict(flip=True)] * 3, False),
-             ("redo: width 0.34 -> 0.35 -> 0.36 -> 0.37", [dict(width=w) for w in (0.35, 0.36, 0.37)], False),
-             ("redo: rotation 0.2 -> 0.25 -> 0.3 -> 0.35", [dict(rotation=r) for r in (0.25, 0.3, 0.35)], False),
-             ("redo: offset 0 -> 0.01 -> 0.02 -> 0.03", [dict(offset=(o, 0.0)) for o in (0.01, 0.02, 0.03)], False),
-             ("redo: width, the placer's memory dropped (cold solve)", [dict(width=w) for w in (0.35, 0.36, 0.37)],
-              True)]
+    steps = [
+        ("redo: flip (image only, placement reused)", [dict(flip=True)] * 3, False),
+        ("redo: width 0.34 -> 0.35 -> 0.36 -> 0.37", [dict(width=w) for w in (0.35, 0.36, 0.37)], False),
+        ("redo: rotation 0.2 -> 0.25 -> 0.3 -> 0.35", [dict(rotation=r) for r in (0.25, 0.3, 0.35)], False),
+        (
+            "redo: offset 0 -> 0.01 -> 0.02 -> 0.03",
+            [dict(offset=(o, 0.0)) for o in (0.01, 0.02, 0.03)],
+            False,
+        ),
+        (
+            "redo: width, the placer's memory dropped (cold solve)",
+            [dict(width=w) for w in (0.35, 0.36, 0.37)],
+            True,
+        ),
+    ]
     for label, changes, cold in steps:
         ts = []
         if not changes[0].get("flip"):
             P._PLACED.clear()
-            assert op(**fixed) == {"FINISHED"}          # back to the base placement (not timed)
+            assert op(**fixed) == {"FINISHED"}  # back to the base placement (not timed)
         for change in changes:
             if "flip" not in change:
-                P._PLACED.clear()            # a genuine recompute each time (not the cached one)
+                P._PLACED.clear()  # a genuine recompute each time (not the cached one)
             if cold and hasattr(P, "_PLACERS"):
                 P._PLACERS.clear()
             bpy.ops.ed.undo_push(message="bench")
@@ -63,21 +76,28 @@ def main():
     c = core.closest_points(geom.vertices, geom.triangles, [loc]).points()[0]
     ref = np.array(ob.matrix_world)[:3, 0]
     t = time.perf_counter()
-    corners = core.geodesic_polygon(geom.vertices, geom.triangles, c, width=0.35, height=0.24, rotation=0.2,
-                                    reference=ref)
+    corners = core.geodesic_polygon(
+        geom.vertices, geom.triangles, c, width=0.35, height=0.24, rotation=0.2, reference=ref
+    )
     t_corners = time.perf_counter() - t
     t = time.perf_counter()
     core.surface_coordinates(geom.vertices, geom.triangles, corners)
     t_coords = time.perf_counter() - t
     floor = propagation_floor(core, geom.vertices, geom.triangles, corners)
 
-    print("### Place Decal — `bpy.ops.mesh.surface_coords_place_decal()`, headless bpy "
-          f"{bpy.app.version_string}\n")
-    print(f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} vertices. "
-          f"Core alone for the size step: corners {t_corners:.3f} s (rectangle with exact geodesic sides), "
-          f"coordinates {t_coords:.3f} s.\n")
-    print("**What one redo step cannot go below** (the coordinates need one exact propagation per corner, each "
-          "reaching the far side of the decal; same sheet, serial, best of 3):\n")
+    print(
+        "### Place Decal — `bpy.ops.mesh.surface_coords_place_decal()`, headless bpy "
+        f"{bpy.app.version_string}\n"
+    )
+    print(
+        f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} vertices. "
+        f"Core alone for the size step: corners {t_corners:.3f} s (rectangle with exact geodesic sides), "
+        f"coordinates {t_coords:.3f} s.\n"
+    )
+    print(
+        "**What one redo step cannot go below** (the coordinates need one exact propagation per corner, each "
+        "reaching the far side of the decal; same sheet, serial, best of 3):\n"
+    )
     print("| propagations from the 4 corners | faces | per corner (s) | 4 corners on 2 cores (s) |")
     print("|---|---|---|---|")
     for label, faces, per in floor:
@@ -97,8 +117,10 @@ def propagation_floor(core, V, F, corners):
     inside vertex, on the certified region the coordinates use and on nothing but the polygon's own
     faces (those with an inside vertex: any exact method must cover them); the time of the second,
     shared by two cores, is a floor for a redo step's coordinates before anything else is done."""
-    import numpy as np
     from importlib import import_module
+
+    import numpy as np
+
     geodesic = import_module(core.__name__ + ".geodesic")
     mesh = import_module(core.__name__ + ".mesh")
     pol = core.SurfacePolygon(V, F, corners, workers=1, ring_depth=2)
@@ -109,10 +131,15 @@ def propagation_floor(core, V, F, corners):
     keep[pol.local_corners] = True
     sub = mesh.extract_region(R.vertices, R.faces, keep[R.faces].any(1))
     rows = []
-    for label, VV, FF, src in (("certified region (what the coordinates propagate on)", R.vertices, R.faces,
-                                pol.local_corners),
-                               ("the polygon's own faces only", sub.vertices, sub.faces,
-                                np.searchsorted(sub.to_global, pol.local_corners))):
+    for label, VV, FF, src in (
+        ("certified region (what the coordinates propagate on)", R.vertices, R.faces, pol.local_corners),
+        (
+            "the polygon's own faces only",
+            sub.vertices,
+            sub.faces,
+            np.searchsorted(sub.to_global, pol.local_corners),
+        ),
+    ):
         solver = geodesic.GeodesicSolver(VV, FF)
         per = []
         for k, s in enumerate(src):

@@ -1,5 +1,6 @@
 """What the operator benchmarks share (run inside headless bpy): the extension registered from this
 checkout, and the wavy 316 x 316 sheet (100,489 vertices, a regular mesh: MMP's worst case)."""
+
 import os
 import sys
 import tempfile
@@ -25,6 +26,7 @@ def wavy_sheet():
     (M, 3) float32 vertex positions)."""
     import bpy
     import numpy as np
+
     for o in list(bpy.data.objects):
         bpy.data.objects.remove(o)
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=316, y_subdivisions=316, size=2.0)

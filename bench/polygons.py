@@ -4,6 +4,7 @@ Every polygon is placed on a mesh from the shared folder by geodesic polar coord
 fixed centre vertex (the log map of one bounded propagation), so the same corners come back on
 every machine.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -19,7 +20,7 @@ from core.meshio import load_mesh
 from core.region import region_around
 
 ROOT = Path(__file__).resolve().parents[1]
-RADIUS = 0.05          # Table 1's octagon radius, as a fraction of the bounding-box diagonal
+RADIUS = 0.05  # Table 1's octagon radius, as a fraction of the bounding-box diagonal
 
 
 def meshes_dir() -> Path:
@@ -38,7 +39,9 @@ def load(name: str):
 
 
 def surface_area(V: np.ndarray, F: np.ndarray) -> float:
-    return float(0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum())
+    return float(
+        0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    )
 
 
 def centre_vertex(F: np.ndarray, frac: float = 0.33) -> int:
@@ -84,7 +87,7 @@ def octagon(V: np.ndarray, F: np.ndarray):
                 corners = core.geodesic_polygon(V, F, c, frac_r * diag, 8, snap=True)
                 g = core.coordinates_at_point(V, F, c, [corners]).gradient[0]
                 ln = np.linalg.norm(g, axis=1) / (frac_r * diag)
-                if ln.min() < 0.8 or ln.max() > 1.2:        # not a regular octagon here
+                if ln.min() < 0.8 or ln.max() > 1.2:  # not a regular octagon here
                     continue
                 # a centre outside means the sides met beyond it (the octagon wraps the tip of a thin
                 # part: the cat's at 5%, two corners 0.003 apart): not the regular octagon wanted

@@ -6,6 +6,7 @@ to end. Prints Markdown tables.
 Baseline (the paper's preprocessing): one full single-source exact propagation from each corner
 over the whole connected mesh, with pygeodesic.
 """
+
 from __future__ import annotations
 
 import json
@@ -21,14 +22,21 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from polygons import SPEED_CASES, TABLE1, load, make_corners, octagon  # noqa: E402
+
 import core  # noqa: E402
 from core import shapes  # noqa: E402
 from core.geodesic import GeodesicSolver  # noqa: E402
-from core.mesh import connected_components, extract_region, face_edges, index_mask, triangulate  # noqa: E402
-from polygons import SPEED_CASES, TABLE1, load, make_corners, octagon  # noqa: E402
+from core.mesh import connected_components, extract_region, face_edges, index_mask  # noqa: E402
 
-PAPER = [(2e3, 0.81, 0.0018), (4e3, 1.25, 0.0018), (8e3, 5.46, 0.0019), (17e3, 7.12, 0.0021),
-         (27e3, 12.71, 0.0024), (53e3, 28.04, 0.0027)]
+PAPER = [
+    (2e3, 0.81, 0.0018),
+    (4e3, 1.25, 0.0018),
+    (8e3, 5.46, 0.0019),
+    (17e3, 7.12, 0.0021),
+    (27e3, 12.71, 0.0024),
+    (53e3, 28.04, 0.0027),
+]
 
 
 def baseline(V, F, corners, n_measured=None) -> float:
@@ -50,8 +58,9 @@ def measure(V, F, corners):
     preprocessed data (first segments, gradient polygon, mean value coordinates), as the paper's
     "per point" column."""
     from core.exp_map import exp_map_inverse, first_segments
+
     total = np.inf
-    for _ in range(2 if len(V) > 2e5 else 3):          # best of a few: the machine is shared
+    for _ in range(2 if len(V) > 2e5 else 3):  # best of a few: the machine is shared
         t = time.perf_counter()
         pol = core.SurfacePolygon(V, F, corners, workers=1)
         res = pol.coordinates()
@@ -66,13 +75,21 @@ def measure(V, F, corners):
             core.mean_value(g)
             best = min(best, time.perf_counter() - t)
         return best
+
     best = timed(pts)
     # the marginal cost: the slope between the polygon's points and twice as many (the same points
     # again), which leaves out the fixed cost of the NumPy calls (what dominates small polygons)
     many = timed(np.tile(pts, 2))
     marginal = max(many - best, 0.0) / len(pts)
-    return dict(total=total, pre=total - best, per_point=best / len(pts), marginal=marginal,
-                fixed=max(best - marginal * len(pts), 0.0), inside=len(res.vertices), region=len(pol.region.vertices))
+    return dict(
+        total=total,
+        pre=total - best,
+        per_point=best / len(pts),
+        marginal=marginal,
+        fixed=max(best - marginal * len(pts), 0.0),
+        inside=len(res.vertices),
+        region=len(pol.region.vertices),
+    )
 
 
 def paper_row(nv):
@@ -82,9 +99,11 @@ def paper_row(nv):
 def table1():
     names = ["spot.obj", "cheburashka.obj", "cat-00.off", "stanford-bunny.obj", "ogre.obj", "icosphere8"]
     print("### Table 1 — octagon of geodesic radius (% of the bounding-box diagonal), mean value\n")
-    print("| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) "
-          "| per point, marginal (µs) | fixed per call (µs) | total (s) "
-          "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours | exact=True total (s) |")
+    print(
+        "| mesh | \\|V\\| | \\|F\\| | radius | inside | region | preprocess (s) | per point (µs) "
+        "| per point, marginal (µs) | fixed per call (µs) | total (s) "
+        "| paper preprocess (s) | paper / ours | baseline (s) | baseline / ours | exact=True total (s) |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         V, F = load(name)
@@ -104,9 +123,11 @@ def table1():
             t = time.perf_counter()
             core.SurfacePolygon(V, F, corners, exact=True, workers=1).coordinates()
             etxt = f"{time.perf_counter() - t:.2f}"
-        print(f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
-              f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
-              f"{pp / m['total']:.0f}x | {btxt} | {ratio} | {etxt} |")
+        print(
+            f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
+            f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
+            f"{pp / m['total']:.0f}x | {btxt} | {ratio} | {etxt} |"
+        )
     print()
 
 
@@ -121,7 +142,9 @@ def scaling():
         corners = core.geodesic_polygon(V, F, c, r, 8, snap=True)
         best = measure(V, F, corners)
         first = first or best["total"]
-        print(f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |")
+        print(
+            f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |"
+        )
     print()
 
 
@@ -130,7 +153,9 @@ def parallel():
     case), an octagon holding ~5K vertices, the corners' propagations here and in the worker
     pool (started before the timed runs; its start-up is reported on its own)."""
     import math
+
     from core import geodesic
+
     n = 317
     V, F = shapes.grid(n, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
@@ -143,15 +168,19 @@ def parallel():
     start = time.perf_counter() - t
     print("### Parallel propagations — 100K-vertex wavy sheet, octagon with ~5K inside vertices\n")
     if pool is not None:
-        print(f"Worker pool start-up ({cores} spawned interpreters, once per session): {start:.2f} s "
-              f"(workers ready after {pool.startup:.2f} s)\n")
-    print("| workers | inside | region faces (largest corner) | rings k | geodesics (s) | total (s) | speed-up "
-          "| parallel efficiency | target |")
+        print(
+            f"Worker pool start-up ({cores} spawned interpreters, once per session): {start:.2f} s "
+            f"(workers ready after {pool.startup:.2f} s)\n"
+        )
+    print(
+        "| workers | inside | region faces (largest corner) | rings k | geodesics (s) | total (s) | speed-up "
+        "| parallel efficiency | target |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     first = None
     for w in sorted({1, cores}):
         best = None
-        for _ in range(2):                                # best of 2: the machine is shared
+        for _ in range(2):  # best of 2: the machine is shared
             t = time.perf_counter()
             pol = core.SurfacePolygon(V, F, corners, workers=w)
             pol.coordinates()
@@ -161,12 +190,18 @@ def parallel():
         total, geo, pol, run = best
         first = first or total
         eff = first / total / w
-        ks = " ".join(str(int(k)) for k in pol.local.rings) if pol.local.rings is not None else pol.region_kind
-        big = int(pol.local.corner_faces.max()) if pol.local.corner_faces is not None else len(pol.region.faces)
+        ks = (
+            " ".join(str(int(k)) for k in pol.local.rings) if pol.local.rings is not None else pol.region_kind
+        )
+        big = (
+            int(pol.local.corner_faces.max()) if pol.local.corner_faces is not None else len(pol.region.faces)
+        )
         goal = "—" if w == 1 else f"≥ 0.8: {'met' if eff >= 0.8 else 'MISSED'}"
         mode = f"{w} ({run['mode']})"
-        print(f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | {first / total:.2f}x "
-              f"| {eff:.2f} | {goal} |")
+        print(
+            f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | {first / total:.2f}x "
+            f"| {eff:.2f} | {goal} |"
+        )
     print()
 
 
@@ -174,8 +209,10 @@ def regions():
     """Certified tight regions against eight full propagations and against the Euclidean lens (the
     region method before; still the fallback), all in this run."""
     print("### Certified regions — speed against eight full propagations, region size against the polygon\n")
-    print("| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k per corner "
-          "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |")
+    print(
+        "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k per corner "
+        "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     targets = {"bunny 0.08·√area octagon": 20, "bunny 0.10·√area octagon": 15, "ogre 5% octagon": 10}
     # Table 1's octagons are bench polygons too (the ogre's is a row above; icosphere8: one run, and
@@ -186,7 +223,7 @@ def regions():
         V, F = load(mesh)
         corners = make_corners(V, F, how)
         ours = lens = np.inf
-        for _ in range(1 if huge else 3):               # best of a few: the machine is shared
+        for _ in range(1 if huge else 3):  # best of a few: the machine is shared
             t = time.perf_counter()
             pol = core.SurfacePolygon(V, F, corners, workers=1)
             pol.coordinates()
@@ -208,9 +245,11 @@ def regions():
         if convex:
             goals.append(f"≤ 3x faces: {'met' if big <= 3 * poly_faces else 'MISSED'}")
         goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
-        print(f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} | {ours:.3f} "
-              f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | {f'{ratio:.0f}x' if ratio else '—'} "
-              f"| {'; '.join(goals)} |")
+        print(
+            f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} | {ours:.3f} "
+            f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | {f'{ratio:.0f}x' if ratio else '—'} "
+            f"| {'; '.join(goals)} |"
+        )
     print("\n8 full propagations: measured for the target rows, from 2 of the 8 for the others.\n")
 
 
@@ -223,7 +262,9 @@ def memory_child():
 
 
 def memory():
-    out = subprocess.run([sys.executable, __file__, "--memory-child"], capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, __file__, "--memory-child"], capture_output=True, text=True, check=True
+    )
     m = json.loads(out.stdout.strip().splitlines()[-1])
     print("### Memory — peak resident memory of a process computing the octagon on icosphere(8)\n")
     print("| \\|V\\| | inside | total (s) | peak RSS (MB, whole process incl. mesh) | target |")
@@ -240,6 +281,7 @@ def shooter():
     converting the faces it touches to Python lists (kept for the next shots)."""
     from core.exp_map import Shooter
     from core.placement import Placer, _directions
+
     V, F = shapes.grid(317, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
     c = int(np.argmin(np.linalg.norm(V[:, :2] - (0.05, -0.03), axis=1)))
@@ -247,9 +289,13 @@ def shooter():
     fr = Placer(V, F).frame(c, 2.6 * r + 0.05)
     rng = np.random.default_rng(0)
     print("### Shooter — rays on the wavy sheet (100K vertices), vectorised vs scalar path\n")
-    print(f"Region {len(fr.region.faces):,} faces; rays of length {r:.3f} (~{r / (2 / 316):.0f} edge lengths). "
-          f"The scalar path is taken for at most {Shooter.SCALAR_RAYS} rays.\n")
-    print("| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / scalar |")
+    print(
+        f"Region {len(fr.region.faces):,} faces; rays of length {r:.3f} (~{r / (2 / 316):.0f} edge lengths). "
+        f"The scalar path is taken for at most {Shooter.SCALAR_RAYS} rays.\n"
+    )
+    print(
+        "| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / scalar |"
+    )
     print("|---|---|---|---|---|")
     for k in (1, 4, 8, 64):
         al = np.arctan2(0.24, 0.34)
@@ -262,7 +308,7 @@ def shooter():
         sca.shoot(corner, phi, L, fr.ct)
         cold = time.perf_counter() - t
         tv = ts = np.inf
-        for _ in range(5 if k < 64 else 3):          # best of a few, alternated: the machine is shared
+        for _ in range(5 if k < 64 else 3):  # best of a few, alternated: the machine is shared
             t = time.perf_counter()
             vec.shoot(corner, phi, L, fr.ct)
             tv = min(tv, time.perf_counter() - t)
@@ -281,10 +327,12 @@ def correspondence():
     edges squared), and its geodesic distance to the brute-force minimiser (the inside vertex of
     least U)."""
     print("### Correspondence — camel poses, against the brute-force minimiser of U\n")
-    print("| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser (edges) "
-          "| median (edges) | correspond (s) |")
+    print(
+        "| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser (edges) "
+        "| median (edges) | correspond (s) |"
+    )
     print("|---|---|---|---|---|---|---|")
-    Vt, Ft = load("camel-gallop-07.off")                 # no defects: whole-mesh propagations are safe
+    Vt, Ft = load("camel-gallop-07.off")  # no defects: whole-mesh propagations are safe
     solver = GeodesicSolver(Vt, Ft)
     h = float(np.median(np.linalg.norm(Vt[Ft[:, 1]] - Vt[Ft[:, 0]], axis=1)))
     ring = [[] for _ in Vt]
@@ -305,14 +353,18 @@ def correspondence():
                 m = core.correspond(Vs, Fs, cs, Vt, Ft, ct, workers=1)
                 secs += time.perf_counter() - t
             except core.SurfaceCoordsError:
-                continue                                  # refused (not injective, a defect): skip
+                continue  # refused (not injective, a defect): skip
             polygons += 1
             _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far)
         far = np.array(far)
-        print(f"| {pose} → 07 | {polygons} | {len(minima)} | {np.mean(minima):.1%} "
-              f"| {far[:, 0].max():.2f} ({far[:, 1].max():.2f}) | {np.median(far[:, 0]):.2f} | {secs:.1f} |")
-    print(f"\nEdges: the target's median edge, {h:.4f} (in brackets: the longest edge of the point's "
-          "triangle). Polygons that core refuses are skipped.\n")
+        print(
+            f"| {pose} → 07 | {polygons} | {len(minima)} | {np.mean(minima):.1%} "
+            f"| {far[:, 0].max():.2f} ({far[:, 1].max():.2f}) | {np.median(far[:, 0]):.2f} | {secs:.1f} |"
+        )
+    print(
+        f"\nEdges: the target's median edge, {h:.4f} (in brackets: the longest edge of the point's "
+        "triangle). Polygons that core refuses are skipped.\n"
+    )
 
 
 def _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far) -> None:
@@ -320,7 +372,8 @@ def _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far) -> None:
     ``minima``) and its geodesic distance to the inside vertex of least U (to ``far``: in median
     edges and in the longest edge of the point's triangle)."""
     from core.center_of_mass import MINIMUM_TOL
-    U = m.weights @ (np.stack([solver.distances(q) for q in ct], 1) ** 2).T      # (r, M)
+
+    U = m.weights @ (np.stack([solver.distances(q) for q in ct], 1) ** 2).T  # (r, M)
     inside = core.SurfacePolygon(Vt, Ft, ct, workers=1).inside
     best = inside[np.argmin(U[:, inside], axis=1)]
     rows = np.flatnonzero(m.target_inside)
@@ -380,6 +433,7 @@ class Tee:
 def machine():
     """The host: CPU model, cores, OS and architecture (the figures only compare within one run)."""
     import platform
+
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as fh:
@@ -391,41 +445,51 @@ def machine():
 
 def commit():
     try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
-                               capture_output=True, text=True, check=False).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=False,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)"
     return head + (" with uncommitted changes" if dirty else "")
 
 
 def results_header(started, load_before, load_after, seconds, chosen, versions):
-    return "\n".join([
-        "# Benchmark results",
-        "",
-        "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures measured",
-        "in the same run; compare runs only on the same machine and load. What each table measures and why:",
-        "the docstrings of `bench/run.py`, `bench/bench_operator.py` and `bench/bench_place_decal.py`.",
-        "",
-        "| | |",
-        "|---|---|",
-        f"| date | {started} |",
-        f"| commit | {commit()} |",
-        f"| machine | {machine()} |",
-        (f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the start, "
-         f"{' / '.join(f'{x:.2f}' for x in load_after)} at the end |"),
-        f"| software | {versions} |",
-        f"| tables | {', '.join(chosen)} ({seconds:.0f} s) |",
-        "",
-        "",
-    ])
+    return "\n".join(
+        [
+            "# Benchmark results",
+            "",
+            "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures measured",
+            "in the same run; compare runs only on the same machine and load. What each table measures and why:",
+            "the docstrings of `bench/run.py`, `bench/bench_operator.py` and `bench/bench_place_decal.py`.",
+            "",
+            "| | |",
+            "|---|---|",
+            f"| date | {started} |",
+            f"| commit | {commit()} |",
+            f"| machine | {machine()} |",
+            (
+                f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the start, "
+                f"{' / '.join(f'{x:.2f}' for x in load_after)} at the end |"
+            ),
+            f"| software | {versions} |",
+            f"| tables | {', '.join(chosen)} ({seconds:.0f} s) |",
+            "",
+            "",
+        ]
+    )
 
 
 def write_results(text, header):
     """RESULTS.md: this run on top, the earlier runs' section (if any) kept below it."""
     old = RESULTS.read_text() if RESULTS.exists() else ""
-    kept = old[old.index(EARLIER):] if EARLIER in old else EARLIER + "\n"
+    kept = old[old.index(EARLIER) :] if EARLIER in old else EARLIER + "\n"
     RESULTS.write_text(header + text.rstrip() + "\n\n" + kept)
 
 
@@ -435,14 +499,25 @@ if __name__ == "__main__":
         sys.exit(0)
     os.environ.setdefault("PYTHONHASHSEED", "0")
     import pygeodesic.version
-    tables = {"table1": table1, "regions": regions, "scaling": scaling, "memory": memory, "parallel": parallel,
-              "shooter": shooter, "correspondence": correspondence, "operator": operator,
-              "place_decal": place_decal}
+
+    tables = {
+        "table1": table1,
+        "regions": regions,
+        "scaling": scaling,
+        "memory": memory,
+        "parallel": parallel,
+        "shooter": shooter,
+        "correspondence": correspondence,
+        "operator": operator,
+        "place_decal": place_decal,
+    }
     chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
     # the whole run rewrites RESULTS.md; a few tables only print, unless --write is given
     write = "--write" in sys.argv or chosen == list(tables)
-    versions = (f"Python {sys.version.split()[0]}, NumPy {np.__version__}, "
-                f"pygeodesic {pygeodesic.version.__version__}")
+    versions = (
+        f"Python {sys.version.split()[0]}, NumPy {np.__version__}, "
+        f"pygeodesic {pygeodesic.version.__version__}"
+    )
     started, load_before, t0 = time.strftime("%Y-%m-%d %H:%M %Z"), os.getloadavg(), time.perf_counter()
     tee = sys.stdout = Tee(sys.stdout)
     print(f"# make bench — {started}, {versions}, {os.cpu_count()} cores\n")
@@ -450,7 +525,9 @@ if __name__ == "__main__":
         tables[name]()
     sys.stdout = tee.out
     if write:
-        body = "".join(tee.parts).split("\n", 2)[2]        # the first line is in the header instead
-        write_results(body, results_header(started, load_before, os.getloadavg(), time.perf_counter() - t0,
-                                           chosen, versions))
+        body = "".join(tee.parts).split("\n", 2)[2]  # the first line is in the header instead
+        write_results(
+            body,
+            results_header(started, load_before, os.getloadavg(), time.perf_counter() - t0, chosen, versions),
+        )
         print(f"wrote {RESULTS.relative_to(ROOT)}")

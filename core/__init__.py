@@ -14,22 +14,69 @@ Corners may be surface points anywhere on the mesh, not only vertices::
     corners = core.geodesic_polygon(vertices, triangles, p, width=0.10, height=0.06, rotation=0.3)
     res = core.surface_coordinates(vertices, triangles, corners)   # rows per input vertex
 """
+
 from .applications import Correspondence, correspond, decal_uv, interpolate, regular_polygon
 from .center_of_mass import SurfacePoints
-from .coordinates import (PointCoordinates, RingCoordinates, SurfaceCoordinates, SurfacePolygon, center_of_mass, geodesic_polygon,
-                          coordinates_at_point, surface_coordinates)
+from .coordinates import (
+    PointCoordinates,
+    RingCoordinates,
+    SurfaceCoordinates,
+    SurfacePolygon,
+    center_of_mass,
+    coordinates_at_point,
+    geodesic_polygon,
+    surface_coordinates,
+)
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
 from .exp_map import TANGENT_MODES
 from .layout import LayoutUV, layout_from_edges, layout_uv
 from .placement import Placer, geodesic_rectangle, shoot_corners
+from .planar import (
+    PLANAR_KINDS,
+    discrete_harmonic,
+    maximum_entropy,
+    mean_value,
+    planar_coordinates,
+    wachspress,
+)
 from .surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
-from .planar import PLANAR_KINDS, discrete_harmonic, maximum_entropy, mean_value, planar_coordinates, wachspress
 
 __all__ = [
-    "PLANAR_KINDS", "TANGENT_MODES", "MeshError", "PolygonError", "SurfaceCoordsError", "UndefinedCoordinatesError", "WorkerError",
-    "SurfacePolygon", "SurfaceCoordinates", "RingCoordinates", "SurfacePoints", "PointCoordinates", "Correspondence",
-    "surface_coordinates", "center_of_mass", "coordinates_at_point", "geodesic_polygon", "correspond", "interpolate",
-    "decal_uv", "regular_polygon", "mean_value", "wachspress", "discrete_harmonic", "maximum_entropy",
-    "planar_coordinates", "SurfacePoint", "ClosestPoints", "InsertedPoints", "closest_points", "insert_points",
-    "geodesic_rectangle", "shoot_corners", "Placer", "LayoutUV", "layout_uv", "layout_from_edges",
+    "PLANAR_KINDS",
+    "TANGENT_MODES",
+    "MeshError",
+    "PolygonError",
+    "SurfaceCoordsError",
+    "UndefinedCoordinatesError",
+    "WorkerError",
+    "SurfacePolygon",
+    "SurfaceCoordinates",
+    "RingCoordinates",
+    "SurfacePoints",
+    "PointCoordinates",
+    "Correspondence",
+    "surface_coordinates",
+    "center_of_mass",
+    "coordinates_at_point",
+    "geodesic_polygon",
+    "correspond",
+    "interpolate",
+    "decal_uv",
+    "regular_polygon",
+    "mean_value",
+    "wachspress",
+    "discrete_harmonic",
+    "maximum_entropy",
+    "planar_coordinates",
+    "SurfacePoint",
+    "ClosestPoints",
+    "InsertedPoints",
+    "closest_points",
+    "insert_points",
+    "geodesic_rectangle",
+    "shoot_corners",
+    "Placer",
+    "LayoutUV",
+    "layout_uv",
+    "layout_from_edges",
 ]

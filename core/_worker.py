@@ -8,6 +8,7 @@ parent ``("ready", pid)`` once, then ``(job_id, "ok", distances)`` or ``(job_id,
 ``vertices`` and ``faces`` are None for "the mesh of your previous task" (sent once per worker and
 call, not per corner: the worker keeps its solver).
 """
+
 from __future__ import annotations
 
 import os
@@ -17,9 +18,12 @@ import sys
 
 def main() -> None:
     inp, out = sys.stdin.buffer, sys.stdout.buffer
-    sys.stdout = sys.stderr                      # a stray print must not corrupt the protocol
-    from core.geodesic import GeodesicSolver     # imports numpy and pygeodesic once, up front
-    from core.geodesic import _load_pygeodesic
+    sys.stdout = sys.stderr  # a stray print must not corrupt the protocol
+    from core.geodesic import (
+        GeodesicSolver,  # imports numpy and pygeodesic once, up front
+        _load_pygeodesic,
+    )
+
     _load_pygeodesic()
     pickle.dump(("ready", os.getpid()), out, protocol=pickle.HIGHEST_PROTOCOL)
     out.flush()
@@ -34,13 +38,13 @@ def main() -> None:
         job, vertices, faces, source, max_distance = msg
         try:
             if vertices is not None:
-                solver = None                    # a failed build must not leave the last mesh's
+                solver = None  # a failed build must not leave the last mesh's
                 solver = GeodesicSolver(vertices, faces)
             elif solver is None:
                 raise RuntimeError("a task without a mesh came first")
             d = solver.distances(source, max_distance)
             reply = (job, "ok", d)
-        except Exception as exc:                 # reported to the parent, which raises it
+        except Exception as exc:  # reported to the parent, which raises it
             reply = (job, "error", f"{type(exc).__name__}: {exc}")
         pickle.dump(reply, out, protocol=pickle.HIGHEST_PROTOCOL)
         out.flush()

@@ -1,5 +1,6 @@
 """Applications of surface coordinates (Rustamov 2010, section 8): interpolation, decal UVs and
 correspondence refinement between two surfaces."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -7,7 +8,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .coordinates import SurfacePolygon, Progress
+from .coordinates import Progress, SurfacePolygon
 from .errors import PolygonError
 from .inputs import as_angle, as_count, as_length
 
@@ -33,8 +34,13 @@ def regular_polygon(n: int) -> np.ndarray:
     return 0.5 + 0.5 * np.stack([np.cos(a), np.sin(a)], 1)
 
 
-def decal_uv(weights: np.ndarray, target: np.ndarray | None = None, rotation: float = 0.0,
-             flip: bool = False, scale: float = 1.0) -> np.ndarray:
+def decal_uv(
+    weights: np.ndarray,
+    target: np.ndarray | None = None,
+    rotation: float = 0.0,
+    flip: bool = False,
+    scale: float = 1.0,
+) -> np.ndarray:
     """Decal texture coordinates (section 8): uv(p) = sum_i b_i(p) t_i for a planar target
     polygon t (n, 2) (default :func:`regular_polygon`). ``rotation`` (radians, counter-clockwise),
     ``flip`` (mirror u) and ``scale`` act about the centre (0.5, 0.5). weights (r, n) -> (r, 2).
@@ -79,9 +85,19 @@ class Correspondence:
     target_minimum: np.ndarray
 
 
-def correspond(src_vertices, src_faces, src_corners: Sequence[int], dst_vertices, dst_faces,
-               dst_corners: Sequence[int], planar: str = "mean_value", tangent: str = "project",
-               progress: Progress = None, exact: bool = False, workers: int | None = None) -> Correspondence:
+def correspond(
+    src_vertices,
+    src_faces,
+    src_corners: Sequence[int],
+    dst_vertices,
+    dst_faces,
+    dst_corners: Sequence[int],
+    planar: str = "mean_value",
+    tangent: str = "project",
+    progress: Progress = None,
+    exact: bool = False,
+    workers: int | None = None,
+) -> Correspondence:
     """Correspondence refinement (section 8): each source point p maps to the Riemannian centre of
     mass of the target corners u_i with masses b_i(p), the minimiser of U(x) = sum b_i d^2(x, u_i):
     searched from the target vertex with the smallest U, refined to the zero of grad U bracketed
@@ -90,17 +106,40 @@ def correspond(src_vertices, src_faces, src_corners: Sequence[int], dst_vertices
     verified a local minimiser of U (:mod:`core.center_of_mass`).
     ``exact`` and ``workers`` are those of :class:`~core.SurfacePolygon`, on both surfaces."""
     if len(src_corners) != len(dst_corners):
-        raise PolygonError(f"source and target polygons need the same number of corners "
-                           f"({len(src_corners)} vs {len(dst_corners)})")
-    step = (lambda a, b: (lambda f: progress(a + (b - a) * f))) if progress else (lambda a, b: None)
-    src = SurfacePolygon(src_vertices, src_faces, src_corners, tangent=tangent, progress=step(0.0, 0.45), exact=exact,
-                         workers=workers)
-    dst = SurfacePolygon(dst_vertices, dst_faces, dst_corners, tangent=tangent, progress=step(0.45, 0.9), exact=exact,
-                         workers=workers)
+        raise PolygonError(
+            f"source and target polygons need the same number of corners "
+            f"({len(src_corners)} vs {len(dst_corners)})"
+        )
+    step = (lambda a, b: lambda f: progress(a + (b - a) * f)) if progress else (lambda a, b: None)
+    src = SurfacePolygon(
+        src_vertices,
+        src_faces,
+        src_corners,
+        tangent=tangent,
+        progress=step(0.0, 0.45),
+        exact=exact,
+        workers=workers,
+    )
+    dst = SurfacePolygon(
+        dst_vertices,
+        dst_faces,
+        dst_corners,
+        tangent=tangent,
+        progress=step(0.45, 0.9),
+        exact=exact,
+        workers=workers,
+    )
     sc = src.coordinates(planar)
     pts = dst.center_of_mass(sc.weights)
     if progress:
         progress(1.0)
-    return Correspondence(source_vertices=sc.vertices, target_vertices=pts.vertex, target_points=pts.xyz,
-                          target_faces=pts.face, target_barycentric=pts.barycentric, weights=sc.weights,
-                          target_inside=pts.inside, target_minimum=pts.minimum)
+    return Correspondence(
+        source_vertices=sc.vertices,
+        target_vertices=pts.vertex,
+        target_points=pts.xyz,
+        target_faces=pts.face,
+        target_barycentric=pts.barycentric,
+        weights=sc.weights,
+        target_inside=pts.inside,
+        target_minimum=pts.minimum,
+    )

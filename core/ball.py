@@ -1,5 +1,6 @@
 """The area a polygon's regular geodesic ball needs, against the area its piece of surface has: a
 refusal of polygons too large to be injective, before any geodesic is propagated."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -21,8 +22,9 @@ def _face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(area), area, 0.0)
 
 
-def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float | None = None,
-                     what: str | None = None) -> None:
+def refuse_too_large(
+    V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float | None = None, what: str | None = None
+) -> None:
     """Refuse, before any propagation, a polygon that cannot be injective because no regular
     geodesic ball of its size fits on its piece of surface.
 
@@ -42,7 +44,7 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float
     given = D is not None
     if not given:
         D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
-    need = 0.75 * np.pi * D ** 2
+    need = 0.75 * np.pi * D**2
     # small against the whole mesh: skip, on an estimate of the mesh's area from every s-th face
     # (no O(mesh) pass for the usual small polygon; a wrong skip only costs time: the injectivity
     # tests after the propagations refuse such a polygon too)
@@ -55,8 +57,10 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float
     lab = connected_components(len(V), face_edges(F))
     same = lab[corners] == lab[corners[0]]
     if not same.all():
-        raise PolygonError(f"corners {corners[~same].tolist()} are on a different connected part of the mesh than "
-                           f"corner {int(corners[0])}; pick all corners on one piece")
+        raise PolygonError(
+            f"corners {corners[~same].tolist()} are on a different connected part of the mesh than "
+            f"corner {int(corners[0])}; pick all corners on one piece"
+        )
     mine = lab[F[:, 0]] == lab[corners[0]]
     A = float(area[mine].sum())
     if not need > A:
@@ -73,7 +77,7 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float
         loop = connected_components(m, bnd)[bnd[:, 0]]
         ln = np.sqrt(((V[bnd[:, 0]] - V[bnd[:, 1]]) ** 2).sum(1))
         per = np.bincount(np.unique(loop, return_inverse=True)[1], weights=ln)
-        caps = float((per ** 2).sum() / (4 * np.pi))
+        caps = float((per**2).sum() / (4 * np.pi))
         if caps > 0.1 * A:
             return
     if need > A + caps and given:
@@ -81,12 +85,14 @@ def refuse_too_large(V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float
         raise BeyondSurfaceError(
             f"{what} cannot be injective on this piece of surface: two of its corners are {D:.4g} apart along "
             f"it, and no geodesic ball that large fits here (area {A:.4g}; it needs a regular geodesic ball of "
-            f"area at least 0.79 pi D^2 = {0.79 * np.pi * D ** 2:.4g}); make every side shorter than {most:.4g}",
-            most)
+            f"area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); make every side shorter than {most:.4g}",
+            most,
+        )
     if need > A + caps:
         i, j = np.unravel_index(np.argmax(((P[:, None] - P[None]) ** 2).sum(-1)), (len(P), len(P)))
         raise PolygonError(
             f"the polygon is too large to be injective: corners {int(corners[i])} and {int(corners[j])} are {D:.4g} "
             f"apart, and no geodesic ball that large fits on this piece of surface (area {A:.4g}; a polygon needs "
-            f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D ** 2:.4g}); pick corners closer "
-            "together")
+            f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); pick corners closer "
+            "together"
+        )

@@ -24,6 +24,7 @@ U has a single minimum when the corners lie in a small enough ball (Karcher's th
 beyond that (large on a bumpy surface) can leave a point whose own coordinates make it a saddle
 of U; its centre of mass is then the lowest minimiser found, not the point.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -73,11 +74,11 @@ def face_neighbours(faces: np.ndarray, n_vertices: int) -> np.ndarray:
     """(t, 3): the triangle across the edge opposite local vertex k of each triangle, -1 at a
     boundary (consistently oriented manifold faces)."""
     t = len(faces)
-    a = np.roll(faces, -1, axis=1)          # edge opposite k runs a[k] -> b[k]
+    a = np.roll(faces, -1, axis=1)  # edge opposite k runs a[k] -> b[k]
     b = np.roll(faces, -2, axis=1)
     key = (a * n_vertices + b).ravel()
     order = np.argsort(key)
-    want = (b * n_vertices + a).ravel()     # the twin half-edge
+    want = (b * n_vertices + a).ravel()  # the twin half-edge
     pos = np.clip(np.searchsorted(key[order], want), 0, len(key) - 1)
     hit = key[order][pos] == want
     return np.where(hit, order[pos] // 3, -1).reshape(t, 3)
@@ -96,9 +97,10 @@ def minimise_on_triangles(U: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.
 
     det = g11 * g22 - g12 * g12
     dd = np.where(det > 0, det, 1.0)
-    a0 = (-c1 * g22 + c2 * g12) / (2 * dd)                          # stationary point
+    a0 = (-c1 * g22 + c2 * g12) / (2 * dd)  # stationary point
     b0 = (-c2 * g11 + c1 * g12) / (2 * dd)
     inner = (det > 0) & (a0 >= 0) & (b0 >= 0) & (a0 + b0 <= 1)
+
     # on the sides: a = 0, b = 0 and a + b = 1 (t along e2 -> e1), each a clamped 1-D minimum
     def safe(x):
         return np.where(x > 0, x, 1.0)
@@ -107,9 +109,14 @@ def minimise_on_triangles(U: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.
     a_s = np.clip(-c1 / (2 * safe(g11)), 0, 1)
     g33 = g11 - 2 * g12 + g22
     t_s = np.clip((c2 - c1 + 2 * (g22 - g12)) / (2 * safe(g33)), 0, 1)
-    cand = np.stack([np.stack([np.where(inner, a0, 0), np.zeros_like(a_s), a_s, t_s], -1),
-                     np.stack([np.where(inner, b0, 0), b_s, np.zeros_like(a_s), 1 - t_s], -1)], -1)
-    val = value(cand[..., 0].T, cand[..., 1].T).T                   # (q, 4)
+    cand = np.stack(
+        [
+            np.stack([np.where(inner, a0, 0), np.zeros_like(a_s), a_s, t_s], -1),
+            np.stack([np.where(inner, b0, 0), b_s, np.zeros_like(a_s), 1 - t_s], -1),
+        ],
+        -1,
+    )
+    val = value(cand[..., 0].T, cand[..., 1].T).T  # (q, 4)
     val[:, 0] = np.where(inner, val[:, 0], np.inf)
     k = np.argmin(val, axis=1)
     r = np.arange(len(U))
@@ -127,13 +134,23 @@ class CenterOfMassSolver:
     polygon (default: all).
     """
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, allowed: np.ndarray, distances: np.ndarray,
-                 gradient: np.ndarray, gradient3: np.ndarray, inside: np.ndarray | None = None):
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        allowed: np.ndarray,
+        distances: np.ndarray,
+        gradient: np.ndarray,
+        gradient3: np.ndarray,
+        inside: np.ndarray | None = None,
+    ):
         self.V, self.F = vertices, faces
         self.allowed = np.asarray(allowed, dtype=np.int64)
         self.D2 = np.asarray(distances, dtype=np.float64) ** 2
         self.gradient, self.gradient3 = gradient, gradient3
-        self.inside_row = np.ones(len(self.allowed), dtype=bool) if inside is None else np.asarray(inside, bool)
+        self.inside_row = (
+            np.ones(len(self.allowed), dtype=bool) if inside is None else np.asarray(inside, bool)
+        )
         self.row = np.full(len(vertices), -1)
         self.row[self.allowed] = np.arange(len(self.allowed))
         fv = faces.ravel()
@@ -142,20 +159,22 @@ class CenterOfMassSolver:
         self.vf = np.argsort(fv, kind="stable") // 3
         self.valence = cnt
         self.neighbour = face_neighbours(faces, len(vertices))
-        self.face_ok = (self.row[faces] >= 0).all(1)     # all three gradient polygons known
+        self.face_ok = (self.row[faces] >= 0).all(1)  # all three gradient polygons known
         e1 = vertices[faces[:, 1]] - vertices[faces[:, 0]]
         e2 = vertices[faces[:, 2]] - vertices[faces[:, 0]]
         self.e1, self.e2 = e1, e2
         P = vertices[faces]
         #: (t,) each triangle's longest edge squared (the scale of :data:`MINIMUM_TOL`)
-        self.edge2 = (np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 1], P[:, 0] - P[:, 2]], 1) ** 2).sum(-1).max(1)
+        self.edge2 = (
+            (np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 1], P[:, 0] - P[:, 2]], 1) ** 2).sum(-1).max(1)
+        )
 
     def _zero_in(self, face: np.ndarray, w: np.ndarray):
         """Barycentric coordinates (q, 3) of the zero of the linearly interpolated field
         sum_i w_i exp^{-1}(v_i) in triangles ``face`` (q,), and ok (q,) (triangle usable)."""
         ok = self.face_ok[face]
-        rows = np.maximum(self.row[self.F[face]], 0)                                    # (q, 3)
-        R = np.einsum("qn,qvnd->qvd", w, self.gradient3[rows])                          # (q, 3, 3)
+        rows = np.maximum(self.row[self.F[face]], 0)  # (q, 3)
+        R = np.einsum("qn,qvnd->qvd", w, self.gradient3[rows])  # (q, 3, 3)
         e1, e2 = self.e1[face], self.e2[face]
         # the in-plane part of R0 + la (R1 - R0) + lb (R2 - R0) vanishes: dot with e1 and e2
         A1, A2, b0 = R[:, 1] - R[:, 0], R[:, 2] - R[:, 0], -R[:, 0]
@@ -171,8 +190,9 @@ class CenterOfMassSolver:
         lam[~ok] = -np.inf
         return lam, ok
 
-    def solve(self, weights: np.ndarray, budget: int = 1 << 22, max_steps: int = 64,
-              chunk: int = 4096) -> SurfacePoints:
+    def solve(
+        self, weights: np.ndarray, budget: int = 1 << 22, max_steps: int = 64, chunk: int = 4096
+    ) -> SurfacePoints:
         """weights (r, n) (normalised to sum 1) -> the centres of mass as :class:`SurfacePoints`
         (in chunks of ``chunk`` rows: the triangles around each start vertex hold K x 3 x n x 3
         numbers per row)."""
@@ -181,11 +201,12 @@ class CenterOfMassSolver:
         w = w / np.where(s != 0, s, 1.0)
         if len(self.allowed) == 0:
             raise ValueError("no vertex available to place the centre of mass on")
-        parts = [self._solve(w[i:i + chunk], budget, max_steps) for i in range(0, len(w), chunk)]
+        parts = [self._solve(w[i : i + chunk], budget, max_steps) for i in range(0, len(w), chunk)]
         if len(parts) == 1:
             return parts[0]
-        return SurfacePoints(*(np.concatenate([getattr(p, k) for p in parts])
-                               for k in SurfacePoints.__dataclass_fields__))
+        return SurfacePoints(
+            *(np.concatenate([getattr(p, k) for p in parts]) for k in SurfacePoints.__dataclass_fields__)
+        )
 
     def _solve(self, w: np.ndarray, budget: int, max_steps: int) -> SurfacePoints:
         best = self.best_vertex(w, budget)
@@ -204,11 +225,22 @@ class CenterOfMassSolver:
         if (known & ~minimum).any():
             # the best vertex's triangles hold a point no worse than it, and it beats every known
             # vertex: failing here means the data or this code is inconsistent, not the input
-            raise RuntimeError(f"internal: {int((known & ~minimum).sum())} centres of mass are not local minima of U")
+            raise RuntimeError(
+                f"internal: {int((known & ~minimum).sum())} centres of mass are not local minima of U"
+            )
         xyz = np.einsum("rk,rkd->rd", bary, self.V[self.F[face]])
         inside = self._inside(face, bary)
-        return SurfacePoints(face=face, barycentric=bary, xyz=xyz, vertex=best, residual=resid,
-                             bracketed=bracketed, inside=inside, potential=potential, minimum=minimum)
+        return SurfacePoints(
+            face=face,
+            barycentric=bary,
+            xyz=xyz,
+            vertex=best,
+            residual=resid,
+            bracketed=bracketed,
+            inside=inside,
+            potential=potential,
+            minimum=minimum,
+        )
 
     def best_vertex(self, w: np.ndarray, budget: int = 1 << 22) -> np.ndarray:
         """(q,) the allowed vertex with the smallest U = sum_i w_i d_i^2 for each row of ``w``
@@ -216,18 +248,18 @@ class CenterOfMassSolver:
         best = np.empty(len(w), dtype=np.int64)
         step = max(1, budget // max(len(self.allowed), 1))
         for i in range(0, len(w), step):
-            best[i:i + step] = self.allowed[np.argmin(w[i:i + step] @ self.D2.T, axis=1)]
+            best[i : i + step] = self.allowed[np.argmin(w[i : i + step] @ self.D2.T, axis=1)]
         return best
 
     def potential(self, w: np.ndarray, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
         """(q,) U at the points ``bary`` (q, 3) of triangles ``face`` (q,): sum_k l_k (U_k -
         |p_k - x|^2) over the triangle's corners p_k (exact where each d_i^2 is a squared distance
         to one unfolded source over the triangle, as exact polyhedral distances are; sum w = 1)."""
-        rows = self.row[self.F[face]]                                                   # (q, 3)
+        rows = self.row[self.F[face]]  # (q, 3)
         Uk = np.einsum("qn,qvn->qv", w, self.D2[np.maximum(rows, 0)])
         x = np.einsum("qv,qvd->qd", bary, self.V[self.F[face]])
         sq = ((self.V[self.F[face]] - x[:, None]) ** 2).sum(-1)
-        use = bary != 0                     # a point on a vertex needs only that vertex's U
+        use = bary != 0  # a point on a vertex needs only that vertex's U
         terms = np.where(use, bary * (np.where(rows >= 0, Uk, np.nan) - sq), 0.0)
         return terms.sum(1)
 
@@ -235,11 +267,11 @@ class CenterOfMassSolver:
         """(q,) the smallest U over the vertices of the triangles around each corner of ``face``
         (q,) (its one-ring), and (q,) whether U is known at all of them."""
         K = int(self.valence[self.F[face]].max())
-        corner = self.F[face]                                                            # (q, 3)
+        corner = self.F[face]  # (q, 3)
         offs = np.arange(K)
-        pad = offs[None, None, :] >= self.valence[corner][..., None]                     # (q, 3, K)
+        pad = offs[None, None, :] >= self.valence[corner][..., None]  # (q, 3, K)
         fr = self.vf[np.minimum(self.vf_start[corner][..., None] + offs, len(self.vf) - 1)]
-        ring = self.F[fr].reshape(len(face), -1)                                          # (q, 9K)
+        ring = self.F[fr].reshape(len(face), -1)  # (q, 9K)
         valid = np.repeat(~pad.reshape(len(face), -1), 3, axis=1)
         rows = self.row[ring]
         U = np.einsum("qn,qmn->qm", w, self.D2[np.maximum(rows, 0)])
@@ -260,7 +292,7 @@ class CenterOfMassSolver:
         q = len(w)
         r = np.arange(q)
         # start: the best of the triangles around the best vertex
-        cf, pad = self._star(best)                                                         # (q, K)
+        cf, pad = self._star(best)  # (q, K)
         K = cf.shape[1]
         lam_all, ok_all = self._zero_in(cf.ravel(), np.repeat(w, K, axis=0))
         score_all = lam_all.min(-1).reshape(q, K)
@@ -272,7 +304,7 @@ class CenterOfMassSolver:
         best_face, best_lam, best_score = face.copy(), lam.copy(), score.copy()
         # walk towards the zero: across the edge opposite the most negative coordinate
         active = np.flatnonzero(np.isfinite(score) & (score < -BRACKET_EPS))
-        slot = np.full(q, -1)                       # the faces each walking row has visited
+        slot = np.full(q, -1)  # the faces each walking row has visited
         slot[active] = np.arange(len(active))
         seen = np.full((len(active), max_steps + 1), -1, dtype=np.int64)
         seen[:, 0] = face[active]
@@ -282,7 +314,7 @@ class CenterOfMassSolver:
             kk = np.argmin(lam[active], axis=1)
             nf = self.neighbour[face[active], kk]
             go = (nf >= 0) & self.face_ok[np.maximum(nf, 0)]
-            go &= ~(seen[slot[active]] == nf[:, None]).any(1)    # a cycle: stop at the best so far
+            go &= ~(seen[slot[active]] == nf[:, None]).any(1)  # a cycle: stop at the best so far
             active = active[go]
             nf = nf[go]
             if active.size == 0:
@@ -310,7 +342,7 @@ class CenterOfMassSolver:
         corners' U is known, else ``best`` itself: (q,) triangles, (q, 3) barycentric, (q,) U."""
         q = len(w)
         r = np.arange(q)
-        cf, pad = self._star(best)                                                         # (q, K)
+        cf, pad = self._star(best)  # (q, K)
         K = cf.shape[1]
         tri = self.F[cf].reshape(-1, 3)
         rows = self.row[tri]
@@ -331,7 +363,7 @@ class CenterOfMassSolver:
         """Whether each point lies inside or on the polygon: on a vertex, that vertex is; else its
         triangle's vertices all are, or the gradient polygon interpolated at the point (in the
         triangle's plane) winds around it."""
-        rows = self.row[self.F[face]]                                                   # (q, 3)
+        rows = self.row[self.F[face]]  # (q, 3)
         inside = self.inside_row[np.maximum(rows, 0)].all(1) & self.face_ok[face]
         on_vertex = np.flatnonzero(bary.max(1) == 1)
         inside[on_vertex] = self.inside_row[rows[on_vertex, np.argmax(bary[on_vertex], 1)]]
@@ -339,11 +371,11 @@ class CenterOfMassSolver:
         rows = np.maximum(rows, 0)
         if len(check):
             f = face[check]
-            g3 = np.einsum("qv,qvnd->qnd", bary[check], self.gradient3[rows[check]])    # (c, n, 3)
+            g3 = np.einsum("qv,qvnd->qnd", bary[check], self.gradient3[rows[check]])  # (c, n, 3)
             e1 = self.e1[f] / np.linalg.norm(self.e1[f], axis=1)[:, None]
             e2 = self.e2[f] - (self.e2[f] * e1).sum(1)[:, None] * e1
             e2 /= np.linalg.norm(e2, axis=1)[:, None]
             g = np.stack([np.einsum("cnd,cd->cn", g3, e1), np.einsum("cnd,cd->cn", g3, e2)], -1)
             wn = winding_number(g)
-            inside[check] = (np.abs(np.rint(wn)) >= 1) | on_boundary(g, np.sqrt((g ** 2).sum(-1)))
+            inside[check] = (np.abs(np.rint(wn)) >= 1) | on_boundary(g, np.sqrt((g**2).sum(-1)))
         return inside

@@ -6,6 +6,7 @@ preprocessing (the paper's first scenario: fixed polygon, many points).
 :func:`coordinates_at_point` is the second scenario: one propagation from a point, then O(n) per
 polygon.
 """
+
 from __future__ import annotations
 
 import time
@@ -14,21 +15,29 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from .ball import refuse_too_large
 from .center_of_mass import CenterOfMassSolver, SurfacePoints
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
-from .exp_map import TANGENT_MODES, Shooter, TangentFrames, exp_map_inverse, first_segments, log_map, refine_by_shooting
+from .exp_map import (
+    TANGENT_MODES,
+    Shooter,
+    TangentFrames,
+    exp_map_inverse,
+    first_segments,
+    log_map,
+    refine_by_shooting,
+)
 from .geodesic import GeodesicSolver
-from .ball import refuse_too_large
-from .inside import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
-from .sides import OpenSides, trace_sides
 from .inputs import _as_array, as_angle, as_choice, as_corner_list, as_count, as_index, as_length, as_vertices
+from .inside import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
 from .mesh import _fmt, face_edges, faces_near
-from .triangulation import triangulate
+from .placement import geodesic_rectangle, shoot_corners
 from .planar import PLANAR_KINDS, planar_coordinates
 from .polygon import on_boundary, winding_number
 from .region import LocalDistances, RegionGrowth, edge_scale, region_around
-from .placement import geodesic_rectangle, shoot_corners
+from .sides import OpenSides, trace_sides
 from .surface_point import SurfacePoint, insert_points, is_surface_point_list
+from .triangulation import triangulate
 
 Progress = Callable[[float], None] | None
 
@@ -70,9 +79,15 @@ class SurfaceCoordinates:
         """The inside rows followed by the outer ring's: (vertices (r+k,), weights (r+k, n), inside
         (r+k,) bool, False on the ring). Needs ``outer_ring=True``."""
         if self.ring is None:
-            raise SurfaceCoordsError("these coordinates were computed without the outer ring; pass outer_ring=True")
+            raise SurfaceCoordsError(
+                "these coordinates were computed without the outer ring; pass outer_ring=True"
+            )
         inside = np.r_[np.ones(len(self.vertices), bool), np.zeros(len(self.ring.vertices), bool)]
-        return (np.r_[self.vertices, self.ring.vertices], np.concatenate([self.weights, self.ring.weights]), inside)
+        return (
+            np.r_[self.vertices, self.ring.vertices],
+            np.concatenate([self.weights, self.ring.weights]),
+            inside,
+        )
 
 
 @dataclass
@@ -130,9 +145,20 @@ class SurfacePolygon:
     different components, or for a polygon too large to be injective.
     """
 
-    def __init__(self, vertices, faces, corners: Sequence[int], tangent: str = "project",
-                 progress: Progress = None, exact: bool = False, workers: int | None = None, *, _triangles=None,
-                 _certified: bool = True, ring_depth: int = 1):
+    def __init__(
+        self,
+        vertices,
+        faces,
+        corners: Sequence[int],
+        tangent: str = "project",
+        progress: Progress = None,
+        exact: bool = False,
+        workers: int | None = None,
+        *,
+        _triangles=None,
+        _certified: bool = True,
+        ring_depth: int = 1,
+    ):
         as_choice(tangent, TANGENT_MODES, "tangent mode")
         V = as_vertices(vertices)
         F, origin = _triangles if _triangles is not None else triangulate(faces, V)
@@ -169,12 +195,18 @@ class SurfacePolygon:
         used = np.zeros(len(Vw), dtype=bool)
         used[self._F.ravel()] = True
         if not used[c].all():
-            raise PolygonError(f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface")
+            raise PolygonError(
+                f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface"
+            )
         if not np.isfinite(Vw[c]).all():
-            raise MeshError(f"corner vertices {c[~np.isfinite(Vw[c]).all(1)].tolist()} have NaN/infinite coordinates")
+            raise MeshError(
+                f"corner vertices {c[~np.isfinite(Vw[c]).all(1)].tolist()} have NaN/infinite coordinates"
+            )
         if len(c) > MAX_CORNERS:
-            raise PolygonError(f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
-                               "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop")
+            raise PolygonError(
+                f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
+                "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop"
+            )
         refuse_too_large(Vw, self._F, c)
         self._progress = progress or (lambda f: None)
         self._certified = _certified
@@ -190,16 +222,23 @@ class SurfacePolygon:
     def _build(self) -> None:
         """The paper's pipeline: region -> exact distances -> exp^-1 -> inside (the planar
         coordinates come per query, :meth:`coordinates`)."""
-        growth = RegionGrowth(self._V, self._F, self._work_corners, workers=self.workers,
-                              progress=self._progress, timings=self.timings, certified=self._certified,
-                              read_rings=1 + self.ring_depth)
+        growth = RegionGrowth(
+            self._V,
+            self._F,
+            self._work_corners,
+            workers=self.workers,
+            progress=self._progress,
+            timings=self.timings,
+            certified=self._certified,
+            read_rings=1 + self.ring_depth,
+        )
         opened = 0
 
         def classify(local: LocalDistances, trace: bool) -> InsideSet | None:
             nonlocal opened
             t0 = time.perf_counter()
             try:
-                return classify_inside(local, self.tangent, trace=trace)    # exp^-1 -> inside
+                return classify_inside(local, self.tangent, trace=trace)  # exp^-1 -> inside
             except OpenSides:
                 # the region's rim cuts the polygon; past a few growths, the sides themselves are open
                 opened += 1
@@ -208,16 +247,17 @@ class SurfacePolygon:
                 return None
             finally:
                 self.timings["exp_map"] += time.perf_counter() - t0
+
         # the sides are traced (n more propagations, on thin strips) once the region holds the
         # winding's inside, and on every region after that
         trace = False
         while True:
-            local = growth.distances()                      # region -> exact distances on it
+            local = growth.distances()  # region -> exact distances on it
             inside = classify(local, trace)
             if inside is not None and not trace:
                 trace = True
                 inside = classify(local, trace)
-            if inside is None:                               # the interior reaches where distances stop
+            if inside is None:  # the interior reaches where distances stop
                 growth.grow()
             elif growth.certify(local, inside.vertices):
                 break
@@ -269,9 +309,15 @@ class SurfacePolygon:
         I = np.tile(np.arange(n), len(pts))
         L = dist[P, I]
         todo = np.flatnonzero(L > 0)
-        c, ph, conv = refine_by_shooting(ct, Shooter(self.region.vertices, self.region.faces), P[todo], L[todo],
-                                         corner.reshape(-1)[todo], phi.reshape(-1)[todo],
-                                         self.region.vertices[self.local_corners[I[todo]]])
+        c, ph, conv = refine_by_shooting(
+            ct,
+            Shooter(self.region.vertices, self.region.faces),
+            P[todo],
+            L[todo],
+            corner.reshape(-1)[todo],
+            phi.reshape(-1)[todo],
+            self.region.vertices[self.local_corners[I[todo]]],
+        )
         u = self.frames.to_tangent(c, ph)
         sc, sp = corner.reshape(-1).copy(), phi.reshape(-1).copy()
         sc[todo], sp[todo] = c, ph
@@ -286,7 +332,9 @@ class SurfacePolygon:
         full = getattr(self, "_full_valence", None)
         if full is None:
             full = self._full_valence = np.bincount(self._F.ravel(), minlength=len(self._V))
-        usable = np.isfinite(self.dist).all(1) & (self.ct.valence == full[R.to_global]) & (self.ct.valence > 0)
+        usable = (
+            np.isfinite(self.dist).all(1) & (self.ct.valence == full[R.to_global]) & (self.ct.valence > 0)
+        )
         flag = np.zeros(m, dtype=bool)
         flag[self.inside_local] = True
         ee = face_edges(R.faces)
@@ -330,11 +378,21 @@ class SurfacePolygon:
             raise UndefinedCoordinatesError(
                 f"{planar} coordinates are undefined at {len(bad)} of the {len(self.inside)} vertices inside the "
                 f"polygon (vertices {_fmt(bad)}): there the gradient polygon is not convex and its weights sum to "
-                "zero; use mean_value (defined for any polygon) or corners that make a convex polygon", e.rows) from None
-        return SurfaceCoordinates(vertices=self.inside, weights=w, gradient=self.gradient[keep],
-                                  distances=self.dist[self.inside_local[keep]], corners=self.corners,
-                                  planar=planar, tangent=self.tangent, polygon=self, exact=self.exact,
-                                  ring=self.outer_ring(planar, int(outer_ring)) if outer_ring else None)
+                "zero; use mean_value (defined for any polygon) or corners that make a convex polygon",
+                e.rows,
+            ) from None
+        return SurfaceCoordinates(
+            vertices=self.inside,
+            weights=w,
+            gradient=self.gradient[keep],
+            distances=self.dist[self.inside_local[keep]],
+            corners=self.corners,
+            planar=planar,
+            tangent=self.tangent,
+            polygon=self,
+            exact=self.exact,
+            ring=self.outer_ring(planar, int(outer_ring)) if outer_ring else None,
+        )
 
     #: relative residual |sum_i b_i g_i| / max_i |g_i| above which a ring row is not coordinates
     RING_TOLERANCE = 1e-9
@@ -348,8 +406,10 @@ class SurfacePolygon:
         as_choice(planar, PLANAR_KINDS, "planar coordinates")
         depth = as_count(depth, "outer ring depth", 1, SurfaceCoordsError)
         if depth > self.ring_depth:
-            raise SurfaceCoordsError(f"{depth} outer rings were asked for, but the polygon was built for "
-                                     f"{self.ring_depth}: pass ring_depth={depth} to SurfacePolygon")
+            raise SurfaceCoordsError(
+                f"{depth} outer rings were asked for, but the polygon was built for "
+                f"{self.ring_depth}: pass ring_depth={depth} to SurfacePolygon"
+            )
         R, m = self.region, len(self.region.vertices)
         flag = np.zeros(m, dtype=bool)
         flag[self.inside_local] = True
@@ -366,21 +426,29 @@ class SurfacePolygon:
         g, _ = self._gradients_at(pts)
         w = np.full((len(pts), n), np.nan)
         rows = np.arange(len(pts))
-        while len(rows):                 # the kinds work row by row: drop the rows they refuse
+        while len(rows):  # the kinds work row by row: drop the rows they refuse
             try:
                 w[rows] = planar_coordinates(g[rows], planar)
                 break
             except UndefinedCoordinatesError as e:
                 bad = rows[np.asarray(e.rows, dtype=np.int64)]
                 rows = np.setdiff1d(rows, bad)
-        scale = np.sqrt((g ** 2).sum(-1)).max(1, initial=0.0) if len(pts) else np.zeros(0)
+        scale = np.sqrt((g**2).sum(-1)).max(1, initial=0.0) if len(pts) else np.zeros(0)
         res = np.sqrt((np.einsum("rn,rnk->rk", np.nan_to_num(w), g) ** 2).sum(1))
-        good = (np.isfinite(w).all(1) & (np.abs(w.sum(1) - 1.0) <= 1e-9 * np.maximum(1.0, np.abs(w).max(1, initial=1)))
-                & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300)))
+        good = (
+            np.isfinite(w).all(1)
+            & (np.abs(w.sum(1) - 1.0) <= 1e-9 * np.maximum(1.0, np.abs(w).max(1, initial=1)))
+            & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300))
+        )
         keep = pts[good]
         undefined = np.r_[near[~ok], pts[~good]]
-        return RingCoordinates(vertices=R.to_global[keep], weights=w[good], gradient=g[good],
-                               distances=self.dist[keep], undefined=np.sort(R.to_global[undefined]))
+        return RingCoordinates(
+            vertices=R.to_global[keep],
+            weights=w[good],
+            gradient=g[good],
+            distances=self.dist[keep],
+            undefined=np.sort(R.to_global[undefined]),
+        )
 
     #: rings of vertices around the inside where :meth:`center_of_mass` also looks for the centre
     MARGIN_RINGS = 3
@@ -398,31 +466,47 @@ class SurfacePolygon:
         single = w.ndim == 1
         w = np.atleast_2d(w)
         if w.ndim != 2 or w.shape[1] != len(self.corners):
-            raise SurfaceCoordsError(f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}")
+            raise SurfaceCoordsError(
+                f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}"
+            )
         total = w.sum(1)
         bad = np.flatnonzero(~np.isfinite(w).all(1) | ~(np.abs(total) > 1e-12 * np.abs(w).sum(1)))
         if len(bad):
-            raise SurfaceCoordsError(f"weights rows {bad[:5].tolist()} are not finite or sum to 0: give masses "
-                                     "that are finite and sum to non-zero (they are scaled to sum 1)")
+            raise SurfaceCoordsError(
+                f"weights rows {bad[:5].tolist()} are not finite or sum to 0: give masses "
+                "that are finite and sum to non-zero (they are scaled to sum 1)"
+            )
         solver = getattr(self, "_com", None)
         if solver is None:
             margin = self._margin(self.MARGIN_RINGS)
             gm, gm3 = self._gradients_at(margin)
             allowed = np.r_[self.inside_local, margin]
             inside = np.r_[np.ones(len(self.inside_local), bool), np.zeros(len(margin), bool)]
-            solver = self._com = CenterOfMassSolver(self.region.vertices, self.region.faces, allowed,
-                                                    self.dist[allowed], np.concatenate([self.gradient, gm]),
-                                                    np.concatenate([self.gradient3, gm3]), inside)
+            solver = self._com = CenterOfMassSolver(
+                self.region.vertices,
+                self.region.faces,
+                allowed,
+                self.dist[allowed],
+                np.concatenate([self.gradient, gm]),
+                np.concatenate([self.gradient3, gm3]),
+                inside,
+            )
         sp = solver.solve(w)
         face, bary, vert = self.region.face_global[sp.face], sp.barycentric, self.region.to_global[sp.vertex]
-        if self.inserted is not None:       # back from the copy with inserted corners to the input
+        if self.inserted is not None:  # back from the copy with inserted corners to the input
             face, bary = self.inserted.to_input_point(face, sp.xyz, self.triangles, self.input_vertices)
-            vert = np.where(vert < self.n_input_vertices, vert,
-                            self.triangles[face, np.argmax(bary, axis=1)])
-        out = SurfacePoints(face=face, barycentric=bary, xyz=sp.xyz,
-                            vertex=vert, residual=sp.residual,
-                            bracketed=sp.bracketed, inside=sp.inside, potential=sp.potential,
-                            minimum=sp.minimum)
+            vert = np.where(vert < self.n_input_vertices, vert, self.triangles[face, np.argmax(bary, axis=1)])
+        out = SurfacePoints(
+            face=face,
+            barycentric=bary,
+            xyz=sp.xyz,
+            vertex=vert,
+            residual=sp.residual,
+            bracketed=sp.bracketed,
+            inside=sp.inside,
+            potential=sp.potential,
+            minimum=sp.minimum,
+        )
         return out.take(0) if single else out
 
     @property
@@ -439,10 +523,18 @@ class SurfacePolygon:
             self._sides = [t.points for t in traced]
         return self._sides
 
-def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "mean_value",
-                        tangent: str = "project", progress: Progress = None,
-                        exact: bool = False, workers: int | None = None,
-                        outer_ring: bool | int = False) -> SurfaceCoordinates:
+
+def surface_coordinates(
+    vertices,
+    faces,
+    corners: Sequence[int],
+    planar: str = "mean_value",
+    tangent: str = "project",
+    progress: Progress = None,
+    exact: bool = False,
+    workers: int | None = None,
+    outer_ring: bool | int = False,
+) -> SurfaceCoordinates:
     """Surface barycentric coordinates of every mesh vertex inside or on the polygon.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
@@ -456,12 +548,27 @@ def surface_coordinates(vertices, faces, corners: Sequence[int], planar: str = "
     """
     as_choice(planar, PLANAR_KINDS, "planar coordinates")
     depth = max(1, int(outer_ring)) if outer_ring is not False else 1
-    return SurfacePolygon(vertices, faces, corners, tangent=tangent, progress=progress,
-                          exact=exact, workers=workers, ring_depth=depth).coordinates(planar, outer_ring=outer_ring)
+    return SurfacePolygon(
+        vertices,
+        faces,
+        corners,
+        tangent=tangent,
+        progress=progress,
+        exact=exact,
+        workers=workers,
+        ring_depth=depth,
+    ).coordinates(planar, outer_ring=outer_ring)
 
 
-def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: str | None = None,
-                   exact: bool | None = None, workers: int | None = None) -> np.ndarray:
+def center_of_mass(
+    vertices,
+    faces,
+    corners: Sequence[int],
+    weights,
+    tangent: str | None = None,
+    exact: bool | None = None,
+    workers: int | None = None,
+) -> np.ndarray:
     """Riemannian centre of mass of the corners with masses ``weights``: (n,) -> (3,) xyz on the
     surface, (r, n) -> (r, 3). Use :meth:`SurfacePolygon.center_of_mass` for faces/barycentrics.
 
@@ -473,16 +580,17 @@ def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: st
         res = weights
         for name, given, used in (("tangent", tangent, res.tangent), ("exact", exact, res.exact)):
             if given is not None and given != used:
-                raise ValueError(f"{name}={given!r} contradicts the coordinates, which were computed with "
-                                 f"{name}={used!r}; leave {name} unset to use theirs")
+                raise ValueError(
+                    f"{name}={given!r} contradicts the coordinates, which were computed with "
+                    f"{name}={used!r}; leave {name} unset to use theirs"
+                )
         pol = res.polygon
         V = as_vertices(vertices)
         if is_surface_point_list(corners) or pol.corner_points is not None:
             same_corners = pol.corner_points is not None and list(corners) == pol.corner_points
         else:
             same_corners = np.array_equal(as_corner_list(corners, len(V)), pol.corners)
-        same = (V.shape == pol.input_vertices.shape and np.array_equal(V, pol.input_vertices)
-                and same_corners)
+        same = V.shape == pol.input_vertices.shape and np.array_equal(V, pol.input_vertices) and same_corners
         if same:
             F, _ = triangulate(faces)
             same = F.shape == pol.triangles.shape and np.array_equal(F, pol.triangles)
@@ -491,8 +599,11 @@ def center_of_mass(vertices, faces, corners: Sequence[int], weights, tangent: st
         return pol.center_of_mass(res.weights).xyz
     tangent = "project" if tangent is None else tangent
     exact = False if exact is None else bool(exact)
-    return SurfacePolygon(vertices, faces, corners, tangent=tangent, exact=exact,
-                          workers=workers).center_of_mass(weights).xyz
+    return (
+        SurfacePolygon(vertices, faces, corners, tangent=tangent, exact=exact, workers=workers)
+        .center_of_mass(weights)
+        .xyz
+    )
 
 
 @dataclass
@@ -505,8 +616,15 @@ class PointCoordinates:
     gradient: np.ndarray
 
 
-def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "mean_value",
-                         tangent: str = "project", max_distance: float | None = None) -> PointCoordinates:
+def coordinates_at_point(
+    vertices,
+    faces,
+    point: int,
+    polygons,
+    planar: str = "mean_value",
+    tangent: str = "project",
+    max_distance: float | None = None,
+) -> PointCoordinates:
     """The paper's second scenario: coordinates of one vertex ``point`` with respect to many
     polygons ``polygons`` (s, n) (corner indices), from a single propagation out of the point.
 
@@ -522,8 +640,10 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
     if polys.ndim == 1 and polys.dtype != object:
         polys = polys[None]
     if polys.ndim != 2 or len(polys) == 0:
-        raise PolygonError(f"polygons must be an (s, n) array of corner lists (s polygons of n corners), got "
-                           f"shape {polys.shape}")
+        raise PolygonError(
+            f"polygons must be an (s, n) array of corner lists (s polygons of n corners), got "
+            f"shape {polys.shape}"
+        )
     polys = np.stack([as_corner_list(row, len(V)) for row in polys])
     pt = as_index(point, len(V), "point")
     if not np.isin(pt, F).any():
@@ -542,12 +662,14 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
             break
         R *= 2
     else:
-        raise PolygonError("some corners cannot be reached from the point; pick polygons on its piece of surface")
+        raise PolygonError(
+            "some corners cannot be reached from the point; pick polygons on its piece of surface"
+        )
     frames = TangentFrames(ct, tangent)
-    lm = log_map(ct, frames, d, src)                                 # (m, 2)
+    lm = log_map(ct, frames, d, src)  # (m, 2)
     lut = dict(zip(allc.tolist(), loc.tolist()))
     li = np.vectorize(lut.get)(polys)
-    g = lm[li]                                                       # (s, n, 2)
+    g = lm[li]  # (s, n, 2)
     g = np.where(np.isfinite(g), g, 0.0)
     wn = winding_number(g)
     inside = (np.abs(np.rint(wn)) == 1) | on_boundary(g, d[li])
@@ -561,13 +683,26 @@ def coordinates_at_point(vertices, faces, point: int, polygons, planar: str = "m
             bad = np.flatnonzero(inside)[np.asarray(e.rows, dtype=np.int64)]
             raise UndefinedCoordinatesError(
                 f"{planar} coordinates of vertex {pt} are undefined for polygons {_fmt(bad)} (their gradient "
-                "polygons are not convex there and the weights sum to zero); use mean_value", bad) from None
+                "polygons are not convex there and the weights sum to zero); use mean_value",
+                bad,
+            ) from None
     return PointCoordinates(weights=w, inside=inside, gradient=g)
 
 
-def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: int = 8, tangent: str = "project",
-                     rotation: float = 0.0, *, snap: bool = False, width: float | None = None,
-                     height: float | None = None, reference=None):
+def geodesic_polygon(
+    vertices,
+    faces,
+    center,
+    radius: float | None = None,
+    n: int = 8,
+    tangent: str = "project",
+    rotation: float = 0.0,
+    *,
+    snap: bool = False,
+    width: float | None = None,
+    height: float | None = None,
+    reference=None,
+):
     """Corners of a geodesic polygon around ``center``.
 
     By default they are placed exactly, as surface points (list of :class:`SurfacePoint`): the
@@ -585,14 +720,21 @@ def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: in
         if width is None or height is None:
             raise PolygonError("give both width and height for a rectangle (or neither, with radius and n)")
         # a rectangle is always placed exactly
-        return checked_rectangle(vertices, faces, center, as_length(width, "width"), as_length(height, "height"),
-                                 as_angle(rotation, "rotation"), reference=reference)
+        return checked_rectangle(
+            vertices,
+            faces,
+            center,
+            as_length(width, "width"),
+            as_length(height, "height"),
+            as_angle(rotation, "rotation"),
+            reference=reference,
+        )
     as_choice(tangent, TANGENT_MODES, "tangent mode")
     if not snap or isinstance(center, SurfacePoint):
         radius = as_length(radius, "radius")
         n = as_count(n, "n (the number of corners)", 3)
         rotation = as_angle(rotation, "rotation")
-        if not isinstance(center, SurfacePoint):     # the same checks as a snapped centre (no 2.6 -> 2)
+        if not isinstance(center, SurfacePoint):  # the same checks as a snapped centre (no 2.6 -> 2)
             center = as_index(center, len(as_vertices(vertices)), "center")
         a = rotation + 2 * np.pi * np.arange(n) / n
         return shoot_corners(vertices, faces, center, a, np.full(n, radius), reference=reference)
@@ -613,21 +755,25 @@ def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: in
     target = radius * np.stack([np.cos(a), np.sin(a)], 1)
     ok = np.isfinite(lm).all(1)
     idx = np.flatnonzero(ok)
-    err = ((lm[idx][None] - target[:, None]) ** 2).sum(-1)            # (n, k)
+    err = ((lm[idx][None] - target[:, None]) ** 2).sum(-1)  # (n, k)
     best = np.argmin(err, axis=1)
     off = np.sqrt(err[np.arange(n), best])
-    if (off > 0.35 * radius).any():          # a gross miss: the corner would not be near its place
+    if (off > 0.35 * radius).any():  # a gross miss: the corner would not be near its place
         k = int(np.argmax(off))
         h = edge_scale(region.vertices, region.faces)
         if radius < 4 * h:
             # the target falls between vertices: the mesh is too coarse for so small a polygon
-            raise PolygonError(f"radius {radius:g} is only {radius / h:.1f} edge lengths of the mesh around vertex "
-                               f"{center} (edges ~{h:.3g}): no vertex lies near the corner at angle "
-                               f"{np.degrees(a[k]):.0f} deg; pick a radius of at least {4 * h:.3g} (4 edges) or "
-                               "a finer mesh")
-        raise PolygonError(f"no vertex lies near the corner at angle {np.degrees(a[k]):.0f} deg, distance "
-                           f"{radius:g} from vertex {center} (the surface ends or folds before); "
-                           "pick a smaller radius or another centre")
+            raise PolygonError(
+                f"radius {radius:g} is only {radius / h:.1f} edge lengths of the mesh around vertex "
+                f"{center} (edges ~{h:.3g}): no vertex lies near the corner at angle "
+                f"{np.degrees(a[k]):.0f} deg; pick a radius of at least {4 * h:.3g} (4 edges) or "
+                "a finer mesh"
+            )
+        raise PolygonError(
+            f"no vertex lies near the corner at angle {np.degrees(a[k]):.0f} deg, distance "
+            f"{radius:g} from vertex {center} (the surface ends or folds before); "
+            "pick a smaller radius or another centre"
+        )
     out = region.to_global[idx[best]]
     if len(np.unique(out)) < n:
         raise PolygonError(f"radius {radius:g} is too small for {n} distinct corners on this mesh")
@@ -638,16 +784,21 @@ def geodesic_polygon(vertices, faces, center, radius: float | None = None, n: in
 FIT_SCALES = (0.75, 0.5, 0.35, 0.25)
 
 
-def checked_rectangle(vertices, faces, center, width: float, height: float, rotation: float,
-                      reference=None) -> list[SurfacePoint]:
+def checked_rectangle(
+    vertices, faces, center, width: float, height: float, rotation: float, reference=None
+) -> list[SurfacePoint]:
     """The corners of :func:`~core.placement.geodesic_rectangle`, returned only once the polygon
     they make has coordinates (its region, inside and injectivity checks pass, as
     :func:`surface_coordinates` will run them). Otherwise :class:`PolygonError` with the reason and
     the largest of :data:`FIT_SCALES` times the size that does, when one does."""
+
     def build(s: float) -> list[SurfacePoint]:
-        corners = geodesic_rectangle(vertices, faces, center, s * width, s * height, rotation, reference=reference)
+        corners = geodesic_rectangle(
+            vertices, faces, center, s * width, s * height, rotation, reference=reference
+        )
         SurfacePolygon(vertices, faces, corners)
         return corners
+
     try:
         return build(1.0)
     except (PolygonError, MeshError) as ex:
@@ -657,6 +808,8 @@ def checked_rectangle(vertices, faces, center, width: float, height: float, rota
             build(s)
         except (PolygonError, MeshError):
             continue
-        raise PolygonError(f"a {width:g} x {height:g} rectangle has no coordinates here ({reason}); a "
-                           f"{s * width:.3g} x {s * height:.3g} one does") from None
+        raise PolygonError(
+            f"a {width:g} x {height:g} rectangle has no coordinates here ({reason}); a "
+            f"{s * width:.3g} x {s * height:.3g} one does"
+        ) from None
     raise reason

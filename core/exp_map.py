@@ -16,6 +16,7 @@ tangent plane at p either by projecting along the vertex normal (Max 1999 weight
 or by Welch–Witkin flattening of the one-ring (angles scaled to sum 2 pi, ``"flatten"``), then
 rescaled to length d(p).
 """
+
 from __future__ import annotations
 
 import math
@@ -53,8 +54,8 @@ class Candidates:
     kind: np.ndarray
     mismatch: np.ndarray
     t: np.ndarray
-    source: np.ndarray | None = None     # (q, n, 2) virtual source in the corner's unfolding
-    cos_sin: np.ndarray | None = None    # (q, n, 2) (cos phi, sin phi)
+    source: np.ndarray | None = None  # (q, n, 2) virtual source in the corner's unfolding
+    cos_sin: np.ndarray | None = None  # (q, n, 2) (cos phi, sin phi)
 
 
 def _corners_of(ct: CornerTable, points: np.ndarray):
@@ -76,7 +77,7 @@ def _corner_geometry(ct: CornerTable) -> dict:
     if geo is None:
         Bx, By = ct.lb * np.cos(ct.angle), ct.lb * np.sin(ct.angle)
         ABx = Bx - ct.la
-        L2 = ABx ** 2 + By ** 2
+        L2 = ABx**2 + By**2
         geo = ct._unfold = dict(Bx=Bx, By=By, ABx=ABx, L2=L2, invL=1 / np.sqrt(L2))
     return geo
 
@@ -95,7 +96,7 @@ def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Can
     la, lb = ct.la[cid][:, None], ct.lb[cid][:, None]
     Bx, By, ABx = geo["Bx"][cid][:, None], geo["By"][cid][:, None], geo["ABx"][cid][:, None]
     L2, invL = geo["L2"][cid][:, None], geo["invL"][cid][:, None]
-    dp, da, db = dist[p], dist[a], dist[b]                       # (Cq, n)
+    dp, da, db = dist[p], dist[a], dist[b]  # (Cq, n)
     with np.errstate(invalid="ignore", over="ignore"):
         da2 = da * da
         x = (da2 - db * db + L2) * (0.5 * invL)
@@ -110,21 +111,21 @@ def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Can
         mis_s = np.where(ok, np.abs(sn - dp), np.inf)
         mis_a = np.abs(dp - da - la)
         mis_b = np.abs(dp - db - lb)
-    mis = np.fmin(np.fmin(mis_s, mis_a), mis_b)                  # fmin: NaN (unreached) loses
+    mis = np.fmin(np.fmin(mis_s, mis_a), mis_b)  # fmin: NaN (unreached) loses
     mis[np.isnan(mis)] = np.inf
     # per vertex: the corner with the smallest mismatch, in one reduction: non-negative doubles
     # order like their bit patterns, so the corner's rank within its vertex rides in the low 12
     # mantissa bits (a relative 1e-12 of the mismatch; valence < 4096)
     rank = (np.arange(len(cid)) - seg_start[seg])[:, None]
     key = (mis.view(np.int64) & ~np.int64(0xFFF)) | rank
-    best = seg_start[:, None] + (np.minimum.reduceat(key, seg_start, axis=0) & 0xFFF)   # (q, n)
-    take = lambda arr: np.take_along_axis(arr, best, 0)          # noqa: E731
+    best = seg_start[:, None] + (np.minimum.reduceat(key, seg_start, axis=0) & 0xFFF)  # (q, n)
+    take = lambda arr: np.take_along_axis(arr, best, 0)  # noqa: E731
     ms, ma = take(mis_s), take(mis_a)
     m = take(mis)
     kind = np.where(ms == m, 0, np.where(ma == m, 1, 2))
     corner = cid[best]
     th = ct.angle[corner]
-    sx, sy = take(Sx), take(Sy)          # finite where kind == 0, the only place they are used
+    sx, sy = take(Sx), take(Sy)  # finite where kind == 0, the only place they are used
     phi = np.where(kind == 0, np.clip(np.arctan2(sy, sx), 0.0, th), np.where(kind == 1, 0.0, th))
     # where the ray crosses a->b: t = cross(A, d) / cross(d, AB), d = (cos phi, sin phi)
     cx, snp = np.cos(phi), np.sin(phi)
@@ -132,8 +133,15 @@ def first_segments(ct: CornerTable, dist: np.ndarray, points: np.ndarray) -> Can
     with np.errstate(invalid="ignore", divide="ignore"):
         t = (ct.la[corner] * snp) / (cx * gBy - snp * gABx)
     t = np.where(kind == 1, 0.0, np.where(kind == 2, 1.0, np.clip(np.nan_to_num(t), 0.0, 1.0)))
-    return Candidates(corner=corner, phi=phi, kind=kind, mismatch=m, t=t, source=np.stack([sx, sy], -1),
-                      cos_sin=np.stack([cx, snp], -1))
+    return Candidates(
+        corner=corner,
+        phi=phi,
+        kind=kind,
+        mismatch=m,
+        t=t,
+        source=np.stack([sx, sy], -1),
+        cos_sin=np.stack([cx, snp], -1),
+    )
 
 
 class TangentFrames:
@@ -175,7 +183,7 @@ class TangentFrames:
                 np.minimum.at(zero, ct.p, np.where(self.start == 0, np.arange(len(ct.p)), len(ct.p)))
                 first = np.where(self.folded, np.minimum(zero, len(ct.p) - 1), first)
         u = ct.e1[first] - (ct.e1[first] * n).sum(1)[:, None] * n
-        ln = np.sqrt((u ** 2).sum(1))
+        ln = np.sqrt((u**2).sum(1))
         u = u / np.where(ln > 0, ln, 1.0)[:, None]
         self.normal, self.u, self.v = n, u, np.cross(n, u)
 
@@ -184,7 +192,9 @@ class TangentFrames:
         the plane normal to the vertex normal (for "flatten", up to the flattening's distortion)."""
         return g[..., :1] * self.u[points] + g[..., 1:] * self.v[points]
 
-    def to_tangent(self, corner: np.ndarray, phi: np.ndarray, cos_sin: np.ndarray | None = None) -> np.ndarray:
+    def to_tangent(
+        self, corner: np.ndarray, phi: np.ndarray, cos_sin: np.ndarray | None = None
+    ) -> np.ndarray:
         """Unit 2-D tangent vectors (..., 2) at the corners' vertices for the directions at angle
         ``phi`` inside ``corner`` (``cos_sin`` (..., 2) may pass cos/sin of phi already known)."""
         ct = self.ct
@@ -193,15 +203,17 @@ class TangentFrames:
             ang = self.scale[p] * (self.start[corner] + phi)
             return np.stack([np.cos(ang), np.sin(ang)], -1)
         E = getattr(self, "_E", None)
-        if E is None:      # e1, e2 of every corner in its vertex's tangent coordinates
+        if E is None:  # e1, e2 of every corner in its vertex's tangent coordinates
             u, v = self.u[ct.p], self.v[ct.p]
-            E = self._E = np.stack([(ct.e1 * u).sum(1), (ct.e1 * v).sum(1), (ct.e2 * u).sum(1), (ct.e2 * v).sum(1)], 1)
+            E = self._E = np.stack(
+                [(ct.e1 * u).sum(1), (ct.e1 * v).sum(1), (ct.e2 * u).sum(1), (ct.e2 * v).sum(1)], 1
+            )
         Ec = E[corner]
         c, s = (cos_sin[..., 0], cos_sin[..., 1]) if cos_sin is not None else (np.cos(phi), np.sin(phi))
         x = c * Ec[..., 0] + s * Ec[..., 2]
         y = c * Ec[..., 1] + s * Ec[..., 3]
         ln = np.sqrt(x * x + y * y)
-        flat = ln < 1e-12        # direction along the normal: keep the in-plane angle instead
+        flat = ln < 1e-12  # direction along the normal: keep the in-plane angle instead
         ln = np.where(flat, 1.0, ln)
         out = np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)
         fold = self.folded[p]
@@ -211,13 +223,18 @@ class TangentFrames:
         return out
 
 
-def exp_map_inverse(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, points: np.ndarray,
-                    candidates: Candidates | None = None) -> np.ndarray:
+def exp_map_inverse(
+    ct: CornerTable,
+    frames: TangentFrames,
+    dist: np.ndarray,
+    points: np.ndarray,
+    candidates: Candidates | None = None,
+) -> np.ndarray:
     """Gradient polygons g_i = exp_p^{-1}(v_i): (q, n, 2) tangent vectors, in the mesh's length
     unit, at every vertex p of ``points`` (q,) towards the n sources of ``dist`` (m, n)."""
     cand = candidates if candidates is not None else first_segments(ct, dist, points)
     u = frames.to_tangent(cand.corner, cand.phi, cand.cos_sin)  # (q, n, 2)
-    d = dist[np.asarray(points)]                                 # (q, n)
+    d = dist[np.asarray(points)]  # (q, n)
     return u * d[..., None]
 
 
@@ -232,7 +249,7 @@ def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: in
     """
     m = ct.n_vertices
     ang = np.full(m, np.nan)
-    ring = ct.by_vertex[ct.vertex_start[source]:ct.vertex_start[source + 1]]
+    ring = ct.by_vertex[ct.vertex_start[source] : ct.vertex_start[source + 1]]
     # one-ring of s: directions straight from the tangent frame of s
     na = frames.to_tangent(ring, np.zeros(len(ring)))
     nb = frames.to_tangent(ring, ct.angle[ring])
@@ -253,7 +270,7 @@ def log_map(ct: CornerTable, frames: TangentFrames, dist: np.ndarray, source: in
         S = cand.source[:, 0]
         A = np.stack([ct.la[c], np.zeros(len(c))], -1)
         B = np.stack([ct.lb[c] * np.cos(th), ct.lb[c] * np.sin(th)], -1)
-        psi = lambda P: np.arctan2(P[:, 1] - S[:, 1], P[:, 0] - S[:, 0])   # noqa: E731
+        psi = lambda P: np.arctan2(P[:, 1] - S[:, 1], P[:, 0] - S[:, 0])  # noqa: E731
         px = psi(np.zeros_like(A))
         da = np.where(kind == 0, np.angle(np.exp(1j * (px - psi(A)))), 0.0)
         db = np.where(kind == 0, np.angle(np.exp(1j * (px - psi(B)))), 0.0)
@@ -309,7 +326,9 @@ def _back_angle(ct: CornerTable, c_in: np.ndarray, d: np.ndarray) -> np.ndarray:
     return np.arctan2(-(d * E2).sum(1), -(d * E1).sum(1))
 
 
-def _through_vertex(ct: CornerTable, c_in: np.ndarray, al: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _through_vertex(
+    ct: CornerTable, c_in: np.ndarray, al: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Rays (k,) arriving at the vertex of corners ``c_in`` (k,) through those corners, the way back
     at angle ``al`` (k,) in them (:func:`_back_angle`), continued as straightest geodesics (Polthier
     & Schmies 2006): they leave at half the vertex's total angle Theta from the way they came, on
@@ -321,7 +340,7 @@ def _through_vertex(ct: CornerTable, c_in: np.ndarray, al: np.ndarray) -> tuple[
     # rounding may put the way back a hair outside the corner
     al = np.where(al < 0, 0.0, np.where(al > th, th, al))
     w = ct.p[c_in]
-    turn = _half_angles(ct)[w] + al            # counter-clockwise from c_in's edge p->a
+    turn = _half_angles(ct)[w] + al  # counter-clockwise from c_in's edge p->a
     c = c_in.copy()
     steps = np.zeros(len(c), dtype=np.int64)
     cap = ct.valence[w]
@@ -359,19 +378,22 @@ class Shooter:
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
         self.V, self.F = vertices, faces
         m = len(vertices)
-        he = np.stack([faces, np.roll(faces, -1, axis=1)], -1).reshape(-1, 2)      # half-edge f*3+j
+        he = np.stack([faces, np.roll(faces, -1, axis=1)], -1).reshape(-1, 2)  # half-edge f*3+j
         key = he[:, 0] * m + he[:, 1]
         order = np.argsort(key)
         want = he[:, 1] * m + he[:, 0]
         pos = np.clip(np.searchsorted(key[order], want), 0, len(key) - 1)
         hit = key[order][pos] == want
-        self.twin = np.where(hit, order[pos], -1)                                   # half-edge -> twin
-        n = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
+        self.twin = np.where(hit, order[pos], -1)  # half-edge -> twin
+        n = np.cross(
+            vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]]
+        )
         self.normal = n / np.linalg.norm(n, axis=1)[:, None]
-        self._faces: dict = {}          # face -> its lists for the scalar path (see _face)
+        self._faces: dict = {}  # face -> its lists for the scalar path (see _face)
 
-    def shoot(self, corner: np.ndarray, phi: np.ndarray, length: np.ndarray, ct: CornerTable,
-              max_steps: int = 10000):
+    def shoot(
+        self, corner: np.ndarray, phi: np.ndarray, length: np.ndarray, ct: CornerTable, max_steps: int = 10000
+    ):
         """Rays from the vertex of ``corner`` (R,) at angle ``phi`` (R,) inside that corner, of
         geodesic length ``length`` (R,). Returns endpoints (R, 3), ok (R,) (False where a ray
         left the region through a boundary, or found no way out of a triangle), and the rays' final
@@ -407,7 +429,7 @@ class Shooter:
             sg, cj = single[a], cur_j[a]
             if sg.all():
                 js = [(cj, None)]
-            else:           # (edge, rays that look at it): the scalar path's order, edge by edge
+            else:  # (edge, rays that look at it): the scalar path's order, edge by edge
                 js = [(np.where(sg, cj, (cj + 1) % 3), None), ((cj + 2) % 3, ~sg if sg.any() else None)]
             best_s = np.full(len(a), np.inf)
             best_j = np.zeros(len(a), dtype=np.int64)
@@ -425,7 +447,7 @@ class Shooter:
                 good = np.isfinite(s) & (s > -1e-12) & (t >= -1e-9) & (t <= 1 + 1e-9)
                 if use is not None:
                     good &= use
-                s = np.where(s > tiny, s, np.where(good, 1e300, s))     # rank touching exits last
+                s = np.where(s > tiny, s, np.where(good, 1e300, s))  # rank touching exits last
                 upd = good & (s < best_s)
                 best_s = np.where(upd, s, best_s)
                 best_j = np.where(upd, j, best_j)
@@ -480,10 +502,10 @@ class Shooter:
             # unfold the direction across the edge: keep its along-edge part, turn the rest
             eu = (W - U)[~edge_out]
             eu = eu / np.linalg.norm(eu, axis=1)[:, None]
-            w_old = _cross(self.normal[fg[~edge_out]], eu)          # in the old face, pointing inwards
-            w_new = _cross(self.normal[nf], -eu)                     # in the new face, inwards there
+            w_old = _cross(self.normal[fg[~edge_out]], eu)  # in the old face, pointing inwards
+            w_new = _cross(self.normal[nf], -eu)  # in the new face, inwards there
             along = (d[g2] * eu).sum(1)
-            across = (d[g2] * w_old).sum(1)                            # negative: leaving the old face
+            across = (d[g2] * w_old).sum(1)  # negative: leaving the old face
             d[g2] = along[:, None] * eu - across[:, None] * w_new
             d[g2] /= np.linalg.norm(d[g2], axis=1)[:, None]
             cur_f[g2] = nf
@@ -497,8 +519,12 @@ class Shooter:
         corners' positions [[x, y, z]] * 3, normal [x, y, z], twins of its half-edges [3], vertex
         indices [3]). A shot touches a few hundred faces, so converting a whole region up front would
         cost more than the shot."""
-        rec = self._faces[f] = (self.V[self.F[f]].tolist(), self.normal[f].tolist(),
-                                self.twin[3 * f:3 * f + 3].tolist(), self.F[f].tolist())
+        rec = self._faces[f] = (
+            self.V[self.F[f]].tolist(),
+            self.normal[f].tolist(),
+            self.twin[3 * f : 3 * f + 3].tolist(),
+            self.F[f].tolist(),
+        )
         return rec
 
     def _shoot_scalar(self, f, k, x, d, rem, max_steps, ct):
@@ -515,12 +541,13 @@ class Shooter:
         v_lo, v_hi = _VERTEX_T, 1 - _VERTEX_T
         n_rays = len(f)
         outs, oks, dirs, norms, faces = [], [], [], [], []
-        for f0, k0, (x0, x1, x2), (d0, d1, d2), r in zip(f.tolist(), k.tolist(), x.tolist(), d.tolist(),
-                                                          rem.tolist()):
+        for f0, k0, (x0, x1, x2), (d0, d1, d2), r in zip(
+            f.tolist(), k.tolist(), x.tolist(), d.tolist(), rem.tolist()
+        ):
             out, ok = (x0, x1, x2), True
             rec = known(f0) or convert(f0)
-            end, end_f = rec, f0                    # the face returned (and its normal)
-            ff, js = f0, ((k0 + 1) % 3,)        # first leg: to the opposite edge of the start triangle
+            end, end_f = rec, f0  # the face returned (and its normal)
+            ff, js = f0, ((k0 + 1) % 3,)  # first leg: to the opposite edge of the start triangle
             for _ in range(0 if r <= 0 else max_steps):
                 P, (n0, n1, n2), twins, ids = rec
                 best_s, best_j, best_t = inf, 0, 0.0
@@ -534,17 +561,21 @@ class Shooter:
                     if den == 0:
                         continue
                     a0, a1, a2 = u0 - x0, u1 - x1, u2 - x2
-                    s = (0.0 + (a1 * e2 - a2 * e1) * n0 + (a2 * e0 - a0 * e2) * n1 + (a0 * e1 - a1 * e0) * n2) / den
+                    s = (
+                        0.0 + (a1 * e2 - a2 * e1) * n0 + (a2 * e0 - a0 * e2) * n1 + (a0 * e1 - a1 * e0) * n2
+                    ) / den
                     b0, b1, b2 = x0 - u0, x1 - u1, x2 - u2
-                    t = (0.0 + (b1 * d2 - b2 * d1) * n0 + (b2 * d0 - b0 * d2) * n1 + (b0 * d1 - b1 * d0) * n2) / -den
+                    t = (
+                        0.0 + (b1 * d2 - b2 * d1) * n0 + (b2 * d0 - b0 * d2) * n1 + (b0 * d1 - b1 * d0) * n2
+                    ) / -den
                     if -1e-12 < s < inf and -1e-9 <= t <= 1 + 1e-9:
                         if not s > tiny:
-                            s = 1e300                   # rank touching exits last
+                            s = 1e300  # rank touching exits last
                         if s < best_s:
                             best_s, best_j, best_t = s, j, (0.0 if t < 0 else 1.0 if t > 1 else t)
-                if 1e300 <= best_s < inf:               # a touching exit taken after all: a step of 0
+                if 1e300 <= best_s < inf:  # a touching exit taken after all: a step of 0
                     best_s = 0.0
-                if best_s == inf:                       # no way out (as the vectorised "lost")
+                if best_s == inf:  # no way out (as the vectorised "lost")
                     ok, out, end, end_f = False, (x0, x1, x2), rec, ff
                     break
                 if best_s >= r:
@@ -555,17 +586,21 @@ class Shooter:
                 e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
                 x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
                 r -= best_s
-                if best_t <= v_lo or best_t >= v_hi:   # at a vertex: _back_angle's, _through_vertex's steps
+                if best_t <= v_lo or best_t >= v_hi:  # at a vertex: _back_angle's, _through_vertex's steps
                     lw = best_j if best_t <= v_lo else (best_j + 1) % 3
                     c = 3 * ff + lw
                     E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
-                    al = float(np.arctan2(-(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
-                                          -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2])))
+                    al = float(
+                        np.arctan2(
+                            -(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
+                            -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2]),
+                        )
+                    )
                     th = float(ct.angle[c])
                     arrive = al >= -_VERTEX_A and al <= th + _VERTEX_A
                 else:
                     arrive = False
-                if arrive:                              # through it
+                if arrive:  # through it
                     x0, x1, x2 = P[lw]
                     wv = ids[lw]
                     if ct.boundary_vertex[wv]:
@@ -584,28 +619,28 @@ class Shooter:
                     d0, d1, d2 = cs * E1[0] + sn * E2[0], cs * E1[1] + sn * E2[1], cs * E1[2] + sn * E2[2]
                     ff = c // 3
                     rec = known(ff) or convert(ff)
-                    js = ((c % 3 + 1) % 3,)             # out through the edge opposite the vertex
+                    js = ((c % 3 + 1) % 3,)  # out through the edge opposite the vertex
                     continue
                 tw = twins[best_j]
-                if tw < 0:                              # through the boundary: the start face stays
+                if tw < 0:  # through the boundary: the start face stays
                     ok, out = False, (x0, x1, x2)
                     break
                 nf = tw // 3
                 # unfold the direction across the edge: keep its along-edge part, turn the rest
                 ln = sqrt(0.0 + e0 * e0 + e1 * e1 + e2 * e2)
                 q0, q1, q2 = _over(e0, e1, e2, ln)
-                o0, o1, o2 = n1 * q2 - n2 * q1, n2 * q0 - n0 * q2, n0 * q1 - n1 * q0      # w_old
+                o0, o1, o2 = n1 * q2 - n2 * q1, n2 * q0 - n0 * q2, n0 * q1 - n1 * q0  # w_old
                 rec = known(nf) or convert(nf)
                 m0, m1, m2 = rec[1]
                 p0, p1, p2 = -q0, -q1, -q2
-                v0, v1, v2 = m1 * p2 - m2 * p1, m2 * p0 - m0 * p2, m0 * p1 - m1 * p0      # w_new
+                v0, v1, v2 = m1 * p2 - m2 * p1, m2 * p0 - m0 * p2, m0 * p1 - m1 * p0  # w_new
                 along = 0.0 + d0 * q0 + d1 * q1 + d2 * q2
                 across = 0.0 + d0 * o0 + d1 * o1 + d2 * o2
                 d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2
                 d0, d1, d2 = _over(d0, d1, d2, sqrt(0.0 + d0 * d0 + d1 * d1 + d2 * d2))
                 ff = nf
                 j0 = tw % 3
-                js = ((j0 + 1) % 3, (j0 + 2) % 3)        # leave through one of the other two
+                js = ((j0 + 1) % 3, (j0 + 2) % 3)  # leave through one of the other two
             outs.append(out)
             oks.append(ok)
             dirs.append((d0, d1, d2))
@@ -614,13 +649,25 @@ class Shooter:
         shape = (n_rays, 3)
         #: after a call, (R,) the triangle each ray ended in (read by surface-point placement)
         self.last_faces = np.array(faces, dtype=f.dtype).reshape(n_rays)
-        return (np.array(outs, dtype=np.float64).reshape(shape), np.array(oks, dtype=bool).reshape(n_rays),
-                np.array(dirs, dtype=np.float64).reshape(shape), np.array(norms, dtype=np.float64).reshape(shape))
+        return (
+            np.array(outs, dtype=np.float64).reshape(shape),
+            np.array(oks, dtype=bool).reshape(n_rays),
+            np.array(dirs, dtype=np.float64).reshape(shape),
+            np.array(norms, dtype=np.float64).reshape(shape),
+        )
 
 
-def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, length: np.ndarray,
-                       corner: np.ndarray, phi: np.ndarray, target_xyz: np.ndarray,
-                       tol: float = 1e-10, max_iter: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def refine_by_shooting(
+    ct: CornerTable,
+    shooter: Shooter,
+    points: np.ndarray,
+    length: np.ndarray,
+    corner: np.ndarray,
+    phi: np.ndarray,
+    target_xyz: np.ndarray,
+    tol: float = 1e-10,
+    max_iter: int = 40,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Make the first segments exact by shooting: find the ring angle psi at p whose straightest
     geodesic of length d_i(p) ends on v_i (Newton on the endpoint's sideways miss, bracketed
     bisection where the miss jumps, as it does across the shadow of a saddle vertex: there the
@@ -661,12 +708,12 @@ def refine_by_shooting(ct: CornerTable, shooter: Shooter, points: np.ndarray, le
         c, phi = to_corner(psi)
         end, ok, d, n = shooter.shoot(c[a], phi[a], length[a], ct)
         m = end - target_xyz[a]
-        miss = np.sqrt((m ** 2).sum(1))
+        miss = np.sqrt((m**2).sum(1))
         s = (m * np.cross(n, d)).sum(1)
         better = miss < best_miss[a]
         best_psi[a[better]] = psi[a[better]]
         best_miss[a[better]] = miss[better]
-        lo[a] = np.where(s < 0, psi[a], lo[a])        # the miss grows with psi: keep a bracket
+        lo[a] = np.where(s < 0, psi[a], lo[a])  # the miss grows with psi: keep a bracket
         hi[a] = np.where(s > 0, psi[a], hi[a])
         conv = (miss <= tol * scale[a]) | (np.abs(hi[a] - lo[a]) <= 1e-13 * np.maximum(1.0, np.abs(psi[a])))
         conv |= ~ok

@@ -6,6 +6,7 @@ point of a triangle is within the triangle's longest edge of each of its vertice
 triangle). So on a connected piece whose vertices are all within e edges of one vertex v, each
 edge at most l long, no two surface points are farther apart along the surface than 2 l (e + 1).
 """
+
 from __future__ import annotations
 
 import numpy as np

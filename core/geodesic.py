@@ -4,6 +4,7 @@ pygeodesic segfaults on non-manifold edges and duplicate faces, prints and retur
 vertex is unused, and has undefined behaviour on degenerate triangles: :class:`GeodesicSolver`
 only accepts a :class:`~core.mesh.Region` that :func:`~core.mesh.validate_region` passed.
 """
+
 from __future__ import annotations
 
 import atexit
@@ -46,7 +47,7 @@ class _WideIndexNumpy(types.ModuleType):
 
 def _load_pygeodesic():
     """pygeodesic's extension module, with the int32 overflow of bounded propagations defused."""
-    import pygeodesic.geodesic as geo   # imported lazily: core must import without it
+    import pygeodesic.geodesic as geo  # imported lazily: core must import without it
 
     if not isinstance(geo.__dict__.get("numpy"), _WideIndexNumpy):
         geo.numpy = _WideIndexNumpy("numpy")
@@ -67,7 +68,7 @@ class GeodesicSolver:
         v = np.ascontiguousarray(vertices, dtype=np.float64)
         f = np.ascontiguousarray(faces, dtype=np.int32)
         if f.min() != 0 or f.max() != len(v) - 1 or len(np.unique(f)) != len(v):
-            raise MeshError("internal: geodesic solver needs every vertex used")   # pragma: no cover
+            raise MeshError("internal: geodesic solver needs every vertex used")  # pragma: no cover
         self._alg = _geo.PyGeodesicAlgorithmExact(v, f)
         self.n_vertices = len(v)
 
@@ -79,7 +80,7 @@ class GeodesicSolver:
             warnings.simplefilter("ignore", DeprecationWarning)
             d, _ = self._alg.geodesicDistances(np.array([int(source)], dtype=np.int32), None, md)
         if d is None:
-            raise MeshError("the geodesic solver refused the region")   # pragma: no cover
+            raise MeshError("the geodesic solver refused the region")  # pragma: no cover
         d = np.asarray(d, dtype=np.float64)
         d[~(d < 1e99)] = np.inf
         return d
@@ -89,7 +90,7 @@ class GeodesicSolver:
         ordered from source to target). Re-propagates over the whole submesh: keep it small."""
         length, pts = self._alg.geodesicDistance(int(source), int(target))
         if pts is None:
-            raise MeshError("the geodesic solver could not trace a path")   # pragma: no cover
+            raise MeshError("the geodesic solver could not trace a path")  # pragma: no cover
         return float(length), np.asarray(pts, dtype=np.float64)[::-1].copy()
 
 
@@ -99,8 +100,7 @@ START_TIMEOUT = 120.0
 #: in "automatic" mode, start a pool only when the rest of the work, run here, would take longer
 #: than this many pool start-ups
 START_WORTH = 1.0
-_BOOT = ("import sys, json; sys.path[:0] = json.loads(sys.argv[1]); "
-         "from core import _worker; _worker.main()")
+_BOOT = "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); from core import _worker; _worker.main()"
 
 
 def resolve_workers(workers: int | None) -> int:
@@ -108,7 +108,7 @@ def resolve_workers(workers: int | None) -> int:
     if workers is None or int(workers) <= 0:
         try:
             return max(1, len(os.sched_getaffinity(0)))
-        except AttributeError:                      # macOS, Windows
+        except AttributeError:  # macOS, Windows
             return max(1, os.cpu_count() or 1)
     return int(workers)
 
@@ -119,8 +119,11 @@ def python_executable() -> str | None:
     exe = Path(sys.executable) if sys.executable else None
     if exe is not None and exe.name.lower().startswith("python") and exe.exists():
         return str(exe)
-    for cand in (Path(sys.prefix) / "bin" / f"python{sys.version_info[0]}.{sys.version_info[1]}",
-                 Path(sys.prefix) / "bin" / "python3", Path(sys.prefix) / "python.exe"):
+    for cand in (
+        Path(sys.prefix) / "bin" / f"python{sys.version_info[0]}.{sys.version_info[1]}",
+        Path(sys.prefix) / "bin" / "python3",
+        Path(sys.prefix) / "python.exe",
+    ):
         if cand.exists():
             return str(cand)
     return None
@@ -143,8 +146,12 @@ def worker_paths() -> list[str]:
 class _Worker:
     def __init__(self, exe: str, paths: list[str]):
         flags = getattr(subprocess, "CREATE_NO_WINDOW", 0)
-        self.proc = subprocess.Popen([exe, "-c", _BOOT, json.dumps(paths)], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, creationflags=flags)
+        self.proc = subprocess.Popen(
+            [exe, "-c", _BOOT, json.dumps(paths)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            creationflags=flags,
+        )
         self.pid = self.proc.pid
         self.busy = False
         #: the mesh (key within the current call) this worker's solver holds, None at a call's start
@@ -160,16 +167,16 @@ class _Worker:
     def kill(self) -> None:
         try:
             self.proc.kill()
-        except OSError:                                             # pragma: no cover
+        except OSError:  # pragma: no cover
             pass
         for f in (self.proc.stdin, self.proc.stdout):
             try:
                 f.close()
-            except OSError:                                         # pragma: no cover
+            except OSError:  # pragma: no cover
                 pass
         try:
             self.proc.wait(timeout=5)
-        except (OSError, subprocess.TimeoutExpired):                # pragma: no cover
+        except (OSError, subprocess.TimeoutExpired):  # pragma: no cover
             pass
 
 
@@ -199,7 +206,7 @@ class WorkerPool:
         def wait(k):
             try:
                 ready[k] = self.workers[k].recv()
-            except Exception as exc:                                 # EOF: it could not start
+            except Exception as exc:  # EOF: it could not start
                 ready[k] = exc
 
         threads = [threading.Thread(target=wait, args=(k,), daemon=True) for k in range(size)]
@@ -251,13 +258,13 @@ class WorkerPool:
                     if w.mesh == key[j]:
                         w.send((j, None, None, src, r))
                     else:
-                        w.mesh = None                        # until the worker has it
+                        w.mesh = None  # until the worker has it
                         w.send((j, v, f, src, r))
                         w.mesh = key[j]
                     reply = w.recv()
                     if not (isinstance(reply, tuple) and len(reply) == 3 and reply[0] == j):
-                        raise _Died("a worker answered another job")     # never mix up results
-                except Exception:                    # EOF / broken pipe: the worker died
+                        raise _Died("a worker answered another job")  # never mix up results
+                except Exception:  # EOF / broken pipe: the worker died
                     done.put(("died", j, w.pid))
                     return
                 finally:
@@ -276,7 +283,7 @@ class WorkerPool:
                 msg = done.get(timeout=0.5)
             except queue.Empty:
                 if not any(t.is_alive() for t in threads) and done.empty():
-                    break                            # every worker gone before finishing
+                    break  # every worker gone before finishing
                 continue
             if msg[0] == "died":
                 died = msg
@@ -360,8 +367,9 @@ if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_forget_pool_in_child)
 
 
-def distance_fields(vertices: np.ndarray, faces: np.ndarray, sources, max_distances,
-                    workers: int | None = 1, progress=None) -> np.ndarray:
+def distance_fields(
+    vertices: np.ndarray, faces: np.ndarray, sources, max_distances, workers: int | None = 1, progress=None
+) -> np.ndarray:
     """(m, k) exact distance fields of the k ``sources`` on a validated submesh, column j bounded
     by ``max_distances[j]``. ``workers`` as in :func:`distance_jobs`."""
     sources = np.atleast_1d(np.asarray(sources, dtype=np.int64))
@@ -418,26 +426,31 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
             try:
                 pool = worker_pool(size)
             except OSError:
-                break                                           # no pool at all: run here
+                break  # no pool at all: run here
             if fresh:
                 _START_ESTIMATE[0] = pool.startup
             sub = None
             if progress:
+
                 def sub(f, _first=first):
                     progress((_first + f * (len(tasks) - _first)) / len(tasks))
+
             try:
                 part = pool.run(tasks[first:], progress=sub)
             except _Died as exc:
                 shutdown_workers()
                 if attempt == 1:
-                    raise WorkerError(f"the geodesic worker processes failed twice ({exc}: killed, out of memory "
-                                      "or crashed); nothing was computed. Set Worker Processes to 1 to run the "
-                                      "propagations in this process") from None
+                    raise WorkerError(
+                        f"the geodesic worker processes failed twice ({exc}: killed, out of memory "
+                        "or crashed); nothing was computed. Set Worker Processes to 1 to run the "
+                        "propagations in this process"
+                    ) from None
                 LAST_RUN["reruns"] = 1
                 continue
             results[first:] = part
-            LAST_RUN.update(mode="pool", workers=pool.size, pids=pool.pids(),
-                            startup=pool.startup if fresh else 0.0)
+            LAST_RUN.update(
+                mode="pool", workers=pool.size, pids=pool.pids(), startup=pool.startup if fresh else 0.0
+            )
             break
     solvers: dict = {}
     for k in range(len(tasks)):

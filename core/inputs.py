@@ -4,6 +4,7 @@ Every malformed argument gets :class:`~core.errors.MeshError` or :class:`~core.e
 naming the argument and what is wrong with it; nothing is rounded, truncated or flattened
 silently. Integer-valued float arrays are accepted as indices.
 """
+
 from __future__ import annotations
 
 import numbers
@@ -33,23 +34,33 @@ def _integral(a: np.ndarray, what: str, err) -> np.ndarray:
         bad = ~np.isfinite(a) | (a != np.rint(a))
         if bad.any():
             k = np.flatnonzero(bad.ravel())
-            raise err(f"{what} must be whole vertex indices; {len(k)} entries are not (the first, at flat "
-                      f"position {int(k[0])}, is {a.ravel()[k[0]]!r}); nothing is rounded for you")
-        if a.size and np.abs(a).max() >= 2.0 ** 62:
+            raise err(
+                f"{what} must be whole vertex indices; {len(k)} entries are not (the first, at flat "
+                f"position {int(k[0])}, is {a.ravel()[k[0]]!r}); nothing is rounded for you"
+            )
+        if a.size and np.abs(a).max() >= 2.0**62:
             raise err(f"{what} holds an index too large to be a vertex index ({np.abs(a).max():g})")
         return a.astype(np.int64)
     if kind == "O":
         flat = a.ravel()
         for i, x in enumerate(flat):
             if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Integral):
-                raise err(f"{what} must be vertex indices (integers); entry {i} is {x!r} "
-                          f"({type(x).__name__})")
-        big = [int(x) for x in flat if not -2 ** 62 < int(x) < 2 ** 62]
+                raise err(
+                    f"{what} must be vertex indices (integers); entry {i} is {x!r} ({type(x).__name__})"
+                )
+        big = [int(x) for x in flat if not -(2**62) < int(x) < 2**62]
         if big:
             raise err(f"{what} holds an index too large to be a vertex index ({big[0]})")
         return np.array([int(x) for x in flat], dtype=np.int64).reshape(a.shape)
-    name = {"b": "booleans", "U": "strings", "S": "bytes", "c": "complex numbers", "V": "records",
-            "M": "dates", "m": "time deltas"}.get(kind, a.dtype.name)
+    name = {
+        "b": "booleans",
+        "U": "strings",
+        "S": "bytes",
+        "c": "complex numbers",
+        "V": "records",
+        "M": "dates",
+        "m": "time deltas",
+    }.get(kind, a.dtype.name)
     raise err(f"{what} must be vertex indices (integers), got {name}")
 
 
@@ -70,20 +81,24 @@ def parse_faces(faces, n_vertices: int | None = None) -> tuple[np.ndarray, np.nd
     list of polygons, whole indices in 0..n_vertices-1 (when given), k >= 3. Raises
     :class:`MeshError` naming what is wrong and where."""
     if faces is None:
-        raise MeshError("faces is None; pass a (T, 3) integer array or a list of polygons (lists of vertex "
-                        "indices)")
+        raise MeshError(
+            "faces is None; pass a (T, 3) integer array or a list of polygons (lists of vertex indices)"
+        )
     if isinstance(faces, np.ndarray) and faces.dtype != object:
         arr = faces
     else:
         if isinstance(faces, (str, bytes)) or not hasattr(faces, "__len__"):
-            raise MeshError(f"faces must be a (T, 3) integer array or a list of polygons, got "
-                            f"{type(faces).__name__}")
+            raise MeshError(
+                f"faces must be a (T, 3) integer array or a list of polygons, got {type(faces).__name__}"
+            )
         arr = None
         lens = []
         for i, p in enumerate(faces):
             if isinstance(p, (str, bytes)) or not hasattr(p, "__len__"):
-                raise MeshError(f"face {i} is {p!r}, not a list of vertex indices; faces must be a (T, 3) array "
-                                "or a list of polygons (a flat list of indices needs reshaping to (-1, 3))")
+                raise MeshError(
+                    f"face {i} is {p!r}, not a list of vertex indices; faces must be a (T, 3) array "
+                    "or a list of polygons (a flat list of indices needs reshaping to (-1, 3))"
+                )
             lens.append(len(p))
         sizes = np.asarray(lens, dtype=np.int64)
         if len(sizes) and (sizes == sizes[0]).all():
@@ -97,9 +112,11 @@ def parse_faces(faces, n_vertices: int | None = None) -> tuple[np.ndarray, np.nd
             flat = _integral(flat, "faces", MeshError)
             return _check_faces(flat, sizes, n_vertices)
     if arr.ndim != 2:
-        raise MeshError(f"faces must have shape (T, k) (k >= 3 vertices per face) or be a list of polygons, got "
-                        f"an array of shape {arr.shape}" + ("; reshape a flat index list with .reshape(-1, 3)"
-                                                             if arr.ndim == 1 else ""))
+        raise MeshError(
+            f"faces must have shape (T, k) (k >= 3 vertices per face) or be a list of polygons, got "
+            f"an array of shape {arr.shape}"
+            + ("; reshape a flat index list with .reshape(-1, 3)" if arr.ndim == 1 else "")
+        )
     flat = _integral(arr, "faces", MeshError).reshape(-1)
     return _check_faces(flat, np.full(arr.shape[0], arr.shape[1], dtype=np.int64), n_vertices)
 
@@ -111,11 +128,11 @@ def _check_faces(flat, sizes, n_vertices):
     if n_vertices is not None and len(flat) and (flat.min() < 0 or flat.max() >= n_vertices):
         face = np.repeat(np.arange(len(sizes)), sizes)
         k = np.flatnonzero((flat < 0) | (flat >= n_vertices))
-        raise MeshError(f"faces refer to vertex indices outside 0..{n_vertices - 1}: face {int(face[k[0]])} uses "
-                        f"{int(flat[k[0]])} ({len(np.unique(face[k]))} such faces)")
+        raise MeshError(
+            f"faces refer to vertex indices outside 0..{n_vertices - 1}: face {int(face[k[0]])} uses "
+            f"{int(flat[k[0]])} ({len(np.unique(face[k]))} such faces)"
+        )
     return flat, sizes
-
-
 
 
 def as_vertices(vertices) -> np.ndarray:
@@ -136,7 +153,9 @@ def as_vertices(vertices) -> np.ndarray:
                 raise MeshError(f"vertices must be numbers; entry {i} is {x!r} ({type(x).__name__})")
         a = a.astype(np.float64)
     elif a.dtype.kind not in "iuf":
-        name = {"b": "booleans", "U": "strings", "S": "bytes", "c": "complex numbers"}.get(a.dtype.kind, a.dtype.name)
+        name = {"b": "booleans", "U": "strings", "S": "bytes", "c": "complex numbers"}.get(
+            a.dtype.kind, a.dtype.name
+        )
         raise MeshError(f"vertices must be an (M, 3) array of real numbers, got {name}")
     if a.ndim != 2 or a.shape[1] != 3:
         raise MeshError(f"vertices must have shape (M, 3), got {a.shape}")
@@ -150,8 +169,10 @@ def as_corner_list(corners, n_vertices: int) -> np.ndarray:
         raise PolygonError("corners is None; pass a sequence of 3 or more vertex indices in polygon order")
     a = _as_array(corners, "corners", PolygonError)
     if a.ndim != 1:
-        raise PolygonError(f"corners must be a 1-D sequence of vertex indices in polygon order, got shape {a.shape}"
-                           + (" (one polygon per call: pass each row separately)" if a.ndim == 2 else ""))
+        raise PolygonError(
+            f"corners must be a 1-D sequence of vertex indices in polygon order, got shape {a.shape}"
+            + (" (one polygon per call: pass each row separately)" if a.ndim == 2 else "")
+        )
     c = _integral(a, "corners", PolygonError)
     if len(c) < 3:
         raise PolygonError(f"a polygon needs at least 3 corners, got {len(c)}; select 3 or more vertices")
@@ -160,7 +181,9 @@ def as_corner_list(corners, n_vertices: int) -> np.ndarray:
         raise PolygonError(f"corner indices out of range (mesh has {n_vertices} vertices): {_fmt(bad)}")
     u, cnt = np.unique(c, return_counts=True)
     if (cnt > 1).any():
-        raise PolygonError(f"corner vertices repeated: {_fmt(u[cnt > 1])}; each corner must be a distinct vertex")
+        raise PolygonError(
+            f"corner vertices repeated: {_fmt(u[cnt > 1])}; each corner must be a distinct vertex"
+        )
     return c
 
 
@@ -189,7 +212,9 @@ def as_index(x, n: int, what: str, err=PolygonError) -> int:
 
 def as_count(x, what: str, minimum: int, err=PolygonError, maximum: int | None = None) -> int:
     """A whole number in minimum..maximum (an integer, or a whole float; no maximum when None)."""
-    valid = f"a whole number >= {minimum}" if maximum is None else f"a whole number from {minimum} to {maximum}"
+    valid = (
+        f"a whole number >= {minimum}" if maximum is None else f"a whole number from {minimum} to {maximum}"
+    )
     if isinstance(x, (bool, np.bool_, str, bytes)):
         raise err(f"{what} must be {valid} (got {x!r})")
     if isinstance(x, (float, np.floating)):

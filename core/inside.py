@@ -7,6 +7,7 @@ A vertex is inside when its gradient polygon (exp_p^{-1} of the corners) winds a
 that wind (beyond a thin part, far vertices can wind too) and checks the first: an enclosed vertex
 whose gradient polygon does not wind, away from the sides, is refused, never returned.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ from .mesh import _fmt, connected_components, face_edges
 from .polygon import on_boundary, winding_number
 from .region import LocalDistances
 from .sides import distance_to_sides, enclosed, trace_sides
+
 
 @dataclass
 class InsideSet:
@@ -62,8 +64,13 @@ class InsideSet:
     reference_gradient: np.ndarray | None = None
 
 
-def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True, trace: bool = True,
-                    _traced: tuple | None = None) -> InsideSet | None:
+def classify_inside(
+    local: LocalDistances,
+    tangent: str,
+    prefilter: bool = True,
+    trace: bool = True,
+    _traced: tuple | None = None,
+) -> InsideSet | None:
     """exp^-1 and the inside test on a region's distances: the vertices whose gradient polygon
     winds around the origin (or lies on it), connected through such vertices to a corner or (with
     ``trace``) to a vertex the polygon's traced sides enclose; with ``trace``, what the sides
@@ -113,7 +120,11 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True,
     # to a vertex the traced sides enclose or pass through (beyond a thin part, far ones wind too)
     e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
     lab = connected_components(m, e)
-    anchor = corners if enc is None else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]
+    anchor = (
+        corners
+        if enc is None
+        else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]
+    )
     inside_local = flag & np.isin(lab, lab[anchor])
     # a vertex the inside encloses that lies on a side (within SIDE_SNAP edges in its tangent plane:
     # a side passing by a cone point, the discrete log map putting it just outside) is on the
@@ -128,7 +139,11 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True,
     near[ok] = _distance_to_sides(g[hp[ok]]) <= SIDE_SNAP * longest[holes[ok]]
     inside_local[holes[near]] = True
     holes = holes[~near]
-    disagree = np.zeros(0, np.int64) if enc is None else _disagreement(local, enc, sides, inside_local, holes, longest)
+    disagree = (
+        np.zeros(0, np.int64)
+        if enc is None
+        else _disagreement(local, enc, sides, inside_local, holes, longest)
+    )
     rows = pos[np.flatnonzero(inside_local)]
     if (rows < 0).any():
         return None
@@ -149,16 +164,31 @@ def classify_inside(local: LocalDistances, tangent: str, prefilter: bool = True,
     wrong = np.unique(ee[touch, 1])
     cut, cut_corner = _cut_locus_rim(ee[edge_out & known[ee[:, 1]]], pos, g, dist[cand], local.h, corners)
     sign = w[rows]
-    return InsideSet(vertices=np.flatnonzero(inside_local), candidates=cand, gradient=g[rows],
-                     gradient3=frames.lift(cand[rows][:, None], g[rows]),
-                     segment_corner=fs.corner[rows], segment_phi=fs.phi[rows], frames=frames,
-                     orientation=o, winding=sign, wrong=wrong, wrong_winding=w[pos[wrong]], cut=cut,
-                     cut_corner=cut_corner, holes=holes, disagree=disagree, sides=sides,
-                     reference=int(cand[k0]), reference_gradient=g[k0])
+    return InsideSet(
+        vertices=np.flatnonzero(inside_local),
+        candidates=cand,
+        gradient=g[rows],
+        gradient3=frames.lift(cand[rows][:, None], g[rows]),
+        segment_corner=fs.corner[rows],
+        segment_phi=fs.phi[rows],
+        frames=frames,
+        orientation=o,
+        winding=sign,
+        wrong=wrong,
+        wrong_winding=w[pos[wrong]],
+        cut=cut,
+        cut_corner=cut_corner,
+        holes=holes,
+        disagree=disagree,
+        sides=sides,
+        reference=int(cand[k0]),
+        reference_gradient=g[k0],
+    )
 
 
-def _traced_enclosure(local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray,
-                      bound: float) -> tuple | None:
+def _traced_enclosure(
+    local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float
+) -> tuple | None:
     """(traced sides, :class:`~core.sides.Enclosure`) of the polygon on its region, or None when
     a side's length is not known there yet."""
     n = len(local.corners)
@@ -172,8 +202,9 @@ def _traced_enclosure(local: LocalDistances, ee: np.ndarray, total: np.ndarray, 
     return sides, enc
 
 
-def _disagreement(local: LocalDistances, enc, sides: list, inside: np.ndarray, holes: np.ndarray,
-                  longest: np.ndarray) -> np.ndarray:
+def _disagreement(
+    local: LocalDistances, enc, sides: list, inside: np.ndarray, holes: np.ndarray, longest: np.ndarray
+) -> np.ndarray:
     """Region-local vertices the traced sides enclose that the winding leaves out (not holes, which
     are refused on their own), away from the sides (SIDE_SNAP of its longest edge) and from the
     corners (two edges: there the direction to a corner is the log map's least certain)."""
@@ -198,7 +229,9 @@ def _distance_to_sides(g: np.ndarray) -> np.ndarray:
     return np.sqrt(((a + t[..., None] * ab) ** 2).sum(-1)).min(1, initial=np.inf)
 
 
-def _enclosed(m: int, ee: np.ndarray, inside: np.ndarray, total: np.ndarray, corners: np.ndarray) -> np.ndarray:
+def _enclosed(
+    m: int, ee: np.ndarray, inside: np.ndarray, total: np.ndarray, corners: np.ndarray
+) -> np.ndarray:
     """Vertices not in ``inside`` (m,) bool that cannot reach the exterior without crossing it:
     holes in the inside set. The exterior is what reaches the region's rim (its boundary edges,
     mesh holes included) or, on a closed region (a whole closed surface), the vertex farthest from
@@ -223,7 +256,9 @@ def _enclosed(m: int, ee: np.ndarray, inside: np.ndarray, total: np.ndarray, cor
     return np.flatnonzero(out & ~open_)
 
 
-def _outside_seeds(m: int, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float) -> np.ndarray:
+def _outside_seeds(
+    m: int, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float
+) -> np.ndarray:
     """(m,) bool: region vertices certainly outside the polygon, from which its outside is found.
 
     The region's rim (boundary edges) where the sum of distances to the corners exceeds ``bound``
@@ -253,8 +288,9 @@ CUT_JUMP = np.pi / 2
 CUT_MIN_EDGES = 4.0
 
 
-def _cut_locus_rim(edges: np.ndarray, pos: np.ndarray, g: np.ndarray, d: np.ndarray, h: float,
-                   corners: np.ndarray) -> tuple[np.ndarray, int]:
+def _cut_locus_rim(
+    edges: np.ndarray, pos: np.ndarray, g: np.ndarray, d: np.ndarray, h: float, corners: np.ndarray
+) -> tuple[np.ndarray, int]:
     """Where the inside set ends at a cut locus instead of at a side.
 
     The inside of an injective polygon is bounded by its sides: across every edge (u inside, v just
@@ -277,9 +313,10 @@ def _cut_locus_rim(edges: np.ndarray, pos: np.ndarray, g: np.ndarray, d: np.ndar
     def pair_angle(x):
         y = np.roll(x, -1, axis=1)
         return np.arctan2(x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0], (x * y).sum(-1))
-    jump = np.abs(np.angle(np.exp(1j * (pair_angle(ga) - pair_angle(gb)))))      # wrapped to [0, pi]
+
+    jump = np.abs(np.angle(np.exp(1j * (pair_angle(ga) - pair_angle(gb)))))  # wrapped to [0, pi]
     far = np.minimum(d[a], d[b]) >= CUT_MIN_EDGES * h
-    far = far & np.roll(far, -1, axis=1)                   # both corners of the pair far enough
+    far = far & np.roll(far, -1, axis=1)  # both corners of the pair far enough
     # a side crossing can coincide with a jump (a bump's cut locus reaching the rim): only a
     # vertex whose origin lies well inside its gradient polygon, far from every side, ends the
     # inside without a side there
@@ -307,8 +344,11 @@ def crossing_sides(g: np.ndarray) -> np.ndarray:
     a, b, c, d = g[:, i], g[:, (i + 1) % n], g[:, j], g[:, (j + 1) % n]
 
     def cr(o, p, q):
-        return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (q[..., 0] - o[..., 0])
-    tol = (1e-9 * (g ** 2).sum(-1).max(1)) ** 2
+        return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (
+            q[..., 0] - o[..., 0]
+        )
+
+    tol = (1e-9 * (g**2).sum(-1).max(1)) ** 2
     hit = (cr(a, b, c) * cr(a, b, d) < -tol[:, None]) & (cr(c, d, a) * cr(c, d, b) < -tol[:, None])
     return np.where(hit.any(1), np.argmax(hit, axis=1), -1)
 
@@ -316,7 +356,7 @@ def crossing_sides(g: np.ndarray) -> np.ndarray:
 def side_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The (i, j) pairs of non-adjacent sides of an n-gon (side i: vertex i to i+1)."""
     i, j = np.triu_indices(n, 2)
-    keep = (j - i) % n != n - 1                             # sides n-1 and 0 are adjacent
+    keep = (j - i) % n != n - 1  # sides n-1 and 0 are adjacent
     return i[keep], j[keep]
 
 
@@ -336,12 +376,13 @@ def refuse_degenerate(local: LocalDistances, inside: InsideSet) -> None:
     g1 = np.roll(g, -1, axis=0)
     area = 0.5 * abs(float((g[:, 0] * g1[:, 1] - g[:, 1] * g1[:, 0]).sum()))
     perimeter = float(np.sqrt(((g1 - g) ** 2).sum(1)).sum())
-    if not 4 * np.pi * area >= DEGENERATE_QUOTIENT * perimeter ** 2:
+    if not 4 * np.pi * area >= DEGENERATE_QUOTIENT * perimeter**2:
         names = local.region.to_global[local.corners]
         raise PolygonError(
             f"the corners are (nearly) collinear: the polygon on corners {_fmt(names, limit=12)} has an area of "
             f"{area:.3g} for a perimeter of {perimeter:.3g} (it would need at least "
-            f"{DEGENERATE_QUOTIENT * perimeter ** 2 / (4 * np.pi):.3g}); pick corners that span an area, not a line")
+            f"{DEGENERATE_QUOTIENT * perimeter**2 / (4 * np.pi):.3g}); pick corners that span an area, not a line"
+        )
 
 
 def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
@@ -363,13 +404,16 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             i, j = side_pairs(n)
             k = int(np.bincount(pair[crossed]).argmax())
             i, j = int(i[k]), int(j[k])
-            where = (f"the side from corner {int(names[i])} to {int(names[(i + 1) % n])} crosses the side from "
-                     f"corner {int(names[j])} to {int(names[(j + 1) % n])}")
+            where = (
+                f"the side from corner {int(names[i])} to {int(names[(i + 1) % n])} crosses the side from "
+                f"corner {int(names[j])} to {int(names[(j + 1) % n])}"
+            )
         else:
             where = f"vertices {_fmt(to_global[twice])} lie inside it twice"
         raise PolygonError(
             f"the corner order crosses itself: {where} (corners in the order given: {_fmt(names, limit=12)}); "
-            "list the corners in order around the polygon, each next to its neighbours")
+            "list the corners in order around the polygon, each next to its neighbours"
+        )
     if len(inside.holes):
         _refuse_hole(local, inside)
     if len(inside.cut):
@@ -378,7 +422,8 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             f"{int(names[inside.cut_corner])} switch to another way around (a bump, a tube-like part such as a "
             f"limb, or a hole) next to vertices {_fmt(to_global[inside.cut])} inside it, away from every side: "
             "that corner's cut locus crosses the polygon (its sides may wind around the part), so they bound "
-            "no disc; pick corners closer together, all on one side of that part")
+            "no disc; pick corners closer together, all on one side of that part"
+        )
     if len(inside.wrong):
         # name the corner next to the wrong-way vertices (their nearest corner, the most common one)
         near = np.argmin(local.dist[inside.wrong], axis=1)
@@ -388,13 +433,15 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             "region (it wraps around the surface, or around a thin or sharp part: "
             f"{len(inside.wrong)} vertices next to its inside, near corner {int(names[c])} (vertices "
             f"{_fmt(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
-            "of mass exists; pick corners closer together or away from that part")
+            "of mass exists; pick corners closer together or away from that part"
+        )
     if len(inside.disagree):
         raise PolygonError(
             f"the polygon is too large to be injective: its geodesic sides enclose {len(inside.disagree)} vertices "
             f"(e.g. {_fmt(to_global[inside.disagree])}) from which the directions to the corners do not go around "
             "it (its sides wind around a part of the surface, or the mesh folds there); pick corners closer "
-            "together, away from thin parts and folds")
+            "together, away from thin parts and folds"
+        )
 
 
 def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
@@ -403,7 +450,7 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
     F, V, g = local.region.faces, local.region.vertices, local.region.to_global
     hole = inside.holes
     near = np.isin(F, hole).any(1)
-    near = np.isin(F, np.unique(F[near])).any(1)               # the hole's faces and their neighbours
+    near = np.isin(F, np.unique(F[near])).any(1)  # the hole's faces and their neighbours
     nrm = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     turned = ((nrm[:, None, :] * inside.frames.normal[F]).sum(-1) <= 0).any(1)
     fold = np.flatnonzero(near & turned)
@@ -412,7 +459,9 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
         f = int(fold[0])
         P = V[F[f]]
         a, b = P - np.roll(P, 1, axis=0), np.roll(P, -1, axis=0) - P
-        ang = np.degrees(np.arccos(np.clip((-a * b).sum(1) / np.sqrt((a * a).sum(1) * (b * b).sum(1)), -1, 1)))
+        ang = np.degrees(
+            np.arccos(np.clip((-a * b).sum(1) / np.sqrt((a * a).sum(1) * (b * b).sum(1)), -1, 1))
+        )
         # the sliver's thickness: Degenerate Dissolve removes it at a Merge Distance above that
         thick = np.linalg.norm(nrm[f]) / np.sqrt((b * b).sum(1)).max()
         raise MeshError(
@@ -420,8 +469,10 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
             f"{_fmt(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
             f"directions to the corners at vertices {where} next to it are not defined, so the polygon would "
             "have a hole there; select those vertices and run Mesh > Clean Up > Degenerate Dissolve with a "
-            f"Merge Distance of about {2 * thick:.2g}, or move the polygon off the fold")
+            f"Merge Distance of about {2 * thick:.2g}, or move the polygon off the fold"
+        )
     raise PolygonError(
         f"the polygon is too large to be injective: vertices {where} inside it see the corners in another "
         "order than the rest (a corner's cut locus crosses the polygon), so its sides bound no disc; pick "
-        "corners closer together")
+        "corners closer together"
+    )

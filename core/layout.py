@@ -9,6 +9,7 @@ bottom-left, bottom-right, top-right and top-left corners; a mesh vertex that is
 quads must land on the same UV point in all of them, or the layout is refused (a seam would follow).
 Pure NumPy; no ``bpy``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -73,14 +74,22 @@ def check_shared_corners(polygons: np.ndarray, targets: np.ndarray, tol: float =
                     raise PolygonError(
                         f"vertex {v} is a corner of polygons {j0} and {j} but lands on different cell corners "
                         f"({uv0.tolist()} and {targets[j, i].tolist()}): list each quad's corners in the order "
-                        "bottom-left, bottom-right, top-right, top-left of its cell, cells row by row")
+                        "bottom-left, bottom-right, top-right, top-left of its cell, cells row by row"
+                    )
             else:
                 seen[v] = (j, targets[j, i])
 
 
-def layout_uv(vertices, faces, polygons: Sequence[Sequence[int]], columns: int, planar: str = "mean_value",
-              tangent: str = "project", progress: Callable[[float], None] | None = None,
-              workers: int | None = None) -> LayoutUV:
+def layout_uv(
+    vertices,
+    faces,
+    polygons: Sequence[Sequence[int]],
+    columns: int,
+    planar: str = "mean_value",
+    tangent: str = "project",
+    progress: Callable[[float], None] | None = None,
+    workers: int | None = None,
+) -> LayoutUV:
     """One UV map for a layout of quads sharing sides.
 
     vertices (M, 3); faces (T, 3) or polygons; ``polygons`` (k, 4) corner vertex indices, quad j in
@@ -89,6 +98,7 @@ def layout_uv(vertices, faces, polygons: Sequence[Sequence[int]], columns: int, 
     is sum_i b_i(p) t_i with t its quad's cell corners. Raises PolygonError for an inconsistent layout.
     """
     from .coordinates import surface_coordinates
+
     polys = as_index_array(polygons, "polygons")
     columns = as_count(columns, "columns", 1)
     if polys.ndim != 2 or polys.shape[1] != 4 or len(polys) == 0:
@@ -102,8 +112,9 @@ def layout_uv(vertices, faces, polygons: Sequence[Sequence[int]], columns: int, 
     results = []
     for j, quad in enumerate(polys):
         sub = (lambda f, j=j: progress((j + f) / len(polys))) if progress else None
-        res = surface_coordinates(vertices, faces, quad, planar=planar, tangent=tangent, progress=sub,
-                                  workers=workers)
+        res = surface_coordinates(
+            vertices, faces, quad, planar=planar, tangent=tangent, progress=sub, workers=workers
+        )
         results.append(res)
         here = res.weights @ targets[j]
         seen = owner[res.vertices] >= 0
@@ -119,19 +130,21 @@ def layout_uv(vertices, faces, polygons: Sequence[Sequence[int]], columns: int, 
 TURN_DEGREES = 45.0
 
 
-def layout_from_edges(vertices, triangles, edges, turn_degrees: float = TURN_DEGREES) -> tuple[np.ndarray, int]:
+def layout_from_edges(
+    vertices, triangles, edges, turn_degrees: float = TURN_DEGREES
+) -> tuple[np.ndarray, int]:
     """The quads of a layout marked by edge loops: a strip or grid of cells whose sides are runs of the
-    given mesh ``edges`` (k, 2) (what a user selects in Edit Mode, e.g. with Alt-click loops).
+        given mesh ``edges`` (k, 2) (what a user selects in Edit Mode, e.g. with Alt-click loops).
 
-    The cells are the pieces of the surface the edges cut out (faces joined across unselected edges)
-    that are bounded by the edges alone, through exactly 4 corners; a corner is a vertex where 3 or more
-    selected edges meet, or 2 meet at a turn of more than ``turn_degrees``. On a closed surface with a
-    single cell, the smaller of the two pieces is the cell (on a surface with a border, the edges may run
-along it: a layout can cover the whole sheet). Cells sharing a side are neighbours in the
-    grid; each cell's corners are taken counter-clockwise about the faces' normals, so the layout is
-    not mirrored. vertices (M, 3); triangles (T, 3) (consistently wound). Returns (quads (k, 4) vertex
-    indices, bottom-left, bottom-right, top-right, top-left of each cell, row by row; columns), ready
-    for :func:`layout_uv`. Raises PolygonError naming what to fix for edges that do not bound such a grid.
+        The cells are the pieces of the surface the edges cut out (faces joined across unselected edges)
+        that are bounded by the edges alone, through exactly 4 corners; a corner is a vertex where 3 or more
+        selected edges meet, or 2 meet at a turn of more than ``turn_degrees``. On a closed surface with a
+        single cell, the smaller of the two pieces is the cell (on a surface with a border, the edges may run
+    along it: a layout can cover the whole sheet). Cells sharing a side are neighbours in the
+        grid; each cell's corners are taken counter-clockwise about the faces' normals, so the layout is
+        not mirrored. vertices (M, 3); triangles (T, 3) (consistently wound). Returns (quads (k, 4) vertex
+        indices, bottom-left, bottom-right, top-right, top-left of each cell, row by row; columns), ready
+        for :func:`layout_uv`. Raises PolygonError naming what to fix for edges that do not bound such a grid.
     """
     V = np.asarray(vertices, dtype=np.float64)
     T = np.asarray(triangles, dtype=np.int64)
@@ -141,12 +154,16 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
     E = np.unique(np.sort(as_index_array(edges, "edges").reshape(-1, 2), axis=1), axis=0)
     m = len(V)
     if len(E) < 4:
-        raise PolygonError(f"select the layout's edge loops: {len(E)} edges are selected, a cell needs 4 sides")
+        raise PolygonError(
+            f"select the layout's edge loops: {len(E)} edges are selected, a cell needs 4 sides"
+        )
     deg = np.bincount(E.ravel(), minlength=m)
     ends = np.flatnonzero(deg == 1)
     if len(ends):
-        raise PolygonError(f"the selected edges end at vertex {int(ends[0])}: select closed loops that bound the "
-                           "cells (each side a run of edges from corner to corner)")
+        raise PolygonError(
+            f"the selected edges end at vertex {int(ends[0])}: select closed loops that bound the "
+            "cells (each side a run of edges from corner to corner)"
+        )
     # corners: 3+ edges, or a turn of 2
     node = deg >= 3
     two = np.flatnonzero(deg == 2)
@@ -160,11 +177,13 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
                     cnt[x] += 1
         u1 = V[other[two, 0]] - V[two]
         u2 = V[other[two, 1]] - V[two]
-        c = np.einsum("kd,kd->k", u1, u2) / np.maximum(np.linalg.norm(u1, axis=1) * np.linalg.norm(u2, axis=1), 1e-300)
+        c = np.einsum("kd,kd->k", u1, u2) / np.maximum(
+            np.linalg.norm(u1, axis=1) * np.linalg.norm(u2, axis=1), 1e-300
+        )
         node[two[c > np.cos(np.pi - np.radians(turn))]] = True
     # the pieces: triangles joined across edges that are not selected
-    key = lambda a, b: np.minimum(a, b) * m + np.maximum(a, b)          # noqa: E731
-    da, db = T.ravel(), np.roll(T, -1, axis=1).ravel()                  # directed edges a -> b of each triangle
+    key = lambda a, b: np.minimum(a, b) * m + np.maximum(a, b)  # noqa: E731
+    da, db = T.ravel(), np.roll(T, -1, axis=1).ravel()  # directed edges a -> b of each triangle
     k = key(da, db)
     tri = np.repeat(np.arange(len(T)), 3)
     selected = np.isin(k, key(E[:, 0], E[:, 1]))
@@ -180,7 +199,7 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
         kk, inv, count = np.unique(k[mine], return_inverse=True, return_counts=True)
         rim = count[inv] == 1
         if not selected[mine][rim].all() or not rim.any():
-            outside += 1                    # reaches the mesh's own border (or has no rim): not a cell
+            outside += 1  # reaches the mesh's own border (or has no rim): not a cell
             continue
         nxt = {}
         simple = True
@@ -197,7 +216,7 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
             if len(cyc) > len(nxt):
                 simple = False
         if not simple or len(cyc) != len(nxt):
-            outside += 1                    # several loops or a pinched rim: the outside of a grid
+            outside += 1  # several loops or a pinched rim: the outside of a grid
             continue
         corners = [v for v in cyc if node[v]]
         if len(corners) != 4:
@@ -206,11 +225,13 @@ along it: a layout can cover the whole sheet). Cells sharing a side are neighbou
         cells.append((corners, float(area[lab == p].sum())))
     _, once = np.unique(k, return_counts=True)
     closed = not (once == 1).any()
-    if outside == 0 and closed and len(cells) > 1:   # a closed surface cut in two: the larger piece is outside
+    if outside == 0 and closed and len(cells) > 1:  # a closed surface cut in two: the larger piece is outside
         cells.pop(int(np.argmax([a for _, a in cells])))
     if not cells:
-        raise PolygonError("the selected edges bound no cell with 4 corners: select edge loops that cut the "
-                           "surface into quads (a corner is where 3 or more selected edges meet, or 2 at a turn)")
+        raise PolygonError(
+            "the selected edges bound no cell with 4 corners: select edge loops that cut the "
+            "surface into quads (a corner is where 3 or more selected edges meet, or 2 at a turn)"
+        )
     return _grid_order([c for c, _ in cells])
 
 
@@ -222,8 +243,10 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
             side_of.setdefault(frozenset((c[s], c[(s + 1) % 4])), []).append(j)
     for pair, js in side_of.items():
         if len(js) > 2:
-            raise PolygonError(f"the side between vertices {sorted(pair)} bounds {len(js)} cells: a layout is a strip "
-                               "or grid of quads, each side shared by at most 2")
+            raise PolygonError(
+                f"the side between vertices {sorted(pair)} bounds {len(js)} cells: a layout is a strip "
+                "or grid of quads, each side shared by at most 2"
+            )
 
     def neighbour(j, a, b):
         js = [x for x in side_of[frozenset((a, b))] if x != j]
@@ -231,7 +254,7 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
 
     def labelled(j, r):
         c = cells[j]
-        return [c[(r + i) % 4] for i in range(4)]        # BL, BR, TR, TL
+        return [c[(r + i) % 4] for i in range(4)]  # BL, BR, TR, TL
 
     # start at a corner cell: its left and bottom sides on the layout's rim (prefer a right neighbour)
     best = None
@@ -243,15 +266,21 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
                 if best is None or score < best[0]:
                     best = (score, j, r)
     if best is None:
-        raise PolygonError("the selected cells have no corner cell (they close up into a ring or a box); a layout "
-                           "is a strip or grid of quads with a rim")
+        raise PolygonError(
+            "the selected cells have no corner cell (they close up into a ring or a box); a layout "
+            "is a strip or grid of quads with a rim"
+        )
     _, j0, r0 = best
     pos = {j0: (0, 0)}
     rot = {j0: r0}
     todo = [j0]
     # (side as label indices, step, the neighbour's labels that must equal ours: {their index: our index})
-    steps = (((1, 2), (1, 0), {0: 1, 3: 2}), ((2, 3), (0, 1), {1: 2, 0: 3}),
-             ((3, 0), (-1, 0), {1: 0, 2: 3}), ((0, 1), (0, -1), {3: 0, 2: 1}))
+    steps = (
+        ((1, 2), (1, 0), {0: 1, 3: 2}),
+        ((2, 3), (0, 1), {1: 2, 0: 3}),
+        ((3, 0), (-1, 0), {1: 0, 2: 3}),
+        ((0, 1), (0, -1), {3: 0, 2: 1}),
+    )
     while todo:
         j = todo.pop()
         lab = labelled(j, rot[j])
@@ -262,25 +291,33 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
             ry = [r for r in range(4) if all(labelled(y, r)[a] == lab[b] for a, b in match.items())]
             want = (pos[j][0] + dc, pos[j][1] + dr)
             if not ry:
-                raise PolygonError(f"cells next to the side between vertices {lab[s0]} and {lab[s1]} run in opposite "
-                                   "directions (the faces' normals disagree there); recalculate normals")
+                raise PolygonError(
+                    f"cells next to the side between vertices {lab[s0]} and {lab[s1]} run in opposite "
+                    "directions (the faces' normals disagree there); recalculate normals"
+                )
             if y in pos:
                 if pos[y] != want or rot[y] != ry[0]:
-                    raise PolygonError("the selected cells do not form a grid (a cell is reached at two places); "
-                                       "select edge loops that make a strip or a grid of quads")
+                    raise PolygonError(
+                        "the selected cells do not form a grid (a cell is reached at two places); "
+                        "select edge loops that make a strip or a grid of quads"
+                    )
                 continue
             pos[y], rot[y] = want, ry[0]
             todo.append(y)
     if len(pos) != len(cells):
-        raise PolygonError(f"the selected edges bound {len(cells)} cells in several separate groups ({len(pos)} in the "
-                           "first); select one strip or grid")
+        raise PolygonError(
+            f"the selected edges bound {len(cells)} cells in several separate groups ({len(pos)} in the "
+            "first); select one strip or grid"
+        )
     cs = np.array([pos[j][0] for j in range(len(cells))])
     rs = np.array([pos[j][1] for j in range(len(cells))])
     cs, rs = cs - cs.min(), rs - rs.min()
     cols, rows = int(cs.max()) + 1, int(rs.max()) + 1
     if len(set(zip(cs.tolist(), rs.tolist()))) != len(cells) or cols * rows != len(cells):
-        raise PolygonError(f"the selected cells do not fill a {cols} x {rows} grid ({len(cells)} cells); select "
-                           "edge loops that make a full strip or grid of quads")
+        raise PolygonError(
+            f"the selected cells do not fill a {cols} x {rows} grid ({len(cells)} cells); select "
+            "edge loops that make a full strip or grid of quads"
+        )
     order = np.lexsort((cs, rs))
     quads = np.array([labelled(j, rot[j]) for j in order], dtype=np.int64)
     return quads, cols

@@ -5,6 +5,7 @@ at vertex ``F[t, k]`` and its two other vertices are ``a = F[t, (k+1)%3]`` (next
 and ``b = F[t, (k+2)%3]``. Every per-vertex construction here (normals, one-ring unfolding,
 exp-map candidates) is written over corners so that it is vectorised over the whole mesh.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -16,9 +17,9 @@ from .inputs import as_corner_list, as_vertices  # noqa: F401  (re-exported: the
 from .triangulation import triangulate  # noqa: F401
 
 # pygeodesic asserts (compiled out: undefined behaviour) below these; we refuse earlier.
-MIN_ANGLE = 1e-5          # radians
-MIN_EDGE_REL = 1e-12      # relative to the region's size
-FAR_OFF = 1e4             # a vertex whose every edge is this many typical edges long is a stray
+MIN_ANGLE = 1e-5  # radians
+MIN_EDGE_REL = 1e-12  # relative to the region's size
+FAR_OFF = 1e4  # a vertex whose every edge is this many typical edges long is a stray
 
 
 def connected_components(n_vertices: int, edges: np.ndarray) -> np.ndarray:
@@ -34,8 +35,8 @@ def connected_components(n_vertices: int, edges: np.ndarray) -> np.ndarray:
         new = label.copy()
         np.minimum.at(new, e[:, 0], lo)
         np.minimum.at(new, e[:, 1], lo)
-        np.minimum.at(new, label, new)          # hook the old roots too
-        while True:                              # compress: follow labels to their roots
+        np.minimum.at(new, label, new)  # hook the old roots too
+        while True:  # compress: follow labels to their roots
             nxt = new[new]
             if np.array_equal(nxt, new):
                 break
@@ -85,8 +86,14 @@ def extract_region(vertices: np.ndarray, faces: np.ndarray, face_mask: np.ndarra
     return Region(vertices[used], inv.reshape(-1, 3).astype(np.int64), used, fid)
 
 
-def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, radii: np.ndarray,
-               hull: bool | str = False, pad: float = 0.0) -> np.ndarray:
+def faces_near(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    centers: np.ndarray,
+    radii: np.ndarray,
+    hull: bool | str = False,
+    pad: float = 0.0,
+) -> np.ndarray:
     """(T,) mask of the triangles that the geodesics we need can touch (Euclidean bounds only).
 
     ``hull=False``: geodesics of length <= radii[j] from centers[j]. Such a geodesic stays in the
@@ -118,7 +125,7 @@ def faces_near(vertices: np.ndarray, faces: np.ndarray, centers: np.ndarray, rad
         longest = np.sqrt(np.max(np.where(np.isfinite(el), el, 0.0), axis=1))
         vid = np.flatnonzero(box)
         X = vertices[vid]
-        sd = np.sqrt(((X[:, None, :] - centers[None]) ** 2).sum(-1)) - radii[None]     # (k, n)
+        sd = np.sqrt(((X[:, None, :] - centers[None]) ** 2).sum(-1)) - radii[None]  # (k, n)
         sd = np.where(np.isfinite(sd), sd, np.inf)
         if hull == "core":
             slack_v = sd.max(1)
@@ -172,7 +179,9 @@ def trim_region(region: Region, vertices: np.ndarray, faces: np.ndarray, protect
     return region
 
 
-def _fmt(idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5, n_input: int | None = None) -> str:
+def _fmt(
+    idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5, n_input: int | None = None
+) -> str:
     """Vertex numbers for a message; those >= ``n_input`` are points inserted into a copy of the
     mesh (a centre or corner on a face), which the user's mesh does not have: said as such."""
     idx = np.asarray(idx).ravel()
@@ -183,8 +192,11 @@ def _fmt(idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5, n_
         s += f", … ({len(own)} in all)"
     if extra.any():
         k = int(extra.sum())
-        s += (" and " if s else "") + (f"{k} points" if k > 1 else "a point") + \
-            " inserted on its faces (a centre or corner placed on a face, not a vertex of the mesh)"
+        s += (
+            (" and " if s else "")
+            + (f"{k} points" if k > 1 else "a point")
+            + " inserted on its faces (a centre or corner placed on a face, not a vertex of the mesh)"
+        )
     if vertices is not None and len(idx):
         x = vertices[int(idx[0])]
         s += f" (first at {x[0]:.4g}, {x[1]:.4g}, {x[2]:.4g})"
@@ -203,21 +215,25 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
     V, F, g = region.vertices, region.faces, region.to_global
     bad = ~np.isfinite(V).all(1)
     if bad.any():
-        raise MeshError(f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad], n_input=n_input)}; "
-                        "fix or delete them")
+        raise MeshError(
+            f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad], n_input=n_input)}; "
+            "fix or delete them"
+        )
     # duplicate faces (same vertex set, any order)
     srt = np.sort(F, axis=1)
     m = len(V)
-    if m < 2_000_000:                                        # m**3 < 2**63: one int64 key per face
+    if m < 2_000_000:  # m**3 < 2**63: one int64 key per face
         key = (srt[:, 0] * m + srt[:, 1]) * m + srt[:, 2]
         _, first, cnt = np.unique(key, return_index=True, return_counts=True)
     else:
         _, first, cnt = np.unique(srt, axis=0, return_index=True, return_counts=True)
     if (cnt > 1).any():
         dup = F[first[cnt > 1]]
-        raise MeshError(f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]], n_input=n_input)}"
-                        f" ({int((cnt > 1).sum())} duplicated); delete the duplicates "
-                        "(Merge by Distance, or select and delete the doubled faces)")
+        raise MeshError(
+            f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]], n_input=n_input)}"
+            f" ({int((cnt > 1).sum())} duplicated); delete the duplicates "
+            "(Merge by Distance, or select and delete the doubled faces)"
+        )
     # edges: undirected multiplicity and directed orientation
     he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
     und = np.sort(he, axis=1)
@@ -227,19 +243,23 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
     if (ucnt > 2).any():
         k = uniq[ucnt > 2]
         verts = np.stack([k // m, k % m], 1)
-        raise MeshError(f"non-manifold edges near the polygon (an edge shared by 3+ faces), between vertices "
-                        f"{_fmt(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by Trait > Non "
-                        "Manifold, then dissolve or separate the extra faces")
+        raise MeshError(
+            f"non-manifold edges near the polygon (an edge shared by 3+ faces), between vertices "
+            f"{_fmt(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by Trait > Non "
+            "Manifold, then dissolve or separate the extra faces"
+        )
     dkey = he[:, 0] * m + he[:, 1]
     _, dcnt = np.unique(dkey, return_counts=True)
     if (dcnt > 1).any():
         dk = np.unique(dkey)[dcnt > 1]
-        raise MeshError(f"inconsistent face orientation near the polygon, at the edge between vertices "
-                        f"{_fmt(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > Normals > "
-                        "Recalculate Outside)")
+        raise MeshError(
+            f"inconsistent face orientation near the polygon, at the edge between vertices "
+            f"{_fmt(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > Normals > "
+            "Recalculate Outside)"
+        )
     # a vertex far off the rest of the surface (a stray 1e30) makes every face near it a needle
     # and the region's size meaningless: name it instead of its faces
-    el = np.sqrt(((V[F] - V[np.roll(F, -1, axis=1)]) ** 2).sum(-1)).ravel()          # (3t,) edge p -> next
+    el = np.sqrt(((V[F] - V[np.roll(F, -1, axis=1)]) ** 2).sum(-1)).ravel()  # (3t,) edge p -> next
     typical = float(np.median(el)) if len(el) else 0.0
     if typical > 0:
         shortest = np.full(len(V), np.inf)
@@ -247,15 +267,17 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         np.minimum.at(shortest, np.roll(F, -1, axis=1).ravel(), el)
         far = np.flatnonzero(shortest > FAR_OFF * typical)
         if len(far):
-            raise MeshError(f"vertices far off the surface near the polygon: {_fmt(g[far], input_vertices, n_input=n_input)}, each "
-                            f"at least {shortest[far].min():.3g} from its neighbours (edges there are ~{typical:.3g}); "
-                            "move them back or delete them")
+            raise MeshError(
+                f"vertices far off the surface near the polygon: {_fmt(g[far], input_vertices, n_input=n_input)}, each "
+                f"at least {shortest[far].min():.3g} from its neighbours (edges there are ~{typical:.3g}); "
+                "move them back or delete them"
+            )
     # degenerate triangles
     scale = float(np.ptp(V, axis=0).max()) or 1.0
     e0 = V[F[:, 1]] - V[F[:, 0]]
     e1 = V[F[:, 2]] - V[F[:, 1]]
     e2 = V[F[:, 0]] - V[F[:, 2]]
-    ln = np.sqrt(np.stack([(e0 ** 2).sum(1), (e1 ** 2).sum(1), (e2 ** 2).sum(1)], 1))
+    ln = np.sqrt(np.stack([(e0**2).sum(1), (e1**2).sum(1), (e2**2).sum(1)], 1))
     short = ln.min(1) <= MIN_EDGE_REL * scale
     area2 = np.sqrt((np.cross(e0, -e2) ** 2).sum(1))
     # smallest angle ~ 2*area / (product of the two longest edges)
@@ -265,17 +287,21 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
     thin = short | ~(sin_min > np.sin(MIN_ANGLE))
     if thin.any():
         t = np.flatnonzero(thin)
-        raise MeshError(f"{len(t)} degenerate (zero-area or needle) faces near the polygon, on vertices "
-                        f"{_fmt(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > Degenerate Dissolve "
-                        "or Merge by Distance")
+        raise MeshError(
+            f"{len(t)} degenerate (zero-area or needle) faces near the polygon, on vertices "
+            f"{_fmt(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > Degenerate Dissolve "
+            "or Merge by Distance"
+        )
     # bow-tie vertices: number of boundary half-edges leaving a vertex > 1, or a closed fan plus more
     boundary_he = ucnt[inv] == 1
     starts = np.bincount(he[boundary_he, 0], minlength=m)
     if (starts > 1).any():
         v = np.flatnonzero(starts > 1)
-        raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-                        f"{_fmt(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non Manifold and "
-                        "rip or separate them")
+        raise MeshError(
+            f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
+            f"{_fmt(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non Manifold and "
+            "rip or separate them"
+        )
     # interior vertex with two closed fans: detected by counting fan cycles in CornerTable
 
 
@@ -296,12 +322,12 @@ class CornerTable:
         self.b = np.roll(F, -2, axis=1).ravel()
         va = V[self.a] - V[self.p]
         vb = V[self.b] - V[self.p]
-        self.la = np.sqrt((va ** 2).sum(1))
-        self.lb = np.sqrt((vb ** 2).sum(1))
+        self.la = np.sqrt((va**2).sum(1))
+        self.lb = np.sqrt((vb**2).sum(1))
         self.e1 = va / self.la[:, None]
         proj = (vb * self.e1).sum(1)
         perp = vb - proj[:, None] * self.e1
-        self.e2 = perp / np.sqrt((perp ** 2).sum(1))[:, None]
+        self.e2 = perp / np.sqrt((perp**2).sum(1))[:, None]
         self.angle = np.arctan2((vb * self.e2).sum(1), proj)
         # successor: corner whose (p, a) == this corner's (p, b)
         key_pa = self.p * m + self.a
@@ -332,7 +358,7 @@ class CornerTable:
         w = (np.sin(self.angle) / (self.la * self.lb))[:, None] * np.cross(self.e1, self.e2)
         n = np.zeros((self.n_vertices, 3))
         np.add.at(n, self.p, w)
-        ln = np.sqrt((n ** 2).sum(1))
+        ln = np.sqrt((n**2).sum(1))
         ln[ln == 0] = 1.0
         return n / ln[:, None]
 
@@ -382,7 +408,9 @@ class CornerTable:
         start, total = self._walk_fans()
         if np.isnan(start).any():
             bad = np.unique(self.p[np.isnan(start)])
-            raise MeshError(f"non-manifold vertices (region-local {bad[:5].tolist()}): their faces form more "
-                            "than one fan; rip or separate them")
+            raise MeshError(
+                f"non-manifold vertices (region-local {bad[:5].tolist()}): their faces form more "
+                "than one fan; rip or separate them"
+            )
         scale = np.where(self.boundary_vertex | (total <= 0), 1.0, 2 * np.pi / np.where(total > 0, total, 1))
         return start, scale

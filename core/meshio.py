@@ -1,4 +1,5 @@
 """Minimal OBJ / OFF readers (vertices and polygon faces only), NumPy only."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -21,7 +22,7 @@ def load_mesh(path) -> tuple[np.ndarray, list[list[int]]]:
             counts, body = head, tok[1:]
         nv, nf = int(counts[0]), int(counts[1])
         V = np.array([[float(x) for x in t[:3]] for t in body[:nv]])
-        faces = [[int(x) for x in t[1:1 + int(t[0])]] for t in body[nv:nv + nf]]
+        faces = [[int(x) for x in t[1 : 1 + int(t[0])]] for t in body[nv : nv + nf]]
         return V, faces
     verts, faces = [], []
     for ln in text.splitlines():

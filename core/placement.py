@@ -14,6 +14,7 @@ Angle 0 is ``reference`` (a direction in space, default +X, else +Y when +X is n
 the surface) projected onto the tangent plane at the centre; angles grow counter-clockwise about
 the surface normal (the side the triangles face).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -27,9 +28,9 @@ from .extent import diameter_bound
 from .geodesic import distance_jobs
 from .inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
 from .mesh import CornerTable, Region, connected_components, extract_region, face_edges, faces_near
-from .triangulation import triangulate
 from .region import edge_scale, region_around
 from .surface_point import SurfacePoint, barycentric_of, insert_points, validate_surface_points
+from .triangulation import triangulate
 
 #: relative tolerance on the rectangle's side lengths
 SIDE_RTOL = 1e-10
@@ -46,15 +47,15 @@ class _Frame:
     src: int
     ct: object
     shooter: Shooter
-    origin: np.ndarray          # region face -> input triangle
+    origin: np.ndarray  # region face -> input triangle
     V: np.ndarray
     F: np.ndarray
     normal: np.ndarray
     t1: np.ndarray
     t2: np.ndarray
     h: float
-    longest: np.ndarray | None = None       # see _face_bounds
-    last_directions: np.ndarray | None = None   # (k, 3) the last shot's directions at its ends
+    longest: np.ndarray | None = None  # see _face_bounds
+    last_directions: np.ndarray | None = None  # (k, 3) the last shot's directions at its ends
     nearest: np.ndarray | None = None
 
 
@@ -62,7 +63,7 @@ def _center_frame(V, F, center, reach: float, reference=None) -> _Frame:
     """The region within ``reach`` of the centre (a vertex or a :class:`SurfacePoint`, inserted
     into a copy), its corner table and the tangent frame at the centre."""
     if isinstance(center, SurfacePoint):
-        x = validate_surface_points([center], V, F)[0]          # errors name the input's face
+        x = validate_surface_points([center], V, F)[0]  # errors name the input's face
         got = _region_in_cut(V, F, center, x, reach)
         if got is None:
             # the whole mesh with the centre inserted (a copy): what the cut could not settle, and
@@ -93,15 +94,30 @@ def _frame_of(region, src: int, ct, origin: np.ndarray, V, F, reference) -> _Fra
         raise PolygonError(f"the reference direction must be 3 finite numbers, got {reference!r}")
     t1 = ref - (ref @ n) * n
     if np.linalg.norm(t1) < 0.1 * max(np.linalg.norm(ref), 1e-300):
-        if reference is not None and np.linalg.norm(ref) > 0 and np.linalg.norm(t1) > 1e-9 * np.linalg.norm(ref):
-            pass                                   # the caller's direction, nearly normal but usable
+        if (
+            reference is not None
+            and np.linalg.norm(ref) > 0
+            and np.linalg.norm(t1) > 1e-9 * np.linalg.norm(ref)
+        ):
+            pass  # the caller's direction, nearly normal but usable
         else:
             alt = np.array([0.0, 1.0, 0.0])
             t1 = alt - (alt @ n) * n
     t1 /= np.linalg.norm(t1)
     h = edge_scale(region.vertices, region.faces)
-    return _Frame(region=region, src=src, ct=ct, shooter=Shooter(region.vertices, region.faces),
-                  origin=origin, V=V, F=F, normal=n, t1=t1, t2=np.cross(n, t1), h=h)
+    return _Frame(
+        region=region,
+        src=src,
+        ct=ct,
+        shooter=Shooter(region.vertices, region.faces),
+        origin=origin,
+        V=V,
+        F=F,
+        normal=n,
+        t1=t1,
+        t2=np.cross(n, t1),
+        h=h,
+    )
 
 
 def _frame_within(fr0: _Frame, reach0: float, center: SurfacePoint, x: np.ndarray, reach: float, reference):
@@ -120,11 +136,22 @@ def _frame_within(fr0: _Frame, reach0: float, center: SurfacePoint, x: np.ndarra
     bc = barycentric_of(R.vertices[R.faces[cand]], np.repeat(x[None], len(cand), 0))
     j = int(np.argmax(bc.min(1)))
     ins = insert_points(R.vertices, R.faces, [SurfacePoint(int(cand[j]), _clean(bc[[j]])[0])])
-    region = Region(ins.vertices, ins.faces, np.r_[R.to_global, np.full(len(ins.vertices) - len(R.vertices), -1)],
-                    R.face_global[ins.origin])
+    region = Region(
+        ins.vertices,
+        ins.faces,
+        np.r_[R.to_global, np.full(len(ins.vertices) - len(R.vertices), -1)],
+        R.face_global[ins.origin],
+    )
     src = int(ins.index[0])
-    return _frame_of(region, src, CornerTable(region.vertices, region.faces), fr0.origin[ins.origin],
-                     fr0.V, fr0.F, reference)
+    return _frame_of(
+        region,
+        src,
+        CornerTable(region.vertices, region.faces),
+        fr0.origin[ins.origin],
+        fr0.V,
+        fr0.F,
+        reference,
+    )
 
 
 def _region_in_cut(V, F, center: SurfacePoint, x: np.ndarray, reach: float):
@@ -134,7 +161,7 @@ def _region_in_cut(V, F, center: SurfacePoint, x: np.ndarray, reach: float):
     the mesh (the region reaches the cut's rim, where cutting made bow-ties the mesh does not have,
     or the region is refused: then the whole mesh says why, with its own vertex numbers)."""
     e = V[F[center.face]] - np.roll(V[F[center.face]], 1, axis=0)
-    pad = 4.0 * float(np.sqrt((e ** 2).sum(1)).max())
+    pad = 4.0 * float(np.sqrt((e**2).sum(1)).max())
     mask = faces_near(V, F, x[None], np.array([1.25 * reach + pad]))
     mask[center.face] = True
     sub = extract_region(V, F, mask)
@@ -149,7 +176,7 @@ def _region_in_cut(V, F, center: SurfacePoint, x: np.ndarray, reach: float):
     rim = np.zeros(len(V), dtype=bool)
     rim[F[~mask].ravel()] = True
     g = region.to_global
-    g = g[g < len(sub.vertices)]                   # input vertices (the inserted centre is not on the rim)
+    g = g[g < len(sub.vertices)]  # input vertices (the inserted centre is not on the rim)
     if rim[sub.to_global[g]].any():
         return None
     return region, src, ct, sub.face_global[ins.origin][region.face_global]
@@ -160,9 +187,9 @@ def _directions(fr: _Frame, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     projects into, the angle inside it interpolated linearly (exact where the ring is flat, as
     around a point inside a face or on an edge)."""
     ct, s = fr.ct, fr.src
-    ring = ct.by_vertex[ct.vertex_start[s]:ct.vertex_start[s + 1]]
+    ring = ct.by_vertex[ct.vertex_start[s] : ct.vertex_start[s + 1]]
     P = fr.region.vertices
-    ang = lambda e: np.arctan2(e @ fr.t2, e @ fr.t1)                  # noqa: E731
+    ang = lambda e: np.arctan2(e @ fr.t2, e @ fr.t1)  # noqa: E731
     aa = ang(P[ct.a[ring]] - P[s])
     ab = ang(P[ct.b[ring]] - P[s])
     span = np.mod(ab - aa, 2 * np.pi)
@@ -170,8 +197,10 @@ def _directions(fr: _Frame, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     inw = rel <= span[None] * (1 + 1e-12)
     if not inw.any(1).all():
         k = int(np.flatnonzero(~inw.any(1))[0])
-        raise PolygonError(f"the surface ends at the centre in the direction {np.degrees(angles[k]):.1f} deg "
-                           "(the centre is on the mesh boundary); move the centre inside the surface")
+        raise PolygonError(
+            f"the surface ends at the centre in the direction {np.degrees(angles[k]):.1f} deg "
+            "(the centre is on the mesh boundary); move the centre inside the surface"
+        )
     j = np.argmax(inw, axis=1)
     corner = ring[j]
     frac = rel[np.arange(len(j)), j] / np.where(span[j] > 0, span[j], 1.0)
@@ -184,9 +213,11 @@ def _shoot(fr: _Frame, angles: np.ndarray, lengths: np.ndarray):
     end, ok, fr.last_directions, _ = fr.shooter.shoot(corner, phi, lengths, fr.ct)
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
-        raise PolygonError(f"the geodesic from the centre at {np.degrees(angles[k]):.1f} deg leaves the surface "
-                           f"(reaches its boundary) before length {lengths[k]:g}; make the polygon smaller or "
-                           "move it away from the boundary")
+        raise PolygonError(
+            f"the geodesic from the centre at {np.degrees(angles[k]):.1f} deg leaves the surface "
+            f"(reaches its boundary) before length {lengths[k]:g}; make the polygon smaller or "
+            "move it away from the boundary"
+        )
     rf = fr.shooter.last_faces.copy()
     R = fr.region
     b_loc = _clean(barycentric_of(R.vertices[R.faces[rf]], end))
@@ -262,6 +293,7 @@ def _end_tangents(job, d: np.ndarray, s: int, nb: list, at: np.ndarray, tangents
     distance field ``d`` (m,) of the job's mesh; at s, the direction in which the path shot back
     from the neighbour arrives, reversed."""
     from .exp_map import first_segments
+
     V, F, src = job[0], job[1], int(job[2][0])
     ct = CornerTable(V, F)
     at = np.asarray(at, dtype=np.int64)
@@ -288,9 +320,17 @@ def _face_bounds(fr: _Frame) -> tuple[np.ndarray, np.ndarray]:
     return fr.longest, fr.nearest
 
 
-def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: np.ndarray,
-                  margin: float = 0.03, workers: int | None = 1, first: bool = True,
-                  moved: np.ndarray | None = None, tangents: dict | None = None) -> np.ndarray:
+def _side_lengths(
+    fr: _Frame,
+    loc: list[SurfacePoint],
+    end: np.ndarray,
+    guess: np.ndarray,
+    margin: float = 0.03,
+    workers: int | None = 1,
+    first: bool = True,
+    moved: np.ndarray | None = None,
+    tangents: dict | None = None,
+) -> np.ndarray:
     """Exact geodesic distance from corner k to corner k+1, for an even number of corners: one
     bounded propagation from every other corner reaches both its neighbours (the points inserted
     into a copy of a small region holding every path of length <= the bound between them). The
@@ -316,7 +356,7 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
     n = len(loc)
     out = np.full(n, np.nan)
     guess = np.asarray(guess, dtype=np.float64)
-    B = (1.0 + margin) * guess + (2 * fr.h if first else 0.0)          # per side k (k -> k+1)
+    B = (1.0 + margin) * guess + (2 * fr.h if first else 0.0)  # per side k (k -> k+1)
     longest, nearest = _face_bounds(fr)
     c = R.vertices[fr.src]
     reach = float(np.linalg.norm(end - c, axis=1).max())
@@ -332,7 +372,7 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
         dist_to = [np.linalg.norm(X - end[k], axis=1) for k in range(n)]
         jobs, wanted, nbs = [], [], []
         for s in pending:
-            sides = [s, (s - 1) % n]                       # side s: s -> s+1; side s-1: s-1 -> s
+            sides = [s, (s - 1) % n]  # side s: s -> s+1; side s-1: s-1 -> s
             nb = [(s + 1) % n, (s - 1) % n]
             # a path of length <= B from x_s to x_t lies in the ellipsoid |y - x_s| + |y - x_t| <= B,
             # whose points are within b = sqrt(B^2 - |x_s x_t|^2) / 2 of the line x_s x_t (the sum is
@@ -345,7 +385,7 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
                 chord = end[t] - end[s]
                 lc = float(np.linalg.norm(chord))
                 rho = np.linalg.norm(np.cross(X - end[s], chord / max(lc, 1e-300)), axis=1)
-                b = 0.5 * np.sqrt(max(B[k] ** 2 - lc ** 2, 0.0))
+                b = 0.5 * np.sqrt(max(B[k] ** 2 - lc**2, 0.0))
                 near |= (e[Fc].min(1) <= B[k] + 2 * le) & (rho[Fc].min(1) <= b + le)
             fmask = np.zeros(len(R.faces), dtype=bool)
             fmask[cf[near]] = True
@@ -361,8 +401,14 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
             used = np.unique(ins.faces)
             re = np.full(len(ins.vertices), -1)
             re[used] = np.arange(len(used))
-            jobs.append((ins.vertices[used], re[ins.faces], [int(re[ins.index[0]])],
-                         float(max(B[k] for k in sides)) + 2 * fr.h))
+            jobs.append(
+                (
+                    ins.vertices[used],
+                    re[ins.faces],
+                    [int(re[ins.index[0]])],
+                    float(max(B[k] for k in sides)) + 2 * fr.h,
+                )
+            )
             wanted.append((sides, re[ins.index[1:3]]))
             nbs.append(nb)
         retry = []
@@ -374,7 +420,7 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
             for g, k in zip(d[at, 0], sides):
                 if np.isfinite(g) and g <= B[k]:
                     out[k] = g
-                else:                  # not reached: three times the slack (at least 2 edges) again
+                else:  # not reached: three times the slack (at least 2 edges) again
                     B[k] = guess[k] + max(3 * (B[k] - guess[k]), 2 * fr.h)
                     ok = False
             if not ok:
@@ -382,12 +428,15 @@ def _side_lengths(fr: _Frame, loc: list[SurfacePoint], end: np.ndarray, guess: n
         pending = retry
         if not pending:
             return out
-    raise PolygonError("could not measure a side of the polygon (its corners are not connected "
-                       "within the surface around the centre); make it smaller")
+    raise PolygonError(
+        "could not measure a side of the polygon (its corners are not connected "
+        "within the surface around the centre); make it smaller"
+    )
 
 
-def geodesic_rectangle(vertices, faces, center, width: float, height: float, rotation: float = 0.0,
-                       reference=None) -> list[SurfacePoint]:
+def geodesic_rectangle(
+    vertices, faces, center, width: float, height: float, rotation: float = 0.0, reference=None
+) -> list[SurfacePoint]:
     """The 4 corners (counter-clockwise from the (-w/2, -h/2) one) of a geodesic rectangle of
     exact side lengths ``width``, ``height``, ``width``, ``height`` around ``center`` (vertex index
     or :class:`SurfacePoint`), its width axis at ``rotation`` radians from ``reference``.
@@ -403,15 +452,23 @@ def geodesic_rectangle(vertices, faces, center, width: float, height: float, rot
 
 
 def _center_key(center, reference) -> tuple:
-    c = (int(center.face),) + tuple(center.barycentric) if isinstance(center, SurfacePoint) else (int(center),)
-    r = None if reference is None else tuple(float(x) for x in np.asarray(reference, dtype=np.float64).ravel())
+    c = (
+        (int(center.face),) + tuple(center.barycentric)
+        if isinstance(center, SurfacePoint)
+        else (int(center),)
+    )
+    r = (
+        None
+        if reference is None
+        else tuple(float(x) for x in np.asarray(reference, dtype=np.float64).ravel())
+    )
     return c, r
 
 
 def _round_down(x: float, digits: int = 3) -> float:
     """``x`` > 0 rounded down to ``digits`` significant digits (a size that was found, never above)."""
     e = np.floor(np.log10(x)) - (digits - 1)
-    return float(np.floor(x / 10.0 ** e) * 10.0 ** e)
+    return float(np.floor(x / 10.0**e) * 10.0**e)
 
 
 class Placer:
@@ -436,11 +493,11 @@ class Placer:
         #: a centre's region that turned out too small (a growing decal) is cut again this much
         #: larger than asked, so that the next steps find it big enough
         self.frame_pad = float(frame_pad)
-        self._frames: list = []          # [(key, reach, frame)], most recent last
-        self._last = None                # the last rectangle solve (see :meth:`rectangle`)
-        self._pieces = None              # vertex -> connected piece, and piece -> extent bound
+        self._frames: list = []  # [(key, reach, frame)], most recent last
+        self._last = None  # the last rectangle solve (see :meth:`rectangle`)
+        self._pieces = None  # vertex -> connected piece, and piece -> extent bound
         self._extents: dict = {}
-        self._before_last = None         # the one before (a slider drag is extrapolated from both)
+        self._before_last = None  # the one before (a slider drag is extrapolated from both)
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
         #: solution), "frames_reused"
         self.info: dict = {}
@@ -455,7 +512,7 @@ class Placer:
                 self.info["frames_reused"] = self.info.get("frames_reused", 0) + 1
                 return fr
             grows |= k == key
-        if grows:       # the decal grows here (a size slider): cut more than asked, for the next steps
+        if grows:  # the decal grows here (a size slider): cut more than asked, for the next steps
             reach *= self.frame_pad
         fr = None
         if isinstance(center, SurfacePoint):
@@ -467,10 +524,10 @@ class Placer:
                     break
         if fr is None:
             if isinstance(center, SurfacePoint) and not grows:
-                reach *= self.frame_pad     # a decal's centre moves (offset, handle): keep room for it
+                reach *= self.frame_pad  # a decal's centre moves (offset, handle): keep room for it
             fr = _center_frame(self.V, self.F, center, reach, reference)
         self._frames.append((key, reach, fr))
-        del self._frames[:-self.FRAMES]
+        del self._frames[: -self.FRAMES]
         return fr
 
     def extent(self, center) -> float:
@@ -488,12 +545,15 @@ class Placer:
 
     def _refuse_beyond(self, center, size: float, what: str) -> None:
         """Refuse, before any propagation, a size no polygon on the centre's piece can have."""
-        _local_h(self.V, self.F, center)                # range checks of the centre first
+        _local_h(self.V, self.F, center)  # range checks of the centre first
         bound = self.extent(center)
         if size > bound:
-            raise BeyondSurfaceError(f"{what} cannot fit on this surface: no two of its points are more than "
-                                     f"{bound:.4g} apart along it (a bound from its edges), so every side and "
-                                     f"length must be at most that; make it smaller than {bound:.4g}", bound)
+            raise BeyondSurfaceError(
+                f"{what} cannot fit on this surface: no two of its points are more than "
+                f"{bound:.4g} apart along it (a bound from its edges), so every side and "
+                f"length must be at most that; make it smaller than {bound:.4g}",
+                bound,
+            )
 
     def shoot(self, center, angles, lengths, reference=None) -> list[SurfacePoint]:
         """:func:`shoot_corners` on this mesh."""
@@ -501,16 +561,21 @@ class Placer:
         a = np.asarray(angles, dtype=np.float64).ravel()
         L = np.asarray(lengths, dtype=np.float64).ravel() * np.ones(len(a))
         if not np.isfinite(a).all():
-            raise PolygonError(f"angles must be finite numbers of radians (got {float(a[~np.isfinite(a)][0]):.6g})")
+            raise PolygonError(
+                f"angles must be finite numbers of radians (got {float(a[~np.isfinite(a)][0]):.6g})"
+            )
         if not np.isfinite(L).all() or (L <= 0).any():
-            raise PolygonError(f"lengths must be finite numbers > 0 (got {float(L[~(np.isfinite(L) & (L > 0))][0]):.6g})")
-        a = np.where(np.abs(a) > TURN, reduce_angles(a), a)     # the same directions
+            raise PolygonError(
+                f"lengths must be finite numbers > 0 (got {float(L[~(np.isfinite(L) & (L > 0))][0]):.6g})"
+            )
+        a = np.where(np.abs(a) > TURN, reduce_angles(a), a)  # the same directions
         self._refuse_beyond(center, float(L.max()), f"a geodesic of length {float(L.max()):g}")
         fr = self.frame(center, 1.05 * float(L.max()) + 4 * _local_h(V, F, center), reference)
         return _shoot(fr, a, L)[0]
 
-    def rectangle(self, center, width: float, height: float, rotation: float = 0.0,
-                  reference=None) -> list[SurfacePoint]:
+    def rectangle(
+        self, center, width: float, height: float, rotation: float = 0.0, reference=None
+    ) -> list[SurfacePoint]:
         """:func:`geodesic_rectangle` on this mesh (warm-started from the last rectangle placed
         near the same centre)."""
         w, hgt = as_length(width, "width"), as_length(height, "height")
@@ -523,12 +588,14 @@ class Placer:
         last = self._last
         if last is not None and _center_key(center, reference)[1] == last["reference"]:
             h0 = _local_h(self.V, self.F, center)
-            here = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+            here = (
+                center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+            )
             if np.linalg.norm(here - last["xyz"]) <= max(w, hgt, last["width"], last["height"]) + 4 * h0:
                 try:
                     return self._solve(center, w, hgt, float(rotation), reference, last)
                 except PolygonError:
-                    pass                      # a warm start that fails says nothing: solve cold
+                    pass  # a warm start that fails says nothing: solve cold
         try:
             return self._solve(center, w, hgt, float(rotation), reference, None)
         except PolygonError as ex:
@@ -570,14 +637,16 @@ class Placer:
                 self.info["continued"] = True
                 return pts
         fw, fh = _round_down(s * w), _round_down(s * hgt)
-        raise PolygonError(f"a {w:g} x {hgt:g} rectangle with exact geodesic sides was not found around this centre: "
-                           f"one was found up to {fw:g} x {fh:g} ({100 * s:.0f}% of the size) and not beyond, the "
-                           f"surface curves too much here (or ends) for a larger one; make the decal at most "
-                           f"{fw:g} x {fh:g} or move it (the full size: {failed})")
+        raise PolygonError(
+            f"a {w:g} x {hgt:g} rectangle with exact geodesic sides was not found around this centre: "
+            f"one was found up to {fw:g} x {fh:g} ({100 * s:.0f}% of the size) and not beyond, the "
+            f"surface curves too much here (or ends) for a larger one; make the decal at most "
+            f"{fw:g} x {fh:g} or move it (the full size: {failed})"
+        )
 
     def _solve(self, center, w, hgt, rot, reference, warm):
         V, F = self.V, self.F
-        sign = np.array([1, -1, 1, -1])                # corner k at rot + base_k + sign_k * alpha
+        sign = np.array([1, -1, 1, -1])  # corner k at rot + base_k + sign_k * alpha
         base = np.array([np.pi, 0.0, 0.0, np.pi])
 
         def angles(alpha):
@@ -630,27 +699,43 @@ class Placer:
         d_prev, miss = None, np.inf
         for it in range(MAX_ITER):
             r = x[:4]
-            if r.max() > 1.3 * reach:                # the corners went farther: a larger region
+            if r.max() > 1.3 * reach:  # the corners went farther: a larger region
                 reach = r.max()
                 fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
             ang_k = angles(x[4])
             pts, loc, end = _shoot(fr, ang_k, r)
-            dr = fr.last_directions.copy()                    # d x_k / d r_k
+            dr = fr.last_directions.copy()  # d x_k / d r_k
             c_eps, p_eps = _directions(fr, ang_k + ANGLE_STEP)
-            dth = (fr.shooter.shoot(c_eps, p_eps, r, fr.ct)[0] - end) / ANGLE_STEP    # d x_k / d theta_k
+            dth = (fr.shooter.shoot(c_eps, p_eps, r, fr.ct)[0] - end) / ANGLE_STEP  # d x_k / d theta_k
             moved = np.zeros(4)
             tangents: dict = {}
             # no side is longer than the way through the centre: a bound that always holds
             r1 = np.roll(r, -1)
             est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang_k, -1) - ang_k), 0.0))
             if d_prev is None:
-                d = _side_lengths(fr, loc, end, np.maximum(est, target), workers=self.workers, moved=moved,
-                                  tangents=tangents)
+                d = _side_lengths(
+                    fr,
+                    loc,
+                    end,
+                    np.maximum(est, target),
+                    workers=self.workers,
+                    moved=moved,
+                    tangents=tangents,
+                )
             else:
                 # near the solution a step changes the sides by about the last miss: propagate only a
                 # little beyond the last lengths (smaller ellipses; a side not reached is extended)
-                d = _side_lengths(fr, loc, end, np.maximum(d_prev, target), margin=min(0.03, max(0.002, 4 * miss)),
-                                  workers=self.workers, first=False, moved=moved, tangents=tangents)
+                d = _side_lengths(
+                    fr,
+                    loc,
+                    end,
+                    np.maximum(d_prev, target),
+                    margin=min(0.03, max(0.002, 4 * miss)),
+                    workers=self.workers,
+                    first=False,
+                    moved=moved,
+                    tangents=tangents,
+                )
             d_prev = d
             self.info["iterations"] = it + 1
             res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
@@ -661,9 +746,10 @@ class Placer:
             # sides are as exact as the corners can be inserted (a rectangle on a Blender grid at
             # round sizes puts its corners on the grid lines, up to float32 rounding)
             snap = float(((moved + np.roll(moved, -1)) / target).max())
-            self.info.setdefault("misses", []).append(miss)        # how each measurement missed, for diagnosis
-            if miss <= SIDE_RTOL or (0 < snap and side_miss <= SIDE_RTOL + snap
-                                     and abs(res[4]) / target.max() <= SIDE_RTOL):
+            self.info.setdefault("misses", []).append(miss)  # how each measurement missed, for diagnosis
+            if miss <= SIDE_RTOL or (
+                0 < snap and side_miss <= SIDE_RTOL + snap and abs(res[4]) / target.max() <= SIDE_RTOL
+            ):
                 return self._done(pts, x, J, target, w, hgt, center, reference, rot)
             if miss < best[0]:
                 best, stall = (miss, pts, x.copy()), 0
@@ -671,16 +757,16 @@ class Placer:
                 stall += 1
                 if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
                     return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
-                if stall >= 6:                      # no progress: it does not exist (fail fast)
+                if stall >= 6:  # no progress: it does not exist (fail fast)
                     break
-            if r.max() > 4 * r0:                    # the corners run away from the centre
+            if r.max() > 4 * r0:  # the corners run away from the centre
                 break
-            if it >= 8 and best[0] > 1e-2:          # feasible rectangles are within 1e-3 by now (Broyden)
+            if it >= 8 and best[0] > 1e-2:  # feasible rectangles are within 1e-3 by now (Broyden)
                 break
             Ja = _first_variation(tangents, dr, dth, sign)
-            if Ja is not None:                       # the sides' exact derivatives here: Newton
+            if Ja is not None:  # the sides' exact derivatives here: Newton
                 J = Ja
-            elif res_prev is not None:               # else Broyden's good update of the Jacobian
+            elif res_prev is not None:  # else Broyden's good update of the Jacobian
                 J = J + np.outer(res - res_prev - J @ step, step) / max(step @ step, 1e-300)
             try:
                 step = np.linalg.solve(J, -res)
@@ -695,9 +781,11 @@ class Placer:
             res_prev = res
         if best[0] <= SIDE_RTOL_STALLED:
             return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
-        raise PolygonError(f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
-                           f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
-                           "the decal is too large for the curvature here, make it smaller")
+        raise PolygonError(
+            f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
+            f"this centre (the side lengths did not converge; worst miss {np.abs(res).max():.3g}); "
+            "the decal is too large for the curvature here, make it smaller"
+        )
 
     def _params(self, center, w, hgt, rot) -> np.ndarray:
         """A placement's parameters as one vector in length units: size, rotation (times the size,
@@ -710,8 +798,12 @@ class Placer:
         (a slider drag: width, height, rotation or offset moving one way): linear in the step, so
         the first measurement misses by the change's second order only. None when it does not."""
         a, b = self._before_last, self._last
-        if a is None or b is None or a["reference"] != b["reference"] or \
-                _center_key(center, reference)[1] != b["reference"]:
+        if (
+            a is None
+            or b is None
+            or a["reference"] != b["reference"]
+            or _center_key(center, reference)[1] != b["reference"]
+        ):
             return None
         d1 = b["p"] - a["p"]
         d2 = self._params(center, w, hgt, rot) - b["p"]
@@ -719,7 +811,7 @@ class Placer:
         if n1 == 0 or n2 == 0 or d1 @ d2 < 0.999 * n1 * n2:
             return None
         t = n2 / n1
-        if t > 3:                                 # far beyond what was seen: not a prediction
+        if t > 3:  # far beyond what was seen: not a prediction
             return None
         x = b["x"] + t * (b["x"] - a["x"])
         return x if np.isfinite(x).all() and (x[:4] > 0).all() else None
@@ -727,7 +819,14 @@ class Placer:
     def _done(self, pts, x, J, target, w, hgt, center, reference, rot):
         xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
         self._before_last = self._last
-        self._last = {"x": x.copy(), "J": J.copy(), "target": target.copy(), "width": w, "height": hgt,
-                      "xyz": np.asarray(xyz, dtype=np.float64), "reference": _center_key(center, reference)[1],
-                      "p": self._params(center, w, hgt, rot)}
+        self._last = {
+            "x": x.copy(),
+            "J": J.copy(),
+            "target": target.copy(),
+            "width": w,
+            "height": hgt,
+            "xyz": np.asarray(xyz, dtype=np.float64),
+            "reference": _center_key(center, reference)[1],
+            "p": self._params(center, w, hgt, rot),
+        }
         return pts

@@ -13,6 +13,7 @@ References: Hormann & Floater 2006 (mean value, arbitrary polygons); Floater, Ho
 2006 (the three-point family: Wachspress p=0, mean value p=1, discrete harmonic p=2);
 Hormann & Sukumar 2008 (maximum entropy with the edge-based prior).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -84,7 +85,9 @@ def _checked(b: np.ndarray, kind: str) -> np.ndarray:
             f"{kind} coordinates are undefined for {len(rows)} of {len(b)} polygons (rows "
             f"{', '.join(str(int(i)) for i in rows[:5])}{', …' if len(rows) > 5 else ''}): the origin lies where "
             "their weights sum to zero (outside the polygon, or where a non-convex polygon's weights have a "
-            "pole); use mean_value, which is defined for any polygon", rows)
+            "pole); use mean_value, which is defined for any polygon",
+            rows,
+        )
     return b
 
 
@@ -120,15 +123,16 @@ def mean_value(polygons: np.ndarray) -> np.ndarray:
     g, r = _prepare(polygons)
     g1 = np.roll(g, -1, axis=1)
     r1 = np.roll(r, -1, axis=1)
-    two_a = g[..., 0] * g1[..., 1] - g[..., 1] * g1[..., 0]      # 2 * signed area(0, g_i, g_{i+1})
+    two_a = g[..., 0] * g1[..., 1] - g[..., 1] * g1[..., 0]  # 2 * signed area(0, g_i, g_{i+1})
     dot = np.einsum("rnk,rnk->rn", g, g1)
     rr = r * r1
-    plus = rr + dot            # = rr (1 + cos a) >= 0, zero when the origin is on side i
-    minus = rr - dot           # = rr (1 - cos a) >= 0
+    plus = rr + dot  # = rr (1 + cos a) >= 0, zero when the origin is on side i
+    minus = rr - dot  # = rr (1 - cos a) >= 0
     # tan(a/2) = two_a / plus = minus / two_a; use the form whose denominator is large
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(plus >= minus, two_a / np.where(plus > 0, plus, 1.0),
-                     minus / np.where(two_a != 0, two_a, 1.0))
+        t = np.where(
+            plus >= minus, two_a / np.where(plus > 0, plus, 1.0), minus / np.where(two_a != 0, two_a, 1.0)
+        )
     # side closest to being straight through the origin (angle near pi)
     rel = np.where(rr > 0, plus / np.where(rr > 0, rr, 1.0), 2.0)
     m = np.argmin(rel, axis=1)
@@ -165,7 +169,7 @@ def _three_point(polygons: np.ndarray, p: int, kind: str) -> np.ndarray:
     gm = np.roll(g, 1, axis=1)
     A = 0.5 * (g[..., 0] * g1[..., 1] - g[..., 1] * g1[..., 0])
     B = 0.5 * (gm[..., 0] * g1[..., 1] - gm[..., 1] * g1[..., 0])
-    rp = r ** p if p else np.ones_like(r)
+    rp = r**p if p else np.ones_like(r)
     c = np.roll(rp, -1, axis=1) * np.roll(A, 1, axis=1) - rp * B + np.roll(rp, 1, axis=1) * A
     logp, sign = _log_products(A)
     with np.errstate(divide="ignore"):
@@ -205,11 +209,11 @@ def _collinear_limit(g, r, A, c, flat, seed, p):
     j = np.argmax(seed, axis=1)
     d1, d0 = g1[qi, j] - g[qi, j], g[qi, j] - gm[qi, j]
     d = np.where((np.einsum("qk,qk->q", d1, d1) >= np.einsum("qk,qk->q", d0, d0))[:, None], d1, d0)
-    u = d / np.sqrt((d ** 2).sum(1))[:, None]
+    u = d / np.sqrt((d**2).sum(1))[:, None]
     # every flat side must lie along that line (several runs on it share the limit); a flat side
     # along another line: the origin is on two lines at once, no limit
     e = g1 - g
-    el = np.sqrt((e ** 2).sum(-1))
+    el = np.sqrt((e**2).sum(-1))
     along = np.abs(u[:, None, 0] * e[..., 1] - u[:, None, 1] * e[..., 0]) <= 1e-6 * el
     other = (flat & ~along).any(1) | flat.all(1)
     # nu x d = -u . d for nu = u rotated by +90 degrees
@@ -217,9 +221,9 @@ def _collinear_limit(g, r, A, c, flat, seed, p):
     beta = -0.5 * np.einsum("qk,qnk->qn", u, g1 - gm)
     F = np.where(flat, a, A)
     logp, sign = _log_products(F)
-    inner = flat & np.roll(flat, 1, axis=1)                 # both areas next to vertex j vanish
+    inner = flat & np.roll(flat, 1, axis=1)  # both areas next to vertex j vanish
     member = flat | np.roll(flat, 1, axis=1)
-    rp = r ** p if p else np.ones_like(r)
+    rp = r**p if p else np.ones_like(r)
     if p == 0:
         cd = np.zeros_like(a)
     else:
@@ -255,7 +259,7 @@ def maximum_entropy(polygons: np.ndarray, tol: float = 1e-13, max_iter: int = 60
     g1 = np.roll(g, -1, axis=1)
     side = np.sqrt(((g1 - g) ** 2).sum(-1))
     rho = np.maximum(r + np.roll(r, -1, axis=1) - side, 0.0)
-    logp, _ = _log_products(rho)               # rho >= 0: no signs
+    logp, _ = _log_products(rho)  # rho >= 0: no signs
     prior = _normalise(_from_logs(logp, np.ones_like(rho)))
     lam = np.zeros((g.shape[0], 2))
     active = np.ones(g.shape[0], dtype=bool)
@@ -268,7 +272,7 @@ def maximum_entropy(polygons: np.ndarray, tol: float = 1e-13, max_iter: int = 60
         top = e.max(axis=1, keepdims=True)
         w = np.exp(e - top)
         s = w.sum(axis=1, keepdims=True)
-        return w / s, (top + np.log(s))[:, 0]      # weights, log Z
+        return w / s, (top + np.log(s))[:, 0]  # weights, log Z
 
     for _ in range(max_iter):
         rows = np.flatnonzero(active)
@@ -276,16 +280,16 @@ def maximum_entropy(polygons: np.ndarray, tol: float = 1e-13, max_iter: int = 60
             break
         b, f0 = log_terms(lam[rows], rows)
         gr = g[rows]
-        mean = np.einsum("rn,rnk->rk", b, gr)                   # gradient of log Z is -mean
-        done = np.sqrt((mean ** 2).sum(1)) < tol
+        mean = np.einsum("rn,rnk->rk", b, gr)  # gradient of log Z is -mean
+        done = np.sqrt((mean**2).sum(1)) < tol
         active[rows[done]] = False
         rows, b, f0, gr, mean = rows[~done], b[~done], f0[~done], gr[~done], mean[~done]
         if rows.size == 0:
             break
         cov = np.einsum("rn,rnk,rnl->rkl", b, gr, gr) - mean[:, :, None] * mean[:, None, :]
         tr = np.trace(cov, axis1=1, axis2=2)
-        cov = cov + (1e-300 + 1e-12 * tr)[:, None, None] * np.eye(2)   # degenerate on sides
-        step = np.linalg.solve(cov, mean[..., None])[..., 0]     # Newton: lam += cov^-1 mean
+        cov = cov + (1e-300 + 1e-12 * tr)[:, None, None] * np.eye(2)  # degenerate on sides
+        step = np.linalg.solve(cov, mean[..., None])[..., 0]  # Newton: lam += cov^-1 mean
         # backtracking line search per row: log Z is convex, so halving finds a decrease
         alpha = np.ones(rows.size)
         pending = np.ones(rows.size, dtype=bool)
@@ -294,13 +298,16 @@ def maximum_entropy(polygons: np.ndarray, tol: float = 1e-13, max_iter: int = 60
             if k.size == 0:
                 break
             _, f1 = log_terms(lam[rows[k]] + alpha[k, None] * step[k], rows[k])
-            ok = f1 <= (f0[k] - 1e-4 * alpha[k] * np.einsum("rk,rk->r", mean[k], step[k])
-                        + 8 * np.finfo(float).eps * np.maximum(1.0, np.abs(f0[k])))  # rounding
+            ok = f1 <= (
+                f0[k]
+                - 1e-4 * alpha[k] * np.einsum("rk,rk->r", mean[k], step[k])
+                + 8 * np.finfo(float).eps * np.maximum(1.0, np.abs(f0[k]))
+            )  # rounding
             pending[k[ok]] = False
             alpha[k[~ok]] *= 0.5
         alpha[pending] = 0.0
         lam[rows] += alpha[:, None] * step
-        active[rows[pending]] = False                            # no progress possible
+        active[rows[pending]] = False  # no progress possible
     b, _ = log_terms(lam, np.arange(g.shape[0]))
     return _checked(_lagrange(b, r), "maximum_entropy")
 

@@ -5,6 +5,7 @@ corners when its gradient polygon g_i = exp_p^{-1}(v_i) winds once around the or
 through it: p on a corner or a side), and p is connected to the polygon's corners through such
 vertices (this discards points behind a thin feature whose gradient polygon also winds).
 """
+
 from __future__ import annotations
 
 import numpy as np

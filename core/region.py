@@ -17,6 +17,7 @@ Interface: :class:`RegionGrowth` proposes :class:`LocalDistances`; the caller cl
 either asks to :meth:`~RegionGrowth.grow` or to :meth:`~RegionGrowth.certify` what it read.
 :func:`region_around` is the single-centre region (one propagation from a point).
 """
+
 from __future__ import annotations
 
 import time
@@ -27,8 +28,17 @@ import numpy as np
 
 from .errors import MeshError, PolygonError
 from .geodesic import distance_fields, distance_jobs
-from .mesh import (CornerTable, Region, connected_components, extract_region, face_edges, faces_near, index_mask,
-                   trim_region, validate_region)
+from .mesh import (
+    CornerTable,
+    Region,
+    connected_components,
+    extract_region,
+    face_edges,
+    faces_near,
+    index_mask,
+    trim_region,
+    validate_region,
+)
 
 Progress = Callable[[float], None] | None
 
@@ -38,7 +48,7 @@ MAX_ATTEMPTS = 12
 def edge_scale(V: np.ndarray, F: np.ndarray) -> float:
     """Median edge length of the triangles ``F`` (mesh length unit); 0 for none."""
     e = V[F[:, 1]] - V[F[:, 0]]
-    ln = np.sqrt((e ** 2).sum(1))
+    ln = np.sqrt((e**2).sum(1))
     ln = ln[np.isfinite(ln)]
     return float(np.median(ln)) if len(ln) else 0.0
 
@@ -48,13 +58,16 @@ def refuse_multi_fans(region: Region, ct: CornerTable) -> None:
     stops propagating there)."""
     fans = ct.multi_fan_vertices()
     if len(fans):
-        raise MeshError(f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-                        f"{region.to_global[fans][:5].tolist()}; Select > Select All by Trait > Non Manifold "
-                        "and rip or separate them")
+        raise MeshError(
+            f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
+            f"{region.to_global[fans][:5].tolist()}; Select > Select All by Trait > Non Manifold "
+            "and rip or separate them"
+        )
 
 
-def region_around(V: np.ndarray, F: np.ndarray, point: int, radius: float,
-                  n_input: int | None = None) -> tuple[Region, int, CornerTable]:
+def region_around(
+    V: np.ndarray, F: np.ndarray, point: int, radius: float, n_input: int | None = None
+) -> tuple[Region, int, CornerTable]:
     """The validated region a geodesic of length ``radius`` from vertex ``point`` can reach, on
     the point's connected piece, the point's local index and the region's corner table.
     ``n_input``: ``V`` holds the input's vertices first and then points inserted into a copy
@@ -101,20 +114,29 @@ class _LensGrowth:
     pieces, polygons too large to be injective): Euclidean ball bounds per corner, the checked
     ball intersection first, then the lens that provably holds every needed geodesic."""
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
-                 progress, timings: dict, full_valence: Callable[[], np.ndarray]):
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        corners: np.ndarray,
+        h: float,
+        workers: int,
+        progress,
+        timings: dict,
+        full_valence: Callable[[], np.ndarray],
+    ):
         self.V, self.F, self.corners = vertices, faces, corners
         self.workers = workers
         self._progress = progress
         self.timings = timings
         self._P = P = vertices[corners]
-        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))         # (n, n) Euclidean
+        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))  # (n, n) Euclidean
         self.h = h
         ext = eu.max(1)
         # the bound per corner: first a guess from the Euclidean extent (geodesics are a little
         # longer), then what the restricted distances demand (they can only overestimate, so a
         # guess they fit is a valid bound); the region is the lens of those bounds
-        self.prop = 1.05 * ext + 2 * h          # a guess: the farthest corner, a little longer
+        self.prop = 1.05 * ext + 2 * h  # a guess: the farthest corner, a little longer
         self.reg = self.prop + 2 * h
         self.prev_faces = -1
         # first the intersection H of the corners' balls alone (where the polygon lies); if a needed
@@ -142,8 +164,10 @@ class _LensGrowth:
             same = lab[loc] == lab[loc[0]]
             if not same.all():
                 if len(region.faces) == self.prev_faces or mask.all():
-                    raise PolygonError(f"corners {c[~same].tolist()} are on a different connected part of the "
-                                       f"mesh than corner {int(c[0])}; pick all corners on one piece")
+                    raise PolygonError(
+                        f"corners {c[~same].tolist()} are on a different connected part of the "
+                        f"mesh than corner {int(c[0])}; pick all corners on one piece"
+                    )
                 self.prev_faces = len(region.faces)
                 self.reg = self.reg * 2
                 self.prop = self.prop * 2
@@ -159,16 +183,24 @@ class _LensGrowth:
             refuse_multi_fans(region, ct)
             t1 = time.perf_counter()
             self.timings["region"] += t1 - t0
-            dist = distance_fields(region.vertices, region.faces, loc, self.prop, workers=self.workers,
-                                   progress=lambda f: self._progress(0.1 + 0.6 * f))
+            dist = distance_fields(
+                region.vertices,
+                region.faces,
+                loc,
+                self.prop,
+                workers=self.workers,
+                progress=lambda f: self._progress(0.1 + 0.6 * f),
+            )
             self.timings["geodesics"] += time.perf_counter() - t1
-            cd = dist[loc]                                          # (n, n): d(v_j, v_i) at [j, i]
+            cd = dist[loc]  # (n, n): d(v_j, v_i) at [j, i]
             if not np.isfinite(cd).all():
                 # some corner not reached: grow (a long detour, or another component)
                 miss = ~np.isfinite(cd).all(0)
                 if len(region.faces) == self.prev_faces and self.attempt > 1 and mask.all():
-                    raise PolygonError(f"corners {c[miss].tolist()} cannot reach all other corners; "
-                                       "pick corners on one connected piece of surface")
+                    raise PolygonError(
+                        f"corners {c[miss].tolist()} cannot reach all other corners; "
+                        "pick corners on one connected piece of surface"
+                    )
                 self.prev_faces = len(region.faces)
                 self.prop = np.where(miss, self.prop * 2, self.prop)
                 self.reg = self.prop + 2 * h
@@ -182,10 +214,19 @@ class _LensGrowth:
                 self.prev_faces = len(region.faces)
                 continue
             self.prev_faces = len(region.faces)
-            return LocalDistances(region=region, ct=ct, corners=loc, dist=dist, corner_distances=cd, h=h,
-                                  kind="core" if self.tight else "lens")
-        raise PolygonError("could not bound the polygon's region; the polygon may be too large "
-                           "to be injective, pick closer corners")
+            return LocalDistances(
+                region=region,
+                ct=ct,
+                corners=loc,
+                dist=dist,
+                corner_distances=cd,
+                h=h,
+                kind="core" if self.tight else "lens",
+            )
+        raise PolygonError(
+            "could not bound the polygon's region; the polygon may be too large "
+            "to be injective, pick closer corners"
+        )
 
     # ------------------------------------------------------------------ growth
     def grow(self) -> None:
@@ -215,18 +256,18 @@ def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.
     (tells the cut rim from the mesh's own boundary).
     """
     R = local.region
-    rim = np.flatnonzero(local.ct.valence < full_valence[R.to_global])   # cut, not the mesh's own boundary
+    rim = np.flatnonzero(local.ct.valence < full_valence[R.to_global])  # cut, not the mesh's own boundary
     if len(rim) == 0:
         return True
-    o = R.vertices[read].mean(0)                 # centred: the Gram expansion below stays accurate
+    o = R.vertices[read].mean(0)  # centred: the Gram expansion below stays accurate
     X = R.vertices[read] - o
     W = R.vertices[rim] - o
     slack = 2 * local.h
     step = max(1, (1 << 22) // max(len(read), 1))
-    x2 = (X ** 2).sum(1)
+    x2 = (X**2).sum(1)
     for k in range(0, len(rim), step):
-        Wk = W[k:k + step]
-        wp = np.sqrt(np.maximum((Wk ** 2).sum(1)[:, None] + x2[None] - 2 * (Wk @ X.T), 0.0))   # (w, p)
+        Wk = W[k : k + step]
+        wp = np.sqrt(np.maximum((Wk**2).sum(1)[:, None] + x2[None] - 2 * (Wk @ X.T), 0.0))  # (w, p)
         for i, c in enumerate(local.corners):
             wv = np.sqrt(((Wk - (R.vertices[c] - o)) ** 2).sum(1))
             if ((wp - local.dist[read, i][None]).min(1) <= slack - wv).any():
@@ -290,7 +331,9 @@ class CornerRegion:
 def _subregion(region: Region, face_mask: np.ndarray) -> Region:
     """The masked faces of a region, as a region of the same input (indices composed)."""
     sub = extract_region(region.vertices, region.faces, face_mask)
-    return Region(sub.vertices, sub.faces, region.to_global[sub.to_global], region.face_global[sub.face_global])
+    return Region(
+        sub.vertices, sub.faces, region.to_global[sub.to_global], region.face_global[sub.face_global]
+    )
 
 
 def rim_edges(region: Region, valence: np.ndarray) -> np.ndarray:
@@ -308,7 +351,9 @@ def rim_edges(region: Region, valence: np.ndarray) -> np.ndarray:
     return bnd[cut[bnd].any(1)]
 
 
-def rim_exit_bound(A: np.ndarray, B: np.ndarray, da: np.ndarray, db: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def rim_exit_bound(
+    A: np.ndarray, B: np.ndarray, da: np.ndarray, db: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Per rim edge, where a path leaving through it is shortest at the least: (y (e, 3), g (e,)).
 
     ``A``, ``B`` (e, 3) the edge's ends, ``da``, ``db`` (e,) the region's distances there. At the
@@ -326,13 +371,18 @@ def rim_exit_bound(A: np.ndarray, B: np.ndarray, da: np.ndarray, db: np.ndarray)
     return A + (t / np.maximum(L, 1e-300))[:, None] * (B - A), g
 
 
-def corner_region(region: Region, to_global: np.ndarray, dist: np.ndarray, rim: np.ndarray,
-                  rings: int = 0) -> CornerRegion:
+def corner_region(
+    region: Region, to_global: np.ndarray, dist: np.ndarray, rim: np.ndarray, rings: int = 0
+) -> CornerRegion:
     """The certificate data of one propagation: ``region`` the submesh it ran on, ``to_global``
     (m,) its vertices' input indices, ``dist`` (m,) the distances from the corner on it, ``rim``
     (e, 2) its rim edges (:func:`rim_edges`)."""
-    y, g = rim_exit_bound(region.vertices[rim[:, 0]], region.vertices[rim[:, 1]], dist[rim[:, 0]], dist[rim[:, 1]])
-    return CornerRegion(rings=rings, faces=len(region.faces), to_global=to_global, dist=dist, rim_y=y, rim_bound=g)
+    y, g = rim_exit_bound(
+        region.vertices[rim[:, 0]], region.vertices[rim[:, 1]], dist[rim[:, 0]], dist[rim[:, 1]]
+    )
+    return CornerRegion(
+        rings=rings, faces=len(region.faces), to_global=to_global, dist=dist, rim_y=y, rim_bound=g
+    )
 
 
 def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -354,14 +404,14 @@ def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
     if len(c.rim_bound) == 0 or len(idx) == 0:
         return short
     Y, lb = c.rim_y, c.rim_bound
-    o = X[idx].mean(0)                      # centred: the Gram expansion stays accurate
+    o = X[idx].mean(0)  # centred: the Gram expansion stays accurate
     Xc, Yc = X[idx] - o, Y - o
-    y2 = (Yc ** 2).sum(1)
+    y2 = (Yc**2).sum(1)
     step = max(1, (1 << 21) // len(Y))
     for s in range(0, len(idx), step):
         sl = slice(s, s + step)
         x = Xc[sl]
-        x2 = (x ** 2).sum(1)
+        x2 = (x**2).sum(1)
         py = np.sqrt(np.maximum(x2[:, None] + y2[None] - 2 * (x @ Yc.T), 0.0))
         # the Gram form rounds (its squares by up to ~4 eps (|x|^2 + |y|^2), so a distance by up to
         # the root of that: 1e-8 of the polygon's size for a point next to an exit point): it only
@@ -390,16 +440,26 @@ class _CertifiedGrowth:
     (:data:`SMALL_RINGS` for a small polygon).
     """
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, h: float, workers: int,
-                 progress, timings: dict, full_valence: Callable[[], np.ndarray], rings: int | None = None,
-                 read_rings: int = 2):
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        corners: np.ndarray,
+        h: float,
+        workers: int,
+        progress,
+        timings: dict,
+        full_valence: Callable[[], np.ndarray],
+        rings: int | None = None,
+        read_rings: int = 2,
+    ):
         self.V, self.F, self.corners = vertices, faces, corners
         self.h, self.workers, self._progress, self.timings = h, workers, progress, timings
         self._valence = full_valence
         P = vertices[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
         n = len(corners)
-        edges = float(eu.max()) / h                    # the polygon's diameter in edges
+        edges = float(eu.max()) / h  # the polygon's diameter in edges
         small = edges < SMALL_EDGES
         slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** SLACK_POWER)
         self.level = float(eu.sum(1).max()) + slack * n * h
@@ -408,7 +468,7 @@ class _CertifiedGrowth:
         k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))
         k0 = k0 if rings is None else int(rings)
         self.k = np.full(n, k0, dtype=np.int64)
-        self.pad = 1.0                       # the pool's margin, in units of (rings + 2) longest edges
+        self.pad = 1.0  # the pool's margin, in units of (rings + 2) longest edges
         self.rounds = 0
         self.done: dict[int, CornerRegion] = {}
         self.given_up = False
@@ -430,7 +490,7 @@ class _CertifiedGrowth:
         for _ in range(8):
             margin = self.pad * (kmax + 2) * self.h * 2.0
             centre = P.mean(0)
-            rad = self.level / n + margin                 # sum_j |x - v_j| >= n |x - centroid|
+            rad = self.level / n + margin  # sum_j |x - v_j| >= n |x - centroid|
             with np.errstate(invalid="ignore"):
                 d = np.abs(V - centre)
                 box = (d[:, 0] <= rad) & (d[:, 1] <= rad) & (d[:, 2] <= rad)
@@ -462,9 +522,9 @@ class _CertifiedGrowth:
             if not (~inner & (hop <= kmax + 1)).any():
                 return pool, hop, val
             if near.all():
-                return None                                  # pragma: no cover
+                return None  # pragma: no cover
             self.pad *= 2.0
-        return None                                          # pragma: no cover
+        return None  # pragma: no cover
 
     # --------------------------------------------------------------- distances
     def distances(self) -> LocalDistances | None:
@@ -524,9 +584,10 @@ class _CertifiedGrowth:
             reg = extract_region(union.vertices, union.faces, hop_u[union.faces].min(1) <= k)
             reg = trim_region(reg, union.vertices, union.faces, np.searchsorted(reg.to_global, uloc[members]))
             src = np.searchsorted(reg.to_global, uloc[members])
-            if (src >= len(reg.to_global)).any() or (reg.to_global[np.minimum(src, len(reg.to_global) - 1)]
-                                                     != uloc[members]).any():
-                self.given_up = True                         # pragma: no cover
+            if (src >= len(reg.to_global)).any() or (
+                reg.to_global[np.minimum(src, len(reg.to_global) - 1)] != uloc[members]
+            ).any():
+                self.given_up = True  # pragma: no cover
                 return None
             jobs.append((reg.vertices, reg.faces, src, np.inf))
             regs.append((k, members, reg))
@@ -555,9 +616,17 @@ class _CertifiedGrowth:
             miss = ~np.isfinite(cd).all(0)
             self._grow(miss)
             return self.distances()
-        return LocalDistances(region=union, ct=ct, corners=uloc, dist=dist, corner_distances=cd, h=self.h,
-                              kind="certified", rings=np.array([self.done[i].rings for i in range(len(c))]),
-                              corner_faces=np.array([self.done[i].faces for i in range(len(c))]))
+        return LocalDistances(
+            region=union,
+            ct=ct,
+            corners=uloc,
+            dist=dist,
+            corner_distances=cd,
+            h=self.h,
+            kind="certified",
+            rings=np.array([self.done[i].rings for i in range(len(c))]),
+            corner_faces=np.array([self.done[i].faces for i in range(len(c))]),
+        )
 
     def _whole_piece(self, t0: float) -> LocalDistances | None:
         """Every corner propagated on the corners' whole connected piece (no rim: exact)."""
@@ -565,8 +634,10 @@ class _CertifiedGrowth:
         lab = connected_components(len(V), face_edges(F))
         region = extract_region(V, F, lab[F[:, 0]] == lab[c[0]])
         loc = np.searchsorted(region.to_global, c)
-        if (loc >= len(region.to_global)).any() or (region.to_global[np.minimum(loc, len(region.to_global) - 1)] != c).any():
-            self.given_up = True                             # corners on other pieces: the lens says so
+        if (loc >= len(region.to_global)).any() or (
+            region.to_global[np.minimum(loc, len(region.to_global) - 1)] != c
+        ).any():
+            self.given_up = True  # corners on other pieces: the lens says so
             return None
         region = trim_region(region, V, F, loc)
         loc = np.searchsorted(region.to_global, c)
@@ -581,23 +652,40 @@ class _CertifiedGrowth:
         self.propagated += [len(region.faces)] * len(c)
         t1 = time.perf_counter()
         self.timings["region"] += t1 - t0
-        dist = distance_jobs([(region.vertices, region.faces, loc, np.inf)], workers=self.workers,
-                             progress=lambda f: self._progress(0.1 + 0.6 * f))[0]
+        dist = distance_jobs(
+            [(region.vertices, region.faces, loc, np.inf)],
+            workers=self.workers,
+            progress=lambda f: self._progress(0.1 + 0.6 * f),
+        )[0]
         self.timings["geodesics"] += time.perf_counter() - t1
         for i in range(len(c)):
-            self.done[i] = CornerRegion(rings=-1, faces=len(region.faces), to_global=region.to_global,
-                                        dist=dist[:, i], rim_y=np.zeros((0, 3)), rim_bound=np.zeros(0))
+            self.done[i] = CornerRegion(
+                rings=-1,
+                faces=len(region.faces),
+                to_global=region.to_global,
+                dist=dist[:, i],
+                rim_y=np.zeros((0, 3)),
+                rim_bound=np.zeros(0),
+            )
         cd = dist[loc]
         if not np.isfinite(cd).all():
-            self.given_up = True                             # not reachable on the piece: the lens says so
+            self.given_up = True  # not reachable on the piece: the lens says so
             return None
-        return LocalDistances(region=region, ct=ct, corners=loc, dist=dist, corner_distances=cd, h=self.h,
-                              kind="certified", rings=np.full(len(c), -1),
-                              corner_faces=np.full(len(c), len(region.faces)))
+        return LocalDistances(
+            region=region,
+            ct=ct,
+            corners=loc,
+            dist=dist,
+            corner_distances=cd,
+            h=self.h,
+            kind="certified",
+            rings=np.full(len(c), -1),
+            corner_faces=np.full(len(c), len(region.faces)),
+        )
 
     def _grow(self, which: np.ndarray, extra: np.ndarray | None = None) -> None:
         if self.whole is True:
-            self.given_up = True                             # pragma: no cover  (no rim: nothing to grow)
+            self.given_up = True  # pragma: no cover  (no rim: nothing to grow)
             return
         before = self.k.copy()
         step = np.maximum(2, (self.k + 1) // 2)
@@ -605,7 +693,7 @@ class _CertifiedGrowth:
             step = np.maximum(step, extra)
         self.k = np.where(which, self.k + step, self.k)
         if (self.k == before).all():
-            self.given_up = True                             # pragma: no cover
+            self.given_up = True  # pragma: no cover
 
     def grow(self) -> None:
         """The construction reached where some distances stop: more rings for every corner."""
@@ -652,9 +740,18 @@ class RegionGrowth:
     reach each other, or no bound works within :data:`MAX_ATTEMPTS` attempts.
     """
 
-    def __init__(self, vertices: np.ndarray, faces: np.ndarray, corners: np.ndarray, workers: int = 1,
-                 progress: Progress = None, timings: dict | None = None, certified: bool = True,
-                 rings: int | None = None, read_rings: int = 2):
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        corners: np.ndarray,
+        workers: int = 1,
+        progress: Progress = None,
+        timings: dict | None = None,
+        certified: bool = True,
+        rings: int | None = None,
+        read_rings: int = 2,
+    ):
         self.V, self.F, self.corners = vertices, faces, corners
         #: rings of vertices around the inside whose distances the construction reads (2: the
         #: inside test of the inside's neighbours; one more per outer ring of coordinates wanted)
@@ -663,7 +760,7 @@ class RegionGrowth:
         timings = timings if timings is not None else {"region": 0.0, "geodesics": 0.0}
         P = vertices[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
-        around = np.unique(np.flatnonzero(faces.ravel() == corners[0]) // 3)       # corner 0's faces
+        around = np.unique(np.flatnonzero(faces.ravel() == corners[0]) // 3)  # corner 0's faces
         self.h = max(edge_scale(vertices, faces[around]), 1e-12 * float(eu.max() or 1.0))
         self._full_valence = None
         args = (vertices, faces, corners, self.h, workers, progress, timings, self._valence)

@@ -10,6 +10,7 @@ This is a construction of the inside that shares nothing with the log map (no ta
 first segments, no winding numbers): :func:`~core.inside.classify_inside` selects with it and
 checks the gradient polygons' winding against it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -19,6 +20,7 @@ import numpy as np
 from .errors import MeshError, PolygonError
 from .geodesic import GeodesicSolver
 from .mesh import Region, connected_components, extract_region, face_edges, index_mask
+
 
 class OpenSides(PolygonError):
     """The traced sides do not bound a region on the mesh they were traced on (its rim cuts the
@@ -50,8 +52,9 @@ class Enclosure:
     cut_off: np.ndarray
 
 
-def side_strip(region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray,
-               i: int) -> tuple[Region, int, int]:
+def side_strip(
+    region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray, i: int
+) -> tuple[Region, int, int]:
     """The piece of ``region`` a geodesic from corner i to corner i+1 cannot leave, and the two
     corners' indices in it: the faces with a vertex v where d_i(v) + d_{i+1}(v) <= L_i + 2 e, e the
     face's longest edge (a face the geodesic crosses at x has such a vertex: d(v) <= d(x) + |v - x|
@@ -88,21 +91,23 @@ def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> 
     a, b = np.full(len(points), -1), np.full(len(points), -1)
     scale = max(float(np.abs(points).max(initial=0.0)), 1e-300)
     for lo in range(0, len(points), 64):
-        q = points[lo:lo + 64, None, :]
-        t = np.clip(((q - A) * AB).sum(-1) / span2, 0.0, 1.0)            # (p, e)
+        q = points[lo : lo + 64, None, :]
+        t = np.clip(((q - A) * AB).sum(-1) / span2, 0.0, 1.0)  # (p, e)
         d2 = ((A + t[..., None] * AB - q) ** 2).sum(-1)
         e = np.argmin(d2, axis=1)
         if (np.sqrt(d2[np.arange(len(e)), e]) > 1e-6 * scale).any():
-            raise MeshError("a traced side left the faces it was traced on")   # pragma: no cover
+            raise MeshError("a traced side left the faces it was traced on")  # pragma: no cover
         te, span = t[np.arange(len(e)), e], np.sqrt(span2[e])
         tol = 1e-9 * span
         at_a, at_b = te * span <= tol, (1 - te) * span <= tol
-        a[lo:lo + 64] = np.where(at_b, E[e, 1], E[e, 0])
-        b[lo:lo + 64] = np.where(at_a | at_b, -1, E[e, 1])
+        a[lo : lo + 64] = np.where(at_b, E[e, 1], E[e, 0])
+        b[lo : lo + 64] = np.where(at_a | at_b, -1, E[e, 1])
     return a, b
 
 
-def trace_sides(region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray) -> list[TracedSide]:
+def trace_sides(
+    region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray
+) -> list[TracedSide]:
     """The n sides of the polygon with region-local ``corners`` (n,), exact distances ``dist``
     (m, n) and side lengths ``lengths`` (n,) (L_i = d(v_i, v_{i+1})), traced on their strips."""
     out = []
@@ -142,8 +147,10 @@ def enclosed(region: Region, sides: list[TracedSide], outside_seed: np.ndarray) 
     # two-colour the pieces across the oddly crossed edges (few pieces: a plain search)
     pairs = np.unique(np.sort(np.stack([piece[und[odd, 0]], piece[und[odd, 1]]], 1), axis=1), axis=0)
     if (pairs[:, 0] == pairs[:, 1]).any():
-        raise OpenSides("the polygon's traced sides do not close (an edge is crossed an odd number of times "
-                        "between two vertices on the same side)")
+        raise OpenSides(
+            "the polygon's traced sides do not close (an edge is crossed an odd number of times "
+            "between two vertices on the same side)"
+        )
     nbrs: dict[int, list[int]] = {}
     for u, v in pairs.tolist():
         nbrs.setdefault(u, []).append(v)
@@ -157,9 +164,11 @@ def enclosed(region: Region, sides: list[TracedSide], outside_seed: np.ndarray) 
                 colour[v] = 1 - colour[u]
                 todo.append(v)
             elif colour[v] == colour[u]:
-                raise OpenSides("the polygon's geodesic sides do not bound a region of the surface (which side "
-                                "of them a vertex is on depends on the way to it): they cross each other or wind "
-                                "around a part; pick corners closer together, in order around the polygon")
+                raise OpenSides(
+                    "the polygon's geodesic sides do not bound a region of the surface (which side "
+                    "of them a vertex is on depends on the way to it): they cross each other or wind "
+                    "around a part; pick corners closer together, in order around the polygon"
+                )
     side = np.full(m, -1)
     if colour:
         ks = np.fromiter(colour.keys(), dtype=np.int64)
@@ -179,8 +188,8 @@ def distance_to_sides(points: np.ndarray, sides: list[TracedSide]) -> np.ndarray
         A, B = s.points[:-1], s.points[1:]
         ab = B - A
         for lo in range(0, len(points), 256):
-            q = points[lo:lo + 256, None, :]
+            q = points[lo : lo + 256, None, :]
             t = np.clip(((q - A) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-300), 0.0, 1.0)
             d = np.sqrt(((A + t[..., None] * ab - q) ** 2).sum(-1)).min(1, initial=np.inf)
-            out[lo:lo + 256] = np.minimum(out[lo:lo + 256], d)
+            out[lo : lo + 256] = np.minimum(out[lo : lo + 256], d)
     return out

@@ -7,6 +7,7 @@ vertices as sources, so :func:`insert_points` inserts the points into a **copy**
 (splitting the triangles, or the edge, they lie on); the caller's arrays are never written, and the
 new vertices are numbered after the input's (results keep the input's vertex numbering).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -38,7 +39,9 @@ class SurfacePoint:
 
     def __init__(self, face: int, barycentric, xyz=None):
         object.__setattr__(self, "face", int(face))
-        object.__setattr__(self, "barycentric", tuple(float(b) for b in np.asarray(barycentric, float).ravel()))
+        object.__setattr__(
+            self, "barycentric", tuple(float(b) for b in np.asarray(barycentric, float).ravel())
+        )
         object.__setattr__(self, "xyz", None if xyz is None else tuple(float(x) for x in np.ravel(xyz)))
 
     def position(self, vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -78,14 +81,20 @@ def validate_surface_points(points: Sequence, vertices: np.ndarray, triangles: n
         if not isinstance(p, SurfacePoint):
             continue
         if not 0 <= p.face < T:
-            raise PolygonError(f"corner {i}: face {p.face} is out of range (the mesh has {T} triangles); "
-                               "give a triangle index of the triangulated mesh")
+            raise PolygonError(
+                f"corner {i}: face {p.face} is out of range (the mesh has {T} triangles); "
+                "give a triangle index of the triangulated mesh"
+            )
         b = np.asarray(p.barycentric)
         if b.shape != (3,) or not np.isfinite(b).all():
-            raise PolygonError(f"corner {i}: barycentric weights must be 3 finite numbers, got {p.barycentric}")
+            raise PolygonError(
+                f"corner {i}: barycentric weights must be 3 finite numbers, got {p.barycentric}"
+            )
         if (b < -BARY_TOL).any():
-            raise PolygonError(f"corner {i}: barycentric weights {b.tolist()} are negative; the point is outside "
-                               f"face {p.face} (snap it with core.closest_points)")
+            raise PolygonError(
+                f"corner {i}: barycentric weights {b.tolist()} are negative; the point is outside "
+                f"face {p.face} (snap it with core.closest_points)"
+            )
         if abs(b.sum() - 1) > BARY_TOL:
             raise PolygonError(f"corner {i}: barycentric weights {b.tolist()} sum to {b.sum():.12g}, not 1")
         tri = vertices[triangles[p.face]]
@@ -93,9 +102,11 @@ def validate_surface_points(points: Sequence, vertices: np.ndarray, triangles: n
             raise MeshError(f"corner {i}: face {p.face} has vertices with NaN or infinite coordinates")
         ang = _triangle_angles(tri[None])[0]
         if ang.min() < MIN_ANGLE or not np.isfinite(ang).all():
-            raise MeshError(f"corner {i} lies on face {p.face}, which is degenerate (zero area or a needle, on "
-                            f"vertices {triangles[p.face].tolist()}); use Mesh > Clean Up > Degenerate Dissolve, "
-                            "or place the corner elsewhere")
+            raise MeshError(
+                f"corner {i} lies on face {p.face}, which is degenerate (zero area or a needle, on "
+                f"vertices {triangles[p.face].tolist()}); use Mesh > Clean Up > Degenerate Dissolve, "
+                "or place the corner elsewhere"
+            )
         out[i] = b @ tri
     return out
 
@@ -118,8 +129,9 @@ class InsertedPoints:
     moved: np.ndarray
     n_input_vertices: int
 
-    def to_input_point(self, face: np.ndarray, xyz: np.ndarray, triangles: np.ndarray,
-                       input_vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def to_input_point(
+        self, face: np.ndarray, xyz: np.ndarray, triangles: np.ndarray, input_vertices: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Points on triangles of this copy (face (r,), xyz (r, 3)) as (input triangle (r,),
         barycentric (r, 3)) of the input mesh (pieces are coplanar with their input triangle)."""
         f = self.origin[np.asarray(face, dtype=np.int64)]
@@ -156,7 +168,7 @@ def insert_points(vertices: np.ndarray, triangles: np.ndarray, points: Sequence)
     newV: list[np.ndarray] = []
     F = F0.copy()
     origin = np.arange(len(F0))
-    pieces: dict[int, list[int]] = {}          # input triangle -> its current pieces (when split)
+    pieces: dict[int, list[int]] = {}  # input triangle -> its current pieces (when split)
     extra_f: list[np.ndarray] = []
     extra_o: list[int] = []
     index = np.full(len(points), -1, dtype=np.int64)
@@ -222,7 +234,7 @@ def insert_points(vertices: np.ndarray, triangles: np.ndarray, points: Sequence)
         for tt in on_edge:
             g = allF[tt]
             r = int(np.flatnonzero((g != a_) & (g != b_))[0])
-            g = np.roll(g, -((r + 1) % 3))          # (u, w, opposite) with {u, w} = {a_, b_}
+            g = np.roll(g, -((r + 1) % 3))  # (u, w, opposite) with {u, w} = {a_, b_}
             plan.append((int(tt), g))
         test = []
         for _, g in plan:
@@ -248,9 +260,11 @@ def insert_points(vertices: np.ndarray, triangles: np.ndarray, points: Sequence)
     if (cnt > 1).any():
         dup = u[cnt > 1][0]
         who = np.flatnonzero(index == dup).tolist()
-        raise CoincidentCornersError(f"corners {who} are the same point of the surface"
-                           + (f" (vertex {int(dup)})" if dup < M else "")
-                           + "; every corner must be a distinct point")
+        raise CoincidentCornersError(
+            f"corners {who} are the same point of the surface"
+            + (f" (vertex {int(dup)})" if dup < M else "")
+            + "; every corner must be a distinct point"
+        )
     Vn = np.concatenate([V0, np.array(newV).reshape(-1, 3)])
     Fn = faces_now()
     On = np.concatenate([origin, np.array(extra_o, dtype=np.int64)])
@@ -346,6 +360,8 @@ def closest_points(vertices, triangles, positions, max_distance: float | None = 
     xyz = np.einsum("kj,kjd->kd", out_b, V[F[out_f]])
     if max_distance is not None and (out_d > max_distance).any():
         k = int(np.argmax(out_d))
-        raise PolygonError(f"position {X[k].tolist()} is {out_d[k]:.6g} from the surface, farther than "
-                           f"{max_distance:g}; move it onto (or near) the mesh")
+        raise PolygonError(
+            f"position {X[k].tolist()} is {out_d[k]:.6g} from the surface, farther than "
+            f"{max_distance:g}; move it onto (or near) the mesh"
+        )
     return ClosestPoints(face=out_f, barycentric=out_b, xyz=xyz, distance=out_d)

@@ -7,6 +7,7 @@ triangle of another face (two folded quads sharing three vertices, as on beast.o
 always cutting the ear with the shortest diagonal; larger ones are fanned from their first vertex.
 Vectorised over all faces of one size.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -36,7 +37,7 @@ def triangulate(faces, vertices: np.ndarray | None = None) -> tuple[np.ndarray, 
     tris, origin = [], []
     for k in np.unique(sizes):
         fid = np.flatnonzero(sizes == k)
-        P = flat[start[fid][:, None] + np.arange(k)]                        # (f, k)
+        P = flat[start[fid][:, None] + np.arange(k)]  # (f, k)
         if k == 3:
             t, o = P, fid
         elif V is None or k > MAX_EAR_CLIP or not np.isfinite(V[P]).all():
@@ -50,7 +51,7 @@ def triangulate(faces, vertices: np.ndarray | None = None) -> tuple[np.ndarray, 
     if not tris:
         return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
     tris, origin = np.concatenate(tris), np.concatenate(origin)
-    order = np.argsort(origin, kind="stable")                                # input face order
+    order = np.argsort(origin, kind="stable")  # input face order
     tris, origin = tris[order], origin[order]
     if V is not None and (sizes == 4).any():
         tris = _undo_duplicate_quad_splits(V, tris, origin, flat, start, sizes)
@@ -68,8 +69,17 @@ def _tri_quality(V, t):
     a, b, c = V[t[..., 0]], V[t[..., 1]], V[t[..., 2]]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         n = np.cross(b - a, c - a)
-        ln = np.sort(np.stack([np.linalg.norm(b - a, axis=-1), np.linalg.norm(c - b, axis=-1),
-                               np.linalg.norm(a - c, axis=-1)], -1), axis=-1)
+        ln = np.sort(
+            np.stack(
+                [
+                    np.linalg.norm(b - a, axis=-1),
+                    np.linalg.norm(c - b, axis=-1),
+                    np.linalg.norm(a - c, axis=-1),
+                ],
+                -1,
+            ),
+            axis=-1,
+        )
         q = np.linalg.norm(n, axis=-1) / (ln[..., 1] * ln[..., 2])
     return n, np.nan_to_num(q)
 
@@ -80,14 +90,17 @@ def _quad_splits(P):
 
 
 def _split_quads(V, P, fid):
-    sa, sb = _quad_splits(P)                                                # (f, 2, 3)
+    sa, sb = _quad_splits(P)  # (f, 2, 3)
     na, qa = _tri_quality(V, sa)
     nb, qb = _tri_quality(V, sb)
 
     def fold(n):
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.nan_to_num((n[:, 0] * n[:, 1]).sum(-1) / (np.linalg.norm(n[:, 0], axis=-1)
-                                                                 * np.linalg.norm(n[:, 1], axis=-1)))
+            return np.nan_to_num(
+                (n[:, 0] * n[:, 1]).sum(-1)
+                / (np.linalg.norm(n[:, 0], axis=-1) * np.linalg.norm(n[:, 1], axis=-1))
+            )
+
     fa, fb = fold(na), fold(nb)
     qa, qb = qa.min(1), qb.min(1)
     other = ((fa < 0) & (fb > fa)) | ((qa < _NEEDLE) & (qb > qa))
@@ -99,7 +112,7 @@ def _repeated(tris: np.ndarray) -> np.ndarray:
     """(T,) True for triangles whose vertex set occurs more than once."""
     s = np.sort(tris, axis=1)
     m = int(s.max()) + 1 if len(s) else 1
-    if m < 2_000_000:                                        # m**3 < 2**63: one int64 key each
+    if m < 2_000_000:  # m**3 < 2**63: one int64 key each
         key = (s[:, 0] * m + s[:, 1]) * m + s[:, 2]
         _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
     else:
@@ -119,7 +132,7 @@ def _undo_duplicate_quad_splits(V, tris, origin, flat, start, sizes):
     P = flat[start[quads][:, None] + np.arange(4)]
     sa, sb = _quad_splits(P)
     tris = tris.copy()
-    rows = np.flatnonzero(np.isin(origin, quads))                           # two per quad, in order
+    rows = np.flatnonzero(np.isin(origin, quads))  # two per quad, in order
     cur = tris[rows].reshape(-1, 2, 3)
     is_a = (cur == sa).all((1, 2))
     tris[rows] = np.where(is_a[:, None, None], sb, sa).reshape(-1, 3)
@@ -135,11 +148,16 @@ def _ear_clip(V, P, fid):
     """Ear clipping of f polygons with k vertices each, in their Newell planes, shortest diagonal
     first. A polygon with no ear left (self-overlapping in its plane) cuts its shortest diagonal."""
     f, k = P.shape
-    X = V[P]                                                                # (f, k, 3)
+    X = V[P]  # (f, k, 3)
     Xn = np.roll(X, -1, axis=1)
-    nrm = np.stack([((X[..., 1] - Xn[..., 1]) * (X[..., 2] + Xn[..., 2])).sum(1),
-                    ((X[..., 2] - Xn[..., 2]) * (X[..., 0] + Xn[..., 0])).sum(1),
-                    ((X[..., 0] - Xn[..., 0]) * (X[..., 1] + Xn[..., 1])).sum(1)], 1)
+    nrm = np.stack(
+        [
+            ((X[..., 1] - Xn[..., 1]) * (X[..., 2] + Xn[..., 2])).sum(1),
+            ((X[..., 2] - Xn[..., 2]) * (X[..., 0] + Xn[..., 0])).sum(1),
+            ((X[..., 0] - Xn[..., 0]) * (X[..., 1] + Xn[..., 1])).sum(1),
+        ],
+        1,
+    )
     ln = np.linalg.norm(nrm, axis=1)
     nrm = np.where(ln[:, None] > 0, nrm / np.where(ln > 0, ln, 1)[:, None], [0.0, 0.0, 1.0])
     e1 = X[:, 1] - X[:, 0]
@@ -156,20 +174,30 @@ def _ear_clip(V, P, fid):
     scale = np.abs(Q).max((1, 2))[:, None] + 1e-300
 
     def cross(o, a, b):
-        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0])
+        return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (
+            b[..., 0] - o[..., 0]
+        )
 
     for _ in range(k - 3):
         A = np.take_along_axis(Q, prv[..., None], 1)
         C = np.take_along_axis(Q, nxt[..., None], 1)
-        convex = cross(A, Q, C) > 1e-12 * scale ** 2
+        convex = cross(A, Q, C) > 1e-12 * scale**2
         # a reflex vertex inside (or on) the ear spoils it
         reflex = alive & ~convex
-        inside = ((cross(A[:, :, None], Q[:, :, None], Q[:, None]) >= 0) & (cross(Q[:, :, None], C[:, :, None], Q[:, None]) >= 0)
-                  & (cross(C[:, :, None], A[:, :, None], Q[:, None]) >= 0))               # (f, ear i, vertex j)
-        own = (np.arange(k)[None, None] == np.arange(k)[None, :, None]) | (np.arange(k)[None, None] == prv[:, :, None]) \
+        inside = (
+            (cross(A[:, :, None], Q[:, :, None], Q[:, None]) >= 0)
+            & (cross(Q[:, :, None], C[:, :, None], Q[:, None]) >= 0)
+            & (cross(C[:, :, None], A[:, :, None], Q[:, None]) >= 0)
+        )  # (f, ear i, vertex j)
+        own = (
+            (np.arange(k)[None, None] == np.arange(k)[None, :, None])
+            | (np.arange(k)[None, None] == prv[:, :, None])
             | (np.arange(k)[None, None] == nxt[:, :, None])
+        )
         blocked = (inside & reflex[:, None, :] & ~own).any(2)
-        diag = ((np.take_along_axis(X, prv[..., None], 1) - np.take_along_axis(X, nxt[..., None], 1)) ** 2).sum(-1)
+        diag = (
+            (np.take_along_axis(X, prv[..., None], 1) - np.take_along_axis(X, nxt[..., None], 1)) ** 2
+        ).sum(-1)
         ear = alive & convex & ~blocked
         score = np.where(ear, diag, np.inf)
         none = ~ear.any(1)

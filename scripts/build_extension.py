@@ -11,6 +11,7 @@ Steps:
 ``--platform linux-x64`` (repeatable) builds only the given platforms (tests use the host's).
 Exit code 3 means the wheels could not be fetched (pip could not reach the package index).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -41,32 +42,26 @@ PIP_PLATFORM = {
 
 # sha256 of every wheel the manifest lists, as published on PyPI: a fresh machine bundles the same bytes
 WHEEL_SHA256 = {
-    "pygeodesic-0.1.11-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl":
-        "054242d85e7c7ed0c65d8de94aebb869c0a29b0b1719bfbc4f321088159e5255",
-    "pygeodesic-0.1.11-cp313-cp313-manylinux_2_17_x86_64.manylinux2014_x86_64.whl":
-        "667dbfc3692b0d205140275157e6275d05910de9b3cecadff2d439ebb5386e8d",
-    "pygeodesic-0.1.11-cp311-cp311-win_amd64.whl":
-        "e8aad25facf737ce70669e6bf16056426ae0f786721f272077ee6fbc2dfdff1c",
-    "pygeodesic-0.1.11-cp313-cp313-win_amd64.whl":
-        "a76e838faf172001a12ca4cab6f6df17fc5e8cba13dd2317675df83e8a14c9ae",
-    "pygeodesic-0.1.11-cp311-cp311-macosx_11_0_arm64.whl":
-        "a6bde2fef5e06e6d3579bae9273dde166e068abd67616c76b96be10cd70ef9e9",
-    "pygeodesic-0.1.11-cp313-cp313-macosx_11_0_arm64.whl":
-        "4ebb75522b7e668a056ae33958d912dfbf5f6926048eb581cd1411c109a60475",
-    "pygeodesic-0.1.11-cp311-cp311-macosx_10_9_x86_64.whl":
-        "02228e385e8ae35d520f9de8872063f88a1faf475e396a3363617b83a2fb51d3",
-    "pygeodesic-0.1.11-cp313-cp313-macosx_10_13_x86_64.whl":
-        "223e77235d0cefafb9b37ab2bcd8b99f94d4f819dfcf18c32e6f83d270eaf614",
+    "pygeodesic-0.1.11-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl": "054242d85e7c7ed0c65d8de94aebb869c0a29b0b1719bfbc4f321088159e5255",
+    "pygeodesic-0.1.11-cp313-cp313-manylinux_2_17_x86_64.manylinux2014_x86_64.whl": "667dbfc3692b0d205140275157e6275d05910de9b3cecadff2d439ebb5386e8d",
+    "pygeodesic-0.1.11-cp311-cp311-win_amd64.whl": "e8aad25facf737ce70669e6bf16056426ae0f786721f272077ee6fbc2dfdff1c",
+    "pygeodesic-0.1.11-cp313-cp313-win_amd64.whl": "a76e838faf172001a12ca4cab6f6df17fc5e8cba13dd2317675df83e8a14c9ae",
+    "pygeodesic-0.1.11-cp311-cp311-macosx_11_0_arm64.whl": "a6bde2fef5e06e6d3579bae9273dde166e068abd67616c76b96be10cd70ef9e9",
+    "pygeodesic-0.1.11-cp313-cp313-macosx_11_0_arm64.whl": "4ebb75522b7e668a056ae33958d912dfbf5f6926048eb581cd1411c109a60475",
+    "pygeodesic-0.1.11-cp311-cp311-macosx_10_9_x86_64.whl": "02228e385e8ae35d520f9de8872063f88a1faf475e396a3363617b83a2fb51d3",
+    "pygeodesic-0.1.11-cp313-cp313-macosx_10_13_x86_64.whl": "223e77235d0cefafb9b37ab2bcd8b99f94d4f819dfcf18c32e6f83d270eaf614",
 }
 
 
 def sha256(path: Path) -> str:
     import hashlib
+
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def blender_ext_script() -> Path:
     import importlib.util
+
     spec = importlib.util.find_spec("bpy")
     if spec is None or spec.origin is None:
         sys.exit("error: the bpy package is not installed (run `make venv`)")
@@ -103,10 +98,26 @@ def fetch_wheels(wheels: list[str]) -> bool:
         if (WHEELS / name).exists():
             continue
         dist, version, py, abi, plat = Path(name).stem.split("-", 4)
-        cmd = [sys.executable, "-m", "pip", "download", "--quiet", "--no-deps",
-               "--only-binary=:all:", "--platform", PIP_PLATFORM.get(plat, plat),
-               "--python-version", py[2] + "." + py[3:], "--implementation", "cp",
-               "--abi", abi, f"{dist}=={version}", "-d", str(WHEELS)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "pip",
+            "download",
+            "--quiet",
+            "--no-deps",
+            "--only-binary=:all:",
+            "--platform",
+            PIP_PLATFORM.get(plat, plat),
+            "--python-version",
+            py[2] + "." + py[3:],
+            "--implementation",
+            "cp",
+            "--abi",
+            abi,
+            f"{dist}=={version}",
+            "-d",
+            str(WHEELS),
+        ]
         print("fetching", name, flush=True)
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0 or not (WHEELS / name).exists():
@@ -122,8 +133,10 @@ def check_wheels(wheels: list[str]) -> bool:
         name = Path(rel).name
         want = WHEEL_SHA256.get(name)
         if want is None:
-            print(f"error: no sha256 pinned for {name}: add it to WHEEL_SHA256 in {Path(__file__).name}",
-                  file=sys.stderr)
+            print(
+                f"error: no sha256 pinned for {name}: add it to WHEEL_SHA256 in {Path(__file__).name}",
+                file=sys.stderr,
+            )
             ok = False
         elif (got := sha256(WHEELS / name)) != want:
             print(f"error: {name} has sha256 {got}, expected {want}; removed it, run again", file=sys.stderr)
@@ -141,8 +154,12 @@ def staged_manifest(text: str, platforms: list[str], wheels: list[str]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--platform", action="append", default=[],
-                    help="build only this Blender platform (e.g. linux-x64); repeatable")
+    ap.add_argument(
+        "--platform",
+        action="append",
+        default=[],
+        help="build only this Blender platform (e.g. linux-x64); repeatable",
+    )
     ap.add_argument("--output-dir", default=str(DIST), help="where the zips go (default dist/)")
     args = ap.parse_args(argv)
 
@@ -189,8 +206,18 @@ def main(argv: list[str] | None = None) -> int:
         if old.exists():
             old.unlink()
     tool = blender_ext_script()
-    r = subprocess.run([sys.executable, str(tool), "build", "--source-dir", str(STAGE),
-                        "--output-dir", str(out), "--split-platforms"])
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(tool),
+            "build",
+            "--source-dir",
+            str(STAGE),
+            "--output-dir",
+            str(out),
+            "--split-platforms",
+        ]
+    )
     if r.returncode != 0:
         print("error: blender_ext.py build failed", file=sys.stderr)
         return r.returncode

@@ -5,6 +5,7 @@ interpolated in the input triangles at every point where a traced geodesic side 
 its distance to the target's side (decal size 1), and how many crossings fall in a face with a vertex
 without coordinates (outside the outer ring). Run: .venv/bin/python scripts/decal_edge_sweep.py
 (about a minute; --rings 1 for the first outer ring only). Prints one line per decal."""
+
 import sys
 from pathlib import Path
 
@@ -46,7 +47,9 @@ def main():
             for _ in range(3):
                 p = core.closest_points(V, F, [V[rng.integers(len(V))]]).points()[0]
                 try:
-                    corners = core.geodesic_polygon(V, F, p, width=frac * diag, height=frac * diag * 2 / 3, rotation=0.3)
+                    corners = core.geodesic_polygon(
+                        V, F, p, width=frac * diag, height=frac * diag * 2 / 3, rotation=0.3
+                    )
                     pol = core.SurfacePolygon(V, F, corners, ring_depth=DEPTH)
                     res = pol.coordinates(outer_ring=DEPTH)
                 except core.SurfaceCoordsError as e:
@@ -64,8 +67,10 @@ def main():
                     tot += len(dd)
                     if np.isfinite(dd).any():
                         worst = max(worst, float(np.nanmax(dd)))
-                print(f"{name} {frac:.2f}: {frac * diag * 2 / 3 / h:.0f} edges across, worst {worst:.1e} of the decal, "
-                      f"{unc}/{tot} crossings in faces without coordinates, {len(res.ring.undefined)} undefined")
+                print(
+                    f"{name} {frac:.2f}: {frac * diag * 2 / 3 / h:.0f} edges across, worst {worst:.1e} of the decal, "
+                    f"{unc}/{tot} crossings in faces without coordinates, {len(res.ring.undefined)} undefined"
+                )
 
 
 if __name__ == "__main__":

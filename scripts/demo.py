@@ -11,6 +11,7 @@ picture the docs show into ``docs/img/`` (800 px wide, compressed); ``--guide`` 
 The add-on package is registered from this checkout (the repository root *is* the extension package):
 the same code the zip installs, no download needed.
 """
+
 import math
 import os
 import sys
@@ -22,7 +23,6 @@ OUT = ROOT / "out"
 
 os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="surface_coords_demo_"))
 import bpy  # noqa: E402  (bpy first: it makes bmesh importable)
-import bmesh  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -35,6 +35,7 @@ def register_from_checkout():
     (pkg_dir / "surface_coords").symlink_to(ROOT, target_is_directory=True)
     sys.path.insert(0, str(pkg_dir))
     import surface_coords
+
     surface_coords.register()
     return surface_coords
 
@@ -117,8 +118,16 @@ def build_scene():
     return suzanne, sphere, flat, bent
 
 
-def render(path, objects, color_type, view=(0.0, -1.0, 0.35), lens=50, hide_others=True, size=(640, 480),
-           engine="BLENDER_WORKBENCH"):
+def render(
+    path,
+    objects,
+    color_type,
+    view=(0.0, -1.0, 0.35),
+    lens=50,
+    hide_others=True,
+    size=(640, 480),
+    engine="BLENDER_WORKBENCH",
+):
     """Workbench (attribute colours) or, for materials, a few Cycles CPU samples."""
     scene = bpy.context.scene
     scene.render.engine = engine
@@ -151,7 +160,9 @@ def render(path, objects, color_type, view=(0.0, -1.0, 0.35), lens=50, hide_othe
     for o in objects:
         keep.update(c for c in bpy.data.objects if c.parent == o)
     for o in scene.objects:
-        o.hide_render = hide_others and o not in keep and o.type == "MESH" or (o.type == "CURVE" and o not in keep)
+        o.hide_render = (
+            hide_others and o not in keep and o.type == "MESH" or (o.type == "CURVE" and o not in keep)
+        )
     pts = np.concatenate([world_positions(o) for o in objects])
     lo, hi = pts.min(0), pts.max(0)
     center, radius = (lo + hi) / 2, float(np.linalg.norm(hi - lo)) / 2
@@ -165,6 +176,7 @@ def render(path, objects, color_type, view=(0.0, -1.0, 0.35), lens=50, hide_othe
     dist = radius / math.tan(cam_data.angle / 2) * 1.1
     cam.location = center + d * dist
     from mathutils import Vector
+
     cam.rotation_euler = (Vector(center) - cam.location).to_track_quat("-Z", "Y").to_euler()
     scene.camera = cam
     scene.render.filepath = str(path)
@@ -180,10 +192,11 @@ def place_decal_step(suzanne):
     base.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.55, 0.6, 0.7, 1.0)
     if not suzanne.data.materials:
         suzanne.data.materials.append(base)
-    bpy.context.scene.cursor.location = (0.0, -0.6, 1.25)          # above the forehead
+    bpy.context.scene.cursor.location = (0.0, -0.6, 1.25)  # above the forehead
     bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3, rotation=0.0)
-    render(OUT / "suzanne_place_decal.png", [suzanne], "TEXTURE", view=(0.0, -1.0, 0.9), lens=60,
-           engine="CYCLES")
+    render(
+        OUT / "suzanne_place_decal.png", [suzanne], "TEXTURE", view=(0.0, -1.0, 0.9), lens=60, engine="CYCLES"
+    )
 
 
 def main():
@@ -201,16 +214,18 @@ def main():
     if "--guide" not in sys.argv:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         import paper_figures
+
         paper_figures.run(OUT, docs=docs)
     return 0
 
 
-GUIDE_SIZE = (800, 450)     # small pictures: the docs show them at about this width
+GUIDE_SIZE = (800, 450)  # small pictures: the docs show them at about this width
 
 
 def to_docs(name):
     """docs/img/<name>.jpg from out/<name>.png (small, as every picture the docs show)."""
     from paper_figures import docs_copy
+
     docs_copy(OUT / f"{name}.png", name)
 
 
@@ -232,9 +247,15 @@ def guide_colors():
     bpy.ops.object.shade_smooth()
     p = world_positions(sheet)
     angles = np.pi / 2 + np.arange(5) * 2 * np.pi / 5
-    corners = [int(np.argmin(np.linalg.norm(p[:, 1:2] - 0.75 * np.sin(a), axis=1)
-                             + np.abs(np.arcsin(np.clip(p[:, 0] / 0.7, -1, 1)) * 0.7 - 0.75 * np.cos(a))))
-               for a in angles]
+    corners = [
+        int(
+            np.argmin(
+                np.linalg.norm(p[:, 1:2] - 0.75 * np.sin(a), axis=1)
+                + np.abs(np.arcsin(np.clip(p[:, 0] / 0.7, -1, 1)) * 0.7 - 0.75 * np.cos(a))
+            )
+        )
+        for a in angles
+    ]
     click_corners(sheet, corners)
     assert bpy.ops.mesh.surface_coords_colors() == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -254,9 +275,13 @@ def guide_layout():
 
     def at(x, y):
         return int(np.argmin(np.linalg.norm(p[:, :2] - (x, y), axis=1)))
+
     xs, ys = (-0.9, -0.3, 0.3, 0.9), (-0.6, 0.0, 0.6)
-    quads = [[at(xs[c], ys[r]), at(xs[c + 1], ys[r]), at(xs[c + 1], ys[r + 1]), at(xs[c], ys[r + 1])]
-             for r in range(2) for c in range(3)]
+    quads = [
+        [at(xs[c], ys[r]), at(xs[c + 1], ys[r]), at(xs[c + 1], ys[r + 1]), at(xs[c], ys[r + 1])]
+        for r in range(2)
+        for c in range(3)
+    ]
     roll_onto_cylinder(sheet, 0.6)
     bpy.ops.object.shade_smooth()
     activate(sheet)
@@ -272,7 +297,9 @@ def guide_layout():
     checker.inputs["Color2"].default_value = (0.1, 0.2, 0.6, 1.0)
     nt.links.new(uv.outputs["UV"], checker.inputs["Vector"])
     nt.links.new(checker.outputs["Color"], nt.nodes["Principled BSDF"].inputs["Base Color"])
-    render(OUT / "guide_layout.png", [sheet], "TEXTURE", view=(0.2, -1.0, 1.1), size=GUIDE_SIZE, engine="CYCLES")
+    render(
+        OUT / "guide_layout.png", [sheet], "TEXTURE", view=(0.2, -1.0, 1.1), size=GUIDE_SIZE, engine="CYCLES"
+    )
     to_docs("guide_layout")
 
 
@@ -288,15 +315,23 @@ def guide_decals():
     bpy.context.scene.cursor.location = (-0.45, -0.9, 0.1)
     assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.35, rotation=0.2) == {"FINISHED"}
     bpy.context.scene.cursor.location = (0.45, -0.9, -0.1)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.45, height=0.45, shape="POLYGON", sides=6,
-                                                   handle=True) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        width=0.45, height=0.45, shape="POLYGON", sides=6, handle=True
+    ) == {"FINISHED"}
     handle = next(o for o in bpy.data.objects if o.type == "EMPTY")
-    handle.location = (0.5, -0.8, -0.35)          # what G and R do with the handle in the viewport
+    handle.location = (0.5, -0.8, -0.35)  # what G and R do with the handle in the viewport
     handle.rotation_euler.rotate_axis("Z", 0.5)
     bpy.context.view_layer.update()
     bpy.ops.object.surface_coords_update_decals()
-    render(OUT / "guide_decals.png", [sphere], "TEXTURE", view=(0.0, -1.0, 0.15), lens=70, size=GUIDE_SIZE,
-           engine="CYCLES")
+    render(
+        OUT / "guide_decals.png",
+        [sphere],
+        "TEXTURE",
+        view=(0.0, -1.0, 0.15),
+        lens=70,
+        size=GUIDE_SIZE,
+        engine="CYCLES",
+    )
     to_docs("guide_decals")
 
 
@@ -331,7 +366,7 @@ def tour():
     if base.node_tree is None:
         base.use_nodes = True
     base.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.75, 0.45, 0.3, 1.0)
-    sphere.data.materials.append(base)     # the decal goes over the object's own material
+    sphere.data.materials.append(base)  # the decal goes over the object's own material
     click_corners(sphere, [nearest(sphere, p) for p in quad])
     bpy.ops.mesh.surface_coords_decal(rotation=0.0)
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -339,8 +374,10 @@ def tour():
 
     # 3. Bent sheet: colours interpolated from its four corners
     quad_b = [(9 + x, y, 0) for x, y in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-    quad_b = [nearest(bent, (9 + 0.7 * math.sin((x - 9) / 0.7), y, 0.7 * (1 - math.cos((x - 9) / 0.7))))
-              for x, y, _ in quad_b]
+    quad_b = [
+        nearest(bent, (9 + 0.7 * math.sin((x - 9) / 0.7), y, 0.7 * (1 - math.cos((x - 9) / 0.7))))
+        for x, y, _ in quad_b
+    ]
     click_corners(bent, quad_b)
     bpy.ops.mesh.surface_coords_show(index=0)
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -365,7 +402,6 @@ def tour():
 
     bpy.ops.wm.save_as_mainfile(filepath=str(OUT / "demo.blend"))
     print("saved", OUT / "demo.blend")
-
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ polygons. Prints a table; exits 1 on any defect.
 
     python scripts/fuzz.py [--cases N] [--seed S] [--jobs J] [--timeout SECONDS] [--sample]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -46,8 +47,19 @@ from core import shapes  # noqa: E402
 from core.meshio import load_mesh  # noqa: E402
 from core.triangulation import triangulate  # noqa: E402
 
-SHARED = ["spot.obj", "cheburashka.obj", "stanford-bunny.obj", "ogre.obj", "beast.obj", "camel-gallop-01.off",
-          "camel-gallop-04.off", "camel-gallop-07.off", "camel-gallop-10.off", "cat-00.off", "lion-00.off"]
+SHARED = [
+    "spot.obj",
+    "cheburashka.obj",
+    "stanford-bunny.obj",
+    "ogre.obj",
+    "beast.obj",
+    "camel-gallop-01.off",
+    "camel-gallop-04.off",
+    "camel-gallop-07.off",
+    "camel-gallop-10.off",
+    "cat-00.off",
+    "lion-00.off",
+]
 
 
 def meshes_dir() -> Path | None:
@@ -99,7 +111,7 @@ class Surface:
         self.F = triangulate(faces, V)[0]
         self.used = np.unique(self.F)
         e = V[self.F[:, 1]] - V[self.F[:, 0]]
-        self.h = float(np.median(np.sqrt((e ** 2).sum(1))))
+        self.h = float(np.median(np.sqrt((e**2).sum(1))))
         self.diag = float(np.linalg.norm(np.ptp(V[self.used], axis=0)))
 
     def polygon(self, rng, radius_edges=(3, 8), n=None):
@@ -129,7 +141,7 @@ def polygon_cases(s: Surface, rng, count: int) -> list[Case]:
     big = max(20.0, 0.5 * s.diag / s.h)
     for k in range(count):
         u = rng.uniform()
-        lo, hi = (0.3, 3.0) if u < 0.15 else (3.0, 15.0) if u < 0.85 else (15.0, big)     # tiny, usual, huge
+        lo, hi = (0.3, 3.0) if u < 0.15 else (3.0, 15.0) if u < 0.85 else (15.0, big)  # tiny, usual, huge
         scale = float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
         c = int(rng.choice(s.used))
         n = int(rng.integers(3, 13))
@@ -138,8 +150,17 @@ def polygon_cases(s: Surface, rng, count: int) -> list[Case]:
         def run(V, F, c=c, r=scale * s.h, n=n, kind=kind, tangent=tangent):
             corners = core.geodesic_polygon(V, F, c, r, n, tangent=tangent, snap=True)
             return corners, core.surface_coordinates(V, F, corners, planar=kind, tangent=tangent)
-        out.append(Case("random polygon", s.name, f"centre {c}, radius {scale:.3g} edges, n={n}, {kind}/{tangent}",
-                        run, (s.V, s.faces), check="placed"))
+
+        out.append(
+            Case(
+                "random polygon",
+                s.name,
+                f"centre {c}, radius {scale:.3g} edges, n={n}, {kind}/{tangent}",
+                run,
+                (s.V, s.faces),
+                check="placed",
+            )
+        )
     return out
 
 
@@ -168,13 +189,31 @@ def order_cases(s: Surface, rng, count: int) -> list[Case]:
             near = s.used[np.linalg.norm(s.V[s.used] - c, axis=1) < 25 * s.h]
             order = [int(x) for x in rng.choice(near, min(len(near), int(rng.integers(3, 8))), replace=False)]
             what, expect = "random vertex set", "any"
-        out.append(Case("corner order", s.name, what, core.surface_coordinates, (s.V, s.faces, order),
-                        dict(planar=kind), expect=expect))
+        out.append(
+            Case(
+                "corner order",
+                s.name,
+                what,
+                core.surface_coordinates,
+                (s.V, s.faces, order),
+                dict(planar=kind),
+                expect=expect,
+            )
+        )
     return out
 
 
-CORRUPTIONS = ["nan", "inf", "far-off", "collapsed", "needle", "duplicate face", "flipped face", "fin",
-               "zero-area face"]
+CORRUPTIONS = [
+    "nan",
+    "inf",
+    "far-off",
+    "collapsed",
+    "needle",
+    "duplicate face",
+    "flipped face",
+    "fin",
+    "zero-area face",
+]
 
 
 def corrupt(s: Surface, kind: str, v: int):
@@ -195,7 +234,7 @@ def corrupt(s: Surface, kind: str, v: int):
         a, b = F[t][F[t] != v][:2]
         V[v] = V[a] + 1e-9 * (V[b] - V[a])
     elif kind == "duplicate face":
-        F = np.r_[F, F[t:t + 1]]
+        F = np.r_[F, F[t : t + 1]]
     elif kind == "flipped face":
         F[t] = F[t, ::-1]
     elif kind == "fin":
@@ -203,7 +242,7 @@ def corrupt(s: Surface, kind: str, v: int):
         F = np.r_[F, [[v, nb[0], len(V) - 1]]]
     elif kind == "zero-area face":
         V = np.r_[V, [0.5 * (V[F[t, 0]] + V[F[t, 1]])]]
-        F = np.r_[F, [[F[t, 0], F[t, 1], len(V) - 1]]]          # a sliver on an edge: also a fin
+        F = np.r_[F, [[F[t, 0], F[t, 1], len(V) - 1]]]  # a sliver on an edge: also a fin
     return V, F
 
 
@@ -224,8 +263,16 @@ def corruption_cases(s: Surface, rng) -> list[Case]:
     for kind in CORRUPTIONS:
         for where, v, expect in (("inside the polygon", near, "refuse"), ("far from it", far, "any")):
             V, F = corrupt(s, kind, v)
-            out.append(Case(f"corruption {where}", s.name, f"{kind} at vertex {v}", core.surface_coordinates,
-                            (V, F, corners), expect=expect))
+            out.append(
+                Case(
+                    f"corruption {where}",
+                    s.name,
+                    f"{kind} at vertex {v}",
+                    core.surface_coordinates,
+                    (V, F, corners),
+                    expect=expect,
+                )
+            )
     return out
 
 
@@ -236,60 +283,157 @@ def wrong_type_cases(s: Surface, rng) -> list[Case]:
     _, _, corners, _ = got
     V, F = s.V, s.F
     c = np.array(corners)
-    faces = [("None", None), ("flat 1-D array", F.ravel()), ("fractional", F + 0.25), ("strings", F.astype(str)),
-             ("booleans", F > 3), ("two columns", F[:, :2]), ("a string", "0 1 2"), ("an int", 7),
-             ("2**70 index", [list(map(int, f)) for f in F[:5]] + [[0, 1, 2 ** 70]]),
-             ("index out of range", np.r_[F, [[0, 1, len(V) + 5]]]), ("negative index", np.r_[F, [[0, 1, -3]]]),
-             ("nested", [[[0, 1, 2]]])]
-    corner_bad = [("None", None), ("2**70", [corners[0], corners[1], 2 ** 70]),
-                  ("fractional", (c + 0.6).tolist()), ("2-D", np.stack([c, c])), ("strings", [str(x) for x in c]),
-                  ("one string", " ".join(map(str, c))), ("booleans", [True, False, True]), ("an int", int(c[0])),
-                  ("NaN", [float(c[0]), float(c[1]), float("nan")]), ("two corners", c[:2]), ("repeated", [c[0], c[0], c[1]]),
-                  ("negative", [c[0], c[1], -1]), ("too many", s.used[:2000] if len(s.used) > 2000 else s.used)]
-    vert_bad = [("None", None), ("strings", V.astype(str)), ("two columns", V[:, :2]), ("complex", V + 0j),
-                ("flat", V.ravel())]
+    faces = [
+        ("None", None),
+        ("flat 1-D array", F.ravel()),
+        ("fractional", F + 0.25),
+        ("strings", F.astype(str)),
+        ("booleans", F > 3),
+        ("two columns", F[:, :2]),
+        ("a string", "0 1 2"),
+        ("an int", 7),
+        ("2**70 index", [list(map(int, f)) for f in F[:5]] + [[0, 1, 2**70]]),
+        ("index out of range", np.r_[F, [[0, 1, len(V) + 5]]]),
+        ("negative index", np.r_[F, [[0, 1, -3]]]),
+        ("nested", [[[0, 1, 2]]]),
+    ]
+    corner_bad = [
+        ("None", None),
+        ("2**70", [corners[0], corners[1], 2**70]),
+        ("fractional", (c + 0.6).tolist()),
+        ("2-D", np.stack([c, c])),
+        ("strings", [str(x) for x in c]),
+        ("one string", " ".join(map(str, c))),
+        ("booleans", [True, False, True]),
+        ("an int", int(c[0])),
+        ("NaN", [float(c[0]), float(c[1]), float("nan")]),
+        ("two corners", c[:2]),
+        ("repeated", [c[0], c[0], c[1]]),
+        ("negative", [c[0], c[1], -1]),
+        ("too many", s.used[:2000] if len(s.used) > 2000 else s.used),
+    ]
+    vert_bad = [
+        ("None", None),
+        ("strings", V.astype(str)),
+        ("two columns", V[:, :2]),
+        ("complex", V + 0j),
+        ("flat", V.ravel()),
+    ]
     out = []
     for what, f in faces:
-        out.append(Case("wrong type or shape", s.name, f"faces: {what}", core.surface_coordinates, (V, f, corners),
-                        expect="refuse"))
+        out.append(
+            Case(
+                "wrong type or shape",
+                s.name,
+                f"faces: {what}",
+                core.surface_coordinates,
+                (V, f, corners),
+                expect="refuse",
+            )
+        )
     for what, cc in corner_bad:
-        out.append(Case("wrong type or shape", s.name, f"corners: {what}", core.surface_coordinates, (V, F, cc),
-                        expect="refuse"))
+        out.append(
+            Case(
+                "wrong type or shape",
+                s.name,
+                f"corners: {what}",
+                core.surface_coordinates,
+                (V, F, cc),
+                expect="refuse",
+            )
+        )
     for what, vv in vert_bad:
-        out.append(Case("wrong type or shape", s.name, f"vertices: {what}", core.surface_coordinates, (vv, F, corners),
-                        expect="refuse"))
-    for what, kw in (("planar kind", dict(planar="harmonic")), ("tangent mode", dict(tangent="exp")),
-                     ("workers 0", dict(workers=0)), ("planar as a list", dict(planar=["mean_value"]))):
-        out.append(Case("wrong type or shape", s.name, what, core.surface_coordinates, (V, F, corners), kw,
-                        expect="refuse"))
+        out.append(
+            Case(
+                "wrong type or shape",
+                s.name,
+                f"vertices: {what}",
+                core.surface_coordinates,
+                (vv, F, corners),
+                expect="refuse",
+            )
+        )
+    for what, kw in (
+        ("planar kind", dict(planar="harmonic")),
+        ("tangent mode", dict(tangent="exp")),
+        ("workers 0", dict(workers=0)),
+        ("planar as a list", dict(planar=["mean_value"])),
+    ):
+        out.append(
+            Case(
+                "wrong type or shape",
+                s.name,
+                what,
+                core.surface_coordinates,
+                (V, F, corners),
+                kw,
+                expect="refuse",
+            )
+        )
     # integer-valued floats are accepted
-    out.append(Case("wrong type or shape", s.name, "whole-float faces and corners", core.surface_coordinates,
-                    (V, F.astype(float), c.astype(float))))
+    out.append(
+        Case(
+            "wrong type or shape",
+            s.name,
+            "whole-float faces and corners",
+            core.surface_coordinates,
+            (V, F.astype(float), c.astype(float)),
+        )
+    )
     return out
 
 
 def geodesic_polygon_cases(s: Surface, rng) -> list[Case]:
     c = int(rng.choice(s.used))
     loose = [i for i in range(len(s.V)) if i not in set(s.used.tolist())][:1]
-    bad = [("negative radius", dict(radius=-s.h)), ("NaN radius", dict(radius=float("nan"))),
-           ("infinite radius", dict(radius=float("inf"))), ("zero radius", dict(radius=0.0)),
-           ("string radius", dict(radius="1")), ("centre -1", dict(center=-1)),
-           ("centre out of range", dict(center=len(s.V) + 10)), ("fractional centre", dict(center=c + 0.5)),
-           ("boolean centre", dict(center=True)), ("n = 2", dict(n=2)), ("n = 0", dict(n=0)), ("n = 4.5", dict(n=4.5)),
-           ("NaN rotation", dict(rotation=float("nan"))), ("bad tangent", dict(tangent="exp"))]
+    bad = [
+        ("negative radius", dict(radius=-s.h)),
+        ("NaN radius", dict(radius=float("nan"))),
+        ("infinite radius", dict(radius=float("inf"))),
+        ("zero radius", dict(radius=0.0)),
+        ("string radius", dict(radius="1")),
+        ("centre -1", dict(center=-1)),
+        ("centre out of range", dict(center=len(s.V) + 10)),
+        ("fractional centre", dict(center=c + 0.5)),
+        ("boolean centre", dict(center=True)),
+        ("n = 2", dict(n=2)),
+        ("n = 0", dict(n=0)),
+        ("n = 4.5", dict(n=4.5)),
+        ("NaN rotation", dict(rotation=float("nan"))),
+        ("bad tangent", dict(tangent="exp")),
+    ]
     if loose:
         bad.append(("loose centre", dict(center=loose[0])))
     out = []
     for what, kw in bad:
         args = dict(center=c, radius=6 * s.h, n=6, snap=True) | kw
-        out.append(Case("geodesic_polygon arguments", s.name, what, core.geodesic_polygon, (s.V, s.F), args,
-                        expect="refuse", check="none"))
+        out.append(
+            Case(
+                "geodesic_polygon arguments",
+                s.name,
+                what,
+                core.geodesic_polygon,
+                (s.V, s.F),
+                args,
+                expect="refuse",
+                check="none",
+            )
+        )
     extra = [("radius of one edge", dict(radius=1.0 * s.h)), ("many corners", dict(n=40))]
-    if len(s.used) < 8000:                                  # a whole-mesh propagation: small meshes only
+    if len(s.used) < 8000:  # a whole-mesh propagation: small meshes only
         extra.append(("huge radius", dict(radius=10 * s.diag)))
     for what, kw in extra:
-        out.append(Case("geodesic_polygon arguments", s.name, what, core.geodesic_polygon, (s.V, s.F),
-                        dict(center=c, radius=6 * s.h, n=6, snap=True) | kw, check="corners"))
+        out.append(
+            Case(
+                "geodesic_polygon arguments",
+                s.name,
+                what,
+                core.geodesic_polygon,
+                (s.V, s.F),
+                dict(center=c, radius=6 * s.h, n=6, snap=True) | kw,
+                check="corners",
+            )
+        )
     return out
 
 
@@ -299,12 +443,34 @@ def point_cases(s: Surface, rng) -> list[Case]:
         return []
     c, _, corners, pol = got
     p = int(pol.inside[len(pol.inside) // 2])
-    out = [Case("coordinates_at_point", s.name, "inside point, all kinds", core.coordinates_at_point,
-                (s.V, s.F, p, [corners]), dict(planar=KINDS[int(rng.integers(4))]), check="point")]
-    for what, args in (("point -1", (-1, [corners])), ("fractional point", (p + 0.5, [corners])),
-                       ("fractional corners", (p, [[x + 0.5 for x in corners]])), ("3-D polygons", (p, [[corners]]))):
-        out.append(Case("coordinates_at_point", s.name, what, core.coordinates_at_point, (s.V, s.F) + args,
-                        expect="refuse", check="none"))
+    out = [
+        Case(
+            "coordinates_at_point",
+            s.name,
+            "inside point, all kinds",
+            core.coordinates_at_point,
+            (s.V, s.F, p, [corners]),
+            dict(planar=KINDS[int(rng.integers(4))]),
+            check="point",
+        )
+    ]
+    for what, args in (
+        ("point -1", (-1, [corners])),
+        ("fractional point", (p + 0.5, [corners])),
+        ("fractional corners", (p, [[x + 0.5 for x in corners]])),
+        ("3-D polygons", (p, [[corners]])),
+    ):
+        out.append(
+            Case(
+                "coordinates_at_point",
+                s.name,
+                what,
+                core.coordinates_at_point,
+                (s.V, s.F) + args,
+                expect="refuse",
+                check="none",
+            )
+        )
     return out
 
 
@@ -315,22 +481,30 @@ def planar_cases(rng, count: int) -> list[Case]:
         kind = KINDS[k % 4]
         n = int(rng.integers(3, 12)) if k % 7 else 300
         a = np.sort(rng.uniform(0, 2 * np.pi, n))
-        P = (rng.uniform(0.3, 2, n)[:, None] * np.c_[np.cos(a), np.sin(a)])
+        P = rng.uniform(0.3, 2, n)[:, None] * np.c_[np.cos(a), np.sin(a)]
         what = f"random star {n}-gon"
-        if k % 5 == 1 and n > 3:                     # three consecutive on a ray from the origin
+        if k % 5 == 1 and n > 3:  # three consecutive on a ray from the origin
             P[1], P[2] = 1.5 * P[0], 2.5 * P[0]
             what = f"{n}-gon with a ray run"
-        elif k % 5 == 2:                             # origin on a vertex
+        elif k % 5 == 2:  # origin on a vertex
             P = P - P[int(rng.integers(n))]
             what = f"{n}-gon, origin on a vertex"
-        elif k % 5 == 3:                             # origin on a side
+        elif k % 5 == 3:  # origin on a side
             P = P - (0.3 * P[0] + 0.7 * P[1])
             what = f"{n}-gon, origin on a side"
-        elif k % 5 == 4:                             # near-degenerate: jitter of 1e-12
+        elif k % 5 == 4:  # near-degenerate: jitter of 1e-12
             P = P + 1e-12 * rng.normal(size=P.shape)
             what = f"{n}-gon, jittered"
-        out.append(Case("planar coordinates", "plane", f"{kind}: {what}", core.planar_coordinates,
-                        (P[None] * float(np.exp(rng.uniform(-20, 20))), kind), check="rows"))
+        out.append(
+            Case(
+                "planar coordinates",
+                "plane",
+                f"{kind}: {what}",
+                core.planar_coordinates,
+                (P[None] * float(np.exp(rng.uniform(-20, 20))), kind),
+                check="rows",
+            )
+        )
     return out
 
 
@@ -378,15 +552,19 @@ def _snapshot(x):
         return ("array", x.copy())
     try:
         return ("copy", copy.deepcopy(x))
-    except Exception:                                  # pragma: no cover
+    except Exception:  # pragma: no cover
         return ("none", None)
 
 
 def _same(a, snap) -> bool:
     kind, b = snap
     if kind == "array":
-        return isinstance(a, np.ndarray) and a.shape == b.shape and a.dtype == b.dtype and \
-            bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
+        return (
+            isinstance(a, np.ndarray)
+            and a.shape == b.shape
+            and a.dtype == b.dtype
+            and bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
+        )
     if kind == "copy":
         try:
             return bool(np.all(a == b)) if isinstance(a, np.ndarray) else repr(a) == repr(b)
@@ -397,6 +575,7 @@ def _same(a, snap) -> bool:
 
 def _check_result(case: Case, res) -> str | None:
     """None if the result is right as far as can be checked, else what is wrong."""
+
     def rows(w, where=""):
         w = np.asarray(w, dtype=np.float64)
         if not np.isfinite(w).all():
@@ -437,23 +616,24 @@ def _check_result(case: Case, res) -> str | None:
         return rows(w, " inside") if len(w) else None
     if case.check == "rows":
         return rows(res)
-    return None                                        # pragma: no cover
+    return None  # pragma: no cover
 
 
 def _child(case: Case, conn, out_path: str) -> None:
     import faulthandler
     import warnings
-    faulthandler.disable()                             # a crash is counted by the parent, not dumped
+
+    faulthandler.disable()  # a crash is counted by the parent, not dumped
     warnings.simplefilter("ignore", RuntimeWarning)
     fd = os.open(out_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
-    os.dup2(fd, 1)                                     # pygeodesic prints at the C level
+    os.dup2(fd, 1)  # pygeodesic prints at the C level
     snaps = [_snapshot(a) for a in case.args] + [_snapshot(v) for v in case.kwargs.values()]
     try:
         res = case.fn(*case.args, **case.kwargs)
         outcome, detail = "ok", None
     except core.SurfaceCoordsError as e:
         outcome, detail = "refused", str(e)
-    except Exception as e:                              # noqa: BLE001 — a defect, reported
+    except Exception as e:  # noqa: BLE001 — a defect, reported
         outcome, detail = "exception", f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}"
     if outcome == "ok":
         problem = _check_result(case, res)
@@ -461,7 +641,11 @@ def _child(case: Case, conn, out_path: str) -> None:
             outcome, detail = ("accepted" if case.expect == "refuse" else "wrong"), problem
         elif case.expect == "refuse":
             outcome, detail = "accepted", "returned a result for input that must be refused"
-    changed = [i for i, (a, s) in enumerate(zip(list(case.args) + list(case.kwargs.values()), snaps)) if not _same(a, s)]
+    changed = [
+        i
+        for i, (a, s) in enumerate(zip(list(case.args) + list(case.kwargs.values()), snaps))
+        if not _same(a, s)
+    ]
     sys.stdout.flush()
     conn.send((outcome, detail, changed))
     conn.close()
@@ -560,13 +744,18 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=700, help="about this many cases (at least 500 by default)")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per case before it counts as a hang")
+    ap.add_argument(
+        "--timeout", type=float, default=120.0, help="seconds per case before it counts as a hang"
+    )
     ap.add_argument("--sample", action="store_true", help="only the small fixed sample that make test runs")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     cases = sample_cases() if args.sample else build_cases(load_surfaces(SHARED), args.cases, args.seed)
-    print(f"{len(cases)} cases built in {time.perf_counter() - t0:.1f} s; running, {args.jobs} at a time, "
-          f"{args.timeout:.0f} s limit each", flush=True)
+    print(
+        f"{len(cases)} cases built in {time.perf_counter() - t0:.1f} s; running, {args.jobs} at a time, "
+        f"{args.timeout:.0f} s limit each",
+        flush=True,
+    )
     results = run_cases(cases, args.jobs, args.timeout)
     code = report(results)
     print(f"total {time.perf_counter() - t0:.0f} s")

@@ -10,6 +10,7 @@ Blender crash). Prints a table; exits 1 on any defect. Run it with an extension 
 
     .venv-5.3/bin/python scripts/fuzz_operators.py [--cases N] [--seed S] [--chunk K] [--show CLASS]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,8 +30,20 @@ import sc_harness  # noqa: E402
 
 
 def build_zip(out: Path) -> Path:
-    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "build_extension.py"), "--platform", "linux-x64",
-                        "--output-dir", str(out)], capture_output=True, text=True, cwd=str(ROOT), check=False)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "scripts" / "build_extension.py"),
+            "--platform",
+            "linux-x64",
+            "--output-dir",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=str(ROOT),
+        check=False,
+    )
     if r.returncode != 0:
         sys.exit(f"build_extension.py failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
     return min(out.glob("surface_coords-*-linux_x64.zip"))
@@ -48,9 +61,15 @@ def run(n: int, seed: int, chunk: int, tmp: Path) -> list:
             stop = min(start + chunk, total)
             if worker.proc is None:
                 worker.start()
-            sc_harness.send(worker.proc.stdin, ("call", str(ADDON_TESTS / "sc_fuzz.py"), "sweep_to_file",
-                                                {"out": str(out), "start": start, "stop": stop, "n": n,
-                                                 "seed": seed}))
+            sc_harness.send(
+                worker.proc.stdin,
+                (
+                    "call",
+                    str(ADDON_TESTS / "sc_fuzz.py"),
+                    "sweep_to_file",
+                    {"out": str(out), "start": start, "stop": stop, "n": n, "seed": seed},
+                ),
+            )
             kind, payload = worker._recv()
             if out.exists():
                 for line in out.read_text().splitlines():
@@ -61,8 +80,14 @@ def run(n: int, seed: int, chunk: int, tmp: Path) -> list:
                 start = stop
             else:
                 bad = max(done) + 1 if done else start
-                rows[bad] = {"i": bad, "cls": "?", "mesh": "?", "what": f"call {bad}", "verdict": "DEFECT",
-                             "detail": f"the worker failed ({kind}): {str(payload)[-600:]}"}
+                rows[bad] = {
+                    "i": bad,
+                    "cls": "?",
+                    "mesh": "?",
+                    "what": f"call {bad}",
+                    "verdict": "DEFECT",
+                    "detail": f"the worker failed ({kind}): {str(payload)[-600:]}",
+                }
                 worker.proc = None if kind == "crash" else worker.proc
                 start = bad + 1
             print(f"  {len(rows)}/{total} calls", file=sys.stderr, flush=True)
@@ -98,7 +123,9 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=340, help="about this many calls (a multiple of 34)")
     ap.add_argument("--seed", type=int, default=11)
     ap.add_argument("--chunk", type=int, default=40, help="calls per request to the Blender worker")
-    ap.add_argument("--show", default="", help="also print the ok and refused calls of classes containing this")
+    ap.add_argument(
+        "--show", default="", help="also print the ok and refused calls of classes containing this"
+    )
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="sc_fuzz_ops_") as tmp:

@@ -14,6 +14,7 @@ bytes. ``--check`` writes nothing and exits 1 when a committed page differs from
     python scripts/make_docs.py            # write both pages
     python scripts/make_docs.py --check    # exit 1 if either page is stale
 """
+
 import inspect
 import os
 import sys
@@ -28,7 +29,7 @@ API_PAGE = DOCS / "python-api.md"
 # the operator categories the extension registers into (``bpy.ops.<category>.surface_coords_*``)
 CATEGORIES = ("mesh", "object")
 PREFIX = "surface_coords_"
-FLOAT_LIMIT = 1e30     # RNA's "no bound" is FLT_MAX; shown as unbounded
+FLOAT_LIMIT = 1e30  # RNA's "no bound" is FLT_MAX; shown as unbounded
 INT_LIMIT = 2**31 - 1
 PREFERENCES_CLASS = "SurfaceCoordsPreferences"
 WINDOW_TOGGLES = ("surface_coords_show_corners",)
@@ -119,6 +120,7 @@ Every error is a `core.SurfaceCoordsError` (a `ValueError`) that names the argum
 
 # ---- operators (needs bpy) -----------------------------------------------------------------------------
 
+
 def fmt_number(x):
     if isinstance(x, bool):
         return "True" if x else "False"
@@ -168,7 +170,11 @@ def fmt_type(p):
         return f"pointer to `{p.fixed_type.identifier}`"
     if getattr(p, "is_array", False) and p.array_length > 0:
         kind = f"{kind}[{p.array_length}]"
-    extra = [s.lower() for s in (getattr(p, "subtype", "NONE"), getattr(p, "unit", "NONE")) if s not in ("NONE", "")]
+    extra = [
+        s.lower()
+        for s in (getattr(p, "subtype", "NONE"), getattr(p, "unit", "NONE"))
+        if s not in ("NONE", "")
+    ]
     return kind + (f" ({', '.join(extra)})" if extra else "")
 
 
@@ -181,8 +187,10 @@ def property_rows(rna):
     for p in rna.properties:
         if p.identifier in ("rna_type", "bl_idname"):
             continue
-        rows.append(f"| `{p.identifier}` | {cell(p.name)} | {fmt_type(p)} | `{fmt_default(p)}` | {fmt_range(p)} "
-                    f"| {cell(p.description)} |")
+        rows.append(
+            f"| `{p.identifier}` | {cell(p.name)} | {fmt_type(p)} | `{fmt_default(p)}` | {fmt_range(p)} "
+            f"| {cell(p.description)} |"
+        )
         if p.type == "ENUM":
             enums.append((p.identifier, [(i.identifier, i.name, i.description) for i in p.enum_items]))
         if p.type == "COLLECTION":
@@ -198,23 +206,42 @@ def operator_section(op):
     if not rows:
         out += ["No properties.", ""]
         return out
-    out += ["| property | label | type | default | range | description |", "|---|---|---|---|---|---|"] + rows + [""]
+    out += (
+        ["| property | label | type | default | range | description |", "|---|---|---|---|---|---|"]
+        + rows
+        + [""]
+    )
     for ident, items in enums:
         out.append(f"`{ident}` choices:")
         out.append("")
         out += [f"- `{k}` — {cell(name)}: {cell(desc)}" for k, name, desc in items]
         out.append("")
     for g in groups:
-        sub = [f"| `{q.identifier}` | {cell(q.name)} | {fmt_type(q)} | `{fmt_default(q)}` | {fmt_range(q)} "
-               f"| {cell(q.description)} |" for q in g.properties if q.identifier not in ("rna_type", "name")]
-        out += [(f"Each item of a `{g.identifier}` collection (add items as dictionaries, e.g. "
-                 f"`[{{'name': '', ...}}]`):"), "",
-                "| field | label | type | default | range | description |", "|---|---|---|---|---|---|"] + sub + [""]
+        sub = [
+            f"| `{q.identifier}` | {cell(q.name)} | {fmt_type(q)} | `{fmt_default(q)}` | {fmt_range(q)} "
+            f"| {cell(q.description)} |"
+            for q in g.properties
+            if q.identifier not in ("rna_type", "name")
+        ]
+        out += (
+            [
+                (
+                    f"Each item of a `{g.identifier}` collection (add items as dictionaries, e.g. "
+                    f"`[{{'name': '', ...}}]`):"
+                ),
+                "",
+                "| field | label | type | default | range | description |",
+                "|---|---|---|---|---|---|",
+            ]
+            + sub
+            + [""]
+        )
     return out
 
 
 def registered_operators():
     import bpy
+
     ops = []
     for cat in CATEGORIES:
         module = getattr(bpy.ops, cat)
@@ -228,8 +255,10 @@ def operators_markdown():
     if not ops:
         raise RuntimeError("no surface_coords operators are registered: register the extension first")
     out = [OPERATORS_HEADER, "| operator | label |", "|---|---|"]
-    out += [f"| [`{op.idname_py()}`](#{anchor(op.get_rna_type().name)}) | {cell(op.get_rna_type().name)} |"
-            for op in ops]
+    out += [
+        f"| [`{op.idname_py()}`](#{anchor(op.get_rna_type().name)}) | {cell(op.get_rna_type().name)} |"
+        for op in ops
+    ]
     out.append("")
     for op in ops:
         out += operator_section(op)
@@ -240,11 +269,12 @@ def operators_markdown():
 def preferences_rna():
     """The extension's AddonPreferences RNA (whatever module name Blender registered it under)."""
     import bpy
+
     for addon in bpy.context.preferences.addons:
         prefs = addon.preferences
         if prefs is not None and prefs.bl_rna.identifier == PREFERENCES_CLASS:
             return prefs.bl_rna
-    for name, module in sorted(sys.modules.items()):     # registered, but not enabled as an add-on
+    for name, module in sorted(sys.modules.items()):  # registered, but not enabled as an add-on
         if name.endswith(".addon.preferences") and hasattr(module, PREFERENCES_CLASS):
             return getattr(module, PREFERENCES_CLASS).bl_rna
     raise RuntimeError("the extension's preferences are not registered: register the extension first")
@@ -253,20 +283,43 @@ def preferences_rna():
 def settings_section():
     """The preferences (the defaults operators fall back to) and the 3D view's toggle."""
     import bpy
+
     rows, enums, _ = property_rows(preferences_rna())
-    out = ["## Preferences", "",
-           "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an option",
-           "a caller leaves unset.", "",
-           "| property | label | type | default | range | description |", "|---|---|---|---|---|---|"] + rows + [""]
+    out = (
+        [
+            "## Preferences",
+            "",
+            "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an option",
+            "a caller leaves unset.",
+            "",
+            "| property | label | type | default | range | description |",
+            "|---|---|---|---|---|---|",
+        ]
+        + rows
+        + [""]
+    )
     for ident, items in enums:
-        out += [f"`{ident}` choices:", ""] + [f"- `{k}` — {cell(name)}: {cell(desc)}" for k, name, desc in items] + [""]
+        out += (
+            [f"`{ident}` choices:", ""]
+            + [f"- `{k}` — {cell(name)}: {cell(desc)}" for k, name, desc in items]
+            + [""]
+        )
     wm = bpy.types.WindowManager.bl_rna.properties
     toggles = [wm[name] for name in WINDOW_TOGGLES if name in wm]
     if toggles:
-        out += ["## 3D view", "", "Stored on the window manager (`bpy.context.window_manager.<property>`), not in files.", "",
-                "| property | label | type | default | range | description |", "|---|---|---|---|---|---|"]
-        out += [f"| `{p.identifier}` | {cell(p.name)} | {fmt_type(p)} | `{fmt_default(p)}` | {fmt_range(p)} "
-                f"| {cell(p.description)} |" for p in toggles] + [""]
+        out += [
+            "## 3D view",
+            "",
+            "Stored on the window manager (`bpy.context.window_manager.<property>`), not in files.",
+            "",
+            "| property | label | type | default | range | description |",
+            "|---|---|---|---|---|---|",
+        ]
+        out += [
+            f"| `{p.identifier}` | {cell(p.name)} | {fmt_type(p)} | `{fmt_default(p)}` | {fmt_range(p)} "
+            f"| {cell(p.description)} |"
+            for p in toggles
+        ] + [""]
     return out
 
 
@@ -276,6 +329,7 @@ def anchor(title):
 
 
 # ---- core's Python API (no bpy) ------------------------------------------------------------------------
+
 
 def api_signature(name, obj):
     try:
@@ -327,6 +381,7 @@ def api_markdown():
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
     import core
+
     out = [API_HEADER, "Names: " + ", ".join(f"[`{n}`](#{n.lower()})" for n in core.__all__), ""]
     for name in core.__all__:
         out += api_entry(name, getattr(core, name))
@@ -335,14 +390,17 @@ def api_markdown():
 
 # ---- command line --------------------------------------------------------------------------------------
 
+
 def register_from_checkout():
     """Import the checkout as package ``surface_coords`` (a symlink in a temp dir) and register it."""
     os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="surface_coords_docs_"))
     import bpy  # noqa: F401  (bpy first)
+
     pkg_dir = Path(tempfile.mkdtemp(prefix="surface_coords_pkg_"))
     (pkg_dir / "surface_coords").symlink_to(ROOT, target_is_directory=True)
     sys.path.insert(0, str(pkg_dir))
     import surface_coords
+
     surface_coords.register()
 
 

@@ -7,24 +7,28 @@ figures that need them are skipped with a note (the primitives' figures still re
 
 Imported by scripts/demo.py (which registers the extension from the checkout first).
 """
+
 import math
 import os
 import time
 from pathlib import Path
 
-import bpy
 import bmesh
+import bpy
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 WIDTH, HEIGHT = 1280, 720
 SAMPLES = 8
-DENOISE = os.environ.get("SURFACE_COORDS_DENOISE", "0") == "1"   # costs more than the render here
+DENOISE = os.environ.get("SURFACE_COORDS_DENOISE", "0") == "1"  # costs more than the render here
 
 
 def shared_meshes():
-    for cand in (ROOT.parent / "shared" / "meshes", Path(os.environ.get("SURFACE_COORDS_MESHES", "/nonexistent")),
-                 Path("/work/shared/meshes")):
+    for cand in (
+        ROOT.parent / "shared" / "meshes",
+        Path(os.environ.get("SURFACE_COORDS_MESHES", "/nonexistent")),
+        Path("/work/shared/meshes"),
+    ):
         if cand.is_dir():
             return cand
     return None
@@ -32,17 +36,18 @@ def shared_meshes():
 
 # ---- scene helpers ------------------------------------------------------------------------------------
 
+
 def read_mesh(path):
     path = str(path)
     if path.endswith(".off"):
         t = open(path).read().split()
         nv, nf = int(t[1]), int(t[2])
-        v = np.array(t[4:4 + 3 * nv], float).reshape(-1, 3)
-        rest = t[4 + 3 * nv:]
+        v = np.array(t[4 : 4 + 3 * nv], float).reshape(-1, 3)
+        rest = t[4 + 3 * nv :]
         faces, pos = [], 0
         for _ in range(nf):
             k = int(rest[pos])
-            faces.append([int(x) for x in rest[pos + 1:pos + 1 + k]])
+            faces.append([int(x) for x in rest[pos + 1 : pos + 1 + k]])
             pos += 1 + k
         return v, faces
     verts, faces = [], []
@@ -247,7 +252,7 @@ def setup_render(scene):
     if world.node_tree is None:
         world.use_nodes = True
     bg = world.node_tree.nodes.get("Background")
-    bg.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)     # white paper
+    bg.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)  # white paper
     bg.inputs["Strength"].default_value = 0.55
     sun = bpy.data.objects.get("FigureSun")
     if sun is None:
@@ -261,6 +266,7 @@ def setup_render(scene):
 def frame(objects, view, lens=50.0, margin=1.08):
     """Camera looking along -``view`` at the objects' bounding box, fitted to the frame."""
     from mathutils import Vector
+
     scene = bpy.context.scene
     pts = np.concatenate([world_positions(o) for o in objects if o.type == "MESH"])
     lo, hi = pts.min(0), pts.max(0)
@@ -292,7 +298,7 @@ def frame(objects, view, lens=50.0, margin=1.08):
     return cam
 
 
-DOCS_WIDTH = 800        # pictures in docs/img/ are at most this wide: small in the repository
+DOCS_WIDTH = 800  # pictures in docs/img/ are at most this wide: small in the repository
 
 
 def docs_copy(png, name):
@@ -307,7 +313,12 @@ def docs_copy(png, name):
     scene = bpy.context.scene
     settings = scene.render.image_settings
     old = settings.file_format, settings.color_mode, settings.color_depth, settings.compression
-    settings.file_format, settings.color_mode, settings.color_depth, settings.compression = "PNG", "RGB", "8", 100
+    settings.file_format, settings.color_mode, settings.color_depth, settings.compression = (
+        "PNG",
+        "RGB",
+        "8",
+        100,
+    )
     try:
         img.save_render(str(dst), scene=scene)
     finally:
@@ -337,6 +348,7 @@ def render(name, objects, view, out, docs=False, lens=50.0):
 
 # ---- the figures --------------------------------------------------------------------------------------
 
+
 def figure_polygons(meshes, out, docs):
     """Figures 3-4: a triangle, a quad and a pentagon on three different real meshes."""
     spot = mesh_object("Spot", *read_mesh(meshes / "spot.obj"), location=(-1.75, 0, 0))
@@ -350,7 +362,11 @@ def figure_polygons(meshes, out, docs):
     # Cheburashka's quad is turned by 45 degrees: upright, it covers a folded sliver of the scan
     # (vertices 164, 165, 2531), which core refuses rather than leave a hole in the inside. Spot's
     # triangle stays under 0.4: at 0.4 a corner's shortest paths go round the other way inside it
-    for ob, n, radius, height, phase in ((spot, 3, 0.35, 0.5, 90), (cheb, 4, 0.22, 0.3, 45), (cat, 5, 0.13, 0.62, 90)):
+    for ob, n, radius, height, phase in (
+        (spot, 3, 0.35, 0.5, 90),
+        (cheb, 4, 0.22, 0.3, 45),
+        (cat, 5, 0.13, 0.62, 90),
+    ):
         c = ring_corners(ob, facing_vertex(ob, (0, -1, 0), height), radius, n, phase=math.radians(phase))
         show(ob, c, 0)
         placed.append(corner_dot(ob, c[0], 0.025))
@@ -364,7 +380,7 @@ def figure_isometry(out, docs):
         bpy.ops.mesh.primitive_grid_add(x_subdivisions=100, y_subdivisions=100, size=2.0, location=(x0, 0, 0))
         ob = bpy.context.active_object
         ob.name = name
-        if bend:        # roll onto a cylinder: lengths along the surface unchanged
+        if bend:  # roll onto a cylinder: lengths along the surface unchanged
             roll_onto_cylinder(ob, 0.85)
         ob.data.shade_smooth()
         objs.append(ob)
@@ -375,7 +391,9 @@ def figure_isometry(out, docs):
     picks = []
     for k in range(5):
         a = math.pi / 2 + 2 * math.pi * k / 5
-        picks.append(int(np.argmin(np.linalg.norm(p[:, :2] - 0.8 * np.array([math.cos(a), math.sin(a)]), axis=1))))
+        picks.append(
+            int(np.argmin(np.linalg.norm(p[:, :2] - 0.8 * np.array([math.cos(a), math.sin(a)]), axis=1)))
+        )
     dots = []
     for ob in objs:
         show(ob, picks, 0)
@@ -395,13 +413,16 @@ def figure_height(meshes, out, docs):
     h.data.foreach_set("value", p[:, 2].astype(np.float32))
     c = ring_corners(ob, facing_vertex(ob, (0.0, -1, 0), 0.5), 0.30, 5, phase=math.pi / 2)
     click_corners(ob, c)
-    assert bpy.ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="height",
-                                              output="height_surface") == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_colors(
+        source="ATTRIBUTE", attribute="height", output="height_surface"
+    ) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
     from surface_coords.addon import heatmap_material
+
     lo, hi = float(p[:, 2].min()), float(p[:, 2].max())
-    mat = heatmap_material.build_heat_material(ob, 0, 0.0, 1.0, levels=20, size=2.0, attribute="height_norm",
-                                               outside_attribute="height_true")
+    mat = heatmap_material.build_heat_material(
+        ob, 0, 0.0, 1.0, levels=20, size=2.0, attribute="height_norm", outside_attribute="height_true"
+    )
     # both fields normalised to the bunny's height range, so 20 iso-lines span it
     vals = np.empty(len(me.vertices), np.float32)
     me.attributes["height_surface"].data.foreach_get("value", vals)
@@ -432,7 +453,10 @@ def figure_decals(meshes, out, docs):
     """Figure 9: decals on curved surfaces (the unit square / a regular pentagon of the image)."""
     objs = []
     img = decal_image()
-    spec = [("Spot", "spot.obj", (-1.3, 0, 0), 4, 0.33, 0.5), ("Cheburashka", "cheburashka.obj", (1.3, 0, 0), 4, 0.22, 0.3)]
+    spec = [
+        ("Spot", "spot.obj", (-1.3, 0, 0), 4, 0.33, 0.5),
+        ("Cheburashka", "cheburashka.obj", (1.3, 0, 0), 4, 0.22, 0.3),
+    ]
     for name, fn, loc, n, radius, height in spec:
         ob = mesh_object(name, *read_mesh(meshes / fn), location=loc)
         if name == "Spot":
@@ -475,7 +499,7 @@ def figure_correspondence(meshes, out, docs):
             extra.append(label(str(k + 1), p[v] + np.array([0.0, -0.05, 0.09]), 0.09))
     markers = [o for o in bpy.data.objects if o.get("surface_coords_helper") == "markers"]
     markers += [c for o in markers for c in o.children]
-    ink = bpy.data.materials.new("MarkerInk")         # Cycles shows the markers' colour attribute
+    ink = bpy.data.materials.new("MarkerInk")  # Cycles shows the markers' colour attribute
     ink.use_nodes = True
     a = ink.node_tree.nodes.new("ShaderNodeAttribute")
     a.attribute_name = "MarkerColor"
@@ -499,10 +523,15 @@ def run(out, docs=False, only=None):
     setup_render(bpy.context.scene)
     jobs = [("isometry", lambda: figure_isometry(out, docs))]
     if meshes is not None:
-        jobs = [("polygons", lambda: figure_polygons(meshes, out, docs))] + jobs + [
-            ("height", lambda: figure_height(meshes, out, docs)),
-            ("decals", lambda: figure_decals(meshes, out, docs)),
-            ("correspondence", lambda: figure_correspondence(meshes, out, docs))]
+        jobs = (
+            [("polygons", lambda: figure_polygons(meshes, out, docs))]
+            + jobs
+            + [
+                ("height", lambda: figure_height(meshes, out, docs)),
+                ("decals", lambda: figure_decals(meshes, out, docs)),
+                ("correspondence", lambda: figure_correspondence(meshes, out, docs)),
+            ]
+        )
     else:
         print("note: the shared meshes (../shared/meshes) are missing: only the sheet figure is made")
     for name, job in jobs:

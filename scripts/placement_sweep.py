@@ -7,6 +7,7 @@ meshes and print what happened at each (placed, or the refusal's own words), the
 Points are drawn with seed 0 (triangle by area, uniform barycentrics, rotation in [0, pi)), so a
 run is reproducible; corners and coordinates as ``mesh.surface_coords_place_decal`` computes them.
 """
+
 import sys
 import time
 from pathlib import Path
@@ -20,8 +21,16 @@ import core  # noqa: E402
 from core.meshio import load_mesh  # noqa: E402
 from core.triangulation import triangulate  # noqa: E402
 
-MESHES = ["spot.obj", "stanford-bunny.obj", "cheburashka.obj", "beast.obj", "camel-gallop-01.off", "cat-00.off",
-          "lion-00.off", "ogre.obj"]
+MESHES = [
+    "spot.obj",
+    "stanford-bunny.obj",
+    "cheburashka.obj",
+    "beast.obj",
+    "camel-gallop-01.off",
+    "cat-00.off",
+    "lion-00.off",
+    "ogre.obj",
+]
 
 
 def meshes_dir() -> Path:
@@ -49,14 +58,21 @@ def main():
             rot = float(rng.uniform(0, np.pi))
             t = time.perf_counter()
             try:
-                pts = core.geodesic_polygon(V, F, core.SurfacePoint(f, b), width=0.03 * diag, height=0.02 * diag,
-                                            rotation=rot)
+                pts = core.geodesic_polygon(
+                    V, F, core.SurfacePoint(f, b), width=0.03 * diag, height=0.02 * diag, rotation=rot
+                )
                 res = core.surface_coordinates(V, F, pts, workers=1)
                 placed += 1
-                print(f"{name} point {k} (face {f}, rotation {rot:.2f}): placed, {len(res.vertices)} vertices inside, "
-                      f"{time.perf_counter() - t:.2f} s", flush=True)
+                print(
+                    f"{name} point {k} (face {f}, rotation {rot:.2f}): placed, {len(res.vertices)} vertices inside, "
+                    f"{time.perf_counter() - t:.2f} s",
+                    flush=True,
+                )
             except core.SurfaceCoordsError as ex:
-                print(f"{name} point {k} (face {f}, rotation {rot:.2f}): REFUSED {type(ex).__name__}: {ex}", flush=True)
+                print(
+                    f"{name} point {k} (face {f}, rotation {rot:.2f}): REFUSED {type(ex).__name__}: {ex}",
+                    flush=True,
+                )
         rows.append((name, placed, n))
     print("\n| mesh | placed |\n|---|---|")
     for name, placed, m in rows:

@@ -15,6 +15,7 @@ Measured once for the README and the constants' comment, not a test.
 
 Usage: python scripts/region_start_sweep.py [--repeat N]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,12 +28,16 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / "bench")]
 
-import core  # noqa: E402
-import core.region as region  # noqa: E402
 from polygons import load  # noqa: E402
 
+import core  # noqa: E402
+import core.region as region  # noqa: E402
+
 MESHES = ["spot.obj", "cheburashka.obj", "stanford-bunny.obj", "cat-00.off", "ogre.obj"]
-POLICIES = {"large start": dict(SMALL_EDGES=1e-9), "small start (default)": dict(SMALL_EDGES=region.SMALL_EDGES)}
+POLICIES = {
+    "large start": dict(SMALL_EDGES=1e-9),
+    "small start (default)": dict(SMALL_EDGES=region.SMALL_EDGES),
+}
 
 
 def polygons(seed: int = 3, per_mesh: int = 10):
@@ -61,9 +66,10 @@ def main(argv=None) -> int:
     growths = []
     real_init = region.RegionGrowth.__init__
 
-    def record(self, *a, **kw):                       # keep each growth to read what it propagated
+    def record(self, *a, **kw):  # keep each growth to read what it propagated
         real_init(self, *a, **kw)
         growths.append(self)
+
     region.RegionGrowth.__init__ = record
     cases = polygons()
     default = region.SMALL_EDGES
@@ -92,8 +98,10 @@ def main(argv=None) -> int:
     region.SMALL_EDGES = default
     region.RegionGrowth.__init__ = real_init
     print(f"{len(cases)} random polygons on {', '.join(MESHES)}\n")
-    print("| start | outer rings | faces propagated / polygon faces (retries included) | retry rounds | CPU (s, best of "
-          f"{args.repeat}) |")
+    print(
+        "| start | outer rings | faces propagated / polygon faces (retries included) | retry rounds | CPU (s, best of "
+        f"{args.repeat}) |"
+    )
     print("|---|---|---|---|---|")
     for (name, depth), (work, faces, retries, cpu) in rows.items():
         print(f"| {name} | {depth} | {work / faces:.1f} | {retries} | {cpu:.2f} |")

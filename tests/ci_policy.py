@@ -5,6 +5,7 @@ shared meshes, a pygeodesic wheel that cannot be fetched, a Blender worker that 
 be green with tests that did not run. Locally a skip stays a skip, and its reason is printed in
 the run's summary (``-rs`` is switched on).
 """
+
 from __future__ import annotations
 
 import os
@@ -26,8 +27,9 @@ def pytest_configure(config):
 def _fail_instead(rep) -> None:
     reason = rep.longrepr[2] if isinstance(rep.longrepr, tuple) else str(rep.longrepr)
     rep.outcome = "failed"
-    rep.longrepr = (f"skipped with CI set, so this fails (CI must run every test; provide what is "
-                    f"missing): {reason}")
+    rep.longrepr = (
+        f"skipped with CI set, so this fails (CI must run every test; provide what is missing): {reason}"
+    )
 
 
 @pytest.hookimpl(hookwrapper=True)

@@ -1,4 +1,5 @@
 """The Blender side of sc_harness: install + enable the extension, then run test bodies on request."""
+
 import importlib.util
 import os
 import sys
@@ -20,17 +21,23 @@ def install(zip_path):
     spec = importlib.util.find_spec("pygeodesic")
     beside = None if spec is None else (spec.origin or str(list(spec.submodule_search_locations or [])))
     import bpy
-    import addon_utils
-    res = bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default",
-                                                   enable_on_install=True)
+
+    res = bpy.ops.extensions.package_install_files(
+        filepath=zip_path, repo="user_default", enable_on_install=True
+    )
     mod = "bl_ext.user_default.surface_coords"
     enabled = mod in {a.module for a in bpy.context.preferences.addons}
     if res != {"FINISHED"} or not enabled:
         raise RuntimeError(f"install returned {res}; enabled={enabled}")
-    return {"module": mod, "user_dir": os.environ["BLENDER_USER_RESOURCES"],
-            "addons": sorted(a.module for a in bpy.context.preferences.addons),
-            "version": bpy.app.version_string, "python": sys.version.split()[0],
-            "numpy": __import__("numpy").__version__, "pygeodesic_beside": beside}
+    return {
+        "module": mod,
+        "user_dir": os.environ["BLENDER_USER_RESOURCES"],
+        "addons": sorted(a.module for a in bpy.context.preferences.addons),
+        "version": bpy.app.version_string,
+        "python": sys.version.split()[0],
+        "numpy": __import__("numpy").__version__,
+        "pygeodesic_beside": beside,
+    }
 
 
 def load(path):
@@ -52,6 +59,7 @@ def main():
         return 1
     sc_harness.send(_proto_out, ("ready", info))
     import sc_blender
+
     while True:
         try:
             msg = sc_harness.recv(_proto_in)
@@ -64,7 +72,7 @@ def main():
             sc_blender.reset_scene()
             getattr(load(path), name)(**kwargs)
             sc_harness.send(_proto_out, ("ok", None))
-        except (Exception, AssertionError) as ex:
+        except (Exception, AssertionError):
             tb = traceback.format_exc()
             sc_harness.send(_proto_out, ("fail", tb))
             continue

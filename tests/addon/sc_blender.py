@@ -1,10 +1,10 @@
 """Helpers for test bodies that run inside the Blender worker (imports bpy: never import from pytest)."""
+
 import importlib
 
 import bmesh
 import bpy
 import numpy as np
-
 import sc_harness
 
 PKG = "bl_ext.user_default.surface_coords"
@@ -18,8 +18,15 @@ def ext(sub=""):
 def reset_scene():
     if bpy.context.object is not None and bpy.context.object.mode != "OBJECT":
         bpy.ops.object.mode_set(mode="OBJECT")
-    for coll in (bpy.data.objects, bpy.data.meshes, bpy.data.curves, bpy.data.materials, bpy.data.images,
-                 bpy.data.cameras, bpy.data.lights):
+    for coll in (
+        bpy.data.objects,
+        bpy.data.meshes,
+        bpy.data.curves,
+        bpy.data.materials,
+        bpy.data.images,
+        bpy.data.cameras,
+        bpy.data.lights,
+    ):
         for item in list(coll):
             coll.remove(item)
     bpy.context.view_layer.update()
@@ -27,7 +34,17 @@ def reset_scene():
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     bpy.context.scene.cursor.rotation_euler = (0.0, 0.0, 0.0)
     prefs = bpy.context.preferences.addons[PKG].preferences
-    for p in ("planar", "tangent", "workers_automatic", "workers", "iso_lines", "draw_sides", "decal_image_size", "marker_count", "marker_size"):
+    for p in (
+        "planar",
+        "tangent",
+        "workers_automatic",
+        "workers",
+        "iso_lines",
+        "draw_sides",
+        "decal_image_size",
+        "marker_count",
+        "marker_size",
+    ):
         prefs.property_unset(p)
 
 
@@ -110,10 +127,18 @@ def attr(obj, name):
     """(values, data_type, domain) of an attribute, values shaped (len, width)."""
     me = obj.data
     a = me.attributes[name]
-    w = {"FLOAT": 1, "INT": 1, "BOOLEAN": 1, "FLOAT_VECTOR": 3, "FLOAT_COLOR": 4, "BYTE_COLOR": 4,
-         "FLOAT2": 2}[a.data_type]
+    w = {
+        "FLOAT": 1,
+        "INT": 1,
+        "BOOLEAN": 1,
+        "FLOAT_VECTOR": 3,
+        "FLOAT_COLOR": 4,
+        "BYTE_COLOR": 4,
+        "FLOAT2": 2,
+    }[a.data_type]
     key = {"FLOAT_VECTOR": "vector", "FLOAT_COLOR": "color", "BYTE_COLOR": "color", "FLOAT2": "vector"}.get(
-        a.data_type, "value")
+        a.data_type, "value"
+    )
     dt = {"INT": np.int32, "BOOLEAN": bool}.get(a.data_type, np.float32)
     buf = np.empty(len(a.data) * w, dt)
     a.data.foreach_get(key, buf)
@@ -124,11 +149,19 @@ def snapshot(obj):
     """Everything of the user's that our operators must leave alone (attributes other than ours)."""
     me = obj.data
     ours = ext("addon.names")
-    snap = {"co": positions(obj).copy(), "n_faces": len(me.polygons), "n_edges": len(me.edges),
-            "matrix": np.array(obj.matrix_world).copy(), "attrs": {}}
+    snap = {
+        "co": positions(obj).copy(),
+        "n_faces": len(me.polygons),
+        "n_edges": len(me.edges),
+        "matrix": np.array(obj.matrix_world).copy(),
+        "attrs": {},
+    }
     for a in me.attributes:
-        if a.name.startswith(("surface_coord", "surface_corr")) or a.name in (
-                ours.DECAL_UV, ours.COLORS_ATTR, ours.PREVIEW_ATTR) or a.name.startswith("."):
+        if (
+            a.name.startswith(("surface_coord", "surface_corr"))
+            or a.name in (ours.DECAL_UV, ours.COLORS_ATTR, ours.PREVIEW_ATTR)
+            or a.name.startswith(".")
+        ):
             continue
         try:
             snap["attrs"][a.name] = attr(obj, a.name)[0].copy()
@@ -142,7 +175,9 @@ def assert_untouched(obj, snap):
     assert np.array_equal(now["co"], snap["co"]), "vertex positions changed"
     assert now["n_faces"] == snap["n_faces"] and now["n_edges"] == snap["n_edges"], "topology changed"
     assert np.allclose(now["matrix"], snap["matrix"]), "object transform changed"
-    assert set(now["attrs"]) == set(snap["attrs"]), f"user attributes changed: {set(now['attrs']) ^ set(snap['attrs'])}"
+    assert set(now["attrs"]) == set(snap["attrs"]), (
+        f"user attributes changed: {set(now['attrs']) ^ set(snap['attrs'])}"
+    )
     for k, v in snap["attrs"].items():
         assert np.array_equal(now["attrs"][k], v), f"user attribute {k!r} changed"
 
@@ -169,11 +204,11 @@ def read_mesh_file(path):
             assert tokens[0].upper().endswith("OFF")
             nv, nf = int(tokens[1]), int(tokens[2])
             vals = tokens[4:]
-            verts = np.array(vals[:3 * nv], float).reshape(nv, 3)
+            verts = np.array(vals[: 3 * nv], float).reshape(nv, 3)
             pos = 3 * nv
             for _ in range(nf):
                 k = int(vals[pos])
-                faces.append([int(x) for x in vals[pos + 1:pos + 1 + k]])
+                faces.append([int(x) for x in vals[pos + 1 : pos + 1 + k]])
                 pos += 1 + k
             return verts, faces
         for line in fh:
@@ -207,6 +242,7 @@ def shared_mesh(name):
     path = sc_harness.shared_meshes_dir() / name
     if not path.exists():
         import pytest
+
         pytest.skip(f"shared mesh {path} not found")
     v, f = read_mesh_file(path)
     return mesh_object(name.split(".")[0], v, f)
@@ -217,6 +253,7 @@ def ring_polygon(verts, tris, center, rings, n):
     nv = len(verts)
     e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
     import collections
+
     adj = collections.defaultdict(set)
     for a, b in e.tolist():
         adj[a].add(b)
@@ -257,7 +294,7 @@ def use_eevee(sc, samples):
     """EEVEE for a headless render: it runs here on Mesa's software OpenGL (llvmpipe, through EGL) once
     shadows and ray tracing are off; the first render compiles the shaders (~20 s)."""
     items = [e.identifier for e in sc.render.bl_rna.properties["engine"].enum_items]
-    sc.render.engine = "BLENDER_EEVEE" if "BLENDER_EEVEE" in items else "BLENDER_EEVEE_NEXT"   # 4.5: _NEXT
+    sc.render.engine = "BLENDER_EEVEE" if "BLENDER_EEVEE" in items else "BLENDER_EEVEE_NEXT"  # 4.5: _NEXT
     sc.eevee.taa_render_samples = samples
     for k in ("use_shadows", "use_raytracing", "use_gtao"):
         if hasattr(sc.eevee, k):

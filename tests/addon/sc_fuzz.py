@@ -15,6 +15,7 @@ Each call is judged:
               foreign exception (anything but our report: a bug report, a TypeError from inside),
               or data changed by a refused call.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,14 +24,13 @@ from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
-
 import sc_blender as B
 import sc_userdata as U
 
 NAN, INF = float("nan"), float("inf")
 #: words of a report that is not our own clear refusal
 FOREIGN = ("please report this bug", "failed unexpectedly", "traceback", "error converting")
-GRID_N = 12                              # subdivisions of the fuzzed grid: (GRID_N + 1)^2 vertices
+GRID_N = 12  # subdivisions of the fuzzed grid: (GRID_N + 1)^2 vertices
 
 
 @dataclass
@@ -45,12 +45,14 @@ class Call:
     expect: str = "any"
     setup: str = ""
     cursor: tuple = (0.0, 0.0, 0.0)
-    then: dict | None = None               # handles: where the handle is moved (location, scale)
+    then: dict | None = None  # handles: where the handle is moved (location, scale)
 
     @property
     def what(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.kwargs.items())
-        return f"{self.setup + ': ' if self.setup else ''}{self.op}({args})" + (f" then {self.then}" if self.then else "")
+        return f"{self.setup + ': ' if self.setup else ''}{self.op}({args})" + (
+            f" then {self.then}" if self.then else ""
+        )
 
 
 # --------------------------------------------------------------------------- scenes
@@ -68,7 +70,7 @@ def _surface_point(mesh, rng):
 
 
 def _prepare(call):
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new meshes are made at the cursor
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new meshes are made at the cursor
     ob = _mesh(call.mesh)
     B.activate(ob)
     bpy.context.scene.cursor.location = call.cursor
@@ -101,7 +103,7 @@ def _nearest_surface_bound(ob, p):
 def _check_decal(ob, call):
     kw = call.kwargs
     rec = ob.data["surface_coords_placement"].to_dict()
-    f32 = lambda x: float(np.float32(x))          # noqa: E731 - what a float property holds
+    f32 = lambda x: float(np.float32(x))  # noqa: E731 - what a float property holds
     if abs(rec["width"] - f32(kw.get("width", 0.2))) > 1e-6 * max(1.0, abs(rec["width"])):
         return f"record width {rec['width']} for width={kw.get('width', 0.2)!r}"
     if rec["shape"] == "RECTANGLE" and abs(rec["height"] - f32(kw.get("height", 0.2))) > 1e-6:
@@ -168,10 +170,12 @@ def _check_remove(ob, call, before):
 def _check_handles(ob, call):
     for e in [o for o in bpy.data.objects if o.get("surface_coords_owner") is ob]:
         if e.get("surface_coords_error"):
-            continue                                   # refused on the handle: said there
+            continue  # refused on the handle: said there
         rec = ob.data["surface_coords_placement"].to_dict()
         if np.linalg.norm(np.asarray(rec["location"]) - np.asarray(call.then["location"])) > 1e-4:
-            return f"decal at {rec['location']} although its handle is at {call.then['location']} with no error"
+            return (
+                f"decal at {rec['location']} although its handle is at {call.then['location']} with no error"
+            )
     return None
 
 
@@ -181,10 +185,13 @@ def run_call(call):
     B.reset_scene()
     try:
         ob = _prepare(call)
-    except RuntimeError as ex:                        # the setup's own placement refused here
+    except RuntimeError as ex:  # the setup's own placement refused here
         msg = str(ex)
-        return ("DEFECT", f"foreign report in the setup: {msg[:300]}") if any(
-            w in msg.lower() for w in FOREIGN) else ("refused", f"setup: {msg}")
+        return (
+            ("DEFECT", f"foreign report in the setup: {msg[:300]}")
+            if any(w in msg.lower() for w in FOREIGN)
+            else ("refused", f"setup: {msg}")
+        )
     before = U.user_data()
     op = getattr(getattr(bpy.ops, call.op.split(".")[0]), call.op.split(".")[1])
     res, printed = U.capture_reports(lambda: op(**call.kwargs))
@@ -204,15 +211,18 @@ def run_call(call):
             if isinstance(res, RuntimeError) and any(w in str(res).lower() for w in FOREIGN):
                 return "DEFECT", f"foreign report: {str(res)[:300]}"
             d = U.diff(placed, U.user_data()["meshes"])
-            return ("DEFECT", f"handle refused ({said[:120]}) but the mesh changed: {d[:3]}") if d else (
-                "refused", said)
+            return (
+                ("DEFECT", f"handle refused ({said[:120]}) but the mesh changed: {d[:3]}")
+                if d
+                else ("refused", said)
+            )
     if isinstance(res, RuntimeError):
         msg = str(res)
         if any(w in msg.lower() for w in FOREIGN):
             return "DEFECT", f"foreign report: {msg[:300]}"
         if call.then is None:
             d = U.diff(before, U.user_data())
-        else:                                         # the handle's own bookkeeping may change
+        else:  # the handle's own bookkeeping may change
             d = U.diff(before["meshes"], U.user_data()["meshes"])
         if d:
             return "DEFECT", f"refused ({msg[:120]}) but data changed: {d[:3]}"
@@ -224,8 +234,12 @@ def run_call(call):
         return ("DEFECT", f"{res} changed data: {d[:3]}") if d else ("refused", f"{res}: {printed[-200:]}")
     if call.expect == "refuse":
         return "DEFECT", f"accepted silently: {res}; {printed.strip()[-200:]}"
-    check = {"mesh.surface_coords_place_decal": _check_decal, "mesh.surface_coords_layout": _check_layout,
-             "mesh.surface_coords_set_polygon": _check_corners, "mesh.surface_coords_compute": _check_corners}
+    check = {
+        "mesh.surface_coords_place_decal": _check_decal,
+        "mesh.surface_coords_layout": _check_layout,
+        "mesh.surface_coords_set_polygon": _check_corners,
+        "mesh.surface_coords_compute": _check_corners,
+    }
     if call.then is not None:
         wrong = _check_handles(ob, call)
     elif call.op == "mesh.surface_coords_remove_decal":
@@ -237,29 +251,47 @@ def run_call(call):
 
 # --------------------------------------------------------------------------- the calls
 BAD_PLACE = {
-    "width": [0.0, -1.0, NAN, INF, -INF, 1e30], "height": [0.0, -0.5, NAN, INF],
-    "rotation": [NAN, INF, -INF], "offset": [(NAN, 0.0), (INF, 0.0), (0.0, -INF), (1e30, 0.0)],
-    "max_distance": [NAN, -1.0, INF], "sides": [2, 0, -3, 65, 1000], "decal": [-2, -100],
+    "width": [0.0, -1.0, NAN, INF, -INF, 1e30],
+    "height": [0.0, -0.5, NAN, INF],
+    "rotation": [NAN, INF, -INF],
+    "offset": [(NAN, 0.0), (INF, 0.0), (0.0, -INF), (1e30, 0.0)],
+    "max_distance": [NAN, -1.0, INF],
+    "sides": [2, 0, -3, 65, 1000],
+    "decal": [-2, -100],
     "location": [(NAN, 0.0, 0.0), (0.0, INF, 0.0), (0.0, 0.0, 29.0)],
 }
-ODD_PLACE = {"rotation": [1e12, 1e15, -7.5, 2 * math.pi, 100.0], "width": [1e-6, 3.0, 100.0],
-             "offset": [(0.1, 0.0), (0.0, -0.15), (0.05, 0.05)], "max_distance": [1e-9, 0.01, 10.0]}
+ODD_PLACE = {
+    "rotation": [1e12, 1e15, -7.5, 2 * math.pi, 100.0],
+    "width": [1e-6, 3.0, 100.0],
+    "offset": [(0.1, 0.0), (0.0, -0.15), (0.05, 0.05)],
+    "max_distance": [1e-9, 0.01, 10.0],
+}
 
 
 def _place_calls(rng, n_valid, n_bad):
     calls = []
     for _ in range(n_valid):
         mesh = str(rng.choice(["grid", "sphere"]))
-        kw = dict(width=float(rng.uniform(0.08, 0.5)), height=float(rng.uniform(0.08, 0.5)),
-                  rotation=float(rng.uniform(-4, 4)))
+        kw = dict(
+            width=float(rng.uniform(0.08, 0.5)),
+            height=float(rng.uniform(0.08, 0.5)),
+            rotation=float(rng.uniform(-4, 4)),
+        )
         if rng.random() < 0.3:
             kw["shape"], kw["sides"] = "POLYGON", int(rng.integers(3, 9))
         if rng.random() < 0.5:
             key = str(rng.choice(list(ODD_PLACE)))
             vals = ODD_PLACE[key]
             kw[key] = vals[int(rng.integers(len(vals)))]
-        calls.append(Call("place: valid and odd", mesh, "mesh.surface_coords_place_decal", kw,
-                          cursor=_surface_point(mesh, rng)))
+        calls.append(
+            Call(
+                "place: valid and odd",
+                mesh,
+                "mesh.surface_coords_place_decal",
+                kw,
+                cursor=_surface_point(mesh, rng),
+            )
+        )
     keys = list(BAD_PLACE)
     for i in range(n_bad):
         key = keys[i % len(keys)]
@@ -272,11 +304,27 @@ def _place_calls(rng, n_valid, n_bad):
         if key == "sides":
             kw["shape"] = "POLYGON"
         expect = "any" if (key, val) in (("width", 1e30),) else "refuse"
-        calls.append(Call("place: bad argument", mesh, "mesh.surface_coords_place_decal", kw, expect=expect,
-                          cursor=_surface_point(mesh, rng)))
+        calls.append(
+            Call(
+                "place: bad argument",
+                mesh,
+                "mesh.surface_coords_place_decal",
+                kw,
+                expect=expect,
+                cursor=_surface_point(mesh, rng),
+            )
+        )
     # a NaN cursor
-    calls.append(Call("place: bad argument", "grid", "mesh.surface_coords_place_decal", {}, "refuse",
-                      cursor=(NAN, 0.0, 0.0)))
+    calls.append(
+        Call(
+            "place: bad argument",
+            "grid",
+            "mesh.surface_coords_place_decal",
+            {},
+            "refuse",
+            cursor=(NAN, 0.0, 0.0),
+        )
+    )
     return calls
 
 
@@ -284,9 +332,17 @@ def _remove_calls(rng, n):
     out = []
     for _ in range(n):
         k = int(rng.choice([-3, -1, -1, 0, 1, 2, 7]))
-        out.append(Call("remove", "grid", "mesh.surface_coords_remove_decal", {"decal": k},
-                        "refuse" if k < -1 or k > 1 else "any", setup="two decals",
-                        cursor=_surface_point("grid", rng)))
+        out.append(
+            Call(
+                "remove",
+                "grid",
+                "mesh.surface_coords_remove_decal",
+                {"decal": k},
+                "refuse" if k < -1 or k > 1 else "any",
+                setup="two decals",
+                cursor=_surface_point("grid", rng),
+            )
+        )
     return out
 
 
@@ -303,9 +359,18 @@ def _handle_calls(rng, n):
         else:
             to = start
         scale = [(1.0, 1.0, 1.0), (0.0, 1.0, 1.0), (1.5, 0.7, 1.0), (1e-7, 1e-7, 1.0), (80.0, 80.0, 1.0)][
-            int(rng.integers(5))]
-        out.append(Call("handles", mesh, "mesh.surface_coords_place_decal", {"width": 0.3, "height": 0.2,
-                        "handle": True}, cursor=start, then={"location": to, "scale": scale}))
+            int(rng.integers(5))
+        ]
+        out.append(
+            Call(
+                "handles",
+                mesh,
+                "mesh.surface_coords_place_decal",
+                {"width": 0.3, "height": 0.2, "handle": True},
+                cursor=start,
+                then={"location": to, "scale": scale},
+            )
+        )
     return out
 
 
@@ -319,18 +384,33 @@ def _layout_calls(rng, n):
 
         def quad(r, c, s=s):
             return f"{r * m + c} {r * m + c + s} {(r + s) * m + c + s} {(r + s) * m + c}"
+
         if r < 0.4:
             text, expect = quad(r0, c0) + "; " + quad(r0, c0 + s), "any"
             cols = 2
         elif r < 0.6:
             text, expect = quad(r0, c0), "any"
         else:
-            text = str(rng.choice(["1 2 3", "a b c d", "-1 0 14 13", f"0 1 {m * m + 5} {m}", "0 0 0 0",
-                                   "1.5 2 3 4", "0 1 2 3", "nan 1 2 3"]))
+            text = str(
+                rng.choice(
+                    [
+                        "1 2 3",
+                        "a b c d",
+                        "-1 0 14 13",
+                        f"0 1 {m * m + 5} {m}",
+                        "0 0 0 0",
+                        "1.5 2 3 4",
+                        "0 1 2 3",
+                        "nan 1 2 3",
+                    ]
+                )
+            )
             expect = "refuse"
         if rng.random() < 0.2:
             cols, expect = int(rng.choice([0, -1, 1001])), "refuse"
-        out.append(Call("layout", "grid", "mesh.surface_coords_layout", {"polygons": text, "columns": cols}, expect))
+        out.append(
+            Call("layout", "grid", "mesh.surface_coords_layout", {"polygons": text, "columns": cols}, expect)
+        )
     return out
 
 
@@ -345,13 +425,15 @@ def _corner_calls(rng, n):
             kw, expect = {"corner_vertices": [{"name": "", "index": i} for i in c]}, "any"
         elif r < 0.7:
             c = [int(x) for x in rng.integers(0, m * m, 4)]
-            c[int(rng.integers(4))] = int(rng.choice([-1, -50, m * m, 10 ** 6, c[0]]))
+            c[int(rng.integers(4))] = int(rng.choice([-1, -50, m * m, 10**6, c[0]]))
             kw, expect = {"corner_vertices": [{"name": "", "index": i} for i in c]}, "refuse"
         else:
             pts = [(-0.4, -0.4, 0.0), (0.4, -0.4, 0.0), (0.4, 0.4, 0.0), (-0.4, 0.4, 0.0)]
             expect = "any"
             if rng.random() < 0.6:
-                pts[int(rng.integers(4))] = [(NAN, 0.0, 0.0), (0.0, 0.0, 50.0), (0.0, INF, 0.0)][int(rng.integers(3))]
+                pts[int(rng.integers(4))] = [(NAN, 0.0, 0.0), (0.0, 0.0, 50.0), (0.0, INF, 0.0)][
+                    int(rng.integers(3))
+                ]
                 expect = "refuse"
             kw = {"corner_locations": [{"name": "", "co": p} for p in pts]}
         out.append(Call("corners from scripts", "grid", op, kw, expect))
@@ -359,19 +441,34 @@ def _corner_calls(rng, n):
 
 
 def _property_calls(rng, n):
-    table = [("mesh.surface_coords_show", "index", [0, 3, -1, 4, 99]),
-             ("mesh.surface_coords_show", "iso_lines", [0, 10, -1, 201]),
-             ("mesh.surface_coords_reorder", "first", [0, 2, -1, 4]),
-             ("mesh.surface_coords_decal", "rotation", [0.5, 1e12, NAN, INF]),
-             ("mesh.surface_coords_decal", "scale", [1.0, 0.5, 0.0, -1.0, NAN])]
-    bad = {("index", -1), ("index", 4), ("index", 99), ("iso_lines", -1), ("iso_lines", 201), ("first", -1),
-           ("first", 4), ("rotation", NAN), ("rotation", INF), ("scale", 0.0), ("scale", -1.0)}
+    table = [
+        ("mesh.surface_coords_show", "index", [0, 3, -1, 4, 99]),
+        ("mesh.surface_coords_show", "iso_lines", [0, 10, -1, 201]),
+        ("mesh.surface_coords_reorder", "first", [0, 2, -1, 4]),
+        ("mesh.surface_coords_decal", "rotation", [0.5, 1e12, NAN, INF]),
+        ("mesh.surface_coords_decal", "scale", [1.0, 0.5, 0.0, -1.0, NAN]),
+    ]
+    bad = {
+        ("index", -1),
+        ("index", 4),
+        ("index", 99),
+        ("iso_lines", -1),
+        ("iso_lines", 201),
+        ("first", -1),
+        ("first", 4),
+        ("rotation", NAN),
+        ("rotation", INF),
+        ("scale", 0.0),
+        ("scale", -1.0),
+    }
     out = []
     for i in range(n):
         op, prop, vals = table[i % len(table)]
         v = vals[int(rng.integers(len(vals)))]
         refuse = (prop, v) in bad or (isinstance(v, float) and math.isnan(v))
-        out.append(Call("other properties", "grid", op, {prop: v}, "refuse" if refuse else "any", setup="polygon"))
+        out.append(
+            Call("other properties", "grid", op, {prop: v}, "refuse" if refuse else "any", setup="polygon")
+        )
     return out
 
 
@@ -379,8 +476,14 @@ def build_calls(n: int = 340, seed: int = 11) -> list:
     """About ``n`` calls (>= 300 by default) over every class."""
     rng = np.random.default_rng(seed)
     k = max(n // 34, 1)
-    return (_place_calls(rng, 8 * k, 8 * k) + _remove_calls(rng, 3 * k) + _handle_calls(rng, 3 * k)
-            + _layout_calls(rng, 4 * k) + _corner_calls(rng, 5 * k) + _property_calls(rng, 3 * k))
+    return (
+        _place_calls(rng, 8 * k, 8 * k)
+        + _remove_calls(rng, 3 * k)
+        + _handle_calls(rng, 3 * k)
+        + _layout_calls(rng, 4 * k)
+        + _corner_calls(rng, 5 * k)
+        + _property_calls(rng, 3 * k)
+    )
 
 
 def sample_calls() -> list:
@@ -413,9 +516,21 @@ def sweep_to_file(out: str, start: int, stop: int, n: int = 340, seed: int = 11)
     """Run calls[start:stop] of :func:`build_calls` and append one JSON line per call to ``out`` as
     it ends (a crash then shows which call it was: the first one missing)."""
     import json
+
     calls = build_calls(n, seed)[start:stop]
     for i, c in enumerate(calls):
         verdict, detail = run_call(c)
         with open(out, "a") as fh:
-            fh.write(json.dumps({"i": start + i, "cls": c.cls, "mesh": c.mesh, "what": c.what,
-                                 "verdict": verdict, "detail": detail}) + "\n")
+            fh.write(
+                json.dumps(
+                    {
+                        "i": start + i,
+                        "cls": c.cls,
+                        "mesh": c.mesh,
+                        "what": c.what,
+                        "verdict": verdict,
+                        "detail": detail,
+                    }
+                )
+                + "\n"
+            )

@@ -6,6 +6,7 @@ zip into a sandboxed user folder through ``bpy.ops.extensions.package_install_fi
 Test functions decorated with :func:`in_blender` are then executed in the worker; their assertion
 failures and tracebacks come back to pytest. A worker crash fails the test that caused it.
 """
+
 from __future__ import annotations
 
 import inspect
@@ -35,6 +36,7 @@ def zip_variant(src: Path, dst: Path, manifest=None, drop=None) -> Path:
     ``manifest(text) -> text`` and the members for which ``drop(name)`` is true left out (what
     another build, platform or Blender would get; the pytest side only, no bpy)."""
     import zipfile
+
     with zipfile.ZipFile(src) as zi, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zo:
         for info in zi.infolist():
             if drop is not None and drop(info.filename):
@@ -71,9 +73,14 @@ class BlenderWorker:
         env["SURFACE_COORDS_TEST_WORKER"] = "1"
         env["BLENDER_USER_RESOURCES"] = str(self.user_dir)
         self.log = open(self.log_path, "ab")
-        self.proc = subprocess.Popen([sys.executable, str(HERE / "blender_worker.py"), str(self.zip_path)],
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log,
-                                     env=env, cwd=str(REPO))
+        self.proc = subprocess.Popen(
+            [sys.executable, str(HERE / "blender_worker.py"), str(self.zip_path)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self.log,
+            env=env,
+            cwd=str(REPO),
+        )
         kind, payload = self._recv()
         if kind != "ready":
             raise RuntimeError(f"Blender worker failed to start:\n{payload}\n{self.log_tail()}")
@@ -87,6 +94,7 @@ class BlenderWorker:
 
     def _recv(self):
         import select
+
         # a hung Blender fails its test instead of stalling CI (requests and answers alternate, so
         # nothing is left in the reader's buffer while we wait)
         ready, _, _ = select.select([self.proc.stdout], [], [], TIMEOUT_S)
@@ -94,14 +102,19 @@ class BlenderWorker:
             self.proc.kill()
             self.proc.wait()
             self.proc = None
-            return "crash", (f"Blender worker gave no answer in {TIMEOUT_S:.0f} s (SURFACE_COORDS_TEST_TIMEOUT): "
-                             f"killed\n--- worker log ---\n{self.log_tail()}")
+            return "crash", (
+                f"Blender worker gave no answer in {TIMEOUT_S:.0f} s (SURFACE_COORDS_TEST_TIMEOUT): "
+                f"killed\n--- worker log ---\n{self.log_tail()}"
+            )
         try:
             return recv(self.proc.stdout)
         except (EOFError, pickle.UnpicklingError) as ex:
             code = self.proc.wait()
             self.proc = None
-            return "crash", f"Blender worker died (exit code {code}): {ex}\n--- worker log ---\n{self.log_tail()}"
+            return (
+                "crash",
+                f"Blender worker died (exit code {code}): {ex}\n--- worker log ---\n{self.log_tail()}",
+            )
 
     def call(self, path: str, name: str, kwargs: dict):
         if self.proc is None:
@@ -111,6 +124,7 @@ class BlenderWorker:
         if kind == "ok":
             return payload
         import pytest
+
         if kind == "skip":
             pytest.skip(payload)
         pytest.fail(payload, pytrace=False)
@@ -140,7 +154,8 @@ def in_blender(fn):
     wrapper.__doc__ = fn.__doc__
     wrapper.__module__ = fn.__module__
     wrapper.__signature__ = inspect.Signature(
-        [inspect.Parameter("blender", inspect.Parameter.POSITIONAL_OR_KEYWORD)] + params)
+        [inspect.Parameter("blender", inspect.Parameter.POSITIONAL_OR_KEYWORD)] + params
+    )
     if hasattr(fn, "pytestmark"):
         wrapper.pytestmark = list(fn.pytestmark)
     return wrapper

@@ -5,6 +5,7 @@ the active / render one, colour attributes and the active / default one, materia
 (with links), images, objects (type, data, parent, transform, selectability), curves, ID properties,
 the mode and selection. Two snapshots compare equal when nothing changed.
 """
+
 import hashlib
 import os
 import sys
@@ -12,7 +13,6 @@ import tempfile
 
 import bpy
 import numpy as np
-
 import sc_blender as B
 
 
@@ -21,13 +21,28 @@ def _h(arr):
 
 
 def _attr_values(a):
-    w = {"FLOAT": 1, "INT": 1, "BOOLEAN": 1, "INT8": 1, "FLOAT_VECTOR": 3, "FLOAT_COLOR": 4, "BYTE_COLOR": 4,
-         "FLOAT2": 2, "INT32_2D": 2, "QUATERNION": 4, "FLOAT4X4": 16, "STRING": 0}.get(a.data_type, 0)
+    w = {
+        "FLOAT": 1,
+        "INT": 1,
+        "BOOLEAN": 1,
+        "INT8": 1,
+        "FLOAT_VECTOR": 3,
+        "FLOAT_COLOR": 4,
+        "BYTE_COLOR": 4,
+        "FLOAT2": 2,
+        "INT32_2D": 2,
+        "QUATERNION": 4,
+        "FLOAT4X4": 16,
+        "STRING": 0,
+    }.get(a.data_type, 0)
     if w == 0:
         return None
     key = {"FLOAT_VECTOR": "vector", "FLOAT_COLOR": "color", "BYTE_COLOR": "color", "FLOAT2": "vector"}.get(
-        a.data_type, "value")
-    dt = {"INT": np.int32, "BOOLEAN": bool, "INT8": np.int32, "INT32_2D": np.int32}.get(a.data_type, np.float32)
+        a.data_type, "value"
+    )
+    dt = {"INT": np.int32, "BOOLEAN": bool, "INT8": np.int32, "INT32_2D": np.int32}.get(
+        a.data_type, np.float32
+    )
     buf = np.empty(len(a.data) * w, dt)
     try:
         a.data.foreach_get(key, buf)
@@ -45,8 +60,9 @@ def _node_tree(mat):
     if nt is None:
         return None
     nodes = sorted((n.name, n.bl_idname) for n in nt.nodes)
-    links = sorted((l.from_node.name, l.from_socket.identifier, l.to_node.name, l.to_socket.identifier)
-                   for l in nt.links)
+    links = sorted(
+        (l.from_node.name, l.from_socket.identifier, l.to_node.name, l.to_socket.identifier) for l in nt.links
+    )
     return nodes, links
 
 
@@ -58,18 +74,27 @@ def user_data(ignore=None, internal=True):
         user_ignore = ignore
         ignore = lambda kind, name: (kind == "attribute" and name.startswith(".")) or user_ignore(kind, name)  # noqa: E731
     ctx = bpy.context
-    snap = {"mode": ctx.mode,
-            "active": ctx.view_layer.objects.active.name if ctx.view_layer.objects.active else None,
-            "selected": sorted(o.name for o in ctx.selected_objects)}
+    snap = {
+        "mode": ctx.mode,
+        "active": ctx.view_layer.objects.active.name if ctx.view_layer.objects.active else None,
+        "selected": sorted(o.name for o in ctx.selected_objects),
+    }
     ob = ctx.active_object
     if ob is not None and ob.mode == "EDIT":
         ob.update_from_editmode()
     snap["objects"] = {
-        o.name: dict(type=o.type, data=o.data.name if o.data else None, parent=o.parent.name if o.parent else None,
-                     matrix=np.round(np.array(o.matrix_world), 6).tolist(), hide_select=o.hide_select,
-                     slots=[(s.link, s.material.name if s.material else None) for s in o.material_slots],
-                     props=_props(o))
-        for o in bpy.data.objects if not ignore("object", o.name)}
+        o.name: dict(
+            type=o.type,
+            data=o.data.name if o.data else None,
+            parent=o.parent.name if o.parent else None,
+            matrix=np.round(np.array(o.matrix_world), 6).tolist(),
+            hide_select=o.hide_select,
+            slots=[(s.link, s.material.name if s.material else None) for s in o.material_slots],
+            props=_props(o),
+        )
+        for o in bpy.data.objects
+        if not ignore("object", o.name)
+    }
     meshes = {}
     for me in bpy.data.meshes:
         if ignore("mesh", me.name):
@@ -78,29 +103,51 @@ def user_data(ignore=None, internal=True):
         me.vertices.foreach_get("co", co)
         lv = np.empty(len(me.loops), np.int32)
         me.loops.foreach_get("vertex_index", lv)
-        attrs = {a.name: (a.domain, a.data_type, _attr_values(a)) for a in me.attributes
-                 if not ignore("attribute", a.name)}
+        attrs = {
+            a.name: (a.domain, a.data_type, _attr_values(a))
+            for a in me.attributes
+            if not ignore("attribute", a.name)
+        }
         uv_active = me.uv_layers.active.name if me.uv_layers.active else None
         ca = me.color_attributes
         meshes[me.name] = dict(
-            co=_h(co), loops=_h(lv), n=(len(me.vertices), len(me.edges), len(me.polygons)), attrs=attrs,
+            co=_h(co),
+            loops=_h(lv),
+            n=(len(me.vertices), len(me.edges), len(me.polygons)),
+            attrs=attrs,
             uv=[u.name for u in me.uv_layers if not ignore("attribute", u.name)],
             uv_active=None if uv_active and ignore("attribute", uv_active) else uv_active,
             uv_render=[u.name for u in me.uv_layers if u.active_render],
             color_active=ca.active_color.name if ca.active_color else None,
             color_names=[getattr(ca, p, None) for p in ("active_color_name", "default_color_name")],
             materials=[m.name if m else None for m in me.materials],
-            shape_keys=None if me.shape_keys is None else [
-                (k.name, _h(np.array([p.co[:] for p in k.data], np.float32))) for k in me.shape_keys.key_blocks],
-            props={k: (v.to_dict() if hasattr(v, "to_dict") else (list(v) if hasattr(v, "__len__") and
-                                                                   not isinstance(v, str) else v))
-                   for k, v in me.items() if not ignore("prop", k)})
+            shape_keys=None
+            if me.shape_keys is None
+            else [
+                (k.name, _h(np.array([p.co[:] for p in k.data], np.float32)))
+                for k in me.shape_keys.key_blocks
+            ],
+            props={
+                k: (
+                    v.to_dict()
+                    if hasattr(v, "to_dict")
+                    else (list(v) if hasattr(v, "__len__") and not isinstance(v, str) else v)
+                )
+                for k, v in me.items()
+                if not ignore("prop", k)
+            },
+        )
     snap["meshes"] = meshes
-    snap["materials"] = {m.name: dict(node_tree=_node_tree(m), color=tuple(np.round(m.diffuse_color, 6)),
-                                      props=_props(m))
-                         for m in bpy.data.materials if not ignore("material", m.name)}
-    snap["images"] = {i.name: dict(size=tuple(i.size), source=i.source, filepath=i.filepath)
-                      for i in bpy.data.images if not ignore("image", i.name)}
+    snap["materials"] = {
+        m.name: dict(node_tree=_node_tree(m), color=tuple(np.round(m.diffuse_color, 6)), props=_props(m))
+        for m in bpy.data.materials
+        if not ignore("material", m.name)
+    }
+    snap["images"] = {
+        i.name: dict(size=tuple(i.size), source=i.source, filepath=i.filepath)
+        for i in bpy.data.images
+        if not ignore("image", i.name)
+    }
     snap["curves"] = sorted(c.name for c in bpy.data.curves if not ignore("curve", c.name))
     return snap
 
@@ -136,7 +183,7 @@ def capture_reports(fn):
     try:
         try:
             res = fn()
-        except Exception as ex:     # noqa: BLE001 - returned to the caller
+        except Exception as ex:  # noqa: BLE001 - returned to the caller
             res = ex
     finally:
         sys.stdout.flush()

@@ -1,5 +1,5 @@
 """Decal, colours, heat-map preview and correspondence operators through bpy.ops."""
-import pytest
+
 
 from sc_harness import in_blender
 
@@ -13,6 +13,7 @@ def test_decal_writes_uv_map_matching_core_and_unit_square_corners():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(16, 16)
     corners = _quad(B, ob)
@@ -44,12 +45,16 @@ def test_decal_writes_uv_map_matching_core_and_unit_square_corners():
 @in_blender
 def test_decal_rotation_flip_scale_reach_core():
     import math
+
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(12, 12)
-    corners = [B.nearest_vertex(ob, (0.6 * math.cos(t), 0.6 * math.sin(t), 0)) for t in np.arange(6) * math.pi / 3]
+    corners = [
+        B.nearest_vertex(ob, (0.6 * math.cos(t), 0.6 * math.sin(t), 0)) for t in np.arange(6) * math.pi / 3
+    ]
     B.edit_select(ob, corners)
     bpy.ops.mesh.surface_coords_decal(rotation=0.5, flip=True, scale=0.7, use_material=False)
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -70,6 +75,7 @@ def test_decal_rotation_flip_scale_reach_core():
 def test_decal_material_lays_image_over_existing_look_without_editing_it():
     import bpy
     import sc_blender as B
+
     ob = B.grid(10, 10)
     base = bpy.data.materials.new("Skin")
     base.diffuse_color = (0.8, 0.2, 0.2, 1.0)
@@ -77,7 +83,7 @@ def test_decal_material_lays_image_over_existing_look_without_editing_it():
     n_nodes = len(base.node_tree.nodes) if base.node_tree else 0
     B.edit_select(ob, _quad(B, ob))
     bpy.ops.mesh.surface_coords_decal()
-    bpy.ops.mesh.surface_coords_decal(rotation=1.0)          # re-run: replaces, no duplicates
+    bpy.ops.mesh.surface_coords_decal(rotation=1.0)  # re-run: replaces, no duplicates
     bpy.ops.object.mode_set(mode="OBJECT")
     slot = ob.material_slots[0]
     assert slot.link == "OBJECT"
@@ -92,7 +98,9 @@ def test_decal_material_lays_image_over_existing_look_without_editing_it():
     assert any(n.bl_idname == "ShaderNodeUVMap" and n.uv_map == "SurfaceDecal" for n in nodes)
     # the decal shows on faces whose vertices all carry decal UVs (inside and the ring just outside),
     # clipped per pixel at the unit square
-    assert any(n.bl_idname == "ShaderNodeAttribute" and n.attribute_name == "surface_coord_decal_uv" for n in nodes)
+    assert any(
+        n.bl_idname == "ShaderNodeAttribute" and n.attribute_name == "surface_coord_decal_uv" for n in nodes
+    )
     assert any(n.bl_idname == "ShaderNodeMath" and n.label == "Surface Decal Clip" for n in nodes)
     bpy.ops.mesh.surface_coords_clear()
     assert ob.material_slots[0].link == "DATA" and ob.material_slots[0].material == base
@@ -105,8 +113,10 @@ def test_decal_material_lays_image_over_existing_look_without_editing_it():
 def test_decal_loads_image_file_or_uses_existing_image():
     import os
     import tempfile
+
     import bpy
     import sc_blender as B
+
     img = bpy.data.images.new("Logo", 32, 32)
     path = os.path.join(tempfile.mkdtemp(), "logo.png")
     img.filepath_raw = path
@@ -128,6 +138,7 @@ def test_colors_default_palette_interpolates_corner_colours():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(12, 12)
     corners = _quad(B, ob)
@@ -148,6 +159,7 @@ def test_colors_picked_per_corner_and_from_colour_attribute():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(12, 12)
     corners = _quad(B, ob)
@@ -178,6 +190,7 @@ def test_colors_interpolate_any_point_attribute_into_a_new_one():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(12, 12)
     me = ob.data
@@ -200,8 +213,10 @@ def test_colors_interpolate_any_point_attribute_into_a_new_one():
     assert dt == "FLOAT_VECTOR"
     fl = B.attr(ob, "flow")[0]
     assert np.allclose(fs[ref.vertices], core.interpolate(ref.weights, fl[corners]), atol=1e-5)
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="flow", output="height"),
-                   "'height' is an attribute of yours")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="flow", output="height"),
+        "'height' is an attribute of yours",
+    )
 
 
 @in_blender
@@ -209,6 +224,7 @@ def test_show_paints_heat_map_and_draws_geodesic_sides():
     import bpy
     import numpy as np
     import sc_blender as B
+
     heat = B.ext("addon.heatmap")
     ob = B.grid(20, 20)
     corners = [B.nearest_vertex(ob, p) for p in ((-0.7, -0.6, 0), (0.7, -0.6, 0), (0.0, 0.7, 0))]
@@ -241,9 +257,12 @@ def test_heat_map_includes_negative_values_and_twenty_iso_lines():
     """Pure-NumPy colouring (no Blender needed): negatives get their own colours and iso-lines."""
     import importlib.util
     from pathlib import Path
+
     import numpy as np
+
     spec = importlib.util.spec_from_file_location(
-        "sc_heatmap", Path(__file__).resolve().parents[2] / "addon" / "heatmap.py")
+        "sc_heatmap", Path(__file__).resolve().parents[2] / "addon" / "heatmap.py"
+    )
     heat = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(heat)
     x = np.linspace(-0.3, 1.0, 1301)
@@ -263,6 +282,7 @@ def test_correspond_writes_map_matching_core_and_markers():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     src = B.grid(16, 16, name="Source")
     dst = B.grid(16, 16, name="Target")
@@ -281,7 +301,9 @@ def test_correspond_writes_map_matching_core_and_markers():
     bpy.context.view_layer.objects.active = dst
     snap_dst = B.snapshot(dst)
     assert bpy.ops.object.surface_coords_correspond(transfer="heat") == {"FINISHED"}
-    m = core.correspond(B.positions(src, True), B.triangles(src), cs, B.positions(dst, True), B.triangles(dst), cd)
+    m = core.correspond(
+        B.positions(src, True), B.triangles(src), cs, B.positions(dst, True), B.triangles(dst), cd
+    )
     vert, dt, dom = B.attr(src, "surface_corr_vertex")
     assert (dt, dom) == ("INT", "POINT")
     pts, dt, dom = B.attr(src, "surface_corr_point")
@@ -312,6 +334,7 @@ def test_correspond_flags_points_that_land_outside_the_to_polygon():
     import bpy
     import numpy as np
     import sc_blender as B
+
     src = B.grid(24, 24, name="From")
     dst = B.grid(24, 24, name="To")
     dst.location = (3, 0, 0)
@@ -337,13 +360,15 @@ def test_correspond_flags_points_that_land_outside_the_to_polygon():
     # even-odd test and distance to the dart's boundary, in the To object's local plane
     x, y = pts[:, 0:1], pts[:, 1:2]
     a, b = poly, np.roll(poly, -1, axis=0)
-    crosses = ((a[:, 1] > y) != (b[:, 1] > y)) & (x < a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0])
-                                                  / np.where(b[:, 1] == a[:, 1], 1.0, b[:, 1] - a[:, 1]))
+    crosses = ((a[:, 1] > y) != (b[:, 1] > y)) & (
+        x
+        < a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / np.where(b[:, 1] == a[:, 1], 1.0, b[:, 1] - a[:, 1])
+    )
     ref = crosses.sum(axis=1) % 2 == 1
     ab = b - a
     t = np.clip(((pts[:, None] - a) * ab).sum(-1) / (ab * ab).sum(-1), 0, 1)
     gap = np.linalg.norm(pts[:, None] - (a + t[..., None] * ab), axis=-1).min(axis=1)
-    clear = gap > 0.02     # a tenth of an edge: leave the points on the boundary itself out
+    clear = gap > 0.02  # a tenth of an edge: leave the points on the boundary itself out
     assert (~ref[clear]).sum() > 20, "the dart should send many points outside"
     assert np.array_equal(inside[mapped][clear], ref[clear])
 
@@ -352,6 +377,7 @@ def test_correspond_flags_points_that_land_outside_the_to_polygon():
 def test_correspond_refuses_different_corner_counts_and_wrong_selection():
     import bpy
     import sc_blender as B
+
     src = B.grid(10, 10, name="Source")
     dst = B.grid(10, 10, name="Target")
     B.edit_select(src, _quad(B, src))
@@ -373,17 +399,21 @@ def test_correspond_cat_to_lion_with_shared_landmarks():
     import numpy as np
     import sc_blender as B
     import sc_harness
+
     pairs = np.loadtxt(sc_harness.shared_meshes_dir() / "cat-lion-landmarks.txt", dtype=int)
     cat, lion = B.shared_mesh("cat-00.off"), B.shared_mesh("lion-00.off")
     lion.location = (150, 0, 0)
     bpy.context.view_layer.update()
     core = B.ext("core")
     import itertools
+
     ok = None
     cv, ct, lv, lt = B.positions(cat, True), B.triangles(cat), B.positions(lion, True), B.triangles(lion)
     triples = list(itertools.combinations(range(len(pairs)), 3))
-    perimeter = [sum(np.linalg.norm(cv[pairs[t[i], 0]] - cv[pairs[t[i - 1], 0]]) for i in range(3)) for t in triples]
-    for k in np.argsort(perimeter)[:8]:                   # the smallest landmark triangles first
+    perimeter = [
+        sum(np.linalg.norm(cv[pairs[t[i], 0]] - cv[pairs[t[i - 1], 0]]) for i in range(3)) for t in triples
+    ]
+    for k in np.argsort(perimeter)[:8]:  # the smallest landmark triangles first
         pick = list(triples[k])
         try:
             a = core.surface_coordinates(cv, ct, pairs[pick, 0])
@@ -395,8 +425,11 @@ def test_correspond_cat_to_lion_with_shared_landmarks():
             break
     if ok is None:
         import pytest
-        pytest.skip("core gave no landmark triple whose polygon contains its own corners on both cat and lion "
-                    "(reported to core: corners missing from res.vertices)")
+
+        pytest.skip(
+            "core gave no landmark triple whose polygon contains its own corners on both cat and lion "
+            "(reported to core: corners missing from res.vertices)"
+        )
     for ob, c in ((cat, pairs[ok, 0]), (lion, pairs[ok, 1])):
         B.edit_select(ob, c)
         bpy.ops.mesh.surface_coords_set_polygon()
@@ -409,6 +442,8 @@ def test_correspond_cat_to_lion_with_shared_landmarks():
     pts = B.attr(cat, "surface_corr_point")[0]
     assert np.all(vert[pairs[ok, 0]] >= 0)
     err = np.linalg.norm(pts[pairs[ok, 0]] - B.positions(lion, True)[pairs[ok, 1]], axis=1)
-    edge = np.median(np.linalg.norm(np.diff(B.positions(lion, True)[B.triangles(lion)[:, :2]], axis=1), axis=-1))
+    edge = np.median(
+        np.linalg.norm(np.diff(B.positions(lion, True)[B.triangles(lion)[:, :2]], axis=1), axis=-1)
+    )
     assert err.max() < 2 * edge, f"landmarks land {err} away from their partners (edge {edge})"
     print("cat-lion landmark error", err, "edge", edge, "vertices", vert[pairs[ok, 0]], pairs[ok, 1])

@@ -1,6 +1,6 @@
 """mesh.surface_coords_compute driven through bpy.ops on the installed extension."""
-import pytest
 
+import pytest
 from sc_harness import in_blender
 
 
@@ -9,9 +9,12 @@ def test_compute_writes_point_attributes_equal_to_core():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(20, 20)
-    corners = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.6, 0), (0.6, 0.6, 0), (-0.6, 0.6, 0))]
+    corners = [
+        B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.6, 0), (0.6, 0.6, 0), (-0.6, 0.6, 0))
+    ]
     B.edit_select(ob, corners)
     assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
     assert ob.mode == "EDIT", "Edit Mode must be restored"
@@ -39,14 +42,17 @@ def test_compute_takes_geometry_in_world_space():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.grid(16, 16)
     ob.scale = (3.0, 1.0, 1.0)
     ob.location = (5.0, -2.0, 1.0)
     bpy.context.view_layer.update()
     # five corners: with three, barycentric coordinates would be affine-invariant
-    corners = [B.nearest_vertex(ob, p) for p in ((-0.7, -0.7, 0), (0.7, -0.5, 0), (0.6, 0.4, 0), (0.0, 0.7, 0),
-                                                 (-0.7, 0.3, 0))]
+    corners = [
+        B.nearest_vertex(ob, p)
+        for p in ((-0.7, -0.7, 0), (0.7, -0.5, 0), (0.6, 0.4, 0), (0.0, 0.7, 0), (-0.7, 0.3, 0))
+    ]
     B.edit_select(ob, corners)
     bpy.ops.mesh.surface_coords_compute()
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -62,11 +68,13 @@ def test_compute_takes_geometry_in_world_space():
 @in_blender
 def test_click_order_numbers_the_corners():
     import bpy
-    import numpy as np
     import sc_blender as B
+
     ob = B.grid(10, 10)
-    corners = [B.nearest_vertex(ob, p) for p in ((-0.6, 0.6, 0), (0.6, 0.6, 0), (0.6, -0.6, 0), (-0.6, -0.6, 0))]
-    order = [corners[0], corners[3], corners[2], corners[1]]   # reversed orientation, same polygon
+    corners = [
+        B.nearest_vertex(ob, p) for p in ((-0.6, 0.6, 0), (0.6, 0.6, 0), (0.6, -0.6, 0), (-0.6, -0.6, 0))
+    ]
+    order = [corners[0], corners[3], corners[2], corners[1]]  # reversed orientation, same polygon
     B.edit_select(ob, order)
     bpy.ops.mesh.surface_coords_compute()
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -81,6 +89,7 @@ def test_closed_edge_loop_gives_corners_in_loop_order():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob = B.uv_sphere(16, 8)
     co = B.positions(ob)
     # a latitude ring just above the equator, ordered by angle
@@ -104,6 +113,7 @@ def test_object_mode_and_empty_edit_selection_reuse_the_stored_polygon():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob = B.grid(12, 12)
     corners = [B.nearest_vertex(ob, p) for p in ((-0.5, -0.5, 0), (0.5, -0.5, 0), (0.0, 0.6, 0))]
     B.edit_select(ob, corners)
@@ -116,7 +126,9 @@ def test_object_mode_and_empty_edit_selection_reuse_the_stored_polygon():
     assert bpy.ops.mesh.surface_coords_compute(planar="mean_value") == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
     assert np.allclose(B.attr(ob, "surface_coord_1")[0], first)
-    assert [int(x) for x in np.flatnonzero(B.attr(ob, "surface_coord_corner")[0].ravel() >= 0)] == sorted(corners)
+    assert [int(x) for x in np.flatnonzero(B.attr(ob, "surface_coord_corner")[0].ravel() >= 0)] == sorted(
+        corners
+    )
 
 
 @in_blender
@@ -124,6 +136,7 @@ def test_rerun_replaces_only_our_attributes():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob = B.grid(12, 12)
     me = ob.data
     n = len(me.vertices)
@@ -131,9 +144,11 @@ def test_rerun_replaces_only_our_attributes():
     w.data.foreach_set("value", np.linspace(0, 1, n).astype(np.float32))
     c = me.color_attributes.new("Paint", "BYTE_COLOR", "CORNER")
     c.data.foreach_set("color", np.tile([0.2, 0.4, 0.6, 1.0], len(me.loops)).astype(np.float32))
-    me.attributes.new("surface_coords_mine", "INT", "FACE")   # looks like ours, is not
+    me.attributes.new("surface_coords_mine", "INT", "FACE")  # looks like ours, is not
     snap = B.snapshot(ob)
-    five = [B.nearest_vertex(ob, (0.6 * np.cos(t), 0.6 * np.sin(t), 0)) for t in np.linspace(0, 2 * np.pi, 6)[:-1]]
+    five = [
+        B.nearest_vertex(ob, (0.6 * np.cos(t), 0.6 * np.sin(t), 0)) for t in np.linspace(0, 2 * np.pi, 6)[:-1]
+    ]
     B.edit_select(ob, five)
     bpy.ops.mesh.surface_coords_compute()
     B.edit_select(ob, five[:3])
@@ -141,8 +156,13 @@ def test_rerun_replaces_only_our_attributes():
     bpy.ops.mesh.surface_coords_compute()
     bpy.ops.object.mode_set(mode="OBJECT")
     ours = sorted(a.name for a in me.attributes if a.name.startswith("surface_coord_"))
-    assert ours == ["surface_coord_0", "surface_coord_1", "surface_coord_2", "surface_coord_corner",
-                    "surface_coord_inside"]
+    assert ours == [
+        "surface_coord_0",
+        "surface_coord_1",
+        "surface_coord_2",
+        "surface_coord_corner",
+        "surface_coord_inside",
+    ]
     assert "surface_coords_mine" in me.attributes
     B.assert_untouched(ob, snap)
 
@@ -154,13 +174,16 @@ def test_planar_kind_and_tangent_mode_reach_core(planar, tangent):
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = B.uv_sphere(24, 12)
     corners = B.ring_polygon(B.positions(ob), B.triangles(ob), B.nearest_vertex(ob, (1, 0, 0)), 3, 4)
     B.edit_select(ob, corners)
     bpy.ops.mesh.surface_coords_compute(planar=planar, tangent=tangent)
     bpy.ops.object.mode_set(mode="OBJECT")
-    ref = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), corners, planar=planar, tangent=tangent)
+    ref = core.surface_coordinates(
+        B.positions(ob, True), B.triangles(ob), corners, planar=planar, tangent=tangent
+    )
     got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(4)], 1)[ref.vertices]
     assert np.allclose(got, ref.weights, atol=1e-6)
     st = ob.data["surface_coords"]
@@ -171,6 +194,7 @@ def test_planar_kind_and_tangent_mode_reach_core(planar, tangent):
 def test_bare_call_uses_preference_defaults():
     import bpy
     import sc_blender as B
+
     prefs = bpy.context.preferences.addons[B.PKG].preferences
     prefs.planar = "discrete_harmonic"
     prefs.tangent = "flatten"
@@ -186,6 +210,7 @@ def test_compute_on_shared_meshes_spot_and_bunny():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     for name, center in (("spot.obj", 100), ("stanford-bunny.obj", 20000)):
         ob = B.shared_mesh(name)
@@ -208,6 +233,7 @@ def test_compute_exact_directions_option_matches_core_exact_mode():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=1.0)
     ob = bpy.context.active_object
@@ -229,12 +255,15 @@ def test_compute_with_worker_processes_preference_matches_core():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     prefs = bpy.context.preferences.addons[B.PKG].preferences
     prefs.workers_automatic = False
     prefs.workers = 2
     ob = B.grid(30, 30)
-    corners = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.5, 0), (0.6, -0.6, 0), (0.5, 0.6, 0), (-0.6, 0.5, 0))]
+    corners = [
+        B.nearest_vertex(ob, p) for p in ((-0.6, -0.5, 0), (0.6, -0.6, 0), (0.5, 0.6, 0), (-0.6, 0.5, 0))
+    ]
     B.edit_select(ob, corners)
     assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
     # the propagations really ran in two spawned workers that imported the installed extension's

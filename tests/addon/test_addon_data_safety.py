@@ -1,4 +1,5 @@
 """Blender data safety: one regression test per defect, through bpy.ops."""
+
 from sc_harness import in_blender
 
 
@@ -6,6 +7,7 @@ def _computed_quad(n=12):
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(n, n)
     c = U.quad(ob)
     B.edit_select(ob, c)
@@ -16,6 +18,7 @@ def _computed_quad(n=12):
 
 def _weights(B, ob, n):
     import numpy as np
+
     return np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(n)], 1)
 
 
@@ -25,10 +28,18 @@ def test_colors_refuse_our_reserved_names_as_output():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob, c = _computed_quad()
     before = _weights(B, ob, 4).copy()
-    for name in ("surface_coord_0", "surface_coord_inside", "surface_coord_corner", "SurfaceCoordPreview",
-                 "surface_corr_point", "SurfaceDecal", "surface_coord_9"):
+    for name in (
+        "surface_coord_0",
+        "surface_coord_inside",
+        "surface_coord_corner",
+        "SurfaceCoordPreview",
+        "surface_corr_point",
+        "SurfaceDecal",
+        "surface_coord_9",
+    ):
         B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(output=name), "reserved")
     assert np.array_equal(_weights(B, ob, 4), before)
 
@@ -39,6 +50,7 @@ def test_edited_coordinate_attributes_are_detected_and_not_used():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     coords = B.ext("addon.coords")
     ob, c = _computed_quad()
@@ -62,14 +74,19 @@ def test_compute_refuses_to_replace_a_users_attribute_with_our_name():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob = B.grid(10, 10)
     a = ob.data.attributes.new("surface_coord_0", "FLOAT_VECTOR", "FACE")
     vals = np.random.default_rng(0).random(3 * len(ob.data.polygons)).astype(np.float32)
     a.data.foreach_set("vector", vals)
     import sc_userdata as U
+
     B.edit_select(ob, U.quad(ob))
-    msg = B.expect_error(bpy.ops.mesh.surface_coords_compute, "rename your attribute 'surface_coord_0'",
-                         "object data > attributes")
+    msg = B.expect_error(
+        bpy.ops.mesh.surface_coords_compute,
+        "rename your attribute 'surface_coord_0'",
+        "object data > attributes",
+    )
     bpy.ops.object.mode_set(mode="OBJECT")
     a = ob.data.attributes["surface_coord_0"]
     assert (a.domain, a.data_type) == ("FACE", "FLOAT_VECTOR")
@@ -88,6 +105,7 @@ def test_clear_restores_exactly_what_was_there():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(12, 12)
     ob.data.uv_layers.new(name="UVMap")
     ob.data.uv_layers.new(name="Second")
@@ -112,6 +130,7 @@ def test_decal_on_a_linked_duplicate_leaves_the_other_object_as_it_was_after_cle
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     a = B.grid(10, 10, name="A")
     b = bpy.data.objects.new("B", a.data)
     bpy.context.scene.collection.objects.link(b)
@@ -133,6 +152,7 @@ def test_clear_on_one_linked_duplicate_keeps_the_decal_of_the_other():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     a = B.grid(10, 10, name="A")
     a.data.materials.append(bpy.data.materials.new("Skin"))
     b = bpy.data.objects.new("B", a.data)
@@ -159,16 +179,21 @@ def test_decal_refuses_a_file_that_is_not_an_image():
     """Item 14: a text file used to give FINISHED and a broken 0x0 image."""
     import os
     import tempfile
+
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     path = os.path.join(tempfile.mkdtemp(), "readme.png")
     with open(path, "w") as fh:
         fh.write("this is text\n")
     ob = B.grid(10, 10)
     B.edit_select(ob, U.quad(ob))
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_decal(image_path=path), "not an image",
-                   "use a png, jpeg or exr file")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_decal(image_path=path),
+        "not an image",
+        "use a png, jpeg or exr file",
+    )
     assert len(bpy.data.images) == 0
     bpy.ops.object.mode_set(mode="OBJECT")
     assert "SurfaceDecal" not in ob.data.uv_layers and len(ob.material_slots) == 0
@@ -185,6 +210,7 @@ def test_redo_of_decal_and_colors_reuses_the_coordinates():
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     coords = B.ext("addon.coords")
     core_mod = coords.core
     calls = []
@@ -202,7 +228,7 @@ def test_redo_of_decal_and_colors_reuses_the_coordinates():
         assert bpy.ops.mesh.surface_coords_decal(rotation=0.0) == {"FINISHED"}
         assert len(calls) == 1
         for rot in (0.3, 0.6):
-            bpy.ops.mesh.surface_coords_clear()          # what undo restores: the mesh before the decal
+            bpy.ops.mesh.surface_coords_clear()  # what undo restores: the mesh before the decal
             B.edit_select(ob, c)
             assert bpy.ops.mesh.surface_coords_decal(rotation=rot) == {"FINISHED"}
         bpy.ops.mesh.surface_coords_clear()
@@ -228,6 +254,7 @@ def test_decals_on_objects_sharing_a_material_leave_each_other_intact():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     skin = bpy.data.materials.new("Skin")
     a = B.grid(10, 10, name="A")
     b = B.grid(10, 10, name="B")
@@ -248,19 +275,18 @@ def test_decals_on_objects_sharing_a_material_leave_each_other_intact():
     bpy.ops.mesh.surface_coords_clear()
     assert a.material_slots[0].material == mat_a
     assert b.material_slots[0].material == skin and b.material_slots[0].link == "DATA"
-    assert skin.users == 2                  # both meshes keep it (A shows its decal copy through its object slot)
+    assert skin.users == 2  # both meshes keep it (A shows its decal copy through its object slot)
 
 
 @in_blender
 def test_show_switches_only_the_view_it_runs_in_only_when_asked_and_clear_restores_it():
     """Item 17: Show used to switch every 3D view of the screen to Solid + Attribute, by default."""
     import bpy
-    import sc_blender as B
-    import sc_userdata as U
+
     win = bpy.context.window_manager.windows[0]
     screen = win.screen
     other = next(a for a in screen.areas if a.type != "VIEW_3D" and a.type != "PROPERTIES")
-    other.type = "VIEW_3D"                     # two 3D views in the screen
+    other.type = "VIEW_3D"  # two 3D views in the screen
     views = [a for a in screen.areas if a.type == "VIEW_3D"]
     assert len(views) >= 2
     for a in views:
@@ -268,8 +294,10 @@ def test_show_switches_only_the_view_it_runs_in_only_when_asked_and_clear_restor
         a.spaces.active.shading.color_type = "OBJECT"
     ob, c = _computed_quad()
     assert bpy.ops.mesh.surface_coords_show(index=0) == {"FINISHED"}
-    assert all((a.spaces.active.shading.type, a.spaces.active.shading.color_type) == ("MATERIAL", "OBJECT")
-               for a in views), "Show switched a viewport without being asked"
+    assert all(
+        (a.spaces.active.shading.type, a.spaces.active.shading.color_type) == ("MATERIAL", "OBJECT")
+        for a in views
+    ), "Show switched a viewport without being asked"
     here = views[0]
     region = next(r for r in here.regions if r.type == "WINDOW")
     with bpy.context.temp_override(window=win, area=here, region=region):
@@ -288,6 +316,7 @@ def test_active_color_attribute_uv_map_and_slot_link_changes_are_reported_and_un
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(10, 10)
     me = ob.data
     paint = me.color_attributes.new("Paint", "BYTE_COLOR", "POINT")
@@ -319,6 +348,7 @@ def test_helpers_stay_tied_to_a_renamed_owner_and_clear_removes_both_marker_sets
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     src = B.grid(10, 10, name="Source")
     dst = B.grid(10, 10, name="Target")
     dst.location = (3, 0, 0)
@@ -337,7 +367,7 @@ def test_helpers_stay_tied_to_a_renamed_owner_and_clear_removes_both_marker_sets
     assert len([o for o in bpy.data.objects if o.get("surface_coords_helper") == "markers"]) == 2
     src.name = "Renamed Source"
     B.activate(src)
-    assert bpy.ops.mesh.surface_coords_show() == {"FINISHED"}        # replaces, does not add
+    assert bpy.ops.mesh.surface_coords_show() == {"FINISHED"}  # replaces, does not add
     assert len([o for o in bpy.data.objects if o.get("surface_coords_helper") == "sides"]) == 1
     bpy.ops.mesh.surface_coords_clear()
     left = [o.name for o in bpy.data.objects if o.get("surface_coords_helper")]
@@ -352,7 +382,7 @@ def test_shape_keys_and_deform_modifiers_compute_on_the_shape_shown():
     import bpy
     import numpy as np
     import sc_blender as B
-    import sc_userdata as U
+
     core = B.ext("core")
     ob = B.grid(16, 16)
     base = B.positions(ob)
@@ -362,8 +392,10 @@ def test_shape_keys_and_deform_modifiers_compute_on_the_shape_shown():
     bent[:, 2] = 0.4 * np.sin(2.0 * bent[:, 0]) + 0.2 * bent[:, 1] ** 2
     key.data.foreach_set("co", bent.astype(np.float32).ravel())
     key.value = 1.0
-    c = [B.nearest_vertex(ob, p) for p in ((-0.7, -0.6, 0), (0.7, -0.5, 0), (0.5, 0.6, 0), (-0.1, 0.7, 0),
-                                           (-0.7, 0.3, 0))]
+    c = [
+        B.nearest_vertex(ob, p)
+        for p in ((-0.7, -0.6, 0), (0.7, -0.5, 0), (0.5, 0.6, 0), (-0.1, 0.7, 0), (-0.7, 0.3, 0))
+    ]
     B.edit_select(ob, c)
     assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")

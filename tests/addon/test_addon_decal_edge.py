@@ -5,6 +5,7 @@ core's outer ring recomputed here from the stored corners), the material clips p
 polygon, and a small Cycles render shows the edge on the geodesic sides: the edge found in the image
 (sub-pixel crossings of half the contrast along rows and columns) against the traced sides projected
 through the camera (bpy_extras.object_utils.world_to_camera_view)."""
+
 from sc_harness import in_blender
 
 
@@ -12,6 +13,7 @@ def _place_on_sphere(shape="RECTANGLE"):
     import bpy
     import numpy as np
     import sc_blender as B
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.uv_sphere(96, 48)
     black = bpy.data.materials.new("Black")
@@ -22,10 +24,13 @@ def _place_on_sphere(shape="RECTANGLE"):
     img = bpy.data.images.new("White", 256, 256, alpha=True)
     img.pixels.foreach_set(np.ones(256 * 256 * 4, np.float32))
     bpy.context.scene.cursor.location = (0.2, -1.0, 0.25)
-    kw = dict(width=0.9, height=0.6, rotation=0.35) if shape == "RECTANGLE" else dict(shape="POLYGON", sides=5,
-                                                                                          width=0.9)
+    kw = (
+        dict(width=0.9, height=0.6, rotation=0.35)
+        if shape == "RECTANGLE"
+        else dict(shape="POLYGON", sides=5, width=0.9)
+    )
     assert bpy.ops.mesh.surface_coords_place_decal(image_name=img.name, **kw) == {"FINISHED"}
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # later tests add objects at the cursor
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # later tests add objects at the cursor
     return ob
 
 
@@ -33,13 +38,14 @@ def _place_on_sphere(shape="RECTANGLE"):
 def test_decal_uvs_continue_on_the_outer_ring_and_the_material_clips_at_the_target():
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob = _place_on_sphere()
     me = ob.data
     st = me["surface_coords_placement"].to_dict()
     pts = [core.SurfacePoint(int(c[0]), c[1:]) for c in st["corners"]]
     V, F = B.positions(ob, True), B.triangles(ob)
-    res = core.surface_coordinates(V, F, pts, outer_ring=2)      # the add-on writes two rings
+    res = core.surface_coordinates(V, F, pts, outer_ring=2)  # the add-on writes two rings
     assert len(res.ring.vertices) > 30 and len(res.ring.undefined) == 0
     v, w, inside = res.with_ring()
     want = dict(zip(v.tolist(), core.decal_uv(w)))
@@ -62,16 +68,19 @@ def test_decal_uvs_continue_on_the_outer_ring_and_the_material_clips_at_the_targ
     assert set(np.flatnonzero(mask).tolist()) == set(res.vertices.tolist())
     mat = next(s.material for s in ob.material_slots if s.material)
     nodes = mat.node_tree.nodes
-    assert {n.attribute_name for n in nodes if n.bl_idname == "ShaderNodeAttribute"} == {"surface_coord_decal_uv"}
+    assert {n.attribute_name for n in nodes if n.bl_idname == "ShaderNodeAttribute"} == {
+        "surface_coord_decal_uv"
+    }
     clip = [n for n in nodes if n.bl_idname == "ShaderNodeMath" and n.label == "Surface Decal Clip"]
     assert len(clip) == 1 and clip[0].operation == "LESS_THAN"
-    assert abs(clip[0].inputs[1].default_value - 0.5) < 1e-7          # the unit square's apothem
+    assert abs(clip[0].inputs[1].default_value - 0.5) < 1e-7  # the unit square's apothem
 
 
 def _placed(ob):
     """The placed decal's centre (world) and corners (surface points)."""
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     st = ob.data["surface_coords_placement"].to_dict()
     return np.array(st["center_xyz"]), [core.SurfacePoint(int(c[0]), c[1:]) for c in st["corners"]]
@@ -83,18 +92,35 @@ def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
     projected sides (k, 2) in pixels)."""
     import os
     import tempfile
+
     import bpy
-    import sc_blender as B
     import numpy as np
+    import sc_blender as B
     from mathutils import Vector
+
     sc = bpy.context.scene
     # the scene's settings are put back afterwards: later tests in this Blender render too
-    saved = [(sc.render, "engine"), (sc.cycles, "device"), (sc.cycles, "samples"), (sc.cycles, "use_denoising"),
-             (sc.eevee, "taa_render_samples"), (sc.eevee, "use_shadows"), (sc.eevee, "use_raytracing"),
-             (sc.cycles, "max_bounces"), (sc.render, "resolution_x"), (sc.render, "resolution_y"),
-             (sc.render, "resolution_percentage"), (sc.view_settings, "view_transform"), (sc.render, "film_transparent"),
-             (sc.render.image_settings, "file_format"), (sc.render.image_settings, "color_mode"),
-             (sc.render.image_settings, "color_depth"), (sc.render, "filepath"), (sc, "camera"), (sc, "world")]
+    saved = [
+        (sc.render, "engine"),
+        (sc.cycles, "device"),
+        (sc.cycles, "samples"),
+        (sc.cycles, "use_denoising"),
+        (sc.eevee, "taa_render_samples"),
+        (sc.eevee, "use_shadows"),
+        (sc.eevee, "use_raytracing"),
+        (sc.cycles, "max_bounces"),
+        (sc.render, "resolution_x"),
+        (sc.render, "resolution_y"),
+        (sc.render, "resolution_percentage"),
+        (sc.view_settings, "view_transform"),
+        (sc.render, "film_transparent"),
+        (sc.render.image_settings, "file_format"),
+        (sc.render.image_settings, "color_mode"),
+        (sc.render.image_settings, "color_depth"),
+        (sc.render, "filepath"),
+        (sc, "camera"),
+        (sc, "world"),
+    ]
     saved = [(o, k, getattr(o, k)) for o, k in saved]
     world = None
     try:
@@ -117,7 +143,7 @@ def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
         for o in bpy.data.objects:
             if o.get("surface_coords_helper"):
                 o.hide_render = True
-        sc.render.film_transparent = True          # the white world lights the sphere but is not seen
+        sc.render.film_transparent = True  # the white world lights the sphere but is not seen
         sc.render.image_settings.file_format = "PNG"
         sc.render.image_settings.color_mode = "RGBA"
         sc.render.image_settings.color_depth = "16"
@@ -125,11 +151,14 @@ def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
         bpy.ops.render.render(write_still=True)
         img = bpy.data.images.load(sc.render.filepath)
         px = np.array(img.pixels[:], np.float32).reshape(img.size[1], img.size[0], 4)
-        px = px[:, :, :3].mean(2) * px[:, :, 3]          # row 0 = bottom; the background black
+        px = px[:, :, :3].mean(2) * px[:, :, 3]  # row 0 = bottom; the background black
         if os.environ.get("SURFACE_COORDS_KEEP_RENDERS"):
             import shutil
-            shutil.copyfile(sc.render.filepath, os.path.join(os.environ["SURFACE_COORDS_KEEP_RENDERS"],
-                                                             f"decal_edge_{ob.name}.png"))
+
+            shutil.copyfile(
+                sc.render.filepath,
+                os.path.join(os.environ["SURFACE_COORDS_KEEP_RENDERS"], f"decal_edge_{ob.name}.png"),
+            )
         bpy.data.images.remove(img)
         return px, _projected_sides(ob, cam, corners, res_x, res_y)
     finally:
@@ -142,6 +171,7 @@ def _render(ob, c, res_x, res_y, samples, corners, engine="CYCLES"):
 def _note(text):
     """Print a measurement (and keep it beside the renders with SURFACE_COORDS_KEEP_RENDERS set)."""
     import os
+
     print(text)
     keep = os.environ.get("SURFACE_COORDS_KEEP_RENDERS")
     if keep:
@@ -156,6 +186,7 @@ def _projected_sides(ob, cam, corners, W, H):
     import sc_blender as B
     from bpy_extras.object_utils import world_to_camera_view
     from mathutils import Vector
+
     core = B.ext("core")
     sc = bpy.context.scene
     V, F = B.positions(ob, True), B.triangles(ob)
@@ -166,7 +197,7 @@ def _projected_sides(ob, cam, corners, W, H):
         t = np.linspace(0, 1, 6)[:-1]
         dense = np.concatenate([a + t[:, None] * (b - a) for a, b in zip(s[:-1], s[1:])] + [s[-1:]])
         q = np.array([tuple(world_to_camera_view(sc, cam, Vector(p)))[:2] for p in dense])
-        poly.append(q * [W, H] - 0.5)               # pixel centres at integers, row 0 = bottom
+        poly.append(q * [W, H] - 0.5)  # pixel centres at integers, row 0 = bottom
     return np.concatenate(poly)
 
 
@@ -174,6 +205,7 @@ def _edge_deviation(px, poly):
     """Sub-pixel crossings of half the contrast along every row and column, and their distances (pixels)
     to the projected sides ``poly``."""
     import numpy as np
+
     lo, hi = np.percentile(px, 2), np.percentile(px, 98)
     mid = 0.5 * (lo + hi)
     cross = []
@@ -192,13 +224,16 @@ def _edge_deviation(px, poly):
 @in_blender
 def test_render_decal_edge_lies_on_the_projected_geodesic_sides():
     import numpy as np
+
     ob = _place_on_sphere()
     c, corners = _placed(ob)
     d, count, contrast = _edge_deviation(*_render(ob, c, 200, 150, 16, corners))
     assert contrast > 0.4
-    assert count > 250                  # the whole outline was found (its perimeter is ~300 px)
-    _note(f"rectangle edge vs projected geodesic sides: {count} crossings, max {d.max():.2f} px, "
-          f"mean {d.mean():.2f} px")
+    assert count > 250  # the whole outline was found (its perimeter is ~300 px)
+    _note(
+        f"rectangle edge vs projected geodesic sides: {count} crossings, max {d.max():.2f} px, "
+        f"mean {d.mean():.2f} px"
+    )
     assert d.max() <= 1.5, (d.max(), np.sort(d)[-5:])
 
 
@@ -208,7 +243,9 @@ def test_render_pentagon_decal_edge_lies_on_the_projected_geodesic_sides():
     c, corners = _placed(ob)
     d, count, contrast = _edge_deviation(*_render(ob, c, 200, 150, 16, corners))
     assert contrast > 0.4 and count > 200
-    _note(f"pentagon edge vs projected geodesic sides: {count} crossings, max {d.max():.2f} px, mean {d.mean():.2f} px")
+    _note(
+        f"pentagon edge vs projected geodesic sides: {count} crossings, max {d.max():.2f} px, mean {d.mean():.2f} px"
+    )
     assert d.max() <= 1.5, d.max()
 
 
@@ -219,6 +256,7 @@ def test_render_decal_operator_edge_with_rotation_flip_and_scale():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob = _place_on_sphere()
     bpy.ops.mesh.surface_coords_clear()
     V = B.positions(ob, True)
@@ -226,14 +264,20 @@ def test_render_decal_operator_edge_with_rotation_flip_and_scale():
     e1 = np.cross(c, [0, 0, 1.0])
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(e1, c)
-    corners = [B.nearest_vertex(ob, c + 0.42 * (np.cos(t) * e1 + np.sin(t) * e2)) for t in (0.3, 1.9, 3.4, 4.9)]
+    corners = [
+        B.nearest_vertex(ob, c + 0.42 * (np.cos(t) * e1 + np.sin(t) * e2)) for t in (0.3, 1.9, 3.4, 4.9)
+    ]
     B.edit_select(ob, corners)
-    assert bpy.ops.mesh.surface_coords_decal(image_name="White", rotation=0.5, flip=True, scale=1.5) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_decal(image_name="White", rotation=0.5, flip=True, scale=1.5) == {
+        "FINISHED"
+    }
     bpy.ops.object.mode_set(mode="OBJECT")
     d, count, contrast = _edge_deviation(*_render(ob, V[corners].mean(0), 200, 150, 16, corners))
     assert contrast > 0.4 and count > 200
-    _note(f"decal operator (rotation 0.5, flip, scale 1.5) edge vs geodesic sides: {count} crossings, "
-          f"max {d.max():.2f} px, mean {d.mean():.2f} px")
+    _note(
+        f"decal operator (rotation 0.5, flip, scale 1.5) edge vs geodesic sides: {count} crossings, "
+        f"max {d.max():.2f} px, mean {d.mean():.2f} px"
+    )
     assert d.max() <= 1.5, d.max()
 
 
@@ -242,13 +286,16 @@ def _sphere_quad():
     import bpy
     import numpy as np
     import sc_blender as B
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.uv_sphere(64, 32)
     c = np.array([0.2, -1.0, 0.25]) / np.linalg.norm([0.2, -1.0, 0.25])
     e1 = np.cross(c, [0, 0, 1.0])
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(e1, c)
-    corners = [B.nearest_vertex(ob, c + 0.42 * (np.cos(t) * e1 + np.sin(t) * e2)) for t in (0.3, 1.9, 3.4, 4.9)]
+    corners = [
+        B.nearest_vertex(ob, c + 0.42 * (np.cos(t) * e1 + np.sin(t) * e2)) for t in (0.3, 1.9, 3.4, 4.9)
+    ]
     return ob, corners
 
 
@@ -260,6 +307,7 @@ def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob, corners = _sphere_quad()
     B.edit_select(ob, corners)
@@ -289,4 +337,4 @@ def test_decal_on_reordered_corners_keeps_the_ring_in_step_and_an_old_state_gets
     has = B.attr(ob, "surface_coord_decal_uv")[0].ravel().astype(bool)
     assert set(np.flatnonzero(has).tolist()) == set(v.tolist())
     np.testing.assert_allclose(B.uv_by_vertex(ob, "SurfaceDecal")[v], core.decal_uv(w), atol=1e-5)
-    assert "ring" in ob.data["surface_coords"]        # written again with the fresh coordinates
+    assert "ring" in ob.data["surface_coords"]  # written again with the fresh coordinates

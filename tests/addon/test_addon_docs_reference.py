@@ -1,5 +1,6 @@
 """The committed docs/operators.md is what scripts/make_docs.py generates from the registered operators'
 RNA, inside the installed extension, on every Blender line (the page is the same bytes on each)."""
+
 import difflib
 import importlib.util
 
@@ -14,15 +15,23 @@ def test_operator_reference_page_is_what_the_generator_writes_from_the_registere
     want = make_docs.operators_markdown()
     have = make_docs.OPERATORS_PAGE.read_text() if make_docs.OPERATORS_PAGE.exists() else ""
     import bpy
-    diff = "".join(difflib.unified_diff(have.splitlines(True), want.splitlines(True),
-                                        "docs/operators.md (committed)", f"generated under bpy {bpy.app.version_string}",
-                                        n=1))
+
+    diff = "".join(
+        difflib.unified_diff(
+            have.splitlines(True),
+            want.splitlines(True),
+            "docs/operators.md (committed)",
+            f"generated under bpy {bpy.app.version_string}",
+            n=1,
+        )
+    )
     assert have == want, "docs/operators.md is stale: run `make docs` and commit it\n" + diff[:4000]
 
 
 @in_blender
 def test_operator_reference_lists_every_registered_operator_with_a_tooltip():
     import bpy
+
     text = (REPO / "docs" / "operators.md").read_text()
     for cat in ("mesh", "object"):
         for name in dir(getattr(bpy.ops, cat)):
@@ -36,6 +45,7 @@ def _tooltips():
     """(where, text) of every tooltip the extension registers: operators, their properties and enum items,
     the property groups their collections hold, the preferences and the 3D view's toggle."""
     import bpy
+
     spec = importlib.util.spec_from_file_location("make_docs", REPO / "scripts" / "make_docs.py")
     make_docs = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(make_docs)
@@ -67,8 +77,17 @@ def test_every_tooltip_is_one_line_one_sentence_without_a_trailing_period():
     bad = []
     for where, text in _tooltips():
         body = text.replace("e.g.", "eg").replace("i.e.", "ie")
-        if (not text.strip() or "\n" in text or text.rstrip().endswith(".") or ". " in body
-                or text != text.strip() or len(text) > 140 or not text[0].isupper()):
+        if (
+            not text.strip()
+            or "\n" in text
+            or text.rstrip().endswith(".")
+            or ". " in body
+            or text != text.strip()
+            or len(text) > 140
+            or not text[0].isupper()
+        ):
             bad.append(f"{where}: {text!r}")
-    assert not bad, "tooltips must be one capitalised sentence on one line, at most 140 characters, " \
-                    "without a trailing period:\n" + "\n".join(bad)
+    assert not bad, (
+        "tooltips must be one capitalised sentence on one line, at most 140 characters, "
+        "without a trailing period:\n" + "\n".join(bad)
+    )

@@ -5,6 +5,7 @@ planar barycentric coordinates (uniqueness on triangles), so the coordinate of c
 A=(-1.8,-0.9), B=(1.8,-0.9), C=(-1.8,0.9) is (x - A_x) / (B_x - A_x): its iso-lines are the vertical
 lines x = A_x + (k / 20) (B_x - A_x). Renders are small (320x180 Cycles CPU, few samples).
 """
+
 from sc_harness import in_blender
 
 
@@ -13,6 +14,7 @@ def _triangle_strip():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob = B.grid(81, 41, size=1.0, name="Strip")
     ob.scale = (4, 2, 1)
     bpy.ops.object.transform_apply(scale=True)
@@ -25,9 +27,11 @@ def _triangle_strip():
 
 def _render(tmp, name, location, rotation, samples=8, engine="CYCLES"):
     import os
+
     import bpy
-    import sc_blender as B
     import numpy as np
+    import sc_blender as B
+
     sc = bpy.context.scene
     B.use_engine(sc, engine, samples)
     sc.render.resolution_x, sc.render.resolution_y, sc.render.resolution_percentage = 320, 180, 100
@@ -56,9 +60,10 @@ def _render(tmp, name, location, rotation, samples=8, engine="CYCLES"):
 def _dark_runs(row):
     """(start, length) of the runs of pixels clearly darker than their neighbourhood (iso-line pixels)."""
     import numpy as np
-    lum = row.max(axis=1)       # lines darken every channel; the brightest one keeps contrast in the blues
+
+    lum = row.max(axis=1)  # lines darken every channel; the brightest one keeps contrast in the blues
     pad = np.pad(lum, 8, mode="edge")
-    local = np.array([np.max(pad[i:i + 17]) for i in range(len(lum))])
+    local = np.array([np.max(pad[i : i + 17]) for i in range(len(lum))])
     dark = lum < 0.75 * local
     runs, i = [], 0
     while i < len(dark):
@@ -75,13 +80,13 @@ def _dark_runs(row):
 
 def _coloured_span(line):
     """(first, last + 1) of the longest run of clearly coloured (heat-mapped) pixels, 3 px trimmed."""
-    import numpy as np
+
     col = (line.max(axis=1) - line.min(axis=1)) > 0.12
     best, i = (0, 0), 0
     while i < len(col):
         if col[i]:
             j = i
-            while j < len(col) and (col[j] or (j + 3 < len(col) and col[j + 1:j + 4].any())):
+            while j < len(col) and (col[j] or (j + 3 < len(col) and col[j + 1 : j + 4].any())):
                 j += 1
             if j - i > best[1] - best[0]:
                 best = (i, j)
@@ -94,8 +99,8 @@ def _coloured_span(line):
 @in_blender
 def test_heat_material_node_tree_reads_the_coordinate_attribute_and_builds_the_iso_lines():
     import bpy
-    import numpy as np
     import sc_blender as B
+
     ob, _ = _triangle_strip()
     assert bpy.ops.mesh.surface_coords_show(index=1) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -143,8 +148,10 @@ def iso_lines_at_closed_form_places(engine, samples):
     tests/addon/test_addon_eevee.py)."""
     import math
     import tempfile
+
     import bpy
     import numpy as np
+
     _triangle_strip()
     assert bpy.ops.mesh.surface_coords_show(index=1) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -153,9 +160,9 @@ def iso_lines_at_closed_form_places(engine, samples):
     # perspective camera straight down: x_px = 160 + x * 320 / (2 * 6 * tan(fov / 2))
     fov = bpy.context.scene.camera.data.angle
     scale = 320 / (2 * 6 * math.tan(fov / 2))
-    y_world = -0.8                                      # b_B runs from 0 to (0.9 - 0.8) / 1.8 from the top
+    y_world = -0.8  # b_B runs from 0 to (0.9 - 0.8) / 1.8 from the top
     row = int(round(90 - y_world * scale))
-    x0, x1 = _coloured_span(px[row])                    # inside the triangle on that row
+    x0, x1 = _coloured_span(px[row])  # inside the triangle on that row
     assert abs(x0 - (160 - 1.8 * scale)) < 6 and abs(x1 - (160 + 1.6 * scale)) < 8, (x0, x1)
     # the inside mask still follows the mesh's faces near the hypotenuse (the decal's edge): stop 1.5 faces before
     x1 = min(x1, int(160 + (1.6 - 0.075) * scale))
@@ -169,7 +176,7 @@ def iso_lines_at_closed_form_places(engine, samples):
     # the whole row of the triangle's base side: the 19 interior levels (+ the level 0 on side AC)
     base = px[int(round(90 + 0.85 * scale))]
     b0, b1 = _coloured_span(base)
-    full = _dark_runs(base[b0:min(b1, int(160 + (1.8 - 2 * 0.05 - 0.075) * scale))])
+    full = _dark_runs(base[b0 : min(b1, int(160 + (1.8 - 2 * 0.05 - 0.075) * scale))])
     assert len(full) == 19, f"{len(full)} interior iso-lines near the base, expected 19: {full}"
 
 
@@ -179,8 +186,10 @@ def test_heat_material_iso_lines_keep_their_screen_width_under_foreshortening():
     not (a vertex-colour or world-space line would thin out with the spacing)."""
     import math
     import tempfile
+
     import bpy
     import numpy as np
+
     _triangle_strip()
     assert bpy.ops.mesh.surface_coords_show(index=1) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -199,7 +208,7 @@ def test_heat_material_iso_lines_keep_their_screen_width_under_foreshortening():
 @in_blender
 def test_heat_material_over_a_decal_gives_the_decal_back_and_clear_gives_the_users_material_back():
     import bpy
-    import sc_blender as B
+
     ob, _ = _triangle_strip()
     skin = bpy.data.materials.new("Skin")
     ob.data.materials.append(skin)
@@ -208,7 +217,7 @@ def test_heat_material_over_a_decal_gives_the_decal_back_and_clear_gives_the_use
     assert decal.name.startswith("Skin (SurfaceDecal)")
     assert bpy.ops.mesh.surface_coords_show(index=0) == {"FINISHED"}
     assert ob.material_slots[0].material.get("surface_coords_heat")
-    assert bpy.ops.mesh.surface_coords_decal(rotation=0.5) == {"FINISHED"}     # the decal takes over again
+    assert bpy.ops.mesh.surface_coords_decal(rotation=0.5) == {"FINISHED"}  # the decal takes over again
     m = ob.material_slots[0].material
     assert m.get("surface_coords_decal") and m.get("surface_coords_base") == "Skin", "decal of the heat map"
     assert not [x.name for x in bpy.data.materials if x.get("surface_coords_heat")]
@@ -224,11 +233,13 @@ def test_heat_material_draws_another_attribute_and_the_outside_one_without_grey(
     """The figure-7 form: an interpolated value inside, the true one outside, lines everywhere."""
     import bpy
     import sc_blender as B
+
     hm = B.ext("addon.heatmap_material")
     ob, _ = _triangle_strip()
     bpy.ops.object.mode_set(mode="OBJECT")
-    mat = hm.build_heat_material(ob, 0, 0.0, 1.0, levels=10, size=4.0, attribute="inside_value",
-                                 outside_attribute="outside_value")
+    mat = hm.build_heat_material(
+        ob, 0, 0.0, 1.0, levels=10, size=4.0, attribute="inside_value", outside_attribute="outside_value"
+    )
     nodes = mat.node_tree.nodes
     names = {n.attribute_name for n in nodes if n.bl_idname == "ShaderNodeAttribute"}
     assert names == {"inside_value", "outside_value", "surface_coord_inside"}

@@ -1,5 +1,6 @@
 """Place Decal on Blender's own UV sphere where a decal's corner triangles hold no inside vertex:
 the decal covers every vertex its sides enclose (it used to report success on 0 vertices)."""
+
 from sc_harness import in_blender
 
 
@@ -8,6 +9,7 @@ def test_a_decal_whose_corner_triangles_hold_no_inside_vertex_covers_its_inside(
     import bpy
     import numpy as np
     import sc_blender as B
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32)
     ob = bpy.context.object
@@ -43,8 +45,11 @@ def test_layout_quads_of_collinear_or_non_ascii_corners_are_refused():
     numbers, though int() reads them as 1 to 4. Both refused, nothing written."""
     import bpy
     import sc_blender as B
+
     ob = B.grid(10, 10)
     snap = B.snapshot(ob)
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="52 54 56 58"), "collinear")
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="\u0661 \u0662 \u0663 \u0664"), "digits 0-9")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_layout(polygons="\u0661 \u0662 \u0663 \u0664"), "digits 0-9"
+    )
     B.assert_untouched(ob, snap)

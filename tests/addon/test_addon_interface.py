@@ -1,12 +1,19 @@
 """Feeling like part of Blender: menus, overlay data, reorder, panel state, poll messages,
 remembered settings, labels and reports, From/To wording, per-platform preferences, undo from Edit Mode."""
-import pytest
 
+import pytest
 from sc_harness import in_blender
 
-OPS = ["mesh.surface_coords_set_polygon", "mesh.surface_coords_compute", "mesh.surface_coords_reorder",
-       "mesh.surface_coords_show", "mesh.surface_coords_decal", "mesh.surface_coords_colors",
-       "object.surface_coords_correspond", "mesh.surface_coords_clear"]
+OPS = [
+    "mesh.surface_coords_set_polygon",
+    "mesh.surface_coords_compute",
+    "mesh.surface_coords_reorder",
+    "mesh.surface_coords_show",
+    "mesh.surface_coords_decal",
+    "mesh.surface_coords_colors",
+    "object.surface_coords_correspond",
+    "mesh.surface_coords_clear",
+]
 
 
 class Layout:
@@ -56,6 +63,7 @@ class Layout:
 
 def draw(cls, context=None, method="draw"):
     import bpy
+
     fake = type("Fake", (), {"layout": Layout(), "bl_idname": getattr(cls, "bl_idname", "")})()
     getattr(cls, method)(fake, context or bpy.context)
     return fake.layout.log
@@ -71,9 +79,14 @@ def operators(log):
 
 def panel_log(context=None):
     import bpy
+
     log = []
-    for name in ("VIEW3D_PT_surface_coords", "VIEW3D_PT_surface_coords_polygon",
-                 "VIEW3D_PT_surface_coords_coordinates", "VIEW3D_PT_surface_coords_applications"):
+    for name in (
+        "VIEW3D_PT_surface_coords",
+        "VIEW3D_PT_surface_coords_polygon",
+        "VIEW3D_PT_surface_coords_coordinates",
+        "VIEW3D_PT_surface_coords_applications",
+    ):
         cls = getattr(bpy.types, name)
         if cls.poll(context or bpy.context):
             log += draw(cls, context)
@@ -86,10 +99,12 @@ def _quad(B, ob, r=0.6):
 
 # --- 1. findable ------------------------------------------------------------------------------------
 
+
 @in_blender
 def test_menus_hold_the_operators_where_a_user_looks():
     import bpy
     import sc_blender as B
+
     ui = B.ext("addon.interface")
     where = {}
     for menu, fn in ui.MENUS:
@@ -110,9 +125,15 @@ def test_menus_hold_the_operators_where_a_user_looks():
     bpy.ops.object.mode_set(mode="OBJECT")
     obj = operators(draw(bpy.types.VIEW3D_MT_surface_coords))
     assert set(edit) | set(obj) >= set(OPS)
-    registered = {f"{mod}.{name}" for mod in ("mesh", "object") for name in dir(getattr(bpy.ops, mod))
-                  if name.startswith("surface_coords_")}
-    assert registered <= set(edit) | set(obj), f"not in any menu (F3 cannot find): {registered - set(edit) - set(obj)}"
+    registered = {
+        f"{mod}.{name}"
+        for mod in ("mesh", "object")
+        for name in dir(getattr(bpy.ops, mod))
+        if name.startswith("surface_coords_")
+    }
+    assert registered <= set(edit) | set(obj), (
+        f"not in any menu (F3 cannot find): {registered - set(edit) - set(obj)}"
+    )
     assert "object.surface_coords_correspond" in obj and "mesh.surface_coords_set_polygon" in edit
 
 
@@ -120,21 +141,27 @@ def test_menus_hold_the_operators_where_a_user_looks():
 def test_every_icon_used_exists_in_this_blender():
     import bpy
     import sc_blender as B
+
     ui = B.ext("addon.interface")
     valid = set(bpy.types.UILayout.bl_rna.functions["operator"].parameters["icon"].enum_items.keys())
-    used = set(ui.ICONS.values()) | set(ui.STATE_ICONS.values()) | {"ERROR", "LOOP_BACK", "SORTBYEXT",
-                                                                      "FORWARD", "PIVOT_ACTIVE", "MESH_DATA"}
+    used = (
+        set(ui.ICONS.values())
+        | set(ui.STATE_ICONS.values())
+        | {"ERROR", "LOOP_BACK", "SORTBYEXT", "FORWARD", "PIVOT_ACTIVE", "MESH_DATA"}
+    )
     assert used <= valid, used - valid
     assert ui.ICONS["mesh.surface_coords_compute"] != "PLAY"
 
 
 # --- 2. which corner is which -----------------------------------------------------------------------
 
+
 @in_blender
 def test_no_overlay_headless_and_corner_labels_follow_the_stored_order():
     import bpy
     import numpy as np
     import sc_blender as B
+
     ov = B.ext("addon.overlay")
     assert bpy.app.background and not ov.is_drawing(), "nothing may be drawn without a window"
     ob = B.grid(10, 10)
@@ -143,11 +170,11 @@ def test_no_overlay_headless_and_corner_labels_follow_the_stored_order():
     c = _quad(B, ob)
     B.edit_select(ob, c)
     bpy.ops.mesh.surface_coords_set_polygon()
-    pts = ov.corner_points(ob)                       # Edit Mode: read from the edit mesh
+    pts = ov.corner_points(ob)  # Edit Mode: read from the edit mesh
     assert [(k, v) for k, v, _ in pts] == list(enumerate(c))
     saved = ov.SCAN_LIMIT
     try:
-        ov.SCAN_LIMIT = 0                            # the big-mesh path: only the stored corners are read
+        ov.SCAN_LIMIT = 0  # the big-mesh path: only the stored corners are read
         assert [(k, v) for k, v, _ in ov.corner_points(ob)] == list(enumerate(c))
     finally:
         ov.SCAN_LIMIT = saved
@@ -160,7 +187,7 @@ def test_no_overlay_headless_and_corner_labels_follow_the_stored_order():
     key.data[c[0]].co.z += 0.5
     key.value = 1.0
     bpy.context.view_layer.update()
-    pts = ov.corner_points(ob)                       # labels sit where the viewport shows the corner
+    pts = ov.corner_points(ob)  # labels sit where the viewport shows the corner
     assert abs(pts[0][2][2] - 0.5) < 1e-6 and abs(pts[1][2][2]) < 1e-6
     # arrow heads point from corner k to corner k+1
     xy = np.array([(0, 0), (100, 0), (100, 100), (0, 100)], float)
@@ -179,10 +206,14 @@ def test_reorder_picks_the_first_corner_and_flips_direction_without_recomputing(
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     core = B.ext("core")
     coords = B.ext("addon.coords")
     ob = B.grid(14, 14)
-    c = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.5, 0), (0.5, 0.6, 0), (-0.5, 0.5, 0), (-0.7, 0, 0))]
+    c = [
+        B.nearest_vertex(ob, p)
+        for p in ((-0.6, -0.6, 0), (0.6, -0.5, 0), (0.5, 0.6, 0), (-0.5, 0.5, 0), (-0.7, 0, 0))
+    ]
     B.edit_select(ob, c)
     bpy.ops.mesh.surface_coords_show(index=0)
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -206,6 +237,7 @@ def test_reorder_picks_the_first_corner_and_flips_direction_without_recomputing(
     assert np.allclose(got[ref.vertices], ref.weights, atol=1e-6)
     # Edit Mode: the active (last clicked) vertex becomes corner 0
     import bmesh
+
     B.edit_select(ob, [])
     bm = bmesh.from_edit_mesh(ob.data)
     bm.verts.ensure_lookup_table()
@@ -217,12 +249,14 @@ def test_reorder_picks_the_first_corner_and_flips_direction_without_recomputing(
     bpy.ops.object.mode_set(mode="OBJECT")
     vals = B.attr(ob, "surface_coord_corner")[0].ravel()
     assert int(vals[rev[3]]) == 0 and int(vals[rev[4]]) == 1
-    assert bpy.ops.mesh.surface_coords_reorder(first=2) == {"FINISHED"}     # back to rev
+    assert bpy.ops.mesh.surface_coords_reorder(first=2) == {"FINISHED"}  # back to rev
     st = ob.data["surface_coords"]
     sides = np.asarray(list(st["sides"])).reshape(-1, 3)
     first_len = st["side_lengths"][0]
     V = B.positions(ob, True)
-    assert np.allclose(sides[0], V[rev[0]], atol=1e-5) and np.allclose(sides[first_len - 1], V[rev[1]], atol=1e-5)
+    assert np.allclose(sides[0], V[rev[0]], atol=1e-5) and np.allclose(
+        sides[first_len - 1], V[rev[1]], atol=1e-5
+    )
     assert coords.stats["computed"] == computed, "reordering must not recompute"
 
 
@@ -231,6 +265,7 @@ def test_compute_report_names_the_corners():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(10, 10)
     c = _quad(B, ob)
     B.edit_select(ob, c)
@@ -242,10 +277,12 @@ def test_compute_report_names_the_corners():
 
 # --- 3. state the panel can trust ---------------------------------------------------------------------
 
+
 @in_blender
 def test_panel_shows_the_stored_polygon_and_whether_coordinates_are_up_to_date():
     import bpy
     import sc_blender as B
+
     ob = B.grid(10, 10)
     log = panel_log()
     assert "No polygon stored" in labels(log)
@@ -253,7 +290,7 @@ def test_panel_shows_the_stored_polygon_and_whether_coordinates_are_up_to_date()
     B.edit_select(ob, c)
     assert "Selected: 4 vertices, 4 clicked in order" in labels(panel_log())
     bpy.ops.mesh.surface_coords_compute()
-    log = panel_log()                                   # Edit Mode
+    log = panel_log()  # Edit Mode
     assert "4 corners stored" in labels(log) and f"0: v{c[0]}" in labels(log)
     assert "Computed for this polygon (edits are checked when run)" in labels(log)
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -261,7 +298,7 @@ def test_panel_shows_the_stored_polygon_and_whether_coordinates_are_up_to_date()
     assert "Up to date" in labels(log)
     assert "Mean Value, Project" in labels(log), labels(log)
     assert operators(log).count("mesh.surface_coords_show") == 4
-    B.edit_select(ob, c[:3])                             # a new, smaller polygon: the old state is not shown
+    B.edit_select(ob, c[:3])  # a new, smaller polygon: the old state is not shown
     bpy.ops.mesh.surface_coords_set_polygon()
     bpy.ops.object.mode_set(mode="OBJECT")
     log = panel_log()
@@ -272,7 +309,7 @@ def test_panel_shows_the_stored_polygon_and_whether_coordinates_are_up_to_date()
     assert "Up to date" in labels(panel_log())
     ob.data.vertices[B.nearest_vertex(ob, (0, 0, 0))].co.z += 0.1
     ob.data.update()
-    bpy.context.view_layer.update()                      # what the UI does before it redraws
+    bpy.context.view_layer.update()  # what the UI does before it redraws
     assert "Out of date: the mesh changed" in labels(panel_log())
     bpy.ops.mesh.surface_coords_compute()
     assert "Up to date" in labels(panel_log())
@@ -287,10 +324,12 @@ def test_panel_shows_the_stored_polygon_and_whether_coordinates_are_up_to_date()
 
 # --- 4. poll says why ---------------------------------------------------------------------------------
 
+
 @in_blender
 def test_poll_refuses_with_a_message_what_can_be_known_before_running():
     import bpy
     import sc_blender as B
+
     ob = B.grid(8, 8)
     B.activate(ob)
     for op in ("decal", "colors", "show", "reorder"):
@@ -301,6 +340,7 @@ def test_poll_refuses_with_a_message_what_can_be_known_before_running():
     B.expect_error(bpy.ops.mesh.surface_coords_compute, "has no polygon yet", "shift-click")
     # a script that writes the corner attribute is seen at once (no depsgraph update needed)
     import numpy as np
+
     a = ob.data.attributes.new("surface_coord_corner", "INT", "POINT")
     vals = np.full(len(ob.data.vertices), -1, np.int32)
     a.data.foreach_set("value", vals)
@@ -323,16 +363,18 @@ def test_poll_refuses_with_a_message_what_can_be_known_before_running():
     assert bpy.ops.mesh.surface_coords_clear.poll()
     # the panel no longer greys Correspond by hand: the operator's poll does (with its tooltip)
     log = panel_log()
-    assert ("object.surface_coords_correspond" in operators(log))
+    assert "object.surface_coords_correspond" in operators(log)
 
 
 # --- 5. remembered settings ---------------------------------------------------------------------------
+
 
 @in_blender
 def test_only_settings_a_user_wants_remembered_are_remembered():
     import bpy
     import numpy as np
     import sc_blender as B
+
     skip = {
         "mesh.surface_coords_compute": {"exact", "planar", "tangent"},
         "mesh.surface_coords_colors": {"source", "corner_colors", "color_attribute", "attribute", "output"},
@@ -363,15 +405,20 @@ def test_only_settings_a_user_wants_remembered_are_remembered():
 
 # --- 6. words and looks -------------------------------------------------------------------------------
 
+
 @in_blender
 def test_labels_spelling_subpanels_and_clear_report():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ui = B.ext("addon.interface")
     assert bpy.ops.mesh.surface_coords_colors.get_rna_type().name == "Surface Colors"
-    for cls in (bpy.types.VIEW3D_PT_surface_coords_polygon, bpy.types.VIEW3D_PT_surface_coords_coordinates,
-                bpy.types.VIEW3D_PT_surface_coords_applications):
+    for cls in (
+        bpy.types.VIEW3D_PT_surface_coords_polygon,
+        bpy.types.VIEW3D_PT_surface_coords_coordinates,
+        bpy.types.VIEW3D_PT_surface_coords_applications,
+    ):
         assert cls.bl_parent_id == "VIEW3D_PT_surface_coords"
     for idname in OPS:
         mod, name = idname.split(".")
@@ -385,7 +432,9 @@ def test_labels_spelling_subpanels_and_clear_report():
     bpy.ops.object.mode_set(mode="OBJECT")
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_clear)
     assert res == {"FINISHED"}
-    assert "Removed from 'Grid'" in text and "surface_coord_0" in text and "Grid.SurfaceCoords.sides" in text, text
+    assert (
+        "Removed from 'Grid'" in text and "surface_coord_0" in text and "Grid.SurfaceCoords.sides" in text
+    ), text
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_clear)
     assert "Nothing to clear on 'Grid'" in text, text
     # errors: the first sentence says what to do and fits the status bar
@@ -398,6 +447,7 @@ def test_labels_spelling_subpanels_and_clear_report():
     sphere = B.uv_sphere(16, 8)
     co = B.positions(sphere)
     import numpy as np
+
     eq = np.flatnonzero(np.abs(co[:, 2]) < 1e-4)
     eq = eq[np.argsort(np.arctan2(co[eq, 1], co[eq, 0]))]
     B.edit_select(sphere, eq[::4])
@@ -408,11 +458,13 @@ def test_labels_spelling_subpanels_and_clear_report():
 
 # --- 7. correspondence wording ------------------------------------------------------------------------
 
+
 @in_blender
 def test_correspondence_reads_from_and_to_in_panel_and_report():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     src = B.grid(10, 10, name="Flat")
     dst = B.grid(10, 10, name="Bent")
     dst.location = (3, 0, 0)
@@ -434,21 +486,23 @@ def test_correspondence_reads_from_and_to_in_panel_and_report():
 
 # --- 9. worker processes preference ------------------------------------------------------------------
 
+
 @in_blender
 def test_worker_processes_preference_is_automatic_by_default_on_every_platform():
     """Automatic (every core) by default, shown on every platform (the workers are spawned
     interpreters, not forks); the count is editable only when Automatic is off."""
     import bpy
     import sc_blender as B
+
     prefs_mod = B.ext("addon.preferences")
     prefs = bpy.context.preferences.addons[B.PKG].preferences
     assert prefs.workers_automatic is True
-    assert prefs_mod.get(bpy.context, "workers") is None            # core's "Automatic"
+    assert prefs_mod.get(bpy.context, "workers") is None  # core's "Automatic"
     fake = type("Fake", (), {"layout": Layout()})()
     prefs_mod.SurfaceCoordsPreferences.draw(_Bound(prefs, fake.layout), bpy.context)
     assert ("prop", "workers_automatic", "NONE") in fake.layout.log
     assert ("prop", "workers", "NONE") in fake.layout.log
-    assert fake.layout.enabled is False                             # the count row, while Automatic
+    assert fake.layout.enabled is False  # the count row, while Automatic
     prefs.workers_automatic = False
     prefs.workers = 3
     try:
@@ -470,6 +524,7 @@ class _Bound:
 
 # --- 10. undo from Edit Mode --------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("op", ["show", "decal", "colors", "compute", "reorder"])
 @in_blender
 def test_one_undo_from_edit_mode_removes_everything_the_operator_added(op):
@@ -479,6 +534,7 @@ def test_one_undo_from_edit_mode_removes_everything_the_operator_added(op):
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     win = bpy.context.window_manager.windows[0]
     area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
     region = next(r for r in area.regions if r.type == "WINDOW")
@@ -508,10 +564,24 @@ def test_decal_redo_panels_show_the_material_and_image_rows():
     """Surface Decal and Place Decal draw the same material / image / active-UV rows in their redo
     panels (one shared drawing), each with its own settings around them."""
     import bpy
-    for cls, own in ((bpy.types.MESH_OT_surface_coords_decal, {"rotation", "scale"}),
-                     (bpy.types.MESH_OT_surface_coords_place_decal, {"width", "offset", "handle", "decal"})):
-        fake = type("Op", (), {"layout": Layout(), "use_material": True, "use_cursor": True, "shape": "RECTANGLE",
-                               "image_name": "", "image_path": "", "bl_idname": cls.bl_idname})()
+
+    for cls, own in (
+        (bpy.types.MESH_OT_surface_coords_decal, {"rotation", "scale"}),
+        (bpy.types.MESH_OT_surface_coords_place_decal, {"width", "offset", "handle", "decal"}),
+    ):
+        fake = type(
+            "Op",
+            (),
+            {
+                "layout": Layout(),
+                "use_material": True,
+                "use_cursor": True,
+                "shape": "RECTANGLE",
+                "image_name": "",
+                "image_path": "",
+                "bl_idname": cls.bl_idname,
+            },
+        )()
         cls.draw(fake, bpy.context)
         names = [e[1] for e in fake.layout.log if e[0] in ("prop", "prop_search")]
         assert {"use_material", "image_name", "image_path", "set_active"} <= set(names), names

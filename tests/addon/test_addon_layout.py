@@ -1,4 +1,5 @@
 """Through bpy.ops: Seamless Layout UV (mesh.surface_coords_layout)."""
+
 from sc_harness import in_blender
 
 
@@ -6,6 +7,7 @@ def _grid_layout(B, bpy):
     """A 25 x 17-vertex grid (Blender's primitive, 24 x 16 faces) and a 3 x 2 layout of quads on
     its vertices every 8 steps; vertex (column i, row j) found by position."""
     import numpy as np
+
     ob = B.grid(24, 16, size=2.0)
     co = B.positions(ob)
     xs, ys = np.unique(np.round(co[:, 0], 6)), np.unique(np.round(co[:, 1], 6))
@@ -25,6 +27,7 @@ def test_layout_uv_map_is_seamless_across_shared_sides_and_cleared():
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     ob, quads = _grid_layout(B, bpy)
     snap = B.snapshot(ob)
@@ -41,7 +44,7 @@ def test_layout_uv_map_is_seamless_across_shared_sides_and_cleared():
     per_vertex = np.full((len(me.vertices), 2), np.nan)
     per_vertex[lv] = uv
     cell = 1.0 / 3
-    for j, q in enumerate(quads):          # corners on the regular grid of cells
+    for j, q in enumerate(quads):  # corners on the regular grid of cells
         c, r = j % 3, j // 3
         want = np.array([(c, r), (c + 1, r), (c + 1, r + 1), (c, r + 1)]) * cell
         assert np.allclose(per_vertex[q], want, atol=1e-6)
@@ -71,23 +74,36 @@ def test_layout_uv_map_is_seamless_across_shared_sides_and_cleared():
 def test_layout_errors_say_what_to_fix_and_write_nothing():
     import bpy
     import sc_blender as B
+
     ob, quads = _grid_layout(B, bpy)
     B.activate(ob)
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="0 1 2", columns=1), "4 corners per quad")
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="0 1 2 99999", columns=1), "use vertices")
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons="", columns=1), "give the layout's quads")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_layout(polygons="0 1 2", columns=1), "4 corners per quad"
+    )
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_layout(polygons="0 1 2 99999", columns=1), "use vertices"
+    )
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_layout(polygons="", columns=1), "give the layout's quads"
+    )
     q = list(quads)
     q[1] = q[1][1:] + q[1][:1]
     text = "; ".join(" ".join(str(v) for v in x) for x in q)
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(polygons=text, columns=3), "different cell corners")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_layout(polygons=text, columns=3), "different cell corners"
+    )
     assert "SurfaceLayout" not in ob.data.uv_layers
 
 
 def _grid_vertex_ids(B, ob):
     import numpy as np
+
     co = B.positions(ob)
     xs, ys = np.unique(np.round(co[:, 0], 6)), np.unique(np.round(co[:, 1], 6))
-    return {(int(np.searchsorted(xs, x)), int(np.searchsorted(ys, y))): k for k, (x, y) in enumerate(np.round(co[:, :2], 6))}
+    return {
+        (int(np.searchsorted(xs, x)), int(np.searchsorted(ys, y))): k
+        for k, (x, y) in enumerate(np.round(co[:, :2], 6))
+    }
 
 
 def _loop_edges(vid, xs, ys, x_range, y_range):
@@ -102,6 +118,7 @@ def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout(
     import bpy
     import numpy as np
     import sc_blender as B
+
     ob, quads = _grid_layout(B, bpy)
     vid = _grid_vertex_ids(B, ob)
     text = "; ".join(" ".join(str(v) for v in q) for q in quads)
@@ -112,7 +129,7 @@ def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout(
     snap = B.snapshot(ob)
     B.edit_select(ob, edges=_loop_edges(vid, [0, 8, 16, 24], [0, 8, 16], (0, 24), (0, 16)))
     assert bpy.ops.mesh.surface_coords_layout() == {"FINISHED"}
-    assert ob.mode == "EDIT"                                   # the user's mode is given back
+    assert ob.mode == "EDIT"  # the user's mode is given back
     bpy.ops.object.mode_set(mode="OBJECT")
     got = B.uv_by_vertex(ob, "SurfaceLayout")
     known = ~np.isnan(want[:, 0])
@@ -135,10 +152,11 @@ def test_layout_from_edge_loops_selected_in_edit_mode_is_the_corner_list_layout(
 def test_layout_from_edges_that_bound_no_grid_says_what_to_fix_and_writes_nothing():
     import bpy
     import sc_blender as B
+
     ob, _ = _grid_layout(B, bpy)
     vid = _grid_vertex_ids(B, ob)
     snap = B.snapshot(ob)
-    B.edit_select(ob, edges=_loop_edges(vid, [4, 10], [3], (4, 10), (3, 11)))      # a U: loose ends
+    B.edit_select(ob, edges=_loop_edges(vid, [4, 10], [3], (4, 10), (3, 11)))  # a U: loose ends
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(), "end at vertex")
     B.edit_select(ob, verts=[0, 1, 2])
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_layout(), "select the layout's edge loops")

@@ -8,10 +8,10 @@ What only a window adds (timer registration, modal handler, progress bar, status
 with ``window=True``: the operator then gets a stand-in context whose window manager, workspace and area
 record those calls (Blender's own drawing of them needs a real window, which PyPI's bpy does not have).
 """
+
 import contextlib
 
 import pytest
-
 from sc_harness import in_blender
 
 
@@ -23,9 +23,11 @@ class _Recorder:
 
     def __getattr__(self, name):
         if name in self._methods:
+
             def record(*args, **kw):
                 self._calls.append((name, args, kw))
                 return ("timer", len(self._calls)) if name == "event_timer_add" else None
+
             return record
         return getattr(self._real, name)
 
@@ -34,8 +36,14 @@ class _WindowContext:
     """Blender's context with a window: the window manager's timer, modal handler and progress calls and
     the workspace's status and area's header texts are recorded in ``calls``; the rest is the real context."""
 
-    WM = ("event_timer_add", "event_timer_remove", "modal_handler_add", "progress_begin", "progress_update",
-          "progress_end")
+    WM = (
+        "event_timer_add",
+        "event_timer_remove",
+        "modal_handler_add",
+        "progress_begin",
+        "progress_update",
+        "progress_end",
+    )
 
     def __init__(self, real, calls):
         self._real = real
@@ -55,8 +63,10 @@ def _job_operator(base_name, cancel_with=None, window=False, blender_cancels=Fal
     its calls in ``log["ui"]``); ``blender_cancels``: Blender ends the modal run once the job is under way
     (``cancel``, as when a file is loaded), instead of the job finishing."""
     import time
+
     import bpy
     import sc_blender as B
+
     ops = B.ext("addon.operators")
     base = getattr(ops, base_name)
     idname = f"{base.bl_idname}_modal_test"
@@ -123,6 +133,7 @@ def _job_operator(base_name, cancel_with=None, window=False, blender_cancels=Fal
 def _store_polygon(ob, corners):
     import bpy
     import sc_blender as B
+
     B.edit_select(ob, corners)
     assert bpy.ops.mesh.surface_coords_set_polygon() == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
@@ -131,6 +142,7 @@ def _store_polygon(ob, corners):
 def _big_grid_with_polygon(n=90):
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(n, n)
     corners = U.quad(ob, 0.8)
     _store_polygon(ob, corners)
@@ -140,6 +152,7 @@ def _big_grid_with_polygon(n=90):
 def _coords(ob, k):
     import numpy as np
     import sc_blender as B
+
     return np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(k)], 1)
 
 
@@ -148,6 +161,7 @@ def test_compute_job_polled_to_completion_writes_what_the_synchronous_run_writes
     import bpy
     import numpy as np
     import sc_blender as B
+
     core = B.ext("core")
     with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
         ob, corners = _big_grid_with_polygon(40)
@@ -168,7 +182,9 @@ def test_compute_job_polled_to_completion_writes_what_the_synchronous_run_writes
         assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
         assert cache.stats["computed"] == computed + 1
         assert np.array_equal(_coords(ob, 4), modal)
-        ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners, planar="wachspress")
+        ref = core.surface_coordinates(
+            B.positions(ob, world=True), B.triangles(ob), corners, planar="wachspress"
+        )
         assert np.allclose(modal[ref.vertices], ref.weights, atol=1e-6)
         # cached settings: instant, no job started
         assert run(planar="wachspress") == {"FINISHED"} and log["first"] == {"FINISHED"} and "job" not in log
@@ -180,6 +196,7 @@ def test_compute_job_from_edit_mode_reads_the_selection_and_gives_edit_mode_back
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
         ob = B.grid(20, 20)
         corners = U.quad(ob)
@@ -187,6 +204,7 @@ def test_compute_job_from_edit_mode_reads_the_selection_and_gives_edit_mode_back
         assert run() == {"FINISHED"} and log["first"] == {"RUNNING_MODAL"}
         assert ob.mode == "EDIT"
         import bpy
+
         bpy.ops.object.mode_set(mode="OBJECT")
         corner_vals = B.attr(ob, "surface_coord_corner")[0].ravel()
         assert [int(np.flatnonzero(corner_vals == k)[0]) for k in range(4)] == corners
@@ -198,10 +216,11 @@ def test_cancelled_compute_job_stops_core_and_writes_nothing(key):
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     jobs = B.ext("addon.jobs")
     with _job_operator("MESH_OT_surface_coords_compute", cancel_with=key) as (run, log):
         ob, corners = _big_grid_with_polygon(90)
-        assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}        # earlier results to keep
+        assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}  # earlier results to keep
         cache = B.ext("addon.coords")
         cache._CACHE.clear()
         computed = cache.stats["computed"]
@@ -226,6 +245,7 @@ def _pair(n=24):
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     src = B.grid(n, n, name="Source")
     dst = B.grid(n + 6, n + 6, name="Target")
     dst.location = (3, 0, 0)
@@ -242,6 +262,7 @@ def test_correspond_job_polled_to_completion_writes_what_the_synchronous_run_wri
     import bpy
     import numpy as np
     import sc_blender as B
+
     with _job_operator("OBJECT_OT_surface_coords_correspond") as (run, log):
         src, dst = _pair()
         assert run(marker_count=4) == {"FINISHED"}
@@ -257,8 +278,9 @@ def test_correspond_job_polled_to_completion_writes_what_the_synchronous_run_wri
 
 @in_blender
 def test_cancelled_correspond_job_writes_nothing():
-    import sc_userdata as U
     import sc_blender as B
+    import sc_userdata as U
+
     jobs = B.ext("addon.jobs")
     with _job_operator("OBJECT_OT_surface_coords_correspond", cancel_with="ESC") as (run, log):
         src, dst = _pair(60)
@@ -273,8 +295,10 @@ def test_cancelled_correspond_job_writes_nothing():
 @in_blender
 def test_headless_invoke_runs_synchronously():
     import threading
+
     import bpy
     import sc_blender as B
+
     ops = B.ext("addon.operators")
     assert bpy.app.background
     assert not ops.has_window(bpy.context), "headless must never start a modal job"
@@ -294,8 +318,10 @@ def test_job_reports_core_errors_like_the_synchronous_run():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
         import bmesh
+
         ob = B.grid(12, 12)
         # a fin on an inner edge: non-manifold, which core refuses (inside the job's thread)
         bm = bmesh.new()
@@ -340,7 +366,9 @@ def _assert_window_ui(ui, op_class_name, cancelled=False):
         texts = [c[1][0] for c in ui if c[0] == setter]
         assert texts[-1] is None, f"{setter}: Blender's own text must come back"
         shown = texts[:-1]
-        assert shown and all("% (Esc or right-click to cancel)" in t or t.endswith("cancelling...") for t in shown)
+        assert shown and all(
+            "% (Esc or right-click to cancel)" in t or t.endswith("cancelling...") for t in shown
+        )
         assert any(t.endswith("cancelling...") for t in shown) == cancelled, shown
         last_set = max(i for i, c in enumerate(ui) if c[0] == setter)
         assert last_set > ups[-1]
@@ -351,6 +379,7 @@ def test_window_job_shows_progress_and_text_then_gives_them_back():
     import bpy
     import numpy as np
     import sc_blender as B
+
     with _job_operator("MESH_OT_surface_coords_compute", window=True) as (run, log):
         ob, corners = _big_grid_with_polygon(40)
         B.ext("addon.coords")._CACHE.clear()
@@ -360,13 +389,16 @@ def test_window_job_shows_progress_and_text_then_gives_them_back():
         modal = _coords(ob, 4)
         B.ext("addon.coords")._CACHE.clear()
         assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
-        assert np.array_equal(_coords(ob, 4), modal), "the windowed job writes what the synchronous run writes"
+        assert np.array_equal(_coords(ob, 4), modal), (
+            "the windowed job writes what the synchronous run writes"
+        )
 
 
 @in_blender
 def test_window_job_cancelled_says_cancelling_then_gives_the_ui_back_and_writes_nothing():
     import sc_blender as B
     import sc_userdata as U
+
     with _job_operator("MESH_OT_surface_coords_compute", cancel_with="ESC", window=True) as (run, log):
         ob, corners = _big_grid_with_polygon(90)
         B.ext("addon.coords")._CACHE.clear()
@@ -385,13 +417,14 @@ def test_blender_ending_the_modal_run_stops_the_job_gives_the_ui_back_and_writes
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     with _job_operator("MESH_OT_surface_coords_compute", window=True, blender_cancels=True) as (run, log):
         ob = B.grid(90, 90)
         corners = U.quad(ob, 0.8)
         B.edit_select(ob, corners)
-        bpy.ops.object.mode_set(mode="OBJECT")      # the snapshot in Object Mode (Edit Mode data is not synced)
+        bpy.ops.object.mode_set(mode="OBJECT")  # the snapshot in Object Mode (Edit Mode data is not synced)
         before = U.user_data()
-        bpy.ops.object.mode_set(mode="EDIT")        # the same selection again
+        bpy.ops.object.mode_set(mode="EDIT")  # the same selection again
         B.ext("addon.coords")._CACHE.clear()
         assert run() == {"CANCELLED"}
         job = log["job"]

@@ -1,6 +1,7 @@
 """Every button the sidebar panel draws, pressed with the panel's own arguments, after each way of
 making a polygon: vertex selection (Edit Mode), corner indices from a script, corner locations from a
 script, Place Decal. A button either works or refuses with our message; it never fails as a bug."""
+
 from sc_harness import in_blender
 
 BUG = "report this bug"
@@ -9,6 +10,7 @@ BUG = "report this bug"
 def _recorder():
     """A stand-in for UILayout that records every operator button with the properties the panel sets
     on it (headless Blender has no UI to draw into)."""
+
     class Layout:
         def __init__(self, log):
             self.log = log
@@ -22,9 +24,10 @@ def _recorder():
 
         def operator_menu_enum(self, idname, prop, text="", icon="NONE", **_k):
             import bpy
+
             mod, name = idname.split(".")
             rna = getattr(getattr(bpy.ops, mod), name).get_rna_type()
-            for item in rna.properties[prop].enum_items:      # one button per item of the drop-down
+            for item in rna.properties[prop].enum_items:  # one button per item of the drop-down
                 props = type("Props", (), {})()
                 setattr(props, prop, item.identifier)
                 self.log.append((idname, props))
@@ -45,6 +48,7 @@ def _recorder():
 def _panels():
     """The registered panels of our sidebar tab, parents first."""
     import bpy
+
     got = [c for c in bpy.types.Panel.__subclasses__() if getattr(c, "bl_category", "") == "Surface Coords"]
     return sorted(got, key=lambda c: (bool(getattr(c, "bl_parent_id", "")), getattr(c, "bl_order", 0)))
 
@@ -64,6 +68,7 @@ def panel_buttons(context):
 def press(idname, props):
     """Press one button as the panel does (invoke); returns the result set or our refusal's text."""
     import bpy
+
     mod, name = idname.split(".")
     op = getattr(getattr(bpy.ops, mod), name)
     if not op.poll():
@@ -76,8 +81,13 @@ def press(idname, props):
         return msg
 
 
-CHANGES = {"mesh.surface_coords_set_polygon", "mesh.surface_coords_reorder", "mesh.surface_coords_place_decal",
-           "mesh.surface_coords_remove_decal", "mesh.surface_coords_clear"}
+CHANGES = {
+    "mesh.surface_coords_set_polygon",
+    "mesh.surface_coords_reorder",
+    "mesh.surface_coords_place_decal",
+    "mesh.surface_coords_remove_decal",
+    "mesh.surface_coords_clear",
+}
 
 
 def _polygon_key(obj):
@@ -87,7 +97,7 @@ def _polygon_key(obj):
     pts = me.get("surface_coords_corner_points")
     if pts is not None:
         flat = [round(float(x), 9) for x in pts["points"]]
-        return repr(sorted(tuple(flat[i:i + 4]) for i in range(0, len(flat), 4)))
+        return repr(sorted(tuple(flat[i : i + 4]) for i in range(0, len(flat), 4)))
     return repr(sorted(int(v) for v in me.get("surface_coords_polygon", [])))
 
 
@@ -98,6 +108,7 @@ def press_every_button(obj, how, stored=True):
     Correspond (it needs two objects) may refuse. ``stored``: the buttons work on the stored polygon
     (in Edit Mode they work on the selection)."""
     import bpy
+
     pressed = []
     for _ in range(80):
         key = _polygon_key(obj)
@@ -110,14 +121,22 @@ def press_every_button(obj, how, stored=True):
         pressed.append((idname, sorted(props.items()), key))
         got = press(idname, props)
         if idname != "object.surface_coords_correspond":
-            assert got == {"FINISHED"}, (f"{how}: {idname}({props}) gave {got!r} after "
-                                         f"{[p[:2] for p in pressed[:-1]]}")
+            assert got == {"FINISHED"}, (
+                f"{how}: {idname}({props}) gave {got!r} after {[p[:2] for p in pressed[:-1]]}"
+            )
         if idname == "mesh.surface_coords_clear":
             break
     ids = [b[0] for b in pressed]
-    for must in ("mesh.surface_coords_compute", "mesh.surface_coords_show", "mesh.surface_coords_reorder",
-                 "mesh.surface_coords_decal", "mesh.surface_coords_colors", "mesh.surface_coords_clear",
-                 "mesh.surface_coords_place_decal", "mesh.surface_coords_remove_decal"):
+    for must in (
+        "mesh.surface_coords_compute",
+        "mesh.surface_coords_show",
+        "mesh.surface_coords_reorder",
+        "mesh.surface_coords_decal",
+        "mesh.surface_coords_colors",
+        "mesh.surface_coords_clear",
+        "mesh.surface_coords_place_decal",
+        "mesh.surface_coords_remove_decal",
+    ):
         assert must in ids, f"{how}: the panel drew no {must} button"
     assert ids[-1] == "mesh.surface_coords_clear", ids
     # Show was pressed on the placed decal's polygon too
@@ -131,6 +150,7 @@ def press_each_button_fresh(make, how):
     draws right after making it (what a user meets first, whatever they click)."""
     import bpy
     import sc_blender as B
+
     B.reset_scene()
     make()
     buttons = panel_buttons(bpy.context)
@@ -139,7 +159,9 @@ def press_each_button_fresh(make, how):
         make()
         got = press(idname, props)
         if idname != "object.surface_coords_correspond":
-            assert got == {"FINISHED"}, f"{how}: {idname}({props}) right after making the polygon gave {got!r}"
+            assert got == {"FINISHED"}, (
+                f"{how}: {idname}({props}) right after making the polygon gave {got!r}"
+            )
     return buttons
 
 
@@ -178,7 +200,8 @@ def test_every_panel_button_works_after_corner_indices_from_a_script():
     def make():
         ob = B.grid(12, 12)
         assert bpy.ops.mesh.surface_coords_set_polygon(
-            corner_vertices=[{"name": "", "index": v} for v in _quad(B, ob)]) == {"FINISHED"}
+            corner_vertices=[{"name": "", "index": v} for v in _quad(B, ob)]
+        ) == {"FINISHED"}
         return ob
 
     press_each_button_fresh(make, "script indices")
@@ -195,7 +218,8 @@ def test_every_panel_button_works_after_corner_locations_from_a_script():
         ob = B.grid(12, 12)
         locs = [(-0.43, -0.41, 0.05), (0.47, -0.44, 0.0), (0.42, 0.46, -0.03), (-0.45, 0.43, 0.0)]
         assert bpy.ops.mesh.surface_coords_set_polygon(
-            corner_locations=[{"name": "", "co": p} for p in locs]) == {"FINISHED"}
+            corner_locations=[{"name": "", "co": p} for p in locs]
+        ) == {"FINISHED"}
         return ob
 
     press_each_button_fresh(make, "script locations")
@@ -206,7 +230,8 @@ def test_every_panel_button_works_after_corner_locations_from_a_script():
 def _placed_on_a_sphere():
     import bpy
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     ob = B.uv_sphere()
     bpy.context.scene.cursor.location = (0.7, -0.5, 0.5)
     assert bpy.ops.mesh.surface_coords_place_decal(width=0.4, height=0.3) == {"FINISHED"}
@@ -216,6 +241,7 @@ def _placed_on_a_sphere():
 @in_blender
 def test_every_panel_button_works_after_place_decal():
     import sc_blender as B
+
     press_each_button_fresh(_placed_on_a_sphere, "Place Decal")
     B.reset_scene()
     press_every_button(_placed_on_a_sphere(), "Place Decal")
@@ -227,6 +253,7 @@ def test_show_after_place_decal_draws_the_decals_geodesic_sides():
     polygon whose coordinates came from the placement) drew sides it did not have."""
     import bpy
     import numpy as np
+
     ob = _placed_on_a_sphere()
     st = ob.data["surface_coords_placement"].to_dict()
     X = np.array(st["corner_xyz"]).reshape(-1, 3)
@@ -254,6 +281,7 @@ def test_show_skips_sides_it_cannot_trace_with_a_note_and_still_shows_the_coordi
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     core = B.ext("core")
     _placed_on_a_sphere()
     kept = core.SurfaceCoordinates.sides

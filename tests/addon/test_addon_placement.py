@@ -1,6 +1,7 @@
 """Place Decal through bpy.ops on the installed zip: at the 3D cursor on a
 sphere and on Suzanne, real size on the surface (pygeodesic path lengths between the corners,
 inserted by a plain face split written here), rotation, redo reuse, bad placements."""
+
 from sc_harness import in_blender
 
 
@@ -16,6 +17,7 @@ def _helpers():
         """pygeodesic (the bundled wheel) path lengths between consecutive points, on the whole mesh
         with the points inserted by a plain 1-to-3 split (independent of core's insertion)."""
         import pygeodesic.geodesic as pg
+
         VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
         for p in pts:
             b = np.asarray(p.barycentric)
@@ -24,7 +26,7 @@ def _helpers():
             if b.min() > 1e-9:
                 F0[p.face] = [a, bb, nv]
                 FF.append(np.array([[bb, c, nv], [c, a, nv]]))
-            else:                                    # on an edge: split the faces on both sides
+            else:  # on an edge: split the faces on both sides
                 k = int(np.argmin(b))
                 u, w = F0[p.face][(k + 1) % 3], F0[p.face][(k + 2) % 3]
                 for t in np.flatnonzero((F0 == u).any(1) & (F0 == w).any(1)):
@@ -53,14 +55,15 @@ def test_place_decal_at_cursor_on_a_sphere_has_its_size_on_the_surface():
     import bpy
     import numpy as np
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     stored_corners, geodesic_sides, loop_uv = _helpers()
     core = B.ext("core")
     ob = B.uv_sphere(96, 48)
     ob.location = (0.3, -0.2, 0.1)
-    ob.scale = (2.0, 2.0, 2.0)                       # scene units, not mesh units
+    ob.scale = (2.0, 2.0, 2.0)  # scene units, not mesh units
     bpy.context.view_layer.update()
-    bpy.context.scene.cursor.location = (0.3 + 0.5, -0.2 - 0.4, 0.1 + 2.3)   # off the surface: projected
+    bpy.context.scene.cursor.location = (0.3 + 0.5, -0.2 - 0.4, 0.1 + 2.3)  # off the surface: projected
     snap = B.snapshot(ob)
     assert bpy.ops.mesh.surface_coords_place_decal(width=1.2, height=0.8, rotation=0.3) == {"FINISHED"}
     me = ob.data
@@ -97,14 +100,15 @@ def test_place_decal_on_suzanne_and_polygon_shape():
     import bpy
     import numpy as np
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     stored_corners, geodesic_sides, loop_uv = _helpers()
     bpy.ops.mesh.primitive_monkey_add()
     ob = bpy.context.active_object
     bpy.ops.object.modifier_add(type='SUBSURF')
     ob.modifiers[-1].levels = 2
     bpy.ops.object.modifier_apply(modifier=ob.modifiers[-1].name)
-    bpy.context.scene.cursor.location = (0.0, -0.95, 0.42)         # in front of the forehead
+    bpy.context.scene.cursor.location = (0.0, -0.95, 0.42)  # in front of the forehead
     assert bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.18) == {"FINISHED"}
     pts, st = stored_corners(ob.data)
     V, F = B.positions(ob, True), B.triangles(ob)
@@ -116,6 +120,7 @@ def test_place_decal_on_suzanne_and_polygon_shape():
     assert len(pts) == 6 and st["shape"] == "POLYGON"
     cen = B.ext("core").SurfacePoint(int(st["center"][0]), st["center"][1:])
     import pygeodesic.geodesic as pg  # noqa: F401
+
     d = geodesic_sides(V, F, [cen, pts[0]])[0]
     np.testing.assert_allclose(d, 0.15, rtol=1e-6)
 
@@ -123,15 +128,23 @@ def test_place_decal_on_suzanne_and_polygon_shape():
 @in_blender
 def test_place_decal_rotation_turns_the_corners_about_the_normal():
     import math
+
     import bpy
     import numpy as np
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     stored_corners, _, loop_uv = _helpers()
     ob = B.grid(20, 20)
     for rot in (0.0, math.pi / 2, 0.7):
-        assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.3), width=0.8,
-                                                       height=0.4, rotation=rot, use_material=False) == {"FINISHED"}
+        assert bpy.ops.mesh.surface_coords_place_decal(
+            use_cursor=False,
+            location=(0.1, 0.05, 0.3),
+            width=0.8,
+            height=0.4,
+            rotation=rot,
+            use_material=False,
+        ) == {"FINISHED"}
         pts, st = stored_corners(ob.data)
         X = np.array(st["corner_xyz"]).reshape(-1, 3)
         u = np.array([math.cos(rot), math.sin(rot), 0])
@@ -140,15 +153,20 @@ def test_place_decal_rotation_turns_the_corners_about_the_normal():
         want = np.array([c + sx * 0.4 * u + sy * 0.2 * v for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
         np.testing.assert_allclose(X, want, atol=1e-6)
     # offset moves the centre along the decal's own axes
-    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.0), width=0.4,
-                                                   height=0.2, rotation=0.7, offset=(0.2, 0.1),
-                                                   use_material=False) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False,
+        location=(0.1, 0.05, 0.0),
+        width=0.4,
+        height=0.2,
+        rotation=0.7,
+        offset=(0.2, 0.1),
+        use_material=False,
+    ) == {"FINISHED"}
     _, st = stored_corners(ob.data)
     X = np.array(st["corner_xyz"]).reshape(-1, 3)
     u = np.array([math.cos(0.7), math.sin(0.7), 0])
     v = np.array([-u[1], u[0], 0])
     np.testing.assert_allclose(X.mean(0), np.array([0.1, 0.05, 0]) + 0.2 * u + 0.1 * v, atol=1e-6)
-
 
 
 @in_blender
@@ -159,22 +177,28 @@ def test_place_decal_at_round_sizes_on_a_grid_with_corners_on_its_lines():
     import bpy
     import numpy as np
     import sc_blender as B
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     stored_corners, _, _ = _helpers()
     ob = B.grid(30, 30)
     for w, h in ((0.3, 0.2), (0.4, 0.3)):
-        assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(-0.4, -0.3, 0.0), width=w,
-                                                       height=h, rotation=0.0, use_material=False) == {"FINISHED"}
+        assert bpy.ops.mesh.surface_coords_place_decal(
+            use_cursor=False, location=(-0.4, -0.3, 0.0), width=w, height=h, rotation=0.0, use_material=False
+        ) == {"FINISHED"}
         _, st = stored_corners(ob.data)
         X = np.array(st["corner_xyz"]).reshape(-1, 3)
-        want = np.array([[-0.4 + sx * w / 2, -0.3 + sy * h / 2, 0.0] for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+        want = np.array(
+            [[-0.4 + sx * w / 2, -0.3 + sy * h / 2, 0.0] for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        )
         np.testing.assert_allclose(X, want, atol=1e-6)
+
 
 @in_blender
 def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_changes():
     import bpy
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     P = B.ext("addon.placement")
     ob = B.uv_sphere(32, 16)
     bpy.context.scene.cursor.location = (0.0, 0.0, 1.5)
@@ -184,12 +208,16 @@ def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_change
     # what the redo panel does: undo, then the same operator with a changed property
     bpy.ops.ed.undo_push(message="placed")
     for kwargs in ({"flip": True}, {"use_material": False}, {"image_name": ""}):
-        assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.5, height=0.3,
-                                                       **kwargs) == {"FINISHED"}
-    assert (P.stats["placed"], P.stats["reused"], P.stats["snapped"]) == (placed, reused + 3, snapped), P.stats
-    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.6, height=0.3) \
-        == {"FINISHED"}
-    assert P.stats["placed"] == placed + 1 and P.stats["snapped"] == snapped      # the snap is reused
+        assert bpy.ops.mesh.surface_coords_place_decal(
+            use_cursor=False, location=loc, width=0.5, height=0.3, **kwargs
+        ) == {"FINISHED"}
+    assert (P.stats["placed"], P.stats["reused"], P.stats["snapped"]) == (placed, reused + 3, snapped), (
+        P.stats
+    )
+    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.6, height=0.3) == {
+        "FINISHED"
+    }
+    assert P.stats["placed"] == placed + 1 and P.stats["snapped"] == snapped  # the snap is reused
     assert abs(ob.data["surface_coords_placement"]["width"] - 0.6) < 1e-6
     # Clear removes the placement record with the rest
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
@@ -200,12 +228,15 @@ def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_change
 def test_place_decal_bad_placements_say_what_to_fix_and_write_nothing():
     import bpy
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     ob = B.uv_sphere(32, 16)
     snap = B.snapshot(ob)
     slots = [s.material for s in ob.material_slots]
     bpy.context.scene.cursor.location = (0.0, 0.0, 40.0)
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.2), "cursor", "surface")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.2), "cursor", "surface"
+    )
     bpy.context.scene.cursor.location = (0.0, 0.0, 1.2)
     B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=4.0, height=3.0), "smaller")
     assert "SurfaceDecal" not in ob.data.uv_layers
@@ -219,7 +250,8 @@ def test_set_polygon_takes_corner_indices_or_world_locations_from_a_script_in_ob
     import bpy
     import numpy as np
     import sc_blender as B
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     core = B.ext("core")
     ob = B.grid(16, 16)
     ob.location = (1.0, 2.0, 0.5)
@@ -245,24 +277,33 @@ def test_set_polygon_takes_corner_indices_or_world_locations_from_a_script_in_ob
     got = np.array([np.asarray(p.barycentric) @ W[F[p.face]] for p in pts])
     np.testing.assert_allclose(got, W[quad[::-1]] + np.array([0.013, -0.011, 0.0]), atol=1e-6)
     # bad input says what to fix and stores nothing new
-    B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 1)]), "3 or more corners")
-    B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 10 ** 6, 3)]),
-                   "corner_vertices[1].index", "must be a whole number from 0 to", "(got 1000000)")
+    B.expect_error(
+        lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 1)]), "3 or more corners"
+    )
+    B.expect_error(
+        lambda: op(corner_vertices=[{"name": "", "index": v} for v in (0, 10**6, 3)]),
+        "corner_vertices[1].index",
+        "must be a whole number from 0 to",
+        "(got 1000000)",
+    )
     assert sel.stored_points(ob.data) == pts
 
 
 @in_blender
 def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
     import math
+
     import bpy
     import mathutils
     import numpy as np
     import sc_blender as B
+
     H = B.ext("addon.decal_handle")
-    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)      # new objects appear at the cursor
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     ob = B.grid(24, 24)
-    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6,
-                                                   height=0.4, rotation=0.0, handle=True) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6, height=0.4, rotation=0.0, handle=True
+    ) == {"FINISHED"}
     (e,) = H.handles(ob)
     assert e.empty_display_type == "IMAGE" and e.data is not None
     m = np.array(e.matrix_world)
@@ -272,19 +313,22 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
     ob.data.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv_before)
     # G, R, S: move it off the surface, turn it 30 deg about Z, scale X by 1.5
     rot = math.radians(30)
-    e.matrix_world = (mathutils.Matrix.Translation((0.3, -0.1, 0.25)) @ mathutils.Matrix.Rotation(rot, 4, "Z")
-                      @ mathutils.Matrix.Diagonal((0.9, 0.4, 1.0, 1.0)))
+    e.matrix_world = (
+        mathutils.Matrix.Translation((0.3, -0.1, 0.25))
+        @ mathutils.Matrix.Rotation(rot, 4, "Z")
+        @ mathutils.Matrix.Diagonal((0.9, 0.4, 1.0, 1.0))
+    )
     n0 = H.stats["updates"]
-    bpy.context.view_layer.update()                           # the depsgraph handler runs
+    bpy.context.view_layer.update()  # the depsgraph handler runs
     assert H.stats["updates"] == n0 + 1, "the handle moved but the decal did not follow"
     st = ob.data["surface_coords_placement"].to_dict()
     X = np.array(st["corner_xyz"]).reshape(-1, 3)
     u = np.array([math.cos(rot), math.sin(rot), 0])
     v = np.array([-u[1], u[0], 0])
-    c = np.array([0.3, -0.1, 0.0])                            # snapped onto the sheet
+    c = np.array([0.3, -0.1, 0.0])  # snapped onto the sheet
     want = np.array([c + sx * 0.45 * u + sy * 0.2 * v for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
     np.testing.assert_allclose(X, want, atol=1e-5)
-    np.testing.assert_allclose(np.array(e.matrix_world)[:3, 3], c, atol=1e-6)   # the handle snapped too
+    np.testing.assert_allclose(np.array(e.matrix_world)[:3, 3], c, atol=1e-6)  # the handle snapped too
     uv_after = np.empty_like(uv_before)
     ob.data.uv_layers["SurfaceDecal"].uv.foreach_get("vector", uv_after)
     assert not np.allclose(uv_after, uv_before)
@@ -310,8 +354,9 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
         assert H.stats["updates"] == n0 + 1 and e[H.STALE_PROP]
         assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
         assert H.stats["updates"] == n0 + 2 and not e[H.STALE_PROP]
-        np.testing.assert_allclose(np.array(ob.data["surface_coords_placement"]["center_xyz"]), [0.0, 0.2, 0.0],
-                                   atol=1e-6)
+        np.testing.assert_allclose(
+            np.array(ob.data["surface_coords_placement"]["center_xyz"]), [0.0, 0.2, 0.0], atol=1e-6
+        )
     finally:
         H.LIVE_LIMIT = old_limit
     # Clear removes the handle with the decal
@@ -325,16 +370,22 @@ def test_place_decal_on_a_scan_mesh_is_found_or_says_which_size_fits():
     used to be refused ("does not exist"); it is placed now with exact sides. A larger one is
     refused with the size that fits there, nothing written, and that size then places."""
     import re
+
     import bpy
     import numpy as np
     import sc_blender as B
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     _, geodesic_sides, _ = _helpers()
     stored_corners = _helpers()[0]
     ob = B.shared_mesh("cat-00.off")
     V, F = B.positions(ob, True), B.triangles(ob)
     diag = float(np.linalg.norm(V.max(0) - V.min(0)))
-    face, bary, rot = 13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542
+    face, bary, rot = (
+        13272,
+        (0.15865173381980024, 0.17789920231940143, 0.6634490638607984),
+        2.9376166571460542,
+    )
     loc = tuple(np.asarray(bary) @ V[F[face]])
     op = bpy.ops.mesh.surface_coords_place_decal
     kw = dict(use_cursor=False, location=loc, rotation=rot, use_material=False)
@@ -343,19 +394,25 @@ def test_place_decal_on_a_scan_mesh_is_found_or_says_which_size_fits():
     np.testing.assert_allclose(geodesic_sides(V, F, pts), [0.03 * diag, 0.02 * diag] * 2, rtol=1e-6)
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     snap = B.snapshot(ob)
-    msg = B.expect_error(lambda: op(width=0.048 * diag, height=0.032 * diag, **kw),
-                         "make the decal at most", "that size fits here) or move it")
+    msg = B.expect_error(
+        lambda: op(width=0.048 * diag, height=0.032 * diag, **kw),
+        "make the decal at most",
+        "that size fits here) or move it",
+    )
     assert "SurfaceDecal" not in ob.data.uv_layers and "surface_coords_placement" not in ob.data
     B.assert_untouched(ob, snap)
-    w2, h2 = (float(x) for x in re.search(r"^Error: Make the decal at most ([0-9.e-]+) x ([0-9.e-]+)", msg).groups())
+    w2, h2 = (
+        float(x) for x in re.search(r"^Error: Make the decal at most ([0-9.e-]+) x ([0-9.e-]+)", msg).groups()
+    )
     assert w2 < 0.048 * diag and h2 < 0.032 * diag
-    assert op(width=w2, height=h2, **kw) == {"FINISHED"}          # what the redo panel does next
+    assert op(width=w2, height=h2, **kw) == {"FINISHED"}  # what the redo panel does next
     pts, _ = stored_corners(ob.data)
     np.testing.assert_allclose(geodesic_sides(V, F, pts), [w2, h2, w2, h2], rtol=1e-6)
 
 
 def _loop_uv(me, name):
     import numpy as np
+
     uv = np.empty(len(me.loops) * 2, np.float32)
     me.uv_layers[name].uv.foreach_get("vector", uv)
     return uv.reshape(-1, 2)
@@ -371,6 +428,7 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     stored_corners, _, _ = _helpers()
     core = B.ext("core")
@@ -380,13 +438,17 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     ob.data.uv_layers.new(name="UserUV")
     before = U.user_data(internal=False)
     op = bpy.ops.mesh.surface_coords_place_decal
-    assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, rotation=0.2) == {"FINISHED"}
+    assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, rotation=0.2) == {
+        "FINISHED"
+    }
     first = {n: _loop_uv(ob.data, "SurfaceDecal").copy() for n in ["uv"]}["uv"]
     mask0 = B.attr(ob, "surface_coord_decal_uv")[0].copy()
-    assert op(use_cursor=False, location=(0.45, 0.35, 0.1), width=0.4, height=0.4, rotation=-0.5) == {"FINISHED"}
+    assert op(use_cursor=False, location=(0.45, 0.35, 0.1), width=0.4, height=0.4, rotation=-0.5) == {
+        "FINISHED"
+    }
     me = ob.data
     assert {"SurfaceDecal", "SurfaceDecal.1"} <= {u.name for u in me.uv_layers}
-    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)      # the first decal is intact
+    np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)  # the first decal is intact
     np.testing.assert_array_equal(B.attr(ob, "surface_coord_decal_uv")[0], mask0)
     # the second decal's UV map is the decal of its own coordinates
     recs = B.ext("addon.placement").decals_of(me)
@@ -413,8 +475,9 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     assert uvmaps == ["SurfaceDecal", "SurfaceDecal.1"]
     assert mat.node_tree is None or not any(n.bl_idname == "ShaderNodeUVMap" for n in mat.node_tree.nodes)
     # re-placing decal 1 (its redo panel) moves only decal 1
-    assert op(use_cursor=False, location=(0.4, 0.3, 0.1), width=0.45, height=0.4, rotation=-0.5, decal=1) \
-        == {"FINISHED"}
+    assert op(use_cursor=False, location=(0.4, 0.3, 0.1), width=0.45, height=0.4, rotation=-0.5, decal=1) == {
+        "FINISHED"
+    }
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)
     assert not np.array_equal(_loop_uv(me, "SurfaceDecal.1"), uv1)
     assert sorted(B.ext("addon.placement").decals_of(me)) == [0, 1]
@@ -428,14 +491,19 @@ def test_two_decal_handles_each_move_their_own_decal():
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     H = B.ext("addon.decal_handle")
     P = B.ext("addon.placement")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
     op = bpy.ops.mesh.surface_coords_place_decal
-    assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, handle=True) == {"FINISHED"}
-    assert op(use_cursor=False, location=(0.45, 0.35, 0.1), width=0.4, height=0.4, handle=True) == {"FINISHED"}
+    assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, handle=True) == {
+        "FINISHED"
+    }
+    assert op(use_cursor=False, location=(0.45, 0.35, 0.1), width=0.4, height=0.4, handle=True) == {
+        "FINISHED"
+    }
     hs = {int(e[B.ext("addon.names").DECAL_ID_PROP]): e for e in H.handles(ob)}
     assert sorted(hs) == [0, 1], "the second handle replaced the first"
     uv0, uv1 = _loop_uv(ob.data, "SurfaceDecal").copy(), _loop_uv(ob.data, "SurfaceDecal.1").copy()
@@ -457,8 +525,9 @@ def test_two_decal_handles_each_move_their_own_decal():
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
     assert not np.array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
     # both still shown by the material
-    uvmaps = sorted(n.uv_map for n in ob.material_slots[0].material.node_tree.nodes
-                    if n.bl_idname == "ShaderNodeUVMap")
+    uvmaps = sorted(
+        n.uv_map for n in ob.material_slots[0].material.node_tree.nodes if n.bl_idname == "ShaderNodeUVMap"
+    )
     assert uvmaps == ["SurfaceDecal", "SurfaceDecal.1"]
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     assert H.handles(ob) == []
@@ -471,17 +540,21 @@ def test_a_decal_past_blenders_uv_map_limit_is_refused_and_writes_nothing():
     import sc_blender as B
     import sc_userdata as U
     import test_addon_interface as TI
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(16, 16)
-    for i in range(6):                       # the grid has 'UVMap': 7 maps of the user's
+    for i in range(6):  # the grid has 'UVMap': 7 maps of the user's
         ob.data.uv_layers.new(name=f"Mine{i}")
     op = bpy.ops.mesh.surface_coords_place_decal
     assert op(use_cursor=False, location=(-0.4, -0.3, 0.0), width=0.5, height=0.3) == {"FINISHED"}
     labels = TI.labels(TI.draw(bpy.types.VIEW3D_PT_surface_coords_placement))
     assert "Decal 0: 0.5 x 0.3" in labels
     before = U.user_data()
-    B.expect_error(lambda: op(use_cursor=False, location=(0.4, 0.3, 0.0), width=0.4, height=0.4),
-                   "remove a decal (remove decal) or a uv map first", "8 uv maps")
+    B.expect_error(
+        lambda: op(use_cursor=False, location=(0.4, 0.3, 0.0), width=0.4, height=0.4),
+        "remove a decal (remove decal) or a uv map first",
+        "8 uv maps",
+    )
     U.assert_same(before, U.user_data())
 
 
@@ -491,6 +564,7 @@ def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_pl
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     P = B.ext("addon.placement")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
@@ -500,13 +574,15 @@ def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_pl
     assert op(use_cursor=False, location=(0.45, 0.35, 0.0), width=0.4, height=0.4) == {"FINISHED"}
     uv1 = _loop_uv(ob.data, "SurfaceDecal.1").copy()
     quad = [B.nearest_vertex(ob, p) for p in ((-0.7, 0.2, 0), (-0.2, 0.2, 0), (-0.2, 0.7, 0), (-0.7, 0.7, 0))]
-    assert bpy.ops.mesh.surface_coords_compute(corner_vertices=[{"name": "", "index": v} for v in quad]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_compute(corner_vertices=[{"name": "", "index": v} for v in quad]) == {
+        "FINISHED"
+    }
     assert bpy.ops.mesh.surface_coords_decal() == {"FINISHED"}
-    assert sorted(P.decals_of(ob.data)) == [1]                 # placed decal 0 was replaced, 1 kept
+    assert sorted(P.decals_of(ob.data)) == [1]  # placed decal 0 was replaced, 1 kept
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
-    uvmaps = sorted(n.uv_map for n in ob.material_slots[0].material.node_tree.nodes
-                    if n.bl_idname == "ShaderNodeUVMap")
+    uvmaps = sorted(
+        n.uv_map for n in ob.material_slots[0].material.node_tree.nodes if n.bl_idname == "ShaderNodeUVMap"
+    )
     assert uvmaps == ["SurfaceDecal", "SurfaceDecal.1"]
     # a new placement takes the free number 0 again, and leaves decal 1 alone
     assert op(use_cursor=False, location=(0.4, -0.5, 0.0), width=0.3, height=0.2) == {"FINISHED"}
@@ -531,17 +607,28 @@ def _layer_signatures(mat):
         return seen
 
     def describe(n):
-        vals = tuple(round(float(v), 9) if isinstance(v, float) else repr(v)
-                     for s in n.inputs if not s.is_linked and hasattr(s, "default_value")
-                     for v in (s.default_value if hasattr(s.default_value, "__len__") else [s.default_value]))
-        return (n.bl_idname, getattr(n, "operation", ""), getattr(n, "attribute_name", ""),
-                getattr(n, "uv_map", ""), vals)
+        vals = tuple(
+            round(float(v), 9) if isinstance(v, float) else repr(v)
+            for s in n.inputs
+            if not s.is_linked and hasattr(s, "default_value")
+            for v in (s.default_value if hasattr(s.default_value, "__len__") else [s.default_value])
+        )
+        return (
+            n.bl_idname,
+            getattr(n, "operation", ""),
+            getattr(n, "attribute_name", ""),
+            getattr(n, "uv_map", ""),
+            vals,
+        )
 
     out = {}
     for tex in (n for n in nt.nodes if n.bl_idname == "ShaderNodeTexImage"):
         uv = tex.inputs["Vector"].links[0].from_node.uv_map
-        mix = next(l.to_node for l in tex.outputs["Color"].links[0].to_node.outputs[0].links
-                   if l.to_node.bl_idname == "ShaderNodeMixShader")
+        mix = next(
+            l.to_node
+            for l in tex.outputs["Color"].links[0].to_node.outputs[0].links
+            if l.to_node.bl_idname == "ShaderNodeMixShader"
+        )
         under = upstream(mix.inputs[1].links[0].from_node, {mix.inputs[1].links[0].from_node})
         mine = {mix} | upstream(mix, set()) - under - {mix.inputs[1].links[0].from_node}
         out[uv] = (tex.image.name, sorted(describe(n) for n in mine))
@@ -550,6 +637,7 @@ def _layer_signatures(mat):
 
 def _undo_context():
     import bpy
+
     win = bpy.context.window_manager.windows[0]
     area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
     region = next(r for r in area.regions if r.type == "WINDOW")
@@ -568,33 +656,42 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     H = B.ext("addon.decal_handle")
     P = B.ext("addon.placement")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.uv_sphere(48, 24)
     ob.data.materials.append(bpy.data.materials.new("Paint"))
     ob.data.uv_layers.new(name="UserUV")
-    ob.data.uv_layers.new(name="SurfaceDecal.5")           # the user's, named like ours
+    ob.data.uv_layers.new(name="SurfaceDecal.5")  # the user's, named like ours
     assert ob.data.uv_layers.active.name == "UVMap"
     imgs = [bpy.data.images.new(n, 8, 8) for n in ("A", "B", "C")]
     user = {n: _loop_uv(ob.data, n).copy() for n in ("UVMap", "UserUV", "SurfaceDecal.5")}
     before_all = U.user_data(internal=False)
     op = bpy.ops.mesh.surface_coords_place_decal
-    for loc, img, handle in (((1.3, 0.0, 0.2), "A", True), ((0.0, 1.3, 0.2), "B", True),
-                             ((-1.3, 0.0, 0.2), "C", False)):
-        assert op(use_cursor=False, location=loc, width=0.5, height=0.4, image_name=img,
-                  handle=handle) == {"FINISHED"}
+    for loc, img, handle in (
+        ((1.3, 0.0, 0.2), "A", True),
+        ((0.0, 1.3, 0.2), "B", True),
+        ((-1.3, 0.0, 0.2), "C", False),
+    ):
+        assert op(use_cursor=False, location=loc, width=0.5, height=0.4, image_name=img, handle=handle) == {
+            "FINISHED"
+        }
     me = ob.data
     assert sorted(P.decals_of(me)) == [0, 1, 2] and me.uv_layers.active.name == "SurfaceDecal.2"
     kept = {"SurfaceDecal": "", "SurfaceDecal.2": "_2"}
     uvs = {n: _loop_uv(me, n).copy() for n in kept}
-    masks = {f"surface_coord_decal_{m}{s}": B.attr(ob, f"surface_coord_decal_{m}{s}")[0].copy()
-             for s in kept.values() for m in ("inside", "uv")}
+    masks = {
+        f"surface_coord_decal_{m}{s}": B.attr(ob, f"surface_coord_decal_{m}{s}")[0].copy()
+        for s in kept.values()
+        for m in ("inside", "uv")
+    }
     recs = {k: P.decal_record(me, k) for k in (0, 2)}
     sig = _layer_signatures(ob.material_slots[0].material)
     assert sorted(sig) == ["SurfaceDecal", "SurfaceDecal.1", "SurfaceDecal.2"]
     assert [sig[n][0] for n in sorted(sig)] == ["A", "B", "C"]
     import test_addon_interface as TI
+
     log = TI.draw(bpy.types.VIEW3D_PT_surface_coords_placement)
     assert [e[4].decal for e in log if e[:2] == ("operator", "mesh.surface_coords_remove_decal")] == [0, 1, 2]
     handle0 = next(e for e in H.handles(ob) if e[B.ext("addon.names").DECAL_ID_PROP] == 0)
@@ -631,11 +728,13 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
         mat = ob.material_slots[0].material
         texs = [n for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage"]
         assert sorted(t.image.name for t in texs) == ["A", "C"]
-        assert sorted(n.uv_map for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeUVMap") \
-            == ["SurfaceDecal", "SurfaceDecal.2"]
+        assert sorted(n.uv_map for n in mat.node_tree.nodes if n.bl_idname == "ShaderNodeUVMap") == [
+            "SurfaceDecal",
+            "SurfaceDecal.2",
+        ]
         after = _layer_signatures(mat)
         assert after == {n: sig[n] for n in kept}
-        assert "B" in bpy.data.images                  # the user's image stays (unused now)
+        assert "B" in bpy.data.images  # the user's image stays (unused now)
         bpy.ops.ed.undo_push(message="Remove Decal")
         assert bpy.ops.ed.undo() == {"FINISHED"}
     U.assert_same(snap, U.user_data())
@@ -650,7 +749,9 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     assert me.uv_layers.active.name == "UVMap"
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), uvs["SurfaceDecal"])
     # a new decal takes the smallest free number
-    assert op(use_cursor=False, location=(0.0, -1.3, 0.2), width=0.4, height=0.3, image_name="B") == {"FINISHED"}
+    assert op(use_cursor=False, location=(0.0, -1.3, 0.2), width=0.4, height=0.3, image_name="B") == {
+        "FINISHED"
+    }
     assert sorted(P.decals_of(me)) == [0, 1] and me["surface_coords_placement"]["decal"] == 1
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), uvs["SurfaceDecal"])
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
@@ -667,6 +768,7 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
     import numpy as np
     import sc_blender as B
     import sc_userdata as U
+
     P = B.ext("addon.placement")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
@@ -674,9 +776,14 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
         bpy.data.images.new(img, 8, 8)
     before_all = U.user_data(internal=False)
     op = bpy.ops.mesh.surface_coords_place_decal
-    for loc, size, img in (((-0.4, -0.3, 0.0), (0.5, 0.3), "A"), ((0.45, 0.35, 0.0), (0.4, 0.4), "B"),
-                           ((0.4, -0.5, 0.0), (0.3, 0.2), "C")):
-        assert op(use_cursor=False, location=loc, width=size[0], height=size[1], image_name=img) == {"FINISHED"}
+    for loc, size, img in (
+        ((-0.4, -0.3, 0.0), (0.5, 0.3), "A"),
+        ((0.45, 0.35, 0.0), (0.4, 0.4), "B"),
+        ((0.4, -0.5, 0.0), (0.3, 0.2), "C"),
+    ):
+        assert op(use_cursor=False, location=loc, width=size[0], height=size[1], image_name=img) == {
+            "FINISHED"
+        }
     me = ob.data
     B.ext("addon.ownership").forget(me, "SurfaceDecal")
     uv0 = _loop_uv(me, "SurfaceDecal").copy()
@@ -687,18 +794,22 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
     assert not {"surface_coord_decal_inside", "surface_coord_decal_uv"} & set(me.attributes.keys())
     assert sorted(P.decals_of(me)) == [1, 2]
     assert sorted(_layer_signatures(ob.material_slots[0].material)) == ["SurfaceDecal.1", "SurfaceDecal.2"]
-    me.uv_layers.remove(me.uv_layers["SurfaceDecal"])        # the user deletes theirs
+    me.uv_layers.remove(me.uv_layers["SurfaceDecal"])  # the user deletes theirs
     # Surface Decal from the stored polygon (decal 2's corners) is decal 0 ...
     assert bpy.ops.mesh.surface_coords_decal(image_name="S", rotation=0.4) == {"FINISHED"}
     assert sorted(P.decals_of(me)) == [1, 2]
     sig = _layer_signatures(ob.material_slots[0].material)
-    assert sorted(sig) == ["SurfaceDecal", "SurfaceDecal.1", "SurfaceDecal.2"] and sig["SurfaceDecal"][0] == "S"
+    assert (
+        sorted(sig) == ["SurfaceDecal", "SurfaceDecal.1", "SurfaceDecal.2"] and sig["SurfaceDecal"][0] == "S"
+    )
     # ... and removing the placed decals leaves its layer as it was (rotation and all)
     res, text = U.capture_reports(lambda: bpy.ops.mesh.surface_coords_remove_decal())
     assert res == {"FINISHED"}, res
     assert "Decal 2 removed" in text and "the stored polygon is still decal 2's corners" in text, text
-    assert _layer_signatures(ob.material_slots[0].material) == {n: sig[n] for n in ("SurfaceDecal", "SurfaceDecal.1")}
-    B.edit_select(ob)                                          # from Edit Mode too, and back to it
+    assert _layer_signatures(ob.material_slots[0].material) == {
+        n: sig[n] for n in ("SurfaceDecal", "SurfaceDecal.1")
+    }
+    B.edit_select(ob)  # from Edit Mode too, and back to it
     assert bpy.ops.mesh.surface_coords_remove_decal() == {"FINISHED"}
     assert ob.mode == "EDIT"
     bpy.ops.object.mode_set(mode="OBJECT")

@@ -5,8 +5,8 @@ types and values, UV maps and the active one, colour attributes, materials and s
 ID properties, mode, selection), runs the operator through bpy.ops so that it fails, checks that the
 error says what to do, and compares the snapshot taken afterwards with the one before.
 """
-import pytest
 
+import pytest
 from sc_harness import in_blender
 
 
@@ -14,9 +14,11 @@ def _grid_quad(computed=False, edit=True):
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(12, 12)
     me = ob.data
     import numpy as np
+
     w = me.attributes.new("weight", "FLOAT", "POINT")
     w.data.foreach_set("value", np.linspace(0, 1, len(me.vertices)).astype(np.float32))
     paint = me.color_attributes.new("Paint", "BYTE_COLOR", "CORNER")
@@ -39,6 +41,7 @@ def _two_objects(counts=(4, 4)):
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     src = B.grid(10, 10, name="Source")
     dst = B.grid(10, 10, name="Target")
     dst.location = (3, 0, 0)
@@ -57,6 +60,7 @@ def case(name):
     import bpy
     import numpy as np
     import sc_blender as B
+
     ops = bpy.ops
     if name == "compute_too_few":
         ob, c = _grid_quad()
@@ -76,12 +80,15 @@ def case(name):
         return ops.mesh.surface_coords_compute, ("rename your attribute 'surface_coord_0'",)
     if name == "compute_rerun_with_user_attribute_in_the_way":
         ob, c = _grid_quad(computed=True, edit=False)
-        ob.data.attributes.new("surface_coord_4", "INT", "EDGE")      # the user's, where a 5th corner goes
-        five = [B.nearest_vertex(ob, (0.6 * np.cos(t), 0.6 * np.sin(t), 0)) for t in np.arange(5) * 2 * np.pi / 5]
+        ob.data.attributes.new("surface_coord_4", "INT", "EDGE")  # the user's, where a 5th corner goes
+        five = [
+            B.nearest_vertex(ob, (0.6 * np.cos(t), 0.6 * np.sin(t), 0)) for t in np.arange(5) * 2 * np.pi / 5
+        ]
         B.edit_select(ob, five)
         return ops.mesh.surface_coords_compute, ("rename your attribute 'surface_coord_4'",)
     if name == "compute_nonmanifold":
         import bmesh
+
         ob, c = _grid_quad(edit=False)
         bm = bmesh.new()
         bm.from_mesh(ob.data)
@@ -126,6 +133,7 @@ def case(name):
     if name == "decal_file_not_an_image":
         import os
         import tempfile
+
         path = os.path.join(tempfile.mkdtemp(), "notes.png")
         with open(path, "w") as fh:
             fh.write("not an image\n")
@@ -141,16 +149,24 @@ def case(name):
         bpy.context.scene.cursor.location = (0.0, 0.0, 30.0)
         return lambda: ops.mesh.surface_coords_place_decal(width=0.3, height=0.2), ("3d cursor", "surface")
     if name == "place_off_the_boundary":
-        bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)     # new objects appear at the cursor
+        bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
         _grid_quad(edit=False)
-        return (lambda: ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.0, 0.0), width=5.0,
-                                                            height=0.3), ("leaves the surface",))
+        return (
+            lambda: ops.mesh.surface_coords_place_decal(
+                use_cursor=False, location=(0.1, 0.0, 0.0), width=5.0, height=0.3
+            ),
+            ("leaves the surface",),
+        )
     if name == "place_user_uv_map_named_like_ours":
         bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
         ob, c = _grid_quad(edit=False)
         ob.data.uv_layers.new(name="SurfaceDecal")
-        return (lambda: ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.0, 0.0, 0.0), width=0.3,
-                                                            height=0.2), ("rename your attribute 'surfacedecal'",))
+        return (
+            lambda: ops.mesh.surface_coords_place_decal(
+                use_cursor=False, location=(0.0, 0.0, 0.0), width=0.3, height=0.2
+            ),
+            ("rename your attribute 'surfacedecal'",),
+        )
     if name == "update_decals_without_handles":
         _grid_quad(edit=False)
         return ops.object.surface_coords_update_decals, ("place a decal with handle first",)
@@ -160,16 +176,21 @@ def case(name):
         if name == "remove_without_decals":
             return ops.mesh.surface_coords_remove_decal, ("place a decal first", "no placed decal")
         for loc in ((-0.4, -0.3, 0.0), (0.45, 0.35, 0.0)):
-            assert ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.3, height=0.3) \
-                == {"FINISHED"}
+            assert ops.mesh.surface_coords_place_decal(
+                use_cursor=False, location=loc, width=0.3, height=0.3
+            ) == {"FINISHED"}
         return lambda: ops.mesh.surface_coords_remove_decal(decal=2), ("pick decal 0 or 1", "has no decal 2")
     if name == "colors_wrong_color_count":
         _grid_quad()
-        return (lambda: ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
-                ("give 4 corner colors",))
+        return (
+            lambda: ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": (1, 0, 0, 1)}]),
+            ("give 4 corner colors",),
+        )
     if name == "colors_missing_attribute":
         _grid_quad(computed=True)
-        return lambda: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="missing"), ("no attribute",)
+        return lambda: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="missing"), (
+            "no attribute",
+        )
     if name == "colors_output_reserved":
         _grid_quad(computed=True)
         return lambda: ops.mesh.surface_coords_colors(output="surface_coord_0"), ("reserved",)
@@ -181,8 +202,10 @@ def case(name):
         return lambda: ops.mesh.surface_coords_colors(output="weight"), ("'weight' is an attribute of yours",)
     if name == "colors_output_is_source":
         _grid_quad(computed=True)
-        return (lambda: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="weight", output="weight"),
-                ("is the source attribute",))
+        return (
+            lambda: ops.mesh.surface_coords_colors(source="ATTRIBUTE", attribute="weight", output="weight"),
+            ("is the source attribute",),
+        )
     if name == "colors_no_color_attribute":
         ob, c = _grid_quad(edit=False)
         ob.data.color_attributes.remove(ob.data.color_attributes["Paint"])
@@ -219,26 +242,51 @@ def case(name):
     if name == "layout_user_uv_map_named_like_ours":
         ob, c = _grid_quad(edit=False)
         ob.data.uv_layers.new(name="SurfaceLayout")
-        return (lambda: ops.mesh.surface_coords_layout(polygons=" ".join(str(v) for v in c), columns=1),
-                ("rename your attribute 'surfacelayout'",))
+        return (
+            lambda: ops.mesh.surface_coords_layout(polygons=" ".join(str(v) for v in c), columns=1),
+            ("rename your attribute 'surfacelayout'",),
+        )
     raise KeyError(name)
 
 
 CASES = [
-    "layout_bad_corner_count", "layout_user_uv_map_named_like_ours",
-    "compute_too_few", "compute_unordered", "compute_no_polygon_object_mode",
-    "compute_user_attribute_named_like_ours", "compute_rerun_with_user_attribute_in_the_way",
-    "compute_nonmanifold", "compute_topology_modifier", "compute_damaged_polygon",
-    "set_polygon_nothing_selected", "set_polygon_user_corner_attribute", "reorder_first_out_of_range",
-    "decal_missing_image_name", "decal_missing_file", "decal_file_not_an_image",
-    "decal_user_uv_map_named_like_ours", "place_cursor_far_from_the_mesh", "place_off_the_boundary",
-    "place_user_uv_map_named_like_ours", "update_decals_without_handles", "remove_no_such_decal",
-    "remove_without_decals", "colors_wrong_color_count",
+    "layout_bad_corner_count",
+    "layout_user_uv_map_named_like_ours",
+    "compute_too_few",
+    "compute_unordered",
+    "compute_no_polygon_object_mode",
+    "compute_user_attribute_named_like_ours",
+    "compute_rerun_with_user_attribute_in_the_way",
+    "compute_nonmanifold",
+    "compute_topology_modifier",
+    "compute_damaged_polygon",
+    "set_polygon_nothing_selected",
+    "set_polygon_user_corner_attribute",
+    "reorder_first_out_of_range",
+    "decal_missing_image_name",
+    "decal_missing_file",
+    "decal_file_not_an_image",
+    "decal_user_uv_map_named_like_ours",
+    "place_cursor_far_from_the_mesh",
+    "place_off_the_boundary",
+    "place_user_uv_map_named_like_ours",
+    "update_decals_without_handles",
+    "remove_no_such_decal",
+    "remove_without_decals",
+    "colors_wrong_color_count",
     "colors_missing_attribute",
-    "colors_output_reserved", "colors_output_reserved_corner", "colors_output_is_users", "colors_output_is_source",
-    "colors_no_color_attribute", "show_index_out_of_range", "show_user_preview_attribute",
-    "correspond_one_object", "correspond_different_counts", "correspond_missing_transfer",
-    "correspond_transfer_reserved", "correspond_user_attribute_in_the_way",
+    "colors_output_reserved",
+    "colors_output_reserved_corner",
+    "colors_output_is_users",
+    "colors_output_is_source",
+    "colors_no_color_attribute",
+    "show_index_out_of_range",
+    "show_user_preview_attribute",
+    "correspond_one_object",
+    "correspond_different_counts",
+    "correspond_missing_transfer",
+    "correspond_transfer_reserved",
+    "correspond_user_attribute_in_the_way",
 ]
 
 
@@ -247,6 +295,7 @@ CASES = [
 def test_failure_path_leaves_all_data_unchanged(name):
     import sc_blender as B
     import sc_userdata as U
+
     call, fragments = case(name)
     before = U.user_data()
     B.expect_error(call, *fragments)
@@ -256,22 +305,29 @@ def test_failure_path_leaves_all_data_unchanged(name):
 @in_blender
 def test_every_operator_is_covered_by_a_failure_case():
     import bpy
-    ops = [name for name in dir(bpy.ops.mesh) if name.startswith("surface_coords_")] + \
-          [name for name in dir(bpy.ops.object) if name.startswith("surface_coords_")]
+
+    ops = [name for name in dir(bpy.ops.mesh) if name.startswith("surface_coords_")] + [
+        name for name in dir(bpy.ops.object) if name.startswith("surface_coords_")
+    ]
     covered = {c.split("_")[0] for c in CASES}
     for op in ops:
         short = op.replace("surface_coords_", "").split("_")[0]
         if short == "clear":
-            continue        # Clear has no failure path; test_clear_* check what it keeps
+            continue  # Clear has no failure path; test_clear_* check what it keeps
         assert short in covered, f"{op} has no failure case"
 
 
 def _ours(kind, name):
     """What a successful operator may add or change: our layers, ID properties, helpers, materials, images."""
     import bpy
+
     if kind == "attribute":
-        return (name.startswith(("surface_coord", "surface_corr_", ".")) or name in (
-            "SurfaceDecal", "SurfaceColors", "SurfaceCoordPreview", "weight_surface"))
+        return name.startswith(("surface_coord", "surface_corr_", ".")) or name in (
+            "SurfaceDecal",
+            "SurfaceColors",
+            "SurfaceCoordPreview",
+            "weight_surface",
+        )
     if kind == "prop":
         return name.startswith("surface_coords")
     if kind in ("object", "mesh", "curve"):
@@ -304,22 +360,27 @@ def test_success_changes_nothing_of_the_users_but_what_is_documented(op):
     color output change the active data and say so: test_addon_data_safety checks those reports)."""
     import bpy
     import sc_userdata as U
+
     ob, c = _grid_quad(computed=op in ("reorder", "clear"))
     before = U.user_data(ignore=_ours, internal=False)
     res, text = U.capture_reports(lambda: SUCCESS[op](bpy.ops))
     assert res == {"FINISHED"}, text
     after = U.user_data(ignore=_ours, internal=False)
-    if op == "show":      # the heat map is shown through the active color attribute, and the report says so
+    if op == "show":  # the heat map is shown through the active color attribute, and the report says so
         assert "'SurfaceCoordPreview' is now the active color attribute (was 'Paint'" in text, text
         for snap in (before, after):
             snap["meshes"]["Grid"].pop("color_active")
             snap["meshes"]["Grid"]["color_names"][0] = None
         # ... and through the heat-map material on object-linked slots (the mesh keeps 'Skin'; Clear gives
         # the slots back: test_addon_heatmap_material), and the report says so
-        assert "material 'SurfaceCoords Heat Map' shows it" in text and "Clear gives the slots back" in text, text
+        assert (
+            "material 'SurfaceCoords Heat Map' shows it" in text and "Clear gives the slots back" in text
+        ), text
         assert after["objects"]["Grid"]["slots"] == [("OBJECT", "SurfaceCoords Heat Map")]
         assert after["objects"]["Grid"]["props"] == before["objects"]["Grid"]["props"] + [
-            "surface_coords_heat_slot_materials", "surface_coords_heat_slots"]
+            "surface_coords_heat_slot_materials",
+            "surface_coords_heat_slots",
+        ]
         for snap in (before, after):
             snap["objects"]["Grid"].pop("slots")
             snap["objects"]["Grid"].pop("props")
@@ -330,6 +391,7 @@ def test_success_changes_nothing_of_the_users_but_what_is_documented(op):
 def test_correspond_success_changes_nothing_of_the_users():
     import bpy
     import sc_userdata as U
+
     src, dst = _two_objects()
     before = U.user_data(ignore=_ours, internal=False)
     assert bpy.ops.object.surface_coords_correspond(marker_count=4) == {"FINISHED"}

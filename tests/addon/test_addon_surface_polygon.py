@@ -4,12 +4,14 @@ operator works with a stored surface-point polygon (from locations or from Place
 says where the polygon came from. References are closed forms on flat sheets (planar reproduction:
 sum_i b_i(p) x_i = p; linear precision for attributes; similarity invariance for Correspond), not
 the add-on's own output."""
+
 from sc_harness import in_blender
 
 
 def _square_locations(ob, r=0.55, lift=0.2, turn=0.3):
     """World locations above a turned square on the sheet (off the vertices: corners on faces)."""
     import numpy as np
+
     m = np.array(ob.matrix_world)
     a = turn + np.pi / 4 + np.pi / 2 * np.arange(4)
     local = np.c_[r * np.sqrt(2) * np.cos(a), r * np.sqrt(2) * np.sin(a), np.full(4, lift)]
@@ -20,6 +22,7 @@ def _square_locations(ob, r=0.55, lift=0.2, turn=0.3):
 
 def _weights(B, ob, n):
     import numpy as np
+
     return np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(n)], 1)
 
 
@@ -28,19 +31,21 @@ def test_compute_takes_corner_locations_as_exact_surface_points_and_reproduces_t
     import bpy
     import numpy as np
     import sc_blender as B
+
     sel = B.ext("addon.selection")
     ob = B.grid(17, 17)
     ob.location = (1.0, 2.0, 0.5)
     bpy.context.view_layer.update()
     assert ob.mode == "OBJECT" and "surface_coord_corner" not in ob.data.attributes
     locs, want = _square_locations(ob)
-    assert bpy.ops.mesh.surface_coords_compute(corner_locations=[{"name": "", "co": p} for p in locs]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_compute(corner_locations=[{"name": "", "co": p} for p in locs]) == {
+        "FINISHED"
+    }
     pts = sel.stored_points(ob.data)
     assert pts is not None and sel.polygon_source(ob.data) == "LOCATIONS"
     V, F = B.positions(ob, True), B.triangles(ob)
     got = np.array([np.asarray(p.barycentric) @ V[F[p.face]] for p in pts])
-    np.testing.assert_allclose(got, want, atol=1e-6)           # the closest points: straight below
+    np.testing.assert_allclose(got, want, atol=1e-6)  # the closest points: straight below
     assert min(np.linalg.norm(V - g, axis=1).min() for g in got) > 1e-3, "a corner snapped to a vertex"
     # planar reproduction on the flat sheet: sum_i b_i(p) x_i = p for every vertex inside
     inside = B.attr(ob, "surface_coord_inside")[0].ravel().astype(bool)
@@ -50,8 +55,9 @@ def test_compute_takes_corner_locations_as_exact_surface_points_and_reproduces_t
     np.testing.assert_allclose(W @ got, V[inside], atol=2e-6)
     # the same through corner_vertices (no Set Polygon, no Edit Mode)
     quad = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.6, 0), (0.6, 0.6, 0), (-0.6, 0.6, 0))]
-    assert bpy.ops.mesh.surface_coords_compute(corner_vertices=[{"name": "", "index": v} for v in quad]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_compute(corner_vertices=[{"name": "", "index": v} for v in quad]) == {
+        "FINISHED"
+    }
     assert list(sel.stored_polygon(ob.data)) == quad and sel.polygon_source(ob.data) == "VERTICES"
     assert sel.stored_points(ob.data) is None, "one polygon is stored at a time"
     inside = B.attr(ob, "surface_coord_inside")[0].ravel().astype(bool)
@@ -63,21 +69,39 @@ def test_corner_inputs_say_what_to_fix_and_store_nothing():
     import bpy
     import sc_blender as B
     import sc_userdata as U
+
     ob = B.grid(12, 12)
     before = U.user_data()
     for op in (bpy.ops.mesh.surface_coords_compute, bpy.ops.mesh.surface_coords_set_polygon):
-        B.expect_error(lambda: op(corner_locations=[{"name": "", "co": p} for p in
-                                                    ((0, 0, 0), (0.5, 0, 0), (0, 0.5, 9.0))]),
-                       "corner 2's location on (or near) the surface")
-        B.expect_error(lambda: op(corner_locations=[{"name": "", "co": p} for p in
-                                                    ((0.1, 0.1, 0.3), (0.5, 0, 0), (0.1, 0.1, -0.2))]),
-                       "distinct corners", "locations 0 and 2")
-        B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": v} for v in (3, 40, 3)]),
-                       "distinct corners")
-        B.expect_error(lambda: op(corner_vertices=[{"name": "", "index": 3}],
-                                  corner_locations=[{"name": "", "co": (0, 0, 0)}] * 3), "not both")
-        B.expect_error(lambda: op(corner_locations=[{"name": "", "co": (0, 0, 0)}, {"name": "", "co": (1, 0, 0)}]),
-                       "3 or more corners")
+        B.expect_error(
+            lambda: op(
+                corner_locations=[{"name": "", "co": p} for p in ((0, 0, 0), (0.5, 0, 0), (0, 0.5, 9.0))]
+            ),
+            "corner 2's location on (or near) the surface",
+        )
+        B.expect_error(
+            lambda: op(
+                corner_locations=[
+                    {"name": "", "co": p} for p in ((0.1, 0.1, 0.3), (0.5, 0, 0), (0.1, 0.1, -0.2))
+                ]
+            ),
+            "distinct corners",
+            "locations 0 and 2",
+        )
+        B.expect_error(
+            lambda: op(corner_vertices=[{"name": "", "index": v} for v in (3, 40, 3)]), "distinct corners"
+        )
+        B.expect_error(
+            lambda: op(
+                corner_vertices=[{"name": "", "index": 3}],
+                corner_locations=[{"name": "", "co": (0, 0, 0)}] * 3,
+            ),
+            "not both",
+        )
+        B.expect_error(
+            lambda: op(corner_locations=[{"name": "", "co": (0, 0, 0)}, {"name": "", "co": (1, 0, 0)}]),
+            "3 or more corners",
+        )
     U.assert_same(before, U.user_data())
 
 
@@ -87,12 +111,14 @@ def test_operators_work_on_a_surface_point_polygon_from_locations():
     import bpy
     import numpy as np
     import sc_blender as B
+
     sel = B.ext("addon.selection")
     core = B.ext("core")
     ob = B.grid(17, 17)
     locs, want = _square_locations(ob, r=0.5, turn=0.2)
-    assert bpy.ops.mesh.surface_coords_set_polygon(corner_locations=[{"name": "", "co": p} for p in locs]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_set_polygon(
+        corner_locations=[{"name": "", "co": p} for p in locs]
+    ) == {"FINISHED"}
     assert "surface_coord_corner" not in ob.data.attributes
     assert bpy.ops.mesh.surface_coords_show.poll() and bpy.ops.mesh.surface_coords_decal.poll()
     V, F = B.positions(ob, True), B.triangles(ob)
@@ -119,13 +145,16 @@ def test_operators_work_on_a_surface_point_polygon_from_locations():
     np.testing.assert_allclose(out[ref.vertices], f[ref.vertices], atol=2e-5)
     # corner colours
     cols = [(1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1), (1, 1, 0, 1)]
-    assert bpy.ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": c} for c in cols]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_colors(corner_colors=[{"name": "", "color": c} for c in cols]) == {
+        "FINISHED"
+    }
     got = B.attr(ob, "SurfaceColors")[0][ref.vertices]
     np.testing.assert_allclose(got, ref.weights @ np.array(cols, float), atol=1e-5)
     # Show: coordinate 2 as the heat map, its sides drawn
     assert bpy.ops.mesh.surface_coords_show(index=2) == {"FINISHED"}
-    np.testing.assert_allclose(B.attr(ob, "surface_coord_2")[0].ravel()[ref.vertices], ref.weights[:, 2], atol=1e-6)
+    np.testing.assert_allclose(
+        B.attr(ob, "surface_coord_2")[0].ravel()[ref.vertices], ref.weights[:, 2], atol=1e-6
+    )
     # Reorder: the coordinates follow the corners (renumbered, not recomputed)
     w_before = _weights(B, ob, 4).copy()
     assert bpy.ops.mesh.surface_coords_reorder(first=1, reverse=True) == {"FINISHED"}
@@ -146,6 +175,7 @@ def test_correspond_maps_surface_point_polygons_by_the_similarity_between_them()
     import bpy
     import numpy as np
     import sc_blender as B
+
     src = B.grid(17, 17, name="From")
     dst = B.grid(25, 25, name="To")
     dst.location = (4.0, 0.5, 0.0)
@@ -157,12 +187,15 @@ def test_correspond_maps_surface_point_polygons_by_the_similarity_between_them()
 
     def S(p):
         return p @ Sm[:3, :3].T + Sm[:3, 3]
+
     B.activate(src)
-    assert bpy.ops.mesh.surface_coords_set_polygon(corner_locations=[{"name": "", "co": tuple(p)} for p in quad]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_set_polygon(
+        corner_locations=[{"name": "", "co": tuple(p)} for p in quad]
+    ) == {"FINISHED"}
     B.activate(dst)
     assert bpy.ops.mesh.surface_coords_set_polygon(
-        corner_locations=[{"name": "", "co": tuple(S(p))} for p in quad]) == {"FINISHED"}
+        corner_locations=[{"name": "", "co": tuple(S(p))} for p in quad]
+    ) == {"FINISHED"}
     src.select_set(True)
     assert bpy.ops.object.surface_coords_correspond(marker_count=0) == {"FINISHED"}
     inside = B.attr(src, "surface_corr_inside")[0].ravel().astype(bool)
@@ -177,15 +210,18 @@ def test_place_decal_stores_its_polygon_for_the_other_operators_and_the_panel_sa
     import numpy as np
     import sc_blender as B
     import test_addon_interface as TI
+
     sel = B.ext("addon.selection")
     coords = B.ext("addon.coords")
     ob = B.grid(24, 24)
     quad = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.6, 0), (0.6, 0.6, 0), (-0.6, 0.6, 0))]
-    assert bpy.ops.mesh.surface_coords_set_polygon(corner_vertices=[{"name": "", "index": v} for v in quad]) \
-        == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_set_polygon(
+        corner_vertices=[{"name": "", "index": v} for v in quad]
+    ) == {"FINISHED"}
     assert "From vertex indices (script)" in TI.labels(TI.panel_log())
-    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6,
-                                                   height=0.4, use_material=False) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6, height=0.4, use_material=False
+    ) == {"FINISHED"}
     st = ob.data["surface_coords_placement"].to_dict()
     pts = sel.stored_points(ob.data)
     assert [[p.face, *p.barycentric] for p in pts] == st["corners"]

@@ -1,12 +1,11 @@
 """The Makefile's interpreters: each is looked for on the PATH, then under pyenv, a pyenv shim for a
 version that is not installed does not count, and a missing one is named with what to install."""
+
 import os
 import shutil
 import subprocess
-import sys
 
 import pytest
-
 from sc_harness import REPO
 
 
@@ -35,8 +34,14 @@ def sandbox(tmp_path):
     env.update(PATH=str(bin_dir), PYENV_ROOT=str(pyenv), HOME=str(tmp_path))
 
     def make(*args):
-        r = subprocess.run([str(bin_dir / "make"), "-s", *args], cwd=str(work), env=env, capture_output=True,
-                           text=True, timeout=120)
+        r = subprocess.run(
+            [str(bin_dir / "make"), "-s", *args],
+            cwd=str(work),
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         return r.returncode, r.stdout + r.stderr
 
     return work, bin_dir, pyenv, make
@@ -62,8 +67,9 @@ def test_python_is_found_on_the_path_then_under_pyenv(sandbox):
     real = _real_pythons()
     for v, exe in real.items():
         if exe == "not found":
-            pytest.fail(f"this machine has no Python {v} for `make test`") if os.environ.get("CI") else \
-                pytest.skip(f"no Python {v} here")
+            pytest.fail(f"this machine has no Python {v} for `make test`") if os.environ.get(
+                "CI"
+            ) else pytest.skip(f"no Python {v} here")
     # under pyenv only (its 3.13.0 and some 3.11.x)
     for v, ver in (("3.13", "3.13.0"), ("3.11", "3.11.7")):
         d = pyenv / "versions" / ver / "bin"

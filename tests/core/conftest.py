@@ -1,5 +1,6 @@
 """Fixtures for the core tests: the repository root on sys.path (``import core`` as a script
 would), the shared real meshes, and procedural surfaces."""
+
 from __future__ import annotations
 
 import sys
@@ -13,8 +14,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
 from core.mesh import triangulate  # noqa: E402
+from core.meshio import load_mesh  # noqa: E402
 
 
 def meshes_dir() -> Path:

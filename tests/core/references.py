@@ -5,6 +5,7 @@ Planar coordinates of a point x with respect to a polygon v_1..v_n (the tests pa
 v_i = g_i, the gradient polygon), surface log maps exp_p^{-1}(v) in closed form on the unit
 sphere, a cylinder and a cone, and the cylinder's geodesics (helices).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -27,7 +28,9 @@ def mean_value_tan_half(g):
 
 
 def _tri_area(a, b, c):
-    return 0.5 * ((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
+    return 0.5 * (
+        (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
+    )
 
 
 def wachspress_area_ratios(g):
@@ -45,9 +48,11 @@ def discrete_harmonic_cotangents(g):
     """Discrete harmonic (cotangent) coordinates (Pinkall–Polthier 1993; Eck et al. 1995):
     w_i = cot(angle at v_{i-1} in triangle (x, v_{i-1}, v_i)) + cot(angle at v_{i+1} in triangle
     (x, v_i, v_{i+1})), the two angles opposite the edge x v_i. x = origin. -> (r, n)."""
-    def cot_at(a, b, c):            # cotangent of the angle at a in triangle (a, b, c)
+
+    def cot_at(a, b, c):  # cotangent of the angle at a in triangle (a, b, c)
         u, v = b - a, c - a
         return (u * v).sum(-1) / np.abs(u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0])
+
     x = np.zeros_like(g)
     gp, gn = np.roll(g, 1, axis=-2), np.roll(g, -1, axis=-2)
     w = cot_at(gp, x, g) + cot_at(gn, g, x)
@@ -118,7 +123,7 @@ def cone_log_map(s_p, phi_p, s_c, phi_c, half_angle):
     opening towards +z, azimuth counter-clockwise about +z). -> (r, n, 2)."""
     k = np.sin(half_angle)
     full = 2 * np.pi * k
-    d = np.mod(k * (phi_c[None] - phi_p[:, None]) + full / 2, full) - full / 2     # nearest copy
+    d = np.mod(k * (phi_c[None] - phi_p[:, None]) + full / 2, full) - full / 2  # nearest copy
     return np.stack([s_c[None] * np.cos(d) - s_p[:, None], -s_c[None] * np.sin(d)], -1)
 
 
@@ -206,8 +211,9 @@ def polar_development_log_map(s_p, psi_p, s_c, psi_c, full):
 
 
 # --------------------------------------------------------------------------- enclosed vertices
-def enclosed_by_paths(V: np.ndarray, F: np.ndarray, paths: list, outside_vertex: int,
-                      band: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def enclosed_by_paths(
+    V: np.ndarray, F: np.ndarray, paths: list, outside_vertex: int, band: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The vertices a closed curve of mesh paths encloses, by brute force: every path point is on
     a mesh vertex or an edge (the nearest of all of them); two vertices joined by an edge are on the
     same side of the curve when it crosses the edge an even number of times (Jordan); a search from

@@ -1,10 +1,11 @@
 """Applications (section 8) and the second scenario of section 6, as functions."""
+
 import numpy as np
 import pytest
+from conftest import vid
 
 import core
 from core import shapes
-from conftest import vid
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +28,9 @@ def test_interpolation_reproduces_corner_values_and_is_affine_on_the_plane(sheet
     np.testing.assert_allclose(out[:, 3], 1.0)
     # a linear function of the plane is reproduced (linear precision of the planar coordinates)
     f = 2 * V[corners, 0] - V[corners, 1] + 3
-    np.testing.assert_allclose(core.interpolate(res.weights, f), 2 * V[res.vertices, 0] - V[res.vertices, 1] + 3, atol=1e-9)
+    np.testing.assert_allclose(
+        core.interpolate(res.weights, f), 2 * V[res.vertices, 0] - V[res.vertices, 1] + 3, atol=1e-9
+    )
 
 
 def test_interpolation_rejects_wrong_number_of_values(sheet):
@@ -45,7 +48,7 @@ def test_decal_quad_maps_corners_to_unit_square(sheet):
     # on the plane the quad is a square: the decal is the affine map
     P = V[corners, :2]
     expect = (V[res.vertices, :2] - P[0]) / (P[2] - P[0])
-    assert np.abs(uv - expect).max() < 0.02          # the corners are jittered slightly
+    assert np.abs(uv - expect).max() < 0.02  # the corners are jittered slightly
 
 
 def test_decal_options_and_regular_ngon():
@@ -84,12 +87,16 @@ def test_correspondence_between_different_meshes(shared_mesh):
     Vc, Fc = shared_mesh("cat-00.off")
     Vl, Fl = shared_mesh("lion-00.off")
     from conftest import meshes_dir
+
     pairs = np.loadtxt(meshes_dir() / "cat-lion-landmarks.txt", dtype=int)
     # the smallest landmark triangle that is a polygon on both shapes (the very smallest winds
     # around a part of the lion, the next hold slivers of the mesh folded over: both are refused)
     from itertools import combinations
+
     d = np.linalg.norm(Vc[pairs[:, 0]][:, None] - Vc[pairs[:, 0]][None], axis=-1)
-    by_size = sorted(combinations(range(len(pairs)), 3), key=lambda t: d[t[0], t[1]] + d[t[1], t[2]] + d[t[0], t[2]])
+    by_size = sorted(
+        combinations(range(len(pairs)), 3), key=lambda t: d[t[0], t[1]] + d[t[1], t[2]] + d[t[0], t[2]]
+    )
     for t in by_size[:10]:
         tri = pairs[list(t)]
         try:
@@ -109,9 +116,10 @@ def test_correspondence_between_different_meshes(shared_mesh):
     # (a side may cut a triangle none of whose vertices is inside: within an edge of those)
     assert m.target_inside.all()
     from conftest import triangles
+
     Tl = triangles(Fl)
     near = Tl[np.isin(Tl, inside).any(1)]
-    h = np.linalg.norm(Vl[near] - Vl[np.roll(near, 1, axis=1)], axis=-1).max()      # longest edge there
+    h = np.linalg.norm(Vl[near] - Vl[np.roll(near, 1, axis=1)], axis=-1).max()  # longest edge there
     gap = np.linalg.norm(m.target_points[:, None] - Vl[inside][None], axis=-1).min(1)
     assert gap.max() < h
     assert np.isfinite(m.target_points).all()
@@ -132,7 +140,10 @@ def test_fixed_point_many_polygons_matches_fixed_polygon(sheet):
     V, F = shapes.height_field("saddle", n=61)
     n = 61
     p = vid(n, 30, 31)
-    polys = [core.geodesic_polygon(V, F, vid(n, 30, 30), r, k, rotation=0.3 * k, snap=True) for r, k in ((0.5, 5), (0.7, 6), (0.4, 4))]
+    polys = [
+        core.geodesic_polygon(V, F, vid(n, 30, 30), r, k, rotation=0.3 * k, snap=True)
+        for r, k in ((0.5, 5), (0.7, 6), (0.4, 4))
+    ]
     for poly in polys:
         one = core.surface_coordinates(V, F, poly)
         row = int(np.flatnonzero(one.vertices == p)[0])
@@ -154,5 +165,8 @@ def test_sides_are_exact_geodesics_between_corners(sheet):
         np.testing.assert_allclose(s[0], V[corners[i]], atol=1e-12)
         np.testing.assert_allclose(s[-1], V[corners[(i + 1) % 4]], atol=1e-12)
         # on the plane the geodesic is the straight segment
-        np.testing.assert_allclose(np.linalg.norm(np.diff(s, axis=0), axis=1).sum(),
-                                   np.linalg.norm(V[corners[(i + 1) % 4]] - V[corners[i]]), rtol=1e-9)
+        np.testing.assert_allclose(
+            np.linalg.norm(np.diff(s, axis=0), axis=1).sum(),
+            np.linalg.norm(V[corners[(i + 1) % 4]] - V[corners[i]]),
+            rtol=1e-9,
+        )

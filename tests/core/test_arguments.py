@@ -1,6 +1,7 @@
 """Scalar arguments of the core's entry points: a refusal names the argument and its valid range,
 nothing is ignored, a large rotation is the same direction as its remainder modulo 2 pi, and a size
 that cannot fit on the surface is refused before any geodesic is propagated."""
+
 import math
 
 import numpy as np
@@ -23,7 +24,7 @@ def sphere():
     return shapes.icosphere(3)
 
 
-CENTRE = 10 * 21 + 10                      # the plane's vertex at the origin
+CENTRE = 10 * 21 + 10  # the plane's vertex at the origin
 
 
 def _planar_rectangle(theta, w, h):
@@ -40,30 +41,45 @@ def test_a_large_rotation_places_the_rectangle_of_its_remainder(plane, rotation)
     V, F = plane
     pts = core.geodesic_rectangle(V, F, CENTRE, 0.5, 0.3, rotation=rotation)
     xyz = np.array([p.xyz for p in pts])
-    np.testing.assert_allclose(xyz, _planar_rectangle(math.remainder(rotation, 2 * math.pi), 0.5, 0.3), atol=1e-9)
+    np.testing.assert_allclose(
+        xyz, _planar_rectangle(math.remainder(rotation, 2 * math.pi), 0.5, 0.3), atol=1e-9
+    )
 
 
 def test_a_large_rotation_places_the_regular_polygon_of_its_remainder(plane):
     V, F = plane
     pts = core.geodesic_polygon(V, F, CENTRE, radius=0.4, n=5, rotation=1e15)
     a = math.remainder(1e15, 2 * math.pi) + 2 * np.pi * np.arange(5) / 5
-    np.testing.assert_allclose(np.array([p.xyz for p in pts]), 0.4 * np.c_[np.cos(a), np.sin(a), np.zeros(5)],
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        np.array([p.xyz for p in pts]), 0.4 * np.c_[np.cos(a), np.sin(a), np.zeros(5)], atol=1e-9
+    )
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(width=-1.0, height=0.3), r"width must be a finite number > 0 \(got -1\)"),
-    (dict(width=0.0, height=0.3), r"width must be a finite number > 0 \(got 0\)"),
-    (dict(width=0.3, height=float("nan")), r"height must be a finite number > 0 \(got nan\)"),
-    (dict(width=float("inf"), height=0.3), r"width must be a finite number > 0 \(got inf\)"),
-    (dict(width=0.3, height=0.3, rotation=float("inf")), r"rotation must be a finite number of radians \(got inf\)"),
-    (dict(width=0.3, height=0.3, rotation=float("nan")), r"rotation must be a finite number of radians \(got nan\)"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(width=-1.0, height=0.3), r"width must be a finite number > 0 \(got -1\)"),
+        (dict(width=0.0, height=0.3), r"width must be a finite number > 0 \(got 0\)"),
+        (dict(width=0.3, height=float("nan")), r"height must be a finite number > 0 \(got nan\)"),
+        (dict(width=float("inf"), height=0.3), r"width must be a finite number > 0 \(got inf\)"),
+        (
+            dict(width=0.3, height=0.3, rotation=float("inf")),
+            r"rotation must be a finite number of radians \(got inf\)",
+        ),
+        (
+            dict(width=0.3, height=0.3, rotation=float("nan")),
+            r"rotation must be a finite number of radians \(got nan\)",
+        ),
+    ],
+)
 def test_bad_rectangle_arguments_are_named_with_their_range(plane, kwargs, match):
     V, F = plane
-    for call in (lambda: core.geodesic_polygon(V, F, CENTRE, **kwargs),
-                 lambda: core.Placer(V, F).rectangle(CENTRE, kwargs["width"], kwargs["height"],
-                                                     kwargs.get("rotation", 0.0))):
+    for call in (
+        lambda: core.geodesic_polygon(V, F, CENTRE, **kwargs),
+        lambda: core.Placer(V, F).rectangle(
+            CENTRE, kwargs["width"], kwargs["height"], kwargs.get("rotation", 0.0)
+        ),
+    ):
         with pytest.raises(core.PolygonError, match=match):
             call()
 
@@ -100,7 +116,9 @@ def test_other_scalar_arguments_are_checked(plane):
     edges = [[0, 1], [1, 2], [2, 23], [23, 22]]
     with pytest.raises(core.PolygonError, match=r"turn_degrees must be a finite number > 0 \(got nan\)"):
         core.layout_from_edges(V, F, edges, turn_degrees=float("nan"))
-    with pytest.raises(core.PolygonError, match=r"turn_degrees must be a finite number in \(0, 180\) \(got 200\)"):
+    with pytest.raises(
+        core.PolygonError, match=r"turn_degrees must be a finite number in \(0, 180\) \(got 200\)"
+    ):
         core.layout_from_edges(V, F, edges, turn_degrees=200.0)
     with pytest.raises(core.PolygonError, match="edges must be whole vertex indices"):
         core.layout_from_edges(V, F, np.array(edges) + 0.5)
@@ -115,7 +133,9 @@ def test_a_rectangle_larger_than_the_surface_is_refused_before_any_solving(spher
     V, F = sphere
     monkeypatch.setattr(core.placement, "_side_lengths", _no_propagation)
     monkeypatch.setattr(core.placement, "_shoot", _no_propagation)
-    with pytest.raises(core.PolygonError, match=r"cannot fit on this surface: no two of its points are more than "):
+    with pytest.raises(
+        core.PolygonError, match=r"cannot fit on this surface: no two of its points are more than "
+    ):
         core.geodesic_rectangle(V, F, 0, *size)
     p = core.closest_points(V, F, [[0.3, 0.2, 0.9]]).points()[0]
     with pytest.raises(core.PolygonError, match="make it smaller than"):
@@ -133,7 +153,7 @@ def test_the_extent_bound_is_never_below_a_geodesic_distance(request, mesh):
     far = max(float(solver.distances(int(s)).max()) for s in rng.choice(len(V), 6, replace=False))
     closed_form = 2 * math.sqrt(2) if mesh == "plane" else math.pi
     assert far <= bound and closed_form <= bound
-    assert bound < 10 * closed_form                 # and it is a bound, not infinity
+    assert bound < 10 * closed_form  # and it is a bound, not infinity
 
 
 def test_a_duplicate_face_message_names_only_vertices_of_the_mesh(plane):
@@ -151,8 +171,11 @@ def test_a_duplicate_face_message_names_only_vertices_of_the_mesh(plane):
     bc[k] = bc[(k + 1) % 3] = 0.5
     with pytest.raises(core.MeshError, match="duplicate faces") as got:
         core.geodesic_rectangle(V, doubled, core.SurfacePoint(fi, bc), 0.5, 0.5)
-    named = [int(t) for t in str(got.value).split("on vertices ")[1].split(" (")[0].replace(" and", ",").split(",")
-             if t.strip().isdigit()]
+    named = [
+        int(t)
+        for t in str(got.value).split("on vertices ")[1].split(" (")[0].replace(" and", ",").split(",")
+        if t.strip().isdigit()
+    ]
     assert named and max(named) < len(V), str(got.value)
     assert set(named) <= set(F[fi]) | set(F[fj]), str(got.value)
     assert "a point inserted" in str(got.value)
@@ -163,6 +186,7 @@ def test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving():
     regular ball of area at least 0.79 pi 3^2 = 22 > 4 pi. Refused from the areas alone, naming the
     longest side that could fit; a 2.0 x 0.5 rectangle, under that, is still placed."""
     from core.shapes import uv_sphere
+
     V, F = uv_sphere(64, 32)
     pl = core.Placer(V, F)
     c = core.closest_points(V, F, [(1, 0, 0)]).points()[0]

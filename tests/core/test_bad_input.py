@@ -1,5 +1,6 @@
 """Bad input: a clear error that says what to fix, never a crash, never a silent wrong answer;
 defects away from the polygon do not matter."""
+
 import numpy as np
 import pytest
 
@@ -17,12 +18,15 @@ def _square(n=31):
     return [5 * n + 5, 5 * n + 25, 25 * n + 25, 25 * n + 5]
 
 
-@pytest.mark.parametrize("corners,match", [
-    ([0, 1], "at least 3 corners"),
-    ([0, 40, 40, 200], "repeated"),
-    ([0, 40, 10 ** 6], "out of range"),
-    ([0, 40, -1], "out of range"),
-])
+@pytest.mark.parametrize(
+    "corners,match",
+    [
+        ([0, 1], "at least 3 corners"),
+        ([0, 40, 40, 200], "repeated"),
+        ([0, 40, 10**6], "out of range"),
+        ([0, 40, -1], "out of range"),
+    ],
+)
 def test_bad_corner_lists_raise_polygon_error(plane, corners, match):
     V, F = plane
     with pytest.raises(core.PolygonError, match=match):
@@ -70,7 +74,7 @@ def test_defect_inside_polygon_raises_mesh_error_naming_it(shared_mesh):
     corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
     near = int(np.flatnonzero((F == 13841).any(1))[0])
     with pytest.raises(core.MeshError, match="duplicate faces") as e:
-        core.surface_coordinates(V, np.r_[F, F[near:near + 1, ::-1]], corners)
+        core.surface_coordinates(V, np.r_[F, F[near : near + 1, ::-1]], corners)
     assert all(str(int(v)) in str(e.value) for v in F[near])
 
 
@@ -81,12 +85,15 @@ def test_folded_quads_stay_valid(shared_mesh):
     diagonal (as Blender's triangulation does) the mesh is valid there. Checked by brute force:
     no triangle twice, no edge on three triangles, the folded quads split along 1-3."""
     from collections import Counter
+
     V, faces = shared_mesh("beast.obj")
     F, origin = triangulate(faces, V)
     assert max(Counter(tuple(sorted(t)) for t in F.tolist()).values()) == 1
     edges = Counter(tuple(sorted(e)) for t in F.tolist() for e in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])))
     assert max(edges.values()) == 2
-    fan = [(i, tuple(sorted((f[0], f[j], f[j + 1])))) for i, f in enumerate(faces) for j in range(1, len(f) - 1)]
+    fan = [
+        (i, tuple(sorted((f[0], f[j], f[j + 1])))) for i, f in enumerate(faces) for j in range(1, len(f) - 1)
+    ]
     count = Counter(t for _, t in fan)
     folded = {i for i, t in fan if count[t] > 1}
     assert {13901, 13902} <= folded
@@ -101,7 +108,7 @@ def test_folded_quads_stay_valid(shared_mesh):
     ang = np.arctan2(*(V[ring] - V[13841])[:, :2].T)
     corners = [int(ring[np.argmin(np.abs(np.angle(np.exp(1j * (ang - t)))))]) for t in (-2.5, -0.5, 1.5)]
     pol = core.SurfacePolygon(V, faces, corners)
-    assert {13841, 14192, 13842} <= set(pol.region.to_global.tolist())      # the fold is in the region
+    assert {13841, 14192, 13842} <= set(pol.region.to_global.tolist())  # the fold is in the region
     res = pol.coordinates()
     assert len(res.vertices) > 20
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
@@ -111,10 +118,12 @@ def test_folded_quads_stay_valid(shared_mesh):
 
 
 def test_defects_away_from_polygon_do_not_matter(shared_mesh):
-    V, faces = shared_mesh("beast.obj")          # quads and n-gons, far from its defects
+    V, faces = shared_mesh("beast.obj")  # quads and n-gons, far from its defects
     F = triangulate(faces)[0]
     far = int(np.argmax(np.linalg.norm(V - V[13841], axis=1)))
-    corners = core.geodesic_polygon(V, faces, far, 8 * np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)), 5, snap=True)
+    corners = core.geodesic_polygon(
+        V, faces, far, 8 * np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1)), 5, snap=True
+    )
     res = core.surface_coordinates(V, faces, corners)
     assert len(res.vertices) > 20 and np.isfinite(res.weights).all()
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
@@ -123,12 +132,12 @@ def test_defects_away_from_polygon_do_not_matter(shared_mesh):
 def test_nan_coordinates(plane):
     V, F = plane
     far = V.copy()
-    far[0] = np.nan                               # a corner of the sheet, far from the polygon
+    far[0] = np.nan  # a corner of the sheet, far from the polygon
     corners = [13 * 31 + 13, 13 * 31 + 18, 18 * 31 + 18, 18 * 31 + 13]
     res = core.surface_coordinates(far, F, corners)
     assert np.isfinite(res.weights).all()
     near = V.copy()
-    near[15 * 31 + 16] = np.nan                   # inside the polygon
+    near[15 * 31 + 16] = np.nan  # inside the polygon
     with pytest.raises(core.MeshError, match="NaN"):
         core.surface_coordinates(near, F, corners)
 
@@ -136,7 +145,7 @@ def test_nan_coordinates(plane):
 def test_zero_area_faces_inside_polygon(plane):
     V, F = plane
     V2 = V.copy()
-    V2[15 * 31 + 15] = V2[15 * 31 + 16]           # collapse an edge: zero-length edge, zero-area faces
+    V2[15 * 31 + 15] = V2[15 * 31 + 16]  # collapse an edge: zero-length edge, zero-area faces
     with pytest.raises(core.MeshError, match="degenerate"):
         core.surface_coordinates(V2, F, _square())
 
@@ -144,7 +153,7 @@ def test_zero_area_faces_inside_polygon(plane):
 def test_non_manifold_edge_inside_polygon(plane):
     V, F = plane
     extra_v = np.r_[V, [[0.0, 0.0, 0.5]]]
-    F2 = np.r_[F, [[F[500, 0], F[500, 1], len(V)]]]   # a fin on an interior edge
+    F2 = np.r_[F, [[F[500, 0], F[500, 1], len(V)]]]  # a fin on an interior edge
     with pytest.raises(core.MeshError, match="non-manifold"):
         core.surface_coordinates(extra_v, F2, _square())
 
@@ -200,7 +209,7 @@ def test_unknown_kinds_are_refused(plane):
 
 def test_geodesic_polygon_refuses_corners_off_the_surface(plane):
     V, F = plane
-    corner_vertex = 0                                # a corner of the 2 x 2 sheet
+    corner_vertex = 0  # a corner of the 2 x 2 sheet
     with pytest.raises(core.PolygonError, match="no vertex lies near"):
         core.geodesic_polygon(V, F, corner_vertex, 0.5, 8, snap=True)
     ok = core.geodesic_polygon(V, F, 15 * 31 + 15, 0.5, 8, snap=True)
@@ -259,7 +268,16 @@ def _pentagon(surface, shared_mesh):
         return V, F, [int(np.argmin(((V - p) ** 2).sum(1))) for p in pts]
     if surface == "peaks":
         V, F = shapes.height_field("peaks", n=61)
-        return V, F, [int(c) for c in core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 5, snap=True)]
+        return (
+            V,
+            F,
+            [
+                int(c)
+                for c in core.geodesic_polygon(
+                    V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 5, snap=True
+                )
+            ],
+        )
     V, F = shared_mesh("spot.obj")
     return V, F, [int(c) for c in core.geodesic_polygon(V, F, 100, 0.12, 5, snap=True)]
 
@@ -271,7 +289,7 @@ def test_self_crossing_corner_order_is_refused(surface, order, shared_mesh):
     with negative weights) or a pentagram order (old: accepted, 67 vertices inside twice) make
     geodesic sides cross: refused with its own message naming the corners."""
     V, F, c = _pentagon(surface, shared_mesh)
-    assert len(core.surface_coordinates(V, F, c).vertices) > 20          # the proper order computes
+    assert len(core.surface_coordinates(V, F, c).vertices) > 20  # the proper order computes
     if order == "pentagram":
         bad = [c[i] for i in (0, 2, 4, 1, 3)]
     else:
@@ -290,6 +308,7 @@ def test_too_many_corners_are_refused_at_once(shared_mesh):
     """Item 10: all 2,930 vertices of spot as corners ran past 300 s; above the documented limit
     (core.coordinates.MAX_CORNERS) it is refused before any work."""
     from core.coordinates import MAX_CORNERS
+
     V, F = shared_mesh("spot.obj")
     with pytest.raises(core.PolygonError, match=f"at most {MAX_CORNERS}"):
         core.surface_coordinates(V, F, np.arange(len(V)))
@@ -300,6 +319,7 @@ def test_whole_surface_polygon_is_refused_before_any_propagation(name, shared_me
     """Item 10: a polygon spanning the whole bunny took 18 s to end in PolygonError. No regular
     geodesic ball of its size fits on the surface (area bound), so it is refused up front."""
     from core.geodesic import GeodesicSolver
+
     V, faces = shared_mesh(name)
     F = triangulate(faces, V)[0]
     used = np.unique(F)
@@ -307,6 +327,7 @@ def test_whole_surface_polygon_is_refused_before_any_propagation(name, shared_me
 
     def no_propagation(*a, **k):
         raise AssertionError("a propagation ran")
+
     monkeypatch.setattr(GeodesicSolver, "distances", no_propagation)
     with pytest.raises(core.PolygonError, match="too large to be injective") as e:
         core.surface_coordinates(V, F, c)

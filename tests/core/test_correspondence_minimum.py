@@ -3,6 +3,7 @@ the polygon's corners: against pairs whose map is known (an isometric fold, and 
 stretched 1.5x along x: the truth is the same vertex index), and on held-out real poses. U is
 recomputed independently with pygeodesic on the whole target: at vertices from the corners, and at
 each refined point by inserting the point into its triangle and propagating from it."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,18 +14,21 @@ import core
 from core import shapes
 from core.center_of_mass import MINIMUM_TOL
 
-N = 41                                   # grid vertices per side; spacing H on [-1, 1]
+N = 41  # grid vertices per side; spacing H on [-1, 1]
 H = 2.0 / (N - 1)
 
 
 def _pygeodesic():
     from pygeodesic import geodesic
+
     return geodesic
 
 
 def _distances(V, F, sources):
     """(M, s) exact distances from each of ``sources`` over the whole mesh."""
-    alg = _pygeodesic().PyGeodesicAlgorithmExact(np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32))
+    alg = _pygeodesic().PyGeodesicAlgorithmExact(
+        np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32)
+    )
     out = [alg.geodesicDistances(np.array([int(s)], np.int32), None)[0] for s in sources]
     return np.stack([np.asarray(d, float) for d in out], 1)
 
@@ -32,7 +36,7 @@ def _distances(V, F, sources):
 def _distances_from_point(V, F, face, bary, targets):
     """(len(targets),) exact distances from the surface point ``bary`` of triangle ``face``: the
     point is inserted as a vertex (into the triangle, or into the edge it lies on)."""
-    b = np.where(bary < 1e-4, 0.0, bary)           # no sliver triangles (pygeodesic needs angles > 1e-5)
+    b = np.where(bary < 1e-4, 0.0, bary)  # no sliver triangles (pygeodesic needs angles > 1e-5)
     b /= b.sum()
     tri = F[face]
     if (b > 0).sum() == 1:
@@ -44,13 +48,13 @@ def _distances_from_point(V, F, face, bary, targets):
     new = []
     if (b > 0).all():
         new = [[tri[0], tri[1], p], [tri[1], tri[2], p], [tri[2], tri[0], p]]
-    else:                                          # on the edge a -> c opposite the zero coordinate
+    else:  # on the edge a -> c opposite the zero coordinate
         k = int(np.argmin(b))
         a, c, o = tri[(k + 1) % 3], tri[(k + 2) % 3], tri[k]
         new = [[a, p, o], [p, c, o]]
         twin = np.flatnonzero(((F == c) | (F == a)).sum(1) == 2)
         twin = twin[twin != face]
-        for t in twin:                              # the triangle across the edge runs c -> a
+        for t in twin:  # the triangle across the edge runs c -> a
             keep[t] = False
             d = next(v for v in F[t] if v not in (a, c))
             new += [[c, p, d], [p, a, d]]
@@ -99,7 +103,7 @@ def _folded_pair(stretch):
     V, F = shapes.grid(N, size=2.0, jitter=0.3, seed=1)
     corners = [int(c) for c in core.geodesic_polygon(V, F, 20 * N + 20, 0.6, 5, snap=True, rotation=0.3)]
     j = corners[3] % N + 1
-    V[np.arange(N) * N + j, 0] = -1.0 + j * H       # the crease column straight, on edges
+    V[np.arange(N) * N + j, 0] = -1.0 + j * H  # the crease column straight, on edges
     T = V * [stretch, 1.0, 1.0]
     return V, F, corners, _fold(T, stretch * (-1.0 + j * H), 2.6)
 
@@ -124,7 +128,7 @@ def test_points_next_to_corners_land_on_the_truth_at_local_minima_of_U(stretch):
     m = core.correspond(V, F, corners, T, F, corners)
     rows = _near_corners(F, corners, m.source_vertices)
     assert len(rows) > 30, "the test needs source points next to the corners"
-    h = np.median(np.linalg.norm(T[F] - T[np.roll(F, 1, axis=1)], axis=-1))          # the target's edge
+    h = np.median(np.linalg.norm(T[F] - T[np.roll(F, 1, axis=1)], axis=-1))  # the target's edge
     err = np.linalg.norm(m.target_points - T[m.source_vertices], axis=1) / h
     assert err.max() < 0.75, f"{(err > 0.75).sum()} points off the truth, up to {err.max():.2f} edges"
     # a source vertex on a side maps onto the target's side, where inside is either answer
@@ -152,29 +156,37 @@ def test_camel_poses_map_to_local_minima_of_U(shared_mesh, center, radius, n):
     Vt, ft = shared_mesh("camel-gallop-07.off")
     Fs, Ft = triangles(fs), triangles(ft)
     ct = [int(c) for c in core.geodesic_polygon(Vt, Ft, center, radius, n, snap=True)]
-    shift = Vt.mean(0) - Vs.mean(0)                  # the poses are near each other
+    shift = Vt.mean(0) - Vs.mean(0)  # the poses are near each other
     cs = [int(np.argmin(((Vs + shift - Vt[c]) ** 2).sum(1))) for c in ct]
     m = core.correspond(Vs, Fs, cs, Vt, Ft, ct, workers=1)
     assert len(m.source_vertices) > 40
     inside = m.target_inside
     assert m.target_minimum[inside].all() and inside.mean() > 0.95
     D2 = _distances(Vt, Ft, ct) ** 2
-    U = m.weights @ D2.T                                                          # (r, M)
+    U = m.weights @ D2.T  # (r, M)
     best = np.argmin(U, axis=1)
     np.testing.assert_array_equal(m.target_vertices[inside], best[inside])
-    ring_edge = np.array([np.linalg.norm(Vt[_one_ring(Ft, int(np.flatnonzero((Ft == b).any(1))[0]))] - Vt[b],
-                                         axis=1).max() for b in best])
+    ring_edge = np.array(
+        [
+            np.linalg.norm(Vt[_one_ring(Ft, int(np.flatnonzero((Ft == b).any(1))[0]))] - Vt[b], axis=1).max()
+            for b in best
+        ]
+    )
     gap = np.linalg.norm(m.target_points - Vt[best], axis=1)
     assert (gap <= ring_edge)[inside].all(), np.flatnonzero(inside & (gap > ring_edge))
     tri = Ft[m.target_faces]
     P = Vt[tri]
-    Ux = np.einsum("rk,rk->r", m.target_barycentric,
-                   np.take_along_axis(U, tri, 1) - ((P - m.target_points[:, None]) ** 2).sum(-1))
+    Ux = np.einsum(
+        "rk,rk->r",
+        m.target_barycentric,
+        np.take_along_axis(U, tri, 1) - ((P - m.target_points[:, None]) ** 2).sum(-1),
+    )
     e2 = ((P - np.roll(P, 1, axis=1)) ** 2).sum(-1).max(1)
     ring_min = np.array([U[r, _one_ring(Ft, f)].min() for r, f in enumerate(m.target_faces)])
     excess = (Ux - ring_min) / e2
-    assert (excess[inside] <= MINIMUM_TOL).all(), [(int(r), round(float(excess[r]), 3))
-                                                   for r in np.flatnonzero(inside & (excess > MINIMUM_TOL))]
+    assert (excess[inside] <= MINIMUM_TOL).all(), [
+        (int(r), round(float(excess[r]), 3)) for r in np.flatnonzero(inside & (excess > MINIMUM_TOL))
+    ]
     near = _near_corners(Fs, cs, m.source_vertices)
     assert len(near) > 10
     assert _off_minimum(Vt, Ft, ct, m, near[:: max(1, len(near) // 12)]) == []
@@ -185,6 +197,7 @@ def test_the_minimiser_over_a_triangle_is_that_of_the_quadratic():
     |x - c|^2 + u0 (Hessian 2 I) given by its corner values, with c inside, outside and on the
     far side of random triangles."""
     from core.center_of_mass import minimise_on_triangles
+
     rng = np.random.default_rng(0)
     P = rng.normal(size=(200, 3, 3))
     c = P.mean(1) + rng.normal(scale=1.5, size=(200, 3))
@@ -193,7 +206,7 @@ def test_the_minimiser_over_a_triangle_is_that_of_the_quadratic():
     assert (lam >= -1e-12).all() and np.allclose(lam.sum(1), 1)
     a, b = np.meshgrid(np.linspace(0, 1, 201), np.linspace(0, 1, 201))
     keep = a + b <= 1
-    L = np.stack([1 - a[keep] - b[keep], a[keep], b[keep]], -1)                # (s, 3)
+    L = np.stack([1 - a[keep] - b[keep], a[keep], b[keep]], -1)  # (s, 3)
     X = np.einsum("sk,qkd->qsd", L, P)
     sampled = (((X - c[:, None]) ** 2).sum(-1) + (U[:, 0] - ((P[:, 0] - c) ** 2).sum(-1))[:, None]).min(1)
     assert (val <= sampled + 1e-12).all()

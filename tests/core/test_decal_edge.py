@@ -7,6 +7,7 @@ linear precision of the planar coordinates outside the polygon on a flat sheet (
 closed form), the target polygon's sides (core.regular_polygon is a closed form checked in
 test_applications), and the points where the traced geodesic sides cross the mesh's edges, located on
 the input triangles by an exact closest-point search."""
+
 import numpy as np
 import pytest
 
@@ -48,7 +49,11 @@ def _bent_rectangle():
     return V, F, core.geodesic_polygon(V, F, p, width=0.9, height=0.6, rotation=0.4)
 
 
-CASES = {"sphere rectangle": _sphere_rectangle, "sphere hexagon": _sphere_hexagon, "bent sheet rectangle": _bent_rectangle}
+CASES = {
+    "sphere rectangle": _sphere_rectangle,
+    "sphere hexagon": _sphere_hexagon,
+    "bent sheet rectangle": _bent_rectangle,
+}
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -56,7 +61,9 @@ def test_outer_ring_is_every_outside_neighbour_of_the_inside(case):
     V, F, corners = CASES[case]()
     res = core.surface_coordinates(V, F, corners, outer_ring=True)
     ring = res.ring
-    assert set(ring.vertices.tolist()) | set(ring.undefined.tolist()) == _outside_neighbours(F, res.vertices, corners)
+    assert set(ring.vertices.tolist()) | set(ring.undefined.tolist()) == _outside_neighbours(
+        F, res.vertices, corners
+    )
     assert len(ring.undefined) == 0 and not np.isin(ring.vertices, res.vertices).any()
     # the inside rows are untouched by the ring, and the concatenation keeps the inside mask apart
     plain = core.surface_coordinates(V, F, corners)
@@ -71,12 +78,12 @@ def test_outer_ring_rows_are_coordinates_of_a_point_outside_its_gradient_polygon
     V, F, corners = _sphere_hexagon()
     ring = core.surface_coordinates(V, F, corners, planar=planar, outer_ring=True).ring
     assert len(ring.vertices) > 40
-    np.testing.assert_allclose(ring.weights.sum(1), 1.0, atol=1e-12)           # partition of unity
+    np.testing.assert_allclose(ring.weights.sum(1), 1.0, atol=1e-12)  # partition of unity
     size = np.linalg.norm(ring.gradient, axis=2).max(1)
     com = np.linalg.norm(np.einsum("rn,rnk->rk", ring.weights, ring.gradient), axis=1)
-    assert (com <= 1e-9 * size).all()                                          # centre of mass
-    assert (np.abs(winding_number(ring.gradient)) < 1e-6).all()                # outside: winds 0 times
-    assert (ring.weights.min(1) < 0).all()         # outside, some coordinate is negative
+    assert (com <= 1e-9 * size).all()  # centre of mass
+    assert (np.abs(winding_number(ring.gradient)) < 1e-6).all()  # outside: winds 0 times
+    assert (ring.weights.min(1) < 0).all()  # outside, some coordinate is negative
 
 
 def test_maximum_entropy_has_no_outer_ring():
@@ -119,8 +126,15 @@ def _distance_to_segment(P, a, b):
     return np.linalg.norm(P - (a + t[:, None] * d), axis=1)
 
 
-@pytest.mark.parametrize("case,planar", [("sphere rectangle", "mean_value"), ("sphere hexagon", "mean_value"),
-                                         ("sphere hexagon", "wachspress"), ("bent sheet rectangle", "mean_value")])
+@pytest.mark.parametrize(
+    "case,planar",
+    [
+        ("sphere rectangle", "mean_value"),
+        ("sphere hexagon", "mean_value"),
+        ("sphere hexagon", "wachspress"),
+        ("bent sheet rectangle", "mean_value"),
+    ],
+)
 def test_decal_uv_at_every_side_crossing_lies_on_the_target_boundary(case, planar):
     """Inside every face crossing a side, the UV the renderer interpolates at the exact
     crossing point lies on the target polygon's side, within 1e-3 of the decal's size (1 in UV)."""
@@ -157,7 +171,9 @@ def test_two_outer_rings_have_linear_precision_on_the_plane():
     corners = [9 * n + 9, 9 * n + 31, 31 * n + 31, 31 * n + 9]
     one = core.surface_coordinates(V, F, corners, outer_ring=True).ring
     two = core.surface_coordinates(V, F, corners, outer_ring=2).ring
-    assert set(one.vertices.tolist()) < set(two.vertices.tolist()) and len(two.vertices) > len(one.vertices) + 60
+    assert (
+        set(one.vertices.tolist()) < set(two.vertices.tolist()) and len(two.vertices) > len(one.vertices) + 60
+    )
     np.testing.assert_allclose(two.weights @ V[corners], V[two.vertices], atol=1e-9)
     with pytest.raises(core.SurfaceCoordsError, match="ring_depth=2"):
         core.SurfacePolygon(V, F, corners).coordinates(outer_ring=2)
@@ -169,11 +185,12 @@ def test_two_outer_rings_cover_every_face_a_side_crosses_on_a_coarse_mesh(shared
     # followed the mesh; with two rings every such face has coordinates at all its corners. The
     # faces crossed are found from the traced sides by a closest-point search on the input mesh
     from core.triangulation import triangulate
+
     V, faces = shared_mesh("spot.obj")
     V = np.asarray(V, float)
     F = triangulate(faces)[0]
     diag = np.linalg.norm(np.ptp(V, 0))
-    rng = np.random.default_rng(1)                 # scripts/decal_edge_sweep.py's first spot decals
+    rng = np.random.default_rng(1)  # scripts/decal_edge_sweep.py's first spot decals
     missed = {1: 0, 2: 0}
     for _ in range(3):
         p = core.closest_points(V, F, [V[rng.integers(len(V))]]).points()[0]
@@ -193,12 +210,14 @@ def test_two_outer_rings_cover_every_face_a_side_crosses_on_a_coarse_mesh(shared
 def test_outer_rings_are_certified_with_the_inside(monkeypatch):
     # what the certificate must hold exact: the inside and depth + 1 rings (the ring's own one-rings)
     import core.region as region
+
     seen = []
     real = region.RegionGrowth.certify
 
     def spy(self, local, inside):
         seen.append(self.read_rings)
         return real(self, local, inside)
+
     monkeypatch.setattr(region.RegionGrowth, "certify", spy)
     V, F, corners = _sphere_hexagon()
     for depth in (1, 2, 3):

@@ -1,6 +1,7 @@
 """A small fixed sample of ``make fuzz`` (scripts/fuzz.py): every input class, each case in its own
 process with a time limit; no defect (crash, hang, foreign exception, wrong result, silently
 accepted bad input, changed arguments, output on stdout)."""
+
 import sys
 from collections import Counter
 from pathlib import Path
@@ -35,7 +36,9 @@ def test_fuzz_counts_a_crash_a_hang_and_a_foreign_exception_as_defects():
     import os
     import signal
     import time
+
     import core
+
     fuzz = _fuzz()
 
     def crash():
@@ -53,10 +56,19 @@ def test_fuzz_counts_a_crash_a_hang_and_a_foreign_exception_as_defects():
     def mutate(a):
         a[0] = 1.0
         return a
+
     import numpy as np
-    cases = [fuzz.Case("t", "-", name, fn, args, check="none", expect="any") for name, fn, args in
-             (("crash", crash, ()), ("hang", hang, ()), ("foreign", foreign, ()), ("ours", ours, ()),
-              ("mutate", mutate, (np.zeros(3),)))]
+
+    cases = [
+        fuzz.Case("t", "-", name, fn, args, check="none", expect="any")
+        for name, fn, args in (
+            ("crash", crash, ()),
+            ("hang", hang, ()),
+            ("foreign", foreign, ()),
+            ("ours", ours, ()),
+            ("mutate", mutate, (np.zeros(3),)),
+        )
+    ]
     res = {c.what: (v, d) for c, v, d, _ in fuzz.run_cases(cases, jobs=2, timeout=3, progress=False)}
     assert res["crash"][0] == "DEFECT" and "crash" in res["crash"][1]
     assert res["hang"][0] == "DEFECT" and "hang" in res["hang"][1]

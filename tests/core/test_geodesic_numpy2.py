@@ -6,6 +6,7 @@ life of a process. NumPy 1.x wrapped it silently, NumPy 2.x raises ``OverflowErr
 >= 2**31, so a whole process fails on every bounded propagation or on none. The property is therefore
 checked in several fresh processes, each against unbounded propagations of the same sources.
 """
+
 from __future__ import annotations
 
 import json
@@ -14,7 +15,6 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-
 from conftest import ROOT
 
 N_PROCESSES = 8

@@ -6,6 +6,7 @@ body (nearly identical inputs get the same verdict). A polygon spanning less tha
 half a turn is an ordinary flat polygon in the development and must be accepted, with the planar
 mean value coordinates of the developed corners.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,7 +14,7 @@ import pytest
 
 import core
 
-L, R0, K = 1.5, 0.12, 0.35          # z in [0, L], radius R0 + K z
+L, R0, K = 1.5, 0.12, 0.35  # z in [0, L], radius R0 + K z
 
 
 def tapered_tube(nu: int, nv: int):
@@ -83,14 +84,16 @@ def test_polygon_under_half_a_turn_is_accepted_with_its_developed_coordinates(nu
     assert len(res.vertices) > 100
     # the closed form is 0/0 at the corners and on the sides (tan(pi/2)): Lagrange there instead
     at_corner = np.isin(res.vertices, corners)
-    np.testing.assert_allclose(res.weights[at_corner], np.eye(4)[[corners.index(v) for v in res.vertices[at_corner]]],
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        res.weights[at_corner], np.eye(4)[[corners.index(v) for v in res.vertices[at_corner]]], atol=1e-12
+    )
     ok = np.isfinite(want).all(1)
     assert ok.mean() > 0.9
     assert np.abs(res.weights[ok] - want[ok]).max() < 30 * (h / R0) ** 2 + 1e-3
 
 
 # ---- a face folded over onto its neighbours (a sliver turned back, as scans and decimation leave) ----
+
 
 def folded_grid(eps: float):
     """A flat 31 x 31 unit grid whose vertex q = (15, 15) is pushed just across the edge
@@ -100,7 +103,12 @@ def folded_grid(eps: float):
     i, j = np.meshgrid(np.arange(N), np.arange(N), indexing="ij")
     V = np.c_[i.ravel(), j.ravel(), np.zeros(N * N)].astype(float)
     a, b = np.meshgrid(np.arange(N - 1), np.arange(N - 1), indexing="ij")
-    v00, v10, v11, v01 = (a * N + b).ravel(), ((a + 1) * N + b).ravel(), ((a + 1) * N + b + 1).ravel(), (a * N + b + 1).ravel()
+    v00, v10, v11, v01 = (
+        (a * N + b).ravel(),
+        ((a + 1) * N + b).ravel(),
+        ((a + 1) * N + b + 1).ravel(),
+        (a * N + b + 1).ravel(),
+    )
     F = np.r_[np.c_[v00, v10, v11], np.c_[v00, v11, v01]]
     q = 15 * N + 15
     V[q, :2] = [15.5 + eps, 14.5 - eps]
@@ -119,7 +127,7 @@ def test_a_thin_fold_inside_the_polygon_leaves_no_hole():
     inside[res.vertices] = True
     f_in = F[inside[F].all(1)]
     edges = np.unique(np.sort(np.r_[f_in[:, [0, 1]], f_in[:, [1, 2]], f_in[:, [2, 0]]], axis=1), axis=0)
-    assert len(np.unique(f_in)) - len(edges) + len(f_in) == 1          # Euler characteristic of a disc
+    assert len(np.unique(f_in)) - len(edges) + len(f_in) == 1  # Euler characteristic of a disc
     P = V[corners, :2]
     with np.errstate(divide="ignore", invalid="ignore"):
         want = mean_value_closed_form(V[res.vertices, :2], P)
@@ -155,8 +163,11 @@ def uv_sphere(segments: int, rings: int):
     lat = np.pi * np.arange(1, rings) / rings
     lon = 2 * np.pi * np.arange(segments) / segments
     La, Lo = np.meshgrid(lat, lon, indexing="ij")
-    V = np.r_[[[0, 0, 1.0]], np.c_[(np.sin(La) * np.cos(Lo)).ravel(), (np.sin(La) * np.sin(Lo)).ravel(),
-                                   np.cos(La).ravel()], [[0, 0, -1.0]]]
+    V = np.r_[
+        [[0, 0, 1.0]],
+        np.c_[(np.sin(La) * np.cos(Lo)).ravel(), (np.sin(La) * np.sin(Lo)).ravel(), np.cos(La).ravel()],
+        [[0, 0, -1.0]],
+    ]
     ring = lambda r: 1 + r * segments + np.arange(segments)
     nxt = lambda r: 1 + r * segments + (np.arange(segments) + 1) % segments
     F = [np.c_[np.zeros(segments, int), nxt(0), ring(0)]]
@@ -171,7 +182,7 @@ def test_a_cap_on_a_closed_sphere_has_no_hole_and_its_whole_inside():
     # on a closed surface the region has no rim: the exterior is the far side, not a hole
     V, F = uv_sphere(16, 8)
     z = V[:, 2]
-    ring = np.flatnonzero(np.abs(z - np.cos(3 * np.pi / 8)) < 1e-9)   # the ring just above the equator
+    ring = np.flatnonzero(np.abs(z - np.cos(3 * np.pi / 8)) < 1e-9)  # the ring just above the equator
     ring = ring[np.argsort(np.arctan2(V[ring, 1], V[ring, 0]))]
     res = core.surface_coordinates(V, F, ring.tolist(), workers=1)
     assert sorted(res.vertices.tolist()) == np.flatnonzero(z > np.cos(3 * np.pi / 8) - 1e-9).tolist()
@@ -196,6 +207,7 @@ def test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices
     # propagation over the whole mesh from every corner (a solver the construction never sees)
     from core.geodesic import GeodesicSolver
     from core.triangulation import triangulate
+
     V, faces = shared_mesh("cheburashka.obj")
     V = np.asarray(V, float)
     F = triangulate(faces, V)[0]
@@ -208,9 +220,9 @@ def test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices
         verts = tuple(int(x) for x in msg.split("(vertices ")[1].split(")")[0].split(", "))
         said.add((named, verts))
     assert len(said) == 1
-    (named, verts), = said
-    solver = GeodesicSolver(V, F)                  # cheburashka is one closed piece, every vertex used
-    d = np.array([solver.distances(c)[list(verts)] for c in corners])      # (n, k)
+    ((named, verts),) = said
+    solver = GeodesicSolver(V, F)  # cheburashka is one closed piece, every vertex used
+    d = np.array([solver.distances(c)[list(verts)] for c in corners])  # (n, k)
     assert (np.argmin(d, axis=0) == corners.index(named)).all()
     assert named != corners[0]
 
@@ -221,6 +233,7 @@ def test_a_polygon_around_a_sharp_cone_apex_is_refused():
     # there winds around the origin (main used to return the pentagon's inside without its 221
     # vertices nearest the apex, nothing said)
     from references import cone
+
     V, F = cone(24, 48)[:2]
     corners = (1 + 15 * 48 + (np.arange(5) * 48) // 5).tolist()
     with pytest.raises(core.PolygonError, match="too large to be injective.*another order"):
@@ -233,6 +246,7 @@ def test_a_vertex_on_a_side_that_the_inside_encloses_is_inside(shared_mesh):
     # outside while all its neighbours are inside. It is on the polygon, not a hole: inside, the
     # inside a disc (it was refused as a cut locus; before the hole test, silently left out)
     from core.triangulation import triangulate
+
     V, faces = shared_mesh("ogre.obj")
     V = np.asarray(V, float)
     F = triangulate(faces, V)[0]
@@ -241,12 +255,18 @@ def test_a_vertex_on_a_side_that_the_inside_encloses_is_inside(shared_mesh):
     A = np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1)
     A = np.where(np.isfinite(A), A, 0.0)
     for _ in range(2):
-        f, b, rot = int(rng.choice(len(F), p=A / A.sum())), rng.dirichlet([1, 1, 1]), float(rng.uniform(0, np.pi))
+        f, b, rot = (
+            int(rng.choice(len(F), p=A / A.sum())),
+            rng.dirichlet([1, 1, 1]),
+            float(rng.uniform(0, np.pi)),
+        )
     assert f == 117906
-    corners = core.geodesic_polygon(V, F, core.SurfacePoint(f, b), width=0.03 * diag, height=0.02 * diag, rotation=rot)
+    corners = core.geodesic_polygon(
+        V, F, core.SurfacePoint(f, b), width=0.03 * diag, height=0.02 * diag, rotation=rot
+    )
     pol = core.SurfacePolygon(V, F, corners, workers=1)
     ring = np.unique(F[(F == 43227).any(1)])
-    h = np.linalg.norm(V[ring] - V[43227], axis=1).max()                # its longest edge
+    h = np.linalg.norm(V[ring] - V[43227], axis=1).max()  # its longest edge
     assert min(np.linalg.norm(s - V[43227], axis=1).min() for s in pol.sides) < 0.5 * h
     res = pol.coordinates()
     assert 43227 in res.vertices
@@ -255,4 +275,4 @@ def test_a_vertex_on_a_side_that_the_inside_encloses_is_inside(shared_mesh):
     inside[res.vertices] = True
     f_in = F[inside[F].all(1)]
     edges = np.unique(np.sort(np.r_[f_in[:, [0, 1]], f_in[:, [1, 2]], f_in[:, [2, 0]]], axis=1), axis=0)
-    assert len(np.unique(f_in)) - len(edges) + len(f_in) == 1          # a disc
+    assert len(np.unique(f_in)) - len(edges) + len(f_in) == 1  # a disc

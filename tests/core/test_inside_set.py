@@ -5,13 +5,14 @@ intersection of the hemispheres its great-circle sides bound; on a flat sheet, t
 point-in-polygon test of its straight sides. Vertices within a band around the sides (where the
 mesh's geodesics and the smooth ones may put them either way) are not compared.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import triangles
 
 import core
-from conftest import triangles
 from core.shapes import grid, uv_sphere
 
 #: placements per surface in the sweep (500 in all)
@@ -24,7 +25,7 @@ def sphere_inside(X: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     C = C / np.linalg.norm(C, axis=1)[:, None]
     nrm = np.cross(C, np.roll(C, -1, axis=0))
     nrm /= np.linalg.norm(nrm, axis=1)[:, None]
-    s = X @ nrm.T                                           # (m, n) signed sines to each side
+    s = X @ nrm.T  # (m, n) signed sines to each side
     o = np.sign((C.mean(0) @ nrm.T).sum())
     return (o * s > 0).all(1), (np.abs(s) < 0.02).any(1)
 
@@ -48,7 +49,8 @@ def _compare(res, inside_ref, band, what):
     extra = np.flatnonzero(~inside_ref & off & got)
     assert len(missing) == 0 and len(extra) == 0, (
         f"{what}: {len(missing)} enclosed vertices missing (e.g. {missing[:5]}), {len(extra)} outside returned "
-        f"(e.g. {extra[:5]}); {int(got.sum())} returned, {int((inside_ref & off).sum())} expected off the band")
+        f"(e.g. {extra[:5]}); {int(got.sum())} returned, {int((inside_ref & off).sum())} expected off the band"
+    )
 
 
 @pytest.mark.parametrize("diagonal", [0, 1])
@@ -84,8 +86,9 @@ def _random_sphere_polygon(rng, V, F, pl):
         w, h = rng.uniform(0.25, 0.7, 2)
         return pl.rectangle(c, float(w), float(h), float(rng.uniform(0, 2 * np.pi)), reference=(1, 0, 0))
     n = int(rng.choice([3, 4, 5, 6, 8]))
-    return core.geodesic_polygon(V, F, c, radius=float(rng.uniform(0.15, 0.4)), n=n,
-                                 rotation=float(rng.uniform(0, 2 * np.pi)))
+    return core.geodesic_polygon(
+        V, F, c, radius=float(rng.uniform(0.15, 0.4)), n=n, rotation=float(rng.uniform(0, 2 * np.pi))
+    )
 
 
 @pytest.mark.parametrize("diagonal", [0, 1])
@@ -100,7 +103,7 @@ def test_random_polygons_on_a_uv_sphere_match_the_spherical_inside(diagonal):
         try:
             corners = _random_sphere_polygon(rng, V, F, pl)
         except core.PolygonError:
-            continue                     # a rectangle that does not exist there is refused, not placed
+            continue  # a rectangle that does not exist there is refused, not placed
         res = core.surface_coordinates(V, F, corners)
         ref, band = sphere_inside(V, np.array([q.position(V, F) for q in corners]))
         _compare(res, ref, band, f"placement {k}")
@@ -115,17 +118,23 @@ def test_random_polygons_on_a_jittered_sheet_match_the_planar_inside():
     for k in range(SWEEP["jittered_sheet"]):
         c = core.closest_points(V, F, [(*rng.uniform(-0.45, 0.45, 2), 0.0)]).points()[0]
         n = int(rng.choice([3, 4, 5, 6, 8]))
-        corners = core.geodesic_polygon(V, F, c, radius=float(rng.uniform(0.08, 0.45)), n=n,
-                                        rotation=float(rng.uniform(0, 2 * np.pi)))
+        corners = core.geodesic_polygon(
+            V, F, c, radius=float(rng.uniform(0.08, 0.45)), n=n, rotation=float(rng.uniform(0, 2 * np.pi))
+        )
         res = core.surface_coordinates(V, F, corners)
         C = np.array([q.position(V, F) for q in corners])[:, :2]
         ref, band = planar_inside(V[:, :2], C, 1e-6)
         _compare(res, ref, band, f"placement {k}")
 
 
-@pytest.mark.parametrize("corners, what", [([214, 218, 222], "three collinear"),
-                                           ([214, 216, 218, 220], "four collinear"),
-                                           ([214, 220, 217], "folded back")])
+@pytest.mark.parametrize(
+    "corners, what",
+    [
+        ([214, 218, 222], "three collinear"),
+        ([214, 216, 218, 220], "four collinear"),
+        ([214, 220, 217], "folded back"),
+    ],
+)
 def test_polygons_without_area_are_refused(corners, what):
     """Corners on one straight line span no area: refused, not given erratic weights."""
     V, F = grid(21, 2.0)
@@ -146,6 +155,7 @@ def test_random_polygons_on_scans_return_what_their_traced_sides_enclose(shared_
     vertices its sides (traced by pygeodesic on the whole mesh) enclose, found by brute force."""
     from pygeodesic import geodesic
     from references import enclosed_by_paths
+
     V, faces = shared_mesh(name)
     F = triangles(faces)
     alg = geodesic.PyGeodesicAlgorithmExact(V, F)
@@ -159,14 +169,22 @@ def test_random_polygons_on_scans_return_what_their_traced_sides_enclose(shared_
     for k in range(25):
         c = int(rng.integers(len(V)))
         try:
-            corners = core.geodesic_polygon(V, F, c, radius=float(rng.uniform(0.03, 0.1) * np.sqrt(area)),
-                                            n=int(rng.choice([3, 4, 6, 8])), rotation=float(rng.uniform(0, 6.3)),
-                                            snap=True)
+            corners = core.geodesic_polygon(
+                V,
+                F,
+                c,
+                radius=float(rng.uniform(0.03, 0.1) * np.sqrt(area)),
+                n=int(rng.choice([3, 4, 6, 8])),
+                rotation=float(rng.uniform(0, 6.3)),
+                snap=True,
+            )
             res = core.surface_coordinates(V, F, corners)
         except core.PolygonError:
-            continue                    # too large to be injective there, or a thin part inside: refused
-        paths = [alg.geodesicDistance(int(corners[(i + 1) % len(corners)]), int(corners[i]))[1]
-                 for i in range(len(corners))]
+            continue  # too large to be injective there, or a thin part inside: refused
+        paths = [
+            alg.geodesicDistance(int(corners[(i + 1) % len(corners)]), int(corners[i]))[1]
+            for i in range(len(corners))
+        ]
         far = int(np.argmax(((V - V[corners].mean(0)) ** 2).sum(1)))
         ref, band = enclosed_by_paths(V, F, paths, far, 0.5 * longest * 1.01)
         _compare(res, ref, band, f"{name} polygon {k} around vertex {c}")
@@ -180,6 +198,7 @@ def test_a_polygon_whose_sides_wind_around_a_leg_is_refused(shared_mesh):
     the directions to the corners do not hold. Refused; it used to give 140 vertices coordinates."""
     from pygeodesic import geodesic
     from references import enclosed_by_paths
+
     V, faces = shared_mesh("camel-gallop-07.off")
     F = triangles(faces)
     corners = [int(c) for c in core.geodesic_polygon(V, F, 2286, 0.108, 5, snap=True)]
@@ -198,7 +217,9 @@ def test_a_placed_rectangle_has_coordinates_or_is_refused_with_the_size_that_doe
     four corners, but its coordinates would be refused (a folded face inside). It is refused where
     it is placed, naming a size whose coordinates exist, checked here."""
     import re
+
     from core.placement import geodesic_rectangle
+
     V, faces = shared_mesh("cheburashka.obj")
     F = triangles(faces)
     q = [75, 2872, 1674, 1290]

@@ -5,20 +5,21 @@ sheet), meshed on a grid whose lines are geodesics (rulings along the axis, circ
 layout's sides pass through mesh vertices: the UV of both polygons at the same vertex is compared
 directly, and values along a side are checked against the closed form (linear in arc length).
 """
+
 import numpy as np
 import pytest
 
 import core
 
-NX, NY, STEP = 25, 17, 8          # grid vertices; corners every STEP vertices -> 3 x 2 quads
-R = 1.2                           # cylinder radius
-H = 0.05                          # grid spacing along the surface
+NX, NY, STEP = 25, 17, 8  # grid vertices; corners every STEP vertices -> 3 x 2 quads
+R = 1.2  # cylinder radius
+H = 0.05  # grid spacing along the surface
 
 
 def rolled_sheet():
-    u = np.arange(NX) * H                     # arc length around the cylinder
-    v = np.arange(NY) * H                     # along the axis
-    uu, vv = np.meshgrid(u, v)                # (NY, NX)
+    u = np.arange(NX) * H  # arc length around the cylinder
+    v = np.arange(NY) * H  # along the axis
+    uu, vv = np.meshgrid(u, v)  # (NY, NX)
     verts = np.stack([R * np.sin(uu / R), vv, R * (1 - np.cos(uu / R))], -1).reshape(-1, 3)
     idx = np.arange(NX * NY).reshape(NY, NX)
     a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, 1:], idx[1:, :-1]
@@ -53,7 +54,7 @@ def test_uv_jump_across_every_shared_side_is_below_a_thousandth_of_a_cell(comput
     verts, faces, idx, u, v, quads, cols, lay = computed
     k = len(quads)
     pairs = [(a, b) for a in range(k) for b in range(a + 1, k) if len(set(quads[a]) & set(quads[b])) == 2]
-    assert len(pairs) == 7, pairs                      # 3 x 2 cells: 4 vertical + 3 horizontal sides
+    assert len(pairs) == 7, pairs  # 3 x 2 cells: 4 vertical + 3 horizontal sides
     for a, b in pairs:
         ra, rb = lay.coordinates[a], lay.coordinates[b]
         common, ia, ib = _shared(ra, rb)
@@ -71,7 +72,7 @@ def test_uv_layout_covers_the_layout_and_puts_corners_on_the_regular_grid(comput
     assert not np.isnan(lay.uv[inside]).any(), "a vertex of the layout got no UV"
     for j, quad in enumerate(quads):
         c, r = j % cols, j // cols
-        want = (np.array([(c, r), (c + 1, r), (c + 1, r + 1), (c, r + 1)]) * lay.cell)
+        want = np.array([(c, r), (c + 1, r), (c + 1, r + 1), (c, r + 1)]) * lay.cell
         assert np.allclose(lay.uv[quad], want, atol=1e-12)
     # every UV lies in the layout's rectangle and increases with the surface's own coordinates
     assert lay.uv[:, 0].min() >= -1e-9 and lay.uv[:, 0].max() <= cols * lay.cell + 1e-9
@@ -99,7 +100,7 @@ def test_interpolation_from_all_layout_corners_is_continuous_and_linear_along_th
             fb = core.interpolate(rb.weights[ib], np.array([f[int(c)] for c in quads[b]]))
             assert np.max(np.abs(fa - fb)) < 1e-9, f"interpolant jumps across the side of {a} and {b}"
             p, q = side
-            length = np.hypot(u[q] - u[p], v[q] - v[p])      # the side is a grid line: arc length exact
+            length = np.hypot(u[q] - u[p], v[q] - v[p])  # the side is a grid line: arc length exact
             t = np.hypot(u[common] - u[p], v[common] - v[p]) / length
             closed = (1 - t) * f[p] + t * f[q]
             assert np.max(np.abs(fa - closed)) < 1e-9, f"side {p}-{q} is not linear in arc length"
@@ -110,7 +111,7 @@ def test_interpolation_from_all_layout_corners_is_continuous_and_linear_along_th
 def test_inconsistent_layout_is_refused_naming_the_vertex():
     verts, faces, idx, u, v = rolled_sheet()
     quads, cols = layout(idx)
-    quads[1] = np.roll(quads[1], 1)            # second quad's corners rotated: its cell corners disagree
+    quads[1] = np.roll(quads[1], 1)  # second quad's corners rotated: its cell corners disagree
     with pytest.raises(core.PolygonError, match="lands on different cell corners"):
         core.layout_uv(verts, faces, quads, cols)
     with pytest.raises(core.PolygonError, match="quads"):
@@ -118,6 +119,7 @@ def test_inconsistent_layout_is_refused_naming_the_vertex():
 
 
 # ---- a layout marked by edge loops (what a user selects in Edit Mode) ----------------------------------
+
 
 def _grid_line_edges(idx, xs, ys, x_range, y_range):
     """Mesh edges along the grid lines x = xs (from y_range[0] to y_range[1]) and y = ys."""
@@ -149,6 +151,7 @@ def test_layout_from_edge_loops_gives_the_cells_corner_lists():
 
 def test_layout_from_edges_on_a_closed_surface_takes_the_smaller_piece():
     from core import shapes
+
     V, F = shapes.icosphere(3)
     # a quad of great-circle-ish edge runs: the 4 sides of a small cell found by walking the mesh
     tri = F[0]
@@ -167,8 +170,10 @@ def test_layout_from_edges_refuses_what_is_not_a_grid():
     with pytest.raises(core.PolygonError, match="end at vertex"):
         core.layout_from_edges(verts, faces, _grid_line_edges(idx, [2, 7], [3], (2, 7), (3, 9)))
     # an L of three cells: not a full grid
-    e = np.r_[_grid_line_edges(idx, [0, 8, 16], [0, 8], (0, 16), (0, 8)),
-              _grid_line_edges(idx, [0, 8], [16], (0, 8), (8, 16))]
+    e = np.r_[
+        _grid_line_edges(idx, [0, 8, 16], [0, 8], (0, 16), (0, 8)),
+        _grid_line_edges(idx, [0, 8], [16], (0, 8), (8, 16)),
+    ]
     with pytest.raises(core.PolygonError, match="do not fill"):
         core.layout_from_edges(verts, faces, e)
     with pytest.raises(core.PolygonError, match="4 sides"):

@@ -6,18 +6,19 @@
 - a moved centre (an offset, a handle) gets a region holding every face within its reach, not the
   last centre's region when its ball does not fit in it.
 """
+
 import numpy as np
 
 import core
 from core import shapes
 from core.surface_point import closest_points
 
-N, STEP = 13, 4                  # a 13 x 13 sheet, quads STEP edges wide
-H = 2.0 / (N - 1)                # grid spacing of shapes.grid(N, 2.0)
+N, STEP = 13, 4  # a 13 x 13 sheet, quads STEP edges wide
+H = 2.0 / (N - 1)  # grid spacing of shapes.grid(N, 2.0)
 
 
 def _quads(columns, rows):
-    idx = np.arange(N * N).reshape(N, N)            # idx[row (y), column (x)]
+    idx = np.arange(N * N).reshape(N, N)  # idx[row (y), column (x)]
     out = []
     for r in range(rows):
         for c in range(columns):
@@ -52,18 +53,19 @@ def test_a_vertex_on_a_shared_side_keeps_the_uv_of_the_first_quad_listed():
             cover.setdefault(v, []).append((j, k))
     shared = {v: js for v, js in cover.items() if len(js) > 1}
     # the inner grid lines: columns - 1 vertical, rows - 1 horizontal, crossing at (columns-1)(rows-1)
-    lines = ((columns - 1) * (rows * STEP + 1) + (rows - 1) * (columns * STEP + 1)
-             - (columns - 1) * (rows - 1))
+    lines = (columns - 1) * (rows * STEP + 1) + (rows - 1) * (columns * STEP + 1) - (columns - 1) * (rows - 1)
     assert len(shared) == lines
     for v, js in shared.items():
         j, k = min(js)
-        assert lay.owner[v] == j, f"vertex {v} on the shared side of {[q for q, _ in js]}: owner {lay.owner[v]}"
-        here = (lay.coordinates[j].weights @ lay.targets[j])[k]     # as layout_uv computes it
+        assert lay.owner[v] == j, (
+            f"vertex {v} on the shared side of {[q for q, _ in js]}: owner {lay.owner[v]}"
+        )
+        here = (lay.coordinates[j].weights @ lay.targets[j])[k]  # as layout_uv computes it
         assert np.array_equal(lay.uv[v], here), "a later quad overwrote the UV of a shared side"
 
 
 def test_a_moved_centre_gets_a_region_holding_every_face_within_its_reach():
-    V, F = shapes.grid(41, 2.0)                      # flat: geodesic distances are Euclidean
+    V, F = shapes.grid(41, 2.0)  # flat: geodesic distances are Euclidean
     pl = core.Placer(V, F)
     c = closest_points(V, F, [[0.013, -0.021, 0.1]]).points()[0]
     x0 = c.position(V, F)

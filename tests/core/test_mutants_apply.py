@@ -1,6 +1,7 @@
 """``make mutate`` plants its bugs by exact snippet replacement: every snippet must still occur
 exactly once in the code, or a refactor would leave a mutant that plants nothing. When this fails,
 update the mutant's snippet in scripts/mutate.py to the new code (keep the same bug)."""
+
 import sys
 from pathlib import Path
 

@@ -1,4 +1,5 @@
 """Planar coordinates (the building block): the defining properties of each kind."""
+
 import numpy as np
 import pytest
 
@@ -50,7 +51,7 @@ def test_lagrange_property(kind):
 @pytest.mark.parametrize("eps", [0.0, 1e-300, 1e-200, 1e-100, 1e-15, 1e-9])
 def test_edge_linearity_and_finite_near_sides(kind, eps):
     t = 0.3
-    x = np.array([t, eps])                        # on / just inside side 0 of the square
+    x = np.array([t, eps])  # on / just inside side 0 of the square
     b = planar_coordinates((SQUARE - x)[None], kind)[0]
     assert np.isfinite(b).all()
     np.testing.assert_allclose(b, [1 - t, t, 0, 0], atol=1e-8 + 10 * eps)
@@ -130,7 +131,7 @@ def test_discrete_harmonic_limit_on_three_vertices_on_a_ray_from_the_origin():
     rng = np.random.default_rng(2)
     for _ in range(50):
         t = np.sort(rng.uniform(0.2, 3.0, 3)) * rng.choice([1, -1])
-        t = rng.permutation(t)                                # also folded runs (0 or 360 degrees)
+        t = rng.permutation(t)  # also folded runs (0 or 360 degrees)
         poly, idx = _ray_polygon(rng, t)
         b = core.discrete_harmonic(poly[None])[0]
         ref = np.zeros(len(poly))

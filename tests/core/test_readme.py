@@ -1,5 +1,6 @@
 """The README stays a README (short, Install and a picture near the top, no lab-notebook detail), and
 every page and picture the documentation links to exists, down to the heading a link points at."""
+
 import re
 from pathlib import Path
 
@@ -8,8 +9,16 @@ README = REPO / "README.md"
 MAX_LINES, MAX_WORDS = 250, 2500
 INSTALL_BY, PICTURE_BY = 60, 30
 # the pages the README must point readers to
-PAGES = ["docs/user-guide.md", "docs/operators.md", "docs/python-api.md", "docs/method.md", "docs/platforms.md",
-         "bench/RESULTS.md", "CHANGELOG.md", "DEVELOPING.md"]
+PAGES = [
+    "docs/user-guide.md",
+    "docs/operators.md",
+    "docs/python-api.md",
+    "docs/method.md",
+    "docs/platforms.md",
+    "bench/RESULTS.md",
+    "CHANGELOG.md",
+    "DEVELOPING.md",
+]
 
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 PICTURE = re.compile(r"!\[[^\]]*\]\(([^)\s]+)")
@@ -17,7 +26,9 @@ TEST_NAME = re.compile(r"\btest_\w+")
 # a commit hash: 7-40 hex digits with at least one digit and one letter (not a plain number or word)
 HASH = re.compile(r"\b(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b")
 MONTHS = "January|February|March|April|May|June|July|August|September|October|November|December"
-DATE = re.compile(rf"\b(19|20)\d\d-[01]\d-[0-3]\d\b|\b\d{{1,2}} ({MONTHS}) (19|20)\d\d\b|\b({MONTHS}) \d{{1,2}}, (19|20)\d\d\b")
+DATE = re.compile(
+    rf"\b(19|20)\d\d-[01]\d-[0-3]\d\b|\b\d{{1,2}} ({MONTHS}) (19|20)\d\d\b|\b({MONTHS}) \d{{1,2}}, (19|20)\d\d\b"
+)
 
 
 def _lines():
@@ -46,7 +57,9 @@ def anchors(page: Path) -> set:
 
 def test_readme_is_at_most_250_lines_and_2500_words():
     text = README.read_text()
-    assert len(text.splitlines()) <= MAX_LINES, f"README.md has {len(text.splitlines())} lines (at most {MAX_LINES})"
+    assert len(text.splitlines()) <= MAX_LINES, (
+        f"README.md has {len(text.splitlines())} lines (at most {MAX_LINES})"
+    )
     assert len(text.split()) <= MAX_WORDS, f"README.md has {len(text.split())} words (at most {MAX_WORDS})"
 
 
@@ -55,8 +68,10 @@ def test_readme_shows_a_picture_and_install_near_the_top():
     picture = _first(lines, PICTURE.pattern)
     install = _first(lines, r"^#{1,3} Install\b")
     assert picture is not None and picture <= PICTURE_BY, f"first picture on line {picture} (by {PICTURE_BY})"
-    assert install is not None and install <= INSTALL_BY, f"Install heading on line {install} (by {INSTALL_BY})"
-    body = "\n".join(lines[install:install + 40])
+    assert install is not None and install <= INSTALL_BY, (
+        f"Install heading on line {install} (by {INSTALL_BY})"
+    )
+    body = "\n".join(lines[install : install + 40])
     assert "Install from Disk" in body and "linux_x64" in body and "4.5" in body
 
 
@@ -76,7 +91,7 @@ def test_readme_links_every_documentation_page():
 def _check_links(page: Path):
     bad = []
     for target in LINK.findall(page.read_text()):
-        if re.match(r"[a-z]+:", target):          # http(s), mailto: not checked offline
+        if re.match(r"[a-z]+:", target):  # http(s), mailto: not checked offline
             continue
         path, _, anchor = target.partition("#")
         dest = (page.parent / path).resolve() if path else page
@@ -88,8 +103,13 @@ def _check_links(page: Path):
 
 
 def test_every_link_and_picture_in_the_readme_and_docs_exists():
-    pages = [README, REPO / "DEVELOPING.md", REPO / "CHANGELOG.md", REPO / "bench" / "RESULTS.md",
-             *sorted((REPO / "docs").glob("*.md"))]
+    pages = [
+        README,
+        REPO / "DEVELOPING.md",
+        REPO / "CHANGELOG.md",
+        REPO / "bench" / "RESULTS.md",
+        *sorted((REPO / "docs").glob("*.md")),
+    ]
     bad = {p.relative_to(REPO).as_posix(): _check_links(p) for p in pages if p.exists()}
     bad = {k: v for k, v in bad.items() if v}
     assert not bad, f"broken links: {bad}"

@@ -1,16 +1,17 @@
 """Applications and building blocks against answers written independently of the code: decal
 placement (rotation, flip, scale) at known corner positions, interpolation in corner order, Max's
 vertex normals (exact on a sphere), and the polygon's orientation not mattering."""
+
 import numpy as np
 import pytest
+from conftest import vid
+from references import tube
 
 import core
 from core import shapes
 from core.mesh import CornerTable
-from conftest import vid
-from references import tube
 
-SQUARE = [0 + 0j, 1 + 0j, 1 + 1j, 0 + 1j]          # the decal target of a quad, as complex numbers
+SQUARE = [0 + 0j, 1 + 0j, 1 + 1j, 0 + 1j]  # the decal target of a quad, as complex numbers
 
 
 def _placed(z, rotation=0.0, flip=False, scale=1.0):
@@ -23,9 +24,18 @@ def _placed(z, rotation=0.0, flip=False, scale=1.0):
     return c + np.exp(1j * rotation) * w / scale
 
 
-@pytest.mark.parametrize("rotation,flip,scale", [(np.pi / 2, False, 1.0), (-np.pi / 2, False, 1.0),
-                                                 (np.pi / 6, False, 1.0), (0.0, True, 1.0),
-                                                 (np.pi / 2, True, 1.0), (0.4, True, 2.5), (0.0, False, 0.5)])
+@pytest.mark.parametrize(
+    "rotation,flip,scale",
+    [
+        (np.pi / 2, False, 1.0),
+        (-np.pi / 2, False, 1.0),
+        (np.pi / 6, False, 1.0),
+        (0.0, True, 1.0),
+        (np.pi / 2, True, 1.0),
+        (0.4, True, 2.5),
+        (0.0, False, 0.5),
+    ],
+)
 def test_decal_corners_land_where_rotation_flip_and_scale_put_them(rotation, flip, scale):
     """At the corners (Lagrange) the UVs are the target square's corners placed by hand: a quarter
     turn sends corner i to where corner i+1 was; a flip swaps corners 0 <-> 1 and 2 <-> 3."""
@@ -79,7 +89,7 @@ def test_max_normals_are_exact_on_a_sphere():
     moved along the sphere) checks it to rounding; area or angle weights miss by ~1e-3."""
     V, F = shapes.icosphere(3)
     rng = np.random.default_rng(1)
-    V = V + 0.3 * 0.1 * rng.uniform(-1, 1, V.shape)      # ~30% of an edge, then back on the sphere
+    V = V + 0.3 * 0.1 * rng.uniform(-1, 1, V.shape)  # ~30% of an edge, then back on the sphere
     V /= np.linalg.norm(V, axis=1)[:, None]
     n = CornerTable(V, F).normals()
     np.testing.assert_allclose(n, V, rtol=0, atol=1e-12)
@@ -89,11 +99,12 @@ def test_reversing_the_corner_order_reverses_the_coordinates():
     """The polygon's orientation carries no information: corners in the opposite order give the
     same inside set and the same coordinate per corner (each kind is symmetric under reversal)."""
     V, F, *_ = tube(96, 41)
-    tv = lambda j, k: k * 96 + j % 96          # noqa: E731
+    tv = lambda j, k: k * 96 + j % 96  # noqa: E731
     corners = [tv(-16, 12), tv(16, 10), tv(18, 28), tv(0, 33), tv(-16, 26)]
     a = core.SurfacePolygon(V, F, corners)
     b = core.SurfacePolygon(V, F, corners[::-1])
     np.testing.assert_array_equal(a.inside, b.inside)
     for kind in core.PLANAR_KINDS:
-        np.testing.assert_allclose(a.coordinates(kind).weights, b.coordinates(kind).weights[:, ::-1],
-                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            a.coordinates(kind).weights, b.coordinates(kind).weights[:, ::-1], rtol=0, atol=1e-12
+        )

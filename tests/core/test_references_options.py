@@ -2,16 +2,16 @@
 processes really run the propagations elsewhere (a silent fall-back to serial fails), progress
 reaches 1 monotonically, geodesic_polygon's radius / n / rotation against the tube's development,
 and correspondence's settings reach both surfaces."""
+
 import os
-import sys
 
 import numpy as np
 import pytest
+from references import development_log_map, tube
 
 import core
 import core.geodesic as geodesic
 from core import shapes
-from references import development_log_map, tube
 
 
 def _cpu_ticks(pid: int) -> int:
@@ -29,7 +29,7 @@ def test_workers_run_the_propagations_in_other_processes():
     V, F, *_ = tube(64, 31)
     corners = [5 * 64 + 3, 5 * 64 + 14, 20 * 64 + 12, 24 * 64 + 1, 15 * 64 + 60]
     one = core.surface_coordinates(V, F, corners, workers=1)
-    pool = geodesic.worker_pool(2)                      # started (or reused) before the measured call
+    pool = geodesic.worker_pool(2)  # started (or reused) before the measured call
     pids = pool.pids()
     assert os.getpid() not in pids and len(set(pids)) == 2
     before = {p: _cpu_ticks(p) for p in pids}
@@ -57,7 +57,7 @@ def test_geodesic_polygon_places_corners_on_the_geodesic_circle(n, radius, rotat
     at the stated distance, 2 pi / n apart, and turning the rotation turns them by as much."""
     V, F, th, y, dev, period = tube(96, 41)
     center = 20 * 96 + 10
-    h = np.hypot(dev[1, 0] - dev[0, 0], y[96] - y[0])               # a cell's diagonal
+    h = np.hypot(dev[1, 0] - dev[0, 0], y[96] - y[0])  # a cell's diagonal
     c = core.geodesic_polygon(V, F, center, radius, n, rotation=rotation, snap=True)
     c0 = core.geodesic_polygon(V, F, center, radius, n, rotation=0.0, snap=True)
     g = development_log_map(dev[[center]], dev[c], period)[0]
@@ -66,7 +66,7 @@ def test_geodesic_polygon_places_corners_on_the_geodesic_circle(n, radius, rotat
     ang = np.arctan2(g[:, 1], g[:, 0])
     step = np.angle(np.exp(1j * (np.roll(ang, -1) - ang)))
     assert np.abs(np.abs(step) - 2 * np.pi / n).max() < h / radius
-    assert len({np.sign(s) for s in step}) == 1                   # one way round
+    assert len({np.sign(s) for s in step}) == 1  # one way round
     turn = np.angle(np.exp(1j * (ang - np.arctan2(g0[:, 1], g0[:, 0]))))
     assert np.abs(np.abs(turn) - abs(np.angle(np.exp(1j * rotation)))).max() < h / radius + 1e-12
 
@@ -78,12 +78,14 @@ def test_correspondence_settings_reach_both_surfaces(planar, tangent, exact):
     target is reconstructed in the same mode: on a flat pair (a sheet and a moved, remeshed copy)
     every source vertex lands on its image to 1e-9."""
     from test_references_reconstruction import _pinned_sheet
+
     xy = np.array([[-0.5, -0.45], [0.55, -0.5], [0.5, 0.5], [-0.1, 0.6], [-0.55, 0.2]])
     Vs, Fs, cs = _pinned_sheet(6, xy)
     Vt, Ft, ct = _pinned_sheet(9, xy)
     rot = np.array([[np.cos(0.3), -np.sin(0.3), 0], [np.sin(0.3), np.cos(0.3), 0], [0, 0, 1.0]])
-    m = core.correspond(Vs, Fs, cs, Vt @ rot.T + [2.0, -1.0, 0.5], Ft, ct, planar=planar, tangent=tangent,
-                        exact=exact)
+    m = core.correspond(
+        Vs, Fs, cs, Vt @ rot.T + [2.0, -1.0, 0.5], Ft, ct, planar=planar, tangent=tangent, exact=exact
+    )
     ref = core.surface_coordinates(Vs, Fs, cs, planar=planar, tangent=tangent, exact=exact)
     np.testing.assert_array_equal(m.source_vertices, ref.vertices)
     np.testing.assert_allclose(m.weights, ref.weights, rtol=0, atol=0)
@@ -98,13 +100,14 @@ def test_correspondence_reconstructs_in_the_target_in_the_chosen_mode():
     vertex lands on its own image to 1e-9; the target's projection (the default mode) would move
     the points by ~1e-4 of an edge."""
     from core import shapes
+
     n, R = 31, 0.8
     V, F = shapes.grid(n, size=2.0)
     target = shapes.roll_onto_cylinder(V, R)
     dx = 2.0 / (n - 1)
     chord = 2 * R * np.sin(dx / (2 * R))
     source = V.copy()
-    source[:, 0] = np.round((V[:, 0] + 1.0) / dx) * chord            # the target's development
+    source[:, 0] = np.round((V[:, 0] + 1.0) / dx) * chord  # the target's development
     corners = [5 * n + 5, 5 * n + 25, 25 * n + 24, 25 * n + 6]
     m = core.correspond(source, F, corners, target, F, corners, tangent="flatten")
     err = np.linalg.norm(m.target_points - target[m.source_vertices], axis=1)
@@ -119,11 +122,15 @@ def test_coordinates_at_point_match_the_tubes_development(tangent):
     scenario); inside exactly for the polygons around the point; the weights those of the
     closed-form gradient polygon."""
     from references import lengths_and_angles
+
     V, F, th, y, dev, period = tube(96, 41)
-    tv = lambda j, k: k * 96 + j % 96          # noqa: E731
+    tv = lambda j, k: k * 96 + j % 96  # noqa: E731
     p = tv(2, 20)
-    polys = [[tv(-16, 12), tv(16, 10), tv(18, 28), tv(-16, 26)], [tv(-6, 14), tv(8, 15), tv(7, 27), tv(-5, 26)],
-             [tv(10, 5), tv(20, 5), tv(20, 12), tv(10, 12)]]
+    polys = [
+        [tv(-16, 12), tv(16, 10), tv(18, 28), tv(-16, 26)],
+        [tv(-6, 14), tv(8, 15), tv(7, 27), tv(-5, 26)],
+        [tv(10, 5), tv(20, 5), tv(20, 12), tv(10, 12)],
+    ]
     pc = core.coordinates_at_point(V, F, p, polys, tangent=tangent)
     assert pc.inside.tolist() == [True, True, False]
     for k, poly in enumerate(polys):
@@ -144,9 +151,10 @@ def test_coordinates_at_point_on_a_jittered_plane():
     log map v - p: lengths to 1e-12; directions within 1.7e-7 rad measured for corners ~8 edges
     away (1e-5 asked), 4e-3 for corners ~16 edges away (1e-2 asked)."""
     from references import lengths_and_angles
+
     n = 41
     V, F = shapes.grid(n, 2.0, jitter=0.35, seed=12)
-    vid = lambda i, j: i * n + j          # noqa: E731
+    vid = lambda i, j: i * n + j  # noqa: E731
     p = vid(20, 21)
     near = [vid(12, 14), vid(13, 30), vid(28, 28), vid(27, 13)]
     far = [vid(5, 6), vid(8, 33), vid(30, 36), vid(36, 12)]

@@ -5,12 +5,19 @@ forms, a damped Newton solve); the references are the textbook formulas, evaluat
 is what double precision leaves after normalising O(10) terms of size O(1) whose ratio is
 well-conditioned (the points are kept at least 2% of the polygon's size from its sides).
 """
+
 import numpy as np
 import pytest
+from references import (
+    discrete_harmonic_cotangents,
+    inside_polygon,
+    maxent_edge_prior,
+    mean_value_tan_half,
+    triangle_area_ratios,
+    wachspress_area_ratios,
+)
 
 import core
-from references import (discrete_harmonic_cotangents, inside_polygon, maxent_edge_prior, mean_value_tan_half,
-                        triangle_area_ratios, wachspress_area_ratios)
 
 TOL = 1e-12
 
@@ -21,14 +28,19 @@ def _convex(n, seed):
     a = np.sort(rng.uniform(0, 2 * np.pi, n))
     while np.max(np.diff(np.r_[a, a[0] + 2 * np.pi])) > 0.9 * np.pi:
         a = np.sort(rng.uniform(0, 2 * np.pi, n))
-    return np.stack([1.5 * np.cos(a), 0.8 * np.sin(a)], 1) @ np.array([[np.cos(0.4), np.sin(0.4)],
-                                                                       [-np.sin(0.4), np.cos(0.4)]])
+    return np.stack([1.5 * np.cos(a), 0.8 * np.sin(a)], 1) @ np.array(
+        [[np.cos(0.4), np.sin(0.4)], [-np.sin(0.4), np.cos(0.4)]]
+    )
 
 
 L_SHAPE = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], dtype=float)
 U_SHAPE = np.array([[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]], dtype=float)
-STAR = np.array([[np.cos(t) * (1.0 if k % 2 == 0 else 0.45), np.sin(t) * (1.0 if k % 2 == 0 else 0.45)]
-                 for k, t in enumerate(np.arange(10) * np.pi / 5)])
+STAR = np.array(
+    [
+        [np.cos(t) * (1.0 if k % 2 == 0 else 0.45), np.sin(t) * (1.0 if k % 2 == 0 else 0.45)]
+        for k, t in enumerate(np.arange(10) * np.pi / 5)
+    ]
+)
 
 
 def _points_in(P, k, seed, margin=0.02):
@@ -106,8 +118,11 @@ def test_maximum_entropy_satisfies_its_optimality_conditions(poly):
     """Hormann–Sukumar 2008: b maximises -sum b_i log(b_i / m_i) subject to sum b_i = 1 and
     sum b_i g_i = 0. Its KKT conditions characterise it uniquely: b_i >= 0, the two constraints,
     and log(b_i / m_i) affine in g_i (b_i = m_i exp(-l . g_i) / Z). The prior m is the reference's."""
-    P = {"convex5": _convex(5, 13), "convex8": _convex(8, 14),
-         "hexagon": np.stack([np.cos(np.arange(6) * np.pi / 3), np.sin(np.arange(6) * np.pi / 3)], 1)}[poly]
+    P = {
+        "convex5": _convex(5, 13),
+        "convex8": _convex(8, 14),
+        "hexagon": np.stack([np.cos(np.arange(6) * np.pi / 3), np.sin(np.arange(6) * np.pi / 3)], 1),
+    }[poly]
     g = _gradient_polygons(P, _points_in(P, 200, 15, margin=0.05))
     b = _computed("maximum_entropy", g)
     assert (b > 0).all()
@@ -115,7 +130,7 @@ def test_maximum_entropy_satisfies_its_optimality_conditions(poly):
     scale = np.linalg.norm(g, axis=-1).max(1)
     assert (np.linalg.norm(np.einsum("rn,rnk->rk", b, g), axis=1) <= TOL * scale).all()
     m = maxent_edge_prior(g)
-    y = np.log(b / m)                                             # must be c - l . g_i
+    y = np.log(b / m)  # must be c - l . g_i
     X = np.concatenate([np.ones(g.shape[:2] + (1,)), g / scale[:, None, None]], -1)
     fit = np.stack([np.linalg.lstsq(X[r], y[r], rcond=None)[0] for r in range(len(y))])
     res = y - np.einsum("rnk,rk->rn", X, fit)
@@ -161,4 +176,4 @@ def test_smooth_along_a_fine_line(kind):
     d2 = np.abs(w[2:] - 2 * w[1:-1] + w[:-2])
     # |b''| this far from the sides, polygon size ~2: measured 0.7 (Wachspress) to 2.4 (discrete
     # harmonic) h^2; a kink of slope jump s would give s * h = 1000 s h^2
-    assert d2.max() < 10 * h ** 2, d2.max() / h ** 2
+    assert d2.max() < 10 * h**2, d2.max() / h**2

@@ -2,13 +2,14 @@
 points that are not mesh vertices, against answers the code under test does not produce: on a
 plane the centre of mass of corners u_i with masses b_i is the affine combination sum_i b_i u_i; on
 the unit sphere the weights come from the closed-form log map at the point."""
+
 import numpy as np
 import pytest
+from conftest import vid
+from references import cone, inside_polygon, sphere_log_map
 
 import core
 from core import shapes
-from conftest import vid
-from references import cone, inside_polygon, sphere_log_map
 
 
 def _sheet(kind):
@@ -54,7 +55,7 @@ def test_reconstruction_at_non_vertex_points_on_the_plane(sheet, tangent, exact)
 
 @pytest.fixture(scope="module")
 def sphere():
-    return shapes.icosphere(5)                              # 10,242 vertices, edge ~0.035
+    return shapes.icosphere(5)  # 10,242 vertices, edge ~0.035
 
 
 def _sphere_pentagon(V, polar=0.5):
@@ -76,10 +77,10 @@ def test_reconstruction_at_non_vertex_points_on_the_sphere(sphere):
     # points of the spherical cap, kept when the closed-form gradient polygon winds around them
     z = rng.uniform(np.cos(0.5), 1.0, 20000)
     t = rng.uniform(0, 2 * np.pi, 20000)
-    p = np.stack([np.sqrt(1 - z ** 2) * np.cos(t), np.sqrt(1 - z ** 2) * np.sin(t), z], 1)
+    p = np.stack([np.sqrt(1 - z**2) * np.cos(t), np.sqrt(1 - z**2) * np.sin(t), z], 1)
     g = sphere_log_map(p, C)
     wn = core.polygon.winding_number(g)
-    p, g = p[np.abs(wn) > 0.5], g[np.abs(wn) > 0.5]          # ~15,000 points
+    p, g = p[np.abs(wn) > 0.5], g[np.abs(wn) > 0.5]  # ~15,000 points
     w = core.mean_value(g)
     pts = core.SurfacePolygon(V, F, corners).center_of_mass(w)
     h = np.median(np.linalg.norm(V[F[:, 1]] - V[F[:, 0]], axis=1))
@@ -139,7 +140,7 @@ def test_correspondence_maps_to_the_affine_image_and_reports_points_outside():
     the others exact and inside: the search brackets the zero across triangles and beyond the
     polygon (a margin of rings around it), instead of clamping onto the best vertex."""
     src_xy = np.array([[-0.6, -0.6], [0.6, -0.6], [0.6, 0.6], [-0.6, 0.6]])
-    dst_xy = np.array([[-0.6, -0.6], [0.6, -0.6], [-0.3, -0.3], [-0.6, 0.6]])     # corner 2 pushed in (a dart)
+    dst_xy = np.array([[-0.6, -0.6], [0.6, -0.6], [-0.3, -0.3], [-0.6, 0.6]])  # corner 2 pushed in (a dart)
     Vs, Fs, cs = _pinned_sheet(4, src_xy)
     Vt, Ft, ct = _pinned_sheet(5, dst_xy)
     m = core.correspond(Vs, Fs, cs, Vt, Ft, ct)
@@ -186,8 +187,8 @@ def test_reconstruction_in_chunks_is_the_same():
     P = V[corners, :2]
     w = core.mean_value(P[None] - _points_inside(P, 300, seed=5)[:, None])
     pol = core.SurfacePolygon(V, F, corners)
-    pol.center_of_mass(w[:1])                                  # builds the solver
-    a = pol._com.solve(w)                                      # both in the region's own indices
+    pol.center_of_mass(w[:1])  # builds the solver
+    a = pol._com.solve(w)  # both in the region's own indices
     b = pol._com.solve(w, chunk=37)
     for k in ("face", "barycentric", "xyz", "vertex", "residual", "bracketed", "inside"):
         np.testing.assert_array_equal(getattr(b, k), getattr(a, k))

@@ -6,16 +6,27 @@ Comparisons are frame-free: the lengths |g_i| and the signed angles from g_i to 
 orientation of the outward normal (the code's tangent frames follow the faces' orientation, and
 every mesh here is checked to be outward-oriented).
 """
+
 import numpy as np
 import pytest
+from references import (
+    cone,
+    cone_log_map,
+    cylinder_helix,
+    cylinder_log_map,
+    development_log_map,
+    lengths_and_angles,
+    outward_oriented,
+    polar_development_log_map,
+    sphere_log_map,
+    triangle_area_ratios,
+    tube,
+)
 
 import core
 from core import shapes
 from core.exp_map import Shooter
 from core.mesh import CornerTable
-from references import (cone, cone_log_map, cylinder_helix, cylinder_log_map, development_log_map,
-                        lengths_and_angles, outward_oriented, polar_development_log_map, sphere_log_map,
-                        triangle_area_ratios, tube)
 
 
 def _errors(g, ref, min_length=1e-6, per_row=False):
@@ -42,7 +53,7 @@ def tube_polygon():
     0.05 shorter than the geodesic and points 0.5 rad off its direction."""
     V, F, th, y, dev, period = tube(N_AROUND, 41)
     assert outward_oriented(V, F, np.c_[V[:, 0], 0 * V[:, 1], V[:, 2]][F[:, 0]])
-    tv = lambda j, k: k * N_AROUND + j % N_AROUND          # noqa: E731
+    tv = lambda j, k: k * N_AROUND + j % N_AROUND  # noqa: E731
     corners = [tv(-16, 12), tv(16, 10), tv(18, 28), tv(0, 33), tv(-16, 26)]
     return V, F, th, y, dev, period, corners
 
@@ -103,7 +114,7 @@ def test_shooter_follows_helices_on_a_tube():
     V, F, th, y, dev, period = tube(N_AROUND, 61, half_length=3.0)
     ct = CornerTable(V, F)
     p = 30 * N_AROUND + 7
-    cs = ct.by_vertex[ct.vertex_start[p]:ct.vertex_start[p + 1]]
+    cs = ct.by_vertex[ct.vertex_start[p] : ct.vertex_start[p + 1]]
     rng = np.random.default_rng(0)
     c = np.repeat(cs, 12)
     phi = rng.uniform(0.05, 0.95, len(c)) * ct.angle[c]
@@ -113,7 +124,9 @@ def test_shooter_follows_helices_on_a_tube():
     # the start direction in the development: the corner's triangle develops isometrically
     d3 = np.cos(phi)[:, None] * ct.e1[c] + np.sin(phi)[:, None] * ct.e2[c]
     ea, eb = V[ct.a[c]] - V[p], V[ct.b[c]] - V[p]
-    G = np.stack([np.einsum("kd,kd->k", ea, ea), np.einsum("kd,kd->k", ea, eb), np.einsum("kd,kd->k", eb, eb)], 1)
+    G = np.stack(
+        [np.einsum("kd,kd->k", ea, ea), np.einsum("kd,kd->k", ea, eb), np.einsum("kd,kd->k", eb, eb)], 1
+    )
     ra, rb = np.einsum("kd,kd->k", d3, ea), np.einsum("kd,kd->k", d3, eb)
     det = G[:, 0] * G[:, 2] - G[:, 1] ** 2
     al, be = (ra * G[:, 2] - rb * G[:, 1]) / det, (rb * G[:, 0] - ra * G[:, 1]) / det
@@ -131,7 +144,7 @@ def test_shooter_follows_helices_on_a_tube():
     off = got - want
     off[:, 0] = np.mod(off[:, 0] + period / 2, period) - period / 2
     assert np.abs(off).max() < 1e-10, np.abs(off).max()
-    assert (L * np.abs(ddev[:, 0]) > 2 * np.pi).any()          # some wind more than once around
+    assert (L * np.abs(ddev[:, 0]) > 2 * np.pi).any()  # some wind more than once around
     beta = np.arctan2(ddev[:, 1], ddev[:, 0])
     helix = cylinder_helix(th[p], y[p], beta, L, 1.0)
     err = np.linalg.norm(end - helix, axis=1)
@@ -155,21 +168,26 @@ def test_sides_on_a_tube_are_its_geodesics(tube_polygon):
         t = q @ seg / (seg @ seg)
         assert np.all(np.diff(t) >= -1e-12) and abs(t[0]) < 1e-12 and abs(t[-1] - 1) < 1e-12
         np.testing.assert_allclose(q, t[:, None] * seg[None], atol=1e-10)
-        np.testing.assert_allclose(np.linalg.norm(np.diff(s, axis=0), axis=1).sum(), np.linalg.norm(seg), rtol=1e-12)
+        np.testing.assert_allclose(
+            np.linalg.norm(np.diff(s, axis=0), axis=1).sum(), np.linalg.norm(seg), rtol=1e-12
+        )
 
 
 # --------------------------------------------------------------------------- cone
-HALF_ANGLE = np.arcsin(0.85)       # development angle 0.85 * 2 pi: the apex's angle defect is 0.3 pi
+HALF_ANGLE = np.arcsin(0.85)  # development angle 0.85 * 2 pi: the apex's angle defect is 0.3 pi
 N_RINGS, N_CONE = 24, 48
 
 
 @pytest.fixture(scope="module")
 def cone_polygon():
     V, F, s, phi, beta = cone(N_RINGS, N_CONE, half_angle=HALF_ANGLE)
-    outward = np.c_[np.cos(phi) * np.cos(HALF_ANGLE), np.sin(phi) * np.cos(HALF_ANGLE),
-                    -np.full(len(phi), np.sin(HALF_ANGLE))]
+    outward = np.c_[
+        np.cos(phi) * np.cos(HALF_ANGLE),
+        np.sin(phi) * np.cos(HALF_ANGLE),
+        -np.full(len(phi), np.sin(HALF_ANGLE)),
+    ]
     assert outward_oriented(V, F, outward[F[:, 1]])
-    corners = [int(c) for c in 1 + 15 * N_CONE + (np.arange(5) * N_CONE) // 5]     # ring 16, around the apex
+    corners = [int(c) for c in 1 + 15 * N_CONE + (np.arange(5) * N_CONE) // 5]  # ring 16, around the apex
     return V, F, s, phi, beta, corners
 
 
@@ -180,8 +198,8 @@ def _unambiguous(s, psi, corners, full, h):
     d = np.mod(psi[corners][None] - psi[:, None] + full / 2, full) - full / 2
     sc = s[corners][None]
     sp = s[:, None]
-    L1 = np.sqrt(sp ** 2 + sc ** 2 - 2 * sp * sc * np.cos(d))
-    L2 = np.sqrt(sp ** 2 + sc ** 2 - 2 * sp * sc * np.cos(full - np.abs(d)))
+    L1 = np.sqrt(sp**2 + sc**2 - 2 * sp * sc * np.cos(d))
+    L2 = np.sqrt(sp**2 + sc**2 - 2 * sp * sc * np.cos(full - np.abs(d)))
     return (L2 - L1).min(1) > 2 * h
 
 
@@ -224,7 +242,7 @@ def test_apex_gradient_polygon_closes_around_the_origin(cone_polygon, tangent):
 # --------------------------------------------------------------------------- sphere
 @pytest.fixture(scope="module")
 def sphere_polygon():
-    V, F = shapes.icosphere(5)                              # 10,242 vertices, edge 0.035
+    V, F = shapes.icosphere(5)  # 10,242 vertices, edge 0.035
     assert outward_oriented(V, F, V[F[:, 0]])
     a = 2 * np.pi * np.arange(5) / 5
     pts = np.stack([np.sin(0.5) * np.cos(a), np.sin(0.5) * np.sin(a), np.full(5, np.cos(0.5))], 1)
@@ -286,7 +304,7 @@ def test_coordinates_are_smooth_along_a_fine_line_of_surface_points(tangent, kin
     differences of the slope jump times h, i.e. 120 h^2 per unit of slope) nor jump (O(1))."""
     V, F = _fine_rolled_sheet()
     nx = 21
-    vid = lambda i, j: i * nx + j          # noqa: E731
+    vid = lambda i, j: i * nx + j  # noqa: E731
     corners = [vid(12, 4), vid(12, 17), vid(60, 18), vid(108, 17), vid(108, 4), vid(60, 2)]
     pol = _smooth_polygon(tangent, V, F, tuple(corners))
     res = pol.coordinates(kind)
@@ -296,7 +314,7 @@ def test_coordinates_are_smooth_along_a_fine_line_of_surface_points(tangent, kin
     w = res.weights[rows]
     h = 1.0 / 120
     d2 = np.abs(w[2:] - 2 * w[1:-1] + w[:-2])
-    assert d2.max() < (12 if kind == "discrete_harmonic" else 5) * h ** 2, d2.max() / h ** 2
+    assert d2.max() < (12 if kind == "discrete_harmonic" else 5) * h**2, d2.max() / h**2
 
 
 _SMOOTH = {}

@@ -5,26 +5,34 @@ no cut, no certificate. It is bounded by 1.02 x the farthest distance compared (
 its bound, so every compared vertex gets its whole-mesh distance); the first case also checks one
 corner unbounded.
 """
+
 from __future__ import annotations
 
 from functools import lru_cache
 
 import numpy as np
 import pytest
+from conftest import meshes_dir
 
 import core
 from bench import polygons
 from core.geodesic import GeodesicSolver
 from core.mesh import connected_components, extract_region, face_edges, index_mask
-from core.region import (CornerRegion, RegionGrowth, corner_region, one_ring, rim_certified, rim_edges,
-                         rim_exit_bound, rim_shortfall)
-
-from conftest import meshes_dir
+from core.region import (
+    CornerRegion,
+    RegionGrowth,
+    corner_region,
+    one_ring,
+    rim_certified,
+    rim_edges,
+    rim_exit_bound,
+    rim_shortfall,
+)
 
 
 @lru_cache(maxsize=None)
 def _mesh(name):
-    meshes_dir()                                 # skips (or fails under CI) without the shared meshes
+    meshes_dir()  # skips (or fails under CI) without the shared meshes
     return polygons.load(name)
 
 
@@ -38,8 +46,11 @@ def _whole(name, corner):
 
 
 CASES = [(f"{m} 5% octagon", m, ("octagon",)) for m in polygons.TABLE1 if not m.startswith("icosphere")]
-CASES += [(label, mesh, how) for label, mesh, how, _ in polygons.SPEED_CASES
-          if (mesh, how) != ("ogre.obj", ("octagon",))]
+CASES += [
+    (label, mesh, how)
+    for label, mesh, how, _ in polygons.SPEED_CASES
+    if (mesh, how) != ("ogre.obj", ("octagon",))
+]
 
 
 @pytest.mark.parametrize("label,mesh,how", CASES, ids=[c[0] for c in CASES])
@@ -71,7 +82,7 @@ def test_certificate_refuses_a_one_ring_region_on_a_star():
     V, F = _mesh("stanford-bunny.obj")
     corners = polygons.sqrt_area_polygon(V, F, 0.08, "star")
     pol = core.SurfacePolygon(V, F, corners)
-    inside = pol.inside                                          # input indices
+    inside = pol.inside  # input indices
     whole, solver = _whole("stanford-bunny.obj", int(corners[0]))
     full = np.bincount(F.ravel(), minlength=len(V))
     wrong_total, refused_total = 0, 0
@@ -79,9 +90,9 @@ def test_certificate_refuses_a_one_ring_region_on_a_star():
         vmask = np.zeros(len(V), dtype=bool)
         vmask[inside] = True
         vmask[c] = True
-        fm = vmask[F].any(1)                                     # the polygon's faces ...
+        fm = vmask[F].any(1)  # the polygon's faces ...
         vmask[F[fm]] = True
-        reg = extract_region(V, F, vmask[F].any(1))              # ... plus one ring
+        reg = extract_region(V, F, vmask[F].any(1))  # ... plus one ring
         lab = connected_components(len(reg.vertices), face_edges(reg.faces))
         src = int(reg.local([c])[0])
         reg = extract_region(V, F, index_mask(len(F), reg.face_global[lab[reg.faces[:, 0]] == lab[src]]))
@@ -90,7 +101,9 @@ def test_certificate_refuses_a_one_ring_region_on_a_star():
         cr = corner_region(reg, reg.to_global, d, rim_edges(reg, full[reg.to_global]))
         pts = reg.local(inside)
         pts = pts[pts >= 0]
-        ref = solver.distances(int(whole.local([c])[0]), 1.02 * float(d[pts].max()))[whole.local(reg.to_global[pts])]
+        ref = solver.distances(int(whole.local([c])[0]), 1.02 * float(d[pts].max()))[
+            whole.local(reg.to_global[pts])
+        ]
         ok = rim_certified(cr, reg.vertices[pts], d[pts])
         wrong = np.abs(d[pts] - ref) > 1e-12
         assert not (ok & wrong).any(), f"corner {i}: the certificate passed a wrong distance"
@@ -112,19 +125,19 @@ def test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge():
     A, B = rng.normal(size=(e, 3)), rng.normal(size=(e, 3))
     L = np.linalg.norm(B - A, axis=1)
     da = rng.uniform(1.0, 3.0, e)
-    db = da + rng.uniform(-1.0, 1.0, e) * L                    # 1-Lipschitz along the edge
-    db[:5] = da[:5] + L[:5] * (1 + 1e-12)                      # rounding past the bound: clipped
+    db = da + rng.uniform(-1.0, 1.0, e) * L  # 1-Lipschitz along the edge
+    db[:5] = da[:5] + L[:5] * (1 + 1e-12)  # rounding past the bound: clipped
     P = rng.normal(size=(q, 3)) * 2
     y, g = rim_exit_bound(A, B, da, db)
-    closed = g[:, None] + np.linalg.norm(P[None] - y[:, None], axis=-1)      # (e, q)
-    t = np.linspace(0.0, 1.0, 100_001)[None, :] * L[:, None]                 # (e, s)
+    closed = g[:, None] + np.linalg.norm(P[None] - y[:, None], axis=-1)  # (e, q)
+    t = np.linspace(0.0, 1.0, 100_001)[None, :] * L[:, None]  # (e, s)
     gt = np.maximum(da[:, None] - t, db[:, None] - (L[:, None] - t))
-    Y = A[:, None] + (t / L[:, None])[..., None] * (B - A)[:, None]          # (e, s, 3)
+    Y = A[:, None] + (t / L[:, None])[..., None] * (B - A)[:, None]  # (e, s, 3)
     brute = np.stack([(gt + np.linalg.norm(Y - p, axis=-1)).min(1) for p in P], axis=1)
     np.testing.assert_allclose(closed, brute, rtol=0, atol=2 * L.max() / 100_000)
-    assert (closed <= brute + 1e-12).all()                     # a lower bound: never above the minimum
+    assert (closed <= brute + 1e-12).all()  # a lower bound: never above the minimum
     ab = B - A
-    s_ = np.clip((((P[None] - A[:, None]) * ab[:, None]).sum(-1)) / (L ** 2)[:, None], 0, 1)
+    s_ = np.clip((((P[None] - A[:, None]) * ab[:, None]).sum(-1)) / (L**2)[:, None], 0, 1)
     seg = np.linalg.norm(P[None] - A[:, None] - s_[..., None] * ab[:, None], axis=-1)
     segment_bound = 0.5 * (da + db - L)[:, None] + seg
     assert (closed >= segment_bound - 1e-12).all()
@@ -143,8 +156,9 @@ def test_rim_shortfall_sees_a_point_next_to_an_exit_point():
         X = np.vstack([p, rng.normal(size=(5, 3)) * 3])
         g = 2.0
         d = np.r_[g + np.linalg.norm(p - y) + 5e-9, np.zeros(5)]
-        c = CornerRegion(rings=0, faces=0, to_global=np.zeros(0), dist=np.zeros(0), rim_y=y[None],
-                         rim_bound=np.array([g]))
+        c = CornerRegion(
+            rings=0, faces=0, to_global=np.zeros(0), dist=np.zeros(0), rim_y=y[None], rim_bound=np.array([g])
+        )
         short = rim_shortfall(c, X, d)
         np.testing.assert_allclose(short[0], 5e-9, rtol=0, atol=1e-14)
         assert (short[1:] == 0).all()
@@ -178,7 +192,9 @@ def test_a_small_polygon_with_two_outer_rings_starts_from_the_rings_it_reads():
     read = one_ring(R.faces, len(R.vertices), pol.inside_local, rings=3)
     whole, solver = _whole("spot.obj", int(corners[0]))
     mine = pol.dist[read, 0]
-    ref = solver.distances(int(whole.local(corners[:1])[0]), 1.02 * float(mine.max()))[whole.local(R.to_global[read])]
+    ref = solver.distances(int(whole.local(corners[:1])[0]), 1.02 * float(mine.max()))[
+        whole.local(R.to_global[read])
+    ]
     np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12)
 
 
@@ -236,10 +252,11 @@ def test_a_defect_on_the_whole_piece_keeps_the_regions_growing(monkeypatch):
     """The whole piece is only taken when it validates: a defect far from the polygon (which its
     regions never reach) must not turn a large valid polygon into an error."""
     import core.region as region
+
     V, F = _mesh("stanford-bunny.obj")
     corners = polygons.sqrt_area_polygon(V, F, 0.10, "octagon")
     want = core.SurfacePolygon(V, F, corners, workers=1)
-    monkeypatch.setattr(region, "WHOLE_FRACTION", 0.0)          # every union counts as "most of it"
+    monkeypatch.setattr(region, "WHOLE_FRACTION", 0.0)  # every union counts as "most of it"
     calls = []
     real = region.validate_region
 
@@ -248,6 +265,7 @@ def test_a_defect_on_the_whole_piece_keeps_the_regions_growing(monkeypatch):
             calls.append(len(reg.faces))
             raise core.MeshError("a defect far away")
         return real(reg, verts)
+
     monkeypatch.setattr(region, "validate_region", refuse_whole)
     got = core.SurfacePolygon(V, F, corners, workers=1)
     assert calls and got.region_kind == "certified"

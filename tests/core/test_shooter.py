@@ -4,6 +4,7 @@ for rays through vertices; and both follow closed forms that owe nothing to the 
 lines on a flat grid (to the point where they leave it, through vertices too), great circles on
 the unit icosphere (to its discretisation), and the development of a polyhedral cone and saddle
 through their apex (Polthier and Schmies' straightest geodesics)."""
+
 import numpy as np
 import pytest
 
@@ -31,7 +32,7 @@ def _mesh(name, shared_mesh):
         return R.vertices, R.faces, 0.4 * diag
     if name == "sphere":
         return (*shapes.icosphere(3), 4.0)
-    if name == "flat grid":          # rays along the grid lines pass exactly through vertices
+    if name == "flat grid":  # rays along the grid lines pass exactly through vertices
         return (*shapes.grid(21, 2.0), 2.5)
     return (*_wavy(), 2.5)
 
@@ -48,8 +49,8 @@ def _rays(ct, n, seed, max_length, starts=None, along_edges=True):
         c = pool[rng.integers(0, len(pool), n)]
     phi = rng.uniform(0, 1, n) * ct.angle[c]
     if along_edges:
-        phi[:n // 10] = 0.0
-        phi[n // 10:n // 5] = ct.angle[c[n // 10:n // 5]]
+        phi[: n // 10] = 0.0
+        phi[n // 10 : n // 5] = ct.angle[c[n // 10 : n // 5]]
     L = rng.uniform(0, max_length, n)
     L[-5:] = 0.0
     return c, phi, L
@@ -95,7 +96,7 @@ def test_scalar_and_vectorised_paths_agree_bit_for_bit(name, shared_mesh):
     vec, sca = _shoot_both(sh, c, phi, L, ct)
     _assert_same_bits(vec, sca)
     ok = vec[1]
-    if name in ("spot patch", "flat grid", "wavy sheet"):   # open: both outcomes are compared
+    if name in ("spot patch", "flat grid", "wavy sheet"):  # open: both outcomes are compared
         assert 30 <= (~ok).sum() <= 270
     else:
         assert ok.all()
@@ -133,7 +134,7 @@ def test_a_ray_with_no_way_out_of_its_triangle_is_reported_lost_in_both_paths():
     V, F = _wavy(21)
     ct = CornerTable(V, F)
     c = np.arange(0, len(ct.p), 37)[:80]
-    phi = ct.angle[c] + 0.5 * (2 * np.pi - ct.angle[c])       # pointing away from the opposite edge
+    phi = ct.angle[c] + 0.5 * (2 * np.pi - ct.angle[c])  # pointing away from the opposite edge
     for end, ok, d, n, faces in _shoot_both(Shooter(V, F), c, phi, np.full(len(c), 0.3), ct):
         assert not ok.any()
         np.testing.assert_array_equal(end, V[ct.p[c]])
@@ -161,7 +162,7 @@ def test_on_a_flat_grid_rays_are_straight_lines_to_the_boundary(jitter):
     d0 = np.cos(phi)[:, None] * ct.e1[c] + np.sin(phi)[:, None] * ct.e2[c]
     x0 = V[ct.p[c]]
     s_out = _exit_distance(x0[:, :2], d0[:, :2], 1.0)
-    clear = np.abs(L - s_out) > 1e-9              # not ending on the boundary itself
+    clear = np.abs(L - s_out) > 1e-9  # not ending on the boundary itself
     leaves = L > s_out
     want = x0 + np.minimum(L, s_out)[:, None] * d0
     for end, ok, d, nrm, _ in _shoot_both(Shooter(V, F), c, phi, L, ct):
@@ -175,7 +176,7 @@ def test_on_a_flat_grid_rays_are_straight_lines_to_the_boundary(jitter):
 def _aim(ct, s, direction):
     """(corner, phi) at vertex s of the direction (3,) in the plane of its faces: the corner whose
     wedge holds it (the first, on a wedge's edge)."""
-    ring = ct.by_vertex[ct.vertex_start[s]:ct.vertex_start[s + 1]]
+    ring = ct.by_vertex[ct.vertex_start[s] : ct.vertex_start[s + 1]]
     u = direction / np.linalg.norm(direction)
     for c in ring:
         phi = np.arctan2(u @ ct.e2[c], u @ ct.e1[c])
@@ -196,21 +197,22 @@ def test_on_a_flat_grid_rays_through_vertices_are_straight_lines():
     h = 2.0 / (n - 1)
     rng = np.random.default_rng(7)
     slopes = np.array([[1, -1], [-1, 1], [2, 1], [1, 2], [-2, 1], [1, -2], [-1, -2], [3, 1]], dtype=float)
-    a = rng.uniform(0.1, np.pi / 4 - 0.1, 16) + np.pi / 4 * np.arange(16)     # clear of the edges' slopes
+    a = rng.uniform(0.1, np.pi / 4 - 0.1, 16) + np.pi / 4 * np.arange(16)  # clear of the edges' slopes
     slopes = np.r_[slopes, np.c_[np.cos(a), np.sin(a)]]
     from core.surface_point import closest_points, insert_points
+
     pts, dirs, lengths = [], [], []
     for sl in np.tile(slopes, (4, 1)):
         u = sl / np.linalg.norm(sl)
-        q = h * rng.integers(-3, 4, 2)                   # the vertex aimed at
-        while True:                                      # a start well inside a triangle
+        q = h * rng.integers(-3, 4, 2)  # the vertex aimed at
+        while True:  # a start well inside a triangle
             back = h * rng.uniform(0.2, 1.8)
             p = closest_points(V, F, [np.r_[q - back * u, 0.0]]).points()[0]
             if min(p.barycentric) > 0.02:
                 break
         pts.append(p)
         dirs.append(u)
-        lengths.append(back + rng.uniform(0.2, 0.5))      # past q, inside the sheet
+        lengths.append(back + rng.uniform(0.2, 0.5))  # past q, inside the sheet
     ins = insert_points(V, F, pts)
     V2, F2 = ins.vertices, ins.faces
     ct = CornerTable(V2, F2)
@@ -229,10 +231,12 @@ def test_on_a_flat_grid_rays_through_vertices_are_straight_lines():
     want = V2[ct.p[c]] + L[:, None] * d0
     vec, sca = _shoot_both(Shooter(V2, F2), c, phi, L, ct)
     _assert_both_end_at(vec, sca, want, d0)
-    end, faces = vec[0], vec[4]                              # the same bits in both paths
-    b = np.linalg.solve(np.c_[V2[F2[faces]][:, :, :2], np.ones((len(c), 3, 1))].transpose(0, 2, 1),
-                        np.c_[end[:, :2], np.ones(len(c))][..., None])
-    assert (b >= -1e-9).all()                              # the end face holds the endpoint
+    end, faces = vec[0], vec[4]  # the same bits in both paths
+    b = np.linalg.solve(
+        np.c_[V2[F2[faces]][:, :, :2], np.ones((len(c), 3, 1))].transpose(0, 2, 1),
+        np.c_[end[:, :2], np.ones(len(c))][..., None],
+    )
+    assert (b >= -1e-9).all()  # the end face holds the endpoint
 
 
 def test_rays_a_hair_beside_a_vertex_agree_bit_for_bit_and_stay_straight():
@@ -256,7 +260,7 @@ def test_rays_a_hair_beside_a_vertex_agree_bit_for_bit_and_stay_straight():
         c, phi = _aim(ct, v, u)
         cs.append(c), phis.append(phi), dirs.append(u)
     c, phi = np.array(cs), np.array(phis)
-    L = rng.uniform(0.5, 0.75, len(c))                 # inside the sheet
+    L = rng.uniform(0.5, 0.75, len(c))  # inside the sheet
     d0 = np.cos(phi)[:, None] * ct.e1[c] + np.sin(phi)[:, None] * ct.e2[c]
     vec, sca = _shoot_both(Shooter(V, F), c, phi, L, ct)
     _assert_same_bits(vec, sca)
@@ -278,7 +282,7 @@ def _polyhedral_cone(base_z, apex_z=0.0, m=8, radius=1.0):
     B = np.c_[radius * np.cos(t), radius * np.sin(t), base_z]
     ids, P = {}, [A]
 
-    def vid(j, i, k):                        # point i/m down face j, k/m across it
+    def vid(j, i, k):  # point i/m down face j, k/m across it
         if i == 0:
             return 0
         key = ("r", j % N, i) if k == 0 else ("r", (j + 1) % N, i) if k == i else ("f", j, i, k)
@@ -296,7 +300,7 @@ def _polyhedral_cone(base_z, apex_z=0.0, m=8, radius=1.0):
                     F.append((vid(j, i, k), vid(j, i + 1, k + 1), vid(j, i, k + 1)))
     u = (B - A) / np.linalg.norm(B - A, axis=1)[:, None]
     un = np.roll(u, -1, axis=0)
-    alpha = np.arccos(np.clip((u * un).sum(1), -1, 1))             # the faces' angles at the apex
+    alpha = np.arccos(np.clip((u * un).sum(1), -1, 1))  # the faces' angles at the apex
     w = un - (u * un).sum(1)[:, None] * u
     w /= np.linalg.norm(w, axis=1)[:, None]
     Psi = np.r_[0.0, np.cumsum(alpha)]
@@ -304,7 +308,7 @@ def _polyhedral_cone(base_z, apex_z=0.0, m=8, radius=1.0):
 
     def unfold(x):
         r = x - A
-        for j in range(N):                   # the face holding x (either, on a ridge)
+        for j in range(N):  # the face holding x (either, on a ridge)
             a = np.arctan2(w[j] @ r, u[j] @ r)
             if abs(np.cross(u[j], w[j]) @ r) < 1e-12 and -1e-12 <= a <= alpha[j] + 1e-12:
                 return np.linalg.norm(r), Psi[j] + a
@@ -338,7 +342,7 @@ def test_straightest_geodesics_through_a_curved_vertex_leave_it_at_half_its_angl
     for v in s:
         c, phi = _aim(ct, int(v), V[0] - V[v])
         rho0, psi0 = unfold(V[v])
-        beyond = rng.uniform(0.05, 0.3)               # the rim is > 0.8 away from the apex
+        beyond = rng.uniform(0.05, 0.3)  # the rim is > 0.8 away from the apex
         x, e = fold(beyond, psi0 + Theta / 2)
         cs.append(c), phis.append(phi), L.append(rho0 + beyond), want.append(x), wdir.append(e)
     c, phi, L = np.array(cs), np.array(phis), np.array(L)
@@ -376,7 +380,9 @@ def test_few_rays_take_the_scalar_path_and_many_the_vectorised_one(monkeypatch):
     ct = CornerTable(V, F)
     calls = []
     scalar = Shooter._shoot_scalar
-    monkeypatch.setattr(Shooter, "_shoot_scalar", lambda self, *a: calls.append(len(a[0])) or scalar(self, *a))
+    monkeypatch.setattr(
+        Shooter, "_shoot_scalar", lambda self, *a: calls.append(len(a[0])) or scalar(self, *a)
+    )
     sh = Shooter(V, F)
     for k in (1, 4, 8, Shooter.SCALAR_RAYS, Shooter.SCALAR_RAYS + 1):
         c, phi, L = _rays(ct, k + 5, seed=k, max_length=1.0)

@@ -6,17 +6,17 @@ coordinates of the corner positions, linear interpolation along a straight side)
 polygon with vertex corners, an isometric roll of the sheet, and pygeodesic's own exact path
 lengths between points inserted here by a separate 1-to-3 split of the whole mesh.
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import triangles, vid
 
 import core
 from core import shapes
 from core.errors import MeshError, PolygonError
 from core.surface_point import SurfacePoint, closest_points, insert_points
-
-from conftest import triangles, vid
 
 
 def face_of(V, F, xy):
@@ -55,14 +55,21 @@ def test_closest_points_off_the_sheet_land_on_its_rim():
 def test_insertion_never_touches_the_callers_arrays_and_keeps_the_surface():
     V, F = shapes.icosphere(2)
     V0, F0 = V.copy(), F.copy()
-    pts = [SurfacePoint(5, (0.2, 0.3, 0.5)), SurfacePoint(5, (0.6, 0.2, 0.2)),
-           SurfacePoint(9, (0.5, 0.5, 0.0)), 17]
+    pts = [
+        SurfacePoint(5, (0.2, 0.3, 0.5)),
+        SurfacePoint(5, (0.6, 0.2, 0.2)),
+        SurfacePoint(9, (0.5, 0.5, 0.0)),
+        17,
+    ]
     ins = insert_points(V, F, pts)
     assert np.array_equal(V, V0) and np.array_equal(F, F0)
-    assert np.array_equal(ins.vertices[:len(V)], V) and ins.index[3] == 17
+    assert np.array_equal(ins.vertices[: len(V)], V) and ins.index[3] == 17
+
     # the pieces tile their input triangles: same total area per input triangle
     def area(VV, FF):
-        return 0.5 * np.linalg.norm(np.cross(VV[FF[:, 1]] - VV[FF[:, 0]], VV[FF[:, 2]] - VV[FF[:, 0]]), axis=1)
+        return 0.5 * np.linalg.norm(
+            np.cross(VV[FF[:, 1]] - VV[FF[:, 0]], VV[FF[:, 2]] - VV[FF[:, 0]]), axis=1
+        )
 
     per = np.bincount(ins.origin, area(ins.vertices, ins.faces), minlength=len(F))
     np.testing.assert_allclose(per, area(V, F), rtol=1e-12)
@@ -101,13 +108,13 @@ def test_coordinates_change_continuously_as_a_corner_slides_across_a_face_and_ov
     probe = None
     W = []
     for t in ts:
-        p = closest_points(V, F, [[x0 + t, y0, 0.5 * ((x0 + t) ** 2 - y0 ** 2)]]).points()[0]
+        p = closest_points(V, F, [[x0 + t, y0, 0.5 * ((x0 + t) ** 2 - y0**2)]]).points()[0]
         res = core.surface_coordinates(V, F, [p] + fixed)
         if probe is None:
-            probe = res.vertices[len(res.vertices) // 2::max(1, len(res.vertices) // 12)]
+            probe = res.vertices[len(res.vertices) // 2 :: max(1, len(res.vertices) // 12)]
         lut = {int(v): k for k, v in enumerate(res.vertices)}
         W.append(np.array([res.weights[lut[int(v)]] for v in probe]))
-    W = np.array(W)                                  # (steps, probes, 4)
+    W = np.array(W)  # (steps, probes, 4)
     jump = np.abs(np.diff(W, axis=0)).max(axis=(1, 2))
     # Lipschitz in the corner's position: no step jumps more than a few times the typical one
     assert jump.max() <= 3 * np.median(jump) + 1e-9, jump
@@ -119,10 +126,10 @@ def test_coordinates_just_before_and_after_an_edge_agree():
     V, F = shapes.height_field("paraboloid", n)
     h = 2.0 / (n - 1)
     fixed = [vid(n, 10, 20), vid(n, 20, 19), vid(n, 19, 9)]
-    x, y0 = -1 + 10 * h, -1 + 10.4 * h          # the grid line x = const is an edge of the mesh
+    x, y0 = -1 + 10 * h, -1 + 10.4 * h  # the grid line x = const is an edge of the mesh
     out = []
     for dx in (-1e-7, 0.0, 1e-7):
-        p = closest_points(V, F, [[x + dx, y0, 0.5 * ((x + dx) ** 2 + y0 ** 2)]]).points()[0]
+        p = closest_points(V, F, [[x + dx, y0, 0.5 * ((x + dx) ** 2 + y0**2)]]).points()[0]
         out.append(core.surface_coordinates(V, F, [p] + fixed))
     assert all(np.array_equal(out[0].vertices, o.vertices) for o in out)
     np.testing.assert_allclose(out[0].weights, out[1].weights, atol=1e-5)
@@ -141,21 +148,26 @@ def test_planar_reproduction_with_surface_point_corners(kind):
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
     # the inside set is the planar one (every vertex strictly inside the quadrilateral)
     Q = V[:, :2]
+
     def cross(a, b):
         return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
 
-    wn = sum(np.arctan2(cross(C[i] - Q, C[(i + 1) % 4] - Q), ((C[i] - Q) * (C[(i + 1) % 4] - Q)).sum(1))
-             for i in range(4)) / (2 * np.pi)
+    wn = sum(
+        np.arctan2(cross(C[i] - Q, C[(i + 1) % 4] - Q), ((C[i] - Q) * (C[(i + 1) % 4] - Q)).sum(1))
+        for i in range(4)
+    ) / (2 * np.pi)
     strictly = np.flatnonzero(np.abs(wn) > 0.5)
     assert set(strictly.tolist()) <= set(res.vertices.tolist())
-    assert len(res.vertices) - len(strictly) <= 2          # only vertices on a side can be added
+    assert len(res.vertices) - len(strictly) <= 2  # only vertices on a side can be added
 
 
 def test_lagrange_and_partition_of_unity_with_surface_point_corners():
     V, F = shapes.height_field("saddle", 41)
-    pts = [closest_points(V, F, [[x, y, 0.5 * (x * x - y * y)]]).points()[0]
-           for x, y in ((-0.31, -0.27), (0.33, -0.3), (0.29, 0.34), (-0.26, 0.31))]
-    pts[1] = int(np.argmin(((V[:, :2] - [0.33, -0.3]) ** 2).sum(1)))       # one vertex corner
+    pts = [
+        closest_points(V, F, [[x, y, 0.5 * (x * x - y * y)]]).points()[0]
+        for x, y in ((-0.31, -0.27), (0.33, -0.3), (0.29, 0.34), (-0.26, 0.31))
+    ]
+    pts[1] = int(np.argmin(((V[:, :2] - [0.33, -0.3]) ** 2).sum(1)))  # one vertex corner
     pol = core.SurfacePolygon(V, F, pts)
     res = pol.coordinates()
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
@@ -168,7 +180,7 @@ def test_lagrange_and_partition_of_unity_with_surface_point_corners():
     at = pol.region.to_global[pol.inside_local]
     for k in (0, 2, 3):
         r = int(np.flatnonzero(at == pol.inserted.index[k])[0])
-        np.testing.assert_allclose(core.mean_value(g_all[r:r + 1])[0], np.eye(4)[k], atol=1e-12)
+        np.testing.assert_allclose(core.mean_value(g_all[r : r + 1])[0], np.eye(4)[k], atol=1e-12)
     # results are per input vertex only
     assert res.vertices.max() < len(V)
 
@@ -177,10 +189,14 @@ def test_edge_linearity_between_surface_point_corners():
     n = 41
     V, F = shapes.grid(n, 2.0)
     h = 2.0 / (n - 1)
-    y = -1 + 14 * h                                  # a grid row: the side runs along mesh edges
-    xa, xb = -1 + 12.37 * h, -1 + 27.61 * h          # off the vertices: the corners lie on edges
-    pts = [face_of(V, F, (xa, y)), face_of(V, F, (xb, y)), face_of(V, F, (0.1, 0.52)),
-           face_of(V, F, (-0.33, 0.41))]
+    y = -1 + 14 * h  # a grid row: the side runs along mesh edges
+    xa, xb = -1 + 12.37 * h, -1 + 27.61 * h  # off the vertices: the corners lie on edges
+    pts = [
+        face_of(V, F, (xa, y)),
+        face_of(V, F, (xb, y)),
+        face_of(V, F, (0.1, 0.52)),
+        face_of(V, F, (-0.33, 0.41)),
+    ]
     res = core.surface_coordinates(V, F, pts)
     on = np.flatnonzero(np.isclose(V[res.vertices, 1], y, atol=1e-12))
     assert len(on) == 15
@@ -198,7 +214,7 @@ def test_isometry_invariance_with_surface_point_corners(tangent):
     pts = [face_of(V, F, c) for c in C]
     flat = core.surface_coordinates(V, F, pts, tangent=tangent, exact=True)
     R = shapes.roll_onto_cylinder(V, 0.6)
-    rolled = core.surface_coordinates(R, F, pts, tangent=tangent, exact=True)   # same faces + barycentrics
+    rolled = core.surface_coordinates(R, F, pts, tangent=tangent, exact=True)  # same faces + barycentrics
     assert np.array_equal(flat.vertices, rolled.vertices)
     # the rolled sheet's flat triangles are chords of the cylinder: edge lengths change by
     # ~(h/R)^2/24 ~ 1e-4 relative, so the discrete metric is isometric only to that order;
@@ -226,6 +242,7 @@ def _insert_plainly(V, F, pts):
 def _independent_lengths(V, F, pts):
     """pygeodesic's exact path lengths between consecutive points (see :func:`_insert_plainly`)."""
     import pygeodesic.geodesic as pg
+
     Vn, Fn, idx = _insert_plainly(V, F, pts)
     alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
     return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
@@ -245,7 +262,7 @@ def test_rectangle_by_size_has_the_requested_geodesic_side_lengths(surface):
     assert len(pts) == 4 and all(isinstance(p, SurfacePoint) for p in pts)
     L = _independent_lengths(V, F, pts)
     np.testing.assert_allclose(L, [w, hgt, w, hgt], rtol=1e-6)
-    assert all(max(p.barycentric) < 1 - 1e-6 for p in pts)          # not snapped to vertices
+    assert all(max(p.barycentric) < 1 - 1e-6 for p in pts)  # not snapped to vertices
     res = core.surface_coordinates(V, F, pts)
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
 
@@ -258,16 +275,17 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     step makes it (a bound 0.2% beyond the last lengths) and
     on a surface curved enough that the geodesics bow far from the chords."""
     from core import placement as P
-    V, F = shapes.icosphere(5)            # edges ~0.04: a thin strip is thin in faces too
+
+    V, F = shapes.icosphere(5)  # edges ~0.04: a thin strip is thin in faces too
     c = closest_points(V, F, [[0.31, 0.17, 2.0]]).points()[0]
     pl = core.Placer(V, F)
-    a = np.array([0.3, 1.9, 3.4, 4.6])                     # an irregular quadrilateral
+    a = np.array([0.3, 1.9, 3.4, 4.6])  # an irregular quadrilateral
     r = np.array([0.75, 0.82, 0.68, 0.9])
     fr = pl.frame(c, 2.6 * r.max())
     pts, loc, end = P._shoot(fr, a, r)
     exact = _independent_lengths(V, F, pts)
     chord = np.linalg.norm(np.roll(end, -1, 0) - end, axis=1)
-    assert (exact / chord - 1).min() > 1e-2                  # the geodesics bow away from the chords
+    assert (exact / chord - 1).min() > 1e-2  # the geodesics bow away from the chords
     guess = exact
     got = P._side_lengths(fr, loc, end, guess, margin=0.03 if first else 0.002, first=first)
     np.testing.assert_allclose(got, exact, rtol=1e-12)
@@ -279,6 +297,7 @@ def test_the_rectangle_jacobian_from_the_sides_end_directions_matches_finite_dif
     against central differences of the exact measured sides (pygeodesic on the strips) on a smooth
     surface, every entry agrees to 1e-3 of the matrix's scale."""
     from core import placement as P
+
     V, F = shapes.height_field("paraboloid", 121)
     c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
     pl = core.Placer(V, F)
@@ -337,9 +356,10 @@ def test_placer_redo_steps_are_the_same_exact_rectangles():
     assert reused[1] >= 1 and reused[2] >= 1 and reused[3] == 0, reused
     # Newton from the sides' first variation needs 3-4 measurements either way; the warm start never
     # needs more, and fewer on average
-    assert max(warm_iterations[:3]) <= cold_iterations and sum(warm_iterations[:3]) < 3 * cold_iterations, \
-        (cold_iterations, warm_iterations)
-
+    assert max(warm_iterations[:3]) <= cold_iterations and sum(warm_iterations[:3]) < 3 * cold_iterations, (
+        cold_iterations,
+        warm_iterations,
+    )
 
 
 def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rectangle():
@@ -360,12 +380,15 @@ def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rec
         np.testing.assert_allclose(X, Y, atol=1e-8)
         np.testing.assert_allclose(_independent_lengths(V, F, pts), [0.5, 0.3, 0.5, 0.3], rtol=1e-6)
 
+
 # placement must succeed at most random points of the scan meshes. On cat-00 a 3% x 2%
 # (of the bounding-box diagonal) rectangle, ~4.5 edges wide, at two of the random points:
-CAT_POINTS = [(7937, (0.978807180998904, 0.019014278822406774, 0.0021785401786893178), 2.5549638088547897),
-              (13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542),
-              # 4% x 2.67%: Newton from the planar guess wanders off here too; continuation finds it
-              (9106, (0.46708838393391505, 0.05403205750091181, 0.47887955856517317), 0.6744254013518456)]
+CAT_POINTS = [
+    (7937, (0.978807180998904, 0.019014278822406774, 0.0021785401786893178), 2.5549638088547897),
+    (13272, (0.15865173381980024, 0.17789920231940143, 0.6634490638607984), 2.9376166571460542),
+    # 4% x 2.67%: Newton from the planar guess wanders off here too; continuation finds it
+    (9106, (0.46708838393391505, 0.05403205750091181, 0.47887955856517317), 0.6744254013518456),
+]
 CAT_SIZES = [(0.03, 0.02), (0.03, 0.02), (0.04, 0.04 * 2 / 3)]
 
 
@@ -394,6 +417,7 @@ def test_a_rectangle_too_large_for_the_curvature_says_up_to_which_size_one_exist
     """Where no larger rectangle is found, the refusal names a size that was found there, and asking
     for it next (as the redo panel does, on the same Placer) places it with exact sides."""
     import re
+
     V, faces = shared_mesh("cat-00.off")
     F = triangles(faces)
     diag = float(np.linalg.norm(V.max(0) - V.min(0)))
@@ -431,7 +455,7 @@ def test_rectangle_on_a_blender_grid_with_corners_on_its_lines_is_placed(w, hgt)
     chords), and its coordinates reproduce the plane."""
     n = 31
     f32 = np.float32
-    xs = (f32(-1) + np.arange(n, dtype=f32) * f32(2 / 30)).astype(np.float64)   # as Blender computes them
+    xs = (f32(-1) + np.arange(n, dtype=f32) * f32(2 / 30)).astype(np.float64)  # as Blender computes them
     X, Y = np.meshgrid(xs, xs, indexing="xy")
     V = np.c_[X.ravel(), Y.ravel(), np.zeros(X.size)]
     idx = np.arange(n * n).reshape(n, n)
@@ -444,7 +468,7 @@ def test_rectangle_on_a_blender_grid_with_corners_on_its_lines_is_placed(w, hgt)
     np.testing.assert_allclose(X, ref, atol=1e-7)
     res = core.surface_coordinates(V, F, pts)
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
-    np.testing.assert_allclose(res.weights @ X, V[res.vertices, :2], atol=1e-6)      # planar reproduction
+    np.testing.assert_allclose(res.weights @ X, V[res.vertices, :2], atol=1e-6)  # planar reproduction
 
 
 @pytest.mark.parametrize("r", [0.3, 0.37, 0.5])
@@ -458,8 +482,12 @@ def test_polygons_from_vertices_of_a_regular_grid_have_their_corners_in_closed_f
     for v in (vid(n, 10, 10), vid(n, 6, 8), vid(n, 7, 9), vid(n, 11, 9), vid(n, 11, 10), vid(n, 14, 13)):
         pts = core.geodesic_polygon(V, F, v, r, 4, rotation=np.pi / 4)
         a = np.pi / 4 + np.pi / 2 * np.arange(4)
-        np.testing.assert_allclose(np.array([p.xyz for p in pts]),
-                                   V[v] + r * np.c_[np.cos(a), np.sin(a), np.zeros(4)], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(
+            np.array([p.xyz for p in pts]),
+            V[v] + r * np.c_[np.cos(a), np.sin(a), np.zeros(4)],
+            rtol=0,
+            atol=1e-9,
+        )
         sq = core.geodesic_polygon(V, F, v, width=r, height=r, rotation=0.0)
         half = r / 2 * np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]])
         np.testing.assert_allclose(np.array([p.xyz for p in sq]), V[v] + half, rtol=0, atol=1e-9)
@@ -467,6 +495,7 @@ def test_polygons_from_vertices_of_a_regular_grid_have_their_corners_in_closed_f
 
 def test_regular_ngon_exact_corners_are_at_the_radius():
     import pygeodesic.geodesic as pg
+
     V, F = shapes.icosphere(4)
     c = SurfacePoint(1234, (0.2, 0.35, 0.45))
     pts = core.geodesic_polygon(V, F, c, 0.4, 6, snap=False, rotation=0.2)
@@ -478,13 +507,16 @@ def test_regular_ngon_exact_corners_are_at_the_radius():
 
 
 # ---------------------------------------------------------------------------- bad input
-@pytest.mark.parametrize("bad, match", [
-    (SurfacePoint(10 ** 6, (0.2, 0.3, 0.5)), "out of range"),
-    (SurfacePoint(-1, (0.2, 0.3, 0.5)), "out of range"),
-    (SurfacePoint(5, (0.2, 0.3, 0.6)), "sum to"),
-    (SurfacePoint(5, (-0.2, 0.7, 0.5)), "negative"),
-    (SurfacePoint(5, (np.nan, 0.5, 0.5)), "finite"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (SurfacePoint(10**6, (0.2, 0.3, 0.5)), "out of range"),
+        (SurfacePoint(-1, (0.2, 0.3, 0.5)), "out of range"),
+        (SurfacePoint(5, (0.2, 0.3, 0.6)), "sum to"),
+        (SurfacePoint(5, (-0.2, 0.7, 0.5)), "negative"),
+        (SurfacePoint(5, (np.nan, 0.5, 0.5)), "finite"),
+    ],
+)
 def test_bad_surface_points_get_clear_errors(bad, match):
     V, F = shapes.icosphere(3)
     with pytest.raises(PolygonError, match=match):
@@ -494,7 +526,7 @@ def test_bad_surface_points_get_clear_errors(bad, match):
 def test_surface_point_on_a_degenerate_face_is_refused():
     V, F = shapes.grid(11, 2.0)
     V = V.copy()
-    V[F[7, 2]] = V[F[7, 0]] + 1e-9 * (V[F[7, 1]] - V[F[7, 0]])        # face 7 collapses to a needle
+    V[F[7, 2]] = V[F[7, 0]] + 1e-9 * (V[F[7, 1]] - V[F[7, 0]])  # face 7 collapses to a needle
     with pytest.raises(MeshError, match="degenerate"):
         core.surface_coordinates(V, F, [SurfacePoint(7, (0.3, 0.3, 0.4)), 60, 80])
 

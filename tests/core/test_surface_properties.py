@@ -1,11 +1,12 @@
 """The properties the paper proves (Rustamov 2010, section 5), one test each, on procedural
 surfaces (plane, sphere, hyperboloid, saddle, peaks, cylinder) and real meshes."""
+
 import numpy as np
 import pytest
+from conftest import vid
 
 import core
 from core import shapes
-from conftest import vid
 from core.planar import PLANAR_KINDS, planar_coordinates
 
 
@@ -19,7 +20,7 @@ def flat():
 
 @pytest.fixture(scope="module")
 def sphere():
-    V, F = shapes.icosphere(5)                              # 10,242 vertices
+    V, F = shapes.icosphere(5)  # 10,242 vertices
     return V, F
 
 
@@ -77,7 +78,7 @@ def test_planar_reproduction(flat, kind, tangent):
     V, F, corners = flat
     res = core.surface_coordinates(V, F, corners, planar=kind, tangent=tangent)
     ref = planar_coordinates(V[corners, :2][None] - V[res.vertices, None, :2], kind)
-    tol = 1e-9 * np.maximum(1.0, np.abs(ref).max(1, keepdims=True))   # discrete harmonic can be large
+    tol = 1e-9 * np.maximum(1.0, np.abs(ref).max(1, keepdims=True))  # discrete harmonic can be large
     assert (np.abs(res.weights - ref) <= tol).all()
 
 
@@ -86,6 +87,7 @@ def test_planar_reproduction_inside_set_is_the_planar_one(flat):
     res = core.surface_coordinates(V, F, corners)
     P = V[corners, :2]
     from test_planar_coordinates import _inside
+
     strict = _inside(P, V[:, :2])
     assert set(np.flatnonzero(strict)) <= set(res.vertices.tolist())
     extra = set(res.vertices.tolist()) - set(np.flatnonzero(strict))
@@ -106,7 +108,9 @@ def test_uniqueness_on_triangles(sphere):
     corners = _ngon_on_sphere(V, 3, 0.45)
     ref = core.surface_coordinates(V, F, corners, planar="mean_value").weights
     for kind in PLANAR_KINDS:
-        np.testing.assert_allclose(core.surface_coordinates(V, F, corners, planar=kind).weights, ref, atol=1e-9)
+        np.testing.assert_allclose(
+            core.surface_coordinates(V, F, corners, planar=kind).weights, ref, atol=1e-9
+        )
 
 
 @pytest.mark.parametrize("radius", [None, 1.5])
@@ -120,7 +124,7 @@ def test_edge_linearity(radius):
     corners = [vid(n, 5, 10), vid(n, 5, 30), vid(n, 35, 30), vid(n, 35, 10)]
     res = core.surface_coordinates(V, F, corners)
     rows = {int(v): k for k, v in enumerate(res.vertices)}
-    side = [vid(n, i, 10) for i in range(6, 35)]          # corner 3 -> corner 0, a ruling
+    side = [vid(n, i, 10) for i in range(6, 35)]  # corner 3 -> corner 0, a ruling
     for v in side:
         b = res.weights[rows[v]]
         d3, d0 = res.distances[rows[v], 3], res.distances[rows[v], 0]
@@ -176,6 +180,7 @@ def _traced_reference(pol, rows, kind="mean_value"):
     """The slow construction: trace every exact geodesic path (pygeodesic) from each corner to
     the point, take its first segment at the point, project, rescale."""
     import pygeodesic.geodesic as geo
+
     R = pol.region
     alg = geo.PyGeodesicAlgorithmExact(R.vertices, R.faces.astype(np.int32))
     out = []
@@ -186,7 +191,7 @@ def _traced_reference(pol, rows, kind="mean_value"):
             if c == p:
                 g.append([0.0, 0.0])
                 continue
-            L, path = alg.geodesicDistance(int(c), int(p))          # path runs from p to c
+            L, path = alg.geodesicDistance(int(c), int(p))  # path runs from p to c
             d3 = path[1] - path[0]
             if pol.tangent == "project":
                 v = np.array([d3 @ pol.frames.u[p], d3 @ pol.frames.v[p]])
@@ -252,9 +257,11 @@ def test_unique_reconstruction(surface, sphere, shared_mesh):
 def _whole_mesh_distances(V, F, sources):
     """(M, s) exact distances from each of ``sources``, by pygeodesic over the whole mesh."""
     from pygeodesic import geodesic
+
     alg = geodesic.PyGeodesicAlgorithmExact(np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32))
-    return np.stack([np.asarray(alg.geodesicDistances(np.array([int(s)], np.int32), None)[0], float)
-                     for s in sources], 1)
+    return np.stack(
+        [np.asarray(alg.geodesicDistances(np.array([int(s)], np.int32), None)[0], float) for s in sources], 1
+    )
 
 
 def test_center_of_mass_function_shapes(sphere):
@@ -287,6 +294,7 @@ def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
     """exp_p(exp_p^{-1}(v_i)) = v_i: a straightest geodesic shot from p along g_i for |g_i| = d(p, v_i)
     ends on v_i (fast estimate: within a fraction of an edge; exact mode: to rounding)."""
     from core.exp_map import Shooter
+
     V, faces = shared_mesh("spot.obj")
     corners = core.geodesic_polygon(V, faces, 100, 0.12, 8, snap=True)
     for exact, med_tol in ((False, 0.1), (True, 1e-9)):
@@ -309,10 +317,11 @@ def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
 def test_shooter_draws_straight_lines_on_the_plane():
     from core.exp_map import Shooter
     from core.mesh import CornerTable
+
     V, F = shapes.grid(31, size=2.0, jitter=0.3, seed=9)
     ct = CornerTable(V, F)
     p = 15 * 31 + 15
-    cs = ct.by_vertex[ct.vertex_start[p]:ct.vertex_start[p + 1]]
+    cs = ct.by_vertex[ct.vertex_start[p] : ct.vertex_start[p + 1]]
     phi = 0.5 * ct.angle[cs]
     end, ok, d, _ = Shooter(V, F).shoot(cs, phi, np.full(len(cs), 0.7), ct)
     d0 = np.cos(phi)[:, None] * ct.e1[cs] + np.sin(phi)[:, None] * ct.e2[cs]
@@ -327,6 +336,7 @@ def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh)
     distances of the inside vertices equal a full propagation over the whole connected mesh."""
     from core.geodesic import GeodesicSolver
     from core.mesh import connected_components, extract_region, face_edges, index_mask
+
     if surface == "peaks":
         V, F = shapes.height_field("peaks", n=61)
         corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6, snap=True)
@@ -341,7 +351,7 @@ def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh)
     whole = extract_region(V, F, index_mask(len(F), np.flatnonzero(lab[F[:, 0]] == lab[corners[0]])))
     solver = GeodesicSolver(whole.vertices, whole.faces)
     rows = whole.local(pol.inside)
-    for i, c in list(enumerate(whole.local(corners)))[:3]:       # three corners keep it quick
+    for i, c in list(enumerate(whole.local(corners)))[:3]:  # three corners keep it quick
         ref = solver.distances(c)[rows]
         np.testing.assert_allclose(pol.dist[pol.inside_local, i], ref, rtol=1e-12, atol=1e-12)
 
@@ -350,7 +360,9 @@ def test_parallel_workers_give_the_same_coordinates(sphere):
     """Bit-identical coordinates from two worker processes, and they really ran there (a silent
     fallback to this process would not show in the numbers)."""
     import os
+
     from core import geodesic
+
     V, F = sphere
     corners = _ngon_on_sphere(V, 6)
     one = core.surface_coordinates(V, F, corners, workers=1)

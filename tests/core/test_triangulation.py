@@ -1,4 +1,5 @@
 """Quads and n-gons become triangles that keep a valid mesh valid."""
+
 import numpy as np
 import pytest
 
@@ -22,12 +23,16 @@ def _shoelace(P2):
 
 
 L_HEX = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], dtype=float)
-COMB = np.array([[0, 0], [5, 0], [5, 3], [4, 3], [4, 1], [3, 1], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]],
-                dtype=float)
+COMB = np.array(
+    [[0, 0], [5, 0], [5, 3], [4, 3], [4, 1], [3, 1], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]],
+    dtype=float,
+)
 STAR = np.array([[np.cos(a) * r, np.sin(a) * r] for a, r in zip(np.arange(10) * np.pi / 5, [2, 0.7] * 5)])
 
 
-@pytest.mark.parametrize("poly", [L_HEX, COMB, STAR, L_HEX[::-1].copy()], ids=["L", "comb", "star", "L-clockwise"])
+@pytest.mark.parametrize(
+    "poly", [L_HEX, COMB, STAR, L_HEX[::-1].copy()], ids=["L", "comb", "star", "L-clockwise"]
+)
 @pytest.mark.parametrize("seed", [0, 1])
 def test_ngon_triangles_tile_the_polygon(poly, seed):
     """k - 2 triangles on the polygon's own vertices, each turning the polygon's way, whose areas
@@ -43,7 +48,7 @@ def test_ngon_triangles_tile_the_polygon(poly, seed):
 
 
 def test_concave_quad_is_split_at_its_reflex_vertex():
-    P = np.array([[0, 0], [2, 0.9], [4, 0], [2, 3]], dtype=float)        # reflex at vertex 1
+    P = np.array([[0, 0], [2, 0.9], [4, 0], [2, 3]], dtype=float)  # reflex at vertex 1
     V, n = _lift(P)
     tris, _ = triangulate(np.array([[0, 1, 2, 3]]), V)
     assert sorted(map(tuple, tris.tolist())) == [(1, 2, 3), (1, 3, 0)]
@@ -60,7 +65,7 @@ def test_convex_quad_keeps_the_first_diagonal():
 
 
 def test_quad_with_three_collinear_vertices_avoids_the_zero_area_triangle():
-    P = np.array([[0, 0], [1, 0], [2, 0], [1, 1]], dtype=float)          # 0, 1, 2 on a line
+    P = np.array([[0, 0], [1, 0], [2, 0], [1, 1]], dtype=float)  # 0, 1, 2 on a line
     V, _ = _lift(P)
     tris, _ = triangulate([[0, 1, 2, 3]], V)
     assert sorted(map(tuple, tris.tolist())) == [(1, 2, 3), (1, 3, 0)]

@@ -1,5 +1,6 @@
 """Worker processes for the corners' propagations (core/geodesic.py): spawned interpreters that
 give the same numbers as this process, stay alive between calls, and fail safely."""
+
 from __future__ import annotations
 
 import os
@@ -72,7 +73,7 @@ def _run_with_killer(V, F, src, always: bool):
             busy = pool.busy_pids() if pool is not None else []
             for pid in busy:
                 if pid not in killed:
-                    time.sleep(0.05)                  # mid-job
+                    time.sleep(0.05)  # mid-job
                     os.kill(pid, signal.SIGKILL)
                     killed.add(pid)
                     if not always:
@@ -82,7 +83,7 @@ def _run_with_killer(V, F, src, always: bool):
     def call():
         try:
             out["value"] = G.distance_jobs([(V, F, src, np.inf)], workers=2)
-        except Exception as exc:                      # noqa: BLE001 - the test inspects it
+        except Exception as exc:  # noqa: BLE001 - the test inspects it
             out["value"] = exc
         finally:
             finished.set()
@@ -104,14 +105,14 @@ def test_a_worker_killed_mid_job_reruns_on_a_fresh_pool():
     assert len(killed) == 1
     assert not hung, "the call hung after a worker was killed"
     assert not isinstance(got, Exception), got
-    np.testing.assert_array_equal(got[0], ref)              # complete and right, nothing half-written
+    np.testing.assert_array_equal(got[0], ref)  # complete and right, nothing half-written
     assert G.LAST_RUN["reruns"] == 1 and G.LAST_RUN["mode"] == "pool"
 
 
 def test_workers_dying_again_give_a_clear_error_and_the_next_call_a_fresh_pool():
     V, F, src = _sheet_tasks()
     got, hung, killed = _run_with_killer(V, F, src, always=True)
-    assert len(killed) >= 2                                 # the first pool's worker and the rerun's
+    assert len(killed) >= 2  # the first pool's worker and the rerun's
     assert not hung, "the call hung after its workers were killed"
     assert isinstance(got, WorkerError), got
     assert "Worker Processes" in str(got) and "nothing was computed" in str(got)
@@ -139,14 +140,20 @@ def test_spawned_workers_import_core_and_pygeodesic_from_the_paths_they_are_give
         "print('ok', G.python_executable() == sys.executable)"
     )
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    out = subprocess.run([sys.executable, "-I", "-c", code, str(ROOT)], cwd=tmp_path, env=env,
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-I", "-c", code, str(ROOT)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["ok", "True"]
 
 
 def test_automatic_workers_stay_in_this_process_for_small_work():
-    """"Automatic" (workers=None) never starts a pool for work shorter than its start-up."""
+    """ "Automatic" (workers=None) never starts a pool for work shorter than its start-up."""
     G.shutdown_workers()
     V, F = shapes.icosphere(3)
     core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5, snap=True))
@@ -163,7 +170,7 @@ def test_an_interrupted_call_never_leaks_answers_into_the_next_one():
     def interrupt(f):
         raise KeyboardInterrupt
 
-    G.distance_jobs([(V, F, src[:2], np.inf)], workers=2)          # a running pool
+    G.distance_jobs([(V, F, src[:2], np.inf)], workers=2)  # a running pool
     pids = set(G.LAST_RUN["pids"])
     with pytest.raises(KeyboardInterrupt):
         G.distance_jobs([(V, F, src, np.inf)], workers=2, progress=interrupt)
@@ -180,11 +187,11 @@ def test_a_forked_child_never_uses_its_parents_workers():
     child talking to them hung (or could read the parent's answers). Both processes still compute."""
     V, F, src = _sheet_tasks(30, 3)
     want = _reference(V, F, src)
-    G.distance_jobs([(V, F, src, np.inf)], workers=2)               # the parent's pool is running
+    G.distance_jobs([(V, F, src, np.inf)], workers=2)  # the parent's pool is running
     parent_pids = list(G.LAST_RUN["pids"])
     r, w = os.pipe()
     pid = os.fork()
-    if pid == 0:                                                    # the child: report and leave
+    if pid == 0:  # the child: report and leave
         try:
             ok = G.worker_pool(2, start=False) is None
             got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]
@@ -206,7 +213,7 @@ def test_a_forked_child_never_uses_its_parents_workers():
         pytest.fail("the forked child hung")
     assert os.read(r, 2) == b"ok"
     os.close(r)
-    got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]        # the parent's pool still works
+    got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]  # the parent's pool still works
     assert G.LAST_RUN["pids"] == parent_pids
     np.testing.assert_array_equal(got, want)
 
