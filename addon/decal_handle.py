@@ -210,6 +210,7 @@ def follow(context, e):
         decal=k,
         rebuild_material=False,
         what=f"the handle '{e.name}'",
+        output=st.get("output", "MATERIAL"),
     )
     _set_matrix(e, _placement_frame(placement.decal_record(owner.data, k)))
     e[STALE_PROP] = False

@@ -29,6 +29,7 @@ from . import (
     heatmap_material,
     jobs,
     materials,
+    mesh_decal,
     meshdata,
     names,
     ownership,
@@ -741,6 +742,7 @@ def clear_object(context, obj):
         helpers = (
             scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
             + scene_objects.remove_helpers(obj, "decal")  # decal_handle.KIND
+            + mesh_decal.remove(obj)
             + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True)
             + scene_objects.remove_orphans()
         )  # helpers of deleted objects: no one else clears them

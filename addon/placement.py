@@ -29,7 +29,18 @@ from bpy.props import (
 )
 
 from .. import core
-from . import arguments, coords, decal_edge, materials, meshdata, names, operators, ownership, preferences
+from . import (
+    arguments,
+    coords,
+    decal_edge,
+    materials,
+    mesh_decal,
+    meshdata,
+    names,
+    operators,
+    ownership,
+    preferences,
+)
 from .selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
@@ -69,6 +80,20 @@ def placer(geom):
         _PLACERS.popitem(last=False)
     return got
 
+
+OUTPUTS = [
+    (
+        "MESH",
+        "Mesh Decal",
+        "A child object holding the faces under the decal with its own UVs and material; "
+        "the object's materials stay as they are",
+    ),
+    (
+        "MATERIAL",
+        "Material Layer",
+        "A UV map on the object and decal copies of its materials, shown through object-linked slots",
+    ),
+]
 
 SHAPES = [
     (
@@ -291,6 +316,13 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         default=True,
         description="Show the image through decal copies of the object's materials",
     )
+    output: EnumProperty(
+        options=_SKIP,
+        name="Output",
+        items=OUTPUTS,
+        default="MESH",
+        description="What shows the decal: its own child object, or layers on the object's materials",
+    )
     decal: IntProperty(
         options=_SKIP,
         name="Decal",
@@ -331,7 +363,12 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         layout.prop(self, "max_distance")
         layout.prop(self, "exact")
         layout.prop(self, "flip")
-        operators.draw_decal_look(layout, self)
+        layout.prop(self, "output")
+        if self.output == "MESH":
+            layout.prop_search(self, "image_name", bpy.data, "images")
+            layout.prop(self, "image_path")
+        else:
+            operators.draw_decal_look(layout, self)
         layout.prop(self, "handle")
         layout.prop(self, "decal")
 
@@ -349,7 +386,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         m = np.array(obj.matrix_world, dtype=np.float64)
         reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
         img = None
-        if self.use_material:
+        if self.use_material or self.output == "MESH":
             img = self.image(context)
         res, notes, height = apply(
             context,
@@ -371,6 +408,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
             progress=progress,
             decal=None if self.decal < 0 else self.decal,
             what=what,
+            output=self.output,
         )
         k = int(placement_of(obj.data)["decal"])
         self.decal = k  # the redo panel re-places this same decal
@@ -388,6 +426,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         self.report(
             {'INFO'},
             f"Decal {k} ({size}) on {len(res.vertices)} vertices"
+            + (" as a mesh decal" if self.output == "MESH" else "")
             + (f" with image '{img.name}'" if img else "")
             + "".join(f"; {n}" for n in notes),
         )
@@ -416,12 +455,14 @@ def apply(
     decal=None,
     rebuild_material=True,
     what="the 3D cursor",
+    output="MATERIAL",
 ):
     """Place decal number ``decal`` of ``obj`` (None: a new one; the others are left as they are) and
     write its UV map and masks, and the decal material of all its decals (``rebuild_material``; a
     decal with ``use_material`` has a layer in it); returns (coordinates, notes for the report, the
     height used). ``what`` put the decal at ``location`` (named when that is off the surface).
-    Nothing is written when it raises."""
+    ``output``: 'MESH' writes a mesh decal object (:mod:`mesh_decal`) and no layer on the target;
+    'MATERIAL' the target's UV map, masks and material layer. Nothing is written when it raises."""
     progress = progress or (lambda f: None)
     sides = arguments.whole(sides, "sides", 3, 64)
     width = arguments.length(width, "width")
@@ -436,8 +477,9 @@ def apply(
     recs = decals_of(me)
     k = int(decal) if decal is not None else min(set(range(len(recs) + 1)) - set(recs))
     uv_name, mask_name, has_name = names.decal_layers(k)
-    ownership.claim(me, uv_name, mask_name, has_name, names.CORNER_ATTR)
-    if me.uv_layers.get(uv_name) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
+    as_mesh = output == "MESH"
+    ownership.claim(me, *(() if as_mesh else (uv_name, mask_name, has_name)), names.CORNER_ATTR)
+    if not as_mesh and me.uv_layers.get(uv_name) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
         raise UserError(
             f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
             f"maps, Blender's most, and each placed decal needs its own"
@@ -508,17 +550,25 @@ def apply(
     known = np.zeros(geom.n_verts, bool)
     known[res.vertices] = True
     notes = []
+    was = recs.get(k)
     with operators.object_mode(obj):
-        ownership.record(me, uv_name, mask_name, has_name)
-        layer = meshdata.write_uv_map(me, uv_name, uv[meshdata.loop_vertices(me)])
-        # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
-        # stored polygon's computed coordinates, which a placement leaves alone
-        meshdata.write_point_attribute(me, mask_name, "BOOLEAN", known)
-        meshdata.write_point_attribute(me, has_name, "BOOLEAN", has_uv)
-        if set_active:
-            prev = ownership.activate_uv(me, layer)
-            if prev and prev != uv_name:
-                notes.append(f"'{uv_name}' is now the active UV map (was '{prev}')")
+        if as_mesh:
+            sides_used = 4 if shape != "POLYGON" else int(sides)
+            mesh_decal.build(context, obj, geom, k, uv, has_uv, known, image, (sides_used, flip))
+            if was is not None and was.get("output", "MATERIAL") != "MESH":
+                _drop_layers(me, (uv_name, mask_name, has_name))  # re-placed as a mesh decal
+        else:
+            mesh_decal.remove(obj, k, keep={image})  # re-placed as a material layer
+            ownership.record(me, uv_name, mask_name, has_name)
+            layer = meshdata.write_uv_map(me, uv_name, uv[meshdata.loop_vertices(me)])
+            # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
+            # stored polygon's computed coordinates, which a placement leaves alone
+            meshdata.write_point_attribute(me, mask_name, "BOOLEAN", known)
+            meshdata.write_point_attribute(me, has_name, "BOOLEAN", has_uv)
+            if set_active:
+                prev = ownership.activate_uv(me, layer)
+                if prev and prev != uv_name:
+                    notes.append(f"'{uv_name}' is now the active UV map (was '{prev}')")
         record = {
             "shape": shape,
             "sides": int(sides),
@@ -543,7 +593,10 @@ def apply(
             "has_uv": has_name,
             "n": len(corners),
             "image": image.name if image is not None else "",
-            "material": bool(use_material and image is not None),
+            "material": bool(use_material and image is not None and not as_mesh),
+            "output": "MESH" if as_mesh else "MATERIAL",
+            "matrix": [float(x) for x in np.array(obj.matrix_world, dtype=np.float64).ravel()],
+            "local_fingerprint": meshdata.checksum(geom.local.astype(np.float32), geom.triangles),
         }
         recs[k] = record
         me[names.DECALS_PROP] = {str(j): r for j, r in sorted(recs.items())}
@@ -572,6 +625,16 @@ def apply(
         )
     )
     return res, notes, height
+
+
+def _drop_layers(me, layer_names):
+    """Remove our layers of a decal that is now a mesh decal (a user's layer of that name stays)."""
+    uvs = me.uv_layers
+    active = uvs.active.name if uvs.active is not None else ""
+    for name in layer_names:
+        ownership.remove_ours(me, name)
+    if active and uvs.get(active) is None:
+        ownership.give_back_uv(me)
 
 
 def _face_normal(geom, face):
@@ -632,6 +695,7 @@ def forget_decal(obj, k):
     last = placement_of(me)
     if last is not None and int(last.get("decal", 0)) == k:
         del me[PLACEMENT_PROP]
+    mesh_decal.remove(obj, k)
     from . import decal_handle
 
     decal_handle._remove_handle(obj, k)
@@ -713,6 +777,7 @@ def remove_decal(obj, k=None):
                 said.append(f"'{name}'")
             elif me.attributes.get(name) is not None:
                 notes.append(f"'{name}' is yours (not made by Surface Coords) and stays")
+        said += [f"'{n}'" for n in mesh_decal.remove(obj, k)]
         forget_decal(obj, k)  # its record (and the last placement, if it was this one) and handle
         if rec.get("material") or any(lay[1] == uv_name for lay in materials.shown_layers(obj)):
             notes += rebuild_decal_material(obj, recs, drop={uv_name})

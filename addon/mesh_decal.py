@@ -1,0 +1,264 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Mesh decals: a child object holding the faces under a placed decal, with its own UVs and material.
+
+The user's mesh, materials and slots are never touched: the decal is a separate object parented to the
+target (identity parent inverse, identity local matrix, so it follows the target's transform) whose mesh
+is a copy of the target's faces whose every vertex carries decal UVs (the polygon's inside and the ring
+just outside it, as ``decal_edge`` computes them), lifted along the vertex normals by a small fraction
+of the mean edge so that it does not z-fight with the surface. Its material shows the image with alpha:
+the image's own alpha, times the polygon clip for a regular n-gon; a rectangle is the unit square of the
+UVs, so the image's clip extension cuts the outline there (what glTF exporters understand).
+
+Each decal object is tagged (``surface_coords_helper`` = ``mesh_decal``, its owner and decal number):
+it is found by its tags, never by name, so a user's object, mesh or material that has one of our names is
+never reused or removed.
+"""
+
+import bpy
+import numpy as np
+
+from . import materials, names, ownership, scene_objects
+
+KIND = "mesh_decal"
+#: the lift along the normals, as a fraction of the mean edge length of the decal's faces
+OFFSET_FRACTION = 0.02
+UV_NAME = names.DECAL_UV
+SOURCE_VERTEX_ATTR = "surface_coord_vertex"  # INT, POINT on the decal mesh: the target's vertex
+INSIDE_ATTR = names.DECAL_MASK_ATTR  # BOOLEAN, POINT on the decal mesh: inside the placed decal
+
+
+def find(owner, k):
+    """The mesh decal object of ``owner``'s decal ``k`` (found by its tags), or None."""
+    for o in scene_objects.find_helpers(owner, KIND):
+        if int(o.get(names.DECAL_ID_PROP, -1)) == int(k):
+            return o
+    return None
+
+
+def faces_under(loop_start, loop_total, loop_verts, has_uv):
+    """Indices of the faces whose every vertex carries decal UVs. ``loop_start``, ``loop_total`` (P,)
+    per face; ``loop_verts`` (L,) vertex of each face corner; ``has_uv`` (M,) bool per vertex."""
+    if len(loop_start) == 0:
+        return np.zeros(0, np.int64)
+    ok = np.asarray(has_uv, bool)[loop_verts].astype(np.int64)
+    bad = np.add.reduceat(1 - ok, loop_start)
+    return np.flatnonzero((bad == 0) & (np.asarray(loop_total) > 0))
+
+
+def vertex_normals(V, F):
+    """Area-weighted unit vertex normals (M, 3) of the triangles ``F`` (T, 3) over ``V`` (M, 3)."""
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    out = np.zeros_like(V)
+    for j in range(3):
+        np.add.at(out, F[:, j], n)
+    length = np.linalg.norm(out, axis=1, keepdims=True)
+    return out / np.where(length > 0, length, 1.0)
+
+
+def _read_faces(me):
+    P = len(me.polygons)
+    start = np.empty(P, np.int32)
+    total = np.empty(P, np.int32)
+    me.polygons.foreach_get("loop_start", start)
+    me.polygons.foreach_get("loop_total", total)
+    lv = np.empty(len(me.loops), np.int32)
+    me.loops.foreach_get("vertex_index", lv)
+    smooth = np.empty(P, bool)
+    me.polygons.foreach_get("use_smooth", smooth)
+    return start.astype(np.int64), total.astype(np.int64), lv.astype(np.int64), smooth
+
+
+def decal_geometry(geom, me, uv, has_uv, inside):
+    """The decal mesh in the target's local space, as arrays: (vertices (N, 3), per-corner vertex
+    (L,), face sizes (P,), per-corner UV (L, 2), source vertex (N,), inside (N,) bool, smooth (P,),
+    offset (world units)). ``uv`` (M, 2), ``has_uv`` and ``inside`` (M,) per target vertex."""
+    start, total, lv, smooth = _read_faces(me)
+    faces = faces_under(start, total, lv, has_uv)
+    if len(faces) == 0:
+        return None
+    loops = np.concatenate([np.arange(start[f], start[f] + total[f]) for f in faces])
+    corner_v = lv[loops]
+    used, local_idx = np.unique(corner_v, return_inverse=True)
+    # each face corner's successor in its face: the edges whose mean length sets the lift
+    sizes = total[faces]
+    first = np.repeat(np.cumsum(sizes) - sizes, sizes)
+    nxt = np.arange(len(loops)) + 1
+    ends = np.cumsum(sizes) - 1
+    nxt[ends] = first[ends]
+    W = geom.vertices
+    mean_edge = float(np.linalg.norm(W[corner_v] - W[corner_v[nxt]], axis=1).mean())
+    offset = OFFSET_FRACTION * mean_edge
+    lifted = W[used] + offset * vertex_normals(W, geom.triangles)[used]
+    m = np.array(geom.obj.matrix_world, dtype=np.float64)
+    local = (lifted - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
+    return (
+        local,
+        local_idx,
+        sizes,
+        np.asarray(uv, np.float64)[corner_v],
+        used,
+        np.asarray(inside, bool)[used],
+        smooth[faces],
+        offset,
+    )
+
+
+def _fill_mesh(dm, data):
+    local, corner_v, sizes, corner_uv, used, inside, smooth, _ = data
+    dm.clear_geometry()
+    dm.vertices.add(len(local))
+    dm.vertices.foreach_set("co", local.astype(np.float32).ravel())
+    dm.loops.add(len(corner_v))
+    dm.loops.foreach_set("vertex_index", corner_v.astype(np.int32))
+    dm.polygons.add(len(sizes))
+    dm.polygons.foreach_set("loop_start", (np.cumsum(sizes) - sizes).astype(np.int32))
+    dm.polygons.foreach_set("use_smooth", smooth)
+    dm.update(calc_edges=True)
+    layer = dm.uv_layers.new(name=UV_NAME, do_init=False)
+    layer.uv.foreach_set("vector", corner_uv.astype(np.float32).ravel())
+    src = dm.attributes.new(SOURCE_VERTEX_ATTR, "INT", "POINT")
+    src.data.foreach_set("value", used.astype(np.int32))
+    mask = dm.attributes.new(INSIDE_ATTR, "BOOLEAN", "POINT")
+    mask.data.foreach_set("value", inside)
+    dm.validate()
+
+
+def _principled(nt):
+    return next((n for n in nt.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"), None)
+
+
+def build_material(mat, image, shape):
+    """Fill ``mat`` (ours) with the decal's nodes: the image through the decal UV map on base colour,
+    its alpha (times the n-gon clip) on alpha; blended, no shadows. ``shape``: (sides, flip)."""
+    if mat.node_tree is None:
+        mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    out.location = (400, 0)
+    bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
+    bsdf.inputs["Roughness"].default_value = 0.6
+    uvn = nt.nodes.new("ShaderNodeUVMap")
+    uvn.uv_map = UV_NAME
+    uvn.location = (-700, 0)
+    tex = nt.nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    tex.extension = "CLIP"  # outside the unit square (the rectangle) the image is transparent
+    tex.location = (-450, 0)
+    tex.label = "Surface Decal"
+    nt.links.new(uvn.outputs["UV"], tex.inputs["Vector"])
+    nt.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
+    sides, flip = shape
+    alpha = tex.outputs["Alpha"]
+    if int(sides) != 4:
+        clip = materials.polygon_clip(nt, uvn.outputs["UV"], sides, 0.0, False, 1.0, (-2400, -500))
+        mul = nt.nodes.new("ShaderNodeMath")
+        mul.operation = "MULTIPLY"
+        mul.location = (-200, -300)
+        nt.links.new(alpha, mul.inputs[0])
+        nt.links.new(clip, mul.inputs[1])
+        alpha = mul.outputs[0]
+    nt.links.new(alpha, bsdf.inputs["Alpha"])
+    nt.links.new(bsdf.outputs[0], out.inputs["Surface"])
+    nodes = nt.nodes
+    for n in nodes:
+        n.select = False
+    tex.select = True
+    nodes.active = tex  # Texture Paint and Workbench's Texture colour show the decal image
+    if hasattr(mat, "surface_render_method"):
+        mat.surface_render_method = "BLENDED"
+    if hasattr(mat, "blend_method"):
+        try:
+            mat.blend_method = "BLEND"
+        except TypeError:
+            pass
+    if hasattr(mat, "shadow_method"):
+        mat.shadow_method = "NONE"
+    mat.use_backface_culling = False
+    mat[materials.DECAL_TAG] = True
+    return mat
+
+
+def _object_name(owner, k):
+    return f"{owner.name}{names.HELPER_SUFFIX}{KIND}" + (f".{k}" if k else "")
+
+
+def _material_of(ob):
+    mats = list(ob.data.materials) if ob is not None else []
+    return mats[0] if mats else None
+
+
+def build(context, owner, geom, k, uv, has_uv, inside, image, shape):
+    """Make or update the mesh decal object of ``owner``'s decal ``k`` (see the module docstring).
+    ``geom``: the target's ``meshdata.Geometry`` the coordinates were computed on; ``uv`` (M, 2),
+    ``has_uv``, ``inside`` (M,) per target vertex; ``shape``: (sides, flip). Returns (object, notes)."""
+    notes = []
+    data = decal_geometry(geom, owner.data, uv, has_uv, inside)
+    if data is None:
+        from .errors import UserError
+
+        raise UserError("The decal covers no whole face: subdivide or make it larger; nothing was written")
+    ob = find(owner, k)
+    if ob is not None and (ob.type != "MESH" or not ownership.created_by_us(ob.data)):
+        ob = None  # a user's mesh in our object: never refilled; the object is made again
+    if ob is None:
+        dm = bpy.data.meshes.new(_object_name(owner, k))
+        ownership.tag_created(dm)
+        ob = bpy.data.objects.new(_object_name(owner, k), dm)
+        ob[names.HELPER_PROP] = KIND
+        ob[names.DECAL_ID_PROP] = int(k)
+        colls = owner.users_collection or (context.scene.collection,)
+        colls[0].objects.link(ob)
+        ob[names.OWNER_PROP] = owner
+    mats = list(ob.data.materials)
+    _fill_mesh(ob.data, data)
+    # follows the target: its world matrix is the target's (the mesh is in the target's local space)
+    ob.parent = owner
+    ob.matrix_parent_inverse.identity()
+    ob.matrix_basis.identity()
+    if hasattr(ob, "visible_shadow"):
+        ob.visible_shadow = False
+    ob.data["surface_coords_offset"] = float(data[-1])
+    mat = mats[0] if mats else None
+    if mat is None:
+        mat = bpy.data.materials.new(f"{names.DECAL_UV} {k} ({owner.name})")
+        ownership.tag_created(mat)
+        build_material(mat, image, shape)
+    elif ownership.created_by_us(mat):
+        build_material(mat, image, shape)
+    else:
+        notes.append(f"the decal's material '{mat.name}' is yours (renamed) and stays as it is")
+    if not ob.data.materials:
+        ob.data.materials.append(mat)
+    return ob, notes
+
+
+def remove(owner, k=None, keep=()) -> list:
+    """Delete ``owner``'s mesh decal ``k`` (None: all of them) with its mesh, material and generated
+    image once nothing else uses them (never one the user renamed, nor one in ``keep``). Returns the removed objects' names."""
+    obs = [
+        o
+        for o in scene_objects.find_helpers(owner, KIND)
+        if k is None or int(o.get(names.DECAL_ID_PROP, -1)) == int(k)
+    ]
+    removed = []
+    for ob in obs:
+        dm = ob.data
+        mats = list(getattr(dm, "materials", []) or [])
+        removed.append(ob.name)
+        bpy.data.objects.remove(ob, do_unlink=True)
+        if dm is not None and dm.users == 0 and ownership.created_by_us(dm):
+            bpy.data.meshes.remove(dm)
+        for m in mats:
+            if m is None or not ownership.created_by_us(m) or m.users:
+                continue
+            imgs = (
+                [n.image for n in m.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage" and n.image]
+                if m.node_tree
+                else []
+            )
+            bpy.data.materials.remove(m)
+            for img in imgs:
+                if img not in keep and ownership.created_by_us(img) and img.users == 0:
+                    bpy.data.images.remove(img)
+    return removed
