@@ -233,9 +233,10 @@ def build(context, owner, geom, k, uv, has_uv, inside, image, shape):
     return ob, notes
 
 
-def remove(owner, k=None, keep=()) -> list:
+def remove(owner, k=None, keep=(), images=True) -> list:
     """Delete ``owner``'s mesh decal ``k`` (None: all of them) with its mesh, material and generated
-    image once nothing else uses them (never one the user renamed, nor one in ``keep``). Returns the removed objects' names."""
+    image once nothing else uses them: never one the user renamed, nor an image in ``keep``, nor any
+    image with ``images`` False. Returns the removed objects' names."""
     obs = [
         o
         for o in scene_objects.find_helpers(owner, KIND)
@@ -259,6 +260,6 @@ def remove(owner, k=None, keep=()) -> list:
             )
             bpy.data.materials.remove(m)
             for img in imgs:
-                if img not in keep and ownership.created_by_us(img) and img.users == 0:
+                if images and img not in keep and ownership.created_by_us(img) and img.users == 0:
                     bpy.data.images.remove(img)
     return removed

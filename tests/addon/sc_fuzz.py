@@ -122,10 +122,27 @@ def _check_decal(ob, call):
     limit = kw.get("max_distance", 0.0) or max(2 * max(rec["width"], rec["height"]), 0.05 * 2.0)
     if lo > limit + 1e-9:
         return f"placed although the location is at least {lo:.4g} from the mesh (limit {limit:.4g})"
-    uv, _, _ = B.attr(ob, rec["uv"])
-    inside = B.attr(ob, rec["mask"])[0].ravel().astype(bool)
-    lv = np.empty(len(ob.data.loops), np.int32)
-    ob.data.loops.foreach_get("vertex_index", lv)
+    if rec.get("output") == "MESH":  # the decal's own object carries its UVs and inside mask
+        holder = next(
+            (
+                o
+                for o in bpy.data.objects
+                if o.get("surface_coords_helper") == "mesh_decal"
+                and o.get("surface_coords_owner") == ob
+                and o.get("surface_coords_decal_id") == rec["decal"]
+            ),
+            None,
+        )
+        if holder is None:
+            return f"no mesh decal object for decal {rec['decal']}"
+        uv, inside = B.attr(holder, "SurfaceDecal")[0], B.attr(holder, "surface_coord_decal_inside")[0]
+    else:
+        holder = ob
+        uv, _, _ = B.attr(ob, rec["uv"])
+        inside = B.attr(ob, rec["mask"])[0]
+    inside = inside.ravel().astype(bool)
+    lv = np.empty(len(holder.data.loops), np.int32)
+    holder.data.loops.foreach_get("vertex_index", lv)
     at = uv[inside[lv]]
     if not np.isfinite(at).all() or (at < -1e-5).any() or (at > 1 + 1e-5).any():
         return f"inside UVs not finite or outside [0, 1]: range {np.nanmin(at):.4g}..{np.nanmax(at):.4g}"

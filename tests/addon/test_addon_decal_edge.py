@@ -29,7 +29,9 @@ def _place_on_sphere(shape="RECTANGLE"):
         if shape == "RECTANGLE"
         else dict(shape="POLYGON", sides=5, width=0.9)
     )
-    assert bpy.ops.mesh.surface_coords_place_decal(image_name=img.name, **kw) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", image_name=img.name, **kw) == {
+        "FINISHED"
+    }
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # later tests add objects at the cursor
     return ob
 

@@ -14,7 +14,9 @@ def test_a_decal_whose_corner_triangles_hold_no_inside_vertex_covers_its_inside(
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32)
     ob = bpy.context.object
     bpy.context.scene.cursor.location = (0.0, -0.3, 0.954)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3, rotation=1.2) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", width=0.5, height=0.3, rotation=1.2
+    ) == {"FINISHED"}
     st = ob.data["surface_coords_placement"].to_dict()
     V = B.positions(ob, True)
     # the spherical rectangle's inside, off a band around its great-circle sides (closed form)

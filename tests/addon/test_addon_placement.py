@@ -65,7 +65,9 @@ def test_place_decal_at_cursor_on_a_sphere_has_its_size_on_the_surface():
     bpy.context.view_layer.update()
     bpy.context.scene.cursor.location = (0.3 + 0.5, -0.2 - 0.4, 0.1 + 2.3)  # off the surface: projected
     snap = B.snapshot(ob)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=1.2, height=0.8, rotation=0.3) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", width=1.2, height=0.8, rotation=0.3
+    ) == {"FINISHED"}
     me = ob.data
     pts, st = stored_corners(me)
     V, F = B.positions(ob, True), B.triangles(ob)
@@ -109,13 +111,15 @@ def test_place_decal_on_suzanne_and_polygon_shape():
     ob.modifiers[-1].levels = 2
     bpy.ops.object.modifier_apply(modifier=ob.modifiers[-1].name)
     bpy.context.scene.cursor.location = (0.0, -0.95, 0.42)  # in front of the forehead
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.18) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", width=0.3, height=0.18) == {"FINISHED"}
     pts, st = stored_corners(ob.data)
     V, F = B.positions(ob, True), B.triangles(ob)
     np.testing.assert_allclose(geodesic_sides(V, F, pts), [0.3, 0.18, 0.3, 0.18], rtol=1e-6)
     assert st["inside"] > 30
     # a regular hexagon: every corner at half the width from the centre along the surface
-    assert bpy.ops.mesh.surface_coords_place_decal(shape="POLYGON", sides=6, width=0.3) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", shape="POLYGON", sides=6, width=0.3
+    ) == {"FINISHED"}
     pts, st = stored_corners(ob.data)
     assert len(pts) == 6 and st["shape"] == "POLYGON"
     cen = B.ext("core").SurfacePoint(int(st["center"][0]), st["center"][1:])
@@ -138,6 +142,7 @@ def test_place_decal_rotation_turns_the_corners_about_the_normal():
     ob = B.grid(20, 20)
     for rot in (0.0, math.pi / 2, 0.7):
         assert bpy.ops.mesh.surface_coords_place_decal(
+            output="MATERIAL",
             use_cursor=False,
             location=(0.1, 0.05, 0.3),
             width=0.8,
@@ -154,6 +159,7 @@ def test_place_decal_rotation_turns_the_corners_about_the_normal():
         np.testing.assert_allclose(X, want, atol=1e-6)
     # offset moves the centre along the decal's own axes
     assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL",
         use_cursor=False,
         location=(0.1, 0.05, 0.0),
         width=0.4,
@@ -183,7 +189,13 @@ def test_place_decal_at_round_sizes_on_a_grid_with_corners_on_its_lines():
     ob = B.grid(30, 30)
     for w, h in ((0.3, 0.2), (0.4, 0.3)):
         assert bpy.ops.mesh.surface_coords_place_decal(
-            use_cursor=False, location=(-0.4, -0.3, 0.0), width=w, height=h, rotation=0.0, use_material=False
+            output="MATERIAL",
+            use_cursor=False,
+            location=(-0.4, -0.3, 0.0),
+            width=w,
+            height=h,
+            rotation=0.0,
+            use_material=False,
         ) == {"FINISHED"}
         _, st = stored_corners(ob.data)
         X = np.array(st["corner_xyz"]).reshape(-1, 3)
@@ -202,21 +214,21 @@ def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_change
     P = B.ext("addon.placement")
     ob = B.uv_sphere(32, 16)
     bpy.context.scene.cursor.location = (0.0, 0.0, 1.5)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", width=0.5, height=0.3) == {"FINISHED"}
     placed, reused, snapped = P.stats["placed"], P.stats["reused"], P.stats["snapped"]
     loc = tuple(ob.data["surface_coords_placement"]["location"])
     # what the redo panel does: undo, then the same operator with a changed property
     bpy.ops.ed.undo_push(message="placed")
     for kwargs in ({"flip": True}, {"use_material": False}, {"image_name": ""}):
         assert bpy.ops.mesh.surface_coords_place_decal(
-            use_cursor=False, location=loc, width=0.5, height=0.3, **kwargs
+            output="MATERIAL", use_cursor=False, location=loc, width=0.5, height=0.3, **kwargs
         ) == {"FINISHED"}
     assert (P.stats["placed"], P.stats["reused"], P.stats["snapped"]) == (placed, reused + 3, snapped), (
         P.stats
     )
-    assert bpy.ops.mesh.surface_coords_place_decal(use_cursor=False, location=loc, width=0.6, height=0.3) == {
-        "FINISHED"
-    }
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", use_cursor=False, location=loc, width=0.6, height=0.3
+    ) == {"FINISHED"}
     assert P.stats["placed"] == placed + 1 and P.stats["snapped"] == snapped  # the snap is reused
     assert abs(ob.data["surface_coords_placement"]["width"] - 0.6) < 1e-6
     # Clear removes the placement record with the rest
@@ -235,10 +247,14 @@ def test_place_decal_bad_placements_say_what_to_fix_and_write_nothing():
     slots = [s.material for s in ob.material_slots]
     bpy.context.scene.cursor.location = (0.0, 0.0, 40.0)
     B.expect_error(
-        lambda: bpy.ops.mesh.surface_coords_place_decal(width=0.3, height=0.2), "cursor", "surface"
+        lambda: bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", width=0.3, height=0.2),
+        "cursor",
+        "surface",
     )
     bpy.context.scene.cursor.location = (0.0, 0.0, 1.2)
-    B.expect_error(lambda: bpy.ops.mesh.surface_coords_place_decal(width=4.0, height=3.0), "smaller")
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", width=4.0, height=3.0), "smaller"
+    )
     assert "SurfaceDecal" not in ob.data.uv_layers
     assert "surface_coords_placement" not in ob.data
     assert [s.material for s in ob.material_slots] == slots
@@ -302,7 +318,13 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     ob = B.grid(24, 24)
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6, height=0.4, rotation=0.0, handle=True
+        output="MATERIAL",
+        use_cursor=False,
+        location=(0.1, 0.05, 0.2),
+        width=0.6,
+        height=0.4,
+        rotation=0.0,
+        handle=True,
     ) == {"FINISHED"}
     (e,) = H.handles(ob)
     assert e.empty_display_type == "IMAGE" and e.data is not None
@@ -387,7 +409,9 @@ def test_place_decal_on_a_scan_mesh_is_found_or_says_which_size_fits():
         2.9376166571460542,
     )
     loc = tuple(np.asarray(bary) @ V[F[face]])
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     kw = dict(use_cursor=False, location=loc, rotation=rot, use_material=False)
     assert op(width=0.03 * diag, height=0.02 * diag, **kw) == {"FINISHED"}
     pts, _ = stored_corners(ob.data)
@@ -437,7 +461,9 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     ob.data.materials.append(mat)
     ob.data.uv_layers.new(name="UserUV")
     before = U.user_data(internal=False)
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, rotation=0.2) == {
         "FINISHED"
     }
@@ -497,7 +523,9 @@ def test_two_decal_handles_each_move_their_own_decal():
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     assert op(use_cursor=False, location=(-0.4, -0.3, 0.1), width=0.5, height=0.3, handle=True) == {
         "FINISHED"
     }
@@ -545,7 +573,9 @@ def test_a_decal_past_blenders_uv_map_limit_is_refused_and_writes_nothing():
     ob = B.grid(16, 16)
     for i in range(6):  # the grid has 'UVMap': 7 maps of the user's
         ob.data.uv_layers.new(name=f"Mine{i}")
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     assert op(use_cursor=False, location=(-0.4, -0.3, 0.0), width=0.5, height=0.3) == {"FINISHED"}
     labels = TI.labels(TI.draw(bpy.types.VIEW3D_PT_surface_coords_placement))
     assert "Decal 0: 0.5 x 0.3" in labels
@@ -569,7 +599,9 @@ def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_pl
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     assert op(use_cursor=False, location=(-0.4, -0.3, 0.0), width=0.5, height=0.3) == {"FINISHED"}
     assert op(use_cursor=False, location=(0.45, 0.35, 0.0), width=0.4, height=0.4) == {"FINISHED"}
     uv1 = _loop_uv(ob.data, "SurfaceDecal.1").copy()
@@ -668,7 +700,9 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     imgs = [bpy.data.images.new(n, 8, 8) for n in ("A", "B", "C")]
     user = {n: _loop_uv(ob.data, n).copy() for n in ("UVMap", "UserUV", "SurfaceDecal.5")}
     before_all = U.user_data(internal=False)
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     for loc, img, handle in (
         ((1.3, 0.0, 0.2), "A", True),
         ((0.0, 1.3, 0.2), "B", True),
@@ -775,7 +809,9 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
     for img in "ABCS":
         bpy.data.images.new(img, 8, 8)
     before_all = U.user_data(internal=False)
-    op = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    op = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     for loc, size, img in (
         ((-0.4, -0.3, 0.0), (0.5, 0.3), "A"),
         ((0.45, 0.35, 0.0), (0.4, 0.4), "B"),

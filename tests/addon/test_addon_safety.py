@@ -163,7 +163,7 @@ def case(name):
         ob.data.uv_layers.new(name="SurfaceDecal")
         return (
             lambda: ops.mesh.surface_coords_place_decal(
-                use_cursor=False, location=(0.0, 0.0, 0.0), width=0.3, height=0.2
+                use_cursor=False, location=(0.0, 0.0, 0.0), width=0.3, height=0.2, output="MATERIAL"
             ),
             ("rename your attribute 'surfacedecal'",),
         )

@@ -220,7 +220,12 @@ def test_place_decal_stores_its_polygon_for_the_other_operators_and_the_panel_sa
     ) == {"FINISHED"}
     assert "From vertex indices (script)" in TI.labels(TI.panel_log())
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0.1, 0.05, 0.2), width=0.6, height=0.4, use_material=False
+        output="MATERIAL",
+        use_cursor=False,
+        location=(0.1, 0.05, 0.2),
+        width=0.6,
+        height=0.4,
+        use_material=False,
     ) == {"FINISHED"}
     st = ob.data["surface_coords_placement"].to_dict()
     pts = sel.stored_points(ob.data)

@@ -46,7 +46,13 @@ def test_the_handle_frame_is_the_placed_decals_width_height_and_normal_axes():
         normal = np.array(ob.matrix_world)[:3, 2]  # the grid's +Z, in world space
         center = np.array(ob.matrix_world @ __import__("mathutils").Vector((0.1, 0.05, 0.0)))
         assert bpy.ops.mesh.surface_coords_place_decal(
-            use_cursor=False, location=center + 0.2 * normal, width=0.6, height=0.4, rotation=0.6, handle=True
+            output="MATERIAL",
+            use_cursor=False,
+            location=center + 0.2 * normal,
+            width=0.6,
+            height=0.4,
+            rotation=0.6,
+            handle=True,
         ) == {"FINISHED"}
         (e,) = H.handles(ob)
         m = np.array(e.matrix_world)
@@ -75,7 +81,7 @@ def test_the_decals_width_axis_is_the_objects_own_x_axis_on_a_rotated_object():
     mw = np.array(ob.matrix_world)
     assert not np.allclose(mw[:3, 0], mw[0, :3])
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0.1, 0.05, 0.1), width=0.6, height=0.4, rotation=0.0
+        output="MATERIAL", use_cursor=False, location=(0.1, 0.05, 0.1), width=0.6, height=0.4, rotation=0.0
     ) == {"FINISHED"}
     X = _corners(ob)
     np.testing.assert_allclose(_unit(X[1] - X[0]), [np.cos(0.7), np.sin(0.7), 0.0], atol=1e-6)
@@ -88,7 +94,9 @@ def test_remove_decal_without_a_number_removes_the_decal_placed_last_not_the_hig
     import sc_blender as B
 
     _flat_sheet(B)
-    place = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    place = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     for x in (-0.5, 0.0, 0.5):  # decals 0, 1, 2
         assert place(use_cursor=False, location=(x, 0.0, 0.0), width=0.3, height=0.3) == {"FINISHED"}
     assert bpy.ops.mesh.surface_coords_remove_decal(decal=1) == {"FINISHED"}
@@ -125,7 +133,9 @@ def test_a_later_decal_lies_over_an_earlier_one_in_the_decal_material():
     import sc_blender as B
 
     ob = _flat_sheet(B)
-    place = bpy.ops.mesh.surface_coords_place_decal
+    import functools
+
+    place = functools.partial(bpy.ops.mesh.surface_coords_place_decal, output="MATERIAL")
     for x in (-0.1, 0.0, 0.1):  # three overlapping decals
         assert place(use_cursor=False, location=(x, 0.0, 0.0), width=0.4, height=0.4) == {"FINISHED"}
     mat = ob.material_slots[0].material

@@ -16,7 +16,7 @@ def _place(location=(0.1, 0.05, 0.2), **kw):
     import bpy
 
     return bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=location, width=0.5, height=0.3, **kw
+        output="MATERIAL", use_cursor=False, location=location, width=0.5, height=0.3, **kw
     )
 
 
