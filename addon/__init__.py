@@ -3,9 +3,30 @@
 
 import bpy
 
-from . import decal_handle, geodesic_library, interface, layout, operators, overlay, placement, preferences
+from . import (
+    decal_handle,
+    decal_image,
+    geodesic_library,
+    interface,
+    layout,
+    operators,
+    overlay,
+    place_decal_modal,
+    placement,
+    preferences,
+)
 
-_modules = (preferences, operators, overlay, interface, placement, decal_handle, layout)
+_modules = (
+    preferences,
+    operators,
+    overlay,
+    interface,
+    placement,
+    decal_handle,
+    layout,
+    decal_image,
+    place_decal_modal,
+)
 
 
 def register():

@@ -8,7 +8,7 @@ polygon), the UV menu (the decal), the Object menu and context menu (corresponde
 import bmesh
 import bpy
 
-from . import coords, geodesic_library, operators, overlay, preferences, selection
+from . import coords, decal_image, geodesic_library, operators, overlay, preferences, selection
 
 ICONS = {
     "mesh.surface_coords_set_polygon": "VERTEXSEL",
@@ -17,6 +17,7 @@ ICONS = {
     "mesh.surface_coords_show": "HIDE_OFF",
     "mesh.surface_coords_decal": "MOD_UVPROJECT",
     "mesh.surface_coords_place_decal": "PIVOT_CURSOR",
+    "mesh.surface_coords_place_decal_click": "RESTRICT_SELECT_OFF",
     "mesh.surface_coords_remove_decal": "X",
     "object.surface_coords_update_decals": "FILE_REFRESH",
     "mesh.surface_coords_layout": "UV",
@@ -99,6 +100,7 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
         if obj is None:
             layout.label(text="Select a mesh object", icon='INFO')
             return
+        decal_image.draw_place(layout, context)
         layout.prop(context.window_manager, "surface_coords_show_corners")
         _op(layout, "mesh.surface_coords_clear", text="Clear")
 
@@ -108,6 +110,8 @@ class _SubPanel:
     bl_region_type = 'UI'
     bl_category = "Surface Coords"
     bl_parent_id = "VIEW3D_PT_surface_coords"
+    bl_options = {'DEFAULT_CLOSED'}
+    bl_order = 1  # after Place Decal
 
     @classmethod
     def poll(cls, context):
@@ -229,6 +233,7 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         layout.separator()
         _op(layout, "mesh.surface_coords_decal")
         _op(layout, "mesh.surface_coords_place_decal")
+        _op(layout, "mesh.surface_coords_place_decal_click")
         _op(layout, "mesh.surface_coords_remove_decal")
         _op(layout, "mesh.surface_coords_layout")
         _op(layout, "mesh.surface_coords_colors")

@@ -33,6 +33,7 @@ from . import (
     arguments,
     coords,
     decal_edge,
+    decal_image,
     materials,
     mesh_decal,
     meshdata,
@@ -209,7 +210,9 @@ def side_lengths(res):
     return [float(np.linalg.norm(np.diff(s, axis=0), axis=1).sum()) for s in res.sides]
 
 
-class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.types.Operator):
+class MESH_OT_surface_coords_place_decal(
+    decal_image.FileSelect, operators.SurfaceCoordsOperator, bpy.types.Operator
+):
     bl_description = (
         "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
     )
@@ -375,8 +378,12 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
     def image(self, context):
         return operators.MESH_OT_surface_coords_decal.image(self, context)
 
+    def invoke(self, context, event):
+        return decal_image.invoke(self, context, event)
+
     def run(self, context, progress):
         t0 = time.perf_counter()
+        decal_image.take_picked_file(self)
         obj = context.active_object
         what = "the 3D cursor" if self.use_cursor else "Location"
         if self.use_cursor:
@@ -412,6 +419,8 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         )
         k = int(placement_of(obj.data)["decal"])
         self.decal = k  # the redo panel re-places this same decal
+        if self.from_panel:
+            decal_image.remember(context, img)
         if self.handle:
             from . import decal_handle
 
@@ -695,7 +704,7 @@ def forget_decal(obj, k):
     last = placement_of(me)
     if last is not None and int(last.get("decal", 0)) == k:
         del me[PLACEMENT_PROP]
-    mesh_decal.remove(obj, k)
+    mesh_decal.remove(obj, k, images=False)  # Surface Decal may show the same image next
     from . import decal_handle
 
     decal_handle._remove_handle(obj, k)
@@ -846,6 +855,7 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     bl_region_type = "UI"
     bl_category = "Surface Coords"
     bl_parent_id = "VIEW3D_PT_surface_coords"
+    bl_order = 0  # first: the panel's own rows above it place the decals it lists
 
     @classmethod
     def poll(cls, context):
@@ -855,9 +865,6 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         obj = context.active_object
-        layout.operator(
-            MESH_OT_surface_coords_place_decal.bl_idname, text="Place Decal at 3D Cursor", icon='PIVOT_CURSOR'
-        )
         recs = decals_of(obj.data)
         if not recs:
             layout.label(text="No decal placed by size yet")

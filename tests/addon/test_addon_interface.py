@@ -48,6 +48,9 @@ class Layout:
     def separator(self, **k):
         pass
 
+    def template_ID(self, data, name, **k):
+        self.log.append(("template_ID", name))
+
     def box(self):
         return self
 
@@ -577,6 +580,7 @@ def test_decal_redo_panels_show_the_material_and_image_rows():
                 "use_material": True,
                 "use_cursor": True,
                 "shape": "RECTANGLE",
+                "output": "MATERIAL",
                 "image_name": "",
                 "image_path": "",
                 "bl_idname": cls.bl_idname,

@@ -5,6 +5,7 @@ script, Place Decal. A button either works or refuses with our message; it never
 from sc_harness import in_blender
 
 BUG = "report this bug"
+CLICK = "mesh.surface_coords_place_decal_click"
 
 
 def _recorder():
@@ -85,6 +86,7 @@ CHANGES = {
     "mesh.surface_coords_set_polygon",
     "mesh.surface_coords_reorder",
     "mesh.surface_coords_place_decal",
+    CLICK,  # headless (no event to invoke with) it places at its location, as its redo does
     "mesh.surface_coords_remove_decal",
     "mesh.surface_coords_clear",
 }
@@ -120,7 +122,11 @@ def press_every_button(obj, how, stored=True):
         idname, props = todo[0]
         pressed.append((idname, sorted(props.items()), key))
         got = press(idname, props)
-        if idname != "object.surface_coords_correspond":
+        if idname == CLICK:
+            # headless (no mouse to click with) it places at its location, 0 unless set: it works or
+            # refuses with our message (press checks that it is not a bug)
+            assert got == {"FINISHED"} or "surface" in str(got).lower(), got
+        elif idname != "object.surface_coords_correspond":
             assert got == {"FINISHED"}, (
                 f"{how}: {idname}({props}) gave {got!r} after {[p[:2] for p in pressed[:-1]]}"
             )
@@ -136,12 +142,13 @@ def press_every_button(obj, how, stored=True):
         "mesh.surface_coords_clear",
         "mesh.surface_coords_place_decal",
         "mesh.surface_coords_remove_decal",
+        CLICK,
     ):
         assert must in ids, f"{how}: the panel drew no {must} button"
     assert ids[-1] == "mesh.surface_coords_clear", ids
     # Show was pressed on the placed decal's polygon too
     shown = {p[2] for p in pressed if p[0] == "mesh.surface_coords_show"}
-    assert len(shown) >= 2 or not stored, f"{how}: Show pressed on {len(shown)} polygon(s) only"
+    assert len(shown) >= 2 or not stored, f"{how}: Show pressed on {len(shown)} polygon(s) only: {ids}"
     return pressed
 
 
@@ -158,7 +165,11 @@ def press_each_button_fresh(make, how):
         B.reset_scene()
         make()
         got = press(idname, props)
-        if idname != "object.surface_coords_correspond":
+        if idname == CLICK:
+            # headless (no mouse to click with) it places at its location, 0 unless set: it works or
+            # refuses with our message (press checks that it is not a bug)
+            assert got == {"FINISHED"} or "surface" in str(got).lower(), got
+        elif idname != "object.surface_coords_correspond":
             assert got == {"FINISHED"}, (
                 f"{how}: {idname}({props}) right after making the polygon gave {got!r}"
             )
