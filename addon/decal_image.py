@@ -10,7 +10,7 @@ its arguments' meaning: ``image_name``, ``image_path``, else the generated grid.
 import bpy
 from bpy.props import BoolProperty, EnumProperty, PointerProperty, StringProperty
 
-from . import ownership
+from . import operators, ownership
 
 SCENE_PROP = "surface_coords_decal_image"
 _HIDDEN = {'HIDDEN', 'SKIP_SAVE'}
@@ -61,7 +61,7 @@ def invoke(op, context, event):
     if img is not None:
         op.image_name = img.name
         return op.execute(context)
-    if context.window is None or bpy.app.background:
+    if not operators.has_window(context):
         return op.execute(context)  # no window to browse in: the grid, as from a script
     context.window_manager.fileselect_add(op)
     return {'RUNNING_MODAL'}
