@@ -24,7 +24,7 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from . import geodesic_library, names, placement, scene_objects
+from . import geodesic_library, mesh_decal, names, placement, scene_objects
 from .selection import UserError
 
 KIND = "decal"
@@ -218,6 +218,54 @@ def follow(context, e):
     stats["updates"] += 1
 
 
+def stale_mesh_decals() -> list:
+    """(object, decal number) of every mesh decal to cut again: its object's mesh was edited since it
+    was placed (the local geometry changed), or its decal object is gone."""
+    out = []
+    for obj in bpy.data.objects:
+        if obj.type != "MESH" or not scene_objects.in_scene(obj) or names.DECALS_PROP not in obj.data:
+            continue
+        recs = {k: r for k, r in placement.decals_of(obj.data).items() if r.get("output") == "MESH"}
+        if not recs:
+            continue
+        now = mesh_decal.mesh_checksum(obj.data)
+        for k, r in sorted(recs.items()):
+            if r.get("local_fingerprint") != now or mesh_decal.find(obj, k) is None:
+                out.append((obj, k))
+    return out
+
+
+def recut(context, obj, k):
+    """Place mesh decal ``k`` of ``obj`` again from its record, where it was on the object (its world
+    location and direction moved with the object since), and rebuild its decal object."""
+    st = placement.decal_record(obj.data, k)
+    then = np.asarray(st.get("matrix", np.eye(4).ravel()), np.float64).reshape(4, 4)
+    move = np.array(obj.matrix_world, dtype=np.float64) @ np.linalg.inv(then)
+    loc = move[:3, :3] @ np.asarray(st["location"], np.float64) + move[:3, 3]
+    placement.apply(
+        context,
+        obj,
+        location=loc,
+        shape=st["shape"],
+        sides=st["sides"],
+        width=st["width"],
+        height=st["height"],
+        rotation=st["rotation"],
+        offset=st.get("offset", (0.0, 0.0)),
+        reference=move[:3, :3] @ np.asarray(st["reference"], np.float64),
+        exact=st.get("exact", False),
+        flip=st.get("flip", False),
+        image=bpy.data.images.get(st.get("image", "")),
+        use_material=False,
+        set_active=False,
+        max_distance=0.0,
+        decal=k,
+        rebuild_material=False,
+        what=f"decal {k} of '{obj.name}'",
+        output="MESH",
+    )
+
+
 @persistent
 def on_depsgraph_update(scene, depsgraph=None):
     """Follow moved handles of small decals; mark large ones out of date (never re-entered)."""
@@ -263,8 +311,10 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
     def poll(cls, context):
         if not geodesic_library.poll(cls):
             return False
-        if not handles():
-            cls.poll_message_set("Place a decal with Handle first: there is no decal handle in this file")
+        if not handles() and not any(names.DECALS_PROP in me for me in bpy.data.meshes):
+            cls.poll_message_set(
+                "Place a decal with Handle first, or a mesh decal: there is none in this file to update"
+            )
             return False
         return True
 
@@ -285,6 +335,15 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
                     follow(context, e)
                 except Exception as ex:
                     failed.append(f"'{e.name}': {ex}")
+            followed = {(owner_of(e), int(e.get(names.DECAL_ID_PROP, 0))) for e in todo}
+            for obj, k in stale_mesh_decals():
+                if (obj, k) in followed:
+                    continue  # its handle just placed it again
+                todo.append((obj, k))
+                try:
+                    recut(context, obj, k)
+                except Exception as ex:
+                    failed.append(f"decal {k} of '{obj.name}': {ex}")
         finally:
             _state["busy"] = False
         notes = (
@@ -303,7 +362,7 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
         if failed and not done:
             self.report({'ERROR'}, "; ".join(failed + notes))
             return {'CANCELLED'}
-        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle"
+        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle and its mesh"
         if failed or notes:
             # what could be updated was: the rest is a warning, not a failure of the whole run
             self.report({'WARNING'}, "; ".join([text] + [f"not updated {f}" for f in failed] + notes))

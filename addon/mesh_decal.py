@@ -17,7 +17,7 @@ never reused or removed.
 import bpy
 import numpy as np
 
-from . import materials, names, ownership, scene_objects
+from . import materials, meshdata, names, ownership, scene_objects
 
 KIND = "mesh_decal"
 #: the lift along the normals, as a fraction of the mean edge length of the decal's faces
@@ -25,6 +25,14 @@ OFFSET_FRACTION = 0.02
 UV_NAME = names.DECAL_UV
 SOURCE_VERTEX_ATTR = "surface_coord_vertex"  # INT, POINT on the decal mesh: the target's vertex
 INSIDE_ATTR = names.DECAL_MASK_ATTR  # BOOLEAN, POINT on the decal mesh: inside the placed decal
+
+
+def mesh_checksum(me) -> str:
+    """Checksum of a mesh's own vertex positions and face corners (an edit changes it; moving the
+    object, its modifiers and shape keys do not): when a mesh decal is cut again."""
+    co = np.empty(len(me.vertices) * 3, np.float32)
+    me.vertices.foreach_get("co", co)
+    return meshdata.checksum(co, meshdata.loop_vertices(me))
 
 
 def find(owner, k):
@@ -179,6 +187,31 @@ def build_material(mat, image, shape):
     return mat
 
 
+SUBDIVISION = "SurfaceDecal Subdivision"
+SHRINKWRAP = "SurfaceDecal Shrinkwrap"
+
+
+def follow_modifiers(ob, owner, offset) -> None:
+    """Make the decal object ``ob`` follow the surface ``owner``'s modifiers show: a Subdivision as
+    fine as the owner's (so that the decal bends with a smoothed surface), then a Shrinkwrap onto the
+    owner at ``offset`` above it. None when the owner shows its mesh as it is."""
+    for m in [m for m in ob.modifiers if m.name in (SUBDIVISION, SHRINKWRAP)]:
+        ob.modifiers.remove(m)
+    mods = [m for m in owner.modifiers if m.show_viewport]
+    if not mods:
+        return
+    subs = [m for m in mods if m.type == "SUBSURF"]
+    if subs:
+        sub = ob.modifiers.new(SUBDIVISION, "SUBSURF")
+        sub.levels = max(m.levels for m in subs)
+        sub.render_levels = max(m.render_levels for m in subs)
+    wrap = ob.modifiers.new(SHRINKWRAP, "SHRINKWRAP")
+    wrap.target = owner
+    wrap.wrap_method = "NEAREST_SURFACEPOINT"
+    wrap.wrap_mode = "ABOVE_SURFACE"
+    wrap.offset = offset
+
+
 def _object_name(owner, k):
     return f"{owner.name}{names.HELPER_SUFFIX}{KIND}" + (f".{k}" if k else "")
 
@@ -218,6 +251,7 @@ def build(context, owner, geom, k, uv, has_uv, inside, image, shape):
     ob.matrix_basis.identity()
     if hasattr(ob, "visible_shadow"):
         ob.visible_shadow = False
+    follow_modifiers(ob, owner, float(data[-1]))
     ob.data["surface_coords_offset"] = float(data[-1])
     mat = mats[0] if mats else None
     if mat is None:

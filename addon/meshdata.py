@@ -41,15 +41,16 @@ class Geometry:
     Shape keys and deforming modifiers are applied (the evaluated mesh: what the user sees). Modifiers
     that add or remove geometry are refused: coordinates live on the mesh's own vertices, so the shape
     seen must have exactly the mesh's topology.
+    ``base``: the mesh's own vertex positions instead, without shape keys and modifiers.
     """
 
-    def __init__(self, obj, depsgraph=None):
+    def __init__(self, obj, depsgraph=None, base=False):
         me = obj.data
         self.obj = obj
         self.n_verts = len(me.vertices)
         base_loops = loop_vertices(me)
         src, ev = me, None
-        if _shows_other_shape(obj):
+        if not base and _shows_other_shape(obj):
             import bpy
 
             deps = depsgraph if depsgraph is not None else bpy.context.evaluated_depsgraph_get()

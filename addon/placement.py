@@ -493,7 +493,14 @@ def apply(
             f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
             f"maps, Blender's most, and each placed decal needs its own"
         )
-    geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+    try:
+        geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+        on_base = False
+    except meshdata.TopologyError:
+        if not as_mesh:
+            raise
+        # a mesh decal is cut from the mesh's own faces and follows the modifiers' surface itself
+        geom, on_base = meshdata.Geometry(obj, base=True), True
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
     height = width if shape == "POLYGON" else height
@@ -559,11 +566,16 @@ def apply(
     known = np.zeros(geom.n_verts, bool)
     known[res.vertices] = True
     notes = []
+    if on_base:
+        notes.append(
+            f"placed on the mesh of '{obj.name}' without its modifiers (they change its faces); the decal "
+            "follows their surface through its own Subdivision and Shrinkwrap"
+        )
     was = recs.get(k)
     with operators.object_mode(obj):
         if as_mesh:
             sides_used = 4 if shape != "POLYGON" else int(sides)
-            mesh_decal.build(context, obj, geom, k, uv, has_uv, known, image, (sides_used, flip))
+            notes += mesh_decal.build(context, obj, geom, k, uv, has_uv, known, image, (sides_used, flip))[1]
             if was is not None and was.get("output", "MATERIAL") != "MESH":
                 _drop_layers(me, (uv_name, mask_name, has_name))  # re-placed as a mesh decal
         else:
@@ -605,7 +617,7 @@ def apply(
             "material": bool(use_material and image is not None and not as_mesh),
             "output": "MESH" if as_mesh else "MATERIAL",
             "matrix": [float(x) for x in np.array(obj.matrix_world, dtype=np.float64).ravel()],
-            "local_fingerprint": meshdata.checksum(geom.local.astype(np.float32), geom.triangles),
+            "local_fingerprint": mesh_decal.mesh_checksum(me),
         }
         recs[k] = record
         me[names.DECALS_PROP] = {str(j): r for j, r in sorted(recs.items())}

@@ -140,7 +140,6 @@ def test_place_decal_makes_a_child_mesh_decal_with_the_decal_uvs_and_leaves_the_
 @in_blender
 def test_remove_decal_and_clear_take_the_mesh_decal_away_and_never_the_users_look_alikes():
     import bpy
-    import sc_blender as B
     import sc_userdata as U
 
     ob = _user_grid()
@@ -149,7 +148,7 @@ def test_remove_decal_and_clear_take_the_mesh_decal_away_and_never_the_users_loo
         assert bpy.ops.mesh.surface_coords_place_decal(
             use_cursor=False, location=(0.1, 0.0, 0.0), width=0.6, height=0.4
         ) == {"FINISHED"}
-    d0, d1 = _decal_object(ob, 0), _decal_object(ob, 1)
+    d0, _ = _decal_object(ob, 0), _decal_object(ob, 1)
     kept = (d0.name, d0.data.name, d0.data.materials[0].name)
     assert bpy.ops.mesh.surface_coords_remove_decal(decal=1) == {"FINISHED"}
     assert _decal_object(ob, 0).name == kept[0]
@@ -239,3 +238,76 @@ def test_gltf_export_holds_the_mesh_decal_with_its_uvs_and_the_decal_image():
     tprim = g["meshes"][tnode["mesh"]]["primitives"][0]
     assert g["materials"][tprim["material"]]["name"] == "Paint"
     assert "TEXCOORD_1" not in tprim["attributes"]
+
+
+@in_blender
+def test_update_decals_cuts_a_mesh_decal_again_after_the_mesh_was_edited_or_its_object_deleted():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+
+    ob = _user_grid()
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0.1, 0.0, 0.0), width=0.6, height=0.4
+    ) == {"FINISHED"}
+    n_faces = len(_decal_object(ob).data.polygons)
+    lift = _decal_object(ob).data["surface_coords_offset"]
+    # moved, the object carries the decal along: nothing to cut again
+    ob.location = (1.0, 2.0, 0.0)
+    bpy.context.view_layer.update()
+    before = B.positions(_decal_object(ob), True)
+    assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
+    np.testing.assert_allclose(B.positions(_decal_object(ob), True), before, atol=1e-6)
+    # the mesh edited (every vertex 0.05 up): cut again on the new faces, where it was on the object
+    co = B.positions(ob)
+    co[:, 2] += 0.05
+    ob.data.vertices.foreach_set("co", co.astype(np.float32).ravel())
+    ob.data.update()
+    bpy.context.view_layer.update()
+    assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
+    d = _decal_object(ob)
+    X, src, _, _, _ = _decal_arrays(d)
+    V = B.positions(ob, True)
+    np.testing.assert_allclose(X - V[src], np.tile([0.0, 0.0, lift], (len(src), 1)), atol=1e-6)
+    assert len(d.data.polygons) == n_faces
+    st = ob.data["surface_coords_placement"].to_dict()
+    np.testing.assert_allclose(st["center_xyz"], [1.1, 2.0, 0.05], atol=1e-6)
+    # its object deleted by the user: made again
+    bpy.data.objects.remove(d, do_unlink=True)
+    assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
+    assert len(_decal_object(ob).data.polygons) == n_faces
+
+
+@in_blender
+def test_with_a_subdivision_modifier_the_mesh_decal_is_cut_from_the_mesh_and_lies_on_the_smooth_surface():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    from mathutils.bvhtree import BVHTree
+
+    ob = B.uv_sphere(32, 16)
+    sub = ob.modifiers.new("Subdivision", "SUBSURF")
+    sub.levels = 2
+    bpy.context.view_layer.update()
+    bpy.context.scene.cursor.location = (0.2, -1.0, 0.25)
+    # the layered material needs the shown faces to be the mesh's: refused, saying what to do
+    B.expect_error(
+        lambda: bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", width=0.6, height=0.4),
+        "apply or turn off the modifiers",
+    )
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.6, height=0.4) == {"FINISHED"}
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    d = _decal_object(ob)
+    assert [m.type for m in d.modifiers] == ["SUBSURF", "SHRINKWRAP"] and d.modifiers[1].target == ob
+    lift = d.data["surface_coords_offset"]
+    deps = bpy.context.evaluated_depsgraph_get()
+    surface = BVHTree.FromObject(ob, deps)  # the smooth surface the viewport shows (local = world here)
+    ev = d.evaluated_get(deps).to_mesh()
+    X = np.array([v.co[:] for v in ev.vertices])
+    d.evaluated_get(deps).to_mesh_clear()
+    assert len(X) > 4 * len(d.data.vertices)  # bent with the surface, not flat across its faces
+    gaps = np.array([(surface.find_nearest(x)[0] - __import__("mathutils").Vector(x)).length for x in X])
+    np.testing.assert_allclose(gaps, lift, atol=0.2 * lift)
+    # its own vertices (the mesh's, lifted) stand off the smooth surface far more than that
+    own = np.array([(surface.find_nearest(v.co)[0] - v.co).length for v in d.data.vertices])
+    assert np.abs(own - lift).max() > 2 * lift, (np.abs(own - lift).max(), lift)
