@@ -34,20 +34,40 @@ def remember(context, image) -> None:
 class FileSelect:
     """Operator properties the file browser reads (a mixin): the picked file and its display."""
 
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH', default="", options=_HIDDEN)
-    filter_image: BoolProperty(default=True, options=_HIDDEN)
-    filter_folder: BoolProperty(default=True, options=_HIDDEN)
+    filepath: StringProperty(
+        name="File Path",
+        subtype='FILE_PATH',
+        default="",
+        options=_HIDDEN,
+        description="Image file picked in the file browser",
+    )
+    filter_image: BoolProperty(
+        name="Filter Images",
+        default=True,
+        options=_HIDDEN,
+        description="Show only images in the file browser",
+    )
+    filter_folder: BoolProperty(
+        name="Filter Folders", default=True, options=_HIDDEN, description="Show folders in the file browser"
+    )
     display_type: EnumProperty(
+        name="Display Type",
         items=(
-            ('FILE_DEFAULTDISPLAY', "Default", ""),
-            ('FILE_SHORTDISPLAY', "Short List", ""),
-            ('FILE_LONGDISPLAY', "Long List", ""),
-            ('FILE_IMGDISPLAY', "Thumbnails", ""),
+            ('FILE_DEFAULTDISPLAY', "Default", "The file browser's own display"),
+            ('FILE_SHORTDISPLAY', "Short List", "Files as a short list"),
+            ('FILE_LONGDISPLAY', "Long List", "Files as a long list with details"),
+            ('FILE_IMGDISPLAY', "Thumbnails", "Files as thumbnails of the images"),
         ),
         default='FILE_IMGDISPLAY',
         options=_HIDDEN,
+        description="How the file browser shows the files",
     )
-    from_panel: BoolProperty(default=False, options=_HIDDEN)
+    from_panel: BoolProperty(
+        name="From Panel",
+        default=False,
+        options=_HIDDEN,
+        description="Run from the user interface: the panel's image is used and remembered",
+    )
 
 
 def invoke(op, context, event):

@@ -87,8 +87,7 @@ def _draw_outline(op, _context):
 
 class MESH_OT_surface_coords_place_decal_click(operators.SurfaceCoordsOperator, bpy.types.Operator):
     bl_description = (
-        "Place a decal where you click on the active mesh, its outline following the mouse "
-        "(wheel or brackets: size, Ctrl+wheel: rotation, Esc: cancel)"
+        "Place a decal where you click on the active mesh, its outline following the mouse (wheel: size)"
     )
     bl_idname = "mesh.surface_coords_place_decal_click"
     bl_label = "Place Decal (click on the surface)"
