@@ -18,6 +18,7 @@ import bpy
 import numpy as np
 
 from . import materials, meshdata, names, ownership, scene_objects
+from .errors import UserError
 
 KIND = "mesh_decal"
 #: the lift along the normals, as a fraction of the mean edge length of the decal's faces
@@ -131,13 +132,10 @@ def _fill_mesh(dm, data):
     dm.validate()
 
 
-def _principled(nt):
-    return next((n for n in nt.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"), None)
-
-
-def build_material(mat, image, shape):
+def build_material(mat, image, sides):
     """Fill ``mat`` (ours) with the decal's nodes: the image through the decal UV map on base colour,
-    its alpha (times the n-gon clip) on alpha; blended, no shadows. ``shape``: (sides, flip)."""
+    its alpha (times the clip of the regular polygon of ``sides`` corners, 4: none, the rectangle is
+    the unit square) on alpha; blended, no shadows. The UVs carry the decal's flip already."""
     if mat.node_tree is None:
         mat.use_nodes = True
     nt = mat.node_tree
@@ -156,7 +154,6 @@ def build_material(mat, image, shape):
     tex.label = "Surface Decal"
     nt.links.new(uvn.outputs["UV"], tex.inputs["Vector"])
     nt.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
-    sides, flip = shape
     alpha = tex.outputs["Alpha"]
     if int(sides) != 4:
         clip = materials.polygon_clip(nt, uvn.outputs["UV"], sides, 0.0, False, 1.0, (-2400, -500))
@@ -216,20 +213,14 @@ def _object_name(owner, k):
     return f"{owner.name}{names.HELPER_SUFFIX}{KIND}" + (f".{k}" if k else "")
 
 
-def _material_of(ob):
-    mats = list(ob.data.materials) if ob is not None else []
-    return mats[0] if mats else None
-
-
-def build(context, owner, geom, k, uv, has_uv, inside, image, shape):
+def build(context, owner, geom, k, uv, has_uv, inside, image, sides):
     """Make or update the mesh decal object of ``owner``'s decal ``k`` (see the module docstring).
     ``geom``: the target's ``meshdata.Geometry`` the coordinates were computed on; ``uv`` (M, 2),
-    ``has_uv``, ``inside`` (M,) per target vertex; ``shape``: (sides, flip). Returns (object, notes)."""
+    ``has_uv``, ``inside`` (M,) per target vertex; ``sides``: the decal's corners (4 for a rectangle).
+    Returns (object, notes)."""
     notes = []
     data = decal_geometry(geom, owner.data, uv, has_uv, inside)
     if data is None:
-        from .errors import UserError
-
         raise UserError("The decal covers no whole face: subdivide or make it larger; nothing was written")
     ob = find(owner, k)
     if ob is not None and (ob.type != "MESH" or not ownership.created_by_us(ob.data)):
@@ -257,9 +248,9 @@ def build(context, owner, geom, k, uv, has_uv, inside, image, shape):
     if mat is None:
         mat = bpy.data.materials.new(f"{names.DECAL_UV} {k} ({owner.name})")
         ownership.tag_created(mat)
-        build_material(mat, image, shape)
+        build_material(mat, image, sides)
     elif ownership.created_by_us(mat):
-        build_material(mat, image, shape)
+        build_material(mat, image, sides)
     else:
         notes.append(f"the decal's material '{mat.name}' is yours (renamed) and stays as it is")
     if not ob.data.materials:

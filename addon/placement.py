@@ -575,7 +575,7 @@ def apply(
     with operators.object_mode(obj):
         if as_mesh:
             sides_used = 4 if shape != "POLYGON" else int(sides)
-            notes += mesh_decal.build(context, obj, geom, k, uv, has_uv, known, image, (sides_used, flip))[1]
+            notes += mesh_decal.build(context, obj, geom, k, uv, has_uv, known, image, sides_used)[1]
             if was is not None and was.get("output", "MATERIAL") != "MESH":
                 _drop_layers(me, (uv_name, mask_name, has_name))  # re-placed as a mesh decal
         else:

@@ -26,7 +26,10 @@ def main():
     P = import_module(surface_coords.__name__ + ".addon.placement")
     ob, me, co = wavy_sheet()
     bpy.context.scene.cursor.location = (0.05, -0.03, 0.3)
-    op = bpy.ops.mesh.surface_coords_place_decal
+
+    def op(**kw):  # the layered material, as the earlier runs measured it
+        return bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", **kw)
+
     base = dict(width=0.34, height=0.24, rotation=0.2)
 
     def timed(**kw):

@@ -193,7 +193,7 @@ def place_decal_step(suzanne):
     if not suzanne.data.materials:
         suzanne.data.materials.append(base)
     bpy.context.scene.cursor.location = (0.0, -0.6, 1.25)  # above the forehead
-    bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3, rotation=0.0)
+    bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", width=0.5, height=0.3, rotation=0.0)
     render(
         OUT / "suzanne_place_decal.png", [suzanne], "TEXTURE", view=(0.0, -1.0, 0.9), lens=60, engine="CYCLES"
     )
@@ -313,10 +313,12 @@ def guide_decals():
     clay(sphere, "Clay Sphere", (0.75, 0.45, 0.3))
     activate(sphere)
     bpy.context.scene.cursor.location = (-0.45, -0.9, 0.1)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.35, rotation=0.2) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", width=0.5, height=0.35, rotation=0.2
+    ) == {"FINISHED"}
     bpy.context.scene.cursor.location = (0.45, -0.9, -0.1)
     assert bpy.ops.mesh.surface_coords_place_decal(
-        width=0.45, height=0.45, shape="POLYGON", sides=6, handle=True
+        output="MATERIAL", width=0.45, height=0.45, shape="POLYGON", sides=6, handle=True
     ) == {"FINISHED"}
     handle = next(o for o in bpy.data.objects if o.type == "EMPTY")
     handle.location = (0.5, -0.8, -0.35)  # what G and R do with the handle in the viewport

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import mutants_addon
+import mutants_decal
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -809,11 +810,12 @@ MUTANTS = [
 
 
 def all_mutants() -> list:
-    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py."""
+    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's."""
     return (
         MUTANTS
         + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_addon.ADDON]
+        + [Mutant(n, e, t, addon=True) for n, e, t in mutants_decal.ADDON]
     )
 
 
