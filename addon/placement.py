@@ -891,7 +891,7 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
             row.operator(MESH_OT_surface_coords_remove_decal.bl_idname, text="", icon='X').decal = k
             col.label(
                 text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, {st.get('inside', 0)} vertices, "
-                f"UV map '{st.get('uv', names.DECAL_UV)}'"
+                + ("mesh decal" if st.get("output") == "MESH" else f"UV map '{st.get('uv', names.DECAL_UV)}'")
             )
             loc = st.get("location", [0, 0, 0])
             col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
