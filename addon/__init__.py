@@ -3,7 +3,13 @@
 
 import bpy
 
-from . import decal_handle, geodesic_library, interface, layout, operators, overlay, placement, preferences
+from . import geodesic_library, preferences
+from .ops import base as operators
+from .ops import layout
+from .ops import place_decal as placement
+from .outputs import decal_handle
+from .ui import overlay
+from .ui import panel as interface
 
 _modules = (preferences, operators, overlay, interface, placement, decal_handle, layout)
 

@@ -23,7 +23,7 @@ def main():
     import bpy
     import numpy as np
 
-    P = import_module(surface_coords.__name__ + ".addon.placement")
+    P = import_module(surface_coords.__name__ + ".addon.ops.place_decal")
     ob, me, co = wavy_sheet()
     bpy.context.scene.cursor.location = (0.05, -0.03, 0.3)
     op = bpy.ops.mesh.surface_coords_place_decal

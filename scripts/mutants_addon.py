@@ -22,7 +22,7 @@ ADDON = [
         "decal handle: the frame's rotation sign flipped",
         [
             (
-                "addon/decal_handle.py",
+                "addon/outputs/decal_handle.py",
                 "    x = np.cos(rot) * t1 + np.sin(rot) * np.cross(n, t1)\n",
                 "    x = np.cos(rot) * t1 - np.sin(rot) * np.cross(n, t1)\n",
             )
@@ -31,14 +31,14 @@ ADDON = [
     ),
     (
         "decal handle: the frame's Y axis mirrored (x cross n)",
-        [("addon/decal_handle.py", "    y = np.cross(n, x)\n", "    y = np.cross(x, n)\n")],
+        [("addon/outputs/decal_handle.py", "    y = np.cross(n, x)\n", "    y = np.cross(x, n)\n")],
         [f"{T}::test_the_handle_frame_is_the_placed_decals_width_height_and_normal_axes"],
     ),
     (
         "decal handle: width and height read from the handle's Y and X scale",
         [
             (
-                "addon/decal_handle.py",
+                "addon/outputs/decal_handle.py",
                 "    width, height = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))\n",
                 "    height, width = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))\n",
             )
@@ -49,7 +49,7 @@ ADDON = [
         "decal handle: a copy (Shift+D) drives the decal too",
         [
             (
-                "addon/decal_handle.py",
+                "addon/outputs/decal_handle.py",
                 "    if isinstance(got, bpy.types.Object) and scene_objects.in_scene(got):\n        return got == e\n",
                 "    if isinstance(got, bpy.types.Object) and scene_objects.in_scene(got):\n        return True\n",
             )
@@ -60,7 +60,7 @@ ADDON = [
         "Remove Decal's default takes the highest number, not the decal placed last",
         [
             (
-                "addon/placement.py",
+                "addon/ops/place_decal.py",
                 "    if last is not None and int(last.get(\"decal\", 0)) in recs:\n        return int(last.get(\"decal\", 0))\n",
                 "",
             )
@@ -71,7 +71,7 @@ ADDON = [
         "the decal material's layers stacked in reverse decal order",
         [
             (
-                "addon/placement.py",
+                "addon/ops/place_decal.py",
                 "    for j, r in sorted(recs.items()):\n",
                 "    for j, r in sorted(recs.items(), reverse=True):\n",
             )
@@ -82,7 +82,7 @@ ADDON = [
         "the reference axis read as row 0 of matrix_world instead of column 0",
         [
             (
-                "addon/placement.py",
+                "addon/ops/place_decal.py",
                 "        reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])\n",
                 "        reference = m[0, :3] if np.linalg.norm(m[0, :3]) > 0 else np.array([1.0, 0.0, 0.0])\n",
             )
@@ -93,7 +93,7 @@ ADDON = [
         "heat map: the srgb_to_linear conversion dropped",
         [
             (
-                "addon/heatmap.py",
+                "addon/outputs/heatmap.py",
                 "    out[:, :3] = srgb_to_linear(out[:, :3])\n",
                 "    out[:, :3] = out[:, :3]\n",
             )
@@ -115,7 +115,7 @@ ADDON = [
         "a placement's coordinates cannot trace their sides (Show draws None)",
         [
             (
-                "addon/placement.py",
+                "addon/ops/place_decal.py",
                 "            trace_sides=lambda: res.sides,\n",
                 "            trace_sides=None,\n",
             )
@@ -126,7 +126,7 @@ ADDON = [
         "a decal that covers no vertex is placed (reported on 0 vertices)",
         [
             (
-                "addon/placement.py",
+                "addon/ops/place_decal.py",
                 "    coords.check_encloses_a_vertex(geom, res.vertices, res.corners, corners, decal=True)\n",
                 "",
             )
@@ -135,14 +135,14 @@ ADDON = [
     ),
     (
         "a decal material the user renamed is deleted",
-        [("addon/materials.py", "        if renamed(m):\n", "        if False:\n")],
+        [("addon/outputs/materials.py", "        if renamed(m):\n", "        if False:\n")],
         [f"{USER}::test_a_decal_material_the_user_renamed_is_kept_and_never_recreated_over"],
     ),
     (
         "layout: other scripts' digits read as vertex numbers",
         [
             (
-                "addon/layout.py",
+                "addon/ops/layout.py",
                 "        if not all(t.isascii() and t.isdigit() for t in part.split()):\n",
                 "        if not all(t.isdigit() for t in part.split()):\n",
             )
@@ -153,7 +153,7 @@ ADDON = [
         "Update Decals skips a handle whose last live update failed (says every decal follows)",
         [
             (
-                "addon/decal_handle.py",
+                "addon/outputs/decal_handle.py",
                 "if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))\n",
                 "if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP))\n",
             )

@@ -417,7 +417,7 @@ def figure_height(meshes, out, docs):
         source="ATTRIBUTE", attribute="height", output="height_surface"
     ) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
-    from surface_coords.addon import heatmap_material
+    from surface_coords.addon.outputs import heatmap_material
 
     lo, hi = float(p[:, 2].min()), float(p[:, 2].max())
     mat = heatmap_material.build_heat_material(

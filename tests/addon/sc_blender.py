@@ -11,7 +11,7 @@ PKG = "bl_ext.user_default.surface_coords"
 
 
 def ext(sub=""):
-    """A module of the INSTALLED extension, e.g. ext('core') or ext('addon.heatmap')."""
+    """A module of the INSTALLED extension, e.g. ext('core') or ext('addon.outputs.heatmap')."""
     return importlib.import_module(PKG + ("." + sub if sub else ""))
 
 

@@ -225,7 +225,7 @@ def test_show_paints_heat_map_and_draws_geodesic_sides():
     import numpy as np
     import sc_blender as B
 
-    heat = B.ext("addon.heatmap")
+    heat = B.ext("addon.outputs.heatmap")
     ob = B.grid(20, 20)
     corners = [B.nearest_vertex(ob, p) for p in ((-0.7, -0.6, 0), (0.7, -0.6, 0), (0.0, 0.7, 0))]
     B.edit_select(ob, corners)
@@ -261,7 +261,7 @@ def test_heat_map_includes_negative_values_and_twenty_iso_lines():
     import numpy as np
 
     spec = importlib.util.spec_from_file_location(
-        "sc_heatmap", Path(__file__).resolve().parents[2] / "addon" / "heatmap.py"
+        "sc_heatmap", Path(__file__).resolve().parents[2] / "addon" / "outputs" / "heatmap.py"
     )
     heat = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(heat)

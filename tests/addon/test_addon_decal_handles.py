@@ -43,7 +43,7 @@ def test_a_copied_handle_is_a_plain_empty_and_the_decal_follows_only_the_origina
     import numpy as np
     import sc_blender as B
 
-    H = B.ext("addon.decal_handle")
+    H = B.ext("addon.outputs.decal_handle")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = _placed(B, "Sheet")
     (e,) = H.handles(ob)
@@ -82,7 +82,7 @@ def test_update_decals_updates_what_it_can_reports_orphans_and_clear_removes_the
     import sc_blender as B
     import sc_userdata as U
 
-    H = B.ext("addon.decal_handle")
+    H = B.ext("addon.outputs.decal_handle")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     a = _placed(B, "A", x0=-3.0)
     b = _placed(B, "B", x0=3.0)
@@ -124,7 +124,7 @@ def test_a_handle_the_user_deleted_drives_nothing_and_placing_again_makes_a_new_
     import numpy as np
     import sc_blender as B
 
-    H = B.ext("addon.decal_handle")
+    H = B.ext("addon.outputs.decal_handle")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = _placed(B, "Sheet")
     (e,) = H.handles(ob)
@@ -156,7 +156,7 @@ def test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_faile
     import sc_blender as B
     import sc_userdata as U
 
-    H = B.ext("addon.decal_handle")
+    H = B.ext("addon.outputs.decal_handle")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = _placed(B, "Sheet")
     (e,) = H.handles(ob)

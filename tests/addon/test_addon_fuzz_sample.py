@@ -39,7 +39,7 @@ def test_operator_fuzz_counts_wrong_results_and_changed_data_as_defects():
     assert verdict == "refused" and "width must be a finite number > 0 (got -1)" in detail, detail
     import sc_blender as B
 
-    placement = B.ext("addon.placement")
+    placement = B.ext("addon.ops.place_decal")
     real = placement.apply
 
     def writes_then_refuses(context, obj, **kw):

@@ -234,7 +234,7 @@ def test_heat_material_draws_another_attribute_and_the_outside_one_without_grey(
     import bpy
     import sc_blender as B
 
-    hm = B.ext("addon.heatmap_material")
+    hm = B.ext("addon.outputs.heatmap_material")
     ob, _ = _triangle_strip()
     bpy.ops.object.mode_set(mode="OBJECT")
     mat = hm.build_heat_material(

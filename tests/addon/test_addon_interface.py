@@ -105,7 +105,7 @@ def test_menus_hold_the_operators_where_a_user_looks():
     import bpy
     import sc_blender as B
 
-    ui = B.ext("addon.interface")
+    ui = B.ext("addon.ui.panel")
     where = {}
     for menu, fn in ui.MENUS:
         funcs = getattr(bpy.types, menu)._dyn_ui_initialize()
@@ -142,7 +142,7 @@ def test_every_icon_used_exists_in_this_blender():
     import bpy
     import sc_blender as B
 
-    ui = B.ext("addon.interface")
+    ui = B.ext("addon.ui.panel")
     valid = set(bpy.types.UILayout.bl_rna.functions["operator"].parameters["icon"].enum_items.keys())
     used = (
         set(ui.ICONS.values())
@@ -162,7 +162,7 @@ def test_no_overlay_headless_and_corner_labels_follow_the_stored_order():
     import numpy as np
     import sc_blender as B
 
-    ov = B.ext("addon.overlay")
+    ov = B.ext("addon.ui.overlay")
     assert bpy.app.background and not ov.is_drawing(), "nothing may be drawn without a window"
     ob = B.grid(10, 10)
     ob.location = (1.0, 2.0, 0.0)
@@ -412,7 +412,7 @@ def test_labels_spelling_subpanels_and_clear_report():
     import sc_blender as B
     import sc_userdata as U
 
-    ui = B.ext("addon.interface")
+    ui = B.ext("addon.ui.panel")
     assert bpy.ops.mesh.surface_coords_colors.get_rna_type().name == "Surface Colors"
     for cls in (
         bpy.types.VIEW3D_PT_surface_coords_polygon,
@@ -425,7 +425,7 @@ def test_labels_spelling_subpanels_and_clear_report():
         rna = getattr(getattr(bpy.ops, mod), name).get_rna_type()
         text = rna.name + " " + rna.description + " ".join(p.name + p.description for p in rna.properties)
         assert "olour" not in text, f"{idname}: British spelling in the UI"
-    assert hasattr(B.ext("addon.operators").MESH_OT_surface_coords_clear, "invoke"), "Clear must ask first"
+    assert hasattr(B.ext("addon.ops.base").MESH_OT_surface_coords_clear, "invoke"), "Clear must ask first"
     ob = B.grid(10, 10)
     B.edit_select(ob, _quad(B, ob))
     bpy.ops.mesh.surface_coords_show()

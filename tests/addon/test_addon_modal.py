@@ -67,7 +67,7 @@ def _job_operator(base_name, cancel_with=None, window=False, blender_cancels=Fal
     import bpy
     import sc_blender as B
 
-    ops = B.ext("addon.operators")
+    ops = B.ext("addon.ops.base")
     base = getattr(ops, base_name)
     idname = f"{base.bl_idname}_modal_test"
     cls_name = base_name + "_modal_test"
@@ -299,7 +299,7 @@ def test_headless_invoke_runs_synchronously():
     import bpy
     import sc_blender as B
 
-    ops = B.ext("addon.operators")
+    ops = B.ext("addon.ops.base")
     assert bpy.app.background
     assert not ops.has_window(bpy.context), "headless must never start a modal job"
     ob, corners = _big_grid_with_polygon(20)

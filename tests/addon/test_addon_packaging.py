@@ -64,13 +64,13 @@ def test_zip_holds_only_the_extension_and_passes_blender_validate(extension_zip)
 
 
 def test_addon_code_uses_relative_imports_and_never_edits_sys_path():
-    for path in list((REPO / "addon").glob("*.py")) + [REPO / "__init__.py"]:
+    for path in list((REPO / "addon").rglob("*.py")) + [REPO / "__init__.py"]:
         text = path.read_text()
         assert "sys.path" not in text, path
         assert not re.search(r"^\s*(import|from)\s+(core|addon)\b", text, re.M), f"absolute import in {path}"
         assert not re.search(r"^\s*import\s+(urllib|requests|socket|http)", text, re.M), f"network in {path}"
         assert not re.search(r"[\"']bl_ext\.", text), f"hard-coded package name in {path}"
-    for path in (REPO / "core").glob("*.py"):
+    for path in (REPO / "core").rglob("*.py"):
         assert not re.search(r"^\s*(import|from)\s+bpy\b", path.read_text(), re.M), (
             f"core imports bpy: {path}"
         )

@@ -199,7 +199,7 @@ def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_change
     import sc_blender as B
 
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
-    P = B.ext("addon.placement")
+    P = B.ext("addon.ops.place_decal")
     ob = B.uv_sphere(32, 16)
     bpy.context.scene.cursor.location = (0.0, 0.0, 1.5)
     assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3) == {"FINISHED"}
@@ -298,7 +298,7 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
     import numpy as np
     import sc_blender as B
 
-    H = B.ext("addon.decal_handle")
+    H = B.ext("addon.outputs.decal_handle")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     ob = B.grid(24, 24)
     assert bpy.ops.mesh.surface_coords_place_decal(
@@ -451,7 +451,7 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)  # the first decal is intact
     np.testing.assert_array_equal(B.attr(ob, "surface_coord_decal_uv")[0], mask0)
     # the second decal's UV map is the decal of its own coordinates
-    recs = B.ext("addon.placement").decals_of(me)
+    recs = B.ext("addon.ops.place_decal").decals_of(me)
     assert sorted(recs) == [0, 1] and recs[1]["uv"] == "SurfaceDecal.1"
     pts = [core.SurfacePoint(int(c[0]), c[1:]) for c in recs[1]["corners"]]
     V, F = B.positions(ob, True), B.triangles(ob)
@@ -480,7 +480,7 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     }
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)
     assert not np.array_equal(_loop_uv(me, "SurfaceDecal.1"), uv1)
-    assert sorted(B.ext("addon.placement").decals_of(me)) == [0, 1]
+    assert sorted(B.ext("addon.ops.place_decal").decals_of(me)) == [0, 1]
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     U.assert_same(before, U.user_data(internal=False))
 
@@ -492,8 +492,8 @@ def test_two_decal_handles_each_move_their_own_decal():
     import sc_blender as B
     import sc_userdata as U
 
-    H = B.ext("addon.decal_handle")
-    P = B.ext("addon.placement")
+    H = B.ext("addon.outputs.decal_handle")
+    P = B.ext("addon.ops.place_decal")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
@@ -565,7 +565,7 @@ def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_pl
     import sc_blender as B
     import sc_userdata as U
 
-    P = B.ext("addon.placement")
+    P = B.ext("addon.ops.place_decal")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
@@ -657,8 +657,8 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     import sc_blender as B
     import sc_userdata as U
 
-    H = B.ext("addon.decal_handle")
-    P = B.ext("addon.placement")
+    H = B.ext("addon.outputs.decal_handle")
+    P = B.ext("addon.ops.place_decal")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.uv_sphere(48, 24)
     ob.data.materials.append(bpy.data.materials.new("Paint"))
@@ -769,7 +769,7 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
     import sc_blender as B
     import sc_userdata as U
 
-    P = B.ext("addon.placement")
+    P = B.ext("addon.ops.place_decal")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     for img in "ABCS":

@@ -39,7 +39,7 @@ def test_the_handle_frame_is_the_placed_decals_width_height_and_normal_axes():
     import numpy as np
     import sc_blender as B
 
-    H = B.ext("addon.decal_handle")
+    H = B.ext("addon.outputs.decal_handle")
     for euler in ((0.0, 0.0, 0.0), (0.5, -0.3, 0.9)):
         B.reset_scene()
         ob = _flat_sheet(B, euler)

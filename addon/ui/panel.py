@@ -8,7 +8,9 @@ polygon), the UV menu (the decal), the Object menu and context menu (corresponde
 import bmesh
 import bpy
 
-from . import coords, geodesic_library, operators, overlay, preferences, selection
+from .. import coords, geodesic_library, preferences, selection
+from ..ops import base as operators
+from . import overlay
 
 ICONS = {
     "mesh.surface_coords_set_polygon": "VERTEXSEL",

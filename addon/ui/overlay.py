@@ -10,7 +10,7 @@ import bmesh
 import bpy
 import numpy as np
 
-from . import names, selection
+from .. import names, selection
 
 _handle = None
 SCAN_LIMIT = 20000  # Edit Mode: up to this many vertices the corner layer is scanned on every redraw

@@ -13,9 +13,10 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
-from .. import core
-from . import meshdata, names, operators, ownership, preferences
-from .selection import UserError
+from ... import core
+from .. import meshdata, names, ownership, preferences
+from ..selection import UserError
+from . import base as operators
 
 
 def parse_polygons(text: str, n_verts: int) -> np.ndarray:

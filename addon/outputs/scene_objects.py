@@ -7,7 +7,7 @@ Each is tagged with an ID property so re-running replaces it and never touches t
 import bpy
 import numpy as np
 
-from . import names, ownership
+from .. import names, ownership
 
 SIDES_KIND = "sides"
 MARKERS_KIND = "markers"

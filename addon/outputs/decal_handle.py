@@ -24,8 +24,10 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from . import geodesic_library, names, placement, scene_objects
-from .selection import UserError
+from .. import geodesic_library, names
+from ..ops import place_decal as placement
+from ..selection import UserError
+from . import scene_objects
 
 KIND = "decal"
 APPLIED_PROP = "surface_coords_applied"  # on the Empty: its world matrix when the decal last followed

@@ -18,26 +18,11 @@ from bpy.props import (
     StringProperty,
 )
 
-from .. import core
-from ..core import geodesic
-from . import (
-    arguments,
-    coords,
-    decal_edge,
-    geodesic_library,
-    heatmap,
-    heatmap_material,
-    jobs,
-    materials,
-    meshdata,
-    names,
-    ownership,
-    preferences,
-    scene_objects,
-    selection,
-    viewport,
-)
-from .selection import UserError
+from ... import core
+from ...core import geodesic
+from .. import arguments, coords, geodesic_library, jobs, meshdata, names, ownership, preferences, selection
+from ..outputs import decal_edge, heatmap, heatmap_material, materials, scene_objects, viewport
+from ..selection import UserError
 
 _SKIP = {'SKIP_SAVE'}
 
@@ -916,7 +901,7 @@ class MESH_OT_surface_coords_decal(SurfaceCoordsOperator, bpy.types.Operator):
                     notes.append(f"'{names.DECAL_UV}' is now the active UV map (was '{prev}')")
             # this is decal 0 (its UV map 'SurfaceDecal'): a placed decal 0 is replaced, placed decals 1, 2, ...
             # keep their layers in the material
-            from . import placement
+            from . import place_decal as placement
 
             placement.forget_decal(obj, 0)
             others = placement.material_layers(placement.decals_of(me))

@@ -16,7 +16,8 @@ import math
 
 import bpy
 
-from . import heatmap_material, names, ownership
+from .. import names, ownership
+from . import heatmap_material
 
 DECAL_TAG = "surface_coords_decal"
 LAYER_PROP = "surface_coords_layer"  # on a layer's mix node: its UV map, mask and shape

@@ -31,7 +31,8 @@ slots back exactly as they were.
 
 import bpy
 
-from . import heatmap, names, ownership
+from .. import names, ownership
+from . import heatmap
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"

@@ -8,7 +8,7 @@ map)."""
 
 import numpy as np
 
-from .. import core
+from ... import core
 
 
 def decal_uvs(
@@ -17,7 +17,7 @@ def decal_uvs(
     """(uv (M, 2), has_uv (M,) bool): ``core.decal_uv`` on the inside rows ``vertices`` / ``weights`` and
     the ring's; the vertices next to those get their neighbours' mean (tidy in the UV editor; the
     material does not show them)."""
-    from .operators import _spread_neighbours
+    from ..ops.base import _spread_neighbours
 
     rv = np.zeros(0, np.int64) if ring_vertices is None else np.asarray(ring_vertices, np.int64)
     n = np.shape(weights)[1]

@@ -28,9 +28,11 @@ from bpy.props import (
     StringProperty,
 )
 
-from .. import core
-from . import arguments, coords, decal_edge, materials, meshdata, names, operators, ownership, preferences
-from .selection import UserError
+from ... import core
+from .. import arguments, coords, meshdata, names, ownership, preferences
+from ..outputs import decal_edge, materials
+from ..selection import UserError
+from . import base as operators
 
 _SKIP = {'SKIP_SAVE'}
 PLACEMENT_PROP = names.PLACEMENT_PROP
@@ -375,7 +377,7 @@ class MESH_OT_surface_coords_place_decal(operators.SurfaceCoordsOperator, bpy.ty
         k = int(placement_of(obj.data)["decal"])
         self.decal = k  # the redo panel re-places this same decal
         if self.handle:
-            from . import decal_handle
+            from ..outputs import decal_handle
 
             decal_handle.make_handle(context, obj, img, k)
         self.created = []
@@ -632,7 +634,7 @@ def forget_decal(obj, k):
     last = placement_of(me)
     if last is not None and int(last.get("decal", 0)) == k:
         del me[PLACEMENT_PROP]
-    from . import decal_handle
+    from ..outputs import decal_handle
 
     decal_handle._remove_handle(obj, k)
 
