@@ -4,14 +4,39 @@
 import bpy
 
 from . import geodesic_library, preferences
-from .ops import base as operators
-from .ops import layout
-from .ops import place_decal as placement
-from .outputs import decal_handle
-from .ui import overlay
-from .ui import panel as interface
+from .ops import (
+    clear,
+    colors,
+    compute,
+    correspond,
+    decal,
+    layout,
+    place_decal,
+    polygon,
+    remove_decal,
+    show,
+    update_decals,
+)
+from .ui import menus, overlay, panel
 
-_modules = (preferences, operators, overlay, interface, placement, decal_handle, layout)
+# registration order: property groups before the operators that use them, a panel before its sub-panels
+_modules = (
+    preferences,
+    colors,
+    polygon,
+    compute,
+    clear,
+    decal,
+    show,
+    correspond,
+    overlay,
+    menus,
+    panel,
+    place_decal,
+    remove_decal,
+    update_decals,
+    layout,
+)
 
 
 def register():

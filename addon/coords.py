@@ -8,16 +8,14 @@ The cache outlives undo steps: a redo-panel tweak of Decal or Colors (the operat
 again) finds its coordinates there instead of recomputing them.
 """
 
-import collections
-
 import numpy as np
 
 from .. import core
-from . import meshdata, names, ownership, selection
-from .selection import UserError
+from . import cache, meshdata, names, ownership, selection
+from .errors import UserError
 
-CACHE_SIZE = 4
-_CACHE: "collections.OrderedDict[tuple, Coordinates]" = collections.OrderedDict()
+#: coordinates computed lately, by (geometry, corners, settings): redo steps and Show reuse them
+CACHE = cache.Recent(4)
 stats = {"computed": 0, "cache_hits": 0}  # counters: whether a run computed or reused (the redo cache)
 
 
@@ -193,20 +191,13 @@ def _key(fingerprint, corners, planar, tangent, exact):
     return (fingerprint, corner_key(corners), planar, tangent, bool(exact))
 
 
-def _remember(res):
-    _CACHE[res.key()] = res
-    _CACHE.move_to_end(res.key())
-    while len(_CACHE) > CACHE_SIZE:
-        _CACHE.popitem(last=False)
-
-
 def remember(res):
     """Put freshly computed coordinates into the cache (main thread)."""
-    _remember(res)
+    CACHE.put(res.key(), res)
 
 
 def clear_cache():
-    _CACHE.clear()
+    CACHE.clear()
 
 
 def stored_or_error(obj, geom=None):
@@ -232,16 +223,15 @@ def compute(geom, corners, planar, tangent, progress=None, exact=False, workers=
     if got is not None:
         return got
     out = compute_uncached(geom, corners, planar, tangent, progress, exact=exact, workers=workers)
-    _remember(out)
+    remember(out)
     return out
 
 
 def cached(geom, corners, planar, tangent, exact=False):
     """The cached coordinates for these settings, or None (main thread: the cache is not locked)."""
     key = _key(geom.fingerprint(), corners, planar, tangent, exact)
-    got = _CACHE.get(key)
+    got = CACHE.get(key)
     if got is not None and got.n_verts == geom.n_verts:
-        _CACHE.move_to_end(key)
         stats["cache_hits"] += 1
         return got
     return None
@@ -447,7 +437,7 @@ def write(obj, coords, source=None):
         st["sides"] = np.concatenate(coords.traced_sides).ravel().tolist()
         st["side_lengths"] = [int(len(s)) for s in coords.traced_sides]
     me[names.STATE_PROP] = st
-    _remember(coords)
+    remember(coords)
 
 
 def store_corners(obj, corners, source=None):

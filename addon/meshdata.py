@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Moving mesh data between Blender and NumPy (``foreach_get`` / ``foreach_set`` only)."""
 
+import contextlib
 import hashlib
 
+import bpy
 import numpy as np
 
 from . import names
@@ -33,6 +35,19 @@ WIDTH = {
     "QUATERNION": 4,
 }
 NP_DTYPE = {"INT": np.int32, "INT8": np.int32, "BOOLEAN": bool, "INT32_2D": np.int32}
+
+
+@contextlib.contextmanager
+def object_mode(obj):
+    """Mesh attributes can only be written outside Edit Mode: leave it for the writes, then return."""
+    was_edit = obj.mode == "EDIT"
+    if was_edit:
+        bpy.ops.object.mode_set(mode="OBJECT")
+    try:
+        yield
+    finally:
+        if was_edit:
+            bpy.ops.object.mode_set(mode="EDIT")
 
 
 class Geometry:
@@ -208,14 +223,6 @@ def loop_vertices(me) -> np.ndarray:
         return lv
     me.loops.foreach_get("vertex_index", lv)
     return lv
-
-
-def remove_attribute(me, name: str) -> bool:
-    a = me.attributes.get(name)
-    if a is None:
-        return False
-    me.attributes.remove(a)
-    return True
 
 
 def coordinate_attribute_names(me):

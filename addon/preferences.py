@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Add-on preferences: the defaults every operator uses for options a caller does not set."""
 
+import types
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
@@ -129,19 +131,17 @@ _FALLBACK = {
 }
 
 
-def get(context, key):
-    """Preference value, or the built-in default when the add-on is registered without being enabled.
+def read(context) -> types.SimpleNamespace:
+    """The preferences as one operator call uses them (read once, at its start), or the built-in
+    defaults when the add-on is registered without being enabled.
 
-    ``"workers"`` is what core takes: None when *Automatic* is on (every core), else the count."""
+    ``workers`` is what core takes: None when *Automatic* is on (every core), else the count."""
     addon = context.preferences.addons.get(ADDON_ID)
     prefs = getattr(addon, "preferences", None) if addon is not None else None
-    if key == "workers":
-        auto = _FALLBACK["workers_automatic"] if prefs is None else prefs.workers_automatic
-        if auto:
-            return None
-    if prefs is None:
-        return _FALLBACK[key]
-    return getattr(prefs, key)
+    got = {k: (v if prefs is None else getattr(prefs, k)) for k, v in _FALLBACK.items()}
+    if got.pop("workers_automatic"):
+        got["workers"] = None
+    return types.SimpleNamespace(**got)
 
 
 classes = (SurfaceCoordsPreferences,)

@@ -5,7 +5,7 @@ import bmesh
 import numpy as np
 
 from . import meshdata, names
-from .errors import UserError  # noqa: F401  (re-exported: operators import it from here)
+from .errors import UserError
 
 HOW_TO_SELECT = (
     "in Edit Mode, Shift-click 3 or more corner vertices one by one in polygon order, "

@@ -23,7 +23,7 @@ def main():
     import bpy
     import numpy as np
 
-    P = import_module(surface_coords.__name__ + ".addon.ops.place_decal")
+    P = import_module(surface_coords.__name__ + ".addon.ops.placing")
     ob, me, co = wavy_sheet()
     bpy.context.scene.cursor.location = (0.05, -0.03, 0.3)
     op = bpy.ops.mesh.surface_coords_place_decal
@@ -35,8 +35,8 @@ def main():
         return time.perf_counter() - t
 
     first = timed(**base)
-    inside = int(me[P.PLACEMENT_PROP]["inside"])
-    loc = tuple(me[P.PLACEMENT_PROP]["location"])
+    inside = int(me["surface_coords_placement"]["inside"])
+    loc = tuple(me["surface_coords_placement"]["location"])
     fixed = dict(base, use_cursor=False, location=loc, decal=0)  # a redo re-places the same decal
     rows = [("first placement (snap, corners, coordinates, UV map, material)", first, None)]
     # each kind of tweak as a slider drag: three steps, each to a new value (a step never repeats the
@@ -59,13 +59,13 @@ def main():
     for label, changes, cold in steps:
         ts = []
         if not changes[0].get("flip"):
-            P._PLACED.clear()
+            P.PLACED.clear()
             assert op(**fixed) == {"FINISHED"}  # back to the base placement (not timed)
         for change in changes:
             if "flip" not in change:
-                P._PLACED.clear()  # a genuine recompute each time (not the cached one)
-            if cold and hasattr(P, "_PLACERS"):
-                P._PLACERS.clear()
+                P.PLACED.clear()  # a genuine recompute each time (not the cached one)
+            if cold and hasattr(P, "PLACERS"):
+                P.PLACERS.clear()
             bpy.ops.ed.undo_push(message="bench")
             ts.append(timed(**dict(fixed, **change)))
         rows.append((label, min(ts), TARGET_S))

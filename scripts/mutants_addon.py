@@ -38,7 +38,7 @@ ADDON = [
         "decal handle: width and height read from the handle's Y and X scale",
         [
             (
-                "addon/outputs/decal_handle.py",
+                "addon/ops/update_decals.py",
                 "    width, height = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))\n",
                 "    height, width = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))\n",
             )
@@ -60,7 +60,7 @@ ADDON = [
         "Remove Decal's default takes the highest number, not the decal placed last",
         [
             (
-                "addon/ops/place_decal.py",
+                "addon/outputs/decal_records.py",
                 "    if last is not None and int(last.get(\"decal\", 0)) in recs:\n        return int(last.get(\"decal\", 0))\n",
                 "",
             )
@@ -71,7 +71,7 @@ ADDON = [
         "the decal material's layers stacked in reverse decal order",
         [
             (
-                "addon/ops/place_decal.py",
+                "addon/outputs/decal_records.py",
                 "    for j, r in sorted(recs.items()):\n",
                 "    for j, r in sorted(recs.items(), reverse=True):\n",
             )
@@ -153,9 +153,9 @@ ADDON = [
         "Update Decals skips a handle whose last live update failed (says every decal follows)",
         [
             (
-                "addon/outputs/decal_handle.py",
-                "if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))\n",
-                "if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP))\n",
+                "addon/ops/update_decals.py",
+                "and (_moved(e) or e.get(decal_handle.STALE_PROP) or e.get(decal_handle.ERROR_PROP))\n",
+                "and (_moved(e) or e.get(decal_handle.STALE_PROP))\n",
             )
         ],
         [f"{HANDLES}::test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_failed"],

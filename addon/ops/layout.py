@@ -14,9 +14,10 @@ import numpy as np
 from bpy.props import BoolProperty, IntProperty, StringProperty
 
 from ... import core
-from .. import meshdata, names, ownership, preferences
-from ..selection import UserError
-from . import base as operators
+from .. import meshdata, names, ownership
+from ..errors import UserError
+from ..outputs import uv_map
+from .base import SKIP, SurfaceCoordsOperator
 
 
 def parse_polygons(text: str, n_verts: int) -> np.ndarray:
@@ -50,7 +51,7 @@ def selected_edges(me) -> np.ndarray:
     return ev.reshape(-1, 2)[esel].astype(np.int64)
 
 
-class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.Operator):
+class MESH_OT_surface_coords_layout(SurfaceCoordsOperator, bpy.types.Operator):
     bl_description = (
         "Write one seamless UV map 'SurfaceLayout' for a strip or grid of quads sharing sides, "
         "marked by selected edge loops or given as corner lists"
@@ -62,7 +63,7 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
     polygons: StringProperty(
         name="Quads",
         default="",
-        options={'SKIP_SAVE'},
+        options=SKIP,
         description="Quads as corner vertex lists separated by ';', row by row, corners counter-clockwise "
         "from bottom-left (empty: the selected edge loops)",
     )
@@ -72,7 +73,7 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
         default=1,
         soft_min=1,
         soft_max=1000,
-        options={'SKIP_SAVE'},
+        options=SKIP,
         description="Cells per row of the layout, for corner lists (edge loops give their own)",
     )
     set_active: BoolProperty(
@@ -102,21 +103,13 @@ class MESH_OT_surface_coords_layout(operators.SurfaceCoordsOperator, bpy.types.O
             quads,
             columns,
             progress=progress,
-            workers=preferences.get(context, "workers"),
+            workers=self.prefs.workers,
         )
         known = ~np.isnan(lay.uv[:, 0])
         uv = np.where(known[:, None], lay.uv, -1.0)
-        uv = operators._spread_neighbours(uv, known, geom.edges)
-        notes = []
-        with operators.object_mode(obj):
-            ownership.record(me, names.LAYOUT_UV)
-            layer = meshdata.write_uv_map(me, names.LAYOUT_UV, uv[meshdata.loop_vertices(me)])
-            if self.set_active:
-                prev = ownership.activate_uv(me, layer)
-                if prev and prev != names.LAYOUT_UV:
-                    notes.append(
-                        f"'{names.LAYOUT_UV}' is now the active UV map (was '{prev}'; Clear gives it back)"
-                    )
+        uv = uv_map.spread_neighbours(uv, known, geom.edges)
+        with meshdata.object_mode(obj):
+            notes = uv_map.write_owned_uv(me, names.LAYOUT_UV, uv, self.set_active)
         self.report(
             {'INFO'},
             f"'{names.LAYOUT_UV}': {len(quads)} quads in {columns} columns{source} on "

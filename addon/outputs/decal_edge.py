@@ -9,6 +9,7 @@ map)."""
 import numpy as np
 
 from ... import core
+from .uv_map import spread_neighbours
 
 
 def decal_uvs(
@@ -17,8 +18,6 @@ def decal_uvs(
     """(uv (M, 2), has_uv (M,) bool): ``core.decal_uv`` on the inside rows ``vertices`` / ``weights`` and
     the ring's; the vertices next to those get their neighbours' mean (tidy in the UV editor; the
     material does not show them)."""
-    from ..ops.base import _spread_neighbours
-
     rv = np.zeros(0, np.int64) if ring_vertices is None else np.asarray(ring_vertices, np.int64)
     n = np.shape(weights)[1]
     rw = np.zeros((0, n)) if ring_weights is None else np.asarray(ring_weights, np.float64).reshape(-1, n)
@@ -29,4 +28,4 @@ def decal_uvs(
         uv[v] = core.decal_uv(w, None, rotation=rotation, flip=flip, scale=scale)
     has = np.zeros(n_verts, bool)
     has[v] = True
-    return _spread_neighbours(uv, has, edges), has
+    return spread_neighbours(uv, has, edges), has

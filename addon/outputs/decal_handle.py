@@ -6,7 +6,7 @@ along the surface normal) tied to the object. When the Empty moves, the decal fo
 surface: its location snaps to the closest surface point, its X axis (projected onto the tangent
 plane there) sets the angle, its X and Y scale set width and height. A depsgraph handler does it
 when the handle moved since the last update — never re-entered, so never more than one
-computation in flight — for decals of up to :data:`LIVE_LIMIT` vertices; larger ones are marked
+computation in flight — for decals of up to ``update_decals.LIVE_LIMIT`` vertices; larger ones are marked
 out of date and wait for *Update Decals* (``object.surface_coords_update_decals``), because one
 update costs several exact geodesic propagations.
 
@@ -21,26 +21,21 @@ Clear removes it.
 """
 
 import bpy
+import mathutils
 import numpy as np
-from bpy.app.handlers import persistent
 
-from .. import geodesic_library, names
-from ..ops import place_decal as placement
-from ..selection import UserError
+from .. import names
 from . import scene_objects
 
 KIND = "decal"
 APPLIED_PROP = "surface_coords_applied"  # on the Empty: its world matrix when the decal last followed
 STALE_PROP = "surface_coords_stale"  # on the Empty: moved, waiting for Update Decals
 ERROR_PROP = "surface_coords_error"  # on the Empty: why the last update failed ("" when fine)
-#: decals holding more vertices than this wait for Update Decals instead of following live
-LIVE_LIMIT = 3000
-_state = {"busy": False}
-stats = {"updates": 0}
 
 
-def _frame(center, normal, x_axis, width, height):
-    """4x4 world matrix: origin at the centre, Z the normal, X the width axis (scaled by width), Y by height."""
+def frame(center, normal, x_axis, width, height):
+    """4x4 world matrix: origin at the centre, Z the normal, X the width axis (scaled by width), Y the
+    height axis (scaled by height)."""
     n = np.asarray(normal, float)
     n = n / (np.linalg.norm(n) or 1.0)
     x = np.asarray(x_axis, float) - (np.dot(x_axis, n)) * n
@@ -53,7 +48,7 @@ def _frame(center, normal, x_axis, width, height):
     return m
 
 
-def _placement_frame(st):
+def placement_frame(st):
     """The decal's frame from its stored placement (centre, normal, width axis, size)."""
     n = np.array(st["normal"])
     ref = np.array(st["reference"])
@@ -61,12 +56,11 @@ def _placement_frame(st):
     t1 /= np.linalg.norm(t1) or 1.0
     rot = st["rotation"]
     x = np.cos(rot) * t1 + np.sin(rot) * np.cross(n, t1)
-    return _frame(np.array(st["center_xyz"]), n, x, st["width"], st["height"])
+    return frame(np.array(st["center_xyz"]), n, x, st["width"], st["height"])
 
 
-def _set_matrix(empty, m):
-    import mathutils
-
+def set_matrix(empty, m):
+    """Put the handle ``empty`` at the world matrix ``m`` (4, 4), as the decal last followed it."""
     empty.matrix_world = mathutils.Matrix(m.tolist())
     empty[APPLIED_PROP] = [float(v) for v in np.array(empty.matrix_world).ravel()]
 
@@ -74,10 +68,7 @@ def _set_matrix(empty, m):
 def handles(owner=None):
     """The decal handles (of ``owner``, or all), copies and orphans included; not one the user deleted
     (Blender keeps it while the object's pointer to it is a user, in no collection)."""
-    out = [o for o in bpy.data.objects if o.get(names.HELPER_PROP) == KIND and scene_objects.in_scene(o)]
-    if owner is not None:
-        out = [o for o in out if scene_objects._is(o.get(names.OWNER_PROP), owner)]
-    return out
+    return [o for o in scene_objects.find_helpers(owner, KIND) if scene_objects.in_scene(o)]
 
 
 def owner_of(e):
@@ -138,7 +129,8 @@ def orphans() -> list:
     return [e for e in handles() if owner_of(e) is None]
 
 
-def _remove_handle(obj, k):
+def remove_handle(obj, k) -> None:
+    """Delete the handle of ``obj``'s decal ``k`` (if it has one)."""
     for e in handles(obj):
         if int(e.get(names.DECAL_ID_PROP, 0)) == int(k):
             bpy.data.objects.remove(e, do_unlink=True)
@@ -146,10 +138,10 @@ def _remove_handle(obj, k):
         _register(obj, k, None)
 
 
-def make_handle(context, obj, image, k=0):
-    """(Re)create the handle of ``obj``'s decal ``k`` at its placement (other decals' handles stay)."""
-    _remove_handle(obj, k)
-    st = placement.decal_record(obj.data, k)
+def make_handle(context, obj, image, k, record):
+    """(Re)create the handle of ``obj``'s decal ``k`` at its placement ``record`` (other decals' handles
+    stay)."""
+    remove_handle(obj, k)
     e = bpy.data.objects.new(obj.name + names.HELPER_SUFFIX + KIND + (f".{k}" if k else ""), None)
     if image is not None:
         e.empty_display_type = 'IMAGE'
@@ -162,170 +154,9 @@ def make_handle(context, obj, image, k=0):
     e.empty_display_size = 1.0
     e[names.HELPER_PROP] = KIND
     e[names.DECAL_ID_PROP] = int(k)
-    scene_objects._link(context, e, obj)
+    scene_objects.link_helper(context, e, obj)
     _register(obj, k, e)
-    _set_matrix(e, _placement_frame(st))
+    set_matrix(e, placement_frame(record))
     e[STALE_PROP] = False
     e[ERROR_PROP] = ""
     return e
-
-
-def _moved(e):
-    got = e.get(APPLIED_PROP)
-    if got is None:
-        return True
-    return not np.allclose(np.array(e.matrix_world).ravel(), np.asarray(list(got)), atol=1e-6)
-
-
-def follow(context, e):
-    """Make the decal follow its handle ``e`` now (snap, angle, size), then snap the handle onto the
-    surface. Raises UserError / core errors with nothing written on failure."""
-    owner = owner_of(e)
-    if owner is None:
-        raise UserError(f"The decal handle '{e.name}' has lost its object; place the decal again")
-    k = int(e.get(names.DECAL_ID_PROP, 0))
-    st = placement.decal_record(owner.data, k)
-    if st is None:
-        raise UserError(f"'{owner.name}' has no placed decal {k} any more; place it again")
-    m = np.array(e.matrix_world)
-    width, height = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))
-    if width <= 0 or height <= 0:
-        raise UserError(f"Scale the handle '{e.name}' to a positive size")
-    x_axis = m[:3, 0] / width
-    # the material already reads this decal's UV map and masks by name: only they are rewritten
-    placement.apply(
-        context,
-        owner,
-        location=m[:3, 3],
-        shape=st["shape"],
-        sides=st["sides"],
-        width=width,
-        height=height,
-        rotation=0.0,
-        offset=(0.0, 0.0),
-        reference=x_axis,
-        exact=st.get("exact", False),
-        flip=st.get("flip", False),
-        image=bpy.data.images.get(st.get("image", "")),
-        use_material=st.get("material", False),
-        set_active=False,
-        decal=k,
-        rebuild_material=False,
-        what=f"the handle '{e.name}'",
-    )
-    _set_matrix(e, _placement_frame(placement.decal_record(owner.data, k)))
-    e[STALE_PROP] = False
-    e[ERROR_PROP] = ""
-    stats["updates"] += 1
-
-
-@persistent
-def on_depsgraph_update(scene, depsgraph=None):
-    """Follow moved handles of small decals; mark large ones out of date (never re-entered)."""
-    if _state["busy"]:
-        return
-    hs = handles()
-    if not hs:
-        return
-    _state["busy"] = True
-    try:
-        release_copies()  # a copy (Shift+D) never drives the decal
-        for e in hs:
-            owner = owner_of(e)
-            if owner is None or e.get(names.HELPER_PROP) != KIND or not _moved(e):
-                continue  # an orphan drives nothing (Update Decals reports it), a copy was released
-            st = placement.decal_record(owner.data, int(e.get(names.DECAL_ID_PROP, 0)))
-            if st is None or owner.mode != "OBJECT":
-                continue
-            if st.get("inside", 0) > LIVE_LIMIT:
-                if not e.get(STALE_PROP):
-                    e[STALE_PROP] = True
-                continue
-            try:
-                follow(bpy.context, e)
-            except Exception as ex:  # keep the decal as it was; say why on the handle
-                e[ERROR_PROP] = str(ex)
-                e[APPLIED_PROP] = [float(v) for v in np.array(e.matrix_world).ravel()]
-    finally:
-        _state["busy"] = False
-
-
-class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
-    bl_description = (
-        "Make every decal follow its moved handle now (large decals wait for this instead of following live)"
-    )
-    bl_idname = "object.surface_coords_update_decals"
-    bl_label = "Update Decals"
-    bl_options = {'REGISTER', 'UNDO'}
-
-    needs_geodesics = True
-
-    @classmethod
-    def poll(cls, context):
-        if not geodesic_library.poll(cls):
-            return False
-        if not handles():
-            cls.poll_message_set("Place a decal with Handle first: there is no decal handle in this file")
-            return False
-        return True
-
-    def execute(self, context):
-        _state["busy"] = True
-        failed = []
-        try:
-            copies = release_copies()
-            lost = [e.name for e in orphans()]
-            # a handle whose last live update failed is not followed by its decal: try it again
-            todo = [
-                e
-                for e in handles()
-                if owner_of(e) is not None and (_moved(e) or e.get(STALE_PROP) or e.get(ERROR_PROP))
-            ]
-            for e in todo:
-                try:
-                    follow(context, e)
-                except Exception as ex:
-                    failed.append(f"'{e.name}': {ex}")
-        finally:
-            _state["busy"] = False
-        notes = (
-            [
-                f"{_names(lost)} lost {'its' if len(lost) == 1 else 'their'} object (deleted) and drive"
-                f"{'s' if len(lost) == 1 else ''} nothing: Clear removes them, or delete them"
-            ]
-            if lost
-            else []
-        )
-        if copies:
-            notes.append(
-                f"{_names(copies)}: a copy of a handle, now a plain Empty (a decal follows one handle)"
-            )
-        done = len(todo) - len(failed)
-        if failed and not done:
-            self.report({'ERROR'}, "; ".join(failed + notes))
-            return {'CANCELLED'}
-        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle"
-        if failed or notes:
-            # what could be updated was: the rest is a warning, not a failure of the whole run
-            self.report({'WARNING'}, "; ".join([text] + [f"not updated {f}" for f in failed] + notes))
-        else:
-            self.report({'INFO'}, text)
-        return {'FINISHED'}
-
-
-def _names(items) -> str:
-    shown = ", ".join(f"'{n}'" for n in items[:4])
-    return shown + (f" and {len(items) - 4} more" if len(items) > 4 else "")
-
-
-def register_extra():
-    if on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.append(on_depsgraph_update)
-
-
-def unregister_extra():
-    if on_depsgraph_update in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.remove(on_depsgraph_update)
-
-
-classes = (OBJECT_OT_surface_coords_update_decals,)

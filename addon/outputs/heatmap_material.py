@@ -82,7 +82,7 @@ def _vmath(nt, op, a=None, b=None, loc=(0, 0), scale=None, out=0):
     return n.outputs[out]
 
 
-def _sock(sockets, name, kind="RGBA"):
+def socket_of(sockets, name, kind="RGBA"):
     """The socket ``name`` of type ``kind`` (the Mix node has A/B/Result once per data type)."""
     for x in sockets:
         if x.name == name and x.type == kind and x.enabled:
@@ -150,6 +150,33 @@ def build_heat_material(
     conditioned). ``attribute``: another float point attribute to draw instead (an interpolated value);
     ``outside_attribute``: drawn the same way outside the polygon instead of grey (e.g. the function the
     interpolant inside approximates). Returns the material (tagged as ours)."""
+    mat = _new_material(obj, index)
+    nt = mat.node_tree
+    b, inside = _value(nt, attribute or names.coord_attr(index), outside_attribute)
+    color = _heat_color(nt, b, lo, hi)
+    # s = levels * b and its image-space derivative (see the module docstring)
+    s = _math(nt, "MULTIPLY", b, float(levels), (-1100, 0), "Levels")
+    fw = _screen_derivative(nt, s, size, levels)
+    line = _iso_line(nt, s, fw, line_width)
+    if not outside_attribute:
+        line = _math(nt, "MULTIPLY", line, inside, (1350, -100))
+    shaded = _shade(nt, color, line, None if outside_attribute else inside)
+    bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
+    bsdf.location = (1800, 300)
+    bsdf.inputs["Roughness"].default_value = 0.8
+    for name in ("Specular IOR Level", "Specular"):  # matte, as the paper's figures: a highlight
+        if name in bsdf.inputs:  # would wash the lines out
+            bsdf.inputs[name].default_value = 0.1
+            break
+    nt.links.new(shaded, bsdf.inputs["Base Color"])
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    out.location = (2100, 300)
+    nt.links.new(bsdf.outputs[0], out.inputs["Surface"])
+    return mat
+
+
+def _new_material(obj, index):
+    """An empty node material, tagged as ours and as the heat map of ``obj``'s coordinate ``index``."""
     mat = bpy.data.materials.new(MATERIAL_NAME)
     if mat.node_tree is None:
         try:
@@ -161,44 +188,44 @@ def build_heat_material(
     mat["surface_coords_object"] = obj.name
     mat["surface_coords_index"] = int(index)
     mat.diffuse_color = (0.8, 0.8, 0.8, 1.0)
-    nt = mat.node_tree
-    nt.nodes.clear()
-    L = nt.links
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    out.location = (1600, 0)
+    mat.node_tree.nodes.clear()
+    return mat
 
-    attr = nt.nodes.new("ShaderNodeAttribute")
-    attr.attribute_type = "GEOMETRY"
-    attr.attribute_name = attribute or names.coord_attr(index)
-    attr.label = "Coordinate"
-    attr.location = (-1400, 200)
-    inside = nt.nodes.new("ShaderNodeAttribute")
-    inside.attribute_type = "GEOMETRY"
-    inside.attribute_name = names.INSIDE_ATTR
-    inside.label = "Inside"
-    inside.location = (-1400, 500)
-    b = attr.outputs["Fac"]
-    if outside_attribute:
-        other = nt.nodes.new("ShaderNodeAttribute")
-        other.attribute_type = "GEOMETRY"
-        other.attribute_name = outside_attribute
-        other.label = "Outside"
-        other.location = (-1600, 200)
-        pick = nt.nodes.new("ShaderNodeMix")
-        pick.data_type = "FLOAT"
-        pick.location = (-1250, 250)
-        L.new(inside.outputs["Fac"], _sock(pick.inputs, "Factor", "VALUE"))
-        L.new(other.outputs["Fac"], _sock(pick.inputs, "A", "VALUE"))
-        L.new(attr.outputs["Fac"], _sock(pick.inputs, "B", "VALUE"))
-        b = _sock(pick.outputs, "Result", "VALUE")
 
-    # colour: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)
+def _attribute(nt, name, label, loc):
+    node = nt.nodes.new("ShaderNodeAttribute")
+    node.attribute_type = "GEOMETRY"
+    node.attribute_name = name
+    node.label = label
+    node.location = loc
+    return node.outputs["Fac"]
+
+
+def _value(nt, name, outside_attribute):
+    """(the value drawn, the inside mask) sockets: attribute ``name`` inside the polygon, and
+    ``outside_attribute`` (when given) outside it."""
+    b = _attribute(nt, name, "Coordinate", (-1400, 200))
+    inside = _attribute(nt, names.INSIDE_ATTR, "Inside", (-1400, 500))
+    if not outside_attribute:
+        return b, inside
+    other = _attribute(nt, outside_attribute, "Outside", (-1600, 200))
+    pick = nt.nodes.new("ShaderNodeMix")
+    pick.data_type = "FLOAT"
+    pick.location = (-1250, 250)
+    nt.links.new(inside, socket_of(pick.inputs, "Factor", "VALUE"))
+    nt.links.new(other, socket_of(pick.inputs, "A", "VALUE"))
+    nt.links.new(b, socket_of(pick.inputs, "B", "VALUE"))
+    return socket_of(pick.outputs, "Result", "VALUE"), inside
+
+
+def _heat_color(nt, b, lo, hi):
+    """The heat colour socket: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)."""
     rng = nt.nodes.new("ShaderNodeMapRange")
     rng.label = "Coordinate Range"
     rng.location = (-1100, 400)
     rng.inputs["From Min"].default_value = float(lo)
     rng.inputs["From Max"].default_value = float(hi)
-    L.new(b, rng.inputs["Value"])
+    nt.links.new(b, rng.inputs["Value"])
     ramp = nt.nodes.new("ShaderNodeValToRGB")
     ramp.label = "Heat Colours"
     ramp.location = (-850, 400)
@@ -210,14 +237,28 @@ def build_heat_material(
     for pos, col in JET_KNOTS[1:]:
         e = els.new(pos)
         e.color = (*col, 1.0)
-    L.new(rng.outputs["Result"], ramp.inputs["Fac"])
+    nt.links.new(rng.outputs["Result"], ramp.inputs["Fac"])
     gamma = nt.nodes.new("ShaderNodeGamma")
     gamma.location = (-550, 400)
     gamma.inputs["Gamma"].default_value = 2.2
-    L.new(ramp.outputs["Color"], gamma.inputs["Color"])
+    nt.links.new(ramp.outputs["Color"], gamma.inputs["Color"])
+    return gamma.outputs["Color"]
 
-    # s = levels * b and its image-space derivative (see the module docstring)
-    s = _math(nt, "MULTIPLY", b, float(levels), (-1100, 0), "Levels")
+
+def _ratio_along(nt, u, v, N, det, y, label):
+    """((u x v) . N) / det: one coefficient of the chain rule in the tangent plane."""
+    return _math(
+        nt,
+        "DIVIDE",
+        _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", u, v, (200, y)), N, (350, y), out=1),
+        det,
+        (500, y),
+        label,
+    )
+
+
+def _screen_derivative(nt, s, size, levels):
+    """The socket of fwidth(s): |(ds/dx / res_x, ds/dy / res_y)| per pixel (see the module docstring)."""
     geo = nt.nodes.new("ShaderNodeNewGeometry")
     geo.location = (-1400, -300)
     N = geo.outputs["True Normal"]
@@ -226,53 +267,34 @@ def build_heat_material(
     win = nt.nodes.new("ShaderNodeSeparateXYZ")
     win.location = (-1200, -600)
     nt.links.new(texco.outputs["Window"], win.inputs[0])
-    g = _surface_gradient(nt, s, N, max(float(size), 1e-6) / max(float(levels), 1.0), (-850, 0), "Gradient s")
-    gx = _surface_gradient(nt, win.outputs["X"], N, max(float(size), 1e-6), (-850, -400), "Gradient x")
-    gy = _surface_gradient(nt, win.outputs["Y"], N, max(float(size), 1e-6), (-850, -800), "Gradient y")
+    D = max(float(size), 1e-6)
+    g = _surface_gradient(nt, s, N, D / max(float(levels), 1.0), (-850, 0), "Gradient s")
+    gx = _surface_gradient(nt, win.outputs["X"], N, D, (-850, -400), "Gradient x")
+    gy = _surface_gradient(nt, win.outputs["Y"], N, D, (-850, -800), "Gradient y")
     # g = a gx + b gy in the tangent plane: a = ds/dx, b = ds/dy (window units)
     det = _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, gy, (200, -700)), N, (350, -700), out=1)
-    a = _math(
-        nt,
-        "DIVIDE",
-        _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", g, gy, (200, -300)), N, (350, -300), out=1),
-        det,
-        (500, -300),
-        "ds/dx (window)",
-    )
-    bb = _math(
-        nt,
-        "DIVIDE",
-        _vmath(nt, "DOT_PRODUCT", _vmath(nt, "CROSS_PRODUCT", gx, g, (200, -500)), N, (350, -500), out=1),
-        det,
-        (500, -500),
-        "ds/dy (window)",
-    )
+    a = _ratio_along(nt, g, gy, N, det, -300, "ds/dx (window)")
+    bb = _ratio_along(nt, gx, g, N, det, -500, "ds/dy (window)")
     # per pixel: divide by the resolution (drivers keep it current with the render settings)
     rx = _resolution_node(nt, "Resolution X", "resolution_x", (500, -850))
     ry = _resolution_node(nt, "Resolution Y", "resolution_y", (500, -1000))
     ax = _math(nt, "DIVIDE", a, rx, (650, -300))
     by = _math(nt, "DIVIDE", bb, ry, (650, -500))
-    fw = _math(
+    sq = _math(
         nt,
-        "MAXIMUM",
-        _math(
-            nt,
-            "SQRT",
-            _math(
-                nt,
-                "ADD",
-                _math(nt, "MULTIPLY", ax, ax, (800, -300)),
-                _math(nt, "MULTIPLY", by, by, (800, -500)),
-                (950, -400),
-            ),
-            None,
-            (1050, -400),
-        ),
-        1e-9,
-        (1150, -400),
-        "Screen Derivative",
+        "ADD",
+        _math(nt, "MULTIPLY", ax, ax, (800, -300)),
+        _math(nt, "MULTIPLY", by, by, (800, -500)),
+        (950, -400),
     )
-    # distance to the nearest level, in pixels: |s - round(s)| / |grad_screen s|
+    return _math(
+        nt, "MAXIMUM", _math(nt, "SQRT", sq, None, (1050, -400)), 1e-9, (1150, -400), "Screen Derivative"
+    )
+
+
+def _iso_line(nt, s, fw, line_width):
+    """The iso-line mask socket (1 on a line, antialiased over one pixel): the distance to the nearest
+    level in pixels, |s - round(s)| / fwidth(s), against half the line width."""
     frac = _math(
         nt,
         "ABSOLUTE",
@@ -290,49 +312,39 @@ def build_heat_material(
     edge.inputs["From Max"].default_value = 0.5 * line_width + 0.5
     edge.inputs["To Min"].default_value = 1.0
     edge.inputs["To Max"].default_value = 0.0
-    L.new(dist_px, edge.inputs["Value"])
-    line = (
-        edge.outputs["Result"]
-        if outside_attribute
-        else _math(nt, "MULTIPLY", edge.outputs["Result"], inside.outputs["Fac"], (1350, -100))
-    )
+    nt.links.new(dist_px, edge.inputs["Value"])
+    return edge.outputs["Result"]
 
-    # inside: heat colour, darkened on lines; outside: grey
-    dark = nt.nodes.new("ShaderNodeMix")
-    dark.data_type = "RGBA"
+
+def _mix_color(nt, loc, label=""):
+    node = nt.nodes.new("ShaderNodeMix")
+    node.data_type = "RGBA"
+    node.location = loc
+    if label:
+        node.label = label
+    return node
+
+
+def _shade(nt, color, line, inside):
+    """The base colour socket: the heat colour, darkened on lines; grey outside the polygon (``inside``:
+    the mask socket, or None when the outside is drawn too)."""
+    dark = _mix_color(nt, (-300, 400))
     dark.blend_type = "MULTIPLY"
-    dark.location = (-300, 400)
-    _sock(dark.inputs, "Factor", "VALUE").default_value = 1.0
-    L.new(gamma.outputs["Color"], _sock(dark.inputs, "A"))
-    _sock(dark.inputs, "B").default_value = (heatmap.LINE_SHADE,) * 3 + (1.0,)
-    on_line = nt.nodes.new("ShaderNodeMix")
-    on_line.data_type = "RGBA"
-    on_line.location = (1450, 300)
-    on_line.label = "Lines"
-    L.new(line, _sock(on_line.inputs, "Factor", "VALUE"))
-    L.new(gamma.outputs["Color"], _sock(on_line.inputs, "A"))
-    L.new(_sock(dark.outputs, "Result"), _sock(on_line.inputs, "B"))
-    grey = nt.nodes.new("ShaderNodeMix")
-    grey.data_type = "RGBA"
-    grey.location = (1600, 450)
-    grey.label = "Inside"
-    if outside_attribute:
-        _sock(grey.inputs, "Factor", "VALUE").default_value = 1.0
+    socket_of(dark.inputs, "Factor", "VALUE").default_value = 1.0
+    nt.links.new(color, socket_of(dark.inputs, "A"))
+    socket_of(dark.inputs, "B").default_value = (heatmap.LINE_SHADE,) * 3 + (1.0,)
+    on_line = _mix_color(nt, (1450, 300), "Lines")
+    nt.links.new(line, socket_of(on_line.inputs, "Factor", "VALUE"))
+    nt.links.new(color, socket_of(on_line.inputs, "A"))
+    nt.links.new(socket_of(dark.outputs, "Result"), socket_of(on_line.inputs, "B"))
+    grey = _mix_color(nt, (1600, 450), "Inside")
+    if inside is None:
+        socket_of(grey.inputs, "Factor", "VALUE").default_value = 1.0
     else:
-        L.new(inside.outputs["Fac"], _sock(grey.inputs, "Factor", "VALUE"))
-    _sock(grey.inputs, "A").default_value = tuple(heatmap.srgb_to_linear(heatmap.OUTSIDE[:3])) + (1.0,)
-    L.new(_sock(on_line.outputs, "Result"), _sock(grey.inputs, "B"))
-    bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
-    bsdf.location = (1800, 300)
-    bsdf.inputs["Roughness"].default_value = 0.8
-    for name in ("Specular IOR Level", "Specular"):  # matte, as the paper's figures: a highlight
-        if name in bsdf.inputs:  # would wash the lines out
-            bsdf.inputs[name].default_value = 0.1
-            break
-    L.new(_sock(grey.outputs, "Result"), bsdf.inputs["Base Color"])
-    out.location = (2100, 300)
-    L.new(bsdf.outputs[0], out.inputs["Surface"])
-    return mat
+        nt.links.new(inside, socket_of(grey.inputs, "Factor", "VALUE"))
+    socket_of(grey.inputs, "A").default_value = tuple(heatmap.srgb_to_linear(heatmap.OUTSIDE[:3])) + (1.0,)
+    nt.links.new(socket_of(on_line.outputs, "Result"), socket_of(grey.inputs, "B"))
+    return socket_of(grey.outputs, "Result")
 
 
 def heat_materials(obj):

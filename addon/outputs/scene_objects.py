@@ -25,13 +25,17 @@ def _is(ref, obj):
 
 
 def find_helpers(owner, kind, partners=False):
-    """Helpers of ``kind`` tied to ``owner`` (by ID pointer: renaming the owner keeps them tied);
-    with ``partners``, also the other half of a marker pair whose partner is ``owner``."""
+    """Helpers of ``kind`` tied to ``owner`` (by ID pointer: renaming the owner keeps them tied; None:
+    of every object); with ``partners``, also the other half of a marker pair whose partner is ``owner``."""
     out = []
     for o in bpy.data.objects:
         if o.get(names.HELPER_PROP) != kind:
             continue
-        if _is(o.get(names.OWNER_PROP), owner) or (partners and _is(o.get(names.PARTNER_PROP), owner)):
+        if (
+            owner is None
+            or _is(o.get(names.OWNER_PROP), owner)
+            or (partners and _is(o.get(names.PARTNER_PROP), owner))
+        ):
             out.append(o)
     return out
 
@@ -86,7 +90,7 @@ def _remove_objects(objs):
     return removed
 
 
-def _link(context, obj, owner, partner=None):
+def link_helper(context, obj, owner, partner=None):
     colls = owner.users_collection or (context.scene.collection,)
     colls[0].objects.link(obj)
     obj[names.OWNER_PROP] = owner
@@ -131,7 +135,7 @@ def draw_sides(context, owner, sides, radius):
     cu.materials.append(_material(names.SIDES_MATERIAL, (0.02, 0.02, 0.02, 1.0)))
     ob = bpy.data.objects.new(_helper_name(owner, SIDES_KIND), cu)
     ob[names.HELPER_PROP] = SIDES_KIND
-    _link(context, ob, owner)
+    link_helper(context, ob, owner)
     return ob
 
 
@@ -214,5 +218,5 @@ def add_markers(context, owner, points, colors, radius, label, partner=None):
     ob = bpy.data.objects.new(_helper_name(owner, MARKERS_KIND), me)
     ob[names.HELPER_PROP] = MARKERS_KIND
     ob["surface_coords_label"] = label
-    _link(context, ob, owner, partner)
+    link_helper(context, ob, owner, partner)
     return ob

@@ -11,6 +11,7 @@ import bpy
 import numpy as np
 
 from .. import names, selection
+from ..errors import UserError
 
 _handle = None
 SCAN_LIMIT = 20000  # Edit Mode: up to this many vertices the corner layer is scanned on every redraw
@@ -34,7 +35,7 @@ def _surface_corner_points(obj):
     me = obj.data
     try:
         pts = selection.stored_points(me)
-    except selection.UserError:
+    except UserError:
         return []
     if not pts:
         return []
@@ -81,7 +82,7 @@ def _vertex_corner_points(obj):
     else:
         try:
             corners = selection.stored_polygon(me)
-        except selection.UserError:
+        except UserError:
             return []
         if corners is None:
             return []
@@ -153,7 +154,7 @@ def _draw():
     font = 0
     blf.size(font, 16 * context.preferences.system.ui_scale)
     blf.color(font, *LABEL_COLOR)
-    for (k, vi, _), (x, y) in zip(pts, xy):
+    for (k, _vi, _), (x, y) in zip(pts, xy):
         blf.position(font, x + 6, y + 6, 0)
         blf.draw(font, str(k))
 

@@ -1,15 +1,15 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""User interface: the sidebar panel (View3D > Sidebar > Surface Coords) and menu entries.
-
-Menu entries make the operators findable with F3 search: Edit Mode's Vertex menu and context menu (the
-polygon), the UV menu (the decal), the Object menu and context menu (correspondence and the rest).
-"""
+"""The sidebar panel (View3D > Sidebar > Surface Coords): the polygon, its coordinates, applications,
+placed decals."""
 
 import bmesh
 import bpy
+import numpy as np
 
-from .. import coords, geodesic_library, preferences, selection
-from ..ops import base as operators
+from .. import coords, geodesic_library, names, preferences, selection
+from ..errors import UserError
+from ..ops import base, correspond
+from ..outputs import decal_records
 from . import overlay
 
 ICONS = {
@@ -35,7 +35,7 @@ _status_cache = {}
 @bpy.app.handlers.persistent
 def _forget_status(*_args):
     _status_cache.clear()
-    operators._poll_cache.clear()
+    base.forget_polygons()
 
 
 def panel_status(context, obj):
@@ -48,7 +48,7 @@ def panel_status(context, obj):
         if corners is None or min(corners) < 0:
             try:  # a surface-point polygon (locations, Place Decal): ID properties read fine here
                 corners = selection.stored_points(obj.data)
-            except selection.UserError as ex:
+            except UserError as ex:
                 return coords.Status(None, "damaged", str(ex))
         if corners is None:
             return coords.Status(None, "none", coords.STATE_TEXT["none"])
@@ -66,7 +66,7 @@ def panel_status(context, obj):
     return got
 
 
-def _op(layout, idname, text=None, **props):
+def operator_button(layout, idname, text=None, **props):
     kw = {"icon": ICONS.get(idname, "NONE")}
     if text is not None:
         kw["text"] = text
@@ -102,7 +102,7 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
             layout.label(text="Select a mesh object", icon='INFO')
             return
         layout.prop(context.window_manager, "surface_coords_show_corners")
-        _op(layout, "mesh.surface_coords_clear", text="Clear")
+        operator_button(layout, "mesh.surface_coords_clear", text="Clear")
 
 
 class _SubPanel:
@@ -148,15 +148,17 @@ class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
             bm = bmesh.from_edit_mesh(me)
             clicked = sum(1 for e in bm.select_history if isinstance(e, bmesh.types.BMVert))
             layout.label(text=f"Selected: {me.total_vert_sel} vertices, {clicked} clicked in order")
-            _op(layout, "mesh.surface_coords_set_polygon", text="Set from Selection")
+            operator_button(layout, "mesh.surface_coords_set_polygon", text="Set from Selection")
             if me.total_vert_sel == 0 and status.corners is None:
                 layout.label(text="Shift-click 3+ corners in order,")
                 layout.label(text="or select a closed edge loop")
         if status.corners is not None:
             row = layout.row(align=True)
             if context.mode == "EDIT_MESH":
-                _op(row, "mesh.surface_coords_reorder", text="Active First")
-            _op(row, "mesh.surface_coords_reorder", text="Next First", first=1 % len(status.corners))
+                operator_button(row, "mesh.surface_coords_reorder", text="Active First")
+            operator_button(
+                row, "mesh.surface_coords_reorder", text="Next First", first=1 % len(status.corners)
+            )
             op = row.operator("mesh.surface_coords_reorder", text="Reverse", icon='LOOP_BACK')
             op.reverse = True
 
@@ -177,12 +179,12 @@ class VIEW3D_PT_surface_coords_coordinates(_SubPanel, bpy.types.Panel):
         )
         st = status.computed
         if st is not None and "planar" in st:
-            kind = operators._label(preferences.PLANAR_ITEMS, st["planar"])
-            tangent = operators._label(preferences.TANGENT_ITEMS, st.get("tangent", "project"))
+            kind = base.item_label(preferences.PLANAR_ITEMS, st["planar"])
+            tangent = base.item_label(preferences.TANGENT_ITEMS, st.get("tangent", "project"))
             col.label(text=f"{kind}, {tangent}" + (", exact" if st.get("exact") else ""))
             col.label(text=f"{st.get('inside', 0)} vertices inside, {st.get('corners', 0)} corners")
         row = layout.row(align=True)
-        _op(row, "mesh.surface_coords_compute", text="Compute")
+        operator_button(row, "mesh.surface_coords_compute", text="Compute")
         row.operator_menu_enum("mesh.surface_coords_compute", "planar", text="", icon='DOWNARROW_HLT')
         if status.corners is not None:
             n = len(status.corners)
@@ -200,10 +202,10 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         col = layout.column(align=True)
-        _op(col, "mesh.surface_coords_decal", text="Decal")
-        _op(col, "mesh.surface_coords_colors", text="Colors")
+        operator_button(col, "mesh.surface_coords_decal", text="Decal")
+        operator_button(col, "mesh.surface_coords_colors", text="Colors")
         layout.separator()
-        src, dst, _msg = operators.correspondence_pair(context)
+        src, dst, _msg = correspond.correspondence_pair(context)
         box = layout.column(align=True)
         if context.mode == "OBJECT" and src is not None:
             box.label(text=f"From: {src.name}", icon='FORWARD')
@@ -211,93 +213,63 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
         else:
             box.label(text="Correspond: select From,")
             box.label(text="then To last (active)")
-        _op(box, "object.surface_coords_correspond", text="Correspond")
+        operator_button(box, "object.surface_coords_correspond", text="Correspond")
 
 
-# --- menus (F3 search finds operators that are in a menu) ------------------------------------------
+class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
+    """Where the decal came from: the last placement (centre, size, angle) and its button."""
 
+    bl_label = "Place Decal"
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Surface Coords"
+    bl_parent_id = "VIEW3D_PT_surface_coords"
 
-class VIEW3D_MT_surface_coords(bpy.types.Menu):
-    bl_label = "Surface Coordinates"
-    bl_idname = "VIEW3D_MT_surface_coords"
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        return obj is not None and obj.type == "MESH"
 
     def draw(self, context):
         layout = self.layout
-        if context.mode == "EDIT_MESH":
-            _op(layout, "mesh.surface_coords_set_polygon")
-        _op(layout, "mesh.surface_coords_compute")
-        _op(layout, "mesh.surface_coords_reorder")
-        _op(layout, "mesh.surface_coords_show")
-        layout.separator()
-        _op(layout, "mesh.surface_coords_decal")
-        _op(layout, "mesh.surface_coords_place_decal")
-        _op(layout, "mesh.surface_coords_remove_decal")
-        _op(layout, "mesh.surface_coords_layout")
-        _op(layout, "mesh.surface_coords_colors")
-        if context.mode == "OBJECT":
-            _op(layout, "object.surface_coords_correspond")
-            _op(layout, "object.surface_coords_update_decals")
-        layout.separator()
-        _op(layout, "mesh.surface_coords_clear")
-
-
-def _menu_polygon(self, context):
-    layout = self.layout
-    layout.separator()
-    _op(layout, "mesh.surface_coords_set_polygon")
-    layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
-
-
-def _menu_uv(self, context):
-    layout = self.layout
-    layout.separator()
-    _op(layout, "mesh.surface_coords_decal")
-    _op(layout, "mesh.surface_coords_place_decal")
-    _op(layout, "mesh.surface_coords_layout")
-
-
-def _menu_object(self, context):
-    layout = self.layout
-    layout.separator()
-    _op(layout, "object.surface_coords_correspond")
-    layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
-
-
-def _menu_select(self, context):
-    layout = self.layout
-    layout.separator()
-    _op(layout, "mesh.surface_coords_set_polygon")
-
-
-# (menu class name, draw function): where each entry goes
-MENUS = (
-    ("VIEW3D_MT_edit_mesh_vertices", _menu_polygon),
-    ("VIEW3D_MT_select_edit_mesh", _menu_select),
-    ("VIEW3D_MT_edit_mesh_context_menu", _menu_polygon),
-    ("VIEW3D_MT_uv_map", _menu_uv),
-    ("VIEW3D_MT_object", _menu_object),
-    ("VIEW3D_MT_object_context_menu", _menu_object),
-)
+        obj = context.active_object
+        layout.operator(
+            "mesh.surface_coords_place_decal", text="Place Decal at 3D Cursor", icon='PIVOT_CURSOR'
+        )
+        recs = decal_records.decals_of(obj.data)
+        if not recs:
+            layout.label(text="No decal placed by size yet")
+            return
+        for k, st in sorted(recs.items()):
+            col = layout.column(align=True)
+            row = col.row(align=True)
+            if st.get("shape") == "POLYGON":
+                row.label(text=f"Decal {k}: {st.get('sides')}-gon, {st.get('width', 0):.4g} wide")
+            else:
+                row.label(text=f"Decal {k}: {st.get('width', 0):.4g} x {st.get('height', 0):.4g}")
+            row.operator("mesh.surface_coords_remove_decal", text="", icon='X').decal = k
+            col.label(
+                text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, "
+                f"{st.get('inside', 0)} vertices, UV map '{st.get('uv', names.DECAL_UV)}'"
+            )
+            loc = st.get("location", [0, 0, 0])
+            col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
 
 
 def register_extra():
-    for menu, fn in MENUS:
-        getattr(bpy.types, menu).append(fn)
     if _forget_status not in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.append(_forget_status)
 
 
 def unregister_extra():
-    for menu, fn in reversed(MENUS):
-        getattr(bpy.types, menu).remove(fn)
     if _forget_status in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.remove(_forget_status)
 
 
 classes = (
-    VIEW3D_MT_surface_coords,
     VIEW3D_PT_surface_coords,
     VIEW3D_PT_surface_coords_polygon,
     VIEW3D_PT_surface_coords_coordinates,
     VIEW3D_PT_surface_coords_applications,
+    VIEW3D_PT_surface_coords_placement,
 )

@@ -333,7 +333,7 @@ def test_active_color_attribute_uv_map_and_slot_link_changes_are_reported_and_un
     assert "is now the active" not in text, "replacing our own preview as the active layer is not news"
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_decal)
     assert res == {"FINISHED"}
-    assert "'SurfaceDecal' is now the active UV map (was 'UVMap')" in text, text
+    assert "'SurfaceDecal' is now the active UV map (was 'UVMap'" in text, text
     assert "decal copies of 'Skin'" in text, text
     bpy.ops.object.mode_set(mode="OBJECT")
     res, text = U.capture_reports(bpy.ops.mesh.surface_coords_clear)

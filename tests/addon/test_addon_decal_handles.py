@@ -93,15 +93,15 @@ def test_update_decals_updates_what_it_can_reports_orphans_and_clear_removes_the
     assert orphan_name in bpy.data.objects, "the handle went with its object"
     got = bpy.data.objects[orphan_name].get("surface_coords_owner")
     assert H.owner_of(bpy.data.objects[orphan_name]) is None, (got, "A" in bpy.data.objects)
-    old_limit = H.LIVE_LIMIT
-    H.LIVE_LIMIT = 0  # every decal waits for Update Decals
+    old_limit = B.ext("addon.ops.update_decals").LIVE_LIMIT
+    B.ext("addon.ops.update_decals").LIVE_LIMIT = 0  # every decal waits for Update Decals
     try:
         _move(bpy.data.objects[orphan_name], (-2.0, 1.0, 0.0))
         _move(eb, (3.2, -0.1, 0.3))
         B.activate(b)
         res, text = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
     finally:
-        H.LIVE_LIMIT = old_limit
+        B.ext("addon.ops.update_decals").LIVE_LIMIT = old_limit
     assert res == {"FINISHED"}, (res, text)
     np.testing.assert_allclose(_center(b), [3.2, -0.1, 0.0], atol=1e-6)
     assert "1 decal(s) updated" in text and f"'{orphan_name}' lost its object" in text, text

@@ -245,7 +245,7 @@ def test_heat_material_draws_another_attribute_and_the_outside_one_without_grey(
     assert names == {"inside_value", "outside_value", "surface_coord_inside"}
     assert next(n for n in nodes if n.label == "Levels").inputs[1].default_value == 10
     grey = next(n for n in nodes if n.label == "Inside" and n.bl_idname == "ShaderNodeMix")
-    fac = hm._sock(grey.inputs, "Factor", "VALUE")
+    fac = hm.socket_of(grey.inputs, "Factor", "VALUE")
     assert not fac.is_linked and fac.default_value == 1.0, "no grey outside: the outside value is drawn"
     hm.apply(ob, mat)
     assert ob.material_slots[0].material == mat

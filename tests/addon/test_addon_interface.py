@@ -105,7 +105,7 @@ def test_menus_hold_the_operators_where_a_user_looks():
     import bpy
     import sc_blender as B
 
-    ui = B.ext("addon.ui.panel")
+    ui = B.ext("addon.ui.menus")
     where = {}
     for menu, fn in ui.MENUS:
         funcs = getattr(bpy.types, menu)._dyn_ui_initialize()
@@ -425,7 +425,7 @@ def test_labels_spelling_subpanels_and_clear_report():
         rna = getattr(getattr(bpy.ops, mod), name).get_rna_type()
         text = rna.name + " " + rna.description + " ".join(p.name + p.description for p in rna.properties)
         assert "olour" not in text, f"{idname}: British spelling in the UI"
-    assert hasattr(B.ext("addon.ops.base").MESH_OT_surface_coords_clear, "invoke"), "Clear must ask first"
+    assert hasattr(B.ext("addon.ops.clear").MESH_OT_surface_coords_clear, "invoke"), "Clear must ask first"
     ob = B.grid(10, 10)
     B.edit_select(ob, _quad(B, ob))
     bpy.ops.mesh.surface_coords_show()
@@ -497,7 +497,7 @@ def test_worker_processes_preference_is_automatic_by_default_on_every_platform()
     prefs_mod = B.ext("addon.preferences")
     prefs = bpy.context.preferences.addons[B.PKG].preferences
     assert prefs.workers_automatic is True
-    assert prefs_mod.get(bpy.context, "workers") is None  # core's "Automatic"
+    assert prefs_mod.read(bpy.context).workers is None  # core's "Automatic"
     fake = type("Fake", (), {"layout": Layout()})()
     prefs_mod.SurfaceCoordsPreferences.draw(_Bound(prefs, fake.layout), bpy.context)
     assert ("prop", "workers_automatic", "NONE") in fake.layout.log
@@ -506,7 +506,7 @@ def test_worker_processes_preference_is_automatic_by_default_on_every_platform()
     prefs.workers_automatic = False
     prefs.workers = 3
     try:
-        assert prefs_mod.get(bpy.context, "workers") == 3
+        assert prefs_mod.read(bpy.context).workers == 3
     finally:
         prefs.property_unset("workers_automatic")
         prefs.property_unset("workers")

@@ -68,7 +68,11 @@ def _job_operator(base_name, cancel_with=None, window=False, blender_cancels=Fal
     import sc_blender as B
 
     ops = B.ext("addon.ops.base")
-    base = getattr(ops, base_name)
+    feature = {
+        "MESH_OT_surface_coords_compute": "compute",
+        "OBJECT_OT_surface_coords_correspond": "correspond",
+    }
+    base = getattr(B.ext("addon.ops." + feature[base_name]), base_name)
     idname = f"{base.bl_idname}_modal_test"
     cls_name = base_name + "_modal_test"
 
@@ -165,7 +169,7 @@ def test_compute_job_polled_to_completion_writes_what_the_synchronous_run_writes
     core = B.ext("core")
     with _job_operator("MESH_OT_surface_coords_compute") as (run, log):
         ob, corners = _big_grid_with_polygon(40)
-        B.ext("addon.coords")._CACHE.clear()
+        B.ext("addon.coords").clear_cache()
         assert run(planar="wachspress") == {"FINISHED"}
         assert log["first"] == {"RUNNING_MODAL"}, "the job must run in the background, not inside start_job"
         assert log["navigation"] == {"PASS_THROUGH"} and log["key"] == {"RUNNING_MODAL"}
@@ -177,7 +181,7 @@ def test_compute_job_polled_to_completion_writes_what_the_synchronous_run_writes
         assert st["planar"] == "wachspress"
         # the same run synchronously (cache emptied: really computed again) writes the same values
         cache = B.ext("addon.coords")
-        cache._CACHE.clear()
+        cache.clear_cache()
         computed = cache.stats["computed"]
         assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
         assert cache.stats["computed"] == computed + 1
@@ -222,7 +226,7 @@ def test_cancelled_compute_job_stops_core_and_writes_nothing(key):
         ob, corners = _big_grid_with_polygon(90)
         assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}  # earlier results to keep
         cache = B.ext("addon.coords")
-        cache._CACHE.clear()
+        cache.clear_cache()
         computed = cache.stats["computed"]
         before = U.user_data()
         got, text = U.capture_reports(lambda: run(planar="discrete_harmonic"))
@@ -234,7 +238,7 @@ def test_cancelled_compute_job_stops_core_and_writes_nothing(key):
         assert isinstance(job.error, jobs.Cancelled), f"core must have been interrupted, got {job.error!r}"
         assert job.result is None
         U.assert_same(before, U.user_data())
-        assert cache.stats["computed"] == computed and not cache._CACHE, "nothing cached either"
+        assert cache.stats["computed"] == computed and len(cache.CACHE) == 0, "nothing cached either"
         assert ob.data["surface_coords"]["planar"] == "mean_value"
         # and the next run works (the interrupted worker pool is replaced)
         assert bpy.ops.mesh.surface_coords_compute(planar="discrete_harmonic") == {"FINISHED"}
@@ -382,12 +386,12 @@ def test_window_job_shows_progress_and_text_then_gives_them_back():
 
     with _job_operator("MESH_OT_surface_coords_compute", window=True) as (run, log):
         ob, corners = _big_grid_with_polygon(40)
-        B.ext("addon.coords")._CACHE.clear()
+        B.ext("addon.coords").clear_cache()
         assert run(planar="wachspress") == {"FINISHED"}
         assert log["first"] == {"RUNNING_MODAL"} and log["job"].error is None
         _assert_window_ui(log["ui"], "MESH_OT_surface_coords_compute_modal_test")
         modal = _coords(ob, 4)
-        B.ext("addon.coords")._CACHE.clear()
+        B.ext("addon.coords").clear_cache()
         assert bpy.ops.mesh.surface_coords_compute(planar="wachspress") == {"FINISHED"}
         assert np.array_equal(_coords(ob, 4), modal), (
             "the windowed job writes what the synchronous run writes"
@@ -401,7 +405,7 @@ def test_window_job_cancelled_says_cancelling_then_gives_the_ui_back_and_writes_
 
     with _job_operator("MESH_OT_surface_coords_compute", cancel_with="ESC", window=True) as (run, log):
         ob, corners = _big_grid_with_polygon(90)
-        B.ext("addon.coords")._CACHE.clear()
+        B.ext("addon.coords").clear_cache()
         before = U.user_data()
         got, text = U.capture_reports(lambda: run(planar="discrete_harmonic"))
         assert "cancelled: nothing was written" in text.lower(), text
@@ -425,7 +429,7 @@ def test_blender_ending_the_modal_run_stops_the_job_gives_the_ui_back_and_writes
         bpy.ops.object.mode_set(mode="OBJECT")  # the snapshot in Object Mode (Edit Mode data is not synced)
         before = U.user_data()
         bpy.ops.object.mode_set(mode="EDIT")  # the same selection again
-        B.ext("addon.coords")._CACHE.clear()
+        B.ext("addon.coords").clear_cache()
         assert run() == {"CANCELLED"}
         job = log["job"]
         assert job.cancelled and job.done, "the job must be stopped and waited for"

@@ -199,7 +199,7 @@ def test_place_decal_redo_reuses_the_placement_and_only_re_places_on_size_change
     import sc_blender as B
 
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
-    P = B.ext("addon.ops.place_decal")
+    P = B.ext("addon.ops.placing")
     ob = B.uv_sphere(32, 16)
     bpy.context.scene.cursor.location = (0.0, 0.0, 1.5)
     assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, height=0.3) == {"FINISHED"}
@@ -318,9 +318,9 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
         @ mathutils.Matrix.Rotation(rot, 4, "Z")
         @ mathutils.Matrix.Diagonal((0.9, 0.4, 1.0, 1.0))
     )
-    n0 = H.stats["updates"]
+    n0 = B.ext("addon.ops.update_decals").stats["updates"]
     bpy.context.view_layer.update()  # the depsgraph handler runs
-    assert H.stats["updates"] == n0 + 1, "the handle moved but the decal did not follow"
+    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1, "the handle moved but the decal did not follow"
     st = ob.data["surface_coords_placement"].to_dict()
     X = np.array(st["corner_xyz"]).reshape(-1, 3)
     u = np.array([math.cos(rot), math.sin(rot), 0])
@@ -344,21 +344,21 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
         assert np.allclose(uv_after[k], want_uv[int(lv[k])], atol=1e-5)
     # nothing moved: no recomputation on further depsgraph updates
     bpy.context.view_layer.update()
-    assert H.stats["updates"] == n0 + 1
+    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1
     # a large decal waits for Update Decals
-    old_limit = H.LIVE_LIMIT
-    H.LIVE_LIMIT = 10
+    old_limit = B.ext("addon.ops.update_decals").LIVE_LIMIT
+    B.ext("addon.ops.update_decals").LIVE_LIMIT = 10
     try:
         e.location = (0.0, 0.2, 0.0)
         bpy.context.view_layer.update()
-        assert H.stats["updates"] == n0 + 1 and e[H.STALE_PROP]
+        assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1 and e[H.STALE_PROP]
         assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
-        assert H.stats["updates"] == n0 + 2 and not e[H.STALE_PROP]
+        assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 2 and not e[H.STALE_PROP]
         np.testing.assert_allclose(
             np.array(ob.data["surface_coords_placement"]["center_xyz"]), [0.0, 0.2, 0.0], atol=1e-6
         )
     finally:
-        H.LIVE_LIMIT = old_limit
+        B.ext("addon.ops.update_decals").LIVE_LIMIT = old_limit
     # Clear removes the handle with the decal
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     assert H.handles(ob) == []
@@ -451,7 +451,7 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)  # the first decal is intact
     np.testing.assert_array_equal(B.attr(ob, "surface_coord_decal_uv")[0], mask0)
     # the second decal's UV map is the decal of its own coordinates
-    recs = B.ext("addon.ops.place_decal").decals_of(me)
+    recs = B.ext("addon.outputs.decal_records").decals_of(me)
     assert sorted(recs) == [0, 1] and recs[1]["uv"] == "SurfaceDecal.1"
     pts = [core.SurfacePoint(int(c[0]), c[1:]) for c in recs[1]["corners"]]
     V, F = B.positions(ob, True), B.triangles(ob)
@@ -480,7 +480,7 @@ def test_two_decals_on_one_object_leave_each_other_intact_and_clear_restores_the
     }
     np.testing.assert_array_equal(_loop_uv(me, "SurfaceDecal"), first)
     assert not np.array_equal(_loop_uv(me, "SurfaceDecal.1"), uv1)
-    assert sorted(B.ext("addon.ops.place_decal").decals_of(me)) == [0, 1]
+    assert sorted(B.ext("addon.outputs.decal_records").decals_of(me)) == [0, 1]
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     U.assert_same(before, U.user_data(internal=False))
 
@@ -493,7 +493,7 @@ def test_two_decal_handles_each_move_their_own_decal():
     import sc_userdata as U
 
     H = B.ext("addon.outputs.decal_handle")
-    P = B.ext("addon.ops.place_decal")
+    P = B.ext("addon.outputs.decal_records")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
@@ -508,10 +508,10 @@ def test_two_decal_handles_each_move_their_own_decal():
     assert sorted(hs) == [0, 1], "the second handle replaced the first"
     uv0, uv1 = _loop_uv(ob.data, "SurfaceDecal").copy(), _loop_uv(ob.data, "SurfaceDecal.1").copy()
     # move handle 1: decal 1 follows, decal 0 stays
-    n0 = H.stats["updates"]
+    n0 = B.ext("addon.ops.update_decals").stats["updates"]
     hs[1].location = (0.3, 0.5, 0.2)
     bpy.context.view_layer.update()
-    assert H.stats["updates"] == n0 + 1
+    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1
     np.testing.assert_allclose(P.decal_record(ob.data, 1)["center_xyz"], [0.3, 0.5, 0.0], atol=1e-6)
     np.testing.assert_allclose(P.decal_record(ob.data, 0)["center_xyz"], [-0.4, -0.3, 0.0], atol=1e-6)
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
@@ -520,7 +520,7 @@ def test_two_decal_handles_each_move_their_own_decal():
     # move handle 0: decal 0 follows, decal 1 stays
     hs[0].location = (-0.5, -0.2, 0.3)
     bpy.context.view_layer.update()
-    assert H.stats["updates"] == n0 + 2
+    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 2
     np.testing.assert_allclose(P.decal_record(ob.data, 0)["center_xyz"], [-0.5, -0.2, 0.0], atol=1e-6)
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
     assert not np.array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
@@ -565,7 +565,7 @@ def test_surface_decal_from_the_stored_polygon_is_decal_0_and_keeps_the_other_pl
     import sc_blender as B
     import sc_userdata as U
 
-    P = B.ext("addon.ops.place_decal")
+    P = B.ext("addon.outputs.decal_records")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     before = U.user_data(internal=False)
@@ -658,7 +658,7 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     import sc_userdata as U
 
     H = B.ext("addon.outputs.decal_handle")
-    P = B.ext("addon.ops.place_decal")
+    P = B.ext("addon.outputs.decal_records")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.uv_sphere(48, 24)
     ob.data.materials.append(bpy.data.materials.new("Paint"))
@@ -769,7 +769,7 @@ def test_remove_decal_keeps_a_users_layer_of_the_same_name_and_surface_decals_la
     import sc_blender as B
     import sc_userdata as U
 
-    P = B.ext("addon.ops.place_decal")
+    P = B.ext("addon.outputs.decal_records")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
     for img in "ABCS":
