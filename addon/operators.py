@@ -19,7 +19,7 @@ from bpy.props import (
 )
 
 from .. import core
-from ..core import geodesic
+from ..core.distances import geodesic
 from . import (
     arguments,
     coords,

@@ -4,7 +4,7 @@
 The decal's centre is the closest surface point of the 3D cursor (or of a given world location),
 moved by ``offset`` along the surface; its corners are shot from there along geodesics (a
 rectangle whose geodesic sides are exactly width x height, or a regular n-gon), as surface points
-anywhere on the faces (:mod:`core.placement`). Its coordinates give the UV map ``SurfaceDecal``
+anywhere on the faces (:mod:`core.corners.placement`). Its coordinates give the UV map ``SurfaceDecal``
 and the decal material in one step. Everything is in world space, so sizes are scene units
 whatever the object's scale.
 

@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 
 import core
-from core import shapes
-from core.exp_map import TangentFrames, log_map
-from core.geodesic import GeodesicSolver
-from core.mesh import triangulate
-from core.meshio import load_mesh
-from core.region import region_around
+from core.distances.geodesic import GeodesicSolver
+from core.exp_map.log_map import TangentFrames, log_map
+from core.mesh import shapes
+from core.mesh.io import load_mesh
+from core.mesh.tables import triangulate
+from core.region.local import region_around
 
 ROOT = Path(__file__).resolve().parents[1]
 RADIUS = 0.05  # Table 1's octagon radius, as a fraction of the bounding-box diagonal

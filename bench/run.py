@@ -25,9 +25,9 @@ sys.path.insert(0, str(ROOT))
 from polygons import SPEED_CASES, TABLE1, load, make_corners, octagon  # noqa: E402
 
 import core  # noqa: E402
-from core import shapes  # noqa: E402
-from core.geodesic import GeodesicSolver  # noqa: E402
-from core.mesh import connected_components, extract_region, face_edges, index_mask  # noqa: E402
+from core.distances.geodesic import GeodesicSolver  # noqa: E402
+from core.mesh import shapes  # noqa: E402
+from core.mesh.tables import connected_components, extract_region, face_edges, index_mask  # noqa: E402
 
 PAPER = [
     (2e3, 0.81, 0.0018),
@@ -57,7 +57,7 @@ def measure(V, F, corners):
     """Wall time of the whole computation, and the marginal cost of one point given the
     preprocessed data (first segments, gradient polygon, mean value coordinates), as the paper's
     "per point" column."""
-    from core.exp_map import exp_map_inverse, first_segments
+    from core.exp_map.log_map import exp_map_inverse, first_segments
 
     total = np.inf
     for _ in range(2 if len(V) > 2e5 else 3):  # best of a few: the machine is shared
@@ -154,7 +154,7 @@ def parallel():
     pool (started before the timed runs; its start-up is reported on its own)."""
     import math
 
-    from core import geodesic
+    from core.distances import geodesic
 
     n = 317
     V, F = shapes.grid(n, 2.0)
@@ -276,11 +276,11 @@ def memory():
 def shooter():
     """Exact placement's shots: a few rays from the centre per call, many calls per redo step. The
     100K-vertex wavy sheet, the centre's region as Place Decal cuts it for a 0.34 x 0.24 rectangle,
-    rays along its diagonals (length 0.21), through :class:`core.exp_map.Shooter`'s two paths
+    rays along its diagonals (length 0.21), through :class:`core.exp_map.log_map.Shooter`'s two paths
     (forced by its ray threshold), alternated in the same run; "scalar, first shot" includes
     converting the faces it touches to Python lists (kept for the next shots)."""
-    from core.exp_map import Shooter
-    from core.placement import Placer, _directions
+    from core.corners.placement import Placer, _directions
+    from core.exp_map.log_map import Shooter
 
     V, F = shapes.grid(317, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
@@ -371,7 +371,7 @@ def _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far) -> None:
     """Append, per point of ``m`` mapped inside, whether it is a local minimum of U (to
     ``minima``) and its geodesic distance to the inside vertex of least U (to ``far``: in median
     edges and in the longest edge of the point's triangle)."""
-    from core.center_of_mass import MINIMUM_TOL
+    from core.reconstruct.center_of_mass import MINIMUM_TOL
 
     U = m.weights @ (np.stack([solver.distances(q) for q in ct], 1) ** 2).T  # (r, M)
     inside = core.SurfacePolygon(Vt, Ft, ct, workers=1).inside

@@ -15,9 +15,12 @@ Corners may be surface points anywhere on the mesh, not only vertices::
     res = core.surface_coordinates(vertices, triangles, corners)   # rows per input vertex
 """
 
-from .applications import Correspondence, correspond, decal_uv, interpolate, regular_polygon
-from .center_of_mass import SurfacePoints
-from .coordinates import (
+from .corners.placement import Placer, geodesic_rectangle, shoot_corners
+from .corners.surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
+from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
+from .exp_map.log_map import TANGENT_MODES
+from .outputs.layout import LayoutUV, layout_from_edges, layout_uv
+from .pipeline import (
     PointCoordinates,
     RingCoordinates,
     SurfaceCoordinates,
@@ -27,11 +30,9 @@ from .coordinates import (
     geodesic_polygon,
     surface_coordinates,
 )
-from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
-from .exp_map import TANGENT_MODES
-from .layout import LayoutUV, layout_from_edges, layout_uv
-from .placement import Placer, geodesic_rectangle, shoot_corners
-from .planar import (
+from .reconstruct.center_of_mass import SurfacePoints
+from .reconstruct.correspondence import Correspondence, correspond, decal_uv, interpolate, regular_polygon
+from .weights.planar import (
     PLANAR_KINDS,
     discrete_harmonic,
     maximum_entropy,
@@ -39,7 +40,6 @@ from .planar import (
     planar_coordinates,
     wachspress,
 )
-from .surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
 
 __all__ = [
     "PLANAR_KINDS",

@@ -14,8 +14,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import core  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
-from core.triangulation import triangulate  # noqa: E402
+from core.mesh.io import load_mesh  # noqa: E402
+from core.mesh.triangulation import triangulate  # noqa: E402
 
 
 def meshes_dir():

@@ -43,9 +43,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
-from core import shapes  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
-from core.triangulation import triangulate  # noqa: E402
+from core.mesh import shapes  # noqa: E402
+from core.mesh.io import load_mesh  # noqa: E402
+from core.mesh.triangulation import triangulate  # noqa: E402
 
 SHARED = [
     "spot.obj",

@@ -61,7 +61,7 @@ A polygon, its coordinates and what they are used for:
 
 ```python
 import core
-from core.meshio import load_mesh          # tiny OBJ/OFF reader; any (M,3) / (T,3) arrays do
+from core.mesh.io import load_mesh          # tiny OBJ/OFF reader; any (M,3) / (T,3) arrays do
 
 V, faces = load_mesh("spot.obj")
 corners = core.geodesic_polygon(V, faces, center=100, radius=0.12, n=8)   # exact corners (surface points)
@@ -101,7 +101,7 @@ Corners need not be mesh vertices: a `core.SurfacePoint(face, barycentric)` is a
 corner list may mix them with vertex indices:
 
 ```python
-from core.triangulation import triangulate
+from core.mesh.triangulation import triangulate
 F = triangulate(faces, V)[0]                 # triangles: SurfacePoint.face indexes these
 p = core.closest_points(V, F, [[0.1, 0.2, 0.3]]).points()[0]   # snap a 3-D position (closest point)
 rect = core.geodesic_polygon(V, F, p, width=0.10, height=0.06, rotation=0.3)  # 4 SurfacePoints

@@ -165,14 +165,20 @@ ADDON = [
 CORE = [
     (
         "layout: the cell size ignores the rows (1 / columns)",
-        [("core/layout.py", "    size = 1.0 / max(int(columns), rows)\n", "    size = 1.0 / int(columns)\n")],
+        [
+            (
+                "core/outputs/layout.py",
+                "    size = 1.0 / max(int(columns), rows)\n",
+                "    size = 1.0 / int(columns)\n",
+            )
+        ],
         [f"{FRAMES}::test_layout_cells_fit_the_unit_square_when_there_are_more_rows_than_columns"],
     ),
     (
         "layout: a later quad overwrites the UVs of a shared side",
         [
             (
-                "core/layout.py",
+                "core/outputs/layout.py",
                 "        fresh = res.vertices[~seen]\n        uv[fresh] = here[~seen]\n        owner[fresh] = j\n",
                 "        uv[res.vertices] = here\n        owner[res.vertices] = j\n",
             )
@@ -183,7 +189,7 @@ CORE = [
         "placer: a moved centre reuses the last region without checking that its ball fits",
         [
             (
-                "core/placement.py",
+                "core/corners/placement.py",
                 "    if np.linalg.norm(x - R.vertices[fr0.src]) + reach > reach0:\n        return None\n",
                 "    if False:\n        return None\n",
             )

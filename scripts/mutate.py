@@ -59,7 +59,7 @@ MUTANTS = [
         "swap two corners' weights",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "            w = planar_coordinates(self.gradient[keep], planar)\n",
                 "            w = planar_coordinates(self.gradient[keep], planar)[:, [1, 0] + list(range(2, len(self.corners)))]\n",
             )
@@ -70,7 +70,7 @@ MUTANTS = [
         "Euclidean instead of geodesic distances (exp^-1 and inside test)",
         [
             (
-                "core/inside.py",
+                "core/inside/classify.py",
                 "    ct, dist, corners = local.ct, local.dist, local.corners\n",
                 "    ct, dist, corners = local.ct, local.dist, local.corners\n"
                 "    X = local.region.vertices\n"
@@ -83,7 +83,7 @@ MUTANTS = [
         "first segment = chord v_i - p projected onto the tangent plane (rescaled to d)",
         [
             (
-                "core/inside.py",
+                "core/inside/classify.py",
                 "    g = exp_map_inverse(ct, frames, dist, cand, fs)\n",
                 "    X = local.region.vertices\n"
                 "    ch = X[corners][None] - X[cand][:, None]\n"
@@ -98,7 +98,7 @@ MUTANTS = [
         "no rescale to d(p) after the tangent projection",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "        out = np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)\n",
                 "        out = np.stack([np.where(flat, 1.0, x), np.where(flat, 0.0, y)], -1)\n",
             )
@@ -109,7 +109,7 @@ MUTANTS = [
         "flatten without Welch-Witkin's 2 pi angle scaling",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "            ang = self.scale[p] * (self.start[corner] + phi)\n",
                 "            ang = self.start[corner] + phi\n",
             )
@@ -120,12 +120,12 @@ MUTANTS = [
         "centre of mass stopping at the best vertex (no triangle step)",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "        redo = np.flatnonzero(~bracketed | ",
                 "        redo = np.flatnonzero(True | ",
             ),
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "        keep = np.isfinite(val[r, k]) & (val[r, k] < own)\n",
                 "        keep = np.zeros(q, dtype=bool)\n",
             ),
@@ -134,19 +134,25 @@ MUTANTS = [
     ),
     Mutant(
         "mean_value computing Wachspress",
-        [("core/planar.py", '    "mean_value": mean_value,\n', '    "mean_value": wachspress,\n')],
+        [("core/weights/planar.py", '    "mean_value": mean_value,\n', '    "mean_value": wachspress,\n')],
         [f"{PLANAR}::test_mean_value_equals_tan_half_angle_formula"],
     ),
     Mutant(
         "decal rotation ignored",
-        [("core/applications.py", "    uv = uv @ np.array([[c, s], [-s, c]])\n", "    uv = uv\n")],
+        [
+            (
+                "core/reconstruct/correspondence.py",
+                "    uv = uv @ np.array([[c, s], [-s, c]])\n",
+                "    uv = uv\n",
+            )
+        ],
         [f"{APPS}::test_decal_corners_land_where_rotation_flip_and_scale_put_them"],
     ),
     Mutant(
         "decal rotation sign reversed",
         [
             (
-                "core/applications.py",
+                "core/reconstruct/correspondence.py",
                 "    c, s = np.cos(rotation), np.sin(rotation)\n",
                 "    c, s = np.cos(rotation), np.sin(-rotation)\n",
             )
@@ -157,7 +163,7 @@ MUTANTS = [
         "exact mode switched off",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "        if self.exact:\n            t3 = time.perf_counter()\n",
                 "        if False:\n            t3 = time.perf_counter()\n",
             )
@@ -169,7 +175,7 @@ MUTANTS = [
         "vertex normals with area weights instead of Max's",
         [
             (
-                "core/mesh.py",
+                "core/mesh/tables.py",
                 "        w = (np.sin(self.angle) / (self.la * self.lb))[:, None] * np.cross(self.e1, self.e2)\n",
                 "        w = (np.sin(self.angle) * (self.la * self.lb))[:, None] * np.cross(self.e1, self.e2)\n",
             )
@@ -180,11 +186,15 @@ MUTANTS = [
         "one-ring orientation flipped (successor = the clockwise neighbour)",
         [
             (
-                "core/mesh.py",
+                "core/mesh/tables.py",
                 "        key_pa = self.p * m + self.a\n",
                 "        key_pa = self.p * m + self.b\n",
             ),
-            ("core/mesh.py", "        want = self.p * m + self.b\n", "        want = self.p * m + self.a\n"),
+            (
+                "core/mesh/tables.py",
+                "        want = self.p * m + self.b\n",
+                "        want = self.p * m + self.a\n",
+            ),
         ],
         [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"],
     ),
@@ -192,7 +202,7 @@ MUTANTS = [
         "off-by-one in the side polylines (last point dropped)",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "            self._sides = [t.points for t in traced]\n",
                 "            self._sides = [t.points[:-1] for t in traced]\n",
             )
@@ -201,14 +211,14 @@ MUTANTS = [
     ),
     Mutant(
         "sides join corner i to corner i+2",
-        [("core/sides.py", "    j = (i + 1) % n\n", "    j = (i + 2) % n\n")],
+        [("core/inside/sides.py", "    j = (i + 1) % n\n", "    j = (i + 2) % n\n")],
         [f"{SURF}::test_sides_on_a_tube_are_its_geodesics"],
     ),
     Mutant(
         "inside test's winding sign (only counter-clockwise polygons have an inside)",
         [
             (
-                "core/inside.py",
+                "core/inside/classify.py",
                 "    flag[cand[onb | (w == o)]] = True\n",
                 "    flag[cand[onb | (w == 1)]] = True\n",
             )
@@ -219,7 +229,7 @@ MUTANTS = [
         "colour interpolation's corner order (values rolled by one corner)",
         [
             (
-                "core/applications.py",
+                "core/reconstruct/correspondence.py",
                 "    return w @ v if v.ndim > 1 else w @ v\n",
                 "    return w @ np.roll(v, 1, axis=0)\n",
             )
@@ -231,7 +241,7 @@ MUTANTS = [
         "mean value: tan(a_{i+1}/2) instead of tan(a_{i-1}/2)",
         [
             (
-                "core/planar.py",
+                "core/weights/planar.py",
                 "    w = (np.roll(ts, 1, axis=1) + ts) * inv_r\n",
                 "    w = (np.roll(ts, -1, axis=1) + ts) * inv_r\n",
             )
@@ -242,7 +252,7 @@ MUTANTS = [
         "discrete harmonic with the mean value exponent (p = 1)",
         [
             (
-                "core/planar.py",
+                "core/weights/planar.py",
                 '_three_point(polygons, 2, "discrete_harmonic")',
                 '_three_point(polygons, 1, "discrete_harmonic")',
             )
@@ -253,7 +263,7 @@ MUTANTS = [
         "maximum entropy prior shifted by one side",
         [
             (
-                "core/planar.py",
+                "core/weights/planar.py",
                 "    logp, _ = _log_products(rho)",
                 "    logp, _ = _log_products(np.roll(rho, 1, axis=1))",
             )
@@ -264,7 +274,7 @@ MUTANTS = [
         "Lagrange: the delta on the farthest corner",
         [
             (
-                "core/planar.py",
+                "core/weights/planar.py",
                 "        k = np.argmin(r[rows], axis=1)\n",
                 "        k = np.argmax(r[rows], axis=1)\n",
             )
@@ -275,7 +285,7 @@ MUTANTS = [
         "virtual source unfolded onto p's side of the edge",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "        Sy = (x * By - h * ABx) * invL\n",
                 "        Sy = (x * By + h * ABx) * invL\n",
             )
@@ -286,7 +296,7 @@ MUTANTS = [
         "shooter: direction not turned across an edge",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "            d[g2] = along[:, None] * eu - across[:, None] * w_new\n",
                 "            d[g2] = along[:, None] * eu + across[:, None] * w_new\n",
             )
@@ -297,7 +307,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): direction not turned across an edge",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "                d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2\n",
                 "                d0, d1, d2 = along * q0 + across * v0, along * q1 + across * v1, along * q2 + across * v2\n",
             )
@@ -308,7 +318,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): a touching exit not ranked last",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "                            s = 1e300  # rank touching exits last\n",
                 "                            pass\n",
             )
@@ -320,7 +330,7 @@ MUTANTS = [
         "shooter: a ray through a vertex leaves it at its whole angle Theta, not Theta / 2 (turns back)",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "        half = ct._half_angle = 0.5 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
                 "        half = ct._half_angle = 1.0 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
             )
@@ -333,7 +343,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): a ray through a vertex crosses the exit edge as anywhere else",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "                if arrive:  # through it\n",
                 "                if False:\n",
             )
@@ -344,7 +354,7 @@ MUTANTS = [
         "centre of mass: no walk beyond the best vertex's triangles",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "        for it in range(1, max_steps + 1):\n",
                 "        for it in range(1, 1):\n",
             )
@@ -355,7 +365,7 @@ MUTANTS = [
         "centre of mass: walk across the wrong edge",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "            kk = np.argmin(lam[active], axis=1)\n",
                 "            kk = np.argmax(lam[active], axis=1)\n",
             )
@@ -366,7 +376,7 @@ MUTANTS = [
         "centre of mass: a walk that ends in a cycle is not accepted",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "        cycled = ~bracketed & np.isfinite(best_score) & (best_score > -0.1)\n",
                 "        cycled = np.zeros_like(bracketed)\n",
             )
@@ -375,14 +385,14 @@ MUTANTS = [
     ),
     Mutant(
         "correspondence searches only the polygon (no margin)",
-        [("core/coordinates.py", "    MARGIN_RINGS = 3\n", "    MARGIN_RINGS = 0\n")],
+        [("core/pipeline.py", "    MARGIN_RINGS = 3\n", "    MARGIN_RINGS = 0\n")],
         [f"{RECON}::test_correspondence_maps_to_the_affine_image_and_reports_points_outside"],
     ),
     Mutant(
         "points mapped outside the target polygon reported inside",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "            inside[check] = (np.abs(np.rint(wn)) >= 1) | on_boundary(g, np.sqrt((g**2).sum(-1)))\n",
                 "            inside[check] = True\n",
             )
@@ -393,7 +403,7 @@ MUTANTS = [
         "center_of_mass() rebuilds the polygon in the default mode",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "        SurfacePolygon(vertices, faces, corners, tangent=tangent, exact=exact, workers=workers)\n",
                 "        SurfacePolygon(vertices, faces, corners, workers=workers)\n",
             )
@@ -402,14 +412,20 @@ MUTANTS = [
     ),
     Mutant(
         "decal flip mirrors v instead of u",
-        [("core/applications.py", "        uv[:, 0] = -uv[:, 0]\n", "        uv[:, 1] = -uv[:, 1]\n")],
+        [
+            (
+                "core/reconstruct/correspondence.py",
+                "        uv[:, 0] = -uv[:, 0]\n",
+                "        uv[:, 1] = -uv[:, 1]\n",
+            )
+        ],
         [f"{APPS}::test_decal_corners_land_where_rotation_flip_and_scale_put_them"],
     ),
     Mutant(
         "regular n-gon target not rotated to a horizontal first side",
         [
             (
-                "core/applications.py",
+                "core/reconstruct/correspondence.py",
                 "    a = -np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n\n",
                 "    a = -np.pi / 2 + 2 * np.pi * np.arange(n) / n\n",
             )
@@ -418,14 +434,14 @@ MUTANTS = [
     ),
     Mutant(
         "worker pool silently falls back to serial",
-        [("core/geodesic.py", "    if n > 1 and first < len(tasks):\n", "    if False:\n")],
+        [("core/distances/geodesic.py", "    if n > 1 and first < len(tasks):\n", "    if False:\n")],
         [f"{OPTS}::test_workers_run_the_propagations_in_other_processes"],
     ),
     Mutant(
         "geodesic_polygon ignores its rotation",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "    a = rotation + 2 * np.pi * np.arange(n) / n\n    target = radius * np.stack([np.cos(a), np.sin(a)], 1)\n",
                 "    a = 2 * np.pi * np.arange(n) / n\n    target = radius * np.stack([np.cos(a), np.sin(a)], 1)\n",
             )
@@ -436,7 +452,7 @@ MUTANTS = [
         "second scenario's log map interpolates from the wrong end of the edge",
         [
             (
-                "core/exp_map.py",
+                "core/exp_map/log_map.py",
                 "            ang[todo[k]] = aa + t[k] * diff\n",
                 "            ang[todo[k]] = aa + (1 - t[k]) * diff\n",
             )
@@ -447,7 +463,7 @@ MUTANTS = [
         "correspondence target built in the default tangent mode",
         [
             (
-                "core/applications.py",
+                "core/reconstruct/correspondence.py",
                 "        dst_corners,\n        tangent=tangent,\n        progress=step(0.45, 0.9),\n",
                 "        dst_corners,\n        progress=step(0.45, 0.9),\n",
             )
@@ -456,32 +472,32 @@ MUTANTS = [
     ),
     Mutant(
         "project mode projects folded one-rings too (no intrinsic fallback)",
-        [("core/exp_map.py", "            self.folded[ct.p[flip]] = True\n", "            pass\n")],
+        [("core/exp_map/log_map.py", "            self.folded[ct.p[flip]] = True\n", "            pass\n")],
         [f"{INJ}::test_a_thin_fold_inside_the_polygon_leaves_no_hole"],
     ),
     Mutant(
         "a hole in the inside is not refused",
-        [("core/inside.py", "    if len(inside.holes):\n", "    if False:\n")],
+        [("core/inside/classify.py", "    if len(inside.holes):\n", "    if False:\n")],
         [f"{INJ}::test_a_fold_that_would_leave_a_hole_is_refused_naming_the_face"],
     ),
     Mutant(
         "the exterior wedge at a corner counts as a hole",
-        [("core/inside.py", "    seed[ee[is_corner[ee[:, 0]], 1]] = True\n", "    pass\n")],
+        [("core/inside/classify.py", "    seed[ee[is_corner[ee[:, 0]], 1]] = True\n", "    pass\n")],
         [f"{INJ}::test_the_exterior_wedge_at_a_corner_is_not_a_hole"],
     ),
     Mutant(
         "sides winding around a tube are not refused (no cut-locus rim test)",
-        [("core/inside.py", "    if len(inside.cut):\n", "    if False:\n")],
+        [("core/inside/classify.py", "    if len(inside.cut):\n", "    if False:\n")],
         [f"{INJ}::test_sides_winding_around_a_tube_are_refused_at_every_resolution"],
     ),
     Mutant(
         "far-apart corners keep growing regions instead of taking the whole piece",
-        [("core/region.py", "WHOLE_FRACTION = 0.4\n", "WHOLE_FRACTION = 2.0\n")],
+        [("core/region/local.py", "WHOLE_FRACTION = 0.4\n", "WHOLE_FRACTION = 2.0\n")],
         ["tests/core/test_region.py::test_far_apart_corners_propagate_once_on_the_whole_piece"],
     ),
     Mutant(
         "the rim bound is taken at the edge's midpoint, not where the distance can dip lowest",
-        [("core/region.py", "    t = np.clip(0.5 * (da - db + L), 0.0, L)\n", "    t = 0.5 * L\n")],
+        [("core/region/local.py", "    t = np.clip(0.5 * (da - db + L), 0.0, L)\n", "    t = 0.5 * L\n")],
         [
             "tests/core/test_region.py::test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge",
             "tests/core/test_region.py::test_certificate_refuses_a_one_ring_region_on_a_star",
@@ -489,7 +505,7 @@ MUTANTS = [
     ),
     Mutant(
         "the rim bound forgets that the distance can fall along the edge (mean of its ends)",
-        [("core/region.py", "    g = np.maximum(da - t, db - (L - t))\n", "    g = 0.5 * (da + db)\n")],
+        [("core/region/local.py", "    g = np.maximum(da - t, db - (L - t))\n", "    g = 0.5 * (da + db)\n")],
         [
             "tests/core/test_region.py::test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge",
             "tests/core/test_region.py::test_certificate_refuses_a_one_ring_region_on_a_star",
@@ -499,7 +515,7 @@ MUTANTS = [
         "the certificate's filter trusts the rounded Gram distances (no margin for their rounding)",
         [
             (
-                "core/region.py",
+                "core/region/local.py",
                 "        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None]) + gram\n",
                 "        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None])\n",
             )
@@ -508,14 +524,14 @@ MUTANTS = [
     ),
     Mutant(
         "a small polygon starts from the large polygons' rings and slack",
-        [("core/region.py", "        small = edges < SMALL_EDGES\n", "        small = False\n")],
+        [("core/region/local.py", "        small = edges < SMALL_EDGES\n", "        small = False\n")],
         ["tests/core/test_region.py::test_small_polygon_regions_are_within_three_times_its_faces"],
     ),
     Mutant(
         "a small polygon starts from fewer rings than the construction reads",
         [
             (
-                "core/region.py",
+                "core/region/local.py",
                 "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))\n",
                 "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))\n",
             )
@@ -526,14 +542,20 @@ MUTANTS = [
     ),
     Mutant(
         "the injectivity refusal names the first corner, not the one next to the wrong-way vertices",
-        [("core/inside.py", "        c = int(np.bincount(near, minlength=n).argmax())\n", "        c = 0\n")],
+        [
+            (
+                "core/inside/classify.py",
+                "        c = int(np.bincount(near, minlength=n).argmax())\n",
+                "        c = 0\n",
+            )
+        ],
         [f"{INJ}::test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices"],
     ),
     Mutant(
         "a forked child keeps its parent's worker pool",
         [
             (
-                "core/geodesic.py",
+                "core/distances/geodesic.py",
                 "    os.register_at_fork(after_in_child=_forget_pool_in_child)\n",
                 "    pass\n",
             )
@@ -545,7 +567,7 @@ MUTANTS = [
         "outer ring keeps rows that are no coordinates (no centre-of-mass check)",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "            & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300))\n",
                 "",
             )
@@ -556,7 +578,7 @@ MUTANTS = [
         "outer ring's negative coordinates clipped to zero (renormalised)",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "                w[rows] = planar_coordinates(g[rows], planar)\n",
                 "                w[rows] = np.abs(planar_coordinates(g[rows], planar))\n"
                 "                w[rows] /= w[rows].sum(1, keepdims=True)\n",
@@ -569,7 +591,7 @@ MUTANTS = [
         "geodesic_polygon snaps its corners to vertices by default",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "    rotation: float = 0.0,\n    *,\n    snap: bool = False,\n",
                 "    rotation: float = 0.0,\n    *,\n    snap: bool = True,\n",
             )
@@ -578,14 +600,20 @@ MUTANTS = [
     ),
     Mutant(
         "Placer reuses a centre's region for another centre",
-        [("core/placement.py", "            if k == key and r >= reach:\n", "            if r >= reach:\n")],
+        [
+            (
+                "core/corners/placement.py",
+                "            if k == key and r >= reach:\n",
+                "            if r >= reach:\n",
+            )
+        ],
         ["tests/core/test_surface_points.py::test_placer_redo_steps_are_the_same_exact_rectangles"],
     ),
     Mutant(
         "a rectangle whose corners insertion put onto edges is refused (the allowance for the move dropped)",
         [
             (
-                "core/placement.py",
+                "core/corners/placement.py",
                 "                0 < snap and side_miss <= SIDE_RTOL + snap and abs(res[4])",
                 "                0 > snap and side_miss <= SIDE_RTOL + snap and abs(res[4])",
             )
@@ -598,7 +626,7 @@ MUTANTS = [
         "a moved centre is inserted into the last region at the wrong point (barycentrics reversed)",
         [
             (
-                "core/placement.py",
+                "core/corners/placement.py",
                 "[SurfacePoint(int(cand[j]), _clean(bc[[j]])[0])])\n",
                 "[SurfacePoint(int(cand[j]), _clean(bc[[j]])[0][::-1])])\n",
             )
@@ -611,7 +639,7 @@ MUTANTS = [
         "the rectangle's Newton step takes a side's direction at its source the wrong way round",
         [
             (
-                "core/placement.py",
+                "core/corners/placement.py",
                 "            tangents[(s, t)] = -back[j]\n",
                 "            tangents[(s, t)] = back[j]\n",
             )
@@ -624,7 +652,7 @@ MUTANTS = [
         "a rectangle the planar first guess misses is not grown from a smaller one",
         [
             (
-                "core/placement.py",
+                "core/corners/placement.py",
                 "            return self._grow(center, w, hgt, float(rotation), reference, ex)\n",
                 "            raise ex\n",
             )
@@ -635,7 +663,7 @@ MUTANTS = [
         "two outer rings certified like one (the certificate reads two rings whatever the depth)",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "            read_rings=1 + self.ring_depth,\n",
                 "            read_rings=2,\n",
             )
@@ -644,14 +672,14 @@ MUTANTS = [
     ),
     Mutant(
         "a vertex on a side that the inside encloses counts as a hole",
-        [("core/inside.py", "SIDE_SNAP = 0.5\n", "SIDE_SNAP = 0.0\n")],
+        [("core/inside/classify.py", "SIDE_SNAP = 0.5\n", "SIDE_SNAP = 0.0\n")],
         [f"{INJ}::test_a_vertex_on_a_side_that_the_inside_encloses_is_inside"],
     ),
     Mutant(
         "a worker reuses its solver for another mesh",
         [
             (
-                "core/geodesic.py",
+                "core/distances/geodesic.py",
                 "                    if w.mesh == key[j]:\n",
                 "                    if w.mesh is not None:\n",
             )
@@ -674,7 +702,7 @@ MUTANTS = [
         "the surface's extent bound without its factor 2 and its last edge (refuses sizes that fit)",
         [
             (
-                "core/extent.py",
+                "core/region/extent.py",
                 "    return 2.0 * longest * (int(hops.max()) + 1)\n",
                 "    return 0.5 * longest * int(hops.max())\n",
             )
@@ -685,7 +713,7 @@ MUTANTS = [
         "closest_points takes a NaN max_distance (the distance check turned off)",
         [
             (
-                "core/surface_point.py",
+                "core/corners/surface_point.py",
                 "    if max_distance is not None:\n        max_distance = as_length(max_distance, "
                 "\"max_distance\", allow_zero=True)\n",
                 "",
@@ -697,7 +725,7 @@ MUTANTS = [
         "a point inserted into a copy of the mesh named as a vertex of it",
         [
             (
-                "core/mesh.py",
+                "core/mesh/tables.py",
                 "    extra = idx >= n_input if n_input is not None else np.zeros(len(idx), dtype=bool)\n",
                 "    extra = np.zeros(len(idx), dtype=bool)\n",
             )
@@ -708,7 +736,7 @@ MUTANTS = [
         "centre of mass starts from the vertex with the smallest |grad U| instead of the smallest U",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "            best[i : i + step] = self.allowed[np.argmin(w[i : i + step] @ self.D2.T, axis=1)]\n",
                 (
                     "            best[i : i + step] = self.allowed[np.argmin((np.einsum('qn,knd->qkd', w[i : i + step], "
@@ -725,11 +753,15 @@ MUTANTS = [
         "centre of mass: the zero of the estimated grad U accepted without checking U around it",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "        redo = np.flatnonzero(~bracketed | ~(potential <= ring_min + MINIMUM_TOL * self.edge2[face]))\n",
                 "        redo = np.flatnonzero(~bracketed)\n",
             ),
-            ("core/center_of_mass.py", "        if (known & ~minimum).any():\n", "        if False:\n"),
+            (
+                "core/reconstruct/center_of_mass.py",
+                "        if (known & ~minimum).any():\n",
+                "        if False:\n",
+            ),
         ],
         [f"{CORR}::test_camel_poses_map_to_local_minima_of_U"],
     ),
@@ -737,7 +769,7 @@ MUTANTS = [
         "centre of mass: the minimiser over a triangle's third side solved with the wrong sign",
         [
             (
-                "core/center_of_mass.py",
+                "core/reconstruct/center_of_mass.py",
                 "    t_s = np.clip((c2 - c1 + 2 * (g22 - g12)) / (2 * safe(g33)), 0, 1)\n",
                 "    t_s = np.clip((c1 - c2 + 2 * (g22 - g12)) / (2 * safe(g33)), 0, 1)\n",
             )
@@ -757,7 +789,7 @@ MUTANTS = [
         "the inside chosen by connectivity to the corners alone (the traced sides' enclosure unused)",
         [
             (
-                "core/inside.py",
+                "core/inside/classify.py",
                 "        if enc is None\n"
                 "        else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]\n",
                 "        if True\n"
@@ -768,14 +800,14 @@ MUTANTS = [
     ),
     Mutant(
         "collinear corners accepted (no area check)",
-        [("core/inside.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
+        [("core/inside/classify.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
         [f"{INSIDE}::test_polygons_without_area_are_refused"],
     ),
     Mutant(
         "an edge the sides cross twice counted as crossed (parity dropped)",
         [
             (
-                "core/sides.py",
+                "core/inside/sides.py",
                 "    odd = np.isin(und[:, 0] * m + und[:, 1], ck[cc % 2 == 1])\n",
                 "    odd = np.isin(und[:, 0] * m + und[:, 1], ck)\n",
             )
@@ -786,7 +818,7 @@ MUTANTS = [
         "a rectangle too large for any geodesic ball solved instead of refused",
         [
             (
-                "core/placement.py",
+                "core/corners/placement.py",
                 "        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), "
                 "what=f\"a {w:g} x {hgt:g} rectangle\")\n",
                 "",
@@ -798,7 +830,7 @@ MUTANTS = [
         "geodesic_polygon's rectangle returned without checking that it has coordinates",
         [
             (
-                "core/coordinates.py",
+                "core/pipeline.py",
                 "        SurfacePolygon(vertices, faces, corners)\n        return corners\n",
                 "        return corners\n",
             )

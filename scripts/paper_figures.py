@@ -156,7 +156,7 @@ def click_corners(obj, corners):
 
 def roll_onto_cylinder(ob, radius):
     """Bend a grid object in its z = 0 plane onto a cylinder of ``radius`` about its y axis: an
-    isometric bend (lengths along the surface unchanged, :func:`core.shapes.roll_onto_cylinder`)."""
+    isometric bend (lengths along the surface unchanged, :func:`core.mesh.shapes.roll_onto_cylinder`)."""
     co = np.empty(len(ob.data.vertices) * 3, np.float32)
     ob.data.vertices.foreach_get("co", co)
     co = co.reshape(-1, 3)

@@ -18,8 +18,8 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 import core  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
-from core.triangulation import triangulate  # noqa: E402
+from core.mesh.io import load_mesh  # noqa: E402
+from core.mesh.triangulation import triangulate  # noqa: E402
 
 MESHES = [
     "spot.obj",

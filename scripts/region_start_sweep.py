@@ -3,7 +3,7 @@
 
 35 random geodesic n-gons (n in 4, 5, 8; radius 2-10 median edges) on five shared meshes, each
 computed with one and with two outer rings of coordinates, under two start policies of
-``core/region.py`` (both with the same rim certificate):
+``core/region/local.py`` (both with the same rim certificate):
 
 * "large start": every polygon starts from MIN_RINGS rings and ESTIMATE_SLACK edges of slack (the
   start before small polygons had their own);
@@ -31,7 +31,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "bench")]
 from polygons import load  # noqa: E402
 
 import core  # noqa: E402
-import core.region as region  # noqa: E402
+import core.region.local as region  # noqa: E402
 
 MESHES = ["spot.obj", "cheburashka.obj", "stanford-bunny.obj", "cat-00.off", "ogre.obj"]
 POLICIES = {

@@ -225,8 +225,8 @@ def test_a_decal_beyond_the_surface_is_refused_without_trying_smaller_sizes():
     ob = B.uv_sphere(32, 16)
     bpy.context.scene.cursor.location = (0.0, -0.3, 0.954)
     geom = B.ext("addon.meshdata").Geometry(ob, bpy.context.evaluated_depsgraph_get())
-    bound = B.ext("core.extent").diameter_bound(geom.vertices, geom.triangles, 0)
-    placer_cls = B.ext("core.placement").Placer
+    bound = B.ext("core.region.extent").diameter_bound(geom.vertices, geom.triangles, 0)
+    placer_cls = B.ext("core.corners.placement").Placer
     real = placer_cls._solve
 
     def no_solve(*args, **kwargs):

@@ -268,7 +268,7 @@ def test_compute_with_worker_processes_preference_matches_core():
     assert bpy.ops.mesh.surface_coords_compute() == {"FINISHED"}
     # the propagations really ran in two spawned workers that imported the installed extension's
     # core and its bundled pygeodesic (this Blender has no other)
-    run = B.ext("core.geodesic").LAST_RUN
+    run = B.ext("core.distances.geodesic").LAST_RUN
     assert run["mode"] == "pool" and run["workers"] == 2, run
     bpy.ops.object.mode_set(mode="OBJECT")
     ref = core.surface_coordinates(B.positions(ob, world=True), B.triangles(ob), corners, workers=1)

@@ -35,7 +35,7 @@ def test_bundled_pygeodesic_wheel_is_what_loads_and_bounded_propagations_are_exa
     import numpy as np
     import sc_blender as B
 
-    geodesic = B.ext("core.geodesic")
+    geodesic = B.ext("core.distances.geodesic")
     geo = geodesic._load_pygeodesic()
     import pygeodesic
 
@@ -55,7 +55,7 @@ def test_bundled_pygeodesic_wheel_is_what_loads_and_bounded_propagations_are_exa
 
     # core's defence of the int32 best_source overflow (NumPy 2 raises on it) acts on the bundled module
     assert isinstance(geo.numpy, geodesic._WideIndexNumpy)
-    shapes = B.ext("core.shapes")
+    shapes = B.ext("core.mesh.shapes")
     V, F = shapes.grid(41, jitter=0.3)
     solver = geodesic.GeodesicSolver(V, F)
     _, best = solver._alg.geodesicDistances(np.array([0], dtype=np.int32), None, 0.2)

@@ -14,8 +14,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
-from core.mesh import triangulate  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
+from core.mesh.io import load_mesh  # noqa: E402
+from core.mesh.tables import triangulate  # noqa: E402
 
 
 def meshes_dir() -> Path:
@@ -46,5 +46,5 @@ def mvc_reference(g):
 
 
 def vid(n: int, i: int, j: int) -> int:
-    """Index of grid vertex (row i, column j) of an n x n :func:`core.shapes.grid`."""
+    """Index of grid vertex (row i, column j) of an n x n :func:`core.mesh.shapes.grid`."""
     return i * n + j

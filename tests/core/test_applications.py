@@ -5,7 +5,7 @@ import pytest
 from conftest import vid
 
 import core
-from core import shapes
+from core.mesh import shapes
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import core
-import core.placement
-from core import shapes
-from core.extent import diameter_bound
-from core.geodesic import GeodesicSolver
+import core.corners.placement
+from core.distances.geodesic import GeodesicSolver
+from core.mesh import shapes
+from core.region.extent import diameter_bound
 
 
 @pytest.fixture(scope="module")
@@ -131,8 +131,8 @@ def _no_propagation(*args, **kwargs):
 @pytest.mark.parametrize("size", [(100.0, 100.0), (9.0, 0.2), (1e300, 1e300)])
 def test_a_rectangle_larger_than_the_surface_is_refused_before_any_solving(sphere, monkeypatch, size):
     V, F = sphere
-    monkeypatch.setattr(core.placement, "_side_lengths", _no_propagation)
-    monkeypatch.setattr(core.placement, "_shoot", _no_propagation)
+    monkeypatch.setattr(core.corners.placement, "_side_lengths", _no_propagation)
+    monkeypatch.setattr(core.corners.placement, "_shoot", _no_propagation)
     with pytest.raises(
         core.PolygonError, match=r"cannot fit on this surface: no two of its points are more than "
     ):
@@ -185,7 +185,7 @@ def test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving():
     """3.0 x 0.2 on a unit sphere: its width side is a shortest geodesic of length 3, so it needs a
     regular ball of area at least 0.79 pi 3^2 = 22 > 4 pi. Refused from the areas alone, naming the
     longest side that could fit; a 2.0 x 0.5 rectangle, under that, is still placed."""
-    from core.shapes import uv_sphere
+    from core.mesh.shapes import uv_sphere
 
     V, F = uv_sphere(64, 32)
     pl = core.Placer(V, F)

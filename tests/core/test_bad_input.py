@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import core
-from core import shapes
-from core.mesh import connected_components, face_edges, triangulate
+from core.mesh import shapes
+from core.mesh.tables import connected_components, face_edges, triangulate
 
 
 @pytest.fixture(scope="module")
@@ -306,8 +306,8 @@ def test_self_crossing_corner_order_is_refused(surface, order, shared_mesh):
 
 def test_too_many_corners_are_refused_at_once(shared_mesh):
     """Item 10: all 2,930 vertices of spot as corners ran past 300 s; above the documented limit
-    (core.coordinates.MAX_CORNERS) it is refused before any work."""
-    from core.coordinates import MAX_CORNERS
+    (core.pipeline.MAX_CORNERS) it is refused before any work."""
+    from core.pipeline import MAX_CORNERS
 
     V, F = shared_mesh("spot.obj")
     with pytest.raises(core.PolygonError, match=f"at most {MAX_CORNERS}"):
@@ -318,7 +318,7 @@ def test_too_many_corners_are_refused_at_once(shared_mesh):
 def test_whole_surface_polygon_is_refused_before_any_propagation(name, shared_mesh, monkeypatch):
     """Item 10: a polygon spanning the whole bunny took 18 s to end in PolygonError. No regular
     geodesic ball of its size fits on the surface (area bound), so it is refused up front."""
-    from core.geodesic import GeodesicSolver
+    from core.distances.geodesic import GeodesicSolver
 
     V, faces = shared_mesh(name)
     F = triangulate(faces, V)[0]

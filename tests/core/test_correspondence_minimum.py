@@ -11,8 +11,8 @@ import pytest
 from conftest import triangles
 
 import core
-from core import shapes
-from core.center_of_mass import MINIMUM_TOL
+from core.mesh import shapes
+from core.reconstruct.center_of_mass import MINIMUM_TOL
 
 N = 41  # grid vertices per side; spacing H on [-1, 1]
 H = 2.0 / (N - 1)
@@ -193,10 +193,10 @@ def test_camel_poses_map_to_local_minima_of_U(shared_mesh, center, radius, n):
 
 
 def test_the_minimiser_over_a_triangle_is_that_of_the_quadratic():
-    """core.center_of_mass.minimise_on_triangles against dense sampling of each triangle: U(x) =
+    """core.reconstruct.center_of_mass.minimise_on_triangles against dense sampling of each triangle: U(x) =
     |x - c|^2 + u0 (Hessian 2 I) given by its corner values, with c inside, outside and on the
     far side of random triangles."""
-    from core.center_of_mass import minimise_on_triangles
+    from core.reconstruct.center_of_mass import minimise_on_triangles
 
     rng = np.random.default_rng(0)
     P = rng.normal(size=(200, 3, 3))

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import core
-from core import shapes
-from core.polygon import winding_number
+from core.inside.winding import winding_number
+from core.mesh import shapes
 
 
 def _outside_neighbours(F, inside, corners):
@@ -184,7 +184,7 @@ def test_two_outer_rings_cover_every_face_a_side_crosses_on_a_coarse_mesh(shared
     # faces with no inside vertex and a vertex beyond the first ring, where the decal edge then
     # followed the mesh; with two rings every such face has coordinates at all its corners. The
     # faces crossed are found from the traced sides by a closest-point search on the input mesh
-    from core.triangulation import triangulate
+    from core.mesh.triangulation import triangulate
 
     V, faces = shared_mesh("spot.obj")
     V = np.asarray(V, float)
@@ -209,7 +209,7 @@ def test_two_outer_rings_cover_every_face_a_side_crosses_on_a_coarse_mesh(shared
 
 def test_outer_rings_are_certified_with_the_inside(monkeypatch):
     # what the certificate must hold exact: the inside and depth + 1 rings (the ring's own one-rings)
-    import core.region as region
+    import core.region.local as region
 
     seen = []
     real = region.RegionGrowth.certify

@@ -24,8 +24,8 @@ CHILD = r"""
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
-from core import shapes
-from core.geodesic import GeodesicSolver, _WideIndexNumpy, _load_pygeodesic
+from core.mesh import shapes
+from core.distances.geodesic import GeodesicSolver, _WideIndexNumpy, _load_pygeodesic
 
 out = {"numpy": np.__version__, "cases": []}
 geo = _load_pygeodesic()

@@ -205,8 +205,8 @@ def test_the_injectivity_refusal_names_the_corner_next_to_the_wrong_way_vertices
     # inside see the corners in reverse order. The message names them and the corner next to them,
     # whichever corner is listed first and in either direction; "next to" checked against a
     # propagation over the whole mesh from every corner (a solver the construction never sees)
-    from core.geodesic import GeodesicSolver
-    from core.triangulation import triangulate
+    from core.distances.geodesic import GeodesicSolver
+    from core.mesh.triangulation import triangulate
 
     V, faces = shared_mesh("cheburashka.obj")
     V = np.asarray(V, float)
@@ -245,7 +245,7 @@ def test_a_vertex_on_a_side_that_the_inside_encloses_is_inside(shared_mesh):
     # vertex 43227 (a cone point, 4 degrees of angle deficit), whose discrete log map puts it just
     # outside while all its neighbours are inside. It is on the polygon, not a hole: inside, the
     # inside a disc (it was refused as a cut locus; before the hole test, silently left out)
-    from core.triangulation import triangulate
+    from core.mesh.triangulation import triangulate
 
     V, faces = shared_mesh("ogre.obj")
     V = np.asarray(V, float)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import core
-from core import shapes
+from core.mesh import shapes
 
 
 @pytest.fixture(scope="module")

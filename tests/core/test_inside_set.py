@@ -13,7 +13,7 @@ import pytest
 from conftest import triangles
 
 import core
-from core.shapes import grid, uv_sphere
+from core.mesh.shapes import grid, uv_sphere
 
 #: placements per surface in the sweep (500 in all)
 SWEEP = {"uv_sphere_diagonal_0": 170, "uv_sphere_diagonal_1": 130, "jittered_sheet": 200}
@@ -218,7 +218,7 @@ def test_a_placed_rectangle_has_coordinates_or_is_refused_with_the_size_that_doe
     it is placed, naming a size whose coordinates exist, checked here."""
     import re
 
-    from core.placement import geodesic_rectangle
+    from core.corners.placement import geodesic_rectangle
 
     V, faces = shared_mesh("cheburashka.obj")
     F = triangles(faces)

@@ -150,7 +150,7 @@ def test_layout_from_edge_loops_gives_the_cells_corner_lists():
 
 
 def test_layout_from_edges_on_a_closed_surface_takes_the_smaller_piece():
-    from core import shapes
+    from core.mesh import shapes
 
     V, F = shapes.icosphere(3)
     # a quad of great-circle-ish edge runs: the 4 sides of a small cell found by walking the mesh

@@ -10,8 +10,8 @@
 import numpy as np
 
 import core
-from core import shapes
-from core.surface_point import closest_points
+from core.corners.surface_point import closest_points
+from core.mesh import shapes
 
 N, STEP = 13, 4  # a 13 x 13 sheet, quads STEP edges wide
 H = 2.0 / (N - 1)  # grid spacing of shapes.grid(N, 2.0)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import core
-from core.planar import PLANAR_KINDS, planar_coordinates
+from core.weights.planar import PLANAR_KINDS, planar_coordinates
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 HEXAGON = np.stack([np.cos(np.arange(6) * np.pi / 3), np.sin(np.arange(6) * np.pi / 3)], 1)

@@ -8,8 +8,8 @@ from conftest import vid
 from references import tube
 
 import core
-from core import shapes
-from core.mesh import CornerTable
+from core.mesh import shapes
+from core.mesh.tables import CornerTable
 
 SQUARE = [0 + 0j, 1 + 0j, 1 + 1j, 0 + 1j]  # the decal target of a quad, as complex numbers
 

@@ -10,8 +10,8 @@ import pytest
 from references import development_log_map, tube
 
 import core
-import core.geodesic as geodesic
-from core import shapes
+import core.distances.geodesic as geodesic
+from core.mesh import shapes
 
 
 def _cpu_ticks(pid: int) -> int:
@@ -99,7 +99,7 @@ def test_correspondence_reconstructs_in_the_target_in_the_chosen_mode():
     apart) is the source. With tangent="flatten" both gradient fields are exact, so every source
     vertex lands on its own image to 1e-9; the target's projection (the default mode) would move
     the points by ~1e-4 of an edge."""
-    from core import shapes
+    from core.mesh import shapes
 
     n, R = 31, 0.8
     V, F = shapes.grid(n, size=2.0)

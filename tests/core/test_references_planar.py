@@ -1,6 +1,6 @@
 """Planar coordinates against their closed forms from the literature (``references``), at 1e-12.
 
-Each kind is computed by ``core.planar`` in a form chosen for robustness (scaled polygons, product
+Each kind is computed by ``core.weights.planar`` in a form chosen for robustness (scaled polygons, product
 forms, a damped Newton solve); the references are the textbook formulas, evaluated directly. 1e-12
 is what double precision leaves after normalising O(10) terms of size O(1) whose ratio is
 well-conditioned (the points are kept at least 2% of the polygon's size from its sides).

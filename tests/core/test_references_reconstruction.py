@@ -9,7 +9,7 @@ from conftest import vid
 from references import cone, inside_polygon, sphere_log_map
 
 import core
-from core import shapes
+from core.mesh import shapes
 
 
 def _sheet(kind):
@@ -79,7 +79,7 @@ def test_reconstruction_at_non_vertex_points_on_the_sphere(sphere):
     t = rng.uniform(0, 2 * np.pi, 20000)
     p = np.stack([np.sqrt(1 - z**2) * np.cos(t), np.sqrt(1 - z**2) * np.sin(t), z], 1)
     g = sphere_log_map(p, C)
-    wn = core.polygon.winding_number(g)
+    wn = core.inside.winding.winding_number(g)
     p, g = p[np.abs(wn) > 0.5], g[np.abs(wn) > 0.5]  # ~15,000 points
     w = core.mean_value(g)
     pts = core.SurfacePolygon(V, F, corners).center_of_mass(w)

@@ -24,9 +24,9 @@ from references import (
 )
 
 import core
-from core import shapes
-from core.exp_map import Shooter
-from core.mesh import CornerTable
+from core.exp_map.log_map import Shooter
+from core.mesh import shapes
+from core.mesh.tables import CornerTable
 
 
 def _errors(g, ref, min_length=1e-6, per_row=False):
@@ -236,7 +236,9 @@ def test_apex_gradient_polygon_closes_around_the_origin(cone_polygon, tangent):
     ref = np.stack([s[corners] * np.cos(phi[corners]), -s[corners] * np.sin(phi[corners])], -1)
     dl, da = _errors(res.gradient[row][None], ref[None])
     assert dl < 1e-12 and da < 1e-11, (dl, da)
-    assert abs(core.polygon.winding_number(res.gradient[row][None])[0]) == pytest.approx(1.0, abs=1e-12)
+    assert abs(core.inside.winding.winding_number(res.gradient[row][None])[0]) == pytest.approx(
+        1.0, abs=1e-12
+    )
 
 
 # --------------------------------------------------------------------------- sphere

@@ -1,4 +1,4 @@
-"""The local region (core/region.py): its distances are the whole mesh's wherever they are read.
+"""The local region (core/region/local.py): its distances are the whole mesh's wherever they are read.
 
 The reference is a propagation over the whole connected mesh, which the region code never sees:
 no cut, no certificate. It is bounded by 1.02 x the farthest distance compared (MMP is exact below
@@ -16,9 +16,9 @@ from conftest import meshes_dir
 
 import core
 from bench import polygons
-from core.geodesic import GeodesicSolver
-from core.mesh import connected_components, extract_region, face_edges, index_mask
-from core.region import (
+from core.distances.geodesic import GeodesicSolver
+from core.mesh.tables import connected_components, extract_region, face_edges, index_mask
+from core.region.local import (
     CornerRegion,
     RegionGrowth,
     corner_region,
@@ -251,7 +251,7 @@ def test_far_apart_corners_propagate_once_on_the_whole_piece():
 def test_a_defect_on_the_whole_piece_keeps_the_regions_growing(monkeypatch):
     """The whole piece is only taken when it validates: a defect far from the polygon (which its
     regions never reach) must not turn a large valid polygon into an error."""
-    import core.region as region
+    import core.region.local as region
 
     V, F = _mesh("stanford-bunny.obj")
     corners = polygons.sqrt_area_polygon(V, F, 0.10, "octagon")

@@ -8,9 +8,9 @@ through their apex (Polthier and Schmies' straightest geodesics)."""
 import numpy as np
 import pytest
 
-from core import shapes
-from core.exp_map import Shooter
-from core.mesh import CornerTable, extract_region, faces_near, triangulate
+from core.exp_map.log_map import Shooter
+from core.mesh import shapes
+from core.mesh.tables import CornerTable, extract_region, faces_near, triangulate
 
 
 def _wavy(n=41, jitter=0.3):
@@ -199,7 +199,7 @@ def test_on_a_flat_grid_rays_through_vertices_are_straight_lines():
     slopes = np.array([[1, -1], [-1, 1], [2, 1], [1, 2], [-2, 1], [1, -2], [-1, -2], [3, 1]], dtype=float)
     a = rng.uniform(0.1, np.pi / 4 - 0.1, 16) + np.pi / 4 * np.arange(16)  # clear of the edges' slopes
     slopes = np.r_[slopes, np.c_[np.cos(a), np.sin(a)]]
-    from core.surface_point import closest_points, insert_points
+    from core.corners.surface_point import closest_points, insert_points
 
     pts, dirs, lengths = [], [], []
     for sl in np.tile(slopes, (4, 1)):

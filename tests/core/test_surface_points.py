@@ -14,9 +14,9 @@ import pytest
 from conftest import triangles, vid
 
 import core
-from core import shapes
+from core.corners.surface_point import SurfacePoint, closest_points, insert_points
 from core.errors import MeshError, PolygonError
-from core.surface_point import SurfacePoint, closest_points, insert_points
+from core.mesh import shapes
 
 
 def face_of(V, F, xy):
@@ -274,7 +274,7 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     mesh (points inserted independently) to rounding, also when the strip is as thin as a redo
     step makes it (a bound 0.2% beyond the last lengths) and
     on a surface curved enough that the geodesics bow far from the chords."""
-    from core import placement as P
+    from core.corners import placement as P
 
     V, F = shapes.icosphere(5)  # edges ~0.04: a thin strip is thin in faces too
     c = closest_points(V, F, [[0.31, 0.17, 2.0]]).points()[0]
@@ -296,7 +296,7 @@ def test_the_rectangle_jacobian_from_the_sides_end_directions_matches_finite_dif
     at each end, u its unit direction there, read from the distance field and by shooting back):
     against central differences of the exact measured sides (pygeodesic on the strips) on a smooth
     surface, every entry agrees to 1e-3 of the matrix's scale."""
-    from core import placement as P
+    from core.corners import placement as P
 
     V, F = shapes.height_field("paraboloid", 121)
     c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]

@@ -6,8 +6,8 @@ import pytest
 from conftest import vid
 
 import core
-from core import shapes
-from core.planar import PLANAR_KINDS, planar_coordinates
+from core.mesh import shapes
+from core.weights.planar import PLANAR_KINDS, planar_coordinates
 
 
 @pytest.fixture(scope="module")
@@ -228,7 +228,7 @@ def test_unique_reconstruction(surface, sphere, shared_mesh):
     else:
         V, F = shared_mesh("spot.obj")
         corners = core.geodesic_polygon(V, F, 100, 0.12, 8, snap=True)
-        F = core.mesh.triangulate(F)[0]
+        F = core.mesh.tables.triangulate(F)[0]
     pol = core.SurfacePolygon(V, F, corners)
     res = pol.coordinates()
     pts = pol.center_of_mass(res.weights)
@@ -293,7 +293,7 @@ def test_exact_mode_matches_traced_geodesics(shared_mesh, name, center, radius):
 def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
     """exp_p(exp_p^{-1}(v_i)) = v_i: a straightest geodesic shot from p along g_i for |g_i| = d(p, v_i)
     ends on v_i (fast estimate: within a fraction of an edge; exact mode: to rounding)."""
-    from core.exp_map import Shooter
+    from core.exp_map.log_map import Shooter
 
     V, faces = shared_mesh("spot.obj")
     corners = core.geodesic_polygon(V, faces, 100, 0.12, 8, snap=True)
@@ -315,8 +315,8 @@ def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
 
 
 def test_shooter_draws_straight_lines_on_the_plane():
-    from core.exp_map import Shooter
-    from core.mesh import CornerTable
+    from core.exp_map.log_map import Shooter
+    from core.mesh.tables import CornerTable
 
     V, F = shapes.grid(31, size=2.0, jitter=0.3, seed=9)
     ct = CornerTable(V, F)
@@ -334,15 +334,15 @@ def test_shooter_draws_straight_lines_on_the_plane():
 def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh):
     """The local region (checked ball intersection, or the lens) loses no shortest path: the
     distances of the inside vertices equal a full propagation over the whole connected mesh."""
-    from core.geodesic import GeodesicSolver
-    from core.mesh import connected_components, extract_region, face_edges, index_mask
+    from core.distances.geodesic import GeodesicSolver
+    from core.mesh.tables import connected_components, extract_region, face_edges, index_mask
 
     if surface == "peaks":
         V, F = shapes.height_field("peaks", n=61)
         corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6, snap=True)
     else:
         V, faces = shared_mesh("spot.obj" if surface == "spot" else "stanford-bunny.obj")
-        F = core.mesh.triangulate(faces)[0]
+        F = core.mesh.tables.triangulate(faces)[0]
         used = np.unique(F)
         c = 100 if surface == "spot" else int(used[5000])
         corners = core.geodesic_polygon(V, F, c, 0.15 if surface == "spot" else 0.015, 7, snap=True)
@@ -361,7 +361,7 @@ def test_parallel_workers_give_the_same_coordinates(sphere):
     fallback to this process would not show in the numbers)."""
     import os
 
-    from core import geodesic
+    from core.distances import geodesic
 
     V, F = sphere
     corners = _ngon_on_sphere(V, 6)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from core.triangulation import triangulate
+from core.mesh.triangulation import triangulate
 
 
 def _frame(seed):

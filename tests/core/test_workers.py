@@ -1,4 +1,4 @@
-"""Worker processes for the corners' propagations (core/geodesic.py): spawned interpreters that
+"""Worker processes for the corners' propagations (core/distances/geodesic.py): spawned interpreters that
 give the same numbers as this process, stay alive between calls, and fail safely."""
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import core
-from core import geodesic as G
-from core import shapes
+from core.distances import geodesic as G
 from core.errors import WorkerError
+from core.mesh import shapes
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs POSIX signals to kill a worker")
@@ -130,7 +130,7 @@ def test_spawned_workers_import_core_and_pygeodesic_from_the_paths_they_are_give
     fresh interpreters too and still import core and the same pygeodesic."""
     code = (
         "import sys; sys.path.insert(0, sys.argv[1]);"
-        "import numpy as np, pygeodesic, core.geodesic as G;"
+        "import numpy as np, pygeodesic, core.distances.geodesic as G;"
         "from core import shapes;"
         "V, F = shapes.grid(20, 1.0);"
         "r = G.distance_jobs([(V, F, [0, 5], np.inf)], workers=2);"

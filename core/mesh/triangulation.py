@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .inputs import parse_faces
+from ..inputs import parse_faces
 
 # polygons up to this many vertices are ear-clipped (O(k^3) each, vectorised); larger: fanned
 MAX_EAR_CLIP = 64

@@ -5,10 +5,10 @@ vertices inside the polygon and their neighbours), so the propagations run on a 
 around the polygon. This module owns that submesh end to end:
 
 * the **bound** per corner (how far its propagation must reach) and the **candidate region**
-  cut from Euclidean bounds (:func:`~core.mesh.faces_near`);
+  cut from Euclidean bounds (:func:`~core.mesh.tables.faces_near`);
 * its **validation** (what pygeodesic cannot take, on the region only) and the restriction to
   the corners' connected piece;
-* the exact **distances** on it (:func:`~core.geodesic.distance_fields`);
+* the exact **distances** on it (:func:`~core.distances.geodesic.distance_fields`);
 * the **certificate** that no needed shortest path leaves the region, and the **growth** of the
   region while the certificate or the caller (the inside test reaching where the distances stop)
   asks for more.
@@ -26,9 +26,9 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import MeshError, PolygonError
-from .geodesic import distance_fields, distance_jobs
-from .mesh import (
+from ..distances.geodesic import distance_fields, distance_jobs
+from ..errors import MeshError, PolygonError
+from ..mesh.tables import (
     CornerTable,
     Region,
     connected_components,
@@ -71,7 +71,7 @@ def region_around(
     """The validated region a geodesic of length ``radius`` from vertex ``point`` can reach, on
     the point's connected piece, the point's local index and the region's corner table.
     ``n_input``: ``V`` holds the input's vertices first and then points inserted into a copy
-    (:func:`~core.mesh.validate_region` does not name those as vertices)."""
+    (:func:`~core.mesh.tables.validate_region` does not name those as vertices)."""
     region = extract_region(V, F, faces_near(V, F, V[[point]], np.array([radius])))
     lab = connected_components(len(region.vertices), face_edges(region.faces))
     src = int(region.local([point])[0])

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import BeyondSurfaceError, PolygonError
-from .mesh import connected_components, face_edges
+from ..errors import BeyondSurfaceError, PolygonError
+from ..mesh.tables import connected_components, face_edges
 
 
 def _face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:

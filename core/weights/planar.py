@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
+from ..errors import PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
 
 PLANAR_KINDS = ("mean_value", "wachspress", "discrete_harmonic", "maximum_entropy")
 

@@ -17,9 +17,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .errors import PolygonError
-from .inputs import as_count, as_index_array, as_length
-from .mesh import connected_components
+from ..errors import PolygonError
+from ..inputs import as_count, as_index_array, as_length
+from ..mesh.tables import connected_components
 
 CELL_CORNERS = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
 
@@ -97,7 +97,7 @@ def layout_uv(
     top-left of the cell. Each quad's coordinates are :func:`~core.surface_coordinates`; a vertex's UV
     is sum_i b_i(p) t_i with t its quad's cell corners. Raises PolygonError for an inconsistent layout.
     """
-    from .coordinates import surface_coordinates
+    from ..pipeline import surface_coordinates
 
     polys = as_index_array(polygons, "polygons")
     columns = as_count(columns, "columns", 1)

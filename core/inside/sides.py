@@ -7,7 +7,7 @@ vertices off the curve in pieces; the pieces that reach the region's rim are out
 are enclosed (Jordan: the sides of an injective polygon bound a disc).
 
 This is a construction of the inside that shares nothing with the log map (no tangent frames, no
-first segments, no winding numbers): :func:`~core.inside.classify_inside` selects with it and
+first segments, no winding numbers): :func:`~core.inside.classify.classify_inside` selects with it and
 checks the gradient polygons' winding against it.
 """
 
@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import MeshError, PolygonError
-from .geodesic import GeodesicSolver
-from .mesh import Region, connected_components, extract_region, face_edges, index_mask
+from ..distances.geodesic import GeodesicSolver
+from ..errors import MeshError, PolygonError
+from ..mesh.tables import Region, connected_components, extract_region, face_edges, index_mask
 
 
 class OpenSides(PolygonError):

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .mesh import CornerTable
+from ..mesh.tables import CornerTable
 
 TANGENT_MODES = ("project", "flatten")
 

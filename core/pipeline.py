@@ -15,10 +15,11 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .ball import refuse_too_large
-from .center_of_mass import CenterOfMassSolver, SurfacePoints
+from .corners.placement import geodesic_rectangle, shoot_corners
+from .corners.surface_point import SurfacePoint, insert_points, is_surface_point_list
+from .distances.geodesic import GeodesicSolver
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
-from .exp_map import (
+from .exp_map.log_map import (
     TANGENT_MODES,
     Shooter,
     TangentFrames,
@@ -27,17 +28,16 @@ from .exp_map import (
     log_map,
     refine_by_shooting,
 )
-from .geodesic import GeodesicSolver
 from .inputs import _as_array, as_angle, as_choice, as_corner_list, as_count, as_index, as_length, as_vertices
-from .inside import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
-from .mesh import _fmt, face_edges, faces_near
-from .placement import geodesic_rectangle, shoot_corners
-from .planar import PLANAR_KINDS, planar_coordinates
-from .polygon import on_boundary, winding_number
-from .region import LocalDistances, RegionGrowth, edge_scale, region_around
-from .sides import OpenSides, trace_sides
-from .surface_point import SurfacePoint, insert_points, is_surface_point_list
-from .triangulation import triangulate
+from .inside.ball import refuse_too_large
+from .inside.classify import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
+from .inside.sides import OpenSides, trace_sides
+from .inside.winding import on_boundary, winding_number
+from .mesh.tables import _fmt, face_edges, faces_near
+from .mesh.triangulation import triangulate
+from .reconstruct.center_of_mass import CenterOfMassSolver, SurfacePoints
+from .region.local import LocalDistances, RegionGrowth, edge_scale, region_around
+from .weights.planar import PLANAR_KINDS, planar_coordinates
 
 Progress = Callable[[float], None] | None
 
@@ -129,13 +129,13 @@ class SurfacePolygon:
     """A geodesic polygon on a triangle mesh, with everything its coordinates need.
 
     vertices (M, 3) float; faces (T, 3) int or a list of polygons (split into triangles by
-    :func:`core.triangulation.triangulate`);
+    :func:`core.mesh.triangulation.triangulate`);
     corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
     normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening); ``exact`` shoots
     every first segment onto its corner; ``workers``: the corners' propagations run in that many
     worker processes (spawned, on every platform; same results), ``None`` (default, "Automatic"):
     all cores when the work is worth a pool start, or whenever the process's pool already runs;
-    1: in this process (:func:`~core.geodesic.distance_jobs`).
+    1: in this process (:func:`~core.distances.geodesic.distance_jobs`).
 
     Only a local region is used: the triangles a geodesic from a corner can reach within the
     polygon's needs (its geodesic extent from each corner, with a margin). That region is checked
@@ -291,7 +291,7 @@ class SurfacePolygon:
 
     def _shoot_exact(self) -> None:
         """Replace the local first-segment estimates of the inside vertices by shot geodesics
-        that end on the corners (:func:`~core.exp_map.refine_by_shooting`)."""
+        that end on the corners (:func:`~core.exp_map.log_map.refine_by_shooting`)."""
         pts = self.inside_local
         g, sc, sp, conv = self._shoot(pts, self.segment_corner, self.segment_phi)
         self.segment_corner, self.segment_phi = sc, sp
@@ -366,7 +366,7 @@ class SurfacePolygon:
 
     def coordinates(self, planar: str = "mean_value", outer_ring: bool | int = False) -> SurfaceCoordinates:
         """Coordinates of every inside vertex with planar coordinates ``planar`` (one of
-        :data:`~core.planar.PLANAR_KINDS`); with ``outer_ring``, also those of the ring of vertices
+        :data:`~core.weights.planar.PLANAR_KINDS`); with ``outer_ring``, also those of the ring of vertices
         just outside (:meth:`outer_ring`, in ``.ring``; an int: that many rings, at most
         :attr:`ring_depth`)."""
         as_choice(planar, PLANAR_KINDS, "planar coordinates")
@@ -512,7 +512,7 @@ class SurfacePolygon:
     @property
     def sides(self) -> list[np.ndarray]:
         """n exact geodesic polylines (k_i, 3), from corner i to corner i+1 (xyz of the input): the
-        sides the inside test traced (:func:`~core.sides.trace_sides`, pygeodesic on the strip of
+        sides the inside test traced (:func:`~core.inside.sides.trace_sides`, pygeodesic on the strip of
         faces each can cross)."""
         if getattr(self, "_sides", None) is None:
             traced = self._traced
@@ -540,7 +540,7 @@ def surface_coordinates(
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
     in polygon order. Returns :class:`SurfaceCoordinates` (``vertices`` (r,), ``weights`` (r, n)).
     ``exact=True`` makes every first segment exact by shooting geodesics onto the corners (slower:
-    O(path length) per pair instead of O(1); see :func:`~core.exp_map.refine_by_shooting`).
+    O(path length) per pair instead of O(1); see :func:`~core.exp_map.log_map.refine_by_shooting`).
     ``workers``: processes for the corners' propagations (None: all cores, when worth it; 1: here).
     ``outer_ring=True`` also gives the coordinates of the vertices just outside, in ``.ring``
     (:class:`RingCoordinates`; ``.with_ring()`` concatenates them with a separate inside mask);
@@ -628,7 +628,7 @@ def coordinates_at_point(
     """The paper's second scenario: coordinates of one vertex ``point`` with respect to many
     polygons ``polygons`` (s, n) (corner indices), from a single propagation out of the point.
 
-    exp_p^{-1}(v) for every reachable v is obtained once (:func:`~core.exp_map.log_map`), so each
+    exp_p^{-1}(v) for every reachable v is obtained once (:func:`~core.exp_map.log_map.log_map`), so each
     polygon then costs O(n). ``max_distance`` bounds the propagation (default: 1.1 x the largest
     Euclidean distance from the point to a corner, grown until every corner is reached).
     """
@@ -709,7 +709,7 @@ def geodesic_polygon(
     geodesics shot from the centre (a vertex or a :class:`SurfacePoint`) at angles a_k = rotation +
     2 pi k / n and length ``radius`` (a regular n-gon), or, with ``width`` and ``height``, the 4
     corners of a rectangle whose geodesic sides have exactly those lengths, its width axis at
-    ``rotation`` (:func:`~core.placement.geodesic_rectangle`). Angle 0 is ``reference`` (a
+    ``rotation`` (:func:`~core.corners.placement.geodesic_rectangle`). Angle 0 is ``reference`` (a
     direction in space, default +X) projected onto the tangent plane at the centre.
 
     ``snap=True`` (n-gons around a vertex only) returns (n,) the vertices nearest to
@@ -787,7 +787,7 @@ FIT_SCALES = (0.75, 0.5, 0.35, 0.25)
 def checked_rectangle(
     vertices, faces, center, width: float, height: float, rotation: float, reference=None
 ) -> list[SurfacePoint]:
-    """The corners of :func:`~core.placement.geodesic_rectangle`, returned only once the polygon
+    """The corners of :func:`~core.corners.placement.geodesic_rectangle`, returned only once the polygon
     they make has coordinates (its region, inside and injectivity checks pass, as
     :func:`surface_coordinates` will run them). Otherwise :class:`PolygonError` with the reason and
     the largest of :data:`FIT_SCALES` times the size that does, when one does."""

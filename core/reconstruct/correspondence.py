@@ -8,9 +8,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .coordinates import Progress, SurfacePolygon
-from .errors import PolygonError
-from .inputs import as_angle, as_count, as_length
+from ..errors import PolygonError
+from ..inputs import as_angle, as_count, as_length
+from ..pipeline import Progress, SurfacePolygon
 
 
 def interpolate(weights: np.ndarray, values) -> np.ndarray:

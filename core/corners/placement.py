@@ -1,7 +1,7 @@
 """Exact placement of geodesic polygons: corners shot from a centre along geodesics.
 
 A corner is exp_c(r (cos a, sin a)): the straightest geodesic of length r leaving the centre c at
-angle a in c's tangent plane (:class:`~core.exp_map.Shooter`, unfolded exactly triangle by
+angle a in c's tangent plane (:class:`~core.exp_map.log_map.Shooter`, unfolded exactly triangle by
 triangle), ending at a surface point -- no snapping to vertices.
 
 * :func:`shoot_corners` -- given angles and lengths (a regular n-gon: equal lengths, equal steps);
@@ -21,21 +21,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .ball import refuse_too_large
-from .errors import BeyondSurfaceError, MeshError, PolygonError
-from .exp_map import Shooter
-from .extent import diameter_bound
-from .geodesic import distance_jobs
-from .inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
-from .mesh import CornerTable, Region, connected_components, extract_region, face_edges, faces_near
-from .region import edge_scale, region_around
+from ..distances.geodesic import distance_jobs
+from ..errors import BeyondSurfaceError, MeshError, PolygonError
+from ..exp_map.log_map import Shooter
+from ..inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
+from ..inside.ball import refuse_too_large
+from ..mesh.tables import CornerTable, Region, connected_components, extract_region, face_edges, faces_near
+from ..mesh.triangulation import triangulate
+from ..region.extent import diameter_bound
+from ..region.local import edge_scale, region_around
 from .surface_point import SurfacePoint, barycentric_of, insert_points, validate_surface_points
-from .triangulation import triangulate
 
 #: relative tolerance on the rectangle's side lengths
 SIDE_RTOL = 1e-10
 #: accepted when the iteration stalls above SIDE_RTOL: a corner within 1e-4 rad of an edge is moved
-#: onto it when inserted (:data:`~core.surface_point.SPLIT_MIN_ANGLE`), which perturbs the measured
+#: onto it when inserted (:data:`~core.corners.surface_point.SPLIT_MIN_ANGLE`), which perturbs the measured
 #: sides by up to ~1e-8 relative
 SIDE_RTOL_STALLED = 1e-7
 MAX_ITER = 40
@@ -155,7 +155,7 @@ def _frame_within(fr0: _Frame, reach0: float, center: SurfacePoint, x: np.ndarra
 
 
 def _region_in_cut(V, F, center: SurfacePoint, x: np.ndarray, reach: float):
-    """The centre's region (:func:`~core.region.region_around`) computed on a copy of a cut around
+    """The centre's region (:func:`~core.region.local.region_around`) computed on a copy of a cut around
     the centre, with the centre inserted there, instead of on a copy of the whole mesh: (region, its
     centre, corner table, region face -> input triangle), or None when the cut cannot stand in for
     the mesh (the region reaches the cut's rim, where cutting made bow-ties the mesh does not have,
@@ -257,7 +257,7 @@ def _triangles(vertices, faces):
 
 def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> list[SurfacePoint]:
     """Corners exp_c(lengths[k] (cos angles[k], sin angles[k])) as surface points of the input
-    (triangle of :func:`~core.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex index or a
+    (triangle of :func:`~core.mesh.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex index or a
     :class:`SurfacePoint`; angles in radians from ``reference`` (see the module), lengths in the
     mesh's unit. Raises :class:`PolygonError` where a geodesic reaches the mesh boundary."""
     return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
@@ -292,7 +292,7 @@ def _end_tangents(job, d: np.ndarray, s: int, nb: list, at: np.ndarray, tangents
     ends (see :func:`_side_lengths`): at the neighbour, the first segment towards s in the
     distance field ``d`` (m,) of the job's mesh; at s, the direction in which the path shot back
     from the neighbour arrives, reversed."""
-    from .exp_map import first_segments
+    from ..exp_map.log_map import first_segments
 
     V, F, src = job[0], job[1], int(job[2][0])
     ct = CornerTable(V, F)
@@ -335,7 +335,7 @@ def _side_lengths(
     bounded propagation from every other corner reaches both its neighbours (the points inserted
     into a copy of a small region holding every path of length <= the bound between them). The
     propagations are independent: with ``workers`` they run at once on the worker pool
-    (:func:`~core.geodesic.distance_jobs`; the same distances as run here).
+    (:func:`~core.distances.geodesic.distance_jobs`; the same distances as run here).
 
     ``guess`` (n,) estimated side lengths: the propagations stop ``margin`` (relative; plus two
     edges on the ``first`` measurement, where the guess is an estimate, not a measured length)
@@ -344,14 +344,14 @@ def _side_lengths(
     sets how much is propagated.
 
     ``moved`` (n,), if given, receives how far each corner was moved when inserted (a corner that
-    nearly touches an edge is put on it, :data:`~core.surface_point.SPLIT_MIN_ANGLE`): the sides
+    nearly touches an edge is put on it, :data:`~core.corners.surface_point.SPLIT_MIN_ANGLE`): the sides
     are exact between the inserted points, so side k is within moved[k] + moved[k+1] of the
     distance between the corners as given.
 
     ``tangents``, if given, receives {(k, j): u} for both ends of every side: u (3,) the unit
     direction at corner k of the shortest path to its neighbour j (first variation: moving corner
     k by dx changes the side by -u . dx). At the far end it comes from the distance field (the
-    first segment, :func:`~core.exp_map.first_segments`), at the source by shooting back along it."""
+    first segment, :func:`~core.exp_map.log_map.first_segments`), at the source by shooting back along it."""
     R = fr.region
     n = len(loc)
     out = np.full(n, np.nan)
@@ -479,7 +479,7 @@ class Placer:
     Results are the same exact placements, to the same tolerance (:data:`SIDE_RTOL`): only the
     starting point of the iteration changes, and a warm start that fails is retried cold.
 
-    vertices (M, 3), faces as :func:`~core.triangulation.triangulate` takes them. The caller must
+    vertices (M, 3), faces as :func:`~core.mesh.triangulation.triangulate` takes them. The caller must
     not change the arrays afterwards (make a new Placer for a new mesh).
     """
 
@@ -487,7 +487,7 @@ class Placer:
 
     def __init__(self, vertices, faces, frame_pad: float = 1.15, workers: int | None = 1):
         self.V, self.F = _triangles(vertices, faces)
-        #: worker processes for the side measurements (:func:`~core.geodesic.distance_jobs`: 1 runs
+        #: worker processes for the side measurements (:func:`~core.distances.geodesic.distance_jobs`: 1 runs
         #: here, None all cores)
         self.workers = workers
         #: a centre's region that turned out too small (a growing decal) is cut again this much
@@ -533,7 +533,7 @@ class Placer:
     def extent(self, center) -> float:
         """An upper bound on the geodesic distance between any two points of the connected piece of
         the mesh holding ``center`` (a vertex or a :class:`SurfacePoint`), from its edges
-        (:func:`~core.extent.diameter_bound`; kept per piece). No side of a polygon placed there is
+        (:func:`~core.region.extent.diameter_bound`; kept per piece). No side of a polygon placed there is
         longer."""
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
         if self._pieces is None:

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import MeshError
-from .inputs import as_corner_list, as_vertices  # noqa: F401  (re-exported: their old home)
+from ..errors import MeshError
+from ..inputs import as_corner_list, as_vertices  # noqa: F401  (re-exported: their old home)
 from .triangulation import triangulate  # noqa: F401
 
 # pygeodesic asserts (compiled out: undefined behaviour) below these; we refuse earlier.

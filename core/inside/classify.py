@@ -3,7 +3,7 @@ bound no disc.
 
 A vertex is inside when its gradient polygon (exp_p^{-1} of the corners) winds around the origin
 (Rustamov 2010, section 4) *and* the polygon's traced geodesic sides enclose it
-(:mod:`core.sides`). The second construction selects the polygon's own piece among the vertices
+(:mod:`core.inside.sides`). The second construction selects the polygon's own piece among the vertices
 that wind (beyond a thin part, far vertices can wind too) and checks the first: an enclosed vertex
 whose gradient polygon does not wind, away from the sides, is refused, never returned.
 """
@@ -14,12 +14,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import MeshError, PolygonError
-from .exp_map import TangentFrames, exp_map_inverse, first_segments
-from .mesh import _fmt, connected_components, face_edges
-from .polygon import on_boundary, winding_number
-from .region import LocalDistances
+from ..errors import MeshError, PolygonError
+from ..exp_map.log_map import TangentFrames, exp_map_inverse, first_segments
+from ..mesh.tables import _fmt, connected_components, face_edges
+from ..region.local import LocalDistances
 from .sides import distance_to_sides, enclosed, trace_sides
+from .winding import on_boundary, winding_number
 
 
 @dataclass
@@ -57,7 +57,7 @@ class InsideSet:
     #: region-local vertices the traced sides enclose, away from them, that the winding does not
     #: put inside (the two constructions disagree: refused)
     disagree: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    #: the traced sides (:class:`~core.sides.TracedSide`), when the classification traced them
+    #: the traced sides (:class:`~core.inside.sides.TracedSide`), when the classification traced them
     sides: list | None = None
     #: the polygon's centre (region-local vertex minimising sum_i d_i^2) and its gradient polygon (n, 2)
     reference: int = -1
@@ -189,7 +189,7 @@ def classify_inside(
 def _traced_enclosure(
     local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float
 ) -> tuple | None:
-    """(traced sides, :class:`~core.sides.Enclosure`) of the polygon on its region, or None when
+    """(traced sides, :class:`~core.inside.sides.Enclosure`) of the polygon on its region, or None when
     a side's length is not known there yet."""
     n = len(local.corners)
     L = local.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]

@@ -2,7 +2,7 @@
 
 pygeodesic segfaults on non-manifold edges and duplicate faces, prints and returns None when a
 vertex is unused, and has undefined behaviour on degenerate triangles: :class:`GeodesicSolver`
-only accepts a :class:`~core.mesh.Region` that :func:`~core.mesh.validate_region` passed.
+only accepts a :class:`~core.mesh.tables.Region` that :func:`~core.mesh.tables.validate_region` passed.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MeshError
+from ..errors import MeshError
 
 
 class _WideIndexNumpy(types.ModuleType):
@@ -100,7 +100,7 @@ START_TIMEOUT = 120.0
 #: in "automatic" mode, start a pool only when the rest of the work, run here, would take longer
 #: than this many pool start-ups
 START_WORTH = 1.0
-_BOOT = "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); from core import _worker; _worker.main()"
+_BOOT = "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); from core.distances import worker; worker.main()"
 
 
 def resolve_workers(workers: int | None) -> int:
@@ -135,7 +135,7 @@ def worker_paths() -> list[str]:
     process's own path."""
     import importlib.util
 
-    out = [str(Path(__file__).resolve().parents[1])]
+    out = [str(Path(__file__).resolve().parents[2])]
     spec = importlib.util.find_spec("pygeodesic")
     if spec is not None and spec.submodule_search_locations:
         out.append(str(Path(list(spec.submodule_search_locations)[0]).resolve().parent))
@@ -395,7 +395,7 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
     a second death raises :class:`~core.errors.WorkerError`; either way nothing half-computed is
     returned. When no pool can start at all (no interpreter), everything runs here.
     """
-    from .errors import WorkerError
+    from ..errors import WorkerError
 
     norm = []
     for v, f, s, r in jobs:

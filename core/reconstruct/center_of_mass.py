@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .polygon import on_boundary, winding_number
+from ..inside.winding import on_boundary, winding_number
 
 #: a zero of the interpolated field is in a triangle when its barycentric coordinates are all
 #: >= -BRACKET_EPS (rounding of the 2 x 2 solve; a flat mesh reconstructs to ~1e-15)

@@ -1,7 +1,7 @@
 """Surface points: polygon corners anywhere on a triangle mesh, not only at its vertices.
 
 A :class:`SurfacePoint` is a triangle index (into the triangulated faces, the order of
-:func:`core.triangulation.triangulate` with the vertices) and barycentric weights of that triangle's three vertices.
+:func:`core.mesh.triangulation.triangulate` with the vertices) and barycentric weights of that triangle's three vertices.
 :func:`closest_points` snaps 3-D positions onto the surface. The geodesic solver only takes
 vertices as sources, so :func:`insert_points` inserts the points into a **copy** of the mesh
 (splitting the triangles, or the edge, they lie on); the caller's arrays are never written, and the
@@ -15,9 +15,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import CoincidentCornersError, MeshError, PolygonError
-from .inputs import as_length
-from .mesh import MIN_ANGLE
+from ..errors import CoincidentCornersError, MeshError, PolygonError
+from ..inputs import as_length
+from ..mesh.tables import MIN_ANGLE
 
 #: barycentric weights may miss summing to 1 (or dip below 0) by this much (rounding)
 BARY_TOL = 1e-9

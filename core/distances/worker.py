@@ -1,4 +1,4 @@
-"""A worker process of :class:`core.geodesic.WorkerPool` (a fresh interpreter, never forked).
+"""A worker process of :class:`core.distances.geodesic.WorkerPool` (a fresh interpreter, never forked).
 
 Started as ``python -c <boot> <paths>``: the boot code puts the given paths (the folder holding
 this ``core`` package, the folder holding pygeodesic, then the parent's ``sys.path``) first and
@@ -19,7 +19,7 @@ import sys
 def main() -> None:
     inp, out = sys.stdin.buffer, sys.stdout.buffer
     sys.stdout = sys.stderr  # a stray print must not corrupt the protocol
-    from core.geodesic import (
+    from core.distances.geodesic import (
         GeodesicSolver,  # imports numpy and pygeodesic once, up front
         _load_pygeodesic,
     )

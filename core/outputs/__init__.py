@@ -1,0 +1,1 @@
+"""What the coordinates are used for: interpolation, decal UVs and seamless layouts."""

@@ -1,0 +1,1 @@
+"""Planar generalized barycentric coordinates of the origin in the gradient polygons (the planar kinds)."""
