@@ -279,7 +279,8 @@ def shooter():
     rays along its diagonals (length 0.21), through :class:`core.exp_map.log_map.Shooter`'s two paths
     (forced by its ray threshold), alternated in the same run; "scalar, first shot" includes
     converting the faces it touches to Python lists (kept for the next shots)."""
-    from core.corners.placement import Placer, _directions
+    from core.corners.frame import directions
+    from core.corners.placement import Placer
     from core.exp_map.log_map import Shooter
 
     V, F = shapes.grid(317, 2.0)
@@ -300,7 +301,7 @@ def shooter():
     for k in (1, 4, 8, 64):
         al = np.arctan2(0.24, 0.34)
         ang = 0.2 + np.array([np.pi + al, -al, al, np.pi - al]) if k == 4 else rng.uniform(0, 2 * np.pi, k)
-        corner, phi = _directions(fr, ang)
+        corner, phi = directions(fr, ang)
         L = np.full(k, r)
         vec, sca = Shooter(fr.region.vertices, fr.region.faces), Shooter(fr.region.vertices, fr.region.faces)
         vec.SCALAR_RAYS, sca.SCALAR_RAYS = 0, k

@@ -1,5 +1,9 @@
 """Errors raised by :mod:`core`. Every message says what is wrong, where, and what to change."""
 
+from __future__ import annotations
+
+import numpy as np
+
 
 class SurfaceCoordsError(ValueError):
     """Base class of every error this package raises on bad input."""
@@ -40,3 +44,27 @@ class UndefinedCoordinatesError(PolygonError):
 class WorkerError(SurfaceCoordsError):
     """The worker processes that propagate the geodesics failed (a worker died twice: killed, out
     of memory, or a crash in the geodesic library). Nothing was computed; use fewer or no workers."""
+
+
+def format_vertices(
+    idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5, n_input: int | None = None
+) -> str:
+    """Vertex numbers for a message; those >= ``n_input`` are points inserted into a copy of the
+    mesh (a centre or corner on a face), which the user's mesh does not have: said as such."""
+    idx = np.asarray(idx).ravel()
+    extra = idx >= n_input if n_input is not None else np.zeros(len(idx), dtype=bool)
+    own = idx[~extra]
+    s = ", ".join(str(int(i)) for i in own[:limit])
+    if len(own) > limit:
+        s += f", … ({len(own)} in all)"
+    if extra.any():
+        k = int(extra.sum())
+        s += (
+            (" and " if s else "")
+            + (f"{k} points" if k > 1 else "a point")
+            + " inserted on its faces (a centre or corner placed on a face, not a vertex of the mesh)"
+        )
+    if vertices is not None and len(idx):
+        x = vertices[int(idx[0])]
+        s += f" (first at {x[0]:.4g}, {x[1]:.4g}, {x[2]:.4g})"
+    return s

@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import numbers
 import operator
+from typing import Callable
 
 import numpy as np
 
-from .errors import MeshError, PolygonError, SurfaceCoordsError
+from .errors import MeshError, PolygonError, SurfaceCoordsError, format_vertices
 
-
-def _fmt(idx, limit: int = 5) -> str:
-    idx = np.asarray(idx).ravel()
-    s = ", ".join(str(int(i)) for i in idx[:limit])
-    return s + (f", … ({len(idx)} in all)" if len(idx) > limit else "")
+#: a progress callback: called with the fraction done (0..1), or None for none
+Progress = Callable[[float], None] | None
 
 
 def _integral(a: np.ndarray, what: str, err) -> np.ndarray:
@@ -64,7 +62,7 @@ def _integral(a: np.ndarray, what: str, err) -> np.ndarray:
     raise err(f"{what} must be vertex indices (integers), got {name}")
 
 
-def _as_array(x, what: str, err) -> np.ndarray:
+def as_array(x, what: str, err) -> np.ndarray:
     """np.asarray that turns NumPy's own complaints (ragged, overflow, unconvertible) into ``err``."""
     if isinstance(x, (str, bytes)):
         raise err(f"{what} must be vertex indices, got a string ({x[:40]!r})")
@@ -102,11 +100,11 @@ def parse_faces(faces, n_vertices: int | None = None) -> tuple[np.ndarray, np.nd
             lens.append(len(p))
         sizes = np.asarray(lens, dtype=np.int64)
         if len(sizes) and (sizes == sizes[0]).all():
-            arr = _as_array(faces, "faces", MeshError)
+            arr = as_array(faces, "faces", MeshError)
             if arr.ndim != 2:
                 arr = None
         if arr is None:
-            flat = _as_array([i for p in faces for i in p], "faces", MeshError)
+            flat = as_array([i for p in faces for i in p], "faces", MeshError)
             if flat.ndim != 1:
                 raise MeshError("faces must hold vertex indices (numbers), found nested lists inside a face")
             flat = _integral(flat, "faces", MeshError)
@@ -167,7 +165,7 @@ def as_corner_list(corners, n_vertices: int) -> np.ndarray:
     whole numbers (no strings, booleans, fractions, nested lists)."""
     if corners is None:
         raise PolygonError("corners is None; pass a sequence of 3 or more vertex indices in polygon order")
-    a = _as_array(corners, "corners", PolygonError)
+    a = as_array(corners, "corners", PolygonError)
     if a.ndim != 1:
         raise PolygonError(
             f"corners must be a 1-D sequence of vertex indices in polygon order, got shape {a.shape}"
@@ -178,11 +176,13 @@ def as_corner_list(corners, n_vertices: int) -> np.ndarray:
         raise PolygonError(f"a polygon needs at least 3 corners, got {len(c)}; select 3 or more vertices")
     if (c < 0).any() or (c >= n_vertices).any():
         bad = c[(c < 0) | (c >= n_vertices)]
-        raise PolygonError(f"corner indices out of range (mesh has {n_vertices} vertices): {_fmt(bad)}")
+        raise PolygonError(
+            f"corner indices out of range (mesh has {n_vertices} vertices): {format_vertices(bad)}"
+        )
     u, cnt = np.unique(c, return_counts=True)
     if (cnt > 1).any():
         raise PolygonError(
-            f"corner vertices repeated: {_fmt(u[cnt > 1])}; each corner must be a distinct vertex"
+            f"corner vertices repeated: {format_vertices(u[cnt > 1])}; each corner must be a distinct vertex"
         )
     return c
 
@@ -190,7 +190,7 @@ def as_corner_list(corners, n_vertices: int) -> np.ndarray:
 def as_index_array(x, what: str, err=PolygonError) -> np.ndarray:
     """An array of whole vertex indices (integers, or floats that are whole numbers) as int64, its
     shape kept; fractions, NaN, strings and booleans are refused naming ``what``."""
-    return _integral(_as_array(x, what, err), what, err)
+    return _integral(as_array(x, what, err), what, err)
 
 
 def as_index(x, n: int, what: str, err=PolygonError) -> int:

@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from .corners.placement import geodesic_rectangle, shoot_corners
 from .corners.surface_point import SurfacePoint, insert_points, is_surface_point_list
 from .distances.geodesic import GeodesicSolver
-from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError
+from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, format_vertices
 from .exp_map.log_map import (
     TANGENT_MODES,
     Shooter,
@@ -28,18 +28,26 @@ from .exp_map.log_map import (
     log_map,
     refine_by_shooting,
 )
-from .inputs import _as_array, as_angle, as_choice, as_corner_list, as_count, as_index, as_length, as_vertices
+from .inputs import (
+    Progress,
+    as_angle,
+    as_array,
+    as_choice,
+    as_corner_list,
+    as_count,
+    as_index,
+    as_length,
+    as_vertices,
+)
 from .inside.ball import refuse_too_large
 from .inside.classify import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
 from .inside.sides import OpenSides, trace_sides
 from .inside.winding import on_boundary, winding_number
-from .mesh.tables import _fmt, face_edges, faces_near
+from .mesh.tables import face_edges, faces_near
 from .mesh.triangulation import triangulate
 from .reconstruct.center_of_mass import CenterOfMassSolver, SurfacePoints
 from .region.local import LocalDistances, RegionGrowth, edge_scale, region_around
 from .weights.planar import PLANAR_KINDS, planar_coordinates
-
-Progress = Callable[[float], None] | None
 
 
 @dataclass
@@ -377,7 +385,7 @@ class SurfacePolygon:
             bad = self.inside[np.asarray(e.rows, dtype=np.int64)]
             raise UndefinedCoordinatesError(
                 f"{planar} coordinates are undefined at {len(bad)} of the {len(self.inside)} vertices inside the "
-                f"polygon (vertices {_fmt(bad)}): there the gradient polygon is not convex and its weights sum to "
+                f"polygon (vertices {format_vertices(bad)}): there the gradient polygon is not convex and its weights sum to "
                 "zero; use mean_value (defined for any polygon) or corners that make a convex polygon",
                 e.rows,
             ) from None
@@ -636,7 +644,7 @@ def coordinates_at_point(
     as_choice(tangent, TANGENT_MODES, "tangent mode")
     V = as_vertices(vertices)
     F, _ = triangulate(faces, V)
-    polys = _as_array(polygons, "polygons", PolygonError)
+    polys = as_array(polygons, "polygons", PolygonError)
     if polys.ndim == 1 and polys.dtype != object:
         polys = polys[None]
     if polys.ndim != 2 or len(polys) == 0:
@@ -682,7 +690,7 @@ def coordinates_at_point(
         except UndefinedCoordinatesError as e:
             bad = np.flatnonzero(inside)[np.asarray(e.rows, dtype=np.int64)]
             raise UndefinedCoordinatesError(
-                f"{planar} coordinates of vertex {pt} are undefined for polygons {_fmt(bad)} (their gradient "
+                f"{planar} coordinates of vertex {pt} are undefined for polygons {format_vertices(bad)} (their gradient "
                 "polygons are not convex there and the weights sum to zero); use mean_value",
                 bad,
             ) from None

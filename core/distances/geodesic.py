@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import MeshError
 
 
-class _WideIndexNumpy(types.ModuleType):
+class WideIndexNumpy(types.ModuleType):
     """NumPy as pygeodesic's module sees it, except that its int32 ``zeros`` are int64.
 
     ``geodesicDistances`` writes ``best_source()`` of every vertex into an int32 array; for a
@@ -45,12 +45,12 @@ class _WideIndexNumpy(types.ModuleType):
         return np.zeros(shape, dtype, *args, **kwargs)
 
 
-def _load_pygeodesic():
+def load_pygeodesic():
     """pygeodesic's extension module, with the int32 overflow of bounded propagations defused."""
     import pygeodesic.geodesic as geo  # imported lazily: core must import without it
 
-    if not isinstance(geo.__dict__.get("numpy"), _WideIndexNumpy):
-        geo.numpy = _WideIndexNumpy("numpy")
+    if not isinstance(geo.__dict__.get("numpy"), WideIndexNumpy):
+        geo.numpy = WideIndexNumpy("numpy")
     return geo
 
 
@@ -62,7 +62,7 @@ class GeodesicSolver:
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
-        _geo = _load_pygeodesic()
+        _geo = load_pygeodesic()
         if len(faces) == 0:
             raise MeshError("the region around the polygon has no faces")
         v = np.ascontiguousarray(vertices, dtype=np.float64)
@@ -339,6 +339,11 @@ def worker_pool(size: int, start: bool = True) -> WorkerPool | None:
         if _POOL is None and start:
             _POOL = WorkerPool(size)
         return _POOL
+
+
+def running_pool() -> WorkerPool | None:
+    """The process's pool if it runs, else None (nothing is started, replaced or closed)."""
+    return _POOL
 
 
 def shutdown_workers() -> None:

@@ -21,10 +21,10 @@ def main() -> None:
     sys.stdout = sys.stderr  # a stray print must not corrupt the protocol
     from core.distances.geodesic import (
         GeodesicSolver,  # imports numpy and pygeodesic once, up front
-        _load_pygeodesic,
+        load_pygeodesic,
     )
 
-    _load_pygeodesic()
+    load_pygeodesic()
     pickle.dump(("ready", os.getpid()), out, protocol=pickle.HIGHEST_PROTOCOL)
     out.flush()
     solver = None

@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MeshError, PolygonError
+from ..errors import MeshError, PolygonError, format_vertices
 from ..exp_map.log_map import TangentFrames, exp_map_inverse, first_segments
-from ..mesh.tables import _fmt, connected_components, face_edges
+from ..mesh.tables import connected_components, face_edges
 from ..region.local import LocalDistances
 from .sides import distance_to_sides, enclosed, trace_sides
 from .winding import on_boundary, winding_number
@@ -379,7 +379,7 @@ def refuse_degenerate(local: LocalDistances, inside: InsideSet) -> None:
     if not 4 * np.pi * area >= DEGENERATE_QUOTIENT * perimeter**2:
         names = local.region.to_global[local.corners]
         raise PolygonError(
-            f"the corners are (nearly) collinear: the polygon on corners {_fmt(names, limit=12)} has an area of "
+            f"the corners are (nearly) collinear: the polygon on corners {format_vertices(names, limit=12)} has an area of "
             f"{area:.3g} for a perimeter of {perimeter:.3g} (it would need at least "
             f"{DEGENERATE_QUOTIENT * perimeter**2 / (4 * np.pi):.3g}); pick corners that span an area, not a line"
         )
@@ -409,9 +409,9 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
                 f"corner {int(names[j])} to {int(names[(j + 1) % n])}"
             )
         else:
-            where = f"vertices {_fmt(to_global[twice])} lie inside it twice"
+            where = f"vertices {format_vertices(to_global[twice])} lie inside it twice"
         raise PolygonError(
-            f"the corner order crosses itself: {where} (corners in the order given: {_fmt(names, limit=12)}); "
+            f"the corner order crosses itself: {where} (corners in the order given: {format_vertices(names, limit=12)}); "
             "list the corners in order around the polygon, each next to its neighbours"
         )
     if len(inside.holes):
@@ -420,7 +420,7 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
         raise PolygonError(
             "the polygon is too large to be injective: the shortest geodesics from corner "
             f"{int(names[inside.cut_corner])} switch to another way around (a bump, a tube-like part such as a "
-            f"limb, or a hole) next to vertices {_fmt(to_global[inside.cut])} inside it, away from every side: "
+            f"limb, or a hole) next to vertices {format_vertices(to_global[inside.cut])} inside it, away from every side: "
             "that corner's cut locus crosses the polygon (its sides may wind around the part), so they bound "
             "no disc; pick corners closer together, all on one side of that part"
         )
@@ -432,13 +432,13 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             "the polygon is too large to be injective: its geodesic sides do not bound a unique "
             "region (it wraps around the surface, or around a thin or sharp part: "
             f"{len(inside.wrong)} vertices next to its inside, near corner {int(names[c])} (vertices "
-            f"{_fmt(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
+            f"{format_vertices(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
             "of mass exists; pick corners closer together or away from that part"
         )
     if len(inside.disagree):
         raise PolygonError(
             f"the polygon is too large to be injective: its geodesic sides enclose {len(inside.disagree)} vertices "
-            f"(e.g. {_fmt(to_global[inside.disagree])}) from which the directions to the corners do not go around "
+            f"(e.g. {format_vertices(to_global[inside.disagree])}) from which the directions to the corners do not go around "
             "it (its sides wind around a part of the surface, or the mesh folds there); pick corners closer "
             "together, away from thin parts and folds"
         )
@@ -454,7 +454,7 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
     nrm = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     turned = ((nrm[:, None, :] * inside.frames.normal[F]).sum(-1) <= 0).any(1)
     fold = np.flatnonzero(near & turned)
-    where = _fmt(g[hole])
+    where = format_vertices(g[hole])
     if len(fold):
         f = int(fold[0])
         P = V[F[f]]
@@ -466,7 +466,7 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
         thick = np.linalg.norm(nrm[f]) / np.sqrt((b * b).sum(1)).max()
         raise MeshError(
             f"a face inside the polygon is folded over onto its neighbours (the triangle on vertices "
-            f"{_fmt(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
+            f"{format_vertices(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
             f"directions to the corners at vertices {where} next to it are not defined, so the polygon would "
             "have a hole there; select those vertices and run Mesh > Clean Up > Degenerate Dissolve with a "
             f"Merge Distance of about {2 * thick:.2g}, or move the polygon off the fold"

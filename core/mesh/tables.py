@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MeshError
+from ..errors import MeshError, format_vertices
 from ..inputs import as_corner_list, as_vertices  # noqa: F401  (re-exported: their old home)
 from .triangulation import triangulate  # noqa: F401
 
@@ -179,30 +179,6 @@ def trim_region(region: Region, vertices: np.ndarray, faces: np.ndarray, protect
     return region
 
 
-def _fmt(
-    idx: np.ndarray, vertices: np.ndarray | None = None, limit: int = 5, n_input: int | None = None
-) -> str:
-    """Vertex numbers for a message; those >= ``n_input`` are points inserted into a copy of the
-    mesh (a centre or corner on a face), which the user's mesh does not have: said as such."""
-    idx = np.asarray(idx).ravel()
-    extra = idx >= n_input if n_input is not None else np.zeros(len(idx), dtype=bool)
-    own = idx[~extra]
-    s = ", ".join(str(int(i)) for i in own[:limit])
-    if len(own) > limit:
-        s += f", … ({len(own)} in all)"
-    if extra.any():
-        k = int(extra.sum())
-        s += (
-            (" and " if s else "")
-            + (f"{k} points" if k > 1 else "a point")
-            + " inserted on its faces (a centre or corner placed on a face, not a vertex of the mesh)"
-        )
-    if vertices is not None and len(idx):
-        x = vertices[int(idx[0])]
-        s += f" (first at {x[0]:.4g}, {x[1]:.4g}, {x[2]:.4g})"
-    return s
-
-
 def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | None = None) -> None:
     """Refuse, with a message naming the input vertices, what pygeodesic cannot take.
 
@@ -216,7 +192,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
     bad = ~np.isfinite(V).all(1)
     if bad.any():
         raise MeshError(
-            f"vertices with NaN or infinite coordinates near the polygon: {_fmt(g[bad], n_input=n_input)}; "
+            f"vertices with NaN or infinite coordinates near the polygon: {format_vertices(g[bad], n_input=n_input)}; "
             "fix or delete them"
         )
     # duplicate faces (same vertex set, any order)
@@ -230,7 +206,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
     if (cnt > 1).any():
         dup = F[first[cnt > 1]]
         raise MeshError(
-            f"duplicate faces near the polygon, on vertices {_fmt(g[dup[0]], n_input=n_input)}"
+            f"duplicate faces near the polygon, on vertices {format_vertices(g[dup[0]], n_input=n_input)}"
             f" ({int((cnt > 1).sum())} duplicated); delete the duplicates "
             "(Merge by Distance, or select and delete the doubled faces)"
         )
@@ -245,7 +221,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         verts = np.stack([k // m, k % m], 1)
         raise MeshError(
             f"non-manifold edges near the polygon (an edge shared by 3+ faces), between vertices "
-            f"{_fmt(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by Trait > Non "
+            f"{format_vertices(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by Trait > Non "
             "Manifold, then dissolve or separate the extra faces"
         )
     dkey = he[:, 0] * m + he[:, 1]
@@ -254,7 +230,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         dk = np.unique(dkey)[dcnt > 1]
         raise MeshError(
             f"inconsistent face orientation near the polygon, at the edge between vertices "
-            f"{_fmt(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > Normals > "
+            f"{format_vertices(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > Normals > "
             "Recalculate Outside)"
         )
     # a vertex far off the rest of the surface (a stray 1e30) makes every face near it a needle
@@ -268,7 +244,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         far = np.flatnonzero(shortest > FAR_OFF * typical)
         if len(far):
             raise MeshError(
-                f"vertices far off the surface near the polygon: {_fmt(g[far], input_vertices, n_input=n_input)}, each "
+                f"vertices far off the surface near the polygon: {format_vertices(g[far], input_vertices, n_input=n_input)}, each "
                 f"at least {shortest[far].min():.3g} from its neighbours (edges there are ~{typical:.3g}); "
                 "move them back or delete them"
             )
@@ -289,7 +265,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         t = np.flatnonzero(thin)
         raise MeshError(
             f"{len(t)} degenerate (zero-area or needle) faces near the polygon, on vertices "
-            f"{_fmt(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > Degenerate Dissolve "
+            f"{format_vertices(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > Degenerate Dissolve "
             "or Merge by Distance"
         )
     # bow-tie vertices: number of boundary half-edges leaving a vertex > 1, or a closed fan plus more
@@ -299,7 +275,7 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         v = np.flatnonzero(starts > 1)
         raise MeshError(
             f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-            f"{_fmt(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non Manifold and "
+            f"{format_vertices(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non Manifold and "
             "rip or separate them"
         )
     # interior vertex with two closed fans: detected by counting fan cycles in CornerTable

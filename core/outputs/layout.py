@@ -13,12 +13,12 @@ Pure NumPy; no ``bpy``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from ..errors import PolygonError
-from ..inputs import as_count, as_index_array, as_length
+from ..inputs import Progress, as_count, as_index_array, as_length
 from ..mesh.tables import connected_components
 
 CELL_CORNERS = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
@@ -87,7 +87,7 @@ def layout_uv(
     columns: int,
     planar: str = "mean_value",
     tangent: str = "project",
-    progress: Callable[[float], None] | None = None,
+    progress: Progress = None,
     workers: int | None = None,
 ) -> LayoutUV:
     """One UV map for a layout of quads sharing sides.

@@ -9,8 +9,8 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import PolygonError
-from ..inputs import as_angle, as_count, as_length
-from ..pipeline import Progress, SurfacePolygon
+from ..inputs import Progress, as_angle, as_count, as_length
+from ..pipeline import SurfacePolygon
 
 
 def interpolate(weights: np.ndarray, values) -> np.ndarray:

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..distances.geodesic import distance_fields, distance_jobs
 from ..errors import MeshError, PolygonError
+from ..inputs import Progress
 from ..mesh.tables import (
     CornerTable,
     Region,
@@ -39,8 +40,6 @@ from ..mesh.tables import (
     trim_region,
     validate_region,
 )
-
-Progress = Callable[[float], None] | None
 
 MAX_ATTEMPTS = 12
 

@@ -36,7 +36,7 @@ def test_bundled_pygeodesic_wheel_is_what_loads_and_bounded_propagations_are_exa
     import sc_blender as B
 
     geodesic = B.ext("core.distances.geodesic")
-    geo = geodesic._load_pygeodesic()
+    geo = geodesic.load_pygeodesic()
     import pygeodesic
 
     user = os.path.realpath(os.environ["BLENDER_USER_RESOURCES"])
@@ -54,7 +54,7 @@ def test_bundled_pygeodesic_wheel_is_what_loads_and_bounded_propagations_are_exa
     assert version("pygeodesic") == "0.1.11"
 
     # core's defence of the int32 best_source overflow (NumPy 2 raises on it) acts on the bundled module
-    assert isinstance(geo.numpy, geodesic._WideIndexNumpy)
+    assert isinstance(geo.numpy, geodesic.WideIndexNumpy)
     shapes = B.ext("core.mesh.shapes")
     V, F = shapes.grid(41, jitter=0.3)
     solver = geodesic.GeodesicSolver(V, F)

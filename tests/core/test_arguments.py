@@ -9,6 +9,7 @@ import pytest
 
 import core
 import core.corners.placement
+import core.corners.rectangle
 from core.distances.geodesic import GeodesicSolver
 from core.mesh import shapes
 from core.region.extent import diameter_bound
@@ -131,8 +132,9 @@ def _no_propagation(*args, **kwargs):
 @pytest.mark.parametrize("size", [(100.0, 100.0), (9.0, 0.2), (1e300, 1e300)])
 def test_a_rectangle_larger_than_the_surface_is_refused_before_any_solving(sphere, monkeypatch, size):
     V, F = sphere
-    monkeypatch.setattr(core.corners.placement, "_side_lengths", _no_propagation)
-    monkeypatch.setattr(core.corners.placement, "_shoot", _no_propagation)
+    monkeypatch.setattr(core.corners.rectangle, "measure_sides", _no_propagation)
+    monkeypatch.setattr(core.corners.rectangle, "shoot_from", _no_propagation)
+    monkeypatch.setattr(core.corners.placement, "shoot_from", _no_propagation)
     with pytest.raises(
         core.PolygonError, match=r"cannot fit on this surface: no two of its points are more than "
     ):

@@ -25,11 +25,11 @@ import json, sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
 from core.mesh import shapes
-from core.distances.geodesic import GeodesicSolver, _WideIndexNumpy, _load_pygeodesic
+from core.distances.geodesic import GeodesicSolver, WideIndexNumpy, load_pygeodesic
 
 out = {"numpy": np.__version__, "cases": []}
-geo = _load_pygeodesic()
-out["shim"] = isinstance(geo.numpy, _WideIndexNumpy)
+geo = load_pygeodesic()
+out["shim"] = isinstance(geo.numpy, WideIndexNumpy)
 for name, (V, F) in (("icosphere(4)", shapes.icosphere(4)), ("jittered grid", shapes.grid(41, jitter=0.3))):
     solver = GeodesicSolver(V, F)
     for source, radius in ((0, 0.15), (len(V) // 3, 0.4), (len(V) // 2, 0.25)):

@@ -274,7 +274,8 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     mesh (points inserted independently) to rounding, also when the strip is as thin as a redo
     step makes it (a bound 0.2% beyond the last lengths) and
     on a surface curved enough that the geodesics bow far from the chords."""
-    from core.corners import placement as P
+    from core.corners.frame import shoot_from
+    from core.corners.side_lengths import measure_sides
 
     V, F = shapes.icosphere(5)  # edges ~0.04: a thin strip is thin in faces too
     c = closest_points(V, F, [[0.31, 0.17, 2.0]]).points()[0]
@@ -282,12 +283,12 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     a = np.array([0.3, 1.9, 3.4, 4.6])  # an irregular quadrilateral
     r = np.array([0.75, 0.82, 0.68, 0.9])
     fr = pl.frame(c, 2.6 * r.max())
-    pts, loc, end = P._shoot(fr, a, r)
+    pts, loc, end = shoot_from(fr, a, r)
     exact = _independent_lengths(V, F, pts)
     chord = np.linalg.norm(np.roll(end, -1, 0) - end, axis=1)
     assert (exact / chord - 1).min() > 1e-2  # the geodesics bow away from the chords
     guess = exact
-    got = P._side_lengths(fr, loc, end, guess, margin=0.03 if first else 0.002, first=first)
+    got = measure_sides(fr, loc, end, guess, margin=0.03 if first else 0.002, first=first)
     np.testing.assert_allclose(got, exact, rtol=1e-12)
 
 
@@ -296,7 +297,9 @@ def test_the_rectangle_jacobian_from_the_sides_end_directions_matches_finite_dif
     at each end, u its unit direction there, read from the distance field and by shooting back):
     against central differences of the exact measured sides (pygeodesic on the strips) on a smooth
     surface, every entry agrees to 1e-3 of the matrix's scale."""
-    from core.corners import placement as P
+    from core.corners.frame import directions, shoot_from
+    from core.corners.rectangle import ANGLE_STEP, first_variation
+    from core.corners.side_lengths import measure_sides
 
     V, F = shapes.height_field("paraboloid", 121)
     c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
@@ -308,17 +311,17 @@ def test_the_rectangle_jacobian_from_the_sides_end_directions_matches_finite_dif
 
     def measure(x, tangents=None):
         ang = 0.4 + base + sign * x[4]
-        _, loc, end = P._shoot(fr, ang, x[:4])
+        _, loc, end = shoot_from(fr, ang, x[:4])
         dr = fr.last_directions.copy()
-        d = P._side_lengths(fr, loc, end, np.full(4, 0.6), tangents=tangents)
+        d = measure_sides(fr, loc, end, np.full(4, 0.6), tangents=tangents)
         return np.r_[d, x[0] + x[2] - x[1] - x[3]], dr, ang
 
     tangents = {}
     _, dr, ang = measure(x0, tangents)
-    ce, pe = P._directions(fr, ang + P.ANGLE_STEP)
-    _, loc0, end0 = P._shoot(fr, ang, x0[:4])
-    dth = (fr.shooter.shoot(ce, pe, x0[:4], fr.ct)[0] - end0) / P.ANGLE_STEP
-    Ja = P._first_variation(tangents, dr, dth, sign)
+    ce, pe = directions(fr, ang + ANGLE_STEP)
+    _, loc0, end0 = shoot_from(fr, ang, x0[:4])
+    dth = (fr.shooter.shoot(ce, pe, x0[:4], fr.ct)[0] - end0) / ANGLE_STEP
+    Ja = first_variation(tangents, dr, dth, sign)
     assert Ja is not None
     Jd = np.zeros((5, 5))
     for k in range(5):

@@ -69,7 +69,7 @@ def _run_with_killer(V, F, src, always: bool):
 
     def killer():
         while not finished.is_set():
-            pool = G._POOL
+            pool = G.running_pool()
             busy = pool.busy_pids() if pool is not None else []
             for pid in busy:
                 if pid not in killed:
@@ -157,7 +157,7 @@ def test_automatic_workers_stay_in_this_process_for_small_work():
     G.shutdown_workers()
     V, F = shapes.icosphere(3)
     core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5, snap=True))
-    assert G.LAST_RUN["mode"] == "serial" and G._POOL is None
+    assert G.LAST_RUN["mode"] == "serial" and G.running_pool() is None
     assert G.resolve_workers(None) >= 1 and G.resolve_workers(3) == 3
 
 
