@@ -16,7 +16,7 @@ from core.distances.geodesic import GeodesicSolver
 from core.exp_map.log_map import TangentFrames, log_map
 from core.mesh import shapes
 from core.mesh.io import load_mesh
-from core.mesh.tables import triangulate
+from core.mesh.triangulation import triangulate
 from core.region.local import region_around
 
 ROOT = Path(__file__).resolve().parents[1]

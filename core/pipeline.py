@@ -288,7 +288,6 @@ class SurfacePolygon:
         self.inside_local = inside.vertices
         #: (r_all,) which inside vertices are input vertices (not inserted corners)
         self._is_input = local.region.to_global[inside.vertices] < self.n_input_vertices
-        self._candidates = inside.candidates
         self.gradient, self.gradient3 = inside.gradient, inside.gradient3
         #: (r, n) the first segment of each geodesic: corner (of ``ct``) it leaves through, angle in it
         self.segment_corner, self.segment_phi = inside.segment_corner, inside.segment_phi

@@ -26,8 +26,7 @@ from .winding import on_boundary, winding_number
 class InsideSet:
     """The vertices inside or on the polygon, with their gradient polygons.
 
-    ``vertices`` (r,) region-local indices; ``candidates`` (q,) every vertex whose gradient polygon
-    was built (what the construction read, with their one-rings); ``gradient`` (r, n, 2) tangent
+    ``vertices`` (r,) region-local indices; ``gradient`` (r, n, 2) tangent
     coordinates and ``gradient3`` (r, n, 3) the same vectors in space; ``segment_corner``,
     ``segment_phi`` (r, n) the first segment of each geodesic (corner of the corner table it leaves
     through, angle in it); ``frames`` the tangent frames; ``orientation`` +1 or -1 (the winding
@@ -35,7 +34,6 @@ class InsideSet:
     """
 
     vertices: np.ndarray
-    candidates: np.ndarray
     gradient: np.ndarray
     gradient3: np.ndarray
     segment_corner: np.ndarray
@@ -166,7 +164,6 @@ def classify_inside(
     sign = w[rows]
     return InsideSet(
         vertices=np.flatnonzero(inside_local),
-        candidates=cand,
         gradient=g[rows],
         gradient3=frames.lift(cand[rows][:, None], g[rows]),
         segment_corner=fs.corner[rows],

@@ -13,8 +13,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import MeshError, format_vertices
-from ..inputs import as_corner_list, as_vertices  # noqa: F401  (re-exported: their old home)
-from .triangulation import triangulate  # noqa: F401
 
 # pygeodesic asserts (compiled out: undefined behaviour) below these; we refuse earlier.
 MIN_ANGLE = 1e-5  # radians

@@ -772,11 +772,6 @@ class RegionGrowth:
             self._full_valence = np.bincount(self.F.ravel(), minlength=len(self.V))
         return self._full_valence
 
-    @property
-    def corner_regions(self) -> dict[int, CornerRegion]:
-        """Corner index -> its certified region's last propagation (empty once on the lens)."""
-        return self._cert.done if self._cert is not None and self._lens is None else {}
-
     def distances(self) -> LocalDistances:
         """The next candidate region with its exact distance fields (see the class docstring)."""
         if self._lens is None:

@@ -15,7 +15,7 @@ if str(ROOT) not in sys.path:
 
 import core  # noqa: E402
 from core.mesh.io import load_mesh  # noqa: E402
-from core.mesh.tables import triangulate  # noqa: E402
+from core.mesh.triangulation import triangulate  # noqa: E402
 
 
 def meshes_dir() -> Path:

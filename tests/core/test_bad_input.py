@@ -6,7 +6,8 @@ import pytest
 
 import core
 from core.mesh import shapes
-from core.mesh.tables import connected_components, face_edges, triangulate
+from core.mesh.tables import connected_components, face_edges
+from core.mesh.triangulation import triangulate
 
 
 @pytest.fixture(scope="module")

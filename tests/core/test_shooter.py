@@ -10,7 +10,8 @@ import pytest
 
 from core.exp_map.log_map import Shooter
 from core.mesh import shapes
-from core.mesh.tables import CornerTable, extract_region, faces_near, triangulate
+from core.mesh.tables import CornerTable, extract_region, faces_near
+from core.mesh.triangulation import triangulate
 
 
 def _wavy(n=41, jitter=0.3):

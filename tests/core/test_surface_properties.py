@@ -228,7 +228,7 @@ def test_unique_reconstruction(surface, sphere, shared_mesh):
     else:
         V, F = shared_mesh("spot.obj")
         corners = core.geodesic_polygon(V, F, 100, 0.12, 8, snap=True)
-        F = core.mesh.tables.triangulate(F)[0]
+        F = core.mesh.triangulation.triangulate(F)[0]
     pol = core.SurfacePolygon(V, F, corners)
     res = pol.coordinates()
     pts = pol.center_of_mass(res.weights)
@@ -342,7 +342,7 @@ def test_local_region_distances_equal_whole_mesh_distances(surface, shared_mesh)
         corners = core.geodesic_polygon(V, F, int(np.argmin((V[:, :2] ** 2).sum(1))), 0.6, 6, snap=True)
     else:
         V, faces = shared_mesh("spot.obj" if surface == "spot" else "stanford-bunny.obj")
-        F = core.mesh.tables.triangulate(faces)[0]
+        F = core.mesh.triangulation.triangulate(faces)[0]
         used = np.unique(F)
         c = 100 if surface == "spot" else int(used[5000])
         corners = core.geodesic_polygon(V, F, c, 0.15 if surface == "spot" else 0.015, 7, snap=True)
