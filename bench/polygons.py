@@ -13,7 +13,8 @@ import numpy as np
 
 import core
 from core.distances.geodesic import GeodesicSolver
-from core.exp_map.log_map import TangentFrames, log_map
+from core.exp_map.frames import TangentFrames
+from core.exp_map.log_map import log_map
 from core.mesh import shapes
 from core.mesh.io import load_mesh
 from core.mesh.triangulation import triangulate

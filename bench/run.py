@@ -276,12 +276,12 @@ def memory():
 def shooter():
     """Exact placement's shots: a few rays from the centre per call, many calls per redo step. The
     100K-vertex wavy sheet, the centre's region as Place Decal cuts it for a 0.34 x 0.24 rectangle,
-    rays along its diagonals (length 0.21), through :class:`core.exp_map.log_map.Shooter`'s two paths
+    rays along its diagonals (length 0.21), through :class:`core.exp_map.shooter.Shooter`'s two paths
     (forced by its ray threshold), alternated in the same run; "scalar, first shot" includes
     converting the faces it touches to Python lists (kept for the next shots)."""
     from core.corners.frame import directions
     from core.corners.placement import Placer
-    from core.exp_map.log_map import Shooter
+    from core.exp_map.shooter import Shooter
 
     V, F = shapes.grid(317, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])

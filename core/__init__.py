@@ -16,22 +16,17 @@ Corners may be surface points anywhere on the mesh, not only vertices::
 """
 
 from .corners.placement import Placer, geodesic_rectangle, shoot_corners
+from .corners.polygon import geodesic_polygon
 from .corners.surface_point import ClosestPoints, InsertedPoints, SurfacePoint, closest_points, insert_points
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, WorkerError
-from .exp_map.log_map import TANGENT_MODES
+from .exp_map.frames import TANGENT_MODES
+from .outputs.coordinates import RingCoordinates, SurfaceCoordinates
+from .outputs.interpolation import decal_uv, interpolate, regular_polygon
 from .outputs.layout import LayoutUV, layout_from_edges, layout_uv
-from .pipeline import (
-    PointCoordinates,
-    RingCoordinates,
-    SurfaceCoordinates,
-    SurfacePolygon,
-    center_of_mass,
-    coordinates_at_point,
-    geodesic_polygon,
-    surface_coordinates,
-)
+from .pipeline import SurfacePolygon, center_of_mass, surface_coordinates
 from .reconstruct.center_of_mass import SurfacePoints
-from .reconstruct.correspondence import Correspondence, correspond, decal_uv, interpolate, regular_polygon
+from .reconstruct.correspondence import Correspondence, correspond
+from .single_point import PointCoordinates, coordinates_at_point
 from .weights.planar import (
     PLANAR_KINDS,
     discrete_harmonic,

@@ -10,120 +10,32 @@ polygon.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
 
-from .corners.placement import geodesic_rectangle, shoot_corners
 from .corners.surface_point import SurfacePoint, insert_points, is_surface_point_list
-from .distances.geodesic import GeodesicSolver
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, format_vertices
-from .exp_map.log_map import (
-    TANGENT_MODES,
-    Shooter,
-    TangentFrames,
-    exp_map_inverse,
-    first_segments,
-    log_map,
-    refine_by_shooting,
-)
+from .exp_map.frames import TANGENT_MODES
+from .exp_map.log_map import exp_map_inverse, first_segments
+from .exp_map.shooter import Shooter, shot_gradients
 from .inputs import (
     Progress,
-    as_angle,
-    as_array,
     as_choice,
     as_corner_list,
     as_count,
     as_index,
-    as_length,
     as_vertices,
 )
 from .inside.ball import refuse_too_large
 from .inside.classify import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
 from .inside.sides import OpenSides, trace_sides
-from .inside.winding import on_boundary, winding_number
-from .mesh.tables import face_edges, faces_near
+from .mesh.tables import face_edges
 from .mesh.triangulation import triangulate
-from .reconstruct.center_of_mass import CenterOfMassSolver, SurfacePoints
-from .region.local import LocalDistances, RegionGrowth, edge_scale, region_around
+from .outputs.coordinates import RingCoordinates, SurfaceCoordinates, ring_weights
+from .reconstruct.center_of_mass import CenterOfMassSolver, SurfacePoints, as_masses
+from .region.local import LocalDistances, RegionGrowth
 from .weights.planar import PLANAR_KINDS, planar_coordinates
-
-
-@dataclass
-class SurfaceCoordinates:
-    """Coordinates of the mesh vertices inside or on a surface polygon.
-
-    ``vertices`` (r,) input vertex indices; ``weights`` (r, n) coordinates (row k for vertex
-    ``vertices[k]``; rows sum to 1); ``gradient`` (r, n, 2) the gradient polygons exp_p^{-1}(v_i)
-    in tangent coordinates (length unit of the mesh); ``distances`` (r, n) geodesic distances to
-    the corners; ``corners`` (n,); ``planar`` and ``tangent`` the kinds used. ``sides`` (lazy): n
-    polylines (k_i, 3), the geodesic from corner i to corner i+1.
-    """
-
-    vertices: np.ndarray
-    weights: np.ndarray
-    gradient: np.ndarray
-    distances: np.ndarray
-    corners: np.ndarray
-    planar: str
-    tangent: str
-    polygon: "SurfacePolygon" = field(repr=False)
-    exact: bool = False
-    #: the coordinates on the ring of vertices just outside (``outer_ring=True``), else None
-    ring: "RingCoordinates | None" = None
-
-    @property
-    def sides(self) -> list[np.ndarray]:
-        return self.polygon.sides
-
-    def mask(self) -> np.ndarray:
-        """(M,) bool over all input vertices: inside or on the polygon."""
-        m = np.zeros(self.polygon.n_input_vertices, dtype=bool)
-        m[self.vertices] = True
-        return m
-
-    def with_ring(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The inside rows followed by the outer ring's: (vertices (r+k,), weights (r+k, n), inside
-        (r+k,) bool, False on the ring). Needs ``outer_ring=True``."""
-        if self.ring is None:
-            raise SurfaceCoordsError(
-                "these coordinates were computed without the outer ring; pass outer_ring=True"
-            )
-        inside = np.r_[np.ones(len(self.vertices), bool), np.zeros(len(self.ring.vertices), bool)]
-        return (
-            np.r_[self.vertices, self.ring.vertices],
-            np.concatenate([self.weights, self.ring.weights]),
-            inside,
-        )
-
-
-@dataclass
-class RingCoordinates:
-    """Coordinates of the vertices just outside a polygon: every outside neighbour of an inside
-    vertex (so every face with a vertex inside has coordinates at all its vertices, and texture
-    coordinates continue across the sides inside those faces).
-
-    They come from the same formula as inside: the planar coordinates of the origin with respect
-    to the gradient polygon, which for these points lies outside it (mean value: the signed angles
-    of Hormann & Floater, defined off the polygon's boundary; Wachspress and discrete harmonic:
-    the same rational functions, continued). A row is returned only where it is a true set of
-    barycentric coordinates: finite, summing to 1 and with sum_i b_i g_i = 0 (the centre of mass
-    property, to 1e-9 of the polygon's size). The others are listed in ``undefined``: maximum
-    entropy coordinates do not exist outside the gradient polygon's convex hull (no b >= 0 has
-    sum b_i g_i = 0), the three-point kinds have poles, and a vertex on the region's cut rim has no
-    complete one-ring to take exp^-1 from.
-
-    ``vertices`` (k,) input indices; ``weights`` (k, n), rows sum to 1; ``gradient`` (k, n, 2);
-    ``distances`` (k, n); ``undefined`` (j,) input indices of outside neighbours left out.
-    """
-
-    vertices: np.ndarray
-    weights: np.ndarray
-    gradient: np.ndarray
-    distances: np.ndarray
-    undefined: np.ndarray
-
 
 #: growths of the region tried when its rim cuts the traced sides before they count as open
 MAX_OPEN_GROWTHS = 4
@@ -131,6 +43,39 @@ MAX_OPEN_GROWTHS = 4
 #: the most corners a polygon may have (one exact propagation each, and the planar coordinates are
 #: O(n) per point): refused above, before any work
 MAX_CORNERS = 64
+
+
+def _as_surface_points(corners, n_vertices: int) -> list:
+    """A corner list holding surface points, its vertex entries checked as a vertex-only list's
+    (no silent truncation of 2.6 to 2)."""
+    points = list(corners)
+    if len(points) < 3:
+        raise PolygonError(f"a polygon needs at least 3 corners, got {len(points)}")
+    for k, q in enumerate(points):
+        if not isinstance(q, SurfacePoint):
+            points[k] = as_index(q, n_vertices, f"corner {k}")
+    return points
+
+
+def _refuse_corners(V: np.ndarray, F: np.ndarray, c: np.ndarray) -> None:
+    """Refuse corner vertices ``c`` (n,) of the mesh (V, F) that are loose, not finite or too many,
+    and a polygon too large to be injective, before any propagation."""
+    used = np.zeros(len(V), dtype=bool)
+    used[F.ravel()] = True
+    if not used[c].all():
+        raise PolygonError(
+            f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface"
+        )
+    if not np.isfinite(V[c]).all():
+        raise MeshError(
+            f"corner vertices {c[~np.isfinite(V[c]).all(1)].tolist()} have NaN/infinite coordinates"
+        )
+    if len(c) > MAX_CORNERS:
+        raise PolygonError(
+            f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
+            "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop"
+        )
+    refuse_too_large(V, F, c)
 
 
 class SurfacePolygon:
@@ -179,13 +124,7 @@ class SurfacePolygon:
         #: (``self.inserted``; results are mapped back to input vertices and triangles)
         self._V, self._F, self.inserted = V, F, None
         if is_surface_point_list(corners):
-            self.corner_points = list(corners)
-            if len(self.corner_points) < 3:
-                raise PolygonError(f"a polygon needs at least 3 corners, got {len(self.corner_points)}")
-            for k, q in enumerate(self.corner_points):
-                if not isinstance(q, SurfacePoint):
-                    # the same check as a vertex-only list: no silent truncation of 2.6 to 2
-                    self.corner_points[k] = as_index(q, len(V), f"corner {k}")
+            self.corner_points = _as_surface_points(corners, len(V))
             self.inserted = ins = insert_points(V, F, self.corner_points)
             self._V, self._F = ins.vertices, ins.faces
             c = ins.index
@@ -199,23 +138,7 @@ class SurfacePolygon:
         self.tangent = tangent
         self.exact = bool(exact)
         self.workers = None if workers is None else int(workers)
-        Vw = self._V
-        used = np.zeros(len(Vw), dtype=bool)
-        used[self._F.ravel()] = True
-        if not used[c].all():
-            raise PolygonError(
-                f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface"
-            )
-        if not np.isfinite(Vw[c]).all():
-            raise MeshError(
-                f"corner vertices {c[~np.isfinite(Vw[c]).all(1)].tolist()} have NaN/infinite coordinates"
-            )
-        if len(c) > MAX_CORNERS:
-            raise PolygonError(
-                f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
-                "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop"
-            )
-        refuse_too_large(Vw, self._F, c)
+        _refuse_corners(self._V, self._F, c)
         self._progress = progress or (lambda f: None)
         self._certified = _certified
         #: outer rings of vertices whose coordinates :meth:`outer_ring` may give (their distances,
@@ -298,7 +221,7 @@ class SurfacePolygon:
 
     def _shoot_exact(self) -> None:
         """Replace the local first-segment estimates of the inside vertices by shot geodesics
-        that end on the corners (:func:`~core.exp_map.log_map.refine_by_shooting`)."""
+        that end on the corners (:func:`~core.exp_map.shooter.refine_by_shooting`)."""
         pts = self.inside_local
         g, sc, sp, conv = self._shoot(pts, self.segment_corner, self.segment_phi)
         self.segment_corner, self.segment_phi = sc, sp
@@ -308,29 +231,12 @@ class SurfacePolygon:
         self.exact_converged = float(conv.mean()) if len(conv) else 1.0
 
     def _shoot(self, pts: np.ndarray, corner: np.ndarray, phi: np.ndarray):
-        """Shot gradient polygons (k, n, 2) of local vertices ``pts`` (k,) from first guesses
-        ``corner`` / ``phi`` (k, n); also the refined (corner, phi) (k, n) and converged flags."""
-        ct, dist = self.ct, self.dist
-        n = len(self.corners)
-        P = np.repeat(pts, n)
-        I = np.tile(np.arange(n), len(pts))
-        L = dist[P, I]
-        todo = np.flatnonzero(L > 0)
-        c, ph, conv = refine_by_shooting(
-            ct,
-            Shooter(self.region.vertices, self.region.faces),
-            P[todo],
-            L[todo],
-            corner.reshape(-1)[todo],
-            phi.reshape(-1)[todo],
-            self.region.vertices[self.local_corners[I[todo]]],
+        """:func:`~core.exp_map.shooter.shot_gradients` at local vertices ``pts`` (k,)."""
+        R = self.region
+        shooter = Shooter(R.vertices, R.faces)
+        return shot_gradients(
+            self.ct, shooter, self.frames, self.dist, R.vertices[self.local_corners], pts, corner, phi
         )
-        u = self.frames.to_tangent(c, ph)
-        sc, sp = corner.reshape(-1).copy(), phi.reshape(-1).copy()
-        sc[todo], sp[todo] = c, ph
-        g = np.zeros((len(P), 2))
-        g[todo] = u * L[todo, None]
-        return g.reshape(len(pts), n, 2), sc.reshape(len(pts), n), sp.reshape(len(pts), n), conv
 
     def _margin(self, rings: int) -> np.ndarray:
         """(k,) local vertices within ``rings`` edges of the inside whose gradient polygons can be
@@ -429,24 +335,9 @@ class SurfacePolygon:
         usable = set(self._margin(depth).tolist())
         ok = np.array([v in usable for v in near.tolist()], dtype=bool)
         pts = near[ok]
-        n = len(self.corners)
+        len(self.corners)
         g, _ = self._gradients_at(pts)
-        w = np.full((len(pts), n), np.nan)
-        rows = np.arange(len(pts))
-        while len(rows):  # the kinds work row by row: drop the rows they refuse
-            try:
-                w[rows] = planar_coordinates(g[rows], planar)
-                break
-            except UndefinedCoordinatesError as e:
-                bad = rows[np.asarray(e.rows, dtype=np.int64)]
-                rows = np.setdiff1d(rows, bad)
-        scale = np.sqrt((g**2).sum(-1)).max(1, initial=0.0) if len(pts) else np.zeros(0)
-        res = np.sqrt((np.einsum("rn,rnk->rk", np.nan_to_num(w), g) ** 2).sum(1))
-        good = (
-            np.isfinite(w).all(1)
-            & (np.abs(w.sum(1) - 1.0) <= 1e-9 * np.maximum(1.0, np.abs(w).max(1, initial=1)))
-            & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300))
-        )
+        w, good = ring_weights(g, planar, self.RING_TOLERANCE)
         keep = pts[good]
         undefined = np.r_[near[~ok], pts[~good]]
         return RingCoordinates(
@@ -469,36 +360,9 @@ class SurfacePolygon:
         The centre is searched over the polygon and :attr:`MARGIN_RINGS` rings of vertices around
         it; ``inside`` is False where it lies outside the polygon; ``minimum`` says that the point
         was verified a local minimiser of U (see :mod:`core.center_of_mass`)."""
-        w = np.asarray(weights, dtype=np.float64)
-        single = w.ndim == 1
-        w = np.atleast_2d(w)
-        if w.ndim != 2 or w.shape[1] != len(self.corners):
-            raise SurfaceCoordsError(
-                f"weights need {len(self.corners)} columns (one per corner), got shape {w.shape}"
-            )
-        total = w.sum(1)
-        bad = np.flatnonzero(~np.isfinite(w).all(1) | ~(np.abs(total) > 1e-12 * np.abs(w).sum(1)))
-        if len(bad):
-            raise SurfaceCoordsError(
-                f"weights rows {bad[:5].tolist()} are not finite or sum to 0: give masses "
-                "that are finite and sum to non-zero (they are scaled to sum 1)"
-            )
-        solver = getattr(self, "_com", None)
-        if solver is None:
-            margin = self._margin(self.MARGIN_RINGS)
-            gm, gm3 = self._gradients_at(margin)
-            allowed = np.r_[self.inside_local, margin]
-            inside = np.r_[np.ones(len(self.inside_local), bool), np.zeros(len(margin), bool)]
-            solver = self._com = CenterOfMassSolver(
-                self.region.vertices,
-                self.region.faces,
-                allowed,
-                self.dist[allowed],
-                np.concatenate([self.gradient, gm]),
-                np.concatenate([self.gradient3, gm3]),
-                inside,
-            )
-        sp = solver.solve(w)
+        w = as_masses(weights, len(self.corners))
+        single = np.ndim(weights) == 1
+        sp = self._center_of_mass_solver().solve(w)
         face, bary, vert = self.region.face_global[sp.face], sp.barycentric, self.region.to_global[sp.vertex]
         if self.inserted is not None:  # back from the copy with inserted corners to the input
             face, bary = self.inserted.to_input_point(face, sp.xyz, self.triangles, self.input_vertices)
@@ -515,6 +379,25 @@ class SurfacePolygon:
             minimum=sp.minimum,
         )
         return out.take(0) if single else out
+
+    def _center_of_mass_solver(self) -> CenterOfMassSolver:
+        """The centre-of-mass solver of this polygon (built on first use, then kept), in the
+        region's own indices: the inside and :attr:`MARGIN_RINGS` rings around it."""
+        if getattr(self, "_com", None) is None:
+            margin = self._margin(self.MARGIN_RINGS)
+            gm, gm3 = self._gradients_at(margin)
+            allowed = np.r_[self.inside_local, margin]
+            inside = np.r_[np.ones(len(self.inside_local), bool), np.zeros(len(margin), bool)]
+            self._com = CenterOfMassSolver(
+                self.region.vertices,
+                self.region.faces,
+                allowed,
+                self.dist[allowed],
+                np.concatenate([self.gradient, gm]),
+                np.concatenate([self.gradient3, gm3]),
+                inside,
+            )
+        return self._com
 
     @property
     def sides(self) -> list[np.ndarray]:
@@ -547,7 +430,7 @@ def surface_coordinates(
     vertices (M, 3) float; faces (T, 3) int or a list of polygons; corners: n >= 3 vertex indices
     in polygon order. Returns :class:`SurfaceCoordinates` (``vertices`` (r,), ``weights`` (r, n)).
     ``exact=True`` makes every first segment exact by shooting geodesics onto the corners (slower:
-    O(path length) per pair instead of O(1); see :func:`~core.exp_map.log_map.refine_by_shooting`).
+    O(path length) per pair instead of O(1); see :func:`~core.exp_map.shooter.refine_by_shooting`).
     ``workers``: processes for the corners' propagations (None: all cores, when worth it; 1: here).
     ``outer_ring=True`` also gives the coordinates of the vertices just outside, in ``.ring``
     (:class:`RingCoordinates`; ``.with_ring()`` concatenates them with a separate inside mask);
@@ -611,212 +494,3 @@ def center_of_mass(
         .center_of_mass(weights)
         .xyz
     )
-
-
-@dataclass
-class PointCoordinates:
-    """Coordinates of one point with respect to s polygons: ``weights`` (s, n) (rows sum to 1 where
-    ``inside``, NaN elsewhere), ``inside`` (s,) bool, ``gradient`` (s, n, 2)."""
-
-    weights: np.ndarray
-    inside: np.ndarray
-    gradient: np.ndarray
-
-
-def coordinates_at_point(
-    vertices,
-    faces,
-    point: int,
-    polygons,
-    planar: str = "mean_value",
-    tangent: str = "project",
-    max_distance: float | None = None,
-) -> PointCoordinates:
-    """The paper's second scenario: coordinates of one vertex ``point`` with respect to many
-    polygons ``polygons`` (s, n) (corner indices), from a single propagation out of the point.
-
-    exp_p^{-1}(v) for every reachable v is obtained once (:func:`~core.exp_map.log_map.log_map`), so each
-    polygon then costs O(n). ``max_distance`` bounds the propagation (default: 1.1 x the largest
-    Euclidean distance from the point to a corner, grown until every corner is reached).
-    """
-    as_choice(planar, PLANAR_KINDS, "planar coordinates")
-    as_choice(tangent, TANGENT_MODES, "tangent mode")
-    V = as_vertices(vertices)
-    F, _ = triangulate(faces, V)
-    polys = as_array(polygons, "polygons", PolygonError)
-    if polys.ndim == 1 and polys.dtype != object:
-        polys = polys[None]
-    if polys.ndim != 2 or len(polys) == 0:
-        raise PolygonError(
-            f"polygons must be an (s, n) array of corner lists (s polygons of n corners), got "
-            f"shape {polys.shape}"
-        )
-    polys = np.stack([as_corner_list(row, len(V)) for row in polys])
-    pt = as_index(point, len(V), "point")
-    if not np.isin(pt, F).any():
-        raise PolygonError(f"point {pt} belongs to no face; pick a vertex of the surface")
-    if max_distance is not None:
-        max_distance = as_length(max_distance, "max_distance")
-    allc = np.unique(polys)
-    eu = np.sqrt(((V[allc] - V[pt]) ** 2).sum(1)).max()
-    h = edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
-    R = max_distance or (1.1 * eu + 2 * h)
-    for _ in range(12):
-        region, src, ct = region_around(V, F, pt, 1.2 * R)
-        loc = region.local(allc)
-        d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
-        if (loc >= 0).all() and np.isfinite(d[loc]).all():
-            break
-        R *= 2
-    else:
-        raise PolygonError(
-            "some corners cannot be reached from the point; pick polygons on its piece of surface"
-        )
-    frames = TangentFrames(ct, tangent)
-    lm = log_map(ct, frames, d, src)  # (m, 2)
-    lut = dict(zip(allc.tolist(), loc.tolist()))
-    li = np.vectorize(lut.get)(polys)
-    g = lm[li]  # (s, n, 2)
-    g = np.where(np.isfinite(g), g, 0.0)
-    wn = winding_number(g)
-    inside = (np.abs(np.rint(wn)) == 1) | on_boundary(g, d[li])
-    # only where the point is inside are the coordinates meaningful (and, for wachspress and
-    # discrete harmonic, defined): NaN elsewhere
-    w = np.full(polys.shape, np.nan)
-    if inside.any():
-        try:
-            w[inside] = planar_coordinates(g[inside], planar)
-        except UndefinedCoordinatesError as e:
-            bad = np.flatnonzero(inside)[np.asarray(e.rows, dtype=np.int64)]
-            raise UndefinedCoordinatesError(
-                f"{planar} coordinates of vertex {pt} are undefined for polygons {format_vertices(bad)} (their gradient "
-                "polygons are not convex there and the weights sum to zero); use mean_value",
-                bad,
-            ) from None
-    return PointCoordinates(weights=w, inside=inside, gradient=g)
-
-
-def geodesic_polygon(
-    vertices,
-    faces,
-    center,
-    radius: float | None = None,
-    n: int = 8,
-    tangent: str = "project",
-    rotation: float = 0.0,
-    *,
-    snap: bool = False,
-    width: float | None = None,
-    height: float | None = None,
-    reference=None,
-):
-    """Corners of a geodesic polygon around ``center``.
-
-    By default they are placed exactly, as surface points (list of :class:`SurfacePoint`): the
-    geodesics shot from the centre (a vertex or a :class:`SurfacePoint`) at angles a_k = rotation +
-    2 pi k / n and length ``radius`` (a regular n-gon), or, with ``width`` and ``height``, the 4
-    corners of a rectangle whose geodesic sides have exactly those lengths, its width axis at
-    ``rotation`` (:func:`~core.corners.placement.geodesic_rectangle`). Angle 0 is ``reference`` (a
-    direction in space, default +X) projected onto the tangent plane at the centre.
-
-    ``snap=True`` (n-gons around a vertex only) returns (n,) the vertices nearest to
-    exp_c(radius * (cos a_k, sin a_k)) instead (log map of one bounded propagation; angle 0 is the
-    centre's first ring edge): a vertex polygon, as :func:`coordinates_at_point` needs.
-    """
-    if width is not None or height is not None:
-        if width is None or height is None:
-            raise PolygonError("give both width and height for a rectangle (or neither, with radius and n)")
-        # a rectangle is always placed exactly
-        return checked_rectangle(
-            vertices,
-            faces,
-            center,
-            as_length(width, "width"),
-            as_length(height, "height"),
-            as_angle(rotation, "rotation"),
-            reference=reference,
-        )
-    as_choice(tangent, TANGENT_MODES, "tangent mode")
-    if not snap or isinstance(center, SurfacePoint):
-        radius = as_length(radius, "radius")
-        n = as_count(n, "n (the number of corners)", 3)
-        rotation = as_angle(rotation, "rotation")
-        if not isinstance(center, SurfacePoint):  # the same checks as a snapped centre (no 2.6 -> 2)
-            center = as_index(center, len(as_vertices(vertices)), "center")
-        a = rotation + 2 * np.pi * np.arange(n) / n
-        return shoot_corners(vertices, faces, center, a, np.full(n, radius), reference=reference)
-    V = as_vertices(vertices)
-    F, _ = triangulate(faces, V)
-    center = as_index(center, len(V), "center")
-    radius = as_length(radius, "radius")
-    n = as_count(n, "n (the number of corners)", 3)
-    rotation = as_angle(rotation, "rotation")
-    if not np.isin(center, F).any():
-        raise PolygonError(f"center vertex {center} belongs to no face; pick a vertex of the surface")
-    if not np.isfinite(V[center]).all():
-        raise MeshError(f"center vertex {center} has NaN/infinite coordinates")
-    region, src, ct = region_around(V, F, center, 1.3 * radius)
-    d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * radius)
-    lm = log_map(ct, TangentFrames(ct, tangent), d, src)
-    a = rotation + 2 * np.pi * np.arange(n) / n
-    target = radius * np.stack([np.cos(a), np.sin(a)], 1)
-    ok = np.isfinite(lm).all(1)
-    idx = np.flatnonzero(ok)
-    err = ((lm[idx][None] - target[:, None]) ** 2).sum(-1)  # (n, k)
-    best = np.argmin(err, axis=1)
-    off = np.sqrt(err[np.arange(n), best])
-    if (off > 0.35 * radius).any():  # a gross miss: the corner would not be near its place
-        k = int(np.argmax(off))
-        h = edge_scale(region.vertices, region.faces)
-        if radius < 4 * h:
-            # the target falls between vertices: the mesh is too coarse for so small a polygon
-            raise PolygonError(
-                f"radius {radius:g} is only {radius / h:.1f} edge lengths of the mesh around vertex "
-                f"{center} (edges ~{h:.3g}): no vertex lies near the corner at angle "
-                f"{np.degrees(a[k]):.0f} deg; pick a radius of at least {4 * h:.3g} (4 edges) or "
-                "a finer mesh"
-            )
-        raise PolygonError(
-            f"no vertex lies near the corner at angle {np.degrees(a[k]):.0f} deg, distance "
-            f"{radius:g} from vertex {center} (the surface ends or folds before); "
-            "pick a smaller radius or another centre"
-        )
-    out = region.to_global[idx[best]]
-    if len(np.unique(out)) < n:
-        raise PolygonError(f"radius {radius:g} is too small for {n} distinct corners on this mesh")
-    return out
-
-
-#: sizes tried, as fractions of a refused rectangle's, for the one that fits
-FIT_SCALES = (0.75, 0.5, 0.35, 0.25)
-
-
-def checked_rectangle(
-    vertices, faces, center, width: float, height: float, rotation: float, reference=None
-) -> list[SurfacePoint]:
-    """The corners of :func:`~core.corners.placement.geodesic_rectangle`, returned only once the polygon
-    they make has coordinates (its region, inside and injectivity checks pass, as
-    :func:`surface_coordinates` will run them). Otherwise :class:`PolygonError` with the reason and
-    the largest of :data:`FIT_SCALES` times the size that does, when one does."""
-
-    def build(s: float) -> list[SurfacePoint]:
-        corners = geodesic_rectangle(
-            vertices, faces, center, s * width, s * height, rotation, reference=reference
-        )
-        SurfacePolygon(vertices, faces, corners)
-        return corners
-
-    try:
-        return build(1.0)
-    except (PolygonError, MeshError) as ex:
-        reason = ex
-    for s in FIT_SCALES:
-        try:
-            build(s)
-        except (PolygonError, MeshError):
-            continue
-        raise PolygonError(
-            f"a {width:g} x {height:g} rectangle has no coordinates here ({reason}); a "
-            f"{s * width:.3g} x {s * height:.3g} one does"
-        ) from None
-    raise reason

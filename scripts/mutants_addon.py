@@ -189,7 +189,7 @@ CORE = [
         "placer: a moved centre reuses the last region without checking that its ball fits",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/frame.py",
                 "    if np.linalg.norm(x - R.vertices[fr0.src]) + reach > reach0:\n        return None\n",
                 "    if False:\n        return None\n",
             )

@@ -98,7 +98,7 @@ MUTANTS = [
         "no rescale to d(p) after the tangent projection",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/frames.py",
                 "        out = np.stack([np.where(flat, 1.0, x / ln), np.where(flat, 0.0, y / ln)], -1)\n",
                 "        out = np.stack([np.where(flat, 1.0, x), np.where(flat, 0.0, y)], -1)\n",
             )
@@ -109,7 +109,7 @@ MUTANTS = [
         "flatten without Welch-Witkin's 2 pi angle scaling",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/frames.py",
                 "            ang = self.scale[p] * (self.start[corner] + phi)\n",
                 "            ang = self.start[corner] + phi\n",
             )
@@ -141,7 +141,7 @@ MUTANTS = [
         "decal rotation ignored",
         [
             (
-                "core/reconstruct/correspondence.py",
+                "core/outputs/interpolation.py",
                 "    uv = uv @ np.array([[c, s], [-s, c]])\n",
                 "    uv = uv\n",
             )
@@ -152,7 +152,7 @@ MUTANTS = [
         "decal rotation sign reversed",
         [
             (
-                "core/reconstruct/correspondence.py",
+                "core/outputs/interpolation.py",
                 "    c, s = np.cos(rotation), np.sin(rotation)\n",
                 "    c, s = np.cos(rotation), np.sin(-rotation)\n",
             )
@@ -229,7 +229,7 @@ MUTANTS = [
         "colour interpolation's corner order (values rolled by one corner)",
         [
             (
-                "core/reconstruct/correspondence.py",
+                "core/outputs/interpolation.py",
                 "    return w @ v if v.ndim > 1 else w @ v\n",
                 "    return w @ np.roll(v, 1, axis=0)\n",
             )
@@ -296,7 +296,7 @@ MUTANTS = [
         "shooter: direction not turned across an edge",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/shooter.py",
                 "            d[g2] = along[:, None] * eu - across[:, None] * w_new\n",
                 "            d[g2] = along[:, None] * eu + across[:, None] * w_new\n",
             )
@@ -307,7 +307,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): direction not turned across an edge",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/shooter.py",
                 "                d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2\n",
                 "                d0, d1, d2 = along * q0 + across * v0, along * q1 + across * v1, along * q2 + across * v2\n",
             )
@@ -318,7 +318,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): a touching exit not ranked last",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/shooter.py",
                 "                            s = 1e300  # rank touching exits last\n",
                 "                            pass\n",
             )
@@ -330,7 +330,7 @@ MUTANTS = [
         "shooter: a ray through a vertex leaves it at its whole angle Theta, not Theta / 2 (turns back)",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/shooter.py",
                 "        half = ct._half_angle = 0.5 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
                 "        half = ct._half_angle = 1.0 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
             )
@@ -343,7 +343,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): a ray through a vertex crosses the exit edge as anywhere else",
         [
             (
-                "core/exp_map/log_map.py",
+                "core/exp_map/shooter.py",
                 "                if arrive:  # through it\n",
                 "                if False:\n",
             )
@@ -414,7 +414,7 @@ MUTANTS = [
         "decal flip mirrors v instead of u",
         [
             (
-                "core/reconstruct/correspondence.py",
+                "core/outputs/interpolation.py",
                 "        uv[:, 0] = -uv[:, 0]\n",
                 "        uv[:, 1] = -uv[:, 1]\n",
             )
@@ -425,7 +425,7 @@ MUTANTS = [
         "regular n-gon target not rotated to a horizontal first side",
         [
             (
-                "core/reconstruct/correspondence.py",
+                "core/outputs/interpolation.py",
                 "    a = -np.pi / 2 - np.pi / n + 2 * np.pi * np.arange(n) / n\n",
                 "    a = -np.pi / 2 + 2 * np.pi * np.arange(n) / n\n",
             )
@@ -441,7 +441,7 @@ MUTANTS = [
         "geodesic_polygon ignores its rotation",
         [
             (
-                "core/pipeline.py",
+                "core/corners/polygon.py",
                 "    a = rotation + 2 * np.pi * np.arange(n) / n\n    target = radius * np.stack([np.cos(a), np.sin(a)], 1)\n",
                 "    a = 2 * np.pi * np.arange(n) / n\n    target = radius * np.stack([np.cos(a), np.sin(a)], 1)\n",
             )
@@ -472,7 +472,7 @@ MUTANTS = [
     ),
     Mutant(
         "project mode projects folded one-rings too (no intrinsic fallback)",
-        [("core/exp_map/log_map.py", "            self.folded[ct.p[flip]] = True\n", "            pass\n")],
+        [("core/exp_map/frames.py", "            self.folded[ct.p[flip]] = True\n", "            pass\n")],
         [f"{INJ}::test_a_thin_fold_inside_the_polygon_leaves_no_hole"],
     ),
     Mutant(
@@ -567,8 +567,8 @@ MUTANTS = [
         "outer ring keeps rows that are no coordinates (no centre-of-mass check)",
         [
             (
-                "core/pipeline.py",
-                "            & (res <= self.RING_TOLERANCE * np.maximum(scale, 1e-300))\n",
+                "core/outputs/coordinates.py",
+                "        & (res <= tolerance * np.maximum(scale, 1e-300))\n",
                 "",
             )
         ],
@@ -578,10 +578,10 @@ MUTANTS = [
         "outer ring's negative coordinates clipped to zero (renormalised)",
         [
             (
-                "core/pipeline.py",
-                "                w[rows] = planar_coordinates(g[rows], planar)\n",
-                "                w[rows] = np.abs(planar_coordinates(g[rows], planar))\n"
-                "                w[rows] /= w[rows].sum(1, keepdims=True)\n",
+                "core/outputs/coordinates.py",
+                "            w[rows] = planar_coordinates(g[rows], planar)\n",
+                "            w[rows] = np.abs(planar_coordinates(g[rows], planar))\n"
+                "            w[rows] /= w[rows].sum(1, keepdims=True)\n",
             )
         ],
         ["tests/core/test_decal_edge.py::test_outer_ring_has_linear_precision_on_the_plane"],
@@ -591,7 +591,7 @@ MUTANTS = [
         "geodesic_polygon snaps its corners to vertices by default",
         [
             (
-                "core/pipeline.py",
+                "core/corners/polygon.py",
                 "    rotation: float = 0.0,\n    *,\n    snap: bool = False,\n",
                 "    rotation: float = 0.0,\n    *,\n    snap: bool = True,\n",
             )
@@ -602,7 +602,7 @@ MUTANTS = [
         "Placer reuses a centre's region for another centre",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/frame.py",
                 "            if k == key and r >= reach:\n",
                 "            if r >= reach:\n",
             )
@@ -613,9 +613,9 @@ MUTANTS = [
         "a rectangle whose corners insertion put onto edges is refused (the allowance for the move dropped)",
         [
             (
-                "core/corners/placement.py",
-                "                0 < snap and side_miss <= SIDE_RTOL + snap and abs(res[4])",
-                "                0 > snap and side_miss <= SIDE_RTOL + snap and abs(res[4])",
+                "core/corners/rectangle.py",
+                "        0 < snap and side_miss <= SIDE_RTOL + snap and diagonal_miss <= SIDE_RTOL\n",
+                "        0 > snap and side_miss <= SIDE_RTOL + snap and diagonal_miss <= SIDE_RTOL\n",
             )
         ],
         [
@@ -626,7 +626,7 @@ MUTANTS = [
         "a moved centre is inserted into the last region at the wrong point (barycentrics reversed)",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/frame.py",
                 "[SurfacePoint(int(cand[j]), _clean(bc[[j]])[0])])\n",
                 "[SurfacePoint(int(cand[j]), _clean(bc[[j]])[0][::-1])])\n",
             )
@@ -639,7 +639,7 @@ MUTANTS = [
         "the rectangle's Newton step takes a side's direction at its source the wrong way round",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/side_lengths.py",
                 "            tangents[(s, t)] = -back[j]\n",
                 "            tangents[(s, t)] = back[j]\n",
             )
@@ -725,7 +725,7 @@ MUTANTS = [
         "a point inserted into a copy of the mesh named as a vertex of it",
         [
             (
-                "core/mesh/tables.py",
+                "core/errors.py",
                 "    extra = idx >= n_input if n_input is not None else np.zeros(len(idx), dtype=bool)\n",
                 "    extra = np.zeros(len(idx), dtype=bool)\n",
             )
@@ -830,7 +830,7 @@ MUTANTS = [
         "geodesic_polygon's rectangle returned without checking that it has coordinates",
         [
             (
-                "core/pipeline.py",
+                "core/corners/polygon.py",
                 "        SurfacePolygon(vertices, faces, corners)\n        return corners\n",
                 "        return corners\n",
             )

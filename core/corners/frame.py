@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MeshError, PolygonError
-from ..exp_map.log_map import Shooter
+from ..exp_map.shooter import Shooter
 from ..mesh.tables import CornerTable, Region, extract_region, faces_near
 from ..region.local import edge_scale, region_around
 from .surface_point import SurfacePoint, barycentric_of, insert_points, validate_surface_points

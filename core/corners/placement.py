@@ -1,7 +1,7 @@
 """Exact placement of geodesic polygons: corners shot from a centre along geodesics.
 
 A corner is exp_c(r (cos a, sin a)): the straightest geodesic of length r leaving the centre c at
-angle a in c's tangent plane (:class:`~core.exp_map.log_map.Shooter`, unfolded exactly triangle by
+angle a in c's tangent plane (:class:`~core.exp_map.shooter.Shooter`, unfolded exactly triangle by
 triangle), ending at a surface point -- no snapping to vertices.
 
 * :func:`shoot_corners` -- given angles and lengths (a regular n-gon: equal lengths, equal steps);

@@ -8,7 +8,8 @@ import numpy as np
 
 from ..distances.geodesic import distance_jobs
 from ..errors import PolygonError
-from ..exp_map.log_map import Shooter, first_segments
+from ..exp_map.log_map import first_segments
+from ..exp_map.shooter import Shooter
 from ..mesh.tables import CornerTable, extract_region
 from .frame import CenterFrame
 from .surface_point import SurfacePoint, insert_points

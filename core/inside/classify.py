@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import MeshError, PolygonError, format_vertices
-from ..exp_map.log_map import TangentFrames, exp_map_inverse, first_segments
+from ..exp_map.frames import TangentFrames
+from ..exp_map.log_map import exp_map_inverse, first_segments
 from ..mesh.tables import connected_components, face_edges
 from ..region.local import LocalDistances
 from .sides import distance_to_sides, enclosed, trace_sides

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SurfaceCoordsError
 from ..inside.winding import on_boundary, winding_number
 
 #: a zero of the interpolated field is in a triangle when its barycentric coordinates are all
@@ -122,6 +123,22 @@ def minimise_on_triangles(U: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.
     r = np.arange(len(U))
     a, b = cand[r, k, 0], cand[r, k, 1]
     return np.stack([1 - a - b, a, b], -1), val[r, k]
+
+
+def as_masses(weights, n: int) -> np.ndarray:
+    """``weights`` (n,) or (r, n) as an (r, n) float array of masses, refused (naming the rows)
+    where a row is not finite or sums to 0 (they are scaled to sum 1 by the solver)."""
+    w = np.atleast_2d(np.asarray(weights, dtype=np.float64))
+    if w.ndim != 2 or w.shape[1] != n:
+        raise SurfaceCoordsError(f"weights need {n} columns (one per corner), got shape {w.shape}")
+    total = w.sum(1)
+    bad = np.flatnonzero(~np.isfinite(w).all(1) | ~(np.abs(total) > 1e-12 * np.abs(w).sum(1)))
+    if len(bad):
+        raise SurfaceCoordsError(
+            f"weights rows {bad[:5].tolist()} are not finite or sum to 0: give masses "
+            "that are finite and sum to non-zero (they are scaled to sum 1)"
+        )
+    return w
 
 
 class CenterOfMassSolver:

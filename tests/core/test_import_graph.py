@@ -55,8 +55,11 @@ def imports_of(name: str, path: Path, modules: dict) -> list[tuple[str, list[str
     depth; only imports of project modules are kept."""
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
     is_package = path.name == "__init__.py"
+    typing_only = _type_checking_nodes(tree)
     out = []
     for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
         if isinstance(node, ast.Import):
             for alias in node.names:
                 if alias.name in modules:
@@ -72,6 +75,17 @@ def imports_of(name: str, path: Path, modules: dict) -> list[tuple[str, list[str
                     taken.append(alias.name)
             if taken and target in modules:
                 out.append((target, taken, node.lineno))
+    return out
+
+
+def _type_checking_nodes(tree: ast.AST) -> set[int]:
+    """ids of the nodes inside ``if TYPE_CHECKING:`` blocks: imports for annotations only, which
+    never run, so they make no cycle."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and ast.unparse(node.test) in ("TYPE_CHECKING", "typing.TYPE_CHECKING"):
+            for stmt in node.body:
+                out.update(id(n) for n in ast.walk(stmt))
     return out
 
 
@@ -178,6 +192,14 @@ def test_find_cycle_names_a_planted_cycle_and_accepts_a_chain():
 )
 def test_relative_imports_resolve_to_the_module_python_loads(importer, is_package, module, level, expected):
     assert _resolve(importer, is_package, module, level) == expected
+
+
+def test_imports_for_annotations_only_make_no_edge(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .b import g\n", encoding="utf-8"
+    )
+    assert imports_of("pkg.m", path, {"pkg.m": path, "pkg.b": path}) == []
 
 
 def test_the_graph_holds_lazy_imports_inside_functions(tmp_path):

@@ -24,7 +24,7 @@ from references import (
 )
 
 import core
-from core.exp_map.log_map import Shooter
+from core.exp_map.shooter import Shooter
 from core.mesh import shapes
 from core.mesh.tables import CornerTable
 

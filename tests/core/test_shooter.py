@@ -8,7 +8,7 @@ through their apex (Polthier and Schmies' straightest geodesics)."""
 import numpy as np
 import pytest
 
-from core.exp_map.log_map import Shooter
+from core.exp_map.shooter import Shooter
 from core.mesh import shapes
 from core.mesh.tables import CornerTable, extract_region, faces_near
 from core.mesh.triangulation import triangulate

@@ -293,7 +293,7 @@ def test_exact_mode_matches_traced_geodesics(shared_mesh, name, center, radius):
 def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
     """exp_p(exp_p^{-1}(v_i)) = v_i: a straightest geodesic shot from p along g_i for |g_i| = d(p, v_i)
     ends on v_i (fast estimate: within a fraction of an edge; exact mode: to rounding)."""
-    from core.exp_map.log_map import Shooter
+    from core.exp_map.shooter import Shooter
 
     V, faces = shared_mesh("spot.obj")
     corners = core.geodesic_polygon(V, faces, 100, 0.12, 8, snap=True)
@@ -315,7 +315,7 @@ def test_exp_map_inverse_shoots_onto_the_corners(shared_mesh):
 
 
 def test_shooter_draws_straight_lines_on_the_plane():
-    from core.exp_map.log_map import Shooter
+    from core.exp_map.shooter import Shooter
     from core.mesh.tables import CornerTable
 
     V, F = shapes.grid(31, size=2.0, jitter=0.3, seed=9)
