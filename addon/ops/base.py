@@ -11,7 +11,7 @@ import bpy
 from bpy.props import EnumProperty
 
 from ... import core
-from ...core import geodesic
+from ...core.distances import geodesic
 from .. import arguments, coords, geodesic_library, jobs, meshdata, names, preferences, selection
 from ..errors import UserError
 

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""A decal's corners from its point, size and angle (:mod:`core.placement`), with the redo caches.
+"""A decal's corners from its point, size and angle (:mod:`core.corners.placement`), with the redo caches.
 
 Redo-panel tweaks reuse what was computed: the cursor's snap is cached per (geometry, location), the
 corners and coordinates per placement, and the geometry's ``core.Placer`` (its regions and last solve),

@@ -2,7 +2,7 @@
 
 pygeodesic segfaults on non-manifold edges and duplicate faces, prints and returns None when a
 vertex is unused, and has undefined behaviour on degenerate triangles: :class:`GeodesicSolver`
-only accepts a :class:`~core.mesh.Region` that :func:`~core.mesh.validate_region` passed.
+only accepts a :class:`~core.mesh.tables.Region` that :func:`~core.mesh.tables.validate_region` passed.
 """
 
 from __future__ import annotations
@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MeshError
+from ..errors import MeshError
 
 
-class _WideIndexNumpy(types.ModuleType):
+class WideIndexNumpy(types.ModuleType):
     """NumPy as pygeodesic's module sees it, except that its int32 ``zeros`` are int64.
 
     ``geodesicDistances`` writes ``best_source()`` of every vertex into an int32 array; for a
@@ -45,12 +45,12 @@ class _WideIndexNumpy(types.ModuleType):
         return np.zeros(shape, dtype, *args, **kwargs)
 
 
-def _load_pygeodesic():
+def load_pygeodesic():
     """pygeodesic's extension module, with the int32 overflow of bounded propagations defused."""
     import pygeodesic.geodesic as geo  # imported lazily: core must import without it
 
-    if not isinstance(geo.__dict__.get("numpy"), _WideIndexNumpy):
-        geo.numpy = _WideIndexNumpy("numpy")
+    if not isinstance(geo.__dict__.get("numpy"), WideIndexNumpy):
+        geo.numpy = WideIndexNumpy("numpy")
     return geo
 
 
@@ -62,7 +62,7 @@ class GeodesicSolver:
     """
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
-        _geo = _load_pygeodesic()
+        _geo = load_pygeodesic()
         if len(faces) == 0:
             raise MeshError("the region around the polygon has no faces")
         v = np.ascontiguousarray(vertices, dtype=np.float64)
@@ -100,7 +100,7 @@ START_TIMEOUT = 120.0
 #: in "automatic" mode, start a pool only when the rest of the work, run here, would take longer
 #: than this many pool start-ups
 START_WORTH = 1.0
-_BOOT = "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); from core import _worker; _worker.main()"
+_BOOT = "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); from core.distances import worker; worker.main()"
 
 
 def resolve_workers(workers: int | None) -> int:
@@ -135,7 +135,7 @@ def worker_paths() -> list[str]:
     process's own path."""
     import importlib.util
 
-    out = [str(Path(__file__).resolve().parents[1])]
+    out = [str(Path(__file__).resolve().parents[2])]
     spec = importlib.util.find_spec("pygeodesic")
     if spec is not None and spec.submodule_search_locations:
         out.append(str(Path(list(spec.submodule_search_locations)[0]).resolve().parent))
@@ -341,6 +341,11 @@ def worker_pool(size: int, start: bool = True) -> WorkerPool | None:
         return _POOL
 
 
+def running_pool() -> WorkerPool | None:
+    """The process's pool if it runs, else None (nothing is started, replaced or closed)."""
+    return _POOL
+
+
 def shutdown_workers() -> None:
     """Stop the worker processes (started again on demand)."""
     global _POOL
@@ -395,7 +400,7 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
     a second death raises :class:`~core.errors.WorkerError`; either way nothing half-computed is
     returned. When no pool can start at all (no interpreter), everything runs here.
     """
-    from .errors import WorkerError
+    from ..errors import WorkerError
 
     norm = []
     for v, f, s, r in jobs:

@@ -3,7 +3,7 @@ bound no disc.
 
 A vertex is inside when its gradient polygon (exp_p^{-1} of the corners) winds around the origin
 (Rustamov 2010, section 4) *and* the polygon's traced geodesic sides enclose it
-(:mod:`core.sides`). The second construction selects the polygon's own piece among the vertices
+(:mod:`core.inside.sides`). The second construction selects the polygon's own piece among the vertices
 that wind (beyond a thin part, far vertices can wind too) and checks the first: an enclosed vertex
 whose gradient polygon does not wind, away from the sides, is refused, never returned.
 """
@@ -14,20 +14,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import MeshError, PolygonError
-from .exp_map import TangentFrames, exp_map_inverse, first_segments
-from .mesh import _fmt, connected_components, face_edges
-from .polygon import on_boundary, winding_number
-from .region import LocalDistances
+from ..errors import MeshError, PolygonError, format_vertices
+from ..exp_map.frames import TangentFrames
+from ..exp_map.log_map import exp_map_inverse, first_segments
+from ..mesh.tables import connected_components, face_edges
+from ..region.local import LocalDistances
 from .sides import distance_to_sides, enclosed, trace_sides
+from .winding import on_boundary, winding_number
 
 
 @dataclass
 class InsideSet:
     """The vertices inside or on the polygon, with their gradient polygons.
 
-    ``vertices`` (r,) region-local indices; ``candidates`` (q,) every vertex whose gradient polygon
-    was built (what the construction read, with their one-rings); ``gradient`` (r, n, 2) tangent
+    ``vertices`` (r,) region-local indices; ``gradient`` (r, n, 2) tangent
     coordinates and ``gradient3`` (r, n, 3) the same vectors in space; ``segment_corner``,
     ``segment_phi`` (r, n) the first segment of each geodesic (corner of the corner table it leaves
     through, angle in it); ``frames`` the tangent frames; ``orientation`` +1 or -1 (the winding
@@ -35,7 +35,6 @@ class InsideSet:
     """
 
     vertices: np.ndarray
-    candidates: np.ndarray
     gradient: np.ndarray
     gradient3: np.ndarray
     segment_corner: np.ndarray
@@ -57,7 +56,7 @@ class InsideSet:
     #: region-local vertices the traced sides enclose, away from them, that the winding does not
     #: put inside (the two constructions disagree: refused)
     disagree: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    #: the traced sides (:class:`~core.sides.TracedSide`), when the classification traced them
+    #: the traced sides (:class:`~core.inside.sides.TracedSide`), when the classification traced them
     sides: list | None = None
     #: the polygon's centre (region-local vertex minimising sum_i d_i^2) and its gradient polygon (n, 2)
     reference: int = -1
@@ -166,7 +165,6 @@ def classify_inside(
     sign = w[rows]
     return InsideSet(
         vertices=np.flatnonzero(inside_local),
-        candidates=cand,
         gradient=g[rows],
         gradient3=frames.lift(cand[rows][:, None], g[rows]),
         segment_corner=fs.corner[rows],
@@ -189,7 +187,7 @@ def classify_inside(
 def _traced_enclosure(
     local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float
 ) -> tuple | None:
-    """(traced sides, :class:`~core.sides.Enclosure`) of the polygon on its region, or None when
+    """(traced sides, :class:`~core.inside.sides.Enclosure`) of the polygon on its region, or None when
     a side's length is not known there yet."""
     n = len(local.corners)
     L = local.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]
@@ -379,7 +377,7 @@ def refuse_degenerate(local: LocalDistances, inside: InsideSet) -> None:
     if not 4 * np.pi * area >= DEGENERATE_QUOTIENT * perimeter**2:
         names = local.region.to_global[local.corners]
         raise PolygonError(
-            f"the corners are (nearly) collinear: the polygon on corners {_fmt(names, limit=12)} has an area of "
+            f"the corners are (nearly) collinear: the polygon on corners {format_vertices(names, limit=12)} has an area of "
             f"{area:.3g} for a perimeter of {perimeter:.3g} (it would need at least "
             f"{DEGENERATE_QUOTIENT * perimeter**2 / (4 * np.pi):.3g}); pick corners that span an area, not a line"
         )
@@ -409,9 +407,9 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
                 f"corner {int(names[j])} to {int(names[(j + 1) % n])}"
             )
         else:
-            where = f"vertices {_fmt(to_global[twice])} lie inside it twice"
+            where = f"vertices {format_vertices(to_global[twice])} lie inside it twice"
         raise PolygonError(
-            f"the corner order crosses itself: {where} (corners in the order given: {_fmt(names, limit=12)}); "
+            f"the corner order crosses itself: {where} (corners in the order given: {format_vertices(names, limit=12)}); "
             "list the corners in order around the polygon, each next to its neighbours"
         )
     if len(inside.holes):
@@ -420,7 +418,7 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
         raise PolygonError(
             "the polygon is too large to be injective: the shortest geodesics from corner "
             f"{int(names[inside.cut_corner])} switch to another way around (a bump, a tube-like part such as a "
-            f"limb, or a hole) next to vertices {_fmt(to_global[inside.cut])} inside it, away from every side: "
+            f"limb, or a hole) next to vertices {format_vertices(to_global[inside.cut])} inside it, away from every side: "
             "that corner's cut locus crosses the polygon (its sides may wind around the part), so they bound "
             "no disc; pick corners closer together, all on one side of that part"
         )
@@ -432,13 +430,13 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             "the polygon is too large to be injective: its geodesic sides do not bound a unique "
             "region (it wraps around the surface, or around a thin or sharp part: "
             f"{len(inside.wrong)} vertices next to its inside, near corner {int(names[c])} (vertices "
-            f"{_fmt(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
+            f"{format_vertices(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
             "of mass exists; pick corners closer together or away from that part"
         )
     if len(inside.disagree):
         raise PolygonError(
             f"the polygon is too large to be injective: its geodesic sides enclose {len(inside.disagree)} vertices "
-            f"(e.g. {_fmt(to_global[inside.disagree])}) from which the directions to the corners do not go around "
+            f"(e.g. {format_vertices(to_global[inside.disagree])}) from which the directions to the corners do not go around "
             "it (its sides wind around a part of the surface, or the mesh folds there); pick corners closer "
             "together, away from thin parts and folds"
         )
@@ -454,7 +452,7 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
     nrm = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     turned = ((nrm[:, None, :] * inside.frames.normal[F]).sum(-1) <= 0).any(1)
     fold = np.flatnonzero(near & turned)
-    where = _fmt(g[hole])
+    where = format_vertices(g[hole])
     if len(fold):
         f = int(fold[0])
         P = V[F[f]]
@@ -466,7 +464,7 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
         thick = np.linalg.norm(nrm[f]) / np.sqrt((b * b).sum(1)).max()
         raise MeshError(
             f"a face inside the polygon is folded over onto its neighbours (the triangle on vertices "
-            f"{_fmt(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
+            f"{format_vertices(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
             f"directions to the corners at vertices {where} next to it are not defined, so the polygon would "
             "have a hole there; select those vertices and run Mesh > Clean Up > Degenerate Dissolve with a "
             f"Merge Distance of about {2 * thick:.2g}, or move the polygon off the fold"
