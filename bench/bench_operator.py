@@ -115,7 +115,8 @@ def main():
     for mode, t in rows:
         ok = "ok" if t < TARGET_S else "MISSED"
         print(
-            f"| wavy grid 316x316 | {len(me.vertices):,} | {len(corners)} | {inside:,} | {mode} | {t:.3f} | {core_t:.3f} | "
+            f"| wavy grid 316x316 | {len(me.vertices):,} | {len(corners)} | {inside:,} | {mode} | {t:.3f} "
+            f"| {core_t:.3f} | "
             f"< {TARGET_S:.0f} s ({ok}) |"
         )
     print()

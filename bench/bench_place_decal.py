@@ -90,7 +90,8 @@ def main():
         f"{bpy.app.version_string}\n"
     )
     print(
-        f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} vertices. "
+        f"Wavy grid 316x316 ({len(me.vertices):,} vertices), rectangle 0.34 x 0.24 holding {inside:,} "
+        "vertices. "
         f"Core alone for the size step: corners {t_corners:.3f} s (rectangle with exact geodesic sides), "
         f"coordinates {t_coords:.3f} s.\n"
     )

@@ -124,8 +124,10 @@ def table1():
             core.SurfacePolygon(V, F, corners, exact=True, workers=1).coordinates()
             etxt = f"{time.perf_counter() - t:.2f}"
         print(
-            f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
-            f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
+            f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | "
+            f"{m['pre']:.3f} | "
+            f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | "
+            f"{m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
             f"{pp / m['total']:.0f}x | {btxt} | {ratio} | {etxt} |"
         )
     print()
@@ -143,7 +145,8 @@ def scaling():
         best = measure(V, F, corners)
         first = first or best["total"]
         print(
-            f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |"
+            f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | "
+            f"{best['total'] / first:.2f}x |"
         )
     print()
 
@@ -199,7 +202,8 @@ def parallel():
         goal = "—" if w == 1 else f"≥ 0.8: {'met' if eff >= 0.8 else 'MISSED'}"
         mode = f"{w} ({run['mode']})"
         print(
-            f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | {first / total:.2f}x "
+            f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | "
+            f"{first / total:.2f}x "
             f"| {eff:.2f} | {goal} |"
         )
     print()
@@ -210,7 +214,8 @@ def regions():
     region method before; still the fallback), all in this run."""
     print("### Certified regions — speed against eight full propagations, region size against the polygon\n")
     print(
-        "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k per corner "
+        "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k "
+        "per corner "
         "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -246,8 +251,10 @@ def regions():
             goals.append(f"≤ 3x faces: {'met' if big <= 3 * poly_faces else 'MISSED'}")
         goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
         print(
-            f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} | {ours:.3f} "
-            f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | {f'{ratio:.0f}x' if ratio else '—'} "
+            f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} "
+            f"| {ours:.3f} "
+            f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | "
+            f"{f'{ratio:.0f}x' if ratio else '—'} "
             f"| {'; '.join(goals)} |"
         )
     print("\n8 full propagations: measured for the target rows, from 2 of the 8 for the others.\n")
@@ -295,7 +302,8 @@ def shooter():
         f"The scalar path is taken for at most {Shooter.SCALAR_RAYS} rays.\n"
     )
     print(
-        "| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / scalar |"
+        "| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / "
+        "scalar |"
     )
     print("|---|---|---|---|---|")
     for k in (1, 4, 8, 64):
@@ -329,7 +337,8 @@ def correspondence():
     least U)."""
     print("### Correspondence — camel poses, against the brute-force minimiser of U\n")
     print(
-        "| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser (edges) "
+        "| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser "
+        "(edges) "
         "| median (edges) | correspond (s) |"
     )
     print("|---|---|---|---|---|---|---|")
@@ -466,8 +475,10 @@ def results_header(started, load_before, load_after, seconds, chosen, versions):
         [
             "# Benchmark results",
             "",
-            "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures measured",
-            "in the same run; compare runs only on the same machine and load. What each table measures and why:",
+            "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures "
+            "measured",
+            "in the same run; compare runs only on the same machine and load. What each table measures and "
+            "why:",
             "the docstrings of `bench/run.py`, `bench/bench_operator.py` and `bench/bench_place_decal.py`.",
             "",
             "| | |",
@@ -476,7 +487,8 @@ def results_header(started, load_before, load_after, seconds, chosen, versions):
             f"| commit | {commit()} |",
             f"| machine | {machine()} |",
             (
-                f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the start, "
+                f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the "
+                "start, "
                 f"{' / '.join(f'{x:.2f}' for x in load_after)} at the end |"
             ),
             f"| software | {versions} |",

@@ -42,14 +42,14 @@ PIP_PLATFORM = {
 
 # sha256 of every wheel the manifest lists, as published on PyPI: a fresh machine bundles the same bytes
 WHEEL_SHA256 = {
-    "pygeodesic-0.1.11-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl": "054242d85e7c7ed0c65d8de94aebb869c0a29b0b1719bfbc4f321088159e5255",
-    "pygeodesic-0.1.11-cp313-cp313-manylinux_2_17_x86_64.manylinux2014_x86_64.whl": "667dbfc3692b0d205140275157e6275d05910de9b3cecadff2d439ebb5386e8d",
-    "pygeodesic-0.1.11-cp311-cp311-win_amd64.whl": "e8aad25facf737ce70669e6bf16056426ae0f786721f272077ee6fbc2dfdff1c",
-    "pygeodesic-0.1.11-cp313-cp313-win_amd64.whl": "a76e838faf172001a12ca4cab6f6df17fc5e8cba13dd2317675df83e8a14c9ae",
-    "pygeodesic-0.1.11-cp311-cp311-macosx_11_0_arm64.whl": "a6bde2fef5e06e6d3579bae9273dde166e068abd67616c76b96be10cd70ef9e9",
-    "pygeodesic-0.1.11-cp313-cp313-macosx_11_0_arm64.whl": "4ebb75522b7e668a056ae33958d912dfbf5f6926048eb581cd1411c109a60475",
-    "pygeodesic-0.1.11-cp311-cp311-macosx_10_9_x86_64.whl": "02228e385e8ae35d520f9de8872063f88a1faf475e396a3363617b83a2fb51d3",
-    "pygeodesic-0.1.11-cp313-cp313-macosx_10_13_x86_64.whl": "223e77235d0cefafb9b37ab2bcd8b99f94d4f819dfcf18c32e6f83d270eaf614",
+    "pygeodesic-0.1.11-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl": "054242d85e7c7ed0c65d8de94aebb869c0a29b0b1719bfbc4f321088159e5255",  # noqa: E501
+    "pygeodesic-0.1.11-cp313-cp313-manylinux_2_17_x86_64.manylinux2014_x86_64.whl": "667dbfc3692b0d205140275157e6275d05910de9b3cecadff2d439ebb5386e8d",  # noqa: E501
+    "pygeodesic-0.1.11-cp311-cp311-win_amd64.whl": "e8aad25facf737ce70669e6bf16056426ae0f786721f272077ee6fbc2dfdff1c",  # noqa: E501
+    "pygeodesic-0.1.11-cp313-cp313-win_amd64.whl": "a76e838faf172001a12ca4cab6f6df17fc5e8cba13dd2317675df83e8a14c9ae",  # noqa: E501
+    "pygeodesic-0.1.11-cp311-cp311-macosx_11_0_arm64.whl": "a6bde2fef5e06e6d3579bae9273dde166e068abd67616c76b96be10cd70ef9e9",  # noqa: E501
+    "pygeodesic-0.1.11-cp313-cp313-macosx_11_0_arm64.whl": "4ebb75522b7e668a056ae33958d912dfbf5f6926048eb581cd1411c109a60475",  # noqa: E501
+    "pygeodesic-0.1.11-cp311-cp311-macosx_10_9_x86_64.whl": "02228e385e8ae35d520f9de8872063f88a1faf475e396a3363617b83a2fb51d3",  # noqa: E501
+    "pygeodesic-0.1.11-cp313-cp313-macosx_10_13_x86_64.whl": "223e77235d0cefafb9b37ab2bcd8b99f94d4f819dfcf18c32e6f83d270eaf614",  # noqa: E501
 }
 
 

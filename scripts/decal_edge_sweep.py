@@ -68,7 +68,8 @@ def main():
                     if np.isfinite(dd).any():
                         worst = max(worst, float(np.nanmax(dd)))
                 print(
-                    f"{name} {frac:.2f}: {frac * diag * 2 / 3 / h:.0f} edges across, worst {worst:.1e} of the decal, "
+                    f"{name} {frac:.2f}: {frac * diag * 2 / 3 / h:.0f} edges across, worst {worst:.1e} of "
+                    "the decal, "
                     f"{unc}/{tot} crossings in faces without coordinates, {len(res.ring.undefined)} undefined"
                 )
 

@@ -77,11 +77,12 @@ res.gradient          # (r, n, 2) gradient polygons exp_p^-1(v_i), mesh length u
 res.sides             # n exact geodesic polylines (k_i, 3), corner i -> corner i+1
 
 core.interpolate(res.weights, values)       # values (n,) or (n, k): scalars, vectors, colours
-core.decal_uv(res.weights)                  # quad -> unit square, n-gon -> regular n-gon; target=, rotation=, flip=, scale=
-res = core.surface_coordinates(V, faces, corners, outer_ring=True)   # also the ring of vertices just outside (2: two rings)
+core.decal_uv(res.weights)                  # quad -> unit square, n-gon -> regular n-gon
+                                            # (options: target=, rotation=, flip=, scale=)
+res = core.surface_coordinates(V, faces, corners, outer_ring=True)  # and the ring just outside (2: two)
 res.ring.vertices, res.ring.weights         # (k,), (k, n): the same formula outside (see method.md)
 v, w, inside = res.with_ring()              # inside rows then ring rows, the inside mask kept apart
-core.decal_uv(w)                            # UVs that continue across the sides: clip them at the target per pixel
+core.decal_uv(w)                            # UVs continuing across the sides: clip at the target per pixel
 core.center_of_mass(V, faces, corners, w)   # (n,) -> (3,) point on the surface; (r, n) -> (r, 3)
 core.center_of_mass(V, faces, corners, res) # the result itself: reconstructs with its tangent / exact
                                             # (or pass the same tangent=, exact= as for the weights)
@@ -289,7 +290,8 @@ def settings_section():
         [
             "## Preferences",
             "",
-            "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an option",
+            "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an "
+            "option",
             "a caller leaves unset.",
             "",
             "| property | label | type | default | range | description |",

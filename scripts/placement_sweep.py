@@ -64,7 +64,8 @@ def main():
                 res = core.surface_coordinates(V, F, pts, workers=1)
                 placed += 1
                 print(
-                    f"{name} point {k} (face {f}, rotation {rot:.2f}): placed, {len(res.vertices)} vertices inside, "
+                    f"{name} point {k} (face {f}, rotation {rot:.2f}): placed, {len(res.vertices)} "
+                    "vertices inside, "
                     f"{time.perf_counter() - t:.2f} s",
                     flush=True,
                 )

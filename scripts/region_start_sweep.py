@@ -99,7 +99,8 @@ def main(argv=None) -> int:
     region.RegionGrowth.__init__ = real_init
     print(f"{len(cases)} random polygons on {', '.join(MESHES)}\n")
     print(
-        "| start | outer rings | faces propagated / polygon faces (retries included) | retry rounds | CPU (s, best of "
+        "| start | outer rings | faces propagated / polygon faces (retries included) | retry rounds | CPU "
+        "(s, best of "
         f"{args.repeat}) |"
     )
     print("|---|---|---|---|---|")
