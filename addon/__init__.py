@@ -3,26 +3,40 @@
 
 import bpy
 
-from . import (
-    decal_handle,
+from . import geodesic_library, preferences
+from .ops import (
+    clear,
+    colors,
+    compute,
+    correspond,
+    decal,
     decal_image,
-    geodesic_library,
-    interface,
     layout,
-    operators,
-    overlay,
+    place_decal,
     place_decal_modal,
-    placement,
-    preferences,
+    polygon,
+    remove_decal,
+    show,
+    update_decals,
 )
+from .ui import menus, overlay, panel
 
+# registration order: property groups before the operators that use them, a panel before its sub-panels
 _modules = (
     preferences,
-    operators,
+    colors,
+    polygon,
+    compute,
+    clear,
+    decal,
+    show,
+    correspond,
     overlay,
-    interface,
-    placement,
-    decal_handle,
+    menus,
+    panel,
+    place_decal,
+    remove_decal,
+    update_decals,
     layout,
     decal_image,
     place_decal_modal,

@@ -25,9 +25,9 @@ sys.path.insert(0, str(ROOT))
 from polygons import SPEED_CASES, TABLE1, load, make_corners, octagon  # noqa: E402
 
 import core  # noqa: E402
-from core import shapes  # noqa: E402
-from core.geodesic import GeodesicSolver  # noqa: E402
-from core.mesh import connected_components, extract_region, face_edges, index_mask  # noqa: E402
+from core.distances.geodesic import GeodesicSolver  # noqa: E402
+from core.mesh import shapes  # noqa: E402
+from core.mesh.tables import connected_components, extract_region, face_edges, index_mask  # noqa: E402
 
 PAPER = [
     (2e3, 0.81, 0.0018),
@@ -57,7 +57,7 @@ def measure(V, F, corners):
     """Wall time of the whole computation, and the marginal cost of one point given the
     preprocessed data (first segments, gradient polygon, mean value coordinates), as the paper's
     "per point" column."""
-    from core.exp_map import exp_map_inverse, first_segments
+    from core.exp_map.log_map import exp_map_inverse, first_segments
 
     total = np.inf
     for _ in range(2 if len(V) > 2e5 else 3):  # best of a few: the machine is shared
@@ -124,8 +124,10 @@ def table1():
             core.SurfacePolygon(V, F, corners, exact=True, workers=1).coordinates()
             etxt = f"{time.perf_counter() - t:.2f}"
         print(
-            f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | {m['pre']:.3f} | "
-            f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | {m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
+            f"| {name} | {nv:,} | {len(F):,} | {rad:.0%} | {m['inside']:,} | {m['region']:,} | "
+            f"{m['pre']:.3f} | "
+            f"{m['per_point'] * 1e6:.1f} | {m['marginal'] * 1e6:.1f} | {m['fixed'] * 1e6:.0f} | "
+            f"{m['total']:.3f} | {pp:.2f} ({pv / 1e3:.0f}K) | "
             f"{pp / m['total']:.0f}x | {btxt} | {ratio} | {etxt} |"
         )
     print()
@@ -143,7 +145,8 @@ def scaling():
         best = measure(V, F, corners)
         first = first or best["total"]
         print(
-            f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | {best['total'] / first:.2f}x |"
+            f"| icosphere({sub}) | {len(V):,} | {best['inside']} | {best['total']:.4f} | "
+            f"{best['total'] / first:.2f}x |"
         )
     print()
 
@@ -154,7 +157,7 @@ def parallel():
     pool (started before the timed runs; its start-up is reported on its own)."""
     import math
 
-    from core import geodesic
+    from core.distances import geodesic
 
     n = 317
     V, F = shapes.grid(n, 2.0)
@@ -199,7 +202,8 @@ def parallel():
         goal = "—" if w == 1 else f"≥ 0.8: {'met' if eff >= 0.8 else 'MISSED'}"
         mode = f"{w} ({run['mode']})"
         print(
-            f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | {first / total:.2f}x "
+            f"| {mode} | {len(pol.inside):,} | {big:,} | {ks} | {geo:.2f} | {total:.2f} | "
+            f"{first / total:.2f}x "
             f"| {eff:.2f} | {goal} |"
         )
     print()
@@ -210,7 +214,8 @@ def regions():
     region method before; still the fallback), all in this run."""
     print("### Certified regions — speed against eight full propagations, region size against the polygon\n")
     print(
-        "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k per corner "
+        "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k "
+        "per corner "
         "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -246,8 +251,10 @@ def regions():
             goals.append(f"≤ 3x faces: {'met' if big <= 3 * poly_faces else 'MISSED'}")
         goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
         print(
-            f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} | {ours:.3f} "
-            f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | {f'{ratio:.0f}x' if ratio else '—'} "
+            f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} "
+            f"| {ours:.3f} "
+            f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | "
+            f"{f'{ratio:.0f}x' if ratio else '—'} "
             f"| {'; '.join(goals)} |"
         )
     print("\n8 full propagations: measured for the target rows, from 2 of the 8 for the others.\n")
@@ -276,11 +283,12 @@ def memory():
 def shooter():
     """Exact placement's shots: a few rays from the centre per call, many calls per redo step. The
     100K-vertex wavy sheet, the centre's region as Place Decal cuts it for a 0.34 x 0.24 rectangle,
-    rays along its diagonals (length 0.21), through :class:`core.exp_map.Shooter`'s two paths
+    rays along its diagonals (length 0.21), through :class:`core.exp_map.shooter.Shooter`'s two paths
     (forced by its ray threshold), alternated in the same run; "scalar, first shot" includes
     converting the faces it touches to Python lists (kept for the next shots)."""
-    from core.exp_map import Shooter
-    from core.placement import Placer, _directions
+    from core.corners.frame import directions
+    from core.corners.placement import Placer
+    from core.exp_map.shooter import Shooter
 
     V, F = shapes.grid(317, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
@@ -294,13 +302,14 @@ def shooter():
         f"The scalar path is taken for at most {Shooter.SCALAR_RAYS} rays.\n"
     )
     print(
-        "| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / scalar |"
+        "| rays | vectorised (ms per shot) | scalar (ms per shot) | scalar, first shot (ms) | vectorised / "
+        "scalar |"
     )
     print("|---|---|---|---|---|")
     for k in (1, 4, 8, 64):
         al = np.arctan2(0.24, 0.34)
         ang = 0.2 + np.array([np.pi + al, -al, al, np.pi - al]) if k == 4 else rng.uniform(0, 2 * np.pi, k)
-        corner, phi = _directions(fr, ang)
+        corner, phi = directions(fr, ang)
         L = np.full(k, r)
         vec, sca = Shooter(fr.region.vertices, fr.region.faces), Shooter(fr.region.vertices, fr.region.faces)
         vec.SCALAR_RAYS, sca.SCALAR_RAYS = 0, k
@@ -328,7 +337,8 @@ def correspondence():
     least U)."""
     print("### Correspondence — camel poses, against the brute-force minimiser of U\n")
     print(
-        "| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser (edges) "
+        "| pair | polygons | points mapped inside | local minima of U | worst distance to the minimiser "
+        "(edges) "
         "| median (edges) | correspond (s) |"
     )
     print("|---|---|---|---|---|---|---|")
@@ -371,7 +381,7 @@ def _check_correspondence(m, Vt, Ft, ct, solver, ring, h, minima, far) -> None:
     """Append, per point of ``m`` mapped inside, whether it is a local minimum of U (to
     ``minima``) and its geodesic distance to the inside vertex of least U (to ``far``: in median
     edges and in the longest edge of the point's triangle)."""
-    from core.center_of_mass import MINIMUM_TOL
+    from core.reconstruct.center_of_mass import MINIMUM_TOL
 
     U = m.weights @ (np.stack([solver.distances(q) for q in ct], 1) ** 2).T  # (r, M)
     inside = core.SurfacePolygon(Vt, Ft, ct, workers=1).inside
@@ -465,8 +475,10 @@ def results_header(started, load_before, load_after, seconds, chosen, versions):
         [
             "# Benchmark results",
             "",
-            "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures measured",
-            "in the same run; compare runs only on the same machine and load. What each table measures and why:",
+            "Written by `make bench` (`bench/run.py`); do not edit by hand. Every ratio compares figures "
+            "measured",
+            "in the same run; compare runs only on the same machine and load. What each table measures and "
+            "why:",
             "the docstrings of `bench/run.py`, `bench/bench_operator.py` and `bench/bench_place_decal.py`.",
             "",
             "| | |",
@@ -475,7 +487,8 @@ def results_header(started, load_before, load_after, seconds, chosen, versions):
             f"| commit | {commit()} |",
             f"| machine | {machine()} |",
             (
-                f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the start, "
+                f"| load average (1, 5, 15 min) | {' / '.join(f'{x:.2f}' for x in load_before)} at the "
+                "start, "
                 f"{' / '.join(f'{x:.2f}' for x in load_after)} at the end |"
             ),
             f"| software | {versions} |",

@@ -61,7 +61,7 @@ A polygon, its coordinates and what they are used for:
 
 ```python
 import core
-from core.meshio import load_mesh          # tiny OBJ/OFF reader; any (M,3) / (T,3) arrays do
+from core.mesh.io import load_mesh          # tiny OBJ/OFF reader; any (M,3) / (T,3) arrays do
 
 V, faces = load_mesh("spot.obj")
 corners = core.geodesic_polygon(V, faces, center=100, radius=0.12, n=8)   # exact corners (surface points)
@@ -77,11 +77,12 @@ res.gradient          # (r, n, 2) gradient polygons exp_p^-1(v_i), mesh length u
 res.sides             # n exact geodesic polylines (k_i, 3), corner i -> corner i+1
 
 core.interpolate(res.weights, values)       # values (n,) or (n, k): scalars, vectors, colours
-core.decal_uv(res.weights)                  # quad -> unit square, n-gon -> regular n-gon; target=, rotation=, flip=, scale=
-res = core.surface_coordinates(V, faces, corners, outer_ring=True)   # also the ring of vertices just outside (2: two rings)
+core.decal_uv(res.weights)                  # quad -> unit square, n-gon -> regular n-gon
+                                            # (options: target=, rotation=, flip=, scale=)
+res = core.surface_coordinates(V, faces, corners, outer_ring=True)  # and the ring just outside (2: two)
 res.ring.vertices, res.ring.weights         # (k,), (k, n): the same formula outside (see method.md)
 v, w, inside = res.with_ring()              # inside rows then ring rows, the inside mask kept apart
-core.decal_uv(w)                            # UVs that continue across the sides: clip them at the target per pixel
+core.decal_uv(w)                            # UVs continuing across the sides: clip at the target per pixel
 core.center_of_mass(V, faces, corners, w)   # (n,) -> (3,) point on the surface; (r, n) -> (r, 3)
 core.center_of_mass(V, faces, corners, res) # the result itself: reconstructs with its tangent / exact
                                             # (or pass the same tangent=, exact= as for the weights)
@@ -101,7 +102,7 @@ Corners need not be mesh vertices: a `core.SurfacePoint(face, barycentric)` is a
 corner list may mix them with vertex indices:
 
 ```python
-from core.triangulation import triangulate
+from core.mesh.triangulation import triangulate
 F = triangulate(faces, V)[0]                 # triangles: SurfacePoint.face indexes these
 p = core.closest_points(V, F, [[0.1, 0.2, 0.3]]).points()[0]   # snap a 3-D position (closest point)
 rect = core.geodesic_polygon(V, F, p, width=0.10, height=0.06, rotation=0.3)  # 4 SurfacePoints
@@ -289,7 +290,8 @@ def settings_section():
         [
             "## Preferences",
             "",
-            "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an option",
+            "*Edit › Preferences › Add-ons › Surface Coordinates*: the defaults an operator uses for an "
+            "option",
             "a caller leaves unset.",
             "",
             "| property | label | type | default | range | description |",

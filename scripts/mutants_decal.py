@@ -13,7 +13,7 @@ ADDON = [
         "mesh decal: lifted into the surface (the normals' sign)",
         [
             (
-                "addon/mesh_decal.py",
+                "addon/outputs/mesh_decal.py",
                 "    lifted = W[used] + offset * vertex_normals(W, geom.triangles)[used]\n",
                 "    lifted = W[used] - offset * vertex_normals(W, geom.triangles)[used]\n",
             )
@@ -26,7 +26,7 @@ ADDON = [
         "mesh decal: faces with any vertex carrying decal UVs (not all)",
         [
             (
-                "addon/mesh_decal.py",
+                "addon/outputs/mesh_decal.py",
                 "    return np.flatnonzero((bad == 0) & (np.asarray(loop_total) > 0))\n",
                 "    return np.flatnonzero((bad < np.asarray(loop_total)) & (np.asarray(loop_total) > 0))\n",
             )
@@ -39,7 +39,7 @@ ADDON = [
         "mesh decal: parented with the target's inverse (it does not sit on the target)",
         [
             (
-                "addon/mesh_decal.py",
+                "addon/outputs/mesh_decal.py",
                 "    ob.matrix_parent_inverse.identity()\n",
                 "    ob.matrix_parent_inverse = owner.matrix_world.inverted()\n",
             )
@@ -52,13 +52,13 @@ ADDON = [
         "mesh decal: the target's UV map and masks still written",
         [
             (
-                "addon/placement.py",
-                "        if as_mesh:\n            sides_used",
-                (
-                    "        if as_mesh:\n"
-                    "            layer = meshdata.write_uv_map(me, uv_name, uv[meshdata.loop_vertices(me)])\n"
-                    "            sides_used"
-                ),
+                "addon/ops/place_decal.py",
+                "            notes += decal_records.write_decal(\n"
+                "                obj, geom, k, corners, res, used_center, record, None, None, False\n"
+                "            )\n",
+                "            notes += decal_records.write_decal(\n"
+                "                obj, geom, k, corners, res, used_center, record, uv, has_uv, set_active\n"
+                "            )\n",
             )
         ],
         [
@@ -69,7 +69,7 @@ ADDON = [
         "mesh decal: its material is left behind when it is removed",
         [
             (
-                "addon/mesh_decal.py",
+                "addon/outputs/mesh_decal.py",
                 "            if m is None or not ownership.created_by_us(m) or m.users:\n",
                 "            if True:\n",
             )
@@ -78,14 +78,14 @@ ADDON = [
     ),
     (
         "mesh decal: no alpha (the outline is the faces', glTF opaque)",
-        [("addon/mesh_decal.py", '    nt.links.new(alpha, bsdf.inputs["Alpha"])\n', "")],
+        [("addon/outputs/mesh_decal.py", '    nt.links.new(alpha, bsdf.inputs["Alpha"])\n', "")],
         [f"{MESH}::test_gltf_export_holds_the_mesh_decal_with_its_uvs_and_the_decal_image"],
     ),
     (
         "mesh decal: no Shrinkwrap onto a subdivided target",
         [
             (
-                "addon/mesh_decal.py",
+                "addon/outputs/mesh_decal.py",
                 '    wrap = ob.modifiers.new(SHRINKWRAP, "SHRINKWRAP")\n    wrap.target = owner\n',
                 '    wrap = ob.modifiers.new(SHRINKWRAP, "SHRINKWRAP")\n    wrap.target = None\n',
             )
@@ -98,7 +98,7 @@ ADDON = [
         "update decals: a mesh edit is not noticed",
         [
             (
-                "addon/decal_handle.py",
+                "addon/ops/update_decals.py",
                 '            if r.get("local_fingerprint") != now or mesh_decal.find(obj, k) is None:\n',
                 "            if mesh_decal.find(obj, k) is None:\n",
             )
@@ -111,7 +111,7 @@ ADDON = [
         "click mode: the mouse's x and y swapped in the ray cast",
         [
             (
-                "addon/place_decal_modal.py",
+                "addon/ops/place_decal_modal.py",
                 "        got = ray_cast(context, (event.mouse_region_x, event.mouse_region_y))\n",
                 "        got = ray_cast(context, (event.mouse_region_y, event.mouse_region_x))\n",
             )
@@ -122,7 +122,7 @@ ADDON = [
         "click mode: Ctrl+wheel scales instead of turning",
         [
             (
-                "addon/place_decal_modal.py",
+                "addon/ops/place_decal_modal.py",
                 "        if t in {'WHEELUPMOUSE', 'WHEELDOWNMOUSE'} and event.ctrl:\n",
                 "        if t in {'WHEELUPMOUSE', 'WHEELDOWNMOUSE'} and event.ctrl and False:\n",
             )
@@ -133,7 +133,7 @@ ADDON = [
         "click mode: Esc keeps the header text",
         [
             (
-                "addon/place_decal_modal.py",
+                "addon/ops/place_decal_modal.py",
                 "        if t in {'ESC', 'RIGHTMOUSE'} and press:\n            self._end(context)\n",
                 "        if t in {'ESC', 'RIGHTMOUSE'} and press:\n",
             )
@@ -144,7 +144,7 @@ ADDON = [
         "decal image: the panel's image is not used when invoked",
         [
             (
-                "addon/decal_image.py",
+                "addon/ops/decal_image.py",
                 "    img = chosen(context)\n    if img is not None:\n",
                 "    img = None\n    if img is not None:\n",
             )
@@ -157,7 +157,7 @@ ADDON = [
         "decal image: the picked image is not remembered",
         [
             (
-                "addon/placement.py",
+                "addon/ops/place_decal.py",
                 "        if self.from_panel:\n            decal_image.remember(context, img)\n",
                 "",
             )

@@ -96,8 +96,8 @@ def test_invoked_place_decal_takes_the_panels_image_or_opens_the_file_browser_wi
     import bpy
     import sc_blender as B
 
-    mod = B.ext("addon.decal_image")
-    ops = B.ext("addon.operators")
+    mod = B.ext("addon.ops.decal_image")
+    ops = B.ext("addon.ops.base")
     calls = []
 
     class WM:

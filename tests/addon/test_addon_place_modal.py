@@ -89,8 +89,8 @@ def _clicker(events):
     import bpy
     import sc_blender as B
 
-    mod = B.ext("addon.place_decal_modal")
-    ops = B.ext("addon.operators")
+    mod = B.ext("addon.ops.place_decal_modal")
+    ops = B.ext("addon.ops.base")
     base = mod.MESH_OT_surface_coords_place_decal_click
 
     def execute(self, context):
@@ -161,7 +161,7 @@ def test_click_places_the_decal_where_the_mouse_is_with_the_size_and_angle_the_k
     sides = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     np.testing.assert_allclose(sides, [0.4, 0.3, 0.4, 0.3], rtol=1e-6)  # float32 properties
     # the keys: wheel and ] by 1.1, [ back, Ctrl+wheel 5 degrees; navigation passes through
-    mod = B.ext("addon.place_decal_modal")
+    mod = B.ext("addon.ops.place_decal_modal")
     w = [s[2] for s in steps[1:]]
     np.testing.assert_allclose(w[:3], [0.4 * 1.1, 0.4 * 1.21, 0.4 * 1.1], rtol=1e-6)
     assert math.isclose(steps[4][4], math.radians(5.0), rel_tol=1e-6) and mod.ROTATION_STEP == math.radians(
@@ -233,7 +233,7 @@ def test_outline_is_the_turned_rectangle_or_polygon_in_the_tangent_plane():
     import numpy as np
     import sc_blender as B
 
-    mod = B.ext("addon.place_decal_modal")
+    mod = B.ext("addon.ops.place_decal_modal")
     n = np.array([1.0, 2.0, 2.0]) / 3.0
     c = np.array([0.3, -0.1, 0.7])
     for rot in (0.0, 0.6, -2.0):

@@ -1,0 +1,195 @@
+"""The polygon's sides as traced curves on the mesh, and the vertices they enclose.
+
+A side is the exact geodesic from corner i to corner i+1 (pygeodesic's MMP path on the thin strip
+around it that the geodesic cannot leave, :func:`side_strip`). Traced through the mesh, each path is a sequence of
+mesh vertices it passes and edges it crosses. Removing those from the vertex graph leaves the
+vertices off the curve in pieces; the pieces that reach the region's rim are outside, the others
+are enclosed (Jordan: the sides of an injective polygon bound a disc).
+
+This is a construction of the inside that shares nothing with the log map (no tangent frames, no
+first segments, no winding numbers): :func:`~core.inside.classify.classify_inside` selects with it and
+checks the gradient polygons' winding against it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..distances.geodesic import GeodesicSolver
+from ..errors import MeshError, PolygonError
+from ..mesh.tables import Region, connected_components, extract_region, face_edges, index_mask
+
+
+class OpenSides(PolygonError):
+    """The traced sides do not bound a region on the mesh they were traced on (its rim cuts the
+    polygon, or they cross themselves): a larger region may close them."""
+
+
+@dataclass
+class TracedSide:
+    """One side's exact geodesic: ``points`` (k, 3) from corner i to corner i+1; per point the
+    region-local mesh element it lies on: ``a`` (k,) a vertex, and ``b`` (k,) the other end of the
+    edge it crosses, or -1 where the point is the vertex ``a`` itself."""
+
+    points: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+
+
+@dataclass
+class Enclosure:
+    """What the traced sides enclose on a region: (m,) bool masks of its vertices ``inside``
+    (enclosed, off the curve), ``on_curve`` (a side passes through them) and ``outside`` (reach
+    the region's rim without crossing a side)."""
+
+    inside: np.ndarray
+    on_curve: np.ndarray
+    outside: np.ndarray
+    #: (m,) bool: off the curve, but walled in by vertices it passes through, so its side is not
+    #: known from the curve (an exterior wedge pinched off at a corner, or an inside one vertex wide)
+    cut_off: np.ndarray
+
+
+def side_strip(
+    region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray, i: int
+) -> tuple[Region, int, int]:
+    """The piece of ``region`` a geodesic from corner i to corner i+1 cannot leave, and the two
+    corners' indices in it: the faces with a vertex v where d_i(v) + d_{i+1}(v) <= L_i + 2 e, e the
+    face's longest edge (a face the geodesic crosses at x has such a vertex: d(v) <= d(x) + |v - x|
+    for both distances), connected to corner i."""
+    n = len(corners)
+    j = (i + 1) % n
+    F, X = region.faces, region.vertices
+    e = np.sqrt(((X[F] - X[np.roll(F, 1, axis=1)]) ** 2).sum(-1)).max(1)
+    s = dist[:, i] + dist[:, j]
+    keep = s[F].min(1) <= lengths[i] + 2 * e * (1 + 1e-9)
+    sub = extract_region(X, F, keep)
+    local = np.full(len(X), -1)
+    local[sub.to_global] = np.arange(len(sub.to_global))
+    lab = connected_components(len(sub.vertices), face_edges(sub.faces))
+    start = int(local[corners[i]])
+    piece = lab[sub.faces[:, 0]] == lab[start]
+    if not piece.all():
+        sub = extract_region(X, F, index_mask(len(F), sub.face_global[piece]))
+        local[:] = -1
+        local[sub.to_global] = np.arange(len(sub.to_global))
+    return sub, int(local[corners[i]]), int(local[corners[j]])
+
+
+def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh element of every point of a path on a (small) triangle mesh.
+
+    ``points`` (k, 3) a geodesic polyline (MMP paths bend only at vertices and cross edges
+    elsewhere, so every point is on an edge). Returns (a, b) (k,): the vertex a point is at
+    (b = -1), or the edge (a, b) it crosses: the nearest of all the mesh's edges."""
+    E = np.unique(np.sort(face_edges(faces), axis=1), axis=0)
+    A, B = vertices[E[:, 0]], vertices[E[:, 1]]
+    AB = B - A
+    span2 = np.maximum((AB * AB).sum(1), 1e-300)
+    a, b = np.full(len(points), -1), np.full(len(points), -1)
+    scale = max(float(np.abs(points).max(initial=0.0)), 1e-300)
+    for lo in range(0, len(points), 64):
+        q = points[lo : lo + 64, None, :]
+        t = np.clip(((q - A) * AB).sum(-1) / span2, 0.0, 1.0)  # (p, e)
+        d2 = ((A + t[..., None] * AB - q) ** 2).sum(-1)
+        e = np.argmin(d2, axis=1)
+        if (np.sqrt(d2[np.arange(len(e)), e]) > 1e-6 * scale).any():
+            raise MeshError("a traced side left the faces it was traced on")  # pragma: no cover
+        te, span = t[np.arange(len(e)), e], np.sqrt(span2[e])
+        tol = 1e-9 * span
+        at_a, at_b = te * span <= tol, (1 - te) * span <= tol
+        a[lo : lo + 64] = np.where(at_b, E[e, 1], E[e, 0])
+        b[lo : lo + 64] = np.where(at_a | at_b, -1, E[e, 1])
+    return a, b
+
+
+def trace_sides(
+    region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray
+) -> list[TracedSide]:
+    """The n sides of the polygon with region-local ``corners`` (n,), exact distances ``dist``
+    (m, n) and side lengths ``lengths`` (n,) (L_i = d(v_i, v_{i+1})), traced on their strips."""
+    out = []
+    for i in range(len(corners)):
+        sub, s, t = side_strip(region, dist, corners, lengths, i)
+        _, pts = GeodesicSolver(sub.vertices, sub.faces).path(s, t)
+        sa, sb = locate_path(pts, sub.vertices, sub.faces)
+        a = sub.to_global[sa]
+        b = np.where(sb >= 0, sub.to_global[np.maximum(sb, 0)], -1)
+        out.append(TracedSide(points=pts, a=a, b=b))
+    return out
+
+
+def enclosed(region: Region, sides: list[TracedSide], outside_seed: np.ndarray) -> Enclosure:
+    """The region's vertices the traced ``sides`` enclose.
+
+    Along a mesh edge whose ends are off the curve, the two ends are on the same side of it exactly
+    when the curve crosses the edge an even number of times (geodesics cross edges transversally:
+    a path along an edge passes through its ends). So the vertices off the curve split into pieces
+    joined by evenly crossed edges, and an oddly crossed edge joins two pieces on opposite sides:
+    every piece gets its side from ``outside_seed`` (m,) bool, vertices known to be outside (the
+    region's rim beyond the polygon), through that two-colouring. Pieces no seed reaches are
+    ``cut_off`` (the curve passes through vertices all around them). A colouring that contradicts
+    itself (seeds on both sides) raises :class:`OpenSides`."""
+    m = len(region.vertices)
+    on = np.zeros(m, dtype=bool)
+    keys = [np.zeros(0, np.int64)]
+    for s in sides:
+        on[s.a[s.b < 0]] = True
+        e = s.b >= 0
+        keys.append(np.minimum(s.a[e], s.b[e]) * m + np.maximum(s.a[e], s.b[e]))
+    ck, cc = np.unique(np.concatenate(keys), return_counts=True)
+    und = np.unique(np.sort(face_edges(region.faces), axis=1), axis=0)
+    und = und[~on[und[:, 0]] & ~on[und[:, 1]]]
+    odd = np.isin(und[:, 0] * m + und[:, 1], ck[cc % 2 == 1])
+    piece = connected_components(m, und[~odd])
+    # two-colour the pieces across the oddly crossed edges (few pieces: a plain search)
+    pairs = np.unique(np.sort(np.stack([piece[und[odd, 0]], piece[und[odd, 1]]], 1), axis=1), axis=0)
+    if (pairs[:, 0] == pairs[:, 1]).any():
+        raise OpenSides(
+            "the polygon's traced sides do not close (an edge is crossed an odd number of times "
+            "between two vertices on the same side)"
+        )
+    nbrs: dict[int, list[int]] = {}
+    for u, v in pairs.tolist():
+        nbrs.setdefault(u, []).append(v)
+        nbrs.setdefault(v, []).append(u)
+    colour: dict[int, int] = {int(k): 0 for k in np.unique(piece[outside_seed & ~on])}
+    todo = list(colour)
+    while todo:
+        u = todo.pop()
+        for v in nbrs.get(u, ()):
+            if v not in colour:
+                colour[v] = 1 - colour[u]
+                todo.append(v)
+            elif colour[v] == colour[u]:
+                raise OpenSides(
+                    "the polygon's geodesic sides do not bound a region of the surface (which side "
+                    "of them a vertex is on depends on the way to it): they cross each other or wind "
+                    "around a part; pick corners closer together, in order around the polygon"
+                )
+    side = np.full(m, -1)
+    if colour:
+        ks = np.fromiter(colour.keys(), dtype=np.int64)
+        lut = np.full(m, -1)
+        lut[ks] = np.fromiter(colour.values(), dtype=np.int64)
+        side = lut[piece]
+    side[on] = -2
+    return Enclosure(inside=side == 1, on_curve=on, outside=side == 0, cut_off=side == -1)
+
+
+def distance_to_sides(points: np.ndarray, sides: list[TracedSide]) -> np.ndarray:
+    """(k,) distance in space from each of ``points`` (k, 3) to the nearest traced side."""
+    out = np.full(len(points), np.inf)
+    if len(points) == 0:
+        return out
+    for s in sides:
+        A, B = s.points[:-1], s.points[1:]
+        ab = B - A
+        for lo in range(0, len(points), 256):
+            q = points[lo : lo + 256, None, :]
+            t = np.clip(((q - A) * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-300), 0.0, 1.0)
+            d = np.sqrt(((A + t[..., None] * ab - q) ** 2).sum(-1)).min(1, initial=np.inf)
+            out[lo : lo + 256] = np.minimum(out[lo : lo + 256], d)
+    return out
