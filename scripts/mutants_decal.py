@@ -53,12 +53,10 @@ ADDON = [
         [
             (
                 "addon/ops/place_decal.py",
-                "            notes += decal_records.write_decal(\n"
-                "                obj, geom, k, corners, res, used_center, record, None, None, False\n"
-                "            )\n",
-                "            notes += decal_records.write_decal(\n"
-                "                obj, geom, k, corners, res, used_center, record, uv, has_uv, set_active\n"
-                "            )\n",
+                "    return notes + decal_records.write_decal("
+                "obj, geom, k, corners, res, center, record, None, None, False)\n",
+                "    return notes + decal_records.write_decal("
+                "obj, geom, k, corners, res, center, record, uv, has_uv, True)\n",
             )
         ],
         [

@@ -305,28 +305,16 @@ def apply(
         "exact": bool(exact),
         "image": image.name if image is not None else "",
         "material": bool(use_material and image is not None and not as_mesh),
-        "output": "MESH" if as_mesh else "MATERIAL",
-        "matrix": [float(x) for x in np.array(obj.matrix_world, dtype=np.float64).ravel()],
-        "local_fingerprint": mesh_decal.mesh_checksum(me),
     }
-    was = decal_records.decal_record(me, k)
+    placed = (corners, res, used_center)
     with meshdata.object_mode(obj):
         notes = [on_base_note(obj)] if on_base else []
         if as_mesh:
-            known = np.zeros(geom.n_verts, bool)
-            known[res.vertices] = True
-            sides_used = 4 if shape != "POLYGON" else int(sides)
-            notes += mesh_decal.build(context, obj, geom, k, uv, has_uv, known, image, sides_used)[1]
-            if was is not None and was.get("output", "MATERIAL") != "MESH":
-                decal_records.drop_layers(me, names.decal_layers(k))  # re-placed as a mesh decal
-            notes += decal_records.write_decal(
-                obj, geom, k, corners, res, used_center, record, None, None, False
-            )
+            notes += write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image)
         else:
             mesh_decal.remove(obj, k, keep={image})  # re-placed as a material layer
-            notes += decal_records.write_decal(
-                obj, geom, k, corners, res, used_center, record, uv, has_uv, set_active
-            )
+            record["output"] = "MATERIAL"
+            notes += decal_records.write_decal(obj, geom, k, *placed, record, uv, has_uv, set_active)
         if rebuild_material:
             notes += decal_records.rebuild_decal_material(obj, decal_records.decals_of(me), {k: image})
         # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
@@ -334,6 +322,28 @@ def apply(
         coords.store_corners(obj, corners, "PLACEMENT")
     remember_placed(geom, corners, res)
     return res, notes, height
+
+
+def write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image) -> list:
+    """The mesh decal output (Object Mode): decal ``k``'s object cut from the faces under it, and its
+    record with what Update Decals needs to cut it again (the object's matrix, the mesh's checksum);
+    the layers of a material decal placed again as a mesh decal go. ``placed``: (corners, coordinates,
+    centre used); ``uv`` (V, 2), ``has_uv`` (V,) per vertex. Returns report notes."""
+    corners, res, center = placed
+    me = obj.data
+    inside = np.zeros(geom.n_verts, bool)
+    inside[res.vertices] = True
+    sides = 4 if record["shape"] != "POLYGON" else int(record["sides"])
+    notes = mesh_decal.build(context, obj, geom, k, uv, has_uv, inside, image, sides)[1]
+    was = decal_records.decal_record(me, k)
+    if was is not None and was.get("output", "MATERIAL") != "MESH":
+        decal_records.drop_layers(me, names.decal_layers(k))
+    record.update(
+        output="MESH",
+        matrix=[float(x) for x in np.array(obj.matrix_world, dtype=np.float64).ravel()],
+        local_fingerprint=mesh_decal.mesh_checksum(me),
+    )
+    return notes + decal_records.write_decal(obj, geom, k, corners, res, center, record, None, None, False)
 
 
 def claim_decal(obj, decal, as_mesh=False) -> int:
