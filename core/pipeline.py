@@ -34,7 +34,8 @@ from .mesh.tables import face_edges
 from .mesh.triangulation import triangulate
 from .outputs.coordinates import RingCoordinates, SurfaceCoordinates, ring_weights
 from .reconstruct.center_of_mass import CenterOfMassSolver, SurfacePoints, as_masses
-from .region.local import LocalDistances, RegionGrowth
+from .region.growth import RegionGrowth
+from .region.local import LocalDistances
 from .weights.planar import PLANAR_KINDS, planar_coordinates
 
 #: growths of the region tried when its rim cuts the traced sides before they count as open
@@ -289,8 +290,10 @@ class SurfacePolygon:
         except UndefinedCoordinatesError as e:
             bad = self.inside[np.asarray(e.rows, dtype=np.int64)]
             raise UndefinedCoordinatesError(
-                f"{planar} coordinates are undefined at {len(bad)} of the {len(self.inside)} vertices inside the "
-                f"polygon (vertices {format_vertices(bad)}): there the gradient polygon is not convex and its weights sum to "
+                f"{planar} coordinates are undefined at {len(bad)} of the {len(self.inside)} vertices "
+                "inside the "
+                f"polygon (vertices {format_vertices(bad)}): there the gradient polygon is not convex and "
+                "its weights sum to "
                 "zero; use mean_value (defined for any polygon) or corners that make a convex polygon",
                 e.rows,
             ) from None

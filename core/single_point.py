@@ -95,7 +95,8 @@ def coordinates_at_point(
         except UndefinedCoordinatesError as e:
             bad = np.flatnonzero(inside)[np.asarray(e.rows, dtype=np.int64)]
             raise UndefinedCoordinatesError(
-                f"{planar} coordinates of vertex {pt} are undefined for polygons {format_vertices(bad)} (their gradient "
+                f"{planar} coordinates of vertex {pt} are undefined for polygons {format_vertices(bad)} "
+                "(their gradient "
                 "polygons are not convex there and the weights sum to zero); use mean_value",
                 bad,
             ) from None

@@ -219,8 +219,8 @@ MUTANTS = [
         [
             (
                 "core/inside/classify.py",
-                "    flag[cand[onb | (w == o)]] = True\n",
-                "    flag[cand[onb | (w == 1)]] = True\n",
+                "    flag = index_mask(m, np.r_[cand[onb | (w == o)], corners])\n",
+                "    flag = index_mask(m, np.r_[cand[onb | (w == 1)], corners])\n",
             )
         ],
         [f"{APPS}::test_reversing_the_corner_order_reverses_the_coordinates"],
@@ -297,8 +297,8 @@ MUTANTS = [
         [
             (
                 "core/exp_map/shooter.py",
-                "            d[g2] = along[:, None] * eu - across[:, None] * w_new\n",
-                "            d[g2] = along[:, None] * eu + across[:, None] * w_new\n",
+                "        d = along[:, None] * eu - across[:, None] * w_new\n",
+                "        d = along[:, None] * eu + across[:, None] * w_new\n",
             )
         ],
         [f"{SURF}::test_shooter_follows_helices_on_a_tube"],
@@ -308,8 +308,8 @@ MUTANTS = [
         [
             (
                 "core/exp_map/shooter.py",
-                "                d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2\n",
-                "                d0, d1, d2 = along * q0 + across * v0, along * q1 + across * v1, along * q2 + across * v2\n",
+                "    d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2\n",
+                "    d0, d1, d2 = along * q0 + across * v0, along * q1 + across * v1, along * q2 + across * v2\n",
             )
         ],
         ["tests/core/test_shooter.py::test_scalar_and_vectorised_paths_agree_bit_for_bit"],
@@ -319,8 +319,8 @@ MUTANTS = [
         [
             (
                 "core/exp_map/shooter.py",
-                "                            s = 1e300  # rank touching exits last\n",
-                "                            pass\n",
+                "                        s = 1e300  # rank touching exits last\n",
+                "                        pass\n",
             )
         ],
         # since rays through vertices pass through them, touching exits are only met a hair beside one
@@ -344,8 +344,8 @@ MUTANTS = [
         [
             (
                 "core/exp_map/shooter.py",
-                "                if arrive:  # through it\n",
-                "                if False:\n",
+                "            if arrive:  # through it\n",
+                "            if False:\n",
             )
         ],
         ["tests/core/test_shooter.py::test_scalar_and_vectorised_paths_agree_bit_for_bit"],
@@ -492,12 +492,18 @@ MUTANTS = [
     ),
     Mutant(
         "far-apart corners keep growing regions instead of taking the whole piece",
-        [("core/region/local.py", "WHOLE_FRACTION = 0.4\n", "WHOLE_FRACTION = 2.0\n")],
+        [("core/region/growth.py", "WHOLE_FRACTION = 0.4\n", "WHOLE_FRACTION = 2.0\n")],
         ["tests/core/test_region.py::test_far_apart_corners_propagate_once_on_the_whole_piece"],
     ),
     Mutant(
         "the rim bound is taken at the edge's midpoint, not where the distance can dip lowest",
-        [("core/region/local.py", "    t = np.clip(0.5 * (da - db + L), 0.0, L)\n", "    t = 0.5 * L\n")],
+        [
+            (
+                "core/region/certificate.py",
+                "    t = np.clip(0.5 * (da - db + L), 0.0, L)\n",
+                "    t = 0.5 * L\n",
+            )
+        ],
         [
             "tests/core/test_region.py::test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge",
             "tests/core/test_region.py::test_certificate_refuses_a_one_ring_region_on_a_star",
@@ -505,7 +511,13 @@ MUTANTS = [
     ),
     Mutant(
         "the rim bound forgets that the distance can fall along the edge (mean of its ends)",
-        [("core/region/local.py", "    g = np.maximum(da - t, db - (L - t))\n", "    g = 0.5 * (da + db)\n")],
+        [
+            (
+                "core/region/certificate.py",
+                "    g = np.maximum(da - t, db - (L - t))\n",
+                "    g = 0.5 * (da + db)\n",
+            )
+        ],
         [
             "tests/core/test_region.py::test_rim_exit_bound_is_the_least_length_of_a_path_through_the_edge",
             "tests/core/test_region.py::test_certificate_refuses_a_one_ring_region_on_a_star",
@@ -515,7 +527,7 @@ MUTANTS = [
         "the certificate's filter trusts the rounded Gram distances (no margin for their rounding)",
         [
             (
-                "core/region/local.py",
+                "core/region/certificate.py",
                 "        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None]) + gram\n",
                 "        close = lb[None] + py - d[idx[sl]][:, None] < 1e-9 * (1.0 + d[idx[sl]][:, None])\n",
             )
@@ -524,14 +536,14 @@ MUTANTS = [
     ),
     Mutant(
         "a small polygon starts from the large polygons' rings and slack",
-        [("core/region/local.py", "        small = edges < SMALL_EDGES\n", "        small = False\n")],
+        [("core/region/growth.py", "        small = edges < SMALL_EDGES\n", "        small = False\n")],
         ["tests/core/test_region.py::test_small_polygon_regions_are_within_three_times_its_faces"],
     ),
     Mutant(
         "a small polygon starts from fewer rings than the construction reads",
         [
             (
-                "core/region/local.py",
+                "core/region/growth.py",
                 "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))\n",
                 "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))\n",
             )
@@ -790,10 +802,10 @@ MUTANTS = [
         [
             (
                 "core/inside/classify.py",
-                "        if enc is None\n"
-                "        else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]\n",
-                "        if True\n"
-                "        else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]\n",
+                "    if enc is not None:\n"
+                "        anchor = np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]\n",
+                "    if False:\n"
+                "        anchor = np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]\n",
             )
         ],
         [f"{INSIDE}::test_decal_rectangles_on_a_uv_sphere_hold_every_enclosed_vertex"],

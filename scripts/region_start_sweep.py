@@ -31,7 +31,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "bench")]
 from polygons import load  # noqa: E402
 
 import core  # noqa: E402
-import core.region.local as region  # noqa: E402
+import core.region.growth as region  # noqa: E402
 
 MESHES = ["spot.obj", "cheburashka.obj", "stanford-bunny.obj", "cat-00.off", "ogre.obj"]
 POLICIES = {

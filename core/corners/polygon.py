@@ -67,6 +67,12 @@ def geodesic_polygon(
             center = as_index(center, len(as_vertices(vertices)), "center")
         a = rotation + 2 * np.pi * np.arange(n) / n
         return shoot_corners(vertices, faces, center, a, np.full(n, radius), reference=reference)
+    return _snapped_polygon(vertices, faces, center, radius, n, tangent, rotation)
+
+
+def _snapped_polygon(vertices, faces, center, radius, n, tangent: str, rotation) -> np.ndarray:
+    """(n,) the vertices nearest to exp_c(radius * (cos a_k, sin a_k)) around vertex ``center``
+    (see :func:`geodesic_polygon`, ``snap=True``)."""
     V = as_vertices(vertices)
     F, _ = triangulate(faces, V)
     center = as_index(center, len(V), "center")

@@ -1,7 +1,8 @@
 """Surface points: polygon corners anywhere on a triangle mesh, not only at its vertices.
 
 A :class:`SurfacePoint` is a triangle index (into the triangulated faces, the order of
-:func:`core.mesh.triangulation.triangulate` with the vertices) and barycentric weights of that triangle's three vertices.
+:func:`core.mesh.triangulation.triangulate` with the vertices) and barycentric weights of that triangle's
+three vertices.
 :func:`closest_points` snaps 3-D positions onto the surface. The geodesic solver only takes
 vertices as sources, so :func:`insert_points` inserts the points into a **copy** of the mesh
 (splitting the triangles, or the edge, they lie on); the caller's arrays are never written, and the
@@ -165,96 +166,14 @@ def insert_points(vertices: np.ndarray, triangles: np.ndarray, points: Sequence)
     F0 = np.asarray(triangles, dtype=np.int64)
     pos = validate_surface_points(points, V0, F0)
     M = len(V0)
-    newV: list[np.ndarray] = []
-    F = F0.copy()
-    origin = np.arange(len(F0))
-    pieces: dict[int, list[int]] = {}  # input triangle -> its current pieces (when split)
-    extra_f: list[np.ndarray] = []
-    extra_o: list[int] = []
+    mesh = _SplitMesh(V0, F0)
     index = np.full(len(points), -1, dtype=np.int64)
     moved = np.zeros(len(points))
-
-    def vert(i: int) -> np.ndarray:
-        return V0[i] if i < M else newV[i - M]
-
-    def faces_now():
-        return np.concatenate([F] + ([np.array(extra_f)] if extra_f else []))
-
-    def set_face(t: int, f) -> None:
-        if t < len(F):
-            F[t] = f
-        else:
-            extra_f[t - len(F)] = np.asarray(f)
-
-    def add_face(f, o: int) -> int:
-        extra_f.append(np.asarray(f, dtype=np.int64))
-        extra_o.append(o)
-        pieces.setdefault(o, [o]).append(len(F) + len(extra_f) - 1)
-        return len(F) + len(extra_f) - 1
-
-    def face(t: int) -> np.ndarray:
-        return F[t] if t < len(F) else extra_f[t - len(F)]
-
     for i, p in enumerate(points):
         if not isinstance(p, SurfacePoint):
             index[i] = int(p)
             continue
-        x = pos[i]
-        # the piece of the input triangle that holds x
-        cand = pieces.get(p.face, [p.face])
-        tris = np.array([[vert(j) for j in face(t)] for t in cand])
-        bc = barycentric_of(tris, np.repeat(x[None], len(cand), 0))
-        k = int(np.argmax(bc.min(1)))
-        t = cand[k]
-        f = face(t).copy()
-        b = np.clip(bc[k], 0.0, None)
-        b /= b.sum()
-        P = np.array([vert(j) for j in f])
-        # which split keeps every piece away from needles
-        subs = np.array([[P[0], P[1], x], [P[1], P[2], x], [P[2], P[0], x]])
-        ang = _triangle_angles(subs)
-        if np.isfinite(ang).all() and ang.min() >= SPLIT_MIN_ANGLE:
-            nv = M + len(newV)
-            newV.append(x)
-            set_face(t, [f[0], f[1], nv])
-            add_face([f[1], f[2], nv], p.face)
-            add_face([f[2], f[0], nv], p.face)
-            index[i] = nv
-            continue
-        # on (or nearly on) an edge: the edge opposite the smallest weight
-        e = int(np.argmin(b))
-        a_, b_ = f[(e + 1) % 3], f[(e + 2) % 3]
-        A, B = vert(a_), vert(b_)
-        s = float(np.clip(((x - A) @ (B - A)) / ((B - A) @ (B - A)), 0.0, 1.0))
-        y = A + s * (B - A)
-        allF = faces_now()
-        on_edge = np.flatnonzero((allF == a_).any(1) & (allF == b_).any(1))
-        # the pieces after splitting every triangle on that edge at y
-        plan = []
-        for tt in on_edge:
-            g = allF[tt]
-            r = int(np.flatnonzero((g != a_) & (g != b_))[0])
-            g = np.roll(g, -((r + 1) % 3))  # (u, w, opposite) with {u, w} = {a_, b_}
-            plan.append((int(tt), g))
-        test = []
-        for _, g in plan:
-            U, W, O = vert(g[0]), vert(g[1]), vert(g[2])
-            test += [[U, y, O], [y, W, O]]
-        ang = _triangle_angles(np.array(test))
-        if np.isfinite(ang).all() and ang.min() >= SPLIT_MIN_ANGLE:
-            nv = M + len(newV)
-            newV.append(y)
-            for tt, g in plan:
-                o = int(origin[tt]) if tt < len(F) else extra_o[tt - len(F)]
-                set_face(tt, [g[0], nv, g[2]])
-                add_face([nv, g[1], g[2]], o)
-            index[i] = nv
-            moved[i] = float(np.linalg.norm(y - x))
-            continue
-        # at (or nearly at) a vertex
-        j = int(f[int(np.argmax(b))])
-        index[i] = j
-        moved[i] = float(np.linalg.norm(vert(j) - x))
+        index[i], moved[i] = mesh.insert(p, pos[i])
     # two corners on one point
     u, cnt = np.unique(index, return_counts=True)
     if (cnt > 1).any():
@@ -265,10 +184,111 @@ def insert_points(vertices: np.ndarray, triangles: np.ndarray, points: Sequence)
             + (f" (vertex {int(dup)})" if dup < M else "")
             + "; every corner must be a distinct point"
         )
-    Vn = np.concatenate([V0, np.array(newV).reshape(-1, 3)])
-    Fn = faces_now()
-    On = np.concatenate([origin, np.array(extra_o, dtype=np.int64)])
+    Vn = np.concatenate([V0, np.array(mesh.newV).reshape(-1, 3)])
+    Fn = mesh.faces_now()
+    On = np.concatenate([mesh.origin, np.array(mesh.extra_o, dtype=np.int64)])
     return InsertedPoints(vertices=Vn, faces=Fn, origin=On, index=index, moved=moved, n_input_vertices=M)
+
+
+class _SplitMesh:
+    """The copy of a mesh that :func:`insert_points` splits, one point after the other: new
+    vertices are numbered after the input's, new triangles after its triangles (``origin``: the
+    input triangle each piece is part of)."""
+
+    def __init__(self, V0: np.ndarray, F0: np.ndarray):
+        self.V0, self.M = V0, len(V0)
+        self.newV: list[np.ndarray] = []
+        self.F = F0.copy()
+        self.origin = np.arange(len(F0))
+        self.pieces: dict[int, list[int]] = {}  # input triangle -> its current pieces (when split)
+        self.extra_f: list[np.ndarray] = []
+        self.extra_o: list[int] = []
+
+    def vert(self, i: int) -> np.ndarray:
+        return self.V0[i] if i < self.M else self.newV[i - self.M]
+
+    def faces_now(self) -> np.ndarray:
+        return np.concatenate([self.F] + ([np.array(self.extra_f)] if self.extra_f else []))
+
+    def set_face(self, t: int, f) -> None:
+        if t < len(self.F):
+            self.F[t] = f
+        else:
+            self.extra_f[t - len(self.F)] = np.asarray(f)
+
+    def add_face(self, f, o: int) -> int:
+        self.extra_f.append(np.asarray(f, dtype=np.int64))
+        self.extra_o.append(o)
+        self.pieces.setdefault(o, [o]).append(len(self.F) + len(self.extra_f) - 1)
+        return len(self.F) + len(self.extra_f) - 1
+
+    def face(self, t: int) -> np.ndarray:
+        return self.F[t] if t < len(self.F) else self.extra_f[t - len(self.F)]
+
+    def new_vertex(self, x: np.ndarray) -> int:
+        self.newV.append(x)
+        return self.M + len(self.newV) - 1
+
+    def insert(self, p: SurfacePoint, x: np.ndarray) -> tuple[int, float]:
+        """Insert the point ``p`` at ``x`` (3,): (its vertex, how far it was moved onto an edge or a
+        vertex)."""
+        # the piece of the input triangle that holds x
+        cand = self.pieces.get(p.face, [p.face])
+        tris = np.array([[self.vert(j) for j in self.face(t)] for t in cand])
+        bc = barycentric_of(tris, np.repeat(x[None], len(cand), 0))
+        k = int(np.argmax(bc.min(1)))
+        t = cand[k]
+        f = self.face(t).copy()
+        b = np.clip(bc[k], 0.0, None)
+        b /= b.sum()
+        P = np.array([self.vert(j) for j in f])
+        # which split keeps every piece away from needles
+        subs = np.array([[P[0], P[1], x], [P[1], P[2], x], [P[2], P[0], x]])
+        ang = _triangle_angles(subs)
+        if np.isfinite(ang).all() and ang.min() >= SPLIT_MIN_ANGLE:
+            nv = self.new_vertex(x)
+            self.set_face(t, [f[0], f[1], nv])
+            self.add_face([f[1], f[2], nv], p.face)
+            self.add_face([f[2], f[0], nv], p.face)
+            return nv, 0.0
+        got = self._split_edge(f, b, x)
+        if got is not None:
+            return got
+        # at (or nearly at) a vertex
+        j = int(f[int(np.argmax(b))])
+        return j, float(np.linalg.norm(self.vert(j) - x))
+
+    def _split_edge(self, f: np.ndarray, b: np.ndarray, x: np.ndarray) -> tuple[int, float] | None:
+        """On (or nearly on) an edge of triangle ``f`` (barycentric ``b`` of ``x``): the edge opposite
+        the smallest weight, split at the nearest point to ``x`` in every triangle on it; None when
+        that would make a needle."""
+        e = int(np.argmin(b))
+        a_, b_ = f[(e + 1) % 3], f[(e + 2) % 3]
+        A, B = self.vert(a_), self.vert(b_)
+        s = float(np.clip(((x - A) @ (B - A)) / ((B - A) @ (B - A)), 0.0, 1.0))
+        y = A + s * (B - A)
+        allF = self.faces_now()
+        on_edge = np.flatnonzero((allF == a_).any(1) & (allF == b_).any(1))
+        # the pieces after splitting every triangle on that edge at y
+        plan = []
+        for tt in on_edge:
+            g = allF[tt]
+            r = int(np.flatnonzero((g != a_) & (g != b_))[0])
+            g = np.roll(g, -((r + 1) % 3))  # (u, w, opposite) with {u, w} = {a_, b_}
+            plan.append((int(tt), g))
+        test = []
+        for _, g in plan:
+            U, W, O = self.vert(g[0]), self.vert(g[1]), self.vert(g[2])
+            test += [[U, y, O], [y, W, O]]
+        ang = _triangle_angles(np.array(test))
+        if not (np.isfinite(ang).all() and ang.min() >= SPLIT_MIN_ANGLE):
+            return None
+        nv = self.new_vertex(y)
+        for tt, g in plan:
+            o = int(self.origin[tt]) if tt < len(self.F) else self.extra_o[tt - len(self.F)]
+            self.set_face(tt, [g[0], nv, g[2]])
+            self.add_face([nv, g[1], g[2]], o)
+        return nv, float(np.linalg.norm(y - x))
 
 
 @dataclass

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MeshError
+from ..errors import MeshError, WorkerError
 
 
 class WideIndexNumpy(types.ModuleType):
@@ -100,7 +100,10 @@ START_TIMEOUT = 120.0
 #: in "automatic" mode, start a pool only when the rest of the work, run here, would take longer
 #: than this many pool start-ups
 START_WORTH = 1.0
-_BOOT = "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); from core.distances import worker; worker.main()"
+_BOOT = (
+    "import sys, json; sys.path[:0] = json.loads(sys.argv[1]); "
+    "from core.distances import worker; worker.main()"
+)
 
 
 def resolve_workers(workers: int | None) -> int:
@@ -400,8 +403,6 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
     a second death raises :class:`~core.errors.WorkerError`; either way nothing half-computed is
     returned. When no pool can start at all (no interpreter), everything runs here.
     """
-    from ..errors import WorkerError
-
     norm = []
     for v, f, s, r in jobs:
         s = np.atleast_1d(np.asarray(s, dtype=np.int64))
@@ -425,38 +426,7 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
         if rest * (1 - 1 / n) < START_WORTH * _START_ESTIMATE[0]:
             n = 1
     if n > 1 and first < len(tasks):
-        size = resolve_workers(workers)
-        for attempt in range(2):
-            fresh = worker_pool(size, start=False) is None
-            try:
-                pool = worker_pool(size)
-            except OSError:
-                break  # no pool at all: run here
-            if fresh:
-                _START_ESTIMATE[0] = pool.startup
-            sub = None
-            if progress:
-
-                def sub(f, _first=first):
-                    progress((_first + f * (len(tasks) - _first)) / len(tasks))
-
-            try:
-                part = pool.run(tasks[first:], progress=sub)
-            except _Died as exc:
-                shutdown_workers()
-                if attempt == 1:
-                    raise WorkerError(
-                        f"the geodesic worker processes failed twice ({exc}: killed, out of memory "
-                        "or crashed); nothing was computed. Set Worker Processes to 1 to run the "
-                        "propagations in this process"
-                    ) from None
-                LAST_RUN["reruns"] = 1
-                continue
-            results[first:] = part
-            LAST_RUN.update(
-                mode="pool", workers=pool.size, pids=pool.pids(), startup=pool.startup if fresh else 0.0
-            )
-            break
+        _run_on_pool(tasks, first, resolve_workers(workers), progress, results)
     solvers: dict = {}
     for k in range(len(tasks)):
         if results[k] is None:
@@ -471,6 +441,43 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
     for j, d in zip(owner, results):
         cols[j].append(d)
     return [np.stack(c, axis=1) for c in cols]
+
+
+def _run_on_pool(tasks: list, first: int, size: int, progress, results: list) -> None:
+    """Run ``tasks[first:]`` on the process's pool of ``size`` workers into ``results``; a worker
+    that dies makes the whole part run again on a fresh pool, a second death raises
+    :class:`~core.errors.WorkerError`. When no pool can start, ``results`` is left as it was."""
+    for attempt in range(2):
+        fresh = worker_pool(size, start=False) is None
+        try:
+            pool = worker_pool(size)
+        except OSError:
+            break  # no pool at all: run here
+        if fresh:
+            _START_ESTIMATE[0] = pool.startup
+        sub = None
+        if progress:
+
+            def sub(f, _first=first):
+                progress((_first + f * (len(tasks) - _first)) / len(tasks))
+
+        try:
+            part = pool.run(tasks[first:], progress=sub)
+        except _Died as exc:
+            shutdown_workers()
+            if attempt == 1:
+                raise WorkerError(
+                    f"the geodesic worker processes failed twice ({exc}: killed, out of memory "
+                    "or crashed); nothing was computed. Set Worker Processes to 1 to run the "
+                    "propagations in this process"
+                ) from None
+            LAST_RUN["reruns"] = 1
+            continue
+        results[first:] = part
+        LAST_RUN.update(
+            mode="pool", workers=pool.size, pids=pool.pids(), startup=pool.startup if fresh else 0.0
+        )
+        break
 
 
 #: the last measured pool start-up (s); a guess until one was measured

@@ -1,1 +1,3 @@
-"""The exponential map and its inverse: tangent frames, the log map from distance fields, and geodesic shooting."""
+"""The exponential map and its inverse: tangent frames, the log map from distance fields, and geodesic
+shooting.
+"""

@@ -152,41 +152,13 @@ class Shooter:
         self.last_faces = end_f = f.copy()
         active = np.flatnonzero(~done)
         cur_f, cur_j = f.copy(), exit_j
-        bnd = ct.boundary_vertex
         for _ in range(max_steps):
             if active.size == 0:
                 break
             a = active
             ff = cur_f[a]
             nrm = self.normal[ff]
-            sg, cj = single[a], cur_j[a]
-            if sg.all():
-                js = [(cj, None)]
-            else:  # (edge, rays that look at it): the scalar path's order, edge by edge
-                js = [(np.where(sg, cj, (cj + 1) % 3), None), ((cj + 2) % 3, ~sg if sg.any() else None)]
-            best_s = np.full(len(a), np.inf)
-            best_j = np.zeros(len(a), dtype=np.int64)
-            best_t = np.zeros(len(a))
-            # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
-            tiny = 1e-9 * np.maximum(rem[a], 1e-300)
-            for j, use in js:
-                U = V[F[ff, j]]
-                W = V[F[ff, (j + 1) % 3]]
-                e = W - U
-                den = (_cross(d[a], e) * nrm).sum(1)
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    s = (_cross(U - x[a], e) * nrm).sum(1) / den
-                    t = (_cross(x[a] - U, d[a]) * nrm).sum(1) / (-den)
-                good = np.isfinite(s) & (s > -1e-12) & (t >= -1e-9) & (t <= 1 + 1e-9)
-                if use is not None:
-                    good &= use
-                s = np.where(s > tiny, s, np.where(good, 1e300, s))  # rank touching exits last
-                upd = good & (s < best_s)
-                best_s = np.where(upd, s, best_s)
-                best_j = np.where(upd, j, best_j)
-                best_t = np.where(upd, np.clip(t, 0, 1), best_t)
-            # a touching exit taken after all is a step of 0; inf (no exit at all) stays lost
-            best_s = np.where((best_s >= 1e300) & (best_s < np.inf), 0.0, best_s)
+            best_s, best_j, best_t = self._exits(ff, nrm, single[a], cur_j[a], x[a], d[a], rem[a])
             lost = ~np.isfinite(best_s)
             stop = (best_s >= rem[a]) | lost
             fin = a[stop & ~lost]
@@ -215,16 +187,9 @@ class Shooter:
                 vert[vert] = arrive
                 lw, al = lw[arrive], al[arrive]
             if vert.any():
-                gv, wv = g[vert], F[fg[vert], lw]
-                x[gv] = V[wv]
-                out_v = bnd[wv]
-                ok[gv[out_v]] = False
-                out[gv[out_v]] = x[gv[out_v]]
-                through = gv[~out_v]
-                c_out, _, d[through] = _through_vertex(ct, 3 * fg[vert][~out_v] + lw[~out_v], al[~out_v])
-                cur_f[through] = c_out // 3
-                cur_j[through] = (c_out % 3 + 1) % 3
-                single[through] = True
+                through = self._pass_vertices(
+                    ct, g[vert], 3 * fg[vert] + lw, al, (x, d, ok, out, cur_f, cur_j, single)
+                )
                 g, jj, fg, U, W = g[~vert], jj[~vert], fg[~vert], U[~vert], W[~vert]
             tw = self.twin[fg * 3 + jj]
             edge_out = tw < 0
@@ -232,20 +197,75 @@ class Shooter:
             out[g[edge_out]] = x[g[edge_out]]
             g2, tw2 = g[~edge_out], tw[~edge_out]
             nf = tw2 // 3
-            # unfold the direction across the edge: keep its along-edge part, turn the rest
-            eu = (W - U)[~edge_out]
-            eu = eu / np.linalg.norm(eu, axis=1)[:, None]
-            w_old = _cross(self.normal[fg[~edge_out]], eu)  # in the old face, pointing inwards
-            w_new = _cross(self.normal[nf], -eu)  # in the new face, inwards there
-            along = (d[g2] * eu).sum(1)
-            across = (d[g2] * w_old).sum(1)  # negative: leaving the old face
-            d[g2] = along[:, None] * eu - across[:, None] * w_new
-            d[g2] /= np.linalg.norm(d[g2], axis=1)[:, None]
+            d[g2] = self._unfold(d[g2], (W - U)[~edge_out], fg[~edge_out], nf)
             cur_f[g2] = nf
             cur_j[g2] = tw2 % 3
             single[g2] = False
             active = np.concatenate([g2, through]) if len(through) else g2
         return out, ok, d, end_n
+
+    def _pass_vertices(self, ct: CornerTable, gv, cv, al, state) -> np.ndarray:
+        """Rays ``gv`` (k,) arriving at the vertex of corners ``cv`` (k,) at angle ``al`` (k,) in them
+        go on from it as from a start (out there at the boundary); ``state`` the shot's arrays (x, d,
+        ok, out, face, edge, single), updated. Returns the rays that went on."""
+        x, d, ok, out, cur_f, cur_j, single = state
+        wv = self.F[cv // 3, cv % 3]
+        x[gv] = self.V[wv]
+        out_v = ct.boundary_vertex[wv]
+        ok[gv[out_v]] = False
+        out[gv[out_v]] = x[gv[out_v]]
+        through = gv[~out_v]
+        c_out, _, d[through] = _through_vertex(ct, cv[~out_v], al[~out_v])
+        cur_f[through] = c_out // 3
+        cur_j[through] = (c_out % 3 + 1) % 3
+        single[through] = True
+        return through
+
+    def _exits(self, ff, nrm, sg, cj, xa, da, rema):
+        """Where rays at ``xa`` (k, 3) heading ``da`` (k, 3) in faces ``ff`` (k,) (normals ``nrm``)
+        leave them: (distance s (k,), exit edge (k,), position t along it (k,)); s = inf where no
+        edge is crossed. A ray that left a vertex (``sg``) exits through the edge ``cj`` opposite
+        it, one that came in through edge ``cj`` through one of the other two."""
+        V, F = self.V, self.F
+        if sg.all():
+            js = [(cj, None)]
+        else:  # (edge, rays that look at it): the scalar path's order, edge by edge
+            js = [(np.where(sg, cj, (cj + 1) % 3), None), ((cj + 2) % 3, ~sg if sg.any() else None)]
+        best_s = np.full(len(ff), np.inf)
+        best_j = np.zeros(len(ff), dtype=np.int64)
+        best_t = np.zeros(len(ff))
+        # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
+        tiny = 1e-9 * np.maximum(rema, 1e-300)
+        for j, use in js:
+            U = V[F[ff, j]]
+            W = V[F[ff, (j + 1) % 3]]
+            e = W - U
+            den = (_cross(da, e) * nrm).sum(1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s = (_cross(U - xa, e) * nrm).sum(1) / den
+                t = (_cross(xa - U, da) * nrm).sum(1) / (-den)
+            good = np.isfinite(s) & (s > -1e-12) & (t >= -1e-9) & (t <= 1 + 1e-9)
+            if use is not None:
+                good &= use
+            s = np.where(s > tiny, s, np.where(good, 1e300, s))  # rank touching exits last
+            upd = good & (s < best_s)
+            best_s = np.where(upd, s, best_s)
+            best_j = np.where(upd, j, best_j)
+            best_t = np.where(upd, np.clip(t, 0, 1), best_t)
+        # a touching exit taken after all is a step of 0; inf (no exit at all) stays lost
+        best_s = np.where((best_s >= 1e300) & (best_s < np.inf), 0.0, best_s)
+        return best_s, best_j, best_t
+
+    def _unfold(self, d: np.ndarray, edge: np.ndarray, old_f: np.ndarray, new_f: np.ndarray) -> np.ndarray:
+        """Directions ``d`` (k, 3) carried across ``edge`` (k, 3) from faces ``old_f`` into ``new_f``
+        (k,): the along-edge part is kept, the rest turned into the new face (a rigid unfolding)."""
+        eu = edge / np.linalg.norm(edge, axis=1)[:, None]
+        w_old = _cross(self.normal[old_f], eu)  # in the old face, pointing inwards
+        w_new = _cross(self.normal[new_f], -eu)  # in the new face, inwards there
+        along = (d * eu).sum(1)
+        across = (d * w_old).sum(1)  # negative: leaving the old face
+        d = along[:, None] * eu - across[:, None] * w_new
+        return d / np.linalg.norm(d, axis=1)[:, None]
 
     def _face(self, f: int) -> tuple:
         """Face f as Python lists for :meth:`_shoot_scalar`, converted on first use and kept: (its
@@ -268,115 +288,13 @@ class Shooter:
         0.0 + only shows in the sign of a zero) and the row norm sqrt of that sum of squares; the
         transcendental functions (through a vertex) are NumPy's own, called on the same values.
         Division by a zero ``den`` is skipped: there the vectorised s is not finite, never taken."""
-        known, convert = self._faces.get, self._face
-        inf = math.inf
-        sqrt = math.sqrt
-        v_lo, v_hi = _VERTEX_T, 1 - _VERTEX_T
         n_rays = len(f)
         outs, oks, dirs, norms, faces = [], [], [], [], []
-        for f0, k0, (x0, x1, x2), (d0, d1, d2), r in zip(
-            f.tolist(), k.tolist(), x.tolist(), d.tolist(), rem.tolist()
-        ):
-            out, ok = (x0, x1, x2), True
-            rec = known(f0) or convert(f0)
-            end, end_f = rec, f0  # the face returned (and its normal)
-            ff, js = f0, ((k0 + 1) % 3,)  # first leg: to the opposite edge of the start triangle
-            for _ in range(0 if r <= 0 else max_steps):
-                P, (n0, n1, n2), twins, ids = rec
-                best_s, best_j, best_t = inf, 0, 0.0
-                # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
-                tiny = 1e-9 * max(r, 1e-300)
-                for j in js:
-                    u0, u1, u2 = P[j]
-                    w0, w1, w2 = P[(j + 1) % 3]
-                    e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
-                    den = 0.0 + (d1 * e2 - d2 * e1) * n0 + (d2 * e0 - d0 * e2) * n1 + (d0 * e1 - d1 * e0) * n2
-                    if den == 0:
-                        continue
-                    a0, a1, a2 = u0 - x0, u1 - x1, u2 - x2
-                    s = (
-                        0.0 + (a1 * e2 - a2 * e1) * n0 + (a2 * e0 - a0 * e2) * n1 + (a0 * e1 - a1 * e0) * n2
-                    ) / den
-                    b0, b1, b2 = x0 - u0, x1 - u1, x2 - u2
-                    t = (
-                        0.0 + (b1 * d2 - b2 * d1) * n0 + (b2 * d0 - b0 * d2) * n1 + (b0 * d1 - b1 * d0) * n2
-                    ) / -den
-                    if -1e-12 < s < inf and -1e-9 <= t <= 1 + 1e-9:
-                        if not s > tiny:
-                            s = 1e300  # rank touching exits last
-                        if s < best_s:
-                            best_s, best_j, best_t = s, j, (0.0 if t < 0 else 1.0 if t > 1 else t)
-                if 1e300 <= best_s < inf:  # a touching exit taken after all: a step of 0
-                    best_s = 0.0
-                if best_s == inf:  # no way out (as the vectorised "lost")
-                    ok, out, end, end_f = False, (x0, x1, x2), rec, ff
-                    break
-                if best_s >= r:
-                    out, end, end_f = (x0 + r * d0, x1 + r * d1, x2 + r * d2), rec, ff
-                    break
-                u0, u1, u2 = P[best_j]
-                w0, w1, w2 = P[(best_j + 1) % 3]
-                e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
-                x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
-                r -= best_s
-                if best_t <= v_lo or best_t >= v_hi:  # at a vertex: _back_angle's, _through_vertex's steps
-                    lw = best_j if best_t <= v_lo else (best_j + 1) % 3
-                    c = 3 * ff + lw
-                    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
-                    al = float(
-                        np.arctan2(
-                            -(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
-                            -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2]),
-                        )
-                    )
-                    th = float(ct.angle[c])
-                    arrive = al >= -_VERTEX_A and al <= th + _VERTEX_A
-                else:
-                    arrive = False
-                if arrive:  # through it
-                    x0, x1, x2 = P[lw]
-                    wv = ids[lw]
-                    if ct.boundary_vertex[wv]:
-                        ok, out = False, (x0, x1, x2)
-                        break
-                    al = 0.0 if al < 0 else th if al > th else al
-                    turn = float(_half_angles(ct)[wv]) + al
-                    for _ in range(int(ct.valence[wv])):
-                        th = float(ct.angle[c])
-                        if not turn > th:
-                            break
-                        turn -= th
-                        c = int(ct.succ[c])
-                    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
-                    cs, sn = float(np.cos(turn)), float(np.sin(turn))
-                    d0, d1, d2 = cs * E1[0] + sn * E2[0], cs * E1[1] + sn * E2[1], cs * E1[2] + sn * E2[2]
-                    ff = c // 3
-                    rec = known(ff) or convert(ff)
-                    js = ((c % 3 + 1) % 3,)  # out through the edge opposite the vertex
-                    continue
-                tw = twins[best_j]
-                if tw < 0:  # through the boundary: the start face stays
-                    ok, out = False, (x0, x1, x2)
-                    break
-                nf = tw // 3
-                # unfold the direction across the edge: keep its along-edge part, turn the rest
-                ln = sqrt(0.0 + e0 * e0 + e1 * e1 + e2 * e2)
-                q0, q1, q2 = _over(e0, e1, e2, ln)
-                o0, o1, o2 = n1 * q2 - n2 * q1, n2 * q0 - n0 * q2, n0 * q1 - n1 * q0  # w_old
-                rec = known(nf) or convert(nf)
-                m0, m1, m2 = rec[1]
-                p0, p1, p2 = -q0, -q1, -q2
-                v0, v1, v2 = m1 * p2 - m2 * p1, m2 * p0 - m0 * p2, m0 * p1 - m1 * p0  # w_new
-                along = 0.0 + d0 * q0 + d1 * q1 + d2 * q2
-                across = 0.0 + d0 * o0 + d1 * o1 + d2 * o2
-                d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2
-                d0, d1, d2 = _over(d0, d1, d2, sqrt(0.0 + d0 * d0 + d1 * d1 + d2 * d2))
-                ff = nf
-                j0 = tw % 3
-                js = ((j0 + 1) % 3, (j0 + 2) % 3)  # leave through one of the other two
+        for f0, k0, xs, ds, r in zip(f.tolist(), k.tolist(), x.tolist(), d.tolist(), rem.tolist()):
+            out, ok, dr, end, end_f = self._ray_scalar(f0, k0, xs, ds, r, max_steps, ct)
             outs.append(out)
             oks.append(ok)
-            dirs.append((d0, d1, d2))
+            dirs.append(dr)
             norms.append(end[1])
             faces.append(end_f)
         shape = (n_rays, 3)
@@ -388,6 +306,134 @@ class Shooter:
             np.array(dirs, dtype=np.float64).reshape(shape),
             np.array(norms, dtype=np.float64).reshape(shape),
         )
+
+    def _ray_scalar(self, f0: int, k0: int, xs, ds, r: float, max_steps: int, ct: CornerTable):
+        """One ray of :meth:`_shoot_scalar`: (end point, ok, final direction, the end face's record,
+        the end face). The exit search stays inline in the loop over the triangles crossed: it runs
+        in Python floats at every crossing, where a call costs about as much as its arithmetic."""
+        known, convert = self._faces.get, self._face
+        inf = math.inf
+        v_lo, v_hi = _VERTEX_T, 1 - _VERTEX_T
+        (x0, x1, x2), (d0, d1, d2) = xs, ds
+        out, ok = (x0, x1, x2), True
+        rec = known(f0) or convert(f0)
+        end, end_f = rec, f0  # the face returned (and its normal)
+        ff, js = f0, ((k0 + 1) % 3,)  # first leg: to the opposite edge of the start triangle
+        for _ in range(0 if r <= 0 else max_steps):
+            P, (n0, n1, n2), twins, ids = rec
+            best_s, best_j, best_t = inf, 0, 0.0
+            # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
+            tiny = 1e-9 * max(r, 1e-300)
+            for j in js:
+                u0, u1, u2 = P[j]
+                w0, w1, w2 = P[(j + 1) % 3]
+                e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
+                den = 0.0 + (d1 * e2 - d2 * e1) * n0 + (d2 * e0 - d0 * e2) * n1 + (d0 * e1 - d1 * e0) * n2
+                if den == 0:
+                    continue
+                a0, a1, a2 = u0 - x0, u1 - x1, u2 - x2
+                s = (
+                    0.0 + (a1 * e2 - a2 * e1) * n0 + (a2 * e0 - a0 * e2) * n1 + (a0 * e1 - a1 * e0) * n2
+                ) / den
+                b0, b1, b2 = x0 - u0, x1 - u1, x2 - u2
+                t = (
+                    0.0 + (b1 * d2 - b2 * d1) * n0 + (b2 * d0 - b0 * d2) * n1 + (b0 * d1 - b1 * d0) * n2
+                ) / -den
+                if -1e-12 < s < inf and -1e-9 <= t <= 1 + 1e-9:
+                    if not s > tiny:
+                        s = 1e300  # rank touching exits last
+                    if s < best_s:
+                        best_s, best_j, best_t = s, j, (0.0 if t < 0 else 1.0 if t > 1 else t)
+            if 1e300 <= best_s < inf:  # a touching exit taken after all: a step of 0
+                best_s = 0.0
+            if best_s == inf:  # no way out (as the vectorised "lost")
+                ok, out, end, end_f = False, (x0, x1, x2), rec, ff
+                break
+            if best_s >= r:
+                out, end, end_f = (x0 + r * d0, x1 + r * d1, x2 + r * d2), rec, ff
+                break
+            u0, u1, u2 = P[best_j]
+            w0, w1, w2 = P[(best_j + 1) % 3]
+            e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
+            x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
+            r -= best_s
+            if best_t <= v_lo or best_t >= v_hi:  # at a vertex: _back_angle's, _through_vertex's steps
+                lw = best_j if best_t <= v_lo else (best_j + 1) % 3
+                c = 3 * ff + lw
+                al, th, arrive = _arrival_scalar(ct, c, d0, d1, d2)
+            else:
+                arrive = False
+            if arrive:  # through it
+                x0, x1, x2 = P[lw]
+                wv = ids[lw]
+                if ct.boundary_vertex[wv]:
+                    ok, out = False, (x0, x1, x2)
+                    break
+                c, d0, d1, d2 = _leave_vertex_scalar(ct, c, wv, al, th)
+                ff = c // 3
+                rec = known(ff) or convert(ff)
+                js = ((c % 3 + 1) % 3,)  # out through the edge opposite the vertex
+                continue
+            tw = twins[best_j]
+            if tw < 0:  # through the boundary: the start face stays
+                ok, out = False, (x0, x1, x2)
+                break
+            nf = tw // 3
+            rec = known(nf) or convert(nf)
+            d0, d1, d2 = _unfold_scalar((e0, e1, e2), (n0, n1, n2), rec[1], (d0, d1, d2))
+            ff = nf
+            j0 = tw % 3
+            js = ((j0 + 1) % 3, (j0 + 2) % 3)  # leave through one of the other two
+        return out, ok, (d0, d1, d2), end, end_f
+
+
+def _arrival_scalar(ct: CornerTable, c: int, d0: float, d1: float, d2: float) -> tuple[float, float, bool]:
+    """:func:`_back_angle` for one ray heading (d0, d1, d2) at corner ``c``'s vertex: (the angle it
+    arrives at in the corner, the corner's angle, whether it arrives inside the corner)."""
+    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
+    al = float(
+        np.arctan2(
+            -(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
+            -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2]),
+        )
+    )
+    th = float(ct.angle[c])
+    return al, th, al >= -_VERTEX_A and al <= th + _VERTEX_A
+
+
+def _leave_vertex_scalar(ct: CornerTable, c: int, wv: int, al: float, th: float):
+    """:func:`_through_vertex` for one ray arriving at vertex ``wv`` in corner ``c`` at angle ``al``
+    (of the corner's ``th``): (the corner it leaves through, its direction d0, d1, d2)."""
+    al = 0.0 if al < 0 else th if al > th else al
+    turn = float(_half_angles(ct)[wv]) + al
+    for _ in range(int(ct.valence[wv])):
+        th = float(ct.angle[c])
+        if not turn > th:
+            break
+        turn -= th
+        c = int(ct.succ[c])
+    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
+    cs, sn = float(np.cos(turn)), float(np.sin(turn))
+    return c, cs * E1[0] + sn * E2[0], cs * E1[1] + sn * E2[1], cs * E1[2] + sn * E2[2]
+
+
+def _unfold_scalar(e, n, m, d) -> tuple[float, float, float]:
+    """:meth:`Shooter._unfold` for one ray in Python floats: direction ``d`` carried across edge
+    ``e`` from the face of normal ``n`` into the face of normal ``m`` (3-tuples each)."""
+    e0, e1, e2 = e
+    n0, n1, n2 = n
+    m0, m1, m2 = m
+    d0, d1, d2 = d
+    # keep the along-edge part, turn the rest
+    ln = math.sqrt(0.0 + e0 * e0 + e1 * e1 + e2 * e2)
+    q0, q1, q2 = _over(e0, e1, e2, ln)
+    o0, o1, o2 = n1 * q2 - n2 * q1, n2 * q0 - n0 * q2, n0 * q1 - n1 * q0  # w_old
+    p0, p1, p2 = -q0, -q1, -q2
+    v0, v1, v2 = m1 * p2 - m2 * p1, m2 * p0 - m0 * p2, m0 * p1 - m1 * p0  # w_new
+    along = 0.0 + d0 * q0 + d1 * q1 + d2 * q2
+    across = 0.0 + d0 * o0 + d1 * o1 + d2 * o2
+    d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2
+    return _over(d0, d1, d2, math.sqrt(0.0 + d0 * d0 + d1 * d1 + d2 * d2))
 
 
 def refine_by_shooting(

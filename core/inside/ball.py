@@ -83,16 +83,22 @@ def refuse_too_large(
     if need > A + caps and given:
         most = float(np.sqrt((A + caps) / (0.75 * np.pi)))
         raise BeyondSurfaceError(
-            f"{what} cannot be injective on this piece of surface: two of its corners are {D:.4g} apart along "
-            f"it, and no geodesic ball that large fits here (area {A:.4g}; it needs a regular geodesic ball of "
-            f"area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); make every side shorter than {most:.4g}",
+            f"{what} cannot be injective on this piece of surface: two of its corners are {D:.4g} apart "
+            "along "
+            f"it, and no geodesic ball that large fits here (area {A:.4g}; it needs a regular geodesic ball "
+            "of "
+            f"area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); make every side shorter than "
+            f"{most:.4g}",
             most,
         )
     if need > A + caps:
         i, j = np.unravel_index(np.argmax(((P[:, None] - P[None]) ** 2).sum(-1)), (len(P), len(P)))
         raise PolygonError(
-            f"the polygon is too large to be injective: corners {int(corners[i])} and {int(corners[j])} are {D:.4g} "
-            f"apart, and no geodesic ball that large fits on this piece of surface (area {A:.4g}; a polygon needs "
-            f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); pick corners closer "
+            f"the polygon is too large to be injective: corners {int(corners[i])} and {int(corners[j])} are "
+            f"{D:.4g} "
+            f"apart, and no geodesic ball that large fits on this piece of surface (area {A:.4g}; a polygon "
+            "needs "
+            f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); pick "
+            "corners closer "
             "together"
         )

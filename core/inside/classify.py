@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import MeshError, PolygonError, format_vertices
 from ..exp_map.frames import TangentFrames
 from ..exp_map.log_map import exp_map_inverse, first_segments
-from ..mesh.tables import connected_components, face_edges
+from ..mesh.tables import connected_components, face_edges, index_mask
 from ..region.local import LocalDistances
 from .sides import distance_to_sides, enclosed, trace_sides
 from .winding import on_boundary, winding_number
@@ -79,70 +79,35 @@ def classify_inside(
     Injectivity is checked once the distances are certified (:func:`refuse_non_injective`).
     """
     ct, dist, corners = local.ct, local.dist, local.corners
-    n = len(corners)
-    # the sum of distances to the corners is convex inside the polygon's regular ball, so it
-    # peaks at a corner: no vertex above that (plus a margin) can be inside; skip them cheaply
-    total = dist.sum(1)
-    bound = 1.05 * local.corner_distances.sum(1).max() + 2 * n * local.h
-    reached = np.isfinite(total) & (ct.valence > 0)
-    cand = np.flatnonzero(reached & (total <= bound)) if prefilter else np.flatnonzero(reached)
+    total, bound, reached, cand = _candidates(local, prefilter)
     frames = TangentFrames(ct, tangent)
     fs = first_segments(ct, dist, cand)
     g = exp_map_inverse(ct, frames, dist, cand, fs)
-    wn = winding_number(g)
     onb = on_boundary(g, dist[cand])
-    w = np.rint(wn)
-    # the orientation is the one the polygon's centre sees (the vertex minimising sum_i d_i^2, where
-    # the log map is best behaved), not a vote that vertices beyond a thin part could swing
-    k0 = int(np.argmin((dist[cand] ** 2).sum(1)))
-    o = int(w[k0]) if abs(w[k0]) == 1 else (1 if (w > 0).sum() >= (w < 0).sum() else -1)
+    w = np.rint(winding_number(g))
+    k0, o = _orientation(dist[cand], w)
     m = len(local.region.vertices)
-    flag = np.zeros(m, dtype=bool)
-    flag[cand[onb | (w == o)]] = True
-    flag[corners] = True
-    known = np.zeros(m, dtype=bool)
-    known[cand] = True
-    pos = np.full(m, -1)
+    flag = index_mask(m, np.r_[cand[onb | (w == o)], corners])
+    known, pos = index_mask(m, cand), np.full(m, -1)
     pos[cand] = np.arange(len(cand))
     ee = face_edges(local.region.faces)
     enc = sides = traced = None
     if trace:
         traced = _traced or _traced_enclosure(local, ee, total, reached, bound)
-        if traced is None:
+        if traced is None or (traced[1].inside & ~reached).any():
             return None
         sides, enc = traced
-        if (enc.inside & ~reached).any():
-            return None
         if prefilter and ((enc.inside | enc.cut_off) & reached & ~known).any():
             return classify_inside(local, tangent, prefilter=False, trace=True, _traced=traced)
     # the polygon's own winding vertices: those connected, through winding vertices, to a corner or
     # to a vertex the traced sides enclose or pass through (beyond a thin part, far ones wind too)
-    e = ee[flag[ee[:, 0]] & flag[ee[:, 1]]]
-    lab = connected_components(m, e)
-    anchor = (
-        corners
-        if enc is None
-        else np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]
-    )
+    lab = connected_components(m, ee[flag[ee[:, 0]] & flag[ee[:, 1]]])
+    anchor = corners
+    if enc is not None:
+        anchor = np.r_[corners, np.flatnonzero(flag & (enc.inside | enc.on_curve | enc.cut_off))]
     inside_local = flag & np.isin(lab, lab[anchor])
-    # a vertex the inside encloses that lies on a side (within SIDE_SNAP edges in its tangent plane:
-    # a side passing by a cone point, the discrete log map putting it just outside) is on the
-    # polygon, not a hole in it; the other holes are refused (refuse_non_injective)
-    holes = _enclosed(m, ee, inside_local, total, corners)
-    RV = local.region.vertices
-    longest = np.zeros(m)
-    np.maximum.at(longest, ee[:, 0], np.sqrt(((RV[ee[:, 0]] - RV[ee[:, 1]]) ** 2).sum(1)))
-    hp = pos[holes]
-    near = np.zeros(len(holes), dtype=bool)
-    ok = hp >= 0
-    near[ok] = _distance_to_sides(g[hp[ok]]) <= SIDE_SNAP * longest[holes[ok]]
-    inside_local[holes[near]] = True
-    holes = holes[~near]
-    disagree = (
-        np.zeros(0, np.int64)
-        if enc is None
-        else _disagreement(local, enc, sides, inside_local, holes, longest)
-    )
+    holes, longest = _holes_off_the_sides(local, ee, inside_local, total, pos, g)
+    disagree = _disagreement(local, enc, sides, inside_local, holes, longest)
     rows = pos[np.flatnonzero(inside_local)]
     if (rows < 0).any():
         return None
@@ -155,12 +120,8 @@ def classify_inside(
         return classify_inside(local, tangent, prefilter=False, trace=trace, _traced=traced)
     # vertices seeing the corners the wrong way next to the inside proper (a corner alone does not
     # join them: a vertex beyond a thin part that touches a corner is not the polygon's)
-    is_corner = np.zeros(m, dtype=bool)
-    is_corner[corners] = True
-    bad = np.zeros(m, dtype=bool)
-    bad[cand[~onb & (w != o) & (w != 0)]] = True
-    touch = edge_out & ~is_corner[ee[:, 0]] & bad[ee[:, 1]]
-    wrong = np.unique(ee[touch, 1])
+    bad = index_mask(m, cand[~onb & (w != o) & (w != 0)])
+    wrong = np.unique(ee[edge_out & ~index_mask(m, corners)[ee[:, 0]] & bad[ee[:, 1]], 1])
     cut, cut_corner = _cut_locus_rim(ee[edge_out & known[ee[:, 1]]], pos, g, dist[cand], local.h, corners)
     sign = w[rows]
     return InsideSet(
@@ -184,6 +145,43 @@ def classify_inside(
     )
 
 
+def _orientation(d: np.ndarray, w: np.ndarray) -> tuple[int, int]:
+    """(the candidate nearest the polygon's centre, the polygon's winding sign): the one the centre
+    sees (the vertex minimising sum_i d_i^2 of its distances ``d`` (k, n), where the log map is best
+    behaved), not a vote of the windings ``w`` (k,) that vertices beyond a thin part could swing."""
+    k0 = int(np.argmin((d**2).sum(1)))
+    return k0, int(w[k0]) if abs(w[k0]) == 1 else (1 if (w > 0).sum() >= (w < 0).sum() else -1)
+
+
+def _candidates(local: LocalDistances, prefilter: bool):
+    """(sum of distances to the corners (m,), its bound, reached (m,) bool, the candidate vertices):
+    the sum is convex inside the polygon's regular ball, so it peaks at a corner; no vertex above
+    that (plus a margin) can be inside, and ``prefilter`` skips them cheaply."""
+    total = local.dist.sum(1)
+    bound = 1.05 * local.corner_distances.sum(1).max() + 2 * len(local.corners) * local.h
+    reached = np.isfinite(total) & (local.ct.valence > 0)
+    cand = np.flatnonzero(reached & (total <= bound)) if prefilter else np.flatnonzero(reached)
+    return total, bound, reached, cand
+
+
+def _holes_off_the_sides(local: LocalDistances, ee, inside_local, total, pos, g):
+    """(the holes of the inside (k,), each vertex's longest edge (m,)). A vertex the inside encloses
+    that lies on a side (within SIDE_SNAP edges in its tangent plane: a side passing by a cone
+    point, the discrete log map putting it just outside) is on the polygon, not a hole in it: it is
+    added to ``inside_local``; the other holes are refused (refuse_non_injective)."""
+    m = len(inside_local)
+    holes = _enclosed(m, ee, inside_local, total, local.corners)
+    RV = local.region.vertices
+    longest = np.zeros(m)
+    np.maximum.at(longest, ee[:, 0], np.sqrt(((RV[ee[:, 0]] - RV[ee[:, 1]]) ** 2).sum(1)))
+    hp = pos[holes]
+    near = np.zeros(len(holes), dtype=bool)
+    ok = hp >= 0
+    near[ok] = _distance_to_sides(g[hp[ok]]) <= SIDE_SNAP * longest[holes[ok]]
+    inside_local[holes[near]] = True
+    return holes[~near], longest
+
+
 def _traced_enclosure(
     local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float
 ) -> tuple | None:
@@ -205,7 +203,10 @@ def _disagreement(
 ) -> np.ndarray:
     """Region-local vertices the traced sides enclose that the winding leaves out (not holes, which
     are refused on their own), away from the sides (SIDE_SNAP of its longest edge) and from the
-    corners (two edges: there the direction to a corner is the log map's least certain)."""
+    corners (two edges: there the direction to a corner is the log map's least certain). Empty
+    without traced sides (``enc`` None)."""
+    if enc is None:
+        return np.zeros(0, np.int64)
     apart = np.flatnonzero(enc.inside & ~inside)
     apart = apart[~np.isin(apart, holes)]
     far = local.dist[apart].min(1) > 2 * longest[apart] if len(apart) else np.zeros(0, bool)
@@ -377,9 +378,11 @@ def refuse_degenerate(local: LocalDistances, inside: InsideSet) -> None:
     if not 4 * np.pi * area >= DEGENERATE_QUOTIENT * perimeter**2:
         names = local.region.to_global[local.corners]
         raise PolygonError(
-            f"the corners are (nearly) collinear: the polygon on corners {format_vertices(names, limit=12)} has an area of "
+            f"the corners are (nearly) collinear: the polygon on corners {format_vertices(names, limit=12)} "
+            "has an area of "
             f"{area:.3g} for a perimeter of {perimeter:.3g} (it would need at least "
-            f"{DEGENERATE_QUOTIENT * perimeter**2 / (4 * np.pi):.3g}); pick corners that span an area, not a line"
+            f"{DEGENERATE_QUOTIENT * perimeter**2 / (4 * np.pi):.3g}); pick corners that span an area, not "
+            "a line"
         )
 
 
@@ -409,7 +412,8 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
         else:
             where = f"vertices {format_vertices(to_global[twice])} lie inside it twice"
         raise PolygonError(
-            f"the corner order crosses itself: {where} (corners in the order given: {format_vertices(names, limit=12)}); "
+            f"the corner order crosses itself: {where} (corners in the order given: "
+            f"{format_vertices(names, limit=12)}); "
             "list the corners in order around the polygon, each next to its neighbours"
         )
     if len(inside.holes):
@@ -417,8 +421,10 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
     if len(inside.cut):
         raise PolygonError(
             "the polygon is too large to be injective: the shortest geodesics from corner "
-            f"{int(names[inside.cut_corner])} switch to another way around (a bump, a tube-like part such as a "
-            f"limb, or a hole) next to vertices {format_vertices(to_global[inside.cut])} inside it, away from every side: "
+            f"{int(names[inside.cut_corner])} switch to another way around (a bump, a tube-like part such "
+            "as a "
+            f"limb, or a hole) next to vertices {format_vertices(to_global[inside.cut])} inside it, away "
+            "from every side: "
             "that corner's cut locus crosses the polygon (its sides may wind around the part), so they bound "
             "no disc; pick corners closer together, all on one side of that part"
         )
@@ -430,13 +436,16 @@ def refuse_non_injective(local: LocalDistances, inside: InsideSet) -> None:
             "the polygon is too large to be injective: its geodesic sides do not bound a unique "
             "region (it wraps around the surface, or around a thin or sharp part: "
             f"{len(inside.wrong)} vertices next to its inside, near corner {int(names[c])} (vertices "
-            f"{format_vertices(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so no unique centre "
+            f"{format_vertices(to_global[inside.wrong[near == c]])}), see the corners in reverse order), so "
+            "no unique centre "
             "of mass exists; pick corners closer together or away from that part"
         )
     if len(inside.disagree):
         raise PolygonError(
-            f"the polygon is too large to be injective: its geodesic sides enclose {len(inside.disagree)} vertices "
-            f"(e.g. {format_vertices(to_global[inside.disagree])}) from which the directions to the corners do not go around "
+            f"the polygon is too large to be injective: its geodesic sides enclose {len(inside.disagree)} "
+            "vertices "
+            f"(e.g. {format_vertices(to_global[inside.disagree])}) from which the directions to the corners "
+            "do not go around "
             "it (its sides wind around a part of the surface, or the mesh folds there); pick corners closer "
             "together, away from thin parts and folds"
         )
@@ -464,7 +473,8 @@ def _refuse_hole(local: LocalDistances, inside: InsideSet) -> None:
         thick = np.linalg.norm(nrm[f]) / np.sqrt((b * b).sum(1)).max()
         raise MeshError(
             f"a face inside the polygon is folded over onto its neighbours (the triangle on vertices "
-            f"{format_vertices(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} thick): the "
+            f"{format_vertices(g[F[f]])}, angles {', '.join(f'{x:.1f}' for x in ang)} degrees, {thick:.2g} "
+            "thick): the "
             f"directions to the corners at vertices {where} next to it are not defined, so the polygon would "
             "have a hole there; select those vertices and run Mesh > Clean Up > Degenerate Dissolve with a "
             f"Merge Distance of about {2 * thick:.2g}, or move the polygon off the fold"

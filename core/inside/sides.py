@@ -1,7 +1,8 @@
 """The polygon's sides as traced curves on the mesh, and the vertices they enclose.
 
 A side is the exact geodesic from corner i to corner i+1 (pygeodesic's MMP path on the thin strip
-around it that the geodesic cannot leave, :func:`side_strip`). Traced through the mesh, each path is a sequence of
+around it that the geodesic cannot leave, :func:`side_strip`). Traced through the mesh, each path is a
+sequence of
 mesh vertices it passes and edges it crosses. Removing those from the vertex graph leaves the
 vertices off the curve in pieces; the pieces that reach the region's rim are outside, the others
 are enclosed (Jordan: the sides of an injective polygon bound a disc).

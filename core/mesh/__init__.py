@@ -1,1 +1,3 @@
-"""Triangle meshes: faces to triangles, per-corner tables and submeshes, OBJ/OFF reading and procedural test surfaces."""
+"""Triangle meshes: faces to triangles, per-corner tables and submeshes, OBJ/OFF reading and
+procedural test surfaces.
+"""

@@ -190,12 +190,21 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
     bad = ~np.isfinite(V).all(1)
     if bad.any():
         raise MeshError(
-            f"vertices with NaN or infinite coordinates near the polygon: {format_vertices(g[bad], n_input=n_input)}; "
+            "vertices with NaN or infinite coordinates near the polygon: "
+            f"{format_vertices(g[bad], n_input=n_input)}; "
             "fix or delete them"
         )
+    _refuse_duplicate_faces(F, len(V), g, n_input)
+    he, ucnt, inv = _refuse_bad_edges(F, len(V), g, n_input)
+    _refuse_far_off(V, F, g, input_vertices, n_input)
+    _refuse_degenerate_faces(V, F, g, input_vertices, n_input)
+    _refuse_bowties(he, ucnt, inv, len(V), g, input_vertices, n_input)
+
+
+def _refuse_duplicate_faces(F: np.ndarray, m: int, g: np.ndarray, n_input) -> None:
+    """Faces on the same three of the ``m`` region vertices (any order); ``g`` region -> input vertex."""
     # duplicate faces (same vertex set, any order)
     srt = np.sort(F, axis=1)
-    m = len(V)
     if m < 2_000_000:  # m**3 < 2**63: one int64 key per face
         key = (srt[:, 0] * m + srt[:, 1]) * m + srt[:, 2]
         _, first, cnt = np.unique(key, return_index=True, return_counts=True)
@@ -208,10 +217,14 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
             f" ({int((cnt > 1).sum())} duplicated); delete the duplicates "
             "(Merge by Distance, or select and delete the doubled faces)"
         )
+
+
+def _refuse_bad_edges(F: np.ndarray, m: int, g: np.ndarray, n_input):
+    """Edges shared by 3+ faces, or twice in the same direction (inconsistent orientation).
+    Returns the half-edges (3t, 2), each undirected edge's face count and the half-edge -> edge map."""
     # edges: undirected multiplicity and directed orientation
     he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
     und = np.sort(he, axis=1)
-    m = len(V)
     ukey = und[:, 0] * m + und[:, 1]
     uniq, inv, ucnt = np.unique(ukey, return_inverse=True, return_counts=True)
     if (ucnt > 2).any():
@@ -219,7 +232,8 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         verts = np.stack([k // m, k % m], 1)
         raise MeshError(
             f"non-manifold edges near the polygon (an edge shared by 3+ faces), between vertices "
-            f"{format_vertices(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by Trait > Non "
+            f"{format_vertices(g[verts[0]], n_input=n_input)}; {len(k)} such edges. Select > Select All by "
+            "Trait > Non "
             "Manifold, then dissolve or separate the extra faces"
         )
     dkey = he[:, 0] * m + he[:, 1]
@@ -228,9 +242,14 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         dk = np.unique(dkey)[dcnt > 1]
         raise MeshError(
             f"inconsistent face orientation near the polygon, at the edge between vertices "
-            f"{format_vertices(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > Normals > "
+            f"{format_vertices(g[[dk[0] // m, dk[0] % m]], n_input=n_input)}; recalculate normals (Mesh > "
+            "Normals > "
             "Recalculate Outside)"
         )
+    return he, ucnt, inv
+
+
+def _refuse_far_off(V, F, g, input_vertices, n_input) -> None:
     # a vertex far off the rest of the surface (a stray 1e30) makes every face near it a needle
     # and the region's size meaningless: name it instead of its faces
     el = np.sqrt(((V[F] - V[np.roll(F, -1, axis=1)]) ** 2).sum(-1)).ravel()  # (3t,) edge p -> next
@@ -242,10 +261,14 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         far = np.flatnonzero(shortest > FAR_OFF * typical)
         if len(far):
             raise MeshError(
-                f"vertices far off the surface near the polygon: {format_vertices(g[far], input_vertices, n_input=n_input)}, each "
+                "vertices far off the surface near the polygon: "
+                f"{format_vertices(g[far], input_vertices, n_input=n_input)}, each "
                 f"at least {shortest[far].min():.3g} from its neighbours (edges there are ~{typical:.3g}); "
                 "move them back or delete them"
             )
+
+
+def _refuse_degenerate_faces(V, F, g, input_vertices, n_input) -> None:
     # degenerate triangles
     scale = float(np.ptp(V, axis=0).max()) or 1.0
     e0 = V[F[:, 1]] - V[F[:, 0]]
@@ -263,9 +286,13 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         t = np.flatnonzero(thin)
         raise MeshError(
             f"{len(t)} degenerate (zero-area or needle) faces near the polygon, on vertices "
-            f"{format_vertices(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > Degenerate Dissolve "
+            f"{format_vertices(g[F[t[0]]], input_vertices, n_input=n_input)}; use Mesh > Clean Up > "
+            "Degenerate Dissolve "
             "or Merge by Distance"
         )
+
+
+def _refuse_bowties(he, ucnt, inv, m: int, g, input_vertices, n_input) -> None:
     # bow-tie vertices: number of boundary half-edges leaving a vertex > 1, or a closed fan plus more
     boundary_he = ucnt[inv] == 1
     starts = np.bincount(he[boundary_he, 0], minlength=m)
@@ -273,7 +300,8 @@ def validate_region(region: Region, input_vertices: np.ndarray, n_input: int | N
         v = np.flatnonzero(starts > 1)
         raise MeshError(
             f"non-manifold vertices near the polygon (faces meeting only at a vertex): "
-            f"{format_vertices(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non Manifold and "
+            f"{format_vertices(g[v], input_vertices, n_input=n_input)}; Select > Select All by Trait > Non "
+            "Manifold and "
             "rip or separate them"
         )
     # interior vertex with two closed fans: detected by counting fan cycles in CornerTable

@@ -72,8 +72,10 @@ def check_shared_corners(polygons: np.ndarray, targets: np.ndarray, tol: float =
                 j0, uv0 = seen[v]
                 if np.max(np.abs(uv0 - targets[j, i])) > tol:
                     raise PolygonError(
-                        f"vertex {v} is a corner of polygons {j0} and {j} but lands on different cell corners "
-                        f"({uv0.tolist()} and {targets[j, i].tolist()}): list each quad's corners in the order "
+                        f"vertex {v} is a corner of polygons {j0} and {j} but lands on different cell "
+                        "corners "
+                        f"({uv0.tolist()} and {targets[j, i].tolist()}): list each quad's corners in the "
+                        "order "
                         "bottom-left, bottom-right, top-right, top-left of its cell, cells row by row"
                     )
             else:
@@ -134,17 +136,17 @@ def layout_from_edges(
     vertices, triangles, edges, turn_degrees: float = TURN_DEGREES
 ) -> tuple[np.ndarray, int]:
     """The quads of a layout marked by edge loops: a strip or grid of cells whose sides are runs of the
-        given mesh ``edges`` (k, 2) (what a user selects in Edit Mode, e.g. with Alt-click loops).
+    given mesh ``edges`` (k, 2) (what a user selects in Edit Mode, e.g. with Alt-click loops).
 
-        The cells are the pieces of the surface the edges cut out (faces joined across unselected edges)
-        that are bounded by the edges alone, through exactly 4 corners; a corner is a vertex where 3 or more
-        selected edges meet, or 2 meet at a turn of more than ``turn_degrees``. On a closed surface with a
-        single cell, the smaller of the two pieces is the cell (on a surface with a border, the edges may run
+    The cells are the pieces of the surface the edges cut out (faces joined across unselected edges)
+    that are bounded by the edges alone, through exactly 4 corners; a corner is a vertex where 3 or more
+    selected edges meet, or 2 meet at a turn of more than ``turn_degrees``. On a closed surface with a
+    single cell, the smaller of the two pieces is the cell (on a surface with a border, the edges may run
     along it: a layout can cover the whole sheet). Cells sharing a side are neighbours in the
-        grid; each cell's corners are taken counter-clockwise about the faces' normals, so the layout is
-        not mirrored. vertices (M, 3); triangles (T, 3) (consistently wound). Returns (quads (k, 4) vertex
-        indices, bottom-left, bottom-right, top-right, top-left of each cell, row by row; columns), ready
-        for :func:`layout_uv`. Raises PolygonError naming what to fix for edges that do not bound such a grid.
+    grid; each cell's corners are taken counter-clockwise about the faces' normals, so the layout is
+    not mirrored. vertices (M, 3); triangles (T, 3) (consistently wound). Returns (quads (k, 4) vertex
+    indices, bottom-left, bottom-right, top-right, top-left of each cell, row by row; columns), ready
+    for :func:`layout_uv`. Raises PolygonError naming what to fix for edges that do not bound such a grid.
     """
     V = np.asarray(vertices, dtype=np.float64)
     T = np.asarray(triangles, dtype=np.int64)
@@ -164,23 +166,7 @@ def layout_from_edges(
             f"the selected edges end at vertex {int(ends[0])}: select closed loops that bound the "
             "cells (each side a run of edges from corner to corner)"
         )
-    # corners: 3+ edges, or a turn of 2
-    node = deg >= 3
-    two = np.flatnonzero(deg == 2)
-    if len(two):
-        other = np.full((m, 2), -1)
-        cnt = np.zeros(m, np.int64)
-        for a, b in ((E[:, 0], E[:, 1]), (E[:, 1], E[:, 0])):
-            for x, y in zip(a.tolist(), b.tolist()):
-                if deg[x] == 2:
-                    other[x, cnt[x]] = y
-                    cnt[x] += 1
-        u1 = V[other[two, 0]] - V[two]
-        u2 = V[other[two, 1]] - V[two]
-        c = np.einsum("kd,kd->k", u1, u2) / np.maximum(
-            np.linalg.norm(u1, axis=1) * np.linalg.norm(u2, axis=1), 1e-300
-        )
-        node[two[c > np.cos(np.pi - np.radians(turn))]] = True
+    node = _layout_corners(V, E, deg, turn)
     # the pieces: triangles joined across edges that are not selected
     key = lambda a, b: np.minimum(a, b) * m + np.maximum(a, b)  # noqa: E731
     da, db = T.ravel(), np.roll(T, -1, axis=1).ravel()  # directed edges a -> b of each triangle
@@ -201,21 +187,8 @@ def layout_from_edges(
         if not selected[mine][rim].all() or not rim.any():
             outside += 1  # reaches the mesh's own border (or has no rim): not a cell
             continue
-        nxt = {}
-        simple = True
-        for a, b in zip(da[mine][rim].tolist(), db[mine][rim].tolist()):
-            if a in nxt:
-                simple = False
-            nxt[a] = b
-        cyc = [min(nxt)] if simple else []
-        while simple:
-            b = nxt[cyc[-1]]
-            if b == cyc[0]:
-                break
-            cyc.append(b)
-            if len(cyc) > len(nxt):
-                simple = False
-        if not simple or len(cyc) != len(nxt):
+        cyc = _rim_loop(da[mine][rim].tolist(), db[mine][rim].tolist())
+        if cyc is None:
             outside += 1  # several loops or a pinched rim: the outside of a grid
             continue
         corners = [v for v in cyc if node[v]]
@@ -233,6 +206,49 @@ def layout_from_edges(
             "surface into quads (a corner is where 3 or more selected edges meet, or 2 at a turn)"
         )
     return _grid_order([c for c, _ in cells])
+
+
+def _layout_corners(V: np.ndarray, E: np.ndarray, deg: np.ndarray, turn: float) -> np.ndarray:
+    """(M,) bool: the layout's corners, vertices where 3+ selected edges ``E`` (k, 2) meet, or 2 at a
+    turn of more than ``turn`` degrees; ``deg`` (M,) selected edges per vertex."""
+    m = len(V)
+    node = deg >= 3
+    two = np.flatnonzero(deg == 2)
+    if len(two):
+        other = np.full((m, 2), -1)
+        cnt = np.zeros(m, np.int64)
+        for a, b in ((E[:, 0], E[:, 1]), (E[:, 1], E[:, 0])):
+            for x, y in zip(a.tolist(), b.tolist()):
+                if deg[x] == 2:
+                    other[x, cnt[x]] = y
+                    cnt[x] += 1
+        u1 = V[other[two, 0]] - V[two]
+        u2 = V[other[two, 1]] - V[two]
+        c = np.einsum("kd,kd->k", u1, u2) / np.maximum(
+            np.linalg.norm(u1, axis=1) * np.linalg.norm(u2, axis=1), 1e-300
+        )
+        node[two[c > np.cos(np.pi - np.radians(turn))]] = True
+    return node
+
+
+def _rim_loop(starts: list, ends: list) -> list | None:
+    """The vertices of a piece's rim, given as directed edges ``starts[i] -> ends[i]``, in order
+    around it from the smallest; None when the rim is not one simple loop."""
+    nxt = {}
+    simple = True
+    for a, b in zip(starts, ends):
+        if a in nxt:
+            simple = False
+        nxt[a] = b
+    cyc = [min(nxt)] if simple else []
+    while simple:
+        b = nxt[cyc[-1]]
+        if b == cyc[0]:
+            break
+        cyc.append(b)
+        if len(cyc) > len(nxt):
+            simple = False
+    return cyc if simple and len(cyc) == len(nxt) else None
 
 
 def _grid_order(cells: list) -> tuple[np.ndarray, int]:
@@ -256,21 +272,7 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
         c = cells[j]
         return [c[(r + i) % 4] for i in range(4)]  # BL, BR, TR, TL
 
-    # start at a corner cell: its left and bottom sides on the layout's rim (prefer a right neighbour)
-    best = None
-    for j, c in enumerate(cells):
-        for r in range(4):
-            bl, br, tr, tl = labelled(j, r)
-            if neighbour(j, tl, bl) is None and neighbour(j, bl, br) is None:
-                score = (neighbour(j, br, tr) is None, min(c), r)
-                if best is None or score < best[0]:
-                    best = (score, j, r)
-    if best is None:
-        raise PolygonError(
-            "the selected cells have no corner cell (they close up into a ring or a box); a layout "
-            "is a strip or grid of quads with a rim"
-        )
-    _, j0, r0 = best
+    j0, r0 = _corner_cell(cells, neighbour, labelled)
     pos = {j0: (0, 0)}
     rot = {j0: r0}
     todo = [j0]
@@ -309,15 +311,40 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
             f"the selected edges bound {len(cells)} cells in several separate groups ({len(pos)} in the "
             "first); select one strip or grid"
         )
-    cs = np.array([pos[j][0] for j in range(len(cells))])
-    rs = np.array([pos[j][1] for j in range(len(cells))])
-    cs, rs = cs - cs.min(), rs - rs.min()
-    cols, rows = int(cs.max()) + 1, int(rs.max()) + 1
-    if len(set(zip(cs.tolist(), rs.tolist()))) != len(cells) or cols * rows != len(cells):
-        raise PolygonError(
-            f"the selected cells do not fill a {cols} x {rows} grid ({len(cells)} cells); select "
-            "edge loops that make a full strip or grid of quads"
-        )
-    order = np.lexsort((cs, rs))
+    order, cols = _row_by_row(pos, len(cells))
     quads = np.array([labelled(j, rot[j]) for j in order], dtype=np.int64)
     return quads, cols
+
+
+def _corner_cell(cells: list, neighbour, labelled) -> tuple[int, int]:
+    """(cell, rotation of its labels) to start the grid from: a corner cell, its left and bottom
+    sides on the layout's rim (preferring one with a right neighbour)."""
+    best = None
+    for j, c in enumerate(cells):
+        for r in range(4):
+            bl, br, tr, tl = labelled(j, r)
+            if neighbour(j, tl, bl) is None and neighbour(j, bl, br) is None:
+                score = (neighbour(j, br, tr) is None, min(c), r)
+                if best is None or score < best[0]:
+                    best = (score, j, r)
+    if best is None:
+        raise PolygonError(
+            "the selected cells have no corner cell (they close up into a ring or a box); a layout "
+            "is a strip or grid of quads with a rim"
+        )
+    return best[1], best[2]
+
+
+def _row_by_row(pos: dict, k: int) -> tuple[np.ndarray, int]:
+    """(the k cells in row-by-row order, columns) from each cell's (column, row) ``pos``; refused
+    unless they fill a full grid."""
+    cs = np.array([pos[j][0] for j in range(k)])
+    rs = np.array([pos[j][1] for j in range(k)])
+    cs, rs = cs - cs.min(), rs - rs.min()
+    cols, rows = int(cs.max()) + 1, int(rs.max()) + 1
+    if len(set(zip(cs.tolist(), rs.tolist()))) != k or cols * rows != k:
+        raise PolygonError(
+            f"the selected cells do not fill a {cols} x {rows} grid ({k} cells); select "
+            "edge loops that make a full strip or grid of quads"
+        )
+    return np.lexsort((cs, rs)), cols

@@ -1,1 +1,3 @@
-"""From coordinates back to the surface: the Riemannian centre of mass, and correspondence between two surfaces."""
+"""From coordinates back to the surface: the Riemannian centre of mass, and correspondence between two
+surfaces.
+"""

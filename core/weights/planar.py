@@ -83,7 +83,8 @@ def _checked(b: np.ndarray, kind: str) -> np.ndarray:
         rows = np.flatnonzero(bad)
         raise UndefinedCoordinatesError(
             f"{kind} coordinates are undefined for {len(rows)} of {len(b)} polygons (rows "
-            f"{', '.join(str(int(i)) for i in rows[:5])}{', …' if len(rows) > 5 else ''}): the origin lies where "
+            f"{', '.join(str(int(i)) for i in rows[:5])}{', …' if len(rows) > 5 else ''}): the origin lies "
+            "where "
             "their weights sum to zero (outside the polygon, or where a non-convex polygon's weights have a "
             "pole); use mean_value, which is defined for any polygon",
             rows,

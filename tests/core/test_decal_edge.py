@@ -112,7 +112,7 @@ def _side_crossings(V, F, res, uv):
     geodesic crosses the mesh's edges (the polyline's inner points), and whether the triangle
     holding each has UVs at all its corners."""
     out = []
-    for i, s in enumerate(res.sides):
+    for s in res.sides:
         cp = core.closest_points(V, F, s[1:-1])
         assert cp.distance.max() < 1e-9
         q = np.einsum("kj,kjd->kd", cp.barycentric, uv[F[cp.face]])
@@ -209,7 +209,7 @@ def test_two_outer_rings_cover_every_face_a_side_crosses_on_a_coarse_mesh(shared
 
 def test_outer_rings_are_certified_with_the_inside(monkeypatch):
     # what the certificate must hold exact: the inside and depth + 1 rings (the ring's own one-rings)
-    import core.region.local as region
+    import core.region.growth as region
 
     seen = []
     real = region.RegionGrowth.certify

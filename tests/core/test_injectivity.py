@@ -168,8 +168,13 @@ def uv_sphere(segments: int, rings: int):
         np.c_[(np.sin(La) * np.cos(Lo)).ravel(), (np.sin(La) * np.sin(Lo)).ravel(), np.cos(La).ravel()],
         [[0, 0, -1.0]],
     ]
-    ring = lambda r: 1 + r * segments + np.arange(segments)
-    nxt = lambda r: 1 + r * segments + (np.arange(segments) + 1) % segments
+
+    def ring(r):
+        return 1 + r * segments + np.arange(segments)
+
+    def nxt(r):
+        return 1 + r * segments + (np.arange(segments) + 1) % segments
+
     F = [np.c_[np.zeros(segments, int), nxt(0), ring(0)]]
     for r in range(rings - 2):
         F += [np.c_[ring(r), nxt(r), nxt(r + 1)], np.c_[ring(r), nxt(r + 1), ring(r + 1)]]

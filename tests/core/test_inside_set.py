@@ -48,8 +48,10 @@ def _compare(res, inside_ref, band, what):
     missing = np.flatnonzero(inside_ref & off & ~got)
     extra = np.flatnonzero(~inside_ref & off & got)
     assert len(missing) == 0 and len(extra) == 0, (
-        f"{what}: {len(missing)} enclosed vertices missing (e.g. {missing[:5]}), {len(extra)} outside returned "
-        f"(e.g. {extra[:5]}); {int(got.sum())} returned, {int((inside_ref & off).sum())} expected off the band"
+        f"{what}: {len(missing)} enclosed vertices missing (e.g. {missing[:5]}), {len(extra)} outside "
+        "returned "
+        f"(e.g. {extra[:5]}); {int(got.sum())} returned, {int((inside_ref & off).sum())} expected off the "
+        "band"
     )
 
 

@@ -27,7 +27,8 @@ TEST_NAME = re.compile(r"\btest_\w+")
 HASH = re.compile(r"\b(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b")
 MONTHS = "January|February|March|April|May|June|July|August|September|October|November|December"
 DATE = re.compile(
-    rf"\b(19|20)\d\d-[01]\d-[0-3]\d\b|\b\d{{1,2}} ({MONTHS}) (19|20)\d\d\b|\b({MONTHS}) \d{{1,2}}, (19|20)\d\d\b"
+    rf"\b(19|20)\d\d-[01]\d-[0-3]\d\b|\b\d{{1,2}} ({MONTHS}) (19|20)\d\d\b|\b({MONTHS}) \d{{1,2}}, "
+    r"(19|20)\d\d\b"
 )
 
 

@@ -166,7 +166,8 @@ def _distance_to_polygon(P, x):
 def test_correspondence_recovers_a_bend_between_different_meshings():
     """A flat jittered sheet -> another jittered meshing of it rolled onto a cylinder (isometric up
     to the meshes' chords). Every source vertex maps to the image of its own position, within
-    what the fast exp^{-1} estimate achieves (measured 0.018 of an edge at most, 0.006 at the median), and inside."""
+    what the fast exp^{-1} estimate achieves (measured 0.018 of an edge at most, 0.006 at the median), and
+    inside."""
     xy = np.array([[-0.5, -0.45], [0.55, -0.5], [0.5, 0.5], [-0.1, 0.6], [-0.55, 0.2]])
     Vs, Fs, cs = _pinned_sheet(6, xy)
     Vt, Ft, ct = _pinned_sheet(7, xy)

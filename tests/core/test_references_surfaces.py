@@ -302,7 +302,8 @@ def _fine_rolled_sheet(nx=21, ny=121, width=1.2, height=1.0, radius=0.6):
 def test_coordinates_are_smooth_along_a_fine_line_of_surface_points(tangent, kind):
     """Along a line of 81 vertices (spacing h = 1/120) through a hexagon on a rolled sheet, every
     coordinate has second differences O(h^2) (measured 2.8 h^2 for mean value, 6.8 h^2 for
-    discrete harmonic, whose weights vary most; first differences 0.9 h): the exp^{-1} estimate, the inside test and the planar kind add no kink (second
+    discrete harmonic, whose weights vary most; first differences 0.9 h): the exp^{-1} estimate, the inside
+    test and the planar kind add no kink (second
     differences of the slope jump times h, i.e. 120 h^2 per unit of slope) nor jump (O(1))."""
     V, F = _fine_rolled_sheet()
     nx = 21

@@ -18,9 +18,8 @@ import core
 from bench import polygons
 from core.distances.geodesic import GeodesicSolver
 from core.mesh.tables import connected_components, extract_region, face_edges, index_mask
-from core.region.local import (
+from core.region.certificate import (
     CornerRegion,
-    RegionGrowth,
     corner_region,
     one_ring,
     rim_certified,
@@ -28,6 +27,7 @@ from core.region.local import (
     rim_exit_bound,
     rim_shortfall,
 )
+from core.region.growth import RegionGrowth
 
 
 @lru_cache(maxsize=None)
@@ -251,7 +251,7 @@ def test_far_apart_corners_propagate_once_on_the_whole_piece():
 def test_a_defect_on_the_whole_piece_keeps_the_regions_growing(monkeypatch):
     """The whole piece is only taken when it validates: a defect far from the polygon (which its
     regions never reach) must not turn a large valid polygon into an error."""
-    import core.region.local as region
+    import core.region.growth as region
 
     V, F = _mesh("stanford-bunny.obj")
     corners = polygons.sqrt_area_polygon(V, F, 0.10, "octagon")

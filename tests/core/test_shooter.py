@@ -136,7 +136,7 @@ def test_a_ray_with_no_way_out_of_its_triangle_is_reported_lost_in_both_paths():
     ct = CornerTable(V, F)
     c = np.arange(0, len(ct.p), 37)[:80]
     phi = ct.angle[c] + 0.5 * (2 * np.pi - ct.angle[c])  # pointing away from the opposite edge
-    for end, ok, d, n, faces in _shoot_both(Shooter(V, F), c, phi, np.full(len(c), 0.3), ct):
+    for end, ok, _d, _n, faces in _shoot_both(Shooter(V, F), c, phi, np.full(len(c), 0.3), ct):
         assert not ok.any()
         np.testing.assert_array_equal(end, V[ct.p[c]])
         np.testing.assert_array_equal(faces, c // 3)

@@ -1,0 +1,468 @@
+"""The growth of a polygon's local region until its distances are certified (:class:`RegionGrowth`).
+
+First per corner: a region of rings around the polygon's Euclidean estimate, grown for a corner
+whose rim certificate falls short (:class:`CertifiedGrowth`); when that does not settle, the
+Euclidean lens, which provably holds every needed geodesic (:class:`LensGrowth`). The caller
+classifies each proposal and either asks to grow or to certify what it read.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+
+from ..distances.geodesic import distance_jobs
+from ..errors import MeshError
+from ..inputs import Progress
+from ..mesh.tables import (
+    CornerTable,
+    Region,
+    connected_components,
+    extract_region,
+    face_edges,
+    trim_region,
+    validate_region,
+)
+from .certificate import (
+    CornerRegion,
+    corner_region,
+    one_ring,
+    rim_edges,
+    rim_shortfall,
+)
+from .lens import LensGrowth
+from .local import LocalDistances, edge_scale, refuse_multi_fans
+
+# ---------------------------------------------------------------------- the certified rings
+#: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Off by
+#: default: the rings a polygon needs do not grow with its size on regular meshes, so a start that
+#: scales with the polygon overshoots; growing a failing corner by what its certificate says it is
+#: short costs less (bench/RESULTS.md has the comparison)
+RINGS_PER_EDGE = 0.0
+
+
+MIN_RINGS = 3
+
+
+#: slack of the polygon estimate S, in edges per corner on the sum of distances
+ESTIMATE_SLACK = 1.0
+
+
+#: a polygon fewer median edges across than this starts from SMALL_RINGS rings (or as many as the
+#: construction reads, if more) and an estimate slack of ESTIMATE_SLACK * (diameter /
+#: SMALL_EDGES)^SLACK_POWER: the Euclidean estimate falls short of a geodesic polygon by about the
+#: cube of its size (the arc-chord difference), so a small one needs little slack, and the rim
+#: certificate holds right at the rim of what the construction reads. This keeps small polygons'
+#: regions near the polygon's own size (a constant slack would add rings of margin they do not
+#: need) at the price of a few more retries; larger polygons keep the full slack, since a cubic one
+#: there makes corners retry (scripts/region_start_sweep.py compares the start policies)
+SMALL_EDGES = 15.0
+
+
+SMALL_RINGS = 2
+
+
+SLACK_POWER = 3
+
+
+MAX_ROUNDS = 6
+
+
+#: a union of corner regions above this fraction of the mesh's faces is replaced by the corners'
+#: whole connected piece: its distances need no certificate (it has no rim), and one propagation
+#: per corner there costs less than more rounds of growing regions that end near it anyway (far-
+#: apart corners, and polygons too large to be injective)
+WHOLE_FRACTION = 0.4
+
+
+def _subregion(region: Region, face_mask: np.ndarray) -> Region:
+    """The masked faces of a region, as a region of the same input (indices composed)."""
+    sub = extract_region(region.vertices, region.faces, face_mask)
+    return Region(
+        sub.vertices, sub.faces, region.to_global[sub.to_global], region.face_global[sub.face_global]
+    )
+
+
+class CertifiedGrowth:
+    """Per-corner regions: the polygon's estimate plus k_i rings, certified at the rim.
+
+    The estimate S of the polygon is {x : sum_j |x - v_j| <= max_i sum_j |v_i - v_j| + s n h} (in
+    the plane the sum of distances is convex, so it peaks over the polygon at a corner; on the
+    corners' connected part of it; s is :data:`ESTIMATE_SLACK`, less for a small polygon, see
+    :data:`SMALL_EDGES`). Corner i propagates on S plus k_i rings of faces; the rim certificate
+    (:func:`rim_certified`) then says where those distances are exact, and a corner whose
+    certificate fails where the construction reads grows its own rings only, by about as many rings
+    as edge lengths it is short (:func:`rim_shortfall`); k starts from :data:`MIN_RINGS`
+    (:data:`SMALL_RINGS` for a small polygon).
+    """
+
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        corners: np.ndarray,
+        h: float,
+        workers: int,
+        progress,
+        timings: dict,
+        full_valence: Callable[[], np.ndarray],
+        rings: int | None = None,
+        read_rings: int = 2,
+    ):
+        self.V, self.F, self.corners = vertices, faces, corners
+        self.h, self.workers, self._progress, self.timings = h, workers, progress, timings
+        self._valence = full_valence
+        P = vertices[corners]
+        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
+        n = len(corners)
+        edges = float(eu.max()) / h  # the polygon's diameter in edges
+        small = edges < SMALL_EDGES
+        slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** SLACK_POWER)
+        self.level = float(eu.sum(1).max()) + slack * n * h
+        # never fewer rings than the construction reads around the inside (outer rings of coordinates
+        # read more): a region short of them fails its certificate by construction and retries
+        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))
+        k0 = k0 if rings is None else int(rings)
+        self.k = np.full(n, k0, dtype=np.int64)
+        self.pad = 1.0  # the pool's margin, in units of (rings + 2) longest edges
+        self.rounds = 0
+        self.done: dict[int, CornerRegion] = {}
+        self.given_up = False
+        #: the corners' whole connected piece is the region (see :data:`WHOLE_FRACTION`); None: it
+        #: has a defect, so regions keep growing instead
+        self.whole: bool | None = False
+        #: faces of every propagation run so far (retries included)
+        self.propagated: list[int] = []
+
+    # --------------------------------------------------------------- the pool and its rings
+    def _pool(self):
+        """The faces near S with enough margin for the largest k: (pool Region, ring number of
+        every pool vertex from S (0 on S), faces per pool vertex in the whole mesh (exact where the
+        rings reach)); None when no pool holds the rings (fall back)."""
+        V, F, c = self.V, self.F, self.corners
+        P = V[c]
+        n = len(c)
+        kmax = int(self.k.max())
+        for _ in range(8):
+            margin = self.pad * (kmax + 2) * self.h * 2.0
+            centre = P.mean(0)
+            rad = self.level / n + margin  # sum_j |x - v_j| >= n |x - centroid|
+            with np.errstate(invalid="ignore"):
+                d = np.abs(V - centre)
+                box = (d[:, 0] <= rad) & (d[:, 1] <= rad) & (d[:, 2] <= rad)
+            vid = np.flatnonzero(box)
+            tot = np.sqrt(((V[vid][:, None] - P[None]) ** 2).sum(-1)).sum(1)
+            keep = tot <= self.level + n * margin
+            near = np.zeros(len(V), dtype=bool)
+            near[vid[keep]] = True
+            fm = near[F[:, 0]] | near[F[:, 1]] | near[F[:, 2]]
+            pool = extract_region(V, F, fm)
+            g = pool.to_global
+            # every face of a vertex in ``near`` is in the pool, so its count there is the mesh's
+            # (outside ``near``: unknown, and the rings must not reach there)
+            val = np.bincount(pool.faces.ravel(), minlength=len(g))
+            inner = near[g]
+            loc = np.searchsorted(g, c)
+            s = np.zeros(len(g), dtype=bool)
+            s[np.searchsorted(g, vid[keep & (tot <= self.level)])] = True
+            s[loc] = True
+            # S on the corners' connected part of it
+            ee = face_edges(pool.faces)
+            lab = connected_components(len(g), ee[s[ee[:, 0]] & s[ee[:, 1]]])
+            s &= np.isin(lab, lab[loc])
+            hop = np.full(len(g), np.iinfo(np.int64).max)
+            hop[s] = 0
+            for r in range(kmax + 1):
+                fv = pool.faces[(hop[pool.faces] == r).any(1)].ravel()
+                hop[fv] = np.minimum(hop[fv], r + 1)
+            if not (~inner & (hop <= kmax + 1)).any():
+                return pool, hop, val
+            if near.all():
+                return None  # pragma: no cover
+            self.pad *= 2.0
+        return None  # pragma: no cover
+
+    # --------------------------------------------------------------- distances
+    def distances(self) -> LocalDistances | None:
+        """Propagate every corner whose rings changed, on its own region; the union of the
+        regions carries the distances (``inf`` where a corner's region ends). None: give up."""
+        if self.given_up or self.rounds >= MAX_ROUNDS:
+            return None
+        self.rounds += 1
+        self._progress(0.05)
+        V, c = self.V, self.corners
+        t0 = time.perf_counter()
+        if self.whole:
+            local = self._whole_piece(t0)
+            if local is not None or self.given_up:
+                return local
+        got = self._pool()
+        if got is None:
+            self.given_up = True
+            return None
+        pool, hop, val = got
+        PV, PF = pool.vertices, pool.faces
+        kmax = int(self.k.max())
+        # the union of the corners' regions, in pool-local indices first (the pool holds every
+        # face around the vertices the rings reach, so trimming and rims are decided there)
+        u = extract_region(PV, PF, hop[PF].min(1) <= kmax)
+        ploc = np.searchsorted(pool.to_global, c)
+        uloc = np.searchsorted(u.to_global, ploc)
+        lab = connected_components(len(u.vertices), face_edges(u.faces))
+        if (lab[uloc] != lab[uloc[0]]).any():
+            # corners apart (other pieces, or a polygon no few rings join): the lens settles it
+            self.given_up = True
+            return None
+        keep = lab[u.faces[:, 0]] == lab[uloc[0]]
+        if not keep.all():
+            u = _subregion(u, keep)
+            uloc = np.searchsorted(u.to_global, ploc)
+        u = trim_region(u, PV, PF, uloc)
+        if len(u.faces) > WHOLE_FRACTION * len(self.F) and self.whole is not None:
+            self.whole = True
+            local = self._whole_piece(t0)
+            if local is not None or self.given_up:
+                return local
+        uloc = np.searchsorted(u.to_global, ploc)
+        union = Region(u.vertices, u.faces, pool.to_global[u.to_global], pool.face_global[u.face_global])
+        validate_region(union, V)
+        ct = CornerTable(union.vertices, union.faces)
+        refuse_multi_fans(union, ct)
+        hop_u = hop[u.to_global]
+        val_u = val[u.to_global]
+        got = self._ring_jobs(union, uloc, hop_u)
+        if got is None:
+            self.given_up = True  # pragma: no cover
+            return None
+        jobs, regs = got
+        t1 = time.perf_counter()
+        self.timings["region"] += t1 - t0
+        fields = distance_jobs(jobs, workers=self.workers, progress=lambda f: self._progress(0.1 + 0.6 * f))
+        t2 = time.perf_counter()
+        self.timings["geodesics"] += t2 - t1
+        for (k, members, reg), d in zip(regs, fields):
+            gl = union.to_global[reg.to_global]
+            rim = rim_edges(reg, val_u[reg.to_global])
+            for j, i in enumerate(members):
+                self.done[i] = corner_region(reg, gl, d[:, j], rim, k)
+        dist = self._on_union(union)
+        self.timings["region"] += time.perf_counter() - t2
+        cd = dist[uloc]
+        if not np.isfinite(cd).all():
+            miss = ~np.isfinite(cd).all(0)
+            self._grow(miss)
+            return self.distances()
+        return LocalDistances(
+            region=union,
+            ct=ct,
+            corners=uloc,
+            dist=dist,
+            corner_distances=cd,
+            h=self.h,
+            kind="certified",
+            rings=np.array([self.done[i].rings for i in range(len(c))]),
+            corner_faces=np.array([self.done[i].faces for i in range(len(c))]),
+        )
+
+    def _ring_jobs(self, union: Region, uloc: np.ndarray, hop_u: np.ndarray):
+        """The propagations of the corners whose rings changed: one region per distinct ring count
+        (corners that agree share it, and its solver), cut from the ``union`` (its corners ``uloc``,
+        ``hop_u`` rings from the polygon's estimate per vertex). (jobs, [(rings, corners, region)]),
+        or None when a corner fell out of its region."""
+        c = self.corners
+        todo = [i for i in range(len(c)) if not (i in self.done and self.done[i].rings == self.k[i])]
+        groups: dict[int, list[int]] = {}
+        for i in todo:
+            groups.setdefault(int(self.k[i]), []).append(i)
+        jobs, regs = [], []
+        for k, members in groups.items():
+            reg = extract_region(union.vertices, union.faces, hop_u[union.faces].min(1) <= k)
+            reg = trim_region(reg, union.vertices, union.faces, np.searchsorted(reg.to_global, uloc[members]))
+            src = np.searchsorted(reg.to_global, uloc[members])
+            if (src >= len(reg.to_global)).any() or (
+                reg.to_global[np.minimum(src, len(reg.to_global) - 1)] != uloc[members]
+            ).any():
+                return None  # pragma: no cover
+            jobs.append((reg.vertices, reg.faces, src, np.inf))
+            regs.append((k, members, reg))
+            self.propagated += [len(reg.faces)] * len(members)
+        return jobs, regs
+
+    def _on_union(self, union: Region) -> np.ndarray:
+        """(m, n) the distances of every corner's last region on the ``union`` (inf beyond them;
+        input indices are sorted in both)."""
+        m = len(union.vertices)
+        dist = np.full((m, len(self.corners)), np.inf)
+        for i in range(len(self.corners)):
+            ci = self.done[i]
+            p = np.clip(np.searchsorted(union.to_global, ci.to_global), 0, m - 1)
+            ok = union.to_global[p] == ci.to_global
+            dist[p[ok], i] = ci.dist[ok]
+        return dist
+
+    def _whole_piece(self, t0: float) -> LocalDistances | None:
+        """Every corner propagated on the corners' whole connected piece (no rim: exact)."""
+        V, F, c = self.V, self.F, self.corners
+        lab = connected_components(len(V), face_edges(F))
+        region = extract_region(V, F, lab[F[:, 0]] == lab[c[0]])
+        loc = np.searchsorted(region.to_global, c)
+        if (loc >= len(region.to_global)).any() or (
+            region.to_global[np.minimum(loc, len(region.to_global) - 1)] != c
+        ).any():
+            self.given_up = True  # corners on other pieces: the lens says so
+            return None
+        region = trim_region(region, V, F, loc)
+        loc = np.searchsorted(region.to_global, c)
+        try:
+            validate_region(region, V)
+            ct = CornerTable(region.vertices, region.faces)
+            refuse_multi_fans(region, ct)
+        except MeshError:
+            # a defect somewhere on the piece: keep growing regions that may stay clear of it
+            self.whole = None
+            return None
+        self.propagated += [len(region.faces)] * len(c)
+        t1 = time.perf_counter()
+        self.timings["region"] += t1 - t0
+        dist = distance_jobs(
+            [(region.vertices, region.faces, loc, np.inf)],
+            workers=self.workers,
+            progress=lambda f: self._progress(0.1 + 0.6 * f),
+        )[0]
+        self.timings["geodesics"] += time.perf_counter() - t1
+        for i in range(len(c)):
+            self.done[i] = CornerRegion(
+                rings=-1,
+                faces=len(region.faces),
+                to_global=region.to_global,
+                dist=dist[:, i],
+                rim_y=np.zeros((0, 3)),
+                rim_bound=np.zeros(0),
+            )
+        cd = dist[loc]
+        if not np.isfinite(cd).all():
+            self.given_up = True  # not reachable on the piece: the lens says so
+            return None
+        return LocalDistances(
+            region=region,
+            ct=ct,
+            corners=loc,
+            dist=dist,
+            corner_distances=cd,
+            h=self.h,
+            kind="certified",
+            rings=np.full(len(c), -1),
+            corner_faces=np.full(len(c), len(region.faces)),
+        )
+
+    def _grow(self, which: np.ndarray, extra: np.ndarray | None = None) -> None:
+        if self.whole is True:
+            self.given_up = True  # pragma: no cover  (no rim: nothing to grow)
+            return
+        before = self.k.copy()
+        step = np.maximum(2, (self.k + 1) // 2)
+        if extra is not None:
+            step = np.maximum(step, extra)
+        self.k = np.where(which, self.k + step, self.k)
+        if (self.k == before).all():
+            self.given_up = True  # pragma: no cover
+
+    def grow(self) -> None:
+        """The construction reached where some distances stop: more rings for every corner."""
+        self._grow(np.ones(len(self.k), dtype=bool))
+
+    def certify(self, local: LocalDistances, inside: np.ndarray, rings: int = 2) -> bool:
+        """Certify every corner's distances where the construction read them (the inside vertices
+        and ``rings`` rings around them: two for the inside test of their neighbours); grow the
+        corners that fail."""
+        R = local.region
+        read = one_ring(R.faces, len(R.vertices), inside, rings=rings)
+        X = R.vertices[read]
+        need = np.zeros(len(self.corners))
+        for i in range(len(self.corners)):
+            need[i] = rim_shortfall(self.done[i], X, local.dist[read, i]).max(initial=0.0)
+        fail = need > 0
+        if fail.any():
+            # about one ring per edge length short (a ring moves the rim about an edge further)
+            extra = np.where(np.isfinite(need), np.ceil(need / self.h), 0).astype(np.int64) + 1
+            self._grow(fail, extra)
+            return False
+        return True
+
+
+class RegionGrowth:
+    """Grows a polygon's local region until its distances are exact where they are read.
+
+    vertices (M, 3), faces (T, 3) the whole (triangulated) input; corners (n,) input vertex
+    indices. Use::
+
+        growth = RegionGrowth(V, F, corners)
+        while True:
+            local = growth.distances()            # candidate region -> exact distances on it
+            inside = classify(local)              # the caller's construction; None: reach further
+            if inside is None: growth.grow()
+            elif growth.certify(local, inside): break
+
+    First the certified rings (:class:`CertifiedGrowth`: per-corner regions of a few rings around
+    the polygon, certified at their rim, ``kind="certified"``; ``rings`` overrides the starting
+    number of rings); what they do not settle within :data:`MAX_ROUNDS` falls back to the
+    Euclidean lens (``kind`` "core" or "lens"; ``certified=False`` starts there).
+    ``timings`` (dict) accumulates seconds in "region" (cut, validation, tables) and "geodesics"
+    (propagations). Raises :class:`PolygonError` when the corners are on different pieces, cannot
+    reach each other, or no bound works within :data:`MAX_ATTEMPTS` attempts.
+    """
+
+    def __init__(
+        self,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        corners: np.ndarray,
+        workers: int = 1,
+        progress: Progress = None,
+        timings: dict | None = None,
+        certified: bool = True,
+        rings: int | None = None,
+        read_rings: int = 2,
+    ):
+        self.V, self.F, self.corners = vertices, faces, corners
+        #: rings of vertices around the inside whose distances the construction reads (2: the
+        #: inside test of the inside's neighbours; one more per outer ring of coordinates wanted)
+        self.read_rings = int(read_rings)
+        progress = progress or (lambda f: None)
+        timings = timings if timings is not None else {"region": 0.0, "geodesics": 0.0}
+        P = vertices[corners]
+        eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
+        around = np.unique(np.flatnonzero(faces.ravel() == corners[0]) // 3)  # corner 0's faces
+        self.h = max(edge_scale(vertices, faces[around]), 1e-12 * float(eu.max() or 1.0))
+        self._full_valence = None
+        args = (vertices, faces, corners, self.h, workers, progress, timings, self._valence)
+        self._cert = CertifiedGrowth(*args, rings=rings, read_rings=self.read_rings) if certified else None
+        self._lens = None if certified else LensGrowth(*args)
+        self._args = args
+
+    def _valence(self) -> np.ndarray:
+        if self._full_valence is None:
+            self._full_valence = np.bincount(self.F.ravel(), minlength=len(self.V))
+        return self._full_valence
+
+    def distances(self) -> LocalDistances:
+        """The next candidate region with its exact distance fields (see the class docstring)."""
+        if self._lens is None:
+            local = self._cert.distances()
+            if local is not None:
+                return local
+            self._lens = LensGrowth(*self._args)
+        return self._lens.distances()
+
+    def grow(self) -> None:
+        (self._lens or self._cert).grow()
+
+    def certify(self, local: LocalDistances, inside: np.ndarray) -> bool:
+        """Whether the distances are exact wherever the construction read them for the inside
+        vertices ``inside`` (k,) (region-local): those and two rings around them."""
+        if local.kind == "certified":
+            return self._cert.certify(local, inside, self.read_rings)
+        R = local.region
+        return self._lens.certify(local, one_ring(R.faces, len(R.vertices), inside, rings=self.read_rings))
