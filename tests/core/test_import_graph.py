@@ -18,7 +18,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 #: the packages whose modules must take part in no cycle and import no private names of others
-CHECKED = ("core",)
+CHECKED = ("core", "addon")
 #: folders of code that uses the checked packages and may not take their private names either
 USERS = ("tests/core", "bench", "scripts")
 

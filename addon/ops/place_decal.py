@@ -1,0 +1,363 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Place a decal by point, size and angle: ``mesh.surface_coords_place_decal``.
+
+The decal's centre is the closest surface point of the 3D cursor (or of a given world location),
+moved by ``offset`` along the surface; its corners are shot from there along geodesics (a
+rectangle whose geodesic sides are exactly width x height, or a regular n-gon), as surface points
+anywhere on the faces (:mod:`.placing`). Its coordinates give the decal's UV map and the decal
+material in one step. Everything is in world space, so sizes are scene units whatever the object's
+scale.
+"""
+
+import time
+
+import bpy
+import numpy as np
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty
+
+from ... import core
+from .. import arguments, coords, meshdata, names, ownership
+from ..errors import UserError
+from ..outputs import decal_edge, decal_handle, decal_records
+from . import placing
+from .base import SKIP, SurfaceCoordsOperator
+from .decal_look import DecalLook, draw_look
+
+
+class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.types.Operator):
+    bl_description = (
+        "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
+    )
+    bl_idname = "mesh.surface_coords_place_decal"
+    bl_label = "Place Decal"
+    reads_selection = False
+
+    shape: EnumProperty(
+        options=SKIP,
+        name="Shape",
+        items=placing.SHAPES,
+        default="RECTANGLE",
+        description="Outline of the decal",
+    )
+    checked = (
+        ("sides", "whole", 3, 64),
+        ("width", "length"),
+        ("height", "length"),
+        ("rotation", "angle"),
+        ("offset", "vector"),
+        ("location", "vector"),
+        ("max_distance", "distance"),
+        ("decal", "whole", -1),
+    )
+    sides: IntProperty(
+        name="Corners", default=6, soft_min=3, soft_max=64, description="Corners of a regular polygon decal"
+    )
+    width: FloatProperty(
+        name="Width",
+        default=0.2,
+        soft_min=1e-6,
+        soft_max=10.0,
+        subtype='DISTANCE',
+        unit='LENGTH',
+        description="Width of the decal measured along the surface (a regular polygon's diameter)",
+    )
+    height: FloatProperty(
+        name="Height",
+        default=0.2,
+        soft_min=1e-6,
+        soft_max=10.0,
+        subtype='DISTANCE',
+        unit='LENGTH',
+        description="Height of the decal measured along the surface",
+    )
+    rotation: FloatProperty(
+        options=SKIP,
+        name="Rotation",
+        default=0.0,
+        subtype='ANGLE',
+        description="Angle of the decal about the surface normal, from the object's X axis",
+    )
+    offset: FloatVectorProperty(
+        options=SKIP,
+        name="Offset",
+        size=2,
+        default=(0.0, 0.0),
+        subtype='XYZ',
+        unit='LENGTH',
+        description="Move the decal along the surface, along its own width and height",
+    )
+    use_cursor: BoolProperty(
+        options=SKIP,
+        name="At 3D Cursor",
+        default=True,
+        description="Place the decal at the 3D cursor, read once so that redo keeps the place "
+        "(off: at Location)",
+    )
+    location: FloatVectorProperty(
+        options=SKIP,
+        name="Location",
+        size=3,
+        default=(0.0, 0.0, 0.0),
+        subtype='TRANSLATION',
+        unit='LENGTH',
+        description="World-space point where the decal goes, moved onto the closest point of the surface",
+    )
+    max_distance: FloatProperty(
+        options=SKIP,
+        name="Max Distance",
+        default=0.0,
+        soft_min=0.0,
+        subtype='DISTANCE',
+        unit='LENGTH',
+        description="Refuse a point farther than this from the surface "
+        "(0: twice the decal's larger side, at least 5% of the object's size)",
+    )
+    exact: BoolProperty(
+        options=SKIP,
+        name="Exact Directions",
+        default=False,
+        description="Shoot every geodesic onto its corner so that each direction is exact (slower)",
+    )
+    decal: IntProperty(
+        options=SKIP,
+        name="Decal",
+        default=-1,
+        soft_min=-1,
+        description="Number of the decal to place again (-1: add a new decal and keep the others)",
+    )
+    handle: BoolProperty(
+        options=SKIP,
+        name="Handle",
+        default=False,
+        description="Add an image Empty that moves, turns and scales the decal on the surface "
+        "with G, R and S",
+    )
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "shape")
+        if self.shape == "POLYGON":
+            layout.prop(self, "sides")
+            layout.prop(self, "width", text="Diameter")
+        else:
+            layout.prop(self, "width")
+            layout.prop(self, "height")
+        layout.prop(self, "rotation")
+        layout.prop(self, "offset")
+        layout.prop(self, "use_cursor")
+        row = layout.row()
+        row.active = not self.use_cursor
+        row.prop(self, "location")
+        layout.prop(self, "max_distance")
+        layout.prop(self, "exact")
+        layout.prop(self, "flip")
+        draw_look(layout, self)
+        layout.prop(self, "handle")
+        layout.prop(self, "decal")
+
+    def run(self, context, progress):
+        t0 = time.perf_counter()
+        obj = context.active_object
+        what = "the 3D cursor" if self.use_cursor else "Location"
+        if self.use_cursor:
+            # read once: the redo panel then re-places at the same point even if the cursor moves
+            self.location = tuple(context.scene.cursor.location)
+            self.use_cursor = False
+        m = np.array(obj.matrix_world, dtype=np.float64)
+        reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
+        img = None
+        if self.use_material:
+            img = self.image()
+        res, notes, height = apply(
+            context,
+            obj,
+            location=self.location,
+            shape=self.shape,
+            sides=self.sides,
+            width=self.width,
+            height=self.height,
+            rotation=self.rotation,
+            offset=self.offset,
+            reference=reference,
+            exact=self.exact,
+            flip=self.flip,
+            image=img,
+            use_material=self.use_material,
+            set_active=self.set_active,
+            max_distance=self.max_distance,
+            progress=progress,
+            decal=None if self.decal < 0 else self.decal,
+            what=what,
+            workers=self.prefs.workers,
+        )
+        k = int(decal_records.placement_of(obj.data)["decal"])
+        self.decal = k  # the redo panel re-places this same decal
+        if self.handle:
+            decal_handle.make_handle(context, obj, img, k, decal_records.decal_record(obj.data, k))
+        self.created = []
+        placing.stats["last_seconds"] = time.perf_counter() - t0
+        size = (
+            f"{self.width:.4g} wide, {self.sides} corners"
+            if self.shape == "POLYGON"
+            else f"{self.width:.4g} x {height:.4g}"
+        )
+        self.report(
+            {'INFO'},
+            f"Decal {k} ({size}) on {len(res.vertices)} vertices"
+            + (f" with image '{img.name}'" if img else "")
+            + "".join(f"; {n}" for n in notes),
+        )
+        return {'FINISHED'}
+
+
+def apply(
+    context,
+    obj,
+    *,
+    location,
+    shape,
+    sides,
+    width,
+    height,
+    rotation,
+    offset,
+    reference,
+    exact=False,
+    flip=False,
+    image=None,
+    use_material=True,
+    set_active=True,
+    max_distance=0.0,
+    progress=None,
+    decal=None,
+    rebuild_material=True,
+    what="the 3D cursor",
+    workers=1,
+):
+    """Place decal number ``decal`` of ``obj`` (None: a new one; the others are left as they are) and
+    write its UV map and masks, and the decal material of all its decals (``rebuild_material``; a
+    decal with ``use_material`` has a layer in it); returns (coordinates, notes for the report, the
+    height used). ``what`` put the decal at ``location`` (named when that is off the surface);
+    ``workers``: as core takes it. Nothing is written when it raises."""
+    progress = progress or (lambda f: None)
+    sides = arguments.whole(sides, "sides", 3, 64)
+    width = arguments.length(width, "width")
+    height = width if shape == "POLYGON" else arguments.length(height, "height")
+    rotation = arguments.angle(rotation, "rotation")  # a large one taken modulo 2 pi, as stored
+    offset = arguments.vector(offset, "offset")
+    location = arguments.vector(location, f"the location of {what}")
+    reference = arguments.vector(reference, "the reference direction")
+    max_distance = arguments.length(max_distance, "max_distance", allow_zero=True)
+    me = obj.data
+    k = claim_decal(obj, decal)
+    geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+    if len(geom.triangles) == 0:
+        raise UserError(f"'{obj.name}' has no faces to place a decal on")
+    limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
+    hint = " (set Max Distance to allow more)" if what in ("the 3D cursor", "Location") else ""
+    center = placing.snap(geom, np.array(location, dtype=np.float64), limit, what, hint)
+    check_offset(geom, center, offset, obj.name)
+    progress(0.1)
+    shot = (shape, width, height, sides, rotation, offset, reference, exact)
+    corners, res, used_center = place_or_refuse(geom, center, shot, workers)
+    coords.check_encloses_a_vertex(geom, res.vertices, res.corners, corners, decal=True)
+    progress(0.8)
+    uv, has_uv = decal_edge.decal_uvs(
+        geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices, res.ring.weights, flip=flip
+    )
+    record = {
+        "shape": shape,
+        "sides": int(sides),
+        "width": float(width),
+        "height": float(height),
+        "rotation": float(rotation),
+        "offset": [float(o) for o in offset],
+        "location": [float(x) for x in location],
+        "reference": [float(x) for x in reference],
+        "flip": bool(flip),
+        "exact": bool(exact),
+        "image": image.name if image is not None else "",
+        "material": bool(use_material and image is not None),
+    }
+    with meshdata.object_mode(obj):
+        notes = decal_records.write_decal(
+            obj, geom, k, corners, res, used_center, record, uv, has_uv, set_active
+        )
+        if rebuild_material:
+            notes += decal_records.rebuild_decal_material(obj, decal_records.decals_of(me), {k: image})
+        # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
+        # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
+        coords.store_corners(obj, corners, "PLACEMENT")
+    remember_placed(geom, corners, res)
+    return res, notes, height
+
+
+def claim_decal(obj, decal) -> int:
+    """The number of the decal to place (``decal``, or None: the lowest free one), its layers claimed;
+    refused when the mesh has no room for another UV map."""
+    me = obj.data
+    recs = decal_records.decals_of(me)
+    k = int(decal) if decal is not None else min(set(range(len(recs) + 1)) - set(recs))
+    layers = names.decal_layers(k)
+    ownership.claim(me, *layers, names.CORNER_ATTR)
+    if me.uv_layers.get(layers[0]) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
+        raise UserError(
+            f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
+            f"maps, Blender's most, and each placed decal needs its own"
+        )
+    return k
+
+
+def check_offset(geom, center, offset, name):
+    """Refuse an offset longer than any geodesic from the centre (it could not be walked)."""
+    reach = float(np.hypot(*offset))
+    if reach > 0 and reach > placing.placer(geom).extent(center):
+        bound = placing.placer(geom).extent(center)
+        raise UserError(
+            f"offset must be at most {bound:.4g} long (got {reach:.4g}): no two points of "
+            f"'{name}' are farther apart along its surface"
+        )
+
+
+def place_or_refuse(geom, center, shot, workers):
+    """``placing.place`` for ``shot`` (shape, width, height, sides, rotation, offset, reference, exact),
+    or a UserError saying what to change (a size that fits here, when one does)."""
+    try:
+        return placing.place(geom, center, *shot, workers=workers)
+    except core.errors.CoincidentCornersError as ex:
+        raise UserError(
+            f"Make the decal larger: at {shot[1]:g} x {shot[2]:g} its corners fall on one point of the "
+            f"mesh ({ex})"
+        ) from None
+    except core.errors.BeyondSurfaceError as ex:
+        # no smaller size needs trying to say so (each try is a whole solve): the bound is the advice
+        raise UserError(placing.decal_error_text(ex)) from None
+    except (core.PolygonError, core.MeshError) as ex:
+        fits = placing.fitting_size(geom, center, *shot, workers=workers)
+        raise UserError(placing.decal_error_text(ex, fits)) from None
+
+
+def remember_placed(geom, corners, res) -> None:
+    """Put the placed decal's coordinates into the coordinates' cache (Show, Colors, Decal on the
+    stored polygon find them there); the sides are traced when first drawn, not for every placement."""
+    coords.remember(
+        coords.Coordinates(
+            res.corners,
+            res.vertices,
+            res.weights,
+            res.planar,
+            res.tangent,
+            None,
+            geom.fingerprint(),
+            geom.n_verts,
+            res.exact,
+            points=corners,
+            ring_vertices=res.ring.vertices,
+            ring_weights=res.ring.weights,
+            trace_sides=lambda: res.sides,
+        )
+    )
+
+
+classes = (MESH_OT_surface_coords_place_decal,)
