@@ -47,10 +47,9 @@ def _triangles(vertices, faces):
 
 def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> list[SurfacePoint]:
     """Corners exp_c(lengths[k] (cos angles[k], sin angles[k])) as surface points of the input
-    (triangle of :func:`~core.mesh.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex index
-    or a
-    :class:`SurfacePoint`; angles in radians from ``reference`` (see the module), lengths in the
-    mesh's unit. Raises :class:`PolygonError` where a geodesic reaches the mesh boundary."""
+    (triangle of :func:`~core.mesh.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex
+    index or a :class:`SurfacePoint`; angles in radians from ``reference`` (see the module), lengths
+    in the mesh's unit. Raises :class:`PolygonError` where a geodesic reaches the mesh boundary."""
     return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
 
 
