@@ -193,18 +193,29 @@ def as_index_array(x, what: str, err=PolygonError) -> np.ndarray:
     return _integral(as_array(x, what, err), what, err)
 
 
-def as_index(x, n: int, what: str, err=PolygonError) -> int:
-    """One vertex index (an integer, or a whole float) in 0..n-1."""
-    if isinstance(x, (bool, np.bool_)) or isinstance(x, (str, bytes)):
-        raise err(f"{what} must be a vertex index (an integer), got {x!r}")
+def _whole(x, err, not_integer, not_whole) -> int:
+    """``x`` as an int: an integer, or a float that is a whole number; else ``err`` with the message
+    ``not_integer(shown)`` (bools, strings, other types) or ``not_whole(shown)`` (fractions, NaN)."""
+    if isinstance(x, (bool, np.bool_, str, bytes)):
+        raise err(not_integer(repr(x)))
     if isinstance(x, (float, np.floating)):
         if not (np.isfinite(x) and x == int(x)):
-            raise err(f"{what} must be a whole vertex index, got {x!r}")
+            raise err(not_whole(repr(x)))
         x = int(x)
     try:
-        i = operator.index(x)
+        return operator.index(x)
     except TypeError:
-        raise err(f"{what} must be a vertex index (an integer), got {type(x).__name__}") from None
+        raise err(not_integer(type(x).__name__)) from None
+
+
+def as_index(x, n: int, what: str, err=PolygonError) -> int:
+    """One vertex index (an integer, or a whole float) in 0..n-1."""
+    i = _whole(
+        x,
+        err,
+        lambda got: f"{what} must be a vertex index (an integer), got {got}",
+        lambda got: f"{what} must be a whole vertex index, got {got}",
+    )
     if not 0 <= i < n:
         raise err(f"{what} {i} is out of range (mesh has {n} vertices)")
     return int(i)
@@ -215,16 +226,12 @@ def as_count(x, what: str, minimum: int, err=PolygonError, maximum: int | None =
     valid = (
         f"a whole number >= {minimum}" if maximum is None else f"a whole number from {minimum} to {maximum}"
     )
-    if isinstance(x, (bool, np.bool_, str, bytes)):
-        raise err(f"{what} must be {valid} (got {x!r})")
-    if isinstance(x, (float, np.floating)):
-        if not (np.isfinite(x) and x == int(x)):
-            raise err(f"{what} must be {valid} (got {x!r})")
-        x = int(x)
-    try:
-        i = operator.index(x)
-    except TypeError:
-        raise err(f"{what} must be {valid} (got {type(x).__name__})") from None
+    i = _whole(
+        x,
+        err,
+        lambda got: f"{what} must be {valid} (got {got})",
+        lambda got: f"{what} must be {valid} (got {got})",
+    )
     if i < minimum or (maximum is not None and i > maximum):
         raise err(f"{what} must be {valid} (got {i})")
     return int(i)

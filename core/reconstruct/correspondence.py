@@ -61,23 +61,12 @@ def correspond(
             f"({len(src_corners)} vs {len(dst_corners)})"
         )
     step = (lambda a, b: lambda f: progress(a + (b - a) * f)) if progress else (lambda a, b: None)
-    src = SurfacePolygon(
-        src_vertices,
-        src_faces,
-        src_corners,
-        tangent=tangent,
-        progress=step(0.0, 0.45),
-        exact=exact,
-        workers=workers,
-    )
-    dst = SurfacePolygon(
-        dst_vertices,
-        dst_faces,
-        dst_corners,
-        tangent=tangent,
-        progress=step(0.45, 0.9),
-        exact=exact,
-        workers=workers,
+    src, dst = (
+        SurfacePolygon(V, F, c, tangent=tangent, progress=step(*part), exact=exact, workers=workers)
+        for V, F, c, part in (
+            (src_vertices, src_faces, src_corners, (0.0, 0.45)),
+            (dst_vertices, dst_faces, dst_corners, (0.45, 0.9)),
+        )
     )
     sc = src.coordinates(planar)
     pts = dst.center_of_mass(sc.weights)

@@ -9,7 +9,6 @@ classifies each proposal and either asks to grow or to certify what it read.
 from __future__ import annotations
 
 import time
-from typing import Callable
 
 import numpy as np
 
@@ -33,7 +32,7 @@ from .certificate import (
     rim_shortfall,
 )
 from .lens import LensGrowth
-from .local import LocalDistances, edge_scale, refuse_multi_fans
+from .local import Growth, GrowthInputs, LocalDistances, edge_scale, refuse_multi_fans
 
 # ---------------------------------------------------------------------- the certified rings
 #: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Off by
@@ -85,7 +84,7 @@ def _subregion(region: Region, face_mask: np.ndarray) -> Region:
     )
 
 
-class CertifiedGrowth:
+class CertifiedGrowth(Growth):
     """Per-corner regions: the polygon's estimate plus k_i rings, certified at the rim.
 
     The estimate S of the polygon is {x : sum_j |x - v_j| <= max_i sum_j |v_i - v_j| + s n h} (in
@@ -98,23 +97,10 @@ class CertifiedGrowth:
     (:data:`SMALL_RINGS` for a small polygon).
     """
 
-    def __init__(
-        self,
-        vertices: np.ndarray,
-        faces: np.ndarray,
-        corners: np.ndarray,
-        h: float,
-        workers: int,
-        progress,
-        timings: dict,
-        full_valence: Callable[[], np.ndarray],
-        rings: int | None = None,
-        read_rings: int = 2,
-    ):
-        self.V, self.F, self.corners = vertices, faces, corners
-        self.h, self.workers, self._progress, self.timings = h, workers, progress, timings
-        self._valence = full_valence
-        P = vertices[corners]
+    def __init__(self, g: GrowthInputs, rings: int | None = None, read_rings: int = 2):
+        super().__init__(g)
+        corners, h = self.corners, self.h
+        P = self.V[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
         n = len(corners)
         edges = float(eu.max()) / h  # the polygon's diameter in edges
@@ -254,16 +240,9 @@ class CertifiedGrowth:
             miss = ~np.isfinite(cd).all(0)
             self._grow(miss)
             return self.distances()
-        return LocalDistances(
-            region=union,
-            ct=ct,
-            corners=uloc,
-            dist=dist,
-            corner_distances=cd,
-            h=self.h,
-            kind="certified",
-            rings=np.array([self.done[i].rings for i in range(len(c))]),
-            corner_faces=np.array([self.done[i].faces for i in range(len(c))]),
+        rings = np.array([self.done[i].rings for i in range(len(c))])
+        return self._local(
+            union, ct, uloc, dist, rings, np.array([self.done[i].faces for i in range(len(c))])
         )
 
     def _ring_jobs(self, union: Region, uloc: np.ndarray, hop_u: np.ndarray):
@@ -301,6 +280,21 @@ class CertifiedGrowth:
             ok = union.to_global[p] == ci.to_global
             dist[p[ok], i] = ci.dist[ok]
         return dist
+
+    def _local(self, region, ct, loc, dist, rings, corner_faces) -> LocalDistances:
+        """The certified distances ``dist`` on ``region`` (its corners ``loc``), each corner's rings
+        and region faces."""
+        return LocalDistances(
+            region=region,
+            ct=ct,
+            corners=loc,
+            dist=dist,
+            corner_distances=dist[loc],
+            h=self.h,
+            kind="certified",
+            rings=rings,
+            corner_faces=corner_faces,
+        )
 
     def _whole_piece(self, t0: float) -> LocalDistances | None:
         """Every corner propagated on the corners' whole connected piece (no rim: exact)."""
@@ -345,17 +339,7 @@ class CertifiedGrowth:
         if not np.isfinite(cd).all():
             self.given_up = True  # not reachable on the piece: the lens says so
             return None
-        return LocalDistances(
-            region=region,
-            ct=ct,
-            corners=loc,
-            dist=dist,
-            corner_distances=cd,
-            h=self.h,
-            kind="certified",
-            rings=np.full(len(c), -1),
-            corner_faces=np.full(len(c), len(region.faces)),
-        )
+        return self._local(region, ct, loc, dist, np.full(len(c), -1), np.full(len(c), len(region.faces)))
 
     def _grow(self, which: np.ndarray, extra: np.ndarray | None = None) -> None:
         if self.whole is True:
@@ -437,9 +421,9 @@ class RegionGrowth:
         around = np.unique(np.flatnonzero(faces.ravel() == corners[0]) // 3)  # corner 0's faces
         self.h = max(edge_scale(vertices, faces[around]), 1e-12 * float(eu.max() or 1.0))
         self._full_valence = None
-        args = (vertices, faces, corners, self.h, workers, progress, timings, self._valence)
-        self._cert = CertifiedGrowth(*args, rings=rings, read_rings=self.read_rings) if certified else None
-        self._lens = None if certified else LensGrowth(*args)
+        args = GrowthInputs(vertices, faces, corners, self.h, workers, progress, timings, self._valence)
+        self._cert = CertifiedGrowth(args, rings=rings, read_rings=self.read_rings) if certified else None
+        self._lens = None if certified else LensGrowth(args)
         self._args = args
 
     def _valence(self) -> np.ndarray:
@@ -453,7 +437,7 @@ class RegionGrowth:
             local = self._cert.distances()
             if local is not None:
                 return local
-            self._lens = LensGrowth(*self._args)
+            self._lens = LensGrowth(self._args)
         return self._lens.distances()
 
     def grow(self) -> None:

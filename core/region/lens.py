@@ -4,7 +4,6 @@ shortest path the construction needs (:class:`LensGrowth`), the fallback of the 
 from __future__ import annotations
 
 import time
-from typing import Callable
 
 import numpy as np
 
@@ -21,34 +20,21 @@ from ..mesh.tables import (
     validate_region,
 )
 from .certificate import paths_stay_inside
-from .local import LocalDistances, refuse_multi_fans
+from .local import Growth, GrowthInputs, LocalDistances, refuse_multi_fans
 
 MAX_ATTEMPTS = 12
 
 
-class LensGrowth:
+class LensGrowth(Growth):
     """The fallback growth (for what the certified rings do not settle: corners on different
     pieces, polygons too large to be injective): Euclidean ball bounds per corner, the checked
     ball intersection first, then the lens that provably holds every needed geodesic."""
 
-    def __init__(
-        self,
-        vertices: np.ndarray,
-        faces: np.ndarray,
-        corners: np.ndarray,
-        h: float,
-        workers: int,
-        progress,
-        timings: dict,
-        full_valence: Callable[[], np.ndarray],
-    ):
-        self.V, self.F, self.corners = vertices, faces, corners
-        self.workers = workers
-        self._progress = progress
-        self.timings = timings
-        self._P = P = vertices[corners]
+    def __init__(self, g: GrowthInputs):
+        super().__init__(g)
+        h = self.h
+        self._P = P = self.V[self.corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))  # (n, n) Euclidean
-        self.h = h
         ext = eu.max(1)
         # the bound per corner: first a guess from the Euclidean extent (geodesics are a little
         # longer), then what the restricted distances demand (they can only overestimate, so a
@@ -60,7 +46,6 @@ class LensGrowth:
         # geodesic could leave it, the lens that provably holds them all
         self.tight = True
         self.attempt = 0
-        self._valence = full_valence
 
     # ------------------------------------------------------------------ candidate region + distances
     def distances(self) -> LocalDistances:

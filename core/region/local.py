@@ -22,6 +22,7 @@ propagation from a point).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -101,3 +102,28 @@ class LocalDistances:
     #: its region ("certified" regions only)
     rings: np.ndarray | None = None
     corner_faces: np.ndarray | None = None
+
+
+@dataclass
+class GrowthInputs:
+    """What a region growth works from: the mesh (vertices (M, 3), faces (T, 3)), the corners (n,)
+    (vertex indices), the median edge ``h`` near them, the worker processes, the progress callback,
+    the ``timings`` it adds its seconds to and ``full_valence()`` (M,), the faces per vertex."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    corners: np.ndarray
+    h: float
+    workers: int | None
+    progress: Callable[[float], None]
+    timings: dict
+    full_valence: Callable[[], np.ndarray]
+
+
+class Growth:
+    """What both region growths keep of their :class:`GrowthInputs`."""
+
+    def __init__(self, g: GrowthInputs):
+        self.V, self.F, self.corners = g.vertices, g.faces, g.corners
+        self.h, self.workers, self._progress, self.timings = g.h, g.workers, g.progress, g.timings
+        self._valence = g.full_valence
