@@ -426,6 +426,12 @@ class RegionGrowth:
         self._lens = None if certified else LensGrowth(args)
         self._args = args
 
+    @property
+    def propagated(self) -> list[int]:
+        """Faces of every propagation the certified rings ran so far (retries included; empty
+        without them)."""
+        return self._cert.propagated if self._cert is not None else []
+
     def _valence(self) -> np.ndarray:
         if self._full_valence is None:
             self._full_valence = np.bincount(self.F.ravel(), minlength=len(self.V))

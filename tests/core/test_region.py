@@ -239,7 +239,7 @@ def test_far_apart_corners_propagate_once_on_the_whole_piece():
     local = growth.distances()
     whole, solver = _whole("stanford-bunny.obj", corners[0])
     assert len(local.region.faces) == len(whole.faces)
-    assert growth._cert.propagated == [len(whole.faces)] * 4
+    assert growth.propagated == [len(whole.faces)] * 4
     # exact: the whole piece's own propagation, from one corner (an independent solver)
     ref = solver.distances(int(np.searchsorted(whole.to_global, corners[1])))
     mine = local.dist[local.region.local(whole.to_global), 1]
