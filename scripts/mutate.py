@@ -464,8 +464,11 @@ MUTANTS = [
         [
             (
                 "core/reconstruct/correspondence.py",
-                "        dst_corners,\n        tangent=tangent,\n        progress=step(0.45, 0.9),\n",
-                "        dst_corners,\n        progress=step(0.45, 0.9),\n",
+                "        SurfacePolygon(V, F, c, tangent=tangent, progress=step(*part), exact=exact, workers=workers)\n",
+                "        SurfacePolygon(\n"
+                "            V, F, c, tangent=tangent if part[0] == 0 else \"project\", progress=step(*part), exact=exact,\n"
+                "            workers=workers,\n"
+                "        )\n",
             )
         ],
         [f"{OPTS}::test_correspondence_reconstructs_in_the_target_in_the_chosen_mode"],
