@@ -131,7 +131,7 @@ def test_spawned_workers_import_core_and_pygeodesic_from_the_paths_they_are_give
     code = (
         "import sys; sys.path.insert(0, sys.argv[1]);"
         "import numpy as np, pygeodesic, core.distances.geodesic as G;"
-        "from core import shapes;"
+        "from core.mesh import shapes;"
         "V, F = shapes.grid(20, 1.0);"
         "r = G.distance_jobs([(V, F, [0, 5], np.inf)], workers=2);"
         "assert G.LAST_RUN['mode'] == 'pool', G.LAST_RUN;"
