@@ -250,7 +250,6 @@ def shared_mesh(name):
 
 def ring_polygon(verts, tris, center, rings, n):
     """n corners around vertex ``center`` at graph distance ``rings``, in angular order."""
-    nv = len(verts)
     e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
     import collections
 

@@ -1,6 +1,5 @@
 """Decal, colours, heat-map preview and correspondence operators through bpy.ops."""
 
-
 from sc_harness import in_blender
 
 

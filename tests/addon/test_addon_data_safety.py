@@ -40,7 +40,7 @@ def test_colors_refuse_our_reserved_names_as_output():
         "SurfaceDecal",
         "surface_coord_9",
     ):
-        B.expect_error(lambda: bpy.ops.mesh.surface_coords_colors(output=name), "reserved")
+        B.expect_error(lambda name=name: bpy.ops.mesh.surface_coords_colors(output=name), "reserved")
     assert np.array_equal(_weights(B, ob, 4), before)
 
 

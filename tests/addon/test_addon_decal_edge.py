@@ -244,7 +244,8 @@ def test_render_pentagon_decal_edge_lies_on_the_projected_geodesic_sides():
     d, count, contrast = _edge_deviation(*_render(ob, c, 200, 150, 16, corners))
     assert contrast > 0.4 and count > 200
     _note(
-        f"pentagon edge vs projected geodesic sides: {count} crossings, max {d.max():.2f} px, mean {d.mean():.2f} px"
+        f"pentagon edge vs projected geodesic sides: {count} crossings, max {d.max():.2f} px, "
+        f"mean {d.mean():.2f} px"
     )
     assert d.max() <= 1.5, d.max()
 

@@ -44,6 +44,7 @@ def test_a_copied_handle_is_a_plain_empty_and_the_decal_follows_only_the_origina
     import sc_blender as B
 
     H = B.ext("addon.outputs.decal_handle")
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = _placed(B, "Sheet")
     (e,) = H.handles(ob)
@@ -83,6 +84,8 @@ def test_update_decals_updates_what_it_can_reports_orphans_and_clear_removes_the
     import sc_userdata as U
 
     H = B.ext("addon.outputs.decal_handle")
+
+    live = B.ext("addon.ops.update_decals")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     a = _placed(B, "A", x0=-3.0)
     b = _placed(B, "B", x0=3.0)
@@ -93,15 +96,15 @@ def test_update_decals_updates_what_it_can_reports_orphans_and_clear_removes_the
     assert orphan_name in bpy.data.objects, "the handle went with its object"
     got = bpy.data.objects[orphan_name].get("surface_coords_owner")
     assert H.owner_of(bpy.data.objects[orphan_name]) is None, (got, "A" in bpy.data.objects)
-    old_limit = B.ext("addon.ops.update_decals").LIVE_LIMIT
-    B.ext("addon.ops.update_decals").LIVE_LIMIT = 0  # every decal waits for Update Decals
+    old_limit = live.LIVE_LIMIT
+    live.LIVE_LIMIT = 0  # every decal waits for Update Decals
     try:
         _move(bpy.data.objects[orphan_name], (-2.0, 1.0, 0.0))
         _move(eb, (3.2, -0.1, 0.3))
         B.activate(b)
         res, text = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
     finally:
-        B.ext("addon.ops.update_decals").LIVE_LIMIT = old_limit
+        live.LIVE_LIMIT = old_limit
     assert res == {"FINISHED"}, (res, text)
     np.testing.assert_allclose(_center(b), [3.2, -0.1, 0.0], atol=1e-6)
     assert "1 decal(s) updated" in text and f"'{orphan_name}' lost its object" in text, text
@@ -125,6 +128,7 @@ def test_a_handle_the_user_deleted_drives_nothing_and_placing_again_makes_a_new_
     import sc_blender as B
 
     H = B.ext("addon.outputs.decal_handle")
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = _placed(B, "Sheet")
     (e,) = H.handles(ob)
@@ -157,6 +161,7 @@ def test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_faile
     import sc_userdata as U
 
     H = B.ext("addon.outputs.decal_handle")
+
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = _placed(B, "Sheet")
     (e,) = H.handles(ob)

@@ -1,5 +1,5 @@
-"""EEVEE, headless (the decal edge and the heat map claim it): the per-pixel heat map's iso-lines and the decal's
-pixel-sharp edge rendered with EEVEE, the same closed-form checks as the Cycles tests.
+"""EEVEE, headless (the decal edge and the heat map claim it): the per-pixel heat map's iso-lines and the
+decal's pixel-sharp edge rendered with EEVEE, the same closed-form checks as the Cycles tests.
 
 EEVEE runs here without a display on Mesa's software OpenGL 4.5 (llvmpipe) through EGL: Blender prints
 a few EGL_BAD_MATCH errors while it looks for a context, then finds one. With its defaults (shadows,

@@ -164,7 +164,8 @@ def iso_lines_at_closed_form_places(engine, samples):
     row = int(round(90 - y_world * scale))
     x0, x1 = _coloured_span(px[row])  # inside the triangle on that row
     assert abs(x0 - (160 - 1.8 * scale)) < 6 and abs(x1 - (160 + 1.6 * scale)) < 8, (x0, x1)
-    # the inside mask still follows the mesh's faces near the hypotenuse (the decal's edge): stop 1.5 faces before
+    # the inside mask still follows the mesh's faces near the hypotenuse (the decal's edge): stop 1.5
+    # faces before
     x1 = min(x1, int(160 + (1.6 - 0.075) * scale))
     runs = _dark_runs(px[row, x0:x1])
     centres = np.array([x0 + s + (n - 1) / 2 for s, n in runs])

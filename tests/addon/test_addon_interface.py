@@ -355,7 +355,7 @@ def test_poll_refuses_with_a_message_what_can_be_known_before_running():
     B.expect_error(bpy.ops.mesh.surface_coords_set_polygon, "select 3 or more corners")
     assert bpy.ops.mesh.surface_coords_show.poll(), "a selection in Edit Mode may be a polygon"
     bpy.ops.object.mode_set(mode="OBJECT")
-    other = B.grid(8, 8, name="Other")
+    B.grid(8, 8, name="Other")
     assert not bpy.ops.object.surface_coords_correspond.poll()
     B.expect_error(bpy.ops.object.surface_coords_correspond, "select exactly two mesh objects", "from", "to")
     ob.select_set(True)

@@ -299,6 +299,8 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
     import sc_blender as B
 
     H = B.ext("addon.outputs.decal_handle")
+
+    live = B.ext("addon.ops.update_decals")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)  # new objects appear at the cursor
     ob = B.grid(24, 24)
     assert bpy.ops.mesh.surface_coords_place_decal(
@@ -318,9 +320,9 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
         @ mathutils.Matrix.Rotation(rot, 4, "Z")
         @ mathutils.Matrix.Diagonal((0.9, 0.4, 1.0, 1.0))
     )
-    n0 = B.ext("addon.ops.update_decals").stats["updates"]
+    n0 = live.stats["updates"]
     bpy.context.view_layer.update()  # the depsgraph handler runs
-    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1, "the handle moved but the decal did not follow"
+    assert live.stats["updates"] == n0 + 1, "the handle moved but the decal did not follow"
     st = ob.data["surface_coords_placement"].to_dict()
     X = np.array(st["corner_xyz"]).reshape(-1, 3)
     u = np.array([math.cos(rot), math.sin(rot), 0])
@@ -344,21 +346,21 @@ def test_decal_handle_moves_turns_and_scales_the_decal_on_the_surface():
         assert np.allclose(uv_after[k], want_uv[int(lv[k])], atol=1e-5)
     # nothing moved: no recomputation on further depsgraph updates
     bpy.context.view_layer.update()
-    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1
+    assert live.stats["updates"] == n0 + 1
     # a large decal waits for Update Decals
-    old_limit = B.ext("addon.ops.update_decals").LIVE_LIMIT
-    B.ext("addon.ops.update_decals").LIVE_LIMIT = 10
+    old_limit = live.LIVE_LIMIT
+    live.LIVE_LIMIT = 10
     try:
         e.location = (0.0, 0.2, 0.0)
         bpy.context.view_layer.update()
-        assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1 and e[H.STALE_PROP]
+        assert live.stats["updates"] == n0 + 1 and e[H.STALE_PROP]
         assert bpy.ops.object.surface_coords_update_decals() == {"FINISHED"}
-        assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 2 and not e[H.STALE_PROP]
+        assert live.stats["updates"] == n0 + 2 and not e[H.STALE_PROP]
         np.testing.assert_allclose(
             np.array(ob.data["surface_coords_placement"]["center_xyz"]), [0.0, 0.2, 0.0], atol=1e-6
         )
     finally:
-        B.ext("addon.ops.update_decals").LIVE_LIMIT = old_limit
+        live.LIVE_LIMIT = old_limit
     # Clear removes the handle with the decal
     assert bpy.ops.mesh.surface_coords_clear() == {"FINISHED"}
     assert H.handles(ob) == []
@@ -493,6 +495,8 @@ def test_two_decal_handles_each_move_their_own_decal():
     import sc_userdata as U
 
     H = B.ext("addon.outputs.decal_handle")
+
+    live = B.ext("addon.ops.update_decals")
     P = B.ext("addon.outputs.decal_records")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.grid(30, 30)
@@ -508,10 +512,10 @@ def test_two_decal_handles_each_move_their_own_decal():
     assert sorted(hs) == [0, 1], "the second handle replaced the first"
     uv0, uv1 = _loop_uv(ob.data, "SurfaceDecal").copy(), _loop_uv(ob.data, "SurfaceDecal.1").copy()
     # move handle 1: decal 1 follows, decal 0 stays
-    n0 = B.ext("addon.ops.update_decals").stats["updates"]
+    n0 = live.stats["updates"]
     hs[1].location = (0.3, 0.5, 0.2)
     bpy.context.view_layer.update()
-    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 1
+    assert live.stats["updates"] == n0 + 1
     np.testing.assert_allclose(P.decal_record(ob.data, 1)["center_xyz"], [0.3, 0.5, 0.0], atol=1e-6)
     np.testing.assert_allclose(P.decal_record(ob.data, 0)["center_xyz"], [-0.4, -0.3, 0.0], atol=1e-6)
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
@@ -520,7 +524,7 @@ def test_two_decal_handles_each_move_their_own_decal():
     # move handle 0: decal 0 follows, decal 1 stays
     hs[0].location = (-0.5, -0.2, 0.3)
     bpy.context.view_layer.update()
-    assert B.ext("addon.ops.update_decals").stats["updates"] == n0 + 2
+    assert live.stats["updates"] == n0 + 2
     np.testing.assert_allclose(P.decal_record(ob.data, 0)["center_xyz"], [-0.5, -0.2, 0.0], atol=1e-6)
     np.testing.assert_array_equal(_loop_uv(ob.data, "SurfaceDecal.1"), uv1)
     assert not np.array_equal(_loop_uv(ob.data, "SurfaceDecal"), uv0)
@@ -658,6 +662,7 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     import sc_userdata as U
 
     H = B.ext("addon.outputs.decal_handle")
+
     P = B.ext("addon.outputs.decal_records")
     bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
     ob = B.uv_sphere(48, 24)
@@ -665,7 +670,8 @@ def test_remove_decal_removes_the_middle_of_three_and_leaves_the_others_bit_for_
     ob.data.uv_layers.new(name="UserUV")
     ob.data.uv_layers.new(name="SurfaceDecal.5")  # the user's, named like ours
     assert ob.data.uv_layers.active.name == "UVMap"
-    imgs = [bpy.data.images.new(n, 8, 8) for n in ("A", "B", "C")]
+    for n in ("A", "B", "C"):
+        bpy.data.images.new(n, 8, 8)
     user = {n: _loop_uv(ob.data, n).copy() for n in ("UVMap", "UserUV", "SurfaceDecal.5")}
     before_all = U.user_data(internal=False)
     op = bpy.ops.mesh.surface_coords_place_decal

@@ -258,7 +258,9 @@ def test_zip_without_its_wheel_installs_registers_and_says_the_library_is_missin
 INSTALL = r"""
 import os, sys
 import bpy
-r = bpy.ops.extensions.package_install_files(filepath=sys.argv[1], repo="user_default", enable_on_install=True)
+r = bpy.ops.extensions.package_install_files(
+    filepath=sys.argv[1], repo="user_default", enable_on_install=True
+)
 d = os.path.join(os.environ["BLENDER_USER_RESOURCES"], "extensions", "user_default", "surface_coords")
 print("INSTALLED" if os.path.isdir(d) else "NOT INSTALLED", bpy.app.version_string)
 """

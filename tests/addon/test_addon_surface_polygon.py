@@ -70,17 +70,17 @@ def test_corner_inputs_say_what_to_fix_and_store_nothing():
     import sc_blender as B
     import sc_userdata as U
 
-    ob = B.grid(12, 12)
+    B.grid(12, 12)
     before = U.user_data()
     for op in (bpy.ops.mesh.surface_coords_compute, bpy.ops.mesh.surface_coords_set_polygon):
         B.expect_error(
-            lambda: op(
+            lambda op=op: op(
                 corner_locations=[{"name": "", "co": p} for p in ((0, 0, 0), (0.5, 0, 0), (0, 0.5, 9.0))]
             ),
             "corner 2's location on (or near) the surface",
         )
         B.expect_error(
-            lambda: op(
+            lambda op=op: op(
                 corner_locations=[
                     {"name": "", "co": p} for p in ((0.1, 0.1, 0.3), (0.5, 0, 0), (0.1, 0.1, -0.2))
                 ]
@@ -89,17 +89,18 @@ def test_corner_inputs_say_what_to_fix_and_store_nothing():
             "locations 0 and 2",
         )
         B.expect_error(
-            lambda: op(corner_vertices=[{"name": "", "index": v} for v in (3, 40, 3)]), "distinct corners"
+            lambda op=op: op(corner_vertices=[{"name": "", "index": v} for v in (3, 40, 3)]),
+            "distinct corners",
         )
         B.expect_error(
-            lambda: op(
+            lambda op=op: op(
                 corner_vertices=[{"name": "", "index": 3}],
                 corner_locations=[{"name": "", "co": (0, 0, 0)}] * 3,
             ),
             "not both",
         )
         B.expect_error(
-            lambda: op(corner_locations=[{"name": "", "co": (0, 0, 0)}, {"name": "", "co": (1, 0, 0)}]),
+            lambda op=op: op(corner_locations=[{"name": "", "co": (0, 0, 0)}, {"name": "", "co": (1, 0, 0)}]),
             "3 or more corners",
         )
     U.assert_same(before, U.user_data())
