@@ -4,7 +4,7 @@ line) loads in this Blender.
 
 The extension registers without it (``core`` imports pygeodesic lazily); then the panel shows
 :func:`missing`'s sentence, every operator that computes geodesics refuses in ``poll`` with it (the
-tooltip of the greyed-out button, or the ``RuntimeError`` a script gets) and the ones that do not
+tooltip of the grayed-out button, or the ``RuntimeError`` a script gets) and the ones that do not
 (set polygon, clear) still work and warn. Checked again each time the add-on is enabled.
 """
 

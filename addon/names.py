@@ -3,7 +3,7 @@
 
 Naming scheme: data that scripts and node trees read by name is snake_case with one
 prefix per feature: ``surface_coord_*`` (coordinates), ``surface_corr_*`` (correspondence). Things a user
-meets in Blender's lists (UV map, colour attributes, materials, images, helper objects) start with
+meets in Blender's lists (UV map, color attributes, materials, images, helper objects) start with
 ``Surface`` in CamelCase, as Blender names its own data ("UVMap", "Color"). One attribute per corner
 rather than one multi-component attribute: a polygon may have more than four corners (Blender's widest
 float attribute has four components), a shader's Attribute node and a Geometry Nodes field read a single
@@ -18,15 +18,15 @@ COORD_PREFIX = "surface_coord_"  # FLOAT, POINT: surface_coord_0 ... _{n-1}
 COORD_RE = re.compile(r"^surface_coord_(\d+)$")
 DECAL_UV = "SurfaceDecal"  # UV map (FLOAT2, CORNER)
 LAYOUT_UV = "SurfaceLayout"  # UV map (FLOAT2, CORNER): seamless layout of several quads
-COLORS_ATTR = "SurfaceColors"  # colour attribute (FLOAT_COLOR, POINT)
-PREVIEW_ATTR = "SurfaceCoordPreview"  # colour attribute (FLOAT_COLOR, POINT)
+COLORS_ATTR = "SurfaceColors"  # color attribute (FLOAT_COLOR, POINT)
+PREVIEW_ATTR = "SurfaceCoordPreview"  # color attribute (FLOAT_COLOR, POINT)
 CORR_VERTEX_ATTR = "surface_corr_vertex"  # INT, POINT: target vertex or -1
 CORR_POINT_ATTR = "surface_corr_point"  # FLOAT_VECTOR, POINT: target surface point (world space)
 CORR_INSIDE_ATTR = "surface_corr_inside"  # BOOLEAN, POINT: the target point lies inside the To polygon
 CORR_TRANSFER_PREFIX = "surface_corr_"  # transferred attribute X -> surface_corr_X
 STATE_PROP = "surface_coords"  # ID property on the mesh: what was computed, on what
 PLACEMENT_PROP = (
-    "surface_coords_placement"  # ID property on the mesh: the last Place Decal (centre, size, corners)
+    "surface_coords_placement"  # ID property on the mesh: the last Place Decal (center, size, corners)
 )
 DECAL_MASK_ATTR = "surface_coord_decal_inside"  # BOOLEAN, POINT: inside the placed decal
 DECAL_UV_ATTR = "surface_coord_decal_uv"  # BOOLEAN, POINT: has decal UVs (inside or the ring just outside)

@@ -4,7 +4,7 @@
 Every attribute or UV map an operator writes is recorded by name in the mesh's ``surface_coords_owned``
 ID property. A layer with one of our names that is not recorded (the user made it, or renamed theirs to
 it) is the user's: operators refuse to write it and Clear leaves it alone. Before an operator makes one
-of our layers the active UV map or colour attribute, the user's active one is remembered in
+of our layers the active UV map or color attribute, the user's active one is remembered in
 ``surface_coords_restore`` so that Clear can give it back.
 """
 
@@ -23,7 +23,7 @@ _KIND = {
     names.DECAL_UV_ATTR: ("BOOLEAN", "POINT"),
     names.LAYOUT_UV: ("FLOAT2", "CORNER"),
 }
-LEGACY_OUTPUTS = "surface_coords_outputs"  # before the registry: outputs of Colours / Correspond
+LEGACY_OUTPUTS = "surface_coords_outputs"  # before the registry: outputs of Colors / Correspond
 
 
 def owned(me) -> set:
@@ -111,7 +111,7 @@ def give_back_uv(me) -> str:
 
 
 def activate_color(me, name: str) -> str:
-    """Make colour attribute ``name`` (ours) the active one; returns the previous active name."""
+    """Make color attribute ``name`` (ours) the active one; returns the previous active name."""
     ca = me.color_attributes
     prev = ca.active_color
     prev_name = prev.name if prev is not None else ""
@@ -124,7 +124,7 @@ def activate_color(me, name: str) -> str:
 
 
 def restore_active(me) -> list:
-    """Give back the user's active UV map and colour attribute (after our layers were removed)."""
+    """Give back the user's active UV map and color attribute (after our layers were removed)."""
     r = _restore(me)
     said = []
     uv = me.uv_layers.get(r.get("uv", "")) if r.get("uv") else None
@@ -161,7 +161,7 @@ def renamed_by_user(idblock) -> bool:
 
 
 def created_by_us(idblock) -> bool:
-    """Ours to reuse, recolour and delete: made by us and not renamed by the user since."""
+    """Ours to reuse, recolor and delete: made by us and not renamed by the user since."""
     return bool(idblock is not None and idblock.get(names.CREATED_PROP)) and not renamed_by_user(idblock)
 
 

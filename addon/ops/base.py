@@ -104,7 +104,7 @@ def mark_data_changed():
 
 
 class SurfaceCoordsOperator:
-    """Shared behaviour: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
+    """Shared behavior: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
 
     bl_options = {'REGISTER', 'UNDO'}
     modes = {"EDIT_MESH", "OBJECT"}

@@ -37,7 +37,7 @@ class MESH_OT_surface_coords_decal(DecalLook, SurfaceCoordsOperator, bpy.types.O
         subtype='ANGLE',
         default=0.0,
         options=SKIP,
-        description="Turn the decal about the polygon's centre",
+        description="Turn the decal about the polygon's center",
     )
     scale: FloatProperty(
         name="Scale",

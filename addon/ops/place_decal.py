@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Place a decal by point, size and angle: ``mesh.surface_coords_place_decal``.
 
-The decal's centre is the closest surface point of the 3D cursor (or of a given world location),
+The decal's center is the closest surface point of the 3D cursor (or of a given world location),
 moved by ``offset`` along the surface; its corners are shot from there along geodesics (a
 rectangle whose geodesic sides are exactly width x height, or a regular n-gon), as surface points
 anywhere on the faces (:mod:`.placing`). Its coordinates give the decal's UV map and the decal
@@ -310,7 +310,7 @@ def claim_decal(obj, decal) -> int:
 
 
 def check_offset(geom, center, offset, name):
-    """Refuse an offset longer than any geodesic from the centre (it could not be walked)."""
+    """Refuse an offset longer than any geodesic from the center (it could not be walked)."""
     reach = float(np.hypot(*offset))
     if reach > 0 and reach > placing.placer(geom).extent(center):
         bound = placing.placer(geom).extent(center)

@@ -14,7 +14,7 @@ from .. import cache
 from ..errors import UserError
 
 SNAPS = cache.Recent(8)  # (geometry, location) -> the closest surface point
-PLACED = cache.Recent(8)  # placement -> (corners, coordinates, centre used)
+PLACED = cache.Recent(8)  # placement -> (corners, coordinates, center used)
 PLACERS = cache.Recent(2)  # geometry -> core.Placer
 stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}  # counters: what a run placed or reused
 
@@ -26,7 +26,7 @@ def clear_cache() -> None:
 
 
 def placer(geom):
-    """The core.Placer of this geometry (kept across redo steps: the centre's region and the last
+    """The core.Placer of this geometry (kept across redo steps: the center's region and the last
     rectangle's solution are reused, so a size or angle tweak starts next to its answer)."""
     key = geom.fingerprint()
     got = PLACERS.get(key)
@@ -39,7 +39,7 @@ SHAPES = [
         "Rectangle",
         "A width x height rectangle whose geodesic sides are measured along the surface",
     ),
-    ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the centre"),
+    ("POLYGON", "Regular Polygon", "A regular n-gon whose corners lie at half the width from the center"),
 ]
 
 
@@ -60,7 +60,7 @@ def snap(geom, location, max_distance, what="the 3D cursor", hint=" (set Max Dis
 
 
 def place(geom, center, shape, width, height, sides, rotation, offset, reference, exact=False, workers=1):
-    """Corners (surface points), their coordinates and the centre actually used, for one placement
+    """Corners (surface points), their coordinates and the center actually used, for one placement
     (cached: the same placement on the same geometry is not recomputed)."""
     key = (
         geom.fingerprint(),

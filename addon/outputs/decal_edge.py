@@ -16,7 +16,7 @@ def decal_uvs(
     n_verts, edges, vertices, weights, ring_vertices, ring_weights, rotation=0.0, flip=False, scale=1.0
 ):
     """(uv (M, 2), has_uv (M,) bool): ``core.decal_uv`` on the inside rows ``vertices`` / ``weights`` and
-    the ring's; the vertices next to those get their neighbours' mean (tidy in the UV editor; the
+    the ring's; the vertices next to those get their neighbors' mean (tidy in the UV editor; the
     material does not show them)."""
     rv = np.zeros(0, np.int64) if ring_vertices is None else np.asarray(ring_vertices, np.int64)
     n = np.shape(weights)[1]

@@ -34,7 +34,7 @@ ERROR_PROP = "surface_coords_error"  # on the Empty: why the last update failed 
 
 
 def frame(center, normal, x_axis, width, height):
-    """4x4 world matrix: origin at the centre, Z the normal, X the width axis (scaled by width), Y the
+    """4x4 world matrix: origin at the center, Z the normal, X the width axis (scaled by width), Y the
     height axis (scaled by height)."""
     n = np.asarray(normal, float)
     n = n / (np.linalg.norm(n) or 1.0)
@@ -49,7 +49,7 @@ def frame(center, normal, x_axis, width, height):
 
 
 def placement_frame(st):
-    """The decal's frame from its stored placement (centre, normal, width axis, size)."""
+    """The decal's frame from its stored placement (center, normal, width axis, size)."""
     n = np.array(st["normal"])
     ref = np.array(st["reference"])
     t1 = ref - ref.dot(n) * n

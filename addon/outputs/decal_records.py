@@ -21,7 +21,7 @@ def face_normal(geom, face):
 def write_decal(obj, geom, k, corners, res, center, record, uv, has_uv, set_active) -> list:
     """Write placed decal ``k`` of ``obj`` (Object Mode): its UV map ``uv`` (V, 2), its inside mask, the
     mask of vertices with decal UVs ``has_uv`` (V,), and its record (``record``'s settings with the
-    placement: centre, normal, corners, layers); it becomes the last placement. Returns report notes."""
+    placement: center, normal, corners, layers); it becomes the last placement. Returns report notes."""
     me = obj.data
     uv_name, mask_name, has_name = names.decal_layers(k)
     known = np.zeros(geom.n_verts, bool)

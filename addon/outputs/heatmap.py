@@ -1,10 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Heat-map colouring of one coordinate with iso-lines, as in the paper's figures (pure NumPy)."""
+"""Heat-map coloring of one coordinate with iso-lines, as in the paper's figures (pure NumPy)."""
 
 import numpy as np
 
 OUTSIDE = (0.55, 0.55, 0.55, 1.0)
-LINE_SHADE = 0.12  # iso-lines: the heat colour, darkened
+LINE_SHADE = 0.12  # iso-lines: the heat color, darkened
 
 
 def jet(t):
@@ -22,7 +22,7 @@ def srgb_to_linear(c):
 
 
 def value_range(values):
-    """Colour range: always spans [0, 1] and widens to include negatives (and values above 1)."""
+    """Color range: always spans [0, 1] and widens to include negatives (and values above 1)."""
     if len(values) == 0:
         return 0.0, 1.0
     return min(0.0, float(np.min(values))), max(1.0, float(np.max(values)))
@@ -60,7 +60,7 @@ def iso_line_vertices(values, inside, edges, levels):
 
 
 def heat_colors(values, inside, edges, levels=20):
-    """(M, 4) linear RGBA colours: jet inside the polygon, grey outside, dark iso-lines."""
+    """(M, 4) linear RGBA colors: jet inside the polygon, gray outside, dark iso-lines."""
     values = np.asarray(values, np.float64)
     inside = np.asarray(inside, bool)
     out = np.empty((len(values), 4))

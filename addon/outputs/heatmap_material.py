@@ -2,11 +2,11 @@
 """The heat-map material: one coordinate drawn per pixel, as in the paper's figures.
 
 The material reads the coordinate attribute ``surface_coord_<i>`` (Attribute node) and draws
-  * the paper's colour map (dark blue low -> cyan -> green -> yellow -> dark red high) over the whole
+  * the paper's color map (dark blue low -> cyan -> green -> yellow -> dark red high) over the whole
     range the coordinate takes, negatives included (the Map Range node holds that range);
   * iso-lines at every multiple of 1/levels, of constant width *on screen* (``line_width`` pixels),
-    computed per pixel, not painted into vertex colours;
-  * the object's grey outside the polygon (``surface_coord_inside``).
+    computed per pixel, not painted into vertex colors;
+  * the object's gray outside the polygon (``surface_coord_inside``).
 
 Shader nodes have no ``fwidth``; the image-space derivative of s = levels * b is built from what both
 render engines give, exactly (no camera model, so perspective, orthographic and the viewport all work):
@@ -40,7 +40,7 @@ SLOT_MATERIALS_PROP = "surface_coords_heat_slot_materials"  # {slot: its object-
 ADDED_SLOT_PROP = "surface_coords_heat_added_slot"
 MATERIAL_NAME = "SurfaceCoords Heat Map"
 LINE_WIDTH = 2.0  # pixels (of the render resolution)
-# jet knots (display space), the colour map of heatmap.jet: piecewise linear between these
+# jet knots (display space), the color map of heatmap.jet: piecewise linear between these
 JET_KNOTS = (
     (0.0, (0.0, 0.0, 0.5)),
     (0.125, (0.0, 0.0, 1.0)),
@@ -148,7 +148,7 @@ def build_heat_material(
     """A new material drawing coordinate ``index`` of ``obj`` (range [lo, hi]) with ``levels`` iso-lines
     per unit. ``size``: the object's size (sets the Bump distance so the recovered gradient is well
     conditioned). ``attribute``: another float point attribute to draw instead (an interpolated value);
-    ``outside_attribute``: drawn the same way outside the polygon instead of grey (e.g. the function the
+    ``outside_attribute``: drawn the same way outside the polygon instead of gray (e.g. the function the
     interpolant inside approximates). Returns the material (tagged as ours)."""
     mat = _new_material(obj, index)
     nt = mat.node_tree
@@ -219,7 +219,7 @@ def _value(nt, name, outside_attribute):
 
 
 def _heat_color(nt, b, lo, hi):
-    """The heat colour socket: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)."""
+    """The heat color socket: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)."""
     rng = nt.nodes.new("ShaderNodeMapRange")
     rng.label = "Coordinate Range"
     rng.location = (-1100, 400)
@@ -227,7 +227,7 @@ def _heat_color(nt, b, lo, hi):
     rng.inputs["From Max"].default_value = float(hi)
     nt.links.new(b, rng.inputs["Value"])
     ramp = nt.nodes.new("ShaderNodeValToRGB")
-    ramp.label = "Heat Colours"
+    ramp.label = "Heat Colors"
     ramp.location = (-850, 400)
     els = ramp.color_ramp.elements
     while len(els) > 1:
@@ -326,7 +326,7 @@ def _mix_color(nt, loc, label=""):
 
 
 def _shade(nt, color, line, inside):
-    """The base colour socket: the heat colour, darkened on lines; grey outside the polygon (``inside``:
+    """The base color socket: the heat color, darkened on lines; gray outside the polygon (``inside``:
     the mask socket, or None when the outside is drawn too)."""
     dark = _mix_color(nt, (-300, 400))
     dark.blend_type = "MULTIPLY"

@@ -64,7 +64,7 @@ def polygon_clip(nt, uv, sides, rotation=0.0, flip=False, scale=1.0, loc=(0, 0))
 
     The target (:func:`core.regular_polygon`: the unit square for 4 sides, else the regular n-gon inscribed
     in it, first side at the bottom) is where ``core.decal_uv`` puts the polygon before its rotation, flip
-    and scale; they are undone in polar form about the centre (0.5, 0.5): r -> r * scale, angle ->
+    and scale; they are undone in polar form about the center (0.5, 0.5): r -> r * scale, angle ->
     angle - rotation, mirrored (pi - angle) with flip. A regular polygon of apothem a whose side 0 faces
     angle -pi/2 holds the point (r, t) iff r cos(wrap(t + pi/2, -pi/n, pi/n)) <= a (a = 0.5 for the
     square, 0.5 cos(pi/n) for the n-gon)."""
@@ -116,7 +116,7 @@ def polygon_clip(nt, uv, sides, rotation=0.0, flip=False, scale=1.0, loc=(0, 0))
 
 
 def build_decal_material(base, image, name, shape=None, layers=None):
-    """A copy of ``base`` (or a plain grey material when None) with the decal laid over it.
+    """A copy of ``base`` (or a plain gray material when None) with the decal laid over it.
 
     ``shape`` (sides, rotation, flip, scale) of the decal's UVs: the material then clips per pixel at
     the target polygon (:func:`polygon_clip`) and shows the decal only on faces whose vertices all carry
@@ -165,7 +165,7 @@ def build_decal_material(base, image, name, shape=None, layers=None):
         n.select = False
     if texs:
         texs[-1].select = True
-        nodes.active = texs[-1]  # Workbench's Texture colour and Texture Paint show the decal image
+        nodes.active = texs[-1]  # Workbench's Texture color and Texture Paint show the decal image
     return mat
 
 

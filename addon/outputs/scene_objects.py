@@ -103,7 +103,7 @@ def link_helper(context, obj, owner, partner=None):
 
 def _material(name, rgba):
     mat = bpy.data.materials.get(name)
-    if mat is None or not ownership.created_by_us(mat):  # never recolour a user's material
+    if mat is None or not ownership.created_by_us(mat):  # never recolor a user's material
         mat = bpy.data.materials.new(name)
         ownership.tag_created(mat)
     mat.diffuse_color = rgba
@@ -194,7 +194,7 @@ def marker_palette(k):
 
 
 def add_markers(context, owner, points, colors, radius, label, partner=None):
-    """One mesh object holding a small sphere at each world-space point, coloured per point."""
+    """One mesh object holding a small sphere at each world-space point, colored per point."""
     remove_helpers(owner, MARKERS_KIND)
     points = np.asarray(points, np.float64).reshape(-1, 3)
     if len(points) == 0:

@@ -11,7 +11,7 @@ from .. import meshdata, ownership
 
 
 def spread_neighbours(uv, known, edges):
-    """Give unknown vertices next to known ones the mean UV of those neighbours (smooth decal border)."""
+    """Give unknown vertices next to known ones the mean UV of those neighbors (smooth decal border)."""
     e = edges[known[edges[:, 0]] != known[edges[:, 1]]]
     if len(e) == 0:
         return uv

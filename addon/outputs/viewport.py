@@ -17,7 +17,7 @@ def _space_of(context):
 
 
 def show_attribute_colors(context, obj) -> bool:
-    """Solid shading with attribute colours in the 3D view of ``context``; False if there is none."""
+    """Solid shading with attribute colors in the 3D view of ``context``; False if there is none."""
     space = _space_of(context)
     if space is None:
         return False

@@ -217,7 +217,7 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
 
 
 class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
-    """Where the decal came from: the last placement (centre, size, angle) and its button."""
+    """Where the decal came from: the last placement (center, size, angle) and its button."""
 
     bl_label = "Place Decal"
     bl_space_type = "VIEW_3D"
