@@ -61,6 +61,7 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
         default=2,
         min=1,
         max=64,
+        soft_max=16,
         description="Number of worker processes that propagate the corners' geodesics (1: inside Blender)",
     )
     iso_lines: IntProperty(
@@ -68,33 +69,41 @@ class SurfaceCoordsPreferences(bpy.types.AddonPreferences):
         default=names.ISO_LINES,
         min=0,
         max=200,
-        description="Iso-lines per unit of coordinate drawn by Show Coordinate",
+        soft_max=50,
+        description="Iso-lines per unit of coordinate drawn by Visualize Coordinate",
     )
     draw_sides: BoolProperty(
         name="Draw Geodesic Sides",
         default=True,
-        description="Show Coordinate also draws the polygon's geodesic sides",
+        description="Visualize Coordinate also draws the polygon's geodesic sides",
     )
     decal_image_size: IntProperty(
         name="Generated Decal Size",
         default=1024,
         min=64,
         max=8192,
+        soft_max=4096,
+        subtype='PIXEL',
         description="Pixel size of the generated decal image",
     )
     marker_count: IntProperty(
-        name="Correspondence Markers",
+        name="Matching Spheres",
         default=12,
         min=0,
         max=500,
-        description="Number of marker pairs Correspond adds (0: none)",
+        soft_max=50,
+        description="Pairs of same-colored spheres Correspond Surfaces adds at corresponding points "
+        "(0: none)",
     )
     marker_size: FloatProperty(
-        name="Marker Size",
+        name="Sphere Size",
         default=0.015,
         min=0.0001,
         max=1.0,
-        description="Marker radius as a fraction of the source object's size",
+        soft_min=0.001,
+        soft_max=0.1,
+        subtype='FACTOR',
+        description="Sphere radius as a fraction of the From object's size",
     )
 
     def draw(self, context):

@@ -17,6 +17,8 @@ from ..errors import UserError
 
 #: options of a property a run must not remember (each run starts from its default or the preferences)
 SKIP = {'SKIP_SAVE'}
+#: options of a property only scripts give (kept out of the redo panel and of search)
+SCRIPT_ONLY = {'SKIP_SAVE', 'HIDDEN'}
 
 
 class Progress:

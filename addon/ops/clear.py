@@ -21,6 +21,9 @@ class MESH_OT_surface_coords_clear(SurfaceCoordsOperator, bpy.types.Operator):
     def invoke(self, context, event):
         return context.window_manager.invoke_confirm(self, event)
 
+    def draw(self, context):
+        self.layout.label(text="Everything Surface Coordinates added was removed")
+
     def run(self, context, progress):
         obj = context.active_object
         removed = clear_object(context, obj)

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Surface Colors: corner colors, or any point attribute, interpolated across the polygon."""
+"""Interpolate Corner Colors (``mesh.surface_coords_colors``):
+corner colors, or any point attribute, interpolated across the polygon."""
 
 import bpy
 import numpy as np
@@ -56,7 +57,7 @@ class MESH_OT_surface_coords_colors(SurfaceCoordsOperator, bpy.types.Operator):
         "interpolate any point attribute into a new one"
     )
     bl_idname = "mesh.surface_coords_colors"
-    bl_label = "Surface Colors"
+    bl_label = "Interpolate Corner Colors"
     needs_polygon = True
 
     source: EnumProperty(

@@ -60,6 +60,13 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
         "(slower on large polygons)",
     )
 
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "planar")
+        layout.prop(self, "tangent")
+        layout.prop(self, "exact")
+
     def steps(self, context):
         self.use_pref("planar", "tangent")
         obj = context.active_object

@@ -65,20 +65,22 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
     )
     checked = (("marker_count", "whole", 0, 500), ("marker_size", "length"))
     marker_count: IntProperty(
-        name="Markers",
+        name="Matching Spheres",
         default=12,
         soft_min=0,
-        soft_max=500,
+        soft_max=50,
         options=SKIP,
-        description="Marker pairs to add at corresponding points (unset: the preferences' choice)",
+        description="Pairs of same-colored spheres to add at corresponding points "
+        "(unset: the preferences' choice)",
     )
     marker_size: FloatProperty(
-        name="Marker Size",
+        name="Sphere Size",
         default=0.015,
-        soft_min=1e-4,
-        soft_max=1.0,
+        soft_min=1e-3,
+        soft_max=0.1,
+        subtype='FACTOR',
         options=SKIP,
-        description="Marker radius as a fraction of the From object's size",
+        description="Sphere radius as a fraction of the From object's size (unset: the preferences' choice)",
     )
 
     @classmethod
@@ -94,6 +96,19 @@ class OBJECT_OT_surface_coords_correspond(SurfaceCoordsOperator, bpy.types.Opera
                 cls.poll_message_set(f"Give '{o.name}' a polygon first: " + selection.HOW_TO_SELECT)
                 return False
         return True
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "planar")
+        layout.prop(self, "tangent")
+        dst = context.active_object
+        if dst is not None and dst.type == "MESH":
+            layout.prop_search(self, "transfer", dst.data, "attributes")
+        else:
+            layout.prop(self, "transfer")
+        layout.prop(self, "marker_count")
+        layout.prop(self, "marker_size")
 
     def polygons(self, src, dst):
         """The two stored polygons, refused unless both exist with the same number of corners."""

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Decal from Polygon: an image laid inside the stored polygon through the UV map 'SurfaceDecal'."""
+"""Decal from Polygon (``mesh.surface_coords_decal``):
+an image laid inside the stored polygon through the UV map 'SurfaceDecal'."""
 
 import bpy
 from bpy.props import FloatProperty
@@ -28,7 +29,7 @@ class MESH_OT_surface_coords_decal(DecalLook, SurfaceCoordsOperator, bpy.types.O
         "that shows it over the object's own look"
     )
     bl_idname = "mesh.surface_coords_decal"
-    bl_label = "Surface Decal"
+    bl_label = "Decal from Polygon"
     needs_polygon = True
 
     checked = (("rotation", "angle"), ("scale", "length"))

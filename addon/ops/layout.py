@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Seamless Layout UV: several quads sharing sides, one UV map 'SurfaceLayout'.
+"""Unwrap Seamless Quads (``mesh.surface_coords_layout``):
+several quads sharing sides, one UV map 'SurfaceLayout'.
 
 Each quad maps to its cell of a regular grid in UV space (:func:`core.layout_uv`); edge linearity makes
 adjacent quads agree on their shared sides, so a tiled texture runs across them without a seam. The
@@ -57,7 +58,7 @@ class MESH_OT_surface_coords_layout(SurfaceCoordsOperator, bpy.types.Operator):
         "marked by selected edge loops or given as corner lists"
     )
     bl_idname = "mesh.surface_coords_layout"
-    bl_label = "Seamless Layout UV"
+    bl_label = "Unwrap Seamless Quads"
     reads_selection = False
 
     polygons: StringProperty(
@@ -79,6 +80,13 @@ class MESH_OT_surface_coords_layout(SurfaceCoordsOperator, bpy.types.Operator):
     set_active: BoolProperty(
         name="Make UV Map Active", default=True, description="Make 'SurfaceLayout' the active UV map"
     )
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "polygons")
+        layout.prop(self, "columns")
+        layout.prop(self, "set_active")
 
     def run(self, context, progress):
         obj = context.active_object

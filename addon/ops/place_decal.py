@@ -20,7 +20,7 @@ from .. import arguments, coords, meshdata, names, ownership
 from ..errors import UserError
 from ..outputs import decal_edge, decal_handle, decal_records
 from . import placing
-from .base import SKIP, SurfaceCoordsOperator
+from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator
 from .decal_look import DecalLook, draw_look
 
 
@@ -102,6 +102,12 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         unit='LENGTH',
         description="World-space point where the decal goes, moved onto the closest point of the surface",
     )
+    cursor_read: BoolProperty(
+        options=SCRIPT_ONLY,
+        name="Cursor Read",
+        default=False,
+        description="Location holds the 3D cursor as the first run read it (a redo places there again)",
+    )
     max_distance: FloatProperty(
         options=SKIP,
         name="Max Distance",
@@ -119,7 +125,7 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         description="Shoot every geodesic onto its corner so that each direction is exact (slower)",
     )
     decal: IntProperty(
-        options=SKIP,
+        options=SCRIPT_ONLY,
         name="Decal",
         default=-1,
         soft_min=-1,
@@ -127,7 +133,7 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
     )
     handle: BoolProperty(
         options=SKIP,
-        name="Handle",
+        name="Control Empty",
         default=False,
         description="Add an image Empty that moves, turns and scales the decal on the surface "
         "with G, R and S",
@@ -149,21 +155,23 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         row = layout.row()
         row.active = not self.use_cursor
         row.prop(self, "location")
-        layout.prop(self, "max_distance")
+        row = layout.row()
+        row.prop(self, "max_distance")
+        if self.max_distance == 0:
+            row.label(text="Automatic")
         layout.prop(self, "exact")
         layout.prop(self, "flip")
         draw_look(layout, self)
         layout.prop(self, "handle")
-        layout.prop(self, "decal")
 
     def run(self, context, progress):
         t0 = time.perf_counter()
         obj = context.active_object
         what = "the 3D cursor" if self.use_cursor else "Location"
-        if self.use_cursor:
+        if self.use_cursor and not self.cursor_read:
             # read once: the redo panel then re-places at the same point even if the cursor moves
             self.location = tuple(context.scene.cursor.location)
-            self.use_cursor = False
+            self.cursor_read = True
         m = np.array(obj.matrix_world, dtype=np.float64)
         reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
         img = None

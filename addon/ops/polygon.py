@@ -8,7 +8,7 @@ from bpy.props import BoolProperty, CollectionProperty, FloatVectorProperty, Int
 from ... import core
 from .. import arguments, coords, meshdata, selection
 from ..errors import UserError
-from .base import SKIP, SurfaceCoordsOperator, corner_list_text
+from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator, corner_list_text
 
 
 class SurfaceCoordsCornerVertex(bpy.types.PropertyGroup):
@@ -40,14 +40,14 @@ class CornerInputs:
     corner_vertices: CollectionProperty(
         type=SurfaceCoordsCornerVertex,
         name="Corner Vertices",
-        options=SKIP,
+        options=SCRIPT_ONLY,
         description="Corners in polygon order as vertex indices, for scripts "
         "(empty: the selection or the stored polygon)",
     )
     corner_locations: CollectionProperty(
         type=SurfaceCoordsCornerLocation,
         name="Corner Locations",
-        options=SKIP,
+        options=SCRIPT_ONLY,
         description="Corners in polygon order as world-space points moved onto the surface, "
         "for scripts (empty: the selection or the stored polygon)",
     )
@@ -122,6 +122,9 @@ class MESH_OT_surface_coords_set_polygon(CornerInputs, SurfaceCoordsOperator, bp
             return False
         return True
 
+    def draw(self, context):
+        self.layout.label(text="Corners stored as selected (nothing to tune)")
+
     def run(self, context, progress):
         obj = context.active_object
         corners, source = self.given_corners(context, obj)
@@ -163,6 +166,12 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
         options=SKIP,
         description="Number the corners the other way round",
     )
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "first")
+        layout.prop(self, "reverse")
 
     def run(self, context, progress):
         obj = context.active_object

@@ -27,6 +27,11 @@ class MESH_OT_surface_coords_remove_decal(SurfaceCoordsOperator, bpy.types.Opera
         "(-1: the one placed last)",
     )
 
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "decal")
+
     def run(self, context, progress):
         obj = context.active_object
         k, text = decal_records.remove_decal(obj, None if self.decal < 0 else self.decal)

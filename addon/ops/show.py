@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Show Coordinate: one coordinate as a heat map with iso-lines, and the polygon's geodesic sides."""
+"""Visualize Coordinate (``mesh.surface_coords_show``):
+one coordinate as a heat map with iso-lines, and the polygon's geodesic sides."""
 
 import bpy
 from bpy.props import BoolProperty, IntProperty
@@ -54,7 +55,7 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         "Show one coordinate as a heat map with iso-lines (red high, blue low) and draw the polygon's sides"
     )
     bl_idname = "mesh.surface_coords_show"
-    bl_label = "Show Coordinate"
+    bl_label = "Visualize Coordinate"
     needs_polygon = True
 
     checked = (("index", "whole", 0), ("iso_lines", "whole", 0, 200))
@@ -91,6 +92,15 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         description="Draw the heat map and iso-lines per pixel through a material, for Material Preview "
         "and Rendered views",
     )
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "index")
+        layout.prop(self, "iso_lines")
+        layout.prop(self, "draw_sides")
+        layout.prop(self, "use_material")
+        layout.prop(self, "switch_viewport")
 
     def run(self, context, progress):
         self.use_pref("iso_lines", "draw_sides")

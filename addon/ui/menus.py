@@ -14,8 +14,6 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
 
     def draw(self, context):
         layout = self.layout
-        if context.mode == "EDIT_MESH":
-            operator_button(layout, "mesh.surface_coords_set_polygon")
         operator_button(layout, "mesh.surface_coords_compute")
         operator_button(layout, "mesh.surface_coords_reorder")
         operator_button(layout, "mesh.surface_coords_show")
@@ -26,7 +24,6 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         operator_button(layout, "mesh.surface_coords_layout")
         operator_button(layout, "mesh.surface_coords_colors")
         if context.mode == "OBJECT":
-            operator_button(layout, "object.surface_coords_correspond")
             operator_button(layout, "object.surface_coords_update_decals")
         layout.separator()
         operator_button(layout, "mesh.surface_coords_clear")
@@ -54,16 +51,9 @@ def _menu_object(self, context):
     layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
 
 
-def _menu_select(self, context):
-    layout = self.layout
-    layout.separator()
-    operator_button(layout, "mesh.surface_coords_set_polygon")
-
-
 # (menu class name, draw function): where each entry goes
 MENUS = (
     ("VIEW3D_MT_edit_mesh_vertices", _menu_polygon),
-    ("VIEW3D_MT_select_edit_mesh", _menu_select),
     ("VIEW3D_MT_edit_mesh_context_menu", _menu_polygon),
     ("VIEW3D_MT_uv_map", _menu_uv),
     ("VIEW3D_MT_object", _menu_object),

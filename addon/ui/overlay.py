@@ -159,6 +159,14 @@ def _draw():
         blf.draw(font, str(k))
 
 
+def draw_overlay_toggle(self, context):
+    """The 3D view's Viewport Overlays popover: the Corner Labels toggle, beside Blender's own overlays."""
+    layout = self.layout
+    layout.separator()
+    layout.label(text="Surface Coordinates")
+    layout.prop(context.window_manager, "surface_coords_show_corners")
+
+
 def register_extra():
     global _handle
     bpy.types.WindowManager.surface_coords_show_corners = bpy.props.BoolProperty(
@@ -166,6 +174,7 @@ def register_extra():
         default=True,
         description="Show the stored polygon's corner numbers and direction in the 3D viewport",
     )
+    bpy.types.VIEW3D_PT_overlay.append(draw_overlay_toggle)
     if not bpy.app.background and _handle is None:
         _handle = bpy.types.SpaceView3D.draw_handler_add(_draw, (), "WINDOW", "POST_PIXEL")
 
@@ -175,6 +184,7 @@ def unregister_extra():
     if _handle is not None:
         bpy.types.SpaceView3D.draw_handler_remove(_handle, "WINDOW")
         _handle = None
+    bpy.types.VIEW3D_PT_overlay.remove(draw_overlay_toggle)
     del bpy.types.WindowManager.surface_coords_show_corners
 
 

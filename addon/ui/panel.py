@@ -91,9 +91,6 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
     def poll(cls, context):
         return context.mode in {"EDIT_MESH", "OBJECT"}
 
-    def draw_header(self, context):
-        self.layout.prop(context.window_manager, "surface_coords_show_corners", text="", icon='SORTBYEXT')
-
     def draw(self, context):
         layout = self.layout
         geodesic_library.draw_notice(layout)
@@ -101,7 +98,6 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
         if obj is None:
             layout.label(text="Select a mesh object", icon='INFO')
             return
-        layout.prop(context.window_manager, "surface_coords_show_corners")
         operator_button(layout, "mesh.surface_coords_clear", text="Clear")
 
 

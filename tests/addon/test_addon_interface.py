@@ -115,7 +115,7 @@ def test_menus_hold_the_operators_where_a_user_looks():
         where[menu] = [e[1] for e in fake.layout.log if e[0] in ("operator", "menu")]
     assert "mesh.surface_coords_set_polygon" in where["VIEW3D_MT_edit_mesh_vertices"]
     assert "mesh.surface_coords_set_polygon" in where["VIEW3D_MT_edit_mesh_context_menu"]
-    assert "mesh.surface_coords_set_polygon" in where["VIEW3D_MT_select_edit_mesh"]
+    assert "VIEW3D_MT_select_edit_mesh" not in where, "the Select menu selects: no Set Polygon there"
     assert "mesh.surface_coords_decal" in where["VIEW3D_MT_uv_map"]
     assert "object.surface_coords_correspond" in where["VIEW3D_MT_object"]
     assert "VIEW3D_MT_surface_coords" in where["VIEW3D_MT_edit_mesh_vertices"]
@@ -124,17 +124,19 @@ def test_menus_hold_the_operators_where_a_user_looks():
     edit = operators(draw(bpy.types.VIEW3D_MT_surface_coords))
     bpy.ops.object.mode_set(mode="OBJECT")
     obj = operators(draw(bpy.types.VIEW3D_MT_surface_coords))
-    assert set(edit) | set(obj) >= set(OPS)
+    direct = {op for entries in where.values() for op in entries}
+    assert set(edit) | set(obj) | direct >= set(OPS)
     registered = {
         f"{mod}.{name}"
         for mod in ("mesh", "object")
         for name in dir(getattr(bpy.ops, mod))
         if name.startswith("surface_coords_")
     }
-    assert registered <= set(edit) | set(obj), (
-        f"not in any menu (F3 cannot find): {registered - set(edit) - set(obj)}"
+    assert registered <= set(edit) | set(obj) | direct, (
+        f"not in any menu (F3 cannot find): {registered - set(edit) - set(obj) - direct}"
     )
-    assert "object.surface_coords_correspond" in obj and "mesh.surface_coords_set_polygon" in edit
+    # each parent menu holds them once (directly), not a second time in the submenu (F3 lists each path)
+    assert "object.surface_coords_correspond" not in obj and "mesh.surface_coords_set_polygon" not in edit
 
 
 @in_blender
@@ -413,7 +415,7 @@ def test_labels_spelling_subpanels_and_clear_report():
     import sc_userdata as U
 
     ui = B.ext("addon.ui.panel")
-    assert bpy.ops.mesh.surface_coords_colors.get_rna_type().name == "Surface Colors"
+    assert bpy.ops.mesh.surface_coords_colors.get_rna_type().name == "Interpolate Corner Colors"
     for cls in (
         bpy.types.VIEW3D_PT_surface_coords_polygon,
         bpy.types.VIEW3D_PT_surface_coords_coordinates,
@@ -561,13 +563,13 @@ def test_one_undo_from_edit_mode_removes_everything_the_operator_added(op):
 
 @in_blender
 def test_decal_redo_panels_show_the_material_and_image_rows():
-    """Surface Decal and Place Decal draw the same material / image / active-UV rows in their redo
+    """Decal from Polygon and Place Decal draw the same material / image / active-UV rows in their redo
     panels (one shared drawing), each with its own settings around them."""
     import bpy
 
     for cls, own in (
         (bpy.types.MESH_OT_surface_coords_decal, {"rotation", "scale"}),
-        (bpy.types.MESH_OT_surface_coords_place_decal, {"width", "offset", "handle", "decal"}),
+        (bpy.types.MESH_OT_surface_coords_place_decal, {"width", "offset", "handle", "max_distance"}),
     ):
         fake = type(
             "Op",
@@ -576,6 +578,7 @@ def test_decal_redo_panels_show_the_material_and_image_rows():
                 "layout": Layout(),
                 "use_material": True,
                 "use_cursor": True,
+                "max_distance": 0.0,
                 "shape": "RECTANGLE",
                 "image_name": "",
                 "image_path": "",
