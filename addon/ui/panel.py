@@ -151,9 +151,9 @@ class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
         if status.corners is not None:
             row = layout.row(align=True)
             if context.mode == "EDIT_MESH":
-                operator_button(row, "mesh.surface_coords_reorder", text="Active First")
+                operator_button(row, "mesh.surface_coords_reorder", text="Make Active Corner First")
             operator_button(
-                row, "mesh.surface_coords_reorder", text="Next First", first=1 % len(status.corners)
+                row, "mesh.surface_coords_reorder", text="Rotate Corners", first=1 % len(status.corners)
             )
             op = row.operator("mesh.surface_coords_reorder", text="Reverse", icon='LOOP_BACK')
             op.reverse = True
@@ -184,7 +184,7 @@ class VIEW3D_PT_surface_coords_coordinates(_SubPanel, bpy.types.Panel):
         row.operator_menu_enum("mesh.surface_coords_compute", "planar", text="", icon='DOWNARROW_HLT')
         if status.corners is not None:
             n = len(status.corners)
-            layout.label(text="Show Coordinate:")
+            layout.label(text="Visualize Coordinate:")
             flow = layout.grid_flow(row_major=True, columns=min(n, 8), align=True)
             for i in range(n):
                 op = flow.operator("mesh.surface_coords_show", text=str(i))
@@ -198,8 +198,8 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         col = layout.column(align=True)
-        operator_button(col, "mesh.surface_coords_decal", text="Decal")
-        operator_button(col, "mesh.surface_coords_colors", text="Colors")
+        operator_button(col, "mesh.surface_coords_decal", text="Decal from Polygon")
+        operator_button(col, "mesh.surface_coords_colors", text="Interpolate Colors")
         layout.separator()
         src, dst, _msg = correspond.correspondence_pair(context)
         box = layout.column(align=True)

@@ -279,3 +279,19 @@ def test_place_decal_reads_the_cursor_once_and_keeps_at_3d_cursor_ticked():
         np.testing.assert_allclose(st["location"], (0.1, 0.05, 0.0), atol=1e-6)
     finally:
         bpy.utils.unregister_class(probe)
+
+
+@in_blender
+def test_the_panels_buttons_are_verbs_too():
+    import bpy
+    import sc_blender as B
+    from test_addon_interface import panel_log
+
+    ob = B.grid(10, 10)
+    B.edit_select(ob, [0, 9, 99, 90])
+    assert bpy.ops.mesh.surface_coords_set_polygon() == {"FINISHED"}
+    texts = [e[2] for e in panel_log() if e[0] == "operator"] + [e[1] for e in panel_log() if e[0] == "label"]
+    for want in ("Make Active Corner First", "Rotate Corners", "Decal from Polygon", "Interpolate Colors"):
+        assert want in texts, (want, texts)
+    clash = [t for t in texts if BLENDER_WORDS.search(t) or t in ("Active First", "Next First")]
+    assert not clash, clash
