@@ -16,6 +16,7 @@ USER = "tests/addon/test_addon_user_materials.py"
 PLACE = "tests/addon/test_addon_placement.py"
 FRAMES = "tests/core/test_layout_cells_and_frames.py"
 INSIDE_ADDON = "tests/addon/test_addon_inside_set.py"
+WORDS = "tests/addon/test_addon_words.py"
 
 ADDON = [
     (
@@ -159,6 +160,40 @@ ADDON = [
             )
         ],
         [f"{HANDLES}::test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_failed"],
+    ),
+    (
+        "Place Decal unticks At 3D Cursor after reading the cursor",
+        [
+            (
+                "addon/ops/place_decal.py",
+                "            self.cursor_read = True\n",
+                "            self.cursor_read = True\n            self.use_cursor = False\n",
+            )
+        ],
+        [f"{WORDS}::test_place_decal_reads_the_cursor_once_and_keeps_at_3d_cursor_ticked"],
+    ),
+    (
+        "the submenu lists Set Polygon a second time beside the Vertex menu's own entry",
+        [
+            (
+                "addon/ui/menus.py",
+                '        operator_button(layout, "mesh.surface_coords_compute")\n',
+                '        operator_button(layout, "mesh.surface_coords_set_polygon")\n'
+                '        operator_button(layout, "mesh.surface_coords_compute")\n',
+            )
+        ],
+        [f"{WORDS}::test_each_menu_holds_each_operator_once_and_the_select_menu_none"],
+    ),
+    (
+        "the script-only corner vertices shown in the redo panel",
+        [
+            (
+                "addon/ops/polygon.py",
+                '        name="Corner Vertices",\n        options=SCRIPT_ONLY,\n',
+                '        name="Corner Vertices",\n        options=SKIP,\n',
+            )
+        ],
+        [f"{WORDS}::test_script_only_properties_are_hidden_and_never_in_a_redo_panel"],
     ),
 ]
 
