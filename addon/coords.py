@@ -74,6 +74,26 @@ class Coordinates:
     callable returning them, called once when they are first asked for (tracing costs a geodesic path
     per side, so a placement leaves it until the sides are drawn)."""
 
+    @classmethod
+    def of_core(cls, res, geom, corners, planar, tangent, exact, sides=None, trace_sides=None):
+        """From core's result ``res`` for ``corners`` on ``geom``; ``sides``: the traced polylines, or None
+        with ``trace_sides`` tracing them when they are first asked for."""
+        return cls(
+            res.corners,
+            res.vertices,
+            res.weights,
+            planar,
+            tangent,
+            sides,
+            geom.fingerprint(),
+            geom.n_verts,
+            exact,
+            points=list(corners) if selection.is_points(corners) else None,
+            ring_vertices=res.ring.vertices,
+            ring_weights=res.ring.weights,
+            trace_sides=trace_sides,
+        )
+
     def __init__(
         self,
         corners,
@@ -253,20 +273,7 @@ def compute_uncached(geom, corners, planar, tangent, progress=None, exact=False,
     stats["computed"] += 1
     check_encloses_a_vertex(geom, res.vertices, res.corners, corners)
     sides = [np.asarray(s, np.float64).reshape(-1, 3) for s in res.sides]
-    return Coordinates(
-        res.corners,
-        res.vertices,
-        res.weights,
-        planar,
-        tangent,
-        sides,
-        geom.fingerprint(),
-        geom.n_verts,
-        exact,
-        points=list(corners) if selection.is_points(corners) else None,
-        ring_vertices=res.ring.vertices,
-        ring_weights=res.ring.weights,
-    )
+    return Coordinates.of_core(res, geom, corners, planar, tangent, exact, sides=sides)
 
 
 def edge_length_near(geom, corners) -> float:

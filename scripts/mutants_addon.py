@@ -117,8 +117,8 @@ ADDON = [
         [
             (
                 "addon/ops/place_decal.py",
-                "            trace_sides=lambda: res.sides,\n",
-                "            trace_sides=None,\n",
+                "res.exact, trace_sides=lambda: res.sides\n",
+                "res.exact, trace_sides=None\n",
             )
         ],
         [f"{PANEL}::test_show_after_place_decal_draws_the_decals_geodesic_sides"],

@@ -141,6 +141,15 @@ class SurfaceCoordsOperator:
             return False
         return True
 
+    #: the properties the redo panel shows, in order (an operator with other rows draws them itself)
+    redo_rows = ()
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        for name in self.redo_rows:
+            layout.prop(self, name)
+
     def use_pref(self, *props):
         """Unset properties take the preferences' value (``self.prefs``, read once per call)."""
         for p in props:

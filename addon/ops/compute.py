@@ -45,6 +45,7 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
     )
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
+    redo_rows = ("planar", "tangent", "exact")
     # a script may give corner_vertices / corner_locations, which poll cannot see: the polygon is
     # looked for when it runs (the same message as the other operators' poll)
     needs_polygon = False
@@ -59,13 +60,6 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
         description="Shoot every geodesic onto its corner so that each direction is exact "
         "(slower on large polygons)",
     )
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.prop(self, "planar")
-        layout.prop(self, "tangent")
-        layout.prop(self, "exact")
 
     def steps(self, context):
         self.use_pref("planar", "tangent")

@@ -59,6 +59,7 @@ class MESH_OT_surface_coords_layout(SurfaceCoordsOperator, bpy.types.Operator):
     )
     bl_idname = "mesh.surface_coords_layout"
     bl_label = "Unwrap Seamless Quads"
+    redo_rows = ("polygons", "columns", "set_active")
     reads_selection = False
 
     polygons: StringProperty(
@@ -80,13 +81,6 @@ class MESH_OT_surface_coords_layout(SurfaceCoordsOperator, bpy.types.Operator):
     set_active: BoolProperty(
         name="Make UV Map Active", default=True, description="Make 'SurfaceLayout' the active UV map"
     )
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.prop(self, "polygons")
-        layout.prop(self, "columns")
-        layout.prop(self, "set_active")
 
     def run(self, context, progress):
         obj = context.active_object

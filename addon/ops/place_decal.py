@@ -262,10 +262,8 @@ def apply(
     geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
-    limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
-    hint = " (set Max Distance to allow more)" if what in ("the 3D cursor", "Location") else ""
-    center = placing.snap(geom, np.array(location, dtype=np.float64), limit, what, hint)
-    check_offset(geom, center, offset, obj.name)
+    limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())  # 0: automatic
+    center = snapped_center(geom, location, limit, what, offset, obj.name)
     progress(0.1)
     shot = (shape, width, height, sides, rotation, offset, reference, exact)
     corners, res, used_center = place_or_refuse(geom, center, shot, workers)
@@ -317,8 +315,11 @@ def claim_decal(obj, decal) -> int:
     return k
 
 
-def check_offset(geom, center, offset, name):
-    """Refuse an offset longer than any geodesic from the center (it could not be walked)."""
+def snapped_center(geom, location, limit, what, offset, name):
+    """The closest surface point of ``location`` (refused farther than ``limit``; ``what`` put it
+    there), with an offset longer than any geodesic from it refused (it could not be walked)."""
+    hint = " (set Max Distance to allow more)" if what in ("the 3D cursor", "Location") else ""
+    center = placing.snap(geom, np.array(location, dtype=np.float64), limit, what, hint)
     reach = float(np.hypot(*offset))
     if reach > 0 and reach > placing.placer(geom).extent(center):
         bound = placing.placer(geom).extent(center)
@@ -326,6 +327,7 @@ def check_offset(geom, center, offset, name):
             f"offset must be at most {bound:.4g} long (got {reach:.4g}): no two points of "
             f"'{name}' are farther apart along its surface"
         )
+    return center
 
 
 def place_or_refuse(geom, center, shot, workers):
@@ -350,20 +352,8 @@ def remember_placed(geom, corners, res) -> None:
     """Put the placed decal's coordinates into the coordinates' cache (Show, Colors, Decal on the
     stored polygon find them there); the sides are traced when first drawn, not for every placement."""
     coords.remember(
-        coords.Coordinates(
-            res.corners,
-            res.vertices,
-            res.weights,
-            res.planar,
-            res.tangent,
-            None,
-            geom.fingerprint(),
-            geom.n_verts,
-            res.exact,
-            points=corners,
-            ring_vertices=res.ring.vertices,
-            ring_weights=res.ring.weights,
-            trace_sides=lambda: res.sides,
+        coords.Coordinates.of_core(
+            res, geom, corners, res.planar, res.tangent, res.exact, trace_sides=lambda: res.sides
         )
     )
 

@@ -147,6 +147,7 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
     )
     bl_idname = "mesh.surface_coords_reorder"
     bl_label = "Reorder Corners"
+    redo_rows = ("first", "reverse")
     reads_selection = False
     needs_polygon = True
     needs_geodesics = False
@@ -166,12 +167,6 @@ class MESH_OT_surface_coords_reorder(SurfaceCoordsOperator, bpy.types.Operator):
         options=SKIP,
         description="Number the corners the other way round",
     )
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.prop(self, "first")
-        layout.prop(self, "reverse")
 
     def run(self, context, progress):
         obj = context.active_object

@@ -14,6 +14,7 @@ class MESH_OT_surface_coords_remove_decal(SurfaceCoordsOperator, bpy.types.Opera
     )
     bl_idname = "mesh.surface_coords_remove_decal"
     bl_label = "Remove Decal"
+    redo_rows = ("decal",)
     reads_selection = False
     needs_geodesics = False
 
@@ -26,11 +27,6 @@ class MESH_OT_surface_coords_remove_decal(SurfaceCoordsOperator, bpy.types.Opera
         description="Number of the decal to remove, as listed in the Place Decal panel "
         "(-1: the one placed last)",
     )
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.prop(self, "decal")
 
     def run(self, context, progress):
         obj = context.active_object

@@ -56,6 +56,7 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
     )
     bl_idname = "mesh.surface_coords_show"
     bl_label = "Visualize Coordinate"
+    redo_rows = ("index", "iso_lines", "draw_sides", "use_material", "switch_viewport")
     needs_polygon = True
 
     checked = (("index", "whole", 0), ("iso_lines", "whole", 0, 200))
@@ -92,15 +93,6 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         description="Draw the heat map and iso-lines per pixel through a material, for Material Preview "
         "and Rendered views",
     )
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.prop(self, "index")
-        layout.prop(self, "iso_lines")
-        layout.prop(self, "draw_sides")
-        layout.prop(self, "use_material")
-        layout.prop(self, "switch_viewport")
 
     def run(self, context, progress):
         self.use_pref("iso_lines", "draw_sides")

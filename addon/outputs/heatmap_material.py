@@ -32,7 +32,7 @@ slots back exactly as they were.
 import bpy
 
 from .. import names, ownership
-from . import heatmap
+from . import heatmap, slots
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"
@@ -378,38 +378,11 @@ def apply(obj, mat):
         slot.material = mat
 
 
-def _saved_material(obj, i, name):
-    """The object-linked material of slot ``i`` before the heat map: by pointer (None when deleted
-    since), by name in files from before the pointers."""
-    ptrs = obj.get(SLOT_MATERIALS_PROP)
-    if ptrs is not None and hasattr(ptrs, "keys"):
-        got = ptrs.get(str(i))
-        return got if isinstance(got, bpy.types.Material) else None
-    return bpy.data.materials.get(name) if name else None
-
-
 def remove(obj):
     """Undo :func:`apply`: slots as they were, our heat materials deleted once unused. Returns names."""
-    ours = heat_materials(obj)
-    saved = [str(s).split("|", 1) for s in obj.get(SLOTS_PROP, [])]
-    for i, slot in enumerate(obj.material_slots):
-        m = slot.material if slot.link == "OBJECT" else None
-        if m is not None and m.get(HEAT_TAG):
-            link, name = saved[i] if i < len(saved) else ("DATA", "")
-            slot.material = _saved_material(obj, i, name) if link == "OBJECT" else None
-            slot.link = link
-    for key in (SLOTS_PROP, SLOT_MATERIALS_PROP):
-        if key in obj:
-            del obj[key]
-    if obj.get(ADDED_SLOT_PROP):
-        me = obj.data
-        if len(me.materials) == 1 and me.materials[0] is None:
-            with bpy.context.temp_override(object=obj, active_object=obj):
-                obj.active_material_index = 0
-                bpy.ops.object.material_slot_remove()
-        del obj[ADDED_SLOT_PROP]
+    ours = slots.give_back(obj, HEAT_TAG, SLOTS_PROP, SLOT_MATERIALS_PROP, ADDED_SLOT_PROP)
     removed = []
-    for m in {id(m): m for m in ours}.values():
+    for m in ours.values():
         if ownership.renamed_by_user(m):
             ownership.release(m)  # renamed: the user's now (kept, with a fake user)
         elif m.users == 0:

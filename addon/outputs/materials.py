@@ -17,7 +17,7 @@ import math
 import bpy
 
 from .. import names, ownership
-from . import heatmap_material
+from . import heatmap_material, slots
 
 DECAL_TAG = "surface_coords_decal"
 LAYER_PROP = "surface_coords_layer"  # on a layer's mix node: its UV map, mask and shape
@@ -324,42 +324,12 @@ def renamed(mat) -> bool:
     return names.DECAL_MATERIAL_SUFFIX not in mat.name
 
 
-def _saved_material(obj, i, name):
-    """The object-linked material slot ``i`` had before the decal: by pointer (None when the user
-    deleted it), by name in files from before the pointers."""
-    ptrs = obj.get(SLOT_MATERIALS_PROP)
-    if ptrs is not None and hasattr(ptrs, "keys"):
-        got = ptrs.get(str(i))
-        return got if isinstance(got, bpy.types.Material) else None
-    return bpy.data.materials.get(name) if name else None
-
-
 def remove_decal(obj, keep=(), notes=None):
     """Undo :func:`apply_decal`: slots go back to what they were, our material copies and the generated
     image are deleted once nothing uses them. A decal material the user renamed is theirs: it is kept
     (with a fake user, untagged) and said in ``notes`` (a list, when given). Returns the names of the
     removed materials."""
-    ours = {}
-    saved = [str(s).split("|", 1) for s in obj.get(SLOTS_PROP, [])]
-    for i, slot in enumerate(obj.material_slots):
-        m = slot.material if slot.link == "OBJECT" else None
-        if m is not None and m.get(DECAL_TAG):
-            ours[m.name] = m
-            link, name = saved[i] if i < len(saved) else ("DATA", "")
-            slot.material = _saved_material(obj, i, name) if link == "OBJECT" else None
-            slot.link = link
-    for key in (SLOTS_PROP, SLOT_MATERIALS_PROP):
-        if key in obj:
-            del obj[key]
-    if obj.get("surface_coords_added_slot"):
-        me = obj.data
-        if len(me.materials) == 1 and me.materials[0] is None:  # still only the slot we added
-            # the operator (not Mesh.materials.pop) also shrinks the slot arrays of every object using
-            # the mesh, so no empty slot is left on them
-            with bpy.context.temp_override(object=obj, active_object=obj):
-                obj.active_material_index = 0
-                bpy.ops.object.material_slot_remove()
-        del obj["surface_coords_added_slot"]
+    ours = slots.give_back(obj, DECAL_TAG, SLOTS_PROP, SLOT_MATERIALS_PROP, "surface_coords_added_slot")
     images = set()
     removed = []
     for m in ours.values():

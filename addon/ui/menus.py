@@ -29,26 +29,26 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         operator_button(layout, "mesh.surface_coords_clear")
 
 
-def _menu_polygon(self, context):
-    layout = self.layout
-    layout.separator()
-    operator_button(layout, "mesh.surface_coords_set_polygon")
-    layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
+def menu_entries(*idnames, submenu=False):
+    """A draw function that appends ``idnames`` (and the Surface Coordinates submenu, with ``submenu``)
+    to one of Blender's menus."""
+
+    def draw(self, context):
+        layout = self.layout
+        layout.separator()
+        for idname in idnames:
+            operator_button(layout, idname)
+        if submenu:
+            layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
+
+    return draw
 
 
-def _menu_uv(self, context):
-    layout = self.layout
-    layout.separator()
-    operator_button(layout, "mesh.surface_coords_decal")
-    operator_button(layout, "mesh.surface_coords_place_decal")
-    operator_button(layout, "mesh.surface_coords_layout")
-
-
-def _menu_object(self, context):
-    layout = self.layout
-    layout.separator()
-    operator_button(layout, "object.surface_coords_correspond")
-    layout.menu(VIEW3D_MT_surface_coords.bl_idname, icon='MOD_MESHDEFORM')
+_menu_polygon = menu_entries("mesh.surface_coords_set_polygon", submenu=True)
+_menu_uv = menu_entries(
+    "mesh.surface_coords_decal", "mesh.surface_coords_place_decal", "mesh.surface_coords_layout"
+)
+_menu_object = menu_entries("object.surface_coords_correspond", submenu=True)
 
 
 # (menu class name, draw function): where each entry goes

@@ -1,5 +1,5 @@
 """The operator sweep of ``make fuzz`` (scripts/fuzz_operators.py), run inside the Blender worker
-with the installed extension: Place Decal, decal handles, Remove Decal, Seamless Layout UV, Set
+with the installed extension: Place Decal, decal handles, Remove Decal, Unwrap Seamless Quads, Set
 Polygon and Compute with corners from scripts, and the other operators' numeric properties, with
 valid, unusual and bad values.
 

@@ -75,7 +75,16 @@ def _redo_rows(cls, context):
         for p in _props(cls)
     }
     values["corner_colors"] = []
-    fake = type("Op", (), {"layout": Layout(), "bl_idname": cls.bl_idname, **values})()
+    fake = type(
+        "Op",
+        (),
+        {
+            "layout": Layout(),
+            "bl_idname": cls.bl_idname,
+            "redo_rows": getattr(cls, "redo_rows", ()),
+            **values,
+        },
+    )()
     cls.draw(fake, context)
     return [e for e in fake.layout.log if e[0] in ("prop", "prop_search")]
 
@@ -147,7 +156,7 @@ def test_every_operator_with_a_redo_panel_draws_it_itself():
     missing = [
         idname
         for idname, cls in _ours()
-        if "REGISTER" in cls.bl_options and _props(cls) and "draw" not in cls.__dict__
+        if "REGISTER" in cls.bl_options and _props(cls) and getattr(cls, "draw", None) is None
     ]
     assert not missing, f"no draw(): Blender would list every property, internals too: {missing}"
 
