@@ -65,8 +65,6 @@ class Geometry:
         base_loops = loop_vertices(me)
         src, ev = me, None
         if _shows_other_shape(obj):
-            import bpy
-
             deps = depsgraph if depsgraph is not None else bpy.context.evaluated_depsgraph_get()
             ev = obj.evaluated_get(deps)
             src = ev.to_mesh()

@@ -4,6 +4,7 @@
 import bmesh
 import numpy as np
 
+from .. import core
 from . import meshdata, names
 from .errors import UserError
 
@@ -132,8 +133,6 @@ def topology_key(me) -> list:
 def stored_points(me):
     """The stored surface-point polygon as a list of ``core.SurfacePoint`` (faces index the mesh's loop
     triangles), or None. Raises UserError when it is damaged or the mesh's faces changed since."""
-    from .. import core
-
     st = me.get(names.CORNER_POINTS_PROP)
     if st is None:
         return None
