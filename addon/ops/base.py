@@ -17,6 +17,8 @@ from ..errors import UserError
 
 #: options of a property a run must not remember (each run starts from its default or the preferences)
 SKIP = {'SKIP_SAVE'}
+#: options of a property only scripts give (kept out of the redo panel and of search)
+SCRIPT_ONLY = {'SKIP_SAVE', 'HIDDEN'}
 
 
 class Progress:
@@ -104,7 +106,7 @@ def mark_data_changed():
 
 
 class SurfaceCoordsOperator:
-    """Shared behaviour: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
+    """Shared behavior: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
 
     bl_options = {'REGISTER', 'UNDO'}
     modes = {"EDIT_MESH", "OBJECT"}
@@ -138,6 +140,15 @@ class SurfaceCoordsOperator:
             )
             return False
         return True
+
+    #: the properties the redo panel shows, in order (an operator with other rows draws them itself)
+    redo_rows = ()
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        for name in self.redo_rows:
+            layout.prop(self, name)
 
     def use_pref(self, *props):
         """Unset properties take the preferences' value (``self.prefs``, read once per call)."""

@@ -45,6 +45,7 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
     )
     bl_idname = "mesh.surface_coords_compute"
     bl_label = "Compute Surface Coordinates"
+    redo_rows = ("planar", "tangent", "exact")
     # a script may give corner_vertices / corner_locations, which poll cannot see: the polygon is
     # looked for when it runs (the same message as the other operators' poll)
     needs_polygon = False

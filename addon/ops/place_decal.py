@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Place a decal by point, size and angle: ``mesh.surface_coords_place_decal``.
 
-The decal's centre is the closest surface point of the 3D cursor (or of a given world location),
+The decal's center is the closest surface point of the 3D cursor (or of a given world location),
 moved by ``offset`` along the surface; its corners are shot from there along geodesics (a
 rectangle whose geodesic sides are exactly width x height, or a regular n-gon), as surface points
 anywhere on the faces (:mod:`.placing`). Its coordinates give the decal's UV map and the decal
@@ -20,7 +20,7 @@ from .. import arguments, coords, meshdata, names, ownership
 from ..errors import UserError
 from ..outputs import decal_edge, decal_handle, decal_records, mesh_decal
 from . import decal_image, placing
-from .base import SKIP, SurfaceCoordsOperator
+from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator
 from .decal_look import DecalLook, draw_look
 
 
@@ -104,6 +104,12 @@ class MESH_OT_surface_coords_place_decal(
         unit='LENGTH',
         description="World-space point where the decal goes, moved onto the closest point of the surface",
     )
+    cursor_read: BoolProperty(
+        options=SCRIPT_ONLY,
+        name="Cursor Read",
+        default=False,
+        description="Location holds the 3D cursor as the first run read it (a redo places there again)",
+    )
     max_distance: FloatProperty(
         options=SKIP,
         name="Max Distance",
@@ -121,7 +127,7 @@ class MESH_OT_surface_coords_place_decal(
         description="Shoot every geodesic onto its corner so that each direction is exact (slower)",
     )
     decal: IntProperty(
-        options=SKIP,
+        options=SCRIPT_ONLY,
         name="Decal",
         default=-1,
         soft_min=-1,
@@ -136,7 +142,7 @@ class MESH_OT_surface_coords_place_decal(
     )
     handle: BoolProperty(
         options=SKIP,
-        name="Handle",
+        name="Control Empty",
         default=False,
         description="Add an image Empty that moves, turns and scales the decal on the surface "
         "with G, R and S",
@@ -158,7 +164,10 @@ class MESH_OT_surface_coords_place_decal(
         row = layout.row()
         row.active = not self.use_cursor
         row.prop(self, "location")
-        layout.prop(self, "max_distance")
+        row = layout.row()
+        row.prop(self, "max_distance")
+        if self.max_distance == 0:
+            row.label(text="Automatic")
         layout.prop(self, "exact")
         layout.prop(self, "flip")
         layout.prop(self, "output")
@@ -168,7 +177,6 @@ class MESH_OT_surface_coords_place_decal(
         else:
             draw_look(layout, self)
         layout.prop(self, "handle")
-        layout.prop(self, "decal")
 
     def invoke(self, context, event):
         return decal_image.invoke(self, context, event)
@@ -178,10 +186,10 @@ class MESH_OT_surface_coords_place_decal(
         decal_image.take_picked_file(self)
         obj = context.active_object
         what = "the 3D cursor" if self.use_cursor else "Location"
-        if self.use_cursor:
+        if self.use_cursor and not self.cursor_read:
             # read once: the redo panel then re-places at the same point even if the cursor moves
             self.location = tuple(context.scene.cursor.location)
-            self.use_cursor = False
+            self.cursor_read = True
         m = np.array(obj.matrix_world, dtype=np.float64)
         reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
         img = None
@@ -280,10 +288,8 @@ def apply(
     geom, on_base = read_geometry(context, obj, as_mesh)
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
-    limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
-    hint = " (set Max Distance to allow more)" if what in ("the 3D cursor", "Location") else ""
-    center = placing.snap(geom, np.array(location, dtype=np.float64), limit, what, hint)
-    check_offset(geom, center, offset, obj.name)
+    limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())  # 0: automatic
+    center = snapped_center(geom, location, limit, what, offset, obj.name)
     progress(0.1)
     shot = (shape, width, height, sides, rotation, offset, reference, exact)
     corners, res, used_center = place_or_refuse(geom, center, shot, workers)
@@ -382,8 +388,11 @@ def on_base_note(obj) -> str:
     )
 
 
-def check_offset(geom, center, offset, name):
-    """Refuse an offset longer than any geodesic from the centre (it could not be walked)."""
+def snapped_center(geom, location, limit, what, offset, name):
+    """The closest surface point of ``location`` (refused farther than ``limit``; ``what`` put it
+    there), with an offset longer than any geodesic from it refused (it could not be walked)."""
+    hint = " (set Max Distance to allow more)" if what in ("the 3D cursor", "Location") else ""
+    center = placing.snap(geom, np.array(location, dtype=np.float64), limit, what, hint)
     reach = float(np.hypot(*offset))
     if reach > 0 and reach > placing.placer(geom).extent(center):
         bound = placing.placer(geom).extent(center)
@@ -391,6 +400,7 @@ def check_offset(geom, center, offset, name):
             f"offset must be at most {bound:.4g} long (got {reach:.4g}): no two points of "
             f"'{name}' are farther apart along its surface"
         )
+    return center
 
 
 def place_or_refuse(geom, center, shot, workers):
@@ -415,20 +425,8 @@ def remember_placed(geom, corners, res) -> None:
     """Put the placed decal's coordinates into the coordinates' cache (Show, Colors, Decal on the
     stored polygon find them there); the sides are traced when first drawn, not for every placement."""
     coords.remember(
-        coords.Coordinates(
-            res.corners,
-            res.vertices,
-            res.weights,
-            res.planar,
-            res.tangent,
-            None,
-            geom.fingerprint(),
-            geom.n_verts,
-            res.exact,
-            points=corners,
-            ring_vertices=res.ring.vertices,
-            ring_weights=res.ring.weights,
-            trace_sides=lambda: res.sides,
+        coords.Coordinates.of_core(
+            res, geom, corners, res.planar, res.tangent, res.exact, trace_sides=lambda: res.sides
         )
     )
 

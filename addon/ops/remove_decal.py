@@ -14,6 +14,7 @@ class MESH_OT_surface_coords_remove_decal(SurfaceCoordsOperator, bpy.types.Opera
     )
     bl_idname = "mesh.surface_coords_remove_decal"
     bl_label = "Remove Decal"
+    redo_rows = ("decal",)
     reads_selection = False
     needs_geodesics = False
 

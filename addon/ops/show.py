@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Show Coordinate: one coordinate as a heat map with iso-lines, and the polygon's geodesic sides."""
+"""Visualize Coordinate (``mesh.surface_coords_show``):
+one coordinate as a heat map with iso-lines, and the polygon's geodesic sides."""
 
 import bpy
 from bpy.props import BoolProperty, IntProperty
@@ -54,7 +55,8 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         "Show one coordinate as a heat map with iso-lines (red high, blue low) and draw the polygon's sides"
     )
     bl_idname = "mesh.surface_coords_show"
-    bl_label = "Show Coordinate"
+    bl_label = "Visualize Coordinate"
+    redo_rows = ("index", "iso_lines", "draw_sides", "use_material", "switch_viewport")
     needs_polygon = True
 
     checked = (("index", "whole", 0), ("iso_lines", "whole", 0, 200))

@@ -2,11 +2,11 @@
 """The heat-map material: one coordinate drawn per pixel, as in the paper's figures.
 
 The material reads the coordinate attribute ``surface_coord_<i>`` (Attribute node) and draws
-  * the paper's colour map (dark blue low -> cyan -> green -> yellow -> dark red high) over the whole
+  * the paper's color map (dark blue low -> cyan -> green -> yellow -> dark red high) over the whole
     range the coordinate takes, negatives included (the Map Range node holds that range);
   * iso-lines at every multiple of 1/levels, of constant width *on screen* (``line_width`` pixels),
-    computed per pixel, not painted into vertex colours;
-  * the object's grey outside the polygon (``surface_coord_inside``).
+    computed per pixel, not painted into vertex colors;
+  * the object's gray outside the polygon (``surface_coord_inside``).
 
 Shader nodes have no ``fwidth``; the image-space derivative of s = levels * b is built from what both
 render engines give, exactly (no camera model, so perspective, orthographic and the viewport all work):
@@ -32,7 +32,7 @@ slots back exactly as they were.
 import bpy
 
 from .. import names, ownership
-from . import heatmap
+from . import heatmap, slots
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"
@@ -40,7 +40,7 @@ SLOT_MATERIALS_PROP = "surface_coords_heat_slot_materials"  # {slot: its object-
 ADDED_SLOT_PROP = "surface_coords_heat_added_slot"
 MATERIAL_NAME = "SurfaceCoords Heat Map"
 LINE_WIDTH = 2.0  # pixels (of the render resolution)
-# jet knots (display space), the colour map of heatmap.jet: piecewise linear between these
+# jet knots (display space), the color map of heatmap.jet: piecewise linear between these
 JET_KNOTS = (
     (0.0, (0.0, 0.0, 0.5)),
     (0.125, (0.0, 0.0, 1.0)),
@@ -148,7 +148,7 @@ def build_heat_material(
     """A new material drawing coordinate ``index`` of ``obj`` (range [lo, hi]) with ``levels`` iso-lines
     per unit. ``size``: the object's size (sets the Bump distance so the recovered gradient is well
     conditioned). ``attribute``: another float point attribute to draw instead (an interpolated value);
-    ``outside_attribute``: drawn the same way outside the polygon instead of grey (e.g. the function the
+    ``outside_attribute``: drawn the same way outside the polygon instead of gray (e.g. the function the
     interpolant inside approximates). Returns the material (tagged as ours)."""
     mat = _new_material(obj, index)
     nt = mat.node_tree
@@ -219,7 +219,7 @@ def _value(nt, name, outside_attribute):
 
 
 def _heat_color(nt, b, lo, hi):
-    """The heat colour socket: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)."""
+    """The heat color socket: t = (b - lo) / (hi - lo) -> jet (display space) -> linear (gamma 2.2)."""
     rng = nt.nodes.new("ShaderNodeMapRange")
     rng.label = "Coordinate Range"
     rng.location = (-1100, 400)
@@ -227,7 +227,7 @@ def _heat_color(nt, b, lo, hi):
     rng.inputs["From Max"].default_value = float(hi)
     nt.links.new(b, rng.inputs["Value"])
     ramp = nt.nodes.new("ShaderNodeValToRGB")
-    ramp.label = "Heat Colours"
+    ramp.label = "Heat Colors"
     ramp.location = (-850, 400)
     els = ramp.color_ramp.elements
     while len(els) > 1:
@@ -326,7 +326,7 @@ def _mix_color(nt, loc, label=""):
 
 
 def _shade(nt, color, line, inside):
-    """The base colour socket: the heat colour, darkened on lines; grey outside the polygon (``inside``:
+    """The base color socket: the heat color, darkened on lines; gray outside the polygon (``inside``:
     the mask socket, or None when the outside is drawn too)."""
     dark = _mix_color(nt, (-300, 400))
     dark.blend_type = "MULTIPLY"
@@ -378,38 +378,11 @@ def apply(obj, mat):
         slot.material = mat
 
 
-def _saved_material(obj, i, name):
-    """The object-linked material of slot ``i`` before the heat map: by pointer (None when deleted
-    since), by name in files from before the pointers."""
-    ptrs = obj.get(SLOT_MATERIALS_PROP)
-    if ptrs is not None and hasattr(ptrs, "keys"):
-        got = ptrs.get(str(i))
-        return got if isinstance(got, bpy.types.Material) else None
-    return bpy.data.materials.get(name) if name else None
-
-
 def remove(obj):
     """Undo :func:`apply`: slots as they were, our heat materials deleted once unused. Returns names."""
-    ours = heat_materials(obj)
-    saved = [str(s).split("|", 1) for s in obj.get(SLOTS_PROP, [])]
-    for i, slot in enumerate(obj.material_slots):
-        m = slot.material if slot.link == "OBJECT" else None
-        if m is not None and m.get(HEAT_TAG):
-            link, name = saved[i] if i < len(saved) else ("DATA", "")
-            slot.material = _saved_material(obj, i, name) if link == "OBJECT" else None
-            slot.link = link
-    for key in (SLOTS_PROP, SLOT_MATERIALS_PROP):
-        if key in obj:
-            del obj[key]
-    if obj.get(ADDED_SLOT_PROP):
-        me = obj.data
-        if len(me.materials) == 1 and me.materials[0] is None:
-            with bpy.context.temp_override(object=obj, active_object=obj):
-                obj.active_material_index = 0
-                bpy.ops.object.material_slot_remove()
-        del obj[ADDED_SLOT_PROP]
+    ours = slots.give_back(obj, HEAT_TAG, SLOTS_PROP, SLOT_MATERIALS_PROP, ADDED_SLOT_PROP)
     removed = []
-    for m in {id(m): m for m in ours}.values():
+    for m in ours.values():
         if ownership.renamed_by_user(m):
             ownership.release(m)  # renamed: the user's now (kept, with a fake user)
         elif m.users == 0:

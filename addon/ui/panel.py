@@ -92,9 +92,6 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
     def poll(cls, context):
         return context.mode in {"EDIT_MESH", "OBJECT"}
 
-    def draw_header(self, context):
-        self.layout.prop(context.window_manager, "surface_coords_show_corners", text="", icon='SORTBYEXT')
-
     def draw(self, context):
         layout = self.layout
         geodesic_library.draw_notice(layout)
@@ -103,7 +100,6 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
             layout.label(text="Select a mesh object", icon='INFO')
             return
         decal_image.draw_place(layout, context)
-        layout.prop(context.window_manager, "surface_coords_show_corners")
         operator_button(layout, "mesh.surface_coords_clear", text="Clear")
 
 
@@ -159,9 +155,9 @@ class VIEW3D_PT_surface_coords_polygon(_SubPanel, bpy.types.Panel):
         if status.corners is not None:
             row = layout.row(align=True)
             if context.mode == "EDIT_MESH":
-                operator_button(row, "mesh.surface_coords_reorder", text="Active First")
+                operator_button(row, "mesh.surface_coords_reorder", text="Make Active Corner First")
             operator_button(
-                row, "mesh.surface_coords_reorder", text="Next First", first=1 % len(status.corners)
+                row, "mesh.surface_coords_reorder", text="Rotate Corners", first=1 % len(status.corners)
             )
             op = row.operator("mesh.surface_coords_reorder", text="Reverse", icon='LOOP_BACK')
             op.reverse = True
@@ -192,7 +188,7 @@ class VIEW3D_PT_surface_coords_coordinates(_SubPanel, bpy.types.Panel):
         row.operator_menu_enum("mesh.surface_coords_compute", "planar", text="", icon='DOWNARROW_HLT')
         if status.corners is not None:
             n = len(status.corners)
-            layout.label(text="Show Coordinate:")
+            layout.label(text="Visualize Coordinate:")
             flow = layout.grid_flow(row_major=True, columns=min(n, 8), align=True)
             for i in range(n):
                 op = flow.operator("mesh.surface_coords_show", text=str(i))
@@ -206,8 +202,8 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         col = layout.column(align=True)
-        operator_button(col, "mesh.surface_coords_decal", text="Decal")
-        operator_button(col, "mesh.surface_coords_colors", text="Colors")
+        operator_button(col, "mesh.surface_coords_decal", text="Decal from Polygon")
+        operator_button(col, "mesh.surface_coords_colors", text="Interpolate Colors")
         layout.separator()
         src, dst, _msg = correspond.correspondence_pair(context)
         box = layout.column(align=True)
@@ -221,7 +217,7 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
 
 
 class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
-    """Where the decal came from: the last placement (centre, size, angle) and its button."""
+    """Where the decal came from: the last placement (center, size, angle) and its button."""
 
     bl_label = "Place Decal"
     bl_space_type = "VIEW_3D"
