@@ -3,9 +3,19 @@
 
 import bpy
 
-from . import decal_handle, geodesic_library, interface, layout, operators, overlay, placement, preferences
+from . import (
+    bake_ops,
+    decal_handle,
+    geodesic_library,
+    interface,
+    layout,
+    operators,
+    overlay,
+    placement,
+    preferences,
+)
 
-_modules = (preferences, operators, overlay, interface, placement, decal_handle, layout)
+_modules = (preferences, operators, overlay, interface, placement, decal_handle, layout, bake_ops)
 
 
 def register():

@@ -31,7 +31,7 @@ slots back exactly as they were.
 
 import bpy
 
-from . import heatmap, names, ownership
+from . import bake_material, heatmap, names, ownership
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"
@@ -345,6 +345,7 @@ def heat_materials(obj):
 def apply(obj, mat):
     """Show ``mat`` on every material slot of ``obj`` through object-linked slots (after removing a
     previous heat map). The slots' state before is kept for :func:`remove`."""
+    bake_material.remove_baked(obj)
     remove(obj)
     me = obj.data
     if len(obj.material_slots) == 0:

@@ -21,6 +21,8 @@ ICONS = {
     "object.surface_coords_update_decals": "FILE_REFRESH",
     "mesh.surface_coords_layout": "UV",
     "mesh.surface_coords_colors": "VPAINT_HLT",
+    "object.surface_coords_bake_decals": "RENDER_STILL",
+    "object.surface_coords_bake_colors": "RENDER_STILL",
     "object.surface_coords_correspond": "MOD_DATA_TRANSFER",
     "mesh.surface_coords_clear": "TRASH",
 }
@@ -200,6 +202,9 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
         col = layout.column(align=True)
         _op(col, "mesh.surface_coords_decal", text="Decal")
         _op(col, "mesh.surface_coords_colors", text="Colors")
+        row = layout.row(align=True)
+        _op(row, "object.surface_coords_bake_decals", text="Bake Decals")
+        _op(row, "object.surface_coords_bake_colors", text="Bake Colors")
         layout.separator()
         src, dst, _msg = operators.correspondence_pair(context)
         box = layout.column(align=True)
@@ -232,6 +237,8 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         _op(layout, "mesh.surface_coords_remove_decal")
         _op(layout, "mesh.surface_coords_layout")
         _op(layout, "mesh.surface_coords_colors")
+        _op(layout, "object.surface_coords_bake_decals")
+        _op(layout, "object.surface_coords_bake_colors")
         if context.mode == "OBJECT":
             _op(layout, "object.surface_coords_correspond")
             _op(layout, "object.surface_coords_update_decals")

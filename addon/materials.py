@@ -16,7 +16,7 @@ import math
 
 import bpy
 
-from . import heatmap_material, names, ownership
+from . import bake_material, heatmap_material, names, ownership
 
 DECAL_TAG = "surface_coords_decal"
 LAYER_PROP = "surface_coords_layer"  # on a layer's mix node: its UV map, mask and shape
@@ -276,6 +276,7 @@ def apply_decal(obj, image, shape=None, layers=None):
 
     Returns (made materials, notes): notes say what changed beyond our own data (for the report).
     """
+    bake_material.remove_baked(obj)  # a new decal goes over the materials the bake stood in for
     heatmap_material.remove(obj)  # the decal goes over the user's look, not over a heat map
     notes = []
     remove_decal(obj, keep={image} if layers is None else {lay[0] for lay in layers}, notes=notes)

@@ -22,6 +22,7 @@ from .. import core
 from ..core import geodesic
 from . import (
     arguments,
+    bake_material,
     coords,
     decal_edge,
     geodesic_library,
@@ -707,7 +708,7 @@ def clear_object(context, obj):
         sharing = [o.name for o in bpy.data.objects if o != obj and o.data == me and materials.has_decal(o)]
         if sharing:
             # a linked duplicate still shows a decal that reads these layers: keep the mesh's data
-            mats = materials.remove_decal(obj)
+            mats = bake_material.remove_baked(obj) + materials.remove_decal(obj)
             helpers = scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
             removed += (["materials " + ", ".join(mats)] if mats else []) + (
                 ["objects " + ", ".join(helpers)] if helpers else []
@@ -747,7 +748,12 @@ def clear_object(context, obj):
         if names.DECAL_HANDLES_PROP in obj:
             del obj[names.DECAL_HANDLES_PROP]
         kept = []
-        mats = heatmap_material.remove(obj) + materials.remove_decal(obj, notes=kept)
+        # the baked materials first: they stand in for the decal or heat-map materials in the slots
+        mats = (
+            bake_material.remove_baked(obj)
+            + heatmap_material.remove(obj)
+            + materials.remove_decal(obj, notes=kept)
+        )
         if mats:
             removed.append("materials " + ", ".join(mats))
         removed += kept
