@@ -250,7 +250,7 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
     )
     samples: IntProperty(
         name="Samples",
-        default=16,
+        default=4,
         soft_min=1,
         soft_max=256,
         description="Cycles samples per pixel (more: smoother decal edges)",

@@ -404,6 +404,12 @@ def place_decal():
         run_table_script(path)
 
 
+def bake():
+    path = ROOT / "bench" / "bench_bake.py"
+    if path.exists():
+        run_table_script(path)
+
+
 def run_table_script(path):
     """A table made in its own process (headless bpy): its tables join this run's output."""
     r = subprocess.run([sys.executable, str(path)], check=False, capture_output=True, text=True)
@@ -510,6 +516,7 @@ if __name__ == "__main__":
         "correspondence": correspondence,
         "operator": operator,
         "place_decal": place_decal,
+        "bake": bake,
     }
     chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
     # the whole run rewrites RESULTS.md; a few tables only print, unless --write is given

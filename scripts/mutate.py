@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import mutants_addon
+import mutants_bake
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -814,6 +815,7 @@ def all_mutants() -> list:
         MUTANTS
         + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_addon.ADDON]
+        + [Mutant(n, e, t, addon=True) for n, e, t in mutants_bake.ADDON]
     )
 
 
