@@ -335,12 +335,44 @@ def guide_decals():
     to_docs("guide_decals")
 
 
+def guide_bake():
+    """Bake Decals and the glTF round trip: two decals on a sphere as Blender shows them, then the same
+    sphere baked, exported to glTF and imported into an empty scene (what an engine or viewer gets)."""
+    clear_scene()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48)
+    sphere = bpy.context.active_object
+    sphere.name = "Sphere"
+    bpy.ops.object.shade_smooth()
+    clay(sphere, "Clay Sphere", (0.3, 0.5, 0.75))
+    activate(sphere)
+    bpy.context.scene.cursor.location = (-0.4, -0.9, 0.2)
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.6, height=0.45, rotation=0.2) == {"FINISHED"}
+    bpy.context.scene.cursor.location = (0.45, -0.9, -0.2)
+    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, shape="POLYGON", sides=6) == {"FINISHED"}
+    shot = dict(view=(0.0, -1.0, 0.15), lens=70, size=GUIDE_SIZE, engine="CYCLES")
+    render(OUT / "guide_bake_blender.png", [sphere], "TEXTURE", **shot)
+    to_docs("guide_bake_blender")
+    activate(sphere)
+    got = bpy.ops.object.surface_coords_bake_decals(resolution=1024, samples=8, replace_material=True)
+    assert got == {"FINISHED"}
+    path = OUT / "guide_bake.glb"
+    assert bpy.ops.export_scene.gltf(filepath=str(path), export_format="GLB", use_selection=True) == {
+        "FINISHED"
+    }
+    clear_scene()
+    assert bpy.ops.import_scene.gltf(filepath=str(path)) == {"FINISHED"}
+    imported = next(o for o in bpy.data.objects if o.type == "MESH")
+    render(OUT / "guide_bake_gltf.png", [imported], "TEXTURE", **shot)
+    to_docs("guide_bake_gltf")
+
+
 def guide_figures(docs=True):
     """The user guide's pictures of results the paper's figures do not show (colors, the seamless
     layout, several decals with a handle), and the README's Place Decal picture."""
     guide_colors()
     guide_layout()
     guide_decals()
+    guide_bake()
     clear_scene()
     suzanne = build_scene()[0]
     place_decal_step(suzanne)

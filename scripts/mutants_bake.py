@@ -96,4 +96,15 @@ ADDON = [
         [("addon/bake_uv.py", '        return "some of its islands overlap"\n', "        pass\n")],
         [f"{BAKE}::test_an_overlapping_uv_map_gets_a_new_smart_uv_map_and_the_report_says_so"],
     ),
+    (
+        "bake: the PNG saved over a user's file of the same name",
+        [
+            (
+                "addon/bake.py",
+                "        while os.path.exists(bpy.path.abspath(path)):\n",
+                "        while False:\n",
+            )
+        ],
+        ["tests/addon/test_addon_bake_saved.py"],
+    ),
 ]
