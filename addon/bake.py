@@ -40,10 +40,11 @@ def uv_triangles(me, uv_name: str) -> np.ndarray:
 
 
 def _bakeable(me, name) -> bool:
-    """A UV map of the user's (or our bake map): not a decal's or the layout's, which cover a region."""
-    return name == BAKE_UV or not (
-        names.is_reserved(name) or name == names.LAYOUT_UV or name in ownership.owned(me)
-    )
+    """A UV map of the user's (or a bake map of ours): not a decal's or the layout's, which cover a region."""
+    ours = name in ownership.owned(me)
+    if ours:
+        return name.startswith(BAKE_UV)
+    return not (names.is_reserved(name) or name == names.LAYOUT_UV)
 
 
 def choose_uv(obj, uv_map: str = "") -> tuple:
