@@ -3,19 +3,42 @@
 
 import bpy
 
-from . import (
-    bake_ops,
-    decal_handle,
-    geodesic_library,
-    interface,
+from . import geodesic_library, preferences
+from .ops import (
+    bake,
+    clear,
+    colors,
+    compute,
+    correspond,
+    decal,
     layout,
-    operators,
-    overlay,
-    placement,
-    preferences,
+    place_decal,
+    polygon,
+    remove_decal,
+    show,
+    update_decals,
 )
+from .ui import menus, overlay, panel
 
-_modules = (preferences, operators, overlay, interface, placement, decal_handle, layout, bake_ops)
+# registration order: property groups before the operators that use them, a panel before its sub-panels
+_modules = (
+    preferences,
+    colors,
+    polygon,
+    compute,
+    clear,
+    decal,
+    show,
+    correspond,
+    overlay,
+    menus,
+    panel,
+    place_decal,
+    remove_decal,
+    update_decals,
+    layout,
+    bake,
+)
 
 
 def register():

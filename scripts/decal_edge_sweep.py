@@ -14,8 +14,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 import core  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
-from core.triangulation import triangulate  # noqa: E402
+from core.mesh.io import load_mesh  # noqa: E402
+from core.mesh.triangulation import triangulate  # noqa: E402
 
 
 def meshes_dir():
@@ -68,7 +68,8 @@ def main():
                     if np.isfinite(dd).any():
                         worst = max(worst, float(np.nanmax(dd)))
                 print(
-                    f"{name} {frac:.2f}: {frac * diag * 2 / 3 / h:.0f} edges across, worst {worst:.1e} of the decal, "
+                    f"{name} {frac:.2f}: {frac * diag * 2 / 3 / h:.0f} edges across, worst {worst:.1e} of "
+                    "the decal, "
                     f"{unc}/{tot} crossings in faces without coordinates, {len(res.ring.undefined)} undefined"
                 )
 

@@ -14,7 +14,7 @@ ADDON = [
         "bake: the image's rows written upside down (V flipped)",
         [
             (
-                "addon/bake.py",
+                "addon/outputs/bake.py",
                 "        img.pixels.foreach_set(px.ravel())\n",
                 "        img.pixels.foreach_set(px.reshape(self.resolution, self.resolution, 4)[::-1]\n"
                 "            .ravel())\n",
@@ -26,7 +26,7 @@ ADDON = [
         "bake: the linear values stored in the 8-bit image (no sRGB encoding)",
         [
             (
-                "addon/bake.py",
+                "addon/outputs/bake.py",
                 "        rgb = srgb_encode(self.pixels[0][:, :3])\n",
                 "        rgb = np.clip(self.pixels[0][:, :3], 0.0, 1.0)\n",
             )
@@ -37,7 +37,7 @@ ADDON = [
         "bake: the output image made non-colour",
         [
             (
-                "addon/bake.py",
+                "addon/outputs/bake.py",
                 '        img.colorspace_settings.name = "sRGB"\n',
                 '        img.colorspace_settings.name = "Non-Color"\n',
             )
@@ -46,34 +46,34 @@ ADDON = [
     ),
     (
         "bake: Cycles bakes on the decal's UV map instead of the chosen one",
-        [("addon/bake.py", "            uv_layer=self.uv_name,\n", '            uv_layer="SurfaceDecal",\n')],
+        [("addon/outputs/bake.py", "            uv_layer=self.uv_name,\n", '            uv_layer="SurfaceDecal",\n')],
         [SPHERE],
     ),
     (
         "baked material: the texture read through the decal's UV map",
-        [("addon/bake_material.py", "    uv.uv_map = uv_name\n", '    uv.uv_map = "SurfaceDecal"\n')],
+        [("addon/outputs/bake_material.py", "    uv.uv_map = uv_name\n", '    uv.uv_map = "SurfaceDecal"\n')],
         [SPHERE],
     ),
     (
         "bake: no margin past the islands (a seam shows a gap)",
-        [("addon/bake.py", "            margin=self.margin,\n", "            margin=0,\n")],
+        [("addon/outputs/bake.py", "            margin=self.margin,\n", "            margin=0,\n")],
         [f"{BAKE}::test_a_decal_crossing_a_uv_seam_loses_no_texel_on_either_side"],
     ),
     (
         "bake: the render engine not given back",
-        [("addon/bake.py", '        scene.render.engine = saved["engine"]\n', "        pass\n")],
+        [("addon/outputs/bake.py", '        scene.render.engine = saved["engine"]\n', "        pass\n")],
         [f"{BAKE}::test_bake_gives_back_what_it_changed_and_touches_no_user_data"],
     ),
     (
         "bake: the selection not given back",
-        [("addon/bake.py", '            o.select_set(o in saved["selected"])\n', "            pass\n")],
+        [("addon/outputs/bake.py", '            o.select_set(o in saved["selected"])\n', "            pass\n")],
         [f"{BAKE}::test_bake_gives_back_what_it_changed_and_touches_no_user_data"],
     ),
     (
         "bake: a failed bake keeps the SurfaceBake UV map it made",
         [
             (
-                "addon/bake.py",
+                "addon/outputs/bake.py",
                 "        if self.made_uv and ownership.remove_ours(me, self.made_uv):\n",
                 "        if False:\n",
             )
@@ -84,7 +84,7 @@ ADDON = [
         "bake: Esc ignored by the modal run",
         [
             (
-                "addon/bake_ops.py",
+                "addon/ops/bake.py",
                 "            self._esc = True  # and on to the bake job, which stops\n",
                 "            pass\n",
             )
@@ -93,14 +93,14 @@ ADDON = [
     ),
     (
         "bake: overlapping islands taken for a usable UV map",
-        [("addon/bake_uv.py", '        return "some of its islands overlap"\n', "        pass\n")],
+        [("addon/outputs/bake_uv.py", '        return "some of its islands overlap"\n', "        pass\n")],
         [f"{BAKE}::test_an_overlapping_uv_map_gets_a_new_smart_uv_map_and_the_report_says_so"],
     ),
     (
         "bake: the PNG saved over a user's file of the same name",
         [
             (
-                "addon/bake.py",
+                "addon/outputs/bake.py",
                 "        while os.path.exists(bpy.path.abspath(path)):\n",
                 "        while False:\n",
             )

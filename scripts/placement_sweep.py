@@ -18,8 +18,8 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 import core  # noqa: E402
-from core.meshio import load_mesh  # noqa: E402
-from core.triangulation import triangulate  # noqa: E402
+from core.mesh.io import load_mesh  # noqa: E402
+from core.mesh.triangulation import triangulate  # noqa: E402
 
 MESHES = [
     "spot.obj",
@@ -64,7 +64,8 @@ def main():
                 res = core.surface_coordinates(V, F, pts, workers=1)
                 placed += 1
                 print(
-                    f"{name} point {k} (face {f}, rotation {rot:.2f}): placed, {len(res.vertices)} vertices inside, "
+                    f"{name} point {k} (face {f}, rotation {rot:.2f}): placed, {len(res.vertices)} "
+                    "vertices inside, "
                     f"{time.perf_counter() - t:.2f} s",
                     flush=True,
                 )

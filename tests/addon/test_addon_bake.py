@@ -258,7 +258,7 @@ def test_a_failed_bake_gives_back_everything_and_writes_nothing():
 
     _two_objects_with_a_decal()
     state, before = _scene_state(), U.user_data(internal=False)
-    Bake = B.ext("addon.bake").Bake
+    Bake = B.ext("addon.outputs.bake").Bake
     real = Bake.end_pass
 
     def broken(self, i):
@@ -394,8 +394,8 @@ def _modal_bake(esc):
     import sc_blender as B
     from test_addon_modal import _WindowContext
 
-    ops = B.ext("addon.operators")
-    base = B.ext("addon.bake_ops").OBJECT_OT_surface_coords_bake_decals
+    ops = B.ext("addon.ops.base")
+    base = B.ext("addon.ops.bake").OBJECT_OT_surface_coords_bake_decals
 
     class Event:
         def __init__(self, type, value="PRESS"):

@@ -73,6 +73,8 @@ def press(idname, props):
     op = getattr(getattr(bpy.ops, mod), name)
     if not op.poll():
         return "poll"
+    if idname.startswith("object.surface_coords_bake_"):
+        props = dict(props, resolution=32, samples=1)  # the button's own 2048 x 2048 bake is for the bench
     try:
         return op('INVOKE_DEFAULT', **props)
     except RuntimeError as ex:

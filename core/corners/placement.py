@@ -1,0 +1,277 @@
+"""Exact placement of geodesic polygons: corners shot from a centre along geodesics.
+
+A corner is exp_c(r (cos a, sin a)): the straightest geodesic of length r leaving the centre c at
+angle a in c's tangent plane (:class:`~core.exp_map.shooter.Shooter`, unfolded exactly triangle by
+triangle), ending at a surface point -- no snapping to vertices.
+
+* :func:`shoot_corners` -- given angles and lengths (a regular n-gon: equal lengths, equal steps);
+* :func:`geodesic_rectangle` -- a width x height rectangle: the corners keep the planar rectangle's
+  diagonal directions and their lengths are solved (Broyden from the planar Jacobian) so that the
+  exact geodesic side lengths (pygeodesic, between the points inserted into a copy of the mesh)
+  equal the request.
+
+Angle 0 is ``reference`` (a direction in space, default +X, else +Y when +X is nearly normal to
+the surface) projected onto the tangent plane at the centre; angles grow counter-clockwise about
+the surface normal (the side the triangles face).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import BeyondSurfaceError, PolygonError
+from ..inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
+from ..inside.ball import refuse_too_large
+from ..mesh.tables import connected_components, face_edges
+from ..mesh.triangulation import triangulate
+from ..region.extent import diameter_bound
+from .frame import CenterFrame, FrameCache, center_key, local_edge_length, shoot_from
+from .rectangle import (
+    MAX_ITER,
+    SIDE_RTOL_STALLED,
+    extrapolate,
+    grow_by_continuation,
+    measure,
+    newton_step,
+    planar_jacobian,
+    planar_start,
+)
+from .surface_point import SurfacePoint
+
+
+def _triangles(vertices, faces):
+    V = as_vertices(vertices)
+    F, _ = triangulate(faces, V)
+    return V, F
+
+
+def shoot_corners(vertices, faces, center, angles, lengths, reference=None) -> list[SurfacePoint]:
+    """Corners exp_c(lengths[k] (cos angles[k], sin angles[k])) as surface points of the input
+    (triangle of :func:`~core.mesh.triangulation.triangulate`, barycentric, xyz). ``center`` a vertex index or a
+    :class:`SurfacePoint`; angles in radians from ``reference`` (see the module), lengths in the
+    mesh's unit. Raises :class:`PolygonError` where a geodesic reaches the mesh boundary."""
+    return Placer(vertices, faces, frame_pad=1.0).shoot(center, angles, lengths, reference)
+
+
+def geodesic_rectangle(
+    vertices, faces, center, width: float, height: float, rotation: float = 0.0, reference=None
+) -> list[SurfacePoint]:
+    """The 4 corners (counter-clockwise from the (-w/2, -h/2) one) of a geodesic rectangle of
+    exact side lengths ``width``, ``height``, ``width``, ``height`` around ``center`` (vertex index
+    or :class:`SurfacePoint`), its width axis at ``rotation`` radians from ``reference``.
+
+    The corners are shot from the centre along two geodesics through it (the diagonals, at angles
+    rotation +- alpha and their opposites); the four distances along them and alpha are solved
+    (Broyden, from the planar Jacobian) until the exact geodesic sides have the requested lengths
+    (relative :data:`SIDE_RTOL`) and the two diagonals are equally long. In the plane that is the
+    rectangle centred at the centre; on a curved surface the centre stays on both diagonals.
+    Raises :class:`PolygonError` if that does not converge or a geodesic leaves
+    the surface. (:class:`Placer` places many on one mesh, reusing what it can.)"""
+    return Placer(vertices, faces, frame_pad=1.0).rectangle(center, width, height, rotation, reference)
+
+
+class Placer:
+    """Exact placements (:func:`shoot_corners`, :func:`geodesic_rectangle`) repeated on one mesh, as a
+    redo panel or a decal handle asks for them: the mesh is triangulated and checked once, the
+    centre's region and tangent frame are kept (a few centres), and a rectangle's solve starts from
+    the last solution (its Jacobian too; a size change is predicted by one Newton step from it).
+    Results are the same exact placements, to the same tolerance (:data:`SIDE_RTOL`): only the
+    starting point of the iteration changes, and a warm start that fails is retried cold.
+
+    vertices (M, 3), faces as :func:`~core.mesh.triangulation.triangulate` takes them. The caller must
+    not change the arrays afterwards (make a new Placer for a new mesh).
+    """
+
+    def __init__(self, vertices, faces, frame_pad: float = 1.15, workers: int | None = 1):
+        self.V, self.F = _triangles(vertices, faces)
+        #: worker processes for the side measurements (:func:`~core.distances.geodesic.distance_jobs`: 1 runs
+        #: here, None all cores)
+        self.workers = workers
+        self.frames = FrameCache(self.V, self.F, frame_pad)
+        self._last = None  # the last rectangle solve (see :meth:`rectangle`)
+        self._pieces = None  # vertex -> connected piece, and piece -> extent bound
+        self._extents: dict = {}
+        self._before_last = None  # the one before (a slider drag is extrapolated from both)
+        #: what the last call did: "iterations" (side measurements), "warm" (started from the last
+        #: solution), "frames_reused"
+        self.info: dict = {}
+
+    def frame(self, center, reach: float, reference=None) -> CenterFrame:
+        """The centre's region holding geodesics of length ``reach`` and its frame (kept)."""
+        return self.frames.get(center, reach, reference, self.info)
+
+    def extent(self, center) -> float:
+        """An upper bound on the geodesic distance between any two points of the connected piece of
+        the mesh holding ``center`` (a vertex or a :class:`SurfacePoint`), from its edges
+        (:func:`~core.region.extent.diameter_bound`; kept per piece). No side of a polygon placed there is
+        longer."""
+        v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
+        if self._pieces is None:
+            self._pieces = connected_components(len(self.V), face_edges(self.F))
+        piece = int(self._pieces[v])
+        if piece not in self._extents:
+            self._extents[piece] = diameter_bound(self.V, self.F, v)
+        return self._extents[piece]
+
+    def _refuse_beyond(self, center, size: float, what: str) -> None:
+        """Refuse, before any propagation, a size no polygon on the centre's piece can have."""
+        local_edge_length(self.V, self.F, center)  # range checks of the centre first
+        bound = self.extent(center)
+        if size > bound:
+            raise BeyondSurfaceError(
+                f"{what} cannot fit on this surface: no two of its points are more than "
+                f"{bound:.4g} apart along it (a bound from its edges), so every side and "
+                f"length must be at most that; make it smaller than {bound:.4g}",
+                bound,
+            )
+
+    def shoot(self, center, angles, lengths, reference=None) -> list[SurfacePoint]:
+        """:func:`shoot_corners` on this mesh."""
+        V, F = self.V, self.F
+        a = np.asarray(angles, dtype=np.float64).ravel()
+        L = np.asarray(lengths, dtype=np.float64).ravel() * np.ones(len(a))
+        if not np.isfinite(a).all():
+            raise PolygonError(
+                f"angles must be finite numbers of radians (got {float(a[~np.isfinite(a)][0]):.6g})"
+            )
+        if not np.isfinite(L).all() or (L <= 0).any():
+            raise PolygonError(
+                f"lengths must be finite numbers > 0 (got {float(L[~(np.isfinite(L) & (L > 0))][0]):.6g})"
+            )
+        a = np.where(np.abs(a) > TURN, reduce_angles(a), a)  # the same directions
+        self._refuse_beyond(center, float(L.max()), f"a geodesic of length {float(L.max()):g}")
+        fr = self.frame(center, 1.05 * float(L.max()) + 4 * local_edge_length(V, F, center), reference)
+        return shoot_from(fr, a, L)[0]
+
+    def rectangle(
+        self, center, width: float, height: float, rotation: float = 0.0, reference=None
+    ) -> list[SurfacePoint]:
+        """:func:`geodesic_rectangle` on this mesh (warm-started from the last rectangle placed
+        near the same centre)."""
+        w, hgt = as_length(width, "width"), as_length(height, "height")
+        rotation = as_angle(rotation, "rotation")
+        self._refuse_beyond(center, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
+        # its sides are shortest geodesics between its corners: the ball it needs has that diameter
+        v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
+        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), what=f"a {w:g} x {hgt:g} rectangle")
+        self.info = {"warm": False, "iterations": 0}
+        last = self._last
+        if last is not None and center_key(center, reference)[1] == last["reference"]:
+            h0 = local_edge_length(self.V, self.F, center)
+            here = (
+                center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+            )
+            if np.linalg.norm(here - last["xyz"]) <= max(w, hgt, last["width"], last["height"]) + 4 * h0:
+                try:
+                    return self._solve(center, w, hgt, float(rotation), reference, last)
+                except PolygonError:
+                    pass  # a warm start that fails says nothing: solve cold
+        try:
+            return self._solve(center, w, hgt, float(rotation), reference, None)
+        except PolygonError as ex:
+            return self._grow(center, w, hgt, float(rotation), reference, ex)
+
+    #: most solves a continuation (:meth:`_grow`) may take before it gives up
+    GROW_SOLVES = 12
+
+    def _grow(self, center, w, hgt, rot, reference, failed: PolygonError):
+        """The rectangle by continuation in size (:func:`~core.corners.rectangle.grow_by_continuation`)."""
+
+        def solve_at(scale: float, warm: bool):
+            return self._solve(center, scale * w, scale * hgt, rot, reference, self._last if warm else None)
+
+        pts = grow_by_continuation(solve_at, w, hgt, failed, self.GROW_SOLVES)
+        self.info["continued"] = True
+        return pts
+
+    def _solve(self, center, w, hgt, rot, reference, warm):
+        """The rectangle's corners by Newton/Broyden iteration on the exact sides
+        (:mod:`core.corners.rectangle`), from ``warm`` (the last solve) or the plane's solution."""
+        target = np.array([w, hgt, w, hgt])
+        x, J = self._start(center, w, hgt, rot, reference, warm, target)
+        h0 = local_edge_length(self.V, self.F, center)
+        reach = r0 = planar_start(w, hgt)[:4].max()  # the region is cut for the planar size
+        fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
+        last = step = None
+        best, stall = (np.inf, None, None), 0
+        for it in range(MAX_ITER):
+            r = x[:4]
+            if r.max() > 1.3 * reach:  # the corners went farther: a larger region
+                reach = r.max()
+                fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
+            m = measure(fr, x, rot, target, last, self.workers)
+            self.info["iterations"] = it + 1
+            self.info.setdefault("misses", []).append(m.miss)  # how each measurement missed, for diagnosis
+            if m.converged:
+                return self._done(m.pts, x, J, target, w, hgt, center, reference, rot)
+            if m.miss < best[0]:
+                best, stall = (m.miss, m.pts, x.copy()), 0
+            else:
+                stall += 1
+                if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
+                    return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
+                if stall >= 6:  # no progress: it does not exist (fail fast)
+                    break
+            if r.max() > 4 * r0:  # the corners run away from the centre
+                break
+            if it >= 8 and best[0] > 1e-2:  # feasible rectangles are within 1e-3 by now (Broyden)
+                break
+            J, step, x = newton_step(J, x, m, last, step, rot, target)
+            last = m
+        if best[0] <= SIDE_RTOL_STALLED:
+            return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
+        raise PolygonError(
+            f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
+            f"this centre (the side lengths did not converge; worst miss {np.abs(m.residual).max():.3g}); "
+            "the decal is too large for the curvature here, make it smaller"
+        )
+
+    def _start(self, center, w, hgt, rot, reference, warm, target):
+        """(x (5,), J (5, 5)) to start from: the plane's solution and Jacobian, or where the last
+        solve ended (its Jacobian too); a change of size moves the solution by about J^-1 (the
+        change of the targets): one Newton step, no measurement."""
+        if warm is None:
+            x = planar_start(w, hgt)
+            return x, planar_jacobian(x, rot, target)
+        J = warm["J"].copy()
+        x = self._extrapolated(center, w, hgt, rot, reference)
+        if x is None:
+            x = warm["x"].copy()
+            dt = np.r_[target - warm["target"], 0.0]
+            try:
+                x = x + np.linalg.solve(J, dt)
+            except np.linalg.LinAlgError:
+                pass
+        x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
+        if not (np.isfinite(x).all() and (x[:4] > 0).all()):
+            raise PolygonError("warm start left the admissible range")
+        self.info["warm"] = True
+        return x, J
+
+    def _params(self, center, w, hgt, rot) -> np.ndarray:
+        """A placement's parameters as one vector in length units: size, rotation (times the size,
+        so that a turn moves the corners about that much) and the centre's position."""
+        xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+        return np.r_[w, hgt, rot * np.hypot(w, hgt) / 2, np.asarray(xyz, dtype=np.float64)]
+
+    def _extrapolated(self, center, w, hgt, rot, reference):
+        """The solution predicted from the last two solves (:func:`~core.corners.rectangle.extrapolate`)."""
+        a, b = self._before_last, self._last
+        if a is None or b is None or center_key(center, reference)[1] != b["reference"]:
+            return None
+        return extrapolate(a, b, self._params(center, w, hgt, rot))
+
+    def _done(self, pts, x, J, target, w, hgt, center, reference, rot):
+        xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
+        self._before_last = self._last
+        self._last = {
+            "x": x.copy(),
+            "J": J.copy(),
+            "target": target.copy(),
+            "width": w,
+            "height": hgt,
+            "xyz": np.asarray(xyz, dtype=np.float64),
+            "reference": center_key(center, reference)[1],
+            "p": self._params(center, w, hgt, rot),
+        }
+        return pts
