@@ -46,7 +46,13 @@ ADDON = [
     ),
     (
         "bake: Cycles bakes on the decal's UV map instead of the chosen one",
-        [("addon/outputs/bake.py", "            uv_layer=self.uv_name,\n", '            uv_layer="SurfaceDecal",\n')],
+        [
+            (
+                "addon/outputs/bake.py",
+                "            uv_layer=self.uv_name,\n",
+                '            uv_layer="SurfaceDecal",\n',
+            )
+        ],
         [SPHERE],
     ),
     (
@@ -66,7 +72,13 @@ ADDON = [
     ),
     (
         "bake: the selection not given back",
-        [("addon/outputs/bake.py", '            o.select_set(o in saved["selected"])\n', "            pass\n")],
+        [
+            (
+                "addon/outputs/bake.py",
+                '            o.select_set(o in saved["selected"])\n',
+                "            pass\n",
+            )
+        ],
         [f"{BAKE}::test_bake_gives_back_what_it_changed_and_touches_no_user_data"],
     ),
     (
