@@ -119,4 +119,15 @@ ADDON = [
         ],
         ["tests/addon/test_addon_bake_saved.py"],
     ),
+    (
+        "bake: Smart UV Project leaves every face selected and shown",
+        [
+            (
+                "addon/outputs/bake.py",
+                "            getattr(me, coll).foreach_set(key, buf)\n",
+                "            pass\n",
+            )
+        ],
+        [f"{BAKE}::test_smart_uv_from_edit_mode_keeps_the_selection_hidden_faces_and_mode"],
+    ),
 ]

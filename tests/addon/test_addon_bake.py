@@ -463,3 +463,48 @@ def test_the_modal_bake_without_esc_finishes_like_the_synchronous_one():
     assert _scene_state() == state
     assert ob.material_slots[0].material.name == "Paint (Baked)"
     assert tuple(bpy.data.images[f"{ob.name} SurfaceBake"].size) == (32, 32)
+
+
+def _edit_flags(ob):
+    """Edit Mode's selection and hidden state of every vertex, edge and face (bmesh)."""
+    import bmesh
+
+    bm = bmesh.from_edit_mesh(ob.data)
+    return [[(e.select, e.hide) for e in seq] for seq in (bm.verts, bm.edges, bm.faces)]
+
+
+@in_blender
+def test_smart_uv_from_edit_mode_keeps_the_selection_hidden_faces_and_mode():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+
+    ob = B.uv_sphere(24, 12, name="Bare")
+    ob.data.uv_layers.remove(ob.data.uv_layers["UVMap"])
+    img = bpy.data.images.new("Quads0", 8, 8)
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0, 0, 1.1), width=0.6, height=0.6, image_name=img.name
+    ) == {"FINISHED"}
+    B.edit_select(ob, [3, 4, 5, 40])
+    bpy.ops.object.mode_set(mode="OBJECT")
+    hide = np.zeros(len(ob.data.polygons), bool)
+    hide[[0, 7, 30]] = True
+    ob.data.polygons.foreach_set("hide", hide)
+    bpy.ops.object.mode_set(mode="EDIT")
+    flags = _edit_flags(ob)
+    assert any(s for s, _ in flags[0]) and any(h for _, h in flags[2])
+
+    def ours(kind, name):
+        return (
+            (kind == "attribute" and "SurfaceBake" in name)
+            or (kind == "prop" and name == "surface_coords_owned")
+            or (kind == "image" and name.endswith("SurfaceBake"))
+        )
+
+    before = U.user_data(ignore=ours)
+    assert bpy.ops.object.surface_coords_bake_decals(resolution=32, samples=1, margin=1) == {"FINISHED"}
+    assert bpy.context.mode == "EDIT_MESH"
+    assert _edit_flags(ob) == flags, "the selection or the hidden faces changed"
+    U.assert_same(before, U.user_data(ignore=ours))
+    assert "SurfaceBake" in ob.data.uv_layers

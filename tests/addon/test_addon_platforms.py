@@ -166,6 +166,8 @@ def _says_the_geodesic_library_is_missing():
         "mesh.surface_coords_clear",
         "mesh.surface_coords_reorder",
         "mesh.surface_coords_remove_decal",
+        "object.surface_coords_bake_decals",
+        "object.surface_coords_bake_colors",
     }
     assert len(ops) - len(free) >= 5, sorted(ops)
     for idname in sorted(set(ops) - free):

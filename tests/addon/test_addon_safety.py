@@ -180,6 +180,17 @@ def case(name):
                 use_cursor=False, location=loc, width=0.3, height=0.3
             ) == {"FINISHED"}
         return lambda: ops.mesh.surface_coords_remove_decal(decal=2), ("pick decal 0 or 1", "has no decal 2")
+    if name.startswith("bake_"):
+        bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+        _grid_quad(edit=False)
+        if name == "bake_without_decals":
+            return lambda: ops.object.surface_coords_bake_decals(resolution=32), ("place a decal",)
+        if name == "bake_colors_without_colors":
+            return lambda: ops.object.surface_coords_bake_colors(resolution=32), ("run colors first",)
+        assert ops.mesh.surface_coords_place_decal(
+            use_cursor=False, location=(0.1, 0.0, 0.0), width=0.3, height=0.3
+        ) == {"FINISHED"}
+        return lambda: ops.object.surface_coords_bake_decals(resolution=32, uv_map="Nope"), ("uv_map",)
     if name == "colors_wrong_color_count":
         _grid_quad()
         return (
@@ -273,6 +284,9 @@ CASES = [
     "update_decals_without_handles",
     "remove_no_such_decal",
     "remove_without_decals",
+    "bake_without_decals",
+    "bake_colors_without_colors",
+    "bake_missing_uv_map",
     "colors_wrong_color_count",
     "colors_missing_attribute",
     "colors_output_reserved",
