@@ -97,7 +97,7 @@ ADDON = [
         [
             (
                 "addon/ops/bake.py",
-                "            self._esc = True  # and on to the bake job, which stops\n",
+                "            self._esc = True  # and on to the bake job, which stops (only Esc stops it)\n",
                 "            pass\n",
             )
         ],

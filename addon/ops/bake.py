@@ -3,8 +3,8 @@
 (``object.surface_coords_bake_colors``).
 
 Headless and from scripts the bake runs synchronously. With a window, Cycles' bake runs as Blender's
-own job (its progress bar in the status bar) and a modal handler of ours waits for it: Esc or
-right-click cancels, and nothing is written. The second pass of a transparent bake runs on the
+own job (its progress bar in the status bar) and a modal handler of ours waits for it: Esc cancels
+(Blender's job stops on Esc only), and nothing is written. The second pass of a transparent bake runs on the
 timer, synchronously (Blender's bake job would take the Esc key before us).
 """
 
@@ -21,6 +21,18 @@ BACKGROUNDS = [
     ("LOOK", "Object and Decals", "The object's own colour with every decal laid over it"),
     ("TRANSPARENT", "Decals Only", "Only the decals, on a transparent background"),
 ]
+NAVIGATION = {
+    'MOUSEMOVE',
+    'INBETWEEN_MOUSEMOVE',
+    'MIDDLEMOUSE',
+    'WHEELUPMOUSE',
+    'WHEELDOWNMOUSE',
+    'TRACKPADPAN',
+    'TRACKPADZOOM',
+    'MOUSEROTATE',
+    'NDOF_MOTION',
+    'WINDOW_DEACTIVATE',
+}
 COLOR_SOURCES = [
     ("ATTRIBUTE", "Color Attribute", "A color attribute Surface Coords wrote (SurfaceColors by default)"),
     ("HEAT_MAP", "Heat Map", "The heat map Show draws, iso-lines included"),
@@ -184,7 +196,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
         self._workspace, self._area = context.workspace, context.area
         self._timer = wm.event_timer_add(0.2, window=context.window)
         wm.modal_handler_add(self)  # after the bake's own handler: Esc reaches us first
-        self._texts(f"{self.bl_label}: baking (Esc or right-click to cancel)")
+        self._texts(f"{self.bl_label}: baking (Esc to cancel)")
         return {'RUNNING_MODAL'}
 
     def _launch(self, context):
@@ -219,12 +231,13 @@ class _BakeOperator(base.SurfaceCoordsOperator):
         self._hooks = ()
 
     def modal(self, context, event):
-        if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
-            self._esc = True  # and on to the bake job, which stops
+        if event.type == 'ESC' and event.value == 'PRESS':
+            self._esc = True  # and on to the bake job, which stops (only Esc stops it)
             self._texts(f"{self.bl_label}: cancelling...")
             return {'PASS_THROUGH'}
         if event.type != 'TIMER':
-            return {'PASS_THROUGH'}
+            # looking around is fine; edits are held back (the slots show the bake's materials until it ends)
+            return {'PASS_THROUGH'} if event.type in NAVIGATION else {'RUNNING_MODAL'}
         if bpy.app.is_job_running("OBJECT_BAKE"):
             return {'PASS_THROUGH'}
         job = self._job_bake

@@ -406,6 +406,7 @@ def _modal_bake(esc):
         ctx = _WindowContext(context, log.setdefault("ui", []))
         log["first"] = self.invoke(ctx, Event("NONE"))
         log["navigation"] = self.modal(ctx, Event("MOUSEMOVE"))
+        log["key"] = self.modal(ctx, Event("X"))  # held back: the scene must not change under the bake
         if esc:
             log["esc"] = self.modal(ctx, Event("ESC"))
         log["result"] = self.modal(ctx, Event("TIMER"))
@@ -443,6 +444,7 @@ def test_esc_during_the_bake_cancels_it_gives_everything_back_and_writes_nothing
     log = _modal_bake(esc=True)
     assert log["first"] == {"RUNNING_MODAL"}
     assert log["navigation"] == {"PASS_THROUGH"} and log["esc"] == {"PASS_THROUGH"}  # on to Blender's job
+    assert log["key"] == {"RUNNING_MODAL"}
     assert log["result"] == {"CANCELLED"}
     assert _scene_state() == state
     U.assert_same(before, U.user_data(internal=False))
