@@ -5,6 +5,7 @@ import bpy
 
 from . import geodesic_library, preferences
 from .ops import (
+    bake,
     clear,
     colors,
     compute,
@@ -40,6 +41,7 @@ _modules = (
     layout,
     decal_image,
     place_decal_modal,
+    bake,
 )
 
 

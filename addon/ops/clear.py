@@ -4,7 +4,15 @@
 import bpy
 
 from .. import meshdata, names, ownership
-from ..outputs import decal_handle, heatmap_material, materials, mesh_decal, scene_objects, viewport
+from ..outputs import (
+    bake_material,
+    decal_handle,
+    heatmap_material,
+    materials,
+    mesh_decal,
+    scene_objects,
+    viewport,
+)
 from .base import SurfaceCoordsOperator
 
 
@@ -42,7 +50,7 @@ def clear_object(context, obj):
         sharing = [o.name for o in bpy.data.objects if o != obj and o.data == me and materials.has_decal(o)]
         if sharing:
             # a linked duplicate still shows a decal that reads these layers: keep the mesh's data
-            mats = materials.remove_decal(obj)
+            mats = bake_material.remove_baked(obj) + materials.remove_decal(obj)
             helpers = scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
             removed += (["materials " + ", ".join(mats)] if mats else []) + (
                 ["objects " + ", ".join(helpers)] if helpers else []
@@ -83,7 +91,12 @@ def clear_object(context, obj):
         if names.DECAL_HANDLES_PROP in obj:
             del obj[names.DECAL_HANDLES_PROP]
         kept = []
-        mats = heatmap_material.remove(obj) + materials.remove_decal(obj, notes=kept)
+        # the baked materials first: they stand in for the decal or heat-map materials in the slots
+        mats = (
+            bake_material.remove_baked(obj)
+            + heatmap_material.remove(obj)
+            + materials.remove_decal(obj, notes=kept)
+        )
         if mats:
             removed.append("materials " + ", ".join(mats))
         removed += kept

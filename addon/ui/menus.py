@@ -24,6 +24,8 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         operator_button(layout, "mesh.surface_coords_remove_decal")
         operator_button(layout, "mesh.surface_coords_layout")
         operator_button(layout, "mesh.surface_coords_colors")
+        operator_button(layout, "object.surface_coords_bake_decals")
+        operator_button(layout, "object.surface_coords_bake_colors")
         if context.mode == "OBJECT":
             operator_button(layout, "object.surface_coords_update_decals")
         layout.separator()

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import coords, geodesic_library, names, preferences, selection
 from ..errors import UserError
-from ..ops import base, correspond, decal_image
+from ..ops import bake, base, correspond, decal_image
 from ..outputs import decal_records
 from . import overlay
 
@@ -24,6 +24,8 @@ ICONS = {
     "object.surface_coords_update_decals": "FILE_REFRESH",
     "mesh.surface_coords_layout": "UV",
     "mesh.surface_coords_colors": "VPAINT_HLT",
+    "object.surface_coords_bake_decals": "RENDER_STILL",
+    "object.surface_coords_bake_colors": "RENDER_STILL",
     "object.surface_coords_correspond": "MOD_DATA_TRANSFER",
     "mesh.surface_coords_clear": "TRASH",
 }
@@ -204,6 +206,7 @@ class VIEW3D_PT_surface_coords_applications(_SubPanel, bpy.types.Panel):
         col = layout.column(align=True)
         operator_button(col, "mesh.surface_coords_decal", text="Decal from Polygon")
         operator_button(col, "mesh.surface_coords_colors", text="Interpolate Colors")
+        bake.draw_buttons(layout, context.active_object)
         layout.separator()
         src, dst, _msg = correspond.correspondence_pair(context)
         box = layout.column(align=True)
