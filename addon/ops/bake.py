@@ -18,7 +18,7 @@ from . import base
 
 _SKIP = {'SKIP_SAVE'}
 BACKGROUNDS = [
-    ("LOOK", "Object and Decals", "The object's own colour with every decal laid over it"),
+    ("LOOK", "Object and Decals", "The object's own color with every decal laid over it"),
     ("TRANSPARENT", "Decals Only", "Only the decals, on a transparent background"),
 ]
 NAVIGATION = {
@@ -93,7 +93,7 @@ def draw_buttons(layout, obj) -> None:
         if op.source == "ATTRIBUTE":
             op.attribute = names.COLORS_ATTR if names.COLORS_ATTR in colors else colors[0]
     if not (colors or any(m is not None and m.get(materials.DECAL_TAG) for m in shown)):
-        layout.label(text="Bake: place a decal, or run Colors or Show first")
+        layout.label(text="Bake: place a decal, or run Interpolate Colors or Visualize Coordinate first")
 
 
 class _BakeOperator(base.SurfaceCoordsOperator):
@@ -114,7 +114,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
-        for p in self.shown:
+        for p in self.redo_rows:
             if p == "uv_map" and context.active_object is not None:
                 layout.prop_search(self, "uv_map", context.active_object.data, "uv_layers")
             elif p == "attribute" and context.active_object is not None:
@@ -279,7 +279,7 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
     )
     bl_idname = "object.surface_coords_bake_decals"
     bl_label = "Bake Decals"
-    shown = ("resolution", "margin", "samples", "uv_map", "background", "replace_material")
+    redo_rows = ("resolution", "margin", "samples", "uv_map", "background", "replace_material")
 
     resolution: IntProperty(
         name="Resolution",
@@ -353,7 +353,7 @@ class OBJECT_OT_surface_coords_bake_colors(_BakeOperator, bpy.types.Operator):
     )
     bl_idname = "object.surface_coords_bake_colors"
     bl_label = "Bake Colors"
-    shown = ("source", "attribute", "resolution", "margin", "samples", "uv_map", "replace_material")
+    redo_rows = ("source", "attribute", "resolution", "margin", "samples", "uv_map", "replace_material")
 
     source: EnumProperty(name="Source", items=COLOR_SOURCES, default="ATTRIBUTE", description="What to bake")
     attribute: StringProperty(

@@ -93,6 +93,8 @@ class MESH_OT_surface_coords_place_decal_click(base.SurfaceCoordsOperator, bpy.t
     bl_idname = "mesh.surface_coords_place_decal_click"
     bl_label = "Place Decal (click on the surface)"
     reads_selection = False
+    # a redo re-places at the clicked point with what the user tunes
+    redo_rows = ("shape", "sides", "width", "height", "rotation", "output", "image_name")
 
     shape: EnumProperty(
         options=_SKIP,
