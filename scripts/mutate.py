@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import mutants_addon
+import mutants_live
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -841,11 +842,12 @@ MUTANTS = [
 
 
 def all_mutants() -> list:
-    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py."""
+    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_live.py's."""
     return (
         MUTANTS
         + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_addon.ADDON]
+        + [Mutant(n, e, t, addon=True) for n, e, t in mutants_live.ADDON]
     )
 
 

@@ -130,6 +130,8 @@ def test_menus_hold_the_operators_where_a_user_looks():
         for mod in ("mesh", "object")
         for name in dir(getattr(bpy.ops, mod))
         if name.startswith("surface_coords_")
+        # an internal operator (the image drop's) is run by Blender, never searched for
+        and "INTERNAL" not in getattr(getattr(bpy.types, f"{mod.upper()}_OT_{name}"), "bl_options", ())
     }
     assert registered <= set(edit) | set(obj), (
         f"not in any menu (F3 cannot find): {registered - set(edit) - set(obj)}"
