@@ -38,3 +38,48 @@ ADDON = [
         [f"{DROP}::test_the_file_handler_offers_the_drop_for_every_image_type_in_the_3d_view_only"],
     ),
 ]
+
+LIVE = "tests/addon/test_addon_live_handle.py"
+_LIVE_REST = (
+    f"{LIVE}::test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_the_direct_update"
+)
+
+ADDON += [
+    (
+        "live handle: the preview turns the decal the wrong way",
+        [
+            (
+                "addon/outputs/decal_preview.py",
+                "    R = np.array([[c, s], [-s, c]])\n",
+                "    R = np.array([[c, -s], [s, c]])\n",
+            )
+        ],
+        [f"{LIVE}::test_the_preview_map_moves_turns_and_scales_uvs_as_the_closed_form", _LIVE_REST],
+    ),
+    (
+        "live handle: the preview ignores the move (no first-order shift)",
+        [("addon/outputs/decal_preview.py", "np.linalg.inv(A).T - shift\n", "np.linalg.inv(A).T\n")],
+        [f"{LIVE}::test_the_preview_map_moves_turns_and_scales_uvs_as_the_closed_form", _LIVE_REST],
+    ),
+    (
+        "live handle: a saved file keeps the preview (no save_pre handler)",
+        [("addon/ops/update_decals.py", "        (h.save_pre, on_save_or_render),\n", "")],
+        [f"{LIVE}::test_a_save_or_render_while_a_preview_shows_gets_the_exact_decal"],
+    ),
+    (
+        "live handle: the exact decal computed before the handle rests",
+        [("addon/ops/update_decals.py", "    if rest > 0:\n        return rest\n", "")],
+        [_LIVE_REST],
+    ),
+    (
+        "live handle: the exact update writes nothing (the preview stays)",
+        [
+            (
+                "addon/ops/update_decals.py",
+                '        follow(bpy.context, e, got["workers"])  # the job\'s placement',
+                "        pass  # no follow: the job's placement",
+            )
+        ],
+        [_LIVE_REST],
+    ),
+]

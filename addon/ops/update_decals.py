@@ -1,25 +1,35 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Decals follow their handles: live for small decals (a depsgraph handler), and Update Decals.
+"""Decals follow their handles live at any size (a depsgraph handler and a timer), and Update Decals.
 
 A handle (:mod:`..outputs.decal_handle`) that moved re-places its decal through Place Decal's
 :func:`.place_decal.apply`: its location snaps to the closest surface point, its X axis sets the
-angle, its X and Y scale set width and height. The handler is never re-entered, so never more than one
-computation is in flight.
+angle, its X and Y scale set width and height. A decal of up to ``LIVE_LIMIT`` vertices is placed
+exactly at once. A larger one shows a preview while its handle moves (:mod:`..outputs.decal_preview`:
+its exact UVs moved, turned and scaled, no geodesic on the UI thread); once the handle rests for
+``RESTING_S`` seconds a timer starts the exact placement as a background job (:class:`..jobs.Job`,
+core only) and writes it when it is done, in one undo step. A file saved or rendered while a preview
+shows is made exact first (``save_pre`` / ``render_pre``). The handler is never re-entered, so never
+more than one computation is in flight.
 """
+
+import time
 
 import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from .. import geodesic_library, names, preferences
+from .. import geodesic_library, jobs, meshdata, names, preferences
 from ..errors import UserError
-from ..outputs import decal_handle, decal_records
-from . import place_decal
+from ..outputs import decal_handle, decal_preview, decal_records
+from . import place_decal, placing
 
-#: decals holding more vertices than this wait for Update Decals instead of following live
+#: decals holding more vertices than this show a preview while their handle moves (exact at rest)
 LIVE_LIMIT = 3000
+#: seconds without a move after which the exact decal replaces the preview
+RESTING_S = 0.3
 _state = {"busy": False}
-stats = {"updates": 0}
+_live = {"moved_at": 0.0, "job": None}  # the last preview's time; the exact job in flight
+stats = {"updates": 0, "previews": 0, "exact_jobs": 0}
 
 
 def _moved(e):
@@ -29,9 +39,9 @@ def _moved(e):
     return not np.allclose(np.array(e.matrix_world).ravel(), np.asarray(list(got)), atol=1e-6)
 
 
-def follow(context, e, workers):
-    """Make the decal follow its handle ``e`` now (snap, angle, size), then snap the handle onto the
-    surface; ``workers`` as core takes it. Raises UserError / core errors with nothing written on failure."""
+def follow_arguments(e, workers) -> dict:
+    """Place Decal's :func:`.place_decal.apply` arguments that make the decal follow handle ``e`` (its
+    owner too, as ``obj``); UserError when the handle cannot drive a decal."""
     owner = decal_handle.owner_of(e)
     if owner is None:
         raise UserError(f"The decal handle '{e.name}' has lost its object; place the decal again")
@@ -45,9 +55,8 @@ def follow(context, e, workers):
         raise UserError(f"Scale the handle '{e.name}' to a positive size")
     x_axis = m[:3, 0] / width
     # the material already reads this decal's UV map and masks by name: only they are rewritten
-    place_decal.apply(
-        context,
-        owner,
+    return dict(
+        obj=owner,
         location=m[:3, 3],
         shape=st["shape"],
         sides=st["sides"],
@@ -66,15 +75,40 @@ def follow(context, e, workers):
         what=f"the handle '{e.name}'",
         workers=workers,
     )
+
+
+def follow(context, e, workers):
+    """Make the decal follow its handle ``e`` now (snap, angle, size), then snap the handle onto the
+    surface; ``workers`` as core takes it. Raises UserError / core errors with nothing written on failure."""
+    kw = follow_arguments(e, workers)
+    owner = kw.pop("obj")
+    k = int(kw["decal"])
+    place_decal.apply(context, owner, **kw)
+    decal_preview.forget(owner.data, k)
     decal_handle.set_matrix(e, decal_handle.placement_frame(decal_records.decal_record(owner.data, k)))
     e[decal_handle.STALE_PROP] = False
     e[decal_handle.ERROR_PROP] = ""
+    e[decal_preview.PREVIEW_PROP] = []
     stats["updates"] += 1
+
+
+def exact_work(context, e, workers):
+    """The core part of following handle ``e``, to run off the main thread: ``work(progress)`` that
+    places the decal's corners and coordinates into Place Decal's cache (the write on the main thread
+    then finds them there). The geometry and the snap are read here, on the main thread."""
+    kw = follow_arguments(e, workers)
+    w, h = kw["width"], kw["height"]
+    geom = meshdata.Geometry(kw["obj"], context.evaluated_depsgraph_get())
+    limit = max(2 * max(w, h), 0.05 * geom.size())
+    center = placing.snap(geom, np.asarray(kw["location"], np.float64), limit, kw["what"], "")
+    shot = (kw["shape"], w, h, kw["sides"], 0.0, (0.0, 0.0), np.asarray(kw["reference"]), kw["exact"])
+    return lambda progress: placing.place(geom, center, *shot, workers=workers)
 
 
 @persistent
 def on_depsgraph_update(scene, depsgraph=None):
-    """Follow moved handles of small decals; mark large ones out of date (never re-entered)."""
+    """Follow moved handles of small decals at once; show large ones' previews (exact at rest, see
+    :func:`settle`); never re-entered."""
     if _state["busy"]:
         return
     hs = decal_handle.handles()
@@ -91,8 +125,7 @@ def on_depsgraph_update(scene, depsgraph=None):
             if st is None or owner.mode != "OBJECT":
                 continue
             if st.get("inside", 0) > LIVE_LIMIT:
-                if not e.get(decal_handle.STALE_PROP):
-                    e[decal_handle.STALE_PROP] = True
+                preview(e, owner, st)
                 continue
             try:
                 follow(bpy.context, e, preferences.read(bpy.context).workers)
@@ -101,6 +134,129 @@ def on_depsgraph_update(scene, depsgraph=None):
                 e[decal_handle.APPLIED_PROP] = [float(v) for v in np.array(e.matrix_world).ravel()]
     finally:
         _state["busy"] = False
+
+
+def _matrix_list(e) -> list:
+    return [float(v) for v in np.array(e.matrix_world).ravel()]
+
+
+def preview(e, owner, st) -> None:
+    """Show the preview of handle ``e``'s decal if the handle moved since the last one, and wait for
+    it to rest (the timer :func:`settle`)."""
+    shown = e.get(decal_preview.PREVIEW_PROP)
+    if shown and np.allclose(_matrix_list(e), list(shown), atol=1e-6):
+        return  # the depsgraph update of our own write
+    if decal_preview.show(owner, int(e.get(names.DECAL_ID_PROP, 0)), st, np.array(e.matrix_world)):
+        stats["previews"] += 1
+    e[decal_preview.PREVIEW_PROP] = _matrix_list(e)  # also when nothing could be drawn: exact at rest
+    e[decal_handle.STALE_PROP] = True
+    _live["moved_at"] = time.monotonic()
+    if not bpy.app.timers.is_registered(settle):
+        bpy.app.timers.register(settle, first_interval=RESTING_S)
+
+
+def previewed() -> list:
+    """The handles whose decal shows a preview (or waits for its exact update after a move)."""
+    return [
+        e
+        for e in decal_handle.handles()
+        if decal_handle.owner_of(e) is not None
+        and e.get(decal_handle.STALE_PROP)
+        and e.get(decal_preview.PREVIEW_PROP)
+    ]
+
+
+def settle():
+    """Timer: once the handles rest, compute the exact decal of one previewed handle as a background
+    job, and write it when the job is done; returns the seconds until the next call (None: stop)."""
+    got = _live["job"]
+    if got is not None:
+        if not got["job"].done:
+            return 0.05
+        _live["job"] = None
+        _finish(got)
+    waiting = previewed()
+    if not waiting:
+        return None
+    rest = RESTING_S - (time.monotonic() - _live["moved_at"])
+    if rest > 0:
+        return rest
+    e = waiting[0]
+    workers = preferences.read(bpy.context).workers
+    try:
+        work = exact_work(bpy.context, e, workers)
+    except Exception as ex:  # the exact decal cannot be placed there: the decal stays as it was
+        _failed(e, ex)
+        return 0.0
+    _live["job"] = {"job": jobs.Job(work).start(), "handle": e, "matrix": _matrix_list(e), "workers": workers}
+    stats["exact_jobs"] += 1
+    return 0.05
+
+
+def _finish(got) -> None:
+    """Write the exact decal of a finished job, unless its handle moved meanwhile (the next rest
+    computes it again)."""
+    e = got["handle"]
+    try:
+        if decal_handle.owner_of(e) is None or not np.allclose(_matrix_list(e), got["matrix"], atol=1e-6):
+            return
+    except ReferenceError:
+        return  # the handle was deleted meanwhile
+    _state["busy"] = True
+    try:
+        if got["job"].error is not None:
+            raise got["job"].error
+        follow(bpy.context, e, got["workers"])  # the job's placement is in Place Decal's cache
+        _undo_push()
+    except Exception as ex:
+        _failed(e, ex)
+    finally:
+        _state["busy"] = False
+
+
+def _failed(e, ex) -> None:
+    """The exact update of handle ``e`` failed: its decal gets its last exact UVs back, the handle
+    says why (Update Decals tries again)."""
+    owner = decal_handle.owner_of(e)
+    k = int(e.get(names.DECAL_ID_PROP, 0))
+    st = decal_records.decal_record(owner.data, k) if owner is not None else None
+    if st is not None:
+        decal_preview.restore(owner, k, st)
+    e[decal_handle.ERROR_PROP] = str(ex)
+    e[decal_preview.PREVIEW_PROP] = []
+
+
+def _undo_push() -> None:
+    try:
+        bpy.ops.ed.undo_push(message="Decal follows its handle")
+    except RuntimeError:
+        pass  # no undo stack to push to (headless, or a context without a window)
+
+
+def make_exact(wait_s: float = 600.0) -> None:
+    """Every previewed decal exact now (on the main thread), the job in flight waited for first."""
+    got = _live["job"]
+    if got is not None:
+        got["job"].wait(wait_s)
+        if got["job"].done:
+            _live["job"] = None
+            _finish(got)
+    _state["busy"] = True
+    try:
+        for e in previewed():
+            try:
+                follow(bpy.context, e, preferences.read(bpy.context).workers)
+            except Exception as ex:
+                _failed(e, ex)
+    finally:
+        _state["busy"] = False
+
+
+@persistent
+def on_save_or_render(*_args):
+    """save_pre / render_pre: never let a preview be what a file or a render gets."""
+    if previewed() or _live["job"] is not None:
+        make_exact()
 
 
 class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
@@ -173,14 +329,27 @@ def _names(items) -> str:
     return shown + (f" and {len(items) - 4} more" if len(items) > 4 else "")
 
 
+def _handler_lists():
+    h = bpy.app.handlers
+    return (
+        (h.depsgraph_update_post, on_depsgraph_update),
+        (h.save_pre, on_save_or_render),
+        (h.render_pre, on_save_or_render),
+    )
+
+
 def register_extra():
-    if on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.append(on_depsgraph_update)
+    for where, fn in _handler_lists():
+        if fn not in where:
+            where.append(fn)
 
 
 def unregister_extra():
-    if on_depsgraph_update in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.remove(on_depsgraph_update)
+    for where, fn in _handler_lists():
+        if fn in where:
+            where.remove(fn)
+    if bpy.app.timers.is_registered(settle):
+        bpy.app.timers.unregister(settle)
 
 
 classes = (OBJECT_OT_surface_coords_update_decals,)

@@ -103,7 +103,15 @@ def is_the_handle(e, owner) -> bool:
 
 
 #: the ID properties that make an Empty a decal handle (removed from a copy)
-_TAGS = (names.HELPER_PROP, names.OWNER_PROP, names.DECAL_ID_PROP, APPLIED_PROP, STALE_PROP, ERROR_PROP)
+_TAGS = (
+    names.HELPER_PROP,
+    names.OWNER_PROP,
+    names.DECAL_ID_PROP,
+    APPLIED_PROP,
+    STALE_PROP,
+    ERROR_PROP,
+    "surface_coords_preview",  # decal_preview.PREVIEW_PROP (that module imports this one)
+)
 
 
 def release(e) -> None:

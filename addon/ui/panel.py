@@ -9,7 +9,7 @@ import numpy as np
 from .. import coords, geodesic_library, names, preferences, selection
 from ..errors import UserError
 from ..ops import base, correspond
-from ..outputs import decal_records
+from ..outputs import decal_preview, decal_records
 from . import overlay
 
 ICONS = {
@@ -254,6 +254,8 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
             )
             loc = st.get("location", [0, 0, 0])
             col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
+            if live := decal_preview.state_text(obj, k):
+                col.label(text=live, icon='TIME' if live.startswith("Preview") else 'CHECKMARK')
 
 
 def register_extra():

@@ -1,0 +1,145 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The preview a moving decal handle shows until the exact decal is computed.
+
+The exact decal's UV map is a map of the surface around it: an affine fit of its UVs against the
+tangent-plane coordinates of its inside vertices gives that map's axes (flip included). A handle's
+move, turn and scale then become one 2-D affine transform of the cached exact UVs: the new centre's
+position in the old decal's tangent plane (a move to first order), the turn of its X axis about the
+normal, the ratio of the sizes. No geodesic is computed; the vertices that have decal UVs stay the
+same (a preview moved beyond the old decal shows it clipped there) until the exact decal replaces it.
+"""
+
+import numpy as np
+
+from .. import meshdata, names
+from . import decal_handle
+
+#: on the handle: its world matrix when the preview was last drawn (absent or empty: the decal is exact)
+PREVIEW_PROP = "surface_coords_preview"
+_EXACT = {}  # (mesh pointer, decal number) -> the exact decal's loop UVs, loop mask and affine fit
+
+
+def forget(me=None, k=None) -> None:
+    """Drop the cached exact UVs (of decal ``k`` of mesh ``me``, or all): the decal was written again."""
+    if me is None:
+        _EXACT.clear()
+    else:
+        _EXACT.pop((me.as_pointer(), int(k)), None)
+
+
+def axes(rec):
+    """(centre (3,), unit width axis (3,), unit height axis (3,)) of a placed decal's record."""
+    m = decal_handle.placement_frame(rec)
+    x, y = m[:3, 0], m[:3, 1]
+    return m[:3, 3], x / np.linalg.norm(x), y / np.linalg.norm(y)
+
+
+def fit_map(points, uv, center, x_axis, y_axis):
+    """(A (2, 2), b (2,)) with uv ≈ A l + b, l the tangent-plane coordinates (along ``x_axis``,
+    ``y_axis``, scene units) of ``points`` (N, 3) about ``center``; least squares over N >= 3 rows."""
+    d = np.asarray(points, np.float64) - center
+    lhs = np.c_[d @ x_axis, d @ y_axis, np.ones(len(d))]
+    sol = np.linalg.lstsq(lhs, np.asarray(uv, np.float64), rcond=None)[0]
+    return sol[:2].T, sol[2]
+
+
+def moved_uv(uv, fit, shift, turn, scale):
+    """UVs (N, 2) of a decal whose map ``fit`` (A, b) moved by ``shift`` (2,) in its tangent plane,
+    turned by ``turn`` (radians, counter-clockwise about the normal) and scaled by ``scale`` (2,),
+    the new size over the old along its own width and height: uv' = A S R(-turn) (A^-1 (uv - b) -
+    shift) + b."""
+    A, b = fit
+    c, s = np.cos(turn), np.sin(turn)
+    R = np.array([[c, s], [-s, c]])
+    M = A @ np.diag(1.0 / np.asarray(scale, np.float64)) @ R
+    local = (np.asarray(uv, np.float64) - b) @ np.linalg.inv(A).T - shift
+    return local @ M.T + b
+
+
+def _capture(owner, k, rec):
+    me = owner.data
+    key = (me.as_pointer(), int(k))
+    got = _EXACT.get(key)
+    # the same exact decal on the same mesh (placed again, or the mesh edited: captured again)
+    same = (tuple(rec.get("corner_xyz", ())), len(me.loops))
+    if got is not None and got["same"] == same:
+        return got
+    layer = me.uv_layers.get(rec["uv"])
+    if layer is None:
+        return None
+    loops = np.empty(len(me.loops) * 2, np.float32)
+    layer.uv.foreach_get("vector", loops)
+    loops = loops.reshape(-1, 2)
+    lv = meshdata.loop_vertices(me)
+    has = _bool_attr(me, rec["has_uv"], len(me.vertices))
+    inside = _bool_attr(me, rec["mask"], len(me.vertices))
+    if has is None or inside is None or inside.sum() < 3:
+        return None
+    V = _world(owner)
+    per_vertex = np.zeros((len(me.vertices), 2))
+    per_vertex[lv] = loops
+    fit = fit_map(V[inside], per_vertex[inside], *axes(rec))
+    got = _EXACT[key] = {"loops": loops, "mask": has[lv], "fit": fit, "same": same}
+    return got
+
+
+def _bool_attr(me, name, n):
+    a = me.attributes.get(name)
+    if a is None or len(a.data) != n:
+        return None
+    buf = np.empty(n, bool)
+    a.data.foreach_get("value", buf)
+    return buf
+
+
+def _world(obj):
+    me = obj.data
+    co = np.empty(len(me.vertices) * 3, np.float64)
+    me.vertices.foreach_get("co", co)
+    m = np.array(obj.matrix_world, np.float64)
+    return co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+
+
+def transform_of(rec, matrix):
+    """(shift (2,), turn, scale (2,)) that take the placed decal ``rec`` to the handle's world matrix
+    ``matrix`` (4, 4): the new centre and X axis in the old tangent plane, the sizes' ratios."""
+    c0, x0, y0 = axes(rec)
+    m = np.asarray(matrix, np.float64)
+    d = m[:3, 3] - c0
+    x1 = m[:3, 0]
+    w1, h1 = np.linalg.norm(m[:3, 0]), np.linalg.norm(m[:3, 1])
+    scale = np.array([w1 / rec["width"], h1 / rec["height"]])
+    return np.array([d @ x0, d @ y0]), float(np.arctan2(x1 @ y0, x1 @ x0)), scale
+
+
+def show(owner, k, rec, matrix) -> bool:
+    """Write the preview of decal ``k`` of ``owner`` for the handle at ``matrix`` into its UV map
+    (Object Mode); False when there is nothing to preview (no UV map or inside mask)."""
+    got = _capture(owner, k, rec)
+    if got is None:
+        return False
+    uv = got["loops"].astype(np.float64)
+    mask = got["mask"]
+    uv[mask] = moved_uv(uv[mask], got["fit"], *transform_of(rec, matrix))
+    meshdata.write_uv_map(owner.data, rec["uv"], uv)
+    return True
+
+
+def restore(owner, k, rec) -> None:
+    """Put decal ``k``'s exact UVs back (a preview whose exact update failed must not stay)."""
+    got = _EXACT.get((owner.data.as_pointer(), int(k)))
+    if got is not None and owner.data.uv_layers.get(rec["uv"]) is not None:
+        meshdata.write_uv_map(owner.data, rec["uv"], got["loops"])
+    forget(owner.data, k)
+
+
+def state_text(owner, k) -> str:
+    """For the panel: 'Preview ...' while decal ``k`` of ``owner`` shows its handle's preview,
+    'Exact' when it has a handle and no preview, '' without a handle."""
+    got = ""
+    for e in decal_handle.handles(owner):
+        if int(e.get(names.DECAL_ID_PROP, 0)) == int(k):
+            if e.get(PREVIEW_PROP):
+                return "Preview (exact when the handle rests)"
+            got = "Exact"
+    return got
