@@ -64,9 +64,9 @@ def _capture(owner, k, rec):
     same = (tuple(rec.get("corner_xyz", ())), len(me.loops))
     if got is not None and got["same"] == same:
         return got
-    layer = me.uv_layers.get(rec["uv"])
-    if layer is None:
-        return None
+    layer = me.uv_layers.get(rec.get("uv", ""))
+    if layer is None or not rec.get("has_uv") or not rec.get("mask"):
+        return None  # a decal without a UV map of its own on the object: exact at rest only
     loops = np.empty(len(me.loops) * 2, np.float32)
     layer.uv.foreach_get("vector", loops)
     loops = loops.reshape(-1, 2)
@@ -128,7 +128,7 @@ def show(owner, k, rec, matrix) -> bool:
 def restore(owner, k, rec) -> None:
     """Put decal ``k``'s exact UVs back (a preview whose exact update failed must not stay)."""
     got = _EXACT.get((owner.data.as_pointer(), int(k)))
-    if got is not None and owner.data.uv_layers.get(rec["uv"]) is not None:
+    if got is not None and owner.data.uv_layers.get(rec.get("uv", "")) is not None:
         meshdata.write_uv_map(owner.data, rec["uv"], got["loops"])
     forget(owner.data, k)
 

@@ -48,7 +48,7 @@ def _settle(U):
     """Run the timer function until it stops (the exact job started, finished and written)."""
     import time
 
-    for _ in range(2400):
+    for _ in range(600):
         nxt = U.settle()
         if nxt is None:
             return
