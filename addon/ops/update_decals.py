@@ -84,7 +84,7 @@ def follow(context, e, workers):
     owner = kw.pop("obj")
     k = int(kw["decal"])
     place_decal.apply(context, owner, **kw)
-    decal_preview.forget(owner.data, k)
+    decal_preview.forget(owner, k)
     decal_handle.set_matrix(e, decal_handle.placement_frame(decal_records.decal_record(owner.data, k)))
     e[decal_handle.STALE_PROP] = False
     e[decal_handle.ERROR_PROP] = ""

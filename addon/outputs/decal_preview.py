@@ -16,15 +16,16 @@ from . import decal_handle
 
 #: on the handle: its world matrix when the preview was last drawn (absent or empty: the decal is exact)
 PREVIEW_PROP = "surface_coords_preview"
-_EXACT = {}  # (mesh pointer, decal number) -> the exact decal's loop UVs, loop mask and affine fit
+_EXACT = {}  # (owner object pointer, decal number) -> the exact decal's loop UVs, loop mask and affine fit
 
 
-def forget(me=None, k=None) -> None:
-    """Drop the cached exact UVs (of decal ``k`` of mesh ``me``, or all): the decal was written again."""
-    if me is None:
+def forget(owner=None, k=None) -> None:
+    """Drop the cached exact UVs (of decal ``k`` of object ``owner``, or all): the decal was written
+    again."""
+    if owner is None:
         _EXACT.clear()
     else:
-        _EXACT.pop((me.as_pointer(), int(k)), None)
+        _EXACT.pop((owner.as_pointer(), int(k)), None)
 
 
 def axes(rec):
@@ -56,30 +57,43 @@ def moved_uv(uv, fit, shift, turn, scale):
     return local @ M.T + b
 
 
+def target(owner, k, rec):
+    """(object, UV map, inside mask, has-UV mask or None) whose UV map shows decal ``k`` of ``owner``,
+    or None when it has none to preview."""
+    if not rec.get("uv") or not rec.get("mask") or not rec.get("has_uv"):
+        return None
+    return owner, rec["uv"], rec["mask"], rec["has_uv"]
+
+
 def _capture(owner, k, rec):
-    me = owner.data
-    key = (me.as_pointer(), int(k))
+    where = target(owner, k, rec)
+    if where is None:
+        return None
+    ob, uv_name, inside_name, has_name = where
+    me = ob.data
+    key = (owner.as_pointer(), int(k))
     got = _EXACT.get(key)
     # the same exact decal on the same mesh (placed again, or the mesh edited: captured again)
     same = (tuple(rec.get("corner_xyz", ())), len(me.loops))
     if got is not None and got["same"] == same:
         return got
-    layer = me.uv_layers.get(rec.get("uv", ""))
-    if layer is None or not rec.get("has_uv") or not rec.get("mask"):
-        return None  # a decal without a UV map of its own on the object: exact at rest only
+    layer = me.uv_layers.get(uv_name)
+    if layer is None:
+        return None
     loops = np.empty(len(me.loops) * 2, np.float32)
     layer.uv.foreach_get("vector", loops)
     loops = loops.reshape(-1, 2)
     lv = meshdata.loop_vertices(me)
-    has = _bool_attr(me, rec["has_uv"], len(me.vertices))
-    inside = _bool_attr(me, rec["mask"], len(me.vertices))
+    n = len(me.vertices)
+    has = np.ones(n, bool) if has_name is None else _bool_attr(me, has_name, n)
+    inside = _bool_attr(me, inside_name, n)
     if has is None or inside is None or inside.sum() < 3:
         return None
-    V = _world(owner)
-    per_vertex = np.zeros((len(me.vertices), 2))
+    per_vertex = np.zeros((n, 2))
     per_vertex[lv] = loops
-    fit = fit_map(V[inside], per_vertex[inside], *axes(rec))
-    got = _EXACT[key] = {"loops": loops, "mask": has[lv], "fit": fit, "same": same}
+    fit = fit_map(_world(ob)[inside], per_vertex[inside], *axes(rec))
+    got = {"loops": loops, "mask": has[lv], "fit": fit, "same": same, "mesh": me, "uv": uv_name}
+    _EXACT[key] = got
     return got
 
 
@@ -121,16 +135,16 @@ def show(owner, k, rec, matrix) -> bool:
     uv = got["loops"].astype(np.float64)
     mask = got["mask"]
     uv[mask] = moved_uv(uv[mask], got["fit"], *transform_of(rec, matrix))
-    meshdata.write_uv_map(owner.data, rec["uv"], uv)
+    meshdata.write_uv_map(got["mesh"], got["uv"], uv)
     return True
 
 
 def restore(owner, k, rec) -> None:
     """Put decal ``k``'s exact UVs back (a preview whose exact update failed must not stay)."""
-    got = _EXACT.get((owner.data.as_pointer(), int(k)))
-    if got is not None and owner.data.uv_layers.get(rec.get("uv", "")) is not None:
-        meshdata.write_uv_map(owner.data, rec["uv"], got["loops"])
-    forget(owner.data, k)
+    got = _EXACT.get((owner.as_pointer(), int(k)))
+    if got is not None and got["mesh"].uv_layers.get(got["uv"]) is not None:
+        meshdata.write_uv_map(got["mesh"], got["uv"], got["loops"])
+    forget(owner, k)
 
 
 def state_text(owner, k) -> str:
