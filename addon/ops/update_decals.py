@@ -253,6 +253,14 @@ def make_exact(wait_s: float = 600.0) -> None:
 
 
 @persistent
+def on_undo(*_args):
+    """undo_post / redo_post: a step back to a preview waits for the handle's rest again."""
+    if previewed() and not bpy.app.timers.is_registered(settle):
+        _live["moved_at"] = time.monotonic()
+        bpy.app.timers.register(settle, first_interval=RESTING_S)
+
+
+@persistent
 def on_save_or_render(*_args):
     """save_pre / render_pre: never let a preview be what a file or a render gets."""
     if previewed() or _live["job"] is not None:
@@ -335,6 +343,8 @@ def _handler_lists():
         (h.depsgraph_update_post, on_depsgraph_update),
         (h.save_pre, on_save_or_render),
         (h.render_pre, on_save_or_render),
+        (h.undo_post, on_undo),
+        (h.redo_post, on_undo),
     )
 
 

@@ -76,6 +76,10 @@ def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_t
         uv1, _, rec1 = _uv(B, ob)
         np.testing.assert_allclose(rec1["center_xyz"], rec0["center_xyz"])  # not placed yet
         assert not np.allclose(uv1[in0], uv0[in0]), "the preview did not move the decal"
+        assert bpy.app.timers.is_registered(U.settle)  # the handler waits for the rest
+        bpy.app.timers.unregister(U.settle)
+        U.on_undo()  # an undo step back to a preview waits for the rest again
+        assert bpy.app.timers.is_registered(U.settle)
         jobs0 = U.stats["exact_jobs"]
         U.RESTING_S = 30.0
         assert U.settle() > 0 and U.stats["exact_jobs"] == jobs0  # not resting yet: still the preview
