@@ -18,6 +18,7 @@ import os
 import bpy
 from bpy.props import CollectionProperty, FloatProperty, FloatVectorProperty, StringProperty
 
+from .. import geodesic_library
 from ..errors import UserError
 
 #: the image files the handler accepts (lower case, with the dot)
@@ -127,8 +128,12 @@ class MESH_OT_surface_coords_drop_image(bpy.types.Operator):
         description="Larger side of the decal, measured along the surface (0: Place Decal's default width)",
     )
 
+    needs_geodesics = True  # Place Decal does
+
     @classmethod
     def poll(cls, context):
+        if not geodesic_library.poll(cls):
+            return False
         if context.mode not in {"OBJECT", "EDIT_MESH"}:
             cls.poll_message_set("Switch to Object Mode or Edit Mode to drop an image on a mesh")
             return False

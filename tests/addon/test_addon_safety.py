@@ -246,10 +246,30 @@ def case(name):
             lambda: ops.mesh.surface_coords_layout(polygons=" ".join(str(v) for v in c), columns=1),
             ("rename your attribute 'surfacelayout'",),
         )
+    if name == "drop_file_not_an_image":
+        import os
+        import tempfile
+
+        path = os.path.join(tempfile.mkdtemp(), "notes.png")
+        with open(path, "w") as fh:
+            fh.write("not an image\n")
+        _grid_quad(edit=False)
+        return lambda: ops.mesh.surface_coords_drop_image(filepath=path, location=(0, 0, 0)), ("notes.png",)
+    if name == "drop_beside_the_mesh":
+        _grid_quad(edit=False)
+        img = bpy.data.images.new("drop_src", 8, 4)
+        img.filepath_raw = __import__("tempfile").mkdtemp() + "/drop.png"
+        img.file_format = "PNG"
+        img.save()
+        path = img.filepath_raw
+        bpy.data.images.remove(img)
+        return lambda: ops.mesh.surface_coords_drop_image(filepath=path, location=(0, 0, 30.0)), ("surface",)
     raise KeyError(name)
 
 
 CASES = [
+    "drop_file_not_an_image",
+    "drop_beside_the_mesh",
     "layout_bad_corner_count",
     "layout_user_uv_map_named_like_ours",
     "compute_too_few",
