@@ -269,7 +269,8 @@ def on_save_or_render(*_args):
 
 class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
     bl_description = (
-        "Make every decal follow its moved handle now (large decals wait for this instead of following live)"
+        "Make every decal follow its moved handle exactly now "
+        "(a large decal shows a preview until its handle rests)"
     )
     bl_idname = "object.surface_coords_update_decals"
     bl_label = "Update Decals"
