@@ -10,9 +10,11 @@ from .ops import (
     compute,
     correspond,
     decal,
+    decal_image,
     drop_image,
     layout,
     place_decal,
+    place_decal_modal,
     polygon,
     remove_decal,
     show,
@@ -38,6 +40,8 @@ _modules = (
     remove_decal,
     update_decals,
     layout,
+    decal_image,
+    place_decal_modal,
 )
 
 

@@ -4,7 +4,7 @@
 import bpy
 
 from .. import meshdata, names, ownership
-from ..outputs import decal_handle, heatmap_material, materials, scene_objects, viewport
+from ..outputs import decal_handle, heatmap_material, materials, mesh_decal, scene_objects, viewport
 from .base import SurfaceCoordsOperator
 
 
@@ -73,6 +73,7 @@ def clear_object(context, obj):
         helpers = (
             scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
             + scene_objects.remove_helpers(obj, decal_handle.KIND)
+            + mesh_decal.remove(obj)
             + scene_objects.remove_helpers(obj, scene_objects.MARKERS_KIND, partners=True)
             + scene_objects.remove_orphans()
         )  # helpers of deleted objects: no one else clears them

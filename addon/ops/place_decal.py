@@ -18,13 +18,15 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProp
 from ... import core
 from .. import arguments, coords, meshdata, names, ownership
 from ..errors import UserError
-from ..outputs import decal_edge, decal_handle, decal_records
-from . import placing
+from ..outputs import decal_edge, decal_handle, decal_records, mesh_decal
+from . import decal_image, placing
 from .base import SKIP, SurfaceCoordsOperator
 from .decal_look import DecalLook, draw_look
 
 
-class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.types.Operator):
+class MESH_OT_surface_coords_place_decal(
+    decal_image.FileSelect, DecalLook, SurfaceCoordsOperator, bpy.types.Operator
+):
     bl_description = (
         "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
     )
@@ -125,6 +127,13 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         soft_min=-1,
         description="Number of the decal to place again (-1: add a new decal and keep the others)",
     )
+    output: EnumProperty(
+        options=SKIP,
+        name="Output",
+        items=placing.OUTPUTS,
+        default="MESH",
+        description="What shows the decal: its own child object, or layers on the object's materials",
+    )
     handle: BoolProperty(
         options=SKIP,
         name="Handle",
@@ -152,12 +161,21 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         layout.prop(self, "max_distance")
         layout.prop(self, "exact")
         layout.prop(self, "flip")
-        draw_look(layout, self)
+        layout.prop(self, "output")
+        if self.output == "MESH":
+            layout.prop_search(self, "image_name", bpy.data, "images")
+            layout.prop(self, "image_path")
+        else:
+            draw_look(layout, self)
         layout.prop(self, "handle")
         layout.prop(self, "decal")
 
+    def invoke(self, context, event):
+        return decal_image.invoke(self, context, event)
+
     def run(self, context, progress):
         t0 = time.perf_counter()
+        decal_image.take_picked_file(self)
         obj = context.active_object
         what = "the 3D cursor" if self.use_cursor else "Location"
         if self.use_cursor:
@@ -167,7 +185,7 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         m = np.array(obj.matrix_world, dtype=np.float64)
         reference = m[:3, 0] if np.linalg.norm(m[:3, 0]) > 0 else np.array([1.0, 0.0, 0.0])
         img = None
-        if self.use_material:
+        if self.use_material or self.output == "MESH":
             img = self.image()
         res, notes, height = apply(
             context,
@@ -190,9 +208,12 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
             decal=None if self.decal < 0 else self.decal,
             what=what,
             workers=self.prefs.workers,
+            output=self.output,
         )
         k = int(decal_records.placement_of(obj.data)["decal"])
         self.decal = k  # the redo panel re-places this same decal
+        if self.from_panel:
+            decal_image.remember(context, img)
         if self.handle:
             decal_handle.make_handle(context, obj, img, k, decal_records.decal_record(obj.data, k))
         self.created = []
@@ -205,6 +226,7 @@ class MESH_OT_surface_coords_place_decal(DecalLook, SurfaceCoordsOperator, bpy.t
         self.report(
             {'INFO'},
             f"Decal {k} ({size}) on {len(res.vertices)} vertices"
+            + (" as a mesh decal" if self.output == "MESH" else "")
             + (f" with image '{img.name}'" if img else "")
             + "".join(f"; {n}" for n in notes),
         )
@@ -234,12 +256,15 @@ def apply(
     rebuild_material=True,
     what="the 3D cursor",
     workers=1,
+    output="MATERIAL",
 ):
     """Place decal number ``decal`` of ``obj`` (None: a new one; the others are left as they are) and
     write its UV map and masks, and the decal material of all its decals (``rebuild_material``; a
     decal with ``use_material`` has a layer in it); returns (coordinates, notes for the report, the
     height used). ``what`` put the decal at ``location`` (named when that is off the surface);
-    ``workers``: as core takes it. Nothing is written when it raises."""
+    ``workers``: as core takes it; ``output``: 'MESH' writes a mesh decal object
+    (:mod:`..outputs.mesh_decal`) and no layer on the object, 'MATERIAL' the object's UV map, masks and
+    material layer. Nothing is written when it raises."""
     progress = progress or (lambda f: None)
     sides = arguments.whole(sides, "sides", 3, 64)
     width = arguments.length(width, "width")
@@ -250,8 +275,9 @@ def apply(
     reference = arguments.vector(reference, "the reference direction")
     max_distance = arguments.length(max_distance, "max_distance", allow_zero=True)
     me = obj.data
-    k = claim_decal(obj, decal)
-    geom = meshdata.Geometry(obj, context.evaluated_depsgraph_get())
+    as_mesh = output == "MESH"
+    k = claim_decal(obj, decal, as_mesh)
+    geom, on_base = read_geometry(context, obj, as_mesh)
     if len(geom.triangles) == 0:
         raise UserError(f"'{obj.name}' has no faces to place a decal on")
     limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())
@@ -278,12 +304,17 @@ def apply(
         "flip": bool(flip),
         "exact": bool(exact),
         "image": image.name if image is not None else "",
-        "material": bool(use_material and image is not None),
+        "material": bool(use_material and image is not None and not as_mesh),
     }
+    placed = (corners, res, used_center)
     with meshdata.object_mode(obj):
-        notes = decal_records.write_decal(
-            obj, geom, k, corners, res, used_center, record, uv, has_uv, set_active
-        )
+        notes = [on_base_note(obj)] if on_base else []
+        if as_mesh:
+            notes += write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image)
+        else:
+            mesh_decal.remove(obj, k, keep={image})  # re-placed as a material layer
+            record["output"] = "MATERIAL"
+            notes += decal_records.write_decal(obj, geom, k, *placed, record, uv, has_uv, set_active)
         if rebuild_material:
             notes += decal_records.rebuild_decal_material(obj, decal_records.decals_of(me), {k: image})
         # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
@@ -293,20 +324,62 @@ def apply(
     return res, notes, height
 
 
-def claim_decal(obj, decal) -> int:
+def write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image) -> list:
+    """The mesh decal output (Object Mode): decal ``k``'s object cut from the faces under it, and its
+    record with what Update Decals needs to cut it again (the object's matrix, the mesh's checksum);
+    the layers of a material decal placed again as a mesh decal go. ``placed``: (corners, coordinates,
+    centre used); ``uv`` (V, 2), ``has_uv`` (V,) per vertex. Returns report notes."""
+    corners, res, center = placed
+    me = obj.data
+    inside = np.zeros(geom.n_verts, bool)
+    inside[res.vertices] = True
+    sides = 4 if record["shape"] != "POLYGON" else int(record["sides"])
+    notes = mesh_decal.build(context, obj, geom, k, uv, has_uv, inside, image, sides)[1]
+    was = decal_records.decal_record(me, k)
+    if was is not None and was.get("output", "MATERIAL") != "MESH":
+        decal_records.drop_layers(me, names.decal_layers(k))
+    record.update(
+        output="MESH",
+        matrix=[float(x) for x in np.array(obj.matrix_world, dtype=np.float64).ravel()],
+        local_fingerprint=mesh_decal.mesh_checksum(me),
+    )
+    return notes + decal_records.write_decal(obj, geom, k, corners, res, center, record, None, None, False)
+
+
+def claim_decal(obj, decal, as_mesh=False) -> int:
     """The number of the decal to place (``decal``, or None: the lowest free one), its layers claimed;
-    refused when the mesh has no room for another UV map."""
+    refused when the mesh has no room for another UV map. A mesh decal (``as_mesh``) writes no layer
+    on the object: only the stored polygon's is claimed."""
     me = obj.data
     recs = decal_records.decals_of(me)
     k = int(decal) if decal is not None else min(set(range(len(recs) + 1)) - set(recs))
-    layers = names.decal_layers(k)
+    layers = () if as_mesh else names.decal_layers(k)
     ownership.claim(me, *layers, names.CORNER_ATTR)
-    if me.uv_layers.get(layers[0]) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
+    if not as_mesh and me.uv_layers.get(layers[0]) is None and len(me.uv_layers) >= names.MAX_UV_MAPS:
         raise UserError(
             f"Remove a decal (Remove Decal) or a UV map first: '{obj.name}' has {len(me.uv_layers)} UV "
             f"maps, Blender's most, and each placed decal needs its own"
         )
     return k
+
+
+def read_geometry(context, obj, as_mesh):
+    """(``meshdata.Geometry`` of ``obj`` as shown, False); for a mesh decal on an object whose modifiers
+    change its faces (a Subdivision), (its mesh's own geometry, True): the decal is cut from those faces
+    and follows the shown surface through its own modifiers (``mesh_decal.follow_modifiers``)."""
+    try:
+        return meshdata.Geometry(obj, context.evaluated_depsgraph_get()), False
+    except meshdata.TopologyError:
+        if not as_mesh:
+            raise
+        return meshdata.Geometry(obj, base=True), True
+
+
+def on_base_note(obj) -> str:
+    return (
+        f"placed on the mesh of '{obj.name}' without its modifiers (they change its faces); the decal "
+        "follows their surface through its own Subdivision and Shrinkwrap"
+    )
 
 
 def check_offset(geom, center, offset, name):

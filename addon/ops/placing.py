@@ -33,6 +33,20 @@ def placer(geom):
     return got if got is not None else PLACERS.put(key, core.Placer(geom.vertices, geom.triangles))
 
 
+OUTPUTS = [
+    (
+        "MESH",
+        "Mesh Decal",
+        "A child object holding the faces under the decal with its own UVs and material; "
+        "the object's materials stay as they are",
+    ),
+    (
+        "MATERIAL",
+        "Material Layer",
+        "A UV map on the object and decal copies of its materials, shown through object-linked slots",
+    ),
+]
+
 SHAPES = [
     (
         "RECTANGLE",

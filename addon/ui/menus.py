@@ -22,6 +22,7 @@ class VIEW3D_MT_surface_coords(bpy.types.Menu):
         layout.separator()
         operator_button(layout, "mesh.surface_coords_decal")
         operator_button(layout, "mesh.surface_coords_place_decal")
+        operator_button(layout, "mesh.surface_coords_place_decal_click")
         operator_button(layout, "mesh.surface_coords_remove_decal")
         operator_button(layout, "mesh.surface_coords_layout")
         operator_button(layout, "mesh.surface_coords_colors")

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import coords, geodesic_library, names, preferences, selection
 from ..errors import UserError
-from ..ops import base, correspond
+from ..ops import base, correspond, decal_image
 from ..outputs import decal_preview, decal_records
 from . import overlay
 
@@ -19,6 +19,7 @@ ICONS = {
     "mesh.surface_coords_show": "HIDE_OFF",
     "mesh.surface_coords_decal": "MOD_UVPROJECT",
     "mesh.surface_coords_place_decal": "PIVOT_CURSOR",
+    "mesh.surface_coords_place_decal_click": "RESTRICT_SELECT_OFF",
     "mesh.surface_coords_remove_decal": "X",
     "object.surface_coords_update_decals": "FILE_REFRESH",
     "mesh.surface_coords_layout": "UV",
@@ -101,6 +102,7 @@ class VIEW3D_PT_surface_coords(bpy.types.Panel):
         if obj is None:
             layout.label(text="Select a mesh object", icon='INFO')
             return
+        decal_image.draw_place(layout, context)
         layout.prop(context.window_manager, "surface_coords_show_corners")
         operator_button(layout, "mesh.surface_coords_clear", text="Clear")
 
@@ -110,6 +112,8 @@ class _SubPanel:
     bl_region_type = 'UI'
     bl_category = "Surface Coords"
     bl_parent_id = "VIEW3D_PT_surface_coords"
+    bl_options = {'DEFAULT_CLOSED'}
+    bl_order = 1  # after Place Decal
 
     @classmethod
     def poll(cls, context):
@@ -224,6 +228,7 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     bl_region_type = "UI"
     bl_category = "Surface Coords"
     bl_parent_id = "VIEW3D_PT_surface_coords"
+    bl_order = 0  # first: the panel's own rows above it place the decals it lists
 
     @classmethod
     def poll(cls, context):
@@ -233,9 +238,6 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         obj = context.active_object
-        layout.operator(
-            "mesh.surface_coords_place_decal", text="Place Decal at 3D Cursor", icon='PIVOT_CURSOR'
-        )
         recs = decal_records.decals_of(obj.data)
         if not recs:
             layout.label(text="No decal placed by size yet")
@@ -250,7 +252,8 @@ class VIEW3D_PT_surface_coords_placement(bpy.types.Panel):
             row.operator("mesh.surface_coords_remove_decal", text="", icon='X').decal = k
             col.label(
                 text=f"Rotation {np.degrees(st.get('rotation', 0.0)):.1f} deg, "
-                f"{st.get('inside', 0)} vertices, UV map '{st.get('uv', names.DECAL_UV)}'"
+                f"{st.get('inside', 0)} vertices, "
+                + ("mesh decal" if st.get("output") == "MESH" else f"UV map '{st.get('uv', names.DECAL_UV)}'")
             )
             loc = st.get("location", [0, 0, 0])
             col.label(text="At ({:.3g}, {:.3g}, {:.3g}), corners on faces".format(*loc))
