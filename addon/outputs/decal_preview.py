@@ -5,14 +5,15 @@ The exact decal's UV map is a map of the surface around it: an affine fit of its
 tangent-plane coordinates of its inside vertices gives that map's axes (flip included). A handle's
 move, turn and scale then become one 2-D affine transform of the cached exact UVs: the new centre's
 position in the old decal's tangent plane (a move to first order), the turn of its X axis about the
-normal, the ratio of the sizes. No geodesic is computed; the vertices that have decal UVs stay the
+normal, the ratio of the sizes. A mesh decal's own object (:mod:`.mesh_decal`) is previewed the same
+way through its UV map. No geodesic is computed; the vertices that have decal UVs stay the
 same (a preview moved beyond the old decal shows it clipped there) until the exact decal replaces it.
 """
 
 import numpy as np
 
 from .. import meshdata, names
-from . import decal_handle
+from . import decal_handle, mesh_decal
 
 #: on the handle: its world matrix when the preview was last drawn (absent or empty: the decal is exact)
 PREVIEW_PROP = "surface_coords_preview"
@@ -60,6 +61,9 @@ def moved_uv(uv, fit, shift, turn, scale):
 def target(owner, k, rec):
     """(object, UV map, inside mask, has-UV mask or None) whose UV map shows decal ``k`` of ``owner``,
     or None when it has none to preview."""
+    if rec.get("output") == "MESH":  # its own object, every corner with a UV
+        ob = mesh_decal.find(owner, k)
+        return None if ob is None else (ob, mesh_decal.UV_NAME, mesh_decal.INSIDE_ATTR, None)
     if not rec.get("uv") or not rec.get("mask") or not rec.get("has_uv"):
         return None
     return owner, rec["uv"], rec["mask"], rec["has_uv"]

@@ -3,16 +3,17 @@ and scaled); at rest the exact decal (a background job the timer starts and writ
 synchronous update; a save or a render while a preview shows gets the exact decal. The handler and
 the timer functions are called directly (headless Blender has no event loop)."""
 
+import pytest
 from sc_harness import in_blender
 
 
-def _sheet(B, name):
+def _sheet(B, name, output="MESH"):
     import bpy
 
     ob = B.grid(40, 40, size=2.0, name=name)
     bpy.context.view_layer.update()
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0.05, -0.03, 0.0), width=0.8, height=0.5, handle=True
+        use_cursor=False, location=(0.05, -0.03, 0.0), width=0.8, height=0.5, handle=True, output=output
     ) == {"FINISHED"}
     return ob
 
@@ -38,10 +39,20 @@ def _turn_move_scale(e):
 
 
 def _uv(B, ob):
+    """(UV (M, 2), inside (M,) bool, record) of decal 0 per vertex of ``ob``: read from its UV map
+    and mask on ``ob``, or from its mesh decal's object (mapped back through its source vertices)."""
+    import numpy as np
 
     rec = ob.data["surface_coords_placement"].to_dict()
-    inside = B.attr(ob, rec["mask"])[0].ravel().astype(bool)
-    return B.uv_by_vertex(ob, rec["uv"]), inside, rec
+    if rec.get("output") != "MESH":
+        return B.uv_by_vertex(ob, rec["uv"]), B.attr(ob, rec["mask"])[0].ravel().astype(bool), rec
+    M = B.ext("addon.outputs.mesh_decal")
+    dob = M.find(ob, 0)
+    src = B.attr(dob, M.SOURCE_VERTEX_ATTR)[0].ravel()
+    uv, inside = np.zeros((len(ob.data.vertices), 2)), np.zeros(len(ob.data.vertices), bool)
+    uv[src] = B.uv_by_vertex(dob, M.UV_NAME)
+    inside[src[B.attr(dob, M.INSIDE_ATTR)[0].ravel().astype(bool)]] = True
+    return uv, inside, rec
 
 
 def _settle(U):
@@ -56,8 +67,9 @@ def _settle(U):
     raise AssertionError("the exact update never finished")
 
 
+@pytest.mark.parametrize("output", ["MESH", "MATERIAL"])
 @in_blender
-def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_the_direct_update():
+def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_the_direct_update(output):
     import bpy
     import numpy as np
     import sc_blender as B
@@ -66,9 +78,10 @@ def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_t
     P = B.ext("addon.outputs.decal_preview")
     H = B.ext("addon.outputs.decal_handle")
     limit, rest = U.LIVE_LIMIT, U.RESTING_S
+    B.ext("addon.ops.placing").clear_cache()  # the other output's run placed this same decal
     try:
         U.LIVE_LIMIT = 10  # this decal counts as large: preview, then exact at rest
-        ob = _sheet(B, "Live")
+        ob = _sheet(B, "Live", output)
         (e,) = H.handles(ob)
         uv0, in0, rec0 = _uv(B, ob)
         _turn_move_scale(e)  # the depsgraph handler draws the preview
@@ -103,7 +116,7 @@ def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_t
 
         # the same move on a second sheet, followed the old way (a small decal: at once, synchronously)
         U.LIVE_LIMIT = limit
-        ref = _sheet(B, "Direct")
+        ref = _sheet(B, "Direct", output)
         (f,) = H.handles(ref)
         _turn_move_scale(f)
         uv3, in3, rec3 = _uv(B, ref)
