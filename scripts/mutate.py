@@ -33,6 +33,7 @@ from pathlib import Path
 import mutants_addon
 import mutants_bake
 import mutants_decal
+import mutants_live
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -858,13 +859,15 @@ MUTANTS = [
 
 
 def all_mutants() -> list:
-    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's."""
+    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's and
+    mutants_live.py's."""
     return (
         MUTANTS
         + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_addon.ADDON]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_decal.ADDON]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_bake.ADDON]
+        + [Mutant(n, e, t, addon=True) for n, e, t in mutants_live.ADDON]
     )
 
 
