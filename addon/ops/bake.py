@@ -13,7 +13,7 @@ from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 
 from .. import jobs, names, ownership
 from ..errors import UserError
-from ..outputs import bake, bake_material, heatmap_material, materials
+from ..outputs import bake, bake_material, decal_records, heatmap_material, materials, mesh_decal
 from . import base
 
 _SKIP = {'SKIP_SAVE'}
@@ -64,6 +64,12 @@ def decal_sources(obj) -> list:
     """The decal materials each slot shows (:func:`shown_materials`); UserError when there is none."""
     got = shown_materials(obj)
     if not any(m is not None and m.get(materials.DECAL_TAG) for m in got):
+        if any(mesh_decal.find(obj, k) is not None for k in decal_records.decals_of(obj.data)):
+            raise UserError(
+                f"'{obj.name}' has only mesh decals (objects of their own, which export to glTF as they are);"
+                " to bake a decal into its texture, place it as a material layer (Place Decal's Output:"
+                " Material Layer)"
+            )
         raise UserError(f"Place a decal on '{obj.name}' first (Place Decal or Decal): it shows none to bake")
     return got
 

@@ -65,6 +65,7 @@ def _sphere_with_decal_on_its_seam(size=0.8):
     B.activate(ob)
     p = V[seam[np.argmin(np.abs(V[seam, 2]))]] * 1.1
     assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL",
         use_cursor=False,
         location=tuple(p),
         width=size,
@@ -281,7 +282,7 @@ def test_a_failed_bake_gives_back_everything_and_writes_nothing():
     bare.data.uv_layers.remove(bare.data.uv_layers["UVMap"])
     img = bpy.data.images["Quads0"]
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0, 0, 1.1), width=0.6, height=0.6, image_name=img.name
+        output="MATERIAL", use_cursor=False, location=(0, 0, 1.1), width=0.6, height=0.6, image_name=img.name
     ) == {"FINISHED"}
     before = U.user_data(internal=False)
     Bake.end_pass = broken
@@ -306,7 +307,12 @@ def test_clear_after_a_bake_gives_the_users_materials_back():
     before = _snapshot_ignoring_bake()
     B.activate(ob)
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0.55, 0.1, 0.25), width=0.2, height=0.2, image_name=img.name
+        output="MATERIAL",
+        use_cursor=False,
+        location=(0.55, 0.1, 0.25),
+        width=0.2,
+        height=0.2,
+        image_name=img.name,
     ) == {"FINISHED"}
     got = bpy.ops.object.surface_coords_bake_decals(resolution=64, samples=1, margin=2, replace_material=True)
     assert got == {"FINISHED"}
@@ -486,7 +492,7 @@ def test_smart_uv_from_edit_mode_keeps_the_selection_hidden_faces_and_mode():
     ob.data.uv_layers.remove(ob.data.uv_layers["UVMap"])
     img = bpy.data.images.new("Quads0", 8, 8)
     assert bpy.ops.mesh.surface_coords_place_decal(
-        use_cursor=False, location=(0, 0, 1.1), width=0.6, height=0.6, image_name=img.name
+        output="MATERIAL", use_cursor=False, location=(0, 0, 1.1), width=0.6, height=0.6, image_name=img.name
     ) == {"FINISHED"}
     B.edit_select(ob, [3, 4, 5, 40])
     bpy.ops.object.mode_set(mode="OBJECT")

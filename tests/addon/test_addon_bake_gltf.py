@@ -74,7 +74,7 @@ def place_two_decals(ob, spots, size):
     B.activate(ob)
     for k, p in enumerate(spots):
         got = bpy.ops.mesh.surface_coords_place_decal(
-            use_cursor=False, location=p, width=size, height=size, image_name=imgs[k].name
+            output="MATERIAL", use_cursor=False, location=p, width=size, height=size, image_name=imgs[k].name
         )
         assert got == {"FINISHED"}
     return imgs

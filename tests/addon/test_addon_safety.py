@@ -187,8 +187,16 @@ def case(name):
             return lambda: ops.object.surface_coords_bake_decals(resolution=32), ("place a decal",)
         if name == "bake_colors_without_colors":
             return lambda: ops.object.surface_coords_bake_colors(resolution=32), ("run colors first",)
+        if name == "bake_mesh_decals_only":
+            assert ops.mesh.surface_coords_place_decal(
+                use_cursor=False, location=(0.1, 0.0, 0.0), width=0.3, height=0.3
+            ) == {"FINISHED"}
+            return lambda: ops.object.surface_coords_bake_decals(resolution=32), (
+                "mesh decal",
+                "material layer",
+            )
         assert ops.mesh.surface_coords_place_decal(
-            use_cursor=False, location=(0.1, 0.0, 0.0), width=0.3, height=0.3
+            output="MATERIAL", use_cursor=False, location=(0.1, 0.0, 0.0), width=0.3, height=0.3
         ) == {"FINISHED"}
         return lambda: ops.object.surface_coords_bake_decals(resolution=32, uv_map="Nope"), ("uv_map",)
     if name == "colors_wrong_color_count":
@@ -307,6 +315,7 @@ CASES = [
     "bake_without_decals",
     "bake_colors_without_colors",
     "bake_missing_uv_map",
+    "bake_mesh_decals_only",
     "colors_wrong_color_count",
     "colors_missing_attribute",
     "colors_output_reserved",
