@@ -42,7 +42,7 @@ def main():
         img = _image(bpy, np, f"Decal{k}", k)
         t = time.perf_counter()
         got = bpy.ops.mesh.surface_coords_place_decal(
-            use_cursor=False, location=loc, width=0.5, height=0.5, image_name=img.name
+            output="MATERIAL", use_cursor=False, location=loc, width=0.5, height=0.5, image_name=img.name
         )
         places.append(time.perf_counter() - t)
         assert got == {"FINISHED"}

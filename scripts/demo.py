@@ -348,9 +348,13 @@ def guide_bake():
     clay(sphere, "Clay Sphere", (0.3, 0.5, 0.75))
     activate(sphere)
     bpy.context.scene.cursor.location = (-0.4, -0.9, 0.2)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.6, height=0.45, rotation=0.2) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", width=0.6, height=0.45, rotation=0.2
+    ) == {"FINISHED"}
     bpy.context.scene.cursor.location = (0.45, -0.9, -0.2)
-    assert bpy.ops.mesh.surface_coords_place_decal(width=0.5, shape="POLYGON", sides=6) == {"FINISHED"}
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        output="MATERIAL", width=0.5, shape="POLYGON", sides=6
+    ) == {"FINISHED"}
     shot = dict(view=(0.0, -1.0, 0.15), lens=70, size=GUIDE_SIZE, engine="CYCLES")
     render(OUT / "guide_bake_blender.png", [sphere], "TEXTURE", **shot)
     to_docs("guide_bake_blender")
