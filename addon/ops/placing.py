@@ -79,7 +79,6 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     if got is not None:
         stats["reused"] += 1
         return got
-    V, F = geom.vertices, geom.triangles
     pl = placer(geom)
     pl.workers = workers  # the rectangle's side measurements run on the pool too
     c = center
@@ -89,11 +88,14 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
         ang = rotation + np.arctan2(off[1], off[0])
         c = pl.shoot(center, [ang], [float(np.hypot(*off))], reference=reference)[0]
     if shape == "RECTANGLE":
-        corners = pl.rectangle(c, width, height, rotation, reference=reference)
+        # the corner propagations of the coordinates measure the solve's last sides too
+        pol = pl.rectangle_polygon(c, width, height, rotation, reference=reference, exact=exact, ring_depth=2)
+        corners = pol.corner_points
     else:  # a regular n-gon: corners at half the width (exact)
         a = rotation + 2 * np.pi * np.arange(int(sides)) / int(sides)
         corners = pl.shoot(c, a, np.full(int(sides), width / 2), reference=reference)
-    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=2)
+        pol = pl.polygon(corners, exact=exact, ring_depth=2)
+    res = pol.coordinates(outer_ring=2)
     got = (corners, res, c)
     PLACED.put(key, got)
     stats["placed"] += 1

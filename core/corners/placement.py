@@ -19,18 +19,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import BeyondSurfaceError, PolygonError
+from ..errors import BeyondSurfaceError, MeshError, PolygonError
 from ..inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
 from ..inside.ball import refuse_too_large
 from ..mesh.tables import connected_components, face_edges
 from ..mesh.triangulation import triangulate
+from ..pipeline import SurfacePolygon
 from ..region.extent import diameter_bound
 from .frame import CenterFrame, FrameCache, center_key, local_edge_length, shoot_from
 from .rectangle import (
+    FUSE_MISS,
     MAX_ITER,
     SIDE_RTOL_STALLED,
+    corner_angles,
     extrapolate,
     grow_by_continuation,
+    judge,
     measure,
     newton_step,
     planar_jacobian,
@@ -148,13 +152,40 @@ class Placer:
     ) -> list[SurfacePoint]:
         """:func:`geodesic_rectangle` on this mesh (warm-started from the last rectangle placed
         near the same centre)."""
+        return self._rectangle(center, width, height, rotation, reference, None)[0]
+
+    def rectangle_polygon(
+        self,
+        center,
+        width: float,
+        height: float,
+        rotation: float = 0.0,
+        reference=None,
+        **polygon,
+    ) -> SurfacePolygon:
+        """The :class:`~core.pipeline.SurfacePolygon` of :meth:`rectangle`'s corners (its
+        ``corner_points``), built with ``polygon`` (``exact``, ``ring_depth``, ``tangent``) on this
+        mesh and :attr:`workers`. The same corners and coordinates as :meth:`rectangle` then
+        :class:`~core.pipeline.SurfacePolygon`, for less: once the solve is close, the corner
+        propagations the coordinates need measure the sides (pol.corner_distances, both ways round,
+        judged as the side propagations are), so the last round of side propagations is skipped;
+        corners whose sides miss there are measured and solved on as before."""
+        pts, pol = self._rectangle(center, width, height, rotation, reference, polygon)
+        return pol if pol is not None else self.polygon(pts, **polygon)
+
+    def polygon(self, corners, **polygon) -> SurfacePolygon:
+        """The :class:`~core.pipeline.SurfacePolygon` of ``corners`` on this mesh."""
+        return SurfacePolygon(self.V, self.F, corners, workers=self.workers, **polygon)
+
+    def _rectangle(self, center, width, height, rotation, reference, polygon):
+        """(corners, their SurfacePolygon built with ``polygon`` or None) of :meth:`rectangle`."""
         w, hgt = as_length(width, "width"), as_length(height, "height")
         rotation = as_angle(rotation, "rotation")
         self._refuse_beyond(center, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
         # its sides are shortest geodesics between its corners: the ball it needs has that diameter
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
         refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), what=f"a {w:g} x {hgt:g} rectangle")
-        self.info = {"warm": False, "iterations": 0}
+        self.info = {"warm": False, "iterations": 0, "fused": False}
         last = self._last
         if last is not None and center_key(center, reference)[1] == last["reference"]:
             h0 = local_edge_length(self.V, self.F, center)
@@ -163,11 +194,11 @@ class Placer:
             )
             if np.linalg.norm(here - last["xyz"]) <= max(w, hgt, last["width"], last["height"]) + 4 * h0:
                 try:
-                    return self._solve(center, w, hgt, float(rotation), reference, last)
+                    return self._solve(center, w, hgt, float(rotation), reference, last, polygon)
                 except PolygonError:
                     pass  # a warm start that fails says nothing: solve cold
         try:
-            return self._solve(center, w, hgt, float(rotation), reference, None)
+            return self._solve(center, w, hgt, float(rotation), reference, None, polygon)
         except PolygonError as ex:
             return self._grow(center, w, hgt, float(rotation), reference, ex)
 
@@ -175,18 +206,22 @@ class Placer:
     GROW_SOLVES = 12
 
     def _grow(self, center, w, hgt, rot, reference, failed: PolygonError):
-        """The rectangle by continuation in size (:func:`~core.corners.rectangle.grow_by_continuation`)."""
+        """(corners, None): the rectangle by continuation in size
+        (:func:`~core.corners.rectangle.grow_by_continuation`)."""
 
         def solve_at(scale: float, warm: bool):
-            return self._solve(center, scale * w, scale * hgt, rot, reference, self._last if warm else None)
+            warm_from = self._last if warm else None
+            return self._solve(center, scale * w, scale * hgt, rot, reference, warm_from)[0]
 
         pts = grow_by_continuation(solve_at, w, hgt, failed, self.GROW_SOLVES)
         self.info["continued"] = True
-        return pts
+        return pts, None
 
-    def _solve(self, center, w, hgt, rot, reference, warm):
-        """The rectangle's corners by Newton/Broyden iteration on the exact sides
-        (:mod:`core.corners.rectangle`), from ``warm`` (the last solve) or the plane's solution."""
+    def _solve(self, center, w, hgt, rot, reference, warm, polygon=None):
+        """(corners, SurfacePolygon or None) of the rectangle by Newton/Broyden iteration on the
+        exact sides (:mod:`core.corners.rectangle`), from ``warm`` (the last solve) or the plane's
+        solution; with ``polygon`` (SurfacePolygon arguments) the last measurement may be the
+        coordinates' own (see :meth:`rectangle_polygon`)."""
         target = np.array([w, hgt, w, hgt])
         x, J = self._start(center, w, hgt, rot, reference, warm, target)
         h0 = local_edge_length(self.V, self.F, center)
@@ -194,22 +229,29 @@ class Placer:
         fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
         last = step = None
         best, stall = (np.inf, None, None), 0
+        fuse = polygon is not None
         for it in range(MAX_ITER):
             r = x[:4]
             if r.max() > 1.3 * reach:  # the corners went farther: a larger region
                 reach = r.max()
                 fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
+            if fuse and last is not None and last.miss <= FUSE_MISS:
+                fuse = False  # once: where it misses, the side propagations take over
+                got = self._measured_by_polygon(fr, x, rot, target, polygon)
+                if got is not None:
+                    self.info["fused"] = True
+                    return self._done(got[0], x, J, target, w, hgt, center, reference, rot), got[1]
             m = measure(fr, x, rot, target, last, self.workers)
             self.info["iterations"] = it + 1
             self.info.setdefault("misses", []).append(m.miss)  # how each measurement missed, for diagnosis
             if m.converged:
-                return self._done(m.pts, x, J, target, w, hgt, center, reference, rot)
+                return self._done(m.pts, x, J, target, w, hgt, center, reference, rot), None
             if m.miss < best[0]:
                 best, stall = (m.miss, m.pts, x.copy()), 0
             else:
                 stall += 1
                 if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
-                    return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
+                    return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot), None
                 if stall >= 6:  # no progress: it does not exist (fail fast)
                     break
             if r.max() > 4 * r0:  # the corners run away from the centre
@@ -219,12 +261,30 @@ class Placer:
             J, step, x = newton_step(J, x, m, last, step, rot, target)
             last = m
         if best[0] <= SIDE_RTOL_STALLED:
-            return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot)
+            return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot), None
         raise PolygonError(
             f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
             f"this centre (the side lengths did not converge; worst miss {np.abs(m.residual).max():.3g}); "
             "the decal is too large for the curvature here, make it smaller"
         )
+
+    def _measured_by_polygon(self, fr, x, rot, target, polygon):
+        """(corners, SurfacePolygon) of the corners of ``x`` when its exact corner-to-corner distances
+        (each side from both of its ends: the worse one is judged) have converged, else None."""
+        pts = shoot_from(fr, corner_angles(rot, x[4]), x[:4])[0]
+        try:
+            pol = self.polygon(pts, **polygon)
+        except (PolygonError, MeshError):
+            return None  # judged by the side propagations instead (the caller raises it there)
+        n = len(pts)
+        nxt = (np.arange(n) + 1) % n
+        cd = pol.corner_distances  # [j, i]: corner j in corner i's field
+        ahead, back = cd[nxt, np.arange(n)], cd[np.arange(n), nxt]
+        sides = np.where(np.abs(ahead - target) >= np.abs(back - target), ahead, back)
+        moved = pol.inserted.moved if pol.inserted is not None else np.zeros(n)
+        res, miss, converged = judge(sides, x[:4], target, np.asarray(moved, dtype=np.float64))
+        self.info.setdefault("misses", []).append(miss)
+        return (pts, pol) if converged else None
 
     def _start(self, center, w, hgt, rot, reference, warm, target):
         """(x (5,), J (5, 5)) to start from: the plane's solution and Jacobian, or where the last

@@ -24,6 +24,11 @@ SIDE_RTOL = 1e-10
 #: sides by up to ~1e-8 relative
 SIDE_RTOL_STALLED = 1e-7
 MAX_ITER = 40
+#: after a measurement that misses by at most this, the next corners are measured by the
+#: coordinates' own corner propagations instead of a round of side propagations: a Newton step from
+#: there lands within :data:`SIDE_RTOL` (near the solution a step shrinks the miss at least a
+#: thousandfold); where it does not, the side propagations measure them as before
+FUSE_MISS = 5e-7
 #: angle step (radians) of the finite difference for d x_k / d theta_k (the exp map is smooth in
 #: the angle between the rays' vertex crossings; 1e-7 rad moves a corner 1e-7 of its distance)
 ANGLE_STEP = 1e-7
@@ -130,7 +135,15 @@ def measure(
             moved=moved,
             tangents=tangents,
         )
-    res = np.r_[d - target, r[0] + r[2] - r[1] - r[3]]
+    res, miss, converged = judge(d, r, target, moved)
+    return Measurement(pts, d, res, miss, converged, dr, dth, tangents)
+
+
+def judge(sides: np.ndarray, r: np.ndarray, target: np.ndarray, moved: np.ndarray) -> tuple:
+    """(residual (5,), miss, converged) of measured ``sides`` (4,) for the distances ``r`` (4,)
+    along the diagonals, the requested sides ``target`` (4,) and how far each corner was moved
+    when inserted, ``moved`` (4,) (see :func:`~core.corners.side_lengths.measure_sides`)."""
+    res = np.r_[sides - target, r[0] + r[2] - r[1] - r[3]]
     side_miss = float(np.abs(res[:4] / target).max())
     diagonal_miss = abs(res[4]) / target.max()
     miss = max(side_miss, diagonal_miss)
@@ -142,7 +155,7 @@ def measure(
     converged = miss <= SIDE_RTOL or (
         0 < snap and side_miss <= SIDE_RTOL + snap and diagonal_miss <= SIDE_RTOL
     )
-    return Measurement(pts, d, res, miss, converged, dr, dth, tangents)
+    return res, miss, bool(converged)
 
 
 def newton_step(
