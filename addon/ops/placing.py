@@ -10,12 +10,16 @@ re-place the corners and recompute, starting from the last placement.
 import numpy as np
 
 from ... import core
+from ...core.distances import geodesic
 from .. import cache
 from ..errors import UserError
 
 SNAPS = cache.Recent(8)  # (geometry, location) -> the closest surface point
 PLACED = cache.Recent(8)  # placement -> (corners, coordinates, centre used)
 PLACERS = cache.Recent(2)  # geometry -> core.Placer
+#: a placement whose propagations took this long (seconds, in this process) starts the worker pool
+#: for the redo steps after it (Automatic workers): one step gains more than the start costs
+POOL_PAYS_S = 0.3
 stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}  # counters: what a run placed or reused
 
 
@@ -99,6 +103,9 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     got = (corners, res, c)
     PLACED.put(key, got)
     stats["placed"] += 1
+    if workers is None and pol.timings["geodesics"] >= POOL_PAYS_S:
+        # redo steps follow: start the worker processes now (in the background) rather than in one
+        geodesic.start_pool_soon(None)
     return got
 
 

@@ -341,6 +341,27 @@ def worker_pool(size: int, start: bool = True) -> WorkerPool | None:
         return _POOL
 
 
+def start_pool_soon(workers: int | None = None) -> threading.Thread | None:
+    """Start the process's pool of :func:`resolve_workers` (``workers``) processes on a background
+    thread, for a caller about to make many calls (a redo panel's steps): the calls after it find
+    it running (one that comes while it starts waits for it). Returns the thread (join it to wait),
+    or None when it runs already or there is one core. A pool that cannot start changes nothing:
+    the calls run here, as without it."""
+    size = resolve_workers(workers)
+    if size < 2 or (_POOL is not None and _POOL.size == size and not _POOL.broken):
+        return None
+
+    def start():
+        try:
+            worker_pool(size)
+        except OSError:
+            pass
+
+    thread = threading.Thread(target=start, name="surface-coords-pool-start", daemon=True)
+    thread.start()
+    return thread
+
+
 def running_pool() -> WorkerPool | None:
     """The process's pool if it runs, else None (nothing is started, replaced or closed)."""
     return _POOL

@@ -233,3 +233,22 @@ def test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes():
         ref = want if order[0][0] is a[0] else want[::-1]
         for g, r in zip(got, ref):
             np.testing.assert_array_equal(g, r)
+
+
+def test_a_pool_started_in_the_background_is_the_one_the_next_calls_run_on():
+    """start_pool_soon (what Place Decal calls before its redo steps) starts the pool on a thread;
+    the next call runs on that pool with no start-up of its own and the same distances; a second
+    start, or one for a single core, starts nothing."""
+    G.shutdown_workers()
+    thread = G.start_pool_soon(2)
+    assert thread is not None
+    thread.join(60)
+    pool = G.running_pool()
+    assert pool is not None and pool.size == 2
+    V, F, src = _sheet_tasks(30, 3)
+    got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]
+    assert G.LAST_RUN["mode"] == "pool" and G.LAST_RUN["startup"] == 0.0
+    assert sorted(G.LAST_RUN["pids"]) == sorted(pool.pids())
+    np.testing.assert_array_equal(got, _reference(V, F, src))
+    assert G.start_pool_soon(2) is None and G.start_pool_soon(1) is None
+    G.shutdown_workers()
