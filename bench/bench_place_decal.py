@@ -5,13 +5,17 @@ The ~100K-vertex wavy sheet of bench_operator.py, a 0.34 x 0.24 rectangle (~2K v
 at the 3D cursor. Rows: the first placement (snap + corners + coordinates + UV map + material),
 then one redo step per property kind (what the redo panel runs after its undo): image-only
 (flip: reuses the placement), size, rotation and offset (re-place the corners and recompute).
-Target for one redo step: under 0.2 s. Run alone or from ``bench/run.py``.
+Targets for one redo step: under 0.2 s, and at most FLOOR_RATIO times the floor this script
+measures in the same run (the certified region's four corner propagations, shared by two cores).
+Run alone or from ``bench/run.py``.
 """
 
 import sys
 import time
 
 TARGET_S = 0.2
+#: a size, angle or offset step: at most this many times the floor measured in the same run
+FLOOR_RATIO = 1.5
 
 
 def main():
@@ -104,11 +108,16 @@ def main():
     for label, faces, per in floor:
         print(f"| {label} | {faces:,} | {' / '.join(f'{x:.3f}' for x in per)} | {sum(per) / 2:.3f} |")
     print()
-    print("| step | time (s, best of 3 steps) | target |")
-    print("|---|---|---|")
+    # the floor of a redo step: the certified region's four propagations shared by two cores
+    low = sum(floor[0][2]) / 2
+    print(f"| step | time (s, best of 3 steps) | target | step / floor ({low:.3f} s) | target |")
+    print("|---|---|---|---|---|")
     for label, tt, target in rows:
         tgt = "—" if target is None else f"< {target:g} s ({'ok' if tt < target else 'MISSED'})"
-        print(f"| {label} | {tt:.3f} | {tgt} |")
+        redo = target is not None and "flip" not in label
+        ratio = f"{tt / low:.2f}" if redo else "—"
+        goal = f"≤ {FLOOR_RATIO:g} ({'met' if tt <= FLOOR_RATIO * low else 'MISSED'})" if redo else "—"
+        print(f"| {label} | {tt:.3f} | {tgt} | {ratio} | {goal} |")
     print()
     return 0
 
@@ -122,8 +131,8 @@ def propagation_floor(core, V, F, corners):
 
     import numpy as np
 
-    geodesic = import_module(core.__name__ + ".geodesic")
-    mesh = import_module(core.__name__ + ".mesh")
+    geodesic = import_module(core.__name__ + ".distances.geodesic")
+    mesh = import_module(core.__name__ + ".mesh.tables")
     pol = core.SurfacePolygon(V, F, corners, workers=1, ring_depth=2)
     R, ins = pol.region, pol.inside_local
     far = [float(pol.dist[ins, k].max()) for k in range(len(corners))]
