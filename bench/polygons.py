@@ -111,9 +111,28 @@ def sqrt_area_polygon(V: np.ndarray, F: np.ndarray, frac: float, shape: str = "o
     return polygon_at(V, F, c, star_targets(r) if shape == "star" else ear_targets(r))
 
 
+def ring_polygon(V: np.ndarray, F: np.ndarray, frac: float, n: int = 8) -> np.ndarray:
+    """A convex n-gon built another way than :func:`sqrt_area_polygon`'s: of the vertices on the
+    geodesic ring of radius ``frac`` x sqrt(surface area) around the same centre (within half a
+    median edge of it), those nearest in angle (in the log map) to n equal steps from angle 0."""
+    r = frac * np.sqrt(surface_area(V, F))
+    c = centre_vertex(F)
+    region, src, ct = region_around(V, F, int(c), 1.3 * r)
+    d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * r)
+    lm = log_map(ct, TangentFrames(ct, "project"), d, src)
+    P = region.vertices[region.faces]
+    h = float(np.median(np.linalg.norm(P[:, 0] - P[:, 1], axis=1)))
+    ring = np.flatnonzero(np.isfinite(d) & (np.abs(d - r) < 0.5 * h) & np.isfinite(lm).all(1))
+    ang = np.arctan2(lm[ring, 1], lm[ring, 0])
+    step = 2 * np.pi * np.arange(n) / n
+    off = np.abs((ang[None] - step[:, None] + np.pi) % (2 * np.pi) - np.pi)
+    return region.to_global[ring[np.argmin(off, axis=1)]]
+
+
 #: the polygons of the speed rows: (label, mesh, how the corners are made, convex)
 SPEED_CASES = [
     ("bunny 0.08·√area octagon", "stanford-bunny.obj", ("sqrt_area", 0.08, "octagon"), True),
+    ("bunny 0.08·√area octagon from ring vertices", "stanford-bunny.obj", ("ring", 0.08), True),
     ("bunny 0.10·√area octagon", "stanford-bunny.obj", ("sqrt_area", 0.10, "octagon"), True),
     ("ogre 5% octagon", "ogre.obj", ("octagon",), True),
     ("cheburashka 0.08·√area octagon", "cheburashka.obj", ("sqrt_area", 0.08, "octagon"), True),
@@ -128,4 +147,6 @@ TABLE1 = ["spot.obj", "cheburashka.obj", "cat-00.off", "stanford-bunny.obj", "og
 def make_corners(V: np.ndarray, F: np.ndarray, how: tuple) -> np.ndarray:
     if how[0] == "octagon":
         return octagon(V, F)[0]
+    if how[0] == "ring":
+        return ring_polygon(V, F, how[1])
     return sqrt_area_polygon(V, F, how[1], how[2])

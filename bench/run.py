@@ -209,17 +209,26 @@ def parallel():
     print()
 
 
+#: convex polygons more than this many edges across propagate every corner once (no retry rounds)
+NO_RETRY_EDGES = 15
+
+
 def regions():
     """Certified tight regions against eight full propagations and against the Euclidean lens (the
     region method before; still the fallback), all in this run."""
     print("### Certified regions — speed against eight full propagations, region size against the polygon\n")
     print(
         "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k "
-        "per corner "
+        "per corner | retries "
         "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    targets = {"bunny 0.08·√area octagon": 20, "bunny 0.10·√area octagon": 15, "ogre 5% octagon": 10}
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    targets = {
+        "bunny 0.08·√area octagon": 60,
+        "bunny 0.08·√area octagon from ring vertices": 60,
+        "bunny 0.10·√area octagon": 15,
+        "ogre 5% octagon": 10,
+    }
     # Table 1's octagons are bench polygons too (the ogre's is a row above; icosphere8: one run, and
     # no full propagations, which take minutes there)
     table1_octagons = [(f"{m} Table 1 octagon", m, ("octagon",), True) for m in TABLE1 if m != "ogre.obj"]
@@ -243,21 +252,31 @@ def regions():
         loc = pol.local
         big = int(loc.corner_faces.max()) if loc.corner_faces is not None else len(pol.region.faces)
         ks = " ".join(str(int(k)) for k in loc.rings) if loc.rings is not None else f"— ({pol.region_kind})"
+        # corners propagated again after the first round (a region too small for its certificate)
+        retries = len(pol.propagated) - len(corners)
+        P = V[corners]
+        across = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max()) / pol.h  # in edges
         ratio = full / ours if full else None
         goals = []
         if label in targets:
             goals.append(f"≥ {targets[label]}x full: {'met' if ratio >= targets[label] else 'MISSED'}")
         if convex:
             goals.append(f"≤ 3x faces: {'met' if big <= 3 * poly_faces else 'MISSED'}")
+        if convex and across > NO_RETRY_EDGES:
+            goals.append(f"no retries: {'met' if retries == 0 else 'MISSED'}")
         goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
         print(
             f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} "
-            f"| {ours:.3f} "
+            f"| {retries} | {ours:.3f} "
             f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | "
             f"{f'{ratio:.0f}x' if ratio else '—'} "
             f"| {'; '.join(goals)} |"
         )
-    print("\n8 full propagations: measured for the target rows, from 2 of the 8 for the others.\n")
+    print(
+        "\n8 full propagations: measured for the target rows, from 2 of the 8 for the others. Retries: "
+        f"corner propagations run again after the first round; none wanted on convex polygons more than "
+        f"{NO_RETRY_EDGES:g} edges across.\n"
+    )
 
 
 def memory_child():

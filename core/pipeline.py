@@ -194,6 +194,9 @@ class SurfacePolygon:
                 break
         refuse_degenerate(local, inside)
         refuse_non_injective(local, inside)
+        #: the faces of every corner propagation the region growth ran (retries included): one
+        #: entry per corner when none was retried
+        self.propagated = growth.propagated
         self._adopt(local, inside)
         if self.exact:
             t3 = time.perf_counter()

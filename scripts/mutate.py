@@ -837,6 +837,53 @@ MUTANTS = [
         ],
         [f"{INSIDE}::test_a_placed_rectangle_has_coordinates_or_is_refused_with_the_size_that_does"],
     ),
+    # ---------------------------------------------------------------- the redo's fused last measurement
+    Mutant(
+        "the coordinates' corner distances end the rectangle's solve without judging its sides",
+        [
+            (
+                "core/corners/placement.py",
+                "        return (pts, pol) if converged else None\n",
+                "        return (pts, pol)\n",
+            )
+        ],
+        [
+            "tests/core/test_rectangle_polygon.py::"
+            "test_a_last_measurement_by_the_coordinates_that_misses_is_solved_on"
+        ],
+    ),
+    Mutant(
+        "the coordinates measure each side from the wrong corner's field (never converged: no fast path)",
+        [
+            (
+                "core/corners/placement.py",
+                "        ahead, back = cd[nxt, np.arange(n)], cd[np.arange(n), nxt]\n",
+                "        ahead, back = cd[np.arange(n), np.arange(n)], cd[np.arange(n), nxt]\n",
+            )
+        ],
+        [
+            "tests/core/test_rectangle_polygon.py::"
+            "test_rectangle_with_its_coordinates_gives_the_reference_corners_and_coordinates"
+        ],
+    ),
+    Mutant(
+        "the fallback region's propagations are not recorded (the bench's retry count)",
+        [("core/region/local.py", "            self.propagated += [len(region.faces)] * len(loc)\n", "")],
+        ["tests/core/test_propagation_record.py::test_the_fallback_regions_propagations_are_recorded_too"],
+    ),
+    Mutant(
+        "a pool started in the background is never started",
+        [
+            (
+                "core/distances/geodesic.py",
+                "            worker_pool(size)\n",
+                "            worker_pool(size, start=False)\n",
+            )
+        ],
+        [
+            "tests/core/test_workers.py::test_a_pool_started_in_the_background_is_the_one_the_next_calls_run_on"
+        ],
+    ),
 ]
 
 

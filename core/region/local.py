@@ -143,6 +143,8 @@ class _LensGrowth:
         self.tight = True
         self.attempt = 0
         self._valence = full_valence
+        #: faces of every propagation run so far (retries included)
+        self.propagated: list[int] = []
 
     # ------------------------------------------------------------------ candidate region + distances
     def distances(self) -> LocalDistances:
@@ -180,6 +182,7 @@ class _LensGrowth:
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
             refuse_multi_fans(region, ct)
+            self.propagated += [len(region.faces)] * len(loc)
             t1 = time.perf_counter()
             self.timings["region"] += t1 - t0
             dist = distance_fields(
@@ -780,6 +783,12 @@ class RegionGrowth:
                 return local
             self._lens = _LensGrowth(*self._args)
         return self._lens.distances()
+
+    @property
+    def propagated(self) -> list[int]:
+        """The faces of every corner propagation run so far, in order (retries and the fallback's
+        included): as many entries as corners when no corner was propagated twice."""
+        return (self._cert.propagated if self._cert else []) + (self._lens.propagated if self._lens else [])
 
     def grow(self) -> None:
         (self._lens or self._cert).grow()
