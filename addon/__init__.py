@@ -10,8 +10,10 @@ from .ops import (
     compute,
     correspond,
     decal,
+    decal_image,
     layout,
     place_decal,
+    place_decal_modal,
     polygon,
     remove_decal,
     show,
@@ -36,6 +38,8 @@ _modules = (
     remove_decal,
     update_decals,
     layout,
+    decal_image,
+    place_decal_modal,
 )
 
 

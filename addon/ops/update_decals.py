@@ -13,7 +13,7 @@ from bpy.app.handlers import persistent
 
 from .. import geodesic_library, names, preferences
 from ..errors import UserError
-from ..outputs import decal_handle, decal_records
+from ..outputs import decal_handle, decal_records, mesh_decal, scene_objects
 from . import place_decal
 
 #: decals holding more vertices than this wait for Update Decals instead of following live
@@ -65,11 +65,59 @@ def follow(context, e, workers):
         rebuild_material=False,
         what=f"the handle '{e.name}'",
         workers=workers,
+        output=st.get("output", "MATERIAL"),
     )
     decal_handle.set_matrix(e, decal_handle.placement_frame(decal_records.decal_record(owner.data, k)))
     e[decal_handle.STALE_PROP] = False
     e[decal_handle.ERROR_PROP] = ""
     stats["updates"] += 1
+
+
+def stale_mesh_decals() -> list:
+    """(object, decal number) of every mesh decal to cut again: its object's mesh was edited since it
+    was placed (its own geometry changed), or its decal object is gone."""
+    out = []
+    for obj in bpy.data.objects:
+        if obj.type != "MESH" or not scene_objects.in_scene(obj) or names.DECALS_PROP not in obj.data:
+            continue
+        recs = {k: r for k, r in decal_records.decals_of(obj.data).items() if r.get("output") == "MESH"}
+        if not recs:
+            continue
+        now = mesh_decal.mesh_checksum(obj.data)
+        for k, r in sorted(recs.items()):
+            if r.get("local_fingerprint") != now or mesh_decal.find(obj, k) is None:
+                out.append((obj, k))
+    return out
+
+
+def recut(context, obj, k, workers):
+    """Place mesh decal ``k`` of ``obj`` again from its record, where it was on the object (its world
+    location and direction moved with the object since), and rebuild its decal object."""
+    st = decal_records.decal_record(obj.data, k)
+    then = np.asarray(st.get("matrix", np.eye(4).ravel()), np.float64).reshape(4, 4)
+    move = np.array(obj.matrix_world, dtype=np.float64) @ np.linalg.inv(then)
+    place_decal.apply(
+        context,
+        obj,
+        location=move[:3, :3] @ np.asarray(st["location"], np.float64) + move[:3, 3],
+        shape=st["shape"],
+        sides=st["sides"],
+        width=st["width"],
+        height=st["height"],
+        rotation=st["rotation"],
+        offset=st.get("offset", (0.0, 0.0)),
+        reference=move[:3, :3] @ np.asarray(st["reference"], np.float64),
+        exact=st.get("exact", False),
+        flip=st.get("flip", False),
+        image=bpy.data.images.get(st.get("image", "")),
+        use_material=False,
+        set_active=False,
+        decal=k,
+        rebuild_material=False,
+        what=f"decal {k} of '{obj.name}'",
+        workers=workers,
+        output="MESH",
+    )
 
 
 @persistent
@@ -117,8 +165,10 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
     def poll(cls, context):
         if not geodesic_library.poll(cls):
             return False
-        if not decal_handle.handles():
-            cls.poll_message_set("Place a decal with Handle first: there is no decal handle in this file")
+        if not decal_handle.handles() and not any(names.DECALS_PROP in me for me in bpy.data.meshes):
+            cls.poll_message_set(
+                "Place a decal with Handle first, or a mesh decal: there is none in this file to update"
+            )
             return False
         return True
 
@@ -141,6 +191,15 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
                     follow(context, e, workers)
                 except Exception as ex:
                     failed.append(f"'{e.name}': {ex}")
+            followed = {(decal_handle.owner_of(e), int(e.get(names.DECAL_ID_PROP, 0))) for e in todo}
+            for obj, k in stale_mesh_decals():
+                if (obj, k) in followed:
+                    continue  # its handle just placed it again
+                todo.append((obj, k))
+                try:
+                    recut(context, obj, k, workers)
+                except Exception as ex:
+                    failed.append(f"decal {k} of '{obj.name}': {ex}")
         finally:
             _state["busy"] = False
         notes = (
@@ -159,7 +218,7 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
         if failed and not done:
             self.report({'ERROR'}, "; ".join(failed + notes))
             return {'CANCELLED'}
-        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle"
+        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle and its mesh"
         if failed or notes:
             # what could be updated was: the rest is a warning, not a failure of the whole run
             self.report({'WARNING'}, "; ".join([text] + [f"not updated {f}" for f in failed] + notes))

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import meshdata, names, ownership
 from ..errors import UserError
-from . import decal_handle, materials, uv_map
+from . import decal_handle, materials, mesh_decal, uv_map
 
 
 def face_normal(geom, face):
@@ -21,16 +21,19 @@ def face_normal(geom, face):
 def write_decal(obj, geom, k, corners, res, center, record, uv, has_uv, set_active) -> list:
     """Write placed decal ``k`` of ``obj`` (Object Mode): its UV map ``uv`` (V, 2), its inside mask, the
     mask of vertices with decal UVs ``has_uv`` (V,), and its record (``record``'s settings with the
-    placement: centre, normal, corners, layers); it becomes the last placement. Returns report notes."""
+    placement: centre, normal, corners, layers); it becomes the last placement. ``uv`` None: a mesh
+    decal, no layer is written on the object (only the record). Returns report notes."""
     me = obj.data
     uv_name, mask_name, has_name = names.decal_layers(k)
-    known = np.zeros(geom.n_verts, bool)
-    known[res.vertices] = True
-    notes = uv_map.write_owned_uv(me, uv_name, uv, set_active, mask_name, has_name)
-    # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
-    # stored polygon's computed coordinates, which a placement leaves alone
-    meshdata.write_point_attribute(me, mask_name, "BOOLEAN", known)
-    meshdata.write_point_attribute(me, has_name, "BOOLEAN", has_uv)
+    notes = []
+    if uv is not None:
+        known = np.zeros(geom.n_verts, bool)
+        known[res.vertices] = True
+        notes = uv_map.write_owned_uv(me, uv_name, uv, set_active, mask_name, has_name)
+        # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
+        # stored polygon's computed coordinates, which a placement leaves alone
+        meshdata.write_point_attribute(me, mask_name, "BOOLEAN", known)
+        meshdata.write_point_attribute(me, has_name, "BOOLEAN", has_uv)
     look = {"image": record.pop("image"), "material": record.pop("material")}
     record.update(
         {
@@ -108,7 +111,18 @@ def forget_decal(obj, k):
     last = placement_of(me)
     if last is not None and int(last.get("decal", 0)) == k:
         del me[names.PLACEMENT_PROP]
+    mesh_decal.remove(obj, k, images=False)  # Surface Decal may show the same image next
     decal_handle.remove_handle(obj, k)
+
+
+def drop_layers(me, layer_names) -> None:
+    """Remove our layers of a decal that is now a mesh decal (a user's layer of that name stays)."""
+    uvs = me.uv_layers
+    active = uvs.active.name if uvs.active is not None else ""
+    for name in layer_names:
+        ownership.remove_ours(me, name)
+    if active and uvs.get(active) is None:
+        ownership.give_back_uv(me)
 
 
 def rebuild_decal_material(obj, recs, images=None, drop=()):
@@ -182,11 +196,12 @@ def remove_decal(obj, k=None):
     active = uvs.active.name if uvs.active is not None else ""
     render = next((u.name for u in uvs if u.active_render), "")
     with meshdata.object_mode(obj):
-        for name in (uv_name, mask_name, has_name):
+        for name in (uv_name, mask_name, has_name) if rec.get("output") != "MESH" else ():
             if ownership.remove_ours(me, name):
                 said.append(f"'{name}'")
             elif me.attributes.get(name) is not None:
                 notes.append(f"'{name}' is yours (not made by Surface Coords) and stays")
+        said += [f"'{n}'" for n in mesh_decal.remove(obj, k)]
         forget_decal(obj, k)  # its record (and the last placement, if it was this one) and handle
         if rec.get("material") or any(lay[1] == uv_name for lay in materials.shown_layers(obj)):
             notes += rebuild_decal_material(obj, recs, drop={uv_name})

@@ -12,14 +12,15 @@ import pytest
 from conftest import meshes_dir
 
 import core
-import core.region.local as local
+import core.region.growth as growth
+import core.region.lens as lens
 from bench import polygons
 
 
 def _counted(monkeypatch):
     """(list of the faces of every propagation handed to the solver, from now on)."""
     seen: list[int] = []
-    jobs, fields = local.distance_jobs, local.distance_fields
+    jobs, fields = growth.distance_jobs, lens.distance_fields
 
     def count_jobs(batch, *args, **kwargs):
         for _, faces, sources, _ in batch:
@@ -30,8 +31,8 @@ def _counted(monkeypatch):
         seen.extend([len(faces)] * len(np.atleast_1d(sources)))
         return fields(vertices, faces, sources, *args, **kwargs)
 
-    monkeypatch.setattr(local, "distance_jobs", count_jobs)
-    monkeypatch.setattr(local, "distance_fields", count_fields)
+    monkeypatch.setattr(growth, "distance_jobs", count_jobs)
+    monkeypatch.setattr(lens, "distance_fields", count_fields)
     return seen
 
 
