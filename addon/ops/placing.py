@@ -10,12 +10,16 @@ re-place the corners and recompute, starting from the last placement.
 import numpy as np
 
 from ... import core
+from ...core.distances import geodesic
 from .. import cache
 from ..errors import UserError
 
 SNAPS = cache.Recent(8)  # (geometry, location) -> the closest surface point
 PLACED = cache.Recent(8)  # placement -> (corners, coordinates, center used)
 PLACERS = cache.Recent(2)  # geometry -> core.Placer
+#: a placement whose propagations took this long (seconds, in this process) starts the worker pool
+#: for the redo steps after it (Automatic workers): one step gains more than the start costs
+POOL_PAYS_S = 0.3
 stats = {"placed": 0, "reused": 0, "snapped": 0, "last_seconds": 0.0}  # counters: what a run placed or reused
 
 
@@ -93,7 +97,6 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     if got is not None:
         stats["reused"] += 1
         return got
-    V, F = geom.vertices, geom.triangles
     pl = placer(geom)
     pl.workers = workers  # the rectangle's side measurements run on the pool too
     c = center
@@ -103,14 +106,20 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
         ang = rotation + np.arctan2(off[1], off[0])
         c = pl.shoot(center, [ang], [float(np.hypot(*off))], reference=reference)[0]
     if shape == "RECTANGLE":
-        corners = pl.rectangle(c, width, height, rotation, reference=reference)
+        # the corner propagations of the coordinates measure the solve's last sides too
+        pol = pl.rectangle_polygon(c, width, height, rotation, reference=reference, exact=exact, ring_depth=2)
+        corners = pol.corner_points
     else:  # a regular n-gon: corners at half the width (exact)
         a = rotation + 2 * np.pi * np.arange(int(sides)) / int(sides)
         corners = pl.shoot(c, a, np.full(int(sides), width / 2), reference=reference)
-    res = core.surface_coordinates(V, F, corners, exact=exact, workers=workers, outer_ring=2)
+        pol = pl.polygon(corners, exact=exact, ring_depth=2)
+    res = pol.coordinates(outer_ring=2)
     got = (corners, res, c)
     PLACED.put(key, got)
     stats["placed"] += 1
+    if workers is None and pol.timings["geodesics"] >= POOL_PAYS_S:
+        # redo steps follow: start the worker processes now (in the background) rather than in one
+        geodesic.start_pool_soon(None)
     return got
 
 

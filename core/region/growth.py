@@ -428,9 +428,10 @@ class RegionGrowth:
 
     @property
     def propagated(self) -> list[int]:
-        """Faces of every propagation the certified rings ran so far (retries included; empty
-        without them)."""
-        return self._cert.propagated if self._cert is not None else []
+        """The faces of every corner propagation run so far, in order (retries and the fallback's
+        included): as many entries as corners when no corner was propagated twice."""
+        cert = self._cert.propagated if self._cert is not None else []
+        return cert + (self._lens.propagated if self._lens is not None else [])
 
     def _valence(self) -> np.ndarray:
         if self._full_valence is None:

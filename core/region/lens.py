@@ -46,6 +46,8 @@ class LensGrowth(Growth):
         # geodesic could leave it, the lens that provably holds them all
         self.tight = True
         self.attempt = 0
+        #: faces of every propagation run so far (retries included)
+        self.propagated: list[int] = []
 
     # ------------------------------------------------------------------ candidate region + distances
     def distances(self) -> LocalDistances:
@@ -63,6 +65,7 @@ class LensGrowth(Growth):
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)
             refuse_multi_fans(region, ct)
+            self.propagated += [len(region.faces)] * len(loc)
             t1 = time.perf_counter()
             self.timings["region"] += t1 - t0
             dist = distance_fields(
