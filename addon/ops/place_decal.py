@@ -298,20 +298,7 @@ def apply(
     uv, has_uv = decal_edge.decal_uvs(
         geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices, res.ring.weights, flip=flip
     )
-    record = {
-        "shape": shape,
-        "sides": int(sides),
-        "width": float(width),
-        "height": float(height),
-        "rotation": float(rotation),
-        "offset": [float(o) for o in offset],
-        "location": [float(x) for x in location],
-        "reference": [float(x) for x in reference],
-        "flip": bool(flip),
-        "exact": bool(exact),
-        "image": image.name if image is not None else "",
-        "material": bool(use_material and image is not None and not as_mesh),
-    }
+    record = settings_record(shot, location, flip, image, use_material and not as_mesh)
     placed = (corners, res, used_center)
     with meshdata.object_mode(obj):
         notes = [on_base_note(obj)] if on_base else []
@@ -328,6 +315,26 @@ def apply(
         coords.store_corners(obj, corners, "PLACEMENT")
     remember_placed(geom, corners, res)
     return res, notes, height
+
+
+def settings_record(shot, location, flip, image, layered) -> dict:
+    """The settings a decal's record keeps: the ``shot`` (shape, width, height, sides, rotation, offset,
+    reference, exact), where it was asked for, and its look (``layered``: a layer in the material)."""
+    shape, width, height, sides, rotation, offset, reference, exact = shot
+    return {
+        "shape": shape,
+        "sides": int(sides),
+        "width": float(width),
+        "height": float(height),
+        "rotation": float(rotation),
+        "offset": [float(o) for o in offset],
+        "location": [float(x) for x in location],
+        "reference": [float(x) for x in reference],
+        "flip": bool(flip),
+        "exact": bool(exact),
+        "image": image.name if image is not None else "",
+        "material": bool(layered and image is not None),
+    }
 
 
 def write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image) -> list:
