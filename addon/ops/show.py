@@ -85,7 +85,8 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         name="Switch Viewport",
         default=False,
         options=SKIP,
-        description="Switch the 3D view this runs from to attribute colors (Clear puts its shading back)",
+        description="Switch the 3D view this runs from to Material Preview (Solid with attribute colors "
+        "without the heat map material); Clear puts its shading back",
     )
     use_material: BoolProperty(
         name="Heat Map Material",
@@ -129,14 +130,19 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
                 scene_objects.draw_sides(context, obj, sides, 0.002 * geom.size())
             else:
                 scene_objects.remove_helpers(obj, scene_objects.SIDES_KIND)
-        switched = viewport.show_attribute_colors(context, obj) if self.switch_viewport else False
+        switched = self.switch_viewport and viewport.show_coordinate(context, obj, self.use_material)
         notes = (
             [f"'{names.PREVIEW_ATTR}' is now the active color attribute (was '{prev}'; Clear gives it back)"]
             if prev and prev != names.PREVIEW_ATTR
             else []
         )
         notes += [no_sides] if no_sides else []
-        notes += ["this view now shows attribute colors"] if switched else []
+        if switched:
+            notes.append(
+                "this view now shows the heat map material (Material Preview)"
+                if self.use_material
+                else "this view now shows attribute colors"
+            )
         where = (
             f"vertex {int(res.corners[self.index])}"
             if res.points is None

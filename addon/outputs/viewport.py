@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The 3D view's shading that Show Coordinate switches (only the view it runs in, only when asked).
+"""The 3D view's shading that Visualize Coordinate switches (only the view it runs in, only when asked).
 
 What the view showed before is kept here for this session (spaces cannot carry ID properties), keyed by
 the space, so that Clear of the object puts back exactly that view's shading.
@@ -7,7 +7,7 @@ the space, so that Clear of the object puts back exactly that view's shading.
 
 import bpy
 
-# space pointer -> (owner object pointer, shading type, color type) before we switched it
+# space pointer -> (owner object pointer, shading type, color type before, (type, color type) we set)
 _SWITCHED = {}
 
 
@@ -16,17 +16,22 @@ def _space_of(context):
     return space if space is not None and getattr(space, "type", "") == "VIEW_3D" else None
 
 
-def show_attribute_colors(context, obj) -> bool:
-    """Solid shading with attribute colors in the 3D view of ``context``; False if there is none."""
+def show_coordinate(context, obj, through_material) -> bool:
+    """Switch the 3D view of ``context`` to show a coordinate: Material Preview when it shows through
+    the heat map material (``through_material``), else Solid with attribute colors; False if there is
+    no 3D view there."""
     space = _space_of(context)
     if space is None:
         return False
     sh = space.shading
     key = space.as_pointer()
-    if key not in _SWITCHED:
-        _SWITCHED[key] = (obj.as_pointer(), sh.type, sh.color_type)
-    sh.type = "SOLID"
-    sh.color_type = "VERTEX"
+    before = _SWITCHED.get(key, (None, sh.type, sh.color_type))[1:3]
+    if through_material:
+        sh.type = "MATERIAL"
+    else:
+        sh.type = "SOLID"
+        sh.color_type = "VERTEX"
+    _SWITCHED[key] = (obj.as_pointer(), *before, (sh.type, sh.color_type))
     return True
 
 
@@ -53,10 +58,10 @@ def restore(obj) -> bool:
     for space in _spaces():
         key = space.as_pointer()
         if key in mine:
-            _, typ, color = _SWITCHED.pop(key)
+            _, typ, color, ours = _SWITCHED.pop(key)
             mine.discard(key)
             sh = space.shading
-            if sh.type == "SOLID" and sh.color_type == "VERTEX":
+            if (sh.type, sh.color_type) == ours:  # the user did not change it since
                 sh.type = typ
                 sh.color_type = color
                 done = True

@@ -301,13 +301,36 @@ def test_show_switches_only_the_view_it_runs_in_only_when_asked_and_clear_restor
     here = views[0]
     region = next(r for r in here.regions if r.type == "WINDOW")
     with bpy.context.temp_override(window=win, area=here, region=region):
-        assert bpy.ops.mesh.surface_coords_show(index=1, switch_viewport=True) == {"FINISHED"}
+        assert bpy.ops.mesh.surface_coords_show(index=1, switch_viewport=True, use_material=False) == {
+            "FINISHED"
+        }
     sh = here.spaces.active.shading
     assert (sh.type, sh.color_type) == ("SOLID", "VERTEX")
     for a in views[1:]:
         assert (a.spaces.active.shading.type, a.spaces.active.shading.color_type) == ("MATERIAL", "OBJECT")
     bpy.ops.mesh.surface_coords_clear()
     assert (sh.type, sh.color_type) == ("MATERIAL", "OBJECT"), "Clear did not put the shading back"
+
+
+@in_blender
+def test_show_through_the_heat_map_material_switches_to_material_preview_and_clear_restores_solid():
+    """With its heat map material (the default), Visualize Coordinate shows through Material Preview,
+    as Blender's own tools show materials, and leaves the view's Solid color type alone."""
+    import bpy
+
+    win = bpy.context.window_manager.windows[0]
+    here = next(a for a in win.screen.areas if a.type == "VIEW_3D")
+    sh = here.spaces.active.shading
+    sh.type, sh.color_type = "SOLID", "OBJECT"
+    ob, c = _computed_quad()
+    region = next(r for r in here.regions if r.type == "WINDOW")
+    with bpy.context.temp_override(window=win, area=here, region=region):
+        assert bpy.ops.mesh.surface_coords_show(index=0, switch_viewport=True) == {"FINISHED"}
+    assert (sh.type, sh.color_type) == ("MATERIAL", "OBJECT")
+    with bpy.context.temp_override(window=win, area=here, region=region):
+        assert bpy.ops.mesh.surface_coords_show(index=1, switch_viewport=True) == {"FINISHED"}
+    bpy.ops.mesh.surface_coords_clear()
+    assert (sh.type, sh.color_type) == ("SOLID", "OBJECT"), "Clear did not put the shading back"
 
 
 @in_blender
