@@ -21,18 +21,6 @@ BACKGROUNDS = [
     ("LOOK", "Object and Decals", "The object's own color with every decal laid over it"),
     ("TRANSPARENT", "Decals Only", "Only the decals, on a transparent background"),
 ]
-NAVIGATION = {
-    'MOUSEMOVE',
-    'INBETWEEN_MOUSEMOVE',
-    'MIDDLEMOUSE',
-    'WHEELUPMOUSE',
-    'WHEELDOWNMOUSE',
-    'TRACKPADPAN',
-    'TRACKPADZOOM',
-    'MOUSEROTATE',
-    'NDOF_MOTION',
-    'WINDOW_DEACTIVATE',
-}
 COLOR_SOURCES = [
     ("ATTRIBUTE", "Color Attribute", "A color attribute Surface Coords wrote (SurfaceColors by default)"),
     ("HEAT_MAP", "Heat Map", "The heat map Show draws, iso-lines included"),
@@ -107,6 +95,42 @@ class _BakeOperator(base.SurfaceCoordsOperator):
 
     reads_selection = False
     needs_geodesics = False
+
+    resolution: IntProperty(
+        name="Resolution",
+        default=2048,
+        soft_min=16,
+        soft_max=8192,
+        description="Width and height of the baked image in pixels",
+    )
+    margin: IntProperty(
+        name="Margin",
+        default=16,
+        soft_min=0,
+        soft_max=64,
+        subtype='PIXEL',
+        description="Pixels the bake extends past the UV islands' borders, so seams show no gap",
+    )
+    samples: IntProperty(
+        name="Samples",
+        default=4,
+        soft_min=1,
+        soft_max=256,
+        description="Cycles samples per pixel (more: smoother decal edges and iso-lines)",
+    )
+    uv_map: StringProperty(
+        name="UV Map",
+        default="",
+        options=_SKIP,
+        description="UV map to bake on (empty: the active render UV map, or a new one from Smart UV Project)",
+    )
+    replace_material: BoolProperty(
+        name="Replace Material",
+        default=False,
+        description="Show the baked image through new '(Baked)' materials, which export cleanly "
+        "(Clear gives yours back)",
+    )
+
     suffix = bake.IMAGE_SUFFIX
     checked = (
         ("resolution", "whole", 1, bake.MAX_RESOLUTION),
@@ -243,7 +267,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
             return {'PASS_THROUGH'}
         if event.type != 'TIMER':
             # looking around is fine; edits are held back (the slots show the bake's materials until it ends)
-            return {'PASS_THROUGH'} if event.type in NAVIGATION else {'RUNNING_MODAL'}
+            return {'PASS_THROUGH'} if event.type in base.NAVIGATION else {'RUNNING_MODAL'}
         if bpy.app.is_job_running("OBJECT_BAKE"):
             return {'PASS_THROUGH'}
         job = self._job_bake
@@ -287,45 +311,11 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
     bl_label = "Bake Decals"
     redo_rows = ("resolution", "margin", "samples", "uv_map", "background", "replace_material")
 
-    resolution: IntProperty(
-        name="Resolution",
-        default=2048,
-        soft_min=16,
-        soft_max=8192,
-        description="Width and height of the baked image in pixels",
-    )
-    margin: IntProperty(
-        name="Margin",
-        default=16,
-        soft_min=0,
-        soft_max=64,
-        subtype='PIXEL',
-        description="Pixels the bake extends past the UV islands' borders, so seams show no gap",
-    )
-    samples: IntProperty(
-        name="Samples",
-        default=4,
-        soft_min=1,
-        soft_max=256,
-        description="Cycles samples per pixel (more: smoother decal edges)",
-    )
-    uv_map: StringProperty(
-        name="UV Map",
-        default="",
-        options=_SKIP,
-        description="UV map to bake on (empty: the active render UV map, or a new one from Smart UV Project)",
-    )
     background: EnumProperty(
         name="Background",
         items=BACKGROUNDS,
         default="LOOK",
         description="What the image shows under the decals",
-    )
-    replace_material: BoolProperty(
-        name="Replace Material",
-        default=False,
-        description="Show the baked image through new '(Baked)' materials, which export cleanly "
-        "(Clear gives yours back)",
     )
 
     def make_bake(self, context):
@@ -367,40 +357,6 @@ class OBJECT_OT_surface_coords_bake_colors(_BakeOperator, bpy.types.Operator):
         default="",
         options=_SKIP,
         description="Color attribute to bake (empty: SurfaceColors, or the active one Surface Coords wrote)",
-    )
-    resolution: IntProperty(
-        name="Resolution",
-        default=2048,
-        soft_min=16,
-        soft_max=8192,
-        description="Width and height of the baked image in pixels",
-    )
-    margin: IntProperty(
-        name="Margin",
-        default=16,
-        soft_min=0,
-        soft_max=64,
-        subtype='PIXEL',
-        description="Pixels the bake extends past the UV islands' borders, so seams show no gap",
-    )
-    samples: IntProperty(
-        name="Samples",
-        default=4,
-        soft_min=1,
-        soft_max=256,
-        description="Cycles samples per pixel (more: smoother iso-lines)",
-    )
-    uv_map: StringProperty(
-        name="UV Map",
-        default="",
-        options=_SKIP,
-        description="UV map to bake on (empty: the active render UV map, or a new one from Smart UV Project)",
-    )
-    replace_material: BoolProperty(
-        name="Replace Material",
-        default=False,
-        description="Show the baked image through new '(Baked)' materials, which export cleanly "
-        "(Clear gives yours back)",
     )
 
     def _attribute(self, obj) -> str:

@@ -48,7 +48,7 @@ def has_window(context) -> bool:
 
 
 # events a running job lets through to the viewport (looking around is fine; editing is not)
-_NAVIGATION = {
+NAVIGATION = {
     'MOUSEMOVE',
     'INBETWEEN_MOUSEMOVE',
     'MIDDLEMOUSE',
@@ -270,7 +270,7 @@ class SurfaceCoordsOperator:
             self._show(context)
             return {'RUNNING_MODAL'}
         if event.type != 'TIMER':
-            return {'PASS_THROUGH'} if event.type in _NAVIGATION else {'RUNNING_MODAL'}
+            return {'PASS_THROUGH'} if event.type in NAVIGATION else {'RUNNING_MODAL'}
         if not job.done:
             self._show(context)
             return {'RUNNING_MODAL'}

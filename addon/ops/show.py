@@ -85,8 +85,8 @@ class MESH_OT_surface_coords_show(SurfaceCoordsOperator, bpy.types.Operator):
         name="Switch Viewport",
         default=False,
         options=SKIP,
-        description="Switch the 3D view this runs from to Material Preview (Solid with attribute colors "
-        "without the heat map material); Clear puts its shading back",
+        description="Switch this 3D view to Material Preview (Solid with attribute colors without the "
+        "heat map material)",
     )
     use_material: BoolProperty(
         name="Heat Map Material",
