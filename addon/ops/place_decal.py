@@ -13,7 +13,7 @@ import time
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty
+from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty
 
 from ... import core
 from .. import arguments, coords, meshdata, names, ownership
@@ -22,10 +22,11 @@ from ..outputs import decal_edge, decal_handle, decal_records, mesh_decal
 from . import decal_image, placing
 from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator
 from .decal_look import DecalLook, draw_look
+from .decal_shape import DecalShape
 
 
 class MESH_OT_surface_coords_place_decal(
-    decal_image.FileSelect, DecalLook, SurfaceCoordsOperator, bpy.types.Operator
+    decal_image.FileSelect, DecalShape, DecalLook, SurfaceCoordsOperator, bpy.types.Operator
 ):
     bl_description = (
         "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
@@ -34,13 +35,6 @@ class MESH_OT_surface_coords_place_decal(
     bl_label = "Place Decal"
     reads_selection = False
 
-    shape: EnumProperty(
-        options=SKIP,
-        name="Shape",
-        items=placing.SHAPES,
-        default="RECTANGLE",
-        description="Outline of the decal",
-    )
     checked = (
         ("sides", "whole", 3, 64),
         ("width", "length"),
@@ -50,34 +44,6 @@ class MESH_OT_surface_coords_place_decal(
         ("location", "vector"),
         ("max_distance", "distance"),
         ("decal", "whole", -1),
-    )
-    sides: IntProperty(
-        name="Corners", default=6, soft_min=3, soft_max=64, description="Corners of a regular polygon decal"
-    )
-    width: FloatProperty(
-        name="Width",
-        default=0.2,
-        soft_min=1e-6,
-        soft_max=10.0,
-        subtype='DISTANCE',
-        unit='LENGTH',
-        description="Width of the decal measured along the surface (a regular polygon's diameter)",
-    )
-    height: FloatProperty(
-        name="Height",
-        default=0.2,
-        soft_min=1e-6,
-        soft_max=10.0,
-        subtype='DISTANCE',
-        unit='LENGTH',
-        description="Height of the decal measured along the surface",
-    )
-    rotation: FloatProperty(
-        options=SKIP,
-        name="Rotation",
-        default=0.0,
-        subtype='ANGLE',
-        description="Angle of the decal about the surface normal, from the object's X axis",
     )
     offset: FloatVectorProperty(
         options=SKIP,
@@ -132,13 +98,6 @@ class MESH_OT_surface_coords_place_decal(
         default=-1,
         soft_min=-1,
         description="Number of the decal to place again (-1: add a new decal and keep the others)",
-    )
-    output: EnumProperty(
-        options=SKIP,
-        name="Output",
-        items=placing.OUTPUTS,
-        default="MESH",
-        description="What shows the decal: its own child object, or layers on the object's materials",
     )
     handle: BoolProperty(
         options=SKIP,

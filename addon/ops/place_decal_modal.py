@@ -13,13 +13,13 @@ import math
 
 import bpy
 import numpy as np
-from bpy.props import EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
+from bpy.props import FloatVectorProperty, StringProperty
 
 from ..errors import UserError
 from ..outputs import decal_records
-from . import base, decal_image, placing
+from . import base, decal_image
+from .decal_shape import DecalShape
 
-_SKIP = {'SKIP_SAVE'}
 #: each wheel step or bracket key scales the decal by this factor
 SIZE_STEP = 1.1
 #: each Ctrl+wheel step turns the decal by this angle (radians)
@@ -86,7 +86,7 @@ def _draw_outline(op, _context):
     gpu.state.line_width_set(1.0)
 
 
-class MESH_OT_surface_coords_place_decal_click(base.SurfaceCoordsOperator, bpy.types.Operator):
+class MESH_OT_surface_coords_place_decal_click(DecalShape, base.SurfaceCoordsOperator, bpy.types.Operator):
     bl_description = (
         "Place a decal where you click on the active mesh, its outline following the mouse (wheel: size)"
     )
@@ -96,41 +96,6 @@ class MESH_OT_surface_coords_place_decal_click(base.SurfaceCoordsOperator, bpy.t
     # a redo re-places at the clicked point with what the user tunes
     redo_rows = ("shape", "sides", "width", "height", "rotation", "output", "image_name")
 
-    shape: EnumProperty(
-        options=_SKIP,
-        name="Shape",
-        items=placing.SHAPES,
-        default="RECTANGLE",
-        description="Outline of the decal",
-    )
-    sides: IntProperty(
-        name="Corners", default=6, min=3, max=64, description="Corners of a regular polygon decal"
-    )
-    width: FloatProperty(
-        name="Width",
-        default=0.2,
-        min=1e-6,
-        soft_max=10.0,
-        subtype='DISTANCE',
-        unit='LENGTH',
-        description="Width of the decal measured along the surface (a regular polygon's diameter)",
-    )
-    height: FloatProperty(
-        name="Height",
-        default=0.2,
-        min=1e-6,
-        soft_max=10.0,
-        subtype='DISTANCE',
-        unit='LENGTH',
-        description="Height of the decal measured along the surface",
-    )
-    rotation: FloatProperty(
-        options=_SKIP,
-        name="Rotation",
-        default=0.0,
-        subtype='ANGLE',
-        description="Angle of the decal about the surface normal, from the object's X axis",
-    )
     location: FloatVectorProperty(
         options={'SKIP_SAVE', 'HIDDEN'},
         name="Location",
@@ -139,15 +104,8 @@ class MESH_OT_surface_coords_place_decal_click(base.SurfaceCoordsOperator, bpy.t
         unit='LENGTH',
         description="World-space point that was clicked",
     )
-    output: EnumProperty(
-        options=_SKIP,
-        name="Output",
-        items=placing.OUTPUTS,
-        default="MESH",
-        description="What shows the decal: its own child object, or layers on the object's materials",
-    )
     image_name: StringProperty(
-        options=_SKIP,
+        options=base.SKIP,
         name="Image",
         default="",
         description="Image to show (empty: the panel's image, else a generated color grid)",
