@@ -8,6 +8,9 @@ occur exactly once in its file (tests/core/test_mutants_apply.py checks it).
 BAKE = "tests/addon/test_addon_bake.py"
 GLTF = "tests/addon/test_addon_bake_gltf.py"
 SPHERE = f"{GLTF}::test_baked_decals_survive_a_gltf_round_trip_on_a_uv_sphere"
+MESH_GLTF = f"{GLTF}::test_baked_mesh_decals_survive_a_gltf_round_trip_in_their_stacking_order"
+MIXED_GLTF = f"{GLTF}::test_a_mesh_decal_over_a_material_decal_survives_a_gltf_round_trip"
+MESH = "tests/addon/test_addon_bake_mesh_decal.py"
 
 ADDON = [
     (
@@ -27,8 +30,8 @@ ADDON = [
         [
             (
                 "addon/outputs/bake.py",
-                "        rgb = srgb_encode(self.pixels[0][:, :3])\n",
-                "        rgb = np.clip(self.pixels[0][:, :3], 0.0, 1.0)\n",
+                "        rgb = srgb_encode(rgb)\n",
+                "        rgb = np.clip(rgb, 0.0, 1.0)\n",
             )
         ],
         [SPHERE],
@@ -129,5 +132,100 @@ ADDON = [
             )
         ],
         [f"{BAKE}::test_smart_uv_from_edit_mode_keeps_the_selection_hidden_faces_and_mode"],
+    ),
+    (
+        "bake: a mesh decal's UVs written on the target upside down (V flipped)",
+        [
+            (
+                "addon/outputs/bake_decals.py",
+                "    out[loops] = uv.reshape(-1, 2)\n",
+                "    out[loops] = uv.reshape(-1, 2) * (1, -1) + (0, 1)\n",
+            )
+        ],
+        [MESH_GLTF],
+    ),
+    (
+        "bake: a mesh decal laid over without its alpha",
+        [
+            (
+                "addon/outputs/bake_decals.py",
+                "    a = np.clip(alpha, 0.0, 1.0)[:, None]\n",
+                "    a = np.ones_like(alpha)[:, None]\n",
+            )
+        ],
+        [MESH_GLTF],
+    ),
+    (
+        "bake: the mesh decals laid over in reverse order",
+        [
+            (
+                "addon/outputs/bake.py",
+                "        for color, alpha in decals:\n            rgb =",
+                "        for color, alpha in decals[::-1]:\n            rgb =",
+            )
+        ],
+        [MESH_GLTF],
+    ),
+    (
+        "bake: a mesh decal's colour read from the pass before it (the materials' look)",
+        [
+            (
+                "addon/outputs/bake.py",
+                "(self.pixels[n + 2 * j][:, :3], self.pixels[n + 2 * j + 1][:, 0])",
+                "(self.pixels[n + 2 * j - 1][:, :3], self.pixels[n + 2 * j + 1][:, 0])",
+            )
+        ],
+        [MIXED_GLTF],
+    ),
+    (
+        "bake: the temporary UV map of a mesh decal's UVs left on the target",
+        [
+            (
+                "addon/outputs/bake.py",
+                "        bake_decals.remove_temp_uv(obj.data, self.temp_uv)\n",
+                "        pass\n",
+            )
+        ],
+        [f"{MESH}::test_a_mesh_decal_bake_gives_back_what_it_changed_and_leaves_no_uv_map_behind"],
+    ),
+    (
+        "bake: the temporary UV map made the active one",
+        [
+            (
+                "addon/outputs/bake_decals.py",
+                "    me.uv_layers.new(name=name, do_init=False)\n    _set_active(me, active, render)\n",
+                "    me.uv_layers.active = me.uv_layers.new(name=name, do_init=False)\n",
+            )
+        ],
+        [f"{MESH}::test_a_mesh_decal_bake_gives_back_what_it_changed_and_leaves_no_uv_map_behind"],
+    ),
+    (
+        "bake: Replace Material leaves the baked mesh decals shown (the decal shows twice)",
+        [
+            (
+                "addon/ops/bake.py",
+                "        hidden = bake_material.hide_baked_decals([ob for ob, _ in job.mesh_decals])\n",
+                "        hidden = []\n",
+            )
+        ],
+        [MESH_GLTF],
+    ),
+    (
+        "bake: the mesh decals hidden by a bake not shown again when the baked materials go",
+        [("addon/outputs/bake_material.py", "    show_baked_decals(obj)\n    ours =", "    ours =")],
+        [f"{MESH}::test_replace_material_hides_the_baked_mesh_decals_until_the_baked_materials_go"],
+    ),
+    (
+        "bake: a stale mesh decal baked where its faces no longer are",
+        [
+            (
+                "addon/outputs/bake_decals.py",
+                '        rec.get("local_fingerprint", mesh_decal.mesh_checksum(me))'
+                " != mesh_decal.mesh_checksum(me)\n"
+                "        or src_attr is None\n",
+                "        src_attr is None\n",
+            )
+        ],
+        [f"{MESH}::test_bake_refuses_a_stale_or_hidden_mesh_decal_with_a_message_and_writes_nothing"],
     ),
 ]

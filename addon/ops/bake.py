@@ -13,7 +13,7 @@ from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 
 from .. import jobs, names, ownership
 from ..errors import UserError
-from ..outputs import bake, bake_material, decal_records, heatmap_material, materials, mesh_decal
+from ..outputs import bake, bake_decals, bake_material, heatmap_material, materials
 from . import base
 
 _SKIP = {'SKIP_SAVE'}
@@ -48,18 +48,20 @@ def shown_materials(obj) -> list:
     return got
 
 
-def decal_sources(obj) -> list:
-    """The decal materials each slot shows (:func:`shown_materials`); UserError when there is none."""
-    got = shown_materials(obj)
-    if not any(m is not None and m.get(materials.DECAL_TAG) for m in got):
-        if any(mesh_decal.find(obj, k) is not None for k in decal_records.decals_of(obj.data)):
-            raise UserError(
-                f"'{obj.name}' has only mesh decals (objects of their own, which export to glTF as they are);"
-                " to bake a decal into its texture, place it as a material layer (Place Decal's Output:"
-                " Material Layer)"
-            )
-        raise UserError(f"Place a decal on '{obj.name}' first (Place Decal or Decal): it shows none to bake")
-    return got
+def has_material_decal(obj) -> bool:
+    return any(m is not None and m.get(materials.DECAL_TAG) for m in shown_materials(obj))
+
+
+def decal_sources(obj) -> tuple:
+    """What Bake Decals bakes on ``obj``: (the material each slot shows (:func:`shown_materials`), the
+    mesh decals laid over them, notes on mesh decals left out); UserError when it shows no decal."""
+    meshes, notes = bake_decals.baked_mesh_decals(obj)
+    if not (meshes or has_material_decal(obj)):
+        raise UserError(
+            f"Place a decal on '{obj.name}' first (Place Decal or Decal): it shows none to bake"
+            + "".join(f"; {n}" for n in notes)
+        )
+    return shown_materials(obj), meshes, notes
 
 
 def color_sources(obj) -> list:
@@ -77,8 +79,8 @@ def draw_buttons(layout, obj) -> None:
     if obj is None or obj.type != "MESH":
         return
     row = layout.row(align=True)
-    shown = shown_materials(obj)
-    if any(m is not None and m.get(materials.DECAL_TAG) for m in shown):
+    decals = has_material_decal(obj) or bool(bake_decals.baked_mesh_decals(obj)[0])
+    if decals:
         row.operator("object.surface_coords_bake_decals", text="Bake Decals", icon="RENDER_STILL")
     colors = color_sources(obj)
     if colors:
@@ -86,7 +88,7 @@ def draw_buttons(layout, obj) -> None:
         op.source = "HEAT_MAP" if colors == ["HEAT_MAP"] else "ATTRIBUTE"
         if op.source == "ATTRIBUTE":
             op.attribute = names.COLORS_ATTR if names.COLORS_ATTR in colors else colors[0]
-    if not (colors or any(m is not None and m.get(materials.DECAL_TAG) for m in shown)):
+    if not (colors or decals):
         layout.label(text="Bake: place a decal, or run Interpolate Colors or Visualize Coordinate first")
 
 
@@ -156,8 +158,8 @@ class _BakeOperator(base.SurfaceCoordsOperator):
         job = self._job_bake = self.make_bake(context)
         try:
             job.begin()
-            for i in range(len(job.looks)):
-                progress(i / len(job.looks))
+            for i in range(len(job.passes)):
+                progress(i / len(job.passes))
                 self._bake_pass(job, i, invoke=False)
             return self._done(job)
         except BaseException:
@@ -183,7 +185,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
             if job.made_uv
             else []
         )
-        notes += self.after(context=None, job=job, image=img)
+        notes += job.notes + self.after(context=None, job=job, image=img)
         where = (
             f"saved as {img.filepath_raw}"
             if img.packed_file is None and img.filepath_raw
@@ -277,7 +279,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
             if "complete" not in self._events:
                 raise UserError(f"Cycles' bake of '{job.obj.name}' stopped without a result: see the console")
             job.end_pass(self._pass)
-            for i in range(self._pass + 1, len(job.looks)):
+            for i in range(self._pass + 1, len(job.passes)):
                 self._bake_pass(job, i, invoke=False)
             result = self._done(job)
         except Exception as ex:
@@ -321,8 +323,8 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
     def make_bake(self, context):
         obj = context.active_object
         _check_mesh(obj)
-        sources = decal_sources(obj)
-        return bake.Bake(
+        sources, meshes, notes = decal_sources(obj)
+        job = bake.Bake(
             context,
             obj,
             sources,
@@ -331,15 +333,27 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
             samples=self.samples,
             uv_map=self.uv_map,
             transparent=self.background == "TRANSPARENT",
+            mesh_decals=meshes,
         )
+        job.notes = (
+            [f"mesh decals {', '.join(repr(ob.name) for ob, _ in meshes)} laid over"] if meshes else []
+        ) + notes
+        return job
 
     def after(self, context, job, image):
         if not self.replace_material:
             return []
         made = bake_material.replace_with_baked(job.obj, image, job.uv_name, job.transparent)
-        return [
+        notes = [
             f"its slots show {', '.join(repr(m.name) for m in made[:3])} (Clear gives your materials back)"
         ]
+        hidden = bake_material.hide_baked_decals([ob for ob, _ in job.mesh_decals])
+        if hidden:
+            notes.append(
+                f"the mesh decals {', '.join(repr(n) for n in hidden)} are hidden, not to show twice (glTF "
+                "exports hidden objects too: tick Include > Visible Objects; Clear shows them again)"
+            )
+        return notes
 
 
 class OBJECT_OT_surface_coords_bake_colors(_BakeOperator, bpy.types.Operator):

@@ -3,11 +3,13 @@
 
 A :class:`Bake` holds one bake of one object, in steps the operators (:mod:`..ops.bake`) drive:
 ``begin`` (what Cycles needs: render engine, samples, the object alone selected, a UV map; every
-change remembered), one ``start_pass`` per look (the slots show temporary emission copies,
-:mod:`.bake_material`), Cycles' own ``object.bake`` of Emit in between, ``end_pass`` (the pixels
-kept), then ``finish`` (the result written into the output image, everything given back) or ``abort``
-(everything given back, nothing written). Cycles bakes into temporary float images; only a finished
-bake touches the output image, so a failed or cancelled one leaves the last result as it was.
+change remembered), one ``start_pass`` per pass (the slots show temporary emission copies,
+:mod:`.bake_material`): each look of the object's own materials, then each mesh decal's colour and
+alpha read through a temporary UV map on the object (:mod:`.bake_decals`); Cycles' own ``object.bake``
+of Emit in between, ``end_pass`` (the pixels kept), then ``finish`` (the passes composited and written
+into the output image, everything given back) or ``abort`` (everything given back, nothing written).
+Cycles bakes into temporary float images; only a finished bake touches the output image, so a failed
+or cancelled one leaves the last result as it was.
 
 The output image "<object> SurfaceBake" is ours (tagged): a bake of the same object writes it again;
 a user's image of that name is never touched (Blender numbers ours). It is saved as PNG next to the
@@ -21,7 +23,7 @@ import numpy as np
 
 from .. import names, ownership
 from ..errors import UserError
-from . import bake_material, bake_uv
+from . import bake_decals, bake_material, bake_uv, mesh_decal
 
 BAKE_UV = "SurfaceBake"
 IMAGE_SUFFIX = " SurfaceBake"
@@ -137,7 +139,10 @@ class Bake:
 
     ``sources``: one per material slot (or one when there is none): a material (its emission copy is
     baked), or a colour attribute's name. ``transparent``: the decals alone on a transparent background
-    (two passes: colour over black, and coverage), else one pass of the whole look."""
+    (two passes: colour over black, and coverage), else one pass of the whole look. ``mesh_decals``:
+    [(decal object, its material)] laid over that in this order, two passes each (colour, alpha); each
+    one's UVs on the object's corners are read here, so that a stale one is refused before anything
+    changes."""
 
     def __init__(
         self,
@@ -151,13 +156,18 @@ class Bake:
         uv_map="",
         transparent=False,
         suffix=IMAGE_SUFFIX,
+        mesh_decals=(),
     ):
         self.context, self.obj, self.sources = context, obj, list(sources)
         self.resolution, self.margin, self.samples = int(resolution), int(margin), int(samples)
         self.uv_map, self.transparent, self.suffix = uv_map, bool(transparent), suffix
         self.looks = ["PREMULT", "ALPHA"] if transparent else ["LOOK"]
-        self.uv_name, self.uv_note, self.made_uv = "", "", ""
-        self.pixels = []
+        self.mesh_decals = list(mesh_decals)
+        self.passes = [(look, None) for look in self.looks] + [
+            (look, j) for j in range(len(self.mesh_decals)) for look in ("LOOK", "OPACITY")
+        ]
+        self.uv_name, self.uv_note, self.made_uv, self.temp_uv = "", "", "", ""
+        self.pixels, self.notes = [], []
         self._saved = None
         self._temp_materials = []
         self._target = None
@@ -165,6 +175,13 @@ class Bake:
         self.uv_name, why = choose_uv(obj, uv_map)  # refused here, before anything is changed
         if not self.uv_name:
             self.uv_note = why
+        self._decal_uv = [bake_decals.loop_uv(obj, ob) for ob, _ in self.mesh_decals]
+        more = int(not self.uv_name) + int(bool(self.mesh_decals))
+        if len(obj.data.uv_layers) + more > names.MAX_UV_MAPS:
+            raise UserError(
+                f"Remove a UV map first, or name one in uv_map: '{obj.name}' has {len(obj.data.uv_layers)} "
+                f"UV maps, and the bake needs {more} more (Blender holds {names.MAX_UV_MAPS})"
+            )
 
     # ---- what the bake changes, and gives back ----
 
@@ -190,6 +207,8 @@ class Bake:
         scene.cycles.samples = self.samples
         if not self.uv_name:
             self.uv_name = self.made_uv = smart_uv(obj, min(0.05, 2.0 * self.margin / self.resolution))
+        if self.mesh_decals:
+            self.temp_uv = bake_decals.add_temp_uv(obj.data)
         if len(obj.material_slots) == 0:  # the emission copies need a slot: one, taken away again after
             obj.data.materials.append(None)
             self._added_slot = True
@@ -200,8 +219,12 @@ class Bake:
 
     def start_pass(self, i: int) -> None:
         """Show pass ``i``'s emission copies (one per distinct source) in the slots."""
+        bake_material.set_slot_state(self.obj, self._saved["slots"])  # the last pass's copies unused
         self._drop_temp_materials()
-        look = self.looks[i]
+        look, j = self.passes[i]
+        if j is not None:
+            self._start_mesh_decal_pass(look, j)
+            return
         copies = {}
         for slot, src in zip(self.obj.material_slots, self._slot_sources(), strict=False):
             key = src.name if isinstance(src, bpy.types.Material) else f"attr:{src}"
@@ -215,6 +238,20 @@ class Bake:
                 self._temp_materials.append(copies[key])
             slot.link = "OBJECT"
             slot.material = copies[key]
+
+    def _start_mesh_decal_pass(self, look, j):
+        """Every slot shows mesh decal ``j``'s material (its colour, or its alpha for ``OPACITY``), read
+        through the temporary UV map that holds its UVs."""
+        me = self.obj.data
+        me.uv_layers[self.temp_uv].uv.foreach_set("vector", self._decal_uv[j].ravel())
+        me.update()
+        mat = bake_material.emission_copy(
+            self.mesh_decals[j][1], self._bake_image, look, uv_maps={mesh_decal.UV_NAME: self.temp_uv}
+        )
+        self._temp_materials.append(mat)
+        for slot in self.obj.material_slots:
+            slot.link = "OBJECT"
+            slot.material = mat
 
     def _slot_sources(self):
         n = len(self.obj.material_slots)
@@ -247,6 +284,8 @@ class Bake:
         obj, scene = self.obj, self.context.scene
         bake_material.set_slot_state(obj, saved["slots"])
         self._drop_temp_materials()
+        bake_decals.remove_temp_uv(obj.data, self.temp_uv)
+        self.temp_uv = ""
         if self._added_slot:
             with bpy.context.temp_override(object=obj, active_object=obj):
                 obj.active_material_index = 0
@@ -282,12 +321,24 @@ class Bake:
     # ---- the result ----
 
     def composed(self) -> np.ndarray:
-        """(texels, 4) float: the output image's stored values (sRGB-encoded colour, straight alpha)."""
+        """(texels, 4) float: the output image's stored values (sRGB-encoded colour, straight alpha):
+        the materials' passes, each mesh decal's colour laid over them with its alpha, in order."""
+        n = len(self.looks)
+        decals = [
+            (self.pixels[n + 2 * j][:, :3], self.pixels[n + 2 * j + 1][:, 0])
+            for j in range(len(self.mesh_decals))
+        ]
         if self.transparent:
             premult, cover = self.pixels[0][:, :3], np.clip(self.pixels[1][:, 0], 0.0, 1.0)
+            for color, alpha in decals:  # premultiplied colour and coverage, each laid "over"
+                premult = bake_decals.over(premult, color, alpha)
+                cover = bake_decals.over(cover[:, None], np.ones((len(cover), 1)), alpha)[:, 0]
             straight = np.where(cover[:, None] > 1e-4, premult / np.maximum(cover[:, None], 1e-4), 0.0)
             return np.column_stack([srgb_encode(straight), cover]).astype(np.float32)
-        rgb = srgb_encode(self.pixels[0][:, :3])
+        rgb = self.pixels[0][:, :3]
+        for color, alpha in decals:
+            rgb = bake_decals.over(rgb, color, alpha)
+        rgb = srgb_encode(rgb)
         return np.column_stack([rgb, np.ones(len(rgb))]).astype(np.float32)
 
     def finish(self):

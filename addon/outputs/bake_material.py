@@ -9,17 +9,19 @@ not an input (a node group, a volume) gives the material's viewport colour. Thre
 
 * ``LOOK``: the object's colour with every decal laid over it;
 * ``PREMULT``: the decals alone over black (colour times coverage);
-* ``ALPHA``: the decals' coverage as grey (1 inside a decal, 0 outside; layers composite "over").
+* ``ALPHA``: the decals' coverage as grey (1 inside a decal, 0 outside; layers composite "over");
+* ``OPACITY``: a mesh decal material's own alpha as grey (its BSDF's Alpha input).
 
 The result material "<material> (Baked)" is a Principled BSDF whose Base Color is the baked image on
 the bake's UV map: what glTF, FBX and game engines read. It goes into object-linked slots; the slots'
 state before is kept by pointer and :func:`remove_baked` (Clear, or before a decal or heat map is laid
-again) puts it back exactly.
+again) puts it back exactly. The mesh decals a baked material holds are hidden meanwhile (they would
+show twice), and shown again with the slots.
 """
 
 import bpy
 
-from .. import ownership
+from .. import names, ownership
 
 BAKED_TAG = "surface_coords_baked"
 BAKED_SUFFIX = " (Baked)"
@@ -27,7 +29,8 @@ LAYER_PROP = "surface_coords_layer"  # on a decal layer's mix node (materials.LA
 SLOTS_PROP = "surface_coords_bake_slots"  # on the object: each slot's link before the baked material
 SLOT_MATERIALS_PROP = "surface_coords_bake_slot_materials"  # on the object: {slot: object-level material}
 ADDED_SLOT_PROP = "surface_coords_bake_added_slot"
-LOOKS = ("LOOK", "PREMULT", "ALPHA")
+HIDDEN_PROP = "surface_coords_bake_hidden"  # on a mesh decal hidden by Replace Material: (hidden, render)
+LOOKS = ("LOOK", "PREMULT", "ALPHA", "OPACITY")
 
 
 def _socket(sockets, name, kind):
@@ -99,6 +102,14 @@ def _color_of(nt, mat, sock, look, depth=0):
     return _rgb(nt, tuple(mat.diffuse_color))
 
 
+def _opacity_of(nt, sock):
+    """A grey socket for the alpha of shader output ``sock``: its BSDF's Alpha input, else opaque."""
+    got = sock.node.inputs.get("Alpha") if sock is not None else None
+    if got is None or got.type != "VALUE":
+        return _rgb(nt, (1.0, 1.0, 1.0))
+    return _input_value(nt, got)
+
+
 def _output_node(nt):
     outs = [n for n in nt.nodes if n.bl_idname == "ShaderNodeOutputMaterial"]
     return next((n for n in outs if getattr(n, "is_active_output", False)), outs[0] if outs else None)
@@ -114,11 +125,13 @@ def _new_material(name):
     return mat
 
 
-def emission_copy(source, image, look="LOOK", attribute=""):
+def emission_copy(source, image, look="LOOK", attribute="", uv_maps=None):
     """A temporary material that emits the colour ``source`` shows (a copy: ``source`` is not edited),
     with an Image Texture node of ``image`` active (Cycles bakes into the active image node).
 
-    ``source``: a material, or None with ``attribute``: the colour attribute ``attribute`` emitted."""
+    ``source``: a material, or None with ``attribute``: the colour attribute ``attribute`` emitted.
+    ``uv_maps``: {UV map: UV map} the copy's UV Map nodes read instead (a mesh decal's material read
+    on the target)."""
     if source is not None and source.node_tree is not None:
         mat = source.copy()
     else:
@@ -129,6 +142,9 @@ def emission_copy(source, image, look="LOOK", attribute=""):
     if out is None:
         out = nt.nodes.new("ShaderNodeOutputMaterial")
     surf = out.inputs["Surface"]
+    for n in nt.nodes:
+        if n.bl_idname == "ShaderNodeUVMap" and uv_maps and n.uv_map in uv_maps:
+            n.uv_map = uv_maps[n.uv_map]
     if attribute:
         node = nt.nodes.new("ShaderNodeAttribute")
         node.attribute_type = "GEOMETRY"
@@ -136,6 +152,8 @@ def emission_copy(source, image, look="LOOK", attribute=""):
         color = node.outputs["Color"]
     elif source is None or source.node_tree is None:
         color = _rgb(nt, tuple(source.diffuse_color) if source is not None else (0.8, 0.8, 0.8))
+    elif look == "OPACITY":
+        color = _opacity_of(nt, surf.links[0].from_socket if surf.is_linked else None)
     else:
         color = _color_of(nt, source, surf.links[0].from_socket if surf.is_linked else None, look)
     emit = nt.nodes.new("ShaderNodeEmission")
@@ -235,9 +253,38 @@ def replace_with_baked(obj, image, uv_name, transparent=False) -> list:
     return list(made.values())
 
 
+def hide_baked_decals(obs) -> list:
+    """Hide the mesh decal objects ``obs`` (viewport and render) that a baked material now shows, each
+    one's visibility before kept for :func:`show_baked_decals`. Returns their names."""
+    for ob in obs:
+        if HIDDEN_PROP not in ob:
+            ob[HIDDEN_PROP] = [int(ob.hide_get()), int(ob.hide_render)]
+        try:
+            ob.hide_set(True)
+        except RuntimeError:  # not in the view layer: its render visibility still goes
+            pass
+        ob.hide_render = True
+    return [ob.name for ob in obs]
+
+
+def show_baked_decals(owner) -> None:
+    """Give ``owner``'s mesh decals hidden by :func:`hide_baked_decals` their visibility back."""
+    for ob in bpy.data.objects:
+        if HIDDEN_PROP in ob and ob.get(names.OWNER_PROP) == owner:
+            hidden, render = (bool(v) for v in ob[HIDDEN_PROP])
+            del ob[HIDDEN_PROP]
+            try:
+                ob.hide_set(hidden)
+            except RuntimeError:
+                pass
+            ob.hide_render = render
+
+
 def remove_baked(obj) -> list:
-    """Undo :func:`replace_with_baked`: slots as they were, our baked materials deleted once unused (one
-    the user renamed is theirs: kept). Returns the names of the removed materials."""
+    """Undo :func:`replace_with_baked`: slots as they were, the mesh decals shown again, our baked
+    materials deleted once unused (one the user renamed is theirs: kept). Returns the names of the
+    removed materials."""
+    show_baked_decals(obj)
     ours = baked_materials(obj)
     if SLOTS_PROP not in obj:
         return []

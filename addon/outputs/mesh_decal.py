@@ -65,7 +65,9 @@ def vertex_normals(V, F):
     return out / np.where(length > 0, length, 1.0)
 
 
-def _read_faces(me):
+def read_faces(me):
+    """The mesh's faces as arrays: (loop start (P,), loop total (P,), vertex of each corner (L,), smooth
+    (P,) bool)."""
     P = len(me.polygons)
     start = np.empty(P, np.int32)
     total = np.empty(P, np.int32)
@@ -82,7 +84,7 @@ def decal_geometry(geom, me, uv, has_uv, inside):
     """The decal mesh in the target's local space, as arrays: (vertices (N, 3), per-corner vertex
     (L,), face sizes (P,), per-corner UV (L, 2), source vertex (N,), inside (N,) bool, smooth (P,),
     offset (world units)). ``uv`` (M, 2), ``has_uv`` and ``inside`` (M,) per target vertex."""
-    start, total, lv, smooth = _read_faces(me)
+    start, total, lv, smooth = read_faces(me)
     faces = faces_under(start, total, lv, has_uv)
     if len(faces) == 0:
         return None

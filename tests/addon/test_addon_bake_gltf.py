@@ -1,8 +1,10 @@
 """Bake Decals to glTF and back: two decals of known images on a UV sphere and on Spot (a shared scan
-mesh without a UV map: Smart UV Project), baked, exported with Blender's glTF exporter, read back by
-a reader of our own (sc_gltf: JSON, accessors, PNG through zlib) and sampled at the glTF texture
-coordinates of vertices whose decal UV is known. The reference is the decal image's own texels and the
-user's base colour, encoded to sRGB here; vertices are matched by position, not by index."""
+mesh without a UV map: Smart UV Project), as material layers, as mesh decals (Place Decal's default) or
+one of each, baked, exported with Blender's glTF exporter, read back by a reader of our own (sc_gltf:
+JSON, accessors, PNG through zlib) and sampled at the glTF texture coordinates of vertices whose decal
+UV is known. The reference is the decal image's own texels at the decal UVs the target's layers or the
+mesh decal object hold (read here, per target vertex), and the user's base colour, encoded to sRGB
+here; vertices are matched by position, not by index."""
 
 from sc_harness import in_blender
 
@@ -66,7 +68,7 @@ def expected_decal(uv, k):
     return cols[q], away
 
 
-def place_two_decals(ob, spots, size):
+def place_two_decals(ob, spots, size, outputs=("MATERIAL", "MATERIAL")):
     import bpy
     import sc_blender as B
 
@@ -74,10 +76,46 @@ def place_two_decals(ob, spots, size):
     B.activate(ob)
     for k, p in enumerate(spots):
         got = bpy.ops.mesh.surface_coords_place_decal(
-            output="MATERIAL", use_cursor=False, location=p, width=size, height=size, image_name=imgs[k].name
+            output=outputs[k], use_cursor=False, location=p, width=size, height=size, image_name=imgs[k].name
         )
         assert got == {"FINISHED"}
     return imgs
+
+
+def mesh_decal_object(ob, k):
+    import bpy
+
+    return next(
+        o
+        for o in bpy.data.objects
+        if o.get("surface_coords_helper") == "mesh_decal"
+        and o.get("surface_coords_owner") == ob
+        and o.get("surface_coords_decal_id") == k
+    )
+
+
+def decal_layers(ob, k, output):
+    """(decal UV (M, 2), inside (M,) bool, has a decal UV (M,) bool) of decal ``k`` per vertex of ``ob``:
+    from the object's own layers (a material decal) or from its mesh decal object, whose vertices name
+    their vertex of ``ob`` (``surface_coord_vertex``) and whose corners hold the decal UVs."""
+    import numpy as np
+    import sc_blender as B
+
+    M = len(ob.data.vertices)
+    if output == "MATERIAL":
+        uv_name, mask, has = B.ext("addon.names").decal_layers(k)
+        return (
+            B.uv_by_vertex(ob, uv_name),
+            B.attr(ob, mask)[0].ravel().astype(bool),
+            B.attr(ob, has)[0].ravel().astype(bool),
+        )
+    d = mesh_decal_object(ob, k)
+    src = B.attr(d, "surface_coord_vertex")[0].ravel().astype(np.int64)
+    uv, inside, has = np.full((M, 2), np.nan), np.zeros(M, bool), np.zeros(M, bool)
+    uv[src] = B.uv_by_vertex(d, "SurfaceDecal")
+    inside[src] = B.attr(d, "surface_coord_decal_inside")[0].ravel().astype(bool)
+    has[src] = True
+    return uv, inside, has
 
 
 # barycentric sample points per triangle: the centroid and six points towards the corners and edges
@@ -92,24 +130,20 @@ BARY = (
 )
 
 
-def check_glb(path, ob, size):
+def check_glb(path, ob, size, layers):
     """Read the .glb at ``path`` back and compare its base-colour texture with the decal images and the
     base colour, at surface points of every glTF triangle (their glTF UVs and their decal UVs are the
-    same barycentric mix of the triangle's corners: both are linear on a triangle)."""
+    same barycentric mix of the triangle's corners: both are linear on a triangle). ``layers``: each
+    decal's (UV, inside, has UV) per vertex (:func:`decal_layers`)."""
     import numpy as np
     import sc_blender as B
     import sc_gltf
 
     glb = sc_gltf.Glb(path)
+    assert len(glb.json["meshes"]) == 1, "the export holds more than the baked object"
     V = B.positions(ob)
-    decal_uv = [B.uv_by_vertex(ob, "SurfaceDecal"), B.uv_by_vertex(ob, "SurfaceDecal.1")]
-    inside = [
-        B.attr(ob, "surface_coord_decal_inside")[0].ravel().astype(bool),
-        B.attr(ob, "surface_coord_decal_inside_1")[0].ravel().astype(bool),
-    ]
-    has_uv = B.attr(ob, "surface_coord_decal_uv")[0].ravel().astype(bool) | B.attr(
-        ob, "surface_coord_decal_uv_1"
-    )[0].ravel().astype(bool)
+    decal_uv, inside = [lay[0] for lay in layers], [lay[1] for lay in layers]
+    has_uv = layers[0][2] | layers[1][2]
     centres = [V[inside[k]].mean(0) for k in range(2)]
     W = np.array(BARY)
     decal_err, out_err = [[], []], []
@@ -157,7 +191,7 @@ def check_glb(path, ob, size):
     return glb
 
 
-def round_trip(tmp, ob, spots, size, resolution=256):
+def round_trip(tmp, ob, spots, size, resolution=256, outputs=("MATERIAL", "MATERIAL")):
     import os
 
     import bpy
@@ -165,7 +199,8 @@ def round_trip(tmp, ob, spots, size, resolution=256):
     import sc_blender as B
 
     _user_material(ob)
-    place_two_decals(ob, spots, size)
+    place_two_decals(ob, spots, size, outputs)
+    layers = [decal_layers(ob, k, outputs[k]) for k in range(2)]
     B.activate(ob)
     got = bpy.ops.object.surface_coords_bake_decals(
         resolution=resolution, samples=2, margin=4, replace_material=True
@@ -177,7 +212,7 @@ def round_trip(tmp, ob, spots, size, resolution=256):
     path = os.path.join(tmp, f"{ob.name}.glb")
     B.activate(ob)
     assert bpy.ops.export_scene.gltf(filepath=path, export_format="GLB", use_selection=True) == {"FINISHED"}
-    check_glb(path, ob, size)
+    check_glb(path, ob, size, layers)
     # Blender's importer finds the baked texture on the mesh again, with the same texels
     before = set(bpy.data.objects)
     assert bpy.ops.import_scene.gltf(filepath=path) == {"FINISHED"}
@@ -222,3 +257,29 @@ def test_baked_decals_survive_a_gltf_round_trip_on_spot_with_a_new_uv_map():
     with tempfile.TemporaryDirectory() as tmp:
         round_trip(tmp, ob, spots, 0.2)
     assert "SurfaceBake" in ob.data.uv_layers
+
+
+@in_blender
+def test_baked_mesh_decals_survive_a_gltf_round_trip_in_their_stacking_order():
+    import tempfile
+
+    import sc_blender as B
+
+    ob = B.uv_sphere(48, 24)
+    # the second decal overlaps the first: where they overlap, the later one shows
+    with tempfile.TemporaryDirectory() as tmp:
+        round_trip(tmp, ob, [(0.0, 0.0, 1.2), (0.3, 0.0, 1.15)], 0.7, outputs=("MESH", "MESH"))
+    for k in range(2):
+        d = mesh_decal_object(ob, k)
+        assert d.hide_get() and d.hide_render, "a baked mesh decal still shows over its own bake"
+
+
+@in_blender
+def test_a_mesh_decal_over_a_material_decal_survives_a_gltf_round_trip():
+    import tempfile
+
+    import sc_blender as B
+
+    ob = B.uv_sphere(48, 24)
+    with tempfile.TemporaryDirectory() as tmp:
+        round_trip(tmp, ob, [(0.0, 0.0, 1.2), (0.3, 0.0, 1.15)], 0.7, outputs=("MATERIAL", "MESH"))
