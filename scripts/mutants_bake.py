@@ -228,4 +228,15 @@ ADDON = [
         ],
         [f"{MESH}::test_bake_refuses_a_stale_or_hidden_mesh_decal_with_a_message_and_writes_nothing"],
     ),
+    (
+        "bake: a mesh decal's coverage left out of the transparent background",
+        [
+            (
+                "addon/outputs/bake.py",
+                "cover = bake_decals.over(cover[:, None], np.ones((len(cover), 1)), alpha)[:, 0]\n",
+                "cover = cover\n",
+            )
+        ],
+        [f"{MESH}::test_a_mesh_decal_alone_bakes_on_a_transparent_background"],
+    ),
 ]

@@ -151,3 +151,29 @@ def test_bake_refuses_a_stale_or_hidden_mesh_decal_with_a_message_and_writes_not
         lambda: bpy.ops.object.surface_coords_bake_decals(resolution=32), "update decals", decal.name
     )
     U.assert_same(before, U.user_data(internal=False))
+
+
+@in_blender
+def test_a_mesh_decal_alone_bakes_on_a_transparent_background():
+    import bpy
+    import numpy as np
+    import test_addon_bake as T
+    import test_addon_bake_gltf as G
+
+    ob, _ = _sphere_with_a_mesh_decal()
+    got = bpy.ops.object.surface_coords_bake_decals(
+        resolution=128, samples=2, margin=2, background="TRANSPARENT"
+    )
+    assert got == {"FINISHED"}
+    img = bpy.data.images[f"{ob.name} SurfaceBake"]
+    uv, lv, lt = T.loop_data(ob, "UVMap")
+    duv, inside, has_uv = G.decal_layers(ob, 0, "MESH")
+    whole = lt[inside[lv[lt]].all(1)]
+    want, away = G.expected_decal(duv[lv[whole]].mean(1), 0)
+    px = T.sample_blender(img, uv[whole].mean(1))
+    assert away.sum() >= 10
+    assert np.abs(px[away, :3] - want[away]).mean() <= T.TOL
+    assert np.abs(px[away, 3] - 1.0).max() <= T.TOL, "the decal is not opaque"
+    far = lt[~has_uv[lv[lt]].any(1)]
+    alpha = T.sample_blender(img, uv[far].mean(1))[:, 3]
+    assert len(alpha) > 100 and alpha.max() <= T.TOL, "the background is not transparent"
