@@ -44,7 +44,7 @@ def follow_arguments(e, workers) -> dict:
     owner too, as ``obj``); UserError when the handle cannot drive a decal."""
     owner = decal_handle.owner_of(e)
     if owner is None:
-        raise UserError(f"The decal handle '{e.name}' has lost its object; place the decal again")
+        raise UserError(f"The decal's Control Empty '{e.name}' has lost its object; place the decal again")
     k = int(e.get(names.DECAL_ID_PROP, 0))
     st = decal_records.decal_record(owner.data, k)
     if st is None:
@@ -52,7 +52,7 @@ def follow_arguments(e, workers) -> dict:
     m = np.array(e.matrix_world)
     width, height = float(np.linalg.norm(m[:3, 0])), float(np.linalg.norm(m[:3, 1]))
     if width <= 0 or height <= 0:
-        raise UserError(f"Scale the handle '{e.name}' to a positive size")
+        raise UserError(f"Scale the Control Empty '{e.name}' to a positive size")
     x_axis = m[:3, 0] / width
     # the material already reads this decal's UV map and masks by name: only they are rewritten
     return dict(
@@ -72,7 +72,7 @@ def follow_arguments(e, workers) -> dict:
         set_active=False,
         decal=k,
         rebuild_material=False,
-        what=f"the handle '{e.name}'",
+        what=f"the Control Empty '{e.name}'",
         workers=workers,
         output=st.get("output", "MATERIAL"),
     )
@@ -276,7 +276,7 @@ def _failed(e, ex) -> None:
 
 def _undo_push() -> None:
     try:
-        bpy.ops.ed.undo_push(message="Decal follows its handle")
+        bpy.ops.ed.undo_push(message="Decal follows its Control Empty")
     except RuntimeError:
         pass  # no undo stack to push to (headless, or a context without a window)
 
@@ -317,8 +317,8 @@ def on_save_or_render(*_args):
 
 class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
     bl_description = (
-        "Make every decal follow its moved handle exactly now "
-        "(a large decal shows a preview until its handle rests)"
+        "Make every decal follow its moved Control Empty exactly now "
+        "(a large decal shows a preview until its Control Empty rests)"
     )
     bl_idname = "object.surface_coords_update_decals"
     bl_label = "Update Decals"
@@ -332,7 +332,7 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
             return False
         if not decal_handle.handles() and not any(names.DECALS_PROP in me for me in bpy.data.meshes):
             cls.poll_message_set(
-                "Place a decal with Handle first, or a mesh decal: there is none in this file to update"
+                "Place a decal with Control Empty first, or a mesh decal: this file has none to update"
             )
             return False
         return True
@@ -377,13 +377,13 @@ class OBJECT_OT_surface_coords_update_decals(bpy.types.Operator):
         )
         if copies:
             notes.append(
-                f"{_names(copies)}: a copy of a handle, now a plain Empty (a decal follows one handle)"
+                f"{_names(copies)}: a copy of a Control Empty, now a plain Empty (a decal follows one)"
             )
         done = len(todo) - len(failed)
         if failed and not done:
             self.report({'ERROR'}, "; ".join(failed + notes))
             return {'CANCELLED'}
-        text = f"{done} decal(s) updated" if todo else "Every decal already follows its handle and its mesh"
+        text = f"{done} decal(s) updated" if todo else "Every decal already follows its Empty and its mesh"
         if failed or notes:
             # what could be updated was: the rest is a warning, not a failure of the whole run
             self.report({'WARNING'}, "; ".join([text] + [f"not updated {f}" for f in failed] + notes))
