@@ -10,7 +10,7 @@ from .base import SKIP, SurfaceCoordsOperator
 
 class MESH_OT_surface_coords_remove_decal(SurfaceCoordsOperator, bpy.types.Operator):
     bl_description = (
-        "Remove one placed decal with its UV map, masks, material layer and handle, keeping the others"
+        "Remove one placed decal with its UV map, masks, material layer and Control Empty, keeping the others"
     )
     bl_idname = "mesh.surface_coords_remove_decal"
     bl_label = "Remove Decal"

@@ -158,6 +158,6 @@ def state_text(owner, k) -> str:
     for e in decal_handle.handles(owner):
         if int(e.get(names.DECAL_ID_PROP, 0)) == int(k):
             if e.get(PREVIEW_PROP):
-                return "Preview (exact when the handle rests)"
+                return "Preview (exact when the Control Empty rests)"
             got = "Exact"
     return got

@@ -164,9 +164,11 @@ def test_a_handle_moved_off_the_mesh_is_named_as_the_handle():
     e.location = (0.0, 0.0, 40.0)
     bpy.context.view_layer.update()
     # Update Decals tries it again and fails saying so (the decal does not follow that handle)
-    B.expect_error(bpy.ops.object.surface_coords_update_decals, f"Put the handle '{e.name}' on the surface")
+    B.expect_error(
+        bpy.ops.object.surface_coords_update_decals, f"Put the Control Empty '{e.name}' on the surface"
+    )
     said = e.get("surface_coords_error", "")
-    assert f"Put the handle '{e.name}' on the surface: it is 40" in said, said
+    assert f"Put the Control Empty '{e.name}' on the surface: it is 40" in said, said
     assert "3D cursor" not in said and "Max Distance" not in said, said
 
 

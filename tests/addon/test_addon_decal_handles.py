@@ -154,7 +154,7 @@ def test_a_handle_the_user_deleted_drives_nothing_and_placing_again_makes_a_new_
 def test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_failed():
     """A handle moved far off the mesh: the live update is refused (the decal stays where it was),
     so the decal does not follow it. Update Decals tries again and says so; it used to report
-    "Every decal already follows its handle"."""
+    "Every decal already follows its Empty"."""
     import bpy
     import numpy as np
     import sc_blender as B
@@ -167,7 +167,9 @@ def test_update_decals_never_says_a_decal_follows_a_handle_whose_last_move_faile
     (e,) = H.handles(ob)
     before = _center(ob)
     _move(e, (0.0, 0.0, 30.0))
-    assert "handle" in e[H.ERROR_PROP].lower() and "surface" in e[H.ERROR_PROP].lower(), e[H.ERROR_PROP]
+    assert "control empty" in e[H.ERROR_PROP].lower() and "surface" in e[H.ERROR_PROP].lower(), e[
+        H.ERROR_PROP
+    ]
     np.testing.assert_allclose(_center(ob), before, atol=1e-12)
     res, text = U.capture_reports(bpy.ops.object.surface_coords_update_decals)
     assert "already follows" not in text, text

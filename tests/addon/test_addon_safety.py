@@ -169,7 +169,7 @@ def case(name):
         )
     if name == "update_decals_without_handles":
         _grid_quad(edit=False)
-        return ops.object.surface_coords_update_decals, ("place a decal with handle first",)
+        return ops.object.surface_coords_update_decals, ("place a decal with control empty first",)
     if name in ("remove_no_such_decal", "remove_without_decals"):
         bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
         ob, c = _grid_quad(edit=False)
@@ -187,14 +187,14 @@ def case(name):
             return lambda: ops.object.surface_coords_bake_decals(resolution=32), ("place a decal",)
         if name == "bake_colors_without_colors":
             return lambda: ops.object.surface_coords_bake_colors(resolution=32), ("run colors first",)
-        if name == "bake_mesh_decals_only":
+        if name == "bake_stale_mesh_decal":
             assert ops.mesh.surface_coords_place_decal(
                 use_cursor=False, location=(0.1, 0.0, 0.0), width=0.3, height=0.3
             ) == {"FINISHED"}
-            return lambda: ops.object.surface_coords_bake_decals(resolution=32), (
-                "mesh decal",
-                "material layer",
-            )
+            me = bpy.context.active_object.data
+            me.vertices[0].co.z += 0.01  # edited since the mesh decal was cut
+            me.update()
+            return lambda: ops.object.surface_coords_bake_decals(resolution=32), ("run update decals first",)
         assert ops.mesh.surface_coords_place_decal(
             output="MATERIAL", use_cursor=False, location=(0.1, 0.0, 0.0), width=0.3, height=0.3
         ) == {"FINISHED"}
@@ -315,7 +315,7 @@ CASES = [
     "bake_without_decals",
     "bake_colors_without_colors",
     "bake_missing_uv_map",
-    "bake_mesh_decals_only",
+    "bake_stale_mesh_decal",
     "colors_wrong_color_count",
     "colors_missing_attribute",
     "colors_output_reserved",
