@@ -1,5 +1,6 @@
-"""Planted bugs in Bake Decals / Bake Colors for ``make mutate`` (kept apart from scripts/mutants_addon.py so
-that lists grown at the same time do not collide), caught by the extension suite's bake tests.
+"""Planted bugs in Bake Decals / Bake Colors (and Place Decal's Automatic Max Distance) for
+``make mutate`` (kept apart from scripts/mutants_addon.py so that lists grown at the same time do not
+collide), caught by the extension suite's bake tests.
 
 Each entry is (name, [(file, old snippet, new snippet), ...], [tests that must catch it]); every snippet must
 occur exactly once in its file (tests/core/test_mutants_apply.py checks it).
@@ -11,6 +12,7 @@ SPHERE = f"{GLTF}::test_baked_decals_survive_a_gltf_round_trip_on_a_uv_sphere"
 MESH_GLTF = f"{GLTF}::test_baked_mesh_decals_survive_a_gltf_round_trip_in_their_stacking_order"
 MIXED_GLTF = f"{GLTF}::test_a_mesh_decal_over_a_material_decal_survives_a_gltf_round_trip"
 MESH = "tests/addon/test_addon_bake_mesh_decal.py"
+MAXD = "tests/addon/test_addon_max_distance.py"
 
 ADDON = [
     (
@@ -238,5 +240,38 @@ ADDON = [
             )
         ],
         [f"{MESH}::test_a_mesh_decal_alone_bakes_on_a_transparent_background"],
+    ),
+    (
+        "place decal: Automatic Max Distance always on (the distance never used)",
+        [
+            (
+                "addon/ops/decal_shape.py",
+                "        auto = auto or self.max_distance == 0.0\n",
+                "        auto = True\n",
+            )
+        ],
+        [f"{MAXD}::test_a_max_distance_set_without_automatic_refuses_a_farther_point_and_writes_nothing"],
+    ),
+    (
+        "place decal: a script's max_distance alone ignored (automatic unless the toggle is given)",
+        [
+            (
+                "addon/ops/decal_shape.py",
+                '            auto = not props.is_property_set("max_distance")\n',
+                "            auto = True\n",
+            )
+        ],
+        [f"{MAXD}::test_a_max_distance_set_without_automatic_refuses_a_farther_point_and_writes_nothing"],
+    ),
+    (
+        "place decal: Max Distance not greyed while automatic",
+        [
+            (
+                "addon/ops/decal_shape.py",
+                "    row.active = not op.use_auto_max_distance\n",
+                "    row.active = True\n",
+            )
+        ],
+        [f"{MAXD}::test_the_redo_panel_greys_max_distance_while_it_is_automatic"],
     ),
 ]

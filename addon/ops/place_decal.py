@@ -13,7 +13,7 @@ import time
 
 import bpy
 import numpy as np
-from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty
+from bpy.props import BoolProperty, FloatVectorProperty, IntProperty
 
 from ... import core
 from .. import arguments, coords, meshdata, names, ownership
@@ -22,11 +22,11 @@ from ..outputs import decal_edge, decal_handle, decal_records, mesh_decal
 from . import decal_image, placing
 from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator
 from .decal_look import DecalLook, draw_look
-from .decal_shape import DecalShape
+from .decal_shape import DecalShape, MaxDistance, draw_max_distance
 
 
 class MESH_OT_surface_coords_place_decal(
-    decal_image.FileSelect, DecalShape, DecalLook, SurfaceCoordsOperator, bpy.types.Operator
+    decal_image.FileSelect, DecalShape, MaxDistance, DecalLook, SurfaceCoordsOperator, bpy.types.Operator
 ):
     bl_description = (
         "Place a decal of an exact size, measured along the surface, at the 3D cursor or a given location"
@@ -76,16 +76,6 @@ class MESH_OT_surface_coords_place_decal(
         default=False,
         description="Location holds the 3D cursor as the first run read it (a redo places there again)",
     )
-    max_distance: FloatProperty(
-        options=SKIP,
-        name="Max Distance",
-        default=0.0,
-        soft_min=0.0,
-        subtype='DISTANCE',
-        unit='LENGTH',
-        description="Refuse a point farther than this from the surface "
-        "(0: twice the decal's larger side, at least 5% of the object's size)",
-    )
     exact: BoolProperty(
         options=SKIP,
         name="Exact Directions",
@@ -123,10 +113,7 @@ class MESH_OT_surface_coords_place_decal(
         row = layout.row()
         row.active = not self.use_cursor
         row.prop(self, "location")
-        row = layout.row()
-        row.prop(self, "max_distance")
-        if self.max_distance == 0:
-            row.label(text="Automatic")
+        draw_max_distance(layout, self)
         layout.prop(self, "exact")
         layout.prop(self, "flip")
         layout.prop(self, "output")
@@ -170,7 +157,7 @@ class MESH_OT_surface_coords_place_decal(
             image=img,
             use_material=self.use_material,
             set_active=self.set_active,
-            max_distance=self.max_distance,
+            max_distance=self.resolved_max_distance(),
             progress=progress,
             decal=None if self.decal < 0 else self.decal,
             what=what,
@@ -357,7 +344,11 @@ def on_base_note(obj) -> str:
 def snapped_center(geom, location, limit, what, offset, name):
     """The closest surface point of ``location`` (refused farther than ``limit``; ``what`` put it
     there), with an offset longer than any geodesic from it refused (it could not be walked)."""
-    hint = " (set Max Distance to allow more)" if what in ("the 3D cursor", "Location") else ""
+    hint = (
+        " (untick Automatic Max Distance and set a larger Max Distance to allow more)"
+        if what in ("the 3D cursor", "Location")
+        else ""
+    )
     center = placing.snap(geom, np.array(location, dtype=np.float64), limit, what, hint)
     reach = float(np.hypot(*offset))
     if reach > 0 and reach > placing.placer(geom).extent(center):

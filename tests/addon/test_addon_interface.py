@@ -584,6 +584,7 @@ def test_decal_redo_panels_show_the_material_and_image_rows():
                 "use_material": True,
                 "use_cursor": True,
                 "max_distance": 0.0,
+                "use_auto_max_distance": True,
                 "shape": "RECTANGLE",
                 "output": "MATERIAL",
                 "image_name": "",

@@ -162,22 +162,6 @@ def test_every_operator_with_a_redo_panel_draws_it_itself():
 
 
 @in_blender
-def test_place_decal_shows_max_distance_zero_as_automatic():
-    import bpy
-    from test_addon_interface import Layout
-
-    cls = bpy.types.MESH_OT_surface_coords_place_decal
-    values = {
-        p.identifier: getattr(p, "default", None) for p in _props(cls) if not getattr(p, "is_array", False)
-    }
-    for max_distance, automatic in ((0.0, True), (0.5, False)):
-        fake = type("Op", (), {"layout": Layout(), **values, "max_distance": max_distance})()
-        cls.draw(fake, bpy.context)
-        said = [e[1] for e in fake.layout.log if e[0] == "label"]
-        assert ("Automatic" in said) == automatic, (max_distance, said)
-
-
-@in_blender
 def test_subtypes_and_soft_ranges_inside_the_hard_ones():
     import bpy
 
