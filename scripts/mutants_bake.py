@@ -32,8 +32,8 @@ ADDON = [
         [
             (
                 "addon/outputs/bake.py",
-                "        rgb = srgb_encode(rgb)\n",
-                "        rgb = np.clip(rgb, 0.0, 1.0)\n",
+                "    rgb = srgb_encode(rgb)\n",
+                "    rgb = np.clip(rgb, 0.0, 1.0)\n",
             )
         ],
         [SPHERE],
@@ -43,8 +43,8 @@ ADDON = [
         [
             (
                 "addon/outputs/bake.py",
-                '        img.colorspace_settings.name = "sRGB"\n',
-                '        img.colorspace_settings.name = "Non-Color"\n',
+                '    img.colorspace_settings.name = "sRGB"\n',
+                '    img.colorspace_settings.name = "Non-Color"\n',
             )
         ],
         [SPHERE],
@@ -162,8 +162,8 @@ ADDON = [
         [
             (
                 "addon/outputs/bake.py",
-                "        for color, alpha in decals:\n            rgb =",
-                "        for color, alpha in decals[::-1]:\n            rgb =",
+                "    for color, alpha in decals:\n        rgb =",
+                "    for color, alpha in decals[::-1]:\n        rgb =",
             )
         ],
         [MESH_GLTF],

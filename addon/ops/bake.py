@@ -92,6 +92,82 @@ def draw_buttons(layout, obj) -> None:
         layout.label(text="Bake: place a decal, or run Interpolate Colors or Visualize Coordinate first")
 
 
+def draw_redo(layout, op, obj) -> None:
+    """A bake's redo panel: ``op.redo_rows`` in order, the UV map and attribute searched on ``obj``."""
+    layout.use_property_split = True
+    for p in op.redo_rows:
+        if p == "uv_map" and obj is not None:
+            layout.prop_search(op, "uv_map", obj.data, "uv_layers")
+        elif p == "attribute" and obj is not None:
+            layout.prop_search(op, "attribute", obj.data, "color_attributes")
+        else:
+            layout.prop(op, p)
+
+
+def bake_pass(job, i, invoke) -> set:
+    """Run Cycles' bake of pass ``i`` of ``job`` (as Blender's job with ``invoke``, else at once and its
+    pixels kept). Returns what ``object.bake`` returned."""
+    job.start_pass(i)
+    try:
+        got = bpy.ops.object.bake('INVOKE_DEFAULT' if invoke else 'EXEC_DEFAULT', **job.bake_args())
+    except RuntimeError as ex:
+        raise UserError(f"Cycles could not bake '{job.obj.name}': {str(ex).strip()}") from None
+    if not invoke:
+        if 'FINISHED' not in got:
+            raise UserError(f"Cycles could not bake '{job.obj.name}' (the bake returned {sorted(got)})")
+        job.end_pass(i)
+    return got
+
+
+def report_text(job, img, notes) -> str:
+    """The report of a finished bake of ``job`` into ``img``, with the job's notes, then ``notes``."""
+    made = (
+        [job.uv_note + f": baked on a new UV map '{job.made_uv}' from Smart UV Project"]
+        if job.made_uv
+        else []
+    )
+    where = (
+        f"saved as {img.filepath_raw}"
+        if img.packed_file is None and img.filepath_raw
+        else "packed into the file"
+    )
+    return (
+        f"Baked '{job.obj.name}' into '{img.name}' ({job.resolution} x {job.resolution}, UV map "
+        f"'{job.uv_name}', {where})" + "".join(f"; {n}" for n in made + job.notes + notes)
+    )
+
+
+def add_bake_hooks(events: set) -> tuple:
+    """Blender's bake-complete and bake-cancel handlers that add "complete" / "cancel" to ``events``;
+    returns them for :func:`remove_bake_hooks`."""
+
+    def complete(*_args):
+        events.add("complete")
+
+    def cancelled(*_args):
+        events.add("cancel")
+
+    hooks = (
+        (bpy.app.handlers.object_bake_complete, complete),
+        (bpy.app.handlers.object_bake_cancel, cancelled),
+    )
+    for lst, fn in hooks:
+        lst.append(fn)
+    return hooks
+
+
+def remove_bake_hooks(hooks) -> tuple:
+    """Remove the handlers :func:`add_bake_hooks` added; returns an empty tuple."""
+    for lst, fn in hooks:
+        if fn in lst:
+            lst.remove(fn)
+    return ()
+
+
+def replaced_note(made) -> str:
+    return f"its slots show {', '.join(repr(m.name) for m in made[:3])} (Clear gives your materials back)"
+
+
 class _BakeOperator(base.SurfaceCoordsOperator):
     """Shared by both bakes: options, the synchronous run and the modal wait for Blender's bake job."""
 
@@ -144,15 +220,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
         raise NotImplementedError
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        for p in self.redo_rows:
-            if p == "uv_map" and context.active_object is not None:
-                layout.prop_search(self, "uv_map", context.active_object.data, "uv_layers")
-            elif p == "attribute" and context.active_object is not None:
-                layout.prop_search(self, "attribute", context.active_object.data, "color_attributes")
-            else:
-                layout.prop(self, p)
+        draw_redo(self.layout, self, context.active_object)
 
     def run(self, context, progress):
         job = self._job_bake = self.make_bake(context)
@@ -160,42 +228,15 @@ class _BakeOperator(base.SurfaceCoordsOperator):
             job.begin()
             for i in range(len(job.passes)):
                 progress(i / len(job.passes))
-                self._bake_pass(job, i, invoke=False)
+                bake_pass(job, i, invoke=False)
             return self._done(job)
         except BaseException:
             job.abort()
             raise
 
-    def _bake_pass(self, job, i, invoke):
-        job.start_pass(i)
-        try:
-            got = bpy.ops.object.bake('INVOKE_DEFAULT' if invoke else 'EXEC_DEFAULT', **job.bake_args())
-        except RuntimeError as ex:
-            raise UserError(f"Cycles could not bake '{job.obj.name}': {str(ex).strip()}") from None
-        if not invoke:
-            if 'FINISHED' not in got:
-                raise UserError(f"Cycles could not bake '{job.obj.name}' (the bake returned {sorted(got)})")
-            job.end_pass(i)
-        return got
-
     def _done(self, job):
         img = job.finish()
-        notes = (
-            [job.uv_note + f": baked on a new UV map '{job.made_uv}' from Smart UV Project"]
-            if job.made_uv
-            else []
-        )
-        notes += job.notes + self.after(context=None, job=job, image=img)
-        where = (
-            f"saved as {img.filepath_raw}"
-            if img.packed_file is None and img.filepath_raw
-            else "packed into the file"
-        )
-        self.report(
-            {'INFO'},
-            f"Baked '{job.obj.name}' into '{img.name}' ({job.resolution} x {job.resolution}, UV map "
-            f"'{job.uv_name}', {where})" + "".join(f"; {n}" for n in notes),
-        )
+        self.report({'INFO'}, report_text(job, img, self.after(context=None, job=job, image=img)))
         return {'FINISHED'}
 
     def after(self, context, job, image) -> list:
@@ -215,11 +256,11 @@ class _BakeOperator(base.SurfaceCoordsOperator):
             self._enter(context)
             job = self._job_bake = self.make_bake(context)
             job.begin()
-            self._handlers_add()
+            self._hooks = add_bake_hooks(self._events)
             self._pass = 0
             self._launch(context)
         except Exception as ex:
-            self._handlers_remove()
+            self._hooks = remove_bake_hooks(getattr(self, "_hooks", ()))
             if job is not None:
                 job.abort()
             self._restore()
@@ -233,34 +274,14 @@ class _BakeOperator(base.SurfaceCoordsOperator):
 
     def _launch(self, context):
         """Start the current pass as Blender's bake job (tests run it synchronously instead)."""
-        self._events = set()
-        got = self._bake_pass(self._job_bake, self._pass, invoke=True)
+        self._events.clear()
+        got = bake_pass(self._job_bake, self._pass, invoke=True)
         if 'FINISHED' in got:  # Blender baked it right away
             self._events.add("complete")
         elif 'RUNNING_MODAL' not in got:
             raise UserError(
                 f"Cycles could not bake '{self._job_bake.obj.name}' (the bake returned {sorted(got)})"
             )
-
-    def _handlers_add(self):
-        def complete(*_args):
-            self._events.add("complete")
-
-        def cancelled(*_args):
-            self._events.add("cancel")
-
-        self._hooks = (
-            (bpy.app.handlers.object_bake_complete, complete),
-            (bpy.app.handlers.object_bake_cancel, cancelled),
-        )
-        for lst, fn in self._hooks:
-            lst.append(fn)
-
-    def _handlers_remove(self):
-        for lst, fn in getattr(self, "_hooks", ()):
-            if fn in lst:
-                lst.remove(fn)
-        self._hooks = ()
 
     def modal(self, context, event):
         if event.type == 'ESC' and event.value == 'PRESS':
@@ -280,7 +301,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
                 raise UserError(f"Cycles' bake of '{job.obj.name}' stopped without a result: see the console")
             job.end_pass(self._pass)
             for i in range(self._pass + 1, len(job.passes)):
-                self._bake_pass(job, i, invoke=False)
+                bake_pass(job, i, invoke=False)
             result = self._done(job)
         except Exception as ex:
             job.abort()
@@ -296,7 +317,7 @@ class _BakeOperator(base.SurfaceCoordsOperator):
         self._end(context)
 
     def _end(self, context):
-        self._handlers_remove()
+        self._hooks = remove_bake_hooks(getattr(self, "_hooks", ()))
         if self._timer is not None:
             context.window_manager.event_timer_remove(self._timer)
             self._timer = None
@@ -344,9 +365,7 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
         if not self.replace_material:
             return []
         made = bake_material.replace_with_baked(job.obj, image, job.uv_name, job.transparent)
-        notes = [
-            f"its slots show {', '.join(repr(m.name) for m in made[:3])} (Clear gives your materials back)"
-        ]
+        notes = [replaced_note(made)]
         hidden = bake_material.hide_baked_decals([ob for ob, _ in job.mesh_decals])
         if hidden:
             notes.append(
@@ -422,9 +441,7 @@ class OBJECT_OT_surface_coords_bake_colors(_BakeOperator, bpy.types.Operator):
         if not self.replace_material:
             return []
         made = bake_material.replace_with_baked(job.obj, image, job.uv_name)
-        return [
-            f"its slots show {', '.join(repr(m.name) for m in made[:3])} (Clear gives your materials back)"
-        ]
+        return [replaced_note(made)]
 
 
 classes = (OBJECT_OT_surface_coords_bake_decals, OBJECT_OT_surface_coords_bake_colors)

@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import names, ownership
 from ..errors import UserError
-from . import bake_decals, bake_material, bake_uv, mesh_decal
+from . import bake_decals, bake_material, bake_uv
 
 BAKE_UV = "SurfaceBake"
 IMAGE_SUFFIX = " SurfaceBake"
@@ -222,8 +222,12 @@ class Bake:
         bake_material.set_slot_state(self.obj, self._saved["slots"])  # the last pass's copies unused
         self._drop_temp_materials()
         look, j = self.passes[i]
-        if j is not None:
-            self._start_mesh_decal_pass(look, j)
+        if j is not None:  # mesh decal j's colour, or its alpha (OPACITY)
+            self._temp_materials.append(
+                bake_decals.show_decal_pass(
+                    self.obj, self.temp_uv, self._decal_uv[j], self.mesh_decals[j][1], self._bake_image, look
+                )
+            )
             return
         copies = {}
         for slot, src in zip(self.obj.material_slots, self._slot_sources(), strict=False):
@@ -238,20 +242,6 @@ class Bake:
                 self._temp_materials.append(copies[key])
             slot.link = "OBJECT"
             slot.material = copies[key]
-
-    def _start_mesh_decal_pass(self, look, j):
-        """Every slot shows mesh decal ``j``'s material (its colour, or its alpha for ``OPACITY``), read
-        through the temporary UV map that holds its UVs."""
-        me = self.obj.data
-        me.uv_layers[self.temp_uv].uv.foreach_set("vector", self._decal_uv[j].ravel())
-        me.update()
-        mat = bake_material.emission_copy(
-            self.mesh_decals[j][1], self._bake_image, look, uv_maps={mesh_decal.UV_NAME: self.temp_uv}
-        )
-        self._temp_materials.append(mat)
-        for slot in self.obj.material_slots:
-            slot.link = "OBJECT"
-            slot.material = mat
 
     def _slot_sources(self):
         n = len(self.obj.material_slots)
@@ -328,43 +318,54 @@ class Bake:
             (self.pixels[n + 2 * j][:, :3], self.pixels[n + 2 * j + 1][:, 0])
             for j in range(len(self.mesh_decals))
         ]
-        if self.transparent:
-            premult, cover = self.pixels[0][:, :3], np.clip(self.pixels[1][:, 0], 0.0, 1.0)
-            for color, alpha in decals:  # premultiplied colour and coverage, each laid "over"
-                premult = bake_decals.over(premult, color, alpha)
-                cover = bake_decals.over(cover[:, None], np.ones((len(cover), 1)), alpha)[:, 0]
-            straight = np.where(cover[:, None] > 1e-4, premult / np.maximum(cover[:, None], 1e-4), 0.0)
-            return np.column_stack([srgb_encode(straight), cover]).astype(np.float32)
-        rgb = self.pixels[0][:, :3]
-        for color, alpha in decals:
-            rgb = bake_decals.over(rgb, color, alpha)
-        rgb = srgb_encode(rgb)
-        return np.column_stack([rgb, np.ones(len(rgb))]).astype(np.float32)
+        return compose(self.pixels[:n], decals, self.transparent)
 
     def finish(self):
         """Write the bake into the output image (new, or ours from the last bake), save or pack it, give
         everything back. Returns the image."""
         px = self.composed()
         self.restore()
-        img = self._output_image()
+        img = output_image(self.obj, self.suffix, self.resolution)
         img.pixels.foreach_set(px.ravel())
         img.update()
         save_or_pack(img)
         return img
 
-    def _output_image(self):
-        name = self.obj.name + self.suffix
-        img = bpy.data.images.get(name)
-        if img is not None and ownership.created_by_us(img) and img.get(IMAGE_OBJECT_PROP) == self.obj.name:
-            if tuple(img.size) != (self.resolution, self.resolution):
-                img.scale(self.resolution, self.resolution)
-            return img
-        img = bpy.data.images.new(name, self.resolution, self.resolution, alpha=True)
-        img.colorspace_settings.name = "sRGB"
-        ownership.tag_created(img)
-        img[IMAGE_OBJECT_PROP] = self.obj.name
-        img.use_fake_user = True  # the bake is a result: kept in the file when no material shows it
+
+def compose(looks: list, decals: list, transparent: bool) -> np.ndarray:
+    """(texels, 4) float, the output image's stored values (sRGB-encoded colour, straight alpha), from
+    the passes of the object's materials ``looks`` (each (texels, 4) float: [LOOK], or [PREMULT, ALPHA]
+    when ``transparent``) and each mesh decal's (colour (texels, 3), alpha (texels,)) laid over them in
+    order, in scene-linear values."""
+    if transparent:
+        premult, cover = looks[0][:, :3], np.clip(looks[1][:, 0], 0.0, 1.0)
+        for color, alpha in decals:  # premultiplied colour and coverage, each laid "over"
+            premult = bake_decals.over(premult, color, alpha)
+            cover = bake_decals.over(cover[:, None], np.ones((len(cover), 1)), alpha)[:, 0]
+        straight = np.where(cover[:, None] > 1e-4, premult / np.maximum(cover[:, None], 1e-4), 0.0)
+        return np.column_stack([srgb_encode(straight), cover]).astype(np.float32)
+    rgb = looks[0][:, :3]
+    for color, alpha in decals:
+        rgb = bake_decals.over(rgb, color, alpha)
+    rgb = srgb_encode(rgb)
+    return np.column_stack([rgb, np.ones(len(rgb))]).astype(np.float32)
+
+
+def output_image(obj, suffix: str, resolution: int):
+    """The image "<object><suffix>" a bake of ``obj`` writes: ours from its last bake (resized to
+    ``resolution``), or a new one (a user's image of that name is never taken)."""
+    name = obj.name + suffix
+    img = bpy.data.images.get(name)
+    if img is not None and ownership.created_by_us(img) and img.get(IMAGE_OBJECT_PROP) == obj.name:
+        if tuple(img.size) != (resolution, resolution):
+            img.scale(resolution, resolution)
         return img
+    img = bpy.data.images.new(name, resolution, resolution, alpha=True)
+    img.colorspace_settings.name = "sRGB"
+    ownership.tag_created(img)
+    img[IMAGE_OBJECT_PROP] = obj.name
+    img.use_fake_user = True  # the bake is a result: kept in the file when no material shows it
+    return img
 
 
 def save_or_pack(img) -> str:

@@ -129,3 +129,17 @@ def remove_temp_uv(me, name) -> None:
     render = next((u.name for u in me.uv_layers if u.active_render), "")
     me.uv_layers.remove(layer)
     _set_active(me, active, render)
+
+
+def show_decal_pass(obj, temp_uv: str, uv: np.ndarray, material, image, look: str):
+    """Show a mesh decal's pass on ``obj``: its UVs ``uv`` (L, 2) (:func:`loop_uv`) written into the
+    temporary UV map ``temp_uv``, and in every slot an emission copy of its ``material`` (``look``
+    'LOOK': its colour, 'OPACITY': its alpha) read through that map. Returns the temporary material."""
+    me = obj.data
+    me.uv_layers[temp_uv].uv.foreach_set("vector", np.ascontiguousarray(uv, np.float32).ravel())
+    me.update()
+    mat = bake_material.emission_copy(material, image, look, uv_maps={mesh_decal.UV_NAME: temp_uv})
+    for slot in obj.material_slots:
+        slot.link = "OBJECT"
+        slot.material = mat
+    return mat
