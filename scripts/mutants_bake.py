@@ -274,4 +274,15 @@ ADDON = [
         ],
         [f"{MAXD}::test_the_redo_panel_greys_max_distance_while_it_is_automatic"],
     ),
+    (
+        "bake: an object without materials baked through an empty slot (Cycles cancels)",
+        [
+            (
+                "addon/outputs/bake.py",
+                "        return self.sources or [None]\n",
+                "        return self.sources\n",
+            )
+        ],
+        [f"{MESH}::test_a_mesh_decal_on_an_object_without_materials_bakes_over_blenders_grey"],
+    ),
 ]

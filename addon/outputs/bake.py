@@ -245,9 +245,9 @@ class Bake:
 
     def _slot_sources(self):
         n = len(self.obj.material_slots)
-        if len(self.sources) == 1 and n != 1:
-            return self.sources * n
-        return self.sources
+        if len(self.sources) <= 1 and n != 1:  # none: an object without materials (Blender's grey)
+            return (self.sources or [None]) * n
+        return self.sources or [None]
 
     def bake_args(self) -> dict:
         """The keyword arguments of ``bpy.ops.object.bake`` for a pass."""

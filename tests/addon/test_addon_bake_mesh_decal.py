@@ -177,3 +177,36 @@ def test_a_mesh_decal_alone_bakes_on_a_transparent_background():
     far = lt[~has_uv[lv[lt]].any(1)]
     alpha = T.sample_blender(img, uv[far].mean(1))[:, 3]
     assert len(alpha) > 100 and alpha.max() <= T.TOL, "the background is not transparent"
+
+
+@in_blender
+def test_a_mesh_decal_on_an_object_without_materials_bakes_over_blenders_grey():
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import sc_userdata as U
+    import test_addon_bake as T
+    import test_addon_bake_gltf as G
+
+    ob = B.uv_sphere(32, 16)
+    assert len(ob.material_slots) == 0
+    img = G._quad_image("Quads0", G.QUADS[0])
+    B.activate(ob)
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0, 0, 1.2), width=0.7, height=0.7, image_name=img.name
+    ) == {"FINISHED"}
+    before = T._snapshot_ignoring_bake()
+    assert bpy.ops.object.surface_coords_bake_decals(resolution=128, samples=2, margin=2) == {"FINISHED"}
+    U.assert_same(before, T._snapshot_ignoring_bake())
+    assert len(ob.material_slots) == 0, "the slot the bake needed was left behind"
+    baked = bpy.data.images[f"{ob.name} SurfaceBake"]
+    uv, lv, lt = T.loop_data(ob, "UVMap")
+    duv, inside, has_uv = G.decal_layers(ob, 0, "MESH")
+    whole = lt[inside[lv[lt]].all(1)]
+    want, away = G.expected_decal(duv[lv[whole]].mean(1), 0)
+    px = T.sample_blender(baked, uv[whole].mean(1))
+    assert away.sum() >= 10 and np.abs(px[away, :3] - want[away]).mean() <= T.TOL
+    far = lt[~has_uv[lv[lt]].any(1)]
+    grey = G._srgb(0.8)  # the surface of an object without materials
+    got = T.sample_blender(baked, uv[far].mean(1))[:, :3]
+    assert len(got) > 100 and np.abs(got - grey).mean() <= T.TOL, np.abs(got - grey).mean()
