@@ -3,7 +3,8 @@
 Builds the extension zip (scripts/build_extension.py), installs it into a sandboxed Blender
 (tests/addon/sc_harness.py's worker, as the extension suite does) and runs the calls of
 tests/addon/sc_fuzz.py there: Place Decal, decal handles, Remove Decal, Seamless Layout UV,
-Set Polygon and Compute with corners from scripts, other operators' numeric properties; valid,
+Set Polygon and Compute with corners from scripts, other operators' numeric properties, Bake Decals
+and Bake Colors, the image drop and the click mode from scripts (tests/addon/sc_fuzz_apps.py); valid,
 unusual and bad values. Each call is ok, refused (our own report, nothing changed) or a DEFECT
 (a silently wrong result, a bad value accepted, a foreign exception, data changed on failure, a
 Blender crash). Prints a table; exits 1 on any defect. Run it with an extension environment:
@@ -49,14 +50,27 @@ def build_zip(out: Path) -> Path:
     return min(out.glob("surface_coords-*-linux_x64.zip"))
 
 
+def count_calls(worker, n: int, seed: int, out: Path) -> int:
+    """How many calls sc_fuzz.build_calls(n, seed) makes, asked of the Blender worker (it imports bpy)."""
+    worker.start()
+    sc_harness.send(
+        worker.proc.stdin,
+        ("call", str(ADDON_TESTS / "sc_fuzz.py"), "count_to_file", {"out": str(out), "n": n, "seed": seed}),
+    )
+    kind, payload = worker._recv()
+    if kind != "ok":
+        sys.exit(f"the Blender worker could not count the calls ({kind}): {str(payload)[-600:]}")
+    return int(out.read_text())
+
+
 def run(n: int, seed: int, chunk: int, tmp: Path) -> list:
     """Every call's row; the worker restarts after a crash, which counts for the call it died in."""
     worker = sc_harness.BlenderWorker(build_zip(tmp), tmp / "user", tmp / "worker.log")
     (tmp / "user").mkdir()
     out = tmp / "rows.jsonl"
-    total = n // 34 * 34
     rows, start = {}, 0
     try:
+        total = count_calls(worker, n, seed, tmp / "n")
         while start < total:
             stop = min(start + chunk, total)
             if worker.proc is None:

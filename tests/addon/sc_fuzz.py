@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 import sc_blender as B
+import sc_fuzz_apps
 import sc_userdata as U
 
 NAN, INF = float("nan"), float("inf")
@@ -83,6 +84,8 @@ def _prepare(call):
         n = GRID_N + 1
         c = [3 * n + 3, 3 * n + 8, 8 * n + 8, 8 * n + 3] if call.mesh == "grid" else [100, 104, 152, 148]
         bpy.ops.mesh.surface_coords_set_polygon(corner_vertices=[{"name": "", "index": i} for i in c])
+    elif call.setup and not sc_fuzz_apps.prepare(call.setup, ob):
+        raise ValueError(f"no setup {call.setup!r}")
     return ob
 
 
@@ -256,7 +259,7 @@ def run_call(call):
         "mesh.surface_coords_layout": _check_layout,
         "mesh.surface_coords_set_polygon": _check_corners,
         "mesh.surface_coords_compute": _check_corners,
-    }
+    } | sc_fuzz_apps.CHECKS
     if call.then is not None:
         wrong = _check_handles(ob, call)
     elif call.op == "mesh.surface_coords_remove_decal":
@@ -490,7 +493,8 @@ def _property_calls(rng, n):
 
 
 def build_calls(n: int = 340, seed: int = 11) -> list:
-    """About ``n`` calls (>= 300 by default) over every class."""
+    """About ``n`` calls (>= 300 by default) over every class, then the bakes, drops and clicks of
+    sc_fuzz_apps (4 per ``n // 34``)."""
     rng = np.random.default_rng(seed)
     k = max(n // 34, 1)
     return (
@@ -500,7 +504,14 @@ def build_calls(n: int = 340, seed: int = 11) -> list:
         + _layout_calls(rng, 4 * k)
         + _corner_calls(rng, 5 * k)
         + _property_calls(rng, 3 * k)
+        + [Call(**d) for d in sc_fuzz_apps.calls(rng, k, _surface_point)]
     )
+
+
+def count_to_file(out: str, n: int = 340, seed: int = 11) -> None:
+    """Write how many calls :func:`build_calls` makes into ``out`` (for the sweep's driver)."""
+    with open(out, "w") as fh:
+        fh.write(str(len(build_calls(n, seed))))
 
 
 def sample_calls() -> list:
