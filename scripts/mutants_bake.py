@@ -285,4 +285,15 @@ ADDON = [
         ],
         [f"{MESH}::test_a_mesh_decal_on_an_object_without_materials_bakes_over_blenders_grey"],
     ),
+    (
+        "bake: the panel's Bake Decals button only for material decals",
+        [
+            (
+                "addon/ops/bake.py",
+                " or bool(scene_objects.find_helpers(obj, mesh_decal.KIND))\n",
+                "\n",
+            )
+        ],
+        [f"{MESH}::test_the_panel_offers_bake_decals_for_an_object_with_only_mesh_decals"],
+    ),
 ]

@@ -13,7 +13,7 @@ from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 
 from .. import jobs, names, ownership
 from ..errors import UserError
-from ..outputs import bake, bake_decals, bake_material, heatmap_material, materials
+from ..outputs import bake, bake_decals, bake_material, heatmap_material, materials, mesh_decal, scene_objects
 from . import base
 
 _SKIP = {'SKIP_SAVE'}
@@ -79,7 +79,8 @@ def draw_buttons(layout, obj) -> None:
     if obj is None or obj.type != "MESH":
         return
     row = layout.row(align=True)
-    decals = has_material_decal(obj) or bool(bake_decals.baked_mesh_decals(obj)[0])
+    # one pass over the objects per redraw (a user-hidden mesh decal gets Bake Decals' refusal)
+    decals = has_material_decal(obj) or bool(scene_objects.find_helpers(obj, mesh_decal.KIND))
     if decals:
         row.operator("object.surface_coords_bake_decals", text="Bake Decals", icon="RENDER_STILL")
     colors = color_sources(obj)

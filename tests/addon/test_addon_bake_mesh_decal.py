@@ -210,3 +210,19 @@ def test_a_mesh_decal_on_an_object_without_materials_bakes_over_blenders_grey():
     grey = G._srgb(0.8)  # the surface of an object without materials
     got = T.sample_blender(baked, uv[far].mean(1))[:, :3]
     assert len(got) > 100 and np.abs(got - grey).mean() <= T.TOL, np.abs(got - grey).mean()
+
+
+@in_blender
+def test_the_panel_offers_bake_decals_for_an_object_with_only_mesh_decals():
+    import sc_blender as B
+    from test_addon_interface import Layout
+
+    draw = B.ext("addon.ops.bake").draw_buttons
+    ob = B.uv_sphere(16, 8, name="Plain")
+    layout = Layout()
+    draw(layout, ob)
+    assert "object.surface_coords_bake_decals" not in [e[1] for e in layout.log if e[0] == "operator"]
+    ob, _ = _sphere_with_a_mesh_decal()
+    layout = Layout()
+    draw(layout, ob)
+    assert "object.surface_coords_bake_decals" in [e[1] for e in layout.log if e[0] == "operator"], layout.log
