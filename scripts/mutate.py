@@ -310,7 +310,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): direction not turned across an edge",
         [
             (
-                "core/exp_map/shooter.py",
+                "core/exp_map/scalar_ray.py",
                 "    d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2\n",
                 "    d0, d1, d2 = along * q0 + across * v0, along * q1 + across * v1, along * q2 + across * v2\n",
             )
@@ -321,9 +321,9 @@ MUTANTS = [
         "shooter, scalar path (few rays): a touching exit not ranked last",
         [
             (
-                "core/exp_map/shooter.py",
-                "                        s = 1e300  # rank touching exits last\n",
-                "                        pass\n",
+                "core/exp_map/scalar_ray.py",
+                "                s = 1e300  # rank touching exits last\n",
+                "                pass\n",
             )
         ],
         # since rays through vertices pass through them, touching exits are only met a hair beside one
@@ -333,7 +333,7 @@ MUTANTS = [
         "shooter: a ray through a vertex leaves it at its whole angle Theta, not Theta / 2 (turns back)",
         [
             (
-                "core/exp_map/shooter.py",
+                "core/exp_map/vertex_pass.py",
                 "        half = ct._half_angle = 0.5 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
                 "        half = ct._half_angle = 1.0 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
             )
@@ -346,7 +346,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): a ray through a vertex crosses the exit edge as anywhere else",
         [
             (
-                "core/exp_map/shooter.py",
+                "core/exp_map/scalar_ray.py",
                 "            if arrive:  # through it\n",
                 "            if False:\n",
             )

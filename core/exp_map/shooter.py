@@ -5,24 +5,12 @@ and the first segments of the log map refined by shooting them onto their target
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..mesh.tables import CornerTable
 from .frames import TangentFrames
-
-# a shot ray whose exit point is within this fraction of its edge from an end passes through that
-# vertex: the edge test already grants 1e-9 of slack past the ends (the exit edge is rounding's
-# choice there, not geometry's), rays through a vertex miss it by ~1e-13 of an edge after a hundred
-# triangles, and snapping onto it moves the ray by at most 1e-9 of an edge
-_VERTEX_T = 1e-9
-
-
-# ... when it arrives there: the way back lies in the exit face's corner at that vertex (to this
-# many radians of rounding); a ray that only clips the corner (entering and leaving the face a
-# hair from the vertex, already past it) crosses the edge as anywhere else
-_VERTEX_A = 1e-9
+from .scalar_ray import ScalarRays
+from .vertex_pass import VERTEX_A, VERTEX_T, back_angle, through_vertex
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -37,56 +25,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def _over(a: float, b: float, c: float, ln: float) -> tuple[float, float, float]:
-    """(a, b, c) / ln as NumPy divides: IEEE inf / NaN (and its warning) for ln = 0, where Python raises."""
-    if ln == 0:
-        return tuple(float(v) for v in np.array([a, b, c]) / ln)
-    return a / ln, b / ln, c / ln
-
-
-def _half_angles(ct: CornerTable) -> np.ndarray:
-    """(M,) half the total angle around every vertex (cached on the table)."""
-    half = getattr(ct, "_half_angle", None)
-    if half is None:
-        half = ct._half_angle = 0.5 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)
-    return half
-
-
-def _back_angle(ct: CornerTable, c_in: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """(k,) the angle of the way back, -d (k, 3), in the plane of corners ``c_in`` (k,), from their
-    edge p->a towards p->b (in [0, angle] when it lies in the corner)."""
-    E1, E2 = ct.e1[c_in], ct.e2[c_in]
-    return np.arctan2(-(d * E2).sum(1), -(d * E1).sum(1))
-
-
-def _through_vertex(
-    ct: CornerTable, c_in: np.ndarray, al: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rays (k,) arriving at the vertex of corners ``c_in`` (k,) through those corners, the way back
-    at angle ``al`` (k,) in them (:func:`_back_angle`), continued as straightest geodesics (Polthier
-    & Schmies 2006): they leave at half the vertex's total angle Theta from the way they came, on
-    either side (straight on at a flat vertex). Returns the outgoing (corner (k,), phi (k,),
-    direction (k, 3)) at the vertex, the angle phi inside the corner from its edge p->a. Interior
-    vertices only (a closed fan). :meth:`Shooter._shoot_scalar` repeats these operations in Python
-    floats."""
-    th = ct.angle[c_in]
-    # rounding may put the way back a hair outside the corner
-    al = np.where(al < 0, 0.0, np.where(al > th, th, al))
-    w = ct.p[c_in]
-    turn = _half_angles(ct)[w] + al  # counter-clockwise from c_in's edge p->a
-    c = c_in.copy()
-    steps = np.zeros(len(c), dtype=np.int64)
-    cap = ct.valence[w]
-    for _ in range(int(cap.max(initial=0))):
-        walk = (turn > ct.angle[c]) & (steps < cap)
-        if not walk.any():
-            break
-        turn = np.where(walk, turn - ct.angle[c], turn)
-        c = np.where(walk, ct.succ[c], c)
-        steps += walk
-    return c, turn, np.cos(turn)[:, None] * ct.e1[c] + np.sin(turn)[:, None] * ct.e2[c]
-
-
 class Shooter:
     """The exponential map exp_p: straightest geodesics shot across the triangles (unfolded
     exactly edge by edge), vectorised over many rays. Used to check exp_p(exp_p^{-1}(v)) = v.
@@ -96,8 +34,8 @@ class Shooter:
     pays a few hundred NumPy calls whatever the number of rays. The scalar path performs the same
     floating-point operations in the same order, so its results are bit-identical.
 
-    A ray that reaches a vertex (within :data:`_VERTEX_T` of an edge's end: along an edge, or along
-    a regular grid's diagonal) goes on as the straightest geodesic through it (:func:`_through_vertex`)
+    A ray that reaches a vertex (within :data:`VERTEX_T` of an edge's end: along an edge, or along
+    a regular grid's diagonal) goes on as the straightest geodesic through it (:func:`through_vertex`)
     and leaves it like a ray from that vertex; at a boundary vertex it leaves the region (ok False,
     ending there).
 
@@ -122,7 +60,7 @@ class Shooter:
             vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]]
         )
         self.normal = n / np.linalg.norm(n, axis=1)[:, None]
-        self._faces: dict = {}  # face -> its lists for the scalar path (see _face)
+        self._scalar = ScalarRays(self)  # the path for a few rays, its faces as Python lists
 
     def shoot(
         self, corner: np.ndarray, phi: np.ndarray, length: np.ndarray, ct: CornerTable, max_steps: int = 10000
@@ -131,7 +69,7 @@ class Shooter:
         geodesic length ``length`` (R,). Returns endpoints (R, 3), ok (R,) (False where a ray
         left the region through a boundary, or found no way out of a triangle), and the rays' final
         directions (R, 3) and the normals of the triangles they end in (R, 3)."""
-        V, F = self.V, self.F
+        V = self.V
         f = corner // 3
         k = corner % 3
         d = np.cos(phi)[:, None] * ct.e1[corner] + np.sin(phi)[:, None] * ct.e2[corner]
@@ -168,41 +106,46 @@ class Shooter:
             ok[a[lost]] = False
             out[a[lost]] = x[a[lost]]
             go = ~stop
-            g = a[go]
-            jj = best_j[go]
-            fg = ff[go]
-            U = V[F[fg, jj]]
-            W = V[F[fg, (jj + 1) % 3]]
-            x[g] = U + best_t[go, None] * (W - U)
-            rem[g] -= best_s[go]
-            bt = best_t[go]
-            at_u = bt <= _VERTEX_T
-            vert = at_u | (bt >= 1 - _VERTEX_T)
-            through = g[:0]
-            if vert.any():
-                # through a vertex: onto it, then on from it as from a start (boundary: out there)
-                lw = np.where(at_u, jj, (jj + 1) % 3)[vert]
-                al = _back_angle(ct, 3 * fg[vert] + lw, d[g[vert]])
-                arrive = (al >= -_VERTEX_A) & (al <= ct.angle[3 * fg[vert] + lw] + _VERTEX_A)
-                vert[vert] = arrive
-                lw, al = lw[arrive], al[arrive]
-            if vert.any():
-                through = self._pass_vertices(
-                    ct, g[vert], 3 * fg[vert] + lw, al, (x, d, ok, out, cur_f, cur_j, single)
-                )
-                g, jj, fg, U, W = g[~vert], jj[~vert], fg[~vert], U[~vert], W[~vert]
-            tw = self.twin[fg * 3 + jj]
-            edge_out = tw < 0
-            ok[g[edge_out]] = False
-            out[g[edge_out]] = x[g[edge_out]]
-            g2, tw2 = g[~edge_out], tw[~edge_out]
-            nf = tw2 // 3
-            d[g2] = self._unfold(d[g2], (W - U)[~edge_out], fg[~edge_out], nf)
-            cur_f[g2] = nf
-            cur_j[g2] = tw2 % 3
-            single[g2] = False
-            active = np.concatenate([g2, through]) if len(through) else g2
+            state = (x, d, ok, out, cur_f, cur_j, single)
+            active = self._advance(ct, a[go], best_j[go], ff[go], best_t[go], best_s[go], rem, state)
         return out, ok, d, end_n
+
+    def _advance(self, ct: CornerTable, g, jj, fg, bt, bs, rem, state) -> np.ndarray:
+        """Rays ``g`` (k,) leaving faces ``fg`` (k,) through their edges ``jj`` (k,) at ``bt`` (k,)
+        along it after ``bs`` (k,) of their remaining lengths ``rem``: onto the edge, then through a
+        vertex they reach (:meth:`_pass_vertices`) or across the edge into the next face (out of the
+        region at the boundary); ``state`` the shot's arrays (x, d, ok, out, face, edge, single),
+        updated. Returns the rays still going."""
+        V, F = self.V, self.F
+        x, d, ok, out, cur_f, cur_j, single = state
+        U = V[F[fg, jj]]
+        W = V[F[fg, (jj + 1) % 3]]
+        x[g] = U + bt[:, None] * (W - U)
+        rem[g] -= bs
+        at_u = bt <= VERTEX_T
+        vert = at_u | (bt >= 1 - VERTEX_T)
+        through = g[:0]
+        if vert.any():
+            # through a vertex: onto it, then on from it as from a start (boundary: out there)
+            lw = np.where(at_u, jj, (jj + 1) % 3)[vert]
+            al = back_angle(ct, 3 * fg[vert] + lw, d[g[vert]])
+            arrive = (al >= -VERTEX_A) & (al <= ct.angle[3 * fg[vert] + lw] + VERTEX_A)
+            vert[vert] = arrive
+            lw, al = lw[arrive], al[arrive]
+        if vert.any():
+            through = self._pass_vertices(ct, g[vert], 3 * fg[vert] + lw, al, state)
+            g, jj, fg, U, W = g[~vert], jj[~vert], fg[~vert], U[~vert], W[~vert]
+        tw = self.twin[fg * 3 + jj]
+        edge_out = tw < 0
+        ok[g[edge_out]] = False
+        out[g[edge_out]] = x[g[edge_out]]
+        g2, tw2 = g[~edge_out], tw[~edge_out]
+        nf = tw2 // 3
+        d[g2] = self._unfold(d[g2], (W - U)[~edge_out], fg[~edge_out], nf)
+        cur_f[g2] = nf
+        cur_j[g2] = tw2 % 3
+        single[g2] = False
+        return np.concatenate([g2, through]) if len(through) else g2
 
     def _pass_vertices(self, ct: CornerTable, gv, cv, al, state) -> np.ndarray:
         """Rays ``gv`` (k,) arriving at the vertex of corners ``cv`` (k,) at angle ``al`` (k,) in them
@@ -215,7 +158,7 @@ class Shooter:
         ok[gv[out_v]] = False
         out[gv[out_v]] = x[gv[out_v]]
         through = gv[~out_v]
-        c_out, _, d[through] = _through_vertex(ct, cv[~out_v], al[~out_v])
+        c_out, _, d[through] = through_vertex(ct, cv[~out_v], al[~out_v])
         cur_f[through] = c_out // 3
         cur_j[through] = (c_out % 3 + 1) % 3
         single[through] = True
@@ -267,173 +210,12 @@ class Shooter:
         d = along[:, None] * eu - across[:, None] * w_new
         return d / np.linalg.norm(d, axis=1)[:, None]
 
-    def _face(self, f: int) -> tuple:
-        """Face f as Python lists for :meth:`_shoot_scalar`, converted on first use and kept: (its
-        corners' positions [[x, y, z]] * 3, normal [x, y, z], twins of its half-edges [3], vertex
-        indices [3]). A shot touches a few hundred faces, so converting a whole region up front would
-        cost more than the shot."""
-        rec = self._faces[f] = (
-            self.V[self.F[f]].tolist(),
-            self.normal[f].tolist(),
-            self.twin[3 * f : 3 * f + 3].tolist(),
-            self.F[f].tolist(),
-        )
-        return rec
-
     def _shoot_scalar(self, f, k, x, d, rem, max_steps, ct):
-        """:meth:`shoot` ray by ray in Python floats, from the start faces ``f`` (R,), corners' local
-        indices ``k`` (R,), start points ``x`` (R, 3), directions ``d`` (R, 3) and lengths ``rem``
-        (R,). Every expression mirrors the vectorised one term by term: NumPy's elementwise float64
-        operations are IEEE ones as Python's, a 3-element ``.sum(1)`` is ((0 + a) + b) + c (the
-        0.0 + only shows in the sign of a zero) and the row norm sqrt of that sum of squares; the
-        transcendental functions (through a vertex) are NumPy's own, called on the same values.
-        Division by a zero ``den`` is skipped: there the vectorised s is not finite, never taken."""
-        n_rays = len(f)
-        outs, oks, dirs, norms, faces = [], [], [], [], []
-        for f0, k0, xs, ds, r in zip(f.tolist(), k.tolist(), x.tolist(), d.tolist(), rem.tolist()):
-            out, ok, dr, end, end_f = self._ray_scalar(f0, k0, xs, ds, r, max_steps, ct)
-            outs.append(out)
-            oks.append(ok)
-            dirs.append(dr)
-            norms.append(end[1])
-            faces.append(end_f)
-        shape = (n_rays, 3)
-        #: after a call, (R,) the triangle each ray ended in (read by surface-point placement)
-        self.last_faces = np.array(faces, dtype=f.dtype).reshape(n_rays)
-        return (
-            np.array(outs, dtype=np.float64).reshape(shape),
-            np.array(oks, dtype=bool).reshape(n_rays),
-            np.array(dirs, dtype=np.float64).reshape(shape),
-            np.array(norms, dtype=np.float64).reshape(shape),
-        )
-
-    def _ray_scalar(self, f0: int, k0: int, xs, ds, r: float, max_steps: int, ct: CornerTable):
-        """One ray of :meth:`_shoot_scalar`: (end point, ok, final direction, the end face's record,
-        the end face). The exit search stays inline in the loop over the triangles crossed: it runs
-        in Python floats at every crossing, where a call costs about as much as its arithmetic."""
-        known, convert = self._faces.get, self._face
-        inf = math.inf
-        v_lo, v_hi = _VERTEX_T, 1 - _VERTEX_T
-        (x0, x1, x2), (d0, d1, d2) = xs, ds
-        out, ok = (x0, x1, x2), True
-        rec = known(f0) or convert(f0)
-        end, end_f = rec, f0  # the face returned (and its normal)
-        ff, js = f0, ((k0 + 1) % 3,)  # first leg: to the opposite edge of the start triangle
-        for _ in range(0 if r <= 0 else max_steps):
-            P, (n0, n1, n2), twins, ids = rec
-            best_s, best_j, best_t = inf, 0, 0.0
-            # an exit at s ~ 0 through an edge the ray starts on is only taken when nothing else is
-            tiny = 1e-9 * max(r, 1e-300)
-            for j in js:
-                u0, u1, u2 = P[j]
-                w0, w1, w2 = P[(j + 1) % 3]
-                e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
-                den = 0.0 + (d1 * e2 - d2 * e1) * n0 + (d2 * e0 - d0 * e2) * n1 + (d0 * e1 - d1 * e0) * n2
-                if den == 0:
-                    continue
-                a0, a1, a2 = u0 - x0, u1 - x1, u2 - x2
-                s = (
-                    0.0 + (a1 * e2 - a2 * e1) * n0 + (a2 * e0 - a0 * e2) * n1 + (a0 * e1 - a1 * e0) * n2
-                ) / den
-                b0, b1, b2 = x0 - u0, x1 - u1, x2 - u2
-                t = (
-                    0.0 + (b1 * d2 - b2 * d1) * n0 + (b2 * d0 - b0 * d2) * n1 + (b0 * d1 - b1 * d0) * n2
-                ) / -den
-                if -1e-12 < s < inf and -1e-9 <= t <= 1 + 1e-9:
-                    if not s > tiny:
-                        s = 1e300  # rank touching exits last
-                    if s < best_s:
-                        best_s, best_j, best_t = s, j, (0.0 if t < 0 else 1.0 if t > 1 else t)
-            if 1e300 <= best_s < inf:  # a touching exit taken after all: a step of 0
-                best_s = 0.0
-            if best_s == inf:  # no way out (as the vectorised "lost")
-                ok, out, end, end_f = False, (x0, x1, x2), rec, ff
-                break
-            if best_s >= r:
-                out, end, end_f = (x0 + r * d0, x1 + r * d1, x2 + r * d2), rec, ff
-                break
-            u0, u1, u2 = P[best_j]
-            w0, w1, w2 = P[(best_j + 1) % 3]
-            e0, e1, e2 = w0 - u0, w1 - u1, w2 - u2
-            x0, x1, x2 = u0 + best_t * e0, u1 + best_t * e1, u2 + best_t * e2
-            r -= best_s
-            if best_t <= v_lo or best_t >= v_hi:  # at a vertex: _back_angle's, _through_vertex's steps
-                lw = best_j if best_t <= v_lo else (best_j + 1) % 3
-                c = 3 * ff + lw
-                al, th, arrive = _arrival_scalar(ct, c, d0, d1, d2)
-            else:
-                arrive = False
-            if arrive:  # through it
-                x0, x1, x2 = P[lw]
-                wv = ids[lw]
-                if ct.boundary_vertex[wv]:
-                    ok, out = False, (x0, x1, x2)
-                    break
-                c, d0, d1, d2 = _leave_vertex_scalar(ct, c, wv, al, th)
-                ff = c // 3
-                rec = known(ff) or convert(ff)
-                js = ((c % 3 + 1) % 3,)  # out through the edge opposite the vertex
-                continue
-            tw = twins[best_j]
-            if tw < 0:  # through the boundary: the start face stays
-                ok, out = False, (x0, x1, x2)
-                break
-            nf = tw // 3
-            rec = known(nf) or convert(nf)
-            d0, d1, d2 = _unfold_scalar((e0, e1, e2), (n0, n1, n2), rec[1], (d0, d1, d2))
-            ff = nf
-            j0 = tw % 3
-            js = ((j0 + 1) % 3, (j0 + 2) % 3)  # leave through one of the other two
-        return out, ok, (d0, d1, d2), end, end_f
-
-
-def _arrival_scalar(ct: CornerTable, c: int, d0: float, d1: float, d2: float) -> tuple[float, float, bool]:
-    """:func:`_back_angle` for one ray heading (d0, d1, d2) at corner ``c``'s vertex: (the angle it
-    arrives at in the corner, the corner's angle, whether it arrives inside the corner)."""
-    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
-    al = float(
-        np.arctan2(
-            -(0.0 + d0 * E2[0] + d1 * E2[1] + d2 * E2[2]),
-            -(0.0 + d0 * E1[0] + d1 * E1[1] + d2 * E1[2]),
-        )
-    )
-    th = float(ct.angle[c])
-    return al, th, al >= -_VERTEX_A and al <= th + _VERTEX_A
-
-
-def _leave_vertex_scalar(ct: CornerTable, c: int, wv: int, al: float, th: float):
-    """:func:`_through_vertex` for one ray arriving at vertex ``wv`` in corner ``c`` at angle ``al``
-    (of the corner's ``th``): (the corner it leaves through, its direction d0, d1, d2)."""
-    al = 0.0 if al < 0 else th if al > th else al
-    turn = float(_half_angles(ct)[wv]) + al
-    for _ in range(int(ct.valence[wv])):
-        th = float(ct.angle[c])
-        if not turn > th:
-            break
-        turn -= th
-        c = int(ct.succ[c])
-    E1, E2 = ct.e1[c].tolist(), ct.e2[c].tolist()
-    cs, sn = float(np.cos(turn)), float(np.sin(turn))
-    return c, cs * E1[0] + sn * E2[0], cs * E1[1] + sn * E2[1], cs * E1[2] + sn * E2[2]
-
-
-def _unfold_scalar(e, n, m, d) -> tuple[float, float, float]:
-    """:meth:`Shooter._unfold` for one ray in Python floats: direction ``d`` carried across edge
-    ``e`` from the face of normal ``n`` into the face of normal ``m`` (3-tuples each)."""
-    e0, e1, e2 = e
-    n0, n1, n2 = n
-    m0, m1, m2 = m
-    d0, d1, d2 = d
-    # keep the along-edge part, turn the rest
-    ln = math.sqrt(0.0 + e0 * e0 + e1 * e1 + e2 * e2)
-    q0, q1, q2 = _over(e0, e1, e2, ln)
-    o0, o1, o2 = n1 * q2 - n2 * q1, n2 * q0 - n0 * q2, n0 * q1 - n1 * q0  # w_old
-    p0, p1, p2 = -q0, -q1, -q2
-    v0, v1, v2 = m1 * p2 - m2 * p1, m2 * p0 - m0 * p2, m0 * p1 - m1 * p0  # w_new
-    along = 0.0 + d0 * q0 + d1 * q1 + d2 * q2
-    across = 0.0 + d0 * o0 + d1 * o1 + d2 * o2
-    d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2
-    return _over(d0, d1, d2, math.sqrt(0.0 + d0 * d0 + d1 * d1 + d2 * d2))
+        """:meth:`shoot` ray by ray in Python floats (:class:`~core.exp_map.scalar_ray.ScalarRays`:
+        bit-identical), from the start faces ``f`` (R,), corners' local indices ``k`` (R,), start
+        points ``x`` (R, 3), directions ``d`` (R, 3) and lengths ``rem`` (R,)."""
+        *got, self.last_faces = self._scalar.shoot(f, k, x, d, rem, max_steps, ct)
+        return tuple(got)
 
 
 def refine_by_shooting(
@@ -455,25 +237,9 @@ def refine_by_shooting(
     points (k,) vertices p, length (k,) d_i(p), corner / phi (k,) the first guesses (from
     :func:`first_segments`), target_xyz (k, 3) v_i. Returns (corner (k,), phi (k,), converged (k,)).
     """
-    start, _ = ct.ring_angles()
-    total = np.zeros(ct.n_vertices)
-    np.maximum.at(total, ct.p, start + ct.angle)
-    big = 64.0
-    key = ct.p * big + start
-    order = np.argsort(key)
-    skey = key[order]
+    to_corner = _ring_to_corner(ct, points)
     k = len(points)
-    psi = start[corner] + phi
-    closed = ~ct.boundary_vertex[points]
-    period = total[points]
-
-    def to_corner(psi_):
-        q = np.where(closed, np.mod(psi_, period), np.clip(psi_, 0, period))
-        j = np.clip(np.searchsorted(skey, points * big + q, "right") - 1, 0, len(skey) - 1)
-        c = order[j]
-        c = np.where(ct.p[c] == points, c, ct.by_vertex[ct.vertex_start[points]])
-        return c, np.clip(q - start[c], 0, ct.angle[c])
-
+    psi = ct.ring_angles()[0][corner] + phi
     lo = np.full(k, -np.inf)
     hi = np.full(k, np.inf)
     best_psi, best_miss = psi.copy(), np.full(k, np.inf)
@@ -497,12 +263,7 @@ def refine_by_shooting(
         conv = (miss <= tol * scale[a]) | (np.abs(hi[a] - lo[a]) <= 1e-13 * np.maximum(1.0, np.abs(psi[a])))
         conv |= ~ok
         done[a[conv]] = True
-        step = psi[a] - s / scale[a]
-        bracket = np.isfinite(lo[a]) & np.isfinite(hi[a])
-        mid = np.where(bracket, 0.5 * (np.where(bracket, lo[a], 0) + np.where(bracket, hi[a], 0)), psi[a])
-        slow = np.abs(s) > 0.5 * np.abs(prev_s[a])
-        use_mid = bracket & ((step <= np.minimum(lo[a], hi[a])) | (step >= np.maximum(lo[a], hi[a])) | slow)
-        psi[a] = np.where(use_mid, mid, step)
+        psi[a] = _safeguarded_step(psi[a], s / scale[a], lo[a], hi[a], np.abs(s) > 0.5 * np.abs(prev_s[a]))
         prev_s[a] = s
     # a bracket that shrank onto a saddle vertex is a converged geodesic through it
     width_ok = np.isfinite(lo) & np.isfinite(hi)
@@ -512,6 +273,41 @@ def refine_by_shooting(
     c, phi = to_corner(final)
     converged = (best_miss <= 1e-6 * scale) | width_ok
     return c, phi, converged
+
+
+def _ring_to_corner(ct: CornerTable, points: np.ndarray):
+    """The map from ring angles psi (k,) around the vertices ``points`` (k,) (counter-clockwise from
+    each vertex's first corner, taken modulo the total angle at an interior vertex, clamped at a
+    boundary one) to (corner (k,), phi (k,) inside that corner)."""
+    start, _ = ct.ring_angles()
+    total = np.zeros(ct.n_vertices)
+    np.maximum.at(total, ct.p, start + ct.angle)
+    big = 64.0
+    key = ct.p * big + start
+    order = np.argsort(key)
+    skey = key[order]
+    closed = ~ct.boundary_vertex[points]
+    period = total[points]
+
+    def to_corner(psi_):
+        q = np.where(closed, np.mod(psi_, period), np.clip(psi_, 0, period))
+        j = np.clip(np.searchsorted(skey, points * big + q, "right") - 1, 0, len(skey) - 1)
+        c = order[j]
+        c = np.where(ct.p[c] == points, c, ct.by_vertex[ct.vertex_start[points]])
+        return c, np.clip(q - start[c], 0, ct.angle[c])
+
+    return to_corner
+
+
+def _safeguarded_step(psi, step, lo, hi, slow) -> np.ndarray:
+    """(k,) the next ring angles: the Newton step psi - ``step`` (the sideways miss over the length),
+    or the bracket's midpoint where [lo, hi] is finite and the step leaves it or the miss shrank
+    ``slow``ly."""
+    new = psi - step
+    bracket = np.isfinite(lo) & np.isfinite(hi)
+    mid = np.where(bracket, 0.5 * (np.where(bracket, lo, 0) + np.where(bracket, hi, 0)), psi)
+    use_mid = bracket & ((new <= np.minimum(lo, hi)) | (new >= np.maximum(lo, hi)) | slow)
+    return np.where(use_mid, mid, new)
 
 
 def shot_gradients(
