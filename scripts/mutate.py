@@ -860,7 +860,7 @@ MUTANTS = [
         "the coordinates' corner distances end the rectangle's solve without judging its sides",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/rectangle_solve.py",
                 "        return (pts, pol) if converged else None\n",
                 "        return (pts, pol)\n",
             )
@@ -874,7 +874,7 @@ MUTANTS = [
         "the coordinates measure each side from the wrong corner's field (never converged: no fast path)",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/rectangle_solve.py",
                 "        ahead, back = cd[nxt, np.arange(n)], cd[np.arange(n), nxt]\n",
                 "        ahead, back = cd[np.arange(n), np.arange(n)], cd[np.arange(n), nxt]\n",
             )

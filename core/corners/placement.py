@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import BeyondSurfaceError, MeshError, PolygonError
+from ..errors import BeyondSurfaceError, PolygonError
 from ..inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
 from ..inside.ball import refuse_too_large
 from ..mesh.tables import connected_components, face_edges
@@ -27,19 +27,8 @@ from ..mesh.triangulation import triangulate
 from ..pipeline import SurfacePolygon
 from ..region.extent import diameter_bound
 from .frame import CenterFrame, FrameCache, center_key, local_edge_length, shoot_from
-from .rectangle import (
-    FUSE_MISS,
-    MAX_ITER,
-    SIDE_RTOL_STALLED,
-    corner_angles,
-    extrapolate,
-    grow_by_continuation,
-    judge,
-    measure,
-    newton_step,
-    planar_jacobian,
-    planar_start,
-)
+from .rectangle import grow_by_continuation
+from .rectangle_solve import RectangleSolver
 from .surface_point import SurfacePoint
 
 
@@ -92,10 +81,9 @@ class Placer:
         #: here, None all cores)
         self.workers = workers
         self.frames = FrameCache(self.V, self.F, frame_pad)
-        self._last = None  # the last rectangle solve (see :meth:`rectangle`)
+        self.solver = RectangleSolver(self)  # the rectangle solves, and the last two kept
         self._pieces = None  # vertex -> connected piece, and piece -> extent bound
         self._extents: dict = {}
-        self._before_last = None  # the one before (a slider drag is extrapolated from both)
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
         #: solution), "frames_reused"
         self.info: dict = {}
@@ -186,7 +174,7 @@ class Placer:
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
         refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), what=f"a {w:g} x {hgt:g} rectangle")
         self.info = {"warm": False, "iterations": 0, "fused": False}
-        last = self._last
+        last = self.solver.last
         if last is not None and center_key(center, reference)[1] == last["reference"]:
             h0 = local_edge_length(self.V, self.F, center)
             here = (
@@ -210,7 +198,7 @@ class Placer:
         (:func:`~core.corners.rectangle.grow_by_continuation`)."""
 
         def solve_at(scale: float, warm: bool):
-            warm_from = self._last if warm else None
+            warm_from = self.solver.last if warm else None
             return self._solve(center, scale * w, scale * hgt, rot, reference, warm_from)[0]
 
         pts = grow_by_continuation(solve_at, w, hgt, failed, self.GROW_SOLVES)
@@ -218,120 +206,6 @@ class Placer:
         return pts, None
 
     def _solve(self, center, w, hgt, rot, reference, warm, polygon=None):
-        """(corners, SurfacePolygon or None) of the rectangle by Newton/Broyden iteration on the
-        exact sides (:mod:`core.corners.rectangle`), from ``warm`` (the last solve) or the plane's
-        solution; with ``polygon`` (SurfacePolygon arguments) the last measurement may be the
-        coordinates' own (see :meth:`rectangle_polygon`)."""
-        target = np.array([w, hgt, w, hgt])
-        x, J = self._start(center, w, hgt, rot, reference, warm, target)
-        h0 = local_edge_length(self.V, self.F, center)
-        reach = r0 = planar_start(w, hgt)[:4].max()  # the region is cut for the planar size
-        fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
-        last = step = None
-        best, stall = (np.inf, None, None), 0
-        fuse = polygon is not None
-        for it in range(MAX_ITER):
-            r = x[:4]
-            if r.max() > 1.3 * reach:  # the corners went farther: a larger region
-                reach = r.max()
-                fr = self.frame(center, 2.6 * reach + 4 * h0, reference)
-            if fuse and last is not None and last.miss <= FUSE_MISS:
-                fuse = False  # once: where it misses, the side propagations take over
-                got = self._measured_by_polygon(fr, x, rot, target, polygon)
-                if got is not None:
-                    self.info["fused"] = True
-                    return self._done(got[0], x, J, target, w, hgt, center, reference, rot), got[1]
-            m = measure(fr, x, rot, target, last, self.workers)
-            self.info["iterations"] = it + 1
-            self.info.setdefault("misses", []).append(m.miss)  # how each measurement missed, for diagnosis
-            if m.converged:
-                return self._done(m.pts, x, J, target, w, hgt, center, reference, rot), None
-            if m.miss < best[0]:
-                best, stall = (m.miss, m.pts, x.copy()), 0
-            else:
-                stall += 1
-                if stall >= 4 and best[0] <= SIDE_RTOL_STALLED:
-                    return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot), None
-                if stall >= 6:  # no progress: it does not exist (fail fast)
-                    break
-            if r.max() > 4 * r0:  # the corners run away from the centre
-                break
-            if it >= 8 and best[0] > 1e-2:  # feasible rectangles are within 1e-3 by now (Broyden)
-                break
-            J, step, x = newton_step(J, x, m, last, step, rot, target)
-            last = m
-        if best[0] <= SIDE_RTOL_STALLED:
-            return self._done(best[1], best[2], J, target, w, hgt, center, reference, rot), None
-        raise PolygonError(
-            f"a {w:g} x {hgt:g} rectangle with exact geodesic sides does not exist around "
-            f"this centre (the side lengths did not converge; worst miss {np.abs(m.residual).max():.3g}); "
-            "the decal is too large for the curvature here, make it smaller"
-        )
-
-    def _measured_by_polygon(self, fr, x, rot, target, polygon):
-        """(corners, SurfacePolygon) of the corners of ``x`` when its exact corner-to-corner distances
-        (each side from both of its ends: the worse one is judged) have converged, else None."""
-        pts = shoot_from(fr, corner_angles(rot, x[4]), x[:4])[0]
-        try:
-            pol = self.polygon(pts, **polygon)
-        except (PolygonError, MeshError):
-            return None  # judged by the side propagations instead (the caller raises it there)
-        n = len(pts)
-        nxt = (np.arange(n) + 1) % n
-        cd = pol.corner_distances  # [j, i]: corner j in corner i's field
-        ahead, back = cd[nxt, np.arange(n)], cd[np.arange(n), nxt]
-        sides = np.where(np.abs(ahead - target) >= np.abs(back - target), ahead, back)
-        moved = pol.inserted.moved if pol.inserted is not None else np.zeros(n)
-        res, miss, converged = judge(sides, x[:4], target, np.asarray(moved, dtype=np.float64))
-        self.info.setdefault("misses", []).append(miss)
-        return (pts, pol) if converged else None
-
-    def _start(self, center, w, hgt, rot, reference, warm, target):
-        """(x (5,), J (5, 5)) to start from: the plane's solution and Jacobian, or where the last
-        solve ended (its Jacobian too); a change of size moves the solution by about J^-1 (the
-        change of the targets): one Newton step, no measurement."""
-        if warm is None:
-            x = planar_start(w, hgt)
-            return x, planar_jacobian(x, rot, target)
-        J = warm["J"].copy()
-        x = self._extrapolated(center, w, hgt, rot, reference)
-        if x is None:
-            x = warm["x"].copy()
-            dt = np.r_[target - warm["target"], 0.0]
-            try:
-                x = x + np.linalg.solve(J, dt)
-            except np.linalg.LinAlgError:
-                pass
-        x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
-        if not (np.isfinite(x).all() and (x[:4] > 0).all()):
-            raise PolygonError("warm start left the admissible range")
-        self.info["warm"] = True
-        return x, J
-
-    def _params(self, center, w, hgt, rot) -> np.ndarray:
-        """A placement's parameters as one vector in length units: size, rotation (times the size,
-        so that a turn moves the corners about that much) and the centre's position."""
-        xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
-        return np.r_[w, hgt, rot * np.hypot(w, hgt) / 2, np.asarray(xyz, dtype=np.float64)]
-
-    def _extrapolated(self, center, w, hgt, rot, reference):
-        """The solution predicted from the last two solves (:func:`~core.corners.rectangle.extrapolate`)."""
-        a, b = self._before_last, self._last
-        if a is None or b is None or center_key(center, reference)[1] != b["reference"]:
-            return None
-        return extrapolate(a, b, self._params(center, w, hgt, rot))
-
-    def _done(self, pts, x, J, target, w, hgt, center, reference, rot):
-        xyz = center.position(self.V, self.F) if isinstance(center, SurfacePoint) else self.V[int(center)]
-        self._before_last = self._last
-        self._last = {
-            "x": x.copy(),
-            "J": J.copy(),
-            "target": target.copy(),
-            "width": w,
-            "height": hgt,
-            "xyz": np.asarray(xyz, dtype=np.float64),
-            "reference": center_key(center, reference)[1],
-            "p": self._params(center, w, hgt, rot),
-        }
-        return pts
+        """:meth:`~core.corners.rectangle_solve.RectangleSolver.solve` (corners, SurfacePolygon or
+        None) on this mesh."""
+        return self.solver.solve(center, w, hgt, rot, reference, warm, polygon)

@@ -184,7 +184,7 @@ def newton_step(
 
 def extrapolate(a: dict, b: dict, p: np.ndarray) -> np.ndarray | None:
     """The solution predicted from the last two solves ``a``, ``b`` (their "x" and parameters "p",
-    see ``Placer._params``) when the request ``p`` continues their change (a slider drag: width,
+    see ``RectangleSolver.params``) when the request ``p`` continues their change (a slider drag: width,
     height, rotation or offset moving one way): linear in the step, so the first measurement misses
     by the change's second order only. None when it does not."""
     if a["reference"] != b["reference"]:

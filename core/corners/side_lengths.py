@@ -78,23 +78,13 @@ def measure_sides(
     direction at corner k of the shortest path to its neighbour j (first variation: moving corner
     k by dx changes the side by -u . dx). At the far end it comes from the distance field (the
     first segment, :func:`~core.exp_map.log_map.first_segments`), at the source by shooting back along it."""
-    R = fr.region
     n = len(loc)
     out = np.full(n, np.nan)
     guess = np.asarray(guess, dtype=np.float64)
     B = (1.0 + margin) * guess + (2 * fr.h if first else 0.0)  # per side k (k -> k+1)
-    longest, nearest = _face_bounds(fr)
-    c = R.vertices[fr.src]
-    reach = float(np.linalg.norm(end - c, axis=1).max())
     pending = list(range(0, n, 2))
     for _ in range(8):
-        # every ellipsoid below lies in the ball of radius B / 2 about its side's midpoint, so within
-        # reach + B / 2 of the centre: only the faces that reach into that ball are looked at
-        cf = np.flatnonzero(nearest <= reach + 0.5 * float(B.max()))
-        cv, Fc = np.unique(R.faces[cf], return_inverse=True)
-        Fc = Fc.reshape(-1, 3)
-        X = R.vertices[cv]
-        cut = (cf, Fc, X, longest[cf], [np.linalg.norm(X - end[k], axis=1) for k in range(n)])
+        cut = _looked_at(fr, end, float(B.max()))
         jobs, wanted, nbs = [], [], []
         for s in pending:
             job, want, nb = _side_job(fr, loc, end, s, B, cut, moved)
@@ -106,14 +96,7 @@ def measure_sides(
         for s, (sides, at), d, nb, job in zip(pending, wanted, fields, nbs, jobs):
             if tangents is not None:
                 _end_tangents(job, d[:, 0], s, nb, at, tangents)
-            ok = True
-            for g, k in zip(d[at, 0], sides):
-                if np.isfinite(g) and g <= B[k]:
-                    out[k] = g
-                else:  # not reached: three times the slack (at least 2 edges) again
-                    B[k] = guess[k] + max(3 * (B[k] - guess[k]), 2 * fr.h)
-                    ok = False
-            if not ok:
+            if not _take_sides(d[at, 0], sides, B, guess, out, fr.h):
                 retry.append(s)
         pending = retry
         if not pending:
@@ -122,6 +105,38 @@ def measure_sides(
         "could not measure a side of the polygon (its corners are not connected "
         "within the surface around the centre); make it smaller"
     )
+
+
+def _looked_at(fr: CenterFrame, end: np.ndarray, B: float) -> tuple:
+    """The part of the centre's region a side measurement looks at, for corners ``end`` (n, 3) and
+    the longest bound ``B`` on a side: (its faces, their triangles in its vertices X, X, the faces'
+    longest edges, the distances from every corner to X). Every ellipsoid of a side lies in the
+    ball of radius B / 2 about the side's midpoint, so within reach + B / 2 of the centre: only the
+    faces that reach into that ball are kept."""
+    R = fr.region
+    longest, nearest = _face_bounds(fr)
+    reach = float(np.linalg.norm(end - R.vertices[fr.src], axis=1).max())
+    cf = np.flatnonzero(nearest <= reach + 0.5 * B)
+    cv, Fc = np.unique(R.faces[cf], return_inverse=True)
+    Fc = Fc.reshape(-1, 3)
+    X = R.vertices[cv]
+    return cf, Fc, X, longest[cf], [np.linalg.norm(X - end[k], axis=1) for k in range(len(end))]
+
+
+def _take_sides(
+    g: np.ndarray, sides: list, B: np.ndarray, guess: np.ndarray, out: np.ndarray, h: float
+) -> bool:
+    """Record the distances ``g`` (2,) found for ``sides`` into ``out`` where they are within their
+    bounds ``B`` (then exact); widen the bound of a side not reached (three times the slack, at
+    least 2 edges ``h``) and return False."""
+    ok = True
+    for gk, k in zip(g, sides):
+        if np.isfinite(gk) and gk <= B[k]:
+            out[k] = gk
+        else:
+            B[k] = guess[k] + max(3 * (B[k] - guess[k]), 2 * h)
+            ok = False
+    return ok
 
 
 def _side_job(fr: CenterFrame, loc: list, end: np.ndarray, s: int, B: np.ndarray, cut, moved):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import core
-import core.corners.placement as placement
+import core.corners.rectangle_solve as rectangle_solve
 from core.corners.surface_point import closest_points
 from core.mesh import shapes
 
@@ -97,7 +97,7 @@ def test_a_last_measurement_by_the_coordinates_that_misses_is_solved_on(monkeypa
     """Where the coordinates' corner distances are tried too early (any miss lets them measure), the
     sides they measure miss, so the solve goes on by side propagations: the rectangle still has the
     requested exact sides (pygeodesic, to 1e-8) and the reference path's corners."""
-    monkeypatch.setattr(placement, "FUSE_MISS", np.inf)
+    monkeypatch.setattr(rectangle_solve, "FUSE_MISS", np.inf)
     V, F, c = _sheet()
     for _, w, hgt, rot in STEPS[:3]:
         pl = core.Placer(V, F)
