@@ -233,15 +233,10 @@ def apply(
     (:mod:`..outputs.mesh_decal`) and no layer on the object, 'MATERIAL' the object's UV map, masks and
     material layer. Nothing is written when it raises."""
     progress = progress or (lambda f: None)
-    sides = arguments.whole(sides, "sides", 3, 64)
-    width = arguments.length(width, "width")
-    height = width if shape == "POLYGON" else arguments.length(height, "height")
-    rotation = arguments.angle(rotation, "rotation")  # a large one taken modulo 2 pi, as stored
-    offset = arguments.vector(offset, "offset")
+    shot = checked_shot(shape, width, height, sides, rotation, offset, reference, exact)
+    _, width, height, _, _, offset, _, _ = shot
     location = arguments.vector(location, f"the location of {what}")
-    reference = arguments.vector(reference, "the reference direction")
     max_distance = arguments.length(max_distance, "max_distance", allow_zero=True)
-    me = obj.data
     as_mesh = output == "MESH"
     k = claim_decal(obj, decal, as_mesh)
     geom, on_base = read_geometry(context, obj, as_mesh)
@@ -250,7 +245,6 @@ def apply(
     limit = max_distance or max(2 * max(width, height), 0.05 * geom.size())  # 0: automatic
     center = snapped_center(geom, location, limit, what, offset, obj.name)
     progress(0.1)
-    shot = (shape, width, height, sides, rotation, offset, reference, exact)
     corners, res, used_center = place_or_refuse(geom, center, shot, workers)
     coords.check_encloses_a_vertex(geom, res.vertices, res.corners, corners, decal=True)
     progress(0.8)
@@ -258,22 +252,46 @@ def apply(
         geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices, res.ring.weights, flip=flip
     )
     record = settings_record(shot, location, flip, image, use_material and not as_mesh)
+    record["output"] = "MESH" if as_mesh else "MATERIAL"
     placed = (corners, res, used_center)
-    with meshdata.object_mode(obj):
-        notes = [on_base_note(obj)] if on_base else []
-        if as_mesh:
-            notes += write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image)
-        else:
-            mesh_decal.remove(obj, k, keep={image})  # re-placed as a material layer
-            record["output"] = "MATERIAL"
-            notes += decal_records.write_decal(obj, geom, k, *placed, record, uv, has_uv, set_active)
-        if rebuild_material:
-            notes += decal_records.rebuild_decal_material(obj, decal_records.decals_of(me), {k: image})
-        # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
-        # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
-        coords.store_corners(obj, corners, "PLACEMENT")
+    notes = [on_base_note(obj)] if on_base else []
+    notes += write_placed(
+        context, obj, geom, k, placed, record, (uv, has_uv), image, set_active, rebuild_material
+    )
     remember_placed(geom, corners, res)
     return res, notes, height
+
+
+def checked_shot(shape, width, height, sides, rotation, offset, reference, exact) -> tuple:
+    """The placement asked for, its arguments checked: (shape, width, height (the width for a
+    polygon), sides, rotation (modulo 2 pi, as stored), offset, reference, exact)."""
+    sides = arguments.whole(sides, "sides", 3, 64)
+    width = arguments.length(width, "width")
+    height = width if shape == "POLYGON" else arguments.length(height, "height")
+    rotation = arguments.angle(rotation, "rotation")  # a large one taken modulo 2 pi, as stored
+    offset = arguments.vector(offset, "offset")
+    reference = arguments.vector(reference, "the reference direction")
+    return (shape, width, height, sides, rotation, offset, reference, exact)
+
+
+def write_placed(context, obj, geom, k, placed, record, uvs, image, set_active, rebuild_material) -> list:
+    """Write decal ``k`` of ``obj`` (Object Mode): a mesh decal when the ``record`` says "MESH", else
+    its UV map, masks and material layer (the material of all its decals rebuilt with
+    ``rebuild_material``), and its corners as the stored polygon. ``placed``: (corners, coordinates,
+    centre used); ``uvs``: (uv (V, 2), has_uv (V,)) per vertex. Returns report notes."""
+    uv, has_uv = uvs
+    with meshdata.object_mode(obj):
+        if record["output"] == "MESH":
+            notes = write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image)
+        else:
+            mesh_decal.remove(obj, k, keep={image})  # re-placed as a material layer
+            notes = decal_records.write_decal(obj, geom, k, *placed, record, uv, has_uv, set_active)
+        if rebuild_material:
+            notes += decal_records.rebuild_decal_material(obj, decal_records.decals_of(obj.data), {k: image})
+        # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
+        # Decal and Correspond work on it, and find its coordinates in the cache instead of recomputing
+        coords.store_corners(obj, placed[0], "PLACEMENT")
+    return notes
 
 
 def settings_record(shot, location, flip, image, layered) -> dict:
