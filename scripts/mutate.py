@@ -837,12 +837,23 @@ MUTANTS = [
         [
             (
                 "core/corners/placement.py",
-                "        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), "
+                "            refuse_too_large(self.V, self.F, np.array([v]), D=size, "
                 "what=f\"a {w:g} x {hgt:g} rectangle\")\n",
                 "",
             )
         ],
         [f"{ARGS}::test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving"],
+    ),
+    Mutant(
+        "the Placer skips the geodesic-ball refusal on a piece where any smaller rectangle passed it",
+        [
+            (
+                "core/corners/placement.py",
+                "        if size > self._fits.get(piece, 0.0):\n",
+                "        if piece not in self._fits:\n",
+            )
+        ],
+        [f"{ARGS}::test_a_rectangle_too_large_for_a_geodesic_ball_is_refused_after_a_smaller_one_was_placed"],
     ),
     Mutant(
         "geodesic_polygon's rectangle returned without checking that it has coordinates",

@@ -84,6 +84,7 @@ class Placer:
         self.solver = RectangleSolver(self)  # the rectangle solves, and the last two kept
         self._pieces = None  # vertex -> connected piece, and piece -> extent bound
         self._extents: dict = {}
+        self._fits: dict = {}  # piece -> the largest rectangle size refuse_too_large passed there
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
         #: solution), "frames_reused"
         self.info: dict = {}
@@ -98,12 +99,16 @@ class Placer:
         (:func:`~core.region.extent.diameter_bound`; kept per piece). No side of a polygon placed there is
         longer."""
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
-        if self._pieces is None:
-            self._pieces = connected_components(len(self.V), face_edges(self.F))
-        piece = int(self._pieces[v])
+        piece = self._piece(v)
         if piece not in self._extents:
             self._extents[piece] = diameter_bound(self.V, self.F, v)
         return self._extents[piece]
+
+    def _piece(self, v: int) -> int:
+        """The connected piece of the mesh holding vertex ``v`` (the labels are kept)."""
+        if self._pieces is None:
+            self._pieces = connected_components(len(self.V), face_edges(self.F))
+        return int(self._pieces[v])
 
     def _refuse_beyond(self, center, size: float, what: str) -> None:
         """Refuse, before any propagation, a size no polygon on the centre's piece can have."""
@@ -172,7 +177,11 @@ class Placer:
         self._refuse_beyond(center, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
         # its sides are shortest geodesics between its corners: the ball it needs has that diameter
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
-        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), what=f"a {w:g} x {hgt:g} rectangle")
+        piece, size = self._piece(v), max(w, hgt)
+        if size > self._fits.get(piece, 0.0):
+            # the test only gets stricter with the size: one that passed on this piece passes smaller
+            refuse_too_large(self.V, self.F, np.array([v]), D=size, what=f"a {w:g} x {hgt:g} rectangle")
+            self._fits[piece] = size
         self.info = {"warm": False, "iterations": 0, "fused": False}
         last = self.solver.last
         if last is not None and center_key(center, reference)[1] == last["reference"]:

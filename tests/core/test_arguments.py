@@ -198,3 +198,17 @@ def test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving():
     assert err.value.limit == pytest.approx(np.sqrt(area / (0.75 * np.pi)))
     assert 2.0 < err.value.limit < 3.0
     assert len(pl.rectangle(c, 2.0, 0.5)) == 4
+
+
+def test_a_rectangle_too_large_for_a_geodesic_ball_is_refused_after_a_smaller_one_was_placed():
+    """A Placer that placed a rectangle which fits (0.4 x 0.3 on a unit sphere) still refuses a larger
+    one that cannot (3.0 x 0.2, as above), before solving: having passed once says nothing of a
+    larger size."""
+    from core.mesh.shapes import uv_sphere
+
+    V, F = uv_sphere(64, 32)
+    pl = core.Placer(V, F)
+    c = core.closest_points(V, F, [(1, 0, 0)]).points()[0]
+    assert len(pl.rectangle(c, 0.4, 0.3)) == 4
+    with pytest.raises(core.errors.BeyondSurfaceError, match="cannot be injective"):
+        pl.rectangle(c, 3.0, 0.2)
