@@ -837,8 +837,7 @@ MUTANTS = [
         [
             (
                 "core/corners/placement.py",
-                "            refuse_too_large(self.V, self.F, np.array([v]), D=size, "
-                "what=f\"a {w:g} x {hgt:g} rectangle\")\n",
+                "        self._refuse_unfit(v, max(w, hgt), f\"a {w:g} x {hgt:g} rectangle\")\n",
                 "",
             )
         ],
@@ -849,8 +848,19 @@ MUTANTS = [
         [
             (
                 "core/corners/placement.py",
-                "        if size > self._fits.get(piece, 0.0):\n",
-                "        if piece not in self._fits:\n",
+                "        if size <= self._fits.get(piece, 0.0):\n",
+                "        if piece in self._fits:\n",
+            )
+        ],
+        [f"{ARGS}::test_a_rectangle_too_large_for_a_geodesic_ball_is_refused_after_a_smaller_one_was_placed"],
+    ),
+    Mutant(
+        "the Placer takes a failed try at the piece's extent bound for a pass (every size then skips the refusal)",
+        [
+            (
+                "core/corners/placement.py",
+                "                pass  # some sizes do not fit here: test this one\n",
+                "                self._fits[piece] = self.extent(v)\n                return\n",
             )
         ],
         [f"{ARGS}::test_a_rectangle_too_large_for_a_geodesic_ball_is_refused_after_a_smaller_one_was_placed"],

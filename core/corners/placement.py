@@ -110,6 +110,25 @@ class Placer:
             self._pieces = connected_components(len(self.V), face_edges(self.F))
         return int(self._pieces[v])
 
+    def _refuse_unfit(self, v: int, size: float, what: str) -> None:
+        """:func:`~core.inside.ball.refuse_too_large` for a polygon of geodesic diameter at least
+        ``size`` on vertex ``v``'s piece, remembered per piece: the test only gets stricter with the
+        size, so a size that passed there passes smaller. The first time on a piece it is tried at
+        the piece's extent bound (:meth:`extent`, which no polygon there exceeds): when that passes
+        (a sheet), so does every size, and a redo step that grows the decal costs no whole-mesh pass."""
+        piece = self._piece(v)
+        if size <= self._fits.get(piece, 0.0):
+            return
+        if piece not in self._fits and self.extent(v) > size:
+            try:
+                refuse_too_large(self.V, self.F, np.array([v]), D=self.extent(v))
+                self._fits[piece] = self.extent(v)
+                return
+            except PolygonError:
+                pass  # some sizes do not fit here: test this one
+        refuse_too_large(self.V, self.F, np.array([v]), D=size, what=what)
+        self._fits[piece] = max(size, self._fits.get(piece, 0.0))
+
     def _refuse_beyond(self, center, size: float, what: str) -> None:
         """Refuse, before any propagation, a size no polygon on the centre's piece can have."""
         local_edge_length(self.V, self.F, center)  # range checks of the centre first
@@ -177,11 +196,7 @@ class Placer:
         self._refuse_beyond(center, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
         # its sides are shortest geodesics between its corners: the ball it needs has that diameter
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
-        piece, size = self._piece(v), max(w, hgt)
-        if size > self._fits.get(piece, 0.0):
-            # the test only gets stricter with the size: one that passed on this piece passes smaller
-            refuse_too_large(self.V, self.F, np.array([v]), D=size, what=f"a {w:g} x {hgt:g} rectangle")
-            self._fits[piece] = size
+        self._refuse_unfit(v, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
         self.info = {"warm": False, "iterations": 0, "fused": False}
         last = self.solver.last
         if last is not None and center_key(center, reference)[1] == last["reference"]:
