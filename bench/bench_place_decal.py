@@ -7,9 +7,12 @@ then one redo step per property kind (what the redo panel runs after its undo): 
 (flip: reuses the placement), size, rotation and offset (re-place the corners and recompute).
 Targets for one redo step: under 0.2 s, and at most FLOOR_RATIO times the floor this script
 measures in the same run (the certified region's four corner propagations, shared by two cores).
-Run alone or from ``bench/run.py``.
+Run alone or from ``bench/run.py``; ``--breakdown`` also prints where each kind's fastest step spends
+its time, stage by stage, in ratios of the floor (:mod:`redo_breakdown`).
 """
 
+import argparse
+import contextlib
 import sys
 import time
 
@@ -18,8 +21,12 @@ TARGET_S = 0.2
 FLOOR_RATIO = 1.5
 
 
-def main():
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--breakdown", action="store_true", help="also time each redo step's stages")
+    args = ap.parse_args(argv)
     from blender_sheet import register_extension, wavy_sheet
+    from redo_breakdown import StageClock, print_breakdown
 
     surface_coords = register_extension()  # sets Blender's user folder first: before bpy
     from importlib import import_module
@@ -63,6 +70,7 @@ def main():
             True,
         ),
     ]
+    stages = []  # (kind, seconds, stage seconds) of each kind's fastest step
     for label, changes, cold in steps:
         ts = []
         if not changes[0].get("flip"):
@@ -74,7 +82,12 @@ def main():
             if cold and hasattr(P, "PLACERS"):
                 P.PLACERS.clear()
             bpy.ops.ed.undo_push(message="bench")
-            ts.append(timed(**dict(fixed, **change)))
+            clock = StageClock(surface_coords.__name__) if args.breakdown else contextlib.nullcontext()
+            with clock:
+                ts.append(timed(**dict(fixed, **change)))
+            if args.breakdown and "flip" not in change and ts[-1] == min(ts):
+                kind = label.split(":")[1].split()[0] + (" (cold)" if cold else "")
+                stages = [st for st in stages if st[0] != kind] + [(kind, ts[-1], dict(clock.seconds))]
         rows.append((label, min(ts), TARGET_S))
     # the engine alone for the size step, to split the time
     core = surface_coords.core
@@ -122,6 +135,8 @@ def main():
         goal = f"≤ {FLOOR_RATIO:g} ({'met' if tt <= FLOOR_RATIO * low else 'MISSED'})" if redo else "—"
         print(f"| {label} | {tt:.3f} | {tgt} | {ratio} | {goal} |")
     print()
+    if stages:
+        print_breakdown(stages, low)
     return 0
 
 
