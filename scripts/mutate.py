@@ -667,6 +667,20 @@ MUTANTS = [
         ],
     ),
     Mutant(
+        "a side not reached within its bound is measured again within the same bound (never extended)",
+        [
+            (
+                "core/corners/side_lengths.py",
+                "            B[k] = guess[k] + max(3 * (B[k] - guess[k]), 2 * h)\n",
+                "            B[k] = guess[k] + (B[k] - guess[k])\n",
+            )
+        ],
+        [
+            "tests/core/test_surface_points.py::"
+            "test_sides_measured_from_a_guess_too_short_are_extended_to_the_exact_lengths"
+        ],
+    ),
+    Mutant(
         "a rectangle the planar first guess misses is not grown from a smaller one",
         [
             (

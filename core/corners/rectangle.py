@@ -29,6 +29,10 @@ MAX_ITER = 40
 #: there lands within :data:`SIDE_RTOL` (near the solution a step shrinks the miss at least a
 #: thousandfold); where it does not, the side propagations measure them as before
 FUSE_MISS = 5e-7
+#: how far beyond the requested sides (relative) a warm start's first measurement propagates: a
+#: warm start lands within about 1e-3 of them (its first miss), and a side not reached within this
+#: is extended and measured again, so the margin only sets how much is propagated
+WARM_MARGIN = 0.01
 #: angle step (radians) of the finite difference for d x_k / d theta_k (the exp map is smooth in
 #: the angle between the rays' vertex crossings; 1e-7 rad moves a corner 1e-7 of its distance)
 ANGLE_STEP = 1e-7
@@ -103,10 +107,17 @@ class Measurement:
 
 
 def measure(
-    fr: CenterFrame, x: np.ndarray, rotation: float, target: np.ndarray, last: Measurement | None, workers
+    fr: CenterFrame,
+    x: np.ndarray,
+    rotation: float,
+    target: np.ndarray,
+    last: Measurement | None,
+    workers,
+    warm: bool = False,
 ) -> Measurement:
     """Shoot the corners of ``x`` from the centre, measure the exact sides (propagating a little
-    beyond ``last``'s lengths when there is one) and judge convergence."""
+    beyond ``last``'s lengths when there is one, :data:`WARM_MARGIN` beyond the targets for a
+    ``warm`` start's first measurement) and judge convergence."""
     r, ang = x[:4], corner_angles(rotation, x[4])
     pts, loc, end = shoot_from(fr, ang, r)
     dr = fr.last_directions.copy()
@@ -114,7 +125,21 @@ def measure(
     dth = (fr.shooter.shoot(c_eps, p_eps, r, fr.ct)[0] - end) / ANGLE_STEP
     moved = np.zeros(4)
     tangents: dict = {}
-    if last is None:
+    if last is None and warm:
+        # started from the last solve: the sides are close to the request, so propagate only a little
+        # beyond it (a side not reached there is extended, as any other)
+        d = measure_sides(
+            fr,
+            loc,
+            end,
+            target,
+            margin=WARM_MARGIN,
+            workers=workers,
+            first=False,
+            moved=moved,
+            tangents=tangents,
+        )
+    elif last is None:
         # no side is longer than the way through the centre: a bound that always holds
         r1 = np.roll(r, -1)
         est = np.sqrt(np.maximum(r * r + r1 * r1 - 2 * r * r1 * np.cos(np.roll(ang, -1) - ang), 0.0))

@@ -59,7 +59,7 @@ class RectangleSolver:
                 if got is not None:
                     self.placer.info["fused"] = True
                     return self.done(got[0], x, J, target, w, hgt, center, reference, rot), got[1]
-            m = measure(fr, x, rot, target, last, self.placer.workers)
+            m = measure(fr, x, rot, target, last, self.placer.workers, warm is not None)
             self.placer.info["iterations"] = it + 1
             # how each measurement missed, for diagnosis
             self.placer.info.setdefault("misses", []).append(m.miss)

@@ -365,6 +365,25 @@ def test_placer_redo_steps_are_the_same_exact_rectangles():
     )
 
 
+@pytest.mark.parametrize("short", [0.999, 0.95])
+def test_sides_measured_from_a_guess_too_short_are_extended_to_the_exact_lengths(short):
+    """A warm start's first measurement propagates only a little beyond the guessed sides: where a
+    side is longer than that (a guess too short, as a start that lands farther off than usual), its
+    propagation is extended until it is reached, and every side is the exact length (pygeodesic on
+    the whole mesh, the points inserted independently), as with a generous guess."""
+    from core.corners.frame import shoot_from
+    from core.corners.side_lengths import measure_sides
+
+    V, F = shapes.height_field("paraboloid", 81)
+    c = closest_points(V, F, [[0.11, -0.07, 1.0]]).points()[0]
+    fr = core.Placer(V, F).frame(c, 1.2)
+    ang = 0.4 + np.array([np.pi + 0.6, -0.6, 0.6, np.pi - 0.6])
+    pts, loc, end = shoot_from(fr, ang, np.array([0.42, 0.4, 0.41, 0.43]))
+    exact = _independent_lengths(V, F, pts)
+    got = measure_sides(fr, loc, end, short * exact, margin=1e-4, first=False)
+    np.testing.assert_allclose(got, exact, rtol=1e-9)
+
+
 def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rectangle():
     """An offset or a moved handle: the new centre lies a little away from the last one, inside its
     region. The placer inserts it into a copy of that region instead of cutting a new one; the
