@@ -310,7 +310,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): direction not turned across an edge",
         [
             (
-                "core/exp_map/shooter.py",
+                "core/exp_map/scalar_ray.py",
                 "    d0, d1, d2 = along * q0 - across * v0, along * q1 - across * v1, along * q2 - across * v2\n",
                 "    d0, d1, d2 = along * q0 + across * v0, along * q1 + across * v1, along * q2 + across * v2\n",
             )
@@ -321,9 +321,9 @@ MUTANTS = [
         "shooter, scalar path (few rays): a touching exit not ranked last",
         [
             (
-                "core/exp_map/shooter.py",
-                "                        s = 1e300  # rank touching exits last\n",
-                "                        pass\n",
+                "core/exp_map/scalar_ray.py",
+                "                s = 1e300  # rank touching exits last\n",
+                "                pass\n",
             )
         ],
         # since rays through vertices pass through them, touching exits are only met a hair beside one
@@ -333,7 +333,7 @@ MUTANTS = [
         "shooter: a ray through a vertex leaves it at its whole angle Theta, not Theta / 2 (turns back)",
         [
             (
-                "core/exp_map/shooter.py",
+                "core/exp_map/vertex_pass.py",
                 "        half = ct._half_angle = 0.5 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
                 "        half = ct._half_angle = 1.0 * np.bincount(ct.p, weights=ct.angle, minlength=ct.n_vertices)\n",
             )
@@ -346,7 +346,7 @@ MUTANTS = [
         "shooter, scalar path (few rays): a ray through a vertex crosses the exit edge as anywhere else",
         [
             (
-                "core/exp_map/shooter.py",
+                "core/exp_map/scalar_ray.py",
                 "            if arrive:  # through it\n",
                 "            if False:\n",
             )
@@ -667,6 +667,20 @@ MUTANTS = [
         ],
     ),
     Mutant(
+        "a side not reached within its bound is measured again within the same bound (never extended)",
+        [
+            (
+                "core/corners/side_lengths.py",
+                "            B[k] = guess[k] + max(3 * (B[k] - guess[k]), 2 * h)\n",
+                "            B[k] = guess[k] + (B[k] - guess[k])\n",
+            )
+        ],
+        [
+            "tests/core/test_surface_points.py::"
+            "test_sides_measured_from_a_guess_too_short_are_extended_to_the_exact_lengths"
+        ],
+    ),
+    Mutant(
         "a rectangle the planar first guess misses is not grown from a smaller one",
         [
             (
@@ -837,12 +851,33 @@ MUTANTS = [
         [
             (
                 "core/corners/placement.py",
-                "        refuse_too_large(self.V, self.F, np.array([v]), D=max(w, hgt), "
-                "what=f\"a {w:g} x {hgt:g} rectangle\")\n",
+                "        self._refuse_unfit(v, max(w, hgt), f\"a {w:g} x {hgt:g} rectangle\")\n",
                 "",
             )
         ],
         [f"{ARGS}::test_a_rectangle_no_geodesic_ball_can_hold_is_refused_before_solving"],
+    ),
+    Mutant(
+        "the Placer skips the geodesic-ball refusal on a piece where any smaller rectangle passed it",
+        [
+            (
+                "core/corners/placement.py",
+                "        if size <= self._fits.get(piece, 0.0):\n",
+                "        if piece in self._fits:\n",
+            )
+        ],
+        [f"{ARGS}::test_a_rectangle_too_large_for_a_geodesic_ball_is_refused_after_a_smaller_one_was_placed"],
+    ),
+    Mutant(
+        "the Placer takes a failed try at the piece's extent bound for a pass (every size then skips the refusal)",
+        [
+            (
+                "core/corners/placement.py",
+                "                pass  # some sizes do not fit here: test this one\n",
+                "                self._fits[piece] = self.extent(v)\n                return\n",
+            )
+        ],
+        [f"{ARGS}::test_a_rectangle_too_large_for_a_geodesic_ball_is_refused_after_a_smaller_one_was_placed"],
     ),
     Mutant(
         "geodesic_polygon's rectangle returned without checking that it has coordinates",
@@ -860,7 +895,7 @@ MUTANTS = [
         "the coordinates' corner distances end the rectangle's solve without judging its sides",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/rectangle_solve.py",
                 "        return (pts, pol) if converged else None\n",
                 "        return (pts, pol)\n",
             )
@@ -874,7 +909,7 @@ MUTANTS = [
         "the coordinates measure each side from the wrong corner's field (never converged: no fast path)",
         [
             (
-                "core/corners/placement.py",
+                "core/corners/rectangle_solve.py",
                 "        ahead, back = cd[nxt, np.arange(n)], cd[np.arange(n), nxt]\n",
                 "        ahead, back = cd[np.arange(n), np.arange(n)], cd[np.arange(n), nxt]\n",
             )
