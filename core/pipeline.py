@@ -28,7 +28,8 @@ from .inputs import (
     as_vertices,
 )
 from .inside.ball import refuse_too_large
-from .inside.classify import InsideSet, classify_inside, refuse_degenerate, refuse_non_injective
+from .inside.classify import InsideSet, classify_inside
+from .inside.injectivity import refuse_degenerate, refuse_non_injective
 from .inside.sides import OpenSides, trace_sides
 from .mesh.tables import face_edges
 from .mesh.triangulation import triangulate

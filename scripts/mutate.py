@@ -483,7 +483,7 @@ MUTANTS = [
     ),
     Mutant(
         "a hole in the inside is not refused",
-        [("core/inside/classify.py", "    if len(inside.holes):\n", "    if False:\n")],
+        [("core/inside/injectivity.py", "    if len(inside.holes):\n", "    if False:\n")],
         [f"{INJ}::test_a_fold_that_would_leave_a_hole_is_refused_naming_the_face"],
     ),
     Mutant(
@@ -493,7 +493,7 @@ MUTANTS = [
     ),
     Mutant(
         "sides winding around a tube are not refused (no cut-locus rim test)",
-        [("core/inside/classify.py", "    if len(inside.cut):\n", "    if False:\n")],
+        [("core/inside/injectivity.py", "    if len(inside.cut):\n", "    if False:\n")],
         [f"{INJ}::test_sides_winding_around_a_tube_are_refused_at_every_resolution"],
     ),
     Mutant(
@@ -562,7 +562,7 @@ MUTANTS = [
         "the injectivity refusal names the first corner, not the one next to the wrong-way vertices",
         [
             (
-                "core/inside/classify.py",
+                "core/inside/injectivity.py",
                 "        c = int(np.bincount(near, minlength=n).argmax())\n",
                 "        c = 0\n",
             )
@@ -818,7 +818,7 @@ MUTANTS = [
     ),
     Mutant(
         "collinear corners accepted (no area check)",
-        [("core/inside/classify.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
+        [("core/inside/injectivity.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
         [f"{INSIDE}::test_polygons_without_area_are_refused"],
     ),
     Mutant(
