@@ -65,22 +65,37 @@ def refuse_too_large(
     A = float(area[mine].sum())
     if not need > A:
         return
-    Fc = F[mine]
-    he = face_edges(Fc)
-    und = np.sort(he, axis=1)
+    caps = _boundary_caps(V, F[mine])
+    if caps > 0.1 * A:
+        return
+    if need > A + caps:
+        _raise_too_large(P, corners, D, A, caps, what, given)
+
+
+def _boundary_caps(V: np.ndarray, F: np.ndarray) -> float:
+    """The area that caps the boundary loops of the piece ``F`` (T, 3): a loop of perimeter P is
+    capped by at most P^2 / (4 pi); 0 on a closed piece."""
+    und = np.sort(face_edges(F), axis=1)
     m = len(V)
     key = und[:, 0] * m + und[:, 1]
     _, inv, cnt = np.unique(key, return_inverse=True, return_counts=True)
     bnd = und[cnt[inv] == 1]
-    caps = 0.0
-    if len(bnd):
-        loop = connected_components(m, bnd)[bnd[:, 0]]
-        ln = np.sqrt(((V[bnd[:, 0]] - V[bnd[:, 1]]) ** 2).sum(1))
-        per = np.bincount(np.unique(loop, return_inverse=True)[1], weights=ln)
-        caps = float((per**2).sum() / (4 * np.pi))
-        if caps > 0.1 * A:
-            return
-    if need > A + caps and given:
+    if not len(bnd):
+        return 0.0
+    loop = connected_components(m, bnd)[bnd[:, 0]]
+    ln = np.sqrt(((V[bnd[:, 0]] - V[bnd[:, 1]]) ** 2).sum(1))
+    per = np.bincount(np.unique(loop, return_inverse=True)[1], weights=ln)
+    return float((per**2).sum() / (4 * np.pi))
+
+
+def _raise_too_large(
+    P: np.ndarray, corners: np.ndarray, D: float, A: float, caps: float, what: str | None, given: bool
+) -> None:
+    """Raise the refusal of a polygon of diameter at least ``D`` on a piece of area ``A`` whose small
+    holes are capped by ``caps``: for a ``given`` diameter (a placed polygon named ``what``)
+    :class:`BeyondSurfaceError` with the longest side that fits, else :class:`PolygonError` naming
+    its two farthest corners ``P`` (n, 3)."""
+    if given:
         most = float(np.sqrt((A + caps) / (0.75 * np.pi)))
         raise BeyondSurfaceError(
             f"{what} cannot be injective on this piece of surface: two of its corners are {D:.4g} apart "
@@ -91,14 +106,13 @@ def refuse_too_large(
             f"{most:.4g}",
             most,
         )
-    if need > A + caps:
-        i, j = np.unravel_index(np.argmax(((P[:, None] - P[None]) ** 2).sum(-1)), (len(P), len(P)))
-        raise PolygonError(
-            f"the polygon is too large to be injective: corners {int(corners[i])} and {int(corners[j])} are "
-            f"{D:.4g} "
-            f"apart, and no geodesic ball that large fits on this piece of surface (area {A:.4g}; a polygon "
-            "needs "
-            f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); pick "
-            "corners closer "
-            "together"
-        )
+    i, j = np.unravel_index(np.argmax(((P[:, None] - P[None]) ** 2).sum(-1)), (len(P), len(P)))
+    raise PolygonError(
+        f"the polygon is too large to be injective: corners {int(corners[i])} and {int(corners[j])} are "
+        f"{D:.4g} "
+        f"apart, and no geodesic ball that large fits on this piece of surface (area {A:.4g}; a polygon "
+        "needs "
+        f"a regular geodesic ball of area at least 0.79 pi D^2 = {0.79 * np.pi * D**2:.4g}); pick "
+        "corners closer "
+        "together"
+    )
