@@ -257,11 +257,7 @@ def maximum_entropy(polygons: np.ndarray, tol: float = 1e-13, max_iter: int = 60
     linearity. Defined for the origin inside the convex hull. (r, n, 2) -> (r, n).
     """
     g, r = _prepare(polygons)
-    g1 = np.roll(g, -1, axis=1)
-    side = np.sqrt(((g1 - g) ** 2).sum(-1))
-    rho = np.maximum(r + np.roll(r, -1, axis=1) - side, 0.0)
-    logp, _ = _log_products(rho)  # rho >= 0: no signs
-    prior = _normalise(_from_logs(logp, np.ones_like(rho)))
+    prior = _edge_prior(g, r)
     lam = np.zeros((g.shape[0], 2))
     active = np.ones(g.shape[0], dtype=bool)
     logm = np.log(np.where(prior > 0, prior, 1.0))
@@ -291,26 +287,47 @@ def maximum_entropy(polygons: np.ndarray, tol: float = 1e-13, max_iter: int = 60
         tr = np.trace(cov, axis1=1, axis2=2)
         cov = cov + (1e-300 + 1e-12 * tr)[:, None, None] * np.eye(2)  # degenerate on sides
         step = np.linalg.solve(cov, mean[..., None])[..., 0]  # Newton: lam += cov^-1 mean
-        # backtracking line search per row: log Z is convex, so halving finds a decrease
-        alpha = np.ones(rows.size)
-        pending = np.ones(rows.size, dtype=bool)
-        for _ls in range(60):
-            k = np.flatnonzero(pending)
-            if k.size == 0:
-                break
-            _, f1 = log_terms(lam[rows[k]] + alpha[k, None] * step[k], rows[k])
-            ok = f1 <= (
-                f0[k]
-                - 1e-4 * alpha[k] * np.einsum("rk,rk->r", mean[k], step[k])
-                + 8 * np.finfo(float).eps * np.maximum(1.0, np.abs(f0[k]))
-            )  # rounding
-            pending[k[ok]] = False
-            alpha[k[~ok]] *= 0.5
-        alpha[pending] = 0.0
+        alpha, pending = _backtrack(log_terms, rows, lam[rows], step, f0, mean)
         lam[rows] += alpha[:, None] * step
         active[rows[pending]] = False  # no progress possible
     b, _ = log_terms(lam, np.arange(g.shape[0]))
     return _checked(_lagrange(b, r), "maximum_entropy")
+
+
+def _edge_prior(g: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """The edge-based prior of maximum entropy coordinates, (r, n): m_i ~ prod_{j != i-1, i} rho_j
+    with rho_j = |g_j| + |g_{j+1}| - |g_{j+1} - g_j| (zero on side j), normalised; ``g`` (r, n, 2)
+    the polygons, ``r`` (r, n) their corners' lengths."""
+    g1 = np.roll(g, -1, axis=1)
+    side = np.sqrt(((g1 - g) ** 2).sum(-1))
+    rho = np.maximum(r + np.roll(r, -1, axis=1) - side, 0.0)
+    logp, _ = _log_products(rho)  # rho >= 0: no signs
+    return _normalise(_from_logs(logp, np.ones_like(rho)))
+
+
+def _backtrack(
+    log_terms, rows: np.ndarray, lam: np.ndarray, step: np.ndarray, f0: np.ndarray, mean: np.ndarray
+):
+    """Backtracking (Armijo) line search per row for the Newton steps ``step`` (q, 2) of polygons
+    ``rows`` (q,) from ``lam`` (q, 2), where ``log_terms(lam_k, rows_k)`` gives (weights, log Z),
+    ``f0`` (q,) is log Z at ``lam`` and ``-mean`` (q, 2) its gradient. log Z is convex, so halving
+    finds a decrease. Returns (step lengths (q,), rows that found none (q,) bool, their length set to 0)."""
+    alpha = np.ones(len(step))
+    pending = np.ones(len(step), dtype=bool)
+    for _ls in range(60):
+        k = np.flatnonzero(pending)
+        if k.size == 0:
+            break
+        _, f1 = log_terms(lam[k] + alpha[k, None] * step[k], rows[k])
+        ok = f1 <= (
+            f0[k]
+            - 1e-4 * alpha[k] * np.einsum("rk,rk->r", mean[k], step[k])
+            + 8 * np.finfo(float).eps * np.maximum(1.0, np.abs(f0[k]))
+        )  # rounding
+        pending[k[ok]] = False
+        alpha[k[~ok]] *= 0.5
+    alpha[pending] = 0.0
+    return alpha, pending
 
 
 _KINDS = {
