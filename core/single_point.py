@@ -49,35 +49,14 @@ def coordinates_at_point(
     as_choice(tangent, TANGENT_MODES, "tangent mode")
     V = as_vertices(vertices)
     F, _ = triangulate(faces, V)
-    polys = as_array(polygons, "polygons", PolygonError)
-    if polys.ndim == 1 and polys.dtype != object:
-        polys = polys[None]
-    if polys.ndim != 2 or len(polys) == 0:
-        raise PolygonError(
-            f"polygons must be an (s, n) array of corner lists (s polygons of n corners), got "
-            f"shape {polys.shape}"
-        )
-    polys = np.stack([as_corner_list(row, len(V)) for row in polys])
+    polys = _as_polygons(polygons, len(V))
     pt = as_index(point, len(V), "point")
     if not np.isin(pt, F).any():
         raise PolygonError(f"point {pt} belongs to no face; pick a vertex of the surface")
     if max_distance is not None:
         max_distance = as_length(max_distance, "max_distance")
     allc = np.unique(polys)
-    eu = np.sqrt(((V[allc] - V[pt]) ** 2).sum(1)).max()
-    h = edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
-    R = max_distance or (1.1 * eu + 2 * h)
-    for _ in range(12):
-        region, src, ct = region_around(V, F, pt, 1.2 * R)
-        loc = region.local(allc)
-        d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
-        if (loc >= 0).all() and np.isfinite(d[loc]).all():
-            break
-        R *= 2
-    else:
-        raise PolygonError(
-            "some corners cannot be reached from the point; pick polygons on its piece of surface"
-        )
+    src, ct, loc, d = _propagation_to(V, F, pt, allc, max_distance)
     frames = TangentFrames(ct, tangent)
     lm = log_map(ct, frames, d, src)  # (m, 2)
     lut = dict(zip(allc.tolist(), loc.tolist()))
@@ -101,3 +80,34 @@ def coordinates_at_point(
                 bad,
             ) from None
     return PointCoordinates(weights=w, inside=inside, gradient=g)
+
+
+def _as_polygons(polygons, nv: int) -> np.ndarray:
+    """``polygons`` checked as an (s, n) int array of corner lists on ``nv`` vertices (one list
+    alone is one polygon)."""
+    polys = as_array(polygons, "polygons", PolygonError)
+    if polys.ndim == 1 and polys.dtype != object:
+        polys = polys[None]
+    if polys.ndim != 2 or len(polys) == 0:
+        raise PolygonError(
+            f"polygons must be an (s, n) array of corner lists (s polygons of n corners), got "
+            f"shape {polys.shape}"
+        )
+    return np.stack([as_corner_list(row, nv) for row in polys])
+
+
+def _propagation_to(V: np.ndarray, F: np.ndarray, pt: int, allc: np.ndarray, max_distance: float | None):
+    """(the source in the region, its corner table, the corners ``allc`` (c,) region-local, the
+    distances (m,) from ``pt``): one propagation out of the point on a region around it, doubled in
+    radius until it reaches every corner (``max_distance`` fixes the first radius)."""
+    eu = np.sqrt(((V[allc] - V[pt]) ** 2).sum(1)).max()
+    h = edge_scale(V, F[faces_near(V, F, V[[pt]], np.array([0.0]))])
+    R = max_distance or (1.1 * eu + 2 * h)
+    for _ in range(12):
+        region, src, ct = region_around(V, F, pt, 1.2 * R)
+        loc = region.local(allc)
+        d = GeodesicSolver(region.vertices, region.faces).distances(src, R)
+        if (loc >= 0).all() and np.isfinite(d[loc]).all():
+            return src, ct, loc, d
+        R *= 2
+    raise PolygonError("some corners cannot be reached from the point; pick polygons on its piece of surface")
