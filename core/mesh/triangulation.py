@@ -144,11 +144,9 @@ def _undo_duplicate_quad_splits(V, tris, origin, flat, start, sizes):
     return tris
 
 
-def _ear_clip(V, P, fid):
-    """Ear clipping of f polygons with k vertices each, in their Newell planes, shortest diagonal
-    first. A polygon with no ear left (self-overlapping in its plane) cuts its shortest diagonal."""
-    f, k = P.shape
-    X = V[P]  # (f, k, 3)
+def _in_newell_planes(X: np.ndarray) -> np.ndarray:
+    """(f, k, 3) polygons -> (f, k, 2) their coordinates in their Newell planes (the plane of the
+    area vector), counter-clockwise; the first side along the first axis."""
     Xn = np.roll(X, -1, axis=1)
     nrm = np.stack(
         [
@@ -165,7 +163,15 @@ def _ear_clip(V, P, fid):
     l1 = np.linalg.norm(e1, axis=1)
     e1 = np.where(l1[:, None] > 0, e1 / np.where(l1 > 0, l1, 1)[:, None], [1.0, 0.0, 0.0])
     e2 = np.cross(nrm, e1)
-    Q = np.stack([(X * e1[:, None]).sum(-1), (X * e2[:, None]).sum(-1)], -1)  # (f, k, 2), counter-clockwise
+    return np.stack([(X * e1[:, None]).sum(-1), (X * e2[:, None]).sum(-1)], -1)
+
+
+def _ear_clip(V, P, fid):
+    """Ear clipping of f polygons with k vertices each, in their Newell planes, shortest diagonal
+    first. A polygon with no ear left (self-overlapping in its plane) cuts its shortest diagonal."""
+    f, k = P.shape
+    X = V[P]  # (f, k, 3)
+    Q = _in_newell_planes(X)
     rows = np.arange(f)
     nxt = np.tile((np.arange(k) + 1) % k, (f, 1))
     prv = np.tile((np.arange(k) - 1) % k, (f, 1))
