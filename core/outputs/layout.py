@@ -153,8 +153,21 @@ def layout_from_edges(
     turn = as_length(turn_degrees, "turn_degrees")
     if turn >= 180:
         raise PolygonError(f"turn_degrees must be a finite number in (0, 180) (got {turn:.6g})")
+    E, deg = _selected_edges(edges, len(V))
+    node = _layout_corners(V, E, deg, turn)
+    cells = _cells(V, T, E, node)
+    if not cells:
+        raise PolygonError(
+            "the selected edges bound no cell with 4 corners: select edge loops that cut the "
+            "surface into quads (a corner is where 3 or more selected edges meet, or 2 at a turn)"
+        )
+    return _grid_order(cells)
+
+
+def _selected_edges(edges, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """(the selected edges (k, 2) sorted and unique, selected edges per vertex (m,)), refused unless
+    they can bound cells: at least 4, and closed (no vertex ends a run)."""
     E = np.unique(np.sort(as_index_array(edges, "edges").reshape(-1, 2), axis=1), axis=0)
-    m = len(V)
     if len(E) < 4:
         raise PolygonError(
             f"select the layout's edge loops: {len(E)} edges are selected, a cell needs 4 sides"
@@ -166,8 +179,14 @@ def layout_from_edges(
             f"the selected edges end at vertex {int(ends[0])}: select closed loops that bound the "
             "cells (each side a run of edges from corner to corner)"
         )
-    node = _layout_corners(V, E, deg, turn)
-    # the pieces: triangles joined across edges that are not selected
+    return E, deg
+
+
+def _cells(V: np.ndarray, T: np.ndarray, E: np.ndarray, node: np.ndarray) -> list:
+    """The cells as counter-clockwise corner lists: the pieces of the surface (triangles joined
+    across edges that are not in ``E``) bounded by selected edges alone in one simple loop through
+    exactly 4 corners (``node`` (M,) bool); on a closed surface cut in two, the smaller piece."""
+    m = len(V)
     key = lambda a, b: np.minimum(a, b) * m + np.maximum(a, b)  # noqa: E731
     da, db = T.ravel(), np.roll(T, -1, axis=1).ravel()  # directed edges a -> b of each triangle
     k = key(da, db)
@@ -200,12 +219,7 @@ def layout_from_edges(
     closed = not (once == 1).any()
     if outside == 0 and closed and len(cells) > 1:  # a closed surface cut in two: the larger piece is outside
         cells.pop(int(np.argmax([a for _, a in cells])))
-    if not cells:
-        raise PolygonError(
-            "the selected edges bound no cell with 4 corners: select edge loops that cut the "
-            "surface into quads (a corner is where 3 or more selected edges meet, or 2 at a turn)"
-        )
-    return _grid_order([c for c, _ in cells])
+    return [c for c, _ in cells]
 
 
 def _layout_corners(V: np.ndarray, E: np.ndarray, deg: np.ndarray, turn: float) -> np.ndarray:
@@ -253,16 +267,7 @@ def _rim_loop(starts: list, ends: list) -> list | None:
 
 def _grid_order(cells: list) -> tuple[np.ndarray, int]:
     """Cells given as counter-clockwise corner lists -> (quads (k, 4) BL, BR, TR, TL row by row, columns)."""
-    side_of = {}
-    for j, c in enumerate(cells):
-        for s in range(4):
-            side_of.setdefault(frozenset((c[s], c[(s + 1) % 4])), []).append(j)
-    for pair, js in side_of.items():
-        if len(js) > 2:
-            raise PolygonError(
-                f"the side between vertices {sorted(pair)} bounds {len(js)} cells: a layout is a strip "
-                "or grid of quads, each side shared by at most 2"
-            )
+    side_of = _sides_of(cells)
 
     def neighbour(j, a, b):
         js = [x for x in side_of[frozenset((a, b))] if x != j]
@@ -314,6 +319,22 @@ def _grid_order(cells: list) -> tuple[np.ndarray, int]:
     order, cols = _row_by_row(pos, len(cells))
     quads = np.array([labelled(j, rot[j]) for j in order], dtype=np.int64)
     return quads, cols
+
+
+def _sides_of(cells: list) -> dict:
+    """{side (frozenset of its two corners): the cells bounded by it}, refused when a side bounds more
+    than 2 cells."""
+    side_of = {}
+    for j, c in enumerate(cells):
+        for s in range(4):
+            side_of.setdefault(frozenset((c[s], c[(s + 1) % 4])), []).append(j)
+    for pair, js in side_of.items():
+        if len(js) > 2:
+            raise PolygonError(
+                f"the side between vertices {sorted(pair)} bounds {len(js)} cells: a layout is a strip "
+                "or grid of quads, each side shared by at most 2"
+            )
+    return side_of
 
 
 def _corner_cell(cells: list, neighbour, labelled) -> tuple[int, int]:
