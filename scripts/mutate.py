@@ -573,7 +573,7 @@ MUTANTS = [
         "a forked child keeps its parent's worker pool",
         [
             (
-                "core/distances/geodesic.py",
+                "core/distances/pool.py",
                 "    os.register_at_fork(after_in_child=_forget_pool_in_child)\n",
                 "    pass\n",
             )
@@ -697,9 +697,9 @@ MUTANTS = [
         "a worker reuses its solver for another mesh",
         [
             (
-                "core/distances/geodesic.py",
-                "                    if w.mesh == key[j]:\n",
-                "                    if w.mesh is not None:\n",
+                "core/distances/pool.py",
+                "                if self.mesh == key[j]:\n",
+                "                if self.mesh is not None:\n",
             )
         ],
         ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"],
@@ -893,7 +893,7 @@ MUTANTS = [
         "a pool started in the background is never started",
         [
             (
-                "core/distances/geodesic.py",
+                "core/distances/pool.py",
                 "            worker_pool(size)\n",
                 "            worker_pool(size, start=False)\n",
             )

@@ -11,7 +11,7 @@ import bpy
 from bpy.props import EnumProperty
 
 from ... import core
-from ...core.distances import geodesic
+from ...core.distances import pool
 from .. import arguments, coords, geodesic_library, jobs, meshdata, names, preferences, selection
 from ..errors import UserError
 
@@ -282,7 +282,7 @@ class SurfaceCoordsOperator:
         try:
             if job.cancelled:
                 # stop the worker processes still busy with the interrupted run (core replaces the pool)
-                geodesic.shutdown_workers()
+                pool.shutdown_workers()
                 raise jobs.Cancelled("cancelled")
             if job.error is not None:
                 raise job.error
@@ -303,7 +303,7 @@ class SurfaceCoordsOperator:
         if job is not None:
             job.cancel()
             job.wait(30.0)
-            geodesic.shutdown_workers()
+            pool.shutdown_workers()
         self._end_ui(context)
         self._restore()
 

@@ -10,7 +10,7 @@ re-place the corners and recompute, starting from the last placement.
 import numpy as np
 
 from ... import core
-from ...core.distances import geodesic
+from ...core.distances import pool
 from .. import cache
 from ..errors import UserError
 
@@ -119,7 +119,7 @@ def place(geom, center, shape, width, height, sides, rotation, offset, reference
     stats["placed"] += 1
     if workers is None and pol.timings["geodesics"] >= POOL_PAYS_S:
         # redo steps follow: start the worker processes now (in the background) rather than in one
-        geodesic.start_pool_soon(None)
+        pool.start_pool_soon(None)
     return got
 
 

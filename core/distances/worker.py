@@ -1,4 +1,4 @@
-"""A worker process of :class:`core.distances.geodesic.WorkerPool` (a fresh interpreter, never forked).
+"""A worker process of :class:`core.distances.pool.WorkerPool` (a fresh interpreter, never forked).
 
 Started as ``python -c <boot> <paths>``: the boot code puts the given paths (the folder holding
 this ``core`` package, the folder holding pygeodesic, then the parent's ``sys.path``) first and

@@ -10,7 +10,7 @@ import pytest
 from references import development_log_map, tube
 
 import core
-import core.distances.geodesic as geodesic
+import core.distances.pool as P
 from core.mesh import shapes
 
 
@@ -29,12 +29,12 @@ def test_workers_run_the_propagations_in_other_processes():
     V, F, *_ = tube(64, 31)
     corners = [5 * 64 + 3, 5 * 64 + 14, 20 * 64 + 12, 24 * 64 + 1, 15 * 64 + 60]
     one = core.surface_coordinates(V, F, corners, workers=1)
-    pool = geodesic.worker_pool(2)  # started (or reused) before the measured call
+    pool = P.worker_pool(2)  # started (or reused) before the measured call
     pids = pool.pids()
     assert os.getpid() not in pids and len(set(pids)) == 2
     before = {p: _cpu_ticks(p) for p in pids}
     two = core.surface_coordinates(V, F, corners, workers=2)
-    assert geodesic.worker_pool(2, start=False) is pool, "the pool was replaced: a worker failed"
+    assert P.worker_pool(2, start=False) is pool, "the pool was replaced: a worker failed"
     spent = sum(_cpu_ticks(p) - before[p] for p in pids)
     assert spent > 0, "the worker processes did no work: the propagations ran in the calling process"
     np.testing.assert_array_equal(one.vertices, two.vertices)

@@ -1,4 +1,4 @@
-"""Worker processes for the corners' propagations (core/distances/geodesic.py): spawned interpreters that
+"""Worker processes for the corners' propagations (core/distances/pool.py): spawned interpreters that
 give the same numbers as this process, stay alive between calls, and fail safely."""
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import pytest
 
 import core
 from core.distances import geodesic as G
+from core.distances import pool as P
 from core.errors import WorkerError
 from core.mesh import shapes
 
@@ -62,14 +63,14 @@ def test_pool_stays_alive_between_calls():
 def _run_with_killer(V, F, src, always: bool):
     """distance_jobs on 2 workers while another thread kills a busy worker (once, or every time
     one gets busy); (result or exception, whether the call hung, the killed pids)."""
-    G.shutdown_workers()
+    P.shutdown_workers()
     out: dict = {}
     finished = threading.Event()
     killed: set = set()
 
     def killer():
         while not finished.is_set():
-            pool = G.running_pool()
+            pool = P.running_pool()
             busy = pool.busy_pids() if pool is not None else []
             for pid in busy:
                 if pid not in killed:
@@ -130,14 +131,14 @@ def test_spawned_workers_import_core_and_pygeodesic_from_the_paths_they_are_give
     fresh interpreters too and still import core and the same pygeodesic."""
     code = (
         "import sys; sys.path.insert(0, sys.argv[1]);"
-        "import numpy as np, pygeodesic, core.distances.geodesic as G;"
+        "import numpy as np, pygeodesic, core.distances.geodesic as G, core.distances.pool as P;"
         "from core.mesh import shapes;"
         "V, F = shapes.grid(20, 1.0);"
         "r = G.distance_jobs([(V, F, [0, 5], np.inf)], workers=2);"
         "assert G.LAST_RUN['mode'] == 'pool', G.LAST_RUN;"
         "s = G.GeodesicSolver(V, F);"
         "assert np.array_equal(r[0][:, 0], s.distances(0)) and np.array_equal(r[0][:, 1], s.distances(5));"
-        "print('ok', G.python_executable() == sys.executable)"
+        "print('ok', P.python_executable() == sys.executable)"
     )
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     out = subprocess.run(
@@ -154,11 +155,11 @@ def test_spawned_workers_import_core_and_pygeodesic_from_the_paths_they_are_give
 
 def test_automatic_workers_stay_in_this_process_for_small_work():
     """ "Automatic" (workers=None) never starts a pool for work shorter than its start-up."""
-    G.shutdown_workers()
+    P.shutdown_workers()
     V, F = shapes.icosphere(3)
     core.surface_coordinates(V, F, core.geodesic_polygon(V, F, 0, 0.5, 5, snap=True))
-    assert G.LAST_RUN["mode"] == "serial" and G.running_pool() is None
-    assert G.resolve_workers(None) >= 1 and G.resolve_workers(3) == 3
+    assert G.LAST_RUN["mode"] == "serial" and P.running_pool() is None
+    assert P.resolve_workers(None) >= 1 and P.resolve_workers(3) == 3
 
 
 def test_an_interrupted_call_never_leaks_answers_into_the_next_one():
@@ -193,10 +194,10 @@ def test_a_forked_child_never_uses_its_parents_workers():
     pid = os.fork()
     if pid == 0:  # the child: report and leave
         try:
-            ok = G.worker_pool(2, start=False) is None
+            ok = P.worker_pool(2, start=False) is None
             got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]
             ok = ok and np.array_equal(got, want) and not set(G.LAST_RUN["pids"]) & set(parent_pids)
-            G.shutdown_workers()
+            P.shutdown_workers()
             os.write(w, b"ok" if ok else b"no")
         finally:
             os._exit(0)
@@ -239,16 +240,16 @@ def test_a_pool_started_in_the_background_is_the_one_the_next_calls_run_on():
     """start_pool_soon (what Place Decal calls before its redo steps) starts the pool on a thread;
     the next call runs on that pool with no start-up of its own and the same distances; a second
     start, or one for a single core, starts nothing."""
-    G.shutdown_workers()
-    thread = G.start_pool_soon(2)
+    P.shutdown_workers()
+    thread = P.start_pool_soon(2)
     assert thread is not None
     thread.join(60)
-    pool = G.running_pool()
+    pool = P.running_pool()
     assert pool is not None and pool.size == 2
     V, F, src = _sheet_tasks(30, 3)
     got = G.distance_jobs([(V, F, src, np.inf)], workers=2)[0]
     assert G.LAST_RUN["mode"] == "pool" and G.LAST_RUN["startup"] == 0.0
     assert sorted(G.LAST_RUN["pids"]) == sorted(pool.pids())
     np.testing.assert_array_equal(got, _reference(V, F, src))
-    assert G.start_pool_soon(2) is None and G.start_pool_soon(1) is None
-    G.shutdown_workers()
+    assert P.start_pool_soon(2) is None and P.start_pool_soon(1) is None
+    P.shutdown_workers()
