@@ -17,8 +17,7 @@ import numpy as np
 from .corners.surface_point import SurfacePoint, insert_points, is_surface_point_list
 from .errors import MeshError, PolygonError, SurfaceCoordsError, UndefinedCoordinatesError, format_vertices
 from .exp_map.frames import TANGENT_MODES
-from .exp_map.log_map import exp_map_inverse, first_segments
-from .exp_map.shooter import Shooter, shot_gradients
+from .exp_map.gradients import RegionGradients
 from .inputs import (
     Progress,
     as_choice,
@@ -31,7 +30,6 @@ from .inside.ball import refuse_too_large
 from .inside.classify import InsideSet, classify_inside
 from .inside.injectivity import refuse_degenerate, refuse_non_injective
 from .inside.sides import OpenSides, trace_sides
-from .mesh.tables import face_edges
 from .mesh.triangulation import triangulate
 from .outputs.coordinates import RingCoordinates, SurfaceCoordinates, ring_weights
 from .reconstruct.center_of_mass import CenterOfMassSolver, SurfacePoints, as_masses
@@ -80,25 +78,12 @@ def _refuse_corners(V: np.ndarray, F: np.ndarray, c: np.ndarray) -> None:
     refuse_too_large(V, F, c)
 
 
-class SurfacePolygon:
-    """A geodesic polygon on a triangle mesh, with everything its coordinates need.
-
-    vertices (M, 3) float; faces (T, 3) int or a list of polygons (split into triangles by
-    :func:`core.mesh.triangulation.triangulate`);
-    corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
-    normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening); ``exact`` shoots
-    every first segment onto its corner; ``workers``: the corners' propagations run in that many
-    worker processes (spawned, on every platform; same results), ``None`` (default, "Automatic"):
-    all cores when the work is worth a pool start, or whenever the process's pool already runs;
-    1: in this process (:func:`~core.distances.geodesic.distance_jobs`).
-
-    Only a local region is used: the triangles a geodesic from a corner can reach within the
-    polygon's needs (its geodesic extent from each corner, with a margin). That region is checked
-    for every defect pygeodesic cannot take (:class:`MeshError`); defects elsewhere do not matter.
-
-    Raises :class:`PolygonError` for corners that are too few, repeated, out of range, loose, on
-    different components, or for a polygon too large to be injective.
-    """
+class PreparedPolygon:
+    """The preprocessing of a :class:`SurfacePolygon` (the paper's first scenario: a fixed polygon,
+    many queries): the corners checked (surface points inserted into a copy of the mesh), the
+    certified local region, its exact distance fields, the inside with its gradient polygons, and
+    what it took (``timings``, ``propagated``, ``region_kind``). The arguments are
+    :class:`SurfacePolygon`'s."""
 
     def __init__(
         self,
@@ -153,49 +138,18 @@ class SurfacePolygon:
 
     # ------------------------------------------------------------------ preprocessing
     def _build(self) -> None:
-        """The paper's pipeline: region -> exact distances -> exp^-1 -> inside (the planar
-        coordinates come per query, :meth:`coordinates`)."""
-        growth = RegionGrowth(
+        """The paper's pipeline (:func:`certified_inside`), then exact first segments in exact mode."""
+        local, inside, growth = certified_inside(
             self._V,
             self._F,
             self._work_corners,
+            self.tangent,
+            self.timings,
             workers=self.workers,
             progress=self._progress,
-            timings=self.timings,
             certified=self._certified,
             read_rings=1 + self.ring_depth,
         )
-        opened = 0
-
-        def classify(local: LocalDistances, trace: bool) -> InsideSet | None:
-            nonlocal opened
-            t0 = time.perf_counter()
-            try:
-                return classify_inside(local, self.tangent, trace=trace)  # exp^-1 -> inside
-            except OpenSides:
-                # the region's rim cuts the polygon; past a few growths, the sides themselves are open
-                opened += 1
-                if opened > MAX_OPEN_GROWTHS:
-                    raise
-                return None
-            finally:
-                self.timings["exp_map"] += time.perf_counter() - t0
-
-        # the sides are traced (n more propagations, on thin strips) once the region holds the
-        # winding's inside, and on every region after that
-        trace = False
-        while True:
-            local = growth.distances()  # region -> exact distances on it
-            inside = classify(local, trace)
-            if inside is not None and not trace:
-                trace = True
-                inside = classify(local, trace)
-            if inside is None:  # the interior reaches where distances stop
-                growth.grow()
-            elif growth.certify(local, inside.vertices):
-                break
-        refuse_degenerate(local, inside)
-        refuse_non_injective(local, inside)
         #: the faces of every corner propagation the region growth ran (retries included): one
         #: entry per corner when none was retried
         self.propagated = growth.propagated
@@ -220,6 +174,8 @@ class SurfacePolygon:
         #: (r, n) the first segment of each geodesic: corner (of ``ct``) it leaves through, angle in it
         self.segment_corner, self.segment_phi = inside.segment_corner, inside.segment_phi
         self.frames = inside.frames
+        #: gradient polygons at any vertex of the region, with this polygon's settings
+        self.gradients = RegionGradients(local, inside.frames, self.exact, self._F, len(self._V))
         self.orientation = inside.orientation
         #: the sides the inside test traced (None when it did not trace them)
         self._traced = inside.sides
@@ -228,53 +184,33 @@ class SurfacePolygon:
         """Replace the local first-segment estimates of the inside vertices by shot geodesics
         that end on the corners (:func:`~core.exp_map.shooter.refine_by_shooting`)."""
         pts = self.inside_local
-        g, sc, sp, conv = self._shoot(pts, self.segment_corner, self.segment_phi)
+        g, sc, sp, conv = self.gradients.shoot(pts, self.segment_corner, self.segment_phi)
         self.segment_corner, self.segment_phi = sc, sp
         self.gradient = g
         self.gradient3 = self.frames.lift(pts[:, None], self.gradient)
         #: fraction of (point, corner) pairs whose shot geodesic reached the corner
         self.exact_converged = float(conv.mean()) if len(conv) else 1.0
 
-    def _shoot(self, pts: np.ndarray, corner: np.ndarray, phi: np.ndarray):
-        """:func:`~core.exp_map.shooter.shot_gradients` at local vertices ``pts`` (k,)."""
-        R = self.region
-        shooter = Shooter(R.vertices, R.faces)
-        return shot_gradients(
-            self.ct, shooter, self.frames, self.dist, R.vertices[self.local_corners], pts, corner, phi
-        )
 
-    def _margin(self, rings: int) -> np.ndarray:
-        """(k,) local vertices within ``rings`` edges of the inside whose gradient polygons can be
-        computed (every corner reached, a complete one-ring: not on the region's cut rim)."""
-        R, m = self.region, len(self.region.vertices)
-        full = getattr(self, "_full_valence", None)
-        if full is None:
-            full = self._full_valence = np.bincount(self._F.ravel(), minlength=len(self._V))
-        usable = (
-            np.isfinite(self.dist).all(1) & (self.ct.valence == full[R.to_global]) & (self.ct.valence > 0)
-        )
-        flag = np.zeros(m, dtype=bool)
-        flag[self.inside_local] = True
-        ee = face_edges(R.faces)
-        for _ in range(rings):
-            grow = flag[ee[:, 0]] & ~flag[ee[:, 1]] & usable[ee[:, 1]]
-            if not grow.any():
-                break
-            flag[ee[grow, 1]] = True
-        flag[self.inside_local] = False
-        return np.flatnonzero(flag)
+class SurfacePolygon(PreparedPolygon):
+    """A geodesic polygon on a triangle mesh, with everything its coordinates need.
 
-    def _gradients_at(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Gradient polygons (k, n, 2) and their lifts (k, n, 3) at local vertices ``pts`` (k,),
-        with this polygon's settings (tangent mode, exact)."""
-        n = len(self.corners)
-        if len(pts) == 0:
-            return np.zeros((0, n, 2)), np.zeros((0, n, 3))
-        fs = first_segments(self.ct, self.dist, pts)
-        g = exp_map_inverse(self.ct, self.frames, self.dist, pts, fs)
-        if self.exact:
-            g = self._shoot(pts, fs.corner, fs.phi)[0]
-        return g, self.frames.lift(pts[:, None], g)
+    vertices (M, 3) float; faces (T, 3) int or a list of polygons (split into triangles by
+    :func:`core.mesh.triangulation.triangulate`);
+    corners: n >= 3 distinct vertex indices, in polygon order; tangent: ``"project"`` (vertex
+    normals, Max's weights) or ``"flatten"`` (Welch–Witkin one-ring flattening); ``exact`` shoots
+    every first segment onto its corner; ``workers``: the corners' propagations run in that many
+    worker processes (spawned, on every platform; same results), ``None`` (default, "Automatic"):
+    all cores when the work is worth a pool start, or whenever the process's pool already runs;
+    1: in this process (:func:`~core.distances.geodesic.distance_jobs`).
+
+    Only a local region is used: the triangles a geodesic from a corner can reach within the
+    polygon's needs (its geodesic extent from each corner, with a margin). That region is checked
+    for every defect pygeodesic cannot take (:class:`MeshError`); defects elsewhere do not matter.
+
+    Raises :class:`PolygonError` for corners that are too few, repeated, out of range, loose, on
+    different components, or for a polygon too large to be injective.
+    """
 
     # ------------------------------------------------------------------ queries
     @property
@@ -330,23 +266,12 @@ class SurfacePolygon:
                 f"{depth} outer rings were asked for, but the polygon was built for "
                 f"{self.ring_depth}: pass ring_depth={depth} to SurfacePolygon"
             )
-        R, m = self.region, len(self.region.vertices)
-        flag = np.zeros(m, dtype=bool)
-        flag[self.inside_local] = True
-        ee = face_edges(R.faces)
-        reach = flag.copy()
-        for _ in range(depth):
-            reach[ee[reach[ee[:, 0]], 1]] = True
-        near = np.flatnonzero(reach & ~flag)
-        near = near[R.to_global[near] < self.n_input_vertices]
-        usable = set(self._margin(depth).tolist())
-        ok = np.array([v in usable for v in near.tolist()], dtype=bool)
-        pts = near[ok]
-        len(self.corners)
-        g, _ = self._gradients_at(pts)
+        R = self.region
+        pts, unusable = self.gradients.outer_ring(self.inside_local, depth, self.n_input_vertices)
+        g, _ = self.gradients.at(pts)
         w, good = ring_weights(g, planar, self.RING_TOLERANCE)
         keep = pts[good]
-        undefined = np.r_[near[~ok], pts[~good]]
+        undefined = np.r_[unusable, pts[~good]]
         return RingCoordinates(
             vertices=R.to_global[keep],
             weights=w[good],
@@ -391,8 +316,8 @@ class SurfacePolygon:
         """The centre-of-mass solver of this polygon (built on first use, then kept), in the
         region's own indices: the inside and :attr:`MARGIN_RINGS` rings around it."""
         if getattr(self, "_com", None) is None:
-            margin = self._margin(self.MARGIN_RINGS)
-            gm, gm3 = self._gradients_at(margin)
+            margin = self.gradients.margin(self.inside_local, self.MARGIN_RINGS)
+            gm, gm3 = self.gradients.at(margin)
             allowed = np.r_[self.inside_local, margin]
             inside = np.r_[np.ones(len(self.inside_local), bool), np.zeros(len(margin), bool)]
             self._com = CenterOfMassSolver(
@@ -419,6 +344,55 @@ class SurfacePolygon:
                 traced = trace_sides(self.region, self.dist, self.local_corners, L)
             self._sides = [t.points for t in traced]
         return self._sides
+
+
+def certified_inside(
+    V: np.ndarray,
+    F: np.ndarray,
+    corners: np.ndarray,
+    tangent: str,
+    timings: dict,
+    **growth_options,
+) -> tuple[LocalDistances, InsideSet, RegionGrowth]:
+    """The paper's pipeline on the mesh (V, F) for corner vertices ``corners`` (n,): region -> exact
+    distances -> exp^-1 -> inside, the region grown until its distances are certified for the
+    inside, then the refusals of polygons that bound no disc (the planar coordinates come per
+    query). ``growth_options`` go to :class:`~core.region.growth.RegionGrowth`; ``timings``
+    ("region", "geodesics", "exp_map": seconds) is added to. Returns (the distances, the inside,
+    the growth)."""
+    growth = RegionGrowth(V, F, corners, timings=timings, **growth_options)
+    opened = 0
+
+    def classify(local: LocalDistances, trace: bool) -> InsideSet | None:
+        nonlocal opened
+        t0 = time.perf_counter()
+        try:
+            return classify_inside(local, tangent, trace=trace)  # exp^-1 -> inside
+        except OpenSides:
+            # the region's rim cuts the polygon; past a few growths, the sides themselves are open
+            opened += 1
+            if opened > MAX_OPEN_GROWTHS:
+                raise
+            return None
+        finally:
+            timings["exp_map"] += time.perf_counter() - t0
+
+    # the sides are traced (n more propagations, on thin strips) once the region holds the
+    # winding's inside, and on every region after that
+    trace = False
+    while True:
+        local = growth.distances()  # region -> exact distances on it
+        inside = classify(local, trace)
+        if inside is not None and not trace:
+            trace = True
+            inside = classify(local, trace)
+        if inside is None:  # the interior reaches where distances stop
+            growth.grow()
+        elif growth.certify(local, inside.vertices):
+            break
+    refuse_degenerate(local, inside)
+    refuse_non_injective(local, inside)
+    return local, inside, growth
 
 
 def surface_coordinates(
