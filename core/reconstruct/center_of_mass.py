@@ -141,8 +141,11 @@ def as_masses(weights, n: int) -> np.ndarray:
     return w
 
 
-class CenterOfMassSolver:
-    """Centre of mass of n points on a mesh region from the gradient polygons of its vertices.
+class CenterOfMassProblem:
+    """What the search for a centre of mass of n points evaluates on a mesh region: U = sum_i w_i d_i^2
+    at the vertices and on their triangles, the zero of the interpolated field
+    R = sum_i w_i exp^{-1}(v_i) in a triangle, the triangles around a vertex, and whether a point is
+    inside the polygon (:class:`CenterOfMassSolver` searches with them).
 
     vertices (m, 3), faces (t, 3); allowed (k,) the vertices whose gradient polygons are known
     (where the centre may sit); distances (k, n) their exact distances to the n points (length
@@ -207,6 +210,78 @@ class CenterOfMassSolver:
         lam[~ok] = -np.inf
         return lam, ok
 
+    def best_vertex(self, w: np.ndarray, budget: int = 1 << 22) -> np.ndarray:
+        """(q,) the allowed vertex with the smallest U = sum_i w_i d_i^2 for each row of ``w``
+        (q, n), in row blocks of ``budget`` numbers."""
+        best = np.empty(len(w), dtype=np.int64)
+        step = max(1, budget // max(len(self.allowed), 1))
+        for i in range(0, len(w), step):
+            best[i : i + step] = self.allowed[np.argmin(w[i : i + step] @ self.D2.T, axis=1)]
+        return best
+
+    def potential(self, w: np.ndarray, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
+        """(q,) U at the points ``bary`` (q, 3) of triangles ``face`` (q,): sum_k l_k (U_k -
+        |p_k - x|^2) over the triangle's corners p_k (exact where each d_i^2 is a squared distance
+        to one unfolded source over the triangle, as exact polyhedral distances are; sum w = 1)."""
+        rows = self.row[self.F[face]]  # (q, 3)
+        Uk = np.einsum("qn,qvn->qv", w, self.D2[np.maximum(rows, 0)])
+        x = np.einsum("qv,qvd->qd", bary, self.V[self.F[face]])
+        sq = ((self.V[self.F[face]] - x[:, None]) ** 2).sum(-1)
+        use = bary != 0  # a point on a vertex needs only that vertex's U
+        terms = np.where(use, bary * (np.where(rows >= 0, Uk, np.nan) - sq), 0.0)
+        return terms.sum(1)
+
+    def ring_minimum(self, w: np.ndarray, face: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q,) the smallest U over the vertices of the triangles around each corner of ``face``
+        (q,) (its one-ring), and (q,) whether U is known at all of them."""
+        K = int(self.valence[self.F[face]].max())
+        corner = self.F[face]  # (q, 3)
+        offs = np.arange(K)
+        pad = offs[None, None, :] >= self.valence[corner][..., None]  # (q, 3, K)
+        fr = self.vf[np.minimum(self.vf_start[corner][..., None] + offs, len(self.vf) - 1)]
+        ring = self.F[fr].reshape(len(face), -1)  # (q, 9K)
+        valid = np.repeat(~pad.reshape(len(face), -1), 3, axis=1)
+        rows = self.row[ring]
+        U = np.einsum("qn,qmn->qm", w, self.D2[np.maximum(rows, 0)])
+        U[~valid | (rows < 0)] = np.inf
+        return U.min(1), ~(valid & (rows < 0)).any(1)
+
+    def _star(self, vertex: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The triangles around each of ``vertex`` (q,), padded to the largest valence: (q, K)
+        triangle indices and (q, K) which are padding."""
+        K = int(self.valence[vertex].max())
+        offs = np.arange(K)[None, :]
+        pad = offs >= self.valence[vertex][:, None]
+        return self.vf[np.minimum(self.vf_start[vertex][:, None] + offs, len(self.vf) - 1)], pad
+
+    def _inside(self, face, bary) -> np.ndarray:
+        """Whether each point lies inside or on the polygon: on a vertex, that vertex is; else its
+        triangle's vertices all are, or the gradient polygon interpolated at the point (in the
+        triangle's plane) winds around it."""
+        rows = self.row[self.F[face]]  # (q, 3)
+        inside = self.inside_row[np.maximum(rows, 0)].all(1) & self.face_ok[face]
+        on_vertex = np.flatnonzero(bary.max(1) == 1)
+        inside[on_vertex] = self.inside_row[rows[on_vertex, np.argmax(bary[on_vertex], 1)]]
+        check = np.flatnonzero(~inside & self.face_ok[face] & (bary.max(1) < 1))
+        rows = np.maximum(rows, 0)
+        if len(check):
+            f = face[check]
+            g3 = np.einsum("qv,qvnd->qnd", bary[check], self.gradient3[rows[check]])  # (c, n, 3)
+            e1 = self.e1[f] / np.linalg.norm(self.e1[f], axis=1)[:, None]
+            e2 = self.e2[f] - (self.e2[f] * e1).sum(1)[:, None] * e1
+            e2 /= np.linalg.norm(e2, axis=1)[:, None]
+            g = np.stack([np.einsum("cnd,cd->cn", g3, e1), np.einsum("cnd,cd->cn", g3, e2)], -1)
+            wn = winding_number(g)
+            inside[check] = (np.abs(np.rint(wn)) >= 1) | on_boundary(g, np.sqrt((g**2).sum(-1)))
+        return inside
+
+
+class CenterOfMassSolver(CenterOfMassProblem):
+    """Centre of mass of n points on a mesh region from the gradient polygons of its vertices: the
+    best vertex, the walk to the zero of R from the triangles around it, the check that the zero is
+    a minimiser of U and, where it is not, the minimiser of U around the best vertex. The arguments
+    are :class:`CenterOfMassProblem`'s."""
+
     def solve(
         self, weights: np.ndarray, budget: int = 1 << 22, max_steps: int = 64, chunk: int = 4096
     ) -> SurfacePoints:
@@ -258,50 +333,6 @@ class CenterOfMassSolver:
             potential=potential,
             minimum=minimum,
         )
-
-    def best_vertex(self, w: np.ndarray, budget: int = 1 << 22) -> np.ndarray:
-        """(q,) the allowed vertex with the smallest U = sum_i w_i d_i^2 for each row of ``w``
-        (q, n), in row blocks of ``budget`` numbers."""
-        best = np.empty(len(w), dtype=np.int64)
-        step = max(1, budget // max(len(self.allowed), 1))
-        for i in range(0, len(w), step):
-            best[i : i + step] = self.allowed[np.argmin(w[i : i + step] @ self.D2.T, axis=1)]
-        return best
-
-    def potential(self, w: np.ndarray, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        """(q,) U at the points ``bary`` (q, 3) of triangles ``face`` (q,): sum_k l_k (U_k -
-        |p_k - x|^2) over the triangle's corners p_k (exact where each d_i^2 is a squared distance
-        to one unfolded source over the triangle, as exact polyhedral distances are; sum w = 1)."""
-        rows = self.row[self.F[face]]  # (q, 3)
-        Uk = np.einsum("qn,qvn->qv", w, self.D2[np.maximum(rows, 0)])
-        x = np.einsum("qv,qvd->qd", bary, self.V[self.F[face]])
-        sq = ((self.V[self.F[face]] - x[:, None]) ** 2).sum(-1)
-        use = bary != 0  # a point on a vertex needs only that vertex's U
-        terms = np.where(use, bary * (np.where(rows >= 0, Uk, np.nan) - sq), 0.0)
-        return terms.sum(1)
-
-    def ring_minimum(self, w: np.ndarray, face: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(q,) the smallest U over the vertices of the triangles around each corner of ``face``
-        (q,) (its one-ring), and (q,) whether U is known at all of them."""
-        K = int(self.valence[self.F[face]].max())
-        corner = self.F[face]  # (q, 3)
-        offs = np.arange(K)
-        pad = offs[None, None, :] >= self.valence[corner][..., None]  # (q, 3, K)
-        fr = self.vf[np.minimum(self.vf_start[corner][..., None] + offs, len(self.vf) - 1)]
-        ring = self.F[fr].reshape(len(face), -1)  # (q, 9K)
-        valid = np.repeat(~pad.reshape(len(face), -1), 3, axis=1)
-        rows = self.row[ring]
-        U = np.einsum("qn,qmn->qm", w, self.D2[np.maximum(rows, 0)])
-        U[~valid | (rows < 0)] = np.inf
-        return U.min(1), ~(valid & (rows < 0)).any(1)
-
-    def _star(self, vertex: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The triangles around each of ``vertex`` (q,), padded to the largest valence: (q, K)
-        triangle indices and (q, K) which are padding."""
-        K = int(self.valence[vertex].max())
-        offs = np.arange(K)[None, :]
-        pad = offs >= self.valence[vertex][:, None]
-        return self.vf[np.minimum(self.vf_start[vertex][:, None] + offs, len(self.vf) - 1)], pad
 
     def _walk(self, w: np.ndarray, best: np.ndarray, max_steps: int):
         """The zero of the interpolated field from the triangles around ``best`` (q,): (q,)
@@ -375,24 +406,3 @@ class CenterOfMassSolver:
         keep = np.isfinite(val[r, k]) & (val[r, k] < own)
         lam = np.where(keep[:, None], lam, at_best.astype(np.float64))
         return face, lam, np.where(keep, val[r, k], own)
-
-    def _inside(self, face, bary) -> np.ndarray:
-        """Whether each point lies inside or on the polygon: on a vertex, that vertex is; else its
-        triangle's vertices all are, or the gradient polygon interpolated at the point (in the
-        triangle's plane) winds around it."""
-        rows = self.row[self.F[face]]  # (q, 3)
-        inside = self.inside_row[np.maximum(rows, 0)].all(1) & self.face_ok[face]
-        on_vertex = np.flatnonzero(bary.max(1) == 1)
-        inside[on_vertex] = self.inside_row[rows[on_vertex, np.argmax(bary[on_vertex], 1)]]
-        check = np.flatnonzero(~inside & self.face_ok[face] & (bary.max(1) < 1))
-        rows = np.maximum(rows, 0)
-        if len(check):
-            f = face[check]
-            g3 = np.einsum("qv,qvnd->qnd", bary[check], self.gradient3[rows[check]])  # (c, n, 3)
-            e1 = self.e1[f] / np.linalg.norm(self.e1[f], axis=1)[:, None]
-            e2 = self.e2[f] - (self.e2[f] * e1).sum(1)[:, None] * e1
-            e2 /= np.linalg.norm(e2, axis=1)[:, None]
-            g = np.stack([np.einsum("cnd,cd->cn", g3, e1), np.einsum("cnd,cd->cn", g3, e2)], -1)
-            wn = winding_number(g)
-            inside[check] = (np.abs(np.rint(wn)) >= 1) | on_boundary(g, np.sqrt((g**2).sum(-1)))
-        return inside
