@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""What every operator shares: the base class (poll, errors, undo, the modal job) and report helpers.
+"""What every operator shares: the base class (poll, errors, undo) with its modal job, and report helpers.
 
 The operators' ``bl_idname``s and class names are a stable scripting interface: keep them.
 """
@@ -105,130 +105,16 @@ def mark_data_changed():
     bpy.data.texts.remove(tmp)
 
 
-class SurfaceCoordsOperator:
-    """Shared behavior: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
+class ModalJob:
+    """The modal job of an operator whose work runs off the main thread when a window exists (Compute,
+    Correspond): the timer, the modal handler, the progress bar, the status and header texts, and
+    cancelling. For :class:`SurfaceCoordsOperator`, whose ``_enter``, ``_restore``, ``_succeeded`` and
+    ``_failed`` it calls around the operator's ``steps``."""
 
-    bl_options = {'REGISTER', 'UNDO'}
-    modes = {"EDIT_MESH", "OBJECT"}
-    reads_selection = True
-    needs_polygon = False
-    needs_geodesics = True  # False: works without the geodesic library (it still warns)
-
-    @classmethod
-    def poll(cls, context):
-        if not geodesic_library.poll(cls):
-            return False
-        obj = context.active_object
-        if obj is None:
-            cls.poll_message_set("Select a mesh object: there is no active object")
-            return False
-        if obj.type != "MESH":
-            cls.poll_message_set(
-                f"Select a mesh object: the active object '{obj.name}' is a {obj.type.lower()}, not a mesh"
-            )
-            return False
-        if context.mode not in cls.modes:
-            wanted = " or ".join(
-                sorted("Edit Mode" if m == "EDIT_MESH" else "Object Mode" for m in cls.modes)
-            )
-            cls.poll_message_set(f"Switch to {wanted} (now in {context.mode.replace('_', ' ').title()})")
-            return False
-        if cls.needs_polygon and not polygon_available(context, obj):
-            cls.poll_message_set(
-                f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
-                + selection.HOW_TO_SELECT
-            )
-            return False
-        return True
-
-    #: the properties the redo panel shows, in order (an operator with other rows draws them itself)
-    redo_rows = ()
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        for name in self.redo_rows:
-            layout.prop(self, name)
-
-    def use_pref(self, *props):
-        """Unset properties take the preferences' value (``self.prefs``, read once per call)."""
-        for p in props:
-            if not self.properties.is_property_set(p):
-                setattr(self, p, getattr(self.prefs, p))
-
-    # compute and correspond: from the UI their core call runs as a modal job (jobs.Job) off the main
-    # thread; they define ``steps(context)``, a generator that yields that call as ``work(progress)`` and
-    # writes its result when it is sent back (on the main thread, after the job finished)
+    # True: from the UI the core call runs as a modal job (jobs.Job) off the main thread; the operator
+    # defines ``steps(context)``, a generator that yields that call as ``work(progress)`` and writes its
+    # result when it is sent back (on the main thread, after the job finished)
     background_job = False
-
-    def _enter(self, context):
-        """Read the selection in Edit Mode, then leave it: the operator works (and writes) in Object Mode."""
-        self.created = []  # ID blocks made by this run: removed again if it fails
-        self.prefs = preferences.read(context)  # once per call: every step below uses these
-        arguments.check(self)  # every property as given, before anything is read or written
-        obj = context.active_object
-        self._obj = obj
-        self._was_edit = obj is not None and obj.mode == "EDIT"
-        self.selected = None
-        self.active_vertex = None  # Edit Mode: the vertex clicked last (the active one), if any
-        if self._was_edit:
-            act = bmesh.from_edit_mesh(obj.data).select_history.active
-            if isinstance(act, bmesh.types.BMVert) and act.select:
-                self.active_vertex = act.index
-            obj.update_from_editmode()
-            if self.reads_selection:
-                self.selected = selection.selected_polygon(obj)
-            bpy.ops.object.mode_set(mode="OBJECT")
-        geodesic_library.warn_if_missing(self)
-
-    def _succeeded(self, result):
-        if self._was_edit and 'FINISHED' in result:
-            mark_data_changed()
-        return result
-
-    def _failed(self, ex):
-        """Report why the run stopped; whatever it created is removed again."""
-        self._discard_created()
-        if isinstance(ex, jobs.Cancelled):
-            self.report({'WARNING'}, f"{self.bl_label} cancelled: nothing was written")
-        elif isinstance(ex, UserError):
-            self.report({'ERROR'}, str(ex))
-        elif isinstance(ex, core.SurfaceCoordsError):
-            self.report({'ERROR'}, core_error_text(ex))
-        else:  # a bug: say so instead of leaving a half-done result
-            traceback.print_exception(type(ex), ex, ex.__traceback__)
-            self.report(
-                {'ERROR'},
-                f"Please report this bug with the file: Surface Coords failed unexpectedly "
-                f"({type(ex).__name__}: {ex})",
-            )
-        return {'CANCELLED'}
-
-    def _restore(self):
-        forget_polygons()
-        try:
-            obj = getattr(self, "_obj", None)
-            if getattr(self, "_was_edit", False) and obj.mode != "EDIT":
-                bpy.ops.object.mode_set(mode="EDIT")
-        except (ReferenceError, RuntimeError):
-            pass  # the object is gone (or not active any more): nothing to give back
-
-    def execute(self, context):
-        progress = Progress(context)
-        try:
-            self._enter(context)
-            return self._succeeded(self.run(context, progress))
-        except Exception as ex:
-            return self._failed(ex)
-        finally:
-            progress.end()
-            self._restore()
-
-    def run(self, context, progress):
-        """Synchronous run (scripts, headless, redo): the steps with their work called right here."""
-        return jobs.drive(self.steps(context), progress, context)
-
-    # ---- the modal job (a window exists) ----
 
     def invoke(self, context, event):
         if not self.background_job or not has_window(context):
@@ -337,6 +223,125 @@ class SurfaceCoordsOperator:
                     getattr(target, setter)(text)
             except ReferenceError:
                 pass  # the area was closed meanwhile
+
+
+class SurfaceCoordsOperator(ModalJob):
+    """Shared behavior: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
+
+    bl_options = {'REGISTER', 'UNDO'}
+    modes = {"EDIT_MESH", "OBJECT"}
+    reads_selection = True
+    needs_polygon = False
+    needs_geodesics = True  # False: works without the geodesic library (it still warns)
+
+    @classmethod
+    def poll(cls, context):
+        if not geodesic_library.poll(cls):
+            return False
+        obj = context.active_object
+        if obj is None:
+            cls.poll_message_set("Select a mesh object: there is no active object")
+            return False
+        if obj.type != "MESH":
+            cls.poll_message_set(
+                f"Select a mesh object: the active object '{obj.name}' is a {obj.type.lower()}, not a mesh"
+            )
+            return False
+        if context.mode not in cls.modes:
+            wanted = " or ".join(
+                sorted("Edit Mode" if m == "EDIT_MESH" else "Object Mode" for m in cls.modes)
+            )
+            cls.poll_message_set(f"Switch to {wanted} (now in {context.mode.replace('_', ' ').title()})")
+            return False
+        if cls.needs_polygon and not polygon_available(context, obj):
+            cls.poll_message_set(
+                f"Select the polygon's corners first: '{obj.name}' has no polygon yet; "
+                + selection.HOW_TO_SELECT
+            )
+            return False
+        return True
+
+    #: the properties the redo panel shows, in order (an operator with other rows draws them itself)
+    redo_rows = ()
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        for name in self.redo_rows:
+            layout.prop(self, name)
+
+    def use_pref(self, *props):
+        """Unset properties take the preferences' value (``self.prefs``, read once per call)."""
+        for p in props:
+            if not self.properties.is_property_set(p):
+                setattr(self, p, getattr(self.prefs, p))
+
+    def _enter(self, context):
+        """Read the selection in Edit Mode, then leave it: the operator works (and writes) in Object Mode."""
+        self.created = []  # ID blocks made by this run: removed again if it fails
+        self.prefs = preferences.read(context)  # once per call: every step below uses these
+        arguments.check(self)  # every property as given, before anything is read or written
+        obj = context.active_object
+        self._obj = obj
+        self._was_edit = obj is not None and obj.mode == "EDIT"
+        self.selected = None
+        self.active_vertex = None  # Edit Mode: the vertex clicked last (the active one), if any
+        if self._was_edit:
+            act = bmesh.from_edit_mesh(obj.data).select_history.active
+            if isinstance(act, bmesh.types.BMVert) and act.select:
+                self.active_vertex = act.index
+            obj.update_from_editmode()
+            if self.reads_selection:
+                self.selected = selection.selected_polygon(obj)
+            bpy.ops.object.mode_set(mode="OBJECT")
+        geodesic_library.warn_if_missing(self)
+
+    def _succeeded(self, result):
+        if self._was_edit and 'FINISHED' in result:
+            mark_data_changed()
+        return result
+
+    def _failed(self, ex):
+        """Report why the run stopped; whatever it created is removed again."""
+        self._discard_created()
+        if isinstance(ex, jobs.Cancelled):
+            self.report({'WARNING'}, f"{self.bl_label} cancelled: nothing was written")
+        elif isinstance(ex, UserError):
+            self.report({'ERROR'}, str(ex))
+        elif isinstance(ex, core.SurfaceCoordsError):
+            self.report({'ERROR'}, core_error_text(ex))
+        else:  # a bug: say so instead of leaving a half-done result
+            traceback.print_exception(type(ex), ex, ex.__traceback__)
+            self.report(
+                {'ERROR'},
+                f"Please report this bug with the file: Surface Coords failed unexpectedly "
+                f"({type(ex).__name__}: {ex})",
+            )
+        return {'CANCELLED'}
+
+    def _restore(self):
+        forget_polygons()
+        try:
+            obj = getattr(self, "_obj", None)
+            if getattr(self, "_was_edit", False) and obj.mode != "EDIT":
+                bpy.ops.object.mode_set(mode="EDIT")
+        except (ReferenceError, RuntimeError):
+            pass  # the object is gone (or not active any more): nothing to give back
+
+    def execute(self, context):
+        progress = Progress(context)
+        try:
+            self._enter(context)
+            return self._succeeded(self.run(context, progress))
+        except Exception as ex:
+            return self._failed(ex)
+        finally:
+            progress.end()
+            self._restore()
+
+    def run(self, context, progress):
+        """Synchronous run (scripts, headless, redo): the steps with their work called right here."""
+        return jobs.drive(self.steps(context), progress, context)
 
     def _discard_created(self):
         for idblock in reversed(self.created):
