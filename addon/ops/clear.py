@@ -60,25 +60,7 @@ def clear_object(context, obj):
                 "show a decal (Clear them too to remove it)"
             )
             return removed
-        layers = []
-        for name in sorted(ownership.owned(me) | {a.name for a in me.attributes}):
-            if ownership.is_ours(me, name) and ownership.remove_ours(me, name):
-                layers.append(name)
-        if layers:
-            removed.append("layers " + ", ".join(layers))
-        removed += ownership.restore_active(me)
-        for key in (
-            names.STATE_PROP,
-            ownership.LEGACY_OUTPUTS,
-            names.OWNED_PROP,
-            names.POLYGON_PROP,
-            names.PLACEMENT_PROP,
-            names.DECALS_PROP,
-            names.CORNER_POINTS_PROP,
-            names.POLYGON_SOURCE_PROP,
-        ):
-            if key in me:
-                del me[key]
+        removed += _clear_mesh_data(me)
         # the helpers first: decal handles show the decal's image, which goes with the materials once
         # nothing uses it any more
         helpers = (
@@ -104,6 +86,32 @@ def clear_object(context, obj):
             removed.append("objects " + ", ".join(helpers))
         if viewport.restore(obj):
             removed.append("viewport shading restored")
+    return removed
+
+
+def _clear_mesh_data(me) -> list:
+    """Remove our layers of mesh ``me`` (never the user's) and our stored state, and give the user's
+    active layers back; returns what was removed or restored."""
+    removed = []
+    layers = []
+    for name in sorted(ownership.owned(me) | {a.name for a in me.attributes}):
+        if ownership.is_ours(me, name) and ownership.remove_ours(me, name):
+            layers.append(name)
+    if layers:
+        removed.append("layers " + ", ".join(layers))
+    removed += ownership.restore_active(me)
+    for key in (
+        names.STATE_PROP,
+        ownership.LEGACY_OUTPUTS,
+        names.OWNED_PROP,
+        names.POLYGON_PROP,
+        names.PLACEMENT_PROP,
+        names.DECALS_PROP,
+        names.CORNER_POINTS_PROP,
+        names.POLYGON_SOURCE_PROP,
+    ):
+        if key in me:
+            del me[key]
     return removed
 
 

@@ -222,15 +222,20 @@ def remove_decal(obj, k=None):
             f"the stored polygon is still decal {k}'s corners (Show, Colors, Decal use it; "
             "Set Polygon or Clear replaces it)"
         )
+    return k, _removal_text(obj.name, k, recs, said, notes)
+
+
+def _removal_text(obj_name: str, k: int, recs: dict, said: list, notes: list) -> str:
+    """The report of decal ``k``'s removal: what went (``said``), which decals stay (``recs``), and
+    the ``notes``."""
     left = (
         f"decals {', '.join(str(j) for j in sorted(recs))} stay"
         if len(recs) > 1
         else (f"decal {next(iter(recs))} stays" if recs else "no decal left")
     )
-    text = (
-        f"Decal {k} removed from '{obj.name}'"
+    return (
+        f"Decal {k} removed from '{obj_name}'"
         + (f" ({', '.join(said)})" if said else "")
         + f"; {left}"
         + "".join(f"; {n}" for n in notes)
     )
-    return k, text
