@@ -315,7 +315,7 @@ def state(me):
     return st
 
 
-def _attribute_checksum(me, n):
+def attribute_checksum(me, n):
     """Checksum of our coordinate and inside attributes as stored (None if one is missing or not ours)."""
     arrays = []
     for name in [names.INSIDE_ATTR] + [names.coord_attr(i) for i in range(n)]:
@@ -340,7 +340,7 @@ def load(obj, geom, corners):
     stored = selection.stored_corners(me)
     if stored is None or corner_key(stored) != corner_key(corners):
         return None
-    if st.get("checksum") != _attribute_checksum(me, len(corners)):
+    if st.get("checksum") != attribute_checksum(me, len(corners)):
         return None  # someone wrote into our attributes: do not trust them
     inside = meshdata.read_attribute(me, names.INSIDE_ATTR)
     vi = np.flatnonzero(inside[0].ravel())
@@ -433,7 +433,7 @@ def write(obj, coords, source=None):
         "exact": coords.exact,
         "inside": int(len(coords.vertices)),
         "fingerprint": coords.fingerprint,
-        "checksum": _attribute_checksum(me, coords.n),
+        "checksum": attribute_checksum(me, coords.n),
     }
     if coords.ring_vertices is not None:
         # the outer ring's coordinates (decal UVs across the sides): not attributes of their own, the
@@ -476,55 +476,3 @@ def store_corners(obj, corners, source=None):
         if names.CORNER_POINTS_PROP in me:
             del me[names.CORNER_POINTS_PROP]
     me[names.POLYGON_SOURCE_PROP] = source
-
-
-# ---- what the panel shows -------------------------------------------------------------------------
-
-
-class Status:
-    """The stored polygon and whether the stored coordinates belong to it and to the current shape."""
-
-    def __init__(self, corners=None, state="none", message="", computed=None):
-        self.corners = corners  # stored corners (vertex index array, or surface points) or None
-        self.state = state  # none | damaged | not_computed | current | stale_polygon |
-        self.message = message  #   stale_geometry | stale_attributes | topology
-        self.computed = computed  # the state dict when coordinates were computed
-
-
-STATE_TEXT = {
-    "none": "No polygon stored",
-    "damaged": "Stored polygon is damaged",
-    "not_computed": "Not computed",
-    "current": "Up to date",
-    "stale_polygon": "Out of date: computed for another polygon",
-    "stale_geometry": "Out of date: the mesh changed",
-    "stale_attributes": "Out of date: coordinate attributes were edited",
-    "topology": "Cannot compute: a modifier changes the topology",
-}
-
-
-def status(obj, geom=None) -> Status:
-    """What is stored on ``obj``'s mesh and whether it is up to date (Object Mode data)."""
-    me = obj.data
-    try:
-        corners = selection.stored_corners(me)
-    except UserError as ex:
-        return Status(None, "damaged", str(ex))
-    st = state(me)
-    if corners is None:
-        return Status(None, "none", STATE_TEXT["none"])
-    if st is None or ("corner_list" not in st and "corner_points" not in st):
-        return Status(corners, "not_computed", STATE_TEXT["not_computed"])
-    computed = dict(st)
-    if not state_matches(st, corners):
-        return Status(corners, "stale_polygon", STATE_TEXT["stale_polygon"], computed)
-    if geom is None:
-        try:
-            geom = meshdata.Geometry(obj)
-        except UserError as ex:
-            return Status(corners, "topology", str(ex), computed)
-    if st.get("fingerprint") != geom.fingerprint():
-        return Status(corners, "stale_geometry", STATE_TEXT["stale_geometry"], computed)
-    if st.get("checksum") != _attribute_checksum(me, len(corners)):
-        return Status(corners, "stale_attributes", STATE_TEXT["stale_attributes"], computed)
-    return Status(corners, "current", STATE_TEXT["current"], computed)

@@ -10,7 +10,7 @@ from .. import coords, geodesic_library, names, preferences, selection
 from ..errors import UserError
 from ..ops import bake, base, correspond, decal_image
 from ..outputs import decal_preview, decal_records
-from . import overlay
+from . import overlay, polygon_state
 
 ICONS = {
     "mesh.surface_coords_set_polygon": "VERTEXSEL",
@@ -42,8 +42,9 @@ def _forget_status(*_args):
 
 
 def panel_status(context, obj):
-    """coords.Status of ``obj`` for the panel. In Edit Mode the stored polygon is read from the edit mesh
-    and the geometry is checked when an operator runs (the edit mesh is not synced to the mesh)."""
+    """:class:`polygon_state.Status` of ``obj`` for the panel. In Edit Mode the stored polygon is read
+    from the edit mesh and the geometry is checked when an operator runs (the edit mesh is not synced
+    to the mesh)."""
     if obj.mode == "EDIT":
         pts = overlay.corner_points(obj)
         corners = [vi for _, vi, _ in pts] or None
@@ -52,20 +53,17 @@ def panel_status(context, obj):
             try:  # a surface-point polygon (locations, Place Decal): ID properties read fine here
                 corners = selection.stored_points(obj.data)
             except UserError as ex:
-                return coords.Status(None, "damaged", str(ex))
-        if corners is None:
-            return coords.Status(None, "none", coords.STATE_TEXT["none"])
-        if st is None or ("corner_list" not in st and "corner_points" not in st):
-            return coords.Status(corners, "not_computed", coords.STATE_TEXT["not_computed"])
-        if not coords.state_matches(st, corners):
-            return coords.Status(corners, "stale_polygon", coords.STATE_TEXT["stale_polygon"], dict(st))
-        return coords.Status(
+                return polygon_state.Status(None, "damaged", str(ex))
+        known = polygon_state.polygon_status(corners, st)
+        if known is not None:
+            return known
+        return polygon_state.Status(
             corners, "edit", "Computed for this polygon (edits are checked when run)", dict(st)
         )
     key = obj.as_pointer()
     got = _status_cache.get(key)
     if got is None:
-        got = _status_cache[key] = coords.status(obj)
+        got = _status_cache[key] = polygon_state.status(obj)
     return got
 
 
@@ -174,9 +172,9 @@ class VIEW3D_PT_surface_coords_coordinates(_SubPanel, bpy.types.Panel):
         status = panel_status(context, obj)
         col = layout.column(align=True)
         col.label(
-            text=coords.STATE_TEXT.get(status.state, status.message)
+            text=polygon_state.STATE_TEXT.get(status.state, status.message)
             if status.state != "topology"
-            else coords.STATE_TEXT["topology"],
+            else polygon_state.STATE_TEXT["topology"],
             icon=STATE_ICONS.get(status.state, 'ERROR'),
         )
         st = status.computed

@@ -52,20 +52,20 @@ def test_edited_coordinate_attributes_are_detected_and_not_used():
     import sc_blender as B
 
     core = B.ext("core")
-    coords = B.ext("addon.coords")
+    polygon_state = B.ext("addon.ui.polygon_state")
     ob, c = _computed_quad()
-    assert coords.status(ob).state == "current"
+    assert polygon_state.status(ob).state == "current"
     a = ob.data.attributes["surface_coord_0"]
     bad = np.linspace(-93, 107, len(ob.data.vertices)).astype(np.float32)
     a.data.foreach_set("value", bad)
-    assert coords.status(ob).state == "stale_attributes"
+    assert polygon_state.status(ob).state == "stale_attributes"
     assert bpy.ops.mesh.surface_coords_colors() == {"FINISHED"}
     ref = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), c)
     got = _weights(B, ob, 4)[ref.vertices]
     assert np.allclose(got, ref.weights, atol=1e-6), "colors used (or kept) the corrupted coordinates"
     cols = B.attr(ob, "SurfaceColors")[0]
     assert np.allclose(cols[ref.vertices], core.interpolate(ref.weights, cols[c]), atol=1e-5)
-    assert coords.status(ob).state == "current"
+    assert polygon_state.status(ob).state == "current"
 
 
 @in_blender

@@ -216,6 +216,7 @@ def test_reorder_picks_the_first_corner_and_flips_direction_without_recomputing(
 
     core = B.ext("core")
     coords = B.ext("addon.coords")
+    polygon_state = B.ext("addon.ui.polygon_state")
     ob = B.grid(14, 14)
     c = [
         B.nearest_vertex(ob, p)
@@ -234,7 +235,7 @@ def test_reorder_picks_the_first_corner_and_flips_direction_without_recomputing(
     ref = core.surface_coordinates(B.positions(ob, True), B.triangles(ob), want)
     got = np.stack([B.attr(ob, f"surface_coord_{i}")[0].ravel() for i in range(5)], 1)
     assert np.allclose(got[ref.vertices], ref.weights, atol=1e-6)
-    assert coords.status(ob).state == "current"
+    assert polygon_state.status(ob).state == "current"
     assert bpy.ops.mesh.surface_coords_reorder(first=0, reverse=True) == {"FINISHED"}
     rev = [want[0]] + want[1:][::-1]
     vals = B.attr(ob, "surface_coord_corner")[0].ravel()

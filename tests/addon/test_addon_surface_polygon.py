@@ -214,6 +214,7 @@ def test_place_decal_stores_its_polygon_for_the_other_operators_and_the_panel_sa
 
     sel = B.ext("addon.selection")
     coords = B.ext("addon.coords")
+    polygon_state = B.ext("addon.ui.polygon_state")
     ob = B.grid(24, 24)
     quad = [B.nearest_vertex(ob, p) for p in ((-0.6, -0.6, 0), (0.6, -0.6, 0), (0.6, 0.6, 0), (-0.6, 0.6, 0))]
     assert bpy.ops.mesh.surface_coords_set_polygon(
@@ -246,4 +247,4 @@ def test_place_decal_stores_its_polygon_for_the_other_operators_and_the_panel_sa
     W = _weights(B, ob, 4)[inside]
     np.testing.assert_allclose(W @ X, B.positions(ob, True)[inside], atol=2e-6)
     assert vals[inside].max() > 0.5
-    assert coords.status(ob).state == "current"
+    assert polygon_state.status(ob).state == "current"
