@@ -33,6 +33,7 @@ import bpy
 
 from .. import names, ownership
 from . import bake_material, heatmap, slots
+from .nodes import ensure_node_tree
 
 HEAT_TAG = "surface_coords_heat"
 SLOTS_PROP = "surface_coords_heat_slots"
@@ -178,11 +179,7 @@ def build_heat_material(
 def _new_material(obj, index):
     """An empty node material, tagged as ours and as the heat map of ``obj``'s coordinate ``index``."""
     mat = bpy.data.materials.new(MATERIAL_NAME)
-    if mat.node_tree is None:
-        try:
-            mat.use_nodes = True
-        except AttributeError:
-            pass
+    ensure_node_tree(mat)
     ownership.tag_created(mat)
     mat[HEAT_TAG] = True
     mat["surface_coords_object"] = obj.name

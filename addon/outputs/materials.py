@@ -18,28 +18,12 @@ import bpy
 
 from .. import names, ownership
 from . import bake_material, heatmap_material, slots
+from .nodes import ensure_node_tree, output_node
 
 DECAL_TAG = "surface_coords_decal"
 LAYER_PROP = "surface_coords_layer"  # on a layer's mix node: its UV map, mask and shape
 SLOTS_PROP = "surface_coords_slots"  # on the object: each slot's link and object-linked material name
 SLOT_MATERIALS_PROP = "surface_coords_slot_materials"  # on the object: {slot: its object-linked material}
-
-
-def _output_node(nt):
-    outs = [n for n in nt.nodes if n.bl_idname == "ShaderNodeOutputMaterial"]
-    for n in outs:
-        if getattr(n, "is_active_output", False):
-            return n
-    return outs[0] if outs else None
-
-
-def _ensure_tree(mat):
-    if mat.node_tree is None:
-        try:
-            mat.use_nodes = True
-        except AttributeError:
-            pass
-    return mat.node_tree
 
 
 CLIP_LABEL = "Surface Decal Clip"
@@ -133,16 +117,16 @@ def build_decal_material(base, image, name, shape=None, layers=None):
         layers = [(image, names.DECAL_UV, names.INSIDE_ATTR if shape is None else names.DECAL_UV_ATTR, shape)]
     if base is None:
         mat = bpy.data.materials.new(name)
-        nt = _ensure_tree(mat)
+        nt = ensure_node_tree(mat)
     else:
         mat = base.copy()
         mat.name = name
-        nt = _ensure_tree(mat)
+        nt = ensure_node_tree(mat)
     mat[DECAL_TAG] = True
     ownership.tag_created(mat)  # with the name it got: renamed, it is the user's
     mat["surface_coords_base"] = base.name if base is not None else ""
     nodes = nt.nodes
-    out = _output_node(nt)
+    out = output_node(nt)
     if out is None:
         out = nodes.new("ShaderNodeOutputMaterial")
         out.location = (600, 0)
@@ -249,7 +233,7 @@ def shown_layers(obj) -> list:
             if src.bl_idname == "ShaderNodeUVMap":
                 images[src.uv_map] = n.image
     layers = []
-    out = _output_node(mat.node_tree)
+    out = output_node(mat.node_tree)
     surf = out.inputs["Surface"] if out is not None else None
     node = surf.links[0].from_node if surf is not None and surf.is_linked else None
     while node is not None and node.get(LAYER_PROP) is not None:  # the mix chain, top layer first
