@@ -14,7 +14,6 @@ from .. import ownership
 from . import base
 
 SCENE_PROP = "surface_coords_decal_image"
-_HIDDEN = {'HIDDEN', 'SKIP_SAVE'}
 
 
 def chosen(context):
@@ -39,17 +38,20 @@ class FileSelect:
         name="File Path",
         subtype='FILE_PATH',
         default="",
-        options=_HIDDEN,
+        options=base.SCRIPT_ONLY,
         description="Image file picked in the file browser",
     )
     filter_image: BoolProperty(
         name="Filter Images",
         default=True,
-        options=_HIDDEN,
+        options=base.SCRIPT_ONLY,
         description="Show only images in the file browser",
     )
     filter_folder: BoolProperty(
-        name="Filter Folders", default=True, options=_HIDDEN, description="Show folders in the file browser"
+        name="Filter Folders",
+        default=True,
+        options=base.SCRIPT_ONLY,
+        description="Show folders in the file browser",
     )
     display_type: EnumProperty(
         name="Display Type",
@@ -60,13 +62,13 @@ class FileSelect:
             ('FILE_IMGDISPLAY', "Thumbnails", "Files as thumbnails of the images"),
         ),
         default='FILE_IMGDISPLAY',
-        options=_HIDDEN,
+        options=base.SCRIPT_ONLY,
         description="How the file browser shows the files",
     )
     from_panel: BoolProperty(
         name="From Panel",
         default=False,
-        options=_HIDDEN,
+        options=base.SCRIPT_ONLY,
         description="Run from the user interface: the panel's image is used and remembered",
     )
 

@@ -20,12 +20,11 @@ from bpy.props import CollectionProperty, FloatProperty, FloatVectorProperty, St
 
 from .. import geodesic_library
 from ..errors import UserError
+from .base import SCRIPT_ONLY, SKIP
 
 #: the image files the handler accepts (lower case, with the dot)
 EXTENSIONS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".exr", ".webp")
 PLACE = "mesh.surface_coords_place_decal"
-_SKIP = {'SKIP_SAVE'}
-_HIDDEN = {'HIDDEN', 'SKIP_SAVE'}
 
 
 def aspect_size(pixels, size):
@@ -100,13 +99,17 @@ class MESH_OT_surface_coords_drop_image(bpy.types.Operator):
     bl_options = {'INTERNAL'}
 
     filepath: StringProperty(
-        name="File Path", subtype='FILE_PATH', default="", options=_SKIP, description="Image file dropped"
+        name="File Path", subtype='FILE_PATH', default="", options=SKIP, description="Image file dropped"
     )
     directory: StringProperty(
-        name="Directory", subtype='DIR_PATH', default="", options=_HIDDEN, description="Folder of the files"
+        name="Directory",
+        subtype='DIR_PATH',
+        default="",
+        options=SCRIPT_ONLY,
+        description="Folder of the files",
     )
     files: CollectionProperty(
-        name="Files", type=bpy.types.OperatorFileListElement, options=_HIDDEN, description="Files dropped"
+        name="Files", type=bpy.types.OperatorFileListElement, options=SCRIPT_ONLY, description="Files dropped"
     )
     location: FloatVectorProperty(
         name="Location",
@@ -114,7 +117,7 @@ class MESH_OT_surface_coords_drop_image(bpy.types.Operator):
         default=(0.0, 0.0, 0.0),
         subtype='TRANSLATION',
         unit='LENGTH',
-        options=_SKIP,
+        options=SKIP,
         description="World-space point where the decal goes (set from the mouse when dropped)",
     )
     size: FloatProperty(
@@ -124,7 +127,7 @@ class MESH_OT_surface_coords_drop_image(bpy.types.Operator):
         soft_max=10.0,
         subtype='DISTANCE',
         unit='LENGTH',
-        options=_SKIP,
+        options=SKIP,
         description="Larger side of the decal, measured along the surface (0: Place Decal's default width)",
     )
 

@@ -97,7 +97,7 @@ class MESH_OT_surface_coords_place_decal_click(DecalShape, base.SurfaceCoordsOpe
     redo_rows = ("shape", "sides", "width", "height", "rotation", "output", "image_name")
 
     location: FloatVectorProperty(
-        options={'SKIP_SAVE', 'HIDDEN'},
+        options=base.SCRIPT_ONLY,
         name="Location",
         size=3,
         subtype='TRANSLATION',
