@@ -158,16 +158,17 @@ def parallel():
     import math
 
     from core.distances import geodesic
+    from core.distances import pool as workers
 
     n = 317
     V, F = shapes.grid(n, 2.0)
     V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
     pts = [(0.27 * math.cos(t), 0.27 * math.sin(t)) for t in np.arange(8) * math.pi / 4]
     corners = [int(np.argmin(np.linalg.norm(V[:, :2] - p, axis=1))) for p in pts]
-    cores = geodesic.resolve_workers(None)
-    geodesic.shutdown_workers()
+    cores = workers.resolve_workers(None)
+    workers.shutdown_workers()
     t = time.perf_counter()
-    pool = geodesic.worker_pool(cores) if cores > 1 else None
+    pool = workers.worker_pool(cores) if cores > 1 else None
     start = time.perf_counter() - t
     print("### Parallel propagations — 100K-vertex wavy sheet, octagon with ~5K inside vertices\n")
     if pool is not None:
