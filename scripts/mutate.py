@@ -483,7 +483,7 @@ MUTANTS = [
     ),
     Mutant(
         "a hole in the inside is not refused",
-        [("core/inside/classify.py", "    if len(inside.holes):\n", "    if False:\n")],
+        [("core/inside/injectivity.py", "    if len(inside.holes):\n", "    if False:\n")],
         [f"{INJ}::test_a_fold_that_would_leave_a_hole_is_refused_naming_the_face"],
     ),
     Mutant(
@@ -493,7 +493,7 @@ MUTANTS = [
     ),
     Mutant(
         "sides winding around a tube are not refused (no cut-locus rim test)",
-        [("core/inside/classify.py", "    if len(inside.cut):\n", "    if False:\n")],
+        [("core/inside/injectivity.py", "    if len(inside.cut):\n", "    if False:\n")],
         [f"{INJ}::test_sides_winding_around_a_tube_are_refused_at_every_resolution"],
     ),
     Mutant(
@@ -562,7 +562,7 @@ MUTANTS = [
         "the injectivity refusal names the first corner, not the one next to the wrong-way vertices",
         [
             (
-                "core/inside/classify.py",
+                "core/inside/injectivity.py",
                 "        c = int(np.bincount(near, minlength=n).argmax())\n",
                 "        c = 0\n",
             )
@@ -573,7 +573,7 @@ MUTANTS = [
         "a forked child keeps its parent's worker pool",
         [
             (
-                "core/distances/geodesic.py",
+                "core/distances/pool.py",
                 "    os.register_at_fork(after_in_child=_forget_pool_in_child)\n",
                 "    pass\n",
             )
@@ -711,9 +711,9 @@ MUTANTS = [
         "a worker reuses its solver for another mesh",
         [
             (
-                "core/distances/geodesic.py",
-                "                    if w.mesh == key[j]:\n",
-                "                    if w.mesh is not None:\n",
+                "core/distances/pool.py",
+                "                if self.mesh == key[j]:\n",
+                "                if self.mesh is not None:\n",
             )
         ],
         ["tests/core/test_workers.py::test_workers_keep_each_mesh_once_per_call_and_switch_between_meshes"],
@@ -832,7 +832,7 @@ MUTANTS = [
     ),
     Mutant(
         "collinear corners accepted (no area check)",
-        [("core/inside/classify.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
+        [("core/inside/injectivity.py", "DEGENERATE_QUOTIENT = 1e-3\n", "DEGENERATE_QUOTIENT = 0.0\n")],
         [f"{INSIDE}::test_polygons_without_area_are_refused"],
     ),
     Mutant(
@@ -928,7 +928,7 @@ MUTANTS = [
         "a pool started in the background is never started",
         [
             (
-                "core/distances/geodesic.py",
+                "core/distances/pool.py",
                 "            worker_pool(size)\n",
                 "            worker_pool(size, start=False)\n",
             )

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""What every operator shares: the base class (poll, errors, undo, the modal job) and report helpers.
+"""What every operator shares: the base class (poll, errors, undo) with its modal job, and report helpers.
 
 The operators' ``bl_idname``s and class names are a stable scripting interface: keep them.
 """
@@ -11,7 +11,7 @@ import bpy
 from bpy.props import EnumProperty
 
 from ... import core
-from ...core.distances import geodesic
+from ...core.distances import pool
 from .. import arguments, coords, geodesic_library, jobs, meshdata, names, preferences, selection
 from ..errors import UserError
 
@@ -105,7 +105,127 @@ def mark_data_changed():
     bpy.data.texts.remove(tmp)
 
 
-class SurfaceCoordsOperator:
+class ModalJob:
+    """The modal job of an operator whose work runs off the main thread when a window exists (Compute,
+    Correspond): the timer, the modal handler, the progress bar, the status and header texts, and
+    cancelling. For :class:`SurfaceCoordsOperator`, whose ``_enter``, ``_restore``, ``_succeeded`` and
+    ``_failed`` it calls around the operator's ``steps``."""
+
+    # True: from the UI the core call runs as a modal job (jobs.Job) off the main thread; the operator
+    # defines ``steps(context)``, a generator that yields that call as ``work(progress)`` and writes its
+    # result when it is sent back (on the main thread, after the job finished)
+    background_job = False
+
+    def invoke(self, context, event):
+        if not self.background_job or not has_window(context):
+            return self.execute(context)
+        return self.start_job(context)
+
+    def start_job(self, context):
+        """Begin the steps and start their first work as a job; with a window also the timer, the modal
+        handler and the progress bar. Returns {'RUNNING_MODAL'}, or the result when it ended already."""
+        self._job = None
+        self._timer = None
+        try:
+            self._enter(context)
+            self._steps = self.steps(context)
+            work = next(self._steps)
+        except StopIteration as stop:
+            self._restore()
+            return self._succeeded(stop.value)
+        except Exception as ex:
+            self._restore()
+            return self._failed(ex)
+        self._job = jobs.Job(work).start()
+        if has_window(context):
+            wm = context.window_manager
+            # the status bar and header the text goes to: cleared there again, wherever the mouse is then
+            self._workspace, self._area = context.workspace, context.area
+            self._timer = wm.event_timer_add(0.1, window=context.window)
+            wm.modal_handler_add(self)
+            wm.progress_begin(0.0, 1.0)
+            self._show(context)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        """Esc or right-click asks the job to stop; a timer event polls it; view navigation passes through,
+        other events are held back (the scene must not change under the job)."""
+        job = self._job
+        if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
+            job.cancel()
+            self._show(context)
+            return {'RUNNING_MODAL'}
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'} if event.type in NAVIGATION else {'RUNNING_MODAL'}
+        if not job.done:
+            self._show(context)
+            return {'RUNNING_MODAL'}
+        return self._job_finished(context)
+
+    def _job_finished(self, context):
+        job = self._job
+        self._end_ui(context)
+        try:
+            if job.cancelled:
+                # stop the worker processes still busy with the interrupted run (core replaces the pool)
+                pool.shutdown_workers()
+                raise jobs.Cancelled("cancelled")
+            if job.error is not None:
+                raise job.error
+            try:
+                self._steps.send((job.result, context))
+            except StopIteration as stop:
+                return self._succeeded(stop.value)
+            self._steps.close()
+            raise RuntimeError("an operator step yielded a second work")
+        except Exception as ex:
+            return self._failed(ex)
+        finally:
+            self._restore()
+
+    def cancel(self, context):
+        """Blender ends the modal run (file loaded, window closed): stop the job, write nothing."""
+        job = getattr(self, "_job", None)
+        if job is not None:
+            job.cancel()
+            job.wait(30.0)
+            pool.shutdown_workers()
+        self._end_ui(context)
+        self._restore()
+
+    def _show(self, context):
+        job = self._job
+        wm = context.window_manager
+        if job is None or self._timer is None:
+            return
+        wm.progress_update(job.fraction)
+        text = (
+            f"{self.bl_label}: cancelling..."
+            if job.cancelled
+            else f"{self.bl_label}: {100 * job.fraction:.0f}% (Esc or right-click to cancel)"
+        )
+        self._texts(text)
+
+    def _end_ui(self, context):
+        if getattr(self, "_timer", None) is None:
+            return
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        self._timer = None
+        wm.progress_end()
+        self._texts(None)
+
+    def _texts(self, text):
+        """Status bar and header text (None gives Blender's own back)."""
+        for target, setter in ((self._workspace, "status_text_set"), (self._area, "header_text_set")):
+            try:
+                if target is not None:
+                    getattr(target, setter)(text)
+            except ReferenceError:
+                pass  # the area was closed meanwhile
+
+
+class SurfaceCoordsOperator(ModalJob):
     """Shared behavior: poll on an active mesh in Edit or Object Mode, errors reported, nothing written."""
 
     bl_options = {'REGISTER', 'UNDO'}
@@ -155,11 +275,6 @@ class SurfaceCoordsOperator:
         for p in props:
             if not self.properties.is_property_set(p):
                 setattr(self, p, getattr(self.prefs, p))
-
-    # compute and correspond: from the UI their core call runs as a modal job (jobs.Job) off the main
-    # thread; they define ``steps(context)``, a generator that yields that call as ``work(progress)`` and
-    # writes its result when it is sent back (on the main thread, after the job finished)
-    background_job = False
 
     def _enter(self, context):
         """Read the selection in Edit Mode, then leave it: the operator works (and writes) in Object Mode."""
@@ -227,116 +342,6 @@ class SurfaceCoordsOperator:
     def run(self, context, progress):
         """Synchronous run (scripts, headless, redo): the steps with their work called right here."""
         return jobs.drive(self.steps(context), progress, context)
-
-    # ---- the modal job (a window exists) ----
-
-    def invoke(self, context, event):
-        if not self.background_job or not has_window(context):
-            return self.execute(context)
-        return self.start_job(context)
-
-    def start_job(self, context):
-        """Begin the steps and start their first work as a job; with a window also the timer, the modal
-        handler and the progress bar. Returns {'RUNNING_MODAL'}, or the result when it ended already."""
-        self._job = None
-        self._timer = None
-        try:
-            self._enter(context)
-            self._steps = self.steps(context)
-            work = next(self._steps)
-        except StopIteration as stop:
-            self._restore()
-            return self._succeeded(stop.value)
-        except Exception as ex:
-            self._restore()
-            return self._failed(ex)
-        self._job = jobs.Job(work).start()
-        if has_window(context):
-            wm = context.window_manager
-            # the status bar and header the text goes to: cleared there again, wherever the mouse is then
-            self._workspace, self._area = context.workspace, context.area
-            self._timer = wm.event_timer_add(0.1, window=context.window)
-            wm.modal_handler_add(self)
-            wm.progress_begin(0.0, 1.0)
-            self._show(context)
-        return {'RUNNING_MODAL'}
-
-    def modal(self, context, event):
-        """Esc or right-click asks the job to stop; a timer event polls it; view navigation passes through,
-        other events are held back (the scene must not change under the job)."""
-        job = self._job
-        if event.type in {'ESC', 'RIGHTMOUSE'} and event.value == 'PRESS':
-            job.cancel()
-            self._show(context)
-            return {'RUNNING_MODAL'}
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'} if event.type in NAVIGATION else {'RUNNING_MODAL'}
-        if not job.done:
-            self._show(context)
-            return {'RUNNING_MODAL'}
-        return self._job_finished(context)
-
-    def _job_finished(self, context):
-        job = self._job
-        self._end_ui(context)
-        try:
-            if job.cancelled:
-                # stop the worker processes still busy with the interrupted run (core replaces the pool)
-                geodesic.shutdown_workers()
-                raise jobs.Cancelled("cancelled")
-            if job.error is not None:
-                raise job.error
-            try:
-                self._steps.send((job.result, context))
-            except StopIteration as stop:
-                return self._succeeded(stop.value)
-            self._steps.close()
-            raise RuntimeError("an operator step yielded a second work")
-        except Exception as ex:
-            return self._failed(ex)
-        finally:
-            self._restore()
-
-    def cancel(self, context):
-        """Blender ends the modal run (file loaded, window closed): stop the job, write nothing."""
-        job = getattr(self, "_job", None)
-        if job is not None:
-            job.cancel()
-            job.wait(30.0)
-            geodesic.shutdown_workers()
-        self._end_ui(context)
-        self._restore()
-
-    def _show(self, context):
-        job = self._job
-        wm = context.window_manager
-        if job is None or self._timer is None:
-            return
-        wm.progress_update(job.fraction)
-        text = (
-            f"{self.bl_label}: cancelling..."
-            if job.cancelled
-            else f"{self.bl_label}: {100 * job.fraction:.0f}% (Esc or right-click to cancel)"
-        )
-        self._texts(text)
-
-    def _end_ui(self, context):
-        if getattr(self, "_timer", None) is None:
-            return
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        self._timer = None
-        wm.progress_end()
-        self._texts(None)
-
-    def _texts(self, text):
-        """Status bar and header text (None gives Blender's own back)."""
-        for target, setter in ((self._workspace, "status_text_set"), (self._area, "header_text_set")):
-            try:
-                if target is not None:
-                    getattr(target, setter)(text)
-            except ReferenceError:
-                pass  # the area was closed meanwhile
 
     def _discard_created(self):
         for idblock in reversed(self.created):
