@@ -14,15 +14,6 @@ _OTHER_BRANCH = "being split on another branch"
 
 # "path" for a module, "path::Qualified.name" for a function or class: why it may stay over.
 EXCEPTIONS = {
-    "addon/ops/bake.py::_BakeOperator": _OTHER_BRANCH,
-    "addon/ops/place_decal.py::apply": _OTHER_BRANCH,
-    "core/corners/placement.py::Placer": _OTHER_BRANCH,
-    "core/corners/side_lengths.py::measure_sides": _OTHER_BRANCH,
-    "core/exp_map/shooter.py": _OTHER_BRANCH,
-    "core/exp_map/shooter.py::Shooter": _OTHER_BRANCH,
-    "core/exp_map/shooter.py::Shooter.shoot": _OTHER_BRANCH,
-    "core/exp_map/shooter.py::Shooter._ray_scalar": _OTHER_BRANCH,
-    "core/exp_map/shooter.py::refine_by_shooting": _OTHER_BRANCH,
     "core/region/growth.py::CertifiedGrowth": _OTHER_BRANCH,
     "core/region/growth.py::CertifiedGrowth.distances": _OTHER_BRANCH,
     "core/region/lens.py::LensGrowth.distances": _OTHER_BRANCH,
