@@ -542,7 +542,7 @@ MUTANTS = [
     ),
     Mutant(
         "a small polygon starts from the large polygons' rings and slack",
-        [("core/region/growth.py", "        small = edges < SMALL_EDGES\n", "        small = False\n")],
+        [("core/region/growth.py", "    small = edges < SMALL_EDGES\n", "    small = False\n")],
         ["tests/core/test_region.py::test_small_polygon_regions_are_within_three_times_its_faces"],
     ),
     Mutant(
@@ -550,8 +550,8 @@ MUTANTS = [
         [
             (
                 "core/region/growth.py",
-                "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))\n",
-                "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))\n",
+                "    k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))\n",
+                "    k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))\n",
             )
         ],
         [
@@ -886,7 +886,7 @@ MUTANTS = [
     ),
     Mutant(
         "the fallback region's propagations are not recorded (the bench's retry count)",
-        [("core/region/lens.py", "            self.propagated += [len(region.faces)] * len(loc)\n", "")],
+        [("core/region/lens.py", "        self.propagated += [len(region.faces)] * len(loc)\n", "")],
         ["tests/core/test_propagation_record.py::test_the_fallback_regions_propagations_are_recorded_too"],
     ),
     Mutant(

@@ -18,10 +18,6 @@ from ..inputs import Progress
 from ..mesh.tables import (
     CornerTable,
     Region,
-    connected_components,
-    extract_region,
-    face_edges,
-    trim_region,
     validate_region,
 )
 from .certificate import (
@@ -33,6 +29,7 @@ from .certificate import (
 )
 from .lens import LensGrowth
 from .local import Growth, GrowthInputs, LocalDistances, edge_scale, refuse_multi_fans
+from .rings import RingPool, on_union, ring_regions, whole_piece
 
 # ---------------------------------------------------------------------- the certified rings
 #: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Off by
@@ -76,12 +73,15 @@ MAX_ROUNDS = 6
 WHOLE_FRACTION = 0.4
 
 
-def _subregion(region: Region, face_mask: np.ndarray) -> Region:
-    """The masked faces of a region, as a region of the same input (indices composed)."""
-    sub = extract_region(region.vertices, region.faces, face_mask)
-    return Region(
-        sub.vertices, sub.faces, region.to_global[sub.to_global], region.face_global[sub.face_global]
-    )
+def start_rings(edges: float, read_rings: int = 2) -> tuple[int, float]:
+    """(rings k0 every corner starts from, slack s of the estimate in edges per corner) for a polygon
+    ``edges`` median edges across whose construction reads ``read_rings`` rings around its inside."""
+    small = edges < SMALL_EDGES
+    slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** SLACK_POWER)
+    # never fewer rings than the construction reads around the inside (outer rings of coordinates
+    # read more): a region short of them fails its certificate by construction and retries
+    k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))
+    return k0, slack
 
 
 class CertifiedGrowth(Growth):
@@ -90,8 +90,8 @@ class CertifiedGrowth(Growth):
     The estimate S of the polygon is {x : sum_j |x - v_j| <= max_i sum_j |v_i - v_j| + s n h} (in
     the plane the sum of distances is convex, so it peaks over the polygon at a corner; on the
     corners' connected part of it; s is :data:`ESTIMATE_SLACK`, less for a small polygon, see
-    :data:`SMALL_EDGES`). Corner i propagates on S plus k_i rings of faces; the rim certificate
-    (:func:`rim_certified`) then says where those distances are exact, and a corner whose
+    :data:`SMALL_EDGES`). Corner i propagates on S plus k_i rings of faces (:mod:`.rings`); the rim
+    certificate (:func:`rim_certified`) then says where those distances are exact, and a corner whose
     certificate fails where the construction reads grows its own rings only, by about as many rings
     as edge lengths it is short (:func:`rim_shortfall`); k starts from :data:`MIN_RINGS`
     (:data:`SMALL_RINGS` for a small polygon).
@@ -103,16 +103,11 @@ class CertifiedGrowth(Growth):
         P = self.V[corners]
         eu = np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1))
         n = len(corners)
-        edges = float(eu.max()) / h  # the polygon's diameter in edges
-        small = edges < SMALL_EDGES
-        slack = ESTIMATE_SLACK * (min(1.0, edges / SMALL_EDGES) ** SLACK_POWER)
+        k0, slack = start_rings(float(eu.max()) / h, read_rings)  # the polygon's diameter in edges
         self.level = float(eu.sum(1).max()) + slack * n * h
-        # never fewer rings than the construction reads around the inside (outer rings of coordinates
-        # read more): a region short of them fails its certificate by construction and retries
-        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))
         k0 = k0 if rings is None else int(rings)
         self.k = np.full(n, k0, dtype=np.int64)
-        self.pad = 1.0  # the pool's margin, in units of (rings + 2) longest edges
+        self.rings = RingPool(self.V, self.F, corners, h, self.level)
         self.rounds = 0
         self.done: dict[int, CornerRegion] = {}
         self.given_up = False
@@ -122,54 +117,6 @@ class CertifiedGrowth(Growth):
         #: faces of every propagation run so far (retries included)
         self.propagated: list[int] = []
 
-    # --------------------------------------------------------------- the pool and its rings
-    def _pool(self):
-        """The faces near S with enough margin for the largest k: (pool Region, ring number of
-        every pool vertex from S (0 on S), faces per pool vertex in the whole mesh (exact where the
-        rings reach)); None when no pool holds the rings (fall back)."""
-        V, F, c = self.V, self.F, self.corners
-        P = V[c]
-        n = len(c)
-        kmax = int(self.k.max())
-        for _ in range(8):
-            margin = self.pad * (kmax + 2) * self.h * 2.0
-            centre = P.mean(0)
-            rad = self.level / n + margin  # sum_j |x - v_j| >= n |x - centroid|
-            with np.errstate(invalid="ignore"):
-                d = np.abs(V - centre)
-                box = (d[:, 0] <= rad) & (d[:, 1] <= rad) & (d[:, 2] <= rad)
-            vid = np.flatnonzero(box)
-            tot = np.sqrt(((V[vid][:, None] - P[None]) ** 2).sum(-1)).sum(1)
-            keep = tot <= self.level + n * margin
-            near = np.zeros(len(V), dtype=bool)
-            near[vid[keep]] = True
-            fm = near[F[:, 0]] | near[F[:, 1]] | near[F[:, 2]]
-            pool = extract_region(V, F, fm)
-            g = pool.to_global
-            # every face of a vertex in ``near`` is in the pool, so its count there is the mesh's
-            # (outside ``near``: unknown, and the rings must not reach there)
-            val = np.bincount(pool.faces.ravel(), minlength=len(g))
-            inner = near[g]
-            loc = np.searchsorted(g, c)
-            s = np.zeros(len(g), dtype=bool)
-            s[np.searchsorted(g, vid[keep & (tot <= self.level)])] = True
-            s[loc] = True
-            # S on the corners' connected part of it
-            ee = face_edges(pool.faces)
-            lab = connected_components(len(g), ee[s[ee[:, 0]] & s[ee[:, 1]]])
-            s &= np.isin(lab, lab[loc])
-            hop = np.full(len(g), np.iinfo(np.int64).max)
-            hop[s] = 0
-            for r in range(kmax + 1):
-                fv = pool.faces[(hop[pool.faces] == r).any(1)].ravel()
-                hop[fv] = np.minimum(hop[fv], r + 1)
-            if not (~inner & (hop <= kmax + 1)).any():
-                return pool, hop, val
-            if near.all():
-                return None  # pragma: no cover
-            self.pad *= 2.0
-        return None  # pragma: no cover
-
     # --------------------------------------------------------------- distances
     def distances(self) -> LocalDistances | None:
         """Propagate every corner whose rings changed, on its own region; the union of the
@@ -178,108 +125,68 @@ class CertifiedGrowth(Growth):
             return None
         self.rounds += 1
         self._progress(0.05)
-        V, c = self.V, self.corners
         t0 = time.perf_counter()
         if self.whole:
             local = self._whole_piece(t0)
             if local is not None or self.given_up:
                 return local
-        got = self._pool()
+        got = self.rings.union(int(self.k.max()))
         if got is None:
-            self.given_up = True
+            self.given_up = True  # no pool holds the rings, or the corners are apart: the lens
             return None
-        pool, hop, val = got
-        PV, PF = pool.vertices, pool.faces
-        kmax = int(self.k.max())
-        # the union of the corners' regions, in pool-local indices first (the pool holds every
-        # face around the vertices the rings reach, so trimming and rims are decided there)
-        u = extract_region(PV, PF, hop[PF].min(1) <= kmax)
-        ploc = np.searchsorted(pool.to_global, c)
-        uloc = np.searchsorted(u.to_global, ploc)
-        lab = connected_components(len(u.vertices), face_edges(u.faces))
-        if (lab[uloc] != lab[uloc[0]]).any():
-            # corners apart (other pieces, or a polygon no few rings join): the lens settles it
-            self.given_up = True
-            return None
-        keep = lab[u.faces[:, 0]] == lab[uloc[0]]
-        if not keep.all():
-            u = _subregion(u, keep)
-            uloc = np.searchsorted(u.to_global, ploc)
-        u = trim_region(u, PV, PF, uloc)
-        if len(u.faces) > WHOLE_FRACTION * len(self.F) and self.whole is not None:
+        union, uloc, hop_u, val_u = got
+        if len(union.faces) > WHOLE_FRACTION * len(self.F) and self.whole is not None:
             self.whole = True
             local = self._whole_piece(t0)
             if local is not None or self.given_up:
                 return local
-        uloc = np.searchsorted(u.to_global, ploc)
-        union = Region(u.vertices, u.faces, pool.to_global[u.to_global], pool.face_global[u.face_global])
-        validate_region(union, V)
+        validate_region(union, self.V)
         ct = CornerTable(union.vertices, union.faces)
         refuse_multi_fans(union, ct)
-        hop_u = hop[u.to_global]
-        val_u = val[u.to_global]
-        got = self._ring_jobs(union, uloc, hop_u)
-        if got is None:
+        if not self._propagate(union, uloc, hop_u, val_u, t0):
             self.given_up = True  # pragma: no cover
             return None
-        jobs, regs = got
+        dist = on_union(union, [self.done[i] for i in range(len(self.corners))])
+        cd = dist[uloc]
+        if not np.isfinite(cd).all():
+            self._grow(~np.isfinite(cd).all(0))
+            return self.distances()
+        return self._local(
+            union,
+            ct,
+            uloc,
+            dist,
+            np.array([self.done[i].rings for i in range(len(self.corners))]),
+            np.array([self.done[i].faces for i in range(len(self.corners))]),
+        )
+
+    def _propagate(self, union: Region, uloc, hop_u, val_u, t0: float) -> bool:
+        """Propagate the corners whose rings changed, one region per distinct ring count (corners
+        that agree share it, and its solver), cut from the ``union`` (its corners ``uloc``, ``hop_u``
+        rings from S and ``val_u`` faces in the whole mesh per vertex); False when a corner fell
+        out of its region."""
+        groups: dict[int, list[int]] = {}
+        for i in range(len(self.corners)):
+            if not (i in self.done and self.done[i].rings == self.k[i]):
+                groups.setdefault(int(self.k[i]), []).append(i)
+        regs = ring_regions(union, uloc, hop_u, groups)
+        if regs is None:
+            return False  # pragma: no cover
+        for _, members, reg, _ in regs:
+            self.propagated += [len(reg.faces)] * len(members)
         t1 = time.perf_counter()
         self.timings["region"] += t1 - t0
+        jobs = [(reg.vertices, reg.faces, src, np.inf) for _, _, reg, src in regs]
         fields = distance_jobs(jobs, workers=self.workers, progress=lambda f: self._progress(0.1 + 0.6 * f))
         t2 = time.perf_counter()
         self.timings["geodesics"] += t2 - t1
-        for (k, members, reg), d in zip(regs, fields):
+        for (k, members, reg, _), d in zip(regs, fields):
             gl = union.to_global[reg.to_global]
             rim = rim_edges(reg, val_u[reg.to_global])
             for j, i in enumerate(members):
                 self.done[i] = corner_region(reg, gl, d[:, j], rim, k)
-        dist = self._on_union(union)
         self.timings["region"] += time.perf_counter() - t2
-        cd = dist[uloc]
-        if not np.isfinite(cd).all():
-            miss = ~np.isfinite(cd).all(0)
-            self._grow(miss)
-            return self.distances()
-        rings = np.array([self.done[i].rings for i in range(len(c))])
-        return self._local(
-            union, ct, uloc, dist, rings, np.array([self.done[i].faces for i in range(len(c))])
-        )
-
-    def _ring_jobs(self, union: Region, uloc: np.ndarray, hop_u: np.ndarray):
-        """The propagations of the corners whose rings changed: one region per distinct ring count
-        (corners that agree share it, and its solver), cut from the ``union`` (its corners ``uloc``,
-        ``hop_u`` rings from the polygon's estimate per vertex). (jobs, [(rings, corners, region)]),
-        or None when a corner fell out of its region."""
-        c = self.corners
-        todo = [i for i in range(len(c)) if not (i in self.done and self.done[i].rings == self.k[i])]
-        groups: dict[int, list[int]] = {}
-        for i in todo:
-            groups.setdefault(int(self.k[i]), []).append(i)
-        jobs, regs = [], []
-        for k, members in groups.items():
-            reg = extract_region(union.vertices, union.faces, hop_u[union.faces].min(1) <= k)
-            reg = trim_region(reg, union.vertices, union.faces, np.searchsorted(reg.to_global, uloc[members]))
-            src = np.searchsorted(reg.to_global, uloc[members])
-            if (src >= len(reg.to_global)).any() or (
-                reg.to_global[np.minimum(src, len(reg.to_global) - 1)] != uloc[members]
-            ).any():
-                return None  # pragma: no cover
-            jobs.append((reg.vertices, reg.faces, src, np.inf))
-            regs.append((k, members, reg))
-            self.propagated += [len(reg.faces)] * len(members)
-        return jobs, regs
-
-    def _on_union(self, union: Region) -> np.ndarray:
-        """(m, n) the distances of every corner's last region on the ``union`` (inf beyond them;
-        input indices are sorted in both)."""
-        m = len(union.vertices)
-        dist = np.full((m, len(self.corners)), np.inf)
-        for i in range(len(self.corners)):
-            ci = self.done[i]
-            p = np.clip(np.searchsorted(union.to_global, ci.to_global), 0, m - 1)
-            ok = union.to_global[p] == ci.to_global
-            dist[p[ok], i] = ci.dist[ok]
-        return dist
+        return True
 
     def _local(self, region, ct, loc, dist, rings, corner_faces) -> LocalDistances:
         """The certified distances ``dist`` on ``region`` (its corners ``loc``), each corner's rings
@@ -298,17 +205,12 @@ class CertifiedGrowth(Growth):
 
     def _whole_piece(self, t0: float) -> LocalDistances | None:
         """Every corner propagated on the corners' whole connected piece (no rim: exact)."""
-        V, F, c = self.V, self.F, self.corners
-        lab = connected_components(len(V), face_edges(F))
-        region = extract_region(V, F, lab[F[:, 0]] == lab[c[0]])
-        loc = np.searchsorted(region.to_global, c)
-        if (loc >= len(region.to_global)).any() or (
-            region.to_global[np.minimum(loc, len(region.to_global) - 1)] != c
-        ).any():
+        V, c = self.V, self.corners
+        got = whole_piece(V, self.F, c)
+        if got is None:
             self.given_up = True  # corners on other pieces: the lens says so
             return None
-        region = trim_region(region, V, F, loc)
-        loc = np.searchsorted(region.to_global, c)
+        region, loc = got
         try:
             validate_region(region, V)
             ct = CornerTable(region.vertices, region.faces)

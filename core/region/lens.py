@@ -53,7 +53,7 @@ class LensGrowth(Growth):
     def distances(self) -> LocalDistances:
         """Cut, validate and propagate on the next candidate region until every corner reaches
         every other one within its bound."""
-        V, c, h = self.V, self.corners, self.h
+        c, h = self.corners, self.h
         while self.attempt < MAX_ATTEMPTS:
             self.attempt += 1
             self._progress(0.05)
@@ -62,21 +62,7 @@ class LensGrowth(Growth):
             if got is None:
                 continue
             region, loc, mask = got
-            validate_region(region, V)
-            ct = CornerTable(region.vertices, region.faces)
-            refuse_multi_fans(region, ct)
-            self.propagated += [len(region.faces)] * len(loc)
-            t1 = time.perf_counter()
-            self.timings["region"] += t1 - t0
-            dist = distance_fields(
-                region.vertices,
-                region.faces,
-                loc,
-                self.prop,
-                workers=self.workers,
-                progress=lambda f: self._progress(0.1 + 0.6 * f),
-            )
-            self.timings["geodesics"] += time.perf_counter() - t1
+            ct, dist = self._propagate(region, loc, t0)
             cd = dist[loc]  # (n, n): d(v_j, v_i) at [j, i]
             if not np.isfinite(cd).all():
                 # some corner not reached: grow (a long detour, or another component)
@@ -112,6 +98,26 @@ class LensGrowth(Growth):
             "could not bound the polygon's region; the polygon may be too large "
             "to be injective, pick closer corners"
         )
+
+    def _propagate(self, region, loc: np.ndarray, t0: float):
+        """(corner table, (m, n) distances bounded by each corner's bound) of the candidate
+        ``region`` (its corners ``loc``), validated first; ``t0`` when its cut started."""
+        validate_region(region, self.V)
+        ct = CornerTable(region.vertices, region.faces)
+        refuse_multi_fans(region, ct)
+        self.propagated += [len(region.faces)] * len(loc)
+        t1 = time.perf_counter()
+        self.timings["region"] += t1 - t0
+        dist = distance_fields(
+            region.vertices,
+            region.faces,
+            loc,
+            self.prop,
+            workers=self.workers,
+            progress=lambda f: self._progress(0.1 + 0.6 * f),
+        )
+        self.timings["geodesics"] += time.perf_counter() - t1
+        return ct, dist
 
     def _cut(self):
         """The next candidate region, restricted to corner 0's connected piece and trimmed:
