@@ -96,6 +96,7 @@ class Geometry:
         self.vertices = self.local @ m[:3, :3].T + m[:3, 3]
         self._edges = None
         self._fingerprint = None
+        self._size = None
 
     @property
     def edges(self):
@@ -120,9 +121,11 @@ class Geometry:
         return self._fingerprint
 
     def size(self) -> float:
-        if self.n_verts == 0:
-            return 1.0
-        return float(np.linalg.norm(self.vertices.max(0) - self.vertices.min(0))) or 1.0
+        """The bounding box's diagonal (world units; 1 for no vertices), computed once."""
+        if self._size is None:
+            box = self.vertices.max(0) - self.vertices.min(0) if self.n_verts else np.zeros(3)
+            self._size = float(np.linalg.norm(box)) or 1.0
+        return self._size
 
 
 class TopologyError(UserError):
@@ -210,6 +213,23 @@ def write_uv_map(me, name: str, uv_per_loop: np.ndarray):
     uv = me.uv_layers[name]
     uv.uv.foreach_set("vector", np.ascontiguousarray(uv_per_loop, np.float32).ravel())
     return uv
+
+
+def positions(me) -> np.ndarray:
+    """(M * 3,) float32 the mesh's own vertex positions, flat (local space), in one bulk copy of the
+    position attribute where the build has it (the same bytes as ``vertices.foreach_get("co")``)."""
+    co = np.empty(len(me.vertices) * 3, np.float32)
+    a = me.attributes.get("position")
+    if (
+        a is not None
+        and a.data_type == "FLOAT_VECTOR"
+        and a.domain == "POINT"
+        and len(a.data) == len(me.vertices)
+    ):
+        a.data.foreach_get("vector", co)
+    else:
+        me.vertices.foreach_get("co", co)
+    return co
 
 
 def loop_vertices(me) -> np.ndarray:

@@ -83,3 +83,64 @@ ADDON += [
         [_LIVE_REST],
     ),
 ]
+
+SIZE = "tests/addon/test_addon_live_size.py"
+_KEPT = f"{SIZE}::test_the_kept_geometry_is_a_fresh_read_after_every_change"
+_ONLY_DECAL = f"{SIZE}::test_a_preview_rewrites_only_the_decals_loops_and_depends_only_on_the_handle"
+
+ADDON += [
+    (
+        "kept geometry: a moved vertex is not seen (positions left out of the check)",
+        [
+            (
+                "addon/geometry_cache.py",
+                "        meshdata.positions(me),\n",
+                "",
+            )
+        ],
+        [_KEPT],
+    ),
+    (
+        "kept geometry: a modifier's shape is kept as if it were the mesh's",
+        [
+            (
+                "addon/geometry_cache.py",
+                "    if me.shape_keys is not None or any(m.show_viewport for m in obj.modifiers):\n",
+                "    if me.shape_keys is not None:\n",
+            )
+        ],
+        [_KEPT],
+    ),
+    (
+        "kept geometry: a moved object is not seen (world matrix left out of the check)",
+        [
+            (
+                "addon/geometry_cache.py",
+                "    return (*parts, counts, np.array(obj.matrix_world, np.float64))\n",
+                "    return (*parts, counts)\n",
+            )
+        ],
+        [_KEPT],
+    ),
+    (
+        "live handle: the preview's buffer is the exact UVs themselves (a failed update cannot restore them)",
+        [("addon/outputs/decal_preview.py", '        "work": loops.copy(),\n', '        "work": loops,\n')],
+        [_ONLY_DECAL],
+    ),
+    (
+        "live handle: the preview rewrites the loops outside the decal",
+        [
+            (
+                "addon/outputs/decal_preview.py",
+                '        "work": loops.copy(),\n',
+                '        "work": np.zeros_like(loops),\n',
+            )
+        ],
+        [_ONLY_DECAL],
+    ),
+    (
+        "live handle: a failed exact update leaves the preview on the decal",
+        [("addon/ops/update_decals.py", "        decal_preview.restore(owner, k, st)\n", "        pass\n")],
+        [f"{SIZE}::test_a_large_decal_moved_off_the_surface_fails_at_rest_and_gets_its_exact_uvs_back"],
+    ),
+]

@@ -16,7 +16,7 @@ import numpy as np
 from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty
 
 from ... import core
-from .. import arguments, coords, meshdata, names, ownership
+from .. import arguments, coords, geometry_cache, meshdata, names, ownership
 from ..errors import UserError
 from ..outputs import decal_edge, decal_handle, decal_records, mesh_decal
 from . import decal_image, placing
@@ -340,7 +340,7 @@ def read_geometry(context, obj, as_mesh):
     change its faces (a Subdivision), (its mesh's own geometry, True): the decal is cut from those faces
     and follows the shown surface through its own modifiers (``mesh_decal.follow_modifiers``)."""
     try:
-        return meshdata.Geometry(obj, context.evaluated_depsgraph_get()), False
+        return geometry_cache.read(obj, context.evaluated_depsgraph_get()), False
     except meshdata.TopologyError:
         if not as_mesh:
             raise

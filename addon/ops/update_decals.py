@@ -18,7 +18,7 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
-from .. import geodesic_library, jobs, names, preferences
+from .. import geodesic_library, geometry_cache, jobs, names, preferences
 from ..errors import UserError
 from ..outputs import decal_handle, decal_preview, decal_records, mesh_decal, scene_objects
 from . import place_decal, placing
@@ -95,15 +95,21 @@ def follow(context, e, workers):
 
 def exact_work(context, e, workers):
     """The core part of following handle ``e``, to run off the main thread: ``work(progress)`` that
-    places the decal's corners and coordinates into Place Decal's cache (the write on the main thread
-    then finds them there). The geometry and the snap are read here, on the main thread."""
+    snaps the handle onto the surface and places the decal's corners and coordinates into Place
+    Decal's caches (the write on the main thread then finds them there). Only the geometry is read
+    here, on the main thread (kept while the mesh does not change: :mod:`..geometry_cache`)."""
     kw = follow_arguments(e, workers)
     w, h = kw["width"], kw["height"]
     geom = place_decal.read_geometry(context, kw["obj"], kw.get("output") == "MESH")[0]
-    limit = max(2 * max(w, h), 0.05 * geom.size())
-    center = placing.snap(geom, np.asarray(kw["location"], np.float64), limit, kw["what"], "")
+    location = np.asarray(kw["location"], np.float64)
     shot = (kw["shape"], w, h, kw["sides"], 0.0, (0.0, 0.0), np.asarray(kw["reference"]), kw["exact"])
-    return lambda progress: placing.place(geom, center, *shot, workers=workers)
+
+    def work(progress):
+        limit = max(2 * max(w, h), 0.05 * geom.size())
+        center = placing.snap(geom, location, limit, kw["what"], "")
+        return placing.place(geom, center, *shot, workers=workers)
+
+    return work
 
 
 def stale_mesh_decals() -> list:
@@ -239,6 +245,12 @@ def settle():
     _live["job"] = {"job": jobs.Job(work).start(), "handle": e, "matrix": _matrix_list(e), "workers": workers}
     stats["exact_jobs"] += 1
     return 0.05
+
+
+def exact_job():
+    """The exact update's background job in flight (a :class:`..jobs.Job`), or None."""
+    got = _live["job"]
+    return None if got is None else got["job"]
 
 
 def _finish(got) -> None:
@@ -420,6 +432,7 @@ def unregister_extra():
             where.remove(fn)
     if bpy.app.timers.is_registered(settle):
         bpy.app.timers.unregister(settle)
+    geometry_cache.forget()
 
 
 classes = (OBJECT_OT_surface_coords_update_decals,)
