@@ -95,8 +95,20 @@ def _capture(owner, k, rec):
         return None
     per_vertex = np.zeros((n, 2))
     per_vertex[lv] = loops
-    fit = fit_map(_world(ob)[inside], per_vertex[inside], *axes(rec))
-    got = {"loops": loops, "mask": has[lv], "fit": fit, "same": same, "mesh": me, "uv": uv_name}
+    idx = np.flatnonzero(inside)
+    fit = fit_map(_world(ob, idx), per_vertex[idx], *axes(rec))
+    # a move rewrites only the decal's loops in ``work`` (the rest of the map stays as it is)
+    moved = np.flatnonzero(has[lv])
+    got = {
+        "loops": loops,
+        "work": loops.copy(),
+        "moved": moved,
+        "exact": loops[moved].astype(np.float64),
+        "fit": fit,
+        "same": same,
+        "mesh": me,
+        "uv": uv_name,
+    }
     _EXACT[key] = got
     return got
 
@@ -110,12 +122,11 @@ def _bool_attr(me, name, n):
     return buf
 
 
-def _world(obj):
-    me = obj.data
-    co = np.empty(len(me.vertices) * 3, np.float64)
-    me.vertices.foreach_get("co", co)
+def _world(obj, idx):
+    """(k, 3) world positions of the vertices ``idx`` (k,) of ``obj``'s mesh."""
+    co = meshdata.positions(obj.data).reshape(-1, 3)[idx].astype(np.float64)
     m = np.array(obj.matrix_world, np.float64)
-    return co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+    return co @ m[:3, :3].T + m[:3, 3]
 
 
 def transform_of(rec, matrix):
@@ -136,10 +147,9 @@ def show(owner, k, rec, matrix) -> bool:
     got = _capture(owner, k, rec)
     if got is None:
         return False
-    uv = got["loops"].astype(np.float64)
-    mask = got["mask"]
-    uv[mask] = moved_uv(uv[mask], got["fit"], *transform_of(rec, matrix))
-    meshdata.write_uv_map(got["mesh"], got["uv"], uv)
+    work = got["work"]
+    work[got["moved"]] = moved_uv(got["exact"], got["fit"], *transform_of(rec, matrix))
+    meshdata.write_uv_map(got["mesh"], got["uv"], work)
     return True
 
 

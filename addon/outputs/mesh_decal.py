@@ -32,9 +32,7 @@ INSIDE_ATTR = names.DECAL_MASK_ATTR  # BOOLEAN, POINT on the decal mesh: inside 
 def mesh_checksum(me) -> str:
     """Checksum of a mesh's own vertex positions and face corners (an edit changes it; moving the
     object, its modifiers and shape keys do not): when a mesh decal is cut again."""
-    co = np.empty(len(me.vertices) * 3, np.float32)
-    me.vertices.foreach_get("co", co)
-    return meshdata.checksum(co, meshdata.loop_vertices(me))
+    return meshdata.checksum(meshdata.positions(me), meshdata.loop_vertices(me))
 
 
 def find(owner, k):
@@ -71,8 +69,7 @@ def _read_faces(me):
     total = np.empty(P, np.int32)
     me.polygons.foreach_get("loop_start", start)
     me.polygons.foreach_get("loop_total", total)
-    lv = np.empty(len(me.loops), np.int32)
-    me.loops.foreach_get("vertex_index", lv)
+    lv = meshdata.loop_vertices(me)
     smooth = np.empty(P, bool)
     me.polygons.foreach_get("use_smooth", smooth)
     return start.astype(np.int64), total.astype(np.int64), lv.astype(np.int64), smooth
@@ -98,7 +95,11 @@ def decal_geometry(geom, me, uv, has_uv, inside):
     W = geom.vertices
     mean_edge = float(np.linalg.norm(W[corner_v] - W[corner_v[nxt]], axis=1).mean())
     offset = OFFSET_FRACTION * mean_edge
-    lifted = W[used] + offset * vertex_normals(W, geom.triangles)[used]
+    # the triangles around the decal's vertices are all their normals are made of
+    T = geom.triangles
+    near = np.zeros(len(W), bool)
+    near[used] = True
+    lifted = W[used] + offset * vertex_normals(W, T[near[T].any(1)])[used]
     m = np.array(geom.obj.matrix_world, dtype=np.float64)
     local = (lifted - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
     return (
