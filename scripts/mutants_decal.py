@@ -14,8 +14,8 @@ ADDON = [
         [
             (
                 "addon/outputs/mesh_decal.py",
-                "    lifted = W[used] + offset * vertex_normals(W, geom.triangles)[used]\n",
-                "    lifted = W[used] - offset * vertex_normals(W, geom.triangles)[used]\n",
+                "    lifted = W[used] + offset * vertex_normals(W, T[near[T].any(1)])[used]\n",
+                "    lifted = W[used] - offset * vertex_normals(W, T[near[T].any(1)])[used]\n",
             )
         ],
         [

@@ -144,3 +144,11 @@ ADDON += [
         [f"{SIZE}::test_a_large_decal_moved_off_the_surface_fails_at_rest_and_gets_its_exact_uvs_back"],
     ),
 ]
+
+ADDON += [
+    (
+        "mesh decal: the shading read in bulk is taken the wrong way round (flat faces smooth)",
+        [("addon/outputs/mesh_decal.py", "        smooth = ~smooth\n", "        pass\n")],
+        [f"{SIZE}::test_a_mesh_decal_keeps_the_shading_of_the_faces_it_is_cut_from"],
+    ),
+]

@@ -66,13 +66,19 @@ def vertex_normals(V, F):
 def _read_faces(me):
     P = len(me.polygons)
     start = np.empty(P, np.int32)
-    total = np.empty(P, np.int32)
     me.polygons.foreach_get("loop_start", start)
-    me.polygons.foreach_get("loop_total", total)
+    # a face's corners follow each other, faces in order: its size is the gap to the next start
+    total = np.diff(np.append(start.astype(np.int64), len(me.loops)))
     lv = meshdata.loop_vertices(me)
-    smooth = np.empty(P, bool)
-    me.polygons.foreach_get("use_smooth", smooth)
-    return start.astype(np.int64), total.astype(np.int64), lv.astype(np.int64), smooth
+    # shading is the "sharp_face" attribute where the build has it (one bulk copy), else per face
+    sharp = me.attributes.get("sharp_face")
+    smooth = np.ones(P, bool)
+    if sharp is not None and sharp.domain == "FACE" and sharp.data_type == "BOOLEAN" and len(sharp.data) == P:
+        sharp.data.foreach_get("value", smooth)
+        smooth = ~smooth
+    else:
+        me.polygons.foreach_get("use_smooth", smooth)
+    return start.astype(np.int64), total, lv.astype(np.int64), smooth
 
 
 def decal_geometry(geom, me, uv, has_uv, inside):

@@ -32,7 +32,8 @@ def write_owned_uv(me, name: str, uv: np.ndarray, set_active: bool, *also: str) 
     before), recording it and the layers ``also`` written with it as ours; make it the active UV map
     when ``set_active``. Returns the notes for the operator's report."""
     ownership.record(me, name, *also)
-    layer = meshdata.write_uv_map(me, name, uv[meshdata.loop_vertices(me)])
+    # gathered per face corner in the layer's own precision (a large mesh has several corners per vertex)
+    layer = meshdata.write_uv_map(me, name, np.asarray(uv, np.float32)[meshdata.loop_vertices(me)])
     if not set_active:
         return []
     prev = ownership.activate_uv(me, layer)

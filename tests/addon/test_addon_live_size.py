@@ -164,3 +164,33 @@ def test_a_large_decal_moved_off_the_surface_fails_at_rest_and_gets_its_exact_uv
     finally:
         U.LIVE_LIMIT, U.RESTING_S = limit, rest
     assert bpy.context.view_layer.objects.get("Live") is not None
+
+
+@in_blender
+def test_a_mesh_decal_keeps_the_shading_of_the_faces_it_is_cut_from():
+    """Half the sheet shaded flat, half smooth: each face of the mesh decal is shaded as the face under
+    it (read in bulk from the mesh's shading attribute)."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+
+    M = B.ext("addon.outputs.mesh_decal")
+    ob = B.grid(40, 40, size=2.0, name="Shaded")
+    me = ob.data
+    centres = np.empty(len(me.polygons) * 3)
+    me.polygons.foreach_get("center", centres)
+    flat = centres.reshape(-1, 3)[:, 0] < 0.0
+    me.polygons.foreach_set("use_smooth", ~flat)
+    me.update()
+    bpy.context.view_layer.update()
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0.0, 0.0, 0.0), width=0.8, height=0.5, output="MESH"
+    ) == {"FINISHED"}
+    dm = M.find(ob, 0).data
+    got = np.empty(len(dm.polygons), bool)
+    dm.polygons.foreach_get("use_smooth", got)
+    mid = np.empty(len(dm.polygons) * 3)
+    dm.polygons.foreach_get("center", mid)
+    want = mid.reshape(-1, 3)[:, 0] >= 0.0
+    assert want.any() and (~want).any()
+    np.testing.assert_array_equal(got, want)
