@@ -93,12 +93,12 @@ def _capture(owner, k, rec):
     inside = _bool_attr(me, inside_name, n)
     if has is None or inside is None or inside.sum() < 3:
         return None
-    per_vertex = np.zeros((n, 2))
-    per_vertex[lv] = loops
-    idx = np.flatnonzero(inside)
-    fit = fit_map(_world(ob, idx), per_vertex[idx], *axes(rec))
     # a move rewrites only the decal's loops in ``work`` (the rest of the map stays as it is)
     moved = np.flatnonzero(has[lv])
+    per_vertex = np.zeros((n, 2))
+    per_vertex[lv[moved]] = loops[moved]  # the inside vertices are among the decal's
+    idx = np.flatnonzero(inside)
+    fit = fit_map(_world(ob, idx), per_vertex[idx], *axes(rec))
     got = {
         "loops": loops,
         "work": loops.copy(),
