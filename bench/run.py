@@ -439,6 +439,12 @@ def bake():
         run_table_script(path)
 
 
+def live_handle():
+    path = ROOT / "bench" / "bench_live_handle.py"
+    if path.exists():
+        run_table_script(path)
+
+
 def run_table_script(path):
     """A table made in its own process (headless bpy): its tables join this run's output."""
     r = subprocess.run([sys.executable, str(path)], check=False, capture_output=True, text=True)
@@ -549,6 +555,7 @@ if __name__ == "__main__":
         "operator": operator,
         "place_decal": place_decal,
         "bake": bake,
+        "live_handle": live_handle,
     }
     chosen = [a for a in sys.argv[1:] if a in tables] or list(tables)
     # the whole run rewrites RESULTS.md; a few tables only print, unless --write is given

@@ -541,6 +541,20 @@ MUTANTS = [
         ["tests/core/test_region.py::test_rim_shortfall_sees_a_point_next_to_an_exit_point"],
     ),
     Mutant(
+        "the rim certificate passes every distance (a corner whose region is short is never grown)",
+        [
+            (
+                "core/region/certificate.py",
+                "    if len(c.rim_bound) == 0 or len(idx) == 0:\n        return short\n",
+                "    return short\n",
+            )
+        ],
+        [
+            "tests/core/test_region_sizes.py::"
+            "test_convex_polygons_of_16_to_40_edges_read_the_whole_meshs_distances[stanford-bunny.obj-1-3]"
+        ],
+    ),
+    Mutant(
         "a small polygon starts from the large polygons' rings and slack",
         [("core/region/growth.py", "    small = edges < SMALL_EDGES\n", "    small = False\n")],
         ["tests/core/test_region.py::test_small_polygon_regions_are_within_three_times_its_faces"],
