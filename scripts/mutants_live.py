@@ -152,3 +152,17 @@ ADDON += [
         [f"{SIZE}::test_a_mesh_decal_keeps_the_shading_of_the_faces_it_is_cut_from"],
     ),
 ]
+
+ADDON += [
+    (
+        "live handle: the kept exact UVs are taken for another mesh of the same object",
+        [
+            (
+                "addon/outputs/decal_preview.py",
+                '    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)\n',
+                '    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), 0)\n',
+            )
+        ],
+        [f"{SIZE}::test_a_preview_is_drawn_on_the_mesh_the_object_shows_now"],
+    ),
+]

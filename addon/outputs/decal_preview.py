@@ -77,9 +77,11 @@ def _capture(owner, k, rec):
     me = ob.data
     key = (owner.as_pointer(), int(k))
     got = _EXACT.get(key)
-    # the same exact decal on the same mesh (placed again, or the mesh edited: captured again)
-    same = (tuple(rec.get("corner_xyz", ())), len(me.loops))
+    # the same exact decal on the same mesh (placed again, the mesh edited, or another object at the
+    # same address after a deletion: captured again)
+    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)
     if got is not None and got["same"] == same:
+        got["mesh"] = me  # the same mesh; its Python wrapper may be a new one
         return got
     layer = me.uv_layers.get(uv_name)
     if layer is None:
@@ -156,8 +158,11 @@ def show(owner, k, rec, matrix) -> bool:
 def restore(owner, k, rec) -> None:
     """Put decal ``k``'s exact UVs back (a preview whose exact update failed must not stay)."""
     got = _EXACT.get((owner.as_pointer(), int(k)))
-    if got is not None and got["mesh"].uv_layers.get(got["uv"]) is not None:
-        meshdata.write_uv_map(got["mesh"], got["uv"], got["loops"])
+    where = target(owner, k, rec)
+    if got is not None and where is not None:
+        me = where[0].data
+        if me.session_uid == got["same"][2] and me.uv_layers.get(got["uv"]) is not None:
+            meshdata.write_uv_map(me, got["uv"], got["loops"])
     forget(owner, k)
 
 

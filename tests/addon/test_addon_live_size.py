@@ -194,3 +194,36 @@ def test_a_mesh_decal_keeps_the_shading_of_the_faces_it_is_cut_from():
     want = mid.reshape(-1, 3)[:, 0] >= 0.0
     assert want.any() and (~want).any()
     np.testing.assert_array_equal(got, want)
+
+
+@in_blender
+def test_a_preview_is_drawn_on_the_mesh_the_object_shows_now():
+    """The object's mesh replaced by a copy (same decal, same size) after a preview, its UVs outside
+    the decal changed: the next preview moves the decal on the mesh the object shows and keeps that
+    mesh's own UVs (the exact UVs kept for the old mesh are not written over them)."""
+    import numpy as np
+    import sc_blender as B
+
+    U = B.ext("addon.ops.update_decals")
+    H = B.ext("addon.outputs.decal_handle")
+    limit = U.LIVE_LIMIT
+    B.ext("addon.ops.placing").clear_cache()
+    try:
+        U.LIVE_LIMIT = 10
+        ob = _large_decal(B, "MATERIAL")
+        rec = ob.data["surface_coords_placement"].to_dict()
+        (e,) = H.handles(ob)
+        _move(e, (0.04, 0.0, 0.0))  # a preview: the exact UVs are kept for the next moves
+        ob.data = ob.data.copy()
+        lv = B.ext("addon.meshdata").loop_vertices(ob.data)
+        has = B.attr(ob, rec["has_uv"])[0].ravel().astype(bool)[lv]
+        before = _loops(ob, rec["uv"])
+        before[~has] = (0.25, 0.75)  # the new mesh's own UVs where the decal is not
+        ob.data.uv_layers[rec["uv"]].uv.foreach_set("vector", before.ravel())
+        _move(e, (0.03, 0.02, 0.0))
+        after = _loops(ob, rec["uv"])
+        assert not np.allclose(after[has], before[has]), "the preview did not move the shown decal"
+        np.testing.assert_array_equal(after[~has], before[~has])
+        U.make_exact()
+    finally:
+        U.LIVE_LIMIT = limit
