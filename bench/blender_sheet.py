@@ -21,15 +21,16 @@ def register_extension():
     return pkg
 
 
-def wavy_sheet():
-    """An empty scene but the sheet: z = 0.12 sin(5x) cos(4y) on a 2 x 2 grid. Returns (object, mesh,
-    (M, 3) float32 vertex positions)."""
+def wavy_sheet(subdivisions: int = 316):
+    """An empty scene but the sheet: z = 0.12 sin(5x) cos(4y) on a 2 x 2 grid of ``subdivisions``
+    faces a side ((subdivisions + 1)^2 vertices). Returns (object, mesh, (M, 3) float32 vertex
+    positions)."""
     import bpy
     import numpy as np
 
     for o in list(bpy.data.objects):
         bpy.data.objects.remove(o)
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=316, y_subdivisions=316, size=2.0)
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=subdivisions, y_subdivisions=subdivisions, size=2.0)
     ob = bpy.context.active_object
     me = ob.data
     co = np.empty(len(me.vertices) * 3, np.float32)
