@@ -541,8 +541,22 @@ MUTANTS = [
         ["tests/core/test_region.py::test_rim_shortfall_sees_a_point_next_to_an_exit_point"],
     ),
     Mutant(
+        "the rim certificate passes every distance (a corner whose region is short is never grown)",
+        [
+            (
+                "core/region/certificate.py",
+                "    if len(c.rim_bound) == 0 or len(idx) == 0:\n        return short\n",
+                "    return short\n",
+            )
+        ],
+        [
+            "tests/core/test_region_sizes.py::"
+            "test_convex_polygons_of_16_to_40_edges_read_the_whole_meshs_distances[stanford-bunny.obj-1-3]"
+        ],
+    ),
+    Mutant(
         "a small polygon starts from the large polygons' rings and slack",
-        [("core/region/growth.py", "        small = edges < SMALL_EDGES\n", "        small = False\n")],
+        [("core/region/growth.py", "    small = edges < SMALL_EDGES\n", "    small = False\n")],
         ["tests/core/test_region.py::test_small_polygon_regions_are_within_three_times_its_faces"],
     ),
     Mutant(
@@ -550,8 +564,8 @@ MUTANTS = [
         [
             (
                 "core/region/growth.py",
-                "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))\n",
-                "        k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))\n",
+                "    k0 = max(SMALL_RINGS if small else MIN_RINGS, int(read_rings), int(np.ceil(RINGS_PER_EDGE * edges)))\n",
+                "    k0 = max(SMALL_RINGS if small else MIN_RINGS, int(np.ceil(RINGS_PER_EDGE * edges)))\n",
             )
         ],
         [
@@ -921,7 +935,7 @@ MUTANTS = [
     ),
     Mutant(
         "the fallback region's propagations are not recorded (the bench's retry count)",
-        [("core/region/lens.py", "            self.propagated += [len(region.faces)] * len(loc)\n", "")],
+        [("core/region/lens.py", "        self.propagated += [len(region.faces)] * len(loc)\n", "")],
         ["tests/core/test_propagation_record.py::test_the_fallback_regions_propagations_are_recorded_too"],
     ),
     Mutant(

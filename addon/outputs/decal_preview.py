@@ -77,9 +77,11 @@ def _capture(owner, k, rec):
     me = ob.data
     key = (owner.as_pointer(), int(k))
     got = _EXACT.get(key)
-    # the same exact decal on the same mesh (placed again, or the mesh edited: captured again)
-    same = (tuple(rec.get("corner_xyz", ())), len(me.loops))
+    # the same exact decal on the same mesh (placed again, the mesh edited, or another object at the
+    # same address after a deletion: captured again)
+    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)
     if got is not None and got["same"] == same:
+        got["mesh"] = me  # the same mesh; its Python wrapper may be a new one
         return got
     layer = me.uv_layers.get(uv_name)
     if layer is None:
@@ -93,10 +95,22 @@ def _capture(owner, k, rec):
     inside = _bool_attr(me, inside_name, n)
     if has is None or inside is None or inside.sum() < 3:
         return None
+    # a move rewrites only the decal's loops in ``work`` (the rest of the map stays as it is)
+    moved = np.flatnonzero(has[lv])
     per_vertex = np.zeros((n, 2))
-    per_vertex[lv] = loops
-    fit = fit_map(_world(ob)[inside], per_vertex[inside], *axes(rec))
-    got = {"loops": loops, "mask": has[lv], "fit": fit, "same": same, "mesh": me, "uv": uv_name}
+    per_vertex[lv[moved]] = loops[moved]  # the inside vertices are among the decal's
+    idx = np.flatnonzero(inside)
+    fit = fit_map(_world(ob, idx), per_vertex[idx], *axes(rec))
+    got = {
+        "loops": loops,
+        "work": loops.copy(),
+        "moved": moved,
+        "exact": loops[moved].astype(np.float64),
+        "fit": fit,
+        "same": same,
+        "mesh": me,
+        "uv": uv_name,
+    }
     _EXACT[key] = got
     return got
 
@@ -110,12 +124,11 @@ def _bool_attr(me, name, n):
     return buf
 
 
-def _world(obj):
-    me = obj.data
-    co = np.empty(len(me.vertices) * 3, np.float64)
-    me.vertices.foreach_get("co", co)
+def _world(obj, idx):
+    """(k, 3) world positions of the vertices ``idx`` (k,) of ``obj``'s mesh."""
+    co = meshdata.positions(obj.data).reshape(-1, 3)[idx].astype(np.float64)
     m = np.array(obj.matrix_world, np.float64)
-    return co.reshape(-1, 3) @ m[:3, :3].T + m[:3, 3]
+    return co @ m[:3, :3].T + m[:3, 3]
 
 
 def transform_of(rec, matrix):
@@ -136,18 +149,20 @@ def show(owner, k, rec, matrix) -> bool:
     got = _capture(owner, k, rec)
     if got is None:
         return False
-    uv = got["loops"].astype(np.float64)
-    mask = got["mask"]
-    uv[mask] = moved_uv(uv[mask], got["fit"], *transform_of(rec, matrix))
-    meshdata.write_uv_map(got["mesh"], got["uv"], uv)
+    work = got["work"]
+    work[got["moved"]] = moved_uv(got["exact"], got["fit"], *transform_of(rec, matrix))
+    meshdata.write_uv_map(got["mesh"], got["uv"], work)
     return True
 
 
 def restore(owner, k, rec) -> None:
     """Put decal ``k``'s exact UVs back (a preview whose exact update failed must not stay)."""
     got = _EXACT.get((owner.as_pointer(), int(k)))
-    if got is not None and got["mesh"].uv_layers.get(got["uv"]) is not None:
-        meshdata.write_uv_map(got["mesh"], got["uv"], got["loops"])
+    where = target(owner, k, rec)
+    if got is not None and where is not None:
+        me = where[0].data
+        if me.session_uid == got["same"][2] and me.uv_layers.get(got["uv"]) is not None:
+            meshdata.write_uv_map(me, got["uv"], got["loops"])
     forget(owner, k)
 
 
