@@ -62,7 +62,13 @@ ADDON = [
     ),
     (
         "baked material: the texture read through the decal's UV map",
-        [("addon/outputs/bake_material.py", "    uv.uv_map = uv_name\n", '    uv.uv_map = "SurfaceDecal"\n')],
+        [
+            (
+                "addon/outputs/bake_material.py",
+                'nodes.image_on_uv_map(nt, image, uv_name, "Surface Bake"',
+                'nodes.image_on_uv_map(nt, image, "SurfaceDecal", "Surface Bake"',
+            )
+        ],
         [SPHERE],
     ),
     (

@@ -8,7 +8,7 @@ import traceback
 
 import bmesh
 import bpy
-from bpy.props import EnumProperty
+from bpy.props import BoolProperty, EnumProperty
 
 from ... import core
 from ...core.distances import pool
@@ -400,6 +400,16 @@ def tangent_prop():
         options=SKIP,
         description="How geodesic directions are mapped into the tangent plane "
         "(unset: the preferences' choice)",
+    )
+
+
+def exact_directions_prop(slower="slower on large polygons"):
+    """Exact Directions, as Compute and Place Decal declare it; ``slower`` says when it costs."""
+    return BoolProperty(
+        name="Exact Directions",
+        default=False,
+        options=SKIP,
+        description=f"Shoot every geodesic onto its corner so that each direction is exact ({slower})",
     )
 
 

@@ -2,14 +2,13 @@
 """Compute Surface Coordinates: the polygon's coordinates, as a modal job from the UI."""
 
 import bpy
-from bpy.props import BoolProperty
 
 from .. import coords, meshdata, preferences
 from .base import (
-    SKIP,
     SurfaceCoordsOperator,
     check_still_there,
     corner_list_text,
+    exact_directions_prop,
     item_label,
     planar_prop,
     tangent_prop,
@@ -53,13 +52,7 @@ class MESH_OT_surface_coords_compute(CornerInputs, SurfaceCoordsOperator, bpy.ty
 
     planar: planar_prop()
     tangent: tangent_prop()
-    exact: BoolProperty(
-        name="Exact Directions",
-        default=False,
-        options=SKIP,
-        description="Shoot every geodesic onto its corner so that each direction is exact "
-        "(slower on large polygons)",
-    )
+    exact: exact_directions_prop()
 
     def steps(self, context):
         self.use_pref("planar", "tangent")

@@ -20,7 +20,7 @@ from .. import arguments, coords, geometry_cache, meshdata, names, ownership
 from ..errors import UserError
 from ..outputs import decal_edge, decal_handle, decal_records, mesh_decal
 from . import decal_image, placing
-from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator
+from .base import SCRIPT_ONLY, SKIP, SurfaceCoordsOperator, exact_directions_prop
 from .decal_look import DecalLook, draw_look
 from .decal_shape import DecalShape, MaxDistance, draw_max_distance
 
@@ -76,12 +76,7 @@ class MESH_OT_surface_coords_place_decal(
         default=False,
         description="Location holds the 3D cursor as the first run read it (a redo places there again)",
     )
-    exact: BoolProperty(
-        options=SKIP,
-        name="Exact Directions",
-        default=False,
-        description="Shoot every geodesic onto its corner so that each direction is exact (slower)",
-    )
+    exact: exact_directions_prop("slower")
     decal: IntProperty(
         options=SCRIPT_ONLY,
         name="Decal",

@@ -22,6 +22,7 @@ show twice), and shown again with the slots.
 import bpy
 
 from .. import names, ownership
+from . import nodes
 
 BAKED_TAG = "surface_coords_baked"
 BAKED_SUFFIX = " (Baked)"
@@ -110,18 +111,9 @@ def _opacity_of(nt, sock):
     return _input_value(nt, got)
 
 
-def _output_node(nt):
-    outs = [n for n in nt.nodes if n.bl_idname == "ShaderNodeOutputMaterial"]
-    return next((n for n in outs if getattr(n, "is_active_output", False)), outs[0] if outs else None)
-
-
 def _new_material(name):
     mat = bpy.data.materials.new(name)
-    if mat.node_tree is None:
-        try:
-            mat.use_nodes = True
-        except AttributeError:
-            pass
+    nodes.ensure_node_tree(mat)
     return mat
 
 
@@ -138,7 +130,7 @@ def emission_copy(source, image, look="LOOK", attribute="", uv_maps=None):
         mat = _new_material(".SurfaceBake")
     mat.name = ".SurfaceBake"
     nt = mat.node_tree
-    out = _output_node(nt)
+    out = nodes.output_node(nt)
     if out is None:
         out = nt.nodes.new("ShaderNodeOutputMaterial")
     surf = out.inputs["Surface"]
@@ -180,14 +172,7 @@ def baked_material(base_name, image, uv_name, transparent=False):
     out.location = (400, 0)
     bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
     bsdf.location = (100, 0)
-    tex = nt.nodes.new("ShaderNodeTexImage")
-    tex.image = image
-    tex.location = (-300, 0)
-    tex.label = "Surface Bake"
-    uv = nt.nodes.new("ShaderNodeUVMap")
-    uv.uv_map = uv_name
-    uv.location = (-500, -100)
-    nt.links.new(uv.outputs["UV"], tex.inputs["Vector"])
+    _uv, tex = nodes.image_on_uv_map(nt, image, uv_name, "Surface Bake", x=-300.0)
     nt.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
     if transparent:
         nt.links.new(tex.outputs["Alpha"], bsdf.inputs["Alpha"])

@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import meshdata, names, ownership
 from ..errors import UserError
-from . import materials, scene_objects
+from . import materials, nodes, scene_objects
 
 KIND = "mesh_decal"
 #: the lift along the normals, as a fraction of the mean edge length of the decal's faces
@@ -146,23 +146,14 @@ def build_material(mat, image, sides):
     """Fill ``mat`` (ours) with the decal's nodes: the image through the decal UV map on base colour,
     its alpha (times the clip of the regular polygon of ``sides`` corners, 4: none, the rectangle is
     the unit square) on alpha; blended, no shadows. The UVs carry the decal's flip already."""
-    if mat.node_tree is None:
-        mat.use_nodes = True
-    nt = mat.node_tree
+    nt = nodes.ensure_node_tree(mat)
     nt.nodes.clear()
     out = nt.nodes.new("ShaderNodeOutputMaterial")
     out.location = (400, 0)
     bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
     bsdf.inputs["Roughness"].default_value = 0.6
-    uvn = nt.nodes.new("ShaderNodeUVMap")
-    uvn.uv_map = UV_NAME
-    uvn.location = (-700, 0)
-    tex = nt.nodes.new("ShaderNodeTexImage")
-    tex.image = image
+    uvn, tex = nodes.image_on_uv_map(nt, image, UV_NAME, "Surface Decal")
     tex.extension = "CLIP"  # outside the unit square (the rectangle) the image is transparent
-    tex.location = (-450, 0)
-    tex.label = "Surface Decal"
-    nt.links.new(uvn.outputs["UV"], tex.inputs["Vector"])
     nt.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
     alpha = tex.outputs["Alpha"]
     if int(sides) != 4:
@@ -175,11 +166,10 @@ def build_material(mat, image, sides):
         alpha = mul.outputs[0]
     nt.links.new(alpha, bsdf.inputs["Alpha"])
     nt.links.new(bsdf.outputs[0], out.inputs["Surface"])
-    nodes = nt.nodes
-    for n in nodes:
+    for n in nt.nodes:
         n.select = False
     tex.select = True
-    nodes.active = tex  # Texture Paint and Workbench's Texture colour show the decal image
+    nt.nodes.active = tex  # Texture Paint and Workbench's Texture colour show the decal image
     if hasattr(mat, "surface_render_method"):
         mat.surface_render_method = "BLENDED"
     if hasattr(mat, "blend_method"):

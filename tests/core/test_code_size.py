@@ -10,14 +10,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 MAX_FILE_LINES, MAX_FUNCTION_LINES, MAX_CLASS_LINES = 500, 60, 200
 
-_OTHER_BRANCH = "being split on another branch"
-
 # "path" for a module, "path::Qualified.name" for a function or class: why it may stay over.
-EXCEPTIONS = {
-    "core/region/growth.py::CertifiedGrowth": _OTHER_BRANCH,
-    "core/region/growth.py::CertifiedGrowth.distances": _OTHER_BRANCH,
-    "core/region/lens.py::LensGrowth.distances": _OTHER_BRANCH,
-}
+EXCEPTIONS: dict[str, str] = {}
 
 
 def _modules():
