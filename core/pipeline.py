@@ -294,7 +294,7 @@ class SurfacePolygon(PreparedPolygon):
         was verified a local minimiser of U (see :mod:`core.center_of_mass`)."""
         w = as_masses(weights, len(self.corners))
         single = np.ndim(weights) == 1
-        sp = self._center_of_mass_solver().solve(w)
+        sp = self.center_of_mass_solver().solve(w)
         face, bary, vert = self.region.face_global[sp.face], sp.barycentric, self.region.to_global[sp.vertex]
         if self.inserted is not None:  # back from the copy with inserted corners to the input
             face, bary = self.inserted.to_input_point(face, sp.xyz, self.triangles, self.input_vertices)
@@ -312,7 +312,7 @@ class SurfacePolygon(PreparedPolygon):
         )
         return out.take(0) if single else out
 
-    def _center_of_mass_solver(self) -> CenterOfMassSolver:
+    def center_of_mass_solver(self) -> CenterOfMassSolver:
         """The centre-of-mass solver of this polygon (built on first use, then kept), in the
         region's own indices: the inside and :attr:`MARGIN_RINGS` rings around it."""
         if getattr(self, "_com", None) is None:

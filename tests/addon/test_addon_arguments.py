@@ -228,13 +228,13 @@ def test_a_decal_beyond_the_surface_is_refused_without_trying_smaller_sizes():
     bpy.context.scene.cursor.location = (0.0, -0.3, 0.954)
     geom = B.ext("addon.meshdata").Geometry(ob, bpy.context.evaluated_depsgraph_get())
     bound = B.ext("core.region.extent").diameter_bound(geom.vertices, geom.triangles, 0)
-    placer_cls = B.ext("core.corners.placement").Placer
-    real = placer_cls._solve
+    solver_cls = B.ext("core.corners.rectangle_solve").RectangleSolver
+    real = solver_cls.solve
 
     def no_solve(*args, **kwargs):
         raise AssertionError("a size was solved after the refusal by the bound")
 
-    placer_cls._solve = no_solve
+    solver_cls.solve = no_solve
     try:
         B.expect_error(
             lambda: bpy.ops.mesh.surface_coords_place_decal(width=1.2 * bound, height=1.2 * bound),
@@ -242,4 +242,4 @@ def test_a_decal_beyond_the_surface_is_refused_without_trying_smaller_sizes():
             "make it smaller than",
         )
     finally:
-        placer_cls._solve = real
+        solver_cls.solve = real

@@ -58,7 +58,8 @@ def test_bundled_pygeodesic_wheel_is_what_loads_and_bounded_propagations_are_exa
     shapes = B.ext("core.mesh.shapes")
     V, F = shapes.grid(41, jitter=0.3)
     solver = geodesic.GeodesicSolver(V, F)
-    _, best = solver._alg.geodesicDistances(np.array([0], dtype=np.int32), None, 0.2)
+    raw = geo.PyGeodesicAlgorithmExact(np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32))
+    _, best = raw.geodesicDistances(np.array([0], dtype=np.int32), None, 0.2)
     assert np.asarray(best).dtype == np.int64
     for source, radius in ((0, 0.3), (820, 0.5), (1000, 0.15)):
         full = solver.distances(source)

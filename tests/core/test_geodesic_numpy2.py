@@ -47,7 +47,8 @@ for name, (V, F) in (("icosphere(4)", shapes.icosphere(4)), ("jittered grid", sh
                 n_reached=int(fin.sum()), n_total=len(V),
                 max_diff=float(np.max(np.abs(bounded[fin] - full[fin]), initial=0.0)))
         out["cases"].append(case)
-_, best = solver._alg.geodesicDistances(np.array([0], dtype=np.int32), None, 0.05)
+raw = geo.PyGeodesicAlgorithmExact(np.ascontiguousarray(V, float), np.ascontiguousarray(F, np.int32))
+_, best = raw.geodesicDistances(np.array([0], dtype=np.int32), None, 0.05)
 out["best_source_dtype"] = str(np.asarray(best).dtype)
 print(json.dumps(out))
 """

@@ -188,8 +188,8 @@ def test_reconstruction_in_chunks_is_the_same():
     P = V[corners, :2]
     w = core.mean_value(P[None] - _points_inside(P, 300, seed=5)[:, None])
     pol = core.SurfacePolygon(V, F, corners)
-    pol.center_of_mass(w[:1])  # builds the solver
-    a = pol._com.solve(w)  # both in the region's own indices
-    b = pol._com.solve(w, chunk=37)
+    com = pol.center_of_mass_solver()
+    a = com.solve(w)  # both in the region's own indices
+    b = com.solve(w, chunk=37)
     for k in ("face", "barycentric", "xyz", "vertex", "residual", "bracketed", "inside"):
         np.testing.assert_array_equal(getattr(b, k), getattr(a, k))

@@ -8,6 +8,7 @@ through their apex (Polthier and Schmies' straightest geodesics)."""
 import numpy as np
 import pytest
 
+from core.exp_map.scalar_ray import ScalarRays
 from core.exp_map.shooter import Shooter
 from core.mesh import shapes
 from core.mesh.tables import CornerTable, extract_region, faces_near
@@ -380,10 +381,8 @@ def test_few_rays_take_the_scalar_path_and_many_the_vectorised_one(monkeypatch):
     V, F = _wavy(21)
     ct = CornerTable(V, F)
     calls = []
-    scalar = Shooter._shoot_scalar
-    monkeypatch.setattr(
-        Shooter, "_shoot_scalar", lambda self, *a: calls.append(len(a[0])) or scalar(self, *a)
-    )
+    scalar = ScalarRays.shoot
+    monkeypatch.setattr(ScalarRays, "shoot", lambda self, *a: calls.append(len(a[0])) or scalar(self, *a))
     sh = Shooter(V, F)
     for k in (1, 4, 8, Shooter.SCALAR_RAYS, Shooter.SCALAR_RAYS + 1):
         c, phi, L = _rays(ct, k + 5, seed=k, max_length=1.0)
