@@ -4,6 +4,8 @@ preview rewriting only the decal's own loops, and the snap done in the backgroun
 moved off the surface fails at rest and gives the decal its exact UVs back). The handler and the
 timer functions are called directly (headless Blender has no event loop)."""
 
+from contextlib import contextmanager
+
 from sc_harness import in_blender
 
 
@@ -71,6 +73,25 @@ def _large_decal(B, output):
     return ob
 
 
+@contextmanager
+def _large_live_decal(B, output, **settings):
+    """(object, its placement record, its handle) of :func:`_large_decal` with Update Decals' live
+    limit lowered so it previews, and Update Decals' ``settings`` (e.g. RESTING_S) set; all given back
+    after."""
+    U = B.ext("addon.ops.update_decals")
+    saved = {k: getattr(U, k) for k in ("LIVE_LIMIT", *settings)}
+    B.ext("addon.ops.placing").clear_cache()
+    try:
+        for k, v in {"LIVE_LIMIT": 10, **settings}.items():
+            setattr(U, k, v)
+        ob = _large_decal(B, output)
+        (e,) = B.ext("addon.outputs.decal_handle").handles(ob)
+        yield ob, ob.data["surface_coords_placement"].to_dict(), e
+    finally:
+        for k, v in saved.items():
+            setattr(U, k, v)
+
+
 def _move(e, by):
     import bpy
     import mathutils
@@ -96,15 +117,8 @@ def test_a_preview_rewrites_only_the_decals_loops_and_depends_only_on_the_handle
     import sc_blender as B
 
     U = B.ext("addon.ops.update_decals")
-    H = B.ext("addon.outputs.decal_handle")
     P = B.ext("addon.outputs.decal_preview")
-    limit = U.LIVE_LIMIT
-    B.ext("addon.ops.placing").clear_cache()
-    try:
-        U.LIVE_LIMIT = 10
-        ob = _large_decal(B, "MATERIAL")
-        rec = ob.data["surface_coords_placement"].to_dict()
-        (e,) = H.handles(ob)
+    with _large_live_decal(B, "MATERIAL") as (ob, rec, e):
         exact = _loops(ob, rec["uv"])
         lv = B.ext("addon.meshdata").loop_vertices(ob.data)
         has = B.attr(ob, rec["has_uv"])[0].ravel().astype(bool)[lv]
@@ -126,8 +140,6 @@ def test_a_preview_rewrites_only_the_decals_loops_and_depends_only_on_the_handle
         P.show(ob, 0, rec, np.array(e.matrix_world))
         np.testing.assert_allclose(_loops(ob, rec["uv"]), twice, atol=1e-7)
         U.make_exact()
-    finally:
-        U.LIVE_LIMIT = limit
 
 
 @in_blender
@@ -139,13 +151,7 @@ def test_a_large_decal_moved_off_the_surface_fails_at_rest_and_gets_its_exact_uv
     U = B.ext("addon.ops.update_decals")
     H = B.ext("addon.outputs.decal_handle")
     P = B.ext("addon.outputs.decal_preview")
-    limit, rest = U.LIVE_LIMIT, U.RESTING_S
-    B.ext("addon.ops.placing").clear_cache()
-    try:
-        U.LIVE_LIMIT = 10
-        ob = _large_decal(B, "MATERIAL")
-        rec0 = ob.data["surface_coords_placement"].to_dict()
-        (e,) = H.handles(ob)
+    with _large_live_decal(B, "MATERIAL", RESTING_S=U.RESTING_S) as (ob, rec0, e):
         exact = _loops(ob, rec0["uv"])
         _move(e, (0.0, 0.0, 30.0))  # far above the sheet: the preview shows, the snap must refuse
         assert P.state_text(ob, 0).startswith("Preview")
@@ -161,8 +167,6 @@ def test_a_large_decal_moved_off_the_surface_fails_at_rest_and_gets_its_exact_uv
         np.testing.assert_array_equal(_loops(ob, rec0["uv"]), exact)
         rec = ob.data["surface_coords_placement"].to_dict()
         np.testing.assert_allclose(rec["center_xyz"], rec0["center_xyz"], atol=0)
-    finally:
-        U.LIVE_LIMIT, U.RESTING_S = limit, rest
     assert bpy.context.view_layer.objects.get("Live") is not None
 
 
@@ -205,14 +209,7 @@ def test_a_preview_is_drawn_on_the_mesh_the_object_shows_now():
     import sc_blender as B
 
     U = B.ext("addon.ops.update_decals")
-    H = B.ext("addon.outputs.decal_handle")
-    limit = U.LIVE_LIMIT
-    B.ext("addon.ops.placing").clear_cache()
-    try:
-        U.LIVE_LIMIT = 10
-        ob = _large_decal(B, "MATERIAL")
-        rec = ob.data["surface_coords_placement"].to_dict()
-        (e,) = H.handles(ob)
+    with _large_live_decal(B, "MATERIAL") as (ob, rec, e):
         _move(e, (0.04, 0.0, 0.0))  # a preview: the exact UVs are kept for the next moves
         ob.data = ob.data.copy()
         lv = B.ext("addon.meshdata").loop_vertices(ob.data)
@@ -225,5 +222,3 @@ def test_a_preview_is_drawn_on_the_mesh_the_object_shows_now():
         assert not np.allclose(after[has], before[has]), "the preview did not move the shown decal"
         np.testing.assert_array_equal(after[~has], before[~has])
         U.make_exact()
-    finally:
-        U.LIVE_LIMIT = limit
