@@ -303,23 +303,29 @@ def guide_layout():
     to_docs("guide_layout")
 
 
-def guide_decals():
-    """Several decals on one sphere, the second with a handle that was then moved and turned."""
+def clay_sphere_with_decals(rgb, *decals):
+    """An empty scene but a smooth clay sphere of colour ``rgb`` with material-layer decals, each
+    (3D cursor location, Place Decal options); returns the sphere, active."""
     clear_scene()
     bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48)
     sphere = bpy.context.active_object
     sphere.name = "Sphere"
     bpy.ops.object.shade_smooth()
-    clay(sphere, "Clay Sphere", (0.75, 0.45, 0.3))
+    clay(sphere, "Clay Sphere", rgb)
     activate(sphere)
-    bpy.context.scene.cursor.location = (-0.45, -0.9, 0.1)
-    assert bpy.ops.mesh.surface_coords_place_decal(
-        output="MATERIAL", width=0.5, height=0.35, rotation=0.2
-    ) == {"FINISHED"}
-    bpy.context.scene.cursor.location = (0.45, -0.9, -0.1)
-    assert bpy.ops.mesh.surface_coords_place_decal(
-        output="MATERIAL", width=0.45, height=0.45, shape="POLYGON", sides=6, handle=True
-    ) == {"FINISHED"}
+    for where, options in decals:
+        bpy.context.scene.cursor.location = where
+        assert bpy.ops.mesh.surface_coords_place_decal(output="MATERIAL", **options) == {"FINISHED"}
+    return sphere
+
+
+def guide_decals():
+    """Several decals on one sphere, the second with a handle that was then moved and turned."""
+    sphere = clay_sphere_with_decals(
+        (0.75, 0.45, 0.3),
+        ((-0.45, -0.9, 0.1), dict(width=0.5, height=0.35, rotation=0.2)),
+        ((0.45, -0.9, -0.1), dict(width=0.45, height=0.45, shape="POLYGON", sides=6, handle=True)),
+    )
     handle = next(o for o in bpy.data.objects if o.type == "EMPTY")
     handle.location = (0.5, -0.8, -0.35)  # what G and R do with the handle in the viewport
     handle.rotation_euler.rotate_axis("Z", 0.5)
@@ -340,21 +346,11 @@ def guide_decals():
 def guide_bake():
     """Bake Decals and the glTF round trip: two decals on a sphere as Blender shows them, then the same
     sphere baked, exported to glTF and imported into an empty scene (what an engine or viewer gets)."""
-    clear_scene()
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=96, ring_count=48)
-    sphere = bpy.context.active_object
-    sphere.name = "Sphere"
-    bpy.ops.object.shade_smooth()
-    clay(sphere, "Clay Sphere", (0.3, 0.5, 0.75))
-    activate(sphere)
-    bpy.context.scene.cursor.location = (-0.4, -0.9, 0.2)
-    assert bpy.ops.mesh.surface_coords_place_decal(
-        output="MATERIAL", width=0.6, height=0.45, rotation=0.2
-    ) == {"FINISHED"}
-    bpy.context.scene.cursor.location = (0.45, -0.9, -0.2)
-    assert bpy.ops.mesh.surface_coords_place_decal(
-        output="MATERIAL", width=0.5, shape="POLYGON", sides=6
-    ) == {"FINISHED"}
+    sphere = clay_sphere_with_decals(
+        (0.3, 0.5, 0.75),
+        ((-0.4, -0.9, 0.2), dict(width=0.6, height=0.45, rotation=0.2)),
+        ((0.45, -0.9, -0.2), dict(width=0.5, shape="POLYGON", sides=6)),
+    )
     shot = dict(view=(0.0, -1.0, 0.15), lens=70, size=GUIDE_SIZE, engine="CYCLES")
     render(OUT / "guide_bake_blender.png", [sphere], "TEXTURE", **shot)
     to_docs("guide_bake_blender")
