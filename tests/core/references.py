@@ -263,3 +263,31 @@ def enclosed_by_paths(
     used = np.zeros(m, dtype=bool)
     used[F.ravel()] = True
     return used & ~on & (colour != 0), near | on
+
+
+# --------------------------------------------------------------------------- exact side lengths
+def insert_plainly(V, F, pts):
+    """Surface points (``face``, ``barycentric``) inserted into the WHOLE mesh by a plain 1-to-3 split
+    of their faces, written here (not core's insertion nor its region): (vertices, faces, the new
+    vertices' indices). Points on an edge are refused (this reference splits faces only)."""
+    VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
+    for p in pts:
+        b = np.asarray(p.barycentric)
+        assert b.min() > 1e-6, "this reference splits faces only; the point is on an edge"
+        a, bb, c = F0[p.face]
+        VV.append((b @ V[[a, bb, c]])[None])
+        F0[p.face] = [a, bb, nv]
+        FF.append(np.array([[bb, c, nv], [c, a, nv]]))
+        idx.append(nv)
+        nv += 1
+    return np.concatenate(VV), np.concatenate([F0] + FF), idx
+
+
+def plain_side_lengths(V, F, pts):
+    """(n,) pygeodesic's exact path lengths from point k to point k+1 (cyclic), the points inserted
+    by :func:`insert_plainly` (pygeodesic itself: the library, not core's wrapper of it)."""
+    import pygeodesic.geodesic as pg
+
+    Vn, Fn, idx = insert_plainly(V, F, pts)
+    alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
+    return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])

@@ -4,38 +4,20 @@ one more round of side propagations.
 
 References the code under test did not produce: the reference path (``Placer.rectangle``, whose
 every measurement is a round of side propagations, then a separate ``SurfacePolygon`` on its
-corners) and pygeodesic's own exact path lengths between the corners inserted here by a plain
-1-to-3 split of the whole mesh.
+corners) and pygeodesic's own exact path lengths between the corners inserted by a plain
+1-to-3 split of the whole mesh (``references.insert_plainly``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from references import plain_side_lengths
 
 import core
 import core.corners.rectangle_solve as rectangle_solve
 from core.corners.surface_point import closest_points
 from core.mesh import shapes
-
-
-def _plain_lengths(V, F, pts):
-    """pygeodesic's exact path lengths between consecutive points, each inserted into the whole
-    mesh by a 1-to-3 split of its face written here."""
-    import pygeodesic.geodesic as pg
-
-    VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
-    for p in pts:
-        b = np.asarray(p.barycentric)
-        assert b.min() > 1e-6, "this reference splits faces only; the point is on an edge"
-        a, bb, c = F0[p.face]
-        VV.append((b @ V[[a, bb, c]])[None])
-        F0[p.face] = [a, bb, nv]
-        FF.append(np.array([[bb, c, nv], [c, a, nv]]))
-        idx.append(nv)
-        nv += 1
-    alg = pg.PyGeodesicAlgorithmExact(np.concatenate(VV), np.concatenate([F0] + FF).astype(np.int32))
-    return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
 
 
 def _sheet():
@@ -86,7 +68,7 @@ def test_rectangle_with_its_coordinates_gives_the_reference_corners_and_coordina
         np.testing.assert_array_equal(cf.vertices, cr.vertices)
         np.testing.assert_allclose(cf.weights, cr.weights, atol=1e-9)
         np.testing.assert_allclose(cf.ring.weights, cr.ring.weights, atol=1e-9)
-        np.testing.assert_allclose(_plain_lengths(V, F, pf), [w, hgt, w, hgt], rtol=1e-8)
+        np.testing.assert_allclose(plain_side_lengths(V, F, pf), [w, hgt, w, hgt], rtol=1e-8)
     # a warm step's first measurement misses by ~1e-4, its second by ~1e-7: the coordinates measure
     # the third (a step whose second lands just above the threshold may measure it by sides)
     fused = [info["fused"] for _, _, info in fast[1:]]
@@ -107,7 +89,7 @@ def test_a_last_measurement_by_the_coordinates_that_misses_is_solved_on(monkeypa
         X = np.array([q.position(V, F) for q in pol.corner_points])
         Y = np.array([q.position(V, F) for q in ref])
         np.testing.assert_allclose(X, Y, atol=1e-9 * w)
-        np.testing.assert_allclose(_plain_lengths(V, F, pol.corner_points), [w, hgt, w, hgt], rtol=1e-8)
+        np.testing.assert_allclose(plain_side_lengths(V, F, pol.corner_points), [w, hgt, w, hgt], rtol=1e-8)
 
 
 @pytest.mark.parametrize("sides", [3, 6])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import triangles, vid
+from references import insert_plainly, plain_side_lengths
 
 import core
 from core.corners.surface_point import SurfacePoint, closest_points, insert_points
@@ -223,31 +224,6 @@ def test_isometry_invariance_with_surface_point_corners(tangent):
 
 
 # ---------------------------------------------------------------------------- exact placement
-def _insert_plainly(V, F, pts):
-    """The points inserted into the WHOLE mesh by a plain 1-to-3 split written here (not core's
-    insertion nor its region): (vertices, faces, new indices)."""
-    VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
-    for p in pts:
-        b = np.asarray(p.barycentric)
-        assert b.min() > 1e-6, "this reference splits faces only; the point is on an edge"
-        a, bb, c = F0[p.face]
-        VV.append((b @ V[[a, bb, c]])[None])
-        F0[p.face] = [a, bb, nv]
-        FF.append(np.array([[bb, c, nv], [c, a, nv]]))
-        idx.append(nv)
-        nv += 1
-    return np.concatenate(VV), np.concatenate([F0] + FF), idx
-
-
-def _independent_lengths(V, F, pts):
-    """pygeodesic's exact path lengths between consecutive points (see :func:`_insert_plainly`)."""
-    import pygeodesic.geodesic as pg
-
-    Vn, Fn, idx = _insert_plainly(V, F, pts)
-    alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
-    return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
-
-
 @pytest.mark.parametrize("surface", ["sphere", "paraboloid"])
 def test_rectangle_by_size_has_the_requested_geodesic_side_lengths(surface):
     if surface == "sphere":
@@ -260,7 +236,7 @@ def test_rectangle_by_size_has_the_requested_geodesic_side_lengths(surface):
         w, hgt = 0.7, 0.45
     pts = core.geodesic_polygon(V, F, c, width=w, height=hgt, rotation=0.4)
     assert len(pts) == 4 and all(isinstance(p, SurfacePoint) for p in pts)
-    L = _independent_lengths(V, F, pts)
+    L = plain_side_lengths(V, F, pts)
     np.testing.assert_allclose(L, [w, hgt, w, hgt], rtol=1e-6)
     assert all(max(p.barycentric) < 1 - 1e-6 for p in pts)  # not snapped to vertices
     res = core.surface_coordinates(V, F, pts)
@@ -284,7 +260,7 @@ def test_side_measurements_in_their_strips_equal_whole_mesh_geodesics(first):
     r = np.array([0.75, 0.82, 0.68, 0.9])
     fr = pl.frame(c, 2.6 * r.max())
     pts, loc, end = shoot_from(fr, a, r)
-    exact = _independent_lengths(V, F, pts)
+    exact = plain_side_lengths(V, F, pts)
     chord = np.linalg.norm(np.roll(end, -1, 0) - end, axis=1)
     assert (exact / chord - 1).min() > 1e-2  # the geodesics bow away from the chords
     guess = exact
@@ -350,7 +326,7 @@ def test_placer_redo_steps_are_the_same_exact_rectangles():
         assert pl.info["warm"]
         warm_iterations.append(pl.info["iterations"])
         reused.append(pl.info.get("frames_reused", 0))
-        np.testing.assert_allclose(_independent_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
+        np.testing.assert_allclose(plain_side_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
         cold = core.geodesic_rectangle(V, F, center, w, hgt, rot)
         X = np.array([q.position(V, F) for q in pts])
         Y = np.array([q.position(V, F) for q in cold])
@@ -379,7 +355,7 @@ def test_sides_measured_from_a_guess_too_short_are_extended_to_the_exact_lengths
     fr = core.Placer(V, F).frame(c, 1.2)
     ang = 0.4 + np.array([np.pi + 0.6, -0.6, 0.6, np.pi - 0.6])
     pts, loc, end = shoot_from(fr, ang, np.array([0.42, 0.4, 0.41, 0.43]))
-    exact = _independent_lengths(V, F, pts)
+    exact = plain_side_lengths(V, F, pts)
     got = measure_sides(fr, loc, end, short * exact, margin=1e-4, first=False)
     np.testing.assert_allclose(got, exact, rtol=1e-9)
 
@@ -400,7 +376,7 @@ def test_a_moved_centre_inside_the_last_region_reuses_it_and_places_the_same_rec
         X = np.array([q.position(V, F) for q in pts])
         Y = np.array([q.position(V, F) for q in fresh])
         np.testing.assert_allclose(X, Y, atol=1e-8)
-        np.testing.assert_allclose(_independent_lengths(V, F, pts), [0.5, 0.3, 0.5, 0.3], rtol=1e-6)
+        np.testing.assert_allclose(plain_side_lengths(V, F, pts), [0.5, 0.3, 0.5, 0.3], rtol=1e-6)
 
 
 # placement must succeed at most random points of the scan meshes. On cat-00 a 3% x 2%
@@ -430,7 +406,7 @@ def test_rectangles_on_the_cat_are_found_where_they_exist(shared_mesh, k):
     pl = core.Placer(V, F)
     pts = pl.rectangle(SurfacePoint(f, b), w, hgt, rot)
     assert pl.info.get("continued", False) == (k == 2), pl.info
-    np.testing.assert_allclose(_independent_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
+    np.testing.assert_allclose(plain_side_lengths(V, F, pts), [w, hgt, w, hgt], rtol=1e-6)
     res = core.surface_coordinates(V, F, pts)
     np.testing.assert_allclose(res.weights.sum(1), 1, atol=1e-12)
 
@@ -451,7 +427,7 @@ def test_a_rectangle_too_large_for_the_curvature_says_up_to_which_size_one_exist
     w2, h2 = (float(x) for x in re.search(r"at most ([0-9.e-]+) x ([0-9.e-]+)", str(e.value)).groups())
     assert w2 < w and h2 < hgt and abs(w2 / h2 - 1.5) < 0.01
     pts = pl.rectangle(SurfacePoint(f, b), w2, h2, rot)
-    np.testing.assert_allclose(_independent_lengths(V, F, pts), [w2, h2, w2, h2], rtol=1e-6)
+    np.testing.assert_allclose(plain_side_lengths(V, F, pts), [w2, h2, w2, h2], rtol=1e-6)
 
 
 def test_rectangle_on_a_plane_is_the_planar_rectangle():
@@ -522,7 +498,7 @@ def test_regular_ngon_exact_corners_are_at_the_radius():
     c = SurfacePoint(1234, (0.2, 0.35, 0.45))
     pts = core.geodesic_polygon(V, F, c, 0.4, 6, snap=False, rotation=0.2)
     assert len(pts) == 6 and all(isinstance(p, SurfacePoint) for p in pts)
-    Vn, Fn, idx = _insert_plainly(V, F, [c] + pts)
+    Vn, Fn, idx = insert_plainly(V, F, [c] + pts)
     alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
     d = [alg.geodesicDistance(idx[0], k)[0] for k in idx[1:]]
     np.testing.assert_allclose(d, 0.4, rtol=1e-6)
