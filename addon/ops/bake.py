@@ -341,6 +341,12 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
         default="LOOK",
         description="What the image shows under the decals",
     )
+    replace_material: BoolProperty(
+        name="Replace Material",
+        default=False,
+        description="Show the baked image through new '(Baked)' materials, which export cleanly, and hide "
+        "the baked mesh decals so they do not show twice (Clear gives your materials back and shows them)",
+    )
 
     def make_bake(self, context):
         obj = context.active_object
