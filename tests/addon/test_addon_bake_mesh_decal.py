@@ -1,7 +1,7 @@
 """Bake Decals on a target with mesh decals (Place Decal's default output): what the bake changes and
 gives back (the temporary UV map of the decal's UVs on the target included), Esc and failures, the
-baked mesh decals hidden after Replace Material and shown again when the baked materials go, and the
-refusals. The references are snapshots of the user's data (sc_userdata) and the decal image's texels."""
+baked mesh decals hidden after Replace Material and shown again when the baked materials go, the
+refusals, and a target with a Subdivision modifier. The references are snapshots of the user's data (sc_userdata) and the decal image's texels."""
 
 from sc_harness import in_blender
 
@@ -177,6 +177,45 @@ def test_a_mesh_decal_alone_bakes_on_a_transparent_background():
     far = lt[~has_uv[lv[lt]].any(1)]
     alpha = T.sample_blender(img, uv[far].mean(1))[:, 3]
     assert len(alpha) > 100 and alpha.max() <= T.TOL, "the background is not transparent"
+
+
+@in_blender
+def test_a_mesh_decal_on_a_subdivided_target_bakes_its_texels_at_the_subdivided_face_points():
+    """The target's Subdivision modifier subdivides the bake's UV maps too; at a base face's centre
+    (Catmull-Clark's face point: the mean of its corners, in space and in every UV map) the baked
+    image shows the decal image at the mean of the face's decal UVs, as without the modifier."""
+    import bpy
+    import numpy as np
+    import sc_blender as B
+    import test_addon_bake as T
+    import test_addon_bake_gltf as G
+
+    ob = B.uv_sphere(32, 16)
+    G._user_material(ob)
+    sub = ob.modifiers.new("Subdivision", "SUBSURF")
+    sub.levels = sub.render_levels = 1
+    img = G._quad_image("Quads0", G.QUADS[0])
+    B.activate(ob)
+    assert bpy.ops.mesh.surface_coords_place_decal(
+        use_cursor=False, location=(0, 0, 1.2), width=0.7, height=0.7, image_name=img.name
+    ) == {"FINISHED"}
+    decal = G.mesh_decal_object(ob, 0)
+    assert any(m.type == "SUBSURF" for m in decal.modifiers), "the mesh decal does not follow the modifier"
+    assert bpy.ops.object.surface_coords_bake_decals(resolution=128, samples=2, margin=2) == {"FINISHED"}
+    assert [m.name for m in ob.modifiers] == ["Subdivision"] and sub.levels == 1
+    baked = bpy.data.images[f"{ob.name} SurfaceBake"]
+    uv, lv, _ = T.loop_data(ob, "UVMap")
+    duv, inside, _ = G.decal_layers(ob, 0, "MESH")
+    me = ob.data
+    start, total = np.empty(len(me.polygons), np.int32), np.empty(len(me.polygons), np.int32)
+    me.polygons.foreach_get("loop_start", start)
+    me.polygons.foreach_get("loop_total", total)
+    quads = start[(total == 4)][:, None] + np.arange(4)  # (q, 4) loops of the sphere's quads
+    whole = quads[inside[lv[quads]].all(1)]
+    want, away = G.expected_decal(duv[lv[whole]].mean(1), 0)
+    px = T.sample_blender(baked, uv[whole].mean(1))
+    assert away.sum() >= 10
+    assert np.abs(px[away, :3] - want[away]).mean() <= T.TOL, np.abs(px[away, :3] - want[away]).mean()
 
 
 @in_blender
