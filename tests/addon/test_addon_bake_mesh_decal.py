@@ -1,7 +1,8 @@
 """Bake Decals on a target with mesh decals (Place Decal's default output): what the bake changes and
 gives back (the temporary UV map of the decal's UVs on the target included), Esc and failures, the
 baked mesh decals hidden after Replace Material and shown again when the baked materials go, the
-refusals, and a target with a Subdivision modifier. The references are snapshots of the user's data (sc_userdata) and the decal image's texels."""
+refusals, and a target with a Subdivision modifier. The references are snapshots of the user's data
+(sc_userdata) and the decal image's texels."""
 
 from sc_harness import in_blender
 
