@@ -31,10 +31,11 @@ def test_operator_fuzz_counts_wrong_results_and_changed_data_as_defects():
     """The judge itself: a FINISHED call that must be refused, a refusal that changed data and a
     foreign report are defects; our clear refusal is not."""
     import sc_fuzz
+    from sc_fuzz_calls import Call
 
-    accepted = sc_fuzz.Call("t", "grid", "mesh.surface_coords_place_decal", {"width": 0.3}, expect="refuse")
+    accepted = Call("t", "grid", "mesh.surface_coords_place_decal", {"width": 0.3}, expect="refuse")
     assert sc_fuzz.run_call(accepted)[0] == "DEFECT"
-    refused = sc_fuzz.Call("t", "grid", "mesh.surface_coords_place_decal", {"width": -1.0}, expect="refuse")
+    refused = Call("t", "grid", "mesh.surface_coords_place_decal", {"width": -1.0}, expect="refuse")
     verdict, detail = sc_fuzz.run_call(refused)
     assert verdict == "refused" and "width must be a finite number > 0 (got -1)" in detail, detail
     import sc_blender as B
@@ -49,7 +50,7 @@ def test_operator_fuzz_counts_wrong_results_and_changed_data_as_defects():
     def breaks(context, obj, **kw):
         raise TypeError("a bug inside")
 
-    ok = sc_fuzz.Call("t", "grid", "mesh.surface_coords_place_decal", {"width": 0.3, "height": 0.3})
+    ok = Call("t", "grid", "mesh.surface_coords_place_decal", {"width": 0.3, "height": 0.3})
     try:
         placement.apply = writes_then_refuses
         verdict, detail = sc_fuzz.run_call(ok)
