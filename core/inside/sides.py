@@ -84,26 +84,76 @@ def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> 
 
     ``points`` (k, 3) a geodesic polyline (MMP paths bend only at vertices and cross edges
     elsewhere, so every point is on an edge). Returns (a, b) (k,): the vertex a point is at
-    (b = -1), or the edge (a, b) it crosses: the nearest of all the mesh's edges."""
-    E = np.unique(np.sort(face_edges(faces), axis=1), axis=0)
-    A, B = vertices[E[:, 0]], vertices[E[:, 1]]
-    AB = B - A
-    span2 = np.maximum((AB * AB).sum(1), 1e-300)
-    a, b = np.full(len(points), -1), np.full(len(points), -1)
+    (b = -1), or the edge (a, b) it crosses: the nearest of all the mesh's edges (the first in
+    sorted order among equally near ones). Raises :class:`MeshError` for a point on no edge.
+
+    Only the edges near a point are measured (:func:`near_edges`): an edge within the tolerance of
+    a point has an end within half the longest edge (plus the tolerance) of it, so the nearest
+    edge is among them whenever the point is on one, and a point none of them holds is on none."""
+    m = len(vertices)
+    ee = face_edges(faces)
+    key = np.unique(np.minimum(ee[:, 0], ee[:, 1]) * m + np.maximum(ee[:, 0], ee[:, 1]))
+    E = np.stack([key // m, key % m], 1)  # the sorted unique edges (a < b), in sorted order
+    span2 = np.maximum(((vertices[E[:, 1]] - vertices[E[:, 0]]) ** 2).sum(1), 1e-300)
     scale = max(float(np.abs(points).max(initial=0.0)), 1e-300)
-    for lo in range(0, len(points), 64):
-        q = points[lo : lo + 64, None, :]
-        t = np.clip(((q - A) * AB).sum(-1) / span2, 0.0, 1.0)  # (p, e)
-        d2 = ((A + t[..., None] * AB - q) ** 2).sum(-1)
-        e = np.argmin(d2, axis=1)
-        if (np.sqrt(d2[np.arange(len(e)), e]) > 1e-6 * scale).any():
-            raise MeshError("a traced side left the faces it was traced on")  # pragma: no cover
-        te, span = t[np.arange(len(e)), e], np.sqrt(span2[e])
-        tol = 1e-9 * span
-        at_a, at_b = te * span <= tol, (1 - te) * span <= tol
-        a[lo : lo + 64] = np.where(at_b, E[e, 1], E[e, 0])
-        b[lo : lo + 64] = np.where(at_a | at_b, -1, E[e, 1])
+    reach = 0.5 * float(np.sqrt(span2.max(initial=0.0))) + 2e-6 * scale
+    p, e = near_edges(points, vertices, E, reach)
+    d2, t = _edge_distances2(points[p], vertices[E[e, 0]], vertices[E[e, 1]], span2[e])
+    # per point, the nearest candidate, ties to the lowest edge index (as an argmin over all edges)
+    order = np.lexsort((e, d2, p))
+    first = order[np.r_[True, p[order][1:] != p[order][:-1]]] if len(order) else order
+    if len(first) < len(points) or (np.sqrt(d2[first]) > 1e-6 * scale).any():
+        raise MeshError("a traced side left the faces it was traced on")
+    edge, t = e[first], t[first]
+    span = np.sqrt(span2[edge])
+    tol = 1e-9 * span
+    at_a, at_b = t * span <= tol, (1 - t) * span <= tol
+    a = np.where(at_b, E[edge, 1], E[edge, 0])
+    b = np.where(at_a | at_b, -1, E[edge, 1])
     return a, b
+
+
+def _edge_distances2(q: np.ndarray, A: np.ndarray, B: np.ndarray, span2: np.ndarray):
+    """(squared distance from the points ``q`` (..., 3) to the segments A B (..., 3), the clamped
+    parameter of the nearest point on each), ``span2`` the segments' squared lengths."""
+    AB = B - A
+    t = np.clip(((q - A) * AB).sum(-1) / span2, 0.0, 1.0)
+    return ((A + t[..., None] * AB - q) ** 2).sum(-1), t
+
+
+def near_edges(points: np.ndarray, vertices: np.ndarray, edges: np.ndarray, reach: float):
+    """(point, edge) index pairs (two (q,) arrays): every edge of ``edges`` (e, 2) with an end
+    within ``reach`` of a point of ``points`` (k, 3) (and possibly more: the ends in the grid cells
+    of side ``reach`` around the point's), each pair once."""
+    if len(points) == 0 or len(edges) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    lo = np.minimum(vertices.min(0), points.min(0))
+    cell = max(reach, 1e-300)
+    n = np.floor((np.maximum(vertices.max(0), points.max(0)) - lo) / cell).astype(np.int64) + 3
+
+    def key(ijk):
+        return (ijk[..., 0] * n[1] + ijk[..., 1]) * n[2] + ijk[..., 2]
+
+    vk = key(np.floor((vertices - lo) / cell).astype(np.int64) + 1)
+    by_cell = np.argsort(vk, kind="stable")
+    sk = vk[by_cell]
+    off = np.stack(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1], indexing="ij"), -1).reshape(-1, 3)
+    pk = key(np.floor((points - lo) / cell).astype(np.int64)[:, None, :] + 1 + off).ravel()  # (k*27,)
+    start, stop = np.searchsorted(sk, pk, "left"), np.searchsorted(sk, pk, "right")
+    cnt = stop - start
+    pt = np.repeat(np.arange(len(points)), 27)
+    pv = np.repeat(pt, cnt)
+    vv = by_cell[np.repeat(start - np.cumsum(cnt) + cnt, cnt) + np.arange(cnt.sum())]
+    # the edges at each found vertex (both ends)
+    ends = np.r_[edges[:, 0], edges[:, 1]]
+    ids = np.r_[np.arange(len(edges)), np.arange(len(edges))]
+    by_end = np.argsort(ends, kind="stable")
+    first = np.searchsorted(ends[by_end], np.arange(len(vertices) + 1))
+    deg = first[vv + 1] - first[vv]
+    pp = np.repeat(pv, deg)
+    ee = ids[by_end[np.repeat(first[vv] - np.cumsum(deg) + deg, deg) + np.arange(deg.sum())]]
+    pair = np.unique(pp * len(edges) + ee)
+    return pair // len(edges), pair % len(edges)
 
 
 def trace_sides(
