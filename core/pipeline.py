@@ -26,7 +26,7 @@ from .inputs import (
     as_index,
     as_vertices,
 )
-from .inside.ball import refuse_too_large
+from .inside.ball import MeshPieces, refuse_too_large
 from .inside.classify import InsideSet, classify_inside
 from .inside.injectivity import refuse_degenerate, refuse_non_injective
 from .inside.sides import OpenSides, trace_sides
@@ -57,25 +57,29 @@ def _as_surface_points(corners, n_vertices: int) -> list:
     return points
 
 
-def _refuse_corners(V: np.ndarray, F: np.ndarray, c: np.ndarray) -> None:
-    """Refuse corner vertices ``c`` (n,) of the mesh (V, F) that are loose, not finite or too many,
-    and a polygon too large to be injective, before any propagation."""
-    used = np.zeros(len(V), dtype=bool)
-    used[F.ravel()] = True
+def _refuse_corners(
+    V: np.ndarray, F: np.ndarray, c: np.ndarray, points: np.ndarray, pieces: MeshPieces | None
+) -> None:
+    """Refuse corners at vertices ``c`` (n,) of the input mesh (V, F) (a corner on a face: a
+    vertex of that face) that are loose, not finite or too many, and a polygon with corners at
+    ``points`` (n, 3) too large to be injective, before any propagation; ``pieces`` what is known
+    of the mesh (:class:`~core.inside.ball.MeshPieces`)."""
+    pieces = pieces.of(V, F) if pieces is not None else MeshPieces.once(V, F)
+    used = pieces.used
     if not used[c].all():
         raise PolygonError(
             f"corner vertices {c[~used[c]].tolist()} belong to no face; pick vertices of the surface"
         )
-    if not np.isfinite(V[c]).all():
+    if not np.isfinite(points).all():
         raise MeshError(
-            f"corner vertices {c[~np.isfinite(V[c]).all(1)].tolist()} have NaN/infinite coordinates"
+            f"corner vertices {c[~np.isfinite(points).all(1)].tolist()} have NaN/infinite coordinates"
         )
     if len(c) > MAX_CORNERS:
         raise PolygonError(
             f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
             "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop"
         )
-    refuse_too_large(V, F, c)
+    refuse_too_large(V, F, c, pieces=pieces, points=points)
 
 
 class PreparedPolygon:
@@ -98,6 +102,7 @@ class PreparedPolygon:
         _triangles=None,
         _certified: bool = True,
         ring_depth: int = 1,
+        pieces: MeshPieces | None = None,
     ):
         as_choice(tangent, TANGENT_MODES, "tangent mode")
         V = as_vertices(vertices)
@@ -125,7 +130,13 @@ class PreparedPolygon:
         self.tangent = tangent
         self.exact = bool(exact)
         self.workers = None if workers is None else int(workers)
-        _refuse_corners(self._V, self._F, c)
+        # the refusals read the input mesh (so that ``pieces`` serves every polygon on it): a corner
+        # inserted on a face is on that face's piece
+        on_input = c.copy()
+        for k, q in enumerate(self.corner_points or ()):
+            if c[k] >= len(V):
+                on_input[k] = F[q.face, 0]
+        _refuse_corners(V, F, on_input, self._V[c], pieces)
         self._progress = progress or (lambda f: None)
         self._certified = _certified
         #: outer rings of vertices whose coordinates :meth:`outer_ring` may give (their distances,
@@ -202,7 +213,9 @@ class SurfacePolygon(PreparedPolygon):
     every first segment onto its corner; ``workers``: the corners' propagations run in that many
     worker processes (spawned, on every platform; same results), ``None`` (default, "Automatic"):
     all cores when the work is worth a pool start, or whenever the process's pool already runs;
-    1: in this process (:func:`~core.distances.geodesic.distance_jobs`).
+    1: in this process (:func:`~core.distances.geodesic.distance_jobs`); ``pieces``: a
+    :class:`~core.inside.ball.MeshPieces` kept across polygons on one mesh (what the geodesic-ball
+    refusal reads of the whole mesh is then computed once; it checks that the mesh is the same).
 
     Only a local region is used: the triangles a geodesic from a corner can reach within the
     polygon's needs (its geodesic extent from each corner, with a margin). That region is checked

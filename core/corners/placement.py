@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import BeyondSurfaceError, PolygonError
 from ..inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
-from ..inside.ball import refuse_too_large
+from ..inside.ball import MeshPieces, refuse_too_large
 from ..mesh.tables import connected_components, face_edges
 from ..mesh.triangulation import triangulate
 from ..pipeline import SurfacePolygon
@@ -83,6 +83,7 @@ class Placer:
         self.frames = FrameCache(self.V, self.F, frame_pad)
         self.solver = RectangleSolver(self)  # the rectangle solves, and the last two kept
         self._pieces = None  # vertex -> connected piece, and piece -> extent bound
+        self.mesh_pieces = MeshPieces()  # what the polygons' geodesic-ball refusal reads of the mesh
         self._extents: dict = {}
         self._fits: dict = {}  # piece -> the largest rectangle size refuse_too_large passed there
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
@@ -187,7 +188,9 @@ class Placer:
 
     def polygon(self, corners, **polygon) -> SurfacePolygon:
         """The :class:`~core.pipeline.SurfacePolygon` of ``corners`` on this mesh."""
-        return SurfacePolygon(self.V, self.F, corners, workers=self.workers, **polygon)
+        return SurfacePolygon(
+            self.V, self.F, corners, workers=self.workers, pieces=self.mesh_pieces, **polygon
+        )
 
     def _rectangle(self, center, width, height, rotation, reference, polygon):
         """(corners, their SurfacePolygon built with ``polygon`` or None) of :meth:`rectangle`."""

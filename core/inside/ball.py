@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import BeyondSurfaceError, PolygonError
-from ..mesh.tables import connected_components, face_edges
+from ..mesh.tables import connected_components, face_edges, index_mask
 
 
 def _face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -22,8 +22,94 @@ def _face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(area), area, 0.0)
 
 
+class MeshPieces:
+    """What :func:`refuse_too_large` needs of a whole mesh, computed on first need and kept for
+    the next polygon on the same mesh (a redo step, a drag): the mesh's area estimate and area,
+    its vertices' connected pieces with each piece's area and the caps of its boundary loops, and
+    which vertices have a face. Kept for the arrays it was computed on: every use compares the
+    mesh it is given with a copy of those, and a changed mesh is computed again."""
+
+    def __init__(self) -> None:
+        self._mesh: tuple | None = None
+        self._kept: dict = {}
+
+    def of(self, V: np.ndarray, F: np.ndarray) -> MeshPieces:
+        """This object, holding what it computes for the mesh (V (M, 3), F (T, 3)) from now on."""
+        if self._mesh is None or not _same_mesh(self._mesh, V, F):
+            self._mesh = (np.array(V, dtype=np.float64), np.array(F, dtype=np.int64))
+            self._kept = {}
+        return self
+
+    def _get(self, name: str, compute):
+        if name not in self._kept:
+            self._kept[name] = compute()
+        return self._kept[name]
+
+    @property
+    def area_estimate(self) -> float:
+        """The mesh's area from every s-th face (s = T // 4096): no O(mesh) pass before it is needed."""
+        V, F = self._mesh
+        s = max(1, len(F) // 4096)
+        return self._get("estimate", lambda: s * float(_face_areas(V, F[::s]).sum()))
+
+    @property
+    def face_areas(self) -> np.ndarray:
+        """(T,) the triangles' areas (0 where not finite)."""
+        return self._get("areas", lambda: _face_areas(*self._mesh))
+
+    @property
+    def labels(self) -> np.ndarray:
+        """(M,) the connected piece of every vertex (the smallest vertex index in it)."""
+        V, F = self._mesh
+        return self._get("labels", lambda: connected_components(len(V), face_edges(F)))
+
+    @property
+    def used(self) -> np.ndarray:
+        """(M,) bool: the vertex belongs to a face."""
+        V, F = self._mesh
+        return self._get("used", lambda: index_mask(len(V), F.ravel()))
+
+    def piece_area(self, label: int) -> float:
+        """The area of the piece ``label``."""
+        V, F = self._mesh
+        return self._get(
+            ("area", int(label)), lambda: float(self.face_areas[self.labels[F[:, 0]] == label].sum())
+        )
+
+    def piece_caps(self, label: int) -> float:
+        """The area capping the boundary loops of the piece ``label`` (:func:`_boundary_caps`)."""
+        V, F = self._mesh
+        return self._get(("caps", int(label)), lambda: _boundary_caps(V, F[self.labels[F[:, 0]] == label]))
+
+    @classmethod
+    def once(cls, V: np.ndarray, F: np.ndarray) -> MeshPieces:
+        """For one use on (V, F): the arrays are not copied (nothing is kept to compare with)."""
+        out = cls()
+        out._mesh = (V, F)
+        return out
+
+
+def _same_mesh(kept: tuple, V: np.ndarray, F: np.ndarray) -> bool:
+    """Whether (V, F) holds the same numbers as ``kept`` (NaN equal to NaN)."""
+    V0, F0 = kept
+    V, F = np.asarray(V), np.asarray(F)
+    return (
+        V.shape == V0.shape
+        and F.shape == F0.shape
+        and np.array_equal(F, F0)
+        and np.array_equal(V, V0, equal_nan=True)
+    )
+
+
 def refuse_too_large(
-    V: np.ndarray, F: np.ndarray, corners: np.ndarray, D: float | None = None, what: str | None = None
+    V: np.ndarray,
+    F: np.ndarray,
+    corners: np.ndarray,
+    D: float | None = None,
+    what: str | None = None,
+    *,
+    pieces: MeshPieces | None = None,
+    points: np.ndarray | None = None,
 ) -> None:
     """Refuse, before any propagation, a polygon that cannot be injective because no regular
     geodesic ball of its size fits on its piece of surface.
@@ -38,34 +124,35 @@ def refuse_too_large(
     the area) counts them as filled. Pieces with large boundaries (sheets) are not tested.
 
     ``D``: a known lower bound on the polygon's geodesic diameter instead (a placed rectangle's side
-    lengths), ``what`` naming the polygon in the message.
+    lengths), ``what`` naming the polygon in the message. ``pieces``: a :class:`MeshPieces` kept
+    across polygons on this mesh (what depends on the mesh alone is then computed once).
+    ``points`` (n, 3): where the corners are, when not at the vertices ``corners`` (corners on
+    faces: ``corners`` are then vertices of their faces, on the same piece).
     """
-    P = V[corners]
+    P = V[corners] if points is None else np.asarray(points, dtype=np.float64)
     given = D is not None
     if not given:
         D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
     need = 0.75 * np.pi * D**2
-    # small against the whole mesh: skip, on an estimate of the mesh's area from every s-th face
+    mesh = pieces.of(V, F) if pieces is not None else MeshPieces.once(V, F)
+    # small against the whole mesh: skip, on an estimate of the mesh's area from sampled faces
     # (no O(mesh) pass for the usual small polygon; a wrong skip only costs time: the injectivity
     # tests after the propagations refuse such a polygon too)
-    s = max(1, len(F) // 4096)
-    if not need > s * _face_areas(V, F[::s]).sum() / 50:
+    if not need > mesh.area_estimate / 50:
         return
-    area = _face_areas(V, F)
-    if not need > area.sum() / 50:
+    if not need > mesh.face_areas.sum() / 50:
         return
-    lab = connected_components(len(V), face_edges(F))
+    lab = mesh.labels
     same = lab[corners] == lab[corners[0]]
     if not same.all():
         raise PolygonError(
             f"corners {corners[~same].tolist()} are on a different connected part of the mesh than "
             f"corner {int(corners[0])}; pick all corners on one piece"
         )
-    mine = lab[F[:, 0]] == lab[corners[0]]
-    A = float(area[mine].sum())
+    A = mesh.piece_area(lab[corners[0]])
     if not need > A:
         return
-    caps = _boundary_caps(V, F[mine])
+    caps = mesh.piece_caps(lab[corners[0]])
     if caps > 0.1 * A:
         return
     if need > A + caps:
