@@ -376,11 +376,11 @@ def certified_inside(
     growth = RegionGrowth(V, F, corners, timings=timings, **growth_options)
     opened = 0
 
-    def classify(local: LocalDistances, trace: bool) -> InsideSet | None:
+    def classify(local: LocalDistances, trace: bool, log_maps: dict) -> InsideSet | None:
         nonlocal opened
         t0 = time.perf_counter()
         try:
-            return classify_inside(local, tangent, trace=trace)  # exp^-1 -> inside
+            return classify_inside(local, tangent, trace=trace, log_maps=log_maps)  # exp^-1 -> inside
         except OpenSides:
             # the region's rim cuts the polygon; past a few growths, the sides themselves are open
             opened += 1
@@ -395,10 +395,11 @@ def certified_inside(
     trace = False
     while True:
         local = growth.distances()  # region -> exact distances on it
-        inside = classify(local, trace)
+        log_maps: dict = {}  # the gradient polygons on this region, for both passes
+        inside = classify(local, trace, log_maps)
         if inside is not None and not trace:
             trace = True
-            inside = classify(local, trace)
+            inside = classify(local, trace, log_maps)
         if inside is None:  # the interior reaches where distances stop
             growth.grow()
         elif growth.certify(local, inside.vertices):

@@ -68,23 +68,28 @@ def classify_inside(
     prefilter: bool = True,
     trace: bool = True,
     _traced: tuple | None = None,
+    *,
+    log_maps: dict | None = None,
 ) -> InsideSet | None:
     """exp^-1 and the inside test on a region's distances: the vertices whose gradient polygon
     winds around the origin (or lies on it), connected through such vertices to a corner or (with
     ``trace``) to a vertex the polygon's traced sides enclose; with ``trace``, what the sides
     enclose is also checked against the winding (``disagree``).
 
+    ``log_maps``: a dict kept by the caller for calls on the same ``local`` (an untraced pass,
+    then the traced one): the gradient polygons are computed once in it, per tangent mode and
+    prefilter.
+
     Returns None when the interior reaches where the distances stop (the region must grow).
     Injectivity is checked once the distances are certified (:func:`refuse_non_injective`).
     """
-    ct, dist, corners = local.ct, local.dist, local.corners
-    total, bound, reached, cand = _candidates(local, prefilter)
-    frames = TangentFrames(ct, tangent)
-    fs = first_segments(ct, dist, cand)
-    g = exp_map_inverse(ct, frames, dist, cand, fs)
-    onb = on_boundary(g, dist[cand])
-    w = np.rint(winding_number(g))
-    k0, o = _orientation(dist[cand], w)
+    corners = local.corners
+    if log_maps is None:
+        log_maps = {}
+    key = (tangent, bool(prefilter))
+    if key not in log_maps:
+        log_maps[key] = _log_map(local, tangent, prefilter)
+    total, bound, reached, cand, frames, fs, g, onb, w, k0, o = log_maps[key]
     m = len(local.region.vertices)
     flag = index_mask(m, np.r_[cand[onb | (w == o)], corners])
     known, pos = index_mask(m, cand), np.full(m, -1)
@@ -97,7 +102,7 @@ def classify_inside(
             return None
         sides, enc = traced
         if prefilter and ((enc.inside | enc.cut_off) & reached & ~known).any():
-            return classify_inside(local, tangent, prefilter=False, trace=True, _traced=traced)
+            return classify_inside(local, tangent, False, True, traced, log_maps=log_maps)
     inside_local = _own_component(ee, flag, corners, enc)
     holes, longest = _holes_off_the_sides(local, ee, inside_local, total, pos, g)
     disagree = _disagreement(local, enc, sides, inside_local, holes, longest)
@@ -110,9 +115,23 @@ def classify_inside(
     if (edge_out & ~reached[ee[:, 1]]).any():
         return None
     if prefilter and (edge_out & ~known[ee[:, 1]]).any():
-        return classify_inside(local, tangent, prefilter=False, trace=trace, _traced=traced)
-    gradients = _Gradients(cand, dist[cand], frames, fs, g, onb, w, k0, o, pos)
+        return classify_inside(local, tangent, False, trace, traced, log_maps=log_maps)
+    gradients = _Gradients(cand, local.dist[cand], frames, fs, g, onb, w, k0, o, pos)
     return _inside_set(local, gradients, ee, inside_local, edge_out, known, holes, disagree, sides)
+
+
+def _log_map(local: LocalDistances, tangent: str, prefilter: bool) -> tuple:
+    """The candidates (:func:`_candidates`) and their gradient polygons: (total, bound, reached,
+    cand, frames, first segments, g, on a side, rounded windings, the centre's row, orientation)."""
+    ct, dist = local.ct, local.dist
+    total, bound, reached, cand = _candidates(local, prefilter)
+    frames = TangentFrames(ct, tangent)
+    fs = first_segments(ct, dist, cand)
+    g = exp_map_inverse(ct, frames, dist, cand, fs)
+    onb = on_boundary(g, dist[cand])
+    w = np.rint(winding_number(g))
+    k0, o = _orientation(dist[cand], w)
+    return total, bound, reached, cand, frames, fs, g, onb, w, k0, o
 
 
 @dataclass
