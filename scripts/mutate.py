@@ -34,6 +34,7 @@ import mutants_addon
 import mutants_bake
 import mutants_decal
 import mutants_live
+import mutants_polygon
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -955,8 +956,8 @@ MUTANTS = [
 
 
 def all_mutants() -> list:
-    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's and
-    mutants_live.py's."""
+    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's,
+    mutants_live.py's and mutants_polygon.py's."""
     return (
         MUTANTS
         + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
@@ -964,6 +965,7 @@ def all_mutants() -> list:
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_decal.ADDON]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_bake.ADDON]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_live.ADDON]
+        + [Mutant(n, e, t) for n, e, t in mutants_polygon.CORE]
     )
 
 

@@ -1,0 +1,64 @@
+"""Planted bugs for ``make mutate`` in the coordinates' polygon construction: the traced sides'
+point location, the geodesic-ball refusal's per-mesh pieces and the inside test's log maps (kept
+apart from the other lists so that lists grown at the same time do not collide). ``CORE`` plants
+bugs in ``core/``, caught by core tests; same entry format as scripts/mutants_addon.py."""
+
+LOCATE = "tests/core/test_inside_sides_locate.py"
+BALL = "tests/core/test_inside_ball.py"
+
+CORE = [
+    (
+        "traced sides: a point's edges looked up in the grid cells on one side of its own only",
+        [
+            (
+                "core/inside/sides.py",
+                "np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1], indexing=\"ij\")",
+                "np.meshgrid([0, 1], [0, 1], [0, 1], indexing=\"ij\")",
+            )
+        ],
+        [LOCATE],
+    ),
+    (
+        "traced sides: the edges near a point looked up within a tenth of the reach they need",
+        [
+            (
+                "core/inside/sides.py",
+                "    reach = 0.5 * float(np.sqrt(span2.max(initial=0.0))) + 2e-6 * scale\n",
+                "    reach = 0.05 * float(np.sqrt(span2.max(initial=0.0))) + 2e-6 * scale\n",
+            )
+        ],
+        [LOCATE],
+    ),
+    (
+        "traced sides: a point put on the farthest of its near edges",
+        [
+            (
+                "core/inside/sides.py",
+                "    first = order[np.r_[True, p[order][1:] != p[order][:-1]]] if len(order) else order\n",
+                "    first = order[np.r_[p[order][1:] != p[order][:-1], True]] if len(order) else order\n",
+            )
+        ],
+        [LOCATE],
+    ),
+    (
+        "geodesic-ball refusal: kept mesh pieces not computed again when the mesh's arrays change",
+        [
+            (
+                "core/inside/ball.py",
+                "        if self._mesh is None or not _same_mesh(self._mesh, V, F):\n",
+                "        if self._mesh is None:\n",
+            )
+        ],
+        [f"{BALL}::test_kept_mesh_pieces_follow_a_mesh_whose_arrays_changed"],
+    ),
+    (
+        "geodesic-ball refusal: kept mesh pieces compare the vertices only (changed faces missed)",
+        [("core/inside/ball.py", "        and np.array_equal(F, F0)\n", "")],
+        [f"{BALL}::test_kept_mesh_pieces_follow_a_mesh_whose_arrays_changed"],
+    ),
+    (
+        "geodesic-ball refusal: one piece's boundary caps kept for every piece of the mesh",
+        [('core/inside/ball.py', '("caps", int(label))', '"caps"')],
+        [f"{BALL}::test_kept_mesh_pieces_refuse_exactly_what_a_fresh_refusal_does_in_any_order"],
+    ),
+]
