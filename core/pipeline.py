@@ -354,7 +354,7 @@ class SurfacePolygon(PreparedPolygon):
             if traced is None:
                 n = len(self.local_corners)
                 L = self.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]
-                traced = trace_sides(self.region, self.dist, self.local_corners, L)
+                traced = trace_sides(self.region, self.dist, self.local_corners, L, self.workers)
             self._sides = [t.points for t in traced]
         return self._sides
 
@@ -374,13 +374,15 @@ def certified_inside(
     ("region", "geodesics", "exp_map": seconds) is added to. Returns (the distances, the inside,
     the growth)."""
     growth = RegionGrowth(V, F, corners, timings=timings, **growth_options)
+    workers = growth_options.get("workers", 1)
     opened = 0
 
     def classify(local: LocalDistances, trace: bool, log_maps: dict) -> InsideSet | None:
         nonlocal opened
         t0 = time.perf_counter()
         try:
-            return classify_inside(local, tangent, trace=trace, log_maps=log_maps)  # exp^-1 -> inside
+            # exp^-1 -> inside
+            return classify_inside(local, tangent, trace=trace, log_maps=log_maps, workers=workers)
         except OpenSides:
             # the region's rim cuts the polygon; past a few growths, the sides themselves are open
             opened += 1

@@ -164,6 +164,31 @@ def distance_jobs(jobs, workers: int | None = 1, progress=None) -> list[np.ndarr
     return [np.stack(c, axis=1) for c in cols]
 
 
+def path_jobs(jobs, workers: int | None = 1) -> list[tuple[float, np.ndarray]]:
+    """Exact geodesics of independent (vertices (m, 3), faces (t, 3), source, target) jobs, each on
+    its own validated submesh: :meth:`GeodesicSolver.path` of each, in order. ``workers`` as in
+    :func:`distance_jobs`, except that no pool is started for paths: they run on the process's
+    pool when it already runs (n > 1 workers), else here; a worker that dies makes them all run
+    here (the pool is replaced on the next propagation)."""
+    tasks = [(v, f, (int(s), int(t)), 0.0) for v, f, s, t in jobs]
+    size = resolve_workers(workers)
+    pool = worker_pool(size, start=False) if size > 1 and len(tasks) > 1 else None
+    LAST_PATHS.clear()
+    LAST_PATHS.update(mode="serial", pids=[os.getpid()])
+    if pool is not None:
+        try:
+            out = [(float(length), pts) for length, pts in pool.run(tasks)]
+            LAST_PATHS.update(mode="pool", pids=pool.pids())
+            return out
+        except WorkerDied:
+            shutdown_workers()
+    return [GeodesicSolver(v, f).path(s, t) for v, f, (s, t), _ in tasks]
+
+
+#: what the last :func:`path_jobs` call did: ``mode`` ("serial" or "pool"), ``pids``
+LAST_PATHS: dict = {}
+
+
 def _run_on_pool(tasks: list, first: int, size: int, progress, results: list) -> None:
     """Run ``tasks[first:]`` on the process's pool of ``size`` workers into ``results``; a worker
     that dies makes the whole part run again on a fresh pool, a second death raises

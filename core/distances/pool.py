@@ -188,7 +188,8 @@ class WorkerPool:
         return [w.pid for w in self.workers if w.busy]
 
     def run(self, tasks: list, progress=None) -> list[np.ndarray]:
-        """Run (vertices, faces, source, max_distance) tasks; their distance arrays, in order.
+        """Run (vertices, faces, source, max_distance) tasks; their distance arrays, in order (a
+        ``source`` pair (source, target): its path, as :mod:`core.distances.worker` says).
         Raises :class:`WorkerDied` (and marks the pool broken) when a worker dies; then nothing is
         returned."""
         todo: queue.Queue = queue.Queue()

@@ -5,6 +5,8 @@ this ``core`` package, the folder holding pygeodesic, then the parent's ``sys.pa
 calls :func:`main`. Protocol on the binary stdin/stdout pipes, one pickle per message:
 parent -> worker ``(job_id, vertices, faces, source, max_distance)`` or ``None`` (quit); worker ->
 parent ``("ready", pid)`` once, then ``(job_id, "ok", distances)`` or ``(job_id, "error", text)``.
+A ``source`` that is a pair ``(source, target)`` asks for the geodesic path between them instead
+(``"ok"`` with ``(length, points)``, :meth:`~core.distances.geodesic.GeodesicSolver.path`).
 ``vertices`` and ``faces`` are None for "the mesh of your previous task" (sent once per worker and
 call, not per corner: the worker keeps its solver).
 """
@@ -42,8 +44,10 @@ def main() -> None:
                 solver = GeodesicSolver(vertices, faces)
             elif solver is None:
                 raise RuntimeError("a task without a mesh came first")
-            d = solver.distances(source, max_distance)
-            reply = (job, "ok", d)
+            if isinstance(source, tuple):  # (source, target): the geodesic path between them
+                reply = (job, "ok", solver.path(*source))
+            else:
+                reply = (job, "ok", solver.distances(source, max_distance))
         except Exception as exc:  # reported to the parent, which raises it
             reply = (job, "error", f"{type(exc).__name__}: {exc}")
         pickle.dump(reply, out, protocol=pickle.HIGHEST_PROTOCOL)

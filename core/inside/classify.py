@@ -70,6 +70,7 @@ def classify_inside(
     _traced: tuple | None = None,
     *,
     log_maps: dict | None = None,
+    workers: int | None = 1,
 ) -> InsideSet | None:
     """exp^-1 and the inside test on a region's distances: the vertices whose gradient polygon
     winds around the origin (or lies on it), connected through such vertices to a corner or (with
@@ -78,7 +79,7 @@ def classify_inside(
 
     ``log_maps``: a dict kept by the caller for calls on the same ``local`` (an untraced pass,
     then the traced one): the gradient polygons are computed once in it, per tangent mode and
-    prefilter.
+    prefilter. ``workers``: the sides' paths run on the worker pool when it runs (not 1).
 
     Returns None when the interior reaches where the distances stop (the region must grow).
     Injectivity is checked once the distances are certified (:func:`refuse_non_injective`).
@@ -97,12 +98,12 @@ def classify_inside(
     ee = face_edges(local.region.faces)
     enc = sides = traced = None
     if trace:
-        traced = _traced or _traced_enclosure(local, ee, total, reached, bound)
+        traced = _traced or _traced_enclosure(local, ee, total, reached, bound, workers)
         if traced is None or (traced[1].inside & ~reached).any():
             return None
         sides, enc = traced
         if prefilter and ((enc.inside | enc.cut_off) & reached & ~known).any():
-            return classify_inside(local, tangent, False, True, traced, log_maps=log_maps)
+            return classify_inside(local, tangent, False, True, traced, log_maps=log_maps, workers=workers)
     inside_local = _own_component(ee, flag, corners, enc)
     holes, longest = _holes_off_the_sides(local, ee, inside_local, total, pos, g)
     disagree = _disagreement(local, enc, sides, inside_local, holes, longest)
@@ -115,7 +116,7 @@ def classify_inside(
     if (edge_out & ~reached[ee[:, 1]]).any():
         return None
     if prefilter and (edge_out & ~known[ee[:, 1]]).any():
-        return classify_inside(local, tangent, False, trace, traced, log_maps=log_maps)
+        return classify_inside(local, tangent, False, trace, traced, log_maps=log_maps, workers=workers)
     gradients = _Gradients(cand, local.dist[cand], frames, fs, g, onb, w, k0, o, pos)
     return _inside_set(local, gradients, ee, inside_local, edge_out, known, holes, disagree, sides)
 
@@ -235,7 +236,7 @@ def _holes_off_the_sides(local: LocalDistances, ee, inside_local, total, pos, g)
 
 
 def _traced_enclosure(
-    local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float
+    local: LocalDistances, ee: np.ndarray, total: np.ndarray, reached: np.ndarray, bound: float, workers
 ) -> tuple | None:
     """(traced sides, :class:`~core.inside.sides.Enclosure`) of the polygon on its region, or None when
     a side's length is not known there yet."""
@@ -243,7 +244,7 @@ def _traced_enclosure(
     L = local.corner_distances[(np.arange(n) + 1) % n, np.arange(n)]
     if not np.isfinite(L).all():
         return None
-    sides = trace_sides(local.region, local.dist, local.corners, L)
+    sides = trace_sides(local.region, local.dist, local.corners, L, workers)
     m = len(local.region.vertices)
     enc = enclosed(local.region, sides, _outside_seeds(m, ee, total, reached, bound))
     enc.inside &= local.ct.valence > 0

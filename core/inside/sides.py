@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..distances.geodesic import GeodesicSolver
+from ..distances.geodesic import path_jobs
 from ..errors import MeshError, PolygonError
 from ..mesh.tables import Region, connected_components, extract_region, face_edges, index_mask
 
@@ -90,10 +90,7 @@ def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> 
     Only the edges near a point are measured (:func:`near_edges`): an edge within the tolerance of
     a point has an end within half the longest edge (plus the tolerance) of it, so the nearest
     edge is among them whenever the point is on one, and a point none of them holds is on none."""
-    m = len(vertices)
-    ee = face_edges(faces)
-    key = np.unique(np.minimum(ee[:, 0], ee[:, 1]) * m + np.maximum(ee[:, 0], ee[:, 1]))
-    E = np.stack([key // m, key % m], 1)  # the sorted unique edges (a < b), in sorted order
+    E = _unique_edges(faces, len(vertices))
     span2 = np.maximum(((vertices[E[:, 1]] - vertices[E[:, 0]]) ** 2).sum(1), 1e-300)
     scale = max(float(np.abs(points).max(initial=0.0)), 1e-300)
     reach = 0.5 * float(np.sqrt(span2.max(initial=0.0))) + 2e-6 * scale
@@ -111,6 +108,13 @@ def locate_path(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> 
     a = np.where(at_b, E[edge, 1], E[edge, 0])
     b = np.where(at_a | at_b, -1, E[edge, 1])
     return a, b
+
+
+def _unique_edges(faces: np.ndarray, m: int) -> np.ndarray:
+    """(e, 2) the undirected edges (a < b) of ``faces`` on ``m`` vertices, each once, sorted."""
+    ee = face_edges(faces)
+    key = np.unique(np.minimum(ee[:, 0], ee[:, 1]) * m + np.maximum(ee[:, 0], ee[:, 1]))
+    return np.stack([key // m, key % m], 1)
 
 
 def _edge_distances2(q: np.ndarray, A: np.ndarray, B: np.ndarray, span2: np.ndarray):
@@ -157,14 +161,15 @@ def near_edges(points: np.ndarray, vertices: np.ndarray, edges: np.ndarray, reac
 
 
 def trace_sides(
-    region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray
+    region: Region, dist: np.ndarray, corners: np.ndarray, lengths: np.ndarray, workers: int | None = 1
 ) -> list[TracedSide]:
     """The n sides of the polygon with region-local ``corners`` (n,), exact distances ``dist``
-    (m, n) and side lengths ``lengths`` (n,) (L_i = d(v_i, v_{i+1})), traced on their strips."""
+    (m, n) and side lengths ``lengths`` (n,) (L_i = d(v_i, v_{i+1})), traced on their strips
+    (on the running worker pool with ``workers`` != 1: :func:`~core.distances.geodesic.path_jobs`)."""
+    strips = [side_strip(region, dist, corners, lengths, i) for i in range(len(corners))]
+    paths = path_jobs([(sub.vertices, sub.faces, s, t) for sub, s, t in strips], workers=workers)
     out = []
-    for i in range(len(corners)):
-        sub, s, t = side_strip(region, dist, corners, lengths, i)
-        _, pts = GeodesicSolver(sub.vertices, sub.faces).path(s, t)
+    for (sub, _, _), (_, pts) in zip(strips, paths):
         sa, sb = locate_path(pts, sub.vertices, sub.faces)
         a = sub.to_global[sa]
         b = np.where(sb >= 0, sub.to_global[np.maximum(sb, 0)], -1)
@@ -191,7 +196,7 @@ def enclosed(region: Region, sides: list[TracedSide], outside_seed: np.ndarray) 
         e = s.b >= 0
         keys.append(np.minimum(s.a[e], s.b[e]) * m + np.maximum(s.a[e], s.b[e]))
     ck, cc = np.unique(np.concatenate(keys), return_counts=True)
-    und = np.unique(np.sort(face_edges(region.faces), axis=1), axis=0)
+    und = _unique_edges(region.faces, m)
     und = und[~on[und[:, 0]] & ~on[und[:, 1]]]
     odd = np.isin(und[:, 0] * m + und[:, 1], ck[cc % 2 == 1])
     piece = connected_components(m, und[~odd])
