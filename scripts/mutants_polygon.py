@@ -5,6 +5,7 @@ bugs in ``core/``, caught by core tests; same entry format as scripts/mutants_ad
 
 LOCATE = "tests/core/test_inside_sides_locate.py"
 BALL = "tests/core/test_inside_ball.py"
+PATHS = "tests/core/test_distances_paths.py"
 
 CORE = [
     (
@@ -60,5 +61,16 @@ CORE = [
         "geodesic-ball refusal: one piece's boundary caps kept for every piece of the mesh",
         [('core/inside/ball.py', '("caps", int(label))', '"caps"')],
         [f"{BALL}::test_kept_mesh_pieces_refuse_exactly_what_a_fresh_refusal_does_in_any_order"],
+    ),
+    (
+        "worker pool: a side's path traced from its end to its start",
+        [
+            (
+                "core/distances/worker.py",
+                '                reply = (job, "ok", solver.path(*source))\n',
+                '                reply = (job, "ok", solver.path(*source[::-1]))\n',
+            )
+        ],
+        [f"{PATHS}::test_paths_on_the_running_pool_are_this_process_paths"],
     ),
 ]

@@ -75,7 +75,7 @@ MUTANTS = [
         [
             (
                 "core/inside/classify.py",
-                "    ct, dist, corners = local.ct, local.dist, local.corners\n",
+                "    ct, dist = local.ct, local.dist\n",
                 "    ct, dist, corners = local.ct, local.dist, local.corners\n"
                 "    X = local.region.vertices\n"
                 "    dist = np.where(np.isfinite(dist), np.sqrt(((X[:, None] - X[corners][None]) ** 2).sum(-1)), np.inf)\n",
@@ -89,7 +89,7 @@ MUTANTS = [
             (
                 "core/inside/classify.py",
                 "    g = exp_map_inverse(ct, frames, dist, cand, fs)\n",
-                "    X = local.region.vertices\n"
+                "    X, corners = local.region.vertices, local.corners\n"
                 "    ch = X[corners][None] - X[cand][:, None]\n"
                 "    ch = np.stack([(ch * frames.u[cand][:, None]).sum(-1), (ch * frames.v[cand][:, None]).sum(-1)], -1)\n"
                 "    nrm = np.sqrt((ch ** 2).sum(-1))[..., None]\n"
