@@ -26,7 +26,7 @@ from .inputs import (
     as_index,
     as_vertices,
 )
-from .inside.ball import MeshPieces, refuse_too_large
+from .inside.ball import MeshPieces
 from .inside.classify import InsideSet, classify_inside
 from .inside.injectivity import refuse_degenerate, refuse_non_injective
 from .inside.sides import OpenSides, trace_sides
@@ -79,7 +79,7 @@ def _refuse_corners(
             f"{len(c)} corners: at most {MAX_CORNERS} are supported (each corner costs one exact "
             "geodesic propagation); pick fewer corners, e.g. every k-th vertex of the loop"
         )
-    refuse_too_large(V, F, c, pieces=pieces, points=points)
+    pieces.refuse_too_large(c, points=points)
 
 
 class PreparedPolygon:

@@ -81,6 +81,38 @@ class MeshPieces:
         V, F = self._mesh
         return self._get(("caps", int(label)), lambda: _boundary_caps(V, F[self.labels[F[:, 0]] == label]))
 
+    def refuse_too_large(
+        self, corners: np.ndarray, D: float | None = None, what: str | None = None, points=None
+    ) -> None:
+        """:func:`refuse_too_large` on the mesh this holds (after :meth:`of`)."""
+        P = self._mesh[0][corners] if points is None else np.asarray(points, dtype=np.float64)
+        given = D is not None
+        if not given:
+            D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
+        need = 0.75 * np.pi * D**2
+        # small against the whole mesh: skip, on an estimate of the mesh's area from sampled faces
+        # (no O(mesh) pass for the usual small polygon; a wrong skip only costs time: the
+        # injectivity tests after the propagations refuse such a polygon too)
+        if not need > self.area_estimate / 50:
+            return
+        if not need > self.face_areas.sum() / 50:
+            return
+        lab = self.labels
+        same = lab[corners] == lab[corners[0]]
+        if not same.all():
+            raise PolygonError(
+                f"corners {corners[~same].tolist()} are on a different connected part of the mesh "
+                f"than corner {int(corners[0])}; pick all corners on one piece"
+            )
+        A = self.piece_area(lab[corners[0]])
+        if not need > A:
+            return
+        caps = self.piece_caps(lab[corners[0]])
+        if caps > 0.1 * A:
+            return
+        if need > A + caps:
+            _raise_too_large(P, corners, D, A, caps, what, given)
+
     @classmethod
     def once(cls, V: np.ndarray, F: np.ndarray) -> MeshPieces:
         """For one use on (V, F): the arrays are not copied (nothing is kept to compare with)."""
@@ -129,34 +161,8 @@ def refuse_too_large(
     ``points`` (n, 3): where the corners are, when not at the vertices ``corners`` (corners on
     faces: ``corners`` are then vertices of their faces, on the same piece).
     """
-    P = V[corners] if points is None else np.asarray(points, dtype=np.float64)
-    given = D is not None
-    if not given:
-        D = float(np.sqrt(((P[:, None] - P[None]) ** 2).sum(-1)).max())
-    need = 0.75 * np.pi * D**2
     mesh = pieces.of(V, F) if pieces is not None else MeshPieces.once(V, F)
-    # small against the whole mesh: skip, on an estimate of the mesh's area from sampled faces
-    # (no O(mesh) pass for the usual small polygon; a wrong skip only costs time: the injectivity
-    # tests after the propagations refuse such a polygon too)
-    if not need > mesh.area_estimate / 50:
-        return
-    if not need > mesh.face_areas.sum() / 50:
-        return
-    lab = mesh.labels
-    same = lab[corners] == lab[corners[0]]
-    if not same.all():
-        raise PolygonError(
-            f"corners {corners[~same].tolist()} are on a different connected part of the mesh than "
-            f"corner {int(corners[0])}; pick all corners on one piece"
-        )
-    A = mesh.piece_area(lab[corners[0]])
-    if not need > A:
-        return
-    caps = mesh.piece_caps(lab[corners[0]])
-    if caps > 0.1 * A:
-        return
-    if need > A + caps:
-        _raise_too_large(P, corners, D, A, caps, what, given)
+    mesh.refuse_too_large(corners, D, what, points)
 
 
 def _boundary_caps(V: np.ndarray, F: np.ndarray) -> float:
