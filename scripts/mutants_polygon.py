@@ -6,6 +6,7 @@ bugs in ``core/``, caught by core tests; same entry format as scripts/mutants_ad
 LOCATE = "tests/core/test_inside_sides_locate.py"
 BALL = "tests/core/test_inside_ball.py"
 PATHS = "tests/core/test_distances_paths.py"
+LOG_MAPS = "tests/core/test_inside_log_maps.py"
 
 CORE = [
     (
@@ -72,5 +73,16 @@ CORE = [
             )
         ],
         [f"{PATHS}::test_paths_on_the_running_pool_are_this_process_paths"],
+    ),
+    (
+        "inside test: the log map kept for one tangent mode served to another on the same region",
+        [
+            (
+                "core/inside/classify.py",
+                "    key = (tangent, bool(prefilter))\n",
+                "    key = bool(prefilter)\n",
+            )
+        ],
+        [LOG_MAPS],
     ),
 ]
