@@ -34,6 +34,7 @@ import mutants_addon
 import mutants_bake
 import mutants_decal
 import mutants_live
+import mutants_polygon
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -74,7 +75,7 @@ MUTANTS = [
         [
             (
                 "core/inside/classify.py",
-                "    ct, dist, corners = local.ct, local.dist, local.corners\n",
+                "    ct, dist = local.ct, local.dist\n",
                 "    ct, dist, corners = local.ct, local.dist, local.corners\n"
                 "    X = local.region.vertices\n"
                 "    dist = np.where(np.isfinite(dist), np.sqrt(((X[:, None] - X[corners][None]) ** 2).sum(-1)), np.inf)\n",
@@ -88,7 +89,7 @@ MUTANTS = [
             (
                 "core/inside/classify.py",
                 "    g = exp_map_inverse(ct, frames, dist, cand, fs)\n",
-                "    X = local.region.vertices\n"
+                "    X, corners = local.region.vertices, local.corners\n"
                 "    ch = X[corners][None] - X[cand][:, None]\n"
                 "    ch = np.stack([(ch * frames.u[cand][:, None]).sum(-1), (ch * frames.v[cand][:, None]).sum(-1)], -1)\n"
                 "    nrm = np.sqrt((ch ** 2).sum(-1))[..., None]\n"
@@ -955,8 +956,8 @@ MUTANTS = [
 
 
 def all_mutants() -> list:
-    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's and
-    mutants_live.py's."""
+    """MUTANTS, then the core and addon lists of scripts/mutants_addon.py, then mutants_decal.py's,
+    mutants_live.py's and mutants_polygon.py's."""
     return (
         MUTANTS
         + [Mutant(n, e, t) for n, e, t in mutants_addon.CORE]
@@ -964,6 +965,7 @@ def all_mutants() -> list:
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_decal.ADDON]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_bake.ADDON]
         + [Mutant(n, e, t, addon=True) for n, e, t in mutants_live.ADDON]
+        + [Mutant(n, e, t) for n, e, t in mutants_polygon.CORE]
     )
 
 
