@@ -15,9 +15,11 @@ outputs: a mesh decal (the default: its own child object) and a material layer (
 
 and off it the exact job's time. Median of ``STEPS`` rest-and-move rounds each (the machine is
 shared). Target: every UI-thread part under 0.1 s (no depsgraph update may block the UI longer).
-Run alone (``python bench/bench_live_handle.py`` in .venv).
+Run alone (``python bench/bench_live_handle.py`` in .venv); ``--outputs mesh`` / ``--sizes large`` /
+``--steps 1`` run fewer cases while iterating.
 """
 
+import argparse
 import statistics
 import time
 
@@ -59,13 +61,28 @@ def _round(bpy, mathutils, np, U, e):
     t = time.perf_counter()
     U.settle()  # writes the job's decal
     write = time.perf_counter() - t + _update(bpy)
-    while U.settle() is not None:
+    ticks = [write]  # any later tick of the timer is UI-thread time too
+    while True:
+        t = time.perf_counter()
+        nxt = U.settle()
+        ticks.append(time.perf_counter() - t + _update(bpy))
+        if nxt is None:
+            break
         time.sleep(0.01)
     assert not e.get("surface_coords_preview"), "the round did not end exact"
-    return moves[0], moves[1:], start, busy, write
+    return moves[0], moves[1:], start, busy, write, max(ticks)
 
 
-def main():
+def _arguments(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--outputs", nargs="+", choices=("mesh", "material"), default=["mesh", "material"])
+    ap.add_argument("--sizes", nargs="+", choices=("small", "large"), default=["small", "large"])
+    ap.add_argument("--steps", type=int, default=STEPS, help="rest-and-move rounds per case")
+    return ap.parse_args(argv)
+
+
+def main(argv=None):
+    args = _arguments(argv)
     from blender_sheet import register_extension, wavy_sheet
 
     surface_coords = register_extension()  # sets Blender's user folder first: before bpy
@@ -83,9 +100,10 @@ def main():
     print(f"### Live decal handle on a 1M-vertex mesh — headless bpy {bpy.app.version_string}\n")
     print(
         f"Wavy grid {SUBDIVISIONS}x{SUBDIVISIONS} ({len(me.vertices):,} vertices); the handle moved "
-        f"0.0045 along the surface, {MOVES} moves then a rest per round, median of {STEPS} rounds. UI "
+        f"0.0045 along the surface, {MOVES} moves then a rest per round, median of {args.steps} rounds. UI "
         "thread: the preview's depsgraph updates (the first move after an exact update, and the next "
-        "ones), the timer's start of the exact job and its write; off it: the exact job.\n"
+        "ones), the timer's start of the exact job and its write (every later tick of the timer counts "
+        "in the worst); off it: the exact job.\n"
     )
     print(
         "| output | decal vertices | place (s) | preview, first move (s) | preview, next moves (s) "
@@ -93,8 +111,9 @@ def main():
     )
     print("|---|---:|---:|---:|---:|---:|---:|---:|---|", flush=True)
     k = 0
-    for output in OUTPUTS:
-        for w, h in SIZES:
+    sizes = [s for name, s in zip(("small", "large"), SIZES) if name in args.sizes]
+    for output in [o for o in OUTPUTS if o.lower() in args.outputs]:
+        for w, h in sizes:
             placing.clear_cache()  # the other output placed the same decals: compute them again
             t = time.perf_counter()
             assert bpy.ops.mesh.surface_coords_place_decal(
@@ -103,7 +122,7 @@ def main():
             place = time.perf_counter() - t
             inside = int(me["surface_coords_placement"]["inside"])
             (e,) = [x for x in H.handles(ob) if int(x.get("surface_coords_decal_id", 0)) == k]
-            rounds = [_round(bpy, mathutils, np, U, e) for _ in range(STEPS)]
+            rounds = [_round(bpy, mathutils, np, U, e) for _ in range(args.steps)]
             first, nxt, start, busy, write = (
                 statistics.median(r[0] for r in rounds),
                 statistics.median(x for r in rounds for x in r[1]),
@@ -111,7 +130,7 @@ def main():
                 statistics.median(r[3] for r in rounds),
                 statistics.median(r[4] for r in rounds),
             )
-            worst = max(max(r[0], *r[1], r[2], r[4]) for r in rounds)
+            worst = max(max(r[0], *r[1], r[2], r[4], r[5]) for r in rounds)
             met = "met" if worst < UI_TARGET_S else f"MISSED (worst {worst:.3f} s)"
             print(
                 f"| {output.lower()} | {inside:,} | {place:.1f} | {first:.3f} | {nxt:.3f} | {start:.3f} "
