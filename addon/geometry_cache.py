@@ -6,7 +6,9 @@ mesh a full read (the loop triangles, their copy to NumPy) costs far more than t
 nothing changed. The check compares, by bulk copies of the mesh's own arrays, everything the
 geometry is made of: the vertex positions, the face corners' vertices and edges, the edges, the
 face count and the world matrix. An object whose shape the viewport changes (shape keys, modifiers)
-is always read again: its shown shape cannot be compared without evaluating it. Main thread only.
+is always read again: its shown shape cannot be compared without evaluating it. A live decal's
+exact update checks with :func:`is_current` that the mesh its job worked on is still the one shown
+before it writes the job's arrays. Main thread only.
 """
 
 import numpy as np
@@ -65,3 +67,17 @@ def read(obj, depsgraph=None) -> meshdata.Geometry:
 def forget() -> None:
     """Drop the kept geometry (a new file, or the add-on unregistered)."""
     _KEPT.clear()
+
+
+def is_kept(obj, geom) -> bool:
+    """Whether ``geom`` is the geometry kept for ``obj`` (as :func:`read` last returned it)."""
+    got = _KEPT.get(obj.as_pointer())
+    return got is not None and got[1] is geom
+
+
+def is_current(obj, geom) -> bool:
+    """Whether ``geom`` is kept for ``obj`` and its mesh and place are still what it was read from
+    (the check :func:`read` makes, without reading anything again when they are not)."""
+    key = _key(obj)
+    got = _KEPT.get(obj.as_pointer())
+    return key is not None and got is not None and got[1] is geom and _same(got[0], key)

@@ -57,6 +57,7 @@ class Geometry:
     that add or remove geometry are refused: coordinates live on the mesh's own vertices, so the shape
     seen must have exactly the mesh's topology.
     ``base``: the mesh's own vertex positions instead, without shape keys and modifiers.
+    ``corner_verts`` (L,) int32: the mesh's face corners' vertices (read with the rest).
     """
 
     def __init__(self, obj, depsgraph=None, base=False):
@@ -94,7 +95,9 @@ class Geometry:
         self.evaluated = src is not me
         m = np.array(obj.matrix_world, dtype=np.float64)
         self.vertices = self.local @ m[:3, :3].T + m[:3, 3]
+        self.corner_verts = base_loops
         self._edges = None
+        self._face_starts = None
         self._fingerprint = None
         self._size = None
 
@@ -110,6 +113,17 @@ class Geometry:
                 me.edges.foreach_get("vertices", e)
             self._edges = e.reshape(-1, 2).astype(np.int64)
         return self._edges
+
+    @property
+    def face_starts(self):
+        """(P,) int64 each face's first corner, read from the mesh when first asked for (per face: slow
+        on a large mesh, so kept with the geometry)."""
+        if self._face_starts is None:
+            me = self.obj.data
+            start = np.empty(len(me.polygons), np.int32)
+            me.polygons.foreach_get("loop_start", start)
+            self._face_starts = start.astype(np.int64)
+        return self._face_starts
 
     def fingerprint(self) -> str:
         """Checksum (hex) of the world-space geometry and connectivity (detects edits since a compute)."""

@@ -256,18 +256,21 @@ def checked_shot(shape, width, height, sides, rotation, offset, reference, exact
     return (shape, width, height, sides, rotation, offset, reference, exact)
 
 
-def write_placed(context, obj, geom, k, placed, record, uvs, image, set_active, rebuild_material) -> list:
+def write_placed(
+    context, obj, geom, k, placed, record, uvs, image, set_active, rebuild_material, ready=None
+) -> list:
     """Write decal ``k`` of ``obj`` (Object Mode): a mesh decal when the ``record`` says "MESH", else
     its UV map, masks and material layer (the material of all its decals rebuilt with
     ``rebuild_material``), and its corners as the stored polygon. ``placed``: (corners, coordinates,
-    centre used); ``uvs``: (uv (V, 2), has_uv (V,)) per vertex. Returns report notes."""
+    centre used); ``uvs``: (uv (V, 2), has_uv (V,)) per vertex; ``ready``: the write's arrays computed
+    beforehand (``decal_arrays.ReadyArrays``), or None. Returns report notes."""
     uv, has_uv = uvs
     with meshdata.object_mode(obj):
         if record["output"] == "MESH":
-            notes = write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image)
+            notes = write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image, ready)
         else:
             mesh_decal.remove(obj, k, keep={image})  # re-placed as a material layer
-            notes = decal_records.write_decal(obj, geom, k, *placed, record, uv, has_uv, set_active)
+            notes = decal_records.write_decal(obj, geom, k, *placed, record, uv, has_uv, set_active, ready)
         if rebuild_material:
             notes += decal_records.rebuild_decal_material(obj, decal_records.decals_of(obj.data), {k: image})
         # the decal's corners become the stored polygon (surface points, source Place Decal): Show, Colors,
@@ -296,24 +299,25 @@ def settings_record(shot, location, flip, image, layered) -> dict:
     }
 
 
-def write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image) -> list:
+def write_mesh_decal(context, obj, geom, k, placed, record, uv, has_uv, image, ready=None) -> list:
     """The mesh decal output (Object Mode): decal ``k``'s object cut from the faces under it, and its
     record with what Update Decals needs to cut it again (the object's matrix, the mesh's checksum);
     the layers of a material decal placed again as a mesh decal go. ``placed``: (corners, coordinates,
-    centre used); ``uv`` (V, 2), ``has_uv`` (V,) per vertex. Returns report notes."""
+    centre used); ``uv`` (V, 2), ``has_uv`` (V,) per vertex; ``ready`` as :func:`write_placed` takes
+    it. Returns report notes."""
     corners, res, center = placed
     me = obj.data
     inside = np.zeros(geom.n_verts, bool)
     inside[res.vertices] = True
     sides = 4 if record["shape"] != "POLYGON" else int(record["sides"])
-    notes = mesh_decal.build(context, obj, geom, k, uv, has_uv, inside, image, sides)[1]
+    notes = mesh_decal.build(context, obj, geom, k, uv, has_uv, inside, image, sides, ready)[1]
     was = decal_records.decal_record(me, k)
     if was is not None and was.get("output", "MATERIAL") != "MESH":
         decal_records.drop_layers(me, names.decal_layers(k))
     record.update(
         output="MESH",
         matrix=[float(x) for x in np.array(obj.matrix_world, dtype=np.float64).ravel()],
-        local_fingerprint=mesh_decal.mesh_checksum(me),
+        local_fingerprint=getattr(ready, "checksum", None) or mesh_decal.mesh_checksum(me),
     )
     return notes + decal_records.write_decal(obj, geom, k, corners, res, center, record, None, None, False)
 

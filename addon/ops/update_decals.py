@@ -7,9 +7,10 @@ angle, its X and Y scale set width and height. A decal of up to ``LIVE_LIMIT`` v
 exactly at once. A larger one shows a preview while its handle moves (:mod:`..outputs.decal_preview`:
 its exact UVs moved, turned and scaled, no geodesic on the UI thread); once the handle rests for
 ``RESTING_S`` seconds a timer starts the exact placement as a background job (:class:`..jobs.Job`,
-core only) and writes it when it is done, in one undo step. A file saved or rendered while a preview
-shows is made exact first (``save_pre`` / ``render_pre``). The handler is never re-entered, so never
-more than one computation is in flight.
+core only), which also prepares its write (:mod:`.live_exact`: the arrays Place Decal would compute
+from the mesh); when it is done the main thread copies them in, in one step and one undo step. A
+file saved or rendered while a preview shows is made exact first (``save_pre`` / ``render_pre``).
+The handler is never re-entered, so never more than one computation is in flight.
 """
 
 import time
@@ -21,7 +22,7 @@ from bpy.app.handlers import persistent
 from .. import geodesic_library, geometry_cache, jobs, names, preferences
 from ..errors import UserError
 from ..outputs import decal_handle, decal_preview, decal_records, mesh_decal, scene_objects
-from . import place_decal, placing
+from . import live_exact, place_decal
 
 #: decals holding more vertices than this show a preview while their handle moves (exact at rest)
 LIVE_LIMIT = 3000
@@ -29,7 +30,7 @@ LIVE_LIMIT = 3000
 RESTING_S = 0.3
 _state = {"busy": False}
 _live = {"moved_at": 0.0, "job": None}  # the last preview's time; the exact job in flight
-stats = {"updates": 0, "previews": 0, "exact_jobs": 0}
+stats = {"updates": 0, "previews": 0, "exact_jobs": 0, "exact_writes": 0}
 
 
 def _moved(e):
@@ -83,8 +84,12 @@ def follow(context, e, workers):
     surface; ``workers`` as core takes it. Raises UserError / core errors with nothing written on failure."""
     kw = follow_arguments(e, workers)
     owner = kw.pop("obj")
-    k = int(kw["decal"])
     place_decal.apply(context, owner, **kw)
+    _followed(e, owner, int(kw["decal"]))
+
+
+def _followed(e, owner, k) -> None:
+    """Decal ``k`` of ``owner`` was written where handle ``e`` asked: snap the handle onto it."""
     decal_preview.forget(owner, k)
     decal_handle.set_matrix(e, decal_handle.placement_frame(decal_records.decal_record(owner.data, k)))
     e[decal_handle.STALE_PROP] = False
@@ -95,21 +100,22 @@ def follow(context, e, workers):
 
 def exact_work(context, e, workers):
     """The core part of following handle ``e``, to run off the main thread: ``work(progress)`` that
-    snaps the handle onto the surface and places the decal's corners and coordinates into Place
-    Decal's caches (the write on the main thread then finds them there). Only the geometry is read
-    here, on the main thread (kept while the mesh does not change: :mod:`..geometry_cache`)."""
+    snaps the handle onto the surface, places the decal and prepares its write
+    (:func:`.live_exact.start`). Only the geometry is read here, on the main thread (kept while the
+    mesh does not change: :mod:`..geometry_cache`)."""
+    return live_exact.start(context, follow_arguments(e, workers))
+
+
+def write_exact(context, e, done, workers) -> None:
+    """Write the decal of handle ``e`` that a job of :func:`exact_work` placed (its result ``done``):
+    its arrays copied in when the mesh is still the one it worked on (:func:`.live_exact.write`),
+    else Place Decal's whole write (which finds the job's placement in its cache when it fits)."""
     kw = follow_arguments(e, workers)
-    w, h = kw["width"], kw["height"]
-    geom = place_decal.read_geometry(context, kw["obj"], kw.get("output") == "MESH")[0]
-    location = np.asarray(kw["location"], np.float64)
-    shot = (kw["shape"], w, h, kw["sides"], 0.0, (0.0, 0.0), np.asarray(kw["reference"]), kw["exact"])
-
-    def work(progress):
-        limit = max(2 * max(w, h), 0.05 * geom.size())
-        center = placing.snap(geom, location, limit, kw["what"], "")
-        return placing.place(geom, center, *shot, workers=workers)
-
-    return work
+    if live_exact.write(context, kw, done):
+        _followed(e, kw["obj"], int(kw["decal"]))
+        stats["exact_writes"] += 1
+    else:
+        follow(context, e, workers)
 
 
 def stale_mesh_decals() -> list:
@@ -266,7 +272,7 @@ def _finish(got) -> None:
     try:
         if got["job"].error is not None:
             raise got["job"].error
-        follow(bpy.context, e, got["workers"])  # the job's placement is in Place Decal's cache
+        write_exact(bpy.context, e, got["job"].result, got["workers"])
         _undo_push()
     except Exception as ex:
         _failed(e, ex)

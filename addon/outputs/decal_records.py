@@ -18,18 +18,20 @@ def face_normal(geom, face):
     return n / (np.linalg.norm(n) or 1.0)
 
 
-def write_decal(obj, geom, k, corners, res, center, record, uv, has_uv, set_active) -> list:
+def write_decal(obj, geom, k, corners, res, center, record, uv, has_uv, set_active, ready=None) -> list:
     """Write placed decal ``k`` of ``obj`` (Object Mode): its UV map ``uv`` (V, 2), its inside mask, the
     mask of vertices with decal UVs ``has_uv`` (V,), and its record (``record``'s settings with the
     placement: center, normal, corners, layers); it becomes the last placement. ``uv`` None: a mesh
-    decal, no layer is written on the object (only the record). Returns report notes."""
+    decal, no layer is written on the object (only the record). ``ready``: the write's arrays computed
+    beforehand (``.corner_uv``: the UV map per face corner), or None. Returns report notes."""
     me = obj.data
     uv_name, mask_name, has_name = names.decal_layers(k)
     notes = []
     if uv is not None:
         known = np.zeros(geom.n_verts, bool)
         known[res.vertices] = True
-        notes = uv_map.write_owned_uv(me, uv_name, uv, set_active, mask_name, has_name)
+        corner_uv = None if ready is None else ready.corner_uv
+        notes = uv_map.write_owned_uv(me, uv_name, uv, set_active, mask_name, has_name, corner_uv=corner_uv)
         # the decal's own inside mask: the coordinates' mask (surface_coord_inside) belongs to the
         # stored polygon's computed coordinates, which a placement leaves alone
         meshdata.write_point_attribute(me, mask_name, "BOOLEAN", known)

@@ -27,6 +27,7 @@ OFFSET_FRACTION = 0.02
 UV_NAME = names.DECAL_UV
 SOURCE_VERTEX_ATTR = "surface_coord_vertex"  # INT, POINT on the decal mesh: the target's vertex
 INSIDE_ATTR = names.DECAL_MASK_ATTR  # BOOLEAN, POINT on the decal mesh: inside the placed decal
+NO_WHOLE_FACE = "The decal covers no whole face: subdivide or make it larger; nothing was written"
 
 
 def mesh_checksum(me) -> str:
@@ -63,31 +64,63 @@ def vertex_normals(V, F):
     return out / np.where(length > 0, length, 1.0)
 
 
+def face_smooth(me):
+    """(P,) bool: whether each face is shaded smooth, from the "sharp_face" attribute in one bulk copy
+    (no such attribute: every face is smooth, as Blender reads it), else per face."""
+    P = len(me.polygons)
+    sharp = me.attributes.get("sharp_face")
+    smooth = np.ones(P, bool)
+    if sharp is None:
+        return smooth
+    if sharp.domain == "FACE" and sharp.data_type == "BOOLEAN" and len(sharp.data) == P:
+        sharp.data.foreach_get("value", smooth)
+        smooth = ~smooth
+    else:
+        me.polygons.foreach_get("use_smooth", smooth)
+    return smooth
+
+
 def read_faces(me):
     """The mesh's faces as arrays: (loop start (P,), loop total (P,), vertex of each corner (L,), smooth
     (P,) bool)."""
     P = len(me.polygons)
     start = np.empty(P, np.int32)
     me.polygons.foreach_get("loop_start", start)
-    # a face's corners follow each other, faces in order: its size is the gap to the next start
-    total = np.diff(np.append(start.astype(np.int64), len(me.loops)))
     lv = meshdata.loop_vertices(me)
-    # shading is the "sharp_face" attribute where the build has it (one bulk copy), else per face
-    sharp = me.attributes.get("sharp_face")
-    smooth = np.ones(P, bool)
-    if sharp is not None and sharp.domain == "FACE" and sharp.data_type == "BOOLEAN" and len(sharp.data) == P:
-        sharp.data.foreach_get("value", smooth)
-        smooth = ~smooth
-    else:
-        me.polygons.foreach_get("use_smooth", smooth)
-    return start.astype(np.int64), total, lv.astype(np.int64), smooth
+    return start.astype(np.int64), face_sizes(start, len(lv)), lv.astype(np.int64), face_smooth(me)
+
+
+def face_sizes(start, n_loops):
+    """(P,) int64 each face's corner count from the faces' first corners ``start`` (P,): a face's
+    corners follow each other, faces in order, so its size is the gap to the next start."""
+    return np.diff(np.append(np.asarray(start, np.int64), n_loops))
 
 
 def decal_geometry(geom, me, uv, has_uv, inside):
     """The decal mesh in the target's local space, as arrays: (vertices (N, 3), per-corner vertex
     (L,), face sizes (P,), per-corner UV (L, 2), source vertex (N,), inside (N,) bool, smooth (P,),
-    offset (world units)). ``uv`` (M, 2), ``has_uv`` and ``inside`` (M,) per target vertex."""
-    start, total, lv, smooth = read_faces(me)
+    offset (world units)). ``uv`` (M, 2), ``has_uv`` and ``inside`` (M,) per target vertex. The faces'
+    first corners are kept with ``geom`` (read once while its mesh does not change)."""
+    m = np.array(geom.obj.matrix_world, dtype=np.float64)
+    data = decal_arrays(
+        geom.vertices, geom.triangles, m, (geom.face_starts, geom.corner_verts), uv, has_uv, inside
+    )
+    return None if data is None else shaded(data, face_smooth(me))
+
+
+def shaded(data, smooth):
+    """:func:`decal_arrays`' ``data`` with its faces' indices replaced by their shading: ``smooth`` (P,)
+    bool per face of the target (read when the decal is written)."""
+    return (*data[:6], np.asarray(smooth, bool)[data[6]], data[7])
+
+
+def decal_arrays(W, T, matrix, faces, uv, has_uv, inside):
+    """:func:`decal_geometry` from arrays only (no Blender data: a background job computes it), with
+    the decal's faces' indices (P,) into the target in place of their shading. ``W`` (M, 3) world
+    positions, ``T`` (T, 3) triangles, ``matrix`` (4, 4) the target's world matrix, ``faces``: (first
+    corner (P,), vertex of each corner (L,)) of the target's faces. None when no face is whole."""
+    start, lv = np.asarray(faces[0], np.int64), np.asarray(faces[1], np.int64)
+    total = face_sizes(start, len(lv))
     faces = faces_under(start, total, lv, has_uv)
     if len(faces) == 0:
         return None
@@ -100,15 +133,13 @@ def decal_geometry(geom, me, uv, has_uv, inside):
     nxt = np.arange(len(loops)) + 1
     ends = np.cumsum(sizes) - 1
     nxt[ends] = first[ends]
-    W = geom.vertices
     mean_edge = float(np.linalg.norm(W[corner_v] - W[corner_v[nxt]], axis=1).mean())
     offset = OFFSET_FRACTION * mean_edge
     # the triangles around the decal's vertices are all their normals are made of
-    T = geom.triangles
     near = np.zeros(len(W), bool)
     near[used] = True
     lifted = W[used] + offset * vertex_normals(W, T[near[T].any(1)])[used]
-    m = np.array(geom.obj.matrix_world, dtype=np.float64)
+    m = np.asarray(matrix, np.float64)
     local = (lifted - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
     return (
         local,
@@ -117,7 +148,7 @@ def decal_geometry(geom, me, uv, has_uv, inside):
         np.asarray(uv, np.float64)[corner_v],
         used,
         np.asarray(inside, bool)[used],
-        smooth[faces],
+        faces,
         offset,
     )
 
@@ -213,15 +244,19 @@ def _object_name(owner, k):
     return f"{owner.name}{names.HELPER_SUFFIX}{KIND}" + (f".{k}" if k else "")
 
 
-def build(context, owner, geom, k, uv, has_uv, inside, image, sides):
+def build(context, owner, geom, k, uv, has_uv, inside, image, sides, ready=None):
     """Make or update the mesh decal object of ``owner``'s decal ``k`` (see the module docstring).
     ``geom``: the target's ``meshdata.Geometry`` the coordinates were computed on; ``uv`` (M, 2),
-    ``has_uv``, ``inside`` (M,) per target vertex; ``sides``: the decal's corners (4 for a rectangle).
+    ``has_uv``, ``inside`` (M,) per target vertex; ``sides``: the decal's corners (4 for a rectangle);
+    ``ready``: the decal's :func:`decal_arrays` computed beforehand (``.mesh``), or None.
     Returns (object, notes)."""
     notes = []
-    data = decal_geometry(geom, owner.data, uv, has_uv, inside)
+    if ready is None or ready.mesh is None:
+        data = decal_geometry(geom, owner.data, uv, has_uv, inside)
+    else:
+        data = shaded(ready.mesh, face_smooth(owner.data))
     if data is None:
-        raise UserError("The decal covers no whole face: subdivide or make it larger; nothing was written")
+        raise UserError(NO_WHOLE_FACE)
     ob = find(owner, k)
     if ob is not None and (ob.type != "MESH" or not ownership.created_by_us(ob.data)):
         ob = None  # a user's mesh in our object: never refilled; the object is made again

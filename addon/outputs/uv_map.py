@@ -27,13 +27,22 @@ def spread_neighbours(uv, known, edges):
     return uv
 
 
-def write_owned_uv(me, name: str, uv: np.ndarray, set_active: bool, *also: str) -> list:
+def per_corner(uv: np.ndarray, corner_verts: np.ndarray) -> np.ndarray:
+    """(L, 2) float32 the per-vertex texture coordinates ``uv`` (V, 2) at each face corner, whose
+    vertices are ``corner_verts`` (L,): what a UV map holds, in its own precision."""
+    return np.asarray(uv, np.float32)[corner_verts]
+
+
+def write_owned_uv(me, name: str, uv: np.ndarray, set_active: bool, *also: str, corner_uv=None) -> list:
     """Write the per-vertex texture coordinates ``uv`` (V, 2) as the UV map ``name`` of ``me`` (claimed
     before), recording it and the layers ``also`` written with it as ours; make it the active UV map
-    when ``set_active``. Returns the notes for the operator's report."""
+    when ``set_active``. ``corner_uv``: :func:`per_corner` of ``uv`` computed beforehand, or None.
+    Returns the notes for the operator's report."""
     ownership.record(me, name, *also)
     # gathered per face corner in the layer's own precision (a large mesh has several corners per vertex)
-    layer = meshdata.write_uv_map(me, name, np.asarray(uv, np.float32)[meshdata.loop_vertices(me)])
+    if corner_uv is None:
+        corner_uv = per_corner(uv, meshdata.loop_vertices(me))
+    layer = meshdata.write_uv_map(me, name, corner_uv)
     if not set_active:
         return []
     prev = ownership.activate_uv(me, layer)

@@ -98,10 +98,11 @@ def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_t
         assert U.settle() > 0 and U.stats["exact_jobs"] == jobs0  # not resting yet: still the preview
         assert P.state_text(ob, 0).startswith("Preview")
         U.RESTING_S = 0.0
-        reused = B.ext("addon.ops.placing").stats["reused"]
+        placed, writes = B.ext("addon.ops.placing").stats["placed"], U.stats["exact_writes"]
         _settle(U)
-        # the write on the main thread found the job's placement instead of computing it again
-        assert B.ext("addon.ops.placing").stats["reused"] == reused + 1
+        # placed once, in the job; the main thread wrote the job's arrays (no placement of its own)
+        assert B.ext("addon.ops.placing").stats["placed"] == placed + 1
+        assert U.stats["exact_writes"] == writes + 1
         assert U.stats["exact_jobs"] == jobs0 + 1  # computed off the main thread, then written
         assert P.state_text(ob, 0) == "Exact"
         uv2, in2, rec2 = _uv(B, ob)
