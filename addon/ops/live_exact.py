@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import arguments, coords, geometry_cache
 from ..errors import UserError
-from ..outputs import decal_arrays
+from ..outputs import decal_arrays, decal_preview, decal_records
 from . import place_decal
 
 
@@ -106,3 +106,12 @@ def write(context, kw, done) -> bool:
     )
     place_decal.remember_placed(geom, placed[0], placed[1])
     return True
+
+
+def keep_for_preview(obj, k, done) -> None:
+    """After :func:`write`: decal ``k`` of ``obj``'s next preview starts from the job's arrays instead
+    of reading its UV map back (a material layer)."""
+    ready = done["ready"]
+    if ready is not None and ready.seen is not None:
+        rec = decal_records.decal_record(obj.data, k)
+        decal_preview.keep_written(obj, k, rec, ready.corner_uv, *ready.seen)

@@ -113,6 +113,7 @@ def write_exact(context, e, done, workers) -> None:
     kw = follow_arguments(e, workers)
     if live_exact.write(context, kw, done):
         _followed(e, kw["obj"], int(kw["decal"]))
+        live_exact.keep_for_preview(kw["obj"], int(kw["decal"]), done)
         stats["exact_writes"] += 1
     else:
         follow(context, e, workers)

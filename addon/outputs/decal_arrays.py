@@ -23,13 +23,16 @@ class ReadyArrays:
     float64 and ``has_uv`` (V,) bool per vertex (:func:`.decal_edge.decal_uvs`); for a material layer
     ``corner_uv`` (L, 2) float32, the UV map per face corner; for a mesh decal ``mesh``, its
     :func:`.mesh_decal.decal_arrays`, and ``checksum``, the mesh's :func:`.mesh_decal.mesh_checksum`
-    (None: computed when written). None where the output has none."""
+    (None: computed when written). None where the output has none. ``seen``: what a preview of a
+    material layer starts from (:func:`.decal_preview.keep_written`): its face corners with decal UVs
+    (K,), and the world positions (N, 3) and UVs (N, 2) of its inside vertices."""
 
     uv: np.ndarray
     has_uv: np.ndarray
     corner_uv: np.ndarray | None = None
     mesh: tuple | None = None
     checksum: str | None = None
+    seen: tuple | None = None
 
 
 def prepare(geom, res, flip: bool, as_mesh: bool, matrix) -> ReadyArrays:
@@ -41,7 +44,11 @@ def prepare(geom, res, flip: bool, as_mesh: bool, matrix) -> ReadyArrays:
         geom.n_verts, geom.edges, res.vertices, res.weights, res.ring.vertices, res.ring.weights, flip=flip
     )
     if not as_mesh:
-        return ReadyArrays(uv, has_uv, corner_uv=uv_map.per_corner(uv, geom.corner_verts))
+        corner_uv = uv_map.per_corner(uv, geom.corner_verts)
+        idx = np.unique(np.asarray(res.vertices, np.int64))
+        inside = (geom.vertices[idx], np.asarray(uv, np.float32)[idx].astype(np.float64))
+        seen = (np.flatnonzero(has_uv[geom.corner_verts]), inside)
+        return ReadyArrays(uv, has_uv, corner_uv=corner_uv, seen=seen)
     inside = np.zeros(geom.n_verts, bool)
     inside[res.vertices] = True
     faces = (geom.face_starts, geom.corner_verts)

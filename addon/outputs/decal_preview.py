@@ -18,6 +18,7 @@ from . import decal_handle, mesh_decal
 #: on the handle: its world matrix when the preview was last drawn (absent or empty: the decal is exact)
 PREVIEW_PROP = "surface_coords_preview"
 _EXACT = {}  # (owner object pointer, decal number) -> the exact decal's loop UVs, loop mask and affine fit
+stats = {"read_back": 0}  # how often a preview read the exact decal's UV map back from the mesh
 
 
 def forget(owner=None, k=None) -> None:
@@ -88,6 +89,7 @@ def _capture(owner, k, rec):
         return None
     loops = np.empty(len(me.loops) * 2, np.float32)
     layer.uv.foreach_get("vector", loops)
+    stats["read_back"] += 1
     loops = loops.reshape(-1, 2)
     lv = meshdata.loop_vertices(me)
     n = len(me.vertices)
@@ -100,19 +102,36 @@ def _capture(owner, k, rec):
     per_vertex = np.zeros((n, 2))
     per_vertex[lv[moved]] = loops[moved]  # the inside vertices are among the decal's
     idx = np.flatnonzero(inside)
-    fit = fit_map(_world(ob, idx), per_vertex[idx], *axes(rec))
+    return _keep(key, same, me, uv_name, loops, moved, (_world(ob, idx), per_vertex[idx]), rec)
+
+
+def _keep(key, same, me, uv_name, loops, moved, inside, rec):
+    """Keep the exact decal's ``loops`` (L, 2) float32 UV map of ``me``, ``moved`` its face corners
+    with decal UVs, ``inside``: (world positions (N, 3), UVs (N, 2)) of its inside vertices."""
     got = {
         "loops": loops,
-        "work": loops.copy(),
         "moved": moved,
         "exact": loops[moved].astype(np.float64),
-        "fit": fit,
+        "fit": fit_map(*inside, *axes(rec)),
         "same": same,
         "mesh": me,
         "uv": uv_name,
     }
     _EXACT[key] = got
     return got
+
+
+def keep_written(owner, k, rec, loops, moved, inside) -> None:
+    """Keep what decal ``k`` of ``owner`` (a material layer, its record ``rec``) was just written with,
+    so that its next preview need not read it back: ``loops`` (L, 2) float32 its UV map as written,
+    ``moved`` (K,) the face corners with decal UVs, ``inside``: (world positions (N, 3), UVs (N, 2))
+    of its inside vertices. A mesh decal's own small mesh is read back instead."""
+    where = target(owner, k, rec)
+    if where is None or where[0] is not owner:
+        return
+    me = owner.data
+    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)
+    _keep((owner.as_pointer(), int(k)), same, me, where[1], loops, moved, inside, rec)
 
 
 def _bool_attr(me, name, n):
@@ -149,6 +168,8 @@ def show(owner, k, rec, matrix) -> bool:
     got = _capture(owner, k, rec)
     if got is None:
         return False
+    if "work" not in got:  # the map the previews are drawn in (the rest of it stays as written)
+        got["work"] = got["loops"].copy()
     work = got["work"]
     work[got["moved"]] = moved_uv(got["exact"], got["fit"], *transform_of(rec, matrix))
     meshdata.write_uv_map(got["mesh"], got["uv"], work)

@@ -274,3 +274,49 @@ def test_a_save_while_the_exact_job_runs_writes_its_decal_first():
         assert U.settle() is None  # nothing left for the timer
     finally:
         U.LIVE_LIMIT, U.RESTING_S = limit, rest
+
+
+@in_blender
+def test_the_first_preview_after_an_exact_update_is_the_one_drawn_from_the_uvs_read_back():
+    """A material layer's first preview after the live exact update starts from the job's arrays
+    instead of reading the UV map back: what it keeps is the map as written (bit for bit), and its
+    preview is the one drawn from the map read back."""
+    import bpy
+    import mathutils
+    import numpy as np
+    import sc_blender as B
+
+    U = B.ext("addon.ops.update_decals")
+    H = B.ext("addon.outputs.decal_handle")
+    P = B.ext("addon.outputs.decal_preview")
+    limit, rest = U.LIVE_LIMIT, U.RESTING_S
+    try:
+        U.LIVE_LIMIT, U.RESTING_S = 10, 0.0
+        B.reset_scene()
+        ob = _sheet(B, "Live")
+        _place(bpy, "MATERIAL")
+        (e,) = H.handles(ob)
+        e.matrix_world = mathutils.Matrix(_moved_matrix(e).tolist())
+        bpy.context.view_layer.update()
+        writes = U.stats["exact_writes"]
+        _settle(U)
+        assert U.stats["exact_writes"] == writes + 1
+        rec = ob.data["surface_coords_placement"].to_dict()
+        written = _written(B, ob)["uv"]
+        m = np.array(e.matrix_world)
+        m[:3, 3] += (0.03, -0.02, 0.0)
+        e.matrix_world = mathutils.Matrix(m.tolist())
+        read_back = P.stats["read_back"]
+        bpy.context.view_layer.update()  # the first preview, from what the write kept
+        assert P.state_text(ob, 0).startswith("Preview")
+        assert P.stats["read_back"] == read_back, "the first preview read the UV map back"
+        kept = _written(B, ob)["uv"]
+        P.restore(ob, 0, rec)  # puts back the exact UVs it kept: the map as written
+        np.testing.assert_array_equal(_written(B, ob)["uv"], written)
+        P.show(ob, 0, rec, np.array(e.matrix_world))  # read back from the map this time
+        assert P.stats["read_back"] == read_back + 1
+        np.testing.assert_allclose(_written(B, ob)["uv"], kept, atol=1e-6)
+        assert not np.array_equal(kept, written), "the preview did not move the decal"
+        U.make_exact()
+    finally:
+        U.LIVE_LIMIT, U.RESTING_S = limit, rest
