@@ -76,8 +76,8 @@ ADDON += [
         [
             (
                 "addon/ops/update_decals.py",
-                '        follow(bpy.context, e, got["workers"])  # the job\'s placement',
-                "        pass  # no follow: the job's placement",
+                '        write_exact(bpy.context, e, got["job"].result, got["workers"])\n',
+                "        pass\n",
             )
         ],
         [_LIVE_REST],
@@ -124,7 +124,13 @@ ADDON += [
     ),
     (
         "live handle: the preview's buffer is the exact UVs themselves (a failed update cannot restore them)",
-        [("addon/outputs/decal_preview.py", '        "work": loops.copy(),\n', '        "work": loops,\n')],
+        [
+            (
+                "addon/outputs/decal_preview.py",
+                '        got["work"] = got["loops"].copy()\n',
+                '        got["work"] = got["loops"]\n',
+            )
+        ],
         [_ONLY_DECAL],
     ),
     (
@@ -132,8 +138,8 @@ ADDON += [
         [
             (
                 "addon/outputs/decal_preview.py",
-                '        "work": loops.copy(),\n',
-                '        "work": np.zeros_like(loops),\n',
+                '        got["work"] = got["loops"].copy()\n',
+                '        got["work"] = np.zeros_like(got["loops"])\n',
             )
         ],
         [_ONLY_DECAL],
@@ -159,10 +165,72 @@ ADDON += [
         [
             (
                 "addon/outputs/decal_preview.py",
-                '    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)\n',
-                '    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), 0)\n',
+                '    return (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)\n',
+                '    return (tuple(rec.get("corner_xyz", ())), len(me.loops), 0)\n',
             )
         ],
         [f"{SIZE}::test_a_preview_is_drawn_on_the_mesh_the_object_shows_now"],
+    ),
+]
+
+WRITE = "tests/addon/test_addon_live_write.py"
+_SAME = f"{WRITE}::test_the_live_exact_update_writes_bit_for_bit_what_place_decal_writes"
+
+ADDON += [
+    (
+        "live exact write: the job's arrays written on a mesh edited while it ran",
+        [
+            (
+                "addon/ops/live_exact.py",
+                "    if not geometry_cache.is_current(obj, geom):\n        return False\n",
+                "",
+            )
+        ],
+        [f"{WRITE}::test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh"],
+    ),
+    (
+        "live exact write: the UV map written without the ring of spread neighbours (stale there)",
+        [
+            (
+                "addon/outputs/decal_arrays.py",
+                "        corner_uv = uv_map.per_corner(uv, geom.corner_verts)\n",
+                "        corner_uv = uv_map.per_corner(np.where(has_uv[:, None], uv, -1), geom.corner_verts)"
+                "\n",
+            )
+        ],
+        [f"{_SAME}[MATERIAL]"],
+    ),
+    (
+        "live exact write: the mesh checksum taken of the world positions, not the mesh's own",
+        [
+            (
+                "addon/outputs/decal_arrays.py",
+                "meshdata.checksum(geom.local.astype(np.float32), geom.corner_verts)",
+                "meshdata.checksum(geom.vertices.astype(np.float32), geom.corner_verts)",
+            )
+        ],
+        [f"{_SAME}[MESH]"],
+    ),
+    (
+        "live exact write: a mesh decal's faces all shaded smooth (the shading not read at the write)",
+        [
+            (
+                "addon/outputs/mesh_decal.py",
+                "        data = shaded(ready.mesh, face_smooth(owner.data))\n",
+                "        data = shaded(ready.mesh, np.ones(len(owner.data.polygons), bool))\n",
+            )
+        ],
+        [f"{_SAME}[MESH]"],
+    ),
+    (
+        "live exact write: the first preview after it moves the vertices' indices, not the face corners'",
+        [
+            (
+                "addon/outputs/decal_arrays.py",
+                "        seen = (np.flatnonzero(has_uv[geom.corner_verts]), inside)\n",
+                "        seen = (np.flatnonzero(has_uv), inside)\n",
+            )
+        ],
+        [f"{WRITE}::test_the_first_preview_after_an_exact_update_is_the_one_drawn_from_the_uvs_read_back"],
     ),
 ]

@@ -70,6 +70,12 @@ def target(owner, k, rec):
     return owner, rec["uv"], rec["mask"], rec["has_uv"]
 
 
+def _same_key(rec, me) -> tuple:
+    """What the kept exact UVs hold for: the same exact decal on the same mesh (placed again, the mesh
+    edited, or another object at the same address after a deletion: captured again)."""
+    return (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)
+
+
 def _capture(owner, k, rec):
     where = target(owner, k, rec)
     if where is None:
@@ -78,9 +84,7 @@ def _capture(owner, k, rec):
     me = ob.data
     key = (owner.as_pointer(), int(k))
     got = _EXACT.get(key)
-    # the same exact decal on the same mesh (placed again, the mesh edited, or another object at the
-    # same address after a deletion: captured again)
-    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)
+    same = _same_key(rec, me)
     if got is not None and got["same"] == same:
         got["mesh"] = me  # the same mesh; its Python wrapper may be a new one
         return got
@@ -130,8 +134,7 @@ def keep_written(owner, k, rec, loops, moved, inside) -> None:
     if where is None or where[0] is not owner:
         return
     me = owner.data
-    same = (tuple(rec.get("corner_xyz", ())), len(me.loops), me.session_uid)
-    _keep((owner.as_pointer(), int(k)), same, me, where[1], loops, moved, inside, rec)
+    _keep((owner.as_pointer(), int(k)), _same_key(rec, me), me, where[1], loops, moved, inside, rec)
 
 
 def _bool_attr(me, name, n):
