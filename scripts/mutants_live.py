@@ -76,8 +76,8 @@ ADDON += [
         [
             (
                 "addon/ops/update_decals.py",
-                '        write_exact(bpy.context, e, got["job"].result, got["workers"])\n',
-                "        pass\n",
+                '        if write_exact(bpy.context, e, got["job"].result, got["workers"]):\n',
+                "        if False:\n",
             )
         ],
         [_LIVE_REST],
@@ -182,11 +182,13 @@ ADDON += [
         [
             (
                 "addon/ops/live_exact.py",
-                "    if not geometry_cache.is_current(obj, geom):\n        return False\n",
-                "",
+                'done["asked"] != _asked(kw) or not geometry_cache.is_current(obj, geom):\n',
+                'done["asked"] != _asked(kw):\n',
             )
         ],
-        [f"{WRITE}::test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh"],
+        [
+            f"{WRITE}::test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh_from_a_new_job"
+        ],
     ),
     (
         "live exact write: the UV map written without the ring of spread neighbours (stale there)",

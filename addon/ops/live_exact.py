@@ -82,16 +82,18 @@ def start(context, kw):
     return work
 
 
-def write(context, kw, done) -> bool:
+def write(context, kw, done) -> str:
     """Write the decal a :func:`start` job placed (its result ``done``) with Place Decal's writers and
-    the job's arrays, for Place Decal's arguments ``kw`` as they are now; False, nothing written, when
-    the job's arrays do not fit any more (the caller places it again). Raises as Place Decal does
-    (a user's layer of one of our names), nothing written."""
+    the job's arrays, for Place Decal's arguments ``kw`` as they are now. Returns "written"; "again",
+    nothing written, when the mesh or the decal changed while the job ran (its result is another
+    mesh's: to compute again); "direct", nothing written, when the job has no arrays for this mesh
+    or it is in Edit Mode (for Place Decal itself to write). Raises as Place Decal does (a user's
+    layer of one of our names), nothing written."""
     obj, geom, ready = kw["obj"], done["geom"], done["ready"]
-    if ready is None or obj.mode != "OBJECT" or done["asked"] != _asked(kw):
-        return False
-    if not geometry_cache.is_current(obj, geom):
-        return False
+    if ready is None or obj.mode != "OBJECT":
+        return "direct"
+    if done["asked"] != _asked(kw) or not geometry_cache.is_current(obj, geom):
+        return "again"
     as_mesh = kw.get("output") == "MESH"
     k = place_decal.claim_decal(obj, kw["decal"], as_mesh)
     image = kw["image"]
@@ -105,7 +107,7 @@ def write(context, kw, done) -> bool:
         context, obj, geom, k, placed, record, uvs, image, kw["set_active"], kw["rebuild_material"], ready
     )
     place_decal.remember_placed(geom, placed[0], placed[1])
-    return True
+    return "written"
 
 
 def keep_for_preview(obj, k, done) -> None:

@@ -106,17 +106,23 @@ def exact_work(context, e, workers):
     return live_exact.start(context, follow_arguments(e, workers))
 
 
-def write_exact(context, e, done, workers) -> None:
+def write_exact(context, e, done, workers) -> bool:
     """Write the decal of handle ``e`` that a job of :func:`exact_work` placed (its result ``done``):
     its arrays copied in when the mesh is still the one it worked on (:func:`.live_exact.write`),
-    else Place Decal's whole write (which finds the job's placement in its cache when it fits)."""
+    else Place Decal's whole write (which finds the job's placement in its cache when it fits).
+    False, nothing written, when the mesh or the decal changed while the job ran: the handle still
+    waits for its exact decal (the next rest computes it on the mesh as it is)."""
     kw = follow_arguments(e, workers)
-    if live_exact.write(context, kw, done):
+    how = live_exact.write(context, kw, done)
+    if how == "again":
+        return False
+    if how == "written":
         _followed(e, kw["obj"], int(kw["decal"]))
         live_exact.keep_for_preview(kw["obj"], int(kw["decal"]), done)
         stats["exact_writes"] += 1
     else:
         follow(context, e, workers)
+    return True
 
 
 def stale_mesh_decals() -> list:
@@ -261,8 +267,8 @@ def exact_job():
 
 
 def _finish(got) -> None:
-    """Write the exact decal of a finished job, unless its handle moved meanwhile (the next rest
-    computes it again)."""
+    """Write the exact decal of a finished job, unless its handle moved or its mesh changed meanwhile
+    (the next rest computes it again)."""
     e = got["handle"]
     try:
         if decal_handle.owner_of(e) is None or not np.allclose(_matrix_list(e), got["matrix"], atol=1e-6):
@@ -273,8 +279,8 @@ def _finish(got) -> None:
     try:
         if got["job"].error is not None:
             raise got["job"].error
-        write_exact(bpy.context, e, got["job"].result, got["workers"])
-        _undo_push()
+        if write_exact(bpy.context, e, got["job"].result, got["workers"]):
+            _undo_push()
     except Exception as ex:
         _failed(e, ex)
     finally:

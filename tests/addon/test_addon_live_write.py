@@ -208,7 +208,7 @@ def test_the_live_exact_update_writes_bit_for_bit_what_place_decal_writes(output
 
 
 @in_blender
-def test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh():
+def test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh_from_a_new_job():
     import bpy
     import mathutils
     import numpy as np
@@ -232,7 +232,10 @@ def test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mes
         assert U.exact_job() is not None
         U.exact_job().wait(120.0)
         _lift(ob)  # edited before the job's result is written
+        jobs, writes = U.stats["exact_jobs"], U.stats["exact_writes"]
         _settle(U)
+        # the first job's result was another mesh's: a second job placed it on the mesh as it is
+        assert (U.stats["exact_jobs"], U.stats["exact_writes"]) == (jobs + 1, writes + 1)
         _assert_same_writes(_written(B, ob), want)
     finally:
         U.LIVE_LIMIT, U.RESTING_S = limit, rest
