@@ -235,4 +235,15 @@ ADDON += [
         ],
         [f"{WRITE}::test_the_first_preview_after_an_exact_update_is_the_one_drawn_from_the_uvs_read_back"],
     ),
+    (
+        "mesh decal: a new decal mesh's flat faces left smooth (the shading attribute never made)",
+        [
+            (
+                "addon/outputs/mesh_decal.py",
+                "    if sharp is None and smooth.all():\n",
+                "    if sharp is None:\n",
+            )
+        ],
+        [f"{SIZE}::test_a_mesh_decal_keeps_the_shading_of_the_faces_it_is_cut_from"],
+    ),
 ]

@@ -157,12 +157,12 @@ def _fill_mesh(dm, data):
     local, corner_v, sizes, corner_uv, used, inside, smooth, _ = data
     dm.clear_geometry()
     dm.vertices.add(len(local))
-    dm.vertices.foreach_set("co", local.astype(np.float32).ravel())
+    _fill(dm, "position", "vector", local.astype(np.float32).ravel(), dm.vertices, "co")
     dm.loops.add(len(corner_v))
-    dm.loops.foreach_set("vertex_index", corner_v.astype(np.int32))
+    _fill(dm, ".corner_vert", "value", corner_v.astype(np.int32), dm.loops, "vertex_index")
     dm.polygons.add(len(sizes))
     dm.polygons.foreach_set("loop_start", (np.cumsum(sizes) - sizes).astype(np.int32))
-    dm.polygons.foreach_set("use_smooth", smooth)
+    _fill_shading(dm, smooth)
     dm.update(calc_edges=True)
     layer = dm.uv_layers.new(name=UV_NAME, do_init=False)
     layer.uv.foreach_set("vector", corner_uv.astype(np.float32).ravel())
@@ -171,6 +171,31 @@ def _fill_mesh(dm, data):
     mask = dm.attributes.new(INSIDE_ATTR, "BOOLEAN", "POINT")
     mask.data.foreach_set("value", inside)
     dm.validate()
+
+
+def _fill(me, name, key, values, items, prop) -> None:
+    """Set the mesh's own array ``name`` to ``values`` in one bulk copy of its attribute (``key``: its
+    value's name) where the build has it, else per item (``items``' ``prop``): the same data."""
+    a = me.attributes.get(name)
+    if a is not None and len(a.data) == len(items):
+        a.data.foreach_set(key, values)
+    else:
+        items.foreach_set(prop, values)
+
+
+def _fill_shading(me, smooth) -> None:
+    """Shade the faces smooth where ``smooth`` (P,) says: the "sharp_face" attribute in one bulk copy
+    (none: every face smooth, as Blender reads it), else per face."""
+    smooth = np.asarray(smooth, bool)
+    sharp = me.attributes.get("sharp_face")
+    if sharp is None and smooth.all():
+        return
+    if sharp is None:
+        sharp = me.attributes.new("sharp_face", "BOOLEAN", "FACE")
+    if sharp.domain == "FACE" and sharp.data_type == "BOOLEAN" and len(sharp.data) == len(smooth):
+        sharp.data.foreach_set("value", ~smooth)
+    else:
+        me.polygons.foreach_set("use_smooth", smooth)
 
 
 def build_material(mat, image, sides):
