@@ -81,3 +81,18 @@ def is_current(obj, geom) -> bool:
     key = _key(obj)
     got = _KEPT.get(obj.as_pointer())
     return key is not None and got is not None and got[1] is geom and _same(got[0], key)
+
+
+def kept(obj):
+    """The geometry kept for ``obj`` checked only cheaply (its counts, world matrix, no shape keys or
+    modifiers shown), or None: for a caller that checks it with :func:`is_current` before anything
+    computed from it is written (and :func:`forget` s it when it was not)."""
+    got = _KEPT.get(obj.as_pointer())
+    me = obj.data
+    if got is None or me.shape_keys is not None or any(m.show_viewport for m in obj.modifiers):
+        return None
+    counts = np.array([len(me.vertices), len(me.loops), len(me.edges), len(me.polygons)])
+    if not _same(got[0][-2:], (counts, np.array(obj.matrix_world, np.float64))):
+        return None
+    got[1].obj = obj
+    return got[1]

@@ -182,12 +182,12 @@ ADDON += [
         [
             (
                 "addon/ops/live_exact.py",
-                'done["asked"] != _asked(kw) or not geometry_cache.is_current(obj, geom):\n',
-                'done["asked"] != _asked(kw):\n',
+                '    if done["asked"] != _asked(kw) or stale(obj, geom):\n',
+                '    if done["asked"] != _asked(kw):\n',
             )
         ],
         [
-            f"{WRITE}::test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh_from_a_new_job"
+            f"{WRITE}::test_a_mesh_edited_before_the_exact_update_gets_the_decal_of_the_edited_mesh_from_a_new_job"
         ],
     ),
     (

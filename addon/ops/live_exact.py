@@ -40,10 +40,14 @@ def _asked(kw) -> tuple:
 def start(context, kw):
     """``work(progress)`` for a background job that places decal ``kw["decal"]`` of ``kw["obj"]`` as
     :func:`.place_decal.apply` would with the arguments ``kw``, and prepares its write (the result
-    :func:`write` takes). The geometry, its edges and faces are read here, on the main thread."""
+    :func:`write` takes), as ``work.geom`` the geometry it works on. The geometry, its edges and
+    faces are read here, on the main thread."""
     obj = kw["obj"]
     as_mesh = kw.get("output") == "MESH"
-    geom, on_base = place_decal.read_geometry(context, obj, as_mesh)
+    # the kept geometry is checked in full before the job's result is written (not twice)
+    geom, on_base = geometry_cache.kept(obj), False
+    if geom is None:
+        geom, on_base = place_decal.read_geometry(context, obj, as_mesh)
     shot = place_decal.checked_shot(
         kw["shape"],
         kw["width"],
@@ -79,7 +83,17 @@ def start(context, kw):
             "asked": asked,
         }
 
+    work.geom = geom
     return work
+
+
+def stale(obj, geom) -> bool:
+    """Whether a job's geometry ``geom`` is no longer ``obj``'s mesh as it is (then it is forgotten:
+    the next job reads it again); a job that failed on it is computed again instead of reported."""
+    if obj is not None and geometry_cache.is_current(obj, geom):
+        return False
+    geometry_cache.forget()
+    return True
 
 
 def write(context, kw, done) -> str:
@@ -92,7 +106,7 @@ def write(context, kw, done) -> str:
     obj, geom, ready = kw["obj"], done["geom"], done["ready"]
     if ready is None or obj.mode != "OBJECT":
         return "direct"
-    if done["asked"] != _asked(kw) or not geometry_cache.is_current(obj, geom):
+    if done["asked"] != _asked(kw) or stale(obj, geom):
         return "again"
     as_mesh = kw.get("output") == "MESH"
     k = place_decal.claim_decal(obj, kw["decal"], as_mesh)

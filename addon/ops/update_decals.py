@@ -255,7 +255,13 @@ def settle():
     except Exception as ex:  # the exact decal cannot be placed there: the decal stays as it was
         _failed(e, ex)
         return 0.0
-    _live["job"] = {"job": jobs.Job(work).start(), "handle": e, "matrix": _matrix_list(e), "workers": workers}
+    _live["job"] = {
+        "job": jobs.Job(work).start(),
+        "handle": e,
+        "matrix": _matrix_list(e),
+        "workers": workers,
+        "geom": work.geom,
+    }
     stats["exact_jobs"] += 1
     return 0.05
 
@@ -278,6 +284,8 @@ def _finish(got) -> None:
     _state["busy"] = True
     try:
         if got["job"].error is not None:
+            if live_exact.stale(decal_handle.owner_of(e), got["geom"]):
+                return  # failed on a mesh edited since: the next rest computes it again
             raise got["job"].error
         if write_exact(bpy.context, e, got["job"].result, got["workers"]):
             _undo_push()

@@ -207,8 +207,12 @@ def test_the_live_exact_update_writes_bit_for_bit_what_place_decal_writes(output
         U.LIVE_LIMIT, U.RESTING_S = limit, rest
 
 
+@pytest.mark.parametrize("when", ["before the rest", "while the job runs"])
 @in_blender
-def test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mesh_from_a_new_job():
+def test_a_mesh_edited_before_the_exact_update_gets_the_decal_of_the_edited_mesh_from_a_new_job(when):
+    """The job starts from the kept geometry, checked in full only before its result is written: a
+    mesh edited before the rest (the kept geometry is stale) or while the job runs gets its exact
+    decal from a second job, on the mesh as it is."""
     import bpy
     import mathutils
     import numpy as np
@@ -227,15 +231,19 @@ def test_a_mesh_edited_while_the_exact_job_runs_gets_the_decal_of_the_edited_mes
         bpy.context.view_layer.update()
         want = _fresh(B, U, "Fresh", "MESH", np.array(e.matrix_world), edit=_lift)[0]
         B.ext("addon.ops.placing").clear_cache()
+        B.ext("addon.geometry_cache").read(ob)  # kept as Place Decal left it
+        if when == "before the rest":
+            _lift(ob)  # the kept geometry is stale now (the same counts)
         U.RESTING_S = 0.0
-        U.settle()  # starts the job on the mesh as it is
+        jobs, writes = U.stats["exact_jobs"], U.stats["exact_writes"]
+        U.settle()  # starts the job on the kept geometry
         assert U.exact_job() is not None
         U.exact_job().wait(120.0)
-        _lift(ob)  # edited before the job's result is written
-        jobs, writes = U.stats["exact_jobs"], U.stats["exact_writes"]
+        if when == "while the job runs":
+            _lift(ob)  # edited before the job's result is written
         _settle(U)
         # the first job's result was another mesh's: a second job placed it on the mesh as it is
-        assert (U.stats["exact_jobs"], U.stats["exact_writes"]) == (jobs + 1, writes + 1)
+        assert (U.stats["exact_jobs"], U.stats["exact_writes"]) == (jobs + 2, writes + 1)
         _assert_same_writes(_written(B, ob), want)
     finally:
         U.LIVE_LIMIT, U.RESTING_S = limit, rest
