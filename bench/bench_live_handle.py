@@ -139,6 +139,11 @@ def main(argv=None):
             )
             # the next decal starts clean: this one's handle and layers stay, its moves are done
             k += 1
+    print(
+        f"\nExact jobs run: {U.stats['exact_jobs']}; written from the job's arrays: "
+        f"{U.stats['exact_writes']} "
+        "(a job whose mesh changed meanwhile is run again; the rest are Place Decal's own write)."
+    )
     print()
 
 
