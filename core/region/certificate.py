@@ -13,6 +13,7 @@ import numpy as np
 
 from ..mesh.tables import Region, face_edges
 from .local import LocalDistances
+from .sections import Surface, section_bound
 
 
 def paths_stay_inside(local: LocalDistances, read: np.ndarray, full_valence: np.ndarray) -> bool:
@@ -130,9 +131,17 @@ def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
     return rim_shortfall(c, X, d) == 0.0
 
 
-def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
+def rim_shortfall(
+    c: CornerRegion, X: np.ndarray, d: np.ndarray, surface: Surface | None = None
+) -> np.ndarray:
     """(q,) by how much (length unit) ``d`` at ``X`` exceeds the rim bound of
-    :func:`rim_certified`: 0 where certified, ``inf`` where ``d`` is unknown."""
+    :func:`rim_certified`: 0 where certified, ``inf`` where ``d`` is unknown.
+
+    With the whole mesh's ``surface``, a pair (p, exit) that the chord |y* - p| does not settle is
+    decided by the section bound (:func:`~core.region.sections.section_bound`): the rest of the
+    path, from y* to p on the surface, is at least that long. y* still serves every point y(t) of
+    the edge: g(t) >= g(t*) + |t - t*|, and the surface distance from y(t) to p is at least the one
+    from y* less |t - t*| (the edge lies on the surface)."""
     short = np.where(np.isfinite(d), 0.0, np.inf)
     idx = np.flatnonzero(np.isfinite(d))
     if len(c.rim_bound) == 0 or len(idx) == 0:
@@ -155,7 +164,13 @@ def rim_shortfall(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
         if not close.any():
             continue
         pi, ei = np.nonzero(close)
-        over = d[idx[sl]][pi] - (lb[ei] + np.sqrt(((X[idx[sl]][pi] - Y[ei]) ** 2).sum(1)))
+        dp = d[idx[sl]][pi]
+        over = dp - (lb[ei] + np.sqrt(((X[idx[sl]][pi] - Y[ei]) ** 2).sum(1)))
         bad = over > 0
+        if surface is not None and bad.any():
+            b = np.flatnonzero(bad)
+            rest = section_bound(surface, Y[ei[b]], X[idx[sl]][pi[b]], dp[b] - lb[ei[b]])
+            over[b] = dp[b] - (lb[ei[b]] + rest)
+            bad = over > 0
         np.maximum.at(short, idx[sl][pi[bad]], over[bad])
     return short

@@ -30,6 +30,7 @@ from .certificate import (
 from .lens import LensGrowth
 from .local import Growth, GrowthInputs, LocalDistances, edge_scale, refuse_multi_fans
 from .rings import RingPool, on_union, ring_regions, whole_piece
+from .sections import Surface
 
 # ---------------------------------------------------------------------- the certified rings
 #: rings to start from per median edge of the polygon's diameter, and at least MIN_RINGS. Off by
@@ -64,6 +65,13 @@ SLACK_POWER = 3
 
 
 MAX_ROUNDS = 6
+
+
+#: the rim certificate bounds the rest of a path leaving the region by the surface's sections
+#: across the chord, not by the chord alone (:mod:`.sections`): on a surface that bends over a
+#: large polygon the chord falls short of the geodesics by more than the rings' margin, and a
+#: corner whose distances were exact would be propagated again on more rings
+SECTIONS = True
 
 
 #: a union of corner regions above this fraction of the mesh's faces is replaced by the corners'
@@ -116,6 +124,8 @@ class CertifiedGrowth(Growth):
         self.whole: bool | None = False
         #: faces of every propagation run so far (retries included)
         self.propagated: list[int] = []
+        #: the whole mesh, for the rim certificate's section bound (None: the chord alone)
+        self.surface: Surface | None = Surface(self.V, self.F) if SECTIONS else None
 
     # --------------------------------------------------------------- distances
     def distances(self) -> LocalDistances | None:
@@ -268,7 +278,7 @@ class CertifiedGrowth(Growth):
         X = R.vertices[read]
         need = np.zeros(len(self.corners))
         for i in range(len(self.corners)):
-            need[i] = rim_shortfall(self.done[i], X, local.dist[read, i]).max(initial=0.0)
+            need[i] = rim_shortfall(self.done[i], X, local.dist[read, i], self.surface).max(initial=0.0)
         fail = need > 0
         if fail.any():
             # about one ring per edge length short (a ring moves the rim about an edge further)
