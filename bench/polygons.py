@@ -116,16 +116,21 @@ def ring_polygon(V: np.ndarray, F: np.ndarray, frac: float, n: int = 8) -> np.nd
     geodesic ring of radius ``frac`` x sqrt(surface area) around the same centre (within half a
     median edge of it), those nearest in angle (in the log map) to n equal steps from angle 0."""
     r = frac * np.sqrt(surface_area(V, F))
-    c = centre_vertex(F)
-    region, src, ct = region_around(V, F, int(c), 1.3 * r)
+    return ring_polygon_at(V, F, centre_vertex(F), r, 2 * np.pi * np.arange(n) / n)
+
+
+def ring_polygon_at(V: np.ndarray, F: np.ndarray, center: int, r: float, angles: np.ndarray) -> np.ndarray:
+    """Corners (k,): of the vertices on the geodesic ring of radius ``r`` (mesh length unit) around
+    vertex ``center`` (within half a median edge of it), those nearest in angle (radians, in the
+    log map) to ``angles`` (k,), increasing: a polygon inscribed in a geodesic circle, so convex."""
+    region, src, ct = region_around(V, F, int(center), 1.3 * r)
     d = GeodesicSolver(region.vertices, region.faces).distances(src, 1.2 * r)
     lm = log_map(ct, TangentFrames(ct, "project"), d, src)
     P = region.vertices[region.faces]
     h = float(np.median(np.linalg.norm(P[:, 0] - P[:, 1], axis=1)))
     ring = np.flatnonzero(np.isfinite(d) & (np.abs(d - r) < 0.5 * h) & np.isfinite(lm).all(1))
     ang = np.arctan2(lm[ring, 1], lm[ring, 0])
-    step = 2 * np.pi * np.arange(n) / n
-    off = np.abs((ang[None] - step[:, None] + np.pi) % (2 * np.pi) - np.pi)
+    off = np.abs((ang[None] - np.asarray(angles)[:, None] + np.pi) % (2 * np.pi) - np.pi)
     return region.to_global[ring[np.argmin(off, axis=1)]]
 
 

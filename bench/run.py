@@ -219,11 +219,11 @@ def regions():
     region method before; still the fallback), all in this run."""
     print("### Certified regions — speed against eight full propagations, region size against the polygon\n")
     print(
-        "| polygon | inside | polygon faces | region faces (largest corner) | region / polygon | rings k "
-        "per corner | retries "
+        "| polygon | edges across | inside | polygon faces | region faces (largest corner) "
+        "| region / polygon | rings k per corner | retries "
         "| ours (s) | lens, before (s) | 8 full propagations (s) | full / ours | target |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     targets = {
         "bunny 0.08·√area octagon": 60,
         "bunny 0.08·√area octagon from ring vertices": 60,
@@ -267,14 +267,16 @@ def regions():
             goals.append(f"no retries: {'met' if retries == 0 else 'MISSED'}")
         goals.append(f"≤ lens: {'met' if ours <= lens else 'MISSED'}")
         print(
-            f"| {label} | {len(pol.inside):,} | {poly_faces:,} | {big:,} | {big / poly_faces:.1f}x | {ks} "
+            f"| {label} | {across:.1f} | {len(pol.inside):,} | {poly_faces:,} | {big:,} "
+            f"| {big / poly_faces:.1f}x | {ks} "
             f"| {retries} | {ours:.3f} "
             f"| {lens:.3f} | {f'{full:.2f}' if full else 'not run (minutes)'} | "
             f"{f'{ratio:.0f}x' if ratio else '—'} "
             f"| {'; '.join(goals)} |"
         )
     print(
-        "\n8 full propagations: measured for the target rows, from 2 of the 8 for the others. Retries: "
+        "\n8 full propagations: measured for the target rows, from 2 of the 8 for the others. Edges across: "
+        "the largest distance between two corners in median edges near the polygon. Retries: "
         f"corner propagations run again after the first round; none wanted on convex polygons more than "
         f"{NO_RETRY_EDGES:g} edges across.\n"
     )
