@@ -132,7 +132,7 @@ def rim_certified(c: CornerRegion, X: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 
 def rim_shortfall(
-    c: CornerRegion, X: np.ndarray, d: np.ndarray, surface: Surface | None = None
+    c: CornerRegion, X: np.ndarray, d: np.ndarray, surface: Surface | None = None, settle_all: bool = False
 ) -> np.ndarray:
     """(q,) by how much (length unit) ``d`` at ``X`` exceeds the rim bound of
     :func:`rim_certified`: 0 where certified, ``inf`` where ``d`` is unknown.
@@ -141,7 +141,9 @@ def rim_shortfall(
     decided by the section bound (:func:`~core.region.sections.section_bound`): the rest of the
     path, from y* to p on the surface, is at least that long. y* still serves every point y(t) of
     the edge: g(t) >= g(t*) + |t - t*|, and the surface distance from y(t) to p is at least the one
-    from y* less |t - t*| (the edge lies on the surface)."""
+    from y* less |t - t*| (the edge lies on the surface). The worst pairs go first, and once one
+    stays short the others keep their chord's shortfall (the corner fails either way; it is an
+    upper bound), unless ``settle_all``."""
     short = np.where(np.isfinite(d), 0.0, np.inf)
     idx = np.flatnonzero(np.isfinite(d))
     if len(c.rim_bound) == 0 or len(idx) == 0:
@@ -151,6 +153,7 @@ def rim_shortfall(
     Xc, Yc = X[idx] - o, Y - o
     y2 = (Yc**2).sum(1)
     step = max(1, (1 << 21) // len(Y))
+    sections = surface
     for s in range(0, len(idx), step):
         sl = slice(s, s + step)
         x = Xc[sl]
@@ -167,10 +170,27 @@ def rim_shortfall(
         dp = d[idx[sl]][pi]
         over = dp - (lb[ei] + np.sqrt(((X[idx[sl]][pi] - Y[ei]) ** 2).sum(1)))
         bad = over > 0
-        if surface is not None and bad.any():
-            b = np.flatnonzero(bad)
-            rest = section_bound(surface, Y[ei[b]], X[idx[sl]][pi[b]], dp[b] - lb[ei[b]])
-            over[b] = dp[b] - (lb[ei[b]] + rest)
+        if sections is not None and bad.any():
+            if not _settle(sections, over, Y[ei], X[idx[sl]][pi], dp - lb[ei], settle_all):
+                sections = None
             bad = over > 0
         np.maximum.at(short, idx[sl][pi[bad]], over[bad])
     return short
+
+
+#: pairs of (read point, exit) the section bound settles at a time
+SECTION_BATCH = 64
+
+
+def _settle(surface: Surface, over: np.ndarray, Y, X, target, settle_all: bool) -> bool:
+    """Lower ``over`` (k,) (in place) by the section bound for the pairs the chord leaves short,
+    worst first, in batches; False once a batch leaves one short (the rest keep their chord's
+    value), unless ``settle_all``."""
+    bad = np.flatnonzero(over > 0)
+    bad = bad[np.argsort(-over[bad], kind="stable")]
+    for s in range(0, len(bad), SECTION_BATCH):
+        b = bad[s : s + SECTION_BATCH]
+        over[b] = target[b] - section_bound(surface, Y[b], X[b], target[b])
+        if not settle_all and (over[b] > 0).any():
+            return False
+    return True

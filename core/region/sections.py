@@ -108,7 +108,8 @@ def section_bound(surface: Surface, Y: np.ndarray, X: np.ndarray, target: np.nda
     if not todo.any():
         return best
     u = D / np.where(c > 0, c, 1.0)[:, None]
-    cap_max = 0.5 * float(target[todo].max())
+    # the bisector's plane needs the widest reach (the other planes' roots are smaller)
+    cap_max = float(reach_for(0.5 * c[todo], 0.5 * c[todo], target[todo] * (1.0 + 1e-8)).max())
     lo = np.minimum(X[todo], Y[todo]).min(0) - cap_max
     hi = np.maximum(X[todo], Y[todo]).max(0) + cap_max
     tri = surface.triangles_in(lo, hi)

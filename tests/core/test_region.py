@@ -199,8 +199,9 @@ def test_a_small_polygon_with_two_outer_rings_starts_from_the_rings_it_reads():
 
 
 def test_certified_growth_refuses_too_few_rings_and_grows():
-    """Started from no ring at all, the growth's own certificate refuses the region where the
-    construction reads, and the final distances are still the whole mesh's."""
+    """Started from no ring at all, the growth's own certificate (section bound included) refuses
+    the region where the construction reads, grows it (the fallback), and the final distances are
+    still the whole mesh's."""
     V, F = _mesh("stanford-bunny.obj")
     corners = polygons.sqrt_area_polygon(V, F, 0.08, "star")
     ref_pol = core.SurfacePolygon(V, F, corners)
@@ -214,6 +215,15 @@ def test_certified_growth_refuses_too_few_rings_and_grows():
     assert (grown.rings >= 2).any()
     both = grown.region.local(ref_pol.inside)
     np.testing.assert_array_equal(grown.region.to_global[both], ref_pol.inside)
+    # the grown regions' distances, certified, are the whole mesh's where they are read
+    assert growth.certify(grown, both)
+    read = one_ring(grown.region.faces, len(grown.region.vertices), both, rings=2)
+    whole, solver = _whole("stanford-bunny.obj", int(corners[0]))
+    rows = whole.local(grown.region.to_global[read])
+    for i, c in enumerate(whole.local(corners)):
+        mine = grown.dist[read, i]
+        ref = solver.distances(int(c), 1.02 * float(mine.max()))[rows]
+        np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12, err_msg=f"corner {i}")
 
 
 def test_lens_fallback_gives_the_same_coordinates():

@@ -80,3 +80,26 @@ def test_convex_polygons_of_16_to_40_edges_read_the_whole_meshs_distances(name, 
             atol=1e-12,
             err_msg=f"{name} polygon {i} ({edges:.1f} edges, {retries} retries)",
         )
+
+
+@pytest.mark.parametrize(
+    "how", [("sqrt_area", 0.10, "octagon"), ("ring", 0.10)], ids=["octagon", "ring-vertices"]
+)
+def test_the_bunnys_large_convex_octagons_propagate_every_corner_once(how):
+    """The bunny's 0.10·√area octagons (32.5 median edges across, built two ways) bend over its back
+    more than the chord between a rim point and a read vertex allows for: the section bound
+    certifies every corner's first region (no retry round), and the distances read are the whole
+    mesh's."""
+    V, F, lab = _mesh("stanford-bunny.obj")
+    corners = polygons.make_corners(V, F, how)
+    pol = core.SurfacePolygon(V, F, corners, workers=1)
+    assert len(pol.propagated) == len(corners), f"rings {pol.local.rings}"
+    R = pol.region
+    read = one_ring(R.faces, len(R.vertices), pol.inside_local, rings=2)
+    whole = extract_region(V, F, index_mask(len(F), np.flatnonzero(lab[F[:, 0]] == lab[corners[0]])))
+    solver = GeodesicSolver(whole.vertices, whole.faces)
+    rows = whole.local(R.to_global[read])
+    for j, c in enumerate(whole.local(corners)):
+        mine = pol.dist[read, j]
+        ref = solver.distances(int(c), 1.02 * float(mine.max()))[rows]
+        np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12, err_msg=f"corner {j}")
