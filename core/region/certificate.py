@@ -178,7 +178,8 @@ def rim_shortfall(
     return short
 
 
-#: pairs of (read point, exit) the section bound settles at a time
+#: most pairs of (read point, exit) the section bound settles at a time (the first batches are
+#: smaller: the worst pair alone first, which decides a failing corner at the cost of one pair)
 SECTION_BATCH = 64
 
 
@@ -188,9 +189,11 @@ def _settle(surface: Surface, over: np.ndarray, Y, X, target, settle_all: bool) 
     value), unless ``settle_all``."""
     bad = np.flatnonzero(over > 0)
     bad = bad[np.argsort(-over[bad], kind="stable")]
-    for s in range(0, len(bad), SECTION_BATCH):
-        b = bad[s : s + SECTION_BATCH]
+    s, size = 0, 1
+    while s < len(bad):
+        b = bad[s : s + size]
         over[b] = target[b] - section_bound(surface, Y[b], X[b], target[b])
         if not settle_all and (over[b] > 0).any():
             return False
+        s, size = s + size, min(4 * size, SECTION_BATCH)
     return True

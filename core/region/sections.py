@@ -20,27 +20,43 @@ SECTION_FRACTIONS = (1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6)
 
 class Surface:
     """The whole mesh the paths run on: vertices (M, 3), faces (T, 3) (every face, every piece: a
-    path may pass anywhere on it). The face extents are computed once, when first needed."""
+    path may pass anywhere on it). Its longest edge is found once, when first needed; the faces
+    near a box are cut out for a box somewhat larger, and later boxes inside it reuse them."""
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray):
         self.V, self.F = vertices, faces
         self._longest: float | None = None
+        self._near: tuple | None = None  # (lo, hi, triangles (t, 3, 3), centres (t, 3), extents (t, 1))
 
     def longest_edge(self) -> float:
         if self._longest is None:
-            T = self.V[self.F]
-            e = np.sqrt(((T - np.roll(T, 1, axis=1)) ** 2).sum(-1))
-            with np.errstate(invalid="ignore"):
-                self._longest = float(np.nanmax(e)) if e.size else 0.0
+            V, F, top = self.V, self.F, 0.0
+            for s in range(0, len(F), 1 << 18):  # in chunks: no copy of the whole mesh's triangles
+                f = F[s : s + (1 << 18)]
+                for i in range(3):
+                    e = np.sqrt(((V[f[:, i]] - V[f[:, i - 1]]) ** 2).sum(1))
+                    with np.errstate(invalid="ignore"):
+                        top = max(top, float(np.nanmax(e, initial=0.0)))
+            self._longest = top
         return self._longest
 
     def triangles_in(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """(t, 3, 3) the faces that may have a point in the box [lo, hi] (3,) (a face's points are
-        within its longest edge of each of its vertices)."""
-        pad = self.longest_edge()
-        with np.errstate(invalid="ignore"):
-            inb = ((self.V >= lo - pad) & (self.V <= hi + pad)).all(1)
-        return self.V[self.F[inb[self.F].any(1)]]
+        within its longest edge of each of its vertices, and within its extent of its centre)."""
+        if self._near is None or (lo < self._near[0]).any() or (hi > self._near[1]).any():
+            grow = 0.5 * (hi - lo).max()
+            blo, bhi = lo - grow, hi + grow
+            pad = self.longest_edge()
+            with np.errstate(invalid="ignore"):
+                inb = ((self.V >= blo - pad) & (self.V <= bhi + pad)).all(1)
+            T = self.V[self.F[inb[self.F].any(1)]]
+            cen = T.mean(1)
+            rad = np.sqrt(((T - cen[:, None]) ** 2).sum(-1)).max(1)
+            # a face with a NaN vertex gets no extent and is skipped: it bounds nothing
+            ok = np.flatnonzero(np.isfinite(cen).all(1) & np.isfinite(rad))
+            self._near = (blo, bhi, T[ok], cen[ok], rad[ok, None])
+        _, _, T, cen, rad = self._near
+        return T[((cen >= lo - rad) & (cen <= hi + rad)).all(1)]
 
 
 def plane_reach(tri: np.ndarray, m: np.ndarray, u: np.ndarray, cap: np.ndarray) -> np.ndarray:
@@ -87,14 +103,12 @@ def plane_reach(tri: np.ndarray, m: np.ndarray, u: np.ndarray, cap: np.ndarray) 
 
 def reach_for(a: np.ndarray, b: np.ndarray, target: np.ndarray) -> np.ndarray:
     """(q,) a ρ >= the root of sqrt(a² + ρ²) + sqrt(b² + ρ²) = target (0 where a + b >= target):
-    beyond it the bound reaches the target."""
-    lo = np.zeros_like(target)
-    hi = np.maximum(0.5 * target, 0.0)  # at ρ = target / 2 each root alone is ρ
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        short = np.sqrt(a**2 + mid**2) + np.sqrt(b**2 + mid**2) < target
-        lo, hi = np.where(short, mid, lo), np.where(short, hi, mid)
-    return np.where(a + b >= target, 0.0, hi)
+    beyond it the bound reaches the target. Squaring twice, sqrt(b² + ρ²) = (target² + b² - a²) /
+    (2 target); the root is taken a hair long for its rounding."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r2 = ((target**2 + b**2 - a**2) / (2 * target)) ** 2 - b**2
+    rho = np.sqrt(np.maximum(np.nan_to_num(r2), 0.0)) * (1.0 + 1e-9)
+    return np.where(a + b >= target, 0.0, rho)
 
 
 def section_bound(surface: Surface, Y: np.ndarray, X: np.ndarray, target: np.ndarray) -> np.ndarray:
