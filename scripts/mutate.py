@@ -46,6 +46,7 @@ INJ = "tests/core/test_injectivity.py"
 ARGS = "tests/core/test_arguments.py"
 CORR = "tests/core/test_correspondence_minimum.py"
 INSIDE = "tests/core/test_inside_set.py"
+SECTIONS = "tests/core/test_region_sections.py"
 
 
 @dataclass
@@ -552,6 +553,47 @@ MUTANTS = [
         [
             "tests/core/test_region_sizes.py::"
             "test_convex_polygons_of_16_to_40_edges_read_the_whole_meshs_distances[stanford-bunny.obj-1-3]"
+        ],
+    ),
+    Mutant(
+        "the section bound adds the section's reach to the chord (c + 2ρ: above the geodesic)",
+        [
+            (
+                "core/region/sections.py",
+                "        got = (np.sqrt(a**2 + rho**2) + np.sqrt(b**2 + rho**2)) * (1.0 - 1e-9)\n",
+                "        got = (a + b + 2 * rho) * (1.0 - 1e-9)\n",
+            )
+        ],
+        [f"{SECTIONS}::test_section_bound_on_a_sphere_is_at_most_the_geodesic_and_near_the_closed_form"],
+    ),
+    Mutant(
+        "the section bound skips a face whose centre is beyond the reach though the face comes closer",
+        [
+            (
+                "core/region/sections.py",
+                "        j, f = np.nonzero(dc <= cap[sl, None] + rad[None])\n",
+                "        j, f = np.nonzero(dc <= cap[sl, None])\n",
+            )
+        ],
+        [f"{SECTIONS}::test_section_bound_is_the_chord_when_a_sheet_crosses_the_chord"],
+    ),
+    Mutant(
+        "every pair the section bound looks at is certified (its shortfall dropped)",
+        [
+            (
+                "core/region/certificate.py",
+                "        over[b] = target[b] - section_bound(surface, Y[b], X[b], target[b])\n",
+                "        over[b] = np.minimum(0.0, target[b] - section_bound(surface, Y[b], X[b], target[b]))\n",
+            )
+        ],
+        [f"{SECTIONS}::test_the_section_certificate_passes_no_wrong_distance_on_a_one_ring_region[star]"],
+    ),
+    Mutant(
+        "the rim certificate uses the chord alone (no section bound): large bent polygons retry",
+        [("core/region/growth.py", "SECTIONS = True\n", "SECTIONS = False\n")],
+        [
+            "tests/core/test_region_sizes.py::"
+            "test_the_bunnys_large_convex_octagons_propagate_every_corner_once[octagon]"
         ],
     ),
     Mutant(
