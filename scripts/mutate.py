@@ -934,6 +934,45 @@ MUTANTS = [
         ],
     ),
     Mutant(
+        "the coordinates measure a step whatever the last step's rate predicts (a polygon that misses)",
+        [
+            (
+                "core/corners/rectangle.py",
+                "    return before is None or miss * min(1.0, miss / before) <= 0.5 * SIDE_RTOL\n",
+                "    return True\n",
+            )
+        ],
+        ["tests/core/test_rectangle_polygon.py::test_no_redo_step_builds_its_coordinates_twice"],
+    ),
+    Mutant(
+        "a Newton step's corners are measured where the step put them, not shot again (no landing correction)",
+        [("core/corners/rectangle.py", "LANDING_ROUNDS = 3\n", "LANDING_ROUNDS = 0\n")],
+        [
+            "tests/core/test_rectangle_polygon.py::test_a_warm_redo_step_on_the_wavy_sheet_takes_two_or_three_rounds_of_side_propagations"
+        ],
+    ),
+    Mutant(
+        "the landing correction predicts the sides from the corners' displacement the wrong way round",
+        [("core/corners/rectangle.py", "    dX = ends - m.ends\n", "    dX = m.ends - ends\n")],
+        [
+            "tests/core/test_rectangle_polygon.py::test_a_warm_redo_step_on_the_wavy_sheet_takes_two_or_three_rounds_of_side_propagations"
+        ],
+    ),
+    Mutant(
+        "the coordinates' measurement of a solve's last corners is accepted at a looser tolerance",
+        [
+            (
+                "core/corners/rectangle_solve.py",
+                "        return (pts, pol) if converged else None\n",
+                "        return (pts, pol) if miss <= 1e-6 else None\n",
+            )
+        ],
+        [
+            "tests/core/test_rectangle_polygon.py::"
+            "test_a_last_measurement_by_the_coordinates_that_misses_is_solved_on"
+        ],
+    ),
+    Mutant(
         "the fallback region's propagations are not recorded (the bench's retry count)",
         [("core/region/lens.py", "        self.propagated += [len(region.faces)] * len(loc)\n", "")],
         ["tests/core/test_propagation_record.py::test_the_fallback_regions_propagations_are_recorded_too"],

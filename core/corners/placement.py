@@ -86,7 +86,8 @@ class Placer:
         self._extents: dict = {}
         self._fits: dict = {}  # piece -> the largest rectangle size refuse_too_large passed there
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
-        #: solution), "frames_reused"
+        #: solution), "fused" (its last measurement was the coordinates' own), "fuse_tried" (one was
+        #: built to measure it, accepted or not), "frames_reused"
         self.info: dict = {}
 
     def frame(self, center, reach: float, reference=None) -> CenterFrame:
@@ -178,10 +179,11 @@ class Placer:
         """The :class:`~core.pipeline.SurfacePolygon` of :meth:`rectangle`'s corners (its
         ``corner_points``), built with ``polygon`` (``exact``, ``ring_depth``, ``tangent``) on this
         mesh and :attr:`workers`. The same corners and coordinates as :meth:`rectangle` then
-        :class:`~core.pipeline.SurfacePolygon`, for less: once the solve is close, the corner
-        propagations the coordinates need measure the sides (pol.corner_distances, both ways round,
-        judged as the side propagations are), so the last round of side propagations is skipped;
-        corners whose sides miss there are measured and solved on as before."""
+        :class:`~core.pipeline.SurfacePolygon`, for less: once the next Newton step is predicted to
+        land within the tolerance, the corner propagations the coordinates need measure the sides
+        (pol.corner_distances, both ways round, judged as the side propagations are), so the last
+        round of side propagations is skipped; corners whose sides miss there are measured and
+        solved on as before."""
         pts, pol = self._rectangle(center, width, height, rotation, reference, polygon)
         return pol if pol is not None else self.polygon(pts, **polygon)
 
@@ -197,7 +199,7 @@ class Placer:
         # its sides are shortest geodesics between its corners: the ball it needs has that diameter
         v = int(self.F[center.face][0]) if isinstance(center, SurfacePoint) else int(center)
         self._refuse_unfit(v, max(w, hgt), f"a {w:g} x {hgt:g} rectangle")
-        self.info = {"warm": False, "iterations": 0, "fused": False}
+        self.info = {"warm": False, "iterations": 0, "fused": False, "fuse_tried": False}
         last = self.solver.last
         if last is not None and center_key(center, reference)[1] == last["reference"]:
             h0 = local_edge_length(self.V, self.F, center)

@@ -24,10 +24,10 @@ SIDE_RTOL = 1e-10
 #: sides by up to ~1e-8 relative
 SIDE_RTOL_STALLED = 1e-7
 MAX_ITER = 40
-#: after a measurement that misses by at most this, the next corners are measured by the
-#: coordinates' own corner propagations instead of a round of side propagations: a Newton step from
-#: there lands within :data:`SIDE_RTOL` (near the solution a step shrinks the miss at least a
-#: thousandfold); where it does not, the side propagations measure them as before
+#: after a measurement that misses by at most this, the next corners may be measured by the
+#: coordinates' own corner propagations instead of a round of side propagations, when a Newton step
+#: from there is predicted to land within :data:`SIDE_RTOL` (:func:`lands_within`); where it does
+#: not, the side propagations measure them as before
 FUSE_MISS = 5e-7
 #: how far beyond the requested sides (relative) a warm start's first measurement propagates: a
 #: warm start lands within about 1e-3 of them (its first miss), and a side not reached within this
@@ -36,6 +36,8 @@ WARM_MARGIN = 0.01
 #: angle step (radians) of the finite difference for d x_k / d theta_k (the exp map is smooth in
 #: the angle between the rays' vertex crossings; 1e-7 rad moves a corner 1e-7 of its distance)
 ANGLE_STEP = 1e-7
+#: most times a Newton step's corners are shot again and the step corrected (:func:`landing_corrected`)
+LANDING_ROUNDS = 3
 
 
 def first_variation(tangents: dict, dr: np.ndarray, dth: np.ndarray, sign: np.ndarray) -> np.ndarray | None:
@@ -104,6 +106,7 @@ class Measurement:
     dr: np.ndarray  # (4, 3) d x_k / d r_k
     dth: np.ndarray  # (4, 3) d x_k / d theta_k
     tangents: dict  # the sides' directions at their ends (see measure_sides)
+    ends: np.ndarray  # (4, 3) the corners' positions (region-local coordinates of the frame)
 
 
 def measure(
@@ -161,7 +164,20 @@ def measure(
             tangents=tangents,
         )
     res, miss, converged = judge(d, r, target, moved)
-    return Measurement(pts, d, res, miss, converged, dr, dth, tangents)
+    return Measurement(pts, d, res, miss, converged, dr, dth, tangents, end.copy())
+
+
+def lands_within(miss: float, before: float | None) -> bool:
+    """Whether the Newton step after a measurement that missed by ``miss`` is predicted to land within
+    :data:`SIDE_RTOL`, so that the coordinates' propagations may measure it (:data:`FUSE_MISS`): the
+    miss must be at most that, and shrunk by the rate of the step before (``before``: the miss it
+    started from) it must be within half the tolerance (the rate is a rough guess, and a last
+    measurement that misses costs the whole polygon). A first measurement has no rate: its miss
+    alone decides. Where the surface is coarse for the rectangle a step may shrink the miss only a
+    hundredfold: there the side propagations measure once more."""
+    if miss > FUSE_MISS:
+        return False
+    return before is None or miss * min(1.0, miss / before) <= 0.5 * SIDE_RTOL
 
 
 def judge(sides: np.ndarray, r: np.ndarray, target: np.ndarray, moved: np.ndarray) -> tuple:
@@ -205,6 +221,48 @@ def newton_step(
     x = x + step
     x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
     return J, step, x
+
+
+def predicted_residual(m: Measurement, ends: np.ndarray, x: np.ndarray) -> np.ndarray | None:
+    """(5,) the residual of ``x`` predicted from measurement ``m`` and where the corners of ``x``
+    landed, ``ends`` (4, 3): each side changed by the first variation of length in its ends'
+    displacements (see :func:`first_variation`). None where an end direction is missing."""
+    pred = m.residual.copy()
+    dX = ends - m.ends
+    for k in range(4):
+        j = (k + 1) % 4
+        ukj, ujk = m.tangents.get((k, j)), m.tangents.get((j, k))
+        if ukj is None or ujk is None:
+            return None
+        pred[k] -= ukj @ dX[k] + ujk @ dX[j]
+    pred[4] = x[0] + x[2] - x[1] - x[3]
+    return pred
+
+
+def landing_corrected(
+    fr: CenterFrame, J: np.ndarray, x: np.ndarray, m: Measurement, rotation: float, target: np.ndarray
+) -> np.ndarray:
+    """``x`` (a Newton step from measurement ``m``) corrected where its corners land elsewhere than
+    the step predicted: on a polyhedral surface a geodesic that sweeps over a vertex turns by the
+    vertex's angle defect, so the corners jump by far more than the step's second order. The
+    corners are shot again (no propagation), the sides predicted from where they landed
+    (:func:`predicted_residual`) and the step corrected with ``J``, up to :data:`LANDING_ROUNDS`
+    times. Only the starting point of the next measurement changes: it is measured as any other."""
+    for _ in range(LANDING_ROUNDS):
+        corner, phi = directions(fr, corner_angles(rotation, x[4]))
+        ends, ok, _, _ = fr.shooter.shoot(corner, phi, x[:4], fr.ct)
+        pred = predicted_residual(m, ends, x) if ok.all() else None
+        if pred is None or np.abs(pred[:4] / target).max() <= 0.1 * SIDE_RTOL:
+            break
+        try:
+            dx = np.linalg.solve(J, -pred)
+        except np.linalg.LinAlgError:
+            break
+        if np.abs(dx[:4]).max() > 1e-3 * x[:4].max():
+            break  # not a landing's correction but a step of its own: left to the measurement
+        x = x + dx
+        x[4] = np.clip(x[4], 1e-3, np.pi / 2 - 1e-3)
+    return x
 
 
 def extrapolate(a: dict, b: dict, p: np.ndarray) -> np.ndarray | None:

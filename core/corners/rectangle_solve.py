@@ -10,12 +10,13 @@ import numpy as np
 from ..errors import MeshError, PolygonError
 from .frame import center_key, local_edge_length, shoot_from
 from .rectangle import (
-    FUSE_MISS,
     MAX_ITER,
     SIDE_RTOL_STALLED,
     corner_angles,
     extrapolate,
     judge,
+    landing_corrected,
+    lands_within,
     measure,
     newton_step,
     planar_jacobian,
@@ -45,7 +46,7 @@ class RectangleSolver:
         h0 = local_edge_length(self.placer.V, self.placer.F, center)
         reach = r0 = planar_start(w, hgt)[:4].max()  # the region is cut for the planar size
         fr = self.placer.frame(center, 2.6 * reach + 4 * h0, reference)
-        last = step = None
+        last = step = before = None
         best, stall = (np.inf, None, None), 0
         fuse = polygon is not None
         for it in range(MAX_ITER):
@@ -53,7 +54,7 @@ class RectangleSolver:
             if r.max() > 1.3 * reach:  # the corners went farther: a larger region
                 reach = r.max()
                 fr = self.placer.frame(center, 2.6 * reach + 4 * h0, reference)
-            if fuse and last is not None and last.miss <= FUSE_MISS:
+            if fuse and last is not None and lands_within(last.miss, before):
                 fuse = False  # once: where it misses, the side propagations take over
                 got = self.measured_by_polygon(fr, x, rot, target, polygon)
                 if got is not None:
@@ -77,8 +78,10 @@ class RectangleSolver:
                 break
             if it >= 8 and best[0] > 1e-2:  # feasible rectangles are within 1e-3 by now (Broyden)
                 break
+            x0 = x.copy()
             J, step, x = newton_step(J, x, m, last, step, rot, target)
-            last = m
+            x = landing_corrected(fr, J, x, m, rot, target)
+            step, last, before = x - x0, m, last.miss if last is not None else None
         if best[0] <= SIDE_RTOL_STALLED:
             return self.done(best[1], best[2], J, target, w, hgt, center, reference, rot), None
         raise PolygonError(
@@ -91,6 +94,7 @@ class RectangleSolver:
         """(corners, SurfacePolygon) of the corners of ``x`` when its exact corner-to-corner distances
         (each side from both of its ends: the worse one is judged) have converged, else None."""
         pts = shoot_from(fr, corner_angles(rot, x[4]), x[:4])[0]
+        self.placer.info["fuse_tried"] = True
         try:
             pol = self.placer.polygon(pts, **polygon)
         except (PolygonError, MeshError):

@@ -10,6 +10,8 @@ corners) and pygeodesic's own exact path lengths between the corners inserted he
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -21,8 +23,9 @@ from core.mesh import shapes
 
 def _plain_lengths(V, F, pts):
     """pygeodesic's exact path lengths between consecutive points, each inserted into the whole
-    mesh by a 1-to-3 split of its face written here."""
-    import pygeodesic.geodesic as pg
+    mesh by a 1-to-3 split of its face written here; each propagation is bounded by 1.25 times its
+    side's chord (a side not reached within it is infinite: no pass)."""
+    from core.distances.geodesic import load_pygeodesic
 
     VV, F0, FF, idx, nv = [V], F.copy(), [], [], len(V)
     for p in pts:
@@ -34,8 +37,28 @@ def _plain_lengths(V, F, pts):
         FF.append(np.array([[bb, c, nv], [c, a, nv]]))
         idx.append(nv)
         nv += 1
-    alg = pg.PyGeodesicAlgorithmExact(np.concatenate(VV), np.concatenate([F0] + FF).astype(np.int32))
-    return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
+    X = np.concatenate(VV)
+    alg = load_pygeodesic().PyGeodesicAlgorithmExact(X, np.concatenate([F0] + FF).astype(np.int32))
+    n = len(idx)
+    out = []
+    for k in range(n):
+        bound = 1.25 * np.linalg.norm(X[idx[(k + 1) % n]] - X[idx[k]])
+        d, _ = alg.geodesicDistances(np.array([idx[k]], dtype=np.int32), None, bound)
+        g = float(d[idx[(k + 1) % n]])
+        out.append(g if g < 1e99 else np.inf)
+    return np.array(out)
+
+
+def _assert_exact_sides(V, F, pol, target, what=None):
+    """The sides of ``pol``'s corners (pygeodesic on the whole mesh, :func:`_plain_lengths`) are
+    ``target`` (4,) to SIDE_RTOL relative, plus the moves of corners that the insertion put onto an
+    edge (the solve allows for them: the sides are exact between the inserted points)."""
+    from core.corners.rectangle import SIDE_RTOL
+
+    L = _plain_lengths(V, F, pol.corner_points)
+    moved = np.zeros(4) if pol.inserted is None else np.asarray(pol.inserted.moved, dtype=float)
+    allow = SIDE_RTOL * target + moved + np.roll(moved, -1)
+    assert (np.abs(L - target) <= allow).all(), (what, (L - target) / target)
 
 
 def _sheet():
@@ -96,18 +119,19 @@ def test_rectangle_with_its_coordinates_gives_the_reference_corners_and_coordina
 def test_a_last_measurement_by_the_coordinates_that_misses_is_solved_on(monkeypatch):
     """Where the coordinates' corner distances are tried too early (any miss lets them measure), the
     sides they measure miss, so the solve goes on by side propagations: the rectangle still has the
-    requested exact sides (pygeodesic, to 1e-8) and the reference path's corners."""
-    monkeypatch.setattr(rectangle_solve, "FUSE_MISS", np.inf)
+    requested exact sides (pygeodesic, to SIDE_RTOL) and the reference path's corners."""
+    monkeypatch.setattr(rectangle_solve, "lands_within", lambda miss, before: True)
     V, F, c = _sheet()
     for _, w, hgt, rot in STEPS[:3]:
         pl = core.Placer(V, F)
         pol = pl.rectangle_polygon(c, w, hgt, rot, ring_depth=2)
-        assert not pl.info["fused"]  # tried after the first measurement, which misses by ~1e-3
+        # tried after the first measurement, which misses by ~1e-3: the step from there misses too
+        assert pl.info["fuse_tried"] and not pl.info["fused"]
         ref = core.Placer(V, F).rectangle(c, w, hgt, rot)
         X = np.array([q.position(V, F) for q in pol.corner_points])
         Y = np.array([q.position(V, F) for q in ref])
         np.testing.assert_allclose(X, Y, atol=1e-9 * w)
-        np.testing.assert_allclose(_plain_lengths(V, F, pol.corner_points), [w, hgt, w, hgt], rtol=1e-8)
+        _assert_exact_sides(V, F, pol, np.array([w, hgt, w, hgt]))
 
 
 @pytest.mark.parametrize("sides", [3, 6])
@@ -122,3 +146,86 @@ def test_a_regular_polygon_on_the_placer_has_the_coordinates_of_a_fresh_surface_
     want = core.surface_coordinates(V, F, pts, workers=1, outer_ring=2)
     np.testing.assert_array_equal(got.vertices, want.vertices)
     np.testing.assert_allclose(got.weights, want.weights, atol=1e-12)
+
+
+def _wavy_sheet():
+    """The bench's wavy sheet (z = 0.12 sin 5x cos 4y on [-1, 1]^2), on a coarser grid, and the
+    bench's decal: (V, F, centre, width, height)."""
+    V, F = shapes.grid(201)
+    V[:, 2] = 0.12 * np.sin(5 * V[:, 0]) * np.cos(4 * V[:, 1])
+    c = closest_points(V, F, [[0.05, -0.03, 0.3]]).points()[0]
+    return V, F, c, 0.34, 0.24
+
+
+def _spot():
+    """Spot, a real mesh coarse for the decal (about eight edges across it): (V, F, centre, width, height)."""
+    from conftest import _load, triangles
+
+    V, faces = _load("spot.obj")
+    diag = float(np.linalg.norm(V.max(0) - V.min(0)))
+    return V, triangles(faces), core.SurfacePoint(2997, np.array([0.3, 0.3, 0.4])), 0.12 * diag, 0.08 * diag
+
+
+#: a redo panel's steps as (kind, width scale, rotation, offset in widths): the first placement, slider
+#: drags of the width, the angle and the offset, then a width step with the placer's memory dropped
+KINDS = [
+    ("first", 1.0, 0.2, 0.0),
+    ("width", 1.03, 0.2, 0.0),
+    ("width", 1.06, 0.2, 0.0),
+    ("rotation", 1.06, 0.25, 0.0),
+    ("rotation", 1.06, 0.3, 0.0),
+    ("offset", 1.06, 0.3, 0.03),
+    ("offset", 1.06, 0.3, 0.06),
+    ("cold", 1.09, 0.3, 0.06),
+]
+SURFACES = {"wavy sheet": _wavy_sheet, "spot": _spot}
+
+
+@functools.lru_cache(maxsize=None)
+def _redo_run(surface: str):
+    """(V, F, [(kind, requested sides (4,), SurfacePolygon, Placer.info)]) of :data:`KINDS` through
+    one Placer on ``surface``, each placed with its coordinates as Place Decal's redo does."""
+    V, F, c, w, hgt = SURFACES[surface]()
+    pl = core.Placer(V, F)
+    out = []
+    for kind, s, rot, off in KINDS:
+        if kind == "cold":
+            pl.solver.last = pl.solver.before_last = None
+        center = pl.shoot(c, [rot], [off * w])[0] if off else c
+        pol = pl.rectangle_polygon(center, s * w, hgt, rot, ring_depth=2)
+        out.append((kind, np.array([s * w, hgt, s * w, hgt]), pol, dict(pl.info)))
+    return V, F, out
+
+
+@pytest.mark.parametrize("surface", list(SURFACES))
+def test_every_redo_step_has_sides_within_side_rtol_of_whole_mesh_geodesics(surface):
+    """Width, angle and offset steps and a cold solve, on the bench's wavy sheet and on spot: the
+    accepted corners' sides, measured again by pygeodesic on the whole mesh with the corners inserted
+    here by a plain split, are the requested lengths to SIDE_RTOL relative (a corner the insertion
+    moved onto an edge may add its move, as the solve allows for it). Most were accepted by the
+    coordinates' own propagations."""
+    V, F, out = _redo_run(surface)
+    for kind, target, pol, info in out:
+        _assert_exact_sides(V, F, pol, target, (kind, info))
+    assert sum(info["fused"] for *_, info in out) >= len(out) // 2, [info for *_, info in out]
+
+
+@pytest.mark.parametrize("surface", list(SURFACES))
+def test_no_redo_step_builds_its_coordinates_twice(surface):
+    """The coordinates' propagations measure a solve's last corners only where a Newton step is
+    predicted to land within the tolerance (one that misses costs the whole polygon, built again
+    for the corners solved on): every polygon built to measure a step is accepted."""
+    _, _, out = _redo_run(surface)
+    assert all(info["fused"] == info["fuse_tried"] for *_, info in out), [info for *_, info in out]
+
+
+def test_a_warm_redo_step_on_the_wavy_sheet_takes_two_or_three_rounds_of_side_propagations():
+    """Near the last solution a Newton step's corners can jump (a geodesic that sweeps over a vertex
+    turns by its angle defect); shot again and corrected before they are measured, a warm step on
+    the wavy sheet is measured at most three times by side propagations and mostly twice, then by
+    the coordinates' own."""
+    _, _, out = _redo_run("wavy sheet")
+    warm = [info for kind, _, _, info in out if kind in ("width", "rotation", "offset")]
+    assert all(info["warm"] for info in warm)
+    rounds = [info["iterations"] for info in warm]
+    assert max(rounds) <= 3 and sum(r == 2 for r in rounds) >= 4, rounds
