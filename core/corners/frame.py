@@ -68,7 +68,7 @@ def center_frame(V, F, center, reach: float, reference=None) -> CenterFrame:
 def frame_of(region, src: int, ct, origin: np.ndarray, V, F, reference) -> CenterFrame:
     """The frame of a centre's region (its local vertex ``src``): the normal there, the tangent
     directions of angle 0 and 90 degrees (from ``reference``), the shooter."""
-    n = ct.normals()[src]
+    n = ct.normal_at(src)
     ref = np.array([1.0, 0.0, 0.0]) if reference is None else np.asarray(reference, dtype=np.float64).ravel()
     if ref.shape != (3,) or not np.isfinite(ref).all():
         raise PolygonError(f"the reference direction must be 3 finite numbers, got {reference!r}")
@@ -89,7 +89,7 @@ def frame_of(region, src: int, ct, origin: np.ndarray, V, F, reference) -> Cente
         region=region,
         src=src,
         ct=ct,
-        shooter=Shooter(region.vertices, region.faces),
+        shooter=Shooter(region.vertices, region.faces, ct),
         origin=origin,
         V=V,
         F=F,
@@ -128,7 +128,7 @@ def frame_within(
     return frame_of(
         region,
         src,
-        CornerTable(region.vertices, region.faces),
+        CornerTable.after_split(fr0.ct, region.vertices, region.faces),
         fr0.origin[ins.origin],
         fr0.V,
         fr0.F,

@@ -322,24 +322,55 @@ class CornerTable:
         self.p = F.ravel()
         self.a = np.roll(F, -1, axis=1).ravel()
         self.b = np.roll(F, -2, axis=1).ravel()
-        va = V[self.a] - V[self.p]
-        vb = V[self.b] - V[self.p]
-        self.la = np.sqrt((va**2).sum(1))
-        self.lb = np.sqrt((vb**2).sum(1))
-        self.e1 = va / self.la[:, None]
-        proj = (vb * self.e1).sum(1)
-        perp = vb - proj[:, None] * self.e1
-        self.e2 = perp / np.sqrt((perp**2).sum(1))[:, None]
-        self.angle = np.arctan2((vb * self.e2).sum(1), proj)
-        # successor: corner whose (p, a) == this corner's (p, b)
-        key_pa = self.p * m + self.a
-        order = np.argsort(key_pa)
-        sk = key_pa[order]
-        want = self.p * m + self.b
-        pos = np.clip(np.searchsorted(sk, want), 0, len(sk) - 1)
-        hit = sk[pos] == want
-        self.succ = np.where(hit, order[pos], -1)
-        # vertex -> corners (CSR)
+        self.la, self.lb, self.e1, self.e2, self.angle = _corner_geometry(V, self.p, self.a, self.b)
+        self.succ = _successors(self.p, self.a, self.b, m)
+        self._index_vertices()
+
+    @classmethod
+    def after_split(cls, ct: CornerTable, vertices: np.ndarray, faces: np.ndarray) -> CornerTable:
+        """The table of ``faces`` (T', 3) on ``vertices`` (M', 3), made from ``ct`` (the table of the
+        same mesh before :func:`~core.corners.surface_point.insert_points` split some of its faces:
+        they keep their rows, the pieces and new vertices are appended). Only the corners at the
+        split faces' vertices are computed again; the arrays equal those of a new table."""
+        T0 = len(ct.p) // 3
+        F0 = ct.p.reshape(-1, 3)
+        if len(faces) < T0 or len(vertices) < ct.n_vertices:
+            raise ValueError(
+                "after_split wants the split mesh of the table's mesh (rows kept, pieces appended)"
+            )
+        changed = np.flatnonzero((faces[:T0] != F0).any(1))
+        touched = np.r_[changed, np.arange(T0, len(faces))]
+        new = cls.__new__(cls)
+        new.n_vertices = m = len(vertices)
+        new.p = faces.ravel()
+        new.a = np.roll(faces, -1, axis=1).ravel()
+        new.b = np.roll(faces, -2, axis=1).ravel()
+        C = len(new.p)
+        corners = (3 * touched[:, None] + np.arange(3)).ravel()
+        geo = _corner_geometry(vertices, new.p[corners], new.a[corners], new.b[corners])
+        old = (ct.la, ct.lb, ct.e1, ct.e2, ct.angle)
+        names = ("la", "lb", "e1", "e2", "angle")
+        for name, o, g in zip(names, old, geo):
+            arr = np.empty((C,) + o.shape[1:], dtype=o.dtype)
+            arr[: len(o)] = o
+            arr[corners] = g
+            setattr(new, name, arr)
+        # a corner's successor is a corner at its vertex: only those at the pieces' vertices (which
+        # hold the split faces' vertices) change
+        at = np.zeros(m, dtype=bool)
+        at[faces[touched].ravel()] = True
+        sel = np.flatnonzero(at[new.p])
+        succ = np.empty(C, dtype=ct.succ.dtype)
+        succ[: len(ct.succ)] = ct.succ
+        local = _successors(new.p[sel], new.a[sel], new.b[sel], m)
+        succ[sel] = np.where(local >= 0, sel[np.maximum(local, 0)], -1)
+        new.succ = succ
+        new._index_vertices()
+        return new
+
+    def _index_vertices(self) -> None:
+        """vertex -> corners (CSR), valences and boundary vertices, from ``p`` and ``succ``."""
+        m = self.n_vertices
         self.by_vertex = np.argsort(self.p, kind="stable")
         counts = np.bincount(self.p, minlength=m)
         self.vertex_start = np.concatenate([[0], np.cumsum(counts)])
@@ -363,6 +394,26 @@ class CornerTable:
         ln = np.sqrt((n**2).sum(1))
         ln[ln == 0] = 1.0
         return n / ln[:, None]
+
+    def normal_at(self, v: int) -> np.ndarray:
+        """(3,) :meth:`normals` at vertex ``v`` alone (the same sum, in the same order)."""
+        c = self.by_vertex[self.vertex_start[v] : self.vertex_start[v + 1]]
+        w = (np.sin(self.angle[c]) / (self.la[c] * self.lb[c]))[:, None] * np.cross(self.e1[c], self.e2[c])
+        n = np.zeros((1, 3))
+        np.add.at(n, np.zeros(len(c), dtype=np.int64), w)
+        ln = np.sqrt((n**2).sum(1))
+        ln[ln == 0] = 1.0
+        return (n / ln[:, None])[0]
+
+    def twins(self) -> np.ndarray:
+        """(C,) the twin of every half-edge p -> a (corner c = 3 t + k: from ``F[t, k]`` to
+        ``F[t, k+1]``): the half-edge a -> p of the neighbouring triangle, -1 on the boundary. It is
+        the edge b -> p of the corner whose successor is c."""
+        C = len(self.p)
+        pred = np.full(C, -1, dtype=np.int64)
+        has = self.succ >= 0
+        pred[self.succ[has]] = np.flatnonzero(has)
+        return np.where(pred >= 0, pred - pred % 3 + (pred + 2) % 3, -1)
 
     def _walk_fans(self) -> tuple[np.ndarray, np.ndarray]:
         """Walk every vertex's fan from its first corner: (start (C,) angle of each corner's edge
@@ -416,3 +467,29 @@ class CornerTable:
             )
         scale = np.where(self.boundary_vertex | (total <= 0), 1.0, 2 * np.pi / np.where(total > 0, total, 1))
         return start, scale
+
+
+def _corner_geometry(V: np.ndarray, p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple:
+    """(la, lb, e1, e2, angle) of the corners (p, a, b) (each (C,)), as :class:`CornerTable` keeps them."""
+    va = V[a] - V[p]
+    vb = V[b] - V[p]
+    la = np.sqrt((va**2).sum(1))
+    lb = np.sqrt((vb**2).sum(1))
+    e1 = va / la[:, None]
+    proj = (vb * e1).sum(1)
+    perp = vb - proj[:, None] * e1
+    e2 = perp / np.sqrt((perp**2).sum(1))[:, None]
+    return la, lb, e1, e2, np.arctan2((vb * e2).sum(1), proj)
+
+
+def _successors(p: np.ndarray, a: np.ndarray, b: np.ndarray, m: int) -> np.ndarray:
+    """(C,) for corners (p, a, b): the index (among them) of the corner whose (p, a) is this one's
+    (p, b), the next corner around p counter-clockwise; -1 where none (a boundary)."""
+    if len(p) == 0:
+        return np.zeros(0, dtype=np.int64)
+    key_pa = p * m + a
+    order = np.argsort(key_pa)
+    sk = key_pa[order]
+    want = p * m + b
+    pos = np.clip(np.searchsorted(sk, want), 0, len(sk) - 1)
+    return np.where(sk[pos] == want, order[pos], -1)
