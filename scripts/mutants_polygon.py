@@ -7,6 +7,7 @@ LOCATE = "tests/core/test_inside_sides_locate.py"
 BALL = "tests/core/test_inside_ball.py"
 PATHS = "tests/core/test_distances_paths.py"
 LOG_MAPS = "tests/core/test_inside_log_maps.py"
+CORNER_TABLE = "tests/core/test_corner_table.py"
 
 CORE = [
     (
@@ -84,5 +85,32 @@ CORE = [
             )
         ],
         [LOG_MAPS],
+    ),
+    (
+        "moved centre: the split region's corner table keeps the split faces' old corners",
+        [
+            (
+                "core/mesh/tables.py",
+                "        touched = np.r_[changed, np.arange(T0, len(faces))]\n",
+                "        touched = np.arange(T0, len(faces))\n",
+            )
+        ],
+        [CORNER_TABLE],
+    ),
+    (
+        "moved centre: a successor found among the split corners taken as a corner index",
+        [
+            (
+                "core/mesh/tables.py",
+                "        succ[sel] = np.where(local >= 0, sel[np.maximum(local, 0)], -1)\n",
+                "        succ[sel] = local\n",
+            )
+        ],
+        [CORNER_TABLE],
+    ),
+    (
+        "moved centre: the shooter's twin of a half-edge taken from the wrong edge of its neighbour",
+        [("core/mesh/tables.py", "pred - pred % 3 + (pred + 2) % 3", "pred - pred % 3 + (pred + 1) % 3")],
+        [f"{CORNER_TABLE}::test_twins_from_the_corner_table_are_the_sorted_half_edges_twins"],
     ),
 ]

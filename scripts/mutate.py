@@ -192,13 +192,13 @@ MUTANTS = [
         [
             (
                 "core/mesh/tables.py",
-                "        key_pa = self.p * m + self.a\n",
-                "        key_pa = self.p * m + self.b\n",
+                "    key_pa = p * m + a\n",
+                "    key_pa = p * m + b\n",
             ),
             (
                 "core/mesh/tables.py",
-                "        want = self.p * m + self.b\n",
-                "        want = self.p * m + self.a\n",
+                "    want = p * m + b\n",
+                "    want = p * m + a\n",
             ),
         ],
         [f"{SURF}::test_gradient_polygons_on_a_tube_match_its_development"],
