@@ -344,8 +344,8 @@ class OBJECT_OT_surface_coords_bake_decals(_BakeOperator, bpy.types.Operator):
     replace_material: BoolProperty(
         name="Replace Material",
         default=False,
-        description="Show the baked image through new '(Baked)' materials, which export cleanly, and hide "
-        "the baked mesh decals so they do not show twice (Clear gives your materials back and shows them)",
+        description="Show the baked image through new '(Baked)' materials and hide the baked mesh decals, "
+        "which would show twice (Clear gives both back)",
     )
 
     def make_bake(self, context):
