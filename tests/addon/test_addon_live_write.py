@@ -5,6 +5,8 @@ user's layers stay as they were; a mesh edited while the job runs, and a save wh
 get the exact decal of the mesh as it is. The handler and the timer functions are called directly
 (headless Blender has no event loop)."""
 
+import contextlib
+
 import pytest
 from sc_harness import in_blender
 
@@ -38,6 +40,34 @@ def _place(bpy, output):
     assert bpy.ops.mesh.surface_coords_place_decal(
         use_cursor=False, location=(0.35, -0.23, 0.1), width=0.8, height=0.5, handle=True, output=output
     ) == {"FINISHED"}
+
+
+@contextlib.contextmanager
+def _moved_live_decal(B, output, rest=None):
+    """A decal placed with ``output`` on the sheet "Live", counted as large (a preview while its
+    Control Empty moves, the exact decal at rest), its Control Empty moved once and the preview
+    drawn: yields (update_decals, the object, the Control Empty, a snapshot of the user's data taken
+    before the move); the live limits are given back after (``rest``: the resting time meanwhile,
+    else as it is)."""
+    import bpy
+    import mathutils
+
+    U = B.ext("addon.ops.update_decals")
+    limit, resting = U.LIVE_LIMIT, U.RESTING_S
+    try:
+        U.LIVE_LIMIT = 10  # this decal counts as large: preview, then exact at rest
+        if rest is not None:
+            U.RESTING_S = rest
+        B.reset_scene()
+        ob = _sheet(B, "Live")
+        _place(bpy, output)
+        (e,) = B.ext("addon.outputs.decal_handle").handles(ob)
+        mine = B.snapshot(ob)
+        e.matrix_world = mathutils.Matrix(_moved_matrix(e).tolist())
+        bpy.context.view_layer.update()  # the handler draws the preview
+        yield U, ob, e, mine
+    finally:
+        U.LIVE_LIMIT, U.RESTING_S = limit, resting
 
 
 def _moved_matrix(e):
@@ -170,25 +200,12 @@ def _lift(ob):
 @pytest.mark.parametrize("output", ["MESH", "MATERIAL"])
 @in_blender
 def test_the_live_exact_update_writes_bit_for_bit_what_place_decal_writes(output):
-    import bpy
-    import mathutils
     import numpy as np
     import sc_blender as B
 
-    U = B.ext("addon.ops.update_decals")
-    H = B.ext("addon.outputs.decal_handle")
     P = B.ext("addon.outputs.decal_preview")
     placing = B.ext("addon.ops.placing")
-    limit, rest = U.LIVE_LIMIT, U.RESTING_S
-    try:
-        U.LIVE_LIMIT = 10  # this decal counts as large: preview, then exact at rest
-        B.reset_scene()
-        ob = _sheet(B, "Live")
-        _place(bpy, output)
-        (e,) = H.handles(ob)
-        mine = B.snapshot(ob)
-        e.matrix_world = mathutils.Matrix(_moved_matrix(e).tolist())
-        bpy.context.view_layer.update()  # the handler draws the preview
+    with _moved_live_decal(B, output) as (U, ob, e, mine):
         assert P.state_text(ob, 0).startswith("Preview")
         # the handle as the update left it (its matrix is read back from its parts)
         want, handle = _fresh(B, U, "Fresh", output, np.array(e.matrix_world))
@@ -203,8 +220,6 @@ def test_the_live_exact_update_writes_bit_for_bit_what_place_decal_writes(output
         # the handle is put at the record's frame (bit for bit the same record): to float32 rounding
         np.testing.assert_allclose([x for row in e.matrix_world for x in row], handle, atol=1e-6)
         B.assert_untouched(ob, mine)
-    finally:
-        U.LIVE_LIMIT, U.RESTING_S = limit, rest
 
 
 @pytest.mark.parametrize("when", ["before the rest", "while the job runs"])
@@ -213,22 +228,10 @@ def test_a_mesh_edited_before_the_exact_update_gets_the_decal_of_the_edited_mesh
     """The job starts from the kept geometry, checked in full only before its result is written: a
     mesh edited before the rest (the kept geometry is stale) or while the job runs gets its exact
     decal from a second job, on the mesh as it is."""
-    import bpy
-    import mathutils
     import numpy as np
     import sc_blender as B
 
-    U = B.ext("addon.ops.update_decals")
-    H = B.ext("addon.outputs.decal_handle")
-    limit, rest = U.LIVE_LIMIT, U.RESTING_S
-    try:
-        U.LIVE_LIMIT = 10
-        B.reset_scene()
-        ob = _sheet(B, "Live")
-        _place(bpy, "MESH")
-        (e,) = H.handles(ob)
-        e.matrix_world = mathutils.Matrix(_moved_matrix(e).tolist())
-        bpy.context.view_layer.update()
+    with _moved_live_decal(B, "MESH") as (U, ob, e, _):
         want = _fresh(B, U, "Fresh", "MESH", np.array(e.matrix_world), edit=_lift)[0]
         B.ext("addon.ops.placing").clear_cache()
         B.ext("addon.geometry_cache").read(ob)  # kept as Place Decal left it
@@ -245,8 +248,6 @@ def test_a_mesh_edited_before_the_exact_update_gets_the_decal_of_the_edited_mesh
         # the first job's result was another mesh's: a second job placed it on the mesh as it is
         assert (U.stats["exact_jobs"], U.stats["exact_writes"]) == (jobs + 2, writes + 1)
         _assert_same_writes(_written(B, ob), want)
-    finally:
-        U.LIVE_LIMIT, U.RESTING_S = limit, rest
 
 
 @in_blender
@@ -255,22 +256,11 @@ def test_a_save_while_the_exact_job_runs_writes_its_decal_first():
     import tempfile
 
     import bpy
-    import mathutils
     import numpy as np
     import sc_blender as B
 
-    U = B.ext("addon.ops.update_decals")
-    H = B.ext("addon.outputs.decal_handle")
     P = B.ext("addon.outputs.decal_preview")
-    limit, rest = U.LIVE_LIMIT, U.RESTING_S
-    try:
-        U.LIVE_LIMIT = 10
-        B.reset_scene()
-        ob = _sheet(B, "Live")
-        _place(bpy, "MATERIAL")
-        (e,) = H.handles(ob)
-        e.matrix_world = mathutils.Matrix(_moved_matrix(e).tolist())
-        bpy.context.view_layer.update()
+    with _moved_live_decal(B, "MATERIAL") as (U, ob, e, _):
         want = _fresh(B, U, "Fresh", "MATERIAL", np.array(e.matrix_world))[0]
         B.ext("addon.ops.placing").clear_cache()
         U.RESTING_S = 0.0
@@ -283,8 +273,6 @@ def test_a_save_while_the_exact_job_runs_writes_its_decal_first():
         assert P.state_text(ob, 0) == "Exact" and U.exact_job() is None
         _assert_same_writes(_written(B, ob), want)
         assert U.settle() is None  # nothing left for the timer
-    finally:
-        U.LIVE_LIMIT, U.RESTING_S = limit, rest
 
 
 @in_blender
@@ -297,18 +285,8 @@ def test_the_first_preview_after_an_exact_update_is_the_one_drawn_from_the_uvs_r
     import numpy as np
     import sc_blender as B
 
-    U = B.ext("addon.ops.update_decals")
-    H = B.ext("addon.outputs.decal_handle")
     P = B.ext("addon.outputs.decal_preview")
-    limit, rest = U.LIVE_LIMIT, U.RESTING_S
-    try:
-        U.LIVE_LIMIT, U.RESTING_S = 10, 0.0
-        B.reset_scene()
-        ob = _sheet(B, "Live")
-        _place(bpy, "MATERIAL")
-        (e,) = H.handles(ob)
-        e.matrix_world = mathutils.Matrix(_moved_matrix(e).tolist())
-        bpy.context.view_layer.update()
+    with _moved_live_decal(B, "MATERIAL", rest=0.0) as (U, ob, e, _):
         writes = U.stats["exact_writes"]
         _settle(U)
         assert U.stats["exact_writes"] == writes + 1
@@ -329,5 +307,3 @@ def test_the_first_preview_after_an_exact_update_is_the_one_drawn_from_the_uvs_r
         np.testing.assert_allclose(_written(B, ob)["uv"], kept, atol=1e-6)
         assert not np.array_equal(kept, written), "the preview did not move the decal"
         U.make_exact()
-    finally:
-        U.LIVE_LIMIT, U.RESTING_S = limit, rest
