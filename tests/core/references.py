@@ -291,3 +291,23 @@ def plain_side_lengths(V, F, pts):
     Vn, Fn, idx = insert_plainly(V, F, pts)
     alg = pg.PyGeodesicAlgorithmExact(Vn, Fn.astype(np.int32))
     return np.array([alg.geodesicDistance(idx[k], idx[(k + 1) % len(idx)])[0] for k in range(len(idx))])
+
+
+# --------------------------------------------------------------------------- one-ring regions
+def one_ring_corner_region(V, F, inside, corner: int):
+    """The polygon's faces (those with a vertex in ``inside`` or at ``corner``) plus one ring,
+    restricted to the corner's connected piece, cut here from the whole mesh: (region, the
+    corner's local index, its exact distance field on the region (pygeodesic, unbounded))."""
+    from core.distances.geodesic import GeodesicSolver
+    from core.mesh.tables import connected_components, extract_region, face_edges, index_mask
+
+    vmask = np.zeros(len(V), dtype=bool)
+    vmask[inside] = True
+    vmask[corner] = True
+    vmask[F[vmask[F].any(1)]] = True  # the polygon's faces' vertices: one ring more
+    reg = extract_region(V, F, vmask[F].any(1))
+    lab = connected_components(len(reg.vertices), face_edges(reg.faces))
+    src = int(reg.local([corner])[0])
+    reg = extract_region(V, F, index_mask(len(F), reg.face_global[lab[reg.faces[:, 0]] == lab[src]]))
+    src = int(reg.local([corner])[0])
+    return reg, src, GeodesicSolver(reg.vertices, reg.faces).distances(src)

@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 import pytest
 from conftest import meshes_dir
+from references import one_ring_corner_region
 
 import core
 from bench import polygons
@@ -87,17 +88,7 @@ def test_certificate_refuses_a_one_ring_region_on_a_star():
     full = np.bincount(F.ravel(), minlength=len(V))
     wrong_total, refused_total = 0, 0
     for i, c in enumerate(corners):
-        vmask = np.zeros(len(V), dtype=bool)
-        vmask[inside] = True
-        vmask[c] = True
-        fm = vmask[F].any(1)  # the polygon's faces ...
-        vmask[F[fm]] = True
-        reg = extract_region(V, F, vmask[F].any(1))  # ... plus one ring
-        lab = connected_components(len(reg.vertices), face_edges(reg.faces))
-        src = int(reg.local([c])[0])
-        reg = extract_region(V, F, index_mask(len(F), reg.face_global[lab[reg.faces[:, 0]] == lab[src]]))
-        src = int(reg.local([c])[0])
-        d = GeodesicSolver(reg.vertices, reg.faces).distances(src)
+        reg, src, d = one_ring_corner_region(V, F, inside, c)
         cr = corner_region(reg, reg.to_global, d, rim_edges(reg, full[reg.to_global]))
         pts = reg.local(inside)
         pts = pts[pts >= 0]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import meshes_dir
+from references import one_ring_corner_region
 
 import core
 from bench import polygons
@@ -87,16 +88,7 @@ def test_the_section_certificate_passes_no_wrong_distance_on_a_one_ring_region(s
     surface = Surface(V, F)
     wrong_total = gained = 0
     for c in corners:
-        vmask = np.zeros(len(V), dtype=bool)
-        vmask[pol.inside] = True
-        vmask[c] = True
-        vmask[F[vmask[F].any(1)]] = True
-        reg = extract_region(V, F, vmask[F].any(1))
-        lab_r = connected_components(len(reg.vertices), face_edges(reg.faces))
-        src = int(reg.local([c])[0])
-        reg = extract_region(V, F, index_mask(len(F), reg.face_global[lab_r[reg.faces[:, 0]] == lab_r[src]]))
-        src = int(reg.local([c])[0])
-        d = GeodesicSolver(reg.vertices, reg.faces).distances(src)
+        reg, src, d = one_ring_corner_region(V, F, pol.inside, c)
         cr = corner_region(reg, reg.to_global, d, rim_edges(reg, full[reg.to_global]))
         pts = reg.local(pol.inside)
         pts = pts[pts >= 0]
