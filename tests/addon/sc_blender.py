@@ -69,6 +69,23 @@ def uv_sphere(segments=32, rings=16, name="Sphere"):
     return ob
 
 
+def handle_turned(e, degrees, width_scale, move):
+    """(4, 4) the Control Empty ``e``'s world matrix turned by ``degrees`` about its normal (its Z
+    axis, Rodrigues), its width axis scaled by ``width_scale`` and moved by ``move`` (3,)."""
+    import numpy as np
+
+    m = np.array(e.matrix_world)
+    n = m[:3, 2] / np.linalg.norm(m[:3, 2])
+    t = np.radians(degrees)
+
+    def turn(v):
+        return v * np.cos(t) + np.cross(n, v) * np.sin(t) + n * (n @ v) * (1 - np.cos(t))
+
+    m[:3, 0], m[:3, 1] = turn(m[:3, 0]) * width_scale, turn(m[:3, 1])
+    m[:3, 3] += np.asarray(move, dtype=float)
+    return m
+
+
 def nearest_vertex(obj, p):
     co = positions(obj)
     return int(np.argmin(np.linalg.norm(co - np.asarray(p, float), axis=1)))

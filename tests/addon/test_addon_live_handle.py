@@ -23,17 +23,9 @@ def _turn_move_scale(e):
     width by 1.2 (a new matrix: the depsgraph handler sees it on the next update)."""
     import bpy
     import mathutils
-    import numpy as np
+    import sc_blender as B
 
-    m = np.array(e.matrix_world)
-    n = m[:3, 2] / np.linalg.norm(m[:3, 2])
-    t = np.radians(30)
-
-    def turn(v):  # Rodrigues: v turned by t about n
-        return v * np.cos(t) + np.cross(n, v) * np.sin(t) + n * (n @ v) * (1 - np.cos(t))
-
-    m[:3, 0], m[:3, 1] = turn(m[:3, 0]) * 1.2, turn(m[:3, 1])
-    m[:3, 3] += (0.1, 0.05, 0.0)
+    m = B.handle_turned(e, 30, 1.2, (0.1, 0.05, 0.0))
     e.matrix_world = mathutils.Matrix(m.tolist())
     bpy.context.view_layer.update()
 

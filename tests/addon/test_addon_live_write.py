@@ -72,18 +72,9 @@ def _moved_live_decal(B, output, rest=None):
 
 def _moved_matrix(e):
     """The handle's matrix turned by 20 degrees about its normal, moved and its width scaled."""
-    import numpy as np
+    import sc_blender as B
 
-    m = np.array(e.matrix_world)
-    n = m[:3, 2] / np.linalg.norm(m[:3, 2])
-    t = np.radians(20)
-
-    def turn(v):  # Rodrigues: v turned by t about n
-        return v * np.cos(t) + np.cross(n, v) * np.sin(t) + n * (n @ v) * (1 - np.cos(t))
-
-    m[:3, 0], m[:3, 1] = turn(m[:3, 0]) * 1.15, turn(m[:3, 1])
-    m[:3, 3] += (0.08, 0.05, 0.0)
-    return m
+    return B.handle_turned(e, 20, 1.15, (0.08, 0.05, 0.0))
 
 
 def _written(B, ob):
