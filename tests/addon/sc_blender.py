@@ -86,6 +86,19 @@ def handle_turned(e, degrees, width_scale, move):
     return m
 
 
+def settle_live(U):
+    """Run the live handle's timer function (``U``: addon.ops.update_decals) until it stops: the
+    exact job started, finished and written."""
+    import time
+
+    for _ in range(600):
+        nxt = U.settle()
+        if nxt is None:
+            return
+        time.sleep(min(nxt, 0.02))
+    raise AssertionError("the exact update never finished")
+
+
 def nearest_vertex(obj, p):
     co = positions(obj)
     return int(np.argmin(np.linalg.norm(co - np.asarray(p, float), axis=1)))

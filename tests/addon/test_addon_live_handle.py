@@ -47,18 +47,6 @@ def _uv(B, ob):
     return uv, inside, rec
 
 
-def _settle(U):
-    """Run the timer function until it stops (the exact job started, finished and written)."""
-    import time
-
-    for _ in range(600):
-        nxt = U.settle()
-        if nxt is None:
-            return
-        time.sleep(min(nxt, 0.05))
-    raise AssertionError("the exact update never finished")
-
-
 @pytest.mark.parametrize("output", ["MESH", "MATERIAL"])
 @in_blender
 def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_the_direct_update(output):
@@ -91,7 +79,7 @@ def test_a_large_decal_previews_while_its_handle_moves_and_is_exact_at_rest_as_t
         assert P.state_text(ob, 0).startswith("Preview")
         U.RESTING_S = 0.0
         placed, writes = B.ext("addon.ops.placing").stats["placed"], U.stats["exact_writes"]
-        _settle(U)
+        B.settle_live(U)
         # placed once, in the job; the main thread wrote the job's arrays (no placement of its own)
         assert B.ext("addon.ops.placing").stats["placed"] == placed + 1
         assert U.stats["exact_writes"] == writes + 1

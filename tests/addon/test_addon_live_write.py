@@ -147,17 +147,6 @@ def _differing(a, b, path=""):
     return [] if a == b else [(path, a, b)]
 
 
-def _settle(U):
-    import time
-
-    for _ in range(600):
-        nxt = U.settle()
-        if nxt is None:
-            return
-        time.sleep(min(nxt, 0.02))
-    raise AssertionError("the exact update never finished")
-
-
 def _fresh(B, U, name, output, m, edit=None):
     """What Place Decal writes afresh for the handle at ``m`` on a new sheet (``edit``ed first)."""
     import bpy
@@ -203,7 +192,7 @@ def test_the_live_exact_update_writes_bit_for_bit_what_place_decal_writes(output
         placing.clear_cache()  # the job computes the placement again
         U.RESTING_S = 0.0
         writes, placed = U.stats["exact_writes"], placing.stats["placed"]
-        _settle(U)
+        B.settle_live(U)
         assert U.stats["exact_writes"] == writes + 1, "the job's arrays were not written"
         assert placing.stats["placed"] == placed + 1, "placed again on the main thread"
         assert P.state_text(ob, 0) == "Exact"
@@ -235,7 +224,7 @@ def test_a_mesh_edited_before_the_exact_update_gets_the_decal_of_the_edited_mesh
         U.exact_job().wait(120.0)
         if when == "while the job runs":
             _lift(ob)  # edited before the job's result is written
-        _settle(U)
+        B.settle_live(U)
         # the first job's result was another mesh's: a second job placed it on the mesh as it is
         assert (U.stats["exact_jobs"], U.stats["exact_writes"]) == (jobs + 2, writes + 1)
         _assert_same_writes(_written(B, ob), want)
@@ -279,7 +268,7 @@ def test_the_first_preview_after_an_exact_update_is_the_one_drawn_from_the_uvs_r
     P = B.ext("addon.outputs.decal_preview")
     with _moved_live_decal(B, "MATERIAL", rest=0.0) as (U, ob, e, _):
         writes = U.stats["exact_writes"]
-        _settle(U)
+        B.settle_live(U)
         assert U.stats["exact_writes"] == writes + 1
         rec = ob.data["surface_coords_placement"].to_dict()
         written = _written(B, ob)["uv"]
