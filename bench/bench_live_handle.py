@@ -25,7 +25,7 @@ import time
 
 UI_TARGET_S = 0.1
 SUBDIVISIONS = 999  # faces a side: (999 + 1)^2 = 1M vertices
-SIZES = ((0.13, 0.095), (0.33, 0.245))  # ~3K and ~20K decal vertices on this sheet
+SIZES = ((0.14, 0.10), (0.35, 0.26))  # 3K and 20K decal vertices on this sheet: the live target's sizes
 OUTPUTS = ("MESH", "MATERIAL")
 STEPS = 3
 MOVES = 3  # moves per round: the first after the exact update, then the next ones
