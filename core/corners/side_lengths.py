@@ -28,7 +28,7 @@ def _end_tangents(job, d: np.ndarray, s: int, nb: list, at: np.ndarray, tangents
     cand = first_segments(ct, d[:, None], at)
     c, ph = cand.corner[:, 0], cand.phi[:, 0]
     u = np.cos(ph)[:, None] * ct.e1[c] + np.sin(ph)[:, None] * ct.e2[c]
-    end, ok, back, _ = Shooter(V, F).shoot(c, ph, d[at], ct)
+    end, ok, back, _ = Shooter(V, F, ct).shoot(c, ph, d[at], ct)
     for j, t in enumerate(nb):
         tangents[(t, s)] = u[j]
         if ok[j]:

@@ -31,7 +31,7 @@ class RegionGradients:
         """:func:`~core.exp_map.shooter.shot_gradients` at local vertices ``pts`` (k,) from the first
         segments (``corner``, ``phi``) (k, n)."""
         R = self.local.region
-        shooter = Shooter(R.vertices, R.faces)
+        shooter = Shooter(R.vertices, R.faces, self.local.ct)
         L = self.local
         return shot_gradients(L.ct, shooter, self.frames, L.dist, R.vertices[L.corners], pts, corner, phi)
 
