@@ -24,21 +24,30 @@ def _cpu_ticks(pid: int) -> int:
 @pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads worker CPU time from /proc (Linux)")
 def test_workers_run_the_propagations_in_other_processes():
     """The pool's worker processes (spawned interpreters) do the propagations: the kernel's CPU
-    count of those processes grows by about the work, not this process's (a silent serial
-    fall-back fails). The workers are not forks, so nothing here is patched into them."""
+    count of those processes grows by most of the work that the serial run spends in this process
+    (at least 40%: the propagations are about 70% of it; a silent serial fall-back leaves the
+    workers only the sides' paths, about 20%). The workers are not forks, so nothing here is
+    patched into them. Three rounds, for ticks of 10 ms to count."""
     V, F, *_ = tube(64, 31)
     corners = [5 * 64 + 3, 5 * 64 + 14, 20 * 64 + 12, 24 * 64 + 1, 15 * 64 + 60]
-    one = core.surface_coordinates(V, F, corners, workers=1)
-    pool = P.worker_pool(2)  # started (or reused) before the measured call
+    pool = P.worker_pool(2)  # started (or reused) before the measured calls
     pids = pool.pids()
     assert os.getpid() not in pids and len(set(pids)) == 2
-    before = {p: _cpu_ticks(p) for p in pids}
-    two = core.surface_coordinates(V, F, corners, workers=2)
-    assert P.worker_pool(2, start=False) is pool, "the pool was replaced: a worker failed"
-    spent = sum(_cpu_ticks(p) - before[p] for p in pids)
-    assert spent > 0, "the worker processes did no work: the propagations ran in the calling process"
-    np.testing.assert_array_equal(one.vertices, two.vertices)
-    np.testing.assert_array_equal(one.weights, two.weights)
+    serial = spent = 0
+    for _ in range(3):
+        here = _cpu_ticks(os.getpid())
+        one = core.surface_coordinates(V, F, corners, workers=1)
+        serial += _cpu_ticks(os.getpid()) - here
+        before = {p: _cpu_ticks(p) for p in pids}
+        two = core.surface_coordinates(V, F, corners, workers=2)
+        assert P.worker_pool(2, start=False) is pool, "the pool was replaced: a worker failed"
+        spent += sum(_cpu_ticks(p) - before[p] for p in pids)
+        np.testing.assert_array_equal(one.vertices, two.vertices)
+        np.testing.assert_array_equal(one.weights, two.weights)
+    assert spent >= 0.4 * serial, (
+        f"the worker processes spent {spent} ticks against {serial} for the serial runs: "
+        "the propagations ran in the calling process"
+    )
 
 
 def test_progress_reaches_one_monotonically():
