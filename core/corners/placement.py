@@ -123,12 +123,12 @@ class Placer:
             return
         if piece not in self._fits and self.extent(v) > size:
             try:
-                refuse_too_large(self.V, self.F, np.array([v]), D=self.extent(v))
+                refuse_too_large(self.V, self.F, np.array([v]), D=self.extent(v), pieces=self.mesh_pieces)
                 self._fits[piece] = self.extent(v)
                 return
             except PolygonError:
                 pass  # some sizes do not fit here: test this one
-        refuse_too_large(self.V, self.F, np.array([v]), D=size, what=what)
+        refuse_too_large(self.V, self.F, np.array([v]), D=size, what=what, pieces=self.mesh_pieces)
         self._fits[piece] = max(size, self._fits.get(piece, 0.0))
 
     def _refuse_beyond(self, center, size: float, what: str) -> None:
