@@ -22,7 +22,6 @@ import numpy as np
 from ..errors import BeyondSurfaceError, PolygonError
 from ..inputs import TURN, as_angle, as_length, as_vertices, reduce_angles
 from ..inside.ball import MeshPieces, refuse_too_large
-from ..mesh.tables import connected_components, face_edges
 from ..mesh.triangulation import triangulate
 from ..pipeline import SurfacePolygon
 from ..region.extent import diameter_bound
@@ -82,8 +81,8 @@ class Placer:
         self.workers = workers
         self.frames = FrameCache(self.V, self.F, frame_pad)
         self.solver = RectangleSolver(self)  # the rectangle solves, and the last two kept
-        self._pieces = None  # vertex -> connected piece, and piece -> extent bound
-        self.mesh_pieces = MeshPieces()  # what the polygons' geodesic-ball refusal reads of the mesh
+        #: what the geodesic-ball refusal reads of the mesh (its connected pieces too), kept for its polygons
+        self.mesh_pieces = MeshPieces()
         self._extents: dict = {}
         self._fits: dict = {}  # piece -> the largest rectangle size refuse_too_large passed there
         #: what the last call did: "iterations" (side measurements), "warm" (started from the last
@@ -107,10 +106,8 @@ class Placer:
         return self._extents[piece]
 
     def _piece(self, v: int) -> int:
-        """The connected piece of the mesh holding vertex ``v`` (the labels are kept)."""
-        if self._pieces is None:
-            self._pieces = connected_components(len(self.V), face_edges(self.F))
-        return int(self._pieces[v])
+        """The connected piece of the mesh holding vertex ``v`` (the labels :attr:`mesh_pieces` keeps)."""
+        return int(self.mesh_pieces.of(self.V, self.F).labels[v])
 
     def _refuse_unfit(self, v: int, size: float, what: str) -> None:
         """:func:`~core.inside.ball.refuse_too_large` for a polygon of geodesic diameter at least
