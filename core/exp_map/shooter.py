@@ -48,17 +48,8 @@ class Shooter:
 
     def __init__(self, vertices: np.ndarray, faces: np.ndarray, ct: CornerTable | None = None):
         self.V, self.F = vertices, faces
-        if ct is not None:  # the region's corner table, when the caller has it: the same twins
-            self.twin = ct.twins()
-        else:
-            m = len(vertices)
-            he = np.stack([faces, np.roll(faces, -1, axis=1)], -1).reshape(-1, 2)  # half-edge f*3+j
-            key = he[:, 0] * m + he[:, 1]
-            order = np.argsort(key)
-            want = he[:, 1] * m + he[:, 0]
-            pos = np.clip(np.searchsorted(key[order], want), 0, len(key) - 1)
-            hit = key[order][pos] == want
-            self.twin = np.where(hit, order[pos], -1)  # half-edge -> twin
+        # half-edge -> twin, from the corner table (the caller's, when it has one)
+        self.twin = (ct if ct is not None else CornerTable(vertices, faces)).twins()
         n = np.cross(
             vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]]
         )

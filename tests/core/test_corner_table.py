@@ -1,8 +1,8 @@
 """CornerTable's shortcuts against the constructions they stand in for, bit for bit:
 ``after_split`` (the table of a mesh after points were inserted, from the table before) against a
 new table of the split mesh, for points inside faces, on interior and boundary edges, at vertices,
-and several at once; ``normal_at`` against ``normals``; ``twins`` against the Shooter's half-edge
-twins found by sorting."""
+and several at once; ``normal_at`` against ``normals``; ``twins`` (and the Shooter's) against half-edge
+twins found by sorting, written in the test."""
 
 from __future__ import annotations
 
@@ -94,6 +94,17 @@ def test_the_normal_at_a_vertex_is_the_normals_row(kind):
     assert np.array_equal(got, N)
 
 
+def _sorted_twins(F: np.ndarray, m: int) -> np.ndarray:
+    """(3T,) the twin of half-edge 3 t + k (F[t, k] -> F[t, k+1]) found by sorting the half-edges'
+    (from, to) keys and looking up (to, from), -1 where none: written here, apart from core."""
+    he = np.stack([F, np.roll(F, -1, axis=1)], -1).reshape(-1, 2)
+    key = he[:, 0] * m + he[:, 1]
+    order = np.argsort(key)
+    want = he[:, 1] * m + he[:, 0]
+    pos = np.clip(np.searchsorted(key[order], want), 0, len(key) - 1)
+    return np.where(key[order][pos] == want, order[pos], -1)
+
+
 def test_twins_from_the_corner_table_are_the_sorted_half_edges_twins(shared_mesh):
     from core.exp_map.shooter import Shooter
     from core.mesh.triangulation import triangulate
@@ -102,7 +113,8 @@ def test_twins_from_the_corner_table_are_the_sorted_half_edges_twins(shared_mesh
     Vs, polys = shared_mesh("spot.obj")
     for VV, FF in ((V, F), (Vs, triangulate(polys, Vs)[0])):
         ct = CornerTable(VV, FF)
-        want = Shooter(VV, FF).twin
+        want = _sorted_twins(FF, len(VV))
         assert (want < 0).any() or VV is Vs  # the sheet has a boundary
         assert np.array_equal(ct.twins(), want)
         assert np.array_equal(Shooter(VV, FF, ct).twin, want)
+        assert np.array_equal(Shooter(VV, FF).twin, want)
